@@ -1,0 +1,21 @@
+"""analytic — exact caging, immobility and reachability geometry for planar polygons.
+
+Pure geometry over ``(n, 2)`` float arrays (numpy + shapely only). Sections below
+mirror the three source papers; each module re-exports its public names here.
+"""
+
+from __future__ import annotations
+
+from .errors import *  # noqa: F403
+from .errors import __all__ as _errors_all
+from .polygon import Polygon, as_points, rotation_matrix
+from .predicates import orient
+from .tolerance import TOL, Tolerance
+
+__all__ = [*_errors_all, "Polygon", "as_points", "rotation_matrix", "orient", "TOL", "Tolerance"]
+
+# --- Erickson et al.: capture regions (capture.py, region.py) ---------------------------
+
+# --- van der Stappen et al.: immobilizing grasps (immobility.py, grasps.py) -------------
+
+# --- Peshkin & Sanderson: convex ropes (ropes.py) ---------------------------------------

@@ -1,0 +1,70 @@
+"""The one place where numerical tolerances live.
+
+Every tolerance is *relative*: a length tolerance is a fraction of the polygon's
+diameter ``D`` (so a part measured in millimetres and the same part in kilometres
+behave identically), an angular tolerance is in radians. Code in :mod:`analytic`
+never writes a literal ``1e-9``; it asks a :class:`Tolerance` instead.
+
+Examples
+--------
+>>> from analytic.tolerance import TOL
+>>> TOL.length(2.0, "coincide")
+2e-12
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+__all__ = ["Tolerance", "TOL", "EPS"]
+
+#: Unit round-off of IEEE double precision.
+EPS: float = 2.0**-52
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """Relative tolerances used throughout :mod:`analytic`.
+
+    Attributes
+    ----------
+    coincide : float
+        Two points closer than ``coincide * D`` are the same point (duplicate
+        vertices are merged, a point is "on" a segment).
+    collinear : float
+        Three points whose triangle height is below ``collinear * D`` are
+        collinear for *tolerant* tests (exact predicates ignore it).
+    contact : float
+        A robot "touches" the polygon when its distance to ``P ⊕ disc(r)`` is
+        within ``contact * D`` (scenario files are typed by hand).
+    area : float
+        A polygon whose area is below ``area * D**2`` has zero area.
+    angle : float
+        Angular resolution (radians) to which event angles are solved.
+    arc : float
+        Hausdorff error allowed when arcs of ``P ⊕ disc(r)`` are replaced by
+        circumscribed polygonal arcs, as a fraction of ``D``.
+    degenerate : float
+        Relative margin below which a predicate (form closure, concurrency)
+        reports *degenerate* rather than guessing.
+    """
+
+    coincide: float = 1e-9
+    collinear: float = 1e-9
+    contact: float = 1e-6
+    area: float = 1e-12
+    angle: float = 1e-11
+    arc: float = 1e-4
+    degenerate: float = 1e-9
+
+    def length(self, diameter: float, kind: str = "coincide") -> float:
+        """Absolute length tolerance of the given ``kind`` for a part of ``diameter``."""
+        return float(getattr(self, kind)) * float(diameter)
+
+    def with_(self, **changes: float) -> "Tolerance":
+        """A copy with some fields changed (the default :data:`TOL` is frozen)."""
+        return replace(self, **changes)
+
+
+#: The default tolerances.
+TOL = Tolerance()

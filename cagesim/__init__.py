@@ -1,0 +1,23 @@
+"""cagesim — a pymunk harness that shakes polygons among disc robots and checks the theory.
+
+See ``README.md`` for the command line and ``DESIGN.md`` for the architecture.
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import PackageNotFoundError, version
+
+from .scenario import Scenario, ScenarioError, load_polygon
+
+try:
+    __version__ = version("cagesim")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0.0.0+source"
+
+__all__ = ["Scenario", "ScenarioError", "load_polygon", "__version__"]
+
+# --- physics harness (world.py, shakers.py, trial.py) -------------------------------------
+
+# --- MCAP logs and review (log.py, review.py) ----------------------------------------------
+
+# --- validation campaigns (validate.py, backends.py) ---------------------------------------

@@ -1,0 +1,47 @@
+"""Standard shapes shared by the tests (reuse them through ``pytest.mark.parametrize``)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+TRIANGLE = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3) / 2]])
+RECTANGLE = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]])
+PARALLELOGRAM = np.array([[0.0, 0.0], [2.0, 0.0], [2.6, 1.0], [0.6, 1.0]])
+L_SHAPE = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]])
+#: A square with a collinear vertex in the middle of its bottom edge.
+SQUARE_COLLINEAR = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+
+
+def regular(n: int, radius: float = 1.0, phase: float = 0.0) -> np.ndarray:
+    """(n, 2) vertices of a regular n-gon, counter-clockwise."""
+    t = phase + 2 * np.pi * np.arange(n) / n
+    return np.c_[radius * np.cos(t), radius * np.sin(t)]
+
+
+NINEGON = regular(9)
+
+CONVEX_SHAPES = {
+    "square": SQUARE,
+    "triangle": TRIANGLE,
+    "rectangle": RECTANGLE,
+    "parallelogram": PARALLELOGRAM,
+    "ninegon": NINEGON,
+    "square_collinear": SQUARE_COLLINEAR,
+}
+ALL_SHAPES = {**CONVEX_SHAPES, "l_shape": L_SHAPE}
+
+
+def random_convex(rng: np.random.Generator, n: int, radius: float = 1.0) -> np.ndarray:
+    """(n, 2) random convex polygon: sorted angles on a circle, slightly perturbed radially inward only on hull."""
+    t = np.sort(rng.uniform(0, 2 * np.pi, n))
+    pts = np.c_[radius * np.cos(t), radius * np.sin(t)]
+    return pts
+
+
+def random_star(rng: np.random.Generator, n: int, depth: float = 0.5) -> np.ndarray:
+    """(n, 2) random star-shaped simple polygon around the origin (non-convex in general)."""
+    t = np.sort(rng.uniform(0, 2 * np.pi, n))
+    t += np.arange(n) * 1e-9  # strictly increasing
+    r = 1.0 - depth * rng.random(n)
+    return np.c_[r * np.cos(t), r * np.sin(t)]
