@@ -1,0 +1,172 @@
+"""The adversarial shaker: replays an analytic escape certificate in physics.
+
+``escape_motion(problem, c)`` certifies that ``c`` does not capture the polygon:
+a canonical rotation keeping contact with robots ``a`` and ``b`` (poses
+``(k, 3)`` of the centroid) followed by a translation to infinity along a unit
+direction. :class:`AdversarialShaker` turns that certificate into wrenches on the
+dynamic body — a tracking controller, not a kinematic override, so contacts,
+penetration checks and the escape test of the harness all stay in force:
+
+1. **Rotation.** A time-parameterised reference runs through the poses at a
+   speed limited by the physics' velocity caps; a PD controller with velocity
+   feed-forward makes the body follow it (force on the centroid, torque about
+   it). The reference waits (advances at 10 % speed) while the body lags by more
+   than a fraction of D, so contacts never get fought hard. The rotation ends a
+   little *past* the certificate's last orientation (:data:`OVERSHOOT`): at the
+   escape angle itself the corridor between two configuration obstacles has
+   zero width.
+2. **Translation.** A velocity servo drives the centroid along the escape
+   direction at the reference speed, while a PD holds the orientation.
+
+The harness ends the trial when the polygon has escaped (separating line); a
+replay that does not escape within its time is a finding of the validation.
+
+Forces and torques are scaled by the body's mass and moment of inertia, speeds
+by D, so the controller behaves the same for any size of part.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["AdversarialShaker", "OVERSHOOT"]
+
+#: Radians the rotation continues past the certificate's last orientation.
+OVERSHOOT = 0.02
+#: Reference speeds as a fraction of the physics speed caps (``max_speed``, ``max_angular_speed``).
+SPEED_FRACTION = 0.5
+#: Lag (fraction of D, or radians × D/2) beyond which the reference slows down.
+LAG_LIMIT = 0.02
+#: Damping ratio of the PD loops.
+ZETA = 1.0
+
+
+def _limits(polygon: Any, settings: Any) -> tuple[float, float, float]:
+    """(reference linear speed, reference angular speed, loop natural frequency)."""
+    D = float(polygon.diameter)
+    v = SPEED_FRACTION * float(settings.max_speed)
+    w = SPEED_FRACTION * float(settings.max_angular_speed)
+    omega = min(40.0 * v / D, 0.1 / float(settings.h))  # explicit-integration stability
+    return v, w, omega
+
+
+class AdversarialShaker:
+    """Drives the polygon along an escape certificate (the ``Shaker`` protocol).
+
+    Parameters
+    ----------
+    poses : (k, 3) float
+        Centroid poses ``(x, y, θ)`` of the canonical rotation, world frame,
+        starting at the initial configuration (``k >= 1``; one pose for a pure
+        translation).
+    translation : (2,) float
+        Unit direction of the final translation to infinity.
+
+    Notes
+    -----
+    ``start(world, rng)`` reads the body's mass and inertia and the physics
+    settings; ``wrench(world, t)`` returns ``(fx, fy, torque)`` for simulation
+    time ``t`` (called every substep). The shaker is deterministic and ignores
+    ``rng``.
+    """
+
+    def __init__(self, poses: Any, translation: Any) -> None:
+        q = np.asarray(poses, dtype=float).reshape(-1, 3)
+        if len(q) == 0 or not np.isfinite(q).all():
+            raise ValueError(f"certificate poses must be a finite (k>=1, 3) array, got shape {q.shape}")
+        d = np.asarray(translation, dtype=float).reshape(2)
+        n = float(np.hypot(*d))
+        if not (math.isfinite(n) and n > 0):
+            raise ValueError(f"certificate translation must be a non-zero direction, got {d.tolist()}")
+        self.poses = q
+        self.translation = d / n
+        self._ready = False
+
+    # ------------------------------------------------------------------ plan
+    def _schedule(self, polygon: Any, settings: Any) -> np.ndarray:
+        """Reference times ``(k',)`` of the (overshoot-extended) poses."""
+        v, w, _ = _limits(polygon, settings)
+        q = self._extended()
+        dq = np.diff(q, axis=0)
+        seg = np.maximum(np.hypot(dq[:, 0], dq[:, 1]) / v, np.abs(dq[:, 2]) / w)
+        return np.concatenate([[0.0], np.cumsum(seg)])
+
+    def _extended(self) -> np.ndarray:
+        q = self.poses
+        if len(q) < 2 or q[-1, 2] == q[0, 2]:
+            return q
+        sign = 1.0 if q[-1, 2] > q[0, 2] else -1.0
+        # continue the last segment's motion (a rotation about its centre, to first order)
+        last = q[-1] - q[-2]
+        if abs(last[2]) > 0:
+            step = last * (OVERSHOOT / abs(last[2]))
+        else:
+            step = np.array([0.0, 0.0, sign * OVERSHOOT])
+        return np.vstack([q, q[-1] + step])
+
+    def planned_duration(self, polygon: Any, settings: Any) -> float:
+        """Simulated seconds the replay needs, with slack (rotation + translation out).
+
+        The translation phase is budgeted for ``2 D`` plus four robot radii at
+        the reference speed (the polygon must clear the robots' hull).
+        """
+        v, _, omega = _limits(polygon, settings)
+        rotation = float(self._schedule(polygon, settings)[-1])
+        radius = float(getattr(settings, "radius", 0.0) or 0.0)
+        out = (2.0 * float(polygon.diameter) + 4.0 * radius) / v
+        return 1.5 * (rotation + out) + 10.0 / omega + 0.5
+
+    # ------------------------------------------------------------------ protocol
+    def start(self, world: Any, rng: Any = None) -> None:
+        body = world.body
+        self._mass = float(body.mass)
+        self._moment = float(body.moment)
+        self._D = float(world.polygon.diameter)
+        self._v, self._w, self._omega = _limits(world.polygon, world.settings)
+        self._q = self._extended()
+        self._times = self._schedule(world.polygon, world.settings)
+        self._tau = 0.0  # reference time along the rotation
+        self._last_t: float | None = None
+        self._ready = True
+
+    def _reference(self, tau: float) -> tuple[np.ndarray, np.ndarray]:
+        """Reference pose and velocity at reference time ``tau``."""
+        times, q = self._times, self._q
+        if len(q) == 1 or tau >= times[-1]:
+            return q[-1], np.zeros(3)
+        k = int(np.searchsorted(times, tau, side="right") - 1)
+        k = min(max(k, 0), len(q) - 2)
+        span = times[k + 1] - times[k]
+        if span <= 0:
+            return q[k + 1], np.zeros(3)
+        s = (tau - times[k]) / span
+        return q[k] + s * (q[k + 1] - q[k]), (q[k + 1] - q[k]) / span
+
+    def wrench(self, world: Any, t: float) -> tuple[float, float, float]:
+        if not self._ready:
+            self.start(world)
+        dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
+        self._last_t = t
+        x, y, th = (float(v) for v in world.pose())
+        vel = world.body.velocity
+        vx, vy, wz = float(vel[0]), float(vel[1]), float(world.body.angular_velocity)
+        m, inertia, om = self._mass, self._moment, self._omega
+        kp, kd = om * om, 2.0 * ZETA * om
+        done = len(self._q) == 1 or self._tau >= self._times[-1]
+        if not done:
+            ref, dref = self._reference(self._tau)
+            lag = math.hypot(ref[0] - x, ref[1] - y) + abs(ref[2] - th) * self._D / 2
+            self._tau += dt * (1.0 if lag < LAG_LIMIT * self._D else 0.1)
+            fx = m * (kp * (ref[0] - x) + kd * (dref[0] - vx))
+            fy = m * (kp * (ref[1] - y) + kd * (dref[1] - vy))
+            tq = inertia * (kp * (ref[2] - th) + kd * (dref[2] - wz))
+            return fx, fy, tq
+        d = self.translation
+        target = self._v * d
+        fx = m * kd * (target[0] - vx)
+        fy = m * kd * (target[1] - vy)
+        tq = inertia * (kp * (self._q[-1, 2] - th) - kd * wz)
+        return fx, fy, tq
