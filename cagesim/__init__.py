@@ -17,6 +17,11 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 __all__ = ["Scenario", "ScenarioError", "load_polygon", "__version__"]
 
 # --- physics harness (world.py, shakers.py, trial.py) -------------------------------------
+from .shakers import RandomWrenchShaker, Shaker  # noqa: E402
+from .trial import Outcome, TrialResult, run_trial  # noqa: E402
+from .world import PhysicsSettings, World, build_world  # noqa: E402
+
+__all__ += ["PhysicsSettings", "World", "build_world", "Shaker", "RandomWrenchShaker", "Outcome", "TrialResult", "run_trial"]
 
 # --- MCAP logs and review (log.py, review.py) ----------------------------------------------
 

@@ -155,7 +155,24 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "samples": Key(_posint, False, "number of c samples"),
         "margin": Key(_nonneg, False, "extra border around X0 as a fraction of D"),
     },
-    "physics": {},
+    # Overrides of cagesim.world.PhysicsSettings.derive (documented there, with their defaults).
+    "physics": {
+        "floor_radius": Key(_positive, False, "radius simulated for point robots (default 0.02 D)"),
+        "max_speed": Key(_positive, False, "centroid speed cap, defines the time unit (default D per T)"),
+        "max_angular_speed": Key(_positive, False, "angular speed cap (default max_speed / R)"),
+        "dt": Key(_positive, False, "harness step (default substeps x the no-tunnelling substep)"),
+        "substeps": Key(_posint, False, "pymunk steps per harness step (default 4)"),
+        "step_fraction": Key(_positive, False, "largest motion per substep as a fraction of r (default 0.02)"),
+        "iterations": Key(_posint, False, "solver iterations (default 20)"),
+        "collision_slop": Key(_nonneg, False, "overlap left uncorrected (default 0.005 r)"),
+        "collision_bias": Key(_positive, False, "overlap fraction left after one time unit"),
+        "damping": Key(_positive, False, "fraction of velocity kept per time unit (default 0.5)"),
+        "mass": Key(_positive, False, "polygon mass (default 1)"),
+        "penetration_bound": Key(_positive, False, "penetration that makes a trial invalid (default 0.1 r)"),
+        "immobile_bound": Key(_positive, False, "largest motion of an immobile part (default 0.25 r)"),
+        "friction": Key(_nonneg, False, "contact friction (default 0)"),
+        "elasticity": Key(_nonneg, False, "contact restitution (default 0)"),
+    },
     "validation": {},
 }
 
