@@ -173,7 +173,13 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "friction": Key(_nonneg, False, "contact friction (default 0)"),
         "elasticity": Key(_nonneg, False, "contact restitution (default 0)"),
     },
-    "validation": {},
+    # Defaults of `cagesim validate` (cagesim.campaign.CampaignSettings; options override them).
+    "validation": {
+        "trials": Key(_posint, False, "random-shaking trials per sample of c (default 2)"),
+        "seed": Key(_nonnegint, False, "run seed of the campaign (default 0)"),
+        "max_time": Key(_positive, False, "simulated time per random trial, time units T (default 3)"),
+        "resolution": Key(_posint, False, "raster resolution of the analytic region used for margins (default 192)"),
+    },
 }
 
 #: Checkers other modules may use when they add keys to :data:`SCHEMA`.
