@@ -32,6 +32,8 @@ from typing import Any
 
 import numpy as np
 
+from analytic.errors import InputShapeError, NonFiniteError
+
 __all__ = ["AdversarialShaker", "OVERSHOOT"]
 
 #: Radians the rotation continues past the certificate's last orientation.
@@ -65,6 +67,11 @@ class AdversarialShaker:
     translation : (2,) float
         Unit direction of the final translation to infinity.
 
+    Raises
+    ------
+    InputShapeError, NonFiniteError
+        Malformed poses or a zero / non-finite direction.
+
     Notes
     -----
     ``start(world, rng)`` reads the body's mass and inertia and the physics
@@ -74,13 +81,17 @@ class AdversarialShaker:
     """
 
     def __init__(self, poses: Any, translation: Any) -> None:
-        q = np.asarray(poses, dtype=float).reshape(-1, 3)
-        if len(q) == 0 or not np.isfinite(q).all():
-            raise ValueError(f"certificate poses must be a finite (k>=1, 3) array, got shape {q.shape}")
-        d = np.asarray(translation, dtype=float).reshape(2)
-        n = float(np.hypot(*d))
+        q = np.asarray(poses, dtype=float)
+        if q.ndim == 1 and q.shape == (3,):
+            q = q[None, :]
+        if q.ndim != 2 or q.shape[1] != 3 or len(q) == 0:
+            raise InputShapeError(f"certificate poses should have shape (k>=1, 3), got {q.shape}", expected="(k>=1, 3)", got=q.shape)
+        if not np.isfinite(q).all():
+            raise NonFiniteError("certificate poses contain a non-finite value", value=q.tolist())
+        d = np.asarray(translation, dtype=float).reshape(-1)
+        n = float(np.hypot(*d)) if d.shape == (2,) else math.nan
         if not (math.isfinite(n) and n > 0):
-            raise ValueError(f"certificate translation must be a non-zero direction, got {d.tolist()}")
+            raise InputShapeError(f"certificate translation should be a finite non-zero (2,) direction, got {d.tolist()}", expected="(2,)", got=d.tolist())
         self.poses = q
         self.translation = d / n
         self._ready = False
