@@ -15,6 +15,15 @@ from .tolerance import TOL, Tolerance
 __all__ = [*_errors_all, "Polygon", "as_points", "rotation_matrix", "orient", "TOL", "Tolerance"]
 
 # --- Erickson et al.: capture regions (capture.py, region.py) ---------------------------
+from .calipers import CanonicalSweep, ContactFeature, CriticalOrientations
+from .capture import CaptureProblem, Classification, Motion, PointCode, Translation, classify, critical_orientations
+from .escape import EscapeCertificate, NoEscapePathError, contact_pose, escape_motion, orientation_bounds
+
+__all__ += [
+    "CaptureProblem", "Classification", "Motion", "PointCode", "Translation", "classify", "critical_orientations",
+    "CanonicalSweep", "ContactFeature", "CriticalOrientations",
+    "EscapeCertificate", "NoEscapePathError", "contact_pose", "escape_motion", "orientation_bounds",
+]
 
 # --- van der Stappen et al.: immobilizing grasps (immobility.py, grasps.py) -------------
 

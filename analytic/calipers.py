@@ -1,0 +1,487 @@
+"""Critical orientations of a canonical motion: the rotating-calipers sweep of Lemma 5.
+
+Erickson et al., Section IV-A. A convex polygon ``G`` (the grown polygon
+``P ⊕ disc(r)``; robots are then points) touches the robots ``a`` and ``b``. As the
+orientation θ changes monotonically the polygon slides so that it keeps touching
+both; in the *body frame* (world coordinates of the initial placement) this is the
+chord ``a'(θ) b'(θ)`` of ``G`` of fixed length ``L = |ab|`` and direction
+``u(θ) = R(−θ) ê`` (``ê`` the unit vector from ``a`` to ``b``) sliding on ``∂G``.
+The world pose of the polygon at θ is ``x ↦ R(θ) x + a − R(θ) a'(θ)``.
+
+While ``a'`` stays on edge ``i`` and ``b'`` on edge ``j`` of ``G`` the chord is
+given in closed form: ``a'(θ) = v_i + s(θ) e_i`` with
+``s(θ) = A + B cos θ + C sin θ`` (and ``b'`` similarly with a parameter ``t``).
+The edge pair changes exactly when ``s`` or ``t`` leaves ``[0, 1]`` (a *primary
+event*: an endpoint of one edge of ``A_θ`` crosses an edge of ``B_θ``); each of
+the four candidate events solves ``α + β cos θ + γ sin θ = 0`` in closed form, so
+an event costs O(1) and a direction O(p) after the O(n) set-up (locating the
+initial contact edges). The sweep stops at the escape angle σ (the first θ with
+``A_θ ∩ B_θ = ∅``, i.e. ``b − a ∉ R(θ) (G ⊕ −G)``, solved from the radial
+function of ``G ⊕ −G`` in :func:`first_exit_angles`) or at ``±2π``.
+
+Degenerate situations (parallel contact edges, both robots on one edge, contacts
+at vertices, events at the same angle) are resolved by re-solving the chord
+directly (:func:`solve_chord`, O(n log n)) a hair after the event and choosing the
+chord nearest to the current one; this never happens in general position.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .tolerance import TOL, Tolerance
+
+__all__ = [
+    "ContactFeature",
+    "CanonicalSweep",
+    "CriticalOrientations",
+    "sweep_critical_orientations",
+    "first_exit_angles",
+    "solve_chord",
+    "contact_feature",
+    "trig_roots",
+]
+
+FloatArray = NDArray[np.float64]
+TWO_PI = 2.0 * math.pi
+
+
+class ContactFeature(NamedTuple):
+    """Where a robot touches the grown polygon: ``kind`` is ``"edge"`` or ``"vertex"``, ``index`` its index in ``G``."""
+
+    kind: str
+    index: int
+
+
+@dataclass(frozen=True, eq=False)
+class CanonicalSweep:
+    """The canonical motion in one direction.
+
+    Attributes
+    ----------
+    direction : int
+        ``+1`` counter-clockwise (θ increasing), ``−1`` clockwise.
+    angles : (k,) float
+        Critical orientations in sweep order (``|θ|`` increasing; negative for
+        ``direction = −1``), radians. Events at ``θ = 0`` are not listed.
+    edges : (k + 1, 2) int
+        Edge of ``G`` touching ``a`` and ``b`` on each interval between
+        consecutive entries of :attr:`breaks` (edge ``i`` runs from vertex ``i`` to ``i + 1``).
+    changed : (k,) int8
+        Which contact changed edge at each event: 0 for ``a``, 1 for ``b``.
+    vertex : (k,) int
+        The vertex of ``G`` that contact passes at the event.
+    escape_angle : float or None
+        σ: first orientation (in this direction) where ``A_θ ∩ B_θ = ∅``.
+    end_angle : float
+        σ when it exists, else ``2π · direction``.
+    coeffs : (k + 1, 3) float
+        ``(A, B, C)`` per interval: ``a'(θ) = v_i + (A + B cos θ + C sin θ) e_i``.
+    """
+
+    direction: int
+    angles: FloatArray
+    edges: NDArray[np.int64]
+    changed: NDArray[np.int8]
+    vertex: NDArray[np.int64]
+    escape_angle: float | None
+    end_angle: float
+    coeffs: FloatArray
+
+    @property
+    def count(self) -> int:
+        """Number of critical orientations (events) in this direction."""
+        return int(len(self.angles))
+
+    @property
+    def breaks(self) -> FloatArray:
+        """(k + 2,) float: ``[0, *angles, end_angle]``, the interval boundaries in sweep order."""
+        return np.concatenate([[0.0], self.angles, [self.end_angle]])
+
+
+@dataclass(frozen=True, eq=False)
+class CriticalOrientations:
+    """Critical orientations of both canonical motions (Lemma 5).
+
+    Attributes
+    ----------
+    ccw, cw : CanonicalSweep
+        Counter-clockwise (θ ≥ 0) and clockwise (θ ≤ 0) sweeps.
+    initial : tuple of ContactFeature
+        Features of ``G`` touched by ``a`` and ``b`` at θ = 0.
+    """
+
+    ccw: CanonicalSweep
+    cw: CanonicalSweep
+    initial: tuple[ContactFeature, ContactFeature]
+
+    @property
+    def count(self) -> int:
+        """Total number of critical orientations over both directions."""
+        return self.ccw.count + self.cw.count
+
+    @property
+    def escape_angles(self) -> tuple[float | None, float | None]:
+        """``(σ_ccw, σ_cw)``; ``None`` where no escape angle exists."""
+        return (self.ccw.escape_angle, self.cw.escape_angle)
+
+    def sweep(self, direction: int) -> CanonicalSweep:
+        """The sweep for ``direction`` (+1 or −1)."""
+        return self.ccw if direction > 0 else self.cw
+
+
+# ----------------------------------------------------------------------------- helpers
+def trig_roots(alpha: FloatArray, beta: FloatArray, gamma: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Roots of ``α + β cos θ + γ sin θ = 0`` (elementwise), as two arrays mod 2π (NaN: none).
+
+    ``β cos θ + γ sin θ = R cos(θ − φ)`` so ``θ = φ ± arccos(−α / R)``; a root
+    pair is reported when ``|α| ≤ R`` (a double root when equal).
+    """
+    alpha = np.asarray(alpha, dtype=float)
+    R = np.hypot(beta, gamma)
+    phi = np.arctan2(gamma, beta)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = -alpha / R
+    ok = np.abs(ratio) <= 1.0
+    ac = np.arccos(np.clip(ratio, -1.0, 1.0))
+    r1 = np.where(ok, phi + ac, np.nan)
+    r2 = np.where(ok, phi - ac, np.nan)
+    return r1, r2
+
+
+def first_exit_angles(normals: FloatArray, widths: FloatArray, w: FloatArray, direction: int, angle_tol: float) -> FloatArray:
+    """First θ (in ``direction``) where ``R(−θ) w`` leaves ``Q = G ⊕ −G``.
+
+    ``Q = {x : |n_k · x| ≤ w_k ∀k}`` with ``n_k`` the unit edge normals of ``G`` and
+    ``w_k`` its width across them. For ``ρ = |w| > w_k`` the constraint ``k`` is
+    violated on arcs of half-width ``β = arccos(w_k / ρ)`` around ``θ = γ − ν_k + mπ``
+    (γ, ν the angles of ``w``, ``n_k``); the first entry into such an arc is
+    closed form. Used for the escape angle (``w = b − a``) and for the ``ac`` /
+    ``bc`` escapes (``w = c − a``, ``c − b``): ``A_θ ∩ C_θ = ∅ ⇔ c − a ∉ R(θ) Q``.
+
+    Parameters
+    ----------
+    normals : (n, 2) float
+    widths : (n,) float
+    w : (m, 2) float
+        Vectors, assumed inside ``Q`` at θ = 0 (up to tolerance).
+    direction : int
+        +1 (θ increasing) or −1.
+    angle_tol : float
+        Exits within this angle of θ = 0 from a state already (marginally)
+        outside are reported as 0.
+
+    Returns
+    -------
+    (m,) float
+        Signed exit angle (≥ 0 for +1, ≤ 0 for −1); ``±inf`` if never.
+    """
+    w = np.atleast_2d(np.asarray(w, dtype=float))
+    rho = np.hypot(w[:, 0], w[:, 1])
+    gam = np.arctan2(w[:, 1], w[:, 0])
+    nu = np.arctan2(normals[:, 1], normals[:, 0])
+    out = np.full(len(w), np.inf)
+    chunk = max(1, 2_000_000 // max(1, len(nu)))
+    for s in range(0, len(w), chunk):
+        r = rho[s : s + chunk, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = widths[None, :] / r
+        viol = ratio < 1.0
+        beta = np.arccos(np.clip(ratio, -1.0, 1.0))
+        psi0 = gam[s : s + chunk, None] - nu[None, :]
+        if direction > 0:
+            t = np.mod(psi0 - beta, math.pi)
+        else:
+            t = np.mod(-beta - psi0, math.pi)
+        t = np.where(t > math.pi - angle_tol, 0.0, t)
+        t = np.where(viol, t, np.inf)
+        out[s : s + chunk] = t.min(axis=1)
+    return out if direction > 0 else -out
+
+
+def contact_feature(V: FloatArray, p: FloatArray, tol: float) -> ContactFeature:
+    """The vertex (within ``tol``) or else the nearest edge of the polygon ``V`` at the boundary point ``p``."""
+    d = np.hypot(*(V - p).T)
+    k = int(np.argmin(d))
+    if d[k] <= tol:
+        return ContactFeature("vertex", k)
+    E = np.roll(V, -1, axis=0) - V
+    t = np.clip(((p - V) * E).sum(axis=1) / (E * E).sum(axis=1), 0.0, 1.0)
+    dist = np.hypot(*(V + t[:, None] * E - p).T)
+    return ContactFeature("edge", int(np.argmin(dist)))
+
+
+def _chains(V: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Rotated coordinates (x along ``u``, y along ``u⊥``) of the right and left chains of ``V``."""
+    x = V @ u
+    y = V @ np.array([-u[1], u[0]])
+    n = len(V)
+    lo = int(np.argmin(y))
+    hi = int(np.argmax(y))
+    # right chain: CCW from lo to hi (interior on its left, i.e. it is the x-max side)
+    idx_r = (lo + np.arange(((hi - lo) % n) + 1)) % n
+    idx_l = (hi + np.arange(((lo - hi) % n) + 1)) % n
+    idx_l = idx_l[::-1]  # now from lo to hi as well
+    return y[idx_r], x[idx_r], y[idx_l], x[idx_l]
+
+
+def _interp_chain(yc: FloatArray, xc: FloatArray, h: FloatArray, side: int) -> FloatArray:
+    """x of a monotone chain at heights ``h``; on horizontal runs take the extreme (side=+1 max, −1 min)."""
+    # np.interp needs increasing xp; collapse equal heights to their extreme x.
+    keep_y, inv = np.unique(yc, return_inverse=True)
+    ext = np.full(len(keep_y), -np.inf if side > 0 else np.inf)
+    if side > 0:
+        np.maximum.at(ext, inv, xc)
+    else:
+        np.minimum.at(ext, inv, xc)
+    if len(keep_y) == 1:
+        return np.full(len(h), ext[0])
+    return np.interp(h, keep_y, ext)
+
+
+def solve_chord(V: FloatArray, u: FloatArray, L: float) -> list[tuple[FloatArray, FloatArray]]:
+    """All chords ``(a', b')`` of the convex polygon ``V`` with ``b' − a' = L u`` (``u`` unit).
+
+    The chord length ``ℓ(h)`` across lines parallel to ``u`` is concave and
+    piecewise linear in the offset ``h``; ``ℓ(h) = L`` has at most two roots (the
+    two vertices of ``A_θ ∩ B_θ``). Returns 0, 1 or 2 chords, low offset first.
+    O(n log n).
+    """
+    yr, xr, yl, xl = _chains(V, u)
+    hs = np.unique(np.concatenate([yr, yl]))
+    ell = _interp_chain(yr, xr, hs, +1) - _interp_chain(yl, xl, hs, -1)
+    f = ell - L
+    if f.max() < 0:
+        return []
+    roots: list[float] = []
+    k = int(np.argmax(f))
+    # low root: last sign change below the peak; high root: first above.
+    below = np.flatnonzero(f[: k + 1] < 0)
+    if len(below):
+        i = int(below[-1])
+        roots.append(hs[i] + (hs[i + 1] - hs[i]) * (-f[i]) / (f[i + 1] - f[i]))
+    else:
+        roots.append(hs[0])
+    above = np.flatnonzero(f[k:] < 0)
+    if len(above):
+        i = k + int(above[0])
+        roots.append(hs[i - 1] + (hs[i] - hs[i - 1]) * f[i - 1] / (f[i - 1] - f[i]))
+    else:
+        roots.append(hs[-1])
+    uperp = np.array([-u[1], u[0]])
+    out = []
+    for h in roots:
+        xa = float(_interp_chain(yl, xl, np.array([h]), -1)[0])
+        ap = xa * u + h * uperp
+        out.append((ap, ap + L * u))
+    return out
+
+
+def _edge_of(V: FloatArray, E: FloatArray, p: FloatArray) -> int:
+    t = np.clip(((p - V) * E).sum(axis=1) / (E * E).sum(axis=1), 0.0, 1.0)
+    return int(np.argmin(np.hypot(*(V + t[:, None] * E - p).T)))
+
+
+# --------------------------------------------------------------------------- the sweep
+@dataclass
+class _Pair:
+    i: int
+    j: int
+    A: float = 0.0
+    B: float = 0.0
+    C: float = 0.0  # s(θ) = A + B cos θ + C sin θ  (a' on edge i)
+    At: float = 0.0
+    Bt: float = 0.0
+    Ct: float = 0.0  # t(θ)  (b' on edge j)
+    ok: bool = True
+    extra: dict = field(default_factory=dict)
+
+
+def _pair(V: FloatArray, E: FloatArray, ehat: FloatArray, L: float, i: int, j: int, cross_tol: float) -> _Pair:
+    ei, ej = E[i], E[j]
+    D = ei[0] * ej[1] - ei[1] * ej[0]
+    if abs(D) <= cross_tol:
+        return _Pair(i, j, ok=False)
+    dv = V[j] - V[i]
+    Ks = dv[0] * ej[1] - dv[1] * ej[0]
+    ex_j = ehat[0] * ej[1] - ehat[1] * ej[0]
+    ed_j = ehat @ ej
+    Kt = -(dv[0] * ei[1] - dv[1] * ei[0])
+    ex_i = ehat[0] * ei[1] - ehat[1] * ei[0]
+    ed_i = ehat @ ei
+    return _Pair(i, j, Ks / D, -L * ex_j / D, -L * ed_j / D, Kt / -D, L * ex_i / -D, L * ed_i / -D)
+
+
+def _param(p: _Pair, th: float, which: str) -> tuple[float, float]:
+    c, s = math.cos(th), math.sin(th)
+    if which == "s":
+        return p.A + p.B * c + p.C * s, -p.B * s + p.C * c
+    return p.At + p.Bt * c + p.Ct * s, -p.Bt * s + p.Ct * c
+
+
+def _valid_start(p: _Pair, th: float, d: int, ptol: float) -> bool:
+    if not p.ok:
+        return False
+    for which in ("s", "t"):
+        val, der = _param(p, th, which)
+        if val < -ptol or val > 1 + ptol:
+            return False
+        if val <= ptol and der * d < 0:
+            return False
+        if val >= 1 - ptol and der * d > 0:
+            return False
+    return True
+
+
+def _next_event(p: _Pair, th: float, d: int, limit: float, atol: float) -> tuple[float, str, int] | None:
+    """First exit of ``s`` or ``t`` from [0, 1] after ``th`` (within ``limit``, sweep order)."""
+    best: tuple[float, str, int] | None = None
+    for which, (A, B, C) in (("s", (p.A, p.B, p.C)), ("t", (p.At, p.Bt, p.Ct))):
+        for target in (0.0, 1.0):
+            r1, r2 = trig_roots(np.array([A - target]), np.array([B]), np.array([C]))
+            for r in (float(r1[0]), float(r2[0])):
+                if math.isnan(r):
+                    continue
+                delta = (d * (r - th)) % TWO_PI
+                if delta > TWO_PI - atol:
+                    delta = 0.0
+                cand = th + d * delta
+                if d * (cand - limit) > 0:
+                    continue
+                der = -B * math.sin(cand) + C * math.cos(cand)
+                exiting = der * d > 0 if target == 1.0 else der * d < 0
+                if not exiting:
+                    continue
+                if best is None or d * (cand - best[0]) < 0:
+                    best = (cand, which, int(target))
+    return best
+
+
+def sweep_critical_orientations(
+    V: FloatArray,
+    a: FloatArray,
+    b: FloatArray,
+    direction: int,
+    escape_angle: float | None,
+    diameter: float,
+    tol: Tolerance = TOL,
+    max_events: int | None = None,
+) -> CanonicalSweep:
+    """Run the rotating-calipers sweep of the canonical motion in one direction.
+
+    Parameters
+    ----------
+    V : (n, 2) float
+        Counter-clockwise vertices of the convex (grown) polygon ``G``.
+    a, b : (2,) float
+        Robot positions on ``∂G``.
+    direction : int
+        +1 counter-clockwise, −1 clockwise.
+    escape_angle : float or None
+        σ in this direction (from :func:`first_exit_angles`), where the sweep stops.
+    diameter : float
+        ``D`` of ``G`` (scale of the tolerances).
+    """
+    d = 1 if direction > 0 else -1
+    n = len(V)
+    E = np.roll(V, -1, axis=0) - V
+    Lvec = b - a
+    L = float(np.hypot(*Lvec))
+    ehat = Lvec / L
+    end = escape_angle if escape_angle is not None else d * TWO_PI
+    atol = tol.angle
+    ptol = 1e-12
+    cross_tol = 1e-14 * float((E * E).sum(axis=1).max())
+    vtol = tol.length(diameter, "coincide")
+    cap = max_events if max_events is not None else 64 * n * n + 1024
+
+    def fallback(th: float, ref_a: FloatArray, ref_b: FloatArray) -> _Pair | None:
+        """Re-solve the chord a hair after ``th`` and take the chord nearest the reference."""
+        for step in (1e-9, 1e-7, 1e-5):
+            t2 = th + d * step
+            if d * (t2 - end) >= 0:
+                return None
+            c, s = math.cos(t2), math.sin(t2)
+            u = np.array([c * ehat[0] + s * ehat[1], -s * ehat[0] + c * ehat[1]])
+            chords = solve_chord(V, u, L)
+            if not chords:
+                return None
+            ap, bp = min(chords, key=lambda ch: float(np.hypot(*(ch[0] - ref_a)) + np.hypot(*(ch[1] - ref_b))))
+            p = _pair(V, E, ehat, L, _edge_of(V, E, ap), _edge_of(V, E, bp), cross_tol)
+            if _valid_start(p, t2, d, 1e-6):
+                return p
+        return None
+
+    # initial pair: candidate edges at the contacts
+    def candidates(pt: FloatArray) -> list[int]:
+        f = contact_feature(V, pt, vtol)
+        return [f.index] if f.kind == "edge" else [(f.index - 1) % n, f.index]
+
+    pair: _Pair | None = None
+    for i in candidates(a):
+        for j in candidates(b):
+            p = _pair(V, E, ehat, L, i, j, cross_tol)
+            if _valid_start(p, 0.0, d, 1e-9):
+                pair = p
+                break
+        if pair is not None:
+            break
+    if pair is None:
+        pair = fallback(0.0, a, b)
+    angles: list[float] = []
+    edges: list[tuple[int, int]] = []
+    coeffs: list[tuple[float, float, float]] = []
+    changed: list[int] = []
+    vertex: list[int] = []
+    if pair is None:
+        # No chord just after θ = 0: the escape angle is (numerically) 0.
+        f = _edge_of(V, E, a), _edge_of(V, E, b)
+        return CanonicalSweep(d, np.zeros(0), np.array([f], dtype=np.int64), np.zeros(0, np.int8),
+                              np.zeros(0, np.int64), 0.0, 0.0, np.array([[0.0, 0.0, 0.0]]))
+    th = 0.0
+    while True:
+        ev = _next_event(pair, th, d, end, atol)
+        edges.append((pair.i, pair.j))
+        coeffs.append((pair.A, pair.B, pair.C))
+        if ev is None or d * (ev[0] - end) >= -atol:
+            break
+        th, which, target = ev
+        if len(angles) >= cap:
+            raise RuntimeError(f"critical-orientation sweep exceeded {cap} events (n = {n})")
+        i, j = pair.i, pair.j
+        if which == "s":
+            vtx = (i + 1) % n if target == 1 else i
+            i = (i + 1) % n if target == 1 else (i - 1) % n
+            changed.append(0)
+        else:
+            vtx = (j + 1) % n if target == 1 else j
+            j = (j + 1) % n if target == 1 else (j - 1) % n
+            changed.append(1)
+        vertex.append(vtx)
+        angles.append(th)
+        new = _pair(V, E, ehat, L, i, j, cross_tol)
+        if not _valid_start(new, th, d, 1e-7):
+            c, s = math.cos(th), math.sin(th)
+            sv, _ = _param(pair, th, "s")
+            ref_a = V[pair.i] + sv * E[pair.i]
+            u = np.array([c * ehat[0] + s * ehat[1], -s * ehat[0] + c * ehat[1]])
+            fb = fallback(th, ref_a, ref_a + L * u)
+            if fb is None:
+                break
+            new = fb
+        pair = new
+    return CanonicalSweep(
+        direction=d,
+        angles=np.array(angles, dtype=float),
+        edges=np.array(edges, dtype=np.int64).reshape(-1, 2),
+        changed=np.array(changed, dtype=np.int8),
+        vertex=np.array(vertex, dtype=np.int64),
+        escape_angle=escape_angle,
+        end_angle=float(end),
+        coeffs=np.array(coeffs, dtype=float).reshape(-1, 3),
+    )

@@ -1,0 +1,640 @@
+"""Capturing a convex polygon with three discs: the per-point characterisation (Erickson et al.).
+
+Two robots ``a``, ``b`` touch a convex polygon ``P``; a third robot ``c`` is placed
+anywhere. Everything is computed on the grown polygon ``G = P ⊕ disc(r)``, on which
+the robots are points (Section II).
+
+* X0 (Lemma 3, θ = 0): ``c`` prevents escape by pure translation iff
+  ``c ∈ A*_0 ∩ B*_0 \\ P*_0`` and ``c`` lies in the component of that set beyond the
+  chord ``a* b*`` — the side of the polygon *away* from the contacts (Fig. 4:
+  with ``a`` at the origin and ``b`` on +x, the side below; ``a``, ``b``, ``c``
+  clockwise). Here ``a*``, ``b*`` are the points where ``P*_0`` touches ``∂A*_0``
+  and ``∂B*_0`` (support points in the directions opposite the contact normals).
+  When the contact normals leave a free direction (robots on one edge, on two
+  parallel edges, or normal cones that overlap) no pocket exists and X0 = ∅.
+* X+ / X− (Lemma 4): following the canonical motion (θ increasing / decreasing
+  while touching ``a`` and ``b``), the first event among: ``c`` leaves
+  ``A*_θ`` (escape through ac), leaves ``B*_θ`` (through bc), θ reaches the escape
+  angle σ (through ab), ``c`` enters ``P*_θ`` (blocked), θ = ±2π (full turn).
+
+Every event is the root of a closed-form equation solved per interval between
+critical orientations (:mod:`analytic.calipers`):
+
+* ``c ∉ A*_θ ⇔ |(R(θ) n_k) · (c − a)| > w_k`` for some edge normal ``n_k`` of
+  ``G`` with width ``w_k`` (the radial function of ``G ⊕ −G``): ``arccos``.
+* ``c`` reaches edge ``k`` of ``P*_θ``: in the body frame ``c`` moves on
+  ``R(−θ)(c − a) + a'(θ)``, trigonometric on each interval, so the signed
+  distance to the line of edge ``k`` is ``α + β cos θ + γ sin θ``: ``arccos``,
+  then the foot is tested against the edge's extent.
+
+Accuracy: event angles are exact up to floating point (≈ 1e-13 rad relative to
+the conditioning of ``arccos`` — near tangencies, where ``|α| ≈ R``, the error
+grows like ``sqrt(ε)`` ≈ 1e-8 rad); critical orientations to the same. With
+``r > 0`` the arcs of ``P ⊕ disc(r)`` are circumscribed polygons (Hausdorff error
+≤ ``TOL.arc · D``, :meth:`Polygon.offset`), so results are those of a polygon
+within that distance of the true offset and ``a``, ``b`` are projected onto its
+boundary.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .calipers import (
+    CanonicalSweep,
+    ContactFeature,
+    CriticalOrientations,
+    contact_feature,
+    first_exit_angles,
+    sweep_critical_orientations,
+    trig_roots,
+)
+from .errors import CoincidentRobotsError, InputShapeError, NotInContactError, RobotInsidePolygonError
+from .polygon import Polygon, as_points
+from .tolerance import TOL
+
+__all__ = [
+    "CaptureProblem",
+    "Motion",
+    "PointCode",
+    "Translation",
+    "Classification",
+    "classify",
+    "critical_orientations",
+    "ContactFeature",
+    "CanonicalSweep",
+    "CriticalOrientations",
+]
+
+FloatArray = NDArray[np.float64]
+TWO_PI = 2.0 * math.pi
+
+
+class Motion(enum.IntEnum):
+    """Outcome of one canonical motion (Definition 1, Lemma 4)."""
+
+    BLOCKED = 0
+    FULL_TURN = 1
+    ESCAPE_AB = 2
+    ESCAPE_AC = 3
+    ESCAPE_BC = 4
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+
+class PointCode(enum.IntEnum):
+    """What was evaluated for a point ``c``.
+
+    CANONICAL: ``c ∈ X0``; both canonical motions were evaluated.
+    TRANSLATION: ``c ∉ X0``; the polygon escapes by a pure translation at θ = 0.
+    INVALID: ``c`` overlaps the polygon or a robot at θ = 0.
+    """
+
+    CANONICAL = 0
+    TRANSLATION = 1
+    INVALID = 2
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+
+class Translation(enum.IntEnum):
+    """How a point outside X0 lets the polygon translate away at θ = 0.
+
+    ESCAPE_AC / ESCAPE_BC (same values as :class:`Motion`): ``A_0 ∩ C_0 = ∅``
+    (resp. ``B_0 ∩ C_0``): ``c ∉ A*_0`` — the polygon passes between ``a`` and ``c``.
+    CLEAR: ``c ∈ A*_0 ∩ B*_0`` but not in the pocket component (``c ∈ Y^0``, on the
+    contacts' side of ``a* b*``), or the contacts admit no pocket at all; the
+    polygon slides away along the contact edges without meeting ``c``.
+    """
+
+    ESCAPE_AC = 3
+    ESCAPE_BC = 4
+    CLEAR = 5
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+
+# ------------------------------------------------------------------------------ problem
+@dataclass(frozen=True, eq=False)
+class CaptureProblem:
+    """Two robots ``a``, ``b`` (disc radius ``radius``) touching a convex polygon.
+
+    Parameters
+    ----------
+    polygon : Polygon
+        Convex polygon in its initial placement.
+    a, b : (2,) float
+        Robot centres (world coordinates), at distance ``radius`` from ``polygon``
+        within ``TOL.contact · D``.
+    radius : float
+        Robot radius ``r ≥ 0``.
+
+    Attributes
+    ----------
+    grown : Polygon
+        ``P ⊕ disc(r)`` (:meth:`Polygon.offset`); ``polygon`` itself when ``r = 0``.
+
+    Raises
+    ------
+    NotConvexError, NotInContactError, CoincidentRobotsError, RobotInsidePolygonError, InputShapeError
+    """
+
+    polygon: Polygon
+    a: FloatArray
+    b: FloatArray
+    radius: float = 0.0
+    grown: Polygon = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.polygon, Polygon):
+            raise InputShapeError(
+                f"polygon should be an analytic.Polygon, got {type(self.polygon).__name__}",
+                expected="Polygon",
+                got=type(self.polygon).__name__,
+            )
+        self.polygon.require_convex()
+        r = float(self.radius)
+        if not math.isfinite(r) or r < 0:
+            raise InputShapeError(f"radius should be finite and >= 0, got {self.radius}", expected=">= 0", got=self.radius)
+        a = as_points(self.a, "a")
+        b = as_points(self.b, "b")
+        if len(a) != 1 or len(b) != 1:
+            raise InputShapeError("a and b should be single points (2,)", expected="(2,)", got=(a.shape, b.shape))
+        a, b = a[0], b[0]
+        a.setflags(write=False)
+        b.setflags(write=False)
+        object.__setattr__(self, "a", a)
+        object.__setattr__(self, "b", b)
+        object.__setattr__(self, "radius", r)
+        D = self.polygon.diameter
+        dist_ab = float(np.hypot(*(a - b)))
+        if dist_ab <= max(2.0 * r, 0.0) + self.polygon.length_tol("coincide"):
+            raise CoincidentRobotsError(
+                f"robots a {a.tolist()} and b {b.tolist()} coincide or overlap (distance {dist_ab:.6g}, radius {r:.6g})",
+                robots=("a", "b"),
+                distance=dist_ab,
+            )
+        tol = self.polygon.tol.contact * D
+        sd = self.polygon.signed_distance(np.array([a, b]))
+        for name, p, s in (("a", a, sd[0]), ("b", b, sd[1])):
+            if s < -tol:
+                raise RobotInsidePolygonError(
+                    f"robot {name} at {p.tolist()} is inside the polygon (depth {-s:.6g})", robot=name, depth=float(-s)
+                )
+            gap = float(s - r)
+            if abs(gap) > tol:
+                raise NotInContactError(
+                    f"robot {name} at {p.tolist()} does not touch the polygon: distance {float(s):.6g} "
+                    f"from P, expected {r:.6g} (gap {gap:.3g}, tolerance {tol:.3g})",
+                    robot=name,
+                    gap=gap,
+                    tolerance=tol,
+                )
+        object.__setattr__(self, "grown", self.polygon.offset(r))
+
+    # ----------------------------------------------------------------- cached geometry
+    @cached_property
+    def _geo(self) -> "_Geometry":
+        return _Geometry.build(self)
+
+    @cached_property
+    def critical(self) -> CriticalOrientations:
+        """The critical orientations (cached); see :func:`critical_orientations`."""
+        g = self._geo
+        sweeps = []
+        for d in (1, -1):
+            sweeps.append(
+                sweep_critical_orientations(g.V, g.a, g.b, d, g.sigma[d], g.D, self.polygon.tol)
+            )
+        return CriticalOrientations(sweeps[0], sweeps[1], (g.feat_a, g.feat_b))
+
+
+@dataclass(frozen=True, eq=False)
+class _Geometry:
+    """Derived arrays of a problem (grown polygon G, robots projected onto ∂G, pocket data)."""
+
+    V: FloatArray  # (n,2) vertices of G
+    E: FloatArray  # (n,2) edge vectors
+    N: FloatArray  # (n,2) unit outward normals
+    off: FloatArray  # (n,) support offsets n_k · v_k
+    widths: FloatArray  # (n,) width of G across n_k
+    a: FloatArray
+    b: FloatArray
+    D: float
+    sigma: dict  # direction -> escape angle or None
+    feat_a: ContactFeature
+    feat_b: ContactFeature
+    pocket: bool
+    f_star: FloatArray
+    s_star: FloatArray
+    band: float  # |signed distance to ∂G| below which a point counts as touching G
+    vtol: float
+    centroid: FloatArray  # reference point: centroid of the ORIGINAL polygon
+
+    @staticmethod
+    def build(pr: CaptureProblem) -> "_Geometry":
+        G = pr.grown
+        V = np.array(G.vertices, dtype=float)
+        E = np.roll(V, -1, axis=0) - V
+        N = np.array(G.outward_normals, dtype=float)
+        off = (N * V).sum(axis=1)
+        proj = V @ N.T  # (n vertices, n normals)
+        widths = proj.max(axis=0) - proj.min(axis=0)
+        D = float(G.diameter)
+        a = _project_to_boundary(V, E, pr.a)
+        b = _project_to_boundary(V, E, pr.b)
+        angle_tol = pr.polygon.tol.angle
+        sigma: dict = {}
+        for d in (1, -1):
+            s = float(first_exit_angles(N, widths, (b - a)[None, :], d, angle_tol)[0])
+            sigma[d] = None if (not math.isfinite(s) or abs(s) >= TWO_PI) else s
+        vtol = pr.polygon.tol.length(D, "coincide") * 10
+        fa = contact_feature(V, a, vtol)
+        fb = contact_feature(V, b, vtol)
+        pocket, fs, ss = _pocket_chord(V, N, fa, fb, vtol)
+        _, err = pr.polygon.offset_error(pr.radius)
+        band = err + pr.polygon.tol.contact * D
+        return _Geometry(V, E, N, off, widths, a, b, D, sigma, fa, fb, pocket, fs, ss, band, vtol,
+                         np.array(pr.polygon.centroid, dtype=float))
+
+    def contact_offset(self, sweep: CanonicalSweep, k: int, theta: FloatArray) -> FloatArray:
+        """(m, 2) body-frame point ``a'(θ)`` on interval ``k`` of ``sweep``."""
+        i = sweep.edges[k, 0]
+        A, B, C = sweep.coeffs[k]
+        s = A + B * np.cos(theta) + C * np.sin(theta)
+        return self.V[i] + s[:, None] * self.E[i]
+
+
+def _project_to_boundary(V: FloatArray, E: FloatArray, p: FloatArray) -> FloatArray:
+    t = np.clip(((p - V) * E).sum(axis=1) / (E * E).sum(axis=1), 0.0, 1.0)
+    q = V + t[:, None] * E
+    return q[int(np.argmin(np.hypot(*(q - p).T)))].copy()
+
+
+def _normal_arc(N: FloatArray, f: ContactFeature) -> tuple[float, float]:
+    """(start angle, CCW span) of the normal cone of ``G`` at a contact feature."""
+    nu = np.arctan2(N[:, 1], N[:, 0])
+    n = len(N)
+    if f.kind == "edge":
+        return float(nu[f.index]), 0.0
+    k = f.index
+    start = float(nu[(k - 1) % n])
+    return start, float((nu[k] - start) % TWO_PI)
+
+
+def _support(V: FloatArray, phi: float, tol: float, ccw_most: bool) -> FloatArray:
+    d = np.array([math.cos(phi), math.sin(phi)])
+    h = V @ d
+    k = int(np.argmax(h))
+    n = len(V)
+    step = 1 if ccw_most else -1
+    for _ in range(n):
+        nxt = (k + step) % n
+        if h[nxt] >= h[k] - tol:
+            k = nxt
+        else:
+            break
+    return V[k].copy()
+
+
+def _pocket_chord(
+    V: FloatArray, N: FloatArray, fa: ContactFeature, fb: ContactFeature, tol: float
+) -> tuple[bool, FloatArray, FloatArray]:
+    """Whether the contacts admit a pocket at θ = 0, and the chord ``F* S*`` bounding X0.
+
+    The normal cones ``N_a``, ``N_b`` must lie in an open half-circle and not
+    overlap; otherwise the translational free cone of the two contacts is a
+    half-plane or a line and a single ``c`` cannot close it. Labelling ``F`` the
+    contact whose cone comes first counter-clockwise, ``∂P*`` meets ``∂A*`` /
+    ``∂B*`` on the arcs with normals in ``−N_F``, ``−N_S``; X0 lies to the right of
+    the chord from the CCW end of the first arc (``F*``) to the CW end of the
+    second (``S*``).
+    """
+    sa, wa = _normal_arc(N, fa)
+    sb, wb = _normal_arc(N, fb)
+    ang_tol = 1e-9
+    span_a = max(wa, ((sb - sa) % TWO_PI) + wb)
+    span_b = max(wb, ((sa - sb) % TWO_PI) + wa)
+    if span_a <= span_b:
+        (sf, wf), (ss_, ws) = (sa, wa), (sb, wb)
+        span = span_a
+    else:
+        (sf, wf), (ss_, ws) = (sb, wb), (sa, wa)
+        span = span_b
+    zero = np.zeros(2)
+    if span >= math.pi - ang_tol or span <= ang_tol:
+        return False, zero, zero
+    if ((ss_ - sf) % TWO_PI) <= wf + ang_tol:  # cones overlap
+        return False, zero, zero
+    f_end = sf + wf
+    fstar = _support(V, f_end + math.pi, tol, ccw_most=True)
+    sstar = _support(V, ss_ + math.pi, tol, ccw_most=False)
+    if float(np.hypot(*(fstar - sstar))) <= tol:
+        return False, zero, zero
+    return True, fstar, sstar
+
+
+# ----------------------------------------------------------------------- classification
+@dataclass(frozen=True, eq=False)
+class Classification:
+    """Per-point outcome of :func:`classify`.
+
+    Attributes
+    ----------
+    points : (m, 2) float
+    code : (m,) int8
+        :class:`PointCode`.
+    captured : (m,) bool
+        ``X = X0 ∩ X+ ∩ X−``.
+    ccw, cw : (m,) int8
+        :class:`Motion` of the counter-clockwise / clockwise canonical motion;
+        −1 where ``code != CANONICAL``.
+    ccw_angle, cw_angle : (m,) float
+        Orientation (radians) where each motion ends: ``> 0`` (``2π`` for a full
+        turn) and ``< 0`` (``−2π``); NaN where ``code != CANONICAL``.
+    translation : (m,) int8
+        :class:`Translation` for TRANSLATION points; −1 otherwise.
+    """
+
+    points: FloatArray
+    code: NDArray[np.int8]
+    captured: NDArray[np.bool_]
+    ccw: NDArray[np.int8]
+    cw: NDArray[np.int8]
+    ccw_angle: FloatArray
+    cw_angle: FloatArray
+    translation: NDArray[np.int8]
+
+    def __len__(self) -> int:
+        return int(len(self.code))
+
+    def explain(self, i: int = 0) -> str:
+        """One sentence describing the outcome for point ``i``."""
+        c = self.points[i]
+        where = f"c = ({c[0]:.4g}, {c[1]:.4g})"
+        code = PointCode(int(self.code[i]))
+        if code == PointCode.INVALID:
+            return f"{where} is invalid: it overlaps the polygon or a robot at θ = 0"
+        if code == PointCode.TRANSLATION:
+            t = Translation(int(self.translation[i]))
+            how = {
+                Translation.ESCAPE_AC: "through ac (A₀ ∩ C₀ = ∅: c is outside A*₀)",
+                Translation.ESCAPE_BC: "through bc (B₀ ∩ C₀ = ∅: c is outside B*₀)",
+                Translation.CLEAR: "along the contact edges (c is not in the pocket component X⁰)",
+            }[t]
+            return f"{where} is not captured: the polygon escapes by pure translation at θ = 0 {how}"
+
+        def part(word: str, m: int, ang: float) -> str:
+            mo = Motion(m)
+            if mo == Motion.FULL_TURN:
+                return f"{word} turns fully (θ reaches {ang:+.4g} rad without escape)"
+            if mo == Motion.BLOCKED:
+                return f"{word} blocked by c at θ = {ang:.4g} rad"
+            through = {Motion.ESCAPE_AB: "ab", Motion.ESCAPE_AC: "ac", Motion.ESCAPE_BC: "bc"}[mo]
+            return f"escapes {word} through {through} at θ = {ang:.4g} rad"
+
+        verdict = "captured" if self.captured[i] else "not captured"
+        return (
+            f"{where} is {verdict}: "
+            f"{part('counter-clockwise', int(self.ccw[i]), float(self.ccw_angle[i]))}; "
+            f"{part('clockwise', int(self.cw[i]), float(self.cw_angle[i]))}"
+        )
+
+
+def critical_orientations(problem: CaptureProblem) -> CriticalOrientations:
+    """Critical orientations of both canonical motions and the escape angles (Lemma 5).
+
+    Returns
+    -------
+    CriticalOrientations
+        ``ccw`` / ``cw`` sweeps (event angles, contact edges per interval, the
+        vertex passed at each event, escape angle σ or None) and the initial
+        contact features. O(p) per direction after O(n) set-up.
+
+    Examples
+    --------
+    >>> from analytic import Polygon
+    >>> P = Polygon.regular(9)
+    >>> pr = CaptureProblem(P, P.vertices[0] * 0.5 + P.vertices[1] * 0.5, P.vertices[4] * 0.5 + P.vertices[5] * 0.5)
+    >>> co = critical_orientations(pr)
+    >>> co.ccw.escape_angle is None
+    True
+    """
+    return problem.critical
+
+
+def _invalid_mask(problem: CaptureProblem, pts: FloatArray) -> NDArray[np.bool_]:
+    """c overlaps P (disc of radius r) or robot a / b (distance < 2r; coincident when r = 0)."""
+    P = problem.polygon
+    r = problem.radius
+    tol = P.length_tol("contact")
+    V = P.vertices
+    E = P.edge_vectors
+    Nn = P.outward_normals
+    g = pts @ Nn.T - (Nn * V).sum(axis=1)[None, :]
+    inside = g.max(axis=1)
+    dist = np.full(len(pts), np.inf)
+    ee = (E * E).sum(axis=1)
+    for k in range(P.n):
+        t = np.clip(((pts - V[k]) @ E[k]) / ee[k], 0.0, 1.0)
+        q = V[k] + t[:, None] * E[k]
+        dist = np.minimum(dist, np.hypot(pts[:, 0] - q[:, 0], pts[:, 1] - q[:, 1]))
+    sd = np.where(inside < 0, -dist, dist)
+    bad = sd < r - tol
+    ctol = P.length_tol("coincide")
+    for rb in (problem.a, problem.b):
+        bad |= np.hypot(pts[:, 0] - rb[0], pts[:, 1] - rb[1]) < max(2 * r - tol, ctol)
+    return bad
+
+
+def classify(problem: CaptureProblem, points: ArrayLike) -> Classification:
+    """Classify third-robot positions ``c`` (Lemmas 3 and 4).
+
+    Parameters
+    ----------
+    problem : CaptureProblem
+    points : (m, 2) or (2,) float
+        Candidate positions of ``c`` (world coordinates).
+
+    Returns
+    -------
+    Classification
+        Arrays of length ``m``.
+
+    Notes
+    -----
+    Vectorised over points: O(m · n) for X0 and the ``ac`` / ``bc`` escapes, and,
+    per interval between critical orientations, closed-form entry angles of ``c``
+    into ``P*_θ`` for the (point, edge) pairs whose swept bounding box contains the
+    point and whose motion has not ended yet.
+    """
+    pts = as_points(points, "points")
+    g = problem._geo
+    m = len(pts)
+    code = np.full(m, PointCode.TRANSLATION, dtype=np.int8)
+    ccw = np.full(m, -1, dtype=np.int8)
+    cw = np.full(m, -1, dtype=np.int8)
+    ccw_angle = np.full(m, np.nan)
+    cw_angle = np.full(m, np.nan)
+    translation = np.full(m, -1, dtype=np.int8)
+    invalid = _invalid_mask(problem, pts)
+    wa = pts - g.a
+    wb = pts - g.b
+    slack = g.vtol
+    in_a = (np.abs(wa @ g.N.T) <= g.widths[None, :] + slack).all(axis=1)
+    in_b = (np.abs(wb @ g.N.T) <= g.widths[None, :] + slack).all(axis=1)
+    if g.pocket:
+        ds = g.s_star - g.f_star
+        side = (ds[0] * (pts[:, 1] - g.f_star[1]) - ds[1] * (pts[:, 0] - g.f_star[0])) < 0
+    else:
+        side = np.zeros(m, dtype=bool)
+    canon = ~invalid & in_a & in_b & side
+    code[invalid] = PointCode.INVALID
+    code[canon] = PointCode.CANONICAL
+    tr = ~invalid & ~canon
+    translation[tr & ~in_a] = Translation.ESCAPE_AC
+    translation[tr & in_a & ~in_b] = Translation.ESCAPE_BC
+    translation[tr & in_a & in_b] = Translation.CLEAR
+    idx = np.flatnonzero(canon)
+    if len(idx):
+        co = problem.critical
+        for d, out_m, out_a in ((1, ccw, ccw_angle), (-1, cw, cw_angle)):
+            motion, angle = _canonical(problem, co.sweep(d), pts[idx], wa[idx], wb[idx])
+            out_m[idx] = motion
+            out_a[idx] = angle
+    ok = np.isin(ccw, (Motion.BLOCKED, Motion.FULL_TURN)) & np.isin(cw, (Motion.BLOCKED, Motion.FULL_TURN))
+    captured = canon & ok
+    return Classification(pts, code, captured, ccw, cw, ccw_angle, cw_angle, translation)
+
+
+def _canonical(
+    problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, wa: FloatArray, wb: FloatArray
+) -> tuple[NDArray[np.int8], FloatArray]:
+    """Outcome and signed end angle of the canonical motion in ``sweep.direction`` for X0 points."""
+    g = problem._geo
+    d = sweep.direction
+    atol = problem.polygon.tol.angle
+    t_a = np.abs(first_exit_angles(g.N, g.widths, wa, d, atol))
+    t_b = np.abs(first_exit_angles(g.N, g.widths, wb, d, atol))
+    sig = abs(sweep.escape_angle) if sweep.escape_angle is not None else np.inf
+    t_esc = np.minimum(np.minimum(t_a, t_b), sig)
+    horizon = np.minimum(t_esc, TWO_PI)
+    t_blk = _first_block(problem, sweep, pts, horizon)
+    m = len(pts)
+    motion = np.full(m, Motion.FULL_TURN, dtype=np.int8)
+    angle = np.full(m, TWO_PI)
+    # escapes (ab has precedence over ac over bc at equal angles; all tie-breaks are measure zero)
+    for val, mo in ((t_b, Motion.ESCAPE_BC), (t_a, Motion.ESCAPE_AC), (np.full(m, sig), Motion.ESCAPE_AB)):
+        hit = (val <= angle) & (val <= TWO_PI)
+        motion[hit] = mo
+        angle[hit] = val[hit]
+    blk = t_blk < angle
+    motion[blk] = Motion.BLOCKED
+    angle[blk] = t_blk[blk]
+    return motion, d * angle
+
+
+def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, horizon: FloatArray) -> FloatArray:
+    """|θ| of the first contact of ``c`` with ``P*_θ`` along the sweep (inf if none before ``horizon``)."""
+    g = problem._geo
+    d = sweep.direction
+    V, E, N, off = g.V, g.E, g.N, g.off
+    n = len(V)
+    m = len(pts)
+    found = np.full(m, np.inf)
+    w = pts - g.a
+    wp = np.c_[w[:, 1], -w[:, 0]]  # R(−θ) w = cos θ w + sin θ wp
+    nw = w @ N.T  # (m, n)
+    nwp = wp @ N.T
+    ee = (E * E).sum(axis=1)
+    atol = problem.polygon.tol.angle
+    # Points touching or (within the offset band) inside G at θ = 0: blocked at once iff moving inward.
+    g0 = (pts @ N.T - off[None, :]).max(axis=1)
+    near = np.flatnonzero(g0 <= g.band)
+    if len(near):
+        h = 1e-7
+        A, B, C = sweep.coeffs[0]
+        i0 = sweep.edges[0, 0]
+        th = d * h
+        ap = V[i0] + (A + B * math.cos(th) + C * math.sin(th)) * E[i0]
+        cb = math.cos(th) * w[near] + math.sin(th) * wp[near] + ap
+        gh = (cb @ N.T - off[None, :]).max(axis=1)
+        ap0 = V[i0] + (A + B + 0.0) * E[i0]
+        cb0 = w[near] + ap0
+        g00 = (cb0 @ N.T - off[None, :]).max(axis=1)
+        inward = gh < g00
+        found[near[inward]] = 0.0
+    breaks = np.abs(sweep.breaks)
+    Dg = g.D
+    for k in range(len(sweep.edges)):
+        t0, t1 = float(breaks[k]), float(breaks[k + 1])
+        if t1 < t0:
+            continue
+        act = np.flatnonzero((found == np.inf) & (horizon >= t0))
+        if len(act) == 0:
+            break
+        i = int(sweep.edges[k, 0])
+        A, B, C = sweep.coeffs[k]
+        # world-frame bounding boxes of each edge of P*_θ swept over the interval
+        ns = max(3, int(math.ceil((t1 - t0) / 0.05)) + 1)
+        ths = d * np.linspace(t0, t1, ns)
+        s = A + B * np.cos(ths) + C * np.sin(ths)
+        ap = V[i][None, :] + s[:, None] * E[i][None, :]  # (ns, 2)
+        cth, sth = np.cos(ths), np.sin(ths)
+        rel = V[None, :, :] - ap[:, None, :]  # (ns, n, 2)
+        X = np.stack([cth[:, None] * rel[..., 0] - sth[:, None] * rel[..., 1],
+                      sth[:, None] * rel[..., 0] + cth[:, None] * rel[..., 1]], axis=-1) + g.a
+        Xn = np.roll(X, -1, axis=1)
+        lo = np.minimum(X.min(axis=0), Xn.min(axis=0))  # (n, 2)
+        hi = np.maximum(X.max(axis=0), Xn.max(axis=0))
+        lip = Dg + math.sqrt(ee[i]) * math.hypot(B, C)
+        margin = lip * (t1 - t0) / (ns - 1) / 2 + g.band + Dg * 1e-9
+        lo -= margin
+        hi += margin
+        P_ = pts[act]
+        inbox = ((P_[:, None, 0] >= lo[None, :, 0]) & (P_[:, None, 0] <= hi[None, :, 0])
+                 & (P_[:, None, 1] >= lo[None, :, 1]) & (P_[:, None, 1] <= hi[None, :, 1]))
+        pi, ek = np.nonzero(inbox)
+        if len(pi) == 0:
+            continue
+        pg = act[pi]
+        ne = N[ek] @ E[i]
+        alpha = N[ek] @ V[i] + A * ne - off[ek]
+        beta = B * ne + nw[pg, ek]
+        gamma = C * ne + nwp[pg, ek]
+        r1, r2 = trig_roots(alpha, beta, gamma)
+        best = np.full(len(pg), np.inf)
+        for r in (r1, r2):
+            if d > 0:
+                th = t0 + np.mod(r - t0, TWO_PI)
+                th = np.where(th > t0 + TWO_PI - atol, t0, th)
+                okr = th <= t1 + atol
+            else:
+                th = -t0 - np.mod(-t0 - r, TWO_PI)
+                th = np.where(th < -t0 - TWO_PI + atol, -t0, th)
+                okr = th >= -t1 - atol
+            c_, s_ = np.cos(th), np.sin(th)
+            sv = A + B * c_ + C * s_
+            cbx = V[i, 0] + sv * E[i, 0] + c_ * w[pg, 0] + s_ * wp[pg, 0]
+            cby = V[i, 1] + sv * E[i, 1] + c_ * w[pg, 1] + s_ * wp[pg, 1]
+            tau = ((cbx - V[ek, 0]) * E[ek, 0] + (cby - V[ek, 1]) * E[ek, 1]) / ee[ek]
+            ttol = g.vtol / np.sqrt(ee[ek])
+            on = (tau >= -ttol) & (tau <= 1 + ttol)
+            dg = -beta * s_ + gamma * c_
+            entering = dg * d <= 1e-12 * (np.abs(beta) + np.abs(gamma))
+            good = okr & on & entering & ~np.isnan(r)
+            best = np.where(good, np.minimum(best, np.abs(th)), best)
+        np.minimum.at(found, pg, best)
+    return found
