@@ -24,6 +24,9 @@ __all__ += [
     "CanonicalSweep", "ContactFeature", "CriticalOrientations",
     "EscapeCertificate", "NoEscapePathError", "contact_pose", "escape_motion", "orientation_bounds",
 ]
+from .region import CaptureRegion, Surface, capture_region, translation_region
+
+__all__ += ["CaptureRegion", "Surface", "capture_region", "translation_region"]
 
 # --- van der Stappen et al.: immobilizing grasps (immobility.py, grasps.py) -------------
 
