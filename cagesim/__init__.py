@@ -24,5 +24,8 @@ from .world import PhysicsSettings, World, build_world  # noqa: E402
 __all__ += ["PhysicsSettings", "World", "build_world", "Shaker", "RandomWrenchShaker", "Outcome", "TrialResult", "run_trial"]
 
 # --- MCAP logs and review (log.py, review.py) ----------------------------------------------
+from .log import LogData, LogError, LogWriter, NotMcapError, read_log  # noqa: E402
+
+__all__ += ["LogWriter", "read_log", "LogData", "LogError", "NotMcapError"]
 
 # --- validation campaigns (validate.py, backends.py) ---------------------------------------

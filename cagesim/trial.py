@@ -7,8 +7,14 @@ preceded by the shaker's wrench, then checks, in this order:
 2. no point of the polygon moved farther in the step than ``substeps ·
    penetration_bound`` (else ``invalid``: a contact could have been skipped —
    this is how an absurd time step is caught even when it tunnels cleanly);
-3. the measured penetration of every robot disc (:meth:`World.penetration`)
-   stays within ``penetration_bound`` (else ``invalid``);
+3. the penetration of every robot disc, measured at the end of the step
+   (:meth:`World.penetration`), plus the most it can have been larger in between
+   (``slack = dt/2 · (max_speed + max_angular_speed · R)``: no point moves farther
+   than that in half a step under the speed caps, and penetration depth changes
+   no faster than the points move) stays within ``penetration_bound`` (else
+   ``invalid``) — so the bound holds at every instant, not only at the samples
+   (the neglected excess speed a shaker can build up within one step is
+   ``a·dt``, about 2 % of the cap with the default shaker);
 4. the speed caps (velocity rescaled, angular velocity clamped);
 5. the escape test (:meth:`World.escaped`: a separating line between the hulls).
 
@@ -195,6 +201,8 @@ def run_trial(
     vmax, wmax = float(s.max_speed), float(s.max_angular_speed)
     vmax2 = vmax * vmax
     pen_bound = float(s.penetration_bound)
+    slack = 0.5 * dt * (vmax + wmax * R)
+    pen_limit = pen_bound - slack
     move_bound = substeps * pen_bound
     mass, moment = float(s.mass), float(s.moment)
     wrench_of = shaker.wrench
@@ -214,7 +222,13 @@ def run_trial(
 
     def penetration_now() -> float:
         best = -math.inf
-        if fast:
+        if fast and len(shape_ptrs) == 1:
+            s0 = shape_ptrs[0]
+            for p in robots:
+                d = r - query(s0, p, qinfo)
+                if d > best:
+                    best = d
+        elif fast:
             for p in robots:
                 d = min([query(sp_, p, qinfo) for sp_ in shape_ptrs])
                 if r - d > best:
@@ -277,9 +291,12 @@ def run_trial(
         pen = penetration_now()
         if pen > max_pen:
             max_pen = pen
-            if pen > pen_bound:
+            if pen > pen_limit:
                 outcome = Outcome.INVALID
-                reason = f"penetration {pen:.3g} > bound {pen_bound:.3g} at t={t:.6g}"
+                reason = (
+                    f"penetration {pen:.3g} (+ {slack:.3g} possible between samples) > bound {pen_bound:.3g} "
+                    f"at t={t:.6g}"
+                )
                 break
         px, py, pa = x, y, a
         sp2 = vx * vx + vy * vy

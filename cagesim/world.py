@@ -112,8 +112,10 @@ class PhysicsSettings:
         Moment of inertia about the centroid of the uniform polygon of that mass, computed
         exactly for the (possibly non-convex) polygon (:func:`polar_moment`).
     penetration_bound : float
-        ``PENETRATION_FRACTION · r`` (0.1 r): a trial whose measured penetration ever
-        exceeds it is ``invalid``.
+        ``PENETRATION_FRACTION · r`` (0.1 r): a trial whose penetration may ever have
+        exceeded it is ``invalid`` (measured every step, plus the most it can change in
+        half a step, ``dt/2 · (max_speed + max_angular_speed · R)`` = 0.04 r by default;
+        see :mod:`cagesim.trial`).
     immobile_bound : float
         ``IMMOBILE_FRACTION · r`` (0.25 r): a trial in which no point of the polygon moved
         farther (bound: ``max |Δcentroid| + 2 R sin(max |θ| / 2)``) is ``immobile``. Larger

@@ -1,0 +1,720 @@
+"""MCAP run logs: one file per run, Foxglove topics for viewing, JSON topics for the project.
+
+Layout of a log (``LogWriter`` writes it, :func:`read_log` reads it back)::
+
+    attachments   scenario.toml (the scenario's TOML text), settings.json (PhysicsSettings),
+                  prediction.json (the analytic prediction, if any)
+    metadata      "cagesim": version, scenario name and path, log_every, format version
+                  plus any ``metadata=`` / :meth:`LogWriter.add_metadata` records
+    /cagesim/scene    foxglove.SceneUpdate (protobuf) at every trial start: entity "polygon"
+                      drawn in frame "object", entity "robots" (discs) in frame "world"
+    /cagesim/tf       foxglove.FrameTransform (protobuf) world → object, every logged step
+    /cagesim/trial    JSON {"event": "start", trial, seed, t0, robots, radius, shaker, ...info}
+                      and {"event": "end", trial, result: TrialResult.to_dict()}
+    /cagesim/wrench   JSON {trial, t, fx, fy, torque}: the wrench applied during the step
+    /cagesim/metrics  JSON {trial, t, x, y, theta, penetration, kinetic_energy}
+    other topics      JSON written with :meth:`LogWriter.write_json` (validation samples, reports)
+
+Encoding choice: Foxglove's own schemas are protobuf (the official
+``foxglove-schemas-protobuf`` classes, schemas registered as FileDescriptorSets the
+way ``mcap-protobuf-support`` does), so Foxglove renders the scene with no setup.
+The project's topics are JSON with a JSON Schema (``message_encoding="json"``):
+self-describing, readable with any MCAP tool, plottable in Foxglove, and they can
+evolve without regenerating code. Floats are written with ``repr`` (exact round trip).
+
+Timeline: message times (``log_time`` and the Foxglove timestamps) are the trial's
+simulation time plus the trial's start offset ``t0``; trials follow one another,
+each starting ``TRIAL_GAP`` time units after the previous one ended. One time unit
+is one second on the Foxglove timeline.
+
+Durability: chunks are small (``chunk_size``, 64 KiB by default) and zstd-compressed;
+the chunk in progress is closed at the end of every trial, and :meth:`LogWriter.finish`
+runs on every exit path of the ``with`` block (exceptions and Ctrl-C too). A process
+killed mid-run loses only the chunk in progress; :func:`read_log` reads such a file
+up to its last complete record and reports what was lost.
+
+Determinism: nothing depends on the wall clock — wall time is not logged unless
+``timing=True`` — so the same run gives a byte-identical file.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.records import (
+    Attachment,
+    Channel,
+    Chunk,
+    DataEnd,
+    Footer,
+    Header,
+    Message,
+    Metadata,
+    Schema,
+)
+from mcap.stream_reader import breakup_chunk
+from mcap.writer import CompressionType, Writer
+from mcap_protobuf.schema import build_file_descriptor_set
+
+from .console import to_jsonable
+from .scene import frame_transform, scene_update
+from .trial import TrialResult
+
+__all__ = [
+    "LogWriter",
+    "read_log",
+    "LogData",
+    "RunInfo",
+    "TrialLog",
+    "JsonMessage",
+    "LogError",
+    "NotMcapError",
+    "TOPICS",
+    "TRIAL_GAP",
+]
+
+#: Format version written in the "cagesim" metadata record.
+FORMAT_VERSION = "1"
+#: Time units between the end of one trial and the start of the next on the timeline.
+TRIAL_GAP = 1.0
+MAGIC = b"\x89MCAP0\r\n"
+
+TOPICS = {
+    "scene": "/cagesim/scene",
+    "tf": "/cagesim/tf",
+    "trial": "/cagesim/trial",
+    "wrench": "/cagesim/wrench",
+    "metrics": "/cagesim/metrics",
+}
+
+_NUM = {"type": "number"}
+_SCHEMAS: dict[str, dict[str, Any]] = {
+    TOPICS["trial"]: {
+        "title": "cagesim.Trial",
+        "description": "Trial start (seed, robots, prediction) and end (outcome and metrics) records",
+        "type": "object",
+        "properties": {"event": {"type": "string", "enum": ["start", "end"]}, "trial": {"type": "integer"}},
+        "required": ["event", "trial"],
+    },
+    TOPICS["wrench"]: {
+        "title": "cagesim.Wrench",
+        "description": "Wrench applied at the centroid during the step, world frame",
+        "type": "object",
+        "properties": {"trial": {"type": "integer"}, "t": _NUM, "fx": _NUM, "fy": _NUM, "torque": _NUM},
+    },
+    TOPICS["metrics"]: {
+        "title": "cagesim.Metrics",
+        "description": "Pose, deepest penetration and kinetic energy at the end of the step",
+        "type": "object",
+        "properties": {
+            "trial": {"type": "integer"},
+            "t": _NUM,
+            "x": _NUM,
+            "y": _NUM,
+            "theta": _NUM,
+            "penetration": _NUM,
+            "kinetic_energy": _NUM,
+        },
+    },
+}
+
+
+class LogError(ValueError):
+    """A log cannot be read (the message says why)."""
+
+
+class NotMcapError(LogError):
+    """The input is not an MCAP file (bad magic)."""
+
+
+def _num(v: float) -> str:
+    """A float as exact JSON (``repr``), ``null`` when not finite."""
+    return repr(float(v)) if math.isfinite(v) else "null"
+
+
+class LogWriter:
+    """Write one run to an MCAP file.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output file (parent folders are created).
+    scenario : cagesim.Scenario, optional
+        Its TOML text is attached (``scenario.toml``); name and path go to metadata.
+    settings : PhysicsSettings or mapping, optional
+        Attached as ``settings.json``.
+    prediction : JSON-ready object, optional
+        The analytic prediction of the run, attached as ``prediction.json``.
+    metadata : mapping of str to str, optional
+        Extra key/values in the "cagesim" metadata record.
+    chunk_size : int
+        Uncompressed bytes per chunk (default 64 KiB; the mcap default of 1 MiB would
+        keep up to a megabyte in memory only).
+    timing : bool
+        Also log each trial's wall time in its end record (makes files non-reproducible).
+    log_every : int
+        Recorded in the metadata (the decimation the caller uses in :func:`run_trial`).
+
+    Use as a context manager; :meth:`finish` also runs when the block raises or is
+    interrupted. Methods :meth:`begin_trial`, :meth:`step`, :meth:`end_trial` are what
+    :func:`cagesim.trial.run_trial` calls; :meth:`write_json`, :meth:`add_attachment`
+    and :meth:`add_metadata` serve other writers (validation campaigns).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        scenario: Any = None,
+        settings: Any = None,
+        prediction: Any = None,
+        metadata: Mapping[str, str] | None = None,
+        chunk_size: int = 64 * 1024,
+        timing: bool = False,
+        log_every: int | None = None,
+    ) -> None:
+        from . import __version__
+
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.path, "wb")
+        self._finished = False
+        self.timing = bool(timing)
+        try:
+            self._w = Writer(
+                self._file, chunk_size=int(chunk_size), compression=CompressionType.ZSTD, enable_data_crcs=True
+            )
+            self._w.start(profile="", library=f"cagesim {__version__}")
+            self._channels: dict[str, int] = {}
+            self._json_schema_ids: dict[str, int] = {}
+            scene_schema = self._protobuf_schema(SceneUpdate)
+            tf_schema = self._protobuf_schema(FrameTransform)
+            self._scene = self._w.register_channel(TOPICS["scene"], "protobuf", scene_schema)
+            self._tf = self._w.register_channel(TOPICS["tf"], "protobuf", tf_schema)
+            for key in ("trial", "wrench", "metrics"):
+                self._json_channel(TOPICS[key])
+            self._trial_ch = self._channels[TOPICS["trial"]]
+            self._wrench_ch = self._channels[TOPICS["wrench"]]
+            self._metrics_ch = self._channels[TOPICS["metrics"]]
+            meta = {"version": str(__version__), "format": FORMAT_VERSION}
+            if log_every is not None:
+                meta["log_every"] = str(int(log_every))
+            if scenario is not None:
+                meta["scenario"] = str(getattr(scenario, "name", ""))
+                if getattr(scenario, "path", None):
+                    meta["scenario_path"] = str(scenario.path)
+                if getattr(scenario, "source", ""):
+                    self.add_attachment("scenario.toml", scenario.source, "application/toml")
+            meta.update({str(k): str(v) for k, v in (metadata or {}).items()})
+            self.add_metadata("cagesim", meta)
+            if settings is not None:
+                data = settings.to_dict() if hasattr(settings, "to_dict") else dict(settings)
+                self.add_attachment("settings.json", json.dumps(to_jsonable(data), indent=1), "application/json")
+            if prediction is not None:
+                self.add_attachment("prediction.json", json.dumps(to_jsonable(prediction), indent=1), "application/json")
+            self._w.flush()  # schemas and channels in the first chunk, on disk now
+        except BaseException:
+            self._file.close()
+            raise
+        self._next_t0_ns = 0
+        self._t0_ns = 0
+        self._trial: int | None = None
+        self._trial_seq = 0
+
+    # ------------------------------------------------------------ registration
+    def _protobuf_schema(self, cls: Any) -> int:
+        fds = build_file_descriptor_set(cls)
+        return self._w.register_schema(cls.DESCRIPTOR.full_name, "protobuf", fds.SerializeToString())
+
+    def _json_channel(self, topic: str, schema: Mapping[str, Any] | None = None) -> int:
+        if topic not in self._channels:
+            spec = dict(schema) if schema is not None else _SCHEMAS.get(topic, {"type": "object"})
+            name = str(spec.get("title", topic.strip("/").replace("/", ".")))
+            sid = self._w.register_schema(name, "jsonschema", json.dumps(spec, sort_keys=True).encode())
+            self._channels[topic] = self._w.register_channel(topic, "json", sid)
+        return self._channels[topic]
+
+    # --------------------------------------------------------------- generic
+    def write_json(self, topic: str, obj: Any, log_time_ns: int, *, schema: Mapping[str, Any] | None = None) -> None:
+        """Write one JSON message on ``topic`` at ``log_time_ns`` (registered on first use).
+
+        ``obj`` goes through :func:`cagesim.console.to_jsonable` (numpy, enums, dataclasses,
+        NaN → null). ``schema`` (a JSON Schema) is used when the topic is new.
+        """
+        ch = self._json_channel(topic, schema)
+        data = json.dumps(to_jsonable(obj), separators=(",", ":"), allow_nan=False).encode()
+        self._w.add_message(ch, int(log_time_ns), data, int(log_time_ns))
+
+    def add_attachment(self, name: str, data: bytes | str, media_type: str = "application/octet-stream") -> None:
+        """Attach a file (written immediately, outside chunks)."""
+        raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
+        self._w.add_attachment(0, 0, name, media_type, raw)
+
+    def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
+        """Add a metadata record (string keys and values)."""
+        self._w.add_metadata(name, {str(k): str(v) for k, v in data.items()})
+
+    def flush(self) -> None:
+        """Close the chunk in progress and flush the file to the OS."""
+        self._w.flush()
+
+    @property
+    def next_start_ns(self) -> int:
+        """Timeline time (ns) at which the next trial will start."""
+        return self._next_t0_ns
+
+    # --------------------------------------------------------------- trials
+    def begin_trial(
+        self, trial_id: int, seed: int, world: Any, shaker: Any = None, info: Mapping[str, Any] | None = None
+    ) -> None:
+        """Start record and scene (robots, polygon) of a trial at the next free timeline slot."""
+        from analytic.decompose import triangulate
+
+        self._t0_ns = self._next_t0_ns
+        self._trial = int(trial_id)
+        P = world.polygon
+        local = P.vertices - P.centroid
+        strict = np.flatnonzero(P.turns != 0)
+        tris = [(int(strict[i]), int(strict[j]), int(strict[k])) for i, j, k in triangulate(P)]
+        labels = _robot_labels(len(world.robots), info)
+        update = scene_update(local, tris, world.robots, world.radius, self._t0_ns, labels)
+        self._w.add_message(self._scene, self._t0_ns, update.SerializeToString(), self._t0_ns)
+        record: dict[str, Any] = {
+            "event": "start",
+            "trial": int(trial_id),
+            "seed": int(seed),
+            "t0": self._t0_ns / 1e9,
+            "robots": np.asarray(world.robots).tolist(),
+            "radius": float(world.radius),
+            "initial_pose": list(world.pose()),
+        }
+        if shaker is not None and hasattr(shaker, "params"):
+            record["shaker"] = shaker.params()
+        for k, v in (info or {}).items():
+            record.setdefault(k, v)
+        self.write_json(TOPICS["trial"], record, self._t0_ns)
+
+    def step(
+        self,
+        t: float,
+        pose: tuple[float, float, float],
+        wrench: tuple[float, float, float],
+        penetration: float,
+        kinetic_energy: float,
+    ) -> None:
+        """Log one step: the transform world → object, the wrench and the metrics at time ``t``."""
+        ns = self._t0_ns + int(round(t * 1e9))
+        x, y, th = pose
+        w = self._w
+        w.add_message(self._tf, ns, frame_transform(ns, x, y, th).SerializeToString(), ns)
+        k = self._trial
+        ts = _num(t)
+        w.add_message(
+            self._wrench_ch,
+            ns,
+            f'{{"trial":{k},"t":{ts},"fx":{_num(wrench[0])},"fy":{_num(wrench[1])},"torque":{_num(wrench[2])}}}'.encode(),
+            ns,
+        )
+        w.add_message(
+            self._metrics_ch,
+            ns,
+            (
+                f'{{"trial":{k},"t":{ts},"x":{_num(x)},"y":{_num(y)},"theta":{_num(th)},'
+                f'"penetration":{_num(penetration)},"kinetic_energy":{_num(kinetic_energy)}}}'
+            ).encode(),
+            ns,
+        )
+
+    def end_trial(self, result: TrialResult) -> None:
+        """End record with the result; closes the chunk so the trial is on disk."""
+        ns = self._t0_ns + int(round(result.sim_time * 1e9))
+        record = {"event": "end", "trial": int(result.trial_id), "result": result.to_dict(wall_time=self.timing)}
+        self.write_json(TOPICS["trial"], record, ns)
+        self._next_t0_ns = ns + int(round(TRIAL_GAP * 1e9))
+        self._trial = None
+        self._w.flush()
+
+    # -------------------------------------------------------------- closing
+    def finish(self) -> None:
+        """Write the summary and close the file (idempotent)."""
+        if self._finished:
+            return
+        self._finished = True
+        try:
+            self._w.finish()
+        finally:
+            self._file.close()
+
+    def __enter__(self) -> "LogWriter":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.finish()
+
+
+def _robot_labels(k: int, info: Mapping[str, Any] | None) -> list[str]:
+    if info and isinstance(info.get("labels"), list):
+        return [str(s) for s in info["labels"]][:k]
+    return [str(i) for i in range(k)]
+
+
+# ======================================================================= reading
+@dataclass(frozen=True)
+class JsonMessage:
+    """One decoded JSON message: ``log_time`` (ns on the timeline) and ``data``."""
+
+    log_time: int
+    data: Any
+
+
+@dataclass(frozen=True)
+class TrialLog:
+    """One trial as logged.
+
+    Attributes
+    ----------
+    trial_id : int
+    seed : int or None
+    start : dict
+        The start record (robots, radius, t0, shaker, and any ``info`` fields: ``c``,
+        ``prediction``, ``labels``...).
+    result : TrialResult or None
+        None when the log ends before the trial's end record (crash, truncation).
+    poses : (m, 4) float
+        ``t, x, y, θ`` of the logged steps (t: trial simulation time).
+    wrenches : (m, 4) float
+        ``t, fx, fy, torque``.
+    metrics : (m, 3) float
+        ``t, penetration, kinetic_energy``.
+    """
+
+    trial_id: int
+    seed: int | None
+    start: dict[str, Any]
+    result: TrialResult | None
+    poses: np.ndarray
+    wrenches: np.ndarray
+    metrics: np.ndarray
+
+    @property
+    def complete(self) -> bool:
+        return self.result is not None
+
+    @property
+    def t0(self) -> float:
+        """Start of the trial on the log's timeline (time units)."""
+        return float(self.start.get("t0", 0.0))
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """What the run was: header, metadata and attachments.
+
+    Attributes
+    ----------
+    library, profile : str
+        From the MCAP header.
+    metadata : dict of str to dict of str
+    attachments : dict of str to bytes
+    scenario_toml : str or None
+    settings : dict or None
+    prediction : object or None
+    version : str or None
+        cagesim version that wrote the file.
+    """
+
+    library: str = ""
+    profile: str = ""
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    attachments: dict[str, bytes] = field(default_factory=dict)
+    scenario_toml: str | None = None
+    settings: dict[str, Any] | None = None
+    prediction: Any = None
+    version: str | None = None
+
+
+@dataclass(frozen=True)
+class LogData:
+    """Everything :func:`read_log` recovered from a file.
+
+    Attributes
+    ----------
+    path : str
+    run : RunInfo
+    trials : tuple of TrialLog
+        In file order.
+    topics : dict of str to list of JsonMessage
+        Every JSON topic except the per-step ``/cagesim/wrench`` and ``/cagesim/metrics``
+        (those are in ``trials``), e.g. ``/cagesim/trial`` and validation topics.
+    message_counts : dict of str to int
+        Messages read per topic (all encodings).
+    truncated : bool
+        The file does not end with a complete footer.
+    recovered_bytes : int
+        Bytes up to the end of the last complete, valid record.
+    total_bytes : int
+    lost : str or None
+        What was lost, in words (None for a complete file).
+    """
+
+    path: str
+    run: RunInfo
+    trials: tuple[TrialLog, ...]
+    topics: dict[str, list[JsonMessage]]
+    message_counts: dict[str, int]
+    truncated: bool
+    recovered_bytes: int
+    total_bytes: int
+    lost: str | None
+
+    @property
+    def runs(self) -> tuple[RunInfo, ...]:
+        """The runs in the file (one per file)."""
+        return (self.run,)
+
+    def trial(self, trial_id: int) -> TrialLog:
+        """The trial with this id (KeyError if absent)."""
+        for t in self.trials:
+            if t.trial_id == trial_id:
+                return t
+        raise KeyError(trial_id)
+
+
+def _records(data: bytes) -> tuple[list[tuple[int, int, int, bytes]], int, str | None]:
+    """Split the top-level records: ``[(opcode, start, end, body)]``, end of the last complete one, problem."""
+    out = []
+    pos = len(MAGIC)
+    n = len(data)
+    while True:
+        if pos + 9 > n:
+            return out, pos, None if pos == n else f"{n - pos} trailing bytes of an incomplete record header"
+        opcode, length = struct.unpack_from("<BQ", data, pos)
+        end = pos + 9 + length
+        if end > n:
+            return out, pos, f"record (opcode 0x{opcode:02x}) at offset {pos} needs {length} bytes, {n - pos - 9} present"
+        out.append((opcode, pos, end, data[pos + 9 : end]))
+        pos = end
+        if opcode == Opcode.FOOTER:
+            return out, pos, None
+
+
+def _parse(opcode: int, body: bytes) -> list[Any]:
+    s = ReadDataStream(io.BytesIO(body))
+    if opcode == Opcode.CHUNK:
+        return list(breakup_chunk(Chunk.read(s), validate_crc=True))
+    if opcode == Opcode.MESSAGE:
+        return [Message.read(s, len(body))]
+    for op, cls in (
+        (Opcode.HEADER, Header),
+        (Opcode.SCHEMA, Schema),
+        (Opcode.CHANNEL, Channel),
+        (Opcode.ATTACHMENT, Attachment),
+        (Opcode.METADATA, Metadata),
+        (Opcode.DATA_END, DataEnd),
+        (Opcode.FOOTER, Footer),
+    ):
+        if opcode == op:
+            return [cls.read(s)]
+    return []  # indexes, statistics, summary offsets: not needed to recover content
+
+
+def read_log(path: str | Path) -> LogData:
+    """Read a cagesim MCAP log, complete or cut short.
+
+    Records are read in file order; a record that is incomplete (truncation) or
+    invalid (CRC mismatch, undecodable) ends the read, and everything before it
+    is returned with ``truncated=True``, the bytes recovered and a description of
+    what was lost (bytes, the incomplete chunk, trials without an end record).
+
+    Raises
+    ------
+    FileNotFoundError
+    NotMcapError
+        The file does not start with the MCAP magic (a file shorter than the magic
+        that is a prefix of it counts as truncated, not as foreign).
+    """
+    p = Path(path)
+    data = p.read_bytes()
+    n = len(data)
+    if data[: len(MAGIC)] != MAGIC[: min(n, len(MAGIC))]:
+        raise NotMcapError(f"{p}: not an MCAP file (starts with {data[:8]!r})")
+    collected: list[Any] = []
+    recovered = min(n, len(MAGIC))
+    problem: str | None = None
+    complete = False
+    in_summary = False
+    if n >= len(MAGIC):
+        records, end, problem = _records(data)
+        for opcode, start, rec_end, body in records:
+            if opcode == Opcode.DATA_END:
+                in_summary = True
+            try:
+                items = _parse(opcode, body)
+            except Exception as exc:  # noqa: BLE001 - any decoding failure ends the read
+                problem = f"invalid record (opcode 0x{opcode:02x}) at offset {start}: {type(exc).__name__}: {exc}"
+                break
+            if not in_summary or opcode in (Opcode.DATA_END, Opcode.FOOTER):
+                collected.extend(items)
+            recovered = rec_end
+            if opcode == Opcode.FOOTER:
+                complete = data[rec_end:] == MAGIC
+                if not complete:
+                    problem = "footer not followed by the closing magic"
+                else:
+                    recovered = n
+        else:
+            if problem is None and not complete:
+                problem = "file ends before the footer"
+    else:
+        problem = "file ends inside the MCAP magic"
+    return _assemble(str(p), collected, n, recovered, problem, in_summary)
+
+
+def _assemble(
+    path: str, items: Sequence[Any], total: int, recovered: int, problem: str | None, data_complete: bool
+) -> LogData:
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    header: Header | None = None
+    metadata: dict[str, dict[str, str]] = {}
+    attachments: dict[str, bytes] = {}
+    topics: dict[str, list[JsonMessage]] = {}
+    counts: dict[str, int] = {}
+    starts: dict[int, dict[str, Any]] = {}
+    ends: dict[int, TrialResult] = {}
+    order: list[int] = []
+    steps: dict[int, dict[str, list[list[float]]]] = {}
+    undecodable = 0
+    for rec in items:
+        if isinstance(rec, Header):
+            header = rec
+        elif isinstance(rec, Schema):
+            schemas[rec.id] = rec
+        elif isinstance(rec, Channel):
+            channels[rec.id] = rec
+        elif isinstance(rec, Metadata):
+            metadata[rec.name] = dict(rec.metadata)
+        elif isinstance(rec, Attachment):
+            attachments[rec.name] = bytes(rec.data)
+        elif isinstance(rec, Message):
+            ch = channels.get(rec.channel_id)
+            if ch is None:
+                undecodable += 1
+                continue
+            counts[ch.topic] = counts.get(ch.topic, 0) + 1
+            if ch.message_encoding != "json":
+                continue
+            try:
+                obj = json.loads(rec.data)
+            except ValueError:
+                undecodable += 1
+                continue
+            if ch.topic in (TOPICS["wrench"], TOPICS["metrics"]) and isinstance(obj, dict):
+                k = obj.get("trial")
+                if not isinstance(k, int):
+                    continue
+                s = steps.setdefault(k, {"poses": [], "wrenches": [], "metrics": []})
+                f = _float
+                if ch.topic == TOPICS["wrench"]:
+                    s["wrenches"].append([f(obj.get("t")), f(obj.get("fx")), f(obj.get("fy")), f(obj.get("torque"))])
+                else:
+                    s["poses"].append([f(obj.get("t")), f(obj.get("x")), f(obj.get("y")), f(obj.get("theta"))])
+                    s["metrics"].append([f(obj.get("t")), f(obj.get("penetration")), f(obj.get("kinetic_energy"))])
+                continue
+            topics.setdefault(ch.topic, []).append(JsonMessage(rec.log_time, obj))
+            if ch.topic == TOPICS["trial"] and isinstance(obj, dict) and isinstance(obj.get("trial"), int):
+                k = obj["trial"]
+                if obj.get("event") == "start":
+                    if k not in starts:
+                        order.append(k)
+                    starts[k] = obj
+                elif obj.get("event") == "end" and isinstance(obj.get("result"), dict):
+                    try:
+                        ends[k] = TrialResult.from_dict(obj["result"])
+                    except (KeyError, TypeError, ValueError):
+                        undecodable += 1
+    trials = []
+    for k in order:
+        s = steps.get(k, {"poses": [], "wrenches": [], "metrics": []})
+        start = starts[k]
+        trials.append(
+            TrialLog(
+                trial_id=k,
+                seed=start.get("seed") if isinstance(start.get("seed"), int) else None,
+                start=start,
+                result=ends.get(k),
+                poses=np.array(s["poses"], dtype=float).reshape(-1, 4),
+                wrenches=np.array(s["wrenches"], dtype=float).reshape(-1, 4),
+                metrics=np.array(s["metrics"], dtype=float).reshape(-1, 3),
+            )
+        )
+    run = _run_info(header, metadata, attachments)
+    truncated = problem is not None
+    lost = None
+    if truncated:
+        parts = [f"{total - recovered} of {total} bytes after offset {recovered} unread ({problem})"]
+        if data_complete:
+            parts.append("the data section is complete (only the summary/index is missing)")
+        else:
+            parts.append("messages of the chunk in progress are lost")
+        open_trials = [t.trial_id for t in trials if not t.complete]
+        if open_trials:
+            parts.append(f"trial(s) {', '.join(map(str, open_trials))} have no end record")
+        if undecodable:
+            parts.append(f"{undecodable} message(s) could not be decoded")
+        lost = "; ".join(parts)
+    return LogData(
+        path=path,
+        run=run,
+        trials=tuple(trials),
+        topics=topics,
+        message_counts=counts,
+        truncated=truncated,
+        recovered_bytes=recovered,
+        total_bytes=total,
+        lost=lost,
+    )
+
+
+def _float(v: Any) -> float:
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else math.nan
+
+
+def _run_info(header: Header | None, metadata: dict[str, dict[str, str]], attachments: dict[str, bytes]) -> RunInfo:
+    def load_json(name: str) -> Any:
+        raw = attachments.get(name)
+        if raw is None:
+            return None
+        try:
+            return json.loads(raw)
+        except ValueError:
+            return None
+
+    toml = attachments.get("scenario.toml")
+    try:
+        scenario_toml = toml.decode("utf-8") if toml is not None else None
+    except UnicodeDecodeError:
+        scenario_toml = None
+    settings = load_json("settings.json")
+    return RunInfo(
+        library=header.library if header else "",
+        profile=header.profile if header else "",
+        metadata=metadata,
+        attachments=attachments,
+        scenario_toml=scenario_toml,
+        settings=settings if isinstance(settings, dict) else None,
+        prediction=load_json("prediction.json"),
+        version=metadata.get("cagesim", {}).get("version"),
+    )
+

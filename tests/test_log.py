@@ -1,0 +1,272 @@
+"""MCAP logs: round trip, official readers and schemas, determinism, truncation and damage."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from analytic import Polygon
+from cagesim.log import TOPICS, TRIAL_GAP, LogWriter, NotMcapError, read_log
+from cagesim.scenario import Scenario
+from cagesim.shakers import RandomWrenchShaker
+from cagesim.trial import Outcome, run_trial
+from cagesim.world import build_world
+
+SCENARIO = """name = "square-two"
+description = "A square between two robots."
+[polygon]
+vertices = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+[robots]
+radius = 0.1
+a = [-0.1, 0.5]
+b = [1.1, 0.5]
+"""
+
+
+class Recorder:
+    """Wraps a LogWriter and remembers what run_trial handed it."""
+
+    def __init__(self, inner: LogWriter) -> None:
+        self.inner = inner
+        self.steps: list[tuple[float, ...]] = []
+
+    def begin_trial(self, *args, **kw):  # noqa: ANN002, ANN003, ANN201
+        return self.inner.begin_trial(*args, **kw)
+
+    def step(self, t, pose, wrench, pen, ke):  # noqa: ANN001, ANN201
+        self.steps.append((t, *pose, *wrench, pen, ke))
+        return self.inner.step(t, pose, wrench, pen, ke)
+
+    def end_trial(self, result):  # noqa: ANN001, ANN201
+        return self.inner.end_trial(result)
+
+
+def write_run(path: Path, seeds=(1, 2, 3), log_every: int = 1, max_time: float = 1.5, chunk_size: int = 16 * 1024):
+    sc = Scenario.loads(SCENARIO, path="square-two.toml")
+    w = build_world(sc.polygon, sc.robots, sc.radius)
+    results, recorded = [], []
+    with LogWriter(
+        path, scenario=sc, settings=w.settings, prediction={"captured": False}, metadata={"who": "test"},
+        chunk_size=chunk_size, log_every=log_every,
+    ) as log:
+        for k, seed in enumerate(seeds):
+            rec = Recorder(log)
+            info = {"c": None, "prediction": "escaped", "labels": ["a", "b"]}
+            results.append(run_trial(w, RandomWrenchShaker(), seed, max_time, rec, trial_id=k, log_every=log_every, info=info))
+            recorded.append(np.array(rec.steps).reshape(-1, 9))
+        log.write_json("/validation/sample", {"c": [0.5, 2.0], "captured": np.bool_(False), "x": float("nan")}, 123)
+    return sc, w, results, recorded
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):  # noqa: ANN001, ANN201
+    path = tmp_path_factory.mktemp("log") / "run.mcap"
+    return (path, *write_run(path))
+
+
+def test_round_trip(run) -> None:  # noqa: ANN001
+    path, sc, w, results, recorded = run
+    data = read_log(path)
+    assert not data.truncated and data.lost is None and data.recovered_bytes == data.total_bytes
+    assert data.run.scenario_toml == sc.source
+    assert data.run.settings == w.settings.to_dict()
+    assert data.run.prediction == {"captured": False}
+    assert data.run.metadata["cagesim"]["who"] == "test"
+    assert data.run.version and data.run.library.startswith("cagesim")
+    assert [t.trial_id for t in data.trials] == [0, 1, 2]
+    for t, res, rec in zip(data.trials, results, recorded):
+        assert t.result == res  # every field but wall_time (not logged)
+        assert t.result.wall_time is None
+        assert t.seed == res.seed and t.start["prediction"] == "escaped" and t.start["labels"] == ["a", "b"]
+        assert t.start["robots"] == w.robots.tolist()
+        np.testing.assert_array_equal(t.poses, rec[:, [0, 1, 2, 3]])
+        np.testing.assert_array_equal(t.wrenches, rec[:, [0, 4, 5, 6]])
+        np.testing.assert_array_equal(t.metrics, rec[:, [0, 7, 8]])
+    assert [m.data for m in data.topics["/validation/sample"]] == [{"c": [0.5, 2.0], "captured": False, "x": None}]
+    assert data.topics["/validation/sample"][0].log_time == 123
+    assert len(data.topics[TOPICS["trial"]]) == 6
+
+
+def test_timeline_trials_follow_each_other(run) -> None:  # noqa: ANN001
+    path, *_ = run
+    data = read_log(path)
+    for prev, nxt in zip(data.trials, data.trials[1:]):
+        assert nxt.t0 == pytest.approx(prev.t0 + prev.result.sim_time + TRIAL_GAP)
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        times = [m.log_time for _, _, m in make_reader(f).iter_messages(log_time_order=False) if m.log_time != 123]
+    assert times == sorted(times)
+
+
+def test_official_readers_validate_crcs(run) -> None:  # noqa: ANN001
+    path, *_ = run
+    from mcap.reader import make_reader
+    from mcap.records import DataEnd
+    from mcap.stream_reader import StreamReader
+
+    with open(path, "rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        n = sum(1 for _ in reader.iter_messages())
+        summary = reader.get_summary()
+    assert summary is not None and n == summary.statistics.message_count
+    with open(path, "rb") as f:
+        records = list(StreamReader(f, validate_crcs=True).records)  # checks chunk and data-section CRCs
+    ends = [r for r in records if isinstance(r, DataEnd)]
+    assert len(ends) == 1 and ends[0].data_section_crc != 0
+
+
+def test_foxglove_messages_decode_with_official_classes(run) -> None:  # noqa: ANN001
+    path, sc, w, results, recorded = run
+    from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
+    from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+    from mcap.reader import make_reader
+    from mcap_protobuf.decoder import DecoderFactory
+
+    tfs, scenes, dynamic = [], [], []
+    with open(path, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages(topics=[TOPICS["tf"], TOPICS["scene"]]):
+            assert channel.message_encoding == "protobuf"
+            if channel.topic == TOPICS["tf"]:
+                assert schema.name == "foxglove.FrameTransform"
+                tfs.append(FrameTransform.FromString(message.data))
+            else:
+                assert schema.name == "foxglove.SceneUpdate"
+                scenes.append(SceneUpdate.FromString(message.data))
+    with open(path, "rb") as f:  # the schema stored in the file decodes them too (what Foxglove does)
+        for _, _, _, msg in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(topics=[TOPICS["tf"]]):
+            dynamic.append((msg.translation.x, msg.translation.y))
+    assert len(scenes) == 3 and len(tfs) == sum(len(r) for r in recorded) == len(dynamic)
+    poses = np.concatenate(recorded)[:, 1:4]
+    for tf, (x, y, th) in zip(tfs, poses):
+        assert (tf.parent_frame_id, tf.child_frame_id) == ("world", "object")
+        assert (tf.translation.x, tf.translation.y) == (x, y)
+        assert np.arctan2(tf.rotation.z, tf.rotation.w) * 2 == pytest.approx(th, abs=1e-12)
+    ents = {e.id: e for e in scenes[0].entities}
+    poly = ents["polygon"]
+    assert poly.frame_id == "object"
+    local = sc.polygon.vertices - sc.polygon.centroid
+    np.testing.assert_allclose([(p.x, p.y) for p in poly.lines[0].points], local)
+    rob = ents["robots"]
+    assert rob.frame_id == "world" and len(rob.cylinders) == 2
+    assert rob.cylinders[0].size.x == pytest.approx(2 * w.radius)
+    assert [t.text for t in rob.texts] == ["a", "b"]
+    # the first trial's transforms are stamped with its simulation time
+    first = tfs[0].timestamp.seconds + tfs[0].timestamp.nanos * 1e-9
+    assert first == 0.0
+
+
+def test_log_bytes_are_deterministic(tmp_path: Path) -> None:
+    a, b = tmp_path / "a.mcap", tmp_path / "b.mcap"
+    write_run(a, seeds=(5, 6), max_time=1.0)
+    write_run(b, seeds=(5, 6), max_time=1.0)
+    assert a.read_bytes() == b.read_bytes()
+
+
+def test_decimation_and_summary_only(tmp_path: Path) -> None:
+    _, w, results, _ = write_run(tmp_path / "k.mcap", seeds=(1,), log_every=10, max_time=1.0)
+    t = read_log(tmp_path / "k.mcap").trials[0]
+    steps = results[0].steps
+    expected = 1 + steps // 10 + (1 if results[0].outcome is Outcome.ESCAPED and steps % 10 else 0)
+    assert len(t.poses) == expected
+    assert np.all(np.diff(t.poses[:, 0]) > 0)
+    write_run(tmp_path / "s.mcap", seeds=(1, 2), log_every=0, max_time=1.0)
+    data = read_log(tmp_path / "s.mcap")
+    assert [len(t.poses) for t in data.trials] == [0, 0]
+    assert all(t.complete for t in data.trials)
+    assert data.message_counts.get(TOPICS["tf"], 0) == 0
+
+
+def test_finished_on_exception_and_interrupt(tmp_path: Path) -> None:
+    P = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    w = build_world(P, [(-0.1, 0.5), (1.1, 0.5)], 0.1)
+
+    class Boom(RandomWrenchShaker):
+        def __init__(self, exc: BaseException) -> None:
+            super().__init__()
+            self.exc = exc
+
+        def wrench(self, world, t):  # noqa: ANN001, ANN201
+            if t > 0.2:
+                raise self.exc
+            return super().wrench(world, t)
+
+    for exc in (RuntimeError("boom"), KeyboardInterrupt()):
+        path = tmp_path / f"{type(exc).__name__}.mcap"
+        with pytest.raises(type(exc)):
+            with LogWriter(path) as log:
+                run_trial(w, RandomWrenchShaker(), 0, 0.5, log, trial_id=0)
+                run_trial(w, Boom(exc), 1, 5.0, log, trial_id=1)
+        data = read_log(path)
+        assert not data.truncated  # footer written
+        assert [t.complete for t in data.trials] == [True, False]
+        assert len(data.trials[1].poses) > 0
+
+
+def test_not_mcap_and_empty(tmp_path: Path) -> None:
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"hello, this is not a log at all")
+    with pytest.raises(NotMcapError):
+        read_log(junk)
+    empty = tmp_path / "empty.mcap"
+    empty.write_bytes(b"")
+    data = read_log(empty)
+    assert data.truncated and data.trials == () and data.recovered_bytes == 0
+    with pytest.raises(FileNotFoundError):
+        read_log(tmp_path / "missing.mcap")
+
+
+def test_corrupted_chunk_stops_cleanly(run, tmp_path: Path) -> None:  # noqa: ANN001
+    path, *_ = run
+    raw = bytearray(path.read_bytes())
+    full = read_log(path)
+    middle = len(raw) // 2
+    raw[middle] ^= 0xFF
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(bytes(raw))
+    data = read_log(bad)
+    assert data.truncated and data.recovered_bytes <= middle
+    assert "invalid record" in (data.lost or "") or "needs" in (data.lost or "")
+    for t in data.trials:
+        if t.complete:
+            assert t.result == full.trial(t.trial_id).result
+
+
+@settings(deadline=None, max_examples=40, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(fraction=st.floats(0.0, 1.0))
+def test_truncated_anywhere(run, tmp_path: Path, fraction: float) -> None:  # noqa: ANN001
+    path, *_ = run
+    raw = path.read_bytes()
+    full = read_log(path)
+    cut = int(fraction * len(raw))
+    short = tmp_path / "short.mcap"
+    short.write_bytes(raw[:cut])
+    data = read_log(short)
+    assert data.truncated == (cut < len(raw))
+    assert data.recovered_bytes <= cut
+    if data.truncated:
+        assert data.lost and f"{cut - data.recovered_bytes} of {cut} bytes" in data.lost
+    for t in data.trials:  # whatever survived is exactly what was written
+        ref = full.trial(t.trial_id)
+        if t.complete:
+            assert t.result == ref.result
+        np.testing.assert_array_equal(t.poses, ref.poses[: len(t.poses)])
+    if cut > len(raw) // 2:
+        assert data.run.scenario_toml == full.run.scenario_toml  # attachments come first
+        assert len(data.trials) >= 1
+
+
+def test_trial_records_are_json_with_schema(run) -> None:  # noqa: ANN001
+    path, *_ = run
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages(topics=[TOPICS["trial"], TOPICS["metrics"]]):
+            assert channel.message_encoding == "json" and schema.encoding == "jsonschema"
+            json.loads(schema.data)
+            json.loads(message.data)
