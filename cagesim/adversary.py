@@ -2,7 +2,8 @@
 
 ``escape_motion(problem, c)`` certifies that ``c`` does not capture the polygon:
 a canonical rotation keeping contact with robots ``a`` and ``b`` (poses
-``(k, 3)`` of the centroid) followed by a translation to infinity along a unit
+``(k, 3)`` of the centroid), then a collision-free polyline of centroid positions
+at the final orientation (``path``), then a translation to infinity along a unit
 direction. :class:`AdversarialShaker` turns that certificate into wrenches on the
 dynamic body — a tracking controller, not a kinematic override, so contacts,
 penetration checks and the escape test of the harness all stay in force:
@@ -15,7 +16,9 @@ penetration checks and the escape test of the harness all stay in force:
    little *past* the certificate's last orientation (:data:`OVERSHOOT`): at the
    escape angle itself the corridor between two configuration obstacles has
    zero width.
-2. **Translation.** A velocity servo drives the centroid along the escape
+2. **Path.** The same reference and controller continue through the path's
+   waypoints at the final orientation.
+3. **Translation.** A velocity servo drives the centroid along the escape
    direction at the reference speed, while a PD holds the orientation.
 
 The harness ends the trial when the polygon has escaped (separating line); a
@@ -66,6 +69,9 @@ class AdversarialShaker:
         translation).
     translation : (2,) float
         Unit direction of the final translation to infinity.
+    path : (h, 2) float, optional
+        Centroid waypoints between the rotation and the final translation
+        (``EscapeCertificate.path``; ``path[0]`` is the last pose's position).
 
     Raises
     ------
@@ -80,7 +86,7 @@ class AdversarialShaker:
     ``rng``.
     """
 
-    def __init__(self, poses: Any, translation: Any) -> None:
+    def __init__(self, poses: Any, translation: Any, path: Any = None) -> None:
         q = np.asarray(poses, dtype=float)
         if q.ndim == 1 and q.shape == (3,):
             q = q[None, :]
@@ -92,8 +98,12 @@ class AdversarialShaker:
         n = float(np.hypot(*d)) if d.shape == (2,) else math.nan
         if not (math.isfinite(n) and n > 0):
             raise InputShapeError(f"certificate translation should be a finite non-zero (2,) direction, got {d.tolist()}", expected="(2,)", got=d.tolist())
+        w = np.zeros((0, 2)) if path is None else np.asarray(path, dtype=float).reshape(-1, 2)
+        if not np.isfinite(w).all():
+            raise NonFiniteError("certificate path contains a non-finite value", value=w.tolist())
         self.poses = q
         self.translation = d / n
+        self.path = w
         self._ready = False
 
     # ------------------------------------------------------------------ plan
@@ -106,17 +116,21 @@ class AdversarialShaker:
         return np.concatenate([[0.0], np.cumsum(seg)])
 
     def _extended(self) -> np.ndarray:
+        """Reference poses: the rotation, its overshoot, then the path's waypoints."""
         q = self.poses
-        if len(q) < 2 or q[-1, 2] == q[0, 2]:
-            return q
-        sign = 1.0 if q[-1, 2] > q[0, 2] else -1.0
-        # continue the last segment's motion (a rotation about its centre, to first order)
-        last = q[-1] - q[-2]
-        if abs(last[2]) > 0:
-            step = last * (OVERSHOOT / abs(last[2]))
-        else:
-            step = np.array([0.0, 0.0, sign * OVERSHOOT])
-        return np.vstack([q, q[-1] + step])
+        if len(q) >= 2 and q[-1, 2] != q[0, 2]:
+            # continue the last segment's motion (to first order the same rotation)
+            last = q[-1] - q[-2]
+            if abs(last[2]) > 0:
+                step = last * (OVERSHOOT / abs(last[2]))
+            else:
+                step = np.array([0.0, 0.0, (1.0 if q[-1, 2] > q[0, 2] else -1.0) * OVERSHOOT])
+            q = np.vstack([q, q[-1] + step])
+        if len(self.path) > 1:
+            shift = q[-1, :2] - self.path[0]  # the overshoot moved the start a little
+            way = np.c_[self.path[1:] + shift, np.full(len(self.path) - 1, q[-1, 2])]
+            q = np.vstack([q, way])
+        return q
 
     def planned_duration(self, polygon: Any, settings: Any) -> float:
         """Simulated seconds the replay needs, with slack (rotation + translation out).
@@ -125,10 +139,22 @@ class AdversarialShaker:
         the reference speed (the polygon must clear the robots' hull).
         """
         v, _, omega = _limits(polygon, settings)
-        rotation = float(self._schedule(polygon, settings)[-1])
+        rotation = float(self._schedule(polygon, settings)[-1])  # rotation and path
         radius = float(getattr(settings, "radius", 0.0) or 0.0)
         out = (2.0 * float(polygon.diameter) + 4.0 * radius) / v
         return 1.5 * (rotation + out) + 10.0 / omega + 0.5
+
+    def params(self) -> dict[str, Any]:
+        """What the shaker replays (for logs)."""
+        return {
+            "kind": "adversarial",
+            "poses": int(len(self.poses)),
+            "start_angle": float(self.poses[0, 2]),
+            "end_angle": float(self.poses[-1, 2]),
+            "path": self.path.tolist(),
+            "translation": self.translation.tolist(),
+            "overshoot": OVERSHOOT,
+        }
 
     # ------------------------------------------------------------------ protocol
     def start(self, world: Any, rng: Any = None) -> None:

@@ -140,7 +140,7 @@ class SamplePoint:
             "margin": _jf(self.margin),
             "phi": None if math.isnan(self.phi) else (("-inf" if self.phi < 0 else "inf") if math.isinf(self.phi) else self.phi),
             "psi": None if math.isnan(self.psi) else (("-inf" if self.psi < 0 else "inf") if math.isinf(self.psi) else self.psi),
-            "angle_tolerance": self.angle_tolerance,
+            "angle_tolerance": _jf(self.angle_tolerance),
         }
 
     @classmethod
@@ -156,7 +156,7 @@ class SamplePoint:
             margin=_f(d.get("margin")),
             phi=ang(d.get("phi")),
             psi=ang(d.get("psi")),
-            angle_tolerance=float(d.get("angle_tolerance", 0.0)),
+            angle_tolerance=_f(d.get("angle_tolerance", 0.0)),
         )
 
 

@@ -1,0 +1,209 @@
+"""Pictures of a validation campaign.
+
+* ``agreement.png`` — the analytic capture region (shaded, X0 outlined) with every
+  sample coloured by agreement between theory and physics;
+* ``margins.png`` — histogram of the margins (fraction of D) of the disagreements
+  (contradictions and failed certificates) over the margins of all samples;
+* ``worst_contradiction.png`` — the trajectory of the worst contradiction (the
+  escaping trial of the captured sample farthest inside the region); when there is
+  none, of the worst failed certificate, if any.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from .common import COLORS, draw_discs, draw_polygon, draw_shapely, finish_axes, new_figure, save
+
+__all__ = ["agreement_classes", "plot_agreement", "plot_margins", "plot_trajectory", "plot_report", "AGREEMENT_STYLE"]
+
+#: Agreement class → (label, colour, marker).
+AGREEMENT_STYLE: dict[str, tuple[str, str, str]] = {
+    "captured_held": ("captured, never escaped", COLORS["good"], "o"),
+    "free_found": ("not captured, escape found", "#1f77b4", "o"),
+    "free_missed": ("not captured, no escape found", COLORS["neutral"], "o"),
+    "contradiction": ("contradiction: captured but escaped", COLORS["bad"], "X"),
+    "certificate_failed": ("certificate replay did not escape", "#ff8f00", "^"),
+    "violation": ("orientation bound exceeded", "#8e24aa", "D"),
+    "undecided": ("every trial invalid", "black", "s"),
+}
+
+
+def agreement_classes(points: Sequence[Any], trials: Sequence[Any]) -> dict[int, str]:
+    """Agreement class of every sample point (keys of :data:`AGREEMENT_STYLE`), by point index."""
+    by_point: dict[int, list[Any]] = {p.index: [] for p in points}
+    for r in trials:
+        if r.point in by_point:
+            by_point[r.point].append(r)
+    out: dict[int, str] = {}
+    for p in points:
+        rs = [r for r in by_point[p.index] if not r.invalid]
+        if not rs:
+            out[p.index] = "undecided"
+            continue
+        escaped = any(r.escaped for r in rs)
+        if p.captured:
+            if escaped:
+                out[p.index] = "contradiction"
+            else:
+                lo, hi = p.phi - p.angle_tolerance, p.psi + p.angle_tolerance
+                bad = any(float(r.result.get("theta_min", 0)) < lo or float(r.result.get("theta_max", 0)) > hi for r in rs)
+                out[p.index] = "violation" if bad else "captured_held"
+        else:
+            cert = [r for r in rs if r.kind == "certificate"]
+            if cert and not any(r.escaped for r in cert):
+                out[p.index] = "certificate_failed"
+            else:
+                out[p.index] = "free_found" if escaped else "free_missed"
+    return out
+
+
+def _draw_problem(ax: Any, polygon: Any, robots: np.ndarray, radius: float, region: Any = None) -> None:
+    if region is not None:
+        geom = region.polygons()
+        draw_shapely(ax, geom, facecolor=COLORS["region"], alpha=0.35, edgecolor=COLORS["region"], linewidth=0.8)
+        x0 = getattr(region, "x0", None)
+        if x0 is not None and not x0.is_empty:
+            for g in getattr(x0, "geoms", [x0]):
+                xy = np.asarray(g.exterior.coords)
+                ax.plot(xy[:, 0], xy[:, 1], color=COLORS["x0"], linewidth=0.8, linestyle="--", label="X0")
+    draw_polygon(ax, polygon.vertices)
+    draw_discs(ax, robots, radius, labels=["a", "b"])
+
+
+def plot_agreement(
+    path: str | Path,
+    polygon: Any,
+    robots: np.ndarray,
+    radius: float,
+    points: Sequence[Any],
+    classes: Mapping[int, str],
+    domain: Sequence[float],
+    region: Any = None,
+    title: str = "",
+) -> Path:
+    """Capture region with every sample coloured by its agreement class."""
+    fig, ax = new_figure(1, 7.0)
+    _draw_problem(ax, polygon, robots, radius, region)
+    xy = np.array([p.c for p in points], dtype=float).reshape(-1, 2)
+    cls = np.array([classes.get(p.index, "undecided") for p in points])
+    for key, (label, color, marker) in AGREEMENT_STYLE.items():
+        sel = cls == key
+        if not sel.any():
+            continue
+        big = key in ("contradiction", "certificate_failed", "violation", "undecided")
+        ax.scatter(
+            xy[sel, 0], xy[sel, 1], s=36 if big else 9, c=color, marker=marker, label=f"{label} ({int(sel.sum())})",
+            edgecolors="black" if big else "none", linewidths=0.5, zorder=4 if big else 3,
+        )
+    ax.legend(loc="upper left", fontsize=7, framealpha=0.85, bbox_to_anchor=(1.01, 1.0))
+    lo = np.minimum(np.asarray(domain[:2], dtype=float), robots.min(axis=0) - 2 * radius)
+    hi = np.maximum(np.asarray(domain[2:], dtype=float), robots.max(axis=0) + 2 * radius)
+    finish_axes(ax, title or "validation: theory vs physics per sample of c", (lo[0], lo[1], hi[0], hi[1]))
+    fig.set_size_inches(10.5, 7.0)
+    return save(fig, path)
+
+
+def plot_margins(path: str | Path, diameter: float, points: Sequence[Any], classes: Mapping[int, str]) -> Path:
+    """Histogram of margins / D of the disagreements, over all samples (light)."""
+    fig, ax = new_figure(1, 5.0)
+    fig.set_size_inches(7.5, 4.5)
+    m = np.array([p.margin / diameter for p in points], dtype=float)
+    finite = np.isfinite(m)
+    top = float(np.max(m[finite])) if finite.any() else 1.0
+    bins = np.linspace(0.0, max(top, 1e-6), 31)
+    if finite.any():
+        ax.hist(m[finite], bins=bins, color=COLORS["neutral"], alpha=0.35, label=f"all samples ({int(finite.sum())})")
+    cls = np.array([classes.get(p.index, "") for p in points])
+    stacks, labels, colors = [], [], []
+    for key in ("contradiction", "certificate_failed", "violation"):
+        sel = (cls == key) & finite
+        if sel.any():
+            label, color, _ = AGREEMENT_STYLE[key]
+            stacks.append(m[sel])
+            labels.append(f"{label} ({int(sel.sum())})")
+            colors.append(color)
+    if stacks:
+        ax.hist(stacks, bins=bins, stacked=True, color=colors, label=labels, edgecolor="black", linewidth=0.4)
+    else:
+        ax.text(0.5, 0.6, "no disagreements", transform=ax.transAxes, ha="center", fontsize=12, color=COLORS["good"])
+    ax.axvline(0.01, color="black", linestyle=":", linewidth=1, label="1 % of D")
+    ax.set_xlabel("margin to the capture-region boundary / D")
+    ax.set_ylabel("samples")
+    ax.set_yscale("symlog", linthresh=1)
+    ax.legend(fontsize=7)
+    ax.set_title("margins of the disagreements", fontsize=10)
+    ax.grid(True, alpha=0.25)
+    return save(fig, path)
+
+
+def plot_trajectory(
+    path: str | Path,
+    polygon: Any,
+    robots: np.ndarray,
+    radius: float,
+    poses: np.ndarray,
+    title: str,
+    region: Any = None,
+    max_outlines: int = 40,
+) -> Path:
+    """The polygon's trajectory among the robots: outlines at decimated poses, fading in time.
+
+    ``poses`` is ``(m, 3)`` of ``(x, y, θ)``; ``robots`` includes ``c``.
+    """
+    fig, ax = new_figure(1, 7.0)
+    if region is not None:
+        draw_shapely(ax, region.polygons(), facecolor=COLORS["region"], alpha=0.2, edgecolor="none")
+    poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+    idx = np.unique(np.linspace(0, len(poses) - 1, min(max_outlines, len(poses))).astype(int)) if len(poses) else []
+    for k, i in enumerate(idx):
+        alpha = 0.15 + 0.85 * (k + 1) / len(idx)
+        draw_polygon(ax, polygon.placed(poses[i]), fill=False, alpha=alpha, edgecolor=COLORS["polygon"], linewidth=0.9)
+    if len(poses):
+        ax.plot(poses[:, 0], poses[:, 1], color=COLORS["bad"], linewidth=1.0, label="centroid path")
+        draw_polygon(ax, polygon.placed(poses[0]), fill=True, alpha=0.4)
+    labels = ["a", "b", "c"][: len(robots)]
+    draw_discs(ax, robots[:2], radius, labels=labels[:2])
+    if len(robots) > 2:
+        draw_discs(ax, robots[2:], radius, labels=labels[2:], color=COLORS["robot_c"])
+    pts = np.vstack([robots, poses[:, :2]]) if len(poses) else robots
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    pad = 0.6 * float(polygon.diameter)
+    finish_axes(ax, title, (lo[0] - pad, lo[1] - pad, hi[0] + pad, hi[1] + pad))
+    ax.legend(fontsize=7, loc="upper right")
+    return save(fig, path)
+
+
+def plot_report(
+    out: str | Path,
+    polygon: Any,
+    robots: np.ndarray,
+    radius: float,
+    diameter: float,
+    domain: Sequence[float],
+    points: Sequence[Any],
+    trials: Sequence[Any],
+    region: Any = None,
+    worst: tuple[str, np.ndarray, np.ndarray] | None = None,
+    title: str = "",
+) -> dict[str, Path]:
+    """Write every picture of a campaign into ``out``; returns paths by name.
+
+    ``worst`` is ``(title, robots (3, 2), poses (m, 3))`` of the trajectory to draw.
+    """
+    folder = Path(out)
+    classes = agreement_classes(points, trials)
+    paths = {
+        "agreement": plot_agreement(folder / "agreement.png", polygon, robots, radius, points, classes, domain, region, title),
+        "margins": plot_margins(folder / "margins.png", diameter, points, classes),
+    }
+    if worst is not None:
+        wtitle, wrobots, poses = worst
+        paths["worst_contradiction"] = plot_trajectory(folder / "worst_contradiction.png", polygon, wrobots, radius, poses, wtitle, region)
+    return paths
+
+

@@ -1,0 +1,257 @@
+"""A validation campaign inside one MCAP log, and reading it back.
+
+The campaign is written through :class:`cagesim.log.LogWriter` (the same file
+format as ``cagesim simulate``: scenario, settings and version stored in the file,
+Foxglove topics for trajectories) with four JSON topics of its own:
+
+``/validation/campaign`` (t = 0, once)
+    :class:`~cagesim.validation_report.CampaignInfo`, the campaign settings, the
+    scenario's TOML text, the robots as the physics placed them, the backend.
+``/validation/point`` (t = 0, one per valid sample)
+    :class:`~cagesim.validation_report.SamplePoint` (analytic verdict and margin).
+``/validation/trial`` (at the trial's place on the timeline)
+    :class:`~cagesim.validation_report.TrialRecord` (task key, seed, result).
+``/validation/report`` (after the last trial)
+    :meth:`ValidationReport.to_dict` — also attached as ``validation_report.json``.
+
+Every trial is also logged as a harness trial (start and end records); trials
+that are findings (contradictions, failed certificates, orientation violations)
+carry their trajectory (every :data:`~cagesim.campaign.FINDING_LOG_EVERY` steps),
+so they can be watched in Foxglove. The timeline is the log's
+(:data:`cagesim.log.TRIAL_GAP` between trials, each as long as it simulated);
+trials are written in task order, so a trial's position (``TrialRecord.log_time``,
+computed by :class:`Timeline` without needing a log) does not depend on the
+backend, and a resumed log places every trial where an uninterrupted run does.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from .validation_report import CampaignInfo, SamplePoint, TrialRecord, ValidationReport
+
+__all__ = [
+    "TOPIC_CAMPAIGN",
+    "TOPIC_POINT",
+    "TOPIC_TRIAL",
+    "TOPIC_REPORT",
+    "CampaignLog",
+    "Timeline",
+    "ValidationLog",
+    "read_validation",
+    "is_validation_log",
+]
+
+TOPIC_CAMPAIGN = "/validation/campaign"
+TOPIC_POINT = "/validation/point"
+TOPIC_TRIAL = "/validation/trial"
+TOPIC_REPORT = "/validation/report"
+
+
+def _ns(seconds: float) -> int:
+    return int(round(seconds * 1e9))
+
+
+class Timeline:
+    """Start times of consecutive trials, exactly as :class:`cagesim.log.LogWriter` lays them out.
+
+    Trial ``k`` starts ``TRIAL_GAP`` after trial ``k-1`` ended (integer nanoseconds,
+    the same rounding as the writer), so positions are known with or without a log.
+    """
+
+    def __init__(self) -> None:
+        self.next_ns = 0
+
+    def place(self, sim_time: float) -> float:
+        """Start (seconds) of a trial simulating ``sim_time``; advances the clock."""
+        from .log import TRIAL_GAP
+
+        start = self.next_ns
+        end = start + int(round(float(sim_time) * 1e9))
+        self.next_ns = end + int(round(TRIAL_GAP * 1e9))
+        return start / 1e9
+
+
+class CampaignLog:
+    """Writes one campaign into an MCAP log (the driver's only writer).
+
+    Parameters
+    ----------
+    path : path
+    scenario : Scenario
+    plan : cagesim.campaign.Plan
+    backend : dict
+        ``Backend.describe()``.
+    """
+
+    def __init__(self, path: str | Path, scenario: Any, plan: Any, backend: Mapping[str, Any]) -> None:
+        from . import __version__
+        from .log import LogWriter
+
+        self.plan = plan
+        self.scenario = scenario
+        info: CampaignInfo = plan.info
+        prediction = {
+            "kind": "capture_region",
+            "region_area": float(plan.region.area),
+            "components": int(plan.region.components),
+            "captured_points": sum(p.captured for p in plan.points),
+            "points": len(plan.points),
+        }
+        self.writer = LogWriter(
+            Path(path),
+            scenario=scenario,
+            settings=plan.context.settings,
+            prediction=prediction,
+            metadata={"kind": "validation", "samples": str(info.samples), "seed": str(info.seed), "trials": str(info.trials)},
+        )
+        header = {
+            "info": info.to_dict(),
+            "settings": asdict(plan.settings),
+            "scenario_source": scenario.source,
+            "scenario_name": scenario.name,
+            "robots": [list(plan.context.a), list(plan.context.b)],
+            "radius": plan.context.radius,
+            "backend": dict(backend),
+            "version": __version__,
+        }
+        self.writer.write_json(TOPIC_CAMPAIGN, header, 0)
+        for p in plan.points:
+            self.writer.write_json(TOPIC_POINT, p.to_dict(), 0)
+        self._tasks = {t.trial_id: t for t in plan.tasks}
+        self._world_key: Any = None
+        self._world: Any = None
+        self._end = 0.0
+
+    def _world_for(self, c: tuple[float, float]) -> Any:
+        from .campaign import make_world
+
+        if self._world_key != c:
+            self._world, self._world_key = make_world(self.plan.context, c), c
+        return self._world
+
+    def trial(self, record: TrialRecord, steps: Sequence[Any] | None, recovered: bool = False) -> None:
+        """Log one trial: harness start/end records (+ ``steps``), then the campaign record.
+
+        A recovered finding (``recovered`` and no steps given) is re-simulated —
+        trials are deterministic — so the rewritten log keeps its trajectory.
+        """
+        from .campaign import run_task_recorded, shaker_for
+        from .trial import TrialResult
+
+        task = self._tasks[record.trial_id]
+        if recovered and steps is None:
+            result = TrialResult.from_dict(record.result)
+            if task.is_finding(result):
+                steps = run_task_recorded(self.plan.context, task)[1]
+        world = self._world_for(task.c)
+        point = next((p for p in self.plan.points if p.index == task.point), None)
+        info = {
+            "c": list(task.c),
+            "campaign_trial": record.trial_id,
+            "point": task.point,
+            "kind": task.kind,
+            "repeat": task.repeat,
+            "predicted_captured": bool(point.captured) if point else None,
+            "labels": ["a", "b", "c"],
+        }
+        if self.writer.next_start_ns != _ns(record.log_time):
+            raise RuntimeError(
+                f"trial {record.trial_id}: log timeline at {self.writer.next_start_ns} ns, record says {_ns(record.log_time)} ns"
+            )
+        self.writer.begin_trial(record.trial_id, record.seed, world, shaker_for(task), info)
+        for s in steps or ():
+            self.writer.step(*s)
+        # the campaign record goes before the end record: end_trial closes the chunk,
+        # so a trial is on disk with both records or not at all
+        self.writer.write_json(TOPIC_TRIAL, record.to_dict(), _ns(record.log_time + float(record.result.get("sim_time") or 0.0)))
+        self.writer.end_trial(TrialResult.from_dict(record.result))
+        self._end = self.writer.next_start_ns / 1e9
+
+    def report(self, report: ValidationReport) -> None:
+        """Log the final report (topic and attachment)."""
+        data = report.to_dict()
+        self.writer.write_json(TOPIC_REPORT, data, _ns(self._end))
+        self.writer.add_attachment("validation_report.json", json.dumps(data, indent=2).encode("utf-8"), "application/json")
+
+    def finish(self) -> None:
+        self.writer.finish()
+
+
+@dataclass(frozen=True)
+class ValidationLog:
+    """A validation campaign read back from a log (possibly cut short).
+
+    Attributes
+    ----------
+    info : CampaignInfo or None
+        ``None`` when the file holds no campaign header.
+    header : dict
+    scenario_source : str
+    points : tuple of SamplePoint
+    trials : tuple of TrialRecord
+        In log order.
+    report : dict or None
+        The report as logged at the end of the run (``None`` if the run did not finish).
+    lost : str
+        What the reader could not recover (empty for a complete file).
+    """
+
+    info: CampaignInfo | None
+    header: Mapping[str, Any]
+    scenario_source: str
+    points: tuple[SamplePoint, ...]
+    trials: tuple[TrialRecord, ...]
+    report: Mapping[str, Any] | None
+    lost: str
+
+    def summarize(self) -> ValidationReport:
+        """The report recomputed from the logged records."""
+        from .validation_report import summarize
+
+        if self.info is None:
+            raise ValueError("not a validation log: no /validation/campaign record")
+        return summarize(self.info, self.points, self.trials)
+
+
+def _messages(data: Any, topic: str) -> list[Any]:
+    """JSON payloads of ``topic`` from a :class:`cagesim.log.LogData`, in log order."""
+    return [m.data for m in data.topics.get(topic, [])]
+
+
+def _lost(data: Any) -> str:
+    return str(data.lost or "")
+
+
+def is_validation_log(data: Any) -> bool:
+    """Whether a :class:`cagesim.log.LogData` holds a validation campaign."""
+    return bool(data.topics.get(TOPIC_CAMPAIGN))
+
+
+def read_validation(source: str | Path | Any) -> ValidationLog:
+    """Read the campaign records of a log (path or an already read ``LogData``)."""
+    if isinstance(source, (str, Path)):
+        from .log import read_log
+
+        data = read_log(Path(source))
+    else:
+        data = source
+    headers = _messages(data, TOPIC_CAMPAIGN)
+    if not headers:
+        return ValidationLog(None, {}, "", (), (), None, _lost(data))
+    header = headers[0]
+    points = tuple(SamplePoint.from_dict(p) for p in _messages(data, TOPIC_POINT))
+    trials = tuple(TrialRecord.from_dict(t) for t in _messages(data, TOPIC_TRIAL))
+    reports = _messages(data, TOPIC_REPORT)
+    return ValidationLog(
+        CampaignInfo.from_dict(header["info"]),
+        header,
+        str(header.get("scenario_source", "")),
+        points,
+        trials,
+        reports[-1] if reports else None,
+        _lost(data),
+    )
