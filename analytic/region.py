@@ -255,7 +255,12 @@ class CaptureRegion:
     area : float
         Area of the refined vector region (length unit squared).
     components : int
-        Number of connected components of the vector region.
+        Number of connected components of the vector region with an area of at
+        least one pixel.
+    specks : int
+        Further components smaller than a pixel: isolated captured pixel centres
+        where the region is thinner than the raster resolves (typically the cusps
+        of X⁰); they are kept in :attr:`geometry`.
     geometry : shapely Polygon or MultiPolygon
         The refined vector region (see :meth:`polygons`).
     refine_tolerance : float
@@ -274,6 +279,7 @@ class CaptureRegion:
     x0: BaseGeometry
     area: float
     components: int
+    specks: int
     geometry: BaseGeometry
     refine_tolerance: float
     classification: Classification
@@ -360,6 +366,8 @@ def capture_region(
     s_cw = surface_of_motion(np.asarray(cls.cw), code).reshape(N, N)
     geometry, tol = _refined_outline(problem, mask, box)
     parts = [g for g in getattr(geometry, "geoms", [geometry]) if not g.is_empty]
+    pixel = (box[2] - box[0]) * (box[3] - box[1]) / (N * N)
+    big = sum(1 for g in parts if g.area >= pixel)
     return CaptureRegion(
         problem=problem,
         mask=mask,
@@ -369,7 +377,8 @@ def capture_region(
         surface_cw=s_cw,
         x0=x0,
         area=float(geometry.area),
-        components=len(parts),
+        components=big,
+        specks=len(parts) - big,
         geometry=geometry,
         refine_tolerance=tol,
         classification=cls,
