@@ -29,5 +29,34 @@ from .region import CaptureRegion, Surface, capture_region, translation_region
 __all__ += ["CaptureRegion", "Surface", "capture_region", "translation_region"]
 
 # --- van der Stappen et al.: immobilizing grasps (immobility.py, grasps.py) -------------
+from .grasps import ConcurrencyRegion, FormClosureRegion, GraspKind, GraspSet, form_closure_grasps, line_grasps, second_order_grasps
+from .immobility import (
+    Contact,
+    ImmobilityVerdict,
+    Reason,
+    contacts,
+    hull_edges,
+    is_form_closure,
+    is_form_closure_with_line,
+    is_second_order_immobile,
+)
+
+__all__ += [
+    "Contact",
+    "ImmobilityVerdict",
+    "Reason",
+    "contacts",
+    "hull_edges",
+    "is_form_closure",
+    "is_form_closure_with_line",
+    "is_second_order_immobile",
+    "GraspKind",
+    "GraspSet",
+    "FormClosureRegion",
+    "ConcurrencyRegion",
+    "form_closure_grasps",
+    "second_order_grasps",
+    "line_grasps",
+]
 
 # --- Peshkin & Sanderson: convex ropes (ropes.py) ---------------------------------------

@@ -24,6 +24,7 @@ __all__ = [
     "ConvexVertexContactError",
     "DuplicatePointsError",
     "ProblemSizeError",
+    "NotHullEdgeError",
 ]
 
 
@@ -87,3 +88,7 @@ class DuplicatePointsError(GeometryError):
 
 class ProblemSizeError(GeometryError):
     """The input exceeds a documented size limit (``size``, ``limit``)."""
+
+
+class NotHullEdgeError(GeometryError):
+    """A line contact was asked along an edge that is not a convex-hull edge (``edge``, ``hull_edges``)."""

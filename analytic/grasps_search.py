@@ -1,0 +1,188 @@
+"""Output-sensitive candidate generation for the grasp enumerations (paper §3.2, §4.2, §5.1).
+
+Query A / C (one slab ``v`` and pairs of slabs crossing it). For every edge ``v`` the
+other slabs are split into *red* (crossing ``slab(v)`` left to right) and *blue*; a
+triple ``(v, r, b)`` can only positively span R² when ``θ_r + β_b < π``, with ``θ_r``
+(``β_b``) the angle of the red (blue) direction from ``−n_v``. Blues are sorted by
+``β`` once per ``v`` and each red takes the qualifying prefix with one binary search
+(the paper's first-level range tree on orientations); the geometric condition
+(``v ∩ r ∩ b ≠ ∅``) is then decided by the shared constant-time kernel over these
+orientation-feasible candidates. The cost is ``O(n² log n + |T(P)|)`` where ``T(P)``
+is the set of orientation-feasible triples: equal to the output for convex parts
+(where every such triple whose slabs meet is reported) and ``O(n)`` on the paper's
+Fig. 10 polygon; the paper's second-level interval and 2-D range trees, which make the
+bound ``O(n² log² n + K)`` in every case, are not implemented.
+
+Form closure (§3.2). ``Q(P)`` is generated as
+  Q₁: every triple of ``T₁(P)`` (Query A) with every fourth edge;
+  Q₀: Query B — for each pair ``(e1, e2)`` the slabs that positively span with both and
+      leave the parallelogram ``slab(e1) ∩ slab(e2)`` on their left, times those that
+      leave it on their right (a vectorised scan per pair, ``O(n³)`` in total instead of
+      the paper's cutting trees);
+  Q₂: two pairs of antiparallel edges whose couples can take opposite signs. The paper
+      assumes three of the four normals positively span R², which fails exactly for this
+      case (rectangles, Theorem 4(ii)'s rectilinear grasps), so it is added here.
+Every candidate is then verified by the constant-time cell computation, as in brute force.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .immobility import hull_edges
+from .polygon import Polygon
+from .slabs import Slabs, chebyshev_radius, positively_span3
+
+__all__ = ["search_triples", "search_line_triples", "search_quadruples", "query_a"]
+
+IntArray = NDArray[np.int64]
+
+#: Angular slack (radians) that keeps the orientation prefix a superset of the exact test.
+_ANGLE_SLACK = 1e-9
+
+
+def query_a(sl: Slabs, v: int, others: IntArray) -> tuple[IntArray, IntArray]:
+    """Orientation-feasible (red, blue) pairs of ``others`` for slab ``v``.
+
+    Returns two equal-length index arrays; every pair whose directions positively span
+    R² together with ``n_v`` is included (plus, at most, pairs within the slack).
+    """
+    S = sl.S
+    side = S[v, others]
+    red = others[side < 0]  # n_s · u_v > 0: crosses slab(v) left to right
+    blue = others[side > 0]
+    if len(red) == 0 or len(blue) == 0:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    uv, nv = sl.u[v], sl.normal[v]
+    dr = sl.normal[red]
+    db = sl.normal[blue]
+    theta = np.arctan2(dr @ uv, -(dr @ nv))  # in (0, π)
+    beta = np.arctan2(-(db @ uv), -(db @ nv))  # in (0, π)
+    order = np.argsort(beta, kind="stable")
+    beta_sorted = beta[order]
+    counts = np.searchsorted(beta_sorted, np.pi - theta + _ANGLE_SLACK, side="left")
+    total = int(counts.sum())
+    if total == 0:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    r_idx = np.repeat(red, counts)
+    starts = np.repeat(np.cumsum(counts) - counts, counts)
+    pos = np.arange(total) - starts
+    b_idx = blue[order[pos]]
+    return r_idx.astype(np.int64), b_idx.astype(np.int64)
+
+
+def search_triples(sl: Slabs) -> IntArray:
+    """(m, 3) int: candidate sorted triples for ``T₁`` (each found once, at its smallest edge)."""
+    n = len(sl.u)
+    out = []
+    for v in range(n - 2):
+        others = np.arange(v + 1, n)
+        r, b = query_a(sl, v, others)
+        if len(r):
+            lo, hi = np.minimum(r, b), np.maximum(r, b)
+            out.append(np.c_[np.full(len(r), v), lo, hi])
+    return np.concatenate(out) if out else np.zeros((0, 3), dtype=np.int64)
+
+
+def search_line_triples(polygon: Polygon, sl: Slabs) -> IntArray:
+    """(m, 3) int: candidate ``(hull edge, e1, e2)`` triples for ``T′(P)`` (Query A per hull edge)."""
+    n = len(sl.u)
+    out = []
+    for h in hull_edges(polygon):
+        others = np.array([i for i in range(n) if i != h], dtype=np.int64)
+        r, b = query_a(sl, h, others)
+        if len(r):
+            out.append(np.c_[np.full(len(r), h), np.minimum(r, b), np.maximum(r, b)])
+    return np.concatenate(out) if out else np.zeros((0, 3), dtype=np.int64)
+
+
+def _t1(polygon: Polygon, sl: Slabs) -> IntArray:
+    cand = search_triples(sl)
+    if len(cand) == 0:
+        return cand
+    cand = cand[positively_span3(sl.S, cand[:, 0], cand[:, 1], cand[:, 2])]
+    # Superset with slack: the final cell test decides.
+    r = chebyshev_radius(sl, cand)
+    return cand[r > -polygon.tol.degenerate]
+
+
+def _query_b(polygon: Polygon, sl: Slabs) -> IntArray:
+    n = len(sl.u)
+    S = sl.S
+    tol = polygon.tol.degenerate
+    out = []
+    for i in range(n):
+        for j in range(i + 1, n):
+            if S[i, j] == 0:
+                continue
+            # Parallelogram slab(i) ∩ slab(j): u_i·x ∈ {lo, hi}, u_j·x ∈ {lo, hi}.
+            M = np.array([sl.u[i], sl.u[j]])
+            rhs = np.array([[sl.lo[i], sl.lo[j]], [sl.lo[i], sl.hi[j]], [sl.hi[i], sl.lo[j]], [sl.hi[i], sl.hi[j]]])
+            X = np.linalg.solve(M, rhs.T).T  # (4, 2)
+            s = np.arange(n)
+            ok = positively_span3(S, np.full(n, i), np.full(n, j), s)
+            if not ok.any():
+                continue
+            proj = X @ sl.u.T  # (4, n)
+            left = ok & np.all(proj < sl.lo[None, :] + tol, axis=0)
+            right = ok & np.all(proj > sl.hi[None, :] - tol, axis=0)
+            L, R = np.flatnonzero(left), np.flatnonzero(right)
+            if len(L) and len(R):
+                a, b = np.meshgrid(L, R, indexing="ij")
+                out.append(np.c_[np.full(a.size, i), np.full(a.size, j), a.ravel(), b.ravel()])
+    return np.concatenate(out) if out else np.zeros((0, 4), dtype=np.int64)
+
+
+def _antiparallel_pairs(polygon: Polygon, sl: Slabs) -> IntArray:
+    """Two antiparallel edge pairs whose couples can have opposite signs."""
+    n = len(sl.u)
+    S = sl.S
+    tol = polygon.tol.degenerate
+    # Direction classes modulo π (parallel edges, exact).
+    cls = np.full(n, -1)
+    k = 0
+    for e in range(n):
+        if cls[e] < 0:
+            same = (S[e] == 0) & (cls < 0)
+            cls[same] = k
+            k += 1
+    pairs = {+1: {}, -1: {}}  # sign -> class -> list of pairs
+    for e in range(n):
+        for f in range(e + 1, n):
+            if cls[e] != cls[f] or float(sl.u[e] @ sl.u[f]) >= 0:
+                continue
+            ne = sl.normal[e]
+            A = np.array([sl.V[e], sl.V[(e + 1) % n]])
+            B = np.array([sl.V[f], sl.V[(f + 1) % n]])
+            d = A[:, None, :] - B[None, :, :]
+            g = d[..., 0] * ne[1] - d[..., 1] * ne[0]
+            if g.max() > -tol:
+                pairs[+1].setdefault(int(cls[e]), []).append((e, f))
+            if g.min() < tol:
+                pairs[-1].setdefault(int(cls[e]), []).append((e, f))
+    out = []
+    for c1, plus in pairs[+1].items():
+        for c2, minus in pairs[-1].items():
+            if c1 == c2:
+                continue
+            P = np.array(plus)
+            M = np.array(minus)
+            a, b = np.meshgrid(np.arange(len(P)), np.arange(len(M)), indexing="ij")
+            out.append(np.c_[P[a.ravel()], M[b.ravel()]])
+    return np.concatenate(out) if out else np.zeros((0, 4), dtype=np.int64)
+
+
+def search_quadruples(polygon: Polygon, sl: Slabs) -> IntArray:
+    """(m, 4) int: candidate quadruples Q₁ ∪ Q₀ ∪ Q₂ (see module notes)."""
+    n = len(sl.u)
+    parts = []
+    t1 = _t1(polygon, sl)
+    if len(t1):
+        rep = np.repeat(t1, n, axis=0)
+        e4 = np.tile(np.arange(n), len(t1))
+        parts.append(np.c_[rep, e4])
+    parts.append(_query_b(polygon, sl))
+    parts.append(_antiparallel_pairs(polygon, sl))
+    q = np.concatenate([p for p in parts if len(p)]) if any(len(p) for p in parts) else np.zeros((0, 4), dtype=np.int64)
+    return np.sort(q, axis=1)
