@@ -288,33 +288,32 @@ def _edge_of(V: FloatArray, E: FloatArray, p: FloatArray) -> int:
 
 
 # --------------------------------------------------------------------------- the sweep
-@dataclass
 class _Pair:
-    i: int
-    j: int
-    A: float = 0.0
-    B: float = 0.0
-    C: float = 0.0  # s(θ) = A + B cos θ + C sin θ  (a' on edge i)
-    At: float = 0.0
-    Bt: float = 0.0
-    Ct: float = 0.0  # t(θ)  (b' on edge j)
-    ok: bool = True
-    extra: dict = field(default_factory=dict)
+    """Closed-form chord on the edge pair (i, j): ``s(θ) = A + B cos θ + C sin θ`` (a' on edge i), ``t`` likewise."""
+
+    __slots__ = ("i", "j", "A", "B", "C", "At", "Bt", "Ct", "ok")
+
+    def __init__(self, i: int, j: int, A: float = 0.0, B: float = 0.0, C: float = 0.0,
+                 At: float = 0.0, Bt: float = 0.0, Ct: float = 0.0, ok: bool = True) -> None:
+        self.i, self.j, self.A, self.B, self.C, self.At, self.Bt, self.Ct, self.ok = i, j, A, B, C, At, Bt, Ct, ok
 
 
-def _pair(V: FloatArray, E: FloatArray, ehat: FloatArray, L: float, i: int, j: int, cross_tol: float) -> _Pair:
-    ei, ej = E[i], E[j]
-    D = ei[0] * ej[1] - ei[1] * ej[0]
+def _pair(V: list, E: list, ehat: tuple[float, float], L: float, i: int, j: int, cross_tol: float) -> _Pair:
+    eix, eiy = E[i]
+    ejx, ejy = E[j]
+    D = eix * ejy - eiy * ejx
     if abs(D) <= cross_tol:
         return _Pair(i, j, ok=False)
-    dv = V[j] - V[i]
-    Ks = dv[0] * ej[1] - dv[1] * ej[0]
-    ex_j = ehat[0] * ej[1] - ehat[1] * ej[0]
-    ed_j = ehat @ ej
-    Kt = -(dv[0] * ei[1] - dv[1] * ei[0])
-    ex_i = ehat[0] * ei[1] - ehat[1] * ei[0]
-    ed_i = ehat @ ei
-    return _Pair(i, j, Ks / D, -L * ex_j / D, -L * ed_j / D, Kt / -D, L * ex_i / -D, L * ed_i / -D)
+    dvx = V[j][0] - V[i][0]
+    dvy = V[j][1] - V[i][1]
+    ux, uy = ehat
+    Ks = dvx * ejy - dvy * ejx
+    Kt = -(dvx * eiy - dvy * eix)
+    ex_j = ux * ejy - uy * ejx
+    ed_j = ux * ejx + uy * ejy
+    ex_i = ux * eiy - uy * eix
+    ed_i = ux * eix + uy * eiy
+    return _Pair(i, j, Ks / D, -L * ex_j / D, -L * ed_j / D, -Kt / D, -L * ex_i / D, -L * ed_i / D)
 
 
 def _param(p: _Pair, th: float, which: str) -> tuple[float, float]:
@@ -325,10 +324,13 @@ def _param(p: _Pair, th: float, which: str) -> tuple[float, float]:
 
 
 def _valid_start(p: _Pair, th: float, d: int, ptol: float) -> bool:
+    """The pair's chord is on both edges at ``th`` and does not leave them at once in direction ``d``."""
     if not p.ok:
         return False
-    for which in ("s", "t"):
-        val, der = _param(p, th, which)
+    c, s = math.cos(th), math.sin(th)
+    for A, B, C in ((p.A, p.B, p.C), (p.At, p.Bt, p.Ct)):
+        val = A + B * c + C * s
+        der = -B * s + C * c
         if val < -ptol or val > 1 + ptol:
             return False
         if val <= ptol and der * d < 0:
@@ -339,26 +341,33 @@ def _valid_start(p: _Pair, th: float, d: int, ptol: float) -> bool:
 
 
 def _next_event(p: _Pair, th: float, d: int, limit: float, atol: float) -> tuple[float, str, int] | None:
-    """First exit of ``s`` or ``t`` from [0, 1] after ``th`` (within ``limit``, sweep order)."""
+    """First exit of ``s`` or ``t`` from [0, 1] after ``th`` (within ``limit``, sweep order).
+
+    ``B cos θ + C sin θ = R cos(θ − φ)``; at the root ``φ + ε·arccos(·)`` (ε = ±1) its
+    derivative is ``−ε R sin(arccos(·))``, so the exiting root of each equation is
+    known without evaluating derivatives: leaving through 1 needs ``d·s' > 0``
+    (ε = −d), leaving through 0 needs ``d·s' < 0`` (ε = +d).
+    """
+    best_delta = math.inf
     best: tuple[float, str, int] | None = None
-    for which, (A, B, C) in (("s", (p.A, p.B, p.C)), ("t", (p.At, p.Bt, p.Ct))):
-        for target in (0.0, 1.0):
-            r1, r2 = trig_roots(np.array([A - target]), np.array([B]), np.array([C]))
-            for r in (float(r1[0]), float(r2[0])):
-                if math.isnan(r):
-                    continue
-                delta = (d * (r - th)) % TWO_PI
-                if delta > TWO_PI - atol:
-                    delta = 0.0
-                cand = th + d * delta
-                if d * (cand - limit) > 0:
-                    continue
-                der = -B * math.sin(cand) + C * math.cos(cand)
-                exiting = der * d > 0 if target == 1.0 else der * d < 0
-                if not exiting:
-                    continue
-                if best is None or d * (cand - best[0]) < 0:
-                    best = (cand, which, int(target))
+    for which, A, B, C in (("s", p.A, p.B, p.C), ("t", p.At, p.Bt, p.Ct)):
+        R = math.hypot(B, C)
+        if R == 0.0:
+            continue
+        phi = math.atan2(C, B)
+        for target, eps in ((1, -d), (0, d)):
+            ratio = (target - A) / R
+            if ratio >= 1.0 or ratio <= -1.0:
+                continue  # no crossing, or a tangency (not an exit)
+            r = phi + eps * math.acos(ratio)
+            delta = (d * (r - th)) % TWO_PI
+            if delta > TWO_PI - atol:
+                delta = 0.0
+            if delta < best_delta:
+                best_delta = delta
+                best = (th + d * delta, which, target)
+    if best is None or d * (best[0] - limit) > 0:
+        return None
     return best
 
 
@@ -393,6 +402,7 @@ def sweep_critical_orientations(
     Lvec = b - a
     L = float(np.hypot(*Lvec))
     ehat = Lvec / L
+    Vl, El, eh = V.tolist(), E.tolist(), (float(ehat[0]), float(ehat[1]))
     end = escape_angle if escape_angle is not None else d * TWO_PI
     atol = tol.angle
     ptol = 1e-12
@@ -412,7 +422,7 @@ def sweep_critical_orientations(
             if not chords:
                 return None
             ap, bp = min(chords, key=lambda ch: float(np.hypot(*(ch[0] - ref_a)) + np.hypot(*(ch[1] - ref_b))))
-            p = _pair(V, E, ehat, L, _edge_of(V, E, ap), _edge_of(V, E, bp), cross_tol)
+            p = _pair(Vl, El, eh, L, _edge_of(V, E, ap), _edge_of(V, E, bp), cross_tol)
             if _valid_start(p, t2, d, 1e-6):
                 return p
         return None
@@ -425,7 +435,7 @@ def sweep_critical_orientations(
     pair: _Pair | None = None
     for i in candidates(a):
         for j in candidates(b):
-            p = _pair(V, E, ehat, L, i, j, cross_tol)
+            p = _pair(Vl, El, eh, L, i, j, cross_tol)
             if _valid_start(p, 0.0, d, 1e-9):
                 pair = p
                 break
@@ -464,7 +474,7 @@ def sweep_critical_orientations(
             changed.append(1)
         vertex.append(vtx)
         angles.append(th)
-        new = _pair(V, E, ehat, L, i, j, cross_tol)
+        new = _pair(Vl, El, eh, L, i, j, cross_tol)
         if not _valid_start(new, th, d, 1e-7):
             c, s = math.cos(th), math.sin(th)
             sv, _ = _param(pair, th, "s")
