@@ -9,7 +9,7 @@ Layout of a log (``LogWriter`` writes it, :func:`read_log` reads it back)::
     /cagesim/scene    foxglove.SceneUpdate (protobuf) at every trial start: entity "polygon"
                       drawn in frame "object", entity "robots" (discs) in frame "world"
     /cagesim/tf       foxglove.FrameTransform (protobuf) world → object, every logged step
-    /cagesim/trial    JSON {"event": "start", trial, seed, t0, robots, radius, shaker, ...info}
+    /cagesim/trial    JSON {"event": "start", trial, seed, t0, polygon, robots, radius, shaker, ...info}
                       and {"event": "end", trial, result: TrialResult.to_dict()}
     /cagesim/wrench   JSON {trial, t, fx, fy, torque}: the wrench applied during the step
     /cagesim/metrics  JSON {trial, t, x, y, theta, penetration, kinetic_energy}
@@ -295,6 +295,7 @@ class LogWriter:
             "trial": int(trial_id),
             "seed": int(seed),
             "t0": self._t0_ns / 1e9,
+            "polygon": P.vertices.tolist(),
             "robots": np.asarray(world.robots).tolist(),
             "radius": float(world.radius),
             "initial_pose": list(world.pose()),

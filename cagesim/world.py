@@ -25,6 +25,7 @@ True
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any, Mapping, Sequence
 
@@ -102,7 +103,10 @@ class PhysicsSettings:
         0.1 is an absolute length and would be 50 r for a unit part).
     collision_bias : float
         Fraction of an overlap left after one time unit; set so that 10 % of the overlap is
-        corrected per substep (pymunk's design value at 60 Hz): ``0.9 ** (1 / h)``.
+        corrected per substep (pymunk's design value at 60 Hz): ``0.9 ** (1 / h)``. It
+        underflows for ``h < 1.4e-4`` (robots thinner than about 0.014 D); it is then
+        clamped to the smallest normal float, which corrects ``1 − exp(−708 h)`` per
+        substep (7 % at h = 1e-4) — slower, never unstable.
     damping : float
         Fraction of velocity kept after one time unit (0.5): the shaken part does not gain
         energy without bound.
@@ -226,7 +230,7 @@ class PhysicsSettings:
             step_fraction=step_fraction,
             iterations=int(o("iterations", 20)),
             collision_slop=float(o("collision_slop", SLOP_FRACTION * r)),
-            collision_bias=float(o("collision_bias", 0.9 ** (1.0 / h))),
+            collision_bias=float(o("collision_bias", max(0.9 ** (1.0 / h), sys.float_info.min))),
             damping=float(o("damping", 0.5)),
             mass=mass,
             moment=polar_moment(polygon, mass),
@@ -469,8 +473,12 @@ def _hull_halfplanes(points: FloatArray) -> list[tuple[float, float, float]]:
     return out
 
 
-def _closest_on_boundary(polygon: Polygon, p: FloatArray) -> tuple[float, FloatArray]:
-    """Distance from ``p`` to the boundary and the outward direction at the closest point."""
+def _closest_on_boundary(polygon: Polygon, p: FloatArray, inside: bool = False) -> tuple[float, FloatArray]:
+    """Distance from ``p`` to the boundary and the outward direction at the closest point.
+
+    For a point ``inside`` the polygon the direction is still outward (from ``p`` to
+    the boundary); callers treat such a distance as negative.
+    """
     V = polygon.vertices
     E = polygon.edge_vectors
     L2 = (E * E).sum(axis=1)
@@ -478,14 +486,16 @@ def _closest_on_boundary(polygon: Polygon, p: FloatArray) -> tuple[float, FloatA
     Q = V + t[:, None] * E
     d = np.hypot(*(p - Q).T)
     i = int(np.argmin(d))
-    if d[i] > 0:
+    if d[i] > 0 and not inside:
         return float(d[i]), (p - Q[i]) / d[i]
+    if d[i] > 0 and d[i] > polygon.length_tol("coincide"):
+        return float(d[i]), (Q[i] - p) / d[i]
     N = polygon.outward_normals
     if 0.0 < t[i] < 1.0:
-        return 0.0, N[i]
+        return float(d[i]), N[i]
     j = i if t[i] == 0.0 else (i + 1) % polygon.n  # the vertex the point sits on
     n = N[j - 1] + N[j]
-    return 0.0, n / np.linalg.norm(n)
+    return float(d[i]), n / np.linalg.norm(n)
 
 
 def build_world(
@@ -536,11 +546,13 @@ def build_world(
     used = np.array(pts, dtype=float)
     inside = polygon.contains(pts) if len(pts) else np.zeros(0, dtype=bool)
     for i, p in enumerate(pts):
-        d, n = _closest_on_boundary(polygon, p)
+        d, n = _closest_on_boundary(polygon, p, bool(inside[i]))
         if inside[i]:
-            raise RobotInsidePolygonError(
-                f"robot {i} at {p.tolist()} is inside the polygon (depth {d:.6g})", robot=i, depth=d
-            )
+            if d > tol:
+                raise RobotInsidePolygonError(
+                    f"robot {i} at {p.tolist()} is inside the polygon (depth {d:.6g})", robot=i, depth=d
+                )
+            d = -d  # on the boundary within tolerance, rounding put it inside
         if d < r - tol:
             if radius < r:
                 used[i] = p + (r - d) * n

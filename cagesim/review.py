@@ -1,0 +1,212 @@
+"""Review of a run log: what the run was, outcome counts, per-trial rows, and the re-check of
+every logged outcome against the logged analytic prediction.
+
+:func:`review_log` does the work and returns a frozen :class:`Review`; the
+``cagesim review`` command only prints it. Other modules add sections (e.g. a
+validation report read from their own topics, available in ``Review.topics``) by
+registering a function with :func:`register_section`; the command prints every
+registered section and includes it in ``--json``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from .log import JsonMessage, LogData, TrialLog, read_log
+from .prediction import Agreement, agreement
+from .trial import Outcome
+
+__all__ = ["Review", "TrialRow", "ReviewSection", "review_log", "register_section", "SECTIONS", "review_to_dict"]
+
+
+@dataclass(frozen=True)
+class TrialRow:
+    """One trial in the review (``outcome`` None: no end record in the file)."""
+
+    trial_id: int
+    seed: int | None
+    outcome: Outcome | None
+    escape_time: float | None
+    sim_time: float | None
+    theta_min: float | None
+    theta_max: float | None
+    max_penetration: float | None
+    logged_steps: int
+    predicted: str | None
+    agreement: Agreement | None
+    invalid_reason: str | None = None
+
+
+@dataclass(frozen=True)
+class ReviewSection:
+    """An extra section: a table (``columns``, ``rows``), lines of text, and its JSON form."""
+
+    title: str
+    columns: Sequence[str] = ()
+    rows: Sequence[Sequence[Any]] = ()
+    lines: Sequence[str] = ()
+    json: Any = None
+
+
+@dataclass(frozen=True)
+class Review:
+    """Everything ``cagesim review`` shows.
+
+    Attributes
+    ----------
+    path : str
+    log : LogData
+        The data read (trajectories for plots are in ``log.trials``).
+    scenario : str or None
+        Scenario name (metadata) — the TOML text is ``log.run.scenario_toml``.
+    version : str or None
+    settings : dict or None
+    prediction : object or None
+        The run's prediction (attachment).
+    counts : dict of str to int
+        Trials per outcome (``incomplete``: no end record).
+    rows : tuple of TrialRow
+    disagreements : tuple of TrialRow
+        Rows whose agreement is ``contradiction`` or ``unconfirmed``.
+    topics : dict of str to list of JsonMessage
+        Every other JSON topic of the log (for sections added by other modules).
+    sections : tuple of ReviewSection
+        Filled by the registered section functions.
+    """
+
+    path: str
+    log: LogData
+    scenario: str | None
+    version: str | None
+    settings: dict[str, Any] | None
+    prediction: Any
+    counts: dict[str, int]
+    rows: tuple[TrialRow, ...]
+    disagreements: tuple[TrialRow, ...]
+    topics: dict[str, list[JsonMessage]] = field(default_factory=dict)
+    sections: tuple[ReviewSection, ...] = ()
+
+    @property
+    def truncated(self) -> bool:
+        return self.log.truncated
+
+
+#: Section functions, called in order by :func:`review_log`; each returns a section or None.
+SECTIONS: list[Callable[[Review], ReviewSection | None]] = []
+
+
+def register_section(fn: Callable[[Review], ReviewSection | None]) -> Callable[[Review], ReviewSection | None]:
+    """Register ``fn(review) -> ReviewSection | None`` (usable as a decorator; idempotent)."""
+    if fn not in SECTIONS:
+        SECTIONS.append(fn)
+    return fn
+
+
+def _row(t: TrialLog, run_prediction: Any) -> TrialRow:
+    pred = t.start.get("prediction", run_prediction)
+    predicted = pred.get("expected") if isinstance(pred, dict) else None
+    r = t.result
+    if r is None:
+        return TrialRow(t.trial_id, t.seed, None, None, None, None, None, None, len(t.poses), predicted, None)
+    return TrialRow(
+        trial_id=t.trial_id,
+        seed=t.seed,
+        outcome=r.outcome,
+        escape_time=r.escape_time,
+        sim_time=r.sim_time,
+        theta_min=r.theta_min,
+        theta_max=r.theta_max,
+        max_penetration=r.max_penetration,
+        logged_steps=len(t.poses),
+        predicted=predicted,
+        agreement=agreement(pred if isinstance(pred, dict) else None, r.outcome),
+        invalid_reason=r.invalid_reason,
+    )
+
+
+def review_log(path: str | Path, data: LogData | None = None) -> Review:
+    """Read ``path`` (or use ``data`` already read) and build its :class:`Review`.
+
+    Raises
+    ------
+    FileNotFoundError, cagesim.log.NotMcapError
+    """
+    data = read_log(path) if data is None else data
+    run = data.run
+    rows = tuple(_row(t, run.prediction) for t in data.trials)
+    counts = Counter(r.outcome.value if r.outcome else "incomplete" for r in rows)
+    ordered = {o.value: counts.get(o.value, 0) for o in Outcome}
+    if counts.get("incomplete"):
+        ordered["incomplete"] = counts["incomplete"]
+    bad = (Agreement.CONTRADICTION, Agreement.UNCONFIRMED)
+    review = Review(
+        path=str(path),
+        log=data,
+        scenario=run.metadata.get("cagesim", {}).get("scenario"),
+        version=run.version,
+        settings=run.settings,
+        prediction=run.prediction,
+        counts=ordered,
+        rows=rows,
+        disagreements=tuple(r for r in rows if r.agreement in bad),
+        topics=data.topics,
+    )
+    sections = []
+    for fn in SECTIONS:
+        section = fn(review)
+        if section is not None:
+            sections.append(section)
+    if not sections:
+        return review
+    from dataclasses import replace
+
+    return replace(review, sections=tuple(sections))
+
+
+def _clean(v: Any) -> Any:
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def review_to_dict(review: Review) -> dict[str, Any]:
+    """JSON-ready summary (no trajectories)."""
+    log = review.log
+    return {
+        "path": review.path,
+        "scenario": review.scenario,
+        "version": review.version,
+        "settings": review.settings,
+        "prediction": review.prediction,
+        "metadata": log.run.metadata,
+        "attachments": sorted(log.run.attachments),
+        "truncated": log.truncated,
+        "recovered_bytes": log.recovered_bytes,
+        "total_bytes": log.total_bytes,
+        "lost": log.lost,
+        "counts": review.counts,
+        "trials": [
+            {
+                "trial": r.trial_id,
+                "seed": r.seed,
+                "outcome": r.outcome.value if r.outcome else None,
+                "escape_time": r.escape_time,
+                "sim_time": r.sim_time,
+                "theta_min": _clean(r.theta_min),
+                "theta_max": _clean(r.theta_max),
+                "max_penetration": _clean(r.max_penetration),
+                "logged_steps": r.logged_steps,
+                "predicted": r.predicted,
+                "agreement": r.agreement.value if r.agreement else None,
+                "invalid_reason": r.invalid_reason,
+            }
+            for r in review.rows
+        ],
+        "disagreements": [r.trial_id for r in review.disagreements],
+        "topics": {k: len(v) for k, v in review.topics.items()},
+        "sections": [{"title": s.title, "data": s.json} for s in review.sections],
+    }
