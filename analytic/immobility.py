@@ -553,7 +553,10 @@ def _lemma1(polygon: Polygon, cs: tuple[Contact, ...]) -> bool:
     """The paper's Lemma 1 for three constraints: positively spanning, concurrent, p on some l⁺."""
     W = wrenches(polygon, cs)
     n = W[:, :2]
-    lam = np.array([np.cross(n[1], n[2]), np.cross(n[2], n[0]), np.cross(n[0], n[1])])
+    def cross(u: FloatArray, v: FloatArray) -> float:
+        return float(u[0] * v[1] - u[1] * v[0])
+
+    lam = np.array([cross(n[1], n[2]), cross(n[2], n[0]), cross(n[0], n[1])])
     tau = polygon.tol.degenerate
     if not (np.all(lam > tau) or np.all(lam < -tau)):
         return False
