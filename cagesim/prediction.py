@@ -6,7 +6,9 @@ convex polygon, a third robot ``c``) it is Erickson et al.'s verdict computed at
 the positions and radius the *physics* uses (``World.robots``, ``World.radius``):
 
 ``{"kind": "capture", "captured": bool, "expected": "caged" | "escaped",
-"code": "canonical" | "translation" | "invalid", "explanation": str, "a", "b", "c", "radius"}``
+"code": "canonical" | "translation" | "invalid", "explanation": str, "a", "b", "c", "radius",
+"others": int}`` — ``others`` robots beyond a, b, c are ignored by the theory (they can
+only block more, so "captured" still forbids escape).
 
 Otherwise ``{"kind": "none", "reason": str}``.
 """
@@ -53,6 +55,9 @@ def capture_prediction(world: World, labels: list[str]) -> dict[str, Any]:
         "b": b.tolist(),
         "c": c.tolist(),
         "radius": world.radius,
+        # robots beyond a, b, c only make escaping harder: with others, a "captured" verdict
+        # still forbids escape, a "not captured" one no longer promises it
+        "others": len(labels) - 3,
     }
 
 

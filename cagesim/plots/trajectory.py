@@ -23,10 +23,7 @@ def placed_outlines(vertices: np.ndarray, poses: np.ndarray) -> np.ndarray:
         ``x, y, θ`` of the centroid.
     """
     V = np.asarray(vertices, dtype=float)
-    area2 = np.roll(V, -1, axis=0)
-    cross = V[:, 0] * area2[:, 1] - area2[:, 0] * V[:, 1]
-    centroid = ((V + area2) * cross[:, None]).sum(axis=0) / (3.0 * cross.sum())
-    local = V - centroid
+    local = V - _centroid(V)
     c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
     x = local[None, :, 0] * c[:, None] - local[None, :, 1] * s[:, None] + poses[:, None, 0]
     y = local[None, :, 0] * s[:, None] + local[None, :, 1] * c[:, None] + poses[:, None, 1]
@@ -94,40 +91,69 @@ def animate_trajectory(
     title: str | None = None,
     frames: int = 60,
     fps: int = 15,
+    size: int = 420,
 ) -> Path:
-    """Animated GIF (pillow) of the trial, ``frames`` frames evenly spaced over the logged poses."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
-    from matplotlib.patches import Polygon as PolygonPatch
+    """Animated GIF of the trial: ``frames`` frames evenly spaced over the logged poses.
+
+    Drawn directly with Pillow (a few milliseconds per frame; matplotlib's animation
+    writer takes a tenth of a second per frame). ``size`` is the image width and
+    height in pixels.
+    """
+    from PIL import Image, ImageDraw
 
     poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+    V = np.asarray(vertices, dtype=float)
     if len(poses) == 0:
-        poses = np.array([[*np.asarray(vertices).mean(axis=0), 0.0]])
+        poses = placed_origin(V)
     robots = np.asarray(robots, dtype=float).reshape(-1, 2)
-    outlines = placed_outlines(vertices, poses)
+    outlines = placed_outlines(V, poses)
     idx = np.unique(np.linspace(0, len(outlines) - 1, min(frames, len(outlines))).round().astype(int))
-    fig, ax = new_figure(1, 4.5)
-    draw_polygon(ax, vertices, fill=False, alpha=0.3, linestyle="--")
-    draw_discs(ax, robots, radius, labels=labels)
-    patch = PolygonPatch(outlines[idx[0]], closed=True, facecolor=COLORS["polygon_fill"], edgecolor="black")
-    ax.add_patch(patch)
-    (trail,) = ax.plot([], [], "-", color=COLORS["robot_c"], linewidth=0.8)
-    finish_axes(ax, title, _bounds(np.asarray(vertices), outlines, robots, radius))
-    stamp = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=9)
+    x0, y0, x1, y1 = _bounds(V, outlines, robots, radius)
+    top = 22 if title else 0
+    scale = (size - 8) / max(x1 - x0, y1 - y0)
 
-    def frame(k: int) -> tuple:
-        i = idx[k]
-        patch.set_xy(outlines[i])
-        trail.set_data(poses[: i + 1, 0], poses[: i + 1, 1])
+    def px(p: np.ndarray) -> list[tuple[float, float]]:
+        p = np.asarray(p, dtype=float).reshape(-1, 2)
+        return [(4 + (x - x0) * scale, top + 4 + (y1 - y) * scale) for x, y in p]
+
+    def hexrgb(h: str) -> tuple[int, int, int]:
+        return tuple(int(h[i : i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]
+
+    base = Image.new("RGB", (size, size + top), "white")
+    d = ImageDraw.Draw(base)
+    if title:
+        d.text((6, 4), title, fill="black")
+    d.polygon(px(V), outline=hexrgb(COLORS["neutral"]))
+    rr = max(radius * scale, 2.0)
+    robot_px = px(robots)
+    images = []
+    track = px(poses[:, :2])
+    for i in idx:
+        im = base.copy()
+        dd = ImageDraw.Draw(im)
+        dd.polygon(px(outlines[i]), fill=hexrgb(COLORS["polygon_fill"]), outline="black")
+        if i > 0:
+            dd.line(track[: i + 1], fill=hexrgb(COLORS["robot_c"]), width=2)
+        for k, (cx, cy) in enumerate(robot_px):  # robots last: never hidden by the polygon
+            dd.ellipse([cx - rr, cy - rr, cx + rr, cy + rr], fill=hexrgb(COLORS["robot"]), outline="black")
+            if labels is not None and k < len(labels):
+                dd.text((cx + rr + 2, cy - rr - 10), str(labels[k]), fill="black")
         if times is not None and len(times) > i:
-            stamp.set_text(f"t = {times[i]:.3g}")
-        return patch, trail, stamp
-
-    anim = FuncAnimation(fig, frame, frames=len(idx), blit=False)
+            dd.text((6, size + top - 16), f"t = {float(times[i]):.3g}", fill="black")
+        images.append(im.convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    anim.save(p, writer=PillowWriter(fps=fps))
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
+    images[0].save(p, save_all=True, append_images=images[1:], duration=max(1, int(1000 / fps)), loop=0)
     return p
 
+
+def placed_origin(vertices: np.ndarray) -> np.ndarray:
+    """(1, 3) float: the pose ``(centroid, 0)`` of the initial configuration."""
+    return np.array([[*_centroid(vertices), 0.0]])
+
+
+def _centroid(vertices: np.ndarray) -> np.ndarray:
+    V = np.asarray(vertices, dtype=float)
+    W = np.roll(V, -1, axis=0)
+    cross = V[:, 0] * W[:, 1] - W[:, 0] * V[:, 1]
+    return ((V + W) * cross[:, None]).sum(axis=0) / (3.0 * cross.sum())
