@@ -82,6 +82,14 @@ class CanonicalSweep:
         σ when it exists, else ``2π · direction``.
     coeffs : (k + 1, 3) float
         ``(A, B, C)`` per interval: ``a'(θ) = v_i + (A + B cos θ + C sin θ) e_i``.
+    slide_angles : (s,) float
+        Orientations where the polygon *slides*: an edge of ``G`` longer than ``|ab|``
+        lies on both robots and the contact pose jumps along it (a pure translation
+        at fixed θ, part of the canonical motion). Usually empty.
+    slide_shift : (s, 2) float
+        World translation of the polygon during each slide.
+    slide_interval : (s,) int
+        Index of the interval that starts after each slide (``k − 1`` before it).
     """
 
     direction: int
@@ -92,6 +100,9 @@ class CanonicalSweep:
     escape_angle: float | None
     end_angle: float
     coeffs: FloatArray
+    slide_angles: FloatArray = field(default_factory=lambda: np.zeros(0))
+    slide_shift: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    slide_interval: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
 
     @property
     def count(self) -> int:
@@ -324,7 +335,7 @@ def _param(p: _Pair, th: float, which: str) -> tuple[float, float]:
 
 
 def _valid_start(p: _Pair, th: float, d: int, ptol: float) -> bool:
-    """The pair's chord is on both edges at ``th`` and does not leave them at once in direction ``d``."""
+    """The pair's chord is on both edges at ``th`` and does not leave them at once in direction ``d`` (0: no direction)."""
     if not p.ok:
         return False
     c, s = math.cos(th), math.sin(th)
@@ -410,22 +421,45 @@ def sweep_critical_orientations(
     vtol = tol.length(diameter, "coincide")
     cap = max_events if max_events is not None else 64 * n * n + 1024
 
-    def fallback(th: float, ref_a: FloatArray, ref_b: FloatArray) -> _Pair | None:
-        """Re-solve the chord a hair after ``th`` and take the chord nearest the reference."""
+    def u_at(t: float) -> FloatArray:
+        c, s = math.cos(t), math.sin(t)
+        return np.array([c * ehat[0] + s * ehat[1], -s * ehat[0] + c * ehat[1]])
+
+    def rank_of(t: float, ap: FloatArray) -> int:
+        """Branch of the chord starting at ``ap``: 0 = lower offset root of ℓ(h) = L, 1 = upper."""
+        u = u_at(t)
+        chords = solve_chord(V, u, L)
+        if len(chords) < 2:
+            return 0
+        uperp = np.array([-u[1], u[0]])
+        h = float(uperp @ ap)
+        return int(np.argmin([abs(float(uperp @ ch[0]) - h) for ch in chords]))
+
+    def fallback(th: float, ap: FloatArray) -> _Pair | None:
+        """Re-solve the chord a hair after ``th`` on the same branch as the chord at ``ap``.
+
+        The branch (which root of the concave chord-length function) is the label that
+        is continuous in θ; where a chord reaches an edge of G parallel to it and longer
+        than L, the contact point jumps along that edge (the polygon *slides* with both
+        robots on the edge), which a nearest-chord rule would get wrong.
+        """
+        rank = rank_of(th, ap)
         for step in (1e-9, 1e-7, 1e-5):
             t2 = th + d * step
             if d * (t2 - end) >= 0:
                 return None
-            c, s = math.cos(t2), math.sin(t2)
-            u = np.array([c * ehat[0] + s * ehat[1], -s * ehat[0] + c * ehat[1]])
-            chords = solve_chord(V, u, L)
+            chords = solve_chord(V, u_at(t2), L)
             if not chords:
                 return None
-            ap, bp = min(chords, key=lambda ch: float(np.hypot(*(ch[0] - ref_a)) + np.hypot(*(ch[1] - ref_b))))
-            p = _pair(Vl, El, eh, L, _edge_of(V, E, ap), _edge_of(V, E, bp), cross_tol)
+            ap2, bp2 = chords[min(rank, len(chords) - 1)]
+            p = _pair(Vl, El, eh, L, _edge_of(V, E, ap2), _edge_of(V, E, bp2), cross_tol)
             if _valid_start(p, t2, d, 1e-6):
                 return p
         return None
+
+    def point_a(p: _Pair, t: float) -> FloatArray:
+        sv, _ = _param(p, t, "s")
+        return V[p.i] + sv * E[p.i]
 
     # initial pair: candidate edges at the contacts
     def candidates(pt: FloatArray) -> list[int]:
@@ -433,26 +467,40 @@ def sweep_critical_orientations(
         return [f.index] if f.kind == "edge" else [(f.index - 1) % n, f.index]
 
     pair: _Pair | None = None
+    static: _Pair | None = None  # a pair holding the chord at θ = 0 whatever the direction
     for i in candidates(a):
         for j in candidates(b):
             p = _pair(Vl, El, eh, L, i, j, cross_tol)
+            if static is None and _valid_start(p, 0.0, 0, 1e-9):
+                static = p
             if _valid_start(p, 0.0, d, 1e-9):
                 pair = p
                 break
         if pair is not None:
             break
     if pair is None:
-        pair = fallback(0.0, a, b)
+        pair = fallback(0.0, a)
     angles: list[float] = []
     edges: list[tuple[int, int]] = []
     coeffs: list[tuple[float, float, float]] = []
     changed: list[int] = []
     vertex: list[int] = []
+    slides: list[tuple[float, float, float, int]] = []
     if pair is None:
-        # No chord just after θ = 0: the escape angle is (numerically) 0.
-        f = _edge_of(V, E, a), _edge_of(V, E, b)
+        # No chord just after θ = 0 in this direction: the escape angle is (numerically) 0.
+        f = (static.i, static.j) if static is not None else (_edge_of(V, E, a), _edge_of(V, E, b))
+        cf = (static.A, static.B, static.C) if static is not None else (0.0, 0.0, 0.0)
         return CanonicalSweep(d, np.zeros(0), np.array([f], dtype=np.int64), np.zeros(0, np.int8),
-                              np.zeros(0, np.int64), 0.0, 0.0, np.array([[0.0, 0.0, 0.0]]))
+                              np.zeros(0, np.int64), 0.0, 0.0, np.array([cf], dtype=float))
+
+    def note_slide(t: float, old_ap: FloatArray, new: _Pair, k: int) -> None:
+        delta = point_a(new, t) - old_ap
+        if float(np.hypot(*delta)) > vtol:
+            c, s = math.cos(t), math.sin(t)
+            shift = -np.array([c * delta[0] - s * delta[1], s * delta[0] + c * delta[1]])
+            slides.append((t, float(shift[0]), float(shift[1]), k))
+
+    note_slide(0.0, a, pair, 0)
     th = 0.0
     while True:
         ev = _next_event(pair, th, d, end, atol)
@@ -476,15 +524,16 @@ def sweep_critical_orientations(
         angles.append(th)
         new = _pair(Vl, El, eh, L, i, j, cross_tol)
         if not _valid_start(new, th, d, 1e-7):
-            c, s = math.cos(th), math.sin(th)
-            sv, _ = _param(pair, th, "s")
-            ref_a = V[pair.i] + sv * E[pair.i]
-            u = np.array([c * ehat[0] + s * ehat[1], -s * ehat[0] + c * ehat[1]])
-            fb = fallback(th, ref_a, ref_a + L * u)
+            ap_old = point_a(pair, th)
+            fb = fallback(th, ap_old)
             if fb is None:
+                end = th  # no chord beyond: the escape angle, within the angular tolerance
+                escape_angle = th
                 break
+            note_slide(th, ap_old, fb, len(angles))
             new = fb
         pair = new
+    sl = np.array(slides, dtype=float).reshape(-1, 4)
     return CanonicalSweep(
         direction=d,
         angles=np.array(angles, dtype=float),
@@ -494,4 +543,7 @@ def sweep_critical_orientations(
         escape_angle=escape_angle,
         end_angle=float(end),
         coeffs=np.array(coeffs, dtype=float).reshape(-1, 3),
+        slide_angles=sl[:, 0].copy(),
+        slide_shift=sl[:, 1:3].copy(),
+        slide_interval=sl[:, 3].astype(np.int64),
     )

@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+import shapely
 from numpy.typing import ArrayLike, NDArray
 
 from .calipers import (
@@ -637,4 +638,23 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
             good = okr & on & entering & ~np.isnan(r)
             best = np.where(good, np.minimum(best, np.abs(th)), best)
         np.minimum.at(found, pg, best)
+    # Slides: the polygon translates at fixed θ with both robots on one of its edges; c blocks
+    # it when c lies in the region swept by that translation (hull of the two placements).
+    for th_s, shift, k in zip(sweep.slide_angles, sweep.slide_shift, sweep.slide_interval):
+        t_s = abs(float(th_s))
+        cand = np.flatnonzero((found > t_s) & (horizon >= t_s))
+        if len(cand) == 0 or k == 0:
+            continue
+        before = _placed_grown(g, sweep, int(k) - 1, float(th_s))
+        hull = shapely.convex_hull(shapely.multipoints(np.r_[before, before + shift]))
+        inside = shapely.contains_xy(hull, pts[cand, 0], pts[cand, 1])
+        found[cand[inside]] = t_s
     return found
+
+
+def _placed_grown(g: "_Geometry", sweep: CanonicalSweep, k: int, theta: float) -> FloatArray:
+    """(n, 2) world vertices of G at the contact pose of interval ``k`` evaluated at ``theta``."""
+    ap = g.contact_offset(sweep, k, np.array([theta]))[0]
+    c, s = math.cos(theta), math.sin(theta)
+    R = np.array([[c, -s], [s, c]])
+    return (g.V - ap) @ R.T + g.a

@@ -101,6 +101,16 @@ def contact_pose(problem: CaptureProblem, direction: int, theta: ArrayLike) -> F
     return out
 
 
+def _pose_on_interval(problem: CaptureProblem, direction: int, k: int, theta: float) -> FloatArray:
+    """(3,) centroid pose at ``theta`` using the contact edges of interval ``k`` of the sweep."""
+    g = problem._geo
+    sw = problem.critical.sweep(direction)
+    ap = g.contact_offset(sw, k, np.array([theta]))[0]
+    R = rotation_matrix(theta)
+    xy = g.a + R @ (g.centroid - ap)
+    return np.array([xy[0], xy[1], theta])
+
+
 def _check_c(problem: CaptureProblem, c: ArrayLike) -> tuple[FloatArray, Classification]:
     pts = as_points(c, "c")
     if len(pts) != 1:
@@ -167,6 +177,16 @@ def escape_motion(problem: CaptureProblem, c: ArrayLike, max_step: float = 0.05)
         angles = np.unique(np.concatenate([np.linspace(0.0, end, k + 1), crit, [end]]))
         angles = angles[np.argsort(np.abs(angles))]
         poses = contact_pose(problem, direction, angles)
+        # a slide (both robots on one edge) is a translation at fixed θ: add the pose before it
+        for th_s, k in zip(sw.slide_angles[::-1], sw.slide_interval[::-1]):
+            if k == 0 or abs(th_s) > abs(end) or abs(th_s) == 0.0:
+                continue
+            at = int(np.flatnonzero(angles == th_s)[0]) if np.any(angles == th_s) else None
+            if at is None:
+                continue
+            before = _pose_on_interval(problem, direction, int(k) - 1, float(th_s))
+            angles = np.insert(angles, at, th_s)
+            poses = np.insert(poses, at, before, axis=0)
     path, trans, clearance = _translation_path(problem, p, poses[-1])
     return EscapeCertificate(int(kind) if not isinstance(kind, (Motion, Translation)) else kind, int(direction),
                              float(end), angles, poses, path, trans, clearance)

@@ -46,6 +46,10 @@ from analytic.escape import _translation_path
 from .common import L_SHAPE, NINEGON, PARALLELOGRAM, RECTANGLE, SQUARE, SQUARE_COLLINEAR, random_convex, regular
 
 
+def cross(u: np.ndarray, v: np.ndarray) -> float:
+    return float(u[0] * v[1] - u[1] * v[0])
+
+
 def on_edge(P: Polygon, i: int, t: float, r: float = 0.0) -> np.ndarray:
     """A point at parameter ``t`` of edge ``i``, pushed out by ``r`` along the edge normal."""
     V = P.vertices
@@ -63,6 +67,12 @@ def random_problem(seed: int, squash: float = 1.0, vertex_a: bool = False) -> Ca
     i, j = rng.choice(P.n, 2, replace=False)
     ta = 0.0 if vertex_a else float(rng.uniform(0.15, 0.85))
     return CaptureProblem(P, on_edge(P, int(i), ta), on_edge(P, int(j), float(rng.uniform(0.15, 0.85))))
+
+
+def triangle_problem() -> CaptureProblem:
+    """A triangle whose edges are longer than |ab|: every event of its sweep is a slide."""
+    P = Polygon.from_points(regular(3))
+    return CaptureProblem(P, on_edge(P, 1, 0.0897), on_edge(P, 0, 0.3475))
 
 
 def sample_points(pr: CaptureProblem, m: int, seed: int = 0, margin: float = 0.6) -> np.ndarray:
@@ -120,23 +130,32 @@ def test_invalid_points_and_single_point_input() -> None:
 
 # ------------------------------------------------------------- critical orientations (dense θ)
 def _dense_chords(pr: CaptureProblem, direction: int, thetas: np.ndarray) -> np.ndarray:
-    """(k, 2, 2) chords a'(θ), b'(θ) by intersecting ∂G with ∂(G − L u(θ)) (shapely), continued from a."""
+    """(k, 2, 2) chords a'(θ), b'(θ) by intersecting ∂G with ∂(G − L u(θ)) (shapely).
+
+    The chords of length L in direction u are the two roots of the concave chord-length
+    function; the canonical motion keeps the same root (rank by offset across u), which is
+    continuous in θ even where the contact jumps along an edge (a slide).
+    """
     G = np.array(pr.grown.vertices)
     a, b = pr._geo.a, pr._geo.b
     L = float(np.hypot(*(b - a)))
     e = (b - a) / L
     ring = shapely.LinearRing(G)
-    prev = a.copy()
     out = np.full((len(thetas), 2, 2), np.nan)
-    for k, th in enumerate(thetas):
+    rank = None
+    for k, th in enumerate(np.r_[0.0, thetas]):
         c, s = math.cos(th), math.sin(th)
         u = np.array([c * e[0] + s * e[1], -s * e[0] + c * e[1]])
         pts = shapely.get_coordinates(ring.intersection(shapely.LinearRing(G - L * u)))
         if len(pts) == 0:
             break
-        ap = pts[np.argmin(np.hypot(*(pts - prev).T))]
-        prev = ap
-        out[k] = (ap, ap + L * u)
+        h = pts @ np.array([-u[1], u[0]])
+        pts = pts[np.argsort(h)]
+        if rank is None:
+            rank = 0 if abs(pts[0] @ [-u[1], u[0]] - a @ [-u[1], u[0]]) <= abs(pts[-1] @ [-u[1], u[0]] - a @ [-u[1], u[0]]) else 1
+            continue
+        ap = pts[0] if rank == 0 else pts[-1]
+        out[k - 1] = (ap, ap + L * u)
     return out
 
 
@@ -151,8 +170,8 @@ def _edge_index(G: np.ndarray, p: np.ndarray) -> tuple[int, float]:
 @pytest.mark.parametrize(
     "make",
     [lambda: ninegon_problem(), lambda: random_problem(1), lambda: random_problem(4, 0.4), lambda: random_problem(7, 0.5, True),
-     lambda: CaptureProblem(Polygon.from_points(SQUARE_COLLINEAR), [0.25, 0.0], [1.0, 0.6])],
-    ids=["ninegon", "random1", "thin4", "vertex7", "square_collinear"],
+     lambda: CaptureProblem(Polygon.from_points(SQUARE_COLLINEAR), [0.25, 0.0], [1.0, 0.6]), lambda: triangle_problem()],
+    ids=["ninegon", "random1", "thin4", "vertex7", "square_collinear", "triangle_slides"],
 )
 def test_critical_orientations_match_dense_theta(make) -> None:  # type: ignore[no-untyped-def]
     pr = make()
@@ -182,11 +201,35 @@ def test_critical_orientations_match_dense_theta(make) -> None:  # type: ignore[
             if da > 1e-6 * D and db > 1e-6 * D:
                 assert (ia, ib) == (i, j), f"θ = {th}: dense edges {(ia, ib)}, sweep edges {(i, j)}"
                 checked += 1
+            body = np.linalg.solve(np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]]),
+                                   pr._geo.a - (pose[:2] - np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]]) @ pr._geo.centroid))
+            assert np.hypot(*(body - ap)) < 1e-7 * D, f"θ = {th}: contact a' differs from the dense chord"
             world = pr.polygon.placed(pose)
             Pw = shapely.Polygon(world)
             assert Pw.distance(shapely.Point(pr.a)) < 1e-7 * D
             assert Pw.distance(shapely.Point(pr.b)) < 1e-7 * D
         assert checked > 100
+
+
+def test_slides_keep_both_robots_on_one_edge() -> None:
+    """At a slide an edge of G lies on a and b; the polygon translates along it at fixed θ."""
+    pr = triangle_problem()
+    co = critical_orientations(pr)
+    for sw in (co.ccw, co.cw):
+        assert len(sw.slide_angles) >= 2
+        for th, shift, k in zip(sw.slide_angles, sw.slide_shift, sw.slide_interval):
+            before = contact_pose(pr, sw.direction, [th - sw.direction * 1e-9])[0]
+            after = contact_pose(pr, sw.direction, [th])[0]
+            assert np.allclose(after[:2] - before[:2], shift, atol=1e-6)
+            for q in (before, after):
+                Pw = pr.polygon.placed(q)
+                # a and b both on one edge line of the placed polygon
+                E = np.roll(Pw, -1, axis=0) - Pw
+                on = [abs(cross(E[i], pr.a - Pw[i])) / np.hypot(*E[i]) < 1e-6
+                      and abs(cross(E[i], pr.b - Pw[i])) / np.hypot(*E[i]) < 1e-6 for i in range(len(Pw))]
+                assert any(on)
+            # the shift is parallel to ab
+            assert abs(cross(shift, pr.b - pr.a)) < 1e-9 * np.hypot(*shift) * np.hypot(*(pr.b - pr.a)) + 1e-12
 
 
 def test_escape_angle_when_ab_exceeds_width() -> None:
@@ -272,8 +315,10 @@ def test_x0_agrees_with_translation_planner(seed: int, vertex: bool) -> None:
     tx=st.floats(-50, 50),
     ty=st.floats(-50, 50),
     mirror=st.booleans(),
+    scale=st.sampled_from([1.0, 1e-3, 1e4]),
 )
-def test_rigid_motion_and_mirror_invariance(seed: int, angle: float, tx: float, ty: float, mirror: bool) -> None:
+def test_rigid_motion_and_mirror_invariance(seed: int, angle: float, tx: float, ty: float, mirror: bool, scale: float) -> None:
+    """Rigid motions, uniform scaling and mirror images map the classification (mirror swaps ccw and cw)."""
     pr = random_problem(seed, 0.6)
     pts = np.r_[sample_points(pr, 150, seed), sample_points(pr, 2000, seed + 1)[:0]]
     cand = sample_points(pr, 3000, seed + 2)
@@ -284,9 +329,9 @@ def test_rigid_motion_and_mirror_invariance(seed: int, angle: float, tx: float, 
         if mirror:
             p[:, 1] = -p[:, 1]
         c, s = math.cos(angle), math.sin(angle)
-        return p @ np.array([[c, -s], [s, c]]).T + np.array([tx, ty])
+        return scale * p @ np.array([[c, -s], [s, c]]).T + np.array([tx, ty])
 
-    P2 = pr.polygon.transformed(rotation=angle, translation=(tx, ty), mirror=mirror)
+    P2 = pr.polygon.transformed(rotation=angle, translation=(tx, ty), scale=scale, mirror=mirror)
     pr2 = CaptureProblem(P2, tf(pr.a)[0], tf(pr.b)[0])
     c1 = classify(pr, pts)
     c2 = classify(pr2, tf(pts))
