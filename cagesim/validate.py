@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import os
 import time
+from contextlib import closing
 from pathlib import Path
 from typing import Any, Callable
 
@@ -129,17 +130,18 @@ def validate(
         with progress_bar(len(plan.tasks), f"validate {sc.name}", enabled=progress) as bar:
             task_id = bar.task_ids[0]
             bar.update(task_id, completed=len(records), info=f"escapes {escapes}")
-            for task, (result, steps) in zip(todo, backend.imap(run_task_recorded, plan.context, todo)):
-                start = timeline.place(float(result.get("sim_time") or 0.0))
-                record = TrialRecord(task.trial_id, task.point, task.kind, task.repeat, task.seed, start, result)
-                if campaign_log is not None:
-                    campaign_log.trial(record, steps)
-                records.append(record)
-                ran += 1
-                escapes += record.escaped
-                bar.update(task_id, advance=1, info=f"escapes {escapes}")
-                if on_result is not None:
-                    on_result(record)
+            with closing(backend.imap(run_task_recorded, plan.context, todo)) as stream:
+                for task, (result, steps) in zip(todo, stream):
+                    start = timeline.place(float(result.get("sim_time") or 0.0))
+                    record = TrialRecord(task.trial_id, task.point, task.kind, task.repeat, task.seed, start, result)
+                    if campaign_log is not None:
+                        campaign_log.trial(record, steps)
+                    records.append(record)
+                    ran += 1
+                    escapes += record.escaped
+                    bar.update(task_id, advance=1, info=f"escapes {escapes}")
+                    if on_result is not None:
+                        on_result(record)
         wall = time.perf_counter() - t0
         report = summarize(plan.info, plan.points, records, _throughput(records, ran, wall, backend))
         if campaign_log is not None:
