@@ -26,6 +26,25 @@ __all__ += ["PhysicsSettings", "World", "build_world", "Shaker", "RandomWrenchSh
 # --- MCAP logs and review (log.py, review.py) ----------------------------------------------
 from .log import LogData, LogError, LogWriter, NotMcapError, read_log  # noqa: E402
 
-__all__ += ["LogWriter", "read_log", "LogData", "LogError", "NotMcapError"]
+from .review import Review, review_log  # noqa: E402
+
+__all__ += ["LogWriter", "read_log", "LogData", "LogError", "NotMcapError", "Review", "review_log"]
 
 # --- validation campaigns (validate.py, backends.py) ---------------------------------------
+from .adversary import AdversarialShaker  # noqa: E402
+from .backends import Backend, PoolBackend, RayBackend, SerialBackend, make_backend  # noqa: E402
+from .validate import CampaignSettings, ValidationReport, validate  # noqa: E402
+from .validation_log import read_validation  # noqa: E402  (also registers the review section)
+
+__all__ += [
+    "AdversarialShaker",
+    "validate",
+    "ValidationReport",
+    "CampaignSettings",
+    "read_validation",
+    "Backend",
+    "SerialBackend",
+    "PoolBackend",
+    "RayBackend",
+    "make_backend",
+]

@@ -270,3 +270,19 @@ def test_trial_records_are_json_with_schema(run) -> None:  # noqa: ANN001
             assert channel.message_encoding == "json" and schema.encoding == "jsonschema"
             json.loads(schema.data)
             json.loads(message.data)
+
+
+def test_foxglove_layout_uses_logged_topics() -> None:
+    from cagesim.paths import REPO_ROOT
+
+    layout = json.loads((REPO_ROOT / "foxglove" / "cagesim-layout.json").read_text())
+    topics = set(TOPICS.values())
+    for panel_id, cfg in layout["configById"].items():
+        for p in cfg.get("paths", []):
+            topic, field_name = p["value"].split(".", 1)
+            assert topic in topics, panel_id
+            if topic == TOPICS["metrics"]:
+                assert field_name in {"x", "y", "theta", "penetration", "kinetic_energy"}
+        for t in cfg.get("topics", {}):
+            assert t in topics
+    assert TOPICS["scene"] in layout["configById"]["3D!cagesim"]["topics"]

@@ -1,0 +1,125 @@
+"""Physics harness throughput on the 9-gon scenario: raw pymunk vs harness vs harness + MCAP logging.
+
+Run from the repository root::
+
+    python benchmarks/bench_physics.py
+
+Figures are pymunk steps (substeps) per second, all on the same space:
+
+- raw, at rest: a bare ``space.step(h)`` loop on the freshly reset world (no forces, the
+  polygon at rest touching a and b);
+- raw, in motion: the same bare loop continued from the state a shaken trial ended in
+  (the polygon moving and in contact: the solver has work to do);
+- harness: :func:`cagesim.run_trial` without a logger (wrench before every substep,
+  per-step checks: finiteness, motion bound, penetration, speed caps, escape test);
+- harness + log every step / every 10th step (:class:`cagesim.log.LogWriter`).
+
+Goals (issue 3): harness >= 0.7 x raw, every-10th logging >= 0.6 x raw.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks._reference import print_reference  # noqa: E402
+from cagesim.log import LogWriter  # noqa: E402
+from cagesim.paths import SCENARIOS  # noqa: E402
+from cagesim.scenario import Scenario  # noqa: E402
+from cagesim.shakers import RandomWrenchShaker  # noqa: E402
+from cagesim.trial import run_trial  # noqa: E402
+from cagesim.world import build_world  # noqa: E402
+
+MAX_TIME = 20.0  # time units per measured trial
+
+
+def scenario_robots() -> tuple[Scenario, list, str]:
+    """The 9-gon scenario with a captured c (so trials run their full length)."""
+    from analytic import CaptureProblem, Polygon, classify
+
+    path = SCENARIOS / "ninegon.toml"
+    if path.exists():
+        sc = Scenario.load(path)
+        note = str(path.relative_to(SCENARIOS.parent))
+    else:  # fallback: a regular 9-gon with a, b touching two edges
+        P = Polygon.regular(9, 1.0)
+        mids = (P.vertices + np.roll(P.vertices, -1, axis=0)) / 2 + 0.05 * P.outward_normals
+        sc = Scenario(name="regular 9-gon", description="", polygon=P, radius=0.05, a=tuple(mids[0]), b=tuple(mids[4]))
+        note = "regular 9-gon (scenarios/ninegon.toml absent)"
+    if sc.c is None:
+        w = build_world(sc.polygon, [sc.a, sc.b], sc.radius)
+        problem = CaptureProblem(sc.polygon, w.robots[0], w.robots[1], radius=w.radius)
+        lo, hi = np.array(sc.polygon.bounds[:2]) - 0.5, np.array(sc.polygon.bounds[2:]) + 0.5
+        pts = np.random.default_rng(0).uniform(lo, hi, size=(4000, 2))
+        ok = classify(problem, pts).captured
+        far = sc.polygon.boundary_distance(pts) > 2 * w.radius
+        c = pts[np.flatnonzero(ok & far)[0]] if (ok & far).any() else pts[np.flatnonzero(ok)[0]]
+        sc = sc.with_c((float(c[0]), float(c[1])))
+    return sc, [sc.a, sc.b, sc.c], note
+
+
+def raw_rate(world, substeps: int) -> float:  # noqa: ANN001
+    space, h = world.space, world.settings.h
+    t0 = time.perf_counter()
+    for _ in range(substeps):
+        space.step(h)
+    return substeps / (time.perf_counter() - t0)
+
+
+def harness_rate(world, logger=None, log_every: int = 1) -> tuple[float, int, object]:  # noqa: ANN001
+    t0 = time.perf_counter()
+    res = run_trial(world, RandomWrenchShaker(), 1, MAX_TIME, logger, log_every=log_every)
+    el = time.perf_counter() - t0
+    return res.steps * world.settings.substeps / el, res.steps, res
+
+
+def main() -> None:
+    ref = print_reference()
+    sc, robots, note = scenario_robots()
+    world = build_world(sc.polygon, robots, sc.radius)
+    s = world.settings
+    print(f"scenario: {note}, c = ({sc.c[0]:.4g}, {sc.c[1]:.4g}), r = {world.radius:.4g} (physics), "
+          f"h = {s.h:.3g}, substeps = {s.substeps}, {MAX_TIME:g} time units per trial")
+    run_trial(world, RandomWrenchShaker(), 0, 1.0)  # warm-up (imports, caches)
+
+    rates: dict[str, float] = {}
+    h_rate, steps, res = harness_rate(world)
+    rates["harness"] = h_rate
+    print(f"trial outcome {res.outcome.value}, {steps} steps x {s.substeps} substeps, max penetration "
+          f"{res.max_penetration:.2e} (bound {s.penetration_bound:.2e})")
+    n = steps * s.substeps
+    world.reset()
+    rates["raw, at rest"] = raw_rate(world, n)
+    run_trial(world, RandomWrenchShaker(), 1, MAX_TIME)  # leaves the space in its final, moving state
+    rates["raw, in motion"] = raw_rate(world, n)
+    sizes = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in (1, 10):
+            path = Path(tmp) / f"every{k}.mcap"
+            with LogWriter(path, scenario=sc, settings=s) as log:
+                rate, steps_k, _ = harness_rate(world, log, k)
+            rates[f"harness + log every {k}"] = rate
+            logged = 1 + steps_k // k
+            empty = Path(tmp) / "empty.mcap"
+            with LogWriter(empty, scenario=sc, settings=s):
+                pass
+            sizes[k] = (os.path.getsize(path) - os.path.getsize(empty)) / logged
+    raw = rates["raw, at rest"]
+    moving = rates["raw, in motion"]
+    print(f"{'':26s} {'steps/s':>10s} {'x raw (rest)':>13s} {'x raw (motion)':>15s}")
+    for name, v in rates.items():
+        print(f"{name:26s} {v:10.0f} {v / raw:13.2f} {v / moving:15.2f}")
+    for k, b in sizes.items():
+        print(f"log every {k:2d}: {b:.0f} bytes per logged step (zstd chunks, 3 messages per step)")
+    print(f"goals: harness >= 0.7 x raw, every-10th logging >= 0.6 x raw; reference workload {ref * 1e3:.1f} ms")
+
+
+if __name__ == "__main__":
+    main()
