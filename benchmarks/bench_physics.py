@@ -37,7 +37,8 @@ from cagesim.shakers import RandomWrenchShaker  # noqa: E402
 from cagesim.trial import run_trial  # noqa: E402
 from cagesim.world import build_world  # noqa: E402
 
-MAX_TIME = 20.0  # time units per measured trial
+MAX_TIME = 8.0  # time units per measured trial
+REPEATS = 3  # each figure is the best of this many runs, interleaved (the machine is shared)
 
 
 def scenario_robots() -> tuple[Scenario, list, str]:
@@ -90,27 +91,31 @@ def main() -> None:
     run_trial(world, RandomWrenchShaker(), 0, 1.0)  # warm-up (imports, caches)
 
     rates: dict[str, float] = {}
-    h_rate, steps, res = harness_rate(world)
-    rates["harness"] = h_rate
-    print(f"trial outcome {res.outcome.value}, {steps} steps x {s.substeps} substeps, max penetration "
-          f"{res.max_penetration:.2e} (bound {s.penetration_bound:.2e})")
-    n = steps * s.substeps
-    world.reset()
-    rates["raw, at rest"] = raw_rate(world, n)
-    run_trial(world, RandomWrenchShaker(), 1, MAX_TIME)  # leaves the space in its final, moving state
-    rates["raw, in motion"] = raw_rate(world, n)
-    sizes = {}
+    sizes: dict[int, float] = {}
+
+    def best(name: str, v: float) -> None:
+        rates[name] = max(rates.get(name, 0.0), v)
+
     with tempfile.TemporaryDirectory() as tmp:
-        for k in (1, 10):
-            path = Path(tmp) / f"every{k}.mcap"
-            with LogWriter(path, scenario=sc, settings=s) as log:
-                rate, steps_k, _ = harness_rate(world, log, k)
-            rates[f"harness + log every {k}"] = rate
-            logged = 1 + steps_k // k
-            empty = Path(tmp) / "empty.mcap"
-            with LogWriter(empty, scenario=sc, settings=s):
-                pass
-            sizes[k] = (os.path.getsize(path) - os.path.getsize(empty)) / logged
+        empty = Path(tmp) / "empty.mcap"
+        with LogWriter(empty, scenario=sc, settings=s):
+            pass
+        for rep in range(REPEATS):
+            h_rate, steps, res = harness_rate(world)
+            best("harness", h_rate)
+            n = steps * s.substeps
+            world.reset()
+            best("raw, at rest", raw_rate(world, n))
+            run_trial(world, RandomWrenchShaker(), 1, MAX_TIME)  # leaves the space in its final, moving state
+            best("raw, in motion", raw_rate(world, n))
+            for k in (1, 10):
+                path = Path(tmp) / f"every{k}.mcap"
+                with LogWriter(path, scenario=sc, settings=s) as log:
+                    rate, steps_k, _ = harness_rate(world, log, k)
+                best(f"harness + log every {k}", rate)
+                sizes[k] = (os.path.getsize(path) - os.path.getsize(empty)) / (1 + steps_k // k)
+    print(f"trial outcome {res.outcome.value}, {steps} steps x {s.substeps} substeps, max penetration "
+          f"{res.max_penetration:.2e} (bound {s.penetration_bound:.2e}); best of {REPEATS} runs per figure")
     raw = rates["raw, at rest"]
     moving = rates["raw, in motion"]
     print(f"{'':26s} {'steps/s':>10s} {'x raw (rest)':>13s} {'x raw (motion)':>15s}")

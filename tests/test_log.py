@@ -286,3 +286,14 @@ def test_foxglove_layout_uses_logged_topics() -> None:
         for t in cfg.get("topics", {}):
             assert t in topics
     assert TOPICS["scene"] in layout["configById"]["3D!cagesim"]["topics"]
+
+
+@settings(deadline=None, max_examples=40)
+@given(junk=st.binary(max_size=400))
+def test_garbage_after_magic_never_crashes(tmp_path_factory, junk: bytes) -> None:  # noqa: ANN001
+    from cagesim.log import MAGIC
+
+    p = tmp_path_factory.mktemp("junk") / "j.mcap"
+    p.write_bytes(MAGIC + junk)
+    data = read_log(p)
+    assert data.truncated and data.recovered_bytes <= len(MAGIC) + len(junk)
