@@ -547,8 +547,68 @@ def _canonical(
     return motion, d * angle
 
 
+@dataclass(frozen=True, eq=False)
+class _IntervalData:
+    """Point-independent data of one interval of a sweep, for the blocking equations."""
+
+    t0: float  # |θ| at the start
+    t1: float  # |θ| at the end
+    i: int  # edge of G touching a
+    A: float
+    B: float
+    C: float
+    lo: FloatArray  # (n, 2) world bounding boxes of each edge of P*_θ swept over the interval
+    hi: FloatArray
+    ne: FloatArray  # (n,) n_m · e_i
+    alpha: FloatArray  # (n,) n_m · (v_i + A e_i) − d_m
+
+
+def _interval_data(problem: CaptureProblem, sweep: CanonicalSweep) -> list[_IntervalData]:
+    """Per-interval constants of the blocking equations (cached per problem and direction)."""
+    cache = problem.__dict__.setdefault("_interval_cache", {})
+    if sweep.direction in cache:
+        return cache[sweep.direction]
+    g = problem._geo
+    d = sweep.direction
+    V, E, N, off = g.V, g.E, g.N, g.off
+    ee = (E * E).sum(axis=1)
+    breaks = np.abs(sweep.breaks)
+    out = []
+    for k in range(len(sweep.edges)):
+        t0, t1 = float(breaks[k]), float(breaks[k + 1])
+        i = int(sweep.edges[k, 0])
+        A, B, C = (float(x) for x in sweep.coeffs[k])
+        ns = max(3, int(math.ceil((t1 - t0) / 0.05)) + 1)
+        ths = d * np.linspace(t0, t1, ns)
+        sv = A + B * np.cos(ths) + C * np.sin(ths)
+        ap = V[i][None, :] + sv[:, None] * E[i][None, :]
+        cth, sth = np.cos(ths), np.sin(ths)
+        rel = V[None, :, :] - ap[:, None, :]
+        X = np.stack([cth[:, None] * rel[..., 0] - sth[:, None] * rel[..., 1],
+                      sth[:, None] * rel[..., 0] + cth[:, None] * rel[..., 1]], axis=-1) + g.a
+        Xn = np.roll(X, -1, axis=1)
+        lo = np.minimum(X.min(axis=0), Xn.min(axis=0))
+        hi = np.maximum(X.max(axis=0), Xn.max(axis=0))
+        # between samples a vertex moves at most |dX/dθ| ≤ |v − a'| + |a''| ≤ D + |e_i| hypot(B, C)
+        lip = g.D + math.sqrt(ee[i]) * math.hypot(B, C)
+        margin = lip * (t1 - t0) / (ns - 1) / 2 + g.band + g.D * 1e-9
+        ne = N @ E[i]
+        out.append(_IntervalData(t0, t1, i, A, B, C, lo - margin, hi + margin, ne, N @ V[i] + A * ne - off))
+    cache[d] = out
+    return out
+
+
 def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, horizon: FloatArray) -> FloatArray:
-    """|θ| of the first contact of ``c`` with ``P*_θ`` along the sweep (inf if none before ``horizon``)."""
+    """|θ| of the first contact of ``c`` with ``P*_θ`` along the sweep (inf if none before ``horizon``).
+
+    On each interval the body-frame position of ``c`` is ``R(−θ)(c − a) + a'(θ)``; its
+    signed distance to the line of edge ``m`` of ``G`` is ``α + β cos θ + γ sin θ``.
+    Of the two roots only ``φ + d·arccos(−α/R)`` enters the half-plane in the sweep
+    direction ``d``; its cosine and sine follow algebraically, the foot is tested
+    against the edge's extent, and only the surviving roots are turned into angles.
+    Candidate (point, edge) pairs come from the world-frame bounding box swept by each
+    edge over the interval (points sorted by x, ranges by binary search).
+    """
     g = problem._geo
     d = sweep.direction
     V, E, N, off = g.V, g.E, g.N, g.off
@@ -557,9 +617,8 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
     found = np.full(m, np.inf)
     w = pts - g.a
     wp = np.c_[w[:, 1], -w[:, 0]]  # R(−θ) w = cos θ w + sin θ wp
-    nw = w @ N.T  # (m, n)
-    nwp = wp @ N.T
     ee = (E * E).sum(axis=1)
+    ttol_e = g.vtol / np.sqrt(ee)
     atol = problem.polygon.tol.angle
     # Points touching or (within the offset band) inside G at θ = 0: blocked at once iff moving inward.
     g0 = (pts @ N.T - off[None, :]).max(axis=1)
@@ -572,72 +631,76 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
         ap = V[i0] + (A + B * math.cos(th) + C * math.sin(th)) * E[i0]
         cb = math.cos(th) * w[near] + math.sin(th) * wp[near] + ap
         gh = (cb @ N.T - off[None, :]).max(axis=1)
-        ap0 = V[i0] + (A + B + 0.0) * E[i0]
-        cb0 = w[near] + ap0
+        cb0 = w[near] + V[i0] + (A + B) * E[i0]
         g00 = (cb0 @ N.T - off[None, :]).max(axis=1)
-        inward = gh < g00
-        found[near[inward]] = 0.0
-    breaks = np.abs(sweep.breaks)
-    Dg = g.D
-    for k in range(len(sweep.edges)):
-        t0, t1 = float(breaks[k]), float(breaks[k + 1])
+        found[near[gh < g00]] = 0.0
+    order = np.argsort(pts[:, 0], kind="stable")
+    xs = pts[order, 0]
+    ys = pts[order, 1]
+    alive_sorted = np.ones(m, dtype=bool)
+    edges_ar = np.arange(n)
+    for iv in _interval_data(problem, sweep):
+        t0, t1 = iv.t0, iv.t1
         if t1 < t0:
             continue
-        act = np.flatnonzero((found == np.inf) & (horizon >= t0))
-        if len(act) == 0:
+        alive = (found == np.inf) & (horizon >= t0)
+        if not alive.any():
             break
-        i = int(sweep.edges[k, 0])
-        A, B, C = sweep.coeffs[k]
-        # world-frame bounding boxes of each edge of P*_θ swept over the interval
-        ns = max(3, int(math.ceil((t1 - t0) / 0.05)) + 1)
-        ths = d * np.linspace(t0, t1, ns)
-        s = A + B * np.cos(ths) + C * np.sin(ths)
-        ap = V[i][None, :] + s[:, None] * E[i][None, :]  # (ns, 2)
-        cth, sth = np.cos(ths), np.sin(ths)
-        rel = V[None, :, :] - ap[:, None, :]  # (ns, n, 2)
-        X = np.stack([cth[:, None] * rel[..., 0] - sth[:, None] * rel[..., 1],
-                      sth[:, None] * rel[..., 0] + cth[:, None] * rel[..., 1]], axis=-1) + g.a
-        Xn = np.roll(X, -1, axis=1)
-        lo = np.minimum(X.min(axis=0), Xn.min(axis=0))  # (n, 2)
-        hi = np.maximum(X.max(axis=0), Xn.max(axis=0))
-        lip = Dg + math.sqrt(ee[i]) * math.hypot(B, C)
-        margin = lip * (t1 - t0) / (ns - 1) / 2 + g.band + Dg * 1e-9
-        lo -= margin
-        hi += margin
-        P_ = pts[act]
-        inbox = ((P_[:, None, 0] >= lo[None, :, 0]) & (P_[:, None, 0] <= hi[None, :, 0])
-                 & (P_[:, None, 1] >= lo[None, :, 1]) & (P_[:, None, 1] <= hi[None, :, 1]))
-        pi, ek = np.nonzero(inbox)
-        if len(pi) == 0:
+        alive_sorted = alive[order]
+        left = np.searchsorted(xs, iv.lo[:, 0], side="left")
+        right = np.searchsorted(xs, iv.hi[:, 0], side="right")
+        lens = np.maximum(right - left, 0)
+        total = int(lens.sum())
+        if total == 0:
             continue
-        pg = act[pi]
-        ne = N[ek] @ E[i]
-        alpha = N[ek] @ V[i] + A * ne - off[ek]
-        beta = B * ne + nw[pg, ek]
-        gamma = C * ne + nwp[pg, ek]
-        r1, r2 = trig_roots(alpha, beta, gamma)
-        best = np.full(len(pg), np.inf)
-        for r in (r1, r2):
-            if d > 0:
-                th = t0 + np.mod(r - t0, TWO_PI)
-                th = np.where(th > t0 + TWO_PI - atol, t0, th)
-                okr = th <= t1 + atol
-            else:
-                th = -t0 - np.mod(-t0 - r, TWO_PI)
-                th = np.where(th < -t0 - TWO_PI + atol, -t0, th)
-                okr = th >= -t1 - atol
-            c_, s_ = np.cos(th), np.sin(th)
-            sv = A + B * c_ + C * s_
-            cbx = V[i, 0] + sv * E[i, 0] + c_ * w[pg, 0] + s_ * wp[pg, 0]
-            cby = V[i, 1] + sv * E[i, 1] + c_ * w[pg, 1] + s_ * wp[pg, 1]
-            tau = ((cbx - V[ek, 0]) * E[ek, 0] + (cby - V[ek, 1]) * E[ek, 1]) / ee[ek]
-            ttol = g.vtol / np.sqrt(ee[ek])
-            on = (tau >= -ttol) & (tau <= 1 + ttol)
-            dg = -beta * s_ + gamma * c_
-            entering = dg * d <= 1e-12 * (np.abs(beta) + np.abs(gamma))
-            good = okr & on & entering & ~np.isnan(r)
-            best = np.where(good, np.minimum(best, np.abs(th)), best)
-        np.minimum.at(found, pg, best)
+        starts = np.repeat(left - np.concatenate([[0], np.cumsum(lens)[:-1]]), lens)
+        pos = starts + np.arange(total)
+        ek = np.repeat(edges_ar, lens)
+        yv = ys[pos]
+        sel = alive_sorted[pos] & (yv >= iv.lo[ek, 1]) & (yv <= iv.hi[ek, 1])
+        if not sel.any():
+            continue
+        pg = order[pos[sel]]
+        ek = ek[sel]
+        ne = iv.ne[ek]
+        alpha = iv.alpha[ek]
+        wx, wy = w[pg, 0], w[pg, 1]
+        Nx, Ny = N[ek, 0], N[ek, 1]
+        beta = iv.B * ne + Nx * wx + Ny * wy
+        gamma = iv.C * ne + Nx * wy - Ny * wx
+        R2 = beta * beta + gamma * gamma
+        keep = alpha * alpha <= R2
+        if not keep.any():
+            continue
+        pg, ek, alpha, beta, gamma, R2, wx, wy = pg[keep], ek[keep], alpha[keep], beta[keep], gamma[keep], R2[keep], wx[keep], wy[keep]
+        R = np.sqrt(R2)
+        ca = np.minimum(np.maximum(-alpha / R, -1.0), 1.0)
+        sa = np.sqrt(1.0 - ca * ca)
+        cphi, sphi = beta / R, gamma / R
+        # root θ = φ + d·arccos(ca): the crossing that enters edge m's half-plane
+        c_ = cphi * ca - d * sphi * sa
+        s_ = sphi * ca + d * cphi * sa
+        sv = iv.A + iv.B * c_ + iv.C * s_
+        i = iv.i
+        cbx = V[i, 0] + sv * E[i, 0] + c_ * wx + s_ * wy
+        cby = V[i, 1] + sv * E[i, 1] + c_ * wy - s_ * wx
+        tau = ((cbx - V[ek, 0]) * E[ek, 0] + (cby - V[ek, 1]) * E[ek, 1]) / ee[ek]
+        ttol = ttol_e[ek]
+        on = (tau >= -ttol) & (tau <= 1 + ttol)
+        if not on.any():
+            continue
+        pg = pg[on]
+        r = np.arctan2(s_[on], c_[on])
+        if d > 0:
+            th = t0 + np.mod(r - t0, TWO_PI)
+            th = np.where(th > t0 + TWO_PI - atol, t0, th)
+            win = th <= t1 + atol
+        else:
+            th = -t0 - np.mod(-t0 - r, TWO_PI)
+            th = np.where(th < -t0 - TWO_PI + atol, -t0, th)
+            win = th >= -t1 - atol
+        if win.any():
+            np.minimum.at(found, pg[win], np.abs(th[win]))
     # Slides: the polygon translates at fixed θ with both robots on one of its edges; c blocks
     # it when c lies in the region swept by that translation (hull of the two placements).
     for th_s, shift, k in zip(sweep.slide_angles, sweep.slide_shift, sweep.slide_interval):
