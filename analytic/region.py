@@ -13,9 +13,11 @@ at the centres of an ``N × N`` raster over a bounding box of the translation re
   (Lemma 3), see :func:`translation_region`;
 * a vector region whose boundary points lie on the classifier's boundary to a small
   fraction of a pixel: the raster boundary is traced by marching squares on the
-  lattice of pixel centres and every crossing is pushed to the classifier's boundary
+  lattice of pixel centres, every crossing is pushed to the classifier's boundary
   by bisection along its lattice edge (ambiguous saddle cells are resolved by
-  classifying the cell centre).
+  classifying the cell centre), and every resulting chord gets one more boundary
+  point, found by bisection along its normal from its midpoint (this recovers the
+  corners and bulges the chords cut).
 
 Conventions: ``mask[j, i]`` is the pixel whose centre is
 ``(xmin + (i + ½) dx, ymin + (j + ½) dy)`` — row 0 is at ``ymin`` (draw with
@@ -264,7 +266,7 @@ class CaptureRegion:
     geometry : shapely Polygon or MultiPolygon
         The refined vector region (see :meth:`polygons`).
     refine_tolerance : float
-        Upper bound (length unit) on the distance, along a lattice edge, between a
+        Upper bound (length unit) on the distance, along its search line, between a
         vertex of :attr:`geometry` and the classifier's boundary.
     classification : Classification
         ``classify`` at the pixel centres (flattened row-major, shape ``(N*N,)``).
@@ -308,9 +310,10 @@ class CaptureRegion:
     def polygons(self) -> BaseGeometry:
         """The capture region as a shapely (Multi)Polygon with refined boundary.
 
-        Every vertex lies on a lattice edge between two pixel centres, within
-        :attr:`refine_tolerance` of the point where :func:`classify` changes its
-        verdict along that edge. Parts cut by :attr:`bounds` are clipped there.
+        Every vertex lies within :attr:`refine_tolerance` of a point where
+        :func:`classify` changes its verdict — along a lattice edge between two pixel
+        centres, or along the normal of the chord between two such vertices. Parts cut
+        by :attr:`bounds` are clipped there.
         """
         return self.geometry
 
@@ -535,17 +538,14 @@ def _refined_outline(
     hi = np.where(v0[:, None], p1, p0)  # uncaptured end
     border = (j0 == 0) | (i0 == 0) | (j1 == N + 1) | (i1 == N + 1)
     inner = np.flatnonzero(~border)
-    for _ in range(REFINE_STEPS if len(inner) else 0):
-        mid = 0.5 * (lo[inner] + hi[inner])
-        inside = np.asarray(classify(problem, mid).captured, dtype=bool)
-        lo[inner[inside]] = mid[inside]
-        hi[inner[~inside]] = mid[~inside]
+    if len(inner):
+        lo[inner], hi[inner] = _bisect(problem, lo[inner], hi[inner])
     xy = 0.5 * (lo + hi)
     # crossings against the padding lie on the box edge (the region is clipped to bounds)
     xy[border] = 0.5 * (p0[border] + p1[border])
     xy[:, 0] = np.clip(xy[:, 0], xmin, xmax)
     xy[:, 1] = np.clip(xy[:, 1], ymin, ymax)
-    tol = max(dx, dy) * 2.0**-REFINE_STEPS
+    tol = max(dx, dy) * 16.0 ** -(-(-REFINE_STEPS // 4))
 
     # chain segments into rings
     index_of = {int(e): k for k, e in enumerate(eids)}
@@ -563,7 +563,98 @@ def _refined_outline(
             e = nxt[e]
         if len(ring_ids) >= 3:
             rings.append(xy[ring_ids])
+    rings = _refine_midpoints(problem, rings, box, max(dx, dy))
     return _assemble(rings), tol
+
+
+#: Points probed per segment and round by :func:`_bisect` (2**4 − 1: four bits per round).
+_PROBES = 15
+
+
+def _bisect(
+    problem: CaptureProblem, lo: NDArray[np.float64], hi: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Shrink segments ``[lo, hi]`` (``lo`` captured, ``hi`` not) onto a change of verdict.
+
+    A 16-ary search: each round classifies :data:`_PROBES` evenly spaced points of every
+    segment in one vectorised call and keeps the sub-segment before the first uncaptured
+    probe, until the segments are ``2**-REFINE_STEPS`` of their initial length (few
+    calls, because a call to :func:`classify` has a fixed cost per critical orientation).
+    """
+    lo = lo.copy()
+    hi = hi.copy()
+    m = len(lo)
+    if m == 0:
+        return lo, hi
+    t = np.arange(1, _PROBES + 1) / (_PROBES + 1)
+    rounds = -(-REFINE_STEPS // 4)
+    rows = np.arange(m)
+    for _ in range(rounds):
+        d = hi - lo
+        probes = lo[:, None, :] + t[None, :, None] * d[:, None, :]  # (m, K, 2)
+        cap = np.asarray(classify(problem, probes.reshape(-1, 2)).captured, dtype=bool).reshape(m, _PROBES)
+        first_out = np.where(cap.all(axis=1), _PROBES, np.argmin(cap, axis=1))  # index of first uncaptured probe
+        new_lo = np.where((first_out > 0)[:, None], probes[rows, np.maximum(first_out - 1, 0)], lo)
+        new_hi = np.where((first_out < _PROBES)[:, None], probes[rows, np.minimum(first_out, _PROBES - 1)], hi)
+        lo, hi = new_lo, new_hi
+    return lo, hi
+
+
+def _refine_midpoints(
+    problem: CaptureProblem, rings: list[NDArray[np.float64]], box: tuple[float, float, float, float], reach: float
+) -> list[NDArray[np.float64]]:
+    """Insert, on every outline segment, the boundary point found by bisection along its normal.
+
+    The marching-squares chords cut corners and bulges of the true boundary by up to a
+    pixel; searching from each chord's midpoint along its normal (within ``reach``)
+    for the classifier's change of verdict recovers them. A ring whose refinement would
+    self-intersect (features thinner than a pixel) keeps its chords.
+    """
+    if not rings:
+        return rings
+    xmin, ymin, xmax, ymax = box
+    sizes = np.array([len(r) for r in rings])
+    v1 = np.concatenate(rings)
+    v2 = np.concatenate([np.roll(r, -1, axis=0) for r in rings])
+    d = v2 - v1
+    L = np.hypot(d[:, 0], d[:, 1])
+    eps = 1e-9 * reach
+    on_edge = (
+        ((np.abs(v1[:, 0] - xmin) < eps) & (np.abs(v2[:, 0] - xmin) < eps))
+        | ((np.abs(v1[:, 0] - xmax) < eps) & (np.abs(v2[:, 0] - xmax) < eps))
+        | ((np.abs(v1[:, 1] - ymin) < eps) & (np.abs(v2[:, 1] - ymin) < eps))
+        | ((np.abs(v1[:, 1] - ymax) < eps) & (np.abs(v2[:, 1] - ymax) < eps))
+    )
+    cand = np.flatnonzero((L > eps) & ~on_edge)
+    new = np.full(v1.shape, np.nan)
+    if len(cand):
+        m = 0.5 * (v1[cand] + v2[cand])
+        nl = np.c_[-d[cand, 1], d[cand, 0]] / L[cand, None]  # captured side is on the left
+        ins = np.asarray(classify(problem, m).captured, dtype=bool)
+        far = m + np.where(ins, -reach, reach)[:, None] * nl
+        far[:, 0] = np.clip(far[:, 0], xmin, xmax)
+        far[:, 1] = np.clip(far[:, 1], ymin, ymax)
+        far_in = np.asarray(classify(problem, far).captured, dtype=bool)
+        ok = far_in != ins
+        lo = np.where(ins[:, None], m, far)[ok]
+        hi = np.where(ins[:, None], far, m)[ok]
+        lo, hi = _bisect(problem, lo, hi)
+        new[cand[ok]] = 0.5 * (lo + hi)
+    out: list[NDArray[np.float64]] = []
+    start = 0
+    for r, k in zip(rings, sizes):
+        ins_pts = new[start : start + k]
+        start += k
+        has = ~np.isnan(ins_pts[:, 0])
+        if not has.any():
+            out.append(r)
+            continue
+        merged = np.empty((k + int(has.sum()), 2))
+        pos = np.arange(k) + np.r_[0, np.cumsum(has)[:-1]]
+        merged[pos] = r
+        merged[pos[has] + 1] = ins_pts[has]
+        out.append(merged if shapely.Polygon(merged).is_valid else r)
+    return out
 
 
 def _assemble(rings: list[NDArray[np.float64]]) -> BaseGeometry:

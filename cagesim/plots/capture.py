@@ -137,6 +137,7 @@ def plot_capture(
         if critical is not None:
             sweep = critical.ccw if which == "ccw" else critical.cw
             sigma = "none" if sweep.escape_angle is None else f"{sweep.escape_angle:+.3f} rad"
-            extra = f"\n{sweep.count} critical orientations, escape angle σ {sigma}"
+            plural = "s" if sweep.count != 1 else ""
+            extra = f"\n{sweep.count} critical orientation{plural}, escape angle σ {sigma}"
         draw_surfaces(ax, region, which, title=f"first surface, {label}{extra}")
     return save(fig, path)
