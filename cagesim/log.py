@@ -68,7 +68,7 @@ from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import build_file_descriptor_set
 
 from .console import to_jsonable
-from .scene import frame_transform, scene_update
+from .scene import FrameTransformEncoder, scene_update
 from .trial import TrialResult
 
 __all__ = [
@@ -227,6 +227,7 @@ class LogWriter:
         except BaseException:
             self._file.close()
             raise
+        self._tf_encoder = FrameTransformEncoder()
         self._next_t0_ns = 0
         self._t0_ns = 0
         self._trial: int | None = None
@@ -318,22 +319,19 @@ class LogWriter:
         ns = self._t0_ns + int(round(t * 1e9))
         x, y, th = pose
         w = self._w
-        w.add_message(self._tf, ns, frame_transform(ns, x, y, th).SerializeToString(), ns)
         k = self._trial
-        ts = _num(t)
-        w.add_message(
-            self._wrench_ch,
-            ns,
-            f'{{"trial":{k},"t":{ts},"fx":{_num(wrench[0])},"fy":{_num(wrench[1])},"torque":{_num(wrench[2])}}}'.encode(),
-            ns,
-        )
+        vals = (float(t), float(wrench[0]), float(wrench[1]), float(wrench[2]), float(x), float(y), float(th),
+                float(penetration), float(kinetic_energy))
+        w.add_message(self._tf, ns, self._tf_encoder.encode(ns, vals[4], vals[5], vals[6]), ns)
+        if math.isfinite(sum(vals)):  # all finite: exact repr, no per-value checks
+            t_, fx, fy, tq, x_, y_, th_, pen, ke = map(repr, vals)
+        else:
+            t_, fx, fy, tq, x_, y_, th_, pen, ke = map(_num, vals)
+        w.add_message(self._wrench_ch, ns, f'{{"trial":{k},"t":{t_},"fx":{fx},"fy":{fy},"torque":{tq}}}'.encode(), ns)
         w.add_message(
             self._metrics_ch,
             ns,
-            (
-                f'{{"trial":{k},"t":{ts},"x":{_num(x)},"y":{_num(y)},"theta":{_num(th)},'
-                f'"penetration":{_num(penetration)},"kinetic_energy":{_num(kinetic_energy)}}}'
-            ).encode(),
+            f'{{"trial":{k},"t":{t_},"x":{x_},"y":{y_},"theta":{th_},"penetration":{pen},"kinetic_energy":{ke}}}'.encode(),
             ns,
         )
 

@@ -28,7 +28,7 @@ from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrim
 from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 from google.protobuf.timestamp_pb2 import Timestamp
 
-__all__ = ["WORLD_FRAME", "OBJECT_FRAME", "scene_update", "frame_transform", "timestamp"]
+__all__ = ["WORLD_FRAME", "OBJECT_FRAME", "scene_update", "frame_transform", "FrameTransformEncoder", "timestamp"]
 
 WORLD_FRAME = "world"
 OBJECT_FRAME = "object"
@@ -127,3 +127,28 @@ def frame_transform(ns: int, x: float, y: float, theta: float) -> FrameTransform
         translation=Vector3(x=x, y=y, z=0.0),
         rotation=Quaternion(x=0.0, y=0.0, z=math.sin(half), w=math.cos(half)),
     )
+
+
+class FrameTransformEncoder:
+    """Serialise many ``world → object`` transforms fast: one message object, fields overwritten.
+
+    ``encode(ns, x, y, θ)`` returns the same bytes as
+    ``frame_transform(ns, x, y, θ).SerializeToString()`` (tested) at a fraction of the
+    cost of building four nested protobuf objects per step.
+    """
+
+    def __init__(self) -> None:
+        self._msg = frame_transform(0, 0.0, 0.0, 0.0)
+        self._ts = self._msg.timestamp
+        self._tr = self._msg.translation
+        self._rot = self._msg.rotation
+
+    def encode(self, ns: int, x: float, y: float, theta: float) -> bytes:
+        ts, tr, rot = self._ts, self._tr, self._rot
+        ts.seconds, ts.nanos = divmod(ns, 1_000_000_000)
+        tr.x = x
+        tr.y = y
+        half = 0.5 * theta
+        rot.z = math.sin(half)
+        rot.w = math.cos(half)
+        return self._msg.SerializeToString()

@@ -213,7 +213,9 @@ def run_trial(
     fast = _lib is not None
     if fast:
         sp, bp = world.space._space, body._body
-        step_fn, set_force, set_torque = _lib.cpSpaceStep, _lib.cpBodySetForce, _lib.cpBodySetTorque
+        step_fn, set_gravity, set_torque = _lib.cpSpaceStep, _lib.cpSpaceSetGravity, _lib.cpBodySetTorque
+        inv_mass = 1.0 / mass
+        gx = gy = 0.0  # the space's gravity (zero after reset)
         get_pos, get_angle = _lib.cpBodyGetPosition, _lib.cpBodyGetAngle
         get_vel, get_w = _lib.cpBodyGetVelocity, _lib.cpBodyGetAngularVelocity
         set_vel, set_w = _lib.cpBodySetVelocity, _lib.cpBodySetAngularVelocity
@@ -261,8 +263,15 @@ def run_trial(
         if fast:
             for j in range(substeps):
                 fx, fy, tq = wrench_of(world, (base + j) * h)
-                set_force(bp, (fx, fy))
-                set_torque(bp, tq)
+                # The force goes in as the space's gravity F/m (the polygon is the only dynamic
+                # body, and Chipmunk integrates v += (g + f/m) dt, so this *is* the force F at
+                # the centroid). Unlike body forces, gravity is not cleared after each step,
+                # so it is set only when the force changes; the torque is re-applied each time.
+                if fx * inv_mass != gx or fy * inv_mass != gy:
+                    gx, gy = fx * inv_mass, fy * inv_mass
+                    set_gravity(sp, (gx, gy))
+                if tq:
+                    set_torque(bp, tq)
                 step_fn(sp, h)
             p = get_pos(bp)
             x, y, a = p.x, p.y, get_angle(bp)

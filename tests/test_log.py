@@ -297,3 +297,18 @@ def test_garbage_after_magic_never_crashes(tmp_path_factory, junk: bytes) -> Non
     p.write_bytes(MAGIC + junk)
     data = read_log(p)
     assert data.truncated and data.recovered_bytes <= len(MAGIC) + len(junk)
+
+
+@settings(deadline=None, max_examples=60)
+@given(
+    ns=st.integers(0, 10**15),
+    x=st.floats(allow_nan=False, allow_infinity=False),
+    y=st.sampled_from([0.0, -0.0, 1.5, -2.25e-300]),
+    th=st.floats(-50, 50),
+)
+def test_fast_frame_transform_encoding_matches_official(ns: int, x: float, y: float, th: float) -> None:
+    from cagesim.scene import FrameTransformEncoder, frame_transform
+
+    enc = FrameTransformEncoder()
+    enc.encode(123, 1.0, 2.0, 3.0)  # reused object: earlier values must not leak
+    assert enc.encode(ns, x, y, th) == frame_transform(ns, x, y, th).SerializeToString()
