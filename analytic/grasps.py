@@ -81,23 +81,48 @@ class FormClosureRegion:
     ----------
     edges : (4,) tuple of int
         Sorted edge multiset.
-    cells : tuple of int
-        Which of the two Cramer-sign cells (+1, −1) are non-empty.
-    g0, G : (4,), (4, 4) float
-        Affine Cramer weights ``λ(α) = g0 + G α``; cell ``s`` is ``s·λ > 0`` on ``(0,1)⁴``.
-    margins : (2,) float
-        LP margin of each cell (``≤ TOL.degenerate``: empty).
-    centres : (2, 4) float
-        Deepest point of each cell.
+
+    The cell description is computed on first use (constant time per quadruple):
+    :attr:`affine` (``λ(α) = g0 + G α``), :attr:`margins` and :attr:`centres` of the two
+    Cramer-sign cells, and :attr:`cells` (the signs whose cell has interior).
     """
 
     polygon: Polygon
     edges: tuple[int, int, int, int]
-    cells: tuple[int, ...]
-    g0: FloatArray
-    G: FloatArray
-    margins: FloatArray
-    centres: FloatArray
+
+    @cached_property
+    def affine(self) -> tuple[FloatArray, FloatArray]:
+        """``(g0 (4,), G (4, 4))``: cell ``s`` is ``s·(g0 + G α) > 0`` on ``(0, 1)⁴``."""
+        g0, G = cramer_affine(slabs_of(self.polygon), np.array([self.edges]))
+        return g0[0], G[0]
+
+    @cached_property
+    def _lp(self) -> tuple[FloatArray, FloatArray]:
+        g0, G = self.affine
+        m, c = cell_margins(g0[None], G[None])
+        return m[0], c[0]
+
+    @property
+    def margins(self) -> FloatArray:
+        """(2,) float: LP margin of the cells ``s = +1, −1`` (``≤ TOL.degenerate``: empty)."""
+        return self._lp[0]
+
+    @property
+    def centres(self) -> FloatArray:
+        """(2, 4) float: a deepest point of each cell."""
+        return self._lp[1]
+
+    @property
+    def cells(self) -> tuple[int, ...]:
+        """Signs of the non-empty cells (1 or 2 of them)."""
+        tol = self.polygon.tol.degenerate
+        return tuple(s for s, m in zip((1, -1), self.margins) if m > tol)
+
+    def contains(self, alpha: FloatArray) -> NDArray[np.bool_]:
+        """(k,) bool: parameters ``alpha`` (k, 4) lie in ``F`` (strictly inside a cell)."""
+        g0, G = self.affine
+        lam = g0[None] + np.asarray(alpha, dtype=float) @ G.T
+        return np.all(lam > 0, axis=1) | np.all(lam < 0, axis=1)
 
     def points(self, alpha: FloatArray) -> FloatArray:
         """(k, 4, 2) float: finger positions for parameters ``alpha`` (k, 4)."""
@@ -110,12 +135,14 @@ class FormClosureRegion:
         """(k, 4, 2) float: ``k`` form-closure grasps drawn from the cells (hit-and-run)."""
         rng = np.random.default_rng(seed)
         out = np.empty((k, 4))
-        which = rng.choice(len(self.cells), size=k) if self.cells else np.zeros(k, dtype=int)
-        for ci, s in enumerate(self.cells):
+        cells = self.cells
+        g0, G = self.affine
+        which = rng.choice(len(cells), size=k) if cells else np.zeros(k, dtype=int)
+        for ci, s in enumerate(cells):
             sel = np.flatnonzero(which == ci)
             if len(sel):
                 si = 0 if s > 0 else 1
-                out[sel] = sample_cell(self.g0, self.G, float(s), self.centres[si], float(self.margins[si]), len(sel), rng)
+                out[sel] = sample_cell(g0, G, float(s), self.centres[si], float(self.margins[si]), len(sel), rng)
         return self.points(out)
 
 
@@ -187,52 +214,78 @@ class GraspSet:
     ----------
     kind : GraspKind
     polygon : Polygon
-    regions : tuple of regions, sorted by edge tuple
+    edges : (m, k) int, read-only
+        The edge tuples, sorted lexicographically (k = 4 form closure, 3 otherwise; for
+        line grasps the first column is the hull edge carrying the line).
     method : str
         ``"brute"`` or ``"search"``.
     stats : dict
         ``candidates`` (tuples given to the final kernels), ``degenerate`` (rejected with
-        empty interior), ``cells`` (form closure: non-empty cells).
+        empty interior, within tolerance), ``lp`` (form closure: tuples that needed the LP).
+
+    Regions (:class:`FormClosureRegion` / :class:`ConcurrencyRegion`) are built on
+    access (``regions``, ``region(i)``, iteration), so huge outputs stay arrays.
     """
 
     kind: GraspKind
     polygon: Polygon
-    regions: tuple[Region, ...]
+    edges: IntArray
     method: str
     stats: dict[str, Any] = field(default_factory=dict)
+    radius: FloatArray | None = None
 
-    @property
+    @cached_property
     def tuples(self) -> tuple[tuple[int, ...], ...]:
         """The edge tuples, sorted."""
-        return tuple(r.edges for r in self.regions)
+        return tuple(tuple(int(x) for x in row) for row in self.edges)
 
     def __len__(self) -> int:
-        return len(self.regions)
+        return int(len(self.edges))
+
+    def region(self, i: int) -> Region:
+        """The region of tuple ``i``."""
+        row = tuple(int(x) for x in self.edges[i])
+        if self.kind is GraspKind.FORM_CLOSURE:
+            return FormClosureRegion(self.polygon, row)  # type: ignore[arg-type]
+        fe = row if self.kind is GraspKind.SECOND_ORDER else row[1:]
+        rad = float(self.radius[i]) if self.radius is not None else float("nan")
+        return ConcurrencyRegion(self.polygon, self.kind, row, fe, rad)
+
+    @cached_property
+    def regions(self) -> tuple[Region, ...]:
+        """All regions (built on first access)."""
+        return tuple(self.region(i) for i in range(len(self)))
 
     def __iter__(self) -> Iterator[Region]:
-        return iter(self.regions)
+        return (self.region(i) for i in range(len(self)))
 
     @property
     def cells(self) -> int:
-        """Number of convex cells (form closure: 1–2 per quadruple; otherwise one per tuple)."""
+        """Number of convex cells (form closure: 1–2 per quadruple, computed; otherwise one per tuple)."""
         if self.kind is GraspKind.FORM_CLOSURE:
-            return int(sum(len(r.cells) for r in self.regions))  # type: ignore[union-attr]
-        return len(self.regions)
+            return int(sum(len(r.cells) for r in self))  # type: ignore[union-attr]
+        return len(self)
 
     def sample(self, k: int, seed: int = 0) -> list[tuple[tuple[int, ...], FloatArray]]:
         """``k`` grasps from randomly chosen regions: list of ``(edges, fingers (f, 2))``."""
         rng = np.random.default_rng(seed)
-        if not self.regions:
+        if len(self) == 0:
             return []
-        pick = rng.choice(len(self.regions), size=k, replace=k > len(self.regions))
-        return [(self.regions[i].edges, self.regions[i].sample(1, rng)[0]) for i in pick]
+        pick = rng.choice(len(self), size=k, replace=k > len(self))
+        out = []
+        for i in pick:
+            r = self.region(int(i))
+            out.append((r.edges, r.sample(1, rng)[0]))
+        return out
 
 
 # --------------------------------------------------------------------- final kernels
-def finish_triples(polygon: Polygon, sl: Slabs, idx: IntArray, kind: GraspKind) -> tuple[list[ConcurrencyRegion], int]:
-    """Apply the constant-time tests to candidate triples; returns (regions, degenerate count).
+def finish_triples(polygon: Polygon, sl: Slabs, idx: IntArray, kind: GraspKind) -> tuple[IntArray, FloatArray, int]:
+    """Apply the constant-time tests to candidate triples.
 
     ``idx`` rows are sorted triples (2nd order) or ``(line edge, e1, e2)`` with e1 < e2.
+    Returns the accepted rows (sorted, unique), their inradii (polygon units) and the
+    number rejected as degenerate (within ``TOL.degenerate`` of the decision).
     """
     idx = np.asarray(idx, dtype=np.int64).reshape(-1, 3)
     if len(idx):
@@ -247,17 +300,20 @@ def finish_triples(polygon: Polygon, sl: Slabs, idx: IntArray, kind: GraspKind) 
         tri = inward_triangle(sl, idx)
         degenerate += int(np.sum(ok & (np.abs(tri) <= tol)))
         ok &= tri > tol
-    idx, r = idx[ok], r[ok]
-    D = polygon.diameter
-    out = []
-    for row, rad in zip(idx.tolist(), r.tolist()):
-        fe = tuple(row) if kind is GraspKind.SECOND_ORDER else tuple(row[1:])
-        out.append(ConcurrencyRegion(polygon, kind, tuple(row), fe, rad * D))
-    return out, degenerate
+    return idx[ok], r[ok] * polygon.diameter, degenerate
 
 
-def finish_quadruples(polygon: Polygon, sl: Slabs, quads: IntArray) -> tuple[list[FormClosureRegion], int]:
-    """Constant-time cell computation for candidate quadruples (sorted multisets)."""
+_GRID = np.array(list(itertools.product((0.15, 0.5, 0.85), repeat=4)))  # (81, 4) witness points
+
+
+def finish_quadruples(polygon: Polygon, sl: Slabs, quads: IntArray) -> tuple[IntArray, int, int]:
+    """Decide candidate quadruples (sorted multisets): non-empty form-closure cell.
+
+    A quadruple is accepted iff the LP margin of one of its cells exceeds
+    ``TOL.degenerate``. A grid point with margin above it is a witness (the LP margin
+    is a maximum), so the LP runs only for quadruples without a witness.
+    Returns (accepted rows, degenerate count, LP count).
+    """
     q = np.asarray(quads, dtype=np.int64).reshape(-1, 4)
     if len(q):
         q = np.unique(np.sort(q, axis=1), axis=0)
@@ -265,15 +321,29 @@ def finish_quadruples(polygon: Polygon, sl: Slabs, quads: IntArray) -> tuple[lis
         q = q[~((q[:, 0] == q[:, 2]) | (q[:, 1] == q[:, 3]))]
     q = q[_span4(sl.S, q)]
     tol = polygon.tol.degenerate
-    g0, G = cramer_affine(sl, q)
-    margin, centre = cell_margins(g0, G)
-    ok = margin > tol
-    degenerate = int(np.sum(np.any((margin > -tol) & ~ok, axis=1) & ~np.any(ok, axis=1)))
-    out = []
-    for i in np.flatnonzero(ok.any(axis=1)):
-        cells = tuple(s for s, good in zip((1, -1), ok[i]) if good)
-        out.append(FormClosureRegion(polygon, tuple(int(x) for x in q[i]), cells, g0[i], G[i], margin[i], centre[i]))  # type: ignore[arg-type]
-    return out, degenerate
+    accept = np.zeros(len(q), dtype=bool)
+    empty = np.zeros(len(q), dtype=bool)
+    for start in range(0, len(q), 20000):
+        blk = q[start : start + 20000]
+        g0, G = cramer_affine(sl, blk)
+        scale = np.maximum(np.maximum(np.linalg.norm(G, axis=2), np.abs(g0)), 1e-300)
+        lam = (g0[:, None, :] + np.einsum("mkq,gq->mgk", G, _GRID)) / scale[:, None, :]
+        wit = np.maximum(lam.min(axis=2), (-lam).min(axis=2)).max(axis=1)
+        accept[start : start + len(blk)] = wit > tol
+        # Certificate of emptiness: some λ_k cannot reach the margin anywhere in the cube.
+        hi = (g0 + np.clip(G, 0, None).sum(axis=2)) / scale
+        lo = (g0 + np.clip(G, None, 0).sum(axis=2)) / scale
+        dead = (hi.min(axis=1) <= tol) & ((-lo).min(axis=1) <= tol)
+        empty[start : start + len(blk)] = dead & ~accept[start : start + len(blk)]
+    rest = np.flatnonzero(~accept & ~empty)
+    degenerate = 0
+    if len(rest):
+        g0, G = cramer_affine(sl, q[rest])
+        margin, _ = cell_margins(g0, G)
+        ok = np.any(margin > tol, axis=1)
+        accept[rest[ok]] = True
+        degenerate = int(np.sum(~ok & np.any(margin > -tol, axis=1)))
+    return q[accept], degenerate, int(len(rest))
 
 
 def _span4(S: NDArray[np.int8], q: IntArray) -> NDArray[np.bool_]:
@@ -354,9 +424,8 @@ def second_order_grasps(polygon: Polygon, method: str = "search") -> GraspSet:
         from .grasps_search import search_triples
 
         cand = search_triples(sl)
-    regions, degenerate = finish_triples(polygon, sl, cand, GraspKind.SECOND_ORDER)
-    regions.sort(key=lambda r: r.edges)
-    return GraspSet(GraspKind.SECOND_ORDER, polygon, tuple(regions), method, {"candidates": int(len(cand)), "degenerate": degenerate})
+    rows, radius, degenerate = finish_triples(polygon, sl, cand, GraspKind.SECOND_ORDER)
+    return GraspSet(GraspKind.SECOND_ORDER, polygon, _ro(rows), method, {"candidates": int(len(cand)), "degenerate": degenerate}, _ro(radius))
 
 
 def line_grasps(polygon: Polygon, method: str = "search") -> GraspSet:
@@ -368,9 +437,8 @@ def line_grasps(polygon: Polygon, method: str = "search") -> GraspSet:
         from .grasps_search import search_line_triples
 
         cand = search_line_triples(polygon, sl)
-    regions, degenerate = finish_triples(polygon, sl, cand, GraspKind.LINE)
-    regions.sort(key=lambda r: r.edges)
-    return GraspSet(GraspKind.LINE, polygon, tuple(regions), method, {"candidates": int(len(cand)), "degenerate": degenerate})
+    rows, radius, degenerate = finish_triples(polygon, sl, cand, GraspKind.LINE)
+    return GraspSet(GraspKind.LINE, polygon, _ro(rows), method, {"candidates": int(len(cand)), "degenerate": degenerate}, _ro(radius))
 
 
 def form_closure_grasps(polygon: Polygon, method: str = "search") -> GraspSet:
@@ -387,9 +455,11 @@ def form_closure_grasps(polygon: Polygon, method: str = "search") -> GraspSet:
         from .grasps_search import search_quadruples
 
         cand = search_quadruples(polygon, sl)
-    regions, degenerate = finish_quadruples(polygon, sl, cand)
-    regions.sort(key=lambda r: r.edges)
-    cells = int(sum(len(r.cells) for r in regions))
-    return GraspSet(
-        GraspKind.FORM_CLOSURE, polygon, tuple(regions), method, {"candidates": int(len(cand)), "degenerate": degenerate, "cells": cells}
-    )
+    rows, degenerate, lp = finish_quadruples(polygon, sl, cand)
+    return GraspSet(GraspKind.FORM_CLOSURE, polygon, _ro(rows), method, {"candidates": int(len(cand)), "degenerate": degenerate, "lp": lp})
+
+
+def _ro(a: NDArray[Any]) -> NDArray[Any]:
+    a = np.ascontiguousarray(a)
+    a.setflags(write=False)
+    return a

@@ -21,7 +21,13 @@ Form closure (§3.2). ``Q(P)`` is generated as
       the paper's cutting trees);
   Q₂: two pairs of antiparallel edges whose couples can take opposite signs. The paper
       assumes three of the four normals positively span R², which fails exactly for this
-      case (rectangles, Theorem 4(ii)'s rectilinear grasps), so it is added here.
+      case (rectangles, Theorem 4(ii)'s rectilinear grasps), so it is added here;
+  Q₃: one (nearly, |sin| ≤ ``PARALLEL_TOL``) antiparallel pair with any two edges. With
+      an exactly antiparallel pair only one of the four triples positively spans, and
+      the paper's argument for the T₀ case (the fourth slab spans with a pair of the
+      triple) fails — e.g. on the Fig. 7 stadium, whose opposite chords are
+      antiparallel. This adds ``O(A n²)`` candidates for ``A`` antiparallel pairs (zero
+      for polygons without parallel edges), so it is not output-sensitive.
 Every candidate is then verified by the constant-time cell computation, as in brute force.
 """
 
@@ -40,6 +46,9 @@ IntArray = NDArray[np.int64]
 
 #: Angular slack (radians) that keeps the orientation prefix a superset of the exact test.
 _ANGLE_SLACK = 1e-9
+#: Edges with |sin(angle)| below this are treated as (anti)parallel by the form-closure search
+#: (Query B skips such pairs; Q₃ takes them), so nearly degenerate parallelograms never decide.
+PARALLEL_TOL = 1e-9
 
 
 def query_a(sl: Slabs, v: int, others: IntArray) -> tuple[IntArray, IntArray]:
@@ -118,6 +127,8 @@ def _query_b(polygon: Polygon, sl: Slabs) -> IntArray:
                 continue
             # Parallelogram slab(i) ∩ slab(j): u_i·x ∈ {lo, hi}, u_j·x ∈ {lo, hi}.
             M = np.array([sl.u[i], sl.u[j]])
+            if abs(np.linalg.det(M)) <= PARALLEL_TOL:
+                continue  # (nearly) antiparallel: handled by Q₃
             rhs = np.array([[sl.lo[i], sl.lo[j]], [sl.lo[i], sl.hi[j]], [sl.hi[i], sl.lo[j]], [sl.hi[i], sl.hi[j]]])
             X = np.linalg.solve(M, rhs.T).T  # (4, 2)
             s = np.arange(n)
@@ -173,8 +184,21 @@ def _antiparallel_pairs(polygon: Polygon, sl: Slabs) -> IntArray:
     return np.concatenate(out) if out else np.zeros((0, 4), dtype=np.int64)
 
 
+def _one_antiparallel_pair(sl: Slabs) -> IntArray:
+    """Q₃: every (nearly) antiparallel edge pair with every pair of edges (multiset)."""
+    n = len(sl.u)
+    cr = sl.u[:, None, 0] * sl.u[None, :, 1] - sl.u[:, None, 1] * sl.u[None, :, 0]
+    dot = sl.u @ sl.u.T
+    e, f = np.nonzero(np.triu((np.abs(cr) <= PARALLEL_TOL) & (dot < 0), 1))
+    if len(e) == 0:
+        return np.zeros((0, 4), dtype=np.int64)
+    g, h = np.triu_indices(n)
+    out = [np.c_[np.full(len(g), a), np.full(len(g), b), g, h] for a, b in zip(e.tolist(), f.tolist())]
+    return np.concatenate(out)
+
+
 def search_quadruples(polygon: Polygon, sl: Slabs) -> IntArray:
-    """(m, 4) int: candidate quadruples Q₁ ∪ Q₀ ∪ Q₂ (see module notes)."""
+    """(m, 4) int: candidate quadruples Q₁ ∪ Q₀ ∪ Q₂ ∪ Q₃ (see module notes)."""
     n = len(sl.u)
     parts = []
     t1 = _t1(polygon, sl)
@@ -184,5 +208,6 @@ def search_quadruples(polygon: Polygon, sl: Slabs) -> IntArray:
         parts.append(np.c_[rep, e4])
     parts.append(_query_b(polygon, sl))
     parts.append(_antiparallel_pairs(polygon, sl))
+    parts.append(_one_antiparallel_pair(sl))
     q = np.concatenate([p for p in parts if len(p)]) if any(len(p) for p in parts) else np.zeros((0, 4), dtype=np.int64)
     return np.sort(q, axis=1)
