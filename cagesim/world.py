@@ -91,8 +91,11 @@ class PhysicsSettings:
         overshoot by more than that. Penetration, speed caps, finiteness and escape are
         checked once per step.
     substeps : int
-        pymunk steps per harness step (4); the wrench is re-applied before every one
-        (pymunk clears forces after each step).
+        pymunk steps per harness step (4). The shaker's wrench is asked for before every
+        substep; pymunk clears body forces after each step, so the torque is re-applied
+        every substep and the force enters as the space's gravity ``F/m`` (exactly the force
+        ``F`` at the centroid for the only dynamic body; gravity persists, so it is set
+        only when the force changes).
     step_fraction : float
         ``STEP_FRACTION`` (0.02): the per-substep motion bound above, as a fraction of r.
     iterations : int

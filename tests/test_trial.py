@@ -152,3 +152,11 @@ def test_bad_arguments() -> None:
         run_trial(w, RandomWrenchShaker(), 0, -1.0)
     with pytest.raises(ValueError):
         RandomWrenchShaker(min_duration=0.0)
+
+
+def test_non_finite_state_is_invalid() -> None:
+    P = Polygon.from_points(TRIANGLE)
+    w = build_world(P, midpoint_robots(P, R)[:1], R)
+    res = run_trial(w, ConstantPush(float("nan"), 0.0), 0, 1.0)
+    assert res.outcome is Outcome.INVALID and res.invalid_reason.startswith("non-finite")
+    assert all(math.isfinite(v) for v in res.final_pose)  # the last finite pose
