@@ -94,8 +94,14 @@ class CampaignLog:
         self.plan = plan
         self.scenario = scenario
         info: CampaignInfo = plan.info
+        n_cap = sum(p.captured for p in plan.points)
         prediction = {
             "kind": "capture_region",
+            "explanation": (
+                f"validation campaign: analytic capture region of area {float(plan.region.area):.4g} "
+                f"({int(plan.region.components)} component(s)) at the physics radius {plan.context.radius:.4g}; "
+                f"{n_cap} of {len(plan.points)} sampled positions of c captured"
+            ),
             "region_area": float(plan.region.area),
             "components": int(plan.region.components),
             "captured_points": sum(p.captured for p in plan.points),
@@ -155,9 +161,25 @@ class CampaignLog:
             "point": task.point,
             "kind": task.kind,
             "repeat": task.repeat,
-            "predicted_captured": bool(point.captured) if point else None,
             "labels": ["a", "b", "c"],
         }
+        if point is not None:
+            info["prediction"] = {
+                "kind": "capture",
+                "captured": point.captured,
+                "expected": "caged" if point.captured else "escaped",
+                "code": "translation" if point.escape_kind == "translation" else "canonical",
+                "explanation": (
+                    f"c = ({task.c[0]:.4g}, {task.c[1]:.4g}) is "
+                    + ("captured" if point.captured else f"not captured (escape: {point.escape_kind})")
+                    + f", margin {point.margin:.3g} to the region boundary"
+                ),
+                "a": list(self.plan.context.a),
+                "b": list(self.plan.context.b),
+                "c": list(task.c),
+                "radius": self.plan.context.radius,
+                "others": 0,
+            }
         if self.writer.next_start_ns != _ns(record.log_time):
             raise RuntimeError(
                 f"trial {record.trial_id}: log timeline at {self.writer.next_start_ns} ns, record says {_ns(record.log_time)} ns"
@@ -255,3 +277,47 @@ def read_validation(source: str | Path | Any) -> ValidationLog:
         reports[-1] if reports else None,
         _lost(data),
     )
+
+
+# ------------------------------------------------------------------ cagesim review
+def _strip_timing(report: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in report.items() if k != "throughput"}
+
+
+def review_section(review: Any) -> Any:
+    """The ``cagesim review`` section of a validation log (``None`` for other logs).
+
+    The report is recomputed from the logged records and compared with the
+    report logged at the end of the run (``matches_logged``; ``None`` when the
+    run did not finish — the recomputed report then covers the trials recovered).
+    """
+    from .review import ReviewSection
+
+    if not review.topics.get(TOPIC_CAMPAIGN):
+        return None
+    from .commands.validate import report_renderables
+
+    found = read_validation(review.log)
+    report = found.summarize()
+    data = report.to_dict()
+    matches = None if found.report is None else _strip_timing(found.report) == _strip_timing(data)
+    if matches is None:
+        note = f"the run did not finish: report of the {report.trials_run} recovered trials (of {report.trials_planned})"
+    elif matches:
+        note = "the report recomputed from the logged records matches the one logged at the end of the run"
+    else:
+        note = "WARNING: the report recomputed from the logged records differs from the one logged at the end of the run"
+    return ReviewSection(
+        title="validation campaign",
+        lines=[*report_renderables(report), note],
+        json={"report": data, "logged": found.report is not None, "matches_logged": matches, "lost": found.lost},
+    )
+
+
+def _register() -> None:
+    from .review import register_section
+
+    register_section(review_section)
+
+
+_register()

@@ -177,8 +177,9 @@ def test_review_shows_the_validation_report(serial, folder: Path, capsys: pytest
     pytest.importorskip("cagesim.commands.review")
     assert main(["review", str(folder / "serial.mcap"), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    report = out["validation"]["report"]
-    assert out["validation"]["matches_logged"] is True
+    (section,) = [s["data"] for s in out["sections"] if s["title"] == "validation campaign"]
+    report = section["report"]
+    assert section["matches_logged"] is True
     fresh = serial.to_dict()
     for key in ("confusion", "contradictions", "discovery", "certificate_failures", "orientation_violations", "invalid_trials"):
         assert report[key] == fresh[key]

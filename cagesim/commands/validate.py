@@ -18,7 +18,7 @@ from ..console import console, print_json, table
 from ..paths import LOGS
 from ..validation_report import ValidationReport
 
-__all__ = ["register", "run", "print_report"]
+__all__ = ["register", "run", "print_report", "report_renderables"]
 
 _ROWS = 10  # rows shown per findings table
 
@@ -111,6 +111,13 @@ def _rate_cells(r: Any) -> list[Any]:
 def print_report(report: ValidationReport, out: Any = None) -> None:
     """Print a validation report as tables (on ``out``, default stdout)."""
     out = out or console
+    for item in report_renderables(report):
+        out.print(item)
+
+
+def report_renderables(report: ValidationReport) -> list[Any]:
+    """The printed form of a report: rich tables and lines, in order (also used by ``cagesim review``)."""
+    items: list[Any] = []
     info = report.info
     D = info.diameter
     tp = report.throughput
@@ -120,16 +127,17 @@ def print_report(report: ValidationReport, out: Any = None) -> None:
         ["analytic", f"{report.captured_points} captured, {report.points - report.captured_points} not captured"],
         ["trials", f"{report.trials_run}/{report.trials_planned} ({info.trials} random per sample + 1 certificate replay per uncaptured sample)"],
         ["physics radius", f"{info.radius:.4g} (D = {D:.4g})"],
+        ["domain of c", "[{:.4g}, {:.4g}] × [{:.4g}, {:.4g}]".format(info.domain[0], info.domain[2], info.domain[1], info.domain[3])],
         ["seed / max time", f"{info.seed} / {info.max_time:g} T"],
     ]
     if tp.trials:
         rows.append(["throughput", f"{tp.trials} trials in {tp.wall_time:.1f} s = {tp.trials_per_second or 0:.1f} trials/s ({tp.backend}, {tp.workers} workers)"])
     if not report.complete:
         rows.append(["status", "INCOMPLETE: run again with --resume"])
-    out.print(table("Validation campaign", ["", ""], rows))
+    items.append(table("Validation campaign", ["item", "value"], rows))
 
     conf = report.confusion
-    out.print(
+    items.append(
         table(
             "Theory × physics (samples)",
             ["analytic \\ physics", "escaped in some trial", "never escaped", "all trials invalid"],
@@ -142,7 +150,7 @@ def print_report(report: ValidationReport, out: Any = None) -> None:
 
     disc = report.discovery
     kinds = list(disc["random"]["by_kind"])
-    out.print(
+    items.append(
         table(
             "Escape discovery on uncaptured samples (by escape kind)",
             ["kind", "random shaking", "rate", "certificate replay", "rate"],
@@ -151,7 +159,7 @@ def print_report(report: ValidationReport, out: Any = None) -> None:
         )
     )
     bands = list(disc["random"]["by_band"])
-    out.print(
+    items.append(
         table(
             "Escape discovery by margin to the region boundary (fraction of D)",
             ["margin", "random shaking", "rate", "certificate replay", "rate", "contradictions"],
@@ -162,15 +170,15 @@ def print_report(report: ValidationReport, out: Any = None) -> None:
         )
     )
     per = disc["random"]["per_trial"]
-    out.print(f"random shaking: {per.escaped} of {per.total} trials on uncaptured samples escaped ({_pct(per.rate)})")
+    items.append(f"random shaking: {per.escaped} of {per.total} trials on uncaptured samples escaped ({_pct(per.rate)})")
 
     strong = report.contradictions_at(0.01)
-    out.print(
+    items.append(
         f"contradictions (analytic captured, physics escaped): {len(report.contradictions)}"
         f" — {len(strong)} at margin ≥ 1 % of D"
     )
     if report.contradictions:
-        out.print(
+        items.append(
             table(
                 None,
                 ["sample", "c", "margin / D", "escaping trials", "log time (s)", "escape time (T)"],
@@ -181,9 +189,9 @@ def print_report(report: ValidationReport, out: Any = None) -> None:
                 ],
             )
         )
-    out.print(f"failed certificate replays: {len(report.certificate_failures)}")
+    items.append(f"failed certificate replays: {len(report.certificate_failures)}")
     if report.certificate_failures:
-        out.print(
+        items.append(
             table(
                 None,
                 ["sample", "c", "kind", "margin / D", "trial", "log time (s)", "outcome"],
@@ -193,9 +201,9 @@ def print_report(report: ValidationReport, out: Any = None) -> None:
                 ],
             )
         )
-    out.print(f"orientation-bound violations: {len(report.orientation_violations)}")
+    items.append(f"orientation-bound violations: {len(report.orientation_violations)}")
     if report.orientation_violations:
-        out.print(
+        items.append(
             table(
                 None,
                 ["sample", "trial", "visited θ", "[φ, ψ]", "tolerance", "excess (rad)", "log time (s)"],
@@ -205,9 +213,10 @@ def print_report(report: ValidationReport, out: Any = None) -> None:
                 ],
             )
         )
-    out.print(f"invalid trials: {len(report.invalid_trials)}")
+    items.append(f"invalid trials: {len(report.invalid_trials)}")
     if report.invalid_trials:
-        out.print(table(None, ["trial", "sample", "kind", "reason"], [list(t) for t in report.invalid_trials[:_ROWS]]))
+        items.append(table(None, ["trial", "sample", "kind", "reason"], [list(t) for t in report.invalid_trials[:_ROWS]]))
+    return items
 
 
 def _band_pct(fraction: float) -> str:
