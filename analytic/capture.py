@@ -436,24 +436,35 @@ def critical_orientations(problem: CaptureProblem) -> CriticalOrientations:
     return problem.critical
 
 
+def _dots(pts: FloatArray, N: FloatArray) -> FloatArray:
+    """(m, n) ``pts[i] · N[k]`` by broadcasting (a BLAS call with inner size 2 is slower and threads)."""
+    return pts[:, 0, None] * N[None, :, 0] + pts[:, 1, None] * N[None, :, 1]
+
+
 def _invalid_mask(problem: CaptureProblem, pts: FloatArray) -> NDArray[np.bool_]:
-    """c overlaps P (disc of radius r) or robot a / b (distance < 2r; coincident when r = 0)."""
+    """c overlaps P (disc of radius r) or robot a / b (distance < 2r; coincident when r = 0).
+
+    For a convex polygon the largest edge-line offset ``max_k (n_k · c − d_k)`` is the signed
+    distance inside and a lower bound outside, so exact distances are needed only for the
+    few outside points closer than ``r`` to an edge line.
+    """
     P = problem.polygon
     r = problem.radius
     tol = P.length_tol("contact")
     V = P.vertices
-    E = P.edge_vectors
     Nn = P.outward_normals
-    g = pts @ Nn.T - (Nn * V).sum(axis=1)[None, :]
-    inside = g.max(axis=1)
-    dist = np.full(len(pts), np.inf)
-    ee = (E * E).sum(axis=1)
-    for k in range(P.n):
-        t = np.clip(((pts - V[k]) @ E[k]) / ee[k], 0.0, 1.0)
-        q = V[k] + t[:, None] * E[k]
-        dist = np.minimum(dist, np.hypot(pts[:, 0] - q[:, 0], pts[:, 1] - q[:, 1]))
-    sd = np.where(inside < 0, -dist, dist)
-    bad = sd < r - tol
+    g = (_dots(pts, Nn) - (Nn * V).sum(axis=1)[None, :]).max(axis=1)
+    bad = g < r - tol
+    check = np.flatnonzero(bad & (g >= 0))
+    if len(check):
+        E = P.edge_vectors
+        ee = (E * E).sum(axis=1)
+        q = pts[check]
+        dist = np.full(len(q), np.inf)
+        for k in range(P.n):
+            t = np.clip(((q[:, 0] - V[k, 0]) * E[k, 0] + (q[:, 1] - V[k, 1]) * E[k, 1]) / ee[k], 0.0, 1.0)
+            dist = np.minimum(dist, np.hypot(q[:, 0] - V[k, 0] - t * E[k, 0], q[:, 1] - V[k, 1] - t * E[k, 1]))
+        bad[check] = dist < r - tol
     ctol = P.length_tol("coincide")
     for rb in (problem.a, problem.b):
         bad |= np.hypot(pts[:, 0] - rb[0], pts[:, 1] - rb[1]) < max(2 * r - tol, ctol)
@@ -494,8 +505,8 @@ def classify(problem: CaptureProblem, points: ArrayLike) -> Classification:
     wa = pts - g.a
     wb = pts - g.b
     slack = g.vtol
-    in_a = (np.abs(wa @ g.N.T) <= g.widths[None, :] + slack).all(axis=1)
-    in_b = (np.abs(wb @ g.N.T) <= g.widths[None, :] + slack).all(axis=1)
+    in_a = (np.abs(_dots(wa, g.N)) <= g.widths[None, :] + slack).all(axis=1)
+    in_b = (np.abs(_dots(wb, g.N)) <= g.widths[None, :] + slack).all(axis=1)
     if g.pocket:
         ds = g.s_star - g.f_star
         side = (ds[0] * (pts[:, 1] - g.f_star[1]) - ds[1] * (pts[:, 0] - g.f_star[0])) < 0
@@ -598,6 +609,48 @@ def _interval_data(problem: CaptureProblem, sweep: CanonicalSweep) -> list[_Inte
     return out
 
 
+class _PointGrid:
+    """Points bucketed in a uniform grid (CSR by row-major cell), for box queries."""
+
+    def __init__(self, pts: FloatArray, per_cell: float = 4.0) -> None:
+        m = len(pts)
+        lo = pts.min(axis=0) if m else np.zeros(2)
+        hi = pts.max(axis=0) if m else np.ones(2)
+        span = np.maximum(hi - lo, 1e-300)
+        cells = max(1.0, m / per_cell)
+        aspect = span[0] / span[1]
+        nx = int(min(max(1, round(math.sqrt(cells * aspect))), 1024))
+        ny = int(min(max(1, round(cells / nx)), 1024))
+        self.lo, self.nx, self.ny = lo, nx, ny
+        self.h = span / np.array([nx, ny]) * (1 + 1e-12)
+        ix = np.minimum(((pts[:, 0] - lo[0]) / self.h[0]).astype(np.int64), nx - 1)
+        iy = np.minimum(((pts[:, 1] - lo[1]) / self.h[1]).astype(np.int64), ny - 1)
+        cell = iy * nx + ix
+        self.order = np.argsort(cell, kind="stable")
+        self.start = np.searchsorted(cell[self.order], np.arange(nx * ny + 1))
+
+    def candidates(self, blo: FloatArray, bhi: FloatArray) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Positions (into ``order``) of points in cells overlapping each box, and the box index."""
+        cx0 = np.clip(np.floor((blo[:, 0] - self.lo[0]) / self.h[0]), 0, self.nx - 1).astype(np.int64)
+        cx1 = np.clip(np.floor((bhi[:, 0] - self.lo[0]) / self.h[0]), -1, self.nx - 1).astype(np.int64)
+        cy0 = np.clip(np.floor((blo[:, 1] - self.lo[1]) / self.h[1]), 0, self.ny - 1).astype(np.int64)
+        cy1 = np.clip(np.floor((bhi[:, 1] - self.lo[1]) / self.h[1]), -1, self.ny - 1).astype(np.int64)
+        outside = (bhi[:, 0] < self.lo[0]) | (bhi[:, 1] < self.lo[1]) | (cx1 < cx0) | (cy1 < cy0)
+        rows = np.where(outside, 0, cy1 - cy0 + 1)
+        box = np.repeat(np.arange(len(blo)), rows)
+        if len(box) == 0:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        row = cy0[box] + (np.arange(len(box)) - np.repeat(np.cumsum(rows) - rows, rows))
+        a = self.start[row * self.nx + cx0[box]]
+        b = self.start[row * self.nx + cx1[box] + 1]
+        lens = b - a
+        total = int(lens.sum())
+        if total == 0:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        pos = np.repeat(a - np.concatenate([[0], np.cumsum(lens)[:-1]]), lens) + np.arange(total)
+        return pos, np.repeat(box, lens)
+
+
 def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, horizon: FloatArray) -> FloatArray:
     """|θ| of the first contact of ``c`` with ``P*_θ`` along the sweep (inf if none before ``horizon``).
 
@@ -607,7 +660,7 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
     direction ``d``; its cosine and sine follow algebraically, the foot is tested
     against the edge's extent, and only the surviving roots are turned into angles.
     Candidate (point, edge) pairs come from the world-frame bounding box swept by each
-    edge over the interval (points sorted by x, ranges by binary search).
+    edge over the interval (points bucketed in a uniform grid).
     """
     g = problem._geo
     d = sweep.direction
@@ -621,7 +674,7 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
     ttol_e = g.vtol / np.sqrt(ee)
     atol = problem.polygon.tol.angle
     # Points touching or (within the offset band) inside G at θ = 0: blocked at once iff moving inward.
-    g0 = (pts @ N.T - off[None, :]).max(axis=1)
+    g0 = (_dots(pts, N) - off[None, :]).max(axis=1)
     near = np.flatnonzero(g0 <= g.band)
     if len(near):
         h = 1e-7
@@ -630,15 +683,11 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
         th = d * h
         ap = V[i0] + (A + B * math.cos(th) + C * math.sin(th)) * E[i0]
         cb = math.cos(th) * w[near] + math.sin(th) * wp[near] + ap
-        gh = (cb @ N.T - off[None, :]).max(axis=1)
+        gh = (_dots(cb, N) - off[None, :]).max(axis=1)
         cb0 = w[near] + V[i0] + (A + B) * E[i0]
-        g00 = (cb0 @ N.T - off[None, :]).max(axis=1)
+        g00 = (_dots(cb0, N) - off[None, :]).max(axis=1)
         found[near[gh < g00]] = 0.0
-    order = np.argsort(pts[:, 0], kind="stable")
-    xs = pts[order, 0]
-    ys = pts[order, 1]
-    alive_sorted = np.ones(m, dtype=bool)
-    edges_ar = np.arange(n)
+    grid = _PointGrid(pts)
     for iv in _interval_data(problem, sweep):
         t0, t1 = iv.t0, iv.t1
         if t1 < t0:
@@ -646,21 +695,15 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
         alive = (found == np.inf) & (horizon >= t0)
         if not alive.any():
             break
-        alive_sorted = alive[order]
-        left = np.searchsorted(xs, iv.lo[:, 0], side="left")
-        right = np.searchsorted(xs, iv.hi[:, 0], side="right")
-        lens = np.maximum(right - left, 0)
-        total = int(lens.sum())
-        if total == 0:
+        pos, ek = grid.candidates(iv.lo, iv.hi)
+        if len(pos) == 0:
             continue
-        starts = np.repeat(left - np.concatenate([[0], np.cumsum(lens)[:-1]]), lens)
-        pos = starts + np.arange(total)
-        ek = np.repeat(edges_ar, lens)
-        yv = ys[pos]
-        sel = alive_sorted[pos] & (yv >= iv.lo[ek, 1]) & (yv <= iv.hi[ek, 1])
+        pv = grid.order[pos]
+        xv, yv = pts[pv, 0], pts[pv, 1]
+        sel = alive[pv] & (xv >= iv.lo[ek, 0]) & (xv <= iv.hi[ek, 0]) & (yv >= iv.lo[ek, 1]) & (yv <= iv.hi[ek, 1])
         if not sel.any():
             continue
-        pg = order[pos[sel]]
+        pg = pv[sel]
         ek = ek[sel]
         ne = iv.ne[ek]
         alpha = iv.alpha[ek]

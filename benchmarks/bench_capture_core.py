@@ -78,7 +78,7 @@ def main() -> None:
     critical_orientations(pr)
     classify(pr, np.zeros((1, 2)) + 5.0)  # warm caches
     m = 200_000
-    x0, y0, x1, y1 = sc.sampling.bounds if getattr(sc, "sampling", None) is not None and getattr(sc.sampling, "bounds", None) else (-1.5, -1.5, 1.5, 1.5)
+    x0, y0, x1, y1 = sc.sampling["bounds"]  # the scenario's box around X0
     box = rng.uniform([x0, y0], [x1, y1], (m, 2))
     lo, hi = np.array(sc.polygon.bounds[:2]), np.array(sc.polygon.bounds[2:])
     wide = rng.uniform(lo - 0.5 * (hi - lo), hi + 0.5 * (hi - lo), (m, 2))
