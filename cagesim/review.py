@@ -6,10 +6,16 @@ every logged outcome against the logged analytic prediction.
 validation report read from their own topics, available in ``Review.topics``) by
 registering a function with :func:`register_section`; the command prints every
 registered section and includes it in ``--json``.
+
+Two checks are made per trial: the logged outcome against the logged prediction
+(:func:`cagesim.prediction.agreement`), and the logged prediction itself, re-derived
+from the trial's logged polygon, robots and radius with :func:`analytic.classify`
+(:func:`rederive`) — so a log whose prediction does not match its own geometry is caught.
 """
 
 from __future__ import annotations
 
+import json
 import math
 from collections import Counter
 from dataclasses import dataclass, field
@@ -20,7 +26,9 @@ from .log import JsonMessage, LogData, TrialLog, read_log
 from .prediction import Agreement, agreement
 from .trial import Outcome
 
-__all__ = ["Review", "TrialRow", "ReviewSection", "review_log", "register_section", "SECTIONS", "review_to_dict"]
+__all__ = [
+    "Review", "TrialRow", "ReviewSection", "review_log", "register_section", "SECTIONS", "review_to_dict", "rederive",
+]
 
 
 @dataclass(frozen=True)
@@ -39,6 +47,9 @@ class TrialRow:
     predicted: str | None
     agreement: Agreement | None
     invalid_reason: str | None = None
+    #: The logged capture verdict re-derived from the logged polygon, robots and radius:
+    #: True (same verdict), False (differs: the log's prediction is stale or wrong), None (n/a).
+    prediction_rederived: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -106,12 +117,43 @@ def register_section(fn: Callable[[Review], ReviewSection | None]) -> Callable[[
     return fn
 
 
-def _row(t: TrialLog, run_prediction: Any) -> TrialRow:
+def rederive(start: dict[str, Any], prediction: Any, cache: dict[Any, bool | None]) -> bool | None:
+    """Recompute the capture verdict of a trial from its logged geometry; compare with ``prediction``.
+
+    Uses the start record's ``polygon``, ``robots``, ``radius`` and ``labels`` (a, b, c)
+    and :func:`analytic.classify`; None when the record or the prediction is not a
+    capture problem, or the analytic layer is unavailable.
+    """
+    if not (isinstance(prediction, dict) and prediction.get("kind") == "capture"):
+        return None
+    labels, robots = start.get("labels"), start.get("robots")
+    if not (isinstance(labels, list) and isinstance(robots, list) and {"a", "b", "c"} <= set(labels)):
+        return None
+    try:
+        key = (json.dumps(start.get("polygon")), json.dumps(robots), float(start.get("radius", 0.0)), tuple(labels))
+    except (TypeError, ValueError):
+        return None
+    if key not in cache:
+        try:
+            from analytic import CaptureProblem, GeometryError, Polygon, classify
+
+            P = Polygon.from_points(start["polygon"])
+            pts = {name: robots[labels.index(name)] for name in ("a", "b", "c")}
+            problem = CaptureProblem(P, pts["a"], pts["b"], radius=float(start.get("radius", 0.0)))
+            cache[key] = bool(classify(problem, [pts["c"]]).captured[0])
+        except (ImportError, GeometryError, KeyError, TypeError, ValueError, IndexError):
+            cache[key] = None
+    verdict = cache[key]
+    return None if verdict is None else verdict == prediction.get("captured")
+
+
+def _row(t: TrialLog, run_prediction: Any, cache: dict[Any, bool | None]) -> TrialRow:
     pred = t.start.get("prediction", run_prediction)
     predicted = pred.get("expected") if isinstance(pred, dict) else None
+    again = rederive(t.start, pred, cache)
     r = t.result
     if r is None:
-        return TrialRow(t.trial_id, t.seed, None, None, None, None, None, None, len(t.poses), predicted, None)
+        return TrialRow(t.trial_id, t.seed, None, None, None, None, None, None, len(t.poses), predicted, None, None, again)
     return TrialRow(
         trial_id=t.trial_id,
         seed=t.seed,
@@ -125,6 +167,7 @@ def _row(t: TrialLog, run_prediction: Any) -> TrialRow:
         predicted=predicted,
         agreement=agreement(pred if isinstance(pred, dict) else None, r.outcome),
         invalid_reason=r.invalid_reason,
+        prediction_rederived=again,
     )
 
 
@@ -137,7 +180,8 @@ def review_log(path: str | Path, data: LogData | None = None) -> Review:
     """
     data = read_log(path) if data is None else data
     run = data.run
-    rows = tuple(_row(t, run.prediction) for t in data.trials)
+    cache: dict[Any, bool | None] = {}
+    rows = tuple(_row(t, run.prediction, cache) for t in data.trials)
     counts = Counter(r.outcome.value if r.outcome else "incomplete" for r in rows)
     ordered = {o.value: counts.get(o.value, 0) for o in Outcome}
     if counts.get("incomplete"):
@@ -203,6 +247,7 @@ def review_to_dict(review: Review) -> dict[str, Any]:
                 "predicted": r.predicted,
                 "agreement": r.agreement.value if r.agreement else None,
                 "invalid_reason": r.invalid_reason,
+                "prediction_rederived": r.prediction_rederived,
             }
             for r in review.rows
         ],

@@ -68,6 +68,9 @@ def test_review_counts_and_disagreements(logged) -> None:  # noqa: ANN001
     assert all(r.agreement is Agreement.CONTRADICTION for r in rv.disagreements)
     assert rv.rows[1].agreement is Agreement.AGREE
     assert rv.scenario == "squares" and rv.settings and rv.prediction == CAPTURED
+    # re-derived from the logged geometry: the boxed trial's a, b, c (left, right, bottom) do not
+    # capture the square (it slides up), so the logged "captured" is flagged; no c, no check
+    assert [r.prediction_rederived for r in rv.rows] == [None, False, None]
     assert rv.topics["/test/report"][0].data == {"ok": True}
     d = review_to_dict(rv)
     json.dumps(d)
@@ -99,6 +102,7 @@ def test_review_cli_pictures(logged, tmp_path: Path, capsys) -> None:  # noqa: A
     assert main(["review", str(path), "--trials", "--trial", "0", "--png", str(png), "--gif", str(gif)]) == 0
     out = capsys.readouterr().out
     assert "contradiction" in out and "escaped" in out and "immobile" in out
+    assert "differs from the one re-derived" in out
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert gif.read_bytes()[:6] in (b"GIF89a", b"GIF87a")
     from PIL import Image

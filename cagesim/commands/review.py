@@ -84,6 +84,16 @@ def print_review(rv: Review, trials: bool) -> None:
         )
     elif any(r.agreement is not None and r.agreement.value == "agree" for r in rv.rows):
         console.print("every outcome agrees with the prediction")
+    again = [r.prediction_rederived for r in rv.rows if r.prediction_rederived is not None]
+    if again:
+        differ = [r.trial_id for r in rv.rows if r.prediction_rederived is False]
+        if differ:
+            console.print(
+                f"[red]logged prediction differs from the one re-derived from the logged geometry[/red] "
+                f"in trial(s) {', '.join(map(str, differ[:20]))}"
+            )
+        else:
+            console.print(f"logged prediction re-derived from the logged geometry: consistent ({len(again)} trials)")
     for sec in rv.sections:
         if sec.columns:
             console.print(table(sec.title, list(sec.columns), [list(r) for r in sec.rows]))
