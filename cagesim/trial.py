@@ -241,6 +241,10 @@ def run_trial(
                 best = max(best, r - d)
         return best if robots else 0.0
 
+    single = fast and len(shape_ptrs) == 1
+    s0 = shape_ptrs[0] if single else None
+    no_robots = -math.inf if robots else 0.0
+
     if logging:
         assert logger is not None
         logger.begin_trial(trial_id, seed, world, shaker, info)
@@ -297,16 +301,23 @@ def run_trial(
                 "contacts may have been skipped; the time step is too large"
             )
             break
-        pen = penetration_now()
+        if single:  # inlined penetration_now() for the common one-piece polygon
+            pen = no_robots
+            for q in robots:
+                d = r - query(s0, q, qinfo)
+                if d > pen:
+                    pen = d
+        else:
+            pen = penetration_now()
         if pen > max_pen:
             max_pen = pen
-            if pen > pen_limit:
-                outcome = Outcome.INVALID
-                reason = (
-                    f"penetration {pen:.3g} (+ {slack:.3g} possible between samples) > bound {pen_bound:.3g} "
-                    f"at t={t:.6g}"
-                )
-                break
+        if pen > pen_limit:
+            outcome = Outcome.INVALID
+            reason = (
+                f"penetration {pen:.3g} (+ {slack:.3g} possible between samples) > bound {pen_bound:.3g} "
+                f"at t={t:.6g}"
+            )
+            break
         px, py, pa = x, y, a
         sp2 = vx * vx + vy * vy
         if sp2 > vmax2 or w > wmax or w < -wmax:
