@@ -190,7 +190,8 @@ class ConcurrencyRegion:
         c = P.mean(axis=0)
         P = c + (P - c) * 0.98
         tri = np.array([[0, i, i + 1] for i in range(1, len(P) - 1)])
-        a = np.abs(np.cross(P[tri[:, 1]] - P[tri[:, 0]], P[tri[:, 2]] - P[tri[:, 0]]))
+        d1, d2 = P[tri[:, 1]] - P[tri[:, 0]], P[tri[:, 2]] - P[tri[:, 0]]
+        a = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
         pick = rng.choice(len(tri), size=k, p=a / a.sum())
         r1, r2 = rng.random(k), rng.random(k)
         flip = r1 + r2 > 1
