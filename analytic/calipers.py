@@ -42,6 +42,7 @@ __all__ = [
     "CriticalOrientations",
     "sweep_critical_orientations",
     "first_exit_angles",
+    "first_exit_angles_both",
     "solve_chord",
     "contact_feature",
     "trig_roots",
@@ -165,54 +166,59 @@ def trig_roots(alpha: FloatArray, beta: FloatArray, gamma: FloatArray) -> tuple[
     return r1, r2
 
 
-def first_exit_angles(normals: FloatArray, widths: FloatArray, w: FloatArray, direction: int, angle_tol: float) -> FloatArray:
-    """First θ (in ``direction``) where ``R(−θ) w`` leaves ``Q = G ⊕ −G``.
+def first_exit_angles_both(normals: FloatArray, widths: FloatArray, w: FloatArray, angle_tol: float) -> dict[int, FloatArray]:
+    """First θ in each direction where ``R(−θ) w`` leaves ``Q = G ⊕ −G``: ``{+1: (m,) ≥ 0, −1: (m,) ≤ 0}``.
 
     ``Q = {x : |n_k · x| ≤ w_k ∀k}`` with ``n_k`` the unit edge normals of ``G`` and
     ``w_k`` its width across them. For ``ρ = |w| > w_k`` the constraint ``k`` is
     violated on arcs of half-width ``β = arccos(w_k / ρ)`` around ``θ = γ − ν_k + mπ``
-    (γ, ν the angles of ``w``, ``n_k``); the first entry into such an arc is
-    closed form. Used for the escape angle (``w = b − a``) and for the ``ac`` /
-    ``bc`` escapes (``w = c − a``, ``c − b``): ``A_θ ∩ C_θ = ∅ ⇔ c − a ∉ R(θ) Q``.
+    (γ, ν the angles of ``w``, ``n_k``); the first entry into such an arc is closed
+    form: ``(γ − ν_k − β) mod π`` counter-clockwise, ``−((−β − γ + ν_k) mod π)``
+    clockwise. Used for the escape angle (``w = b − a``) and for the ``ac`` / ``bc``
+    escapes (``w = c − a``, ``c − b``): ``A_θ ∩ C_θ = ∅ ⇔ c − a ∉ R(θ) Q``.
+    Vectors assumed inside ``Q`` at θ = 0; exits found within ``angle_tol`` of
+    θ = 0 from a state already (marginally) outside are reported as 0;
+    ``±inf`` when never.
+    """
+    w = np.atleast_2d(np.asarray(w, dtype=float))
+    rho = np.hypot(w[:, 0], w[:, 1])
+    gam = np.arctan2(w[:, 1], w[:, 0])
+    nu = np.arctan2(normals[:, 1], normals[:, 0])
+    ccw = np.full(len(w), np.inf)
+    cw = np.full(len(w), np.inf)
+    chunk = max(1, 1_000_000 // max(1, len(nu)))
+    for s in range(0, len(w), chunk):
+        r = rho[s : s + chunk, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = widths[None, :] / r
+        viol = ratio < 1.0
+        if not viol.any():
+            continue
+        beta = np.arccos(np.minimum(ratio, 1.0))
+        psi0 = gam[s : s + chunk, None] - nu[None, :]
+        for out, t in ((ccw, np.mod(psi0 - beta, math.pi)), (cw, np.mod(-beta - psi0, math.pi))):
+            t = np.where(t > math.pi - angle_tol, 0.0, t)
+            out[s : s + chunk] = np.where(viol, t, np.inf).min(axis=1)
+    return {1: ccw, -1: -cw}
+
+
+def first_exit_angles(normals: FloatArray, widths: FloatArray, w: FloatArray, direction: int, angle_tol: float) -> FloatArray:
+    """First θ in ``direction`` (+1 / −1) where ``R(−θ) w`` leaves ``G ⊕ −G``; see :func:`first_exit_angles_both`.
 
     Parameters
     ----------
     normals : (n, 2) float
     widths : (n,) float
     w : (m, 2) float
-        Vectors, assumed inside ``Q`` at θ = 0 (up to tolerance).
     direction : int
-        +1 (θ increasing) or −1.
     angle_tol : float
-        Exits within this angle of θ = 0 from a state already (marginally)
-        outside are reported as 0.
 
     Returns
     -------
     (m,) float
         Signed exit angle (≥ 0 for +1, ≤ 0 for −1); ``±inf`` if never.
     """
-    w = np.atleast_2d(np.asarray(w, dtype=float))
-    rho = np.hypot(w[:, 0], w[:, 1])
-    gam = np.arctan2(w[:, 1], w[:, 0])
-    nu = np.arctan2(normals[:, 1], normals[:, 0])
-    out = np.full(len(w), np.inf)
-    chunk = max(1, 2_000_000 // max(1, len(nu)))
-    for s in range(0, len(w), chunk):
-        r = rho[s : s + chunk, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = widths[None, :] / r
-        viol = ratio < 1.0
-        beta = np.arccos(np.clip(ratio, -1.0, 1.0))
-        psi0 = gam[s : s + chunk, None] - nu[None, :]
-        if direction > 0:
-            t = np.mod(psi0 - beta, math.pi)
-        else:
-            t = np.mod(-beta - psi0, math.pi)
-        t = np.where(t > math.pi - angle_tol, 0.0, t)
-        t = np.where(viol, t, np.inf)
-        out[s : s + chunk] = t.min(axis=1)
-    return out if direction > 0 else -out
+    return first_exit_angles_both(normals, widths, w, angle_tol)[1 if direction > 0 else -1]
 
 
 def contact_feature(V: FloatArray, p: FloatArray, tol: float) -> ContactFeature:

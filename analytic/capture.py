@@ -53,6 +53,7 @@ from .calipers import (
     CriticalOrientations,
     contact_feature,
     first_exit_angles,
+    first_exit_angles_both,
     sweep_critical_orientations,
     trig_roots,
 )
@@ -522,8 +523,10 @@ def classify(problem: CaptureProblem, points: ArrayLike) -> Classification:
     idx = np.flatnonzero(canon)
     if len(idx):
         co = problem.critical
+        atol = problem.polygon.tol.angle
+        exits = (first_exit_angles_both(g.N, g.widths, wa[idx], atol), first_exit_angles_both(g.N, g.widths, wb[idx], atol))
         for d, out_m, out_a in ((1, ccw, ccw_angle), (-1, cw, cw_angle)):
-            motion, angle = _canonical(problem, co.sweep(d), pts[idx], wa[idx], wb[idx])
+            motion, angle = _canonical(problem, co.sweep(d), pts[idx], exits)
             out_m[idx] = motion
             out_a[idx] = angle
     ok = np.isin(ccw, (Motion.BLOCKED, Motion.FULL_TURN)) & np.isin(cw, (Motion.BLOCKED, Motion.FULL_TURN))
@@ -532,14 +535,14 @@ def classify(problem: CaptureProblem, points: ArrayLike) -> Classification:
 
 
 def _canonical(
-    problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, wa: FloatArray, wb: FloatArray
+    problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, exits: tuple[dict, dict]
 ) -> tuple[NDArray[np.int8], FloatArray]:
     """Outcome and signed end angle of the canonical motion in ``sweep.direction`` for X0 points."""
     g = problem._geo
     d = sweep.direction
     atol = problem.polygon.tol.angle
-    t_a = np.abs(first_exit_angles(g.N, g.widths, wa, d, atol))
-    t_b = np.abs(first_exit_angles(g.N, g.widths, wb, d, atol))
+    t_a = np.abs(exits[0][d])
+    t_b = np.abs(exits[1][d])
     sig = abs(sweep.escape_angle) if sweep.escape_angle is not None else np.inf
     t_esc = np.minimum(np.minimum(t_a, t_b), sig)
     horizon = np.minimum(t_esc, TWO_PI)
@@ -687,18 +690,23 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
         cb0 = w[near] + V[i0] + (A + B) * E[i0]
         g00 = (_dots(cb0, N) - off[None, :]).max(axis=1)
         found[near[gh < g00]] = 0.0
+    grid_idx = np.arange(m)
     grid = _PointGrid(pts)
     for iv in _interval_data(problem, sweep):
         t0, t1 = iv.t0, iv.t1
         if t1 < t0:
             continue
         alive = (found == np.inf) & (horizon >= t0)
-        if not alive.any():
+        n_alive = int(np.count_nonzero(alive))
+        if n_alive == 0:
             break
+        if n_alive < len(grid_idx) // 2 and n_alive > 64:
+            grid_idx = np.flatnonzero(alive)  # re-bucket the survivors only
+            grid = _PointGrid(pts[grid_idx])
         pos, ek = grid.candidates(iv.lo, iv.hi)
         if len(pos) == 0:
             continue
-        pv = grid.order[pos]
+        pv = grid_idx[grid.order[pos]]
         xv, yv = pts[pv, 0], pts[pv, 1]
         sel = alive[pv] & (xv >= iv.lo[ek, 0]) & (xv <= iv.hi[ek, 0]) & (yv >= iv.lo[ek, 1]) & (yv <= iv.hi[ek, 1])
         if not sel.any():
