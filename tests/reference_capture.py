@@ -17,14 +17,16 @@ each θ-slice directly (Erickson et al., Section II):
   ``2π / steps``, the stack of pockets must stay connected (consecutive pockets
   overlap). The walk ends when the pocket disappears — the reason (which pair of
   obstacles stopped intersecting, or the triple intersection gaining interior, i.e.
-  ``c`` blocking the rotation) names the outcome — or after a full turn.
+  ``c`` blocking the rotation) names the outcome — or after a full turn. A step that
+  loses the pocket is re-walked in finer sub-steps first, so that near misses (the
+  pocket pinching almost to a point and opening again) are not taken for blocks.
 
 Outcomes use the lower-case names of :class:`analytic.capture.Motion`
 (``"blocked"``, ``"full_turn"``, ``"escape_ab"``, ``"escape_ac"``, ``"escape_bc"``)
-and the event angle is only known to within one θ step: the reference returns the
-bracket ``(θ_{k-1}, θ_k]``. A decision is flagged *ambiguous* when several reasons
-hold at the first failing step (two events inside one θ step), in which case tests
-skip the point.
+and the event angle is only known to within one sub-step: the reference returns the
+bracket ``(θ', θ' + Δ]``. A decision is flagged *ambiguous* when several reasons
+hold at the first failing sub-step (two events inside one step) or the pocket jumps
+even at the sub-step, in which case tests skip the point.
 
 The cost is ``O(steps)`` shapely operations per point (vectorised over θ and
 evaluated in chunks outward from θ = 0, so escapes found early are cheap).
@@ -40,7 +42,10 @@ import shapely
 
 from analytic import Polygon
 
-__all__ = ["ReferenceOutcome", "DenseThetaReference"]
+__all__ = ["ReferenceOutcome", "DenseThetaReference", "SUBSTEPS"]
+
+#: Sub-steps used to re-walk a θ step where the pocket is lost.
+SUBSTEPS = 16
 
 
 @dataclass(frozen=True)
@@ -129,23 +134,57 @@ class DenseThetaReference:
         self._area_tol = 1e-12 * self.D**2
 
     # ------------------------------------------------------------------ slices
-    def _slices(self, c: np.ndarray, idx: np.ndarray) -> dict[str, np.ndarray]:
-        """Per-θ facts for the θ indices ``idx`` (taken modulo ``steps``)."""
-        k = idx % self.steps
-        C = shapely.polygons(c - self._W[k])
-        ac = shapely.intersects(self._A[k], C)
-        bc = shapely.intersects(self._B[k], C)
-        tri = shapely.area(shapely.intersection(self._AB[k], C))
-        union = shapely.union(self._UAB[k], C)
+    def _facts(self, A, B, AB, UAB, C, ab) -> dict[str, np.ndarray]:
+        ac = shapely.intersects(A, C)
+        bc = shapely.intersects(B, C)
+        tri = shapely.area(shapely.intersection(AB, C))
+        union = shapely.union(UAB, C)
         holes = shapely.get_num_interior_rings(union)
-        pocket = np.full(len(k), None, dtype=object)
+        pocket = np.full(len(C), None, dtype=object)
         for i in np.flatnonzero(holes > 0):
             rings = [shapely.Polygon(union[i].interiors[j]) for j in range(int(holes[i]))]
             pocket[i] = max(rings, key=lambda g: g.area)
-        return {"ab": self._ab[k], "ac": ac, "bc": bc, "tri": tri, "pocket": pocket}
+        return {"ab": ab, "ac": ac, "bc": bc, "tri": tri, "pocket": pocket}
+
+    def _slices(self, c: np.ndarray, idx: np.ndarray) -> dict[str, np.ndarray]:
+        """Per-θ facts for the θ grid indices ``idx`` (taken modulo ``steps``)."""
+        k = idx % self.steps
+        C = shapely.polygons(c - self._W[k])
+        return self._facts(self._A[k], self._B[k], self._AB[k], self._UAB[k], C, self._ab[k])
+
+    def _slices_at(self, c: np.ndarray, thetas: np.ndarray) -> dict[str, np.ndarray]:
+        """Per-θ facts at arbitrary orientations (used to sub-step a suspicious θ step)."""
+        local = np.asarray(self.grown.vertices) - self.p0
+        cs, sn = np.cos(thetas), np.sin(thetas)
+        W = np.stack([cs[:, None] * local[:, 0] - sn[:, None] * local[:, 1], sn[:, None] * local[:, 0] + cs[:, None] * local[:, 1]], axis=-1)
+        A = shapely.polygons(self.a - W)
+        B = shapely.polygons(self.b - W)
+        return self._facts(A, B, shapely.intersection(A, B), shapely.union(A, B), shapely.polygons(c - W), shapely.intersects(A, B))
+
+    def _ok(self, pk, prev) -> bool:
+        return pk is not None and pk.area > self._area_tol and bool(shapely.intersects(pk, prev))
+
+    def _reasons(self, facts: dict[str, np.ndarray], i: int) -> list[str]:
+        reasons = []
+        if not facts["ab"][i]:
+            reasons.append("escape_ab")
+        if not facts["ac"][i]:
+            reasons.append("escape_ac")
+        if not facts["bc"][i]:
+            reasons.append("escape_bc")
+        if facts["tri"][i] > self._area_tol:
+            reasons.append("blocked")
+        return reasons
 
     def _walk(self, c: np.ndarray, direction: int, pocket0) -> tuple[str, tuple[float, float], bool]:
-        """Follow the stack of pockets from θ = 0 in ``direction`` (+1 ccw, −1 cw)."""
+        """Follow the stack of pockets from θ = 0 in ``direction`` (+1 ccw, −1 cw).
+
+        When a step loses the pocket (or the pocket does not overlap the previous one),
+        the step is re-walked in :data:`SUBSTEPS` sub-steps: near misses (the pocket
+        pinching almost to a point and opening again) then stay connected, and the
+        failing sub-step names the reason. A pocket that still jumps at the finer
+        step, or several reasons at once, make the decision ambiguous.
+        """
         prev = pocket0
         dtheta = 2 * math.pi / self.steps
         start = 1
@@ -156,24 +195,29 @@ class DenseThetaReference:
             pockets = facts["pocket"]
             for i, jj in enumerate(j):
                 pk = pockets[i]
-                ok = pk is not None and pk.area > self._area_tol and shapely.intersects(pk, prev)
-                if ok:
+                if self._ok(pk, prev):
                     prev = pk
                     continue
-                reasons = []
-                if not facts["ab"][i]:
-                    reasons.append("escape_ab")
-                if not facts["ac"][i]:
-                    reasons.append("escape_ac")
-                if not facts["bc"][i]:
-                    reasons.append("escape_bc")
-                if facts["tri"][i] > self._area_tol:
-                    reasons.append("blocked")
+                sub = (jj - 1 + np.arange(1, SUBSTEPS + 1) / SUBSTEPS) * dtheta
+                sf = self._slices_at(c, direction * sub)
+                fail = None
+                for q in range(SUBSTEPS):
+                    if self._ok(sf["pocket"][q], prev):
+                        prev = sf["pocket"][q]
+                        continue
+                    fail = q
+                    break
+                if fail is None:
+                    continue  # a near miss, resolved by the sub-steps
+                reasons = self._reasons(sf, fail)
+                lo = (jj - 1) * dtheta + fail * dtheta / SUBSTEPS
+                bracket = (lo, lo + dtheta / SUBSTEPS)
                 if not reasons:
-                    # The pocket exists but jumped (c passed through within one step), or it
-                    # degenerated to a sliver: the rotation was blocked.
-                    reasons.append("blocked")
-                bracket = ((jj - 1) * dtheta, jj * dtheta)
+                    pk = sf["pocket"][fail]
+                    if pk is None or pk.area <= self._area_tol:
+                        return "blocked", bracket, False  # pinched to a point: c blocks
+                    # the pocket exists but jumped even at the sub-step: c passed through it
+                    return "blocked", bracket, True
                 return reasons[0], bracket, len(reasons) > 1
             start = stop
         return "full_turn", (2 * math.pi, 2 * math.pi), False
