@@ -3,11 +3,13 @@
 Layout of a log (``LogWriter`` writes it, :func:`read_log` reads it back)::
 
     attachments   scenario.toml (the scenario's TOML text), settings.json (PhysicsSettings),
-                  prediction.json (the analytic prediction, if any)
+                  prediction.json (the analytic prediction, if any), capture_region.json
+                  (outline rings of the analytic capture region, if computed)
     metadata      "cagesim": version, scenario name and path, log_every, format version
                   plus any ``metadata=`` / :meth:`LogWriter.add_metadata` records
     /cagesim/scene    foxglove.SceneUpdate (protobuf) at every trial start: entity "polygon"
-                      drawn in frame "object", entity "robots" (discs) in frame "world"
+                      drawn in frame "object", entity "robots" (discs) in frame "world";
+                      entity "capture_region" (outlines, frame "world") once, if computed
     /cagesim/tf       foxglove.FrameTransform (protobuf) world → object, every logged step
     /cagesim/trial    JSON {"event": "start", trial, seed, t0, polygon, robots, radius, shaker, ...info}
                       and {"event": "end", trial, result: TrialResult.to_dict()}
@@ -68,7 +70,7 @@ from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import build_file_descriptor_set
 
 from .console import to_jsonable
-from .scene import FrameTransformEncoder, scene_update
+from .scene import FrameTransformEncoder, region_update, scene_update
 from .trial import TrialResult
 
 __all__ = [
@@ -266,6 +268,18 @@ class LogWriter:
         """Add a metadata record (string keys and values)."""
         self._w.add_metadata(name, {str(k): str(v) for k, v in data.items()})
 
+    def add_region(self, rings: Sequence[Any], description: str = "") -> None:
+        """Store the analytic capture region: attachment ``capture_region.json`` and an entity
+        ``capture_region`` on ``/cagesim/scene`` (world frame) at the next trial's start time.
+
+        ``rings`` are ``(m, 2)`` closed outlines (exteriors and holes) in world coordinates.
+        """
+        rings = [np.asarray(r, dtype=float).reshape(-1, 2) for r in rings]
+        doc = {"rings": [r.tolist() for r in rings], "description": description}
+        self.add_attachment("capture_region.json", json.dumps(to_jsonable(doc)), "application/json")
+        ns = self._next_t0_ns
+        self._w.add_message(self._scene, ns, region_update(rings, ns).SerializeToString(), ns)
+
     def flush(self) -> None:
         """Close the chunk in progress and flush the file to the OS."""
         self._w.flush()
@@ -441,6 +455,8 @@ class RunInfo:
     settings: dict[str, Any] | None = None
     prediction: Any = None
     version: str | None = None
+    #: Outline rings of the capture region ((m, 2) lists), when the log stores one.
+    region: list[list[list[float]]] | None = None
 
 
 @dataclass(frozen=True)
@@ -706,6 +722,8 @@ def _run_info(header: Header | None, metadata: dict[str, dict[str, str]], attach
     except UnicodeDecodeError:
         scenario_toml = None
     settings = load_json("settings.json")
+    region = load_json("capture_region.json")
+    rings = region.get("rings") if isinstance(region, dict) else None
     return RunInfo(
         library=header.library if header else "",
         profile=header.profile if header else "",
@@ -715,5 +733,6 @@ def _run_info(header: Header | None, metadata: dict[str, dict[str, str]], attach
         settings=settings if isinstance(settings, dict) else None,
         prediction=load_json("prediction.json"),
         version=metadata.get("cagesim", {}).get("version"),
+        region=rings if isinstance(rings, list) else None,
     )
 

@@ -21,7 +21,7 @@ from typing import Any, Mapping
 from .trial import Outcome
 from .world import World
 
-__all__ = ["capture_prediction", "Agreement", "agreement"]
+__all__ = ["capture_prediction", "capture_region_rings", "Agreement", "agreement"]
 
 
 def capture_prediction(world: World, labels: list[str]) -> dict[str, Any]:
@@ -59,6 +59,35 @@ def capture_prediction(world: World, labels: list[str]) -> dict[str, Any]:
         # still forbids escape, a "not captured" one no longer promises it
         "others": len(labels) - 3,
     }
+
+
+def capture_region_rings(world: World, labels: list[str], resolution: int = 96) -> list[Any] | None:
+    """Outline rings ((m, 2) arrays: exteriors and holes) of the capture region of ``c`` for
+    the world's ``a``, ``b`` at the physics radius, or None when not a capture problem.
+
+    ``resolution`` is the raster size of :func:`analytic.capture_region` (its outline is
+    refined beyond the pixels); about a second for the shipped scenarios.
+    """
+    if not {"a", "b"} <= set(labels):
+        return None
+    try:
+        import numpy as np
+
+        from analytic import CaptureProblem, GeometryError, capture_region
+    except ImportError:  # pragma: no cover
+        return None
+    a, b = world.robots[labels.index("a")], world.robots[labels.index("b")]
+    try:
+        geom = capture_region(CaptureProblem(world.polygon, a, b, radius=world.radius), resolution=resolution).polygons()
+    except GeometryError:
+        return None
+    rings = []
+    for poly in getattr(geom, "geoms", [geom]):
+        if poly.geom_type != "Polygon" or poly.is_empty:
+            continue
+        for ring in (poly.exterior, *poly.interiors):
+            rings.append(np.asarray(ring.coords)[:-1])
+    return rings
 
 
 class Agreement(str, Enum):

@@ -28,7 +28,9 @@ from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrim
 from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 from google.protobuf.timestamp_pb2 import Timestamp
 
-__all__ = ["WORLD_FRAME", "OBJECT_FRAME", "scene_update", "frame_transform", "FrameTransformEncoder", "timestamp"]
+__all__ = [
+    "WORLD_FRAME", "OBJECT_FRAME", "scene_update", "region_update", "frame_transform", "FrameTransformEncoder", "timestamp",
+]
 
 WORLD_FRAME = "world"
 OBJECT_FRAME = "object"
@@ -36,6 +38,7 @@ OBJECT_FRAME = "object"
 _POLYGON_COLOR = Color(r=0.20, g=0.45, b=0.85, a=0.55)
 _OUTLINE_COLOR = Color(r=0.10, g=0.20, b=0.50, a=1.0)
 _ROBOT_COLOR = Color(r=0.85, g=0.30, b=0.20, a=0.9)
+_REGION_COLOR = Color(r=0.30, g=0.70, b=0.35, a=1.0)
 _IDENTITY = Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
 
 
@@ -115,6 +118,24 @@ def scene_update(
         timestamp=ts, frame_id=WORLD_FRAME, id="robots", frame_locked=True, cylinders=cylinders, texts=texts
     )
     return SceneUpdate(entities=[polygon, robots_entity])
+
+
+def region_update(rings: Sequence[np.ndarray], ns: int) -> SceneUpdate:
+    """Entity ``capture_region`` (frame ``world``): one closed outline per ring of the region."""
+    lines = [
+        LinePrimitive(
+            type=LinePrimitive.LINE_LOOP,
+            pose=_IDENTITY,
+            thickness=2.0,
+            scale_invariant=True,
+            points=[Point3(x=float(x), y=float(y), z=0.0) for x, y in ring],
+            color=_REGION_COLOR,
+        )
+        for ring in rings
+        if len(ring) >= 3
+    ]
+    entity = SceneEntity(timestamp=timestamp(ns), frame_id=WORLD_FRAME, id="capture_region", frame_locked=True, lines=lines)
+    return SceneUpdate(entities=[entity])
 
 
 def frame_transform(ns: int, x: float, y: float, theta: float) -> FrameTransform:

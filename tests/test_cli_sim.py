@@ -114,13 +114,28 @@ def test_ninegon_point_robots_use_floor_radius(tmp_path: Path, capsys) -> None: 
     assert out["radius"] == pytest.approx(0.02 * out["settings"]["diameter"])
     assert out["prediction"]["kind"] == "capture" and out["prediction"]["captured"] is False
     assert out["prediction"]["radius"] == out["radius"]
+    # the capture region is stored (attachment + a Foxglove entity) and lies outside the polygon
+    from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+    from mcap.reader import make_reader
+
+    from analytic import Polygon
+
+    data = read_log(log)
+    assert data.run.region and len(data.run.region[0]) >= 3
+    with open(log, "rb") as f:
+        ids = [e.id for _, _, m in make_reader(f).iter_messages(topics=["/cagesim/scene"])
+               for e in SceneUpdate.FromString(m.data).entities]
+    assert ids.count("capture_region") == 1 and ids.count("polygon") == 2
+    ring = Polygon.from_points(data.run.region[0])
+    P = Polygon.from_points(data.trials[0].start["polygon"])
+    assert ring.to_shapely().intersection(P.to_shapely()).area < 1e-6 * P.area
 
 
 @pytest.mark.skipif(not (SCENARIOS / "ninegon.toml").exists(), reason="ninegon scenario not in the tree")
 def test_ninegon_captured_c_never_escapes(tmp_path: Path, capsys) -> None:  # noqa: ANN001
     # (0.569, 1.161) is inside the capture region of the 9-gon at the floor radius
     out = simulate(capsys, str(SCENARIOS / "ninegon.toml"), "--c", "0.569,1.161", "--trials", "2", "--max-time", "3",
-                   "--log", str(tmp_path / "c.mcap"), "--log-every", "0")
+                   "--log", str(tmp_path / "c.mcap"), "--log-every", "0", "--no-region")
     assert out["prediction"]["captured"] is True
     assert out["counts"]["escaped"] == 0 and out["counts"]["invalid"] == 0
     assert out["agreement"] == {"agree": 2}

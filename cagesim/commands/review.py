@@ -120,7 +120,7 @@ def draw(rv: Review, k: int, png: Path | None, gif: Path | None) -> list[str]:
     args = (t.start["polygon"], t.start.get("robots", []), float(t.start.get("radius", 0.0)), t.poses[:, 1:4])
     out = []
     if png:
-        out.append(str(plot_trajectory(png, *args, labels=labels, title=title)))
+        out.append(str(plot_trajectory(png, *args, labels=labels, title=title, region=rv.log.run.region)))
     if gif:
         out.append(str(animate_trajectory(gif, *args, t.poses[:, 0], labels=labels, title=title)))
     return out

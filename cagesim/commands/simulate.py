@@ -11,7 +11,7 @@ from typing import Any
 from ..console import UsageError, console, err_console, parse_point, print_json, progress, table
 from ..log import LogWriter
 from ..paths import LOGS
-from ..prediction import agreement, capture_prediction
+from ..prediction import agreement, capture_prediction, capture_region_rings
 from ..scenario import Scenario
 from ..shakers import RandomWrenchShaker
 from ..trial import Outcome, run_trial
@@ -37,6 +37,9 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--log", type=Path, metavar="FILE", help="MCAP log path (default logs/<scenario>-s<seed>.mcap)")
     p.add_argument(
         "--log-every", type=int, default=1, metavar="K", help="log every K-th step (default 1; 0: trial summaries only)"
+    )
+    p.add_argument(
+        "--no-region", action="store_true", help="do not compute the capture region for the log (saves about a second)"
     )
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
     p.set_defaults(func=run)
@@ -84,7 +87,10 @@ def run(args: argparse.Namespace) -> int:
     results = []
     counts: Counter[str] = Counter()
     t0 = time.perf_counter()
+    rings = None if args.no_region or prediction["kind"] != "capture" else capture_region_rings(world, labels)
     with LogWriter(log_path, scenario=scenario, settings=settings, prediction=prediction, log_every=args.log_every) as log:
+        if rings:
+            log.add_region(rings, f"capture region of c for a, b at r = {world.radius:.6g}")
         with progress(args.trials, f"simulate {scenario.name}", enabled=not args.json) as bar:
             for k in range(args.trials):
                 res = run_trial(

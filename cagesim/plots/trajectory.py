@@ -51,6 +51,7 @@ def plot_trajectory(
     labels: Sequence[str] | None = None,
     title: str | None = None,
     max_outlines: int = 40,
+    region: Sequence[np.ndarray] | None = None,
 ) -> Path:
     """PNG of a trial: the initial polygon, up to ``max_outlines`` later poses fading in, the final pose.
 
@@ -61,20 +62,37 @@ def plot_trajectory(
     robots : (k, 2) float
     radius : float
     poses : (m, 3) float, ``x, y, θ``
+    region : list of (m, 2) float, optional
+        Outline rings of the capture region (drawn as green outlines).
     """
     poses = np.asarray(poses, dtype=float).reshape(-1, 3)
     robots = np.asarray(robots, dtype=float).reshape(-1, 2)
     fig, ax = new_figure(1, 6.0)
+    for ring in region or []:  # on top of the outlines (zorder), lightly filled
+        ring = np.asarray(ring, dtype=float)
+        if len(ring) >= 3:
+            draw_polygon(ax, ring, fill=True, alpha=0.45, facecolor=COLORS["region"], edgecolor=COLORS["good"],
+                         linewidth=1.2, zorder=6)
     outlines = placed_outlines(vertices, poses) if len(poses) else np.zeros((0, len(vertices), 2))
-    draw_polygon(ax, vertices, fill=True, alpha=0.35)
+    draw_polygon(ax, vertices, fill=True, alpha=0.6, label="start")
     if len(outlines):
         idx = np.unique(np.linspace(0, len(outlines) - 1, min(max_outlines, len(outlines))).round().astype(int))
         for j, i in enumerate(idx):
-            alpha = 0.1 + 0.6 * (j + 1) / len(idx)
-            draw_polygon(ax, outlines[i], fill=False, alpha=alpha, edgecolor=COLORS["polygon"], linewidth=0.8)
-        ax.plot(poses[:, 0], poses[:, 1], "-", color=COLORS["robot_c"], linewidth=0.8, alpha=0.8, label="centroid")
-        draw_polygon(ax, outlines[-1], fill=True, alpha=0.8, edgecolor="black", linewidth=1.4)
+            alpha = 0.08 + 0.5 * (j + 1) / len(idx)
+            draw_polygon(ax, outlines[i], fill=False, alpha=alpha, edgecolor=COLORS["polygon"], linewidth=0.7)
+        ax.plot(poses[:, 0], poses[:, 1], "-", color=COLORS["robot_c"], linewidth=0.9, alpha=0.9, label="centroid path")
+        draw_polygon(ax, outlines[-1], fill=False, edgecolor=COLORS["robot_c"], linewidth=1.8, linestyle="--",
+                     label="end", zorder=5)
     draw_discs(ax, robots, radius, labels=labels)
+    if region:
+        from matplotlib.patches import Patch
+
+        handles, names = ax.get_legend_handles_labels()
+        handles.append(Patch(facecolor=COLORS["region"], alpha=0.45, edgecolor=COLORS["good"]))
+        names.append("capture region of c")
+        ax.legend(handles, names, loc="upper right", fontsize=8)
+    else:
+        ax.legend(loc="upper right", fontsize=8)
     finish_axes(ax, title, _bounds(np.asarray(vertices), outlines, robots, radius))
     return save(fig, path)
 
