@@ -458,3 +458,55 @@ def test_escape_angle_scenario_shows_pi_prime():
     # some points of X0 reach the escape angle first (Π′ visible in the surface map)
     assert (region.surface_ccw == Surface.PI_PRIME).any() or (region.surface_cw == Surface.PI_PRIME).any()
     assert region.components >= 1
+
+
+# ------------------------------------------------------------------ scenario files
+CAPTURE_SCENARIOS = {
+    # file: (region empty?, escape angles expected?)
+    "ninegon.toml": (False, False),
+    "ninegon_disc.toml": (False, False),
+    "triangle_uncapturable.toml": (True, False),
+    "escape_angle.toml": (False, True),
+    "parallelogram.toml": (True, None),
+    "disc64.toml": (False, False),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CAPTURE_SCENARIOS))
+def test_capture_scenarios_load_and_render(name, tmp_path):
+    from PIL import Image
+
+    from cagesim.commands.capture import summarize
+    from cagesim.scenario import Scenario
+
+    empty, escapes = CAPTURE_SCENARIOS[name]
+    scn = Scenario.load(REPO / "scenarios" / name)
+    summary, region, crit = summarize(scn, resolution=64, png=tmp_path / "x.png")
+    with Image.open(summary["png"]) as im:
+        assert im.size[0] > 800 and im.size[1] > 300
+    assert (summary["area"] == 0.0) == empty and region.mask.any() != empty
+    if escapes is not None:
+        assert all(s is not None for s in crit.escape_angles) == escapes
+    if name == "ninegon.toml":
+        assert "bounds" in scn.sampling and summary["components"] == 1
+        sx0, sy0, sx1, sy1 = scn.sampling["bounds"]
+        x0 = region.x0.bounds
+        assert sx0 <= x0[0] and sy0 <= x0[1] and sx1 >= x0[2] and sy1 >= x0[3]
+    if name == "ninegon_disc.toml":
+        assert scn.radius == pytest.approx(0.05 * scn.polygon.diameter, rel=1e-3)
+
+
+def test_default_scenario_is_the_ninegon():
+    from cagesim.paths import default_scenario
+
+    assert default_scenario().name == "ninegon.toml" and default_scenario().exists()
+
+
+def test_fig7_script_writes_its_picture(tmp_path):
+    sys.path.insert(0, str(REPO / "scenarios"))
+    try:
+        import fig7
+    finally:
+        sys.path.pop(0)
+    path = fig7.main(tmp_path, resolution=48)
+    assert path.exists() and path.stat().st_size > 10_000
