@@ -117,40 +117,50 @@ def register_section(fn: Callable[[Review], ReviewSection | None]) -> Callable[[
     return fn
 
 
-def rederive(start: dict[str, Any], prediction: Any, cache: dict[Any, bool | None]) -> bool | None:
-    """Recompute the capture verdict of a trial from its logged geometry; compare with ``prediction``.
+def rederive(trials: Sequence[TrialLog], run_prediction: Any) -> list[bool | None]:
+    """Recompute each trial's capture verdict from its logged geometry; compare with its prediction.
 
-    Uses the start record's ``polygon``, ``robots``, ``radius`` and ``labels`` (a, b, c)
-    and :func:`analytic.classify`; None when the record or the prediction is not a
-    capture problem, or the analytic layer is unavailable.
+    Uses every start record's ``polygon``, ``robots``, ``radius`` and ``labels`` (a, b, c)
+    and :func:`analytic.classify` — one classification per distinct (polygon, a, b, r),
+    vectorised over the trials' ``c``. Per trial: True (same verdict as logged), False
+    (differs), None (not a capture prediction, geometry missing, or analytic unavailable).
     """
-    if not (isinstance(prediction, dict) and prediction.get("kind") == "capture"):
-        return None
-    labels, robots = start.get("labels"), start.get("robots")
-    if not (isinstance(labels, list) and isinstance(robots, list) and {"a", "b", "c"} <= set(labels)):
-        return None
-    try:
-        key = (json.dumps(start.get("polygon")), json.dumps(robots), float(start.get("radius", 0.0)), tuple(labels))
-    except (TypeError, ValueError):
-        return None
-    if key not in cache:
+    out: list[bool | None] = [None] * len(trials)
+    groups: dict[Any, list[tuple[int, Any, bool]]] = {}
+    for i, t in enumerate(trials):
+        start = t.start
+        pred = start.get("prediction", run_prediction)
+        labels, robots = start.get("labels"), start.get("robots")
+        if not (isinstance(pred, dict) and pred.get("kind") == "capture" and isinstance(pred.get("captured"), bool)):
+            continue
+        if not (isinstance(labels, list) and isinstance(robots, list) and {"a", "b", "c"} <= set(labels)):
+            continue
         try:
-            from analytic import CaptureProblem, GeometryError, Polygon, classify
+            a, b, c = (robots[labels.index(n)] for n in ("a", "b", "c"))
+            key = (json.dumps(start["polygon"]), json.dumps(a), json.dumps(b), float(start.get("radius", 0.0)))
+        except (KeyError, IndexError, TypeError, ValueError):
+            continue
+        groups.setdefault(key, []).append((i, c, pred["captured"]))
+    if not groups:
+        return out
+    try:
+        from analytic import CaptureProblem, GeometryError, Polygon, classify
+    except ImportError:  # pragma: no cover
+        return out
+    for (poly, a, b, radius), members in groups.items():
+        try:
+            problem = CaptureProblem(Polygon.from_points(json.loads(poly)), json.loads(a), json.loads(b), radius=radius)
+            verdicts = classify(problem, [m[1] for m in members]).captured
+        except (GeometryError, TypeError, ValueError):
+            continue
+        for (i, _, logged), v in zip(members, verdicts):
+            out[i] = bool(v) == logged
+    return out
 
-            P = Polygon.from_points(start["polygon"])
-            pts = {name: robots[labels.index(name)] for name in ("a", "b", "c")}
-            problem = CaptureProblem(P, pts["a"], pts["b"], radius=float(start.get("radius", 0.0)))
-            cache[key] = bool(classify(problem, [pts["c"]]).captured[0])
-        except (ImportError, GeometryError, KeyError, TypeError, ValueError, IndexError):
-            cache[key] = None
-    verdict = cache[key]
-    return None if verdict is None else verdict == prediction.get("captured")
 
-
-def _row(t: TrialLog, run_prediction: Any, cache: dict[Any, bool | None]) -> TrialRow:
+def _row(t: TrialLog, run_prediction: Any, again: bool | None) -> TrialRow:
     pred = t.start.get("prediction", run_prediction)
     predicted = pred.get("expected") if isinstance(pred, dict) else None
-    again = rederive(t.start, pred, cache)
     r = t.result
     if r is None:
         return TrialRow(t.trial_id, t.seed, None, None, None, None, None, None, len(t.poses), predicted, None, None, again)
@@ -180,8 +190,8 @@ def review_log(path: str | Path, data: LogData | None = None) -> Review:
     """
     data = read_log(path) if data is None else data
     run = data.run
-    cache: dict[Any, bool | None] = {}
-    rows = tuple(_row(t, run.prediction, cache) for t in data.trials)
+    again = rederive(data.trials, run.prediction)
+    rows = tuple(_row(t, run.prediction, g) for t, g in zip(data.trials, again))
     counts = Counter(r.outcome.value if r.outcome else "incomplete" for r in rows)
     ordered = {o.value: counts.get(o.value, 0) for o in Outcome}
     if counts.get("incomplete"):
