@@ -160,3 +160,18 @@ def test_non_finite_state_is_invalid() -> None:
     res = run_trial(w, ConstantPush(float("nan"), 0.0), 0, 1.0)
     assert res.outcome is Outcome.INVALID and res.invalid_reason.startswith("non-finite")
     assert all(math.isfinite(v) for v in res.final_pose)  # the last finite pose
+
+
+@pytest.mark.parametrize("scale", [1e-4, 1e4])
+def test_outcomes_are_scale_invariant(scale: float) -> None:
+    # settings are derived from D and r, so a part in micrometres or kilometres behaves the same
+    ref_P = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    ref = run_trial(build_world(ref_P, [(-R, 0.5), (1 + R, 0.5)], R), RandomWrenchShaker(), 0, 5.0)
+    P = ref_P.transformed(scale=scale, translation=(3 * scale, -2 * scale))
+    robots = np.array([(-R, 0.5), (1 + R, 0.5)]) * scale + (3 * scale, -2 * scale)
+    res = run_trial(build_world(P, robots, R * scale), RandomWrenchShaker(), 0, 5.0)
+    assert res.outcome is ref.outcome is Outcome.ESCAPED
+    assert res.escape_time == pytest.approx(ref.escape_time, abs=0.05)
+    T = Polygon.from_points(TRIANGLE).transformed(scale=scale)
+    tri = run_trial(build_world(T, midpoint_robots(T, R * scale), R * scale), RandomWrenchShaker(), 0, 2.0)
+    assert tri.outcome is Outcome.IMMOBILE
