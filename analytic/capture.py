@@ -225,8 +225,13 @@ class CaptureProblem:
 
 @dataclass(frozen=True, eq=False)
 class _Geometry:
-    """Derived arrays of a problem (grown polygon G, robots projected onto ∂G, pocket data)."""
+    """Derived arrays of a problem (grown polygon G, robots projected onto ∂G, pocket data).
 
+    Everything is expressed in a *local frame* translated by ``origin`` (the projected robot
+    ``a``), so that the event equations do not lose digits to large world coordinates.
+    """
+
+    origin: FloatArray  # world position of the local frame's origin
     V: FloatArray  # (n,2) vertices of G
     E: FloatArray  # (n,2) edge vectors
     N: FloatArray  # (n,2) unit outward normals
@@ -243,20 +248,33 @@ class _Geometry:
     s_star: FloatArray
     band: float  # |signed distance to ∂G| below which a point counts as touching G
     vtol: float
-    centroid: FloatArray  # reference point: centroid of the ORIGINAL polygon
+    centroid: FloatArray  # reference point: centroid of the ORIGINAL polygon (local frame)
+
+    @property
+    def a_world(self) -> FloatArray:
+        """Robot ``a`` projected onto ``∂G`` (world coordinates)."""
+        return self.a + self.origin
+
+    @property
+    def b_world(self) -> FloatArray:
+        """Robot ``b`` projected onto ``∂G`` (world coordinates)."""
+        return self.b + self.origin
 
     @staticmethod
     def build(pr: CaptureProblem) -> "_Geometry":
         G = pr.grown
-        V = np.array(G.vertices, dtype=float)
+        Vw = np.array(G.vertices, dtype=float)
+        Ew = np.roll(Vw, -1, axis=0) - Vw
+        origin = _project_to_boundary(Vw, Ew, pr.a)
+        V = Vw - origin
         E = np.roll(V, -1, axis=0) - V
         N = np.array(G.outward_normals, dtype=float)
         off = (N * V).sum(axis=1)
         proj = V @ N.T  # (n vertices, n normals)
         widths = proj.max(axis=0) - proj.min(axis=0)
         D = float(G.diameter)
-        a = _project_to_boundary(V, E, pr.a)
-        b = _project_to_boundary(V, E, pr.b)
+        a = np.zeros(2)
+        b = _project_to_boundary(V, E, pr.b - origin)
         angle_tol = pr.polygon.tol.angle
         sigma: dict = {}
         for d in (1, -1):
@@ -268,8 +286,8 @@ class _Geometry:
         pocket, fs, ss = _pocket_chord(V, N, fa, fb, vtol)
         _, err = pr.polygon.offset_error(pr.radius)
         band = err + pr.polygon.tol.contact * D
-        return _Geometry(V, E, N, off, widths, a, b, D, sigma, fa, fb, pocket, fs, ss, band, vtol,
-                         np.array(pr.polygon.centroid, dtype=float))
+        return _Geometry(origin, V, E, N, off, widths, a, b, D, sigma, fa, fb, pocket, fs, ss, band, vtol,
+                         np.array(pr.polygon.centroid, dtype=float) - origin)
 
     def contact_offset(self, sweep: CanonicalSweep, k: int, theta: FloatArray) -> FloatArray:
         """(m, 2) body-frame point ``a'(θ)`` on interval ``k`` of ``sweep``."""
@@ -503,6 +521,8 @@ def classify(problem: CaptureProblem, points: ArrayLike) -> Classification:
     cw_angle = np.full(m, np.nan)
     translation = np.full(m, -1, dtype=np.int8)
     invalid = _invalid_mask(problem, pts)
+    pts_world = pts
+    pts = pts - g.origin  # local frame from here on
     wa = pts - g.a
     wb = pts - g.b
     slack = g.vtol
@@ -531,7 +551,7 @@ def classify(problem: CaptureProblem, points: ArrayLike) -> Classification:
             out_a[idx] = angle
     ok = np.isin(ccw, (Motion.BLOCKED, Motion.FULL_TURN)) & np.isin(cw, (Motion.BLOCKED, Motion.FULL_TURN))
     captured = canon & ok
-    return Classification(pts, code, captured, ccw, cw, ccw_angle, cw_angle, translation)
+    return Classification(pts_world, code, captured, ccw, cw, ccw_angle, cw_angle, translation)
 
 
 def _canonical(

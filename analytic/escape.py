@@ -95,8 +95,8 @@ def contact_pose(problem: CaptureProblem, direction: int, theta: ArrayLike) -> F
         ap = g.contact_offset(sw, int(kk), th[sel])
         c, s = np.cos(th[sel]), np.sin(th[sel])
         rel = g.centroid[None, :] - ap
-        out[sel, 0] = g.a[0] + c * rel[:, 0] - s * rel[:, 1]
-        out[sel, 1] = g.a[1] + s * rel[:, 0] + c * rel[:, 1]
+        out[sel, 0] = g.origin[0] + g.a[0] + c * rel[:, 0] - s * rel[:, 1]
+        out[sel, 1] = g.origin[1] + g.a[1] + s * rel[:, 0] + c * rel[:, 1]
         out[sel, 2] = th[sel]
     return out
 
@@ -107,7 +107,7 @@ def _pose_on_interval(problem: CaptureProblem, direction: int, k: int, theta: fl
     sw = problem.critical.sweep(direction)
     ap = g.contact_offset(sw, k, np.array([theta]))[0]
     R = rotation_matrix(theta)
-    xy = g.a + R @ (g.centroid - ap)
+    xy = g.origin + g.a + R @ (g.centroid - ap)
     return np.array([xy[0], xy[1], theta])
 
 
@@ -243,7 +243,9 @@ def _translation_path(problem: CaptureProblem, c: FloatArray, pose: FloatArray) 
     g = problem._geo
     th = float(pose[2])
     R = rotation_matrix(th)
-    Gw = (g.V - g.centroid) @ R.T + pose[:2]  # grown polygon at the pose (world)
+    xy = pose[:2] - g.origin  # local frame
+    c = c - g.origin
+    Gw = (g.V - g.centroid) @ R.T + xy  # grown polygon at the pose (local frame)
     shrink = problem.polygon.length_tol("contact") * 0.5
     obst_pts = []
     obst_geo = []
@@ -295,5 +297,5 @@ def _translation_path(problem: CaptureProblem, c: FloatArray, pose: FloatArray) 
                     prev[v] = u
                     heapq.heappush(heap, (nd, int(v)))
     raise NoEscapePathError(
-        f"no translation to infinity found at θ = {th:.6g} for c = {c.tolist()}", angle=th
+        f"no translation to infinity found at θ = {th:.6g} for c = {(c + g.origin).tolist()}", angle=th
     )

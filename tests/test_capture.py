@@ -137,7 +137,7 @@ def _dense_chords(pr: CaptureProblem, direction: int, thetas: np.ndarray) -> np.
     continuous in θ even where the contact jumps along an edge (a slide).
     """
     G = np.array(pr.grown.vertices)
-    a, b = pr._geo.a, pr._geo.b
+    a, b = pr._geo.a_world, pr._geo.b_world
     L = float(np.hypot(*(b - a)))
     e = (b - a) / L
     ring = shapely.LinearRing(G)
@@ -202,7 +202,7 @@ def test_critical_orientations_match_dense_theta(make) -> None:  # type: ignore[
                 assert (ia, ib) == (i, j), f"θ = {th}: dense edges {(ia, ib)}, sweep edges {(i, j)}"
                 checked += 1
             body = np.linalg.solve(np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]]),
-                                   pr._geo.a - (pose[:2] - np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]]) @ pr._geo.centroid))
+                                   pr._geo.a_world - (pose[:2] - np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]]) @ (pr._geo.centroid + pr._geo.origin)))
             assert np.hypot(*(body - ap)) < 1e-7 * D, f"θ = {th}: contact a' differs from the dense chord"
             world = pr.polygon.placed(pose)
             Pw = shapely.Polygon(world)
@@ -450,3 +450,15 @@ def test_explain_mentions_outcomes() -> None:
     k = int(np.flatnonzero(cl.code == PointCode.TRANSLATION)[0])
     assert "translation" in cl.explain(k)
     assert Motion.ESCAPE_BC.label == "escape_bc" and PointCode.INVALID.label == "invalid"
+
+
+def test_far_from_origin_gives_the_same_classification() -> None:
+    """Huge world coordinates (1e6 · D away): the local frame keeps event angles to ~1e-8 rad."""
+    pr = ninegon_problem()
+    pts = sample_points(pr, 4000, 8)
+    off = np.array([1e6, -2e6])
+    pr2 = CaptureProblem(pr.polygon.transformed(translation=off), pr.a + off, pr.b + off)
+    c1, c2 = classify(pr, pts), classify(pr2, pts + off)
+    assert (c1.code != c2.code).sum() <= 2 and (c1.captured != c2.captured).sum() <= 2
+    same = (c1.ccw == c2.ccw) & (c1.code == PointCode.CANONICAL)
+    assert np.nanmax(np.abs(c1.ccw_angle[same] - c2.ccw_angle[same])) < 1e-6
