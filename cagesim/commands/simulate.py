@@ -36,7 +36,11 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--max-time", type=float, default=10.0, metavar="T", help="time limit per trial, time units (default 10)")
     p.add_argument("--log", type=Path, metavar="FILE", help="MCAP log path (default logs/<scenario>-s<seed>.mcap)")
     p.add_argument(
-        "--log-every", type=int, default=1, metavar="K", help="log every K-th step (default 1; 0: trial summaries only)"
+        "--log-every",
+        type=int,
+        default=10,
+        metavar="K",
+        help="log every K-th step (default 10, i.e. every 40 physics steps; 1: every step; 0: trial summaries only)",
     )
     p.add_argument(
         "--no-region", action="store_true", help="do not compute the capture region for the log (saves about a second)"
