@@ -40,7 +40,7 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         type=int,
         default=10,
         metavar="K",
-        help="log every K-th step (default 10, i.e. every 40 physics steps; 1: every step; 0: trial summaries only)",
+        help="log every K-th harness step (default 10; 1: every step; 0: trial summaries only)",
     )
     p.add_argument(
         "--no-region", action="store_true", help="do not compute the capture region for the log (saves about a second)"
