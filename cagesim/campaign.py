@@ -461,16 +461,16 @@ def run_task(context: TrialContext, task: TrialTask) -> dict[str, Any]:
     return run_task_recorded(context, task)[0]
 
 
-def run_task_recorded(context: TrialContext, task: TrialTask) -> tuple[dict[str, Any], list[Any] | None]:
+def run_task_recorded(context: TrialContext, task: TrialTask, keep_steps: bool | None = None) -> tuple[dict[str, Any], list[Any] | None]:
     """The worker function: ``(TrialResult.to_dict(), steps)``.
 
     ``steps`` is the trajectory (every :data:`FINDING_LOG_EVERY` steps, the
     ``TrialLogger.step`` arguments) when the trial is a finding
-    (:meth:`TrialTask.is_finding`), else ``None``; recording does not change
-    the trial.
+    (:meth:`TrialTask.is_finding`) or ``keep_steps`` is true, else ``None``;
+    recording does not change the trial.
     """
     world = make_world(context, task.c)
     recorder = StepRecorder()
     result = run_trial(world, shaker_for(task), task.seed, task.max_time, logger=recorder, trial_id=task.trial_id, log_every=FINDING_LOG_EVERY)
-    steps = recorder.steps if task.is_finding(result) else None
-    return result.to_dict(), steps
+    keep = task.is_finding(result) if keep_steps is None else keep_steps
+    return result.to_dict(), (recorder.steps if keep else None)

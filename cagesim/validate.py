@@ -214,7 +214,7 @@ def worst_trajectory(report: ValidationReport, plan: Plan) -> tuple[str, Any, An
     else:
         return None
     task = plan.tasks[trial_id]
-    _, steps = run_task_recorded(plan.context, task)
+    _, steps = run_task_recorded(plan.context, task, keep_steps=True)
     poses = np.array([s[1] for s in steps or ()], dtype=float).reshape(-1, 3)
     robots = np.array([plan.context.a, plan.context.b, task.c], dtype=float)
     return title, robots, poses

@@ -6,7 +6,8 @@
   (contradictions and failed certificates) over the margins of all samples;
 * ``worst_contradiction.png`` — the trajectory of the worst contradiction (the
   escaping trial of the captured sample farthest inside the region); when there is
-  none, of the worst failed certificate, if any.
+  none, of the worst failed certificate, if any (drawn by
+  :func:`cagesim.plots.trajectory.plot_trajectory`).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import numpy as np
 
 from .common import COLORS, draw_discs, draw_polygon, draw_shapely, finish_axes, new_figure, save
 
-__all__ = ["agreement_classes", "plot_agreement", "plot_margins", "plot_trajectory", "plot_report", "AGREEMENT_STYLE"]
+__all__ = ["agreement_classes", "plot_agreement", "plot_margins", "plot_report", "region_rings", "AGREEMENT_STYLE"]
 
 #: Agreement class → (label, colour, marker).
 AGREEMENT_STYLE: dict[str, tuple[str, str, str]] = {
@@ -134,47 +135,10 @@ def plot_margins(path: str | Path, diameter: float, points: Sequence[Any], class
     ax.axvline(0.01, color="black", linestyle=":", linewidth=1, label="1 % of D")
     ax.set_xlabel("margin to the capture-region boundary / D")
     ax.set_ylabel("samples")
-    ax.set_yscale("symlog", linthresh=1)
+    ax.yaxis.get_major_locator().set_params(integer=True)
     ax.legend(fontsize=7)
     ax.set_title("margins of the disagreements", fontsize=10)
     ax.grid(True, alpha=0.25)
-    return save(fig, path)
-
-
-def plot_trajectory(
-    path: str | Path,
-    polygon: Any,
-    robots: np.ndarray,
-    radius: float,
-    poses: np.ndarray,
-    title: str,
-    region: Any = None,
-    max_outlines: int = 40,
-) -> Path:
-    """The polygon's trajectory among the robots: outlines at decimated poses, fading in time.
-
-    ``poses`` is ``(m, 3)`` of ``(x, y, θ)``; ``robots`` includes ``c``.
-    """
-    fig, ax = new_figure(1, 7.0)
-    if region is not None:
-        draw_shapely(ax, region.polygons(), facecolor=COLORS["region"], alpha=0.2, edgecolor="none")
-    poses = np.asarray(poses, dtype=float).reshape(-1, 3)
-    idx = np.unique(np.linspace(0, len(poses) - 1, min(max_outlines, len(poses))).astype(int)) if len(poses) else []
-    for k, i in enumerate(idx):
-        alpha = 0.15 + 0.85 * (k + 1) / len(idx)
-        draw_polygon(ax, polygon.placed(poses[i]), fill=False, alpha=alpha, edgecolor=COLORS["polygon"], linewidth=0.9)
-    if len(poses):
-        ax.plot(poses[:, 0], poses[:, 1], color=COLORS["bad"], linewidth=1.0, label="centroid path")
-        draw_polygon(ax, polygon.placed(poses[0]), fill=True, alpha=0.4)
-    labels = ["a", "b", "c"][: len(robots)]
-    draw_discs(ax, robots[:2], radius, labels=labels[:2])
-    if len(robots) > 2:
-        draw_discs(ax, robots[2:], radius, labels=labels[2:], color=COLORS["robot_c"])
-    pts = np.vstack([robots, poses[:, :2]]) if len(poses) else robots
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    pad = 0.6 * float(polygon.diameter)
-    finish_axes(ax, title, (lo[0] - pad, lo[1] - pad, hi[0] + pad, hi[1] + pad))
-    ax.legend(fontsize=7, loc="upper right")
     return save(fig, path)
 
 
@@ -202,8 +166,21 @@ def plot_report(
         "margins": plot_margins(folder / "margins.png", diameter, points, classes),
     }
     if worst is not None:
+        from .trajectory import plot_trajectory  # the harness's trial picture
+
         wtitle, wrobots, poses = worst
-        paths["worst_contradiction"] = plot_trajectory(folder / "worst_contradiction.png", polygon, wrobots, radius, poses, wtitle, region)
+        paths["worst_contradiction"] = plot_trajectory(
+            folder / "worst_contradiction.png", polygon.vertices, wrobots, radius, poses,
+            labels=["a", "b", "c"], title=wtitle, region=region_rings(region),
+        )
     return paths
+
+
+def region_rings(region: Any) -> list[np.ndarray]:
+    """Exterior rings of a capture region's polygons (``[]`` when none)."""
+    if region is None:
+        return []
+    geom = region.polygons()
+    return [np.asarray(g.exterior.coords) for g in getattr(geom, "geoms", [geom]) if not g.is_empty and g.geom_type == "Polygon"]
 
 
