@@ -270,8 +270,7 @@ class _Geometry:
         E = np.roll(V, -1, axis=0) - V
         N = np.array(G.outward_normals, dtype=float)
         off = (N * V).sum(axis=1)
-        proj = V @ N.T  # (n vertices, n normals)
-        widths = proj.max(axis=0) - proj.min(axis=0)
+        widths = _widths(V, N)
         D = float(G.diameter)
         a = np.zeros(2)
         b = _project_to_boundary(V, E, pr.b - origin)
@@ -295,6 +294,22 @@ class _Geometry:
         A, B, C = sweep.coeffs[k]
         s = A + B * np.cos(theta) + C * np.sin(theta)
         return self.V[i] + s[:, None] * self.E[i]
+
+
+def _widths(V: FloatArray, N: FloatArray) -> FloatArray:
+    """(n,) width of the convex polygon across each edge normal, O(n log n).
+
+    Edge ``k`` supports direction ``n_k``; the opposite support is the vertex whose normal
+    cone ``[ν_{j−1}, ν_j]`` contains ``ν_k + π`` (binary search in the unwrapped normal angles).
+    """
+    n = len(V)
+    nu = np.arctan2(N[:, 1], N[:, 0])
+    turn = np.mod(np.diff(nu, append=nu[:1]), 2 * math.pi)  # exterior angle at vertex k + 1
+    unwrapped = nu[0] + np.concatenate([[0.0], np.cumsum(turn[:-1])])  # ν_k, increasing
+    target = np.mod(nu + math.pi - unwrapped[0], 2 * math.pi) + unwrapped[0]
+    j = np.searchsorted(unwrapped, target, side="left") % n  # vertex j between edges j−1 and j
+    h_min = np.minimum.reduce([(N * V[(j + s) % n]).sum(axis=1) for s in (-1, 0, 1)])
+    return (N * V).sum(axis=1) - h_min
 
 
 def _project_to_boundary(V: FloatArray, E: FloatArray, p: FloatArray) -> FloatArray:

@@ -462,3 +462,24 @@ def test_far_from_origin_gives_the_same_classification() -> None:
     assert (c1.code != c2.code).sum() <= 2 and (c1.captured != c2.captured).sum() <= 2
     same = (c1.ccw == c2.ccw) & (c1.code == PointCode.CANONICAL)
     assert np.nanmax(np.abs(c1.ccw_angle[same] - c2.ccw_angle[same])) < 1e-6
+
+
+def test_docstring_examples() -> None:
+    import doctest
+
+    import analytic.capture
+
+    assert doctest.testmod(analytic.capture).failed == 0
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_widths_match_brute_force(seed: int) -> None:
+    from analytic.capture import _widths
+
+    rng = np.random.default_rng(seed)
+    P = Polygon.from_points(random_convex(rng, int(rng.integers(3, 40))))
+    if seed == 4:
+        P = Polygon.from_points(SQUARE_COLLINEAR).offset(0.2)
+    V, N = np.array(P.vertices), np.array(P.outward_normals)
+    proj = V @ N.T
+    np.testing.assert_allclose(_widths(V, N), proj.max(axis=0) - proj.min(axis=0), atol=1e-12)
