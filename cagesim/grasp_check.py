@@ -20,8 +20,20 @@ so the first-order (form-closure) analysis is unchanged, and the 2nd-order quant
 analytic layer calls 2nd-order immobile is immobile for discs of any radius; a grasp it
 calls mobile with ``Σλs/Σλ > −ρ`` (``margin`` of the verdict) is immobile for discs. The
 check uses ``ρ = FLOOR_RADIUS_FRACTION · D`` (0.02 D) by default and reports the margin
-so such cases can be recognised. (The second-order *penetration* rate also shrinks with
-the radius of curvature of the finger, but for a flat edge it is the ``s + ρ`` above.)
+so such cases can be recognised (``margin`` is in units of ``D``: compare ``margin · D``
+with ``−ρ``).
+
+How still is "immobile"
+-----------------------
+A form-closure grasp is stiff to first order: under a wrench the part moves by about the
+contact penetration ``δ`` the solver allows. A 2nd-order grasp has *no* first-order
+stiffness: a rotation by ``θ`` about the concurrency point costs a penetration of only
+``κ θ²/2`` (``κ = Σλs/Σλ``), so the same ``δ`` lets it turn by ``θ ≈ √(2δ/κ)`` — a few
+thousandths of a radian with the harness's contacts, i.e. point motions comparable to the
+harness's default immobile bound of ``0.25 ρ``. :func:`check_grasp` therefore judges a
+grasp immobile when no point of the part ever moved farther than ``IMMOBILE_RADII · ρ``
+(one finger radius by default) and it never escaped; a non-immobilizing placement moves
+by far more (it escapes or wanders over a large part of ``D``).
 """
 
 from __future__ import annotations
@@ -45,6 +57,8 @@ FloatArray = NDArray[np.float64]
 
 #: Number of discs that stand for a line contact along a hull edge.
 LINE_DISCS = 5
+#: A grasp is immobile in physics when no point moved farther than this many finger radii.
+IMMOBILE_RADII = 1.0
 
 
 @dataclass(frozen=True)
@@ -133,6 +147,7 @@ def check_grasp(
     trials: int = 2,
     max_time: float = 2.0,
     seed: int = 0,
+    immobile_radii: float = IMMOBILE_RADII,
 ) -> GraspCheck:
     """Place disc fingers (and a line) on ``polygon``, shake, report whether it stayed put.
 
@@ -147,6 +162,8 @@ def check_grasp(
         Disc radius (default ``FLOOR_RADIUS_FRACTION · D``).
     trials, max_time, seed
         Shaking trials (seeds ``seed .. seed + trials − 1``) of ``max_time`` time units.
+    immobile_radii : float
+        Immobile bound in finger radii (see the module notes).
     """
     fingers = np.atleast_2d(np.asarray(fingers, dtype=float))
     rho = float(radius) if radius is not None else FLOOR_RADIUS_FRACTION * polygon.diameter
@@ -158,7 +175,7 @@ def check_grasp(
     inside = polygon.contains(centres)
     if np.any(inside) or np.any(np.abs(gap - rho) > tol):
         return GraspCheck(fingers, centres, rho, (), False, math.nan, math.nan, math.nan, False)
-    settings = PhysicsSettings.derive(polygon, rho)
+    settings = PhysicsSettings.derive(polygon, rho, immobile_bound=immobile_radii * rho)
     world = build_world(polygon, centres, rho, settings)
     shaker = RandomWrenchShaker()
     outs, disp, rot, pen = [], 0.0, 0.0, 0.0
