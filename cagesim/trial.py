@@ -16,7 +16,10 @@ preceded by the shaker's wrench, then checks, in this order:
    (the neglected excess speed a shaker can build up within one step is
    ``a·dt``, about 2 % of the cap with the default shaker);
 4. the speed caps (velocity rescaled, angular velocity clamped);
-5. the escape test (:meth:`World.escaped`: a separating line between the hulls).
+5. the escape test (:meth:`World.escaped`: a separating line between the hulls),
+   skipped — provably without changing its answer — while the centroid is still
+   inside the robots' hull (it was inside by a margin ``m`` and has since moved
+   less than ``m``).
 
 A trial that runs to ``max_time`` without escaping is ``immobile`` when no point
 of the polygon ever moved farther than ``immobile_bound`` and ``caged`` otherwise.
@@ -241,6 +244,8 @@ def run_trial(
                 best = max(best, r - d)
         return best if robots else 0.0
 
+    hull_margin = world._hull_margin
+    inside_budget = 0.0
     single = fast and len(shape_ptrs) == 1
     s0 = shape_ptrs[0] if single else None
     no_robots = -math.inf if robots else 0.0
@@ -293,7 +298,8 @@ def run_trial(
         if not math.isfinite(x + y + a + vx + vy + w):
             outcome, reason = Outcome.INVALID, f"non-finite state at t={t:.6g}"
             break
-        moved = math.hypot(x - px, y - py) + R * abs(a - pa)
+        dc = math.hypot(x - px, y - py)
+        moved = dc + R * abs(a - pa)
         if moved > move_bound:
             outcome = Outcome.INVALID
             reason = (
@@ -340,7 +346,18 @@ def run_trial(
             th_min = a
         elif a > th_max:
             th_max = a
-        escaped = world._escaped_at(x, y, a)
+        # Escape test. While the centroid is inside the robots' hull it has not escaped (see
+        # World.escaped); after measuring how deep inside it is (margin m), the next steps
+        # need no test until the centroid has travelled m (sum of step displacements).
+        inside_budget -= dc
+        if inside_budget > 0.0:
+            escaped = False
+        else:
+            m = hull_margin(x, y)
+            if m > 0.0:
+                inside_budget, escaped = m, False
+            else:
+                escaped = world._escaped_at(x, y, a)
         if every and (step % every == 0 or escaped):
             ke = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * moment * w * w
             logger.step(t, (x, y, a), (fx, fy, tq), pen, ke)  # type: ignore[union-attr]

@@ -436,6 +436,12 @@ class World:
         return self._escaped_at(x, y, a)
 
     # --------------------------------------------------- fast paths (trial loop)
+    def _hull_margin(self, x: float, y: float) -> float:
+        """How far the point is inside the hull of the robot centres (≤ 0: not inside; −inf: no 2-D hull)."""
+        if not self._robot_halfplanes:
+            return -math.inf
+        return min(off - nx * x - ny * y for nx, ny, off in self._robot_halfplanes)
+
     def _escaped_at(self, x: float, y: float, theta: float) -> bool:
         if not self._robot_list:
             return True
