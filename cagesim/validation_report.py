@@ -364,6 +364,10 @@ class ValidationReport:
         only), "by_kind": {kind: Rate}, "by_band": {band: Rate}}}`` over
         analytically uncaptured points: the share whose escape was found.
     orientation_violations : tuple of OrientationViolation
+    orientation_unchecked : int
+        Captured samples whose bounds were not checked: ``c`` lies within the
+        penetration tolerance of the region's boundary (infinite angular
+        tolerance, see :func:`cagesim.campaign.angle_tolerances`).
     invalid_trials : tuple of InvalidTrial
     throughput : Throughput
     """
@@ -380,6 +384,7 @@ class ValidationReport:
     certificate_failures: tuple[CertificateFailure, ...]
     discovery: Mapping[str, Mapping[str, Any]]
     orientation_violations: tuple[OrientationViolation, ...]
+    orientation_unchecked: int
     invalid_trials: tuple[InvalidTrial, ...]
     throughput: Throughput = field(compare=False)
 
@@ -408,10 +413,16 @@ class ValidationReport:
             "certificate_failures": [x._asdict() for x in self.certificate_failures],
             "discovery": self.discovery,
             "orientation_violations": [x._asdict() for x in self.orientation_violations],
+            "orientation_unchecked": self.orientation_unchecked,
             "invalid_trials": [x._asdict() for x in self.invalid_trials],
             "throughput": self.throughput._asdict(),
         }
         return to_jsonable(out)
+
+
+def _unchecked(p: SamplePoint) -> bool:
+    """Captured sample whose orientation bounds cannot be checked (no bounds, or infinite tolerance)."""
+    return math.isnan(p.phi) or math.isnan(p.psi) or math.isinf(p.angle_tolerance)
 
 
 def summarize(
@@ -532,6 +543,7 @@ def summarize(
         certificate_failures=tuple(failures),
         discovery=discovery,
         orientation_violations=tuple(violations),
+        orientation_unchecked=sum(1 for p in points if p.captured and _unchecked(p)),
         invalid_trials=tuple(invalid),
         throughput=throughput,
     )

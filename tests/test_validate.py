@@ -218,7 +218,7 @@ def test_summarize_counts_by_hand() -> None:
     assert r.discovery["random"]["by_kind"]["ac"] == (1, 1, 1.0)
     assert r.discovery["certificate"]["by_kind"]["ac"] == (1, 0, 0.0)
     assert r.discovery["random"]["per_trial"] == (2, 1, 0.5)
-    assert r.complete and r.trials_run == 7
+    assert r.complete and r.trials_run == 7 and r.orientation_unchecked == 0
     assert summarize(info, pts, trials[::-1]) == r  # order of records is irrelevant
 
 

@@ -201,7 +201,11 @@ def report_renderables(report: ValidationReport) -> list[Any]:
                 ],
             )
         )
-    items.append(f"orientation-bound violations: {len(report.orientation_violations)}")
+    items.append(
+        f"orientation-bound violations: {len(report.orientation_violations)}"
+        + (f" ({report.orientation_unchecked} captured samples within the penetration tolerance of the boundary not checked)"
+           if report.orientation_unchecked else "")
+    )
     if report.orientation_violations:
         items.append(
             table(
