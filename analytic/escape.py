@@ -246,7 +246,9 @@ def _translation_path(problem: CaptureProblem, c: FloatArray, pose: FloatArray) 
     xy = pose[:2] - g.origin  # local frame
     c = c - g.origin
     Gw = (g.V - g.centroid) @ R.T + xy  # grown polygon at the pose (local frame)
-    shrink = problem.polygon.length_tol("contact") * 0.5
+    # obstacles are shrunk by the tolerance band: robots touching G (or, for r > 0, inside the
+    # circumscribed arcs by at most their error) must not block the path
+    shrink = g.band - problem.polygon.length_tol("contact") * 0.5
     obst_pts = []
     obst_geo = []
     for r in (g.a, g.b, c):
