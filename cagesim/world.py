@@ -435,6 +435,10 @@ class World:
         x, y, a = self.pose()
         return self._escaped_at(x, y, a)
 
+    def escaped_at_pose(self, x: float, y: float, theta: float) -> bool:
+        """:meth:`escaped` for the polygon placed at ``(x, y, θ)`` (the body is not moved)."""
+        return self._escaped_at(float(x), float(y), float(theta))
+
     # --------------------------------------------------- fast paths (trial loop)
     def _hull_margin(self, x: float, y: float) -> float:
         """How far the point is inside the hull of the robot centres (≤ 0: not inside; −inf: no 2-D hull)."""
@@ -495,7 +499,7 @@ def _closest_on_boundary(polygon: Polygon, p: FloatArray, inside: bool = False) 
     Q = V + t[:, None] * E
     d = np.hypot(*(p - Q).T)
     i = int(np.argmin(d))
-    if d[i] > 0 and not inside:
+    if d[i] > polygon.length_tol("coincide") and not inside:  # (p - Q)/d is noise for d ~ rounding
         return float(d[i]), (p - Q[i]) / d[i]
     if d[i] > 0 and d[i] > polygon.length_tol("coincide"):
         return float(d[i]), (Q[i] - p) / d[i]

@@ -175,3 +175,37 @@ def test_outcomes_are_scale_invariant(scale: float) -> None:
     T = Polygon.from_points(TRIANGLE).transformed(scale=scale)
     tri = run_trial(build_world(T, midpoint_robots(T, R * scale), R * scale), RandomWrenchShaker(), 0, 2.0)
     assert tri.outcome is Outcome.IMMOBILE
+
+
+class PoseRecorder:
+    """A TrialLogger keeping the logged poses."""
+
+    def __init__(self) -> None:
+        self.poses: list[tuple[float, float, float, float]] = []
+
+    def begin_trial(self, *args) -> None:  # noqa: ANN002
+        pass
+
+    def step(self, t, pose, wrench, pen, ke) -> None:  # noqa: ANN001
+        self.poses.append((t, *pose))
+
+    def end_trial(self, result) -> None:  # noqa: ANN001
+        pass
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_escape_time_is_first_step_passing_the_exact_test(seed: int) -> None:
+    # robots around a hexagon with one wide gap: it escapes after wandering inside the robots'
+    # hull, where run_trial skips the test; every logged step is re-tested here without skipping
+    P = Polygon.regular(6, 0.5)
+    ang = np.radians([0, 60, 120, 180, 240])
+    robots = 0.72 * np.c_[np.cos(ang), np.sin(ang)]
+    w = build_world(P, robots, R)
+    rec = PoseRecorder()
+    res = run_trial(w, RandomWrenchShaker(), seed, 20.0, rec, log_every=1)
+    verdicts = [w.escaped_at_pose(x, y, th) for _, x, y, th in rec.poses]
+    if res.outcome is Outcome.ESCAPED:
+        first = verdicts.index(True)
+        assert rec.poses[first][0] == res.escape_time and first == len(verdicts) - 1
+    else:
+        assert not any(verdicts)
