@@ -27,13 +27,16 @@ critical orientations (:mod:`analytic.calipers`):
   distance to the line of edge ``k`` is ``α + β cos θ + γ sin θ``: ``arccos``,
   then the foot is tested against the edge's extent.
 
-Accuracy: event angles are exact up to floating point (≈ 1e-13 rad relative to
-the conditioning of ``arccos`` — near tangencies, where ``|α| ≈ R``, the error
-grows like ``sqrt(ε)`` ≈ 1e-8 rad); critical orientations to the same. With
-``r > 0`` the arcs of ``P ⊕ disc(r)`` are circumscribed polygons (Hausdorff error
-≤ ``TOL.arc · D``, :meth:`Polygon.offset`), so results are those of a polygon
-within that distance of the true offset and ``a``, ``b`` are projected onto its
-boundary.
+Accuracy: event angles are exact up to floating point. Measured on the default 9-gon
+(the pose at the reported angle substituted back into the event's geometry), a blocked angle
+leaves ``c`` within 6e-16·D of ``∂P*_θ`` (angle error ≤ 1e-14 rad) and an ``ac`` exit
+leaves ``c − a`` within 2e-16·D of ``∂(R(θ)Q)``; near tangencies (double roots,
+``|α| ≈ R``) the angle error grows like ``sqrt(ε)`` ≈ 1e-8 rad. Critical orientations
+have the same accuracy. Far from the origin the input's own rounding dominates (the
+computations run in a frame centred at ``a``). With ``r > 0`` the arcs of
+``P ⊕ disc(r)`` are circumscribed polygons (Hausdorff error ≤ ``TOL.arc · D``,
+:meth:`Polygon.offset`), so results are exact for a polygon within that distance of
+the true offset, and ``a``, ``b`` are projected onto its boundary.
 """
 
 from __future__ import annotations

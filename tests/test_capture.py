@@ -425,6 +425,8 @@ def test_blocked_motion_ends_touching_c_and_bounds(make) -> None:  # type: ignor
             poses = contact_pose(pr, d, th)
             dist = np.array([shapely.Polygon(pr.polygon.placed(q)).distance(shapely.Point(pts[k])) for q in poses])
             assert abs(dist[-1] - r) <= tol + 1e-7 * D, "blocked motion must end touching c"
+            if r == 0:  # the event equations are solved to rounding error
+                assert dist[-1] <= 1e-12 * D
             assert np.all(dist >= r - tol - 1e-7 * D)
         ob = orientation_bounds(pr, pts[k])
         if cl.captured[k]:
