@@ -9,7 +9,8 @@ Figures are pymunk steps (substeps) per second, all on the same space:
 - raw, at rest: a bare ``space.step(h)`` loop on the freshly reset world (no forces, the
   polygon at rest touching a and b);
 - raw, in motion: the same bare loop continued from the state a shaken trial ended in
-  (the polygon moving and in contact: the solver has work to do);
+  (the polygon moving, in or near contact; without forces it then coasts and settles, so
+  which of the two raw figures is faster depends on that state);
 - harness: :func:`cagesim.run_trial` without a logger (wrench before every substep,
   per-step checks: finiteness, motion bound, penetration, speed caps, escape test);
 - harness + log every step / every 10th step (:class:`cagesim.log.LogWriter`).
@@ -20,6 +21,7 @@ Goals (issue 3): harness >= 0.7 x raw, every-10th logging >= 0.6 x raw.
 from __future__ import annotations
 
 import os
+import statistics
 import sys
 import tempfile
 import time
@@ -37,8 +39,8 @@ from cagesim.shakers import RandomWrenchShaker  # noqa: E402
 from cagesim.trial import run_trial  # noqa: E402
 from cagesim.world import build_world  # noqa: E402
 
-MAX_TIME = 8.0  # time units per measured trial
-REPEATS = 3  # each figure is the best of this many runs, interleaved (the machine is shared)
+MAX_TIME = 3.0  # time units per measured trial
+ROUNDS = 7  # interleaved rounds; figures are medians over rounds (the machine is shared)
 
 
 def scenario_robots() -> tuple[Scenario, list, str]:
@@ -90,37 +92,35 @@ def main() -> None:
           f"h = {s.h:.3g}, substeps = {s.substeps}, {MAX_TIME:g} time units per trial")
     run_trial(world, RandomWrenchShaker(), 0, 1.0)  # warm-up (imports, caches)
 
-    rates: dict[str, float] = {}
+    names = ["harness", "raw, at rest", "raw, in motion", "harness + log every 1", "harness + log every 10"]
+    rounds: list[dict[str, float]] = []
     sizes: dict[int, float] = {}
-
-    def best(name: str, v: float) -> None:
-        rates[name] = max(rates.get(name, 0.0), v)
-
     with tempfile.TemporaryDirectory() as tmp:
         empty = Path(tmp) / "empty.mcap"
         with LogWriter(empty, scenario=sc, settings=s):
             pass
-        for rep in range(REPEATS):
-            h_rate, steps, res = harness_rate(world)
-            best("harness", h_rate)
+        for _ in range(ROUNDS):
+            rates: dict[str, float] = {}
+            rates["harness"], steps, res = harness_rate(world)
             n = steps * s.substeps
             world.reset()
-            best("raw, at rest", raw_rate(world, n))
+            rates["raw, at rest"] = raw_rate(world, n)
             run_trial(world, RandomWrenchShaker(), 1, MAX_TIME)  # leaves the space in its final, moving state
-            best("raw, in motion", raw_rate(world, n))
+            rates["raw, in motion"] = raw_rate(world, n)
             for k in (1, 10):
                 path = Path(tmp) / f"every{k}.mcap"
                 with LogWriter(path, scenario=sc, settings=s) as log:
-                    rate, steps_k, _ = harness_rate(world, log, k)
-                best(f"harness + log every {k}", rate)
+                    rates[f"harness + log every {k}"], steps_k, _ = harness_rate(world, log, k)
                 sizes[k] = (os.path.getsize(path) - os.path.getsize(empty)) / (1 + steps_k // k)
-    print(f"trial outcome {res.outcome.value}, {steps} steps x {s.substeps} substeps, max penetration "
-          f"{res.max_penetration:.2e} (bound {s.penetration_bound:.2e}); best of {REPEATS} runs per figure")
-    raw = rates["raw, at rest"]
-    moving = rates["raw, in motion"]
+            rounds.append(rates)
+    print(f"trial outcome {res.outcome.value}, {steps} steps x {s.substeps} substeps per measurement, max penetration "
+          f"{res.max_penetration:.2e} (bound {s.penetration_bound:.2e}); medians of {ROUNDS} interleaved rounds")
+    med = {k: statistics.median(r[k] for r in rounds) for k in names}
+    ratio_rest = {k: statistics.median(r[k] / r["raw, at rest"] for r in rounds) for k in names}
+    ratio_motion = {k: statistics.median(r[k] / r["raw, in motion"] for r in rounds) for k in names}
     print(f"{'':26s} {'steps/s':>10s} {'x raw (rest)':>13s} {'x raw (motion)':>15s}")
-    for name, v in rates.items():
-        print(f"{name:26s} {v:10.0f} {v / raw:13.2f} {v / moving:15.2f}")
+    for k in names:
+        print(f"{k:26s} {med[k]:10.0f} {ratio_rest[k]:13.2f} {ratio_motion[k]:15.2f}")
     for k, b in sizes.items():
         print(f"log every {k:2d}: {b:.0f} bytes per logged step (zstd chunks, 3 messages per step)")
     print(f"goals: harness >= 0.7 x raw, every-10th logging >= 0.6 x raw; reference workload {ref * 1e3:.1f} ms")
