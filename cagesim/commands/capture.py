@@ -34,7 +34,11 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     p.add_argument("scenario", type=Path, help="scenario TOML file (needs robots a and b)")
     p.add_argument("--resolution", type=int, default=256, metavar="N", help="raster side in pixels (default 256)")
-    p.add_argument("--bounds", metavar="XMIN,YMIN,XMAX,YMAX", help="raster box (default: a square around X0)")
+    p.add_argument(
+        "--bounds",
+        metavar="XMIN,YMIN,XMAX,YMAX",
+        help="raster box (default: a square around X0); write --bounds=-1,... when XMIN is negative",
+    )
     p.add_argument("--png", type=Path, metavar="FILE", help="picture path (default logs/capture_<scenario>.png)")
     p.add_argument("--no-png", action="store_true", help="do not draw the picture")
     p.add_argument("--json", action="store_true", help="print JSON on stdout")

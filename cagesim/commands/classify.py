@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(info)
         return 0
-    console.print(info["explanation"], markup=False)
+    console.print(info["explanation"], markup=False, soft_wrap=True)
 
     def ang(x: float) -> str:
         return "—" if not math.isfinite(x) else f"{x:+.4f}"
