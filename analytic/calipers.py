@@ -422,8 +422,8 @@ def sweep_critical_orientations(
     Vl, El, eh = V.tolist(), E.tolist(), (float(ehat[0]), float(ehat[1]))
     end = escape_angle if escape_angle is not None else d * TWO_PI
     atol = tol.angle
-    ptol = 1e-12
-    cross_tol = 1e-14 * float((E * E).sum(axis=1).max())
+    ptol = tol.param
+    cross_tol = tol.angle * float((E * E).sum(axis=1).max())  # |e_i × e_j|: edges parallel within tol.angle
     vtol = tol.length(diameter, "coincide")
     cap = max_events if max_events is not None else 64 * n * n + 1024
 
@@ -450,7 +450,7 @@ def sweep_critical_orientations(
         robots on the edge), which a nearest-chord rule would get wrong.
         """
         rank = rank_of(th, ap)
-        for step in (1e-9, 1e-7, 1e-5):
+        for step in (tol.probe / 100, tol.probe, tol.probe * 100):
             t2 = th + d * step
             if d * (t2 - end) >= 0:
                 return None
@@ -459,7 +459,7 @@ def sweep_critical_orientations(
                 return None
             ap2, bp2 = chords[min(rank, len(chords) - 1)]
             p = _pair(Vl, El, eh, L, _edge_of(V, E, ap2), _edge_of(V, E, bp2), cross_tol)
-            if _valid_start(p, t2, d, 1e-6):
+            if _valid_start(p, t2, d, 10 * ptol):
                 return p
         return None
 
@@ -477,9 +477,9 @@ def sweep_critical_orientations(
     for i in candidates(a):
         for j in candidates(b):
             p = _pair(Vl, El, eh, L, i, j, cross_tol)
-            if static is None and _valid_start(p, 0.0, 0, 1e-9):
+            if static is None and _valid_start(p, 0.0, 0, ptol):
                 static = p
-            if _valid_start(p, 0.0, d, 1e-9):
+            if _valid_start(p, 0.0, d, ptol):
                 pair = p
                 break
         if pair is not None:
@@ -529,7 +529,7 @@ def sweep_critical_orientations(
         vertex.append(vtx)
         angles.append(th)
         new = _pair(Vl, El, eh, L, i, j, cross_tol)
-        if not _valid_start(new, th, d, 1e-7):
+        if not _valid_start(new, th, d, ptol):
             ap_old = point_a(pair, th)
             fb = fallback(th, ap_old)
             if fb is None:

@@ -58,11 +58,9 @@ from .calipers import (
     first_exit_angles,
     first_exit_angles_both,
     sweep_critical_orientations,
-    trig_roots,
 )
 from .errors import CoincidentRobotsError, InputShapeError, NotInContactError, RobotInsidePolygonError
 from .polygon import Polygon, as_points
-from .tolerance import TOL
 
 __all__ = [
     "CaptureProblem",
@@ -285,7 +283,7 @@ class _Geometry:
         vtol = pr.polygon.tol.length(D, "coincide") * 10
         fa = contact_feature(V, a, vtol)
         fb = contact_feature(V, b, vtol)
-        pocket, fs, ss = _pocket_chord(V, N, fa, fb, vtol)
+        pocket, fs, ss = _pocket_chord(V, N, fa, fb, vtol, pr.polygon.tol.collinear)
         _, err = pr.polygon.offset_error(pr.radius)
         band = err + pr.polygon.tol.contact * D
         return _Geometry(origin, V, E, N, off, widths, a, b, D, sigma, fa, fb, pocket, fs, ss, band, vtol,
@@ -348,7 +346,7 @@ def _support(V: FloatArray, phi: float, tol: float, ccw_most: bool) -> FloatArra
 
 
 def _pocket_chord(
-    V: FloatArray, N: FloatArray, fa: ContactFeature, fb: ContactFeature, tol: float
+    V: FloatArray, N: FloatArray, fa: ContactFeature, fb: ContactFeature, tol: float, ang_tol: float
 ) -> tuple[bool, FloatArray, FloatArray]:
     """Whether the contacts admit a pocket at θ = 0, and the chord ``F* S*`` bounding X0.
 
@@ -362,7 +360,6 @@ def _pocket_chord(
     """
     sa, wa = _normal_arc(N, fa)
     sb, wb = _normal_arc(N, fb)
-    ang_tol = 1e-9
     span_a = max(wa, ((sb - sa) % TWO_PI) + wb)
     span_b = max(wb, ((sa - sb) % TWO_PI) + wa)
     if span_a <= span_b:
@@ -643,7 +640,7 @@ def _interval_data(problem: CaptureProblem, sweep: CanonicalSweep) -> list[_Inte
         hi = np.maximum(X.max(axis=0), Xn.max(axis=0))
         # between samples a vertex moves at most |dX/dθ| ≤ |v − a'| + |a''| ≤ D + |e_i| hypot(B, C)
         lip = g.D + math.sqrt(ee[i]) * math.hypot(B, C)
-        margin = lip * (t1 - t0) / (ns - 1) / 2 + g.band + g.D * 1e-9
+        margin = lip * (t1 - t0) / (ns - 1) / 2 + g.band + problem.polygon.tol.coincide * g.D
         ne = N @ E[i]
         out.append(_IntervalData(t0, t1, i, A, B, C, lo - margin, hi + margin, ne, N @ V[i] + A * ne - off))
     cache[d] = out
@@ -657,13 +654,13 @@ class _PointGrid:
         m = len(pts)
         lo = pts.min(axis=0) if m else np.zeros(2)
         hi = pts.max(axis=0) if m else np.ones(2)
-        span = np.maximum(hi - lo, 1e-300)
+        span = np.maximum(hi - lo, np.finfo(float).tiny)  # guard: all points on one line
         cells = max(1.0, m / per_cell)
         aspect = span[0] / span[1]
         nx = int(min(max(1, round(math.sqrt(cells * aspect))), 1024))
         ny = int(min(max(1, round(cells / nx)), 1024))
         self.lo, self.nx, self.ny = lo, nx, ny
-        self.h = span / np.array([nx, ny]) * (1 + 1e-12)
+        self.h = span / np.array([nx, ny])
         ix = np.minimum(((pts[:, 0] - lo[0]) / self.h[0]).astype(np.int64), nx - 1)
         iy = np.minimum(((pts[:, 1] - lo[1]) / self.h[1]).astype(np.int64), ny - 1)
         cell = iy * nx + ix
@@ -718,7 +715,7 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
     g0 = (_dots(pts, N) - off[None, :]).max(axis=1)
     near = np.flatnonzero(g0 <= g.band)
     if len(near):
-        h = 1e-7
+        h = problem.polygon.tol.probe
         A, B, C = sweep.coeffs[0]
         i0 = sweep.edges[0, 0]
         th = d * h

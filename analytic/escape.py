@@ -193,7 +193,7 @@ def escape_motion(problem: CaptureProblem, c: ArrayLike, max_step: float = 0.05)
 
 
 # --------------------------------------------------------------------- translation plan
-def _free_direction(x: FloatArray, obstacles: list[FloatArray], tol: float) -> tuple[FloatArray, float] | None:
+def _free_direction(x: FloatArray, obstacles: list[FloatArray], tol: float, ang_tol: float) -> tuple[FloatArray, float] | None:
     """A ray direction from ``x`` missing every (shrunk) obstacle, with its angular clearance."""
     arcs = []
     for O in obstacles:
@@ -205,7 +205,7 @@ def _free_direction(x: FloatArray, obstacles: list[FloatArray], tol: float) -> t
         ref = math.atan2(float(rel[:, 1].mean()), float(rel[:, 0].mean()))
         dev = (ang - ref + math.pi) % (2 * math.pi) - math.pi
         lo, hi = float(dev.min()), float(dev.max())
-        if hi - lo >= math.pi - 1e-12:
+        if hi - lo >= math.pi - ang_tol:
             return None  # x inside or on the obstacle's hull boundary facing it
         arcs.append((ref + lo, hi - lo))
     if not arcs:
@@ -234,7 +234,7 @@ def _free_direction(x: FloatArray, obstacles: list[FloatArray], tol: float) -> t
         gap = s_next - e
         if gap > best_gap:
             best_gap, best_mid = gap, e + gap / 2
-    if best_gap <= 1e-12:
+    if best_gap <= ang_tol:
         return None
     return np.array([math.cos(best_mid), math.sin(best_mid)]), best_gap
 
@@ -277,7 +277,7 @@ def _translation_path(problem: CaptureProblem, c: FloatArray, pose: FloatArray) 
         if seen[u]:
             continue
         seen[u] = True
-        fd = _free_direction(nodes_arr[u], obst_pts, shrink)
+        fd = _free_direction(nodes_arr[u], obst_pts, shrink, problem.polygon.tol.angle)
         if fd is not None:
             chain = [u]
             while prev[chain[-1]] >= 0:

@@ -47,6 +47,14 @@ class Tolerance:
     degenerate : float
         Relative margin below which a predicate (form closure, concurrency)
         reports *degenerate* rather than guessing.
+    param : float
+        Slack on dimensionless edge parameters (a point at parameter ``s`` of an
+        edge is on it when ``−param ≤ s ≤ 1 + param``), used when deciding whether
+        a closed-form contact chord still lies on its pair of edges.
+    probe : float
+        Angular step (radians) of the local probes that resolve degenerate
+        events: re-solving a contact chord just after a critical orientation,
+        deciding whether a robot touching the polygon is being pushed inward.
     """
 
     coincide: float = 1e-9
@@ -56,6 +64,8 @@ class Tolerance:
     angle: float = 1e-11
     arc: float = 1e-4
     degenerate: float = 1e-9
+    param: float = 1e-7
+    probe: float = 1e-7
 
     def length(self, diameter: float, kind: str = "coincide") -> float:
         """Absolute length tolerance of the given ``kind`` for a part of ``diameter``."""
