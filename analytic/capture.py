@@ -398,7 +398,9 @@ class Classification:
         −1 where ``code != CANONICAL``.
     ccw_angle, cw_angle : (m,) float
         Orientation (radians) where each motion ends: ``> 0`` (``2π`` for a full
-        turn) and ``< 0`` (``−2π``); NaN where ``code != CANONICAL``.
+        turn) and ``< 0`` (``−2π``); exactly 0 when ``c`` touches the polygon at
+        θ = 0 and the motion pushes into it, or the escape is immediate; NaN where
+        ``code != CANONICAL``.
     translation : (m,) int8
         :class:`Translation` for TRANSLATION points; −1 otherwise.
     """
