@@ -150,7 +150,7 @@ def summary_tables(summary: dict[str, Any]) -> list[Any]:
             ["area of the capture region X (refined polygons)", f"{summary['area']:.6g}"],
             ["area of the captured pixels", f"{summary['raster_area']:.6g}"],
             ["components", f"{summary['components']}" + (f" (+{summary['specks']} sub-pixel specks)" if summary["specks"] else "")],
-            ["boundary accuracy (along pixel edges)", f"{summary['refine_tolerance']:.2g}"],
+            ["boundary accuracy (vertex to classifier boundary)", f"{summary['refine_tolerance']:.2g}"],
             ["time: critical orientations", f"{s['critical'] * 1e3:.1f} ms"],
             ["time: region (raster + refinement)", f"{s['region'] * 1e3:.1f} ms"],
             ["time: picture", f"{s['plot'] * 1e3:.1f} ms"],
