@@ -242,6 +242,19 @@ def _import_ray() -> Any:
         raise UsageError('--ray needs the optional dependency ray: pip install -e ".[cluster]"') from None
 
 
+def _check_reachable(address: str) -> None:
+    """Fail fast on a ``HOST:PORT`` nobody listens on (Ray itself retries for minutes)."""
+    import socket
+
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not port.isdigit():
+        return  # "auto" or another form Ray understands
+    try:
+        socket.create_connection((host, int(port)), timeout=5).close()
+    except OSError as exc:
+        raise UsageError(f"--ray {address}: no Ray head node reachable there ({exc.strerror or exc}); start one with `ray start --head`") from None
+
+
 class RayBackend(Backend):
     """Runs batches as Ray tasks, locally or on a cluster.
 
@@ -266,6 +279,8 @@ class RayBackend(Backend):
 
     def __init__(self, address: str | None = None, workers: int | None = None, window: int | None = None) -> None:
         self.ray = _import_ray()
+        if address and not self.ray.is_initialized():
+            _check_reachable(address)
         self.address = address
         self._owns = False
         if not self.ray.is_initialized():

@@ -116,3 +116,11 @@ def test_batches() -> None:
     assert list(batches(list(range(7)), 3)) == [[0, 1, 2], [3, 4, 5], [6]]
     with pytest.raises(ValueError):
         list(batches([1], 0))
+
+
+def test_unreachable_ray_address_fails_fast() -> None:
+    from cagesim.backends import _check_reachable
+
+    with pytest.raises(UsageError, match="no Ray head node"):
+        _check_reachable("127.0.0.1:1")
+    _check_reachable("auto")  # left to Ray
