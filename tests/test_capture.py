@@ -373,6 +373,10 @@ def _replay(pr: CaptureProblem, c: np.ndarray) -> None:
         assert abs(Pw.distance(robots[0]) - r) <= tol
         assert abs(Pw.distance(robots[1]) - r) <= tol
         assert Pw.distance(robots[2]) >= r - tol
+    for q0, q1 in zip(cert.poses[:-1], cert.poses[1:]):
+        if q0[2] == q1[2]:  # a slide: a translation at fixed θ, swept region must miss c
+            hull = shapely.convex_hull(shapely.multipoints(np.r_[pr.polygon.placed(q0), pr.polygon.placed(q1)]))
+            assert hull.distance(robots[2]) >= r - tol
     th = cert.poses[-1, 2]
     assert np.allclose(cert.path[0], cert.poses[-1, :2])
     placed = [pr.polygon.placed((x, y, th)) for x, y in cert.path]
@@ -385,8 +389,9 @@ def _replay(pr: CaptureProblem, c: np.ndarray) -> None:
     assert abs(np.hypot(*cert.translation) - 1) < 1e-12 and cert.clearance > 0
 
 
-@pytest.mark.parametrize("make", [lambda: ninegon_problem(), lambda: ninegon_problem(0.08), lambda: random_problem(4, 0.4)],
-                         ids=["ninegon", "ninegon_r", "thin4"])
+@pytest.mark.parametrize("make", [lambda: ninegon_problem(), lambda: ninegon_problem(0.08), lambda: random_problem(4, 0.4),
+                                  lambda: triangle_problem(), lambda: random_problem(17, 0.7, True)],
+                         ids=["ninegon", "ninegon_r", "thin4", "triangle_slides", "vertex17"])
 def test_escape_certificates_replay(make) -> None:  # type: ignore[no-untyped-def]
     pr = make()
     pts = sample_points(pr, 3000, 3)
