@@ -5,8 +5,8 @@ positions of the third robot ``c``; the analytic verdict of each (``classify``,
 the margin to the capture region, the escape certificate or the orientation
 bounds); and a task list — ``K`` random-shaking trials per point plus one
 certificate replay per uncaptured point — each task with its own seed from
-:func:`cagesim.backends.trial_seed`. :func:`run_task` is the worker function the
-backends map over the tasks; it depends on nothing but its arguments, so any
+:func:`cagesim.backends.trial_seed`. :func:`run_task_recorded` is the worker
+function the backends map over the tasks; it depends on nothing but its arguments, so any
 backend and worker count produce the same results.
 
 Seed streams (``trial_seed(seed, stream, ...)``): 0 — the sample of ``c``;
@@ -43,6 +43,8 @@ __all__ = [
     "stratified_sample",
     "sampling_domain",
     "plan_campaign",
+    "angle_tolerances",
+    "shaker_for",
     "run_task",
     "run_task_recorded",
     "StepRecorder",
@@ -298,30 +300,6 @@ def angle_tolerances(problem: CaptureProblem, points: np.ndarray, phi: np.ndarra
     return out
 
 
-def _touching(polygon: Polygon, p: np.ndarray, r: float) -> np.ndarray:
-    """``p`` moved along the outward normal at its closest boundary point to distance ``r``.
-
-    How the physics places a robot that touched ``P`` when its radius is raised
-    to the floor (:func:`cagesim.world.build_world`); done here with the normal
-    of the closest *feature* (edge normal, or the bisector at a vertex) so a
-    robot lying on the boundary to rounding gets the true normal.
-    """
-    V, E, N = polygon.vertices, polygon.edge_vectors, polygon.outward_normals
-    t = np.clip(((p - V) * E).sum(axis=1) / (E * E).sum(axis=1), 0.0, 1.0)
-    Q = V + t[:, None] * E
-    d = np.hypot(*(p - Q).T)
-    i = int(np.argmin(d))
-    if d[i] > polygon.length_tol("contact"):
-        n = (p - Q[i]) / d[i]
-    elif 0.0 < t[i] < 1.0:
-        n = N[i]
-    else:
-        j = i if t[i] == 0.0 else (i + 1) % polygon.n
-        n = N[j - 1] + N[j]
-        n = n / np.linalg.norm(n)
-    return Q[i] + r * n
-
-
 def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
     """Sample ``c``, classify every sample analytically, and list the trials.
 
@@ -342,10 +320,8 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
         raise ScenarioError(scenario.path, "robots.others", "validation compares with the three-robot theory; remove the extra robots")
     polygon = scenario.polygon
     phys = PhysicsSettings.derive(polygon, scenario.radius, **dict(scenario.physics))
-    ab = np.array([a, b], dtype=float)
-    if phys.radius > scenario.radius:
-        ab = np.array([_touching(polygon, p, phys.radius) for p in ab])
-    probe = build_world(polygon, ab, phys.radius, phys)
+    # robots touching at the scenario radius are pushed out to touch at the physics radius
+    probe = build_world(polygon, np.array([a, b], dtype=float), scenario.radius, phys)
     radius = float(probe.radius)
     pa, pb = (tuple(float(v) for v in probe.robots[i]) for i in (0, 1))
     problem = CaptureProblem(polygon, pa, pb, radius=radius)

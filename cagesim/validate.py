@@ -17,10 +17,13 @@ records, the resumed report equals the uninterrupted one.
 
 Examples
 --------
->>> from cagesim import Scenario, validate                     # doctest: +SKIP
->>> report = validate(Scenario.load("scenarios/ninegon.toml"), samples=200, trials=2)
->>> report.confusion["captured"]["escaped"]                    # contradictions
-0
+A campaign on all cores, logged, with pictures (about a minute on two cores)::
+
+    from cagesim import PoolBackend, validate
+    with PoolBackend() as pool:
+        report = validate("scenarios/ninegon.toml", samples=400, trials=2, backend=pool,
+                          log="logs/nine.mcap", report_dir="logs/nine")
+    report.contradictions_at(0.01)      # contradictions at margin >= 1 % of D: ()
 """
 
 from __future__ import annotations
