@@ -34,6 +34,7 @@ from typing import Sequence, Union
 import numpy as np
 import shapely
 from numpy.typing import NDArray
+from shapely import affinity
 from shapely.geometry import MultiPolygon
 from shapely.geometry import Polygon as ShapelyPolygon
 from shapely.geometry.base import BaseGeometry
@@ -141,7 +142,8 @@ def translation_region(problem: CaptureProblem) -> BaseGeometry:
     ``P*₀ = P`` and ``a*``, ``b*`` are the points where ``∂P`` touches ``∂A*₀``,
     ``∂B*₀`` (the antipodes of ``a`` and ``b``). Of the two arcs of ``∂P`` between
     ``a*`` and ``b*``, ``X⁰`` lies along the one that contains neither ``a`` nor ``b``.
-    (``P`` here is the grown polygon ``P ⊕ disc(r)``.)
+    (``P`` here is the grown polygon ``P ⊕ disc(r)``; for ``r > 0`` the positions
+    where disc ``c`` would overlap disc ``a`` or ``b`` are removed too.)
 
     Returns
     -------
@@ -160,8 +162,8 @@ def translation_region(problem: CaptureProblem) -> BaseGeometry:
 
     diffs = (V[:, None, :] - V[None, :, :]).reshape(-1, 2)
     Q = shapely.convex_hull(shapely.multipoints(diffs))
-    A_star = shapely.affinity.translate(Q, *a)
-    B_star = shapely.affinity.translate(Q, *b)
+    A_star = affinity.translate(Q, *a)
+    B_star = affinity.translate(Q, *b)
     S = A_star.intersection(B_star)
     empty = ShapelyPolygon()
     if S.is_empty or S.area <= TOL.area * D * D:
@@ -218,6 +220,11 @@ def translation_region(problem: CaptureProblem) -> BaseGeometry:
     nrm = side * normal / np.linalg.norm(normal)
     half = ShapelyPolygon([e1p - big * u, e1p + big * u, e1p + big * u + big * nrm, e1p - big * u + big * nrm])
     X0 = S.intersection(half).difference(P.to_shapely())
+    if problem.radius > 0:
+        # a disc robot c may not overlap robots a, b either (centres closer than 2r)
+        robots = shapely.union(shapely.Point(a).buffer(2 * problem.radius, quad_segs=64),
+                               shapely.Point(b).buffer(2 * problem.radius, quad_segs=64))
+        X0 = X0.difference(robots)
     pieces = [g for g in getattr(X0, "geoms", [X0]) if g.geom_type == "Polygon" and g.area > TOL.area * D * D]
     if not pieces:
         return empty

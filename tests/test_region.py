@@ -17,7 +17,6 @@ import pytest
 import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from shapely import affinity
 
 from analytic import (
     CaptureProblem,
@@ -34,7 +33,7 @@ from analytic import (
 )
 from analytic.region import surface_of_motion
 
-from .common import PARALLELOGRAM, RECTANGLE, random_convex, regular
+from .common import PARALLELOGRAM, RECTANGLE, random_convex
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -510,3 +509,30 @@ def test_fig7_script_writes_its_picture(tmp_path):
         sys.path.pop(0)
     path = fig7.main(tmp_path, resolution=48)
     assert path.exists() and path.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("kind", ["edges", "vertex", "disc"])
+def test_x0_polygon_agrees_with_classify_translation_test(seed, kind):
+    """The geometric X0 (Lemma 3 via second-order obstacles) equals classify's CANONICAL set."""
+    rng = np.random.default_rng(100 + seed)
+    P = Polygon.from_points(random_convex(rng, int(rng.integers(5, 10))))
+    i = int(rng.integers(P.n))
+    j = (i + int(rng.integers(2, P.n - 1))) % P.n
+    r = 0.07 if kind == "disc" else 0.0
+    if kind == "vertex":
+        pr = CaptureProblem(P, P.vertices[i], edge_point(P, j, float(rng.uniform(0.2, 0.8))))
+    else:
+        pr = problem_on_edges(P, i, float(rng.uniform(0.2, 0.8)), j, float(rng.uniform(0.2, 0.8)), r)
+    x0 = translation_region(pr)
+    xmin, ymin, xmax, ymax = pr.grown.bounds
+    D = pr.grown.diameter
+    pts = rng.uniform([xmin - D, ymin - D], [xmax + D, ymax + D], (20000, 2))
+    canon = classify(pr, pts).code == PointCode.CANONICAL
+    if x0.is_empty:
+        assert not canon.any()
+        return
+    band = pr.polygon.offset_error(r)[1] + pr.polygon.length_tol("contact") + 1e-9 * D
+    far = shapely.distance(x0.boundary, shapely.points(pts)) > band
+    inside = shapely.contains_xy(x0, pts[:, 0], pts[:, 1])
+    assert np.array_equal(canon[far], inside[far])
