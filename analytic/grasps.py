@@ -347,7 +347,7 @@ def finish_quadruples(polygon: Polygon, sl: Slabs, quads: IntArray) -> tuple[Int
     return q[accept], degenerate, int(len(rest))
 
 
-def _span4(S: NDArray[np.int8], q: IntArray) -> NDArray[np.bool_]:
+def _span4(S: Any, q: IntArray) -> NDArray[np.bool_]:
     """(m,) bool: the four inward normals positively span R² (exact signs)."""
     if len(q) == 0:
         return np.zeros(0, dtype=bool)
@@ -359,7 +359,7 @@ def _span4(S: NDArray[np.int8], q: IntArray) -> NDArray[np.bool_]:
 def brute_triples(sl: Slabs) -> IntArray:
     """(m, 3) int: every triple i < j < k whose normals positively span (vectorised scan)."""
     n = len(sl.u)
-    S = sl.S.astype(np.int8)
+    S = sl.S.full()
     out = []
     for i in range(n - 2):
         j = np.arange(i + 1, n)

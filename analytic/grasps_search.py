@@ -1,17 +1,16 @@
 """Output-sensitive candidate generation for the grasp enumerations (paper §3.2, §4.2, §5.1).
 
-Query A / C (one slab ``v`` and pairs of slabs crossing it). For every edge ``v`` the
-other slabs are split into *red* (crossing ``slab(v)`` left to right) and *blue*; a
-triple ``(v, r, b)`` can only positively span R² when ``θ_r + β_b < π``, with ``θ_r``
-(``β_b``) the angle of the red (blue) direction from ``−n_v``. Blues are sorted by
-``β`` once per ``v`` and each red takes the qualifying prefix with one binary search
-(the paper's first-level range tree on orientations); the geometric condition
-(``v ∩ r ∩ b ≠ ∅``) is then decided by the shared constant-time kernel over these
-orientation-feasible candidates. The cost is ``O(n² log n + |T(P)|)`` where ``T(P)``
-is the set of orientation-feasible triples: equal to the output for convex parts
-(where every such triple whose slabs meet is reported) and ``O(n)`` on the paper's
-Fig. 10 polygon; the paper's second-level interval and 2-D range trees, which make the
-bound ``O(n² log² n + K)`` in every case, are not implemented.
+Triples (2nd order, and ``T₁`` for form closure). The paper's Query A / C selects, for a
+slab ``v``, the pairs of slabs whose directions positively span R² with it (first level,
+a range tree on orientations) and then those meeting inside ``v`` (interval and 2-D
+range trees). Here the first level is an angular sweep over all edges at once
+(:func:`search_triples`), which lists exactly the orientation-feasible triples ``T(P)``
+in ``O(n² + |T(P)|)``; the geometric condition is then decided by the shared
+constant-time kernel. ``|T(P)|`` equals the output for convex parts whose slabs all meet
+(Fig. 9) and is ``O(n)`` on Fig. 10, but can exceed the output on other non-convex
+parts: the paper's second-level trees, which give ``O(n² log² n + K)`` in every case,
+are not implemented. Line grasps use :func:`query_a` per hull edge (red/blue split, blues
+sorted by angle, one binary search per red: the same first level for a single ``v``).
 
 Form closure (§3.2). ``Q(P)`` is generated as
   Q₁: every triple of ``T₁(P)`` (Query A) with every fourth edge;
@@ -82,16 +81,43 @@ def query_a(sl: Slabs, v: int, others: IntArray) -> tuple[IntArray, IntArray]:
 
 
 def search_triples(sl: Slabs) -> IntArray:
-    """(m, 3) int: candidate sorted triples for ``T₁`` (each found once, at its smallest edge)."""
+    """(m, 3) int: the orientation-feasible triples (candidates for ``T₁``), each once, sorted.
+
+    An angular sweep instead of one Query A per edge: with the inward normals sorted by
+    angle ``a_0 ≤ … ≤ a_{n−1}`` in ``[0, 2π)``, three directions ``i < j < k`` positively
+    span R² iff ``a_j − a_i < π``, ``a_k − a_j < π`` and ``a_k > a_i + π`` (all three
+    angular gaps below π); for every pair ``(i, j)`` the admissible ``k`` form one
+    contiguous run of the sorted angles, found by binary search. This reports exactly
+    the orientation-feasible triples in ``O(n² + |T(P)|)`` vectorised time (plus a slack
+    of ``_ANGLE_SLACK`` radians, removed by the exact test in the final kernel).
+    """
     n = len(sl.u)
-    out = []
-    for v in range(n - 2):
-        others = np.arange(v + 1, n)
-        r, b = query_a(sl, v, others)
-        if len(r):
-            lo, hi = np.minimum(r, b), np.maximum(r, b)
-            out.append(np.c_[np.full(len(r), v), lo, hi])
-    return np.concatenate(out) if out else np.zeros((0, 3), dtype=np.int64)
+    if n < 3:
+        return np.zeros((0, 3), dtype=np.int64)
+    order = np.argsort(sl.angle, kind="stable")
+    a = sl.angle[order]
+    slack = _ANGLE_SLACK
+    ar = np.arange(n)
+    # Pairs i < j with a[j] - a[i] < π (each triple is listed from its smallest angle).
+    J = np.searchsorted(a, a + np.pi + slack, side="left")
+    cnt = np.maximum(J - ar - 1, 0)
+    total = int(cnt.sum())
+    if total == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    I = np.repeat(ar, cnt)
+    Jp = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt, cnt) + I + 1
+    # k > j with a[i] + π < a[k] < a[j] + π.
+    lo = np.maximum(np.searchsorted(a, a[I] + np.pi - slack, side="right"), Jp + 1)
+    hi = np.searchsorted(a, a[Jp] + np.pi + slack, side="left")
+    kc = np.maximum(hi - lo, 0)
+    m = int(kc.sum())
+    if m == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    II = np.repeat(I, kc)
+    JJ = np.repeat(Jp, kc)
+    KK = np.arange(m) - np.repeat(np.cumsum(kc) - kc, kc) + np.repeat(lo, kc)
+    tri = order[np.c_[II, JJ, KK]]
+    return np.sort(tri, axis=1)
 
 
 def search_line_triples(polygon: Polygon, sl: Slabs) -> IntArray:
@@ -118,7 +144,7 @@ def _t1(polygon: Polygon, sl: Slabs) -> IntArray:
 
 def _query_b(polygon: Polygon, sl: Slabs) -> IntArray:
     n = len(sl.u)
-    S = sl.S
+    S = sl.S.full()  # Query B scans all pairs anyway
     tol = polygon.tol.degenerate
     out = []
     for i in range(n):
@@ -148,7 +174,7 @@ def _query_b(polygon: Polygon, sl: Slabs) -> IntArray:
 def _antiparallel_pairs(polygon: Polygon, sl: Slabs) -> IntArray:
     """Two antiparallel edge pairs whose couples can have opposite signs."""
     n = len(sl.u)
-    S = sl.S
+    S = sl.S.full()
     tol = polygon.tol.degenerate
     # Direction classes modulo π (parallel edges, exact).
     cls = np.full(n, -1)

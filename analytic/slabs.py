@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from typing import Any
 from functools import cached_property
 
 import numpy as np
@@ -29,7 +30,7 @@ from numpy.typing import NDArray
 from .polygon import Polygon
 from .predicates import orient
 
-__all__ = ["Slabs", "slabs_of", "direction_signs", "positively_span3", "chebyshev_radius", "inward_triangle", "clip_region"]
+__all__ = ["Slabs", "DirectionSigns", "slabs_of", "direction_signs", "positively_span3", "chebyshev_radius", "inward_triangle", "clip_region"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -61,12 +62,41 @@ class Slabs:
     hi: FloatArray
     c: FloatArray
     V: FloatArray
-    S: IntArray
+    S: "DirectionSigns"
 
     @cached_property
     def angle(self) -> FloatArray:
         """(n,) float: direction angle of each inward normal in ``[0, 2π)``."""
         return np.mod(np.arctan2(self.normal[:, 1], self.normal[:, 0]), 2 * np.pi)
+
+
+class DirectionSigns:
+    """Exact ``sign(E_i × E_j)`` of the float edge vectors, evaluated on demand.
+
+    Index like the ``(n, n)`` matrix it stands for: ``S[i, j]`` with broadcastable integer
+    arrays (or ints), ``S[i]`` for a row. :meth:`full` builds the whole matrix (``O(n²)``;
+    only the brute-force reference needs it).
+    """
+
+    def __init__(self, E: FloatArray) -> None:
+        self.E = np.asarray(E, dtype=float)
+        self.n = len(self.E)
+
+    def __getitem__(self, key: object) -> Any:
+        if not isinstance(key, tuple):
+            key = (key, np.arange(self.n))
+        i, j = np.broadcast_arrays(np.asarray(key[0]), np.asarray(key[1]))
+        out = np.zeros(i.shape, dtype=np.int8)
+        diff = i != j
+        if np.any(diff):
+            a, b = i[diff], j[diff]
+            out[diff] = np.asarray(orient(np.zeros((len(a), 2)), self.E[a], self.E[b]), dtype=np.int8)
+        return out if out.ndim else int(out)
+
+    def full(self) -> NDArray[np.int8]:
+        """The ``(n, n)`` sign matrix."""
+        i, j = np.meshgrid(np.arange(self.n), np.arange(self.n), indexing="ij")
+        return self[i, j]
 
 
 def slabs_of(polygon: Polygon) -> Slabs:
@@ -81,18 +111,15 @@ def slabs_of(polygon: Polygon) -> Slabs:
     lo = (u * V).sum(axis=1)
     hi = (u * W).sum(axis=1)
     c = (normal * V).sum(axis=1)
-    return Slabs(u, normal, lo, hi, c, V, direction_signs(polygon))
+    return Slabs(u, normal, lo, hi, c, V, DirectionSigns(polygon.edge_vectors))
 
 
-def direction_signs(polygon: Polygon) -> IntArray:
+def direction_signs(polygon: Polygon) -> NDArray[np.int8]:
     """(n, n) int8: exact ``sign(E_i × E_j)`` of the float edge vectors."""
-    E = polygon.edge_vectors
-    n = len(E)
-    z = np.zeros((n, n, 2))
-    return np.asarray(orient(z, np.broadcast_to(E[:, None, :], (n, n, 2)), np.broadcast_to(E[None, :, :], (n, n, 2))), dtype=np.int8)
+    return DirectionSigns(polygon.edge_vectors).full()
 
 
-def positively_span3(S: IntArray, i: IntArray, j: IntArray, k: IntArray) -> NDArray[np.bool_]:
+def positively_span3(S: "DirectionSigns | NDArray[np.int8]", i: IntArray, j: IntArray, k: IntArray) -> NDArray[np.bool_]:
     """(m,) bool: the inward normals of edges ``i, j, k`` positively span R² (exact)."""
     a = S[i, j]
     return (a != 0) & (S[j, k] == a) & (S[k, i] == a)
