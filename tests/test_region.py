@@ -536,3 +536,47 @@ def test_x0_polygon_agrees_with_classify_translation_test(seed, kind):
     far = shapely.distance(x0.boundary, shapely.points(pts)) > band
     inside = shapely.contains_xy(x0, pts[:, 0], pts[:, 1])
     assert np.array_equal(canon[far], inside[far])
+
+
+def test_outline_machinery_on_a_known_shape(monkeypatch):
+    """Marching squares, saddles, holes and both bisections, with a classifier whose region is known.
+
+    The fake classifier captures the annulus 0.3 < |p| < 0.8 plus a small disc (a second
+    component), so the exact area and topology are known.
+    """
+    import types
+
+    import analytic.region as region_mod
+
+    def fake_classify(problem, points):
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        rr = np.hypot(p[:, 0], p[:, 1])
+        cap = ((rr > 0.3) & (rr < 0.8)) | (np.hypot(p[:, 0] - 1.2, p[:, 1] - 1.2) < 0.15)
+        m = len(p)
+        motion = np.where(cap, int(Motion.BLOCKED), int(Motion.ESCAPE_AC)).astype(np.int8)
+        return types.SimpleNamespace(
+            points=p, code=np.zeros(m, dtype=np.int8), captured=cap, ccw=motion, cw=motion,
+            ccw_angle=np.ones(m), cw_angle=-np.ones(m), translation=np.full(m, -1, dtype=np.int8),
+        )
+
+    monkeypatch.setattr(region_mod, "classify", fake_classify)
+    monkeypatch.setattr(region_mod, "translation_region", lambda problem: shapely.box(-1.5, -1.5, 1.5, 1.5))
+    exact = math.pi * (0.8**2 - 0.3**2) + math.pi * 0.15**2
+    for N in (48, 97, 200):
+        reg = region_mod.capture_region(None, resolution=N, bounds=(-1.5, -1.5, 1.5, 1.5))  # type: ignore[arg-type]
+        geom = reg.polygons()
+        assert geom.is_valid and reg.components == 2 and reg.specks == 0
+        parts = sorted(getattr(geom, "geoms", [geom]), key=lambda g: g.area)
+        assert len(parts[1].interiors) == 1 and len(parts[0].interiors) == 0
+        dx = 3.0 / N
+        # vertices sit on the true circles (to the bisection tolerance + the chord sagitta between them)
+        ext = np.asarray(parts[1].exterior.coords)
+        hole = np.asarray(parts[1].interiors[0].coords)
+        assert np.abs(np.hypot(*ext.T) - 0.8).max() < 1e-3 * dx + reg.refine_tolerance
+        assert np.abs(np.hypot(*hole.T) - 0.3).max() < 1e-3 * dx + reg.refine_tolerance
+        # orientation: shells counter-clockwise, holes clockwise
+        assert shapely.LinearRing(ext).is_ccw and not shapely.LinearRing(hole).is_ccw
+        # area error only from the chords between boundary points: second order in the pixel
+        # size (measured ≈ 0.0012 · dx · perimeter at N = 48, 0.0002 at N = 200)
+        assert abs(reg.area - exact) < 0.005 * dx * geom.length
+        assert abs(reg.raster_area - exact) < 0.1 * dx * geom.length
