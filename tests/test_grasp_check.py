@@ -91,3 +91,11 @@ def test_cli_grasps_json_and_bad_input(capsys, tmp_path) -> None:  # noqa: ANN00
     assert main(["grasps", str(GRASPS / "triangle.toml"), "--sample", "-1"]) == 2
     err = capsys.readouterr().err
     assert "error" in err and "Traceback" not in err
+
+
+def test_two_finger_concave_vertex_grasp_is_immobile_in_physics() -> None:
+    from .test_immobility import DART
+
+    P = Polygon.from_points(DART)
+    res = check_grasp(P, [(0.0, 0.0), (0.0, 2.0)], trials=2, max_time=1.5)
+    assert res.placeable and res.immobile

@@ -224,3 +224,34 @@ def test_bad_method_is_rejected() -> None:
 
     with pytest.raises(GeometryError):
         second_order_grasps(Polygon.from_points(TRIANGLE), method="fast")
+
+
+def test_concave_vertex_grasps_are_faces_of_the_regions() -> None:
+    """Two-finger 2nd-order grasps and three-finger form-closure grasps at a concave vertex."""
+    from .test_immobility import DART
+
+    P = Polygon.from_points(DART)
+    so = second_order_grasps(P)
+    i = so.tuples.index((0, 1, 3))  # the two notch edges and the top edge
+    reg = so.region(i).vertices
+    assert np.min(np.hypot(*(reg - (0.0, 0.0)).T)) < 1e-9  # p = the notch is a region vertex
+    # Form closure with a finger in an L-shape's notch: the quadruple is reported and its
+    # closed cell contains the face point (α = 1 on edge 2, α = 0 on edge 3: the vertex).
+    L = Polygon.from_points(L_SHAPE)
+    rng = np.random.default_rng(25)
+    fc = form_closure_grasps(L)
+    found = 0
+    for _ in range(400):
+        e = rng.choice([0, 1, 4, 5], 2, replace=False)
+        t = rng.uniform(0.05, 0.95, 2)
+        pts = np.vstack([(1.0, 1.0), L.vertices[e] + t[:, None] * L.edge_vectors[e]])
+        v = is_form_closure(L, pts)
+        if not v.immobile or v.degenerate:
+            continue
+        q = tuple(sorted((2, 3, *[int(x) for x in e])))
+        assert q in fc.tuples
+        r = fc.region(fc.tuples.index(q))
+        alpha = {2: 1.0, 3: 0.0, int(e[0]): t[0], int(e[1]): t[1]}
+        assert r.contains(np.array([[alpha[x] for x in r.edges]]))[0]
+        found += 1
+    assert found > 10

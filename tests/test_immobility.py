@@ -326,3 +326,17 @@ def test_verdicts_invariant_under_similarity(angle: float, scale: float, shift: 
         q = scale * q @ np.array([[c, -s], [s, c]]).T + np.array([shift, -shift])
         v1 = is_form_closure(Q, q)
         assert v0.immobile == v1.immobile or v0.degenerate or v1.degenerate
+
+
+DART = [(-2, -1), (0, 0), (2, -1), (1, 2), (-1, 2)]  # reflex vertex at the origin, flat top
+
+
+def test_two_fingers_with_a_concave_vertex_immobilise_to_second_order() -> None:
+    P = Polygon.from_points(DART)
+    f = [(0.0, 0.0), (0.0, 2.0)]  # notch (two constraints) + the top edge's midpoint
+    v = is_second_order_immobile(P, f)
+    assert v.immobile and v.reason is Reason.SECOND_ORDER and not v.degenerate
+    assert np.allclose(v.center, (0.0, 0.0))
+    assert not is_form_closure(P, f).immobile
+    # Moving the top finger off the notch's normal line frees the part.
+    assert not is_second_order_immobile(P, [(0.0, 0.0), (0.3, 2.0)]).immobile
