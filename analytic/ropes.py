@@ -333,7 +333,12 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
             # Path patching (Fig. 9): case C (the new edge crosses top→v), case B (v concave
             # as seen along the path: the path to v+1 is wound more than the chain) or case A.
             tv, dv = tw(below, top, v)
-            invalid = segments_meet(top, v, i - 1, i)
+            if v == i - 1:
+                # The path segment ends where the new edge starts: they "cross" only when the
+                # edge doubles back along it.
+                invalid = orient(top, v, i) == 0
+            else:
+                invalid = segments_meet(top, v, i - 1, i)
             if not invalid:
                 invalid = pw[-1] + dv + tw(top, v, v + 1)[1] > wcum[v + 1]
             if invalid:
@@ -541,13 +546,17 @@ def _first_hits(
 
 
 # ------------------------------------------------------------------------------- public
-def convex_ropes(polygon: Polygon) -> ConvexRopes:
+def convex_ropes(polygon: Polygon, *, clearances: bool = True) -> ConvexRopes:
     """CCW and CW convex ropes, visible vertices, view ranges, shadows and clearances.
 
     Parameters
     ----------
     polygon : Polygon
         Any simple polygon (validated by :meth:`Polygon.from_points`).
+    clearances : bool
+        Also find shadows and clearances (exact ray shooting over an STR-tree of the
+        edges; its cost grows with how many edges lie near each ray, which for long
+        grazing rays dominates the linear rope passes). ``False`` leaves them −1 / NaN.
 
     Returns
     -------
@@ -600,6 +609,7 @@ def convex_ropes(polygon: Polygon) -> ConvexRopes:
         db = V[cw_src[vis]] - V[vis]
         view[vis, 0] = np.arctan2(da[:, 1], da[:, 0])
         view[vis, 1] = np.arctan2(db[:, 1], db[:, 0])
+    if len(vis) and clearances:
         ccw_shadow[vis], ccw_clr[vis] = _first_hits(polygon, vis, ccw_src[vis], True, counter, bounds[0][vis])
         cw_shadow[vis], cw_clr[vis] = _first_hits(polygon, vis, cw_src[vis], False, counter, bounds[1][vis])
     for a in (ccw_src, cw_src, visible, view, ccw_shadow, cw_shadow, ccw_clr, cw_clr):
