@@ -60,3 +60,7 @@ __all__ += [
 ]
 
 # --- Peshkin & Sanderson: convex ropes (ropes.py) ---------------------------------------
+from .jaws import JawGrasp, parallel_jaw_grasps  # noqa: E402
+from .ropes import ConvexRopes, ReachableSurface, RopeClass, convex_ropes, reachable_surfaces  # noqa: E402
+
+__all__ += ["ConvexRopes", "ReachableSurface", "RopeClass", "JawGrasp", "convex_ropes", "reachable_surfaces", "parallel_jaw_grasps"]
