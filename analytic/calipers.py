@@ -51,6 +51,10 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
 
+#: Diagnostics: (θ, direction) of degenerate events where no re-solved chord passed the
+#: validity check and the sweep continued with its best guess (never seen in the tests).
+FALLBACK_MISSES: list[tuple[float, int]] = []
+
 
 class ContactFeature(NamedTuple):
     """Where a robot touches the grown polygon: ``kind`` is ``"edge"`` or ``"vertex"``, ``index`` its index in ``G``."""
@@ -350,9 +354,10 @@ def _valid_start(p: _Pair, th: float, d: int, ptol: float) -> bool:
         der = -B * s + C * c
         if val < -ptol or val > 1 + ptol:
             return False
-        if val <= ptol and der * d < 0:
+        # at an end of the edge the parameter must not be leaving (tangency, |der| ≤ ptol, is fine)
+        if val <= ptol and der * d < -ptol:
             return False
-        if val >= 1 - ptol and der * d > 0:
+        if val >= 1 - ptol and der * d > ptol:
             return False
     return True
 
@@ -441,7 +446,7 @@ def sweep_critical_orientations(
         h = float(uperp @ ap)
         return int(np.argmin([abs(float(uperp @ ch[0]) - h) for ch in chords]))
 
-    def fallback(th: float, ap: FloatArray) -> _Pair | None:
+    def fallback(th: float, ap: FloatArray, rank: int | None = None) -> tuple[_Pair | None, float]:
         """Re-solve the chord a hair after ``th`` on the same branch as the chord at ``ap``.
 
         The branch (which root of the concave chord-length function) is the label that
@@ -449,19 +454,24 @@ def sweep_critical_orientations(
         than L, the contact point jumps along that edge (the polygon *slides* with both
         robots on the edge), which a nearest-chord rule would get wrong.
         """
-        rank = rank_of(th, ap)
+        if rank is None:
+            rank = rank_of(th, ap)
+        last: tuple[_Pair | None, float] = (None, th)
         for step in (tol.probe / 100, tol.probe, tol.probe * 100):
             t2 = th + d * step
             if d * (t2 - end) >= 0:
-                return None
+                return last
             chords = solve_chord(V, u_at(t2), L)
             if not chords:
-                return None
+                return last  # A_θ ∩ B_θ = ∅ just after th
             ap2, bp2 = chords[min(rank, len(chords) - 1)]
             p = _pair(Vl, El, eh, L, _edge_of(V, E, ap2), _edge_of(V, E, bp2), cross_tol)
             if _valid_start(p, t2, d, 10 * ptol):
-                return p
-        return None
+                return p, t2
+            if p.ok:
+                last = (p, t2)
+        FALLBACK_MISSES.append((th, d))
+        return last  # best effort: the chord's edges a little after th
 
     def point_a(p: _Pair, t: float) -> FloatArray:
         sv, _ = _param(p, t, "s")
@@ -484,14 +494,20 @@ def sweep_critical_orientations(
                 break
         if pair is not None:
             break
+    search_from = 0.0
     if pair is None:
-        pair = fallback(0.0, a)
+        pair, search_from = fallback(0.0, a)
     angles: list[float] = []
     edges: list[tuple[int, int]] = []
     coeffs: list[tuple[float, float, float]] = []
     changed: list[int] = []
     vertex: list[int] = []
     slides: list[tuple[float, float, float, int]] = []
+    if pair is None and static is not None and not (escape_angle is not None and abs(escape_angle) <= 100 * tol.probe):
+        # A_θ ∩ B_θ ≠ ∅ just after 0 (closed-form σ), yet no re-solved chord validated: go on
+        # with the chord at θ = 0 (never seen in the tests; recorded for diagnosis).
+        FALLBACK_MISSES.append((0.0, d))
+        pair = static
     if pair is None:
         # No chord just after θ = 0 in this direction: the escape angle is (numerically) 0.
         f = (static.i, static.j) if static is not None else (_edge_of(V, E, a), _edge_of(V, E, b))
@@ -501,20 +517,23 @@ def sweep_critical_orientations(
 
     def note_slide(t: float, old_ap: FloatArray, new: _Pair, k: int) -> None:
         delta = point_a(new, t) - old_ap
-        if float(np.hypot(*delta)) > vtol:
+        if float(np.hypot(*delta)) > tol.length(diameter, "contact"):  # shorter jumps are rounding of θ_e
             c, s = math.cos(t), math.sin(t)
             shift = -np.array([c * delta[0] - s * delta[1], s * delta[0] + c * delta[1]])
             slides.append((t, float(shift[0]), float(shift[1]), k))
 
     note_slide(0.0, a, pair, 0)
     th = 0.0
+    stalled = 0  # consecutive events at one angle (degenerate chords along an edge)
     while True:
-        ev = _next_event(pair, th, d, end, atol)
+        ev = _next_event(pair, search_from, d, end, atol)
         edges.append((pair.i, pair.j))
         coeffs.append((pair.A, pair.B, pair.C))
         if ev is None or d * (ev[0] - end) >= -atol:
             break
+        stalled = stalled + 1 if ev[0] == th else 0
         th, which, target = ev
+        search_from = th
         if len(angles) >= cap:
             raise RuntimeError(f"critical-orientation sweep exceeded {cap} events (n = {n})")
         i, j = pair.i, pair.j
@@ -529,15 +548,23 @@ def sweep_critical_orientations(
         vertex.append(vtx)
         angles.append(th)
         new = _pair(Vl, El, eh, L, i, j, cross_tol)
-        if not _valid_start(new, th, d, ptol):
+        if stalled > 4 or not _valid_start(new, th, d, ptol):
             ap_old = point_a(pair, th)
-            fb = fallback(th, ap_old)
+            # the branch is read a hair *before* the event, where the current chord is regular
+            t_before = th - d * tol.probe
+            if d * t_before > 0:
+                rank = rank_of(t_before, point_a(pair, t_before))
+            else:
+                rank = rank_of(th, ap_old)
+            fb, t_ok = fallback(th, ap_old, rank)
             if fb is None:
                 end = th  # no chord beyond: the escape angle, within the angular tolerance
                 escape_angle = th
                 break
             note_slide(th, ap_old, fb, len(angles))
             new = fb
+            search_from = t_ok  # the re-solved pair is validated from here on
+            stalled = 0
         pair = new
     sl = np.array(slides, dtype=float).reshape(-1, 4)
     return CanonicalSweep(

@@ -170,8 +170,9 @@ def _edge_index(G: np.ndarray, p: np.ndarray) -> tuple[int, float]:
 @pytest.mark.parametrize(
     "make",
     [lambda: ninegon_problem(), lambda: random_problem(1), lambda: random_problem(4, 0.4), lambda: random_problem(7, 0.5, True),
-     lambda: CaptureProblem(Polygon.from_points(SQUARE_COLLINEAR), [0.25, 0.0], [1.0, 0.6]), lambda: triangle_problem()],
-    ids=["ninegon", "random1", "thin4", "vertex7", "square_collinear", "triangle_slides"],
+     lambda: CaptureProblem(Polygon.from_points(SQUARE_COLLINEAR), [0.25, 0.0], [1.0, 0.6]), lambda: triangle_problem(),
+     lambda: CaptureProblem(Polygon.from_points(regular(4)), regular(4)[3], regular(4)[2])],
+    ids=["ninegon", "random1", "thin4", "vertex7", "square_collinear", "triangle_slides", "square_edge_ends"],
 )
 def test_critical_orientations_match_dense_theta(make) -> None:  # type: ignore[no-untyped-def]
     pr = make()
