@@ -38,16 +38,17 @@ from numpy.typing import NDArray
 from .immobility import hull_edges
 from .polygon import Polygon
 from .slabs import Slabs, chebyshev_radius, positively_span3
+from .tolerance import TOL
 
 __all__ = ["search_triples", "search_line_triples", "search_quadruples", "query_a"]
 
 IntArray = NDArray[np.int64]
 
-#: Angular slack (radians) that keeps the orientation prefix a superset of the exact test.
-_ANGLE_SLACK = 1e-9
-#: Edges with |sin(angle)| below this are treated as (anti)parallel by the form-closure search
-#: (Query B skips such pairs; Q₃ takes them), so nearly degenerate parallelograms never decide.
-PARALLEL_TOL = 1e-9
+#: Angular slack (radians) that keeps the orientation sweep a superset of the exact test, and
+#: the |sin| below which the form-closure search treats edges as (anti)parallel (Query B skips
+#: such pairs; Q₃ takes them), so nearly degenerate parallelograms never decide.
+_ANGLE_SLACK = TOL.parallel
+PARALLEL_TOL = TOL.parallel
 
 
 def query_a(sl: Slabs, v: int, others: IntArray) -> tuple[IntArray, IntArray]:

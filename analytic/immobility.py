@@ -439,8 +439,9 @@ def is_second_order_immobile(polygon: Polygon, points: ArrayLike) -> ImmobilityV
     rays, kind = _free_rays(W, tau)
     if kind == "open":
         return ImmobilityVerdict(False, fc_deg, Reason.OPEN_CONE, 0.0, None, lemma1, cs)
-    if not rays:
-        return ImmobilityVerdict(fc_imm, fc_deg, Reason.FORM_CLOSURE, fc_margin, None, lemma1, cs)
+    if not rays:  # no free direction found numerically: the (degenerate) first-order verdict stands
+        reason = Reason.FORM_CLOSURE if fc_imm else Reason.FREE_TWIST
+        return ImmobilityVerdict(fc_imm, True, reason, fc_margin, None, lemma1, cs)
     a = np.array([c.point for c in cs]) - polygon.centroid
     a /= polygon.diameter
     n = W[:, :2]

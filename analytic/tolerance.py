@@ -55,6 +55,11 @@ class Tolerance:
         Angular step (radians) of the local probes that resolve degenerate
         events: re-solving a contact chord just after a critical orientation,
         deciding whether a robot touching the polygon is being pushed inward.
+    parallel : float
+        Edge directions whose ``|sin|`` of the angle between them is below this
+        are treated as (anti)parallel when the grasp search generates candidates
+        (it then takes the antiparallel route, a superset); also the angular slack
+        (radians) of its orientation sweep. Decisions are made by the exact kernels.
     """
 
     coincide: float = 1e-9
@@ -64,6 +69,7 @@ class Tolerance:
     angle: float = 1e-11
     arc: float = 1e-4
     degenerate: float = 1e-9
+    parallel: float = 1e-9
     param: float = 1e-7
     probe: float = 1e-7
 
