@@ -246,7 +246,9 @@ def test_rigid_motions_and_mirror_images_map_the_region(seed, rot, dx, dy, mirro
         assert reg2.x0.is_empty
     else:
         x0m = shapely.transform(reg1.x0, f)
-        assert x0m.symmetric_difference(reg2.x0).area < 1e-9 * max(1.0, reg1.x0.area)
+        # with r > 0 the circumscribed arcs of P ⊕ disc(r) are not rotation-equivariant
+        band = pr.polygon.offset_error(pr.radius)[1] if pr.radius > 0 else 1e-9
+        assert x0m.symmetric_difference(reg2.x0).area < 2 * band * reg1.x0.length + 1e-12
     # point by point, away from boundaries: same verdicts; mirrored ccw ↔ cw with angles negated
     rng = np.random.default_rng(seed + 1)
     lo, hi = np.array(reg1.bounds[:2]), np.array(reg1.bounds[2:])
