@@ -8,6 +8,8 @@
    exponent <= 2.3, >= 10x faster than brute force at n = 1000). Brute force is skipped
    above ``BRUTE_LIMIT`` seconds of projected time and reported as skipped.
 2. Fig. 9-type polygon (Theta(n^3) output): search time per reported triple.
+3. Form closure (not a stated goal, for reference): search and brute force on a random
+   convex polygon and on the Fig. 7 stadium, whose outputs are Theta(n^4)-large.
 """
 
 from __future__ import annotations
@@ -20,8 +22,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from analytic import line_grasps, second_order_grasps  # noqa: E402
-from analytic.grasps_examples import fig9_polygon, fig10_polygon  # noqa: E402
+from analytic import Polygon, form_closure_grasps, line_grasps, second_order_grasps  # noqa: E402
+from analytic.grasps_examples import fig7_polygon, fig9_polygon, fig10_polygon  # noqa: E402
 from benchmarks._reference import print_reference  # noqa: E402
 
 #: Brute force is not run when its time projected from the previous n (cubic) exceeds this.
@@ -77,6 +79,17 @@ def main() -> None:
         P = fig9_polygon(n)
         g, t_s = timed(second_order_grasps, P, method="search")
         print(f"{P.n:>6} {len(g):>9} {t_s:>9.3f} {1e6 * t_s / max(1, len(g)):>10.2f}")
+
+    print("\n== Form closure (reference only): search vs brute force ==")
+    print(f"{'polygon':>16} {'n':>4} {'quadruples':>11} {'search s':>9} {'brute s':>9}")
+    rng = np.random.default_rng(0)
+    for n in (16, 24):
+        t = np.sort(rng.uniform(0, 2 * np.pi, n))
+        for name, P in (("random convex", Polygon.from_points(np.c_[np.cos(t), 0.6 * np.sin(t)])), ("Fig. 7 stadium", fig7_polygon(n))):
+            g, t_s = timed(form_closure_grasps, P, method="search")
+            b, t_b = timed(form_closure_grasps, P, method="brute")
+            assert b.tuples == g.tuples
+            print(f"{name:>16} {P.n:>4} {len(g):>11} {t_s:>9.3f} {t_b:>9.3f}")
 
 
 if __name__ == "__main__":

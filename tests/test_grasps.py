@@ -255,3 +255,17 @@ def test_concave_vertex_grasps_are_faces_of_the_regions() -> None:
         assert r.contains(np.array([[alpha[x] for x in r.edges]]))[0]
         found += 1
     assert found > 10
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(deadline=None, max_examples=12)
+@given(angle=st.floats(0, 2 * np.pi), scale=st.sampled_from([1e-4, 1.0, 1e4]), shift=st.floats(-1e3, 1e3))
+def test_enumerations_invariant_under_similarity(angle: float, scale: float, shift: float) -> None:
+    P = POLYGONS[5]
+    Q = P.transformed(angle, (shift, 2 * shift), scale)
+    for f in (second_order_grasps, line_grasps, form_closure_grasps):
+        a, b = f(P), f(Q)
+        assert a.tuples == b.tuples or (a.stats["degenerate"] + b.stats["degenerate"]) > 0
