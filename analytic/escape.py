@@ -33,8 +33,17 @@ __all__ = ["EscapeCertificate", "escape_motion", "orientation_bounds", "contact_
 FloatArray = NDArray[np.float64]
 
 
-class NoEscapePathError(GeometryError):
-    """No translation path to infinity was found although the verdict says escape (``angle``)."""
+class NoEscapePathError(RuntimeError):
+    """No translation path to infinity was found although the verdict says escape.
+
+    Not an input error: it means the classification and the planner disagree, which
+    can only happen for points within the tolerances of a region boundary (or a bug).
+    ``angle`` is the orientation at which the translation was planned.
+    """
+
+    def __init__(self, message: str, angle: float) -> None:
+        super().__init__(message)
+        self.angle = angle
 
 
 @dataclass(frozen=True, eq=False)
