@@ -250,6 +250,8 @@ class _Geometry:
     band: float  # |signed distance to ∂G| below which a point counts as touching G
     vtol: float
     centroid: FloatArray  # reference point: centroid of the ORIGINAL polygon (local frame)
+    Q: "_RadialPolygon"  # G ⊕ −G about the origin: c ∈ A*_0 ⇔ c − a ∈ Q
+    Gr: "_RadialPolygon"  # G about its vertex mean
 
     @property
     def a_world(self) -> FloatArray:
@@ -287,7 +289,8 @@ class _Geometry:
         _, err = pr.polygon.offset_error(pr.radius)
         band = err + pr.polygon.tol.contact * D
         return _Geometry(origin, V, E, N, off, widths, a, b, D, sigma, fa, fb, pocket, fs, ss, band, vtol,
-                         np.array(pr.polygon.centroid, dtype=float) - origin)
+                         np.array(pr.polygon.centroid, dtype=float) - origin,
+                         _RadialPolygon.of(_minkowski_difference(V), np.zeros(2)), _RadialPolygon.of(V, V.mean(axis=0)))
 
     def contact_offset(self, sweep: CanonicalSweep, k: int, theta: FloatArray) -> FloatArray:
         """(m, 2) body-frame point ``a'(θ)`` on interval ``k`` of ``sweep``."""
@@ -477,6 +480,59 @@ def _dots(pts: FloatArray, N: FloatArray) -> FloatArray:
     return pts[:, 0, None] * N[None, :, 0] + pts[:, 1, None] * N[None, :, 1]
 
 
+@dataclass(frozen=True, eq=False)
+class _RadialPolygon:
+    """A convex polygon seen from an interior point: the edge hit by each ray in O(log n).
+
+    For a point ``p``, the ray from ``center`` through ``p`` crosses edge ``k``; the signed
+    offset ``n_k · p − d_k`` of that edge is ≤ 0 iff ``p`` is in the polygon, and for
+    outside points it is a lower bound of ``max_j (n_j · p − d_j)``.
+    """
+
+    center: FloatArray
+    V: FloatArray  # (n, 2) counter-clockwise
+    angles: FloatArray  # (n,) unwrapped, increasing vertex angles about the center
+    N: FloatArray  # (n, 2) unit outward normals of edge k = (v_k, v_{k+1})
+    off: FloatArray  # (n,)
+
+    @staticmethod
+    def of(V: FloatArray, center: FloatArray) -> "_RadialPolygon":
+        rel = V - center
+        ang = np.arctan2(rel[:, 1], rel[:, 0])
+        k0 = int(np.argmin(ang))
+        V = np.roll(V, -k0, axis=0)
+        ang = np.unwrap(np.roll(ang, -k0))
+        E = np.roll(V, -1, axis=0) - V
+        le = np.hypot(E[:, 0], E[:, 1])
+        N = np.c_[E[:, 1], -E[:, 0]] / le[:, None]
+        return _RadialPolygon(np.asarray(center, float), V, ang, N, (N * V).sum(axis=1))
+
+    def edge_offset(self, pts: FloatArray) -> FloatArray:
+        """(m,) signed offset of each point from the edge its ray crosses (≤ 0: inside)."""
+        rel = pts - self.center
+        phi = np.arctan2(rel[:, 1], rel[:, 0])
+        a0 = self.angles[0]
+        phi = a0 + np.mod(phi - a0, 2 * math.pi)
+        k = np.searchsorted(self.angles, phi, side="right") - 1
+        k = np.clip(k, 0, len(self.V) - 1)
+        Nk = self.N[k]
+        return Nk[:, 0] * pts[:, 0] + Nk[:, 1] * pts[:, 1] - self.off[k]
+
+
+def _minkowski_difference(V: FloatArray) -> FloatArray:
+    """(2n, 2) vertices of ``Q = G ⊕ −G`` (counter-clockwise, centrally symmetric), O(n log n)."""
+    E = np.roll(V, -1, axis=0) - V
+    vec = np.concatenate([E, -E])
+    ang = np.mod(np.arctan2(vec[:, 1], vec[:, 0]), 2 * math.pi)
+    vec = vec[np.argsort(ang, kind="stable")]
+    key_lo = np.lexsort((V[:, 0], V[:, 1]))[0]  # lowest, then leftmost
+    key_hi = np.lexsort((-V[:, 0], -V[:, 1]))[0]  # highest, then rightmost
+    start = V[key_lo] - V[key_hi]
+    Q = start + np.concatenate([[np.zeros(2)], np.cumsum(vec[:-1], axis=0)])
+    keep = np.hypot(*(np.roll(Q, -1, axis=0) - Q).T) > 0
+    return Q[keep]
+
+
 def _invalid_mask(problem: CaptureProblem, pts: FloatArray) -> NDArray[np.bool_]:
     """c overlaps P (disc of radius r) or robot a / b (distance < 2r; coincident when r = 0).
 
@@ -543,8 +599,8 @@ def classify(problem: CaptureProblem, points: ArrayLike) -> Classification:
     wa = pts - g.a
     wb = pts - g.b
     slack = g.vtol
-    in_a = (np.abs(_dots(wa, g.N)) <= g.widths[None, :] + slack).all(axis=1)
-    in_b = (np.abs(_dots(wb, g.N)) <= g.widths[None, :] + slack).all(axis=1)
+    in_a = g.Q.edge_offset(wa) <= slack
+    in_b = g.Q.edge_offset(wb) <= slack
     if g.pocket:
         ds = g.s_star - g.f_star
         side = (ds[0] * (pts[:, 1] - g.f_star[1]) - ds[1] * (pts[:, 0] - g.f_star[0])) < 0
@@ -714,8 +770,9 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
     ttol_e = g.vtol / np.sqrt(ee)
     atol = problem.polygon.tol.angle
     # Points touching or (within the offset band) inside G at θ = 0: blocked at once iff moving inward.
-    g0 = (_dots(pts, N) - off[None, :]).max(axis=1)
-    near = np.flatnonzero(g0 <= g.band)
+    near = np.flatnonzero(g.Gr.edge_offset(pts) <= g.band)  # a lower bound of max_k (n_k · c − d_k)
+    if len(near):
+        near = near[(_dots(pts[near], N) - off[None, :]).max(axis=1) <= g.band]
     if len(near):
         h = problem.polygon.tol.probe
         A, B, C = sweep.coeffs[0]

@@ -491,3 +491,24 @@ def test_widths_match_brute_force(seed: int) -> None:
     V, N = np.array(P.vertices), np.array(P.outward_normals)
     proj = V @ N.T
     np.testing.assert_allclose(_widths(V, N), proj.max(axis=0) - proj.min(axis=0), atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_difference_body_and_radial_queries(seed: int) -> None:
+    """Q = G ⊕ −G by merging edge vectors equals the hull of all vertex differences; ray queries agree with shapely."""
+    from analytic.capture import _minkowski_difference, _RadialPolygon
+
+    rng = np.random.default_rng(seed)
+    P = Polygon.from_points(random_convex(rng, int(rng.integers(3, 30))))
+    if seed == 3:
+        P = Polygon.from_points(SQUARE_COLLINEAR).offset(0.1)
+    V = np.array(P.vertices)
+    ref = shapely.convex_hull(shapely.multipoints((V[:, None] - V[None]).reshape(-1, 2)))
+    Q = _minkowski_difference(V)
+    assert shapely.Polygon(Q).symmetric_difference(ref).area < 1e-9 * ref.area
+    pts = rng.uniform(-2.5, 2.5, (3000, 2))
+    far = ref.exterior.distance(shapely.points(pts)) > 1e-9
+    for poly, shape in ((_RadialPolygon.of(Q, np.zeros(2)), ref), (_RadialPolygon.of(V, V.mean(axis=0)), shapely.Polygon(V))):
+        far = shape.exterior.distance(shapely.points(pts)) > 1e-9
+        inside = poly.edge_offset(pts) <= 0
+        np.testing.assert_array_equal(inside[far], shapely.contains_xy(shape, pts[far, 0], pts[far, 1]))
