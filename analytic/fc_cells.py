@@ -9,8 +9,11 @@ normals — the paper's critical planes), so
     F(e1, e2, e3, e4) = C₊ ∪ C₋,   C_s = {α ∈ (0,1)⁴ : s·λ_m(α) > 0, m = 0..3},
 
 a union of (at most) two convex cells. A cell is reported when its largest margin
-``max_α min_m s·λ_m(α)/‖λ_m‖`` exceeds ``TOL.degenerate`` (the cell has interior); the
-linear programme is solved exactly by enumerating its vertices (vectorised).
+``max_α min_m s·λ_m(α)`` exceeds ``TOL.degenerate`` (the cell has interior, robustly);
+``λ`` is measured in absolute units (unit normals, moments in units of ``D``, so
+``|λ| ≤ 3``): a cell whose weights are all tiny — normals within a hair of
+antiparallel — is degenerate, not reported. The linear programme is solved exactly by
+enumerating its vertices (vectorised).
 Grasps with fingers at concave vertices are the cell points on the closed cube faces
 ``α_q ∈ {0, 1}`` at a concave endpoint; two fingers there coincide (a 3-finger grasp).
 """
@@ -71,12 +74,12 @@ def cramer_affine(sl: Slabs, quads: IntArray) -> tuple[FloatArray, FloatArray]:
 def _constraints(g0: FloatArray, G: FloatArray, s: float) -> tuple[FloatArray, FloatArray]:
     """Rows ``A x ≤ b`` (x = (α, t)) of the margin LP of cell ``s``: (m, 13, 5), (m, 13)."""
     M = len(g0)
-    scale = np.maximum(np.maximum(np.linalg.norm(G, axis=2), np.abs(g0)), 1e-300)
+    # Absolute units: unit normals, moments in D, so |λ| ≤ a few and the margin is scale-free.
     A = np.zeros((M, 13, 5))
     b = np.zeros((M, 13))
-    A[:, :4, :4] = -s * G / scale[..., None]
+    A[:, :4, :4] = -s * G
     A[:, :4, 4] = 1.0
-    b[:, :4] = s * g0 / scale
+    b[:, :4] = s * g0
     for q in range(4):
         A[:, 4 + q, q] = -1.0
         A[:, 8 + q, q] = 1.0
@@ -92,7 +95,7 @@ def cell_margins(g0: FloatArray, G: FloatArray) -> tuple[FloatArray, FloatArray]
     Returns
     -------
     margin : (m, 2) float
-        ``max_α min_k s·λ_k(α)/‖λ_k‖`` over the closed cube for ``s = +1, −1``.
+        ``max_α min_k s·λ_k(α)`` over the closed cube for ``s = +1, −1``.
     centre : (m, 2, 4) float
         A maximiser ``α*`` (a point deepest inside the cell).
     """
@@ -122,16 +125,17 @@ def cell_margins(g0: FloatArray, G: FloatArray) -> tuple[FloatArray, FloatArray]
 
 def sample_cell(g0: FloatArray, G: FloatArray, s: float, centre: FloatArray, margin: float, k: int, rng: np.random.Generator) -> FloatArray:
     """(k, 4) float: hit-and-run samples of cell ``s`` shrunk by ``margin / 4`` (strictly inside)."""
+    lip = max(1.0, float(np.abs(G).sum(axis=1).max()))  # Lipschitz bound of the λ rows (∞-norm steps)
     A, b = _constraints(g0[None], G[None], s)
     A = A[0, :12, :4].copy()
     b = b[0, :12].copy()
     A_t = np.r_[np.ones(4), np.zeros(8)]  # the t column of the λ rows
     b = b - A_t * (margin / 4.0)
+    # Step from the (possibly on-face) LP maximiser towards the cube centre: each coordinate
+    # moves by ≤ eps/2, so the λ rows change by ≤ lip·eps/2 ≤ margin/2.
+    eps = min(margin / lip, 1e-2)
     # Keep away from the cube faces too (fingers strictly inside edges).
-    b[4:] -= 1e-6
-    # Step from the (possibly on-face) LP maximiser towards the cube centre: the λ rows
-    # are 1-Lipschitz after normalisation, so a step of eps ≤ margin/2 keeps them ≥ margin/2.
-    eps = max(min(0.5 * margin, 1e-2), 4e-6)
+    b[4:] -= min(1e-6, 0.25 * eps)
     x = np.array(centre, dtype=float) + eps * (0.5 - np.asarray(centre, dtype=float))
     out = np.empty((k, 4))
     for i in range(k):

@@ -294,9 +294,15 @@ def finish_triples(polygon: Polygon, sl: Slabs, idx: IntArray, kind: GraspKind) 
     tol = polygon.tol.degenerate
     keep = positively_span3(sl.S, idx[:, 0], idx[:, 1], idx[:, 2])
     idx = idx[keep]
+    # Robust spanning: every equilibrium weight (sine between two normals) above tol.
+    n = sl.normal[idx]
+    lam = np.abs(np.stack([n[:, a, 0] * n[:, b, 1] - n[:, a, 1] * n[:, b, 0] for a, b in ((1, 2), (2, 0), (0, 1))], axis=1))
+    robust = lam.min(axis=1) > tol if len(idx) else np.zeros(0, dtype=bool)
+    degenerate = int(np.sum(~robust))
+    idx = idx[robust]
     r = chebyshev_radius(sl, idx)
     ok = r > tol
-    degenerate = int(np.sum((r > -tol) & ~ok))
+    degenerate += int(np.sum((r > -tol) & ~ok))
     if kind is GraspKind.SECOND_ORDER:
         tri = inward_triangle(sl, idx)
         degenerate += int(np.sum(ok & (np.abs(tri) <= tol)))
@@ -327,13 +333,12 @@ def finish_quadruples(polygon: Polygon, sl: Slabs, quads: IntArray) -> tuple[Int
     for start in range(0, len(q), 20000):
         blk = q[start : start + 20000]
         g0, G = cramer_affine(sl, blk)
-        scale = np.maximum(np.maximum(np.linalg.norm(G, axis=2), np.abs(g0)), 1e-300)
-        lam = (g0[:, None, :] + np.einsum("mkq,gq->mgk", G, _GRID)) / scale[:, None, :]
+        lam = g0[:, None, :] + np.einsum("mkq,gq->mgk", G, _GRID)  # absolute units (see fc_cells)
         wit = np.maximum(lam.min(axis=2), (-lam).min(axis=2)).max(axis=1)
         accept[start : start + len(blk)] = wit > tol
         # Certificate of emptiness: some λ_k cannot reach the margin anywhere in the cube.
-        hi = (g0 + np.clip(G, 0, None).sum(axis=2)) / scale
-        lo = (g0 + np.clip(G, None, 0).sum(axis=2)) / scale
+        hi = g0 + np.clip(G, 0, None).sum(axis=2)
+        lo = g0 + np.clip(G, None, 0).sum(axis=2)
         dead = (hi.min(axis=1) <= tol) & ((-lo).min(axis=1) <= tol)
         empty[start : start + len(blk)] = dead & ~accept[start : start + len(blk)]
     rest = np.flatnonzero(~accept & ~empty)

@@ -269,3 +269,20 @@ def test_enumerations_invariant_under_similarity(angle: float, scale: float, shi
     for f in (second_order_grasps, line_grasps, form_closure_grasps):
         a, b = f(P), f(Q)
         assert a.tuples == b.tuples or (a.stats["degenerate"] + b.stats["degenerate"]) > 0
+
+
+@pytest.mark.parametrize("kind", list(ENUMERATIONS))
+def test_near_degenerate_inputs_scale_and_agree(kind: str) -> None:
+    """A parallelogram whose opposite sides are antiparallel only up to rounding (2.6 − 2 ≠ 0.6)
+    gives the same grasps at every scale (hairline spans are degenerate, not reported), and a
+    collinear vertex changes nothing but the edge numbering."""
+    from .common import PARALLELOGRAM, SQUARE, SQUARE_COLLINEAR
+
+    f = ENUMERATIONS[kind]
+    ref = f(Polygon.from_points(np.array(PARALLELOGRAM) * 1e7)).tuples  # exactly antiparallel sides
+    for scale, shift in ((1.0, 0.0), (1e-5, 3e3), (1e6, -1e9)):
+        P = Polygon.from_points(np.array(PARALLELOGRAM) * scale + shift)
+        a, b = f(P, method="brute"), f(P, method="search")
+        assert a.tuples == b.tuples == ref
+    sq, sqc = f(Polygon.from_points(SQUARE)), f(Polygon.from_points(SQUARE_COLLINEAR))
+    assert len(sq) <= len(sqc) and (len(sq) == 0) == (len(sqc) == 0)
