@@ -48,3 +48,8 @@ __all__ += [
     "RayBackend",
     "make_backend",
 ]
+
+# --- immobilizing grasps, physics check (grasp_check.py) -----------------------------------
+from .grasp_check import GraspCheck, check_grasp  # noqa: E402
+
+__all__ += ["GraspCheck", "check_grasp"]
