@@ -68,7 +68,7 @@ class JawGrasp:
         out = []
         V = polygon.vertices
         for s in (self.ccw, self.cw):
-            u = np.array([math.cos(s.direction), math.sin(s.direction)])  # towards the palm
+            u = (V[s.source] - V[s.j]) / s.length  # towards the palm
             tip = V[s.j] - u * min(0.5 * s.clearance, 0.25 * D)
             out.append([tip, V[s.source] + u * reach])
         return np.array(out)

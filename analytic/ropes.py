@@ -175,6 +175,15 @@ class ConvexRopes:
         a, b = self.ccw_rope(j), self.cw_rope(j)
         if not a:
             return ()
+        if int(j) % self.n == self.root:
+            # The rope to vertex n (≡ 0) is the hull: follow the loop of Fig. 6 once round.
+            out = [self.root]
+            while True:
+                k = int(self.ccw_source[out[-1]])
+                if k == self.root:
+                    break
+                out.append(k)
+            return (out[0], *reversed(out[1:]))
         return a + tuple(reversed(b[1:-1]))
 
     def shadow_point(self, j: int, rope: RopeClass = RopeClass.CCW) -> NDArray[np.float64]:

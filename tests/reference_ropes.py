@@ -33,26 +33,41 @@ def _forward(c: np.ndarray, k: np.ndarray, p: np.ndarray) -> bool:
     return (p[1] > c[1]) == (k[1] > c[1]) and p[1] != c[1]
 
 
-def _in_exterior(V: np.ndarray, j: int, k: np.ndarray, *, ccw: bool) -> bool:
-    """Does the direction to ``k`` turned infinitesimally (CCW if ``ccw``) lie in the exterior angle at ``j``?"""
+def _cross(a: tuple[Fraction, Fraction], b: tuple[Fraction, Fraction]) -> int:
+    d = a[0] * b[1] - a[1] * b[0]
+    return (d > 0) - (d < 0)
+
+
+def _same_dir(a: tuple[Fraction, Fraction], b: tuple[Fraction, Fraction]) -> bool:
+    return _cross(a, b) == 0 and a[0] * b[0] + a[1] * b[1] > 0
+
+
+def _dir(p: np.ndarray, q: np.ndarray) -> tuple[Fraction, Fraction]:
+    """Exact vector q - p."""
+    return (Fraction(float(q[0])) - Fraction(float(p[0])), Fraction(float(q[1])) - Fraction(float(p[1])))
+
+
+def _in_exterior(V: np.ndarray, j: int, d: tuple[Fraction, Fraction], *, ccw: bool) -> bool:
+    """Does direction ``d`` turned infinitesimally (CCW if ``ccw``) lie in the exterior angle at ``j``?"""
     n = len(V)
-    c, U, W = V[j], V[(j - 1) % n], V[(j + 1) % n]  # exterior arc: from (U - c) CCW to (W - c)
-    if orient(c, U, k) == 0 and _forward(c, U, k):
+    u = _dir(V[j], V[(j - 1) % n])  # exterior arc: from u CCW to w
+    w = _dir(V[j], V[(j + 1) % n])
+    if _same_dir(u, d):
         return ccw
-    if orient(c, W, k) == 0 and _forward(c, W, k):
+    if _same_dir(w, d):
         return not ccw
-    s_uw = orient(c, U, W)
+    s_uw = _cross(u, w)
     if s_uw > 0:
-        return orient(c, U, k) > 0 and orient(c, k, W) > 0
+        return _cross(u, d) > 0 and _cross(d, w) > 0
     if s_uw < 0:
-        return not (orient(c, W, k) > 0 and orient(c, k, U) > 0)
-    return orient(c, U, k) > 0
+        return not (_cross(w, d) > 0 and _cross(d, u) > 0)
+    return _cross(u, d) > 0
 
 
 def _perturbed_free(V: np.ndarray, j: int, kpt: np.ndarray, *, ccw: bool) -> bool:
     n = len(V)
     c = V[j]
-    if not _in_exterior(V, j, kpt, ccw=ccw):
+    if not _in_exterior(V, j, _dir(c, kpt), ccw=ccw):
         return False
     side = 1 if ccw else -1
     idx = np.array([e for e in range(n) if e != j and (e + 1) % n != j])
@@ -88,12 +103,12 @@ def _first_hit(V: np.ndarray, s: int, j: int, *, forward_order: bool) -> tuple[i
     n = len(V)
     c = V[j]
     u = V[j] - V[s]
-    far = c + u  # a point ahead on the ray (only its direction matters)
     # Does the ray start inside the polygon or along one of j's edges? (clearance 0)
-    inside = not _in_exterior(V, j, far, ccw=True) or not _in_exterior(V, j, far, ccw=False)
+    d = _dir(V[s], V[j])
+    inside = not _in_exterior(V, j, d, ccw=True) or not _in_exterior(V, j, d, ccw=False)
     F = [(Fraction(float(x)), Fraction(float(y))) for x, y in V]
     bx, by = F[j]
-    ux, uy = Fraction(float(u[0])), Fraction(float(u[1]))
+    ux, uy = F[j][0] - F[s][0], F[j][1] - F[s][1]  # exact direction
     ulen = math.hypot(float(u[0]), float(u[1]))
 
     def key(e: int) -> int:
