@@ -51,10 +51,6 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
 
-#: Diagnostics: (θ, direction) of degenerate events where no re-solved chord passed the
-#: validity check and the sweep continued with its best guess (never seen in the tests).
-FALLBACK_MISSES: list[tuple[float, int]] = []
-
 
 class ContactFeature(NamedTuple):
     """Where a robot touches the grown polygon: ``kind`` is ``"edge"`` or ``"vertex"``, ``index`` its index in ``G``."""
@@ -95,6 +91,10 @@ class CanonicalSweep:
         World translation of the polygon during each slide.
     slide_interval : (s,) int
         Index of the interval that starts after each slide (``k − 1`` before it).
+    best_effort : (e,) float
+        Angles of degenerate events where no re-solved chord passed the validity
+        check and the sweep went on with its best guess (empty in every test case;
+        non-empty means the intervals near these angles deserve suspicion).
     """
 
     direction: int
@@ -108,6 +108,7 @@ class CanonicalSweep:
     slide_angles: FloatArray = field(default_factory=lambda: np.zeros(0))
     slide_shift: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     slide_interval: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
+    best_effort: FloatArray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def count(self) -> int:
@@ -432,6 +433,8 @@ def sweep_critical_orientations(
     vtol = tol.length(diameter, "coincide")
     cap = max_events if max_events is not None else 64 * n * n + 1024
 
+    misses: list[float] = []  # degenerate events resolved by a best guess (see CanonicalSweep.best_effort)
+
     def u_at(t: float) -> FloatArray:
         c, s = math.cos(t), math.sin(t)
         return np.array([c * ehat[0] + s * ehat[1], -s * ehat[0] + c * ehat[1]])
@@ -470,7 +473,7 @@ def sweep_critical_orientations(
                 return p, t2
             if p.ok:
                 last = (p, t2)
-        FALLBACK_MISSES.append((th, d))
+        misses.append(th)
         return last  # best effort: the chord's edges a little after th
 
     def point_a(p: _Pair, t: float) -> FloatArray:
@@ -506,7 +509,7 @@ def sweep_critical_orientations(
     if pair is None and static is not None and not (escape_angle is not None and abs(escape_angle) <= 100 * tol.probe):
         # A_θ ∩ B_θ ≠ ∅ just after 0 (closed-form σ), yet no re-solved chord validated: go on
         # with the chord at θ = 0 (never seen in the tests; recorded for diagnosis).
-        FALLBACK_MISSES.append((0.0, d))
+        misses.append(0.0)
         pair = static
     if pair is None:
         # No chord just after θ = 0 in this direction: the escape angle is (numerically) 0.
@@ -579,4 +582,5 @@ def sweep_critical_orientations(
         slide_angles=sl[:, 0].copy(),
         slide_shift=sl[:, 1:3].copy(),
         slide_interval=sl[:, 3].astype(np.int64),
+        best_effort=np.array(misses, dtype=float),
     )

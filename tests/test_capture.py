@@ -181,6 +181,7 @@ def test_critical_orientations_match_dense_theta(make) -> None:  # type: ignore[
     D = pr.grown.diameter
     assert co.count == co.ccw.count + co.cw.count
     for sw in (co.ccw, co.cw):
+        assert len(sw.best_effort) == 0
         d = sw.direction
         assert np.all(np.diff(np.abs(sw.breaks)) >= -1e-12)
         end = abs(sw.end_angle)
