@@ -97,6 +97,22 @@ def main() -> None:
             f"classify 9-gon, {label:<18}: {len(pts) / dt:12,.0f} points/s  ({len(pts):,} points in {dt * 1e3:.0f} ms, "
             f"{frac:.0%} in X0, {int(cl.captured.sum()):,} captured)   target ≥ 200,000 points/s"
         )
+    # disc robots (what the physics validation uses): G = P ⊕ disc(r) has circumscribed arcs
+    P = sc.polygon
+    N = P.outward_normals
+    r = 0.05 * P.diameter
+    ia = int(np.argmin(np.abs(((np.asarray(sc.a) - P.vertices) * N).sum(axis=1))))
+    ib = int(np.argmin(np.abs(((np.asarray(sc.b) - P.vertices) * N).sum(axis=1))))
+    prr = CaptureProblem(P, np.asarray(sc.a) + r * N[ia], np.asarray(sc.b) + r * N[ib], r)
+    t0 = time.perf_counter()
+    cor = critical_orientations(prr)
+    tc = time.perf_counter() - t0
+    classify(prr, box[:10])
+    dt = best_of(lambda: classify(prr, box), 3)
+    print(
+        f"classify 9-gon, disc robots r = 0.05 D (G has {prr.grown.n} vertices, {cor.count} events, sweep {tc * 1e3:.0f} ms), "
+        f"X0 bounding box: {len(box) / dt:,.0f} points/s"
+    )
 
 
 if __name__ == "__main__":
