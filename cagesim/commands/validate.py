@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
 from pathlib import Path
 from typing import Any
 
@@ -71,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
     log = Path(args.log) if args.log else LOGS / f"validate-{stem}.mcap"
     report_dir = Path(args.report) if args.report else LOGS / f"validate-{stem}"
     backend = make_backend(args.workers, args.ray)
+    # a polite kill (SIGTERM: batch schedulers, `timeout`) finalises the log like Ctrl-C
+    previous = signal.signal(signal.SIGTERM, _as_interrupt)
     try:
         report = validate(
             scenario,
@@ -85,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
             max_time=args.max_time,
         )
     finally:
+        signal.signal(signal.SIGTERM, previous)
         backend.close()
     if args.json:
         print_json({"log": str(log), "report_dir": str(report_dir), "report": report.to_dict()})
@@ -93,6 +97,10 @@ def run(args: argparse.Namespace) -> int:
     console.print(f"log: {log}")
     console.print(f"report: {report_dir / 'report.json'} and pictures in {report_dir}/")
     return 0
+
+
+def _as_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
 
 
 def _slug(name: str) -> str:
