@@ -81,11 +81,15 @@ class DirectionSigns:
     def __init__(self, E: FloatArray) -> None:
         self.E = np.asarray(E, dtype=float)
         self.n = len(self.E)
+        self._full: NDArray[np.int8] | None = None
 
     def __getitem__(self, key: object) -> Any:
         if not isinstance(key, tuple):
             key = (key, np.arange(self.n))
         i, j = np.broadcast_arrays(np.asarray(key[0]), np.asarray(key[1]))
+        if self._full is not None or i.size > self.n * self.n:
+            # Large requests repeat pairs: evaluate the whole matrix once and index it.
+            return self.full()[i, j] if i.ndim else int(self.full()[i, j])
         out = np.zeros(i.shape, dtype=np.int8)
         diff = i != j
         if np.any(diff):
@@ -94,9 +98,17 @@ class DirectionSigns:
         return out if out.ndim else int(out)
 
     def full(self) -> NDArray[np.int8]:
-        """The ``(n, n)`` sign matrix."""
-        i, j = np.meshgrid(np.arange(self.n), np.arange(self.n), indexing="ij")
-        return self[i, j]
+        """The ``(n, n)`` sign matrix (computed once, then cached)."""
+        if self._full is None:
+            n = self.n
+            i, j = np.triu_indices(n, 1)
+            upper = np.asarray(orient(np.zeros((len(i), 2)), self.E[i], self.E[j]), dtype=np.int8)
+            M = np.zeros((n, n), dtype=np.int8)
+            M[i, j] = upper
+            M[j, i] = -upper  # antisymmetric: E_j × E_i = −E_i × E_j exactly
+            M.setflags(write=False)
+            self._full = M
+        return self._full
 
 
 def slabs_of(polygon: Polygon) -> Slabs:
