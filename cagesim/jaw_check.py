@@ -11,8 +11,10 @@ segments (rounded, half-thickness ``ρ``) parallel to the grasped surfaces:
    contact of each jaw must lie on the predicted surface (within ``ρ`` + the contact
    tolerance of the segment ``j``–``source``, in the part's frame, since the first jaw to
    touch may push the part).
-3. **Hold.** When the jaws are one opening width apart they stop; after settling, the
-   part must be touched by both jaws with its centroid between them.
+3. **Hold.** When the jaws have pressed ``SQUEEZE · ρ`` past their lines they stop; after
+   settling, both jaws must still touch the part, which must be at rest (below
+   ``HOLD_SPEED`` of the speed cap). How far the part was pushed while the jaws closed is
+   reported (``displacement``), not judged: with offset contacts the squeeze turns it a little.
 
 The polygon body (mass, moment, convex decomposition, solver settings) comes from
 :func:`cagesim.world.build_world` with no robots.
@@ -42,6 +44,8 @@ SQUEEZE = 0.05
 #: Coulomb friction of the jaw pads (and of the part, for this check only): a frictionless
 #: squeeze holds a part only in neutral equilibrium along the jaws.
 JAW_FRICTION = 0.8
+#: Held: at the end the part moves slower than this fraction of the speed cap.
+HOLD_SPEED = 0.01
 
 
 class JawVerdict(Enum):
@@ -171,10 +175,8 @@ def check_jaw_grasp(polygon: Polygon, grasp: JawGrasp, settings: PhysicsSettings
     disp = float(np.hypot(*(np.array(body.position) - c0)))
     if any(f is None for f in first) or not np.all(errs <= tol):
         return JawCheck(JawVerdict.WRONG_FIRST_CONTACT, fc, errs, disp, steps)
-    # 3. hold: both jaws touch now, centroid between the jaw lines
+    # 3. hold: both jaws touch now, and the part has settled where the jaws took it
     held = all(touching(kb) for kb, _, _ in jaws)
-    cpos = np.array(body.position)
-    lines = [np.array(kb.position) + np.array(seg.a) for kb, seg, _ in jaws]
-    between = float(np.dot(cpos - lines[0], nr)) > 0 and float(np.dot(cpos - lines[1], nr)) < 0
-    verdict = JawVerdict.HELD if held and between else JawVerdict.NOT_HELD
+    still = float(np.hypot(*body.velocity)) <= HOLD_SPEED * world.settings.max_speed
+    verdict = JawVerdict.HELD if held and still else JawVerdict.NOT_HELD
     return JawCheck(verdict, fc, errs, disp, steps)

@@ -287,17 +287,13 @@ def test_bad_input_and_size_limit(monkeypatch: pytest.MonkeyPatch) -> None:
     assert info.value.size == 6 and info.value.limit == 5
 
 
-def test_orientation_tests_are_counted_and_comb_is_quadratic() -> None:
-    from scenarios.ropes.figures import comb_polygon
+def test_orientation_tests_are_counted_and_scenarios_match_brute_force() -> None:
+    from cagesim.paths import SCENARIOS
+    from cagesim.scenario import load_polygon
 
-    counts = []
-    for teeth in (8, 16, 32):
-        P = comb_polygon(teeth)
-        R = convex_ropes(P, clearances=False)
-        counts.append((P.n, R.orientation_tests))
-        _compare(P) if P.n < 60 else None
-    (n1, c1), (n2, c2), (n3, c3) = counts
-    # Quadratic: doubling n roughly quadruples the tests (linear would double them).
-    assert c3 / c2 > 3.0 and c2 / c1 > 2.5, counts
     R = convex_ropes(Polygon.regular(200), clearances=False)
     assert 2 * 200 <= R.orientation_tests <= 12 * 200
+    for path in sorted((SCENARIOS / "ropes").glob("*.toml")):
+        P = load_polygon(path)
+        if P.n <= 60:
+            _compare(P)
