@@ -13,12 +13,17 @@ Figures (all on the default scenario, ``scenarios/ninegon.toml``):
    — goal: within 20 %;
 3. analytic ``classify`` time per point (vectorised) vs physics time per trial.
 
-Timings exclude start-up (pool fork, ``ray.init``), which is printed separately.
+Timings exclude ``ray.init`` (printed separately). On a shared machine the
+speed-up is bounded by the CPU actually available: the script prints the load
+average, the CPU seconds the workers used and the mean number of trials in
+flight, so a low speed-up can be told apart from a pool that does not scale.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import resource
 import statistics
 import sys
 import time
@@ -41,10 +46,23 @@ def outcomes(out: list) -> list[dict]:
     return [{k: v for k, v in r.items() if k != "wall_time"} for r, _ in out]
 
 
+def _child_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def timed(backend, ctx, tasks, batch=None) -> tuple[float, list]:
     t0 = time.perf_counter()
     out = list(backend.imap(run_task_recorded, ctx, tasks, batch))
     return time.perf_counter() - t0, out
+
+
+def pool_run(workers: int, ctx, tasks) -> tuple[float, list, float]:
+    """(elapsed, results, CPU seconds used by the worker processes)."""
+    cpu0 = _child_cpu()
+    with PoolBackend(workers) as b:
+        dt, out = timed(b, ctx, tasks)
+    return dt, out, _child_cpu() - cpu0
 
 
 def main() -> None:
@@ -55,6 +73,8 @@ def main() -> None:
     n_ray = 200 if args.quick else 1000
 
     print_reference()
+    load = os.getloadavg()
+    print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f} (1 / 5 / 15 min) at start")
     scenario = Scenario.load(default_scenario())
     t0 = time.perf_counter()
     plan = plan_campaign(scenario, CampaignSettings(samples=400, trials=2, seed=0, max_time=3.0))
@@ -65,18 +85,20 @@ def main() -> None:
 
     results = {}
     for w in (1, 2):
-        with PoolBackend(w) as b:
-            dt, out = timed(b, plan.context, tasks)
+        dt, out, cpu = pool_run(w, plan.context, tasks)
         results[w] = (dt, out)
-        print(f"pool, {w} worker(s): {len(tasks)} trials in {dt:.2f} s = {len(tasks) / dt:.1f} trials/s")
+        busy = sum(float(r["wall_time"]) for r, _ in out) / dt
+        print(
+            f"pool, {w} worker(s): {len(tasks)} trials in {dt:.2f} s = {len(tasks) / dt:.1f} trials/s; "
+            f"workers used {cpu:.1f} CPU s ({cpu / len(tasks) * 1e3:.0f} ms per trial), trials in flight on average {busy:.2f}"
+        )
     same = outcomes(results[1][1]) == outcomes(results[2][1])
     speedup = results[1][0] / results[2][0]
     print(f"speed-up 2 vs 1 workers: {speedup:.2f}x (goal >= 1.8x); identical results: {same}")
 
     # Ray vs pool on >= 1,000 short trials (same worker function, same tasks)
     short = [replace(t, trial_id=i, max_time=min(t.max_time, 0.5)) for i, t in enumerate((tasks * (n_ray // len(tasks) + 1))[:n_ray])]
-    with PoolBackend(2) as b:
-        dt_pool, out_pool = timed(b, plan.context, short)
+    dt_pool, out_pool, _ = pool_run(2, plan.context, short)
     print(f"pool, 2 workers: {len(short)} trials (max_time 0.5 T) in {dt_pool:.2f} s = {len(short) / dt_pool:.1f} trials/s")
     try:
         import ray
