@@ -42,10 +42,11 @@ import shapely
 
 from analytic import Polygon
 
-__all__ = ["ReferenceOutcome", "DenseThetaReference", "SUBSTEPS"]
+__all__ = ["ReferenceOutcome", "DenseThetaReference", "SUBSTEPS", "MAX_SUBSTEPS"]
 
-#: Sub-steps used to re-walk a θ step where the pocket is lost.
+#: Fewest and most sub-steps used to re-walk a θ step where the pocket is lost or thin.
 SUBSTEPS = 16
+MAX_SUBSTEPS = 256
 
 
 @dataclass(frozen=True)
@@ -120,6 +121,7 @@ class DenseThetaReference:
         self.p0 = np.asarray(grown.centroid, dtype=float)
         self.thetas = 2 * math.pi * np.arange(self.steps) / self.steps
         local = np.asarray(grown.vertices) - self.p0
+        self.R = float(np.max(np.hypot(local[:, 0], local[:, 1])))
         c, s = np.cos(self.thetas), np.sin(self.thetas)
         # W[k] = R(θ_k) (V − p0): the polygon rotated about its reference point.
         self._W = np.stack([c[:, None] * local[:, 0] - s[:, None] * local[:, 1], s[:, None] * local[:, 0] + c[:, None] * local[:, 1]], axis=-1)
@@ -141,10 +143,12 @@ class DenseThetaReference:
         union = shapely.union(UAB, C)
         holes = shapely.get_num_interior_rings(union)
         pocket = np.full(len(C), None, dtype=object)
+        thick = np.zeros(len(C))
         for i in np.flatnonzero(holes > 0):
             rings = [shapely.Polygon(union[i].interiors[j]) for j in range(int(holes[i]))]
             pocket[i] = max(rings, key=lambda g: g.area)
-        return {"ab": ab, "ac": ac, "bc": bc, "tri": tri, "pocket": pocket}
+            thick[i] = 2 * pocket[i].area / max(pocket[i].length, 1e-300)  # inradius-like size
+        return {"ab": ab, "ac": ac, "bc": bc, "tri": tri, "pocket": pocket, "thick": thick}
 
     def _slices(self, c: np.ndarray, idx: np.ndarray) -> dict[str, np.ndarray]:
         """Per-θ facts for the θ grid indices ``idx`` (taken modulo ``steps``)."""
@@ -180,13 +184,21 @@ class DenseThetaReference:
         """Follow the stack of pockets from θ = 0 in ``direction`` (+1 ccw, −1 cw).
 
         When a step loses the pocket (or the pocket does not overlap the previous one),
-        the step is re-walked in :data:`SUBSTEPS` sub-steps: near misses (the pocket
-        pinching almost to a point and opening again) then stay connected, and the
-        failing sub-step names the reason. A pocket that still jumps at the finer
-        step, or several reasons at once, make the decision ambiguous.
+        or the pocket is thinner than the distance obstacles can move in one step (so
+        that ``c`` could pass through it unseen), the step is re-walked in
+        :data:`SUBSTEPS` sub-steps: near misses (the pocket pinching almost to a point
+        and opening again) then stay connected, and the failing sub-step names the
+        reason. A pocket that still jumps or is still too thin at the finer step, or
+        several reasons at once, make the decision ambiguous.
         """
         prev = pocket0
+        prev_thick = 2 * pocket0.area / max(pocket0.length, 1e-300)
         dtheta = 2 * math.pi / self.steps
+        # obstacle boundaries move at most R·dθ per step (R: farthest vertex from the
+        # reference point): a pocket thinner than twice that may vanish and reappear
+        # between two samples, so such steps are re-walked finer
+        thin = 2 * self.R * dtheta
+        ambiguous = False
         start = 1
         while start <= self.steps:
             stop = min(start + self.chunk, self.steps + 1)
@@ -195,32 +207,40 @@ class DenseThetaReference:
             pockets = facts["pocket"]
             for i, jj in enumerate(j):
                 pk = pockets[i]
-                if self._ok(pk, prev):
-                    prev = pk
+                size = min(facts["thick"][i], prev_thick)
+                if self._ok(pk, prev) and size > thin:
+                    prev, prev_thick = pk, facts["thick"][i]
                     continue
-                sub = (jj - 1 + np.arange(1, SUBSTEPS + 1) / SUBSTEPS) * dtheta
+                # sub-steps fine enough that the obstacles move less than half the pocket's size
+                n_sub = SUBSTEPS if size <= 0 else int(min(MAX_SUBSTEPS, max(SUBSTEPS, math.ceil(2 * thin / size))))
+                sub = (jj - 1 + np.arange(1, n_sub + 1) / n_sub) * dtheta
                 sf = self._slices_at(c, direction * sub)
                 fail = None
-                for q in range(SUBSTEPS):
+                thin_seen = False
+                for q in range(n_sub):
                     if self._ok(sf["pocket"][q], prev):
-                        prev = sf["pocket"][q]
+                        prev, prev_thick = sf["pocket"][q], sf["thick"][q]
+                        thin_seen |= bool(prev_thick <= thin / n_sub)
                         continue
                     fail = q
                     break
                 if fail is None:
-                    continue  # a near miss, resolved by the sub-steps
+                    # a near miss resolved by the sub-steps — unless the pocket got too thin to
+                    # exclude c slipping through it unseen
+                    ambiguous |= thin_seen
+                    continue
                 reasons = self._reasons(sf, fail)
-                lo = (jj - 1) * dtheta + fail * dtheta / SUBSTEPS
-                bracket = (lo, lo + dtheta / SUBSTEPS)
+                lo = (jj - 1) * dtheta + fail * dtheta / n_sub
+                bracket = (lo, lo + dtheta / n_sub)
                 if not reasons:
                     pk = sf["pocket"][fail]
                     if pk is None or pk.area <= self._area_tol:
-                        return "blocked", bracket, False  # pinched to a point: c blocks
+                        return "blocked", bracket, ambiguous  # pinched to a point: c blocks
                     # the pocket exists but jumped even at the sub-step: c passed through it
                     return "blocked", bracket, True
-                return reasons[0], bracket, len(reasons) > 1
+                return reasons[0], bracket, ambiguous or len(reasons) > 1
             start = stop
-        return "full_turn", (2 * math.pi, 2 * math.pi), False
+        return "full_turn", (2 * math.pi, 2 * math.pi), ambiguous
 
     # ------------------------------------------------------------------ public
     def decide(self, c) -> ReferenceOutcome:

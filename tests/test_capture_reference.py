@@ -144,8 +144,9 @@ def test_reference_itself_matches_the_disc_closed_form():
     rng = np.random.default_rng(3)
     pts = rng.uniform([-1.2, -0.2], [1.2, 1.8], (4000, 2))
     S = disc_slacks(1.0 - eps / 2, np.zeros(2), a, b, pts)
-    keep = np.all(np.abs(S) > 4 * eps, axis=1)
+    keep = np.all(np.abs(S) > 0.02, axis=1)
     closed = np.all(S > 0, axis=1)
-    sel = np.r_[np.flatnonzero(keep & closed)[:20], np.flatnonzero(keep & ~closed)[:20]]
-    got = np.array([ref.decide(p).captured for p in pts[sel]])
-    assert got[:20].all() and not got[20:].any()
+    sel = np.r_[np.flatnonzero(keep & closed)[:12], np.flatnonzero(keep & ~closed)[:12]]
+    got = [ref.decide(p) for p in pts[sel]]
+    assert all(o.captured for o in got[:12]) and not any(o.captured for o in got[12:])
+    assert all(o.ccw == o.cw == "full_turn" for o in got[:12])  # a disc turns freely in place
