@@ -172,9 +172,17 @@ def _throughput(records: list[TrialRecord], ran: int, wall: float, backend: Back
 
 def _recover(path: Path, scenario: Scenario, plan: Plan) -> list[TrialRecord]:
     """Trial records of an earlier run of the same campaign (checked), possibly truncated."""
-    found = read_validation(path)
+    from .log import LogError, read_log
+
+    try:
+        data = read_log(path)
+    except LogError as exc:
+        raise UsageError(f"--resume: cannot read {path}: {exc}") from None
+    found = read_validation(data)
     if found.info is None:
-        return []
+        if data.trials:
+            raise UsageError(f"--resume: {path} is not a validation log (it holds {len(data.trials)} other trials); use a new --log")
+        return []  # cut short before its header: start afresh
     mismatch = [
         name
         for name, old, new in (

@@ -277,3 +277,23 @@ def test_cli_resume_other_campaign(scenario: Path, folder: Path, capsys: pytest.
     shutil.copy(folder / "serial.mcap", log)
     assert main(["validate", str(scenario), "--samples", "36", "--seed", "9", "--log", str(log), "--resume", "--workers", "1"]) == 2
     assert "different campaign" in capsys.readouterr().err
+
+
+def test_resume_refuses_a_foreign_log(scenario: Path, tmp_path: Path) -> None:
+    """--resume never overwrites a log that is not a validation campaign."""
+    import numpy as np
+
+    from cagesim import LogWriter, RandomWrenchShaker, build_world, run_trial
+
+    sc = Scenario.load(scenario)
+    log = tmp_path / "simulate.mcap"
+    world = build_world(sc.polygon, np.array([sc.a, sc.b]), sc.radius)
+    with LogWriter(log, scenario=sc) as w:
+        run_trial(world, RandomWrenchShaker(), 0, 0.1, logger=w, log_every=0)
+    before = log.read_bytes()
+    with pytest.raises(UsageError, match="not a validation log"):
+        validate(scenario, log=log, resume=True, **CAMPAIGN)
+    assert log.read_bytes() == before
+    (tmp_path / "junk.mcap").write_bytes(b"not an mcap file")
+    with pytest.raises(UsageError, match="cannot read"):
+        validate(scenario, log=tmp_path / "junk.mcap", resume=True, **CAMPAIGN)
