@@ -34,7 +34,7 @@ from contextlib import closing
 from pathlib import Path
 from typing import Any, Callable
 
-from .backends import Backend, SerialBackend, make_backend
+from .backends import Backend, SerialBackend
 from .campaign import CampaignSettings, Plan, plan_campaign, run_task_recorded
 from .console import UsageError, err_console, progress as progress_bar
 from .scenario import Scenario
