@@ -51,13 +51,13 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 from fractions import Fraction
-from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .errors import ProblemSizeError
 from .polygon import Polygon
+from .predicates import orient
 from .tolerance import EPS
 
 __all__ = [
@@ -209,8 +209,8 @@ class ReachableSurface:
     rope : RopeClass
         CCW or CW rope (the matter-distribution class).
     virtual : bool
-        True when ``j`` and ``source`` are not the two ends of one edge (a
-        two-point "virtual surface", Fig. 1).
+        True when the boundary between ``j`` and ``source`` is not one straight run of
+        edges (a two-point "virtual surface", Fig. 1).
     direction : float
         Angle (radians) of the ray from ``j`` through ``source`` (the finger lies along it).
     length : float
@@ -642,13 +642,23 @@ def convex_ropes(polygon: Polygon, *, clearances: bool = True) -> ConvexRopes:
 def reachable_surfaces(polygon: Polygon | ConvexRopes) -> tuple[ReachableSurface, ...]:
     """Every reachable grasping surface ``(j, source_j)``, CCW class first, then CW.
 
-    A surface is a real edge when ``source_j`` is a neighbour of ``j`` and a virtual
-    (two-point) surface otherwise. The root's CCW and CW surfaces are the hull
+    A surface is real when the boundary between ``j`` and ``source_j`` (on the rope's
+    side) is one straight run of edges, and a virtual (two-point) surface otherwise. The root's CCW and CW surfaces are the hull
     edges at the root, listed once each like every other vertex's.
     """
     R = polygon if isinstance(polygon, ConvexRopes) else convex_ropes(polygon)
     V = R.polygon.vertices
     n = R.n
+
+    def is_virtual(a: int, b: int) -> bool:
+        """Not one straight run of edges from a forward to b (collinear vertices allowed)."""
+        k = (a + 1) % n
+        while k != b:
+            if orient(V[a], V[b], V[k]) != 0:
+                return True
+            k = (k + 1) % n
+        return False
+
     out: list[ReachableSurface] = []
     for rope, src, clr in ((RopeClass.CCW, R.ccw_source, R.ccw_clearance), (RopeClass.CW, R.cw_source, R.cw_clearance)):
         for j in R.visible_vertices:
@@ -659,7 +669,7 @@ def reachable_surfaces(polygon: Polygon | ConvexRopes) -> tuple[ReachableSurface
                     j=int(j),
                     source=s,
                     rope=rope,
-                    virtual=(s - int(j)) % n not in (1, n - 1),
+                    virtual=is_virtual(s, int(j)) if rope is RopeClass.CCW else is_virtual(int(j), s),
                     direction=float(math.atan2(d[1], d[0])),
                     length=float(math.hypot(d[0], d[1])),
                     clearance=float(clr[j]),

@@ -227,6 +227,10 @@ def test_reachable_surfaces_classes_and_virtual_flags() -> None:
     for s in S:
         d = P.vertices[s.source] - P.vertices[s.j]
         assert math.isclose(s.direction, math.atan2(d[1], d[0]))
+    # A hull edge with a collinear vertex is one real surface (farthest source).
+    Q = Polygon.from_points(CONVEX_SHAPES["square_collinear"])
+    real = {(s.j, s.source) for s in reachable_surfaces(Q) if not s.virtual}
+    assert (2, 0) in real and len(real) == 2 * Q.n
 
 
 def _ray_free(P: Polygon, a: np.ndarray, u: np.ndarray) -> bool:
