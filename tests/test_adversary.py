@@ -111,3 +111,44 @@ def test_deterministic(square: Polygon) -> None:
 def test_bad_certificates_rejected(poses: object, direction: object) -> None:
     with pytest.raises(GeometryError):
         AdversarialShaker(poses, direction)
+
+
+@pytest.mark.parametrize("kind", ["escape_ab", "escape_ac", "escape_bc", "translation"])
+def test_replays_analytic_certificates(kind: str) -> None:
+    """Certificates from ``escape_motion`` (every kind, the escape-angle scenario) escape in physics.
+
+    The analytic problem is built at the radius and robot positions the physics uses.
+    """
+    from analytic.capture import CaptureProblem, Motion, PointCode, classify
+    from analytic.escape import escape_motion
+    from cagesim import Scenario
+    from cagesim.paths import SCENARIOS
+
+    sc = Scenario.load(SCENARIOS / "escape_angle.toml")
+    probe = build_world(sc.polygon, np.array([sc.a, sc.b]), sc.radius)
+    problem = CaptureProblem(sc.polygon, probe.robots[0], probe.robots[1], radius=probe.radius)
+    x0, y0, x1, y1 = sc.sampling["bounds"]
+    grid = np.stack(np.meshgrid(np.linspace(x0, x1, 41), np.linspace(y0, y1, 41)), -1).reshape(-1, 2)
+    cls = classify(problem, grid)
+    code, cap = np.asarray(cls.code), np.asarray(cls.captured)
+    if kind == "translation":
+        pick = np.flatnonzero(code == PointCode.TRANSLATION)
+    else:
+        m = Motion[kind.upper()]
+        pick = np.flatnonzero((code == PointCode.CANONICAL) & ~cap & ((np.asarray(cls.ccw) == m) | (np.asarray(cls.cw) == m)))
+    assert len(pick) > 0
+    checked = 0
+    order = np.random.default_rng(0).permutation(pick)
+    for i in order:
+        if checked == 2:
+            break
+        cert = escape_motion(problem, grid[i])
+        if kind != "translation" and cert.kind.name.lower() != kind:
+            continue  # the certificate took the other direction's (shorter) escape
+        shaker = AdversarialShaker(cert.poses, cert.translation, cert.path)
+        world = build_world(sc.polygon, np.array([*probe.robots, grid[i]]), probe.radius, probe.settings)
+        res = run_trial(world, shaker, 0, shaker.planned_duration(sc.polygon, world.settings))
+        assert res.outcome.value == "escaped", (kind, grid[i], res)
+        assert res.max_penetration <= world.settings.penetration_bound
+        checked += 1
+    assert checked > 0
