@@ -110,6 +110,8 @@ def validate(
             raise UsageError("--resume needs --log FILE (the log of the campaign to continue)")
         if log_path.exists():
             recovered = _recover(log_path, sc, plan)
+        if progress:
+            err_console.print(f"resume: {len(recovered)} of {len(plan.tasks)} trials recovered from {log_path}", markup=False)
     done = {r.trial_id for r in recovered}
     todo = [t for t in plan.tasks if t.trial_id not in done]
 
@@ -204,8 +206,8 @@ def _recover(path: Path, scenario: Scenario, plan: Plan) -> list[TrialRecord]:
         if r.trial_id != k or k >= len(plan.tasks) or plan.tasks[k].seed != r.seed:
             break
         good.append(r)
-    if found.lost and err_console is not None:
-        err_console.print(f"resume: recovered {len(good)} trials from {path} ({found.lost})", markup=False)
+    if found.lost:
+        err_console.print(f"resume: {path} was cut short ({found.lost})", markup=False)
     return good
 
 
