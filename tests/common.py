@@ -33,7 +33,7 @@ ALL_SHAPES = {**CONVEX_SHAPES, "l_shape": L_SHAPE}
 
 
 def random_convex(rng: np.random.Generator, n: int, radius: float = 1.0) -> np.ndarray:
-    """(n, 2) random convex polygon: sorted angles on a circle, slightly perturbed radially inward only on hull."""
+    """(n, 2) random convex polygon: ``n`` points at sorted random angles on a circle of ``radius``."""
     t = np.sort(rng.uniform(0, 2 * np.pi, n))
     pts = np.c_[radius * np.cos(t), radius * np.sin(t)]
     return pts
@@ -41,7 +41,7 @@ def random_convex(rng: np.random.Generator, n: int, radius: float = 1.0) -> np.n
 
 def random_star(rng: np.random.Generator, n: int, depth: float = 0.5) -> np.ndarray:
     """(n, 2) random star-shaped simple polygon around the origin (non-convex in general)."""
-    t = np.sort(rng.uniform(0, 2 * np.pi, n))
-    t += np.arange(n) * 1e-9  # strictly increasing
+    # One angle per slot of a jittered grid: strictly increasing and inside [0, 2π) for any n.
+    t = (np.arange(n) + rng.uniform(0.05, 0.95, n)) * (2 * np.pi / n)
     r = 1.0 - depth * rng.random(n)
     return np.c_[r * np.cos(t), r * np.sin(t)]
