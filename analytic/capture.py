@@ -732,6 +732,12 @@ class _PointGrid:
 
     def candidates(self, blo: FloatArray, bhi: FloatArray) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         """Positions (into ``order``) of points in cells overlapping each box, and the box index."""
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            # A degenerate grid (all points on one line) has a cell size of ``tiny``: the
+            # quotients overflow to ±inf, which the clips below map to the first/last cell.
+            return self._candidates(blo, bhi)
+
+    def _candidates(self, blo: FloatArray, bhi: FloatArray) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         cx0 = np.clip(np.floor((blo[:, 0] - self.lo[0]) / self.h[0]), 0, self.nx - 1).astype(np.int64)
         cx1 = np.clip(np.floor((bhi[:, 0] - self.lo[0]) / self.h[0]), -1, self.nx - 1).astype(np.int64)
         cy0 = np.clip(np.floor((blo[:, 1] - self.lo[1]) / self.h[1]), 0, self.ny - 1).astype(np.int64)
