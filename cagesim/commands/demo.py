@@ -32,7 +32,7 @@ DEMO_TRIALS = 2
 def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "demo",
-        help="compute and draw the capture region of the default scenario",
+        help="capture region of the default scenario, then a small physics validation campaign",
         description=(
             "Quick-start demonstration: loads the default scenario (scenarios/ninegon.toml), computes the "
             "critical orientations and the capture region of a third robot, prints a summary and writes "
