@@ -29,8 +29,8 @@ from rich.table import Table
 
 __all__ = ["console", "err_console", "UsageError", "to_jsonable", "print_json", "table", "progress", "parse_point"]
 
-console = Console(highlight=False, soft_wrap=False)
-err_console = Console(stderr=True, highlight=False)
+console = Console(highlight=False, soft_wrap=False, emoji=False)
+err_console = Console(stderr=True, highlight=False, emoji=False)
 
 
 class UsageError(ValueError):
