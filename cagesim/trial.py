@@ -17,9 +17,11 @@ preceded by the shaker's wrench, then checks, in this order:
    ``a·dt``, about 2 % of the cap with the default shaker);
 4. the speed caps (velocity rescaled, angular velocity clamped);
 5. the escape test (:meth:`World.escaped`: a separating line between the hulls),
-   skipped — provably without changing its answer — while the centroid is still
-   inside the robots' hull (it was inside by a margin ``m`` and has since moved
-   less than ``m``).
+   skipped — provably without changing its answer — while the last test's "no" is
+   still guaranteed: the centroid was inside the robots' hull (or too close to a
+   robot) by a margin ``m`` and has since moved less than ``m``, or the hulls' gap
+   was ``g`` below the threshold ``t`` and no point of the polygon has since moved
+   ``t − g`` (the gap is 1-Lipschitz in the points' displacement).
 
 A trial that runs to ``max_time`` without escaping is ``immobile`` when no point
 of the polygon ever moved farther than ``immobile_bound`` and ``caged`` otherwise.
@@ -244,8 +246,8 @@ def run_trial(
                 best = max(best, r - d)
         return best if robots else 0.0
 
-    hull_margin = world._hull_margin
-    inside_budget = 0.0
+    escape_check = world._escape_check
+    centroid_budget = point_budget = 0.0
     single = fast and len(shape_ptrs) == 1
     s0 = shape_ptrs[0] if single else None
     no_robots = -math.inf if robots else 0.0
@@ -346,18 +348,16 @@ def run_trial(
             th_min = a
         elif a > th_max:
             th_max = a
-        # Escape test. While the centroid is inside the robots' hull it has not escaped (see
-        # World.escaped); after measuring how deep inside it is (margin m), the next steps
-        # need no test until the centroid has travelled m (sum of step displacements).
-        inside_budget -= dc
-        if inside_budget > 0.0:
+        # Escape test. A "no" comes with budgets (World._escape_check): it provably stays "no"
+        # until the centroid has travelled centroid_budget or the polygon's points
+        # point_budget (sums of step displacements; `moved` bounds every point's), so those
+        # steps need no test.
+        centroid_budget -= dc
+        point_budget -= moved
+        if centroid_budget > 0.0 or point_budget > 0.0:
             escaped = False
         else:
-            m = hull_margin(x, y)
-            if m > 0.0:
-                inside_budget, escaped = m, False
-            else:
-                escaped = world._escaped_at(x, y, a)
+            escaped, centroid_budget, point_budget = escape_check(x, y, a)
         if every and (step % every == 0 or escaped):
             ke = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * moment * w * w
             logger.step(t, (x, y, a), (fx, fy, tq), pen, ke)  # type: ignore[union-attr]

@@ -280,6 +280,108 @@ def polar_moment(polygon: Polygon, mass: float) -> float:
     return mass * j / float(polygon.area)
 
 
+@dataclass(frozen=True)
+class _Hull:
+    """The convex hull of a finite point set, ready for separation tests.
+
+    Attributes
+    ----------
+    vertices : (h, 2) float
+        Hull vertices, counter-clockwise (h = 1: a point, h = 2: a segment).
+    normals : (e, 2) float
+        Outward unit normals of the edges (a segment has two, one per side; a point none).
+    offsets : (e,) float
+        ``normals[i] · v`` for a vertex ``v`` of edge ``i`` (the hull is ``{p: n·p ≤ offset}``).
+    starts, vectors : (s, 2) float
+        The edges as segments ``starts + t · vectors``, ``t ∈ [0, 1]`` (a point: one segment
+        of length 0).
+    sq_lengths : (s,) float
+        ``|vectors|²``, with 1.0 in place of 0 (a point's segment; its ``t`` is then 0).
+    dim : int
+        0 (point), 1 (segment) or 2.
+    """
+
+    vertices: FloatArray
+    normals: FloatArray
+    offsets: FloatArray
+    starts: FloatArray
+    vectors: FloatArray
+    sq_lengths: FloatArray
+    dim: int
+
+    @classmethod
+    def of_ring(cls, V: FloatArray) -> "_Hull":
+        """From hull vertices ``V`` (h, 2), counter-clockwise, distinct, no repeated first vertex."""
+        V = np.array(V, dtype=float).reshape(-1, 2)
+        if len(V) == 1:
+            z = np.zeros((0, 2))
+            return cls(V, z, np.zeros(0), V.copy(), np.zeros((1, 2)), np.ones(1), 0)
+        if len(V) == 2:
+            e = V[1] - V[0]
+            n = np.array([e[1], -e[0]]) / math.hypot(e[0], e[1])
+            normals = np.array([n, -n])
+            return cls(V, normals, normals @ V[0], V[:1].copy(), e[None, :], np.array([e @ e]), 1)
+        E = np.roll(V, -1, axis=0) - V
+        L = np.hypot(E[:, 0], E[:, 1])
+        normals = np.c_[E[:, 1], -E[:, 0]] / L[:, None]
+        return cls(V, normals, (normals * V).sum(axis=1), V.copy(), E, L * L, 2)
+
+    @classmethod
+    def of_points(cls, points: ArrayLike) -> "_Hull":
+        """The hull of any non-empty (k, 2) point set (duplicates and collinear points allowed)."""
+        P = np.asarray(points, dtype=float).reshape(-1, 2)
+        hull = shapely.MultiPoint([tuple(p) for p in P]).convex_hull
+        if hull.geom_type == "Polygon" and hull.area > 0:
+            ring = np.asarray(shapely.geometry.polygon.orient(hull, 1.0).exterior.coords)[:-1]
+            return cls.of_ring(ring)
+        # collinear or coincident: the two extreme points of the set (or one)
+        lo = np.lexsort((P[:, 1], P[:, 0]))
+        a, b = P[lo[0]], P[lo[-1]]
+        return cls.of_ring(np.array([a]) if np.array_equal(a, b) else np.array([a, b]))
+
+
+def _edge_gap(A: _Hull, B: _Hull) -> float:
+    """Largest separation over the edge normals of both hulls (−inf when neither has an edge).
+
+    Along the outward normal ``n`` of an edge of ``A`` the separation is
+    ``min_{b∈B} n·b − offset``, and symmetrically.
+    """
+    g = -math.inf
+    if len(A.normals):
+        g = max(g, float(((A.normals @ B.vertices.T).min(axis=1) - A.offsets).max()))
+    if len(B.normals):
+        g = max(g, float(((B.normals @ A.vertices.T).min(axis=1) - B.offsets).max()))
+    return g
+
+
+def _points_to_segments(Q: FloatArray, starts: FloatArray, vectors: FloatArray, sq_lengths: FloatArray) -> float:
+    """Smallest distance from the points ``Q`` (q, 2) to the segments (s of them); vectorised."""
+    D = Q[:, None, :] - starts[None, :, :]
+    t = np.clip((D[..., 0] * vectors[:, 0] + D[..., 1] * vectors[:, 1]) / sq_lengths, 0.0, 1.0)
+    ex = D[..., 0] - t * vectors[:, 0]
+    ey = D[..., 1] - t * vectors[:, 1]
+    return math.sqrt(float((ex * ex + ey * ey).min()))
+
+
+def _hulls_distance(A: _Hull, B: _Hull) -> float:
+    """Distance between the hulls when they are disjoint (0 when they meet): vertex-to-edge minimum."""
+    return min(
+        _points_to_segments(A.vertices, B.starts, B.vectors, B.sq_lengths),
+        _points_to_segments(B.vertices, A.starts, A.vectors, A.sq_lengths),
+    )
+
+
+def _hulls_gap(A: _Hull, B: _Hull) -> float:
+    """:func:`hull_gap` of two hulls (see there for why this is exact)."""
+    g = _edge_gap(A, B)
+    if g <= 0.0 and (A.dim == 2 or B.dim == 2):
+        return g  # the hulls meet, and the deepest overlap is along an edge normal
+    d = _hulls_distance(A, B)
+    if d > 0.0 or g > 0.0:
+        return d
+    return g if math.isfinite(g) else 0.0
+
+
 def hull_gap(A: ArrayLike, B: ArrayLike) -> float:
     """Largest separation ``max_u [min_{a∈A} u·a − max_{b∈B} u·b]`` over unit directions ``u``.
 
@@ -288,35 +390,29 @@ def hull_gap(A: ArrayLike, B: ArrayLike) -> float:
 
     Parameters
     ----------
-    A : (m, 2) float
+    A : (m, 2) float, m ≥ 1
     B : (k, 2) float, k ≥ 1
 
     Notes
     -----
-    The distance between convex hulls is the distance from the origin to the
-    Minkowski difference ``hull(A) ⊖ hull(B)``, attained either on one of its
-    edges (normal: an edge normal of ``hull(A)`` or ``hull(B)``) or at one of its
-    vertices (direction ``a_i − b_j``). The candidate directions used here —
-    normals of every pair within ``A``, every pair within ``B`` and every
-    ``a_i − b_j`` — contain all of those, so the maximum is exact up to rounding
-    (relative error ~1e-15 of the coordinates).
+    The value is ``−min_u h_M(−u)`` for the Minkowski difference ``M = hull(A) ⊖
+    hull(B)`` (``h_M``: its support function). When one hull is 2-D, ``M`` is a
+    convex polygon whose edges are parallel to edges of ``hull(A)`` or ``hull(B)``:
+
+    - if ``M`` does not contain the origin, some edge line of ``M`` separates it
+      from the origin, so the best edge normal of the two hulls gives a positive
+      separation (separating-axis theorem), and the value is the distance between
+      the hulls, the smallest vertex-to-edge distance between them;
+    - if it does, the value (≤ 0) is minus the distance from the origin to the
+      boundary of ``M``, attained on an edge of ``M``: again an edge normal.
+
+    So the edge normals of both hulls (``m + k`` directions) and the ``m·k``
+    vertex-to-edge distances give the exact value (up to rounding, relative error
+    ~1e-15 of the coordinates). When both hulls are points or segments the
+    vertex-to-edge distance covers the disjoint case and the segment normals (or
+    0) the touching one.
     """
-    A = np.asarray(A, dtype=float)
-    B = np.asarray(B, dtype=float)
-    dirs = [A[:, None, :] - B[None, :, :]]
-    for S in (A, B):
-        if len(S) >= 2:
-            d = (S[:, None, :] - S[None, :, :]).reshape(-1, 2)
-            dirs.append(np.c_[d[:, 1], -d[:, 0]])
-            dirs.append(np.c_[-d[:, 1], d[:, 0]])
-    U = np.concatenate([d.reshape(-1, 2) for d in dirs])
-    norm = np.hypot(U[:, 0], U[:, 1])
-    keep = norm > 0
-    if not keep.any():
-        return 0.0
-    U = U[keep] / norm[keep, None]
-    gap = (A @ U.T).min(axis=0) - (B @ U.T).max(axis=0)
-    return float(gap.max())
+    return _hulls_gap(_Hull.of_points(as_points(A, "A", min_rows=1)), _Hull.of_points(as_points(B, "B", min_rows=1)))
 
 
 class World:
@@ -362,6 +458,14 @@ class World:
         # Distance from the centroid to the boundary of the polygon's hull (escape prefilter).
         self._rho = float(shapely.distance(shapely.LinearRing(hull), shapely.Point(0.0, 0.0)))
         self._robot_halfplanes = _hull_halfplanes(robots)
+        # The escape test's data: the polygon's hull in body coordinates (edge normals, offsets,
+        # edge vectors: rotated per test, never recomputed) and the robots' hull (fixed).
+        self._body_hull = _Hull.of_ring(self.hull_local)
+        self._robot_hull = _Hull.of_points(robots) if len(robots) else None
+        self._escape_threshold = self.radius + polygon.length_tol("contact")
+        # Budgets of skipped tests are shortened by this much, so rounding in the gap and in
+        # the summed displacements can never let a skip hide an escape.
+        self._budget_guard = polygon.length_tol("coincide")
         self._robot_list = [(float(x), float(y)) for x, y in robots]
         self.reset()
 
@@ -440,33 +544,61 @@ class World:
         return self._escaped_at(float(x), float(y), float(theta))
 
     # --------------------------------------------------- fast paths (trial loop)
-    def _hull_margin(self, x: float, y: float) -> float:
-        """How far the point is inside the hull of the robot centres (≤ 0: not inside; −inf: no 2-D hull)."""
-        if not self._robot_halfplanes:
-            return -math.inf
-        return min(off - nx * x - ny * y for nx, ny, off in self._robot_halfplanes)
-
     def _escaped_at(self, x: float, y: float, theta: float) -> bool:
-        if not self._robot_list:
-            return True
+        return self._escape_check(x, y, theta)[0]
+
+    def _escape_check(self, x: float, y: float, theta: float) -> tuple[bool, float, float]:
+        """The escape test at pose ``(x, y, θ)``, with how long its "no" provably lasts.
+
+        Returns
+        -------
+        escaped : bool
+            ``hull_gap(P(q), robots) > r + contact tolerance`` (exact, see :func:`hull_gap`).
+        centroid_budget, point_budget : float
+            When not escaped: the answer stays "no" until the centroid has moved farther than
+            ``centroid_budget`` or some point of the polygon farther than ``point_budget``
+            (distances summed over steps; ≤ 0: no promise). The gap is 1-Lipschitz in the
+            displacement of the polygon's points (each direction's separation changes by at
+            most the largest displacement), so a gap ``g`` below the threshold ``t`` stays
+            below it for a displacement ``< t − g``. Both budgets are shortened by a rounding
+            guard (``coincide`` tolerance).
+        """
+        if self._robot_hull is None:
+            return True, 0.0, 0.0
+        guard = self._budget_guard
         # Necessary conditions first (cheap, exact): the centroid lies on the polygon's side
         # of any separating line, so it is outside the robots' hull and at least r + rho
         # (rho: centroid to the polygon hull's boundary) from every robot centre.
-        for nx, ny, off in self._robot_halfplanes:
-            if nx * x + ny * y - off >= 0.0:
-                break
-        else:
-            if self._robot_halfplanes:
-                return False
+        if self._robot_halfplanes:
+            m = min(off - nx * x - ny * y for nx, ny, off in self._robot_halfplanes)
+            if m > 0.0:
+                return False, m - guard, 0.0
         reach = self.radius + self._rho
-        reach2 = reach * reach
-        for px, py in self._robot_list:
-            if (px - x) * (px - x) + (py - y) * (py - y) < reach2:
-                return False
+        d2 = min((px - x) * (px - x) + (py - y) * (py - y) for px, py in self._robot_list)
+        if d2 < reach * reach:
+            return False, reach - math.sqrt(d2) - guard, 0.0
+        # The exact test (hull_gap on the precomputed hulls): edge normals of both hulls first,
+        # the vertex-to-edge distance only when those show the hulls disjoint but not far enough.
+        t = self._escape_threshold
+        A, B = self._body_hull, self._robot_hull
         c, s = math.cos(theta), math.sin(theta)
-        H = self.hull_local @ np.array([[c, s], [-s, c]]) + (x, y)
-        margin = self.polygon.length_tol("contact")
-        return hull_gap(H, self.robots) > self.radius + margin
+        rot = np.array([[c, s], [-s, c]])  # row vectors: v @ rot = R(θ) v
+        P = A.vertices @ rot
+        P += (x, y)
+        NA = A.normals @ rot
+        g = float(((NA @ B.vertices.T).min(axis=1) - (A.offsets + NA @ (x, y))).max())
+        if len(B.normals):
+            g = max(g, float(((P @ B.normals.T).min(axis=0) - B.offsets).max()))
+        if g > t:
+            return True, 0.0, 0.0
+        if g > 0.0:
+            g = min(
+                _points_to_segments(P, B.starts, B.vectors, B.sq_lengths),
+                _points_to_segments(B.vertices, P, A.vectors @ rot, A.sq_lengths),
+            )
+            if g > t:
+                return True, 0.0, 0.0
+        return False, 0.0, t - g - guard
 
 
 def _hull_halfplanes(points: FloatArray) -> list[tuple[float, float, float]]:

@@ -7,12 +7,14 @@ import math
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import Polygon as ShapelyPolygon
 
 from analytic import Polygon, RobotInsidePolygonError
 from cagesim.world import PhysicsSettings, build_world, hull_gap, polar_moment
 
-from .common import L_SHAPE, NINEGON, TRIANGLE, random_convex
+from .common import L_SHAPE, NINEGON, TRIANGLE, random_convex, regular
 
 
 def test_pose_matches_analytic_configuration() -> None:
@@ -144,3 +146,93 @@ def test_escaped_with_surrounding_robots() -> None:
     assert w.escaped()
     w.body.position = (1.6, 0.0)  # centroid outside the robots' hull, but the hexagon still overlaps it
     assert not w.escaped()
+
+
+def gap_all_directions(A: np.ndarray, B: np.ndarray) -> float:
+    """Brute-force reference for hull_gap: the separation maximised over a superset of the
+    directions where it can peak (normals of every pair within A and within B, every a - b)."""
+    dirs = [(A[:, None, :] - B[None, :, :]).reshape(-1, 2)]
+    for S in (A, B):
+        d = (S[:, None, :] - S[None, :, :]).reshape(-1, 2)
+        dirs += [np.c_[d[:, 1], -d[:, 0]], np.c_[-d[:, 1], d[:, 0]]]
+    U = np.concatenate(dirs)
+    norm = np.hypot(U[:, 0], U[:, 1])
+    if not (norm > 0).any():
+        return 0.0
+    U = U[norm > 0] / norm[norm > 0, None]
+    return float(((A @ U.T).min(axis=0) - (B @ U.T).max(axis=0)).max())
+
+
+def _point_set(kind: str, rng: np.random.Generator, n: int) -> np.ndarray:
+    if kind == "point":
+        return np.repeat(rng.normal(size=(1, 2)), n, axis=0)  # one point, repeated
+    if kind == "collinear":
+        return rng.normal(size=2) + rng.normal(size=(n, 1)) * rng.normal(size=2)
+    if kind == "grid":  # duplicates and collinear triples
+        return rng.integers(-2, 3, size=(n, 2)).astype(float)
+    return rng.normal(size=(n, 2))
+
+
+@settings(deadline=None, max_examples=60)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.sampled_from(["generic", "point", "collinear", "grid"]),
+    st.sampled_from(["generic", "point", "collinear", "grid"]),
+    st.integers(1, 9),
+    st.integers(1, 6),
+    st.floats(0.0, 4.0),
+)
+def test_hull_gap_matches_all_directions(seed: int, ka: str, kb: str, m: int, k: int, shift: float) -> None:
+    rng = np.random.default_rng(seed)
+    A = _point_set(ka, rng, m)
+    B = _point_set(kb, rng, k) + shift * rng.normal(size=2)
+    assert hull_gap(A, B) == pytest.approx(gap_all_directions(A, B), rel=1e-9, abs=1e-9)
+
+
+def _placed_hull(w, x: float, y: float, th: float) -> np.ndarray:  # noqa: ANN001
+    c, s = math.cos(th), math.sin(th)
+    return w.hull_local @ np.array([[c, s], [-s, c]]) + (x, y)
+
+
+@pytest.mark.parametrize("shape", ["ninegon", "64-gon"])
+def test_escape_check_exact_and_its_budgets_sound(shape: str) -> None:
+    # The trial loop skips escape tests on the strength of the budgets _escape_check returns;
+    # check its verdict against the brute-force gap, and that a pose reached by moving less
+    # than a budget is, by the brute force, still not escaped.
+    P = Polygon.from_points(NINEGON) if shape == "ninegon" else Polygon.from_points(regular(64))
+    rng = np.random.default_rng(11)
+    D = P.diameter
+    c0 = P.centroid
+    ang = rng.uniform(0, 2 * math.pi, 3)
+    robots = c0 + (0.5 * D + 0.1) * np.c_[np.cos(ang), np.sin(ang)]
+    w = build_world(P, robots, 0.05 * D)
+    t = w._escape_threshold
+    Rc = w.circumradius
+    kinds = {"centroid": 0, "point": 0, "escaped": 0, "near": 0}
+    for _ in range(300):
+        x, y = c0 + rng.uniform(-1.2 * D, 1.2 * D, 2)
+        th = rng.uniform(-math.pi, math.pi)
+        g = gap_all_directions(_placed_hull(w, x, y, th), w.robots)
+        escaped, cb, pb = w._escape_check(x, y, th)
+        if abs(g - t) > 1e-9 * D:
+            assert escaped is (g > t)
+        kinds["near"] += 0 < g <= 2 * t  # the vertex-to-edge distance branch
+        if escaped:
+            kinds["escaped"] += 1
+            continue
+        if cb <= 0 and pb <= 0:
+            continue  # no promise made
+        kinds["centroid" if cb > 0 else "point"] += 1
+        for _ in range(5):
+            frac = rng.uniform(0.0, 0.999)
+            if cb > 0:  # move the centroid less than cb, rotate freely
+                u = rng.normal(size=2)
+                x2, y2 = np.array([x, y]) + frac * cb * u / np.linalg.norm(u)
+                th2 = rng.uniform(-math.pi, math.pi)
+            else:  # move every point less than pb: translation d plus rotation with d + R|dθ| < pb
+                split = rng.uniform()
+                u = rng.normal(size=2)
+                x2, y2 = np.array([x, y]) + split * frac * pb * u / np.linalg.norm(u)
+                th2 = th + rng.choice([-1, 1]) * (1 - split) * frac * pb / Rc
+            assert gap_all_directions(_placed_hull(w, x2, y2, th2), w.robots) <= t
+    assert min(kinds.values()) > 0, kinds  # every branch exercised
