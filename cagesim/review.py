@@ -11,6 +11,13 @@ Two checks are made per trial: the logged outcome against the logged prediction
 (:func:`cagesim.prediction.agreement`), and the logged prediction itself, re-derived
 from the trial's logged polygon, robots and radius with :func:`analytic.classify`
 (:func:`rederive`) — so a log whose prediction does not match its own geometry is caught.
+
+Only real disagreements are listed as such: a *contradiction* (escaped although
+predicted captured) and an *invalid* trial (it checks nothing). An *unconfirmed*
+trial — predicted not captured, not escaped within the time limit — is not one: the
+prediction says an escape exists, and random shaking may simply not find it; those
+are counted (``Review.unconfirmed``, ``Review.agreements``), listed per trial only
+on request.
 """
 
 from __future__ import annotations
@@ -28,6 +35,7 @@ from .trial import Outcome
 
 __all__ = [
     "Review", "TrialRow", "ReviewSection", "review_log", "register_section", "SECTIONS", "review_to_dict", "rederive",
+    "DISAGREEMENTS",
 ]
 
 
@@ -82,7 +90,11 @@ class Review:
         Trials per outcome (``incomplete``: no end record).
     rows : tuple of TrialRow
     disagreements : tuple of TrialRow
-        Rows whose agreement is ``contradiction`` or ``unconfirmed``.
+        Rows whose agreement is ``contradiction`` or ``invalid`` (see :data:`DISAGREEMENTS`).
+    unconfirmed : tuple of TrialRow
+        Rows whose agreement is ``unconfirmed`` (predicted escape not found by the shaking).
+    agreements : dict of str to int
+        Trials per :class:`~cagesim.prediction.Agreement` value (complete trials only).
     topics : dict of str to list of JsonMessage
         Every other JSON topic of the log (for sections added by other modules).
     sections : tuple of ReviewSection
@@ -99,12 +111,17 @@ class Review:
     rows: tuple[TrialRow, ...]
     disagreements: tuple[TrialRow, ...]
     topics: dict[str, list[JsonMessage]] = field(default_factory=dict)
+    unconfirmed: tuple[TrialRow, ...] = ()
+    agreements: dict[str, int] = field(default_factory=dict)
     sections: tuple[ReviewSection, ...] = ()
 
     @property
     def truncated(self) -> bool:
         return self.log.truncated
 
+
+#: The agreements that are real disagreements with the prediction (listed by ``cagesim review``).
+DISAGREEMENTS = (Agreement.CONTRADICTION, Agreement.INVALID)
 
 #: Section functions, called in order by :func:`review_log`; each returns a section or None.
 SECTIONS: list[Callable[[Review], ReviewSection | None]] = []
@@ -196,7 +213,7 @@ def review_log(path: str | Path, data: LogData | None = None) -> Review:
     ordered = {o.value: counts.get(o.value, 0) for o in Outcome}
     if counts.get("incomplete"):
         ordered["incomplete"] = counts["incomplete"]
-    bad = (Agreement.CONTRADICTION, Agreement.UNCONFIRMED)
+    agreements = Counter(r.agreement.value for r in rows if r.agreement is not None)
     review = Review(
         path=str(path),
         log=data,
@@ -206,8 +223,10 @@ def review_log(path: str | Path, data: LogData | None = None) -> Review:
         prediction=run.prediction,
         counts=ordered,
         rows=rows,
-        disagreements=tuple(r for r in rows if r.agreement in bad),
+        disagreements=tuple(r for r in rows if r.agreement in DISAGREEMENTS),
         topics=data.topics,
+        unconfirmed=tuple(r for r in rows if r.agreement is Agreement.UNCONFIRMED),
+        agreements={a.value: agreements[a.value] for a in Agreement if agreements.get(a.value)},
     )
     sections = []
     for fn in SECTIONS:
@@ -262,6 +281,8 @@ def review_to_dict(review: Review) -> dict[str, Any]:
             for r in review.rows
         ],
         "disagreements": [r.trial_id for r in review.disagreements],
+        "unconfirmed": [r.trial_id for r in review.unconfirmed],
+        "agreements": review.agreements,
         "topics": {k: len(v) for k, v in review.topics.items()},
         "sections": [{"title": s.title, "data": s.json} for s in review.sections],
     }

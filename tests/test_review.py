@@ -75,6 +75,49 @@ def test_review_counts_and_disagreements(logged) -> None:  # noqa: ANN001
     d = review_to_dict(rv)
     json.dumps(d)
     assert d["disagreements"] == [0, 2] and d["counts"]["escaped"] == 2
+    assert rv.unconfirmed == () and rv.agreements == {"agree": 1, "contradiction": 2}
+
+
+NOT_CAPTURED = {"kind": "capture", "captured": False, "expected": "escaped", "explanation": "says escapes"}
+
+
+def test_unconfirmed_is_counted_not_listed_invalid_is_listed(tmp_path: Path, capsys) -> None:  # noqa: ANN001
+    # predicted not captured: the boxed square's "immobile" is unconfirmed (an escape exists
+    # per the prediction, shaking did not find it) -- not a disagreement; an invalid trial is one
+    path = tmp_path / "free.mcap"
+    make_log(path, NOT_CAPTURED)
+    P = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    robots = [(-R, 0.5), (1 + R, 0.5), (0.5, -R), (0.5, 1 + R)]
+    good = build_world(P, robots, R)
+    bad = build_world(P, robots, R, good.settings.with_(dt=good.settings.dt * 5000.0))
+    info = {"prediction": NOT_CAPTURED}
+    inv = tmp_path / "invalid.mcap"
+    with LogWriter(inv, settings=bad.settings, prediction=NOT_CAPTURED) as log:
+        run_trial(good, RandomWrenchShaker(), 0, 1.0, log, trial_id=0, info=info)  # immobile: unconfirmed
+        res = run_trial(bad, RandomWrenchShaker(force_scale=20.0), 0, 200 * bad.settings.dt, log, trial_id=1, info=info)
+    assert res.outcome is Outcome.INVALID
+
+    rv = review_log(path)
+    assert [r.outcome for r in rv.rows] == [Outcome.ESCAPED, Outcome.IMMOBILE, Outcome.ESCAPED]
+    assert rv.disagreements == ()
+    assert [r.trial_id for r in rv.unconfirmed] == [1] and rv.agreements == {"agree": 2, "unconfirmed": 1}
+    assert main(["review", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "disagreements with the prediction" not in out
+    assert "unconfirmed: 1 trial(s)" in out and "no disagreement with the prediction (2 agree, 1 unconfirmed)" in out
+    assert main(["review", str(path), "--trials"]) == 0  # per-trial detail on request
+    assert capsys.readouterr().out.count("unconfirmed") >= 2
+    assert main(["review", str(path), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["disagreements"] == [] and d["unconfirmed"] == [1]
+    assert [t["agreement"] for t in d["trials"]] == ["agree", "unconfirmed", "agree"]
+
+    rv = review_log(inv)
+    assert [(r.trial_id, r.agreement) for r in rv.disagreements] == [(1, Agreement.INVALID)]
+    assert [r.trial_id for r in rv.unconfirmed] == [0]
+    assert main(["review", str(inv)]) == 0
+    out = capsys.readouterr().out
+    assert "disagreements with the prediction" in out and "invalid" in out and "unconfirmed: 1 trial(s)" in out
 
 
 def test_sections_hook(logged) -> None:  # noqa: ANN001

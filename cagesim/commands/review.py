@@ -73,17 +73,27 @@ def print_review(rv: Review, trials: bool) -> None:
         console.print(
             table(
                 "disagreements with the prediction",
-                ["trial", "seed", "outcome", "predicted", "check"],
-                [(r.trial_id, r.seed, r.outcome.value if r.outcome else "-", r.predicted, r.agreement.value)
-                 for r in rv.disagreements],
+                ["trial", "seed", "outcome", "predicted", "check", "reason"],
+                [(r.trial_id, r.seed, r.outcome.value if r.outcome else "-", r.predicted or "-", r.agreement.value,
+                  r.invalid_reason or "") for r in rv.disagreements],
             )
         )
         console.print(
-            "contradiction: escaped although predicted captured; unconfirmed: the predicted escape was not "
-            "found within the time limit (random shaking can miss a narrow escape path)"
+            "contradiction: escaped although predicted captured; invalid: the trial broke the physics "
+            "checks (penetration bound, step size, finite state) and confirms nothing"
         )
-    elif any(r.agreement is not None and r.agreement.value == "agree" for r in rv.rows):
-        console.print("every outcome agrees with the prediction")
+    n_agree, n_unc = rv.agreements.get("agree", 0), len(rv.unconfirmed)
+    if n_unc:
+        console.print(
+            f"unconfirmed: {n_unc} trial(s) predicted not captured did not escape within the time limit — "
+            "not a disagreement (an escape exists; random shaking need not find it)"
+            + ("" if trials else "; --trials lists them")
+        )
+    if not rv.disagreements and n_agree + n_unc:
+        console.print(
+            "every outcome agrees with the prediction" if not n_unc
+            else f"no disagreement with the prediction ({n_agree} agree, {n_unc} unconfirmed)"
+        )
     again = [r.prediction_rederived for r in rv.rows if r.prediction_rederived is not None]
     if again:
         differ = [r.trial_id for r in rv.rows if r.prediction_rederived is False]
