@@ -371,10 +371,20 @@ def _hulls_distance(A: _Hull, B: _Hull) -> float:
     )
 
 
+def _difference_is_2d(A: _Hull, B: _Hull) -> bool:
+    """Whether ``hull(A) ⊖ hull(B)`` has an interior: one hull is 2-D, or both are non-parallel segments."""
+    if A.dim == 2 or B.dim == 2:
+        return True
+    if A.dim == 1 and B.dim == 1:
+        (ux, uy), (vx, vy) = A.vectors[0], B.vectors[0]
+        return ux * vy - uy * vx != 0.0
+    return False
+
+
 def _hulls_gap(A: _Hull, B: _Hull) -> float:
     """:func:`hull_gap` of two hulls (see there for why this is exact)."""
     g = _edge_gap(A, B)
-    if g <= 0.0 and (A.dim == 2 or B.dim == 2):
+    if g <= 0.0 and _difference_is_2d(A, B):
         return g  # the hulls meet, and the deepest overlap is along an edge normal
     d = _hulls_distance(A, B)
     if d > 0.0 or g > 0.0:
@@ -409,8 +419,8 @@ def hull_gap(A: ArrayLike, B: ArrayLike) -> float:
     So the edge normals of both hulls (``m + k`` directions) and the ``m·k``
     vertex-to-edge distances give the exact value (up to rounding, relative error
     ~1e-15 of the coordinates). When both hulls are points or segments the
-    vertex-to-edge distance covers the disjoint case and the segment normals (or
-    0) the touching one.
+    vertex-to-edge distance covers the disjoint case; two crossing segments have a
+    parallelogram as ``M`` (their normals suffice), parallel ones meeting give 0.
     """
     return _hulls_gap(_Hull.of_points(as_points(A, "A", min_rows=1)), _Hull.of_points(as_points(B, "B", min_rows=1)))
 
