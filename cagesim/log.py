@@ -42,6 +42,7 @@ Determinism: nothing depends on the wall clock — wall time is not logged unles
 from __future__ import annotations
 
 import io
+import itertools
 import json
 import math
 import struct
@@ -62,6 +63,7 @@ from mcap.records import (
     Footer,
     Header,
     Message,
+    MessageIndex,
     Metadata,
     Schema,
 )
@@ -143,6 +145,91 @@ class NotMcapError(LogError):
 def _num(v: float) -> str:
     """A float as exact JSON (``repr``), ``null`` when not finite."""
     return repr(float(v)) if math.isfinite(v) else "null"
+
+
+#: A Message record's head: opcode, record length (22 + data), channel id, sequence, log time, publish time.
+_MESSAGE_HEAD = struct.Struct("<BQHIQQ")
+
+
+class _PackedMessageIndex(MessageIndex):
+    """A chunk's MessageIndex record written with one ``struct.pack`` for all its (time, offset)
+    pairs instead of two calls per message (mcap's ``MessageIndex.write``); same bytes."""
+
+    def write(self, stream: Any) -> None:
+        stream.start_record(Opcode.MESSAGE_INDEX)
+        stream.write2(self.channel_id)
+        n = len(self.records)
+        stream.write4(n * 16)
+        if n:
+            stream.write(struct.pack(f"<{2 * n}Q", *itertools.chain.from_iterable(self.records)))
+        stream.finish_record()
+
+
+class _MessageAppender:
+    """Append Message records to an ``mcap.writer.Writer``'s open chunk at a fraction of the cost
+    of ``Writer.add_message`` (about 3 µs per message in mcap 1.6, the bulk of a logged step).
+
+    It does exactly what ``Writer.add_message`` does on a chunked writer — the same file
+    statistics, the same chunk message index entries and time range, the same record
+    bytes (one pre-compiled ``struct`` head instead of five packs, a placeholder and two
+    seeks), and the same "close the chunk once it exceeds ``chunk_size``" check after
+    every message; the chunk's message indices of its channels are
+    :class:`_PackedMessageIndex` (written in one pack). Files are byte-identical to the
+    public path's (tested). It
+    reaches into the writer's private state, so :meth:`bind` checks that state is there
+    and returns None otherwise (another mcap version): callers then use ``add_message``.
+    """
+
+    __slots__ = ("_stats", "_chunk", "_limit", "_finalize")
+
+    def __init__(self, stats: Any, chunk: Any, limit: int, finalize: Any) -> None:
+        self._stats, self._chunk, self._limit, self._finalize = stats, chunk, limit, finalize
+
+    @classmethod
+    def bind(cls, writer: Writer) -> "_MessageAppender | None":
+        try:
+            stats = writer._Writer__statistics  # type: ignore[attr-defined]
+            chunk = writer._Writer__chunk_builder  # type: ignore[attr-defined]
+            limit = int(writer._Writer__chunk_size)  # type: ignore[attr-defined]
+            finalize = writer._Writer__maybe_finalize_chunk  # type: ignore[attr-defined]
+        except AttributeError:
+            return None
+        needed = (
+            (stats, ("message_count", "message_start_time", "message_end_time", "channel_message_counts")),
+            (chunk, ("num_messages", "message_start_time", "message_end_time", "message_indices", "record_writer")),
+        )
+        if chunk is None or Opcode.MESSAGE != 0x05 or not all(hasattr(o, a) for o, names in needed for a in names):
+            return None
+        if not hasattr(chunk.record_writer, "_buffer"):
+            return None
+        return cls(stats, chunk, limit, finalize)
+
+    def add(self, ns: int, items: Sequence[tuple[int, bytes]]) -> None:
+        """Append ``(channel id, data)`` messages, all with log and publish time ``ns`` (sequence 0)."""
+        stats, chunk, limit, head = self._stats, self._chunk, self._limit, _MESSAGE_HEAD.pack
+        counts = stats.channel_message_counts
+        for ch, data in items:
+            # Writer.add_message: statistics
+            if stats.message_count == 0 or ns < stats.message_start_time:
+                stats.message_start_time = ns
+            if ns > stats.message_end_time:
+                stats.message_end_time = ns
+            counts[ch] += 1
+            stats.message_count += 1
+            # ChunkBuilder.add_message: time range, message index, record
+            if chunk.num_messages == 0 or ns < chunk.message_start_time:
+                chunk.message_start_time = ns
+            if ns > chunk.message_end_time:
+                chunk.message_end_time = ns
+            index = chunk.message_indices.get(ch)
+            if not index:
+                index = chunk.message_indices[ch] = _PackedMessageIndex(channel_id=ch, records=[])
+            buf = chunk.record_writer._buffer  # replaced whenever a chunk is closed
+            index.records.append((ns, buf.tell()))
+            chunk.num_messages += 1
+            buf.write(head(0x05, 22 + len(data), ch, 0, ns, ns) + data)
+            if buf.tell() > limit:  # Writer.__maybe_finalize_chunk
+                self._finalize()
 
 
 class LogWriter:
@@ -230,6 +317,9 @@ class LogWriter:
             self._file.close()
             raise
         self._tf_encoder = FrameTransformEncoder()
+        self._appender = _MessageAppender.bind(self._w)
+        self._mesh: tuple[Any, np.ndarray, list[tuple[int, int, int]]] | None = None
+        self._step_formats = ("", "")
         self._next_t0_ns = 0
         self._t0_ns = 0
         self._trial: int | None = None
@@ -290,18 +380,33 @@ class LogWriter:
         return self._next_t0_ns
 
     # --------------------------------------------------------------- trials
+    def _polygon_mesh(self, P: Any) -> tuple[np.ndarray, list[tuple[int, int, int]]]:
+        """``V − centroid`` and the triangulation of polygon ``P`` (computed once per polygon:
+        polygons are immutable, and a run's trials usually share one)."""
+        cached = self._mesh
+        if cached is not None and cached[0] is P:
+            return cached[1], cached[2]
+        from analytic.decompose import triangulate
+
+        local = P.vertices - P.centroid
+        strict = np.flatnonzero(P.turns != 0)
+        tris = [(int(strict[i]), int(strict[j]), int(strict[k])) for i, j, k in triangulate(P)]
+        self._mesh = (P, local, tris)
+        return local, tris
+
     def begin_trial(
         self, trial_id: int, seed: int, world: Any, shaker: Any = None, info: Mapping[str, Any] | None = None
     ) -> None:
         """Start record and scene (robots, polygon) of a trial at the next free timeline slot."""
-        from analytic.decompose import triangulate
-
         self._t0_ns = self._next_t0_ns
         self._trial = int(trial_id)
+        k = self._trial
+        self._step_formats = (  # the per-step JSON records, trial id filled in, floats as %r (= repr)
+            '{"trial":%d,"t":%%r,"fx":%%r,"fy":%%r,"torque":%%r}' % k,
+            '{"trial":%d,"t":%%r,"x":%%r,"y":%%r,"theta":%%r,"penetration":%%r,"kinetic_energy":%%r}' % k,
+        )
         P = world.polygon
-        local = P.vertices - P.centroid
-        strict = np.flatnonzero(P.turns != 0)
-        tris = [(int(strict[i]), int(strict[j]), int(strict[k])) for i, j, k in triangulate(P)]
+        local, tris = self._polygon_mesh(P)
         labels = _robot_labels(len(world.robots), info)
         update = scene_update(local, tris, world.robots, world.radius, self._t0_ns, labels)
         self._w.add_message(self._scene, self._t0_ns, update.SerializeToString(), self._t0_ns)
@@ -331,23 +436,23 @@ class LogWriter:
     ) -> None:
         """Log one step: the transform world → object, the wrench and the metrics at time ``t``."""
         ns = self._t0_ns + int(round(t * 1e9))
-        x, y, th = pose
-        w = self._w
-        k = self._trial
-        vals = (float(t), float(wrench[0]), float(wrench[1]), float(wrench[2]), float(x), float(y), float(th),
-                float(penetration), float(kinetic_energy))
-        w.add_message(self._tf, ns, self._tf_encoder.encode(ns, vals[4], vals[5], vals[6]), ns)
-        if math.isfinite(sum(vals)):  # all finite: exact repr, no per-value checks
-            t_, fx, fy, tq, x_, y_, th_, pen, ke = map(repr, vals)
+        x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
+        t, fx, fy, tq = float(t), float(wrench[0]), float(wrench[1]), float(wrench[2])
+        pen, ke = float(penetration), float(kinetic_energy)
+        tf = self._tf_encoder.encode(ns, x, y, th)
+        wrench_fmt, metrics_fmt = self._step_formats
+        if math.isfinite(t + fx + fy + tq + x + y + th + pen + ke):  # all finite: %r is repr, exact JSON
+            wr = (wrench_fmt % (t, fx, fy, tq)).encode()
+            me = (metrics_fmt % (t, x, y, th, pen, ke)).encode()
+        else:  # NaN/inf as null
+            wr = (wrench_fmt.replace("%r", "%s") % tuple(map(_num, (t, fx, fy, tq)))).encode()
+            me = (metrics_fmt.replace("%r", "%s") % tuple(map(_num, (t, x, y, th, pen, ke)))).encode()
+        items = ((self._tf, tf), (self._wrench_ch, wr), (self._metrics_ch, me))
+        if self._appender is not None:
+            self._appender.add(ns, items)
         else:
-            t_, fx, fy, tq, x_, y_, th_, pen, ke = map(_num, vals)
-        w.add_message(self._wrench_ch, ns, f'{{"trial":{k},"t":{t_},"fx":{fx},"fy":{fy},"torque":{tq}}}'.encode(), ns)
-        w.add_message(
-            self._metrics_ch,
-            ns,
-            f'{{"trial":{k},"t":{t_},"x":{x_},"y":{y_},"theta":{th_},"penetration":{pen},"kinetic_energy":{ke}}}'.encode(),
-            ns,
-        )
+            for ch, data in items:
+                self._w.add_message(ch, ns, data, ns)
 
     def end_trial(self, result: TrialResult) -> None:
         """End record with the result; closes the chunk so the trial is on disk."""

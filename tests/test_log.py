@@ -312,3 +312,42 @@ def test_fast_frame_transform_encoding_matches_official(ns: int, x: float, y: fl
     enc = FrameTransformEncoder()
     enc.encode(123, 1.0, 2.0, 3.0)  # reused object: earlier values must not leak
     assert enc.encode(ns, x, y, th) == frame_transform(ns, x, y, th).SerializeToString()
+
+
+def _steps_via(path: Path, fast: bool, chunk_size: int) -> None:
+    sc = Scenario.loads(SCENARIO, path="square-two.toml")
+    w = build_world(sc.polygon, sc.robots, sc.radius)
+    rng = np.random.default_rng(4)
+    with LogWriter(path, scenario=sc, settings=w.settings, chunk_size=chunk_size) as log:
+        if not fast:
+            log._appender = None  # the public mcap Writer.add_message path
+        for k in range(3):
+            log.begin_trial(k, k, w, None, {"labels": ["a", "b"]})
+            for i in range(400):
+                vals = rng.normal(size=8)
+                if i % 97 == 5:
+                    vals[rng.integers(8)] = rng.choice([np.nan, np.inf, -np.inf])
+                log.step(i * 0.004, tuple(vals[:3]), tuple(vals[3:6]), float(vals[6]), float(vals[7]))
+            log.write_json("/other", {"k": k}, log.next_start_ns)
+            log.flush()
+
+
+@pytest.mark.parametrize("chunk_size", [700, 16 * 1024])
+def test_fast_message_path_writes_the_same_bytes_as_mcap_writer(tmp_path: Path, chunk_size: int) -> None:
+    # LogWriter.step appends its records to the chunk itself (_MessageAppender); the file must be
+    # byte-for-byte what mcap's own Writer.add_message produces, across chunk boundaries and
+    # with non-finite values (written as null)
+    fast, slow = tmp_path / "fast.mcap", tmp_path / "slow.mcap"
+    _steps_via(fast, True, chunk_size)
+    _steps_via(slow, False, chunk_size)
+    assert fast.read_bytes() == slow.read_bytes()
+    data = read_log(fast)
+    assert not data.truncated and [t.trial_id for t in data.trials] == [0, 1, 2]
+    assert all(len(t.poses) == 400 for t in data.trials)
+    from mcap.reader import make_reader
+
+    with open(fast, "rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        n = sum(1 for _ in reader.iter_messages())
+        stats = reader.get_summary().statistics
+    assert n == stats.message_count == 3 * (2 + 3 * 400 + 1)  # scene, start, steps, /other
