@@ -204,6 +204,44 @@ class _MessageAppender:
             return None
         return cls(stats, chunk, limit, finalize)
 
+    def add_step(self, ns: int, c1: int, d1: bytes, c2: int, d2: bytes, c3: int, d3: bytes) -> None:
+        """:meth:`add` of the three messages of a logged step, in one write when the chunk cannot
+        close before the third (it closes only after a message that takes it past the limit)."""
+        chunk = self._chunk
+        buf = chunk.record_writer._buffer
+        pos = buf.tell()
+        head = _MESSAGE_HEAD.pack
+        r1 = head(0x05, 22 + len(d1), c1, 0, ns, ns) + d1
+        r2 = head(0x05, 22 + len(d2), c2, 0, ns, ns) + d2
+        p2 = pos + len(r1)
+        p3 = p2 + len(r2)
+        indices = chunk.message_indices
+        i1, i2, i3 = indices.get(c1), indices.get(c2), indices.get(c3)
+        if p3 > self._limit or not (i1 and i2 and i3):  # a chunk boundary or a new index: one by one
+            self.add(ns, ((c1, d1), (c2, d2), (c3, d3)))
+            return
+        stats = self._stats
+        if stats.message_count == 0 or ns < stats.message_start_time:
+            stats.message_start_time = ns
+        if ns > stats.message_end_time:
+            stats.message_end_time = ns
+        counts = stats.channel_message_counts
+        counts[c1] += 1
+        counts[c2] += 1
+        counts[c3] += 1
+        stats.message_count += 3
+        if ns < chunk.message_start_time:  # the chunk has messages (its indices exist)
+            chunk.message_start_time = ns
+        if ns > chunk.message_end_time:
+            chunk.message_end_time = ns
+        i1.records.append((ns, pos))
+        i2.records.append((ns, p2))
+        i3.records.append((ns, p3))
+        chunk.num_messages += 3
+        buf.write(r1 + r2 + head(0x05, 22 + len(d3), c3, 0, ns, ns) + d3)
+        if buf.tell() > self._limit:
+            self._finalize()
+
     def add(self, ns: int, items: Sequence[tuple[int, bytes]]) -> None:
         """Append ``(channel id, data)`` messages, all with log and publish time ``ns`` (sequence 0)."""
         stats, chunk, limit, head = self._stats, self._chunk, self._limit, _MESSAGE_HEAD.pack
@@ -447,11 +485,10 @@ class LogWriter:
         else:  # NaN/inf as null
             wr = (wrench_fmt.replace("%r", "%s") % tuple(map(_num, (t, fx, fy, tq)))).encode()
             me = (metrics_fmt.replace("%r", "%s") % tuple(map(_num, (t, x, y, th, pen, ke)))).encode()
-        items = ((self._tf, tf), (self._wrench_ch, wr), (self._metrics_ch, me))
         if self._appender is not None:
-            self._appender.add(ns, items)
+            self._appender.add_step(ns, self._tf, tf, self._wrench_ch, wr, self._metrics_ch, me)
         else:
-            for ch, data in items:
+            for ch, data in ((self._tf, tf), (self._wrench_ch, wr), (self._metrics_ch, me)):
                 self._w.add_message(ch, ns, data, ns)
 
     def end_trial(self, result: TrialResult) -> None:
