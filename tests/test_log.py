@@ -326,7 +326,7 @@ def _steps_via(path: Path, fast: bool, chunk_size: int) -> None:
             for i in range(400):
                 vals = rng.normal(size=8)
                 if i % 97 == 5:
-                    vals[rng.integers(8)] = rng.choice([np.nan, np.inf, -np.inf])
+                    vals[rng.choice([0, 1, 3, 4, 5, 6, 7])] = rng.choice([np.nan, np.inf, -np.inf])  # θ stays finite (the transform needs sin θ)
                 log.step(i * 0.004, tuple(vals[:3]), tuple(vals[3:6]), float(vals[6]), float(vals[7]))
             log.write_json("/other", {"k": k}, log.next_start_ns)
             log.flush()
