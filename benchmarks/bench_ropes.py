@@ -1,4 +1,4 @@
-"""Convex ropes: time and orientation tests per vertex, n = 10^3 … 10^6; the comb family.
+"""Convex ropes: time and orientation tests per vertex, n = 10^3 … 10^6; the quadratic comb.
 
 Run: ``cd /work/main && /tmp/venv/bin/python benchmarks/bench_ropes.py [--quick]``
 
@@ -14,6 +14,10 @@ runs; then, separately, the exact shadow/clearance ray shooting up to 10^5.
 
 Goals (issue 6): linear growth (10^6 in ≤ 10 × the time of 10^5) and 10^5 vertices
 in ≤ 1 s. The paper counted about 8n orientation tests per rope pass.
+
+The comb of Fig. 10 (:func:`comb_polygon` in ``scenarios/ropes/figures.py``) is the
+known quadratic case: its table prints orientation tests per vertex, which grow
+linearly with n, and the exponent of a log-log fit (the paper: order n^2).
 """
 
 from __future__ import annotations
@@ -85,15 +89,30 @@ def main(quick: bool = False) -> None:
         P = Polygon.from_points(star_with_pockets(np.random.default_rng(n), n), check_simple=False)
         sec = _best(lambda: convex_ropes(P), 1)
         print(f"{n:>9} {sec:>9.3f} {1e6 * sec / n:>10.2f}")
-    print("\ncomb family (scenarios/ropes/figures.py: comb_polygon, after Fig. 10)")
+    print("\ncomb of Fig. 10 (scenarios/ropes/figures.py: comb_polygon; facets = 2 teeth, about n/2 and n/4)")
     sys.path.insert(0, str(ROOT / "scenarios" / "ropes"))
-    from figures import comb_polygon
+    from figures import arc_comb_polygon, comb_polygon
 
-    print(f"{'teeth':>6} {'n':>6} {'tests':>8} {'tests/n':>8}")
-    for teeth in (16, 64, 256) if not quick else (16, 64):
+    print(f"{'teeth':>6} {'facets':>6} {'n':>6} {'tests':>9} {'tests/n':>8} {'seconds':>8}")
+    rows = []
+    for teeth in (25, 50, 100) if quick else (25, 50, 100, 200, 400):
         P = comb_polygon(teeth)
+        t0 = time.perf_counter()
         R = convex_ropes(P, clearances=False)
-        print(f"{teeth:>6} {P.n:>6} {R.orientation_tests:>8} {R.orientation_tests / P.n:>8.2f}")
+        sec = time.perf_counter() - t0
+        rows.append((P.n, R.orientation_tests))
+        per = R.orientation_tests / P.n
+        print(f"{teeth:>6} {2 * teeth:>6} {P.n:>6} {R.orientation_tests:>9} {per:>8.1f} {sec:>8.3f}")
+    ns, tests = np.log(np.array(rows, dtype=float)).T
+    slope = np.polyfit(ns, tests, 1)[0]
+    last = (tests[-1] - tests[-2]) / (ns[-1] - ns[-2])
+    print(f"fitted exponent (tests ~ n^k): k = {slope:.2f} over all rows, {last:.2f} between the two largest (paper: 2)")
+    print("for contrast, teeth on a faceted arc (arc_comb_polygon): stays linear")
+    print(f"{'teeth':>6} {'n':>6} {'tests':>9} {'tests/n':>8}")
+    for teeth in (16, 64) if quick else (16, 64, 256):
+        P = arc_comb_polygon(teeth)
+        R = convex_ropes(P, clearances=False)
+        print(f"{teeth:>6} {P.n:>6} {R.orientation_tests:>9} {R.orientation_tests / P.n:>8.2f}")
 
 
 if __name__ == "__main__":

@@ -301,3 +301,40 @@ def test_orientation_tests_are_counted_and_scenarios_match_brute_force() -> None
         P = load_polygon(path)
         if P.n <= 60:
             _compare(P)
+
+
+def _rope_figures():  # type: ignore[no-untyped-def]
+    """scenarios/ropes/figures.py (a script, not a package) loaded as a module."""
+    import importlib.util
+
+    from cagesim.paths import SCENARIOS
+
+    spec = importlib.util.spec_from_file_location("rope_figures", SCENARIOS / "ropes" / "figures.py")
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_fig10_comb_is_quadratic_and_matches_brute_force() -> None:
+    """The comb of Fig. 10 (figures.py:comb_polygon): the rope winds round every facet of the
+    knob and unwinds again once per tooth, so tests per vertex grow with n (counts are
+    deterministic, no timing); small combs are still computed exactly right."""
+    comb = _rope_figures().comb_polygon
+    per_vertex = {}
+    for teeth in (8, 54):  # n = 61 and 245: four times the vertices
+        P = comb(teeth)
+        tests = convex_ropes(P, clearances=False).orientation_tests
+        # Each tooth pops every facet (≥ 1 test each) and re-attaches it by path patching
+        # (≥ 2 tests each): at least 3 · teeth · facets.
+        assert tests >= 3 * teeth * (2 * teeth)
+        per_vertex[P.n] = tests / P.n
+    assert per_vertex[245] >= 2.5 * per_vertex[61]
+    for teeth, facets in ((2, None), (3, 7)):
+        P = comb(teeth, facets)
+        _compare(P)
+        m = facets or 2 * teeth
+        slots = m + 3 + 2 * np.arange(teeth + 1)  # root, knob (m + 1), bridge, then G_0, H_0, G_1, …
+        R = convex_ropes(P)
+        assert R.visible[slots[:-1] + 1].all()  # every tooth tip is seen …
+        assert not R.visible[slots[:-1]].any()  # … no slot bottom between two teeth is

@@ -24,16 +24,84 @@ if str(HERE.parents[1]) not in sys.path:
     sys.path.insert(0, str(HERE.parents[1]))
 
 from analytic import Polygon, convex_ropes, parallel_jaw_grasps, reachable_surfaces  # noqa: E402
+from analytic.errors import GeometryError  # noqa: E402
 
-__all__ = ["comb_polygon", "main"]
+__all__ = ["arc_comb_polygon", "comb_polygon", "main"]
 
 
 def comb_polygon(teeth: int, facets: int | None = None) -> Polygon:
-    """A comb after Fig. 10: ``teeth`` rectangular teeth standing on a faceted convex arc.
+    """The comb of Fig. 10: the rope winds round a faceted knob and unwinds once per tooth.
+
+    A small convex knob (``facets`` edges, default ``2 · teeth``, turning 30° on the unit
+    circle) is followed, in counter-clockwise order, by a fan of ``teeth`` thin teeth
+    hanging inward from a band of radius 20: tooth ``k`` rises from the slot bottom
+    ``G_k`` on the band to the tip ``H_k`` at radius 2 beside the knob, 70° further
+    round; successive teeth are turned clockwise by ``min(60°/teeth, 10°)``. The band
+    closes round the outside, leaving the fan open at the bottom, where the ropes come
+    in from the root (the leftmost vertex).
+
+    Why it is quadratic for the stack algorithm (``analytic.ropes``): the rope to every
+    tip ``H_k`` wraps all the knob's facets (the tip lies left of every facet line, and
+    left of the previous tip as seen from the knob's last corner). The next slot bottom
+    ``G_{k+1}`` lies right of every facet line, so all facets are popped and ``G_{k+1}``
+    is attached to the vertex before the knob. The edge ``G_{k+1} → H_{k+1}`` then folds
+    back across that line of sight (the rope would be wound a turn more than the chain:
+    the paper's "reject i − 1"), and path patching, case A, re-attaches every facet
+    again to reach ``H_{k+1}``. So each tooth costs two passes over the facets: with
+    about ``n/2`` facets and ``n/4`` teeth, order ``n²`` orientation tests. The tips
+    are externally visible, the slot bottoms between teeth hidden.
+
+    Parameters
+    ----------
+    teeth : int
+        Number of teeth (≥ 1).
+    facets : int, optional
+        Edges of the faceted knob (≥ 1); default ``2 · teeth``.
+
+    Returns
+    -------
+    Polygon
+        ``facets + 2 · teeth + 29`` vertices, diameter about 44.
+    """
+    facets = 2 * teeth if facets is None else facets
+    if teeth < 1 or facets < 1:
+        raise GeometryError(
+            f"comb_polygon needs teeth >= 1 and facets >= 1, got {teeth} and {facets}", teeth=teeth, facets=facets
+        )
+    deg = np.pi / 180.0
+    r_tip, r_band, band = 2.0, 20.0, 2.0
+    # Knob: unit circle, tangent directions 0° … 30° (points at polar angles −90° … −60°).
+    t = np.linspace(0.0, 30.0 * deg, facets + 1)
+    knob = np.c_[np.sin(t), -np.cos(t)]
+    step = min(60.0 / teeth, 10.0) * deg
+    phi = -5.0 * deg - step * np.arange(teeth + 1)  # slot bottoms G_0 … G_teeth
+    psi = phi[:-1] + 70.0 * deg  # tips H_0 … H_{teeth-1}
+    fan = np.empty((2 * teeth + 1, 2))
+    fan[0::2] = r_band * np.c_[np.cos(phi), np.sin(phi)]
+    fan[1::2] = r_tip * np.c_[np.cos(psi), np.sin(psi)]
+    end = phi[-1] - 7.0 * deg
+    outer = np.linspace(end, np.pi, 24)
+    pts = np.vstack(
+        [
+            [(-(r_band + band), -1.0)],  # the root: leftmost, lowest
+            knob,
+            [(r_band * np.cos(125.0 * deg), r_band * np.sin(125.0 * deg))],  # bridge to the band
+            fan,
+            [(r_band * np.cos(end), r_band * np.sin(end))],
+            (r_band + band) * np.c_[np.cos(outer), np.sin(outer)],
+        ]
+    )
+    return Polygon.from_points(pts)
+
+
+def arc_comb_polygon(teeth: int, facets: int | None = None) -> Polygon:
+    """``teeth`` rectangular teeth standing on a faceted convex arc (a first reading of Fig. 10).
 
     The arc (``facets`` edges, default ``2 · teeth``) is the "faceted curved surface"; the
     gaps between the teeth are pockets whose bottoms lie on the arc. About ``n/2`` facets
-    and ``n/4`` teeth for ``n`` vertices, as in the paper's description.
+    and ``n/4`` teeth for ``n`` vertices, as in the paper's description — but the rope never
+    has to wind round the arc again for the next tooth: the stack algorithm stays linear
+    (about 6.4 orientation tests per vertex). Kept for contrast with :func:`comb_polygon`.
     """
     facets = 2 * teeth if facets is None else facets
     # The arc: facets on a circle of radius R, spanning 90°, vertices CCW (bulging down-right).
