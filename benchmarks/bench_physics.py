@@ -32,7 +32,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks._reference import print_reference  # noqa: E402
-from cagesim.log import LogWriter  # noqa: E402
+from cagesim.log import TOPICS, LogWriter, read_log  # noqa: E402
 from cagesim.paths import SCENARIOS  # noqa: E402
 from cagesim.scenario import Scenario  # noqa: E402
 from cagesim.shakers import RandomWrenchShaker  # noqa: E402
@@ -95,6 +95,7 @@ def main() -> None:
     names = ["harness", "raw, at rest", "raw, in motion", "harness + log every 1", "harness + log every 10"]
     rounds: list[dict[str, float]] = []
     sizes: dict[int, float] = {}
+    wrench_share: dict[int, float] = {}
     with tempfile.TemporaryDirectory() as tmp:
         empty = Path(tmp) / "empty.mcap"
         with LogWriter(empty, scenario=sc, settings=s):
@@ -112,6 +113,8 @@ def main() -> None:
                 with LogWriter(path, scenario=sc, settings=s) as log:
                     rates[f"harness + log every {k}"], steps_k, _ = harness_rate(world, log, k)
                 sizes[k] = (os.path.getsize(path) - os.path.getsize(empty)) / (1 + steps_k // k)
+                counts = read_log(path).message_counts
+                wrench_share[k] = counts.get(TOPICS["wrench"], 0) / max(1, counts.get(TOPICS["metrics"], 0))
             rounds.append(rates)
     print(f"trial outcome {res.outcome.value}, {steps} steps x {s.substeps} substeps per measurement, max penetration "
           f"{res.max_penetration:.2e} (bound {s.penetration_bound:.2e}); medians of {ROUNDS} interleaved rounds")
@@ -122,7 +125,8 @@ def main() -> None:
     for k in names:
         print(f"{k:26s} {med[k]:10.0f} {ratio_rest[k]:13.2f} {ratio_motion[k]:15.2f}")
     for k, b in sizes.items():
-        print(f"log every {k:2d}: {b:.0f} bytes per logged step (zstd chunks, 3 messages per step)")
+        print(f"log every {k:2d}: {b:.0f} bytes per logged step (zstd chunks; tf + metrics per step, "
+              f"wrench when it changes: {wrench_share[k]:.2f} wrench messages per logged step)")
     print(f"goals: harness >= 0.7 x raw, every-10th logging >= 0.6 x raw; reference workload {ref * 1e3:.1f} ms")
 
 

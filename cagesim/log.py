@@ -13,7 +13,8 @@ Layout of a log (``LogWriter`` writes it, :func:`read_log` reads it back)::
     /cagesim/tf       foxglove.FrameTransform (protobuf) world → object, every logged step
     /cagesim/trial    JSON {"event": "start", trial, seed, t0, polygon, robots, radius, shaker, ...info}
                       and {"event": "end", trial, result: TrialResult.to_dict()}
-    /cagesim/wrench   JSON {trial, t, fx, fy, torque}: the wrench applied during the step
+    /cagesim/wrench   JSON {trial, t, fx, fy, torque}: the wrench of the logged steps, written only
+                      when it changes (see "Wrench records" below)
     /cagesim/metrics  JSON {trial, t, x, y, theta, penetration, kinetic_energy}
     other topics      JSON written with :meth:`LogWriter.write_json` (validation samples, reports)
 
@@ -23,6 +24,26 @@ way ``mcap-protobuf-support`` does), so Foxglove renders the scene with no setup
 The project's topics are JSON with a JSON Schema (``message_encoding="json"``):
 self-describing, readable with any MCAP tool, plottable in Foxglove, and they can
 evolve without regenerating code. Floats are written with ``repr`` (exact round trip).
+
+Wrench records: the wrench a logged step carries is the one applied during the step's
+last substep (what :func:`cagesim.trial.run_trial` hands :meth:`LogWriter.step`; the
+trial's initial state carries zero). The shakers' wrenches are piecewise constant
+(:class:`~cagesim.shakers.RandomWrenchShaker` holds each pulse for many steps), so a
+``/cagesim/wrench`` message is written only at a logged step whose wrench differs from
+the previous logged step's (``!=`` on a component, or a zero that changed sign: ``-0.0``
+is a change from ``0.0``; NaN always counts as a change) — the first
+logged step of a trial always — and means "the logged steps carry this wrench from
+``t`` on, until the next message". Just before a change, and at the trial's end, the
+last logged step that held the old value is written too (the *hold* record), so the
+messages are exactly the corners of the per-step wrench curve and a line plot of the
+topic (Foxglove's Plot panel) draws the same curve as when every step was written.
+:func:`read_log` rebuilds the per-step ``TrialLog.wrenches`` by zero-order hold onto the
+logged step times (the ``/cagesim/metrics`` times): the same array as when every step
+was written. It is a record of the sampled series, not of every change between logged
+steps (with ``--log-every K`` a pulse shorter than K steps may fall between samples,
+as before). A shaker whose wrench changes every substep (the adversarial one) gets a
+message at every logged step. Format 1 files (a message at every logged step) read the
+same way.
 
 Timeline: message times (``log_time`` and the Foxglove timestamps) are the trial's
 simulation time plus the trial's start offset ``t0``; trials follow one another,
@@ -89,7 +110,7 @@ __all__ = [
 ]
 
 #: Format version written in the "cagesim" metadata record.
-FORMAT_VERSION = "1"
+FORMAT_VERSION = "2"  # 2: /cagesim/wrench only when the wrench changes (1: every logged step)
 #: Time units between the end of one trial and the start of the next on the timeline.
 TRIAL_GAP = 1.0
 MAGIC = b"\x89MCAP0\r\n"
@@ -113,7 +134,11 @@ _SCHEMAS: dict[str, dict[str, Any]] = {
     },
     TOPICS["wrench"]: {
         "title": "cagesim.Wrench",
-        "description": "Wrench applied at the centroid during the step, world frame",
+        "description": (
+            "Wrench at the centroid (world frame) applied during the last substep of the logged step at t; "
+            "written only when it differs from the previous logged step's (and at the last step before a "
+            "change and at trial end): the logged steps carry it from t until the next message"
+        ),
         "type": "object",
         "properties": {"trial": {"type": "integer"}, "t": _NUM, "fx": _NUM, "fy": _NUM, "torque": _NUM},
     },
@@ -204,41 +229,48 @@ class _MessageAppender:
             return None
         return cls(stats, chunk, limit, finalize)
 
-    def add_step(self, ns: int, c1: int, d1: bytes, c2: int, d2: bytes, c3: int, d3: bytes) -> None:
-        """:meth:`add` of the three messages of a logged step, in one write when the chunk cannot
-        close before the third (it closes only after a message that takes it past the limit)."""
+    def add_step(self, ns: int, items: Sequence[tuple[int, bytes]]) -> None:
+        """:meth:`add` of the messages of a logged step (all at ``ns``), in one write when the
+        chunk cannot close before the last of them (it closes only after a message that takes
+        it past the limit) and every channel already has an index in the chunk."""
         chunk = self._chunk
         buf = chunk.record_writer._buffer
         pos = buf.tell()
         head = _MESSAGE_HEAD.pack
-        r1 = head(0x05, 22 + len(d1), c1, 0, ns, ns) + d1
-        r2 = head(0x05, 22 + len(d2), c2, 0, ns, ns) + d2
-        p2 = pos + len(r1)
-        p3 = p2 + len(r2)
         indices = chunk.message_indices
-        i1, i2, i3 = indices.get(c1), indices.get(c2), indices.get(c3)
-        if p3 > self._limit or not (i1 and i2 and i3):  # a chunk boundary or a new index: one by one
-            self.add(ns, ((c1, d1), (c2, d2), (c3, d3)))
+        records = []
+        offsets = []
+        last = p = pos
+        for ch, data in items:
+            index = indices.get(ch)
+            if not index:
+                break
+            rec = head(0x05, 22 + len(data), ch, 0, ns, ns) + data
+            records.append(rec)
+            offsets.append((index, p))
+            last = p
+            p += len(rec)
+        if last > self._limit or len(records) != len(items):  # a chunk boundary or a new index: one by one
+            self.add(ns, items)
             return
+        n = len(items)
         stats = self._stats
         if stats.message_count == 0 or ns < stats.message_start_time:
             stats.message_start_time = ns
         if ns > stats.message_end_time:
             stats.message_end_time = ns
         counts = stats.channel_message_counts
-        counts[c1] += 1
-        counts[c2] += 1
-        counts[c3] += 1
-        stats.message_count += 3
+        for ch, _ in items:
+            counts[ch] += 1
+        stats.message_count += n
         if ns < chunk.message_start_time:  # the chunk has messages (its indices exist)
             chunk.message_start_time = ns
         if ns > chunk.message_end_time:
             chunk.message_end_time = ns
-        i1.records.append((ns, pos))
-        i2.records.append((ns, p2))
-        i3.records.append((ns, p3))
-        chunk.num_messages += 3
-        buf.write(r1 + r2 + head(0x05, 22 + len(d3), c3, 0, ns, ns) + d3)
+        for index, off in offsets:
+            index.records.append((ns, off))
+        chunk.num_messages += n
+        buf.write(b"".join(records))
         if buf.tell() > self._limit:
             self._finalize()
 
@@ -362,6 +394,12 @@ class LogWriter:
         self._t0_ns = 0
         self._trial: int | None = None
         self._trial_seq = 0
+        # wrench of the previous logged step of the trial: None at trial start, else
+        # (fx, fy, torque), its t, its ns, and whether its /cagesim/wrench message was written
+        self._wrench_prev: tuple[float, float, float] | None = None
+        self._wrench_prev_t = 0.0
+        self._wrench_prev_ns = 0
+        self._wrench_prev_written = True
 
     # ------------------------------------------------------------ registration
     def _protobuf_schema(self, cls: Any) -> int:
@@ -443,6 +481,8 @@ class LogWriter:
             '{"trial":%d,"t":%%r,"fx":%%r,"fy":%%r,"torque":%%r}' % k,
             '{"trial":%d,"t":%%r,"x":%%r,"y":%%r,"theta":%%r,"penetration":%%r,"kinetic_energy":%%r}' % k,
         )
+        self._wrench_prev = None
+        self._wrench_prev_written = True
         P = world.polygon
         local, tris = self._polygon_mesh(P)
         labels = _robot_labels(len(world.robots), info)
@@ -472,27 +512,64 @@ class LogWriter:
         penetration: float,
         kinetic_energy: float,
     ) -> None:
-        """Log one step: the transform world → object, the wrench and the metrics at time ``t``."""
+        """Log one step at time ``t``: the transform world → object, the metrics, and the wrench
+        when it differs from the previous logged step's (module docstring, "Wrench records")."""
         ns = self._t0_ns + int(round(t * 1e9))
         x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
         t, fx, fy, tq = float(t), float(wrench[0]), float(wrench[1]), float(wrench[2])
         pen, ke = float(penetration), float(kinetic_energy)
         tf = self._tf_encoder.encode(ns, x, y, th)
         wrench_fmt, metrics_fmt = self._step_formats
-        if math.isfinite(t + fx + fy + tq + x + y + th + pen + ke):  # all finite: %r is repr, exact JSON
-            wr = (wrench_fmt % (t, fx, fy, tq)).encode()
+        w = (fx, fy, tq)
+        prev = self._wrench_prev
+        changed = prev is None or w != prev or (0.0 in w and _zero_signs(w) != _zero_signs(prev))
+        if math.isfinite(t + x + y + th + pen + ke):  # all finite: %r is repr, exact JSON
             me = (metrics_fmt % (t, x, y, th, pen, ke)).encode()
         else:  # NaN/inf as null
-            wr = (wrench_fmt.replace("%r", "%s") % tuple(map(_num, (t, fx, fy, tq)))).encode()
             me = (metrics_fmt.replace("%r", "%s") % tuple(map(_num, (t, x, y, th, pen, ke)))).encode()
-        if self._appender is not None:
-            self._appender.add_step(ns, self._tf, tf, self._wrench_ch, wr, self._metrics_ch, me)
+        if changed:
+            if prev is not None and not self._wrench_prev_written:
+                self._write_hold()
+            items: tuple[tuple[int, bytes], ...] = (
+                (self._tf, tf),
+                (self._wrench_ch, self._wrench_record(t, w)),
+                (self._metrics_ch, me),
+            )
         else:
-            for ch, data in ((self._tf, tf), (self._wrench_ch, wr), (self._metrics_ch, me)):
+            items = ((self._tf, tf), (self._metrics_ch, me))
+        self._wrench_prev, self._wrench_prev_t, self._wrench_prev_ns = w, t, ns
+        self._wrench_prev_written = changed
+        if self._appender is not None:
+            self._appender.add_step(ns, items)
+        else:
+            for ch, data in items:
                 self._w.add_message(ch, ns, data, ns)
 
+    def _wrench_record(self, t: float, w: tuple[float, float, float]) -> bytes:
+        fmt = self._step_formats[0]
+        fx, fy, tq = w
+        if math.isfinite(t + fx + fy + tq):
+            return (fmt % (t, fx, fy, tq)).encode()
+        return (fmt.replace("%r", "%s") % tuple(map(_num, (t, fx, fy, tq)))).encode()
+
+    def _write_hold(self) -> None:
+        """The wrench message of the previous logged step (its value, time and log time), which
+        was not written because it repeated the one before: the end of a constant stretch."""
+        assert self._wrench_prev is not None
+        ns = self._wrench_prev_ns
+        data = self._wrench_record(self._wrench_prev_t, self._wrench_prev)
+        if self._appender is not None:
+            self._appender.add(ns, ((self._wrench_ch, data),))
+        else:
+            self._w.add_message(self._wrench_ch, ns, data, ns)
+        self._wrench_prev_written = True
+
     def end_trial(self, result: TrialResult) -> None:
-        """End record with the result; closes the chunk so the trial is on disk."""
+        """End record with the result (after the hold record of the last logged step's wrench, if
+        it was not written); closes the chunk so the trial is on disk."""
+        if self._wrench_prev is not None and not self._wrench_prev_written:
+            self._write_hold()
+        self._wrench_prev = None
         ns = self._t0_ns + int(round(result.sim_time * 1e9))
         record = {"event": "end", "trial": int(result.trial_id), "result": result.to_dict(wall_time=self.timing)}
         self.write_json(TOPICS["trial"], record, ns)
@@ -516,6 +593,11 @@ class LogWriter:
 
     def __exit__(self, *exc: Any) -> None:
         self.finish()
+
+
+def _zero_signs(w: tuple[float, float, float]) -> tuple[float, float, float]:
+    """Signs of the components (``copysign``): tells ``-0.0`` from ``0.0``, which ``==`` does not."""
+    return (math.copysign(1.0, w[0]), math.copysign(1.0, w[1]), math.copysign(1.0, w[2]))
 
 
 def _robot_labels(k: int, info: Mapping[str, Any] | None) -> list[str]:
@@ -549,9 +631,13 @@ class TrialLog:
     poses : (m, 4) float
         ``t, x, y, θ`` of the logged steps (t: trial simulation time).
     wrenches : (m, 4) float
-        ``t, fx, fy, torque``.
+        ``t, fx, fy, torque`` of every logged step (the ``poses`` times): the wrench records
+        held onto the steps (zero-order hold; NaN for a step before any wrench record).
     metrics : (m, 3) float
         ``t, penetration, kinetic_energy``.
+    wrench_records : (k, 4) float
+        ``t, fx, fy, torque`` of the ``/cagesim/wrench`` messages as logged (only where the
+        wrench changes, plus hold records; every step in format 1 files).
     """
 
     trial_id: int
@@ -561,6 +647,7 @@ class TrialLog:
     poses: np.ndarray
     wrenches: np.ndarray
     metrics: np.ndarray
+    wrench_records: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
 
     @property
     def complete(self) -> bool:
@@ -805,15 +892,18 @@ def _assemble(
     for k in order:
         s = steps.get(k, {"poses": [], "wrenches": [], "metrics": []})
         start = starts[k]
+        poses = np.array(s["poses"], dtype=float).reshape(-1, 4)
+        records = np.array(s["wrenches"], dtype=float).reshape(-1, 4)
         trials.append(
             TrialLog(
                 trial_id=k,
                 seed=start.get("seed") if isinstance(start.get("seed"), int) else None,
                 start=start,
                 result=ends.get(k),
-                poses=np.array(s["poses"], dtype=float).reshape(-1, 4),
-                wrenches=np.array(s["wrenches"], dtype=float).reshape(-1, 4),
+                poses=poses,
+                wrenches=_hold(records, poses[:, 0]),
                 metrics=np.array(s["metrics"], dtype=float).reshape(-1, 3),
+                wrench_records=records,
             )
         )
     run = _run_info(header, metadata, attachments)
@@ -842,6 +932,21 @@ def _assemble(
         total_bytes=total,
         lost=lost,
     )
+
+
+def _hold(records: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Zero-order hold of wrench records ``(k, 4)`` (t, fx, fy, torque) onto step ``times`` (m,):
+    ``(m, 4)`` rows ``times[i]`` and the values of the last record (in file order among equal
+    times) with ``t <= times[i]``; NaN where there is none."""
+    out = np.full((len(times), 4), np.nan)
+    out[:, 0] = times
+    if len(records) and len(times):
+        order = np.argsort(records[:, 0], kind="stable")
+        rt = records[order, 0]
+        i = np.searchsorted(rt, times, side="right") - 1
+        ok = i >= 0
+        out[ok, 1:] = records[order[i[ok]], 1:]
+    return out
 
 
 def _float(v: Any) -> float:

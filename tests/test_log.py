@@ -63,6 +63,24 @@ def write_run(path: Path, seeds=(1, 2, 3), log_every: int = 1, max_time: float =
     return sc, w, results, recorded
 
 
+def check_wrench_records(records: np.ndarray, steps: np.ndarray) -> None:
+    """The /cagesim/wrench messages of a trial, against the (m, 4) per-step wrenches it was given:
+    a record at a step exactly when the step's wrench differs from the previous step's (a
+    component differs, NaN always does, or a zero changed sign), at the step before a change,
+    and at the last step; nothing else. Computed here from the steps, independently of log.py."""
+    m = len(steps)
+    if m == 0:
+        assert len(records) == 0
+        return
+    w = np.asarray(steps[:, 1:], dtype=float)
+    differs = np.any(w[1:] != w[:-1], axis=1) | np.any(np.signbit(w[1:]) != np.signbit(w[:-1]), axis=1)
+    change = [True, *differs.tolist()]
+    keep = [change[i] or i == m - 1 or change[i + 1] for i in range(m)]
+    expected = steps[np.array(keep)]
+    assert records.shape == expected.shape
+    assert records.tobytes() == expected.tobytes()  # same values and signs of zeros, in time order
+
+
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):  # noqa: ANN001, ANN201
     path = tmp_path_factory.mktemp("log") / "run.mcap"
@@ -85,11 +103,61 @@ def test_round_trip(run) -> None:  # noqa: ANN001
         assert t.seed == res.seed and t.start["prediction"] == "escaped" and t.start["labels"] == ["a", "b"]
         assert t.start["robots"] == w.robots.tolist()
         np.testing.assert_array_equal(t.poses, rec[:, [0, 1, 2, 3]])
-        np.testing.assert_array_equal(t.wrenches, rec[:, [0, 4, 5, 6]])
+        np.testing.assert_array_equal(t.wrenches, rec[:, [0, 4, 5, 6]])  # rebuilt by zero-order hold
+        check_wrench_records(t.wrench_records, rec[:, [0, 4, 5, 6]])
         np.testing.assert_array_equal(t.metrics, rec[:, [0, 7, 8]])
     assert [m.data for m in data.topics["/validation/sample"]] == [{"c": [0.5, 2.0], "captured": False, "x": None}]
     assert data.topics["/validation/sample"][0].log_time == 123
     assert len(data.topics[TOPICS["trial"]]) == 6
+    n_steps = sum(len(r) for r in recorded)
+    n_wrench = data.message_counts[TOPICS["wrench"]]
+    assert n_wrench == sum(len(t.wrench_records) for t in data.trials)
+    assert n_wrench < n_steps / 3  # pulses last many steps: the topic is sparse
+
+
+def test_wrench_records_are_exact_with_signed_zeros_and_nan(tmp_path: Path) -> None:
+    # held values, -0.0 after 0.0, NaN and inf (logged as null, read back as NaN), a change at
+    # the last step; the per-step wrenches come back exactly (signs of zeros included)
+    sc = Scenario.loads(SCENARIO, path="square-two.toml")
+    w = build_world(sc.polygon, sc.robots, sc.radius)
+    series = [(0.0, 0.0, 0.0)] * 3 + [(-0.0, 0.0, 0.0)] * 2 + [(1.5, -2.0, 0.25)] * 4 + [(1.5, -2.0, -0.0)]
+    series += [(np.nan, 1.0, 0.0)] * 3 + [(np.inf, 1.0, 0.0)] + [(3.0, 1.0, 0.0)] * 3 + [(3.0, 1.0, 7.0)]
+    steps = np.array([(0.004 * i, *wr) for i, wr in enumerate(series)])
+    with LogWriter(tmp_path / "w.mcap", scenario=sc, settings=w.settings, chunk_size=200) as log:
+        log.begin_trial(0, 0, w, None)
+        for row in steps:
+            log.step(float(row[0]), (0.1, 0.2, 0.3), tuple(row[1:]), 0.0, 1.0)
+        log.begin_trial(1, 1, w, None)  # a trial cut off (no end record): its last step is held anyway
+        for row in steps[:5]:
+            log.step(float(row[0]), (0.1, 0.2, 0.3), tuple(row[1:]), 0.0, 1.0)
+    data = read_log(tmp_path / "w.mcap")
+    t0, t1 = data.trials
+    expected = np.where(np.isinf(steps), np.nan, steps)  # inf is written as null
+    assert t0.wrenches.tobytes() == expected.tobytes()
+    check_wrench_records(t0.wrench_records, expected)
+    assert np.signbit(t0.wrenches[3:5, 1]).all() and not np.signbit(t0.wrenches[:3, 1]).any()
+    assert t1.wrenches.tobytes() == expected[:5].tobytes()
+    # trial 1 has no end record, so its last constant stretch (steps 3-4) has no hold record
+    assert t1.wrench_records.tobytes() == expected[[0, 2, 3]].tobytes()
+
+
+def test_adversarial_shaker_logs_every_step(tmp_path: Path) -> None:
+    # the adversarial shaker's wrench changes every substep: a wrench record at every logged step
+    import math
+
+    from cagesim.adversary import AdversarialShaker
+
+    sc = Scenario.loads(SCENARIO, path="square-two.toml")
+    w = build_world(sc.polygon, sc.robots, sc.radius)
+    shaker = AdversarialShaker([0.5, 0.5, 0.0], [math.sqrt(0.5), math.sqrt(0.5)])
+    with LogWriter(tmp_path / "adv.mcap") as log:
+        rec = Recorder(log)
+        run_trial(w, shaker, 0, 0.4, rec, log_every=3)
+    steps = np.array(rec.steps)[:, [0, 4, 5, 6]]
+    t = read_log(tmp_path / "adv.mcap").trials[0]
+    np.testing.assert_array_equal(t.wrenches, steps)
+    check_wrench_records(t.wrench_records, steps)
+    assert len(t.wrench_records) >= len(steps) - 2  # only the initial zero may repeat
 
 
 def test_timeline_trials_follow_each_other(run) -> None:  # noqa: ANN001
@@ -256,6 +324,8 @@ def test_truncated_anywhere(run, tmp_path: Path, fraction: float) -> None:  # no
         if t.complete:
             assert t.result == ref.result
         np.testing.assert_array_equal(t.poses, ref.poses[: len(t.poses)])
+        # a step's wrench record precedes its metrics record, so the held wrenches survive too
+        np.testing.assert_array_equal(t.wrenches, ref.wrenches[: len(t.wrenches)])
     if cut > len(raw) // 2:
         assert data.run.scenario_toml == full.run.scenario_toml  # attachments come first
         assert len(data.trials) >= 1
@@ -323,13 +393,29 @@ def _steps_via(path: Path, fast: bool, chunk_size: int) -> None:
             log._appender = None  # the public mcap Writer.add_message path
         for k in range(3):
             log.begin_trial(k, k, w, None, {"labels": ["a", "b"]})
+            wrench = (0.0, 0.0, 0.0)
             for i in range(400):
                 vals = rng.normal(size=8)
                 if i % 97 == 5:
                     vals[rng.choice([0, 1, 3, 4, 5, 6, 7])] = rng.choice([np.nan, np.inf, -np.inf])  # θ stays finite (the transform needs sin θ)
-                log.step(i * 0.004, tuple(vals[:3]), tuple(vals[3:6]), float(vals[6]), float(vals[7]))
+                if rng.random() < 0.3 or i % 97 == 5:  # wrenches held for a few steps (hold records, sparse topic)
+                    wrench = tuple(vals[3:6])
+                log.step(i * 0.004, tuple(vals[:3]), wrench, float(vals[6]), float(vals[7]))
             log.write_json("/other", {"k": k}, log.next_start_ns)
-            log.flush()
+            if k < 2:
+                log.end_trial(_result(k))
+            else:
+                log.flush()
+
+
+def _result(k: int):  # noqa: ANN202
+    from cagesim.trial import TrialResult
+
+    return TrialResult(
+        outcome=Outcome.CAGED, escape_time=None, steps=400, sim_time=1.6, theta_min=0.0, theta_max=0.0,
+        max_displacement=0.0, max_rotation=0.0, max_point_displacement=0.0, max_penetration=0.0, seed=k,
+        trial_id=k, invalid_reason=None, final_pose=(0.0, 0.0, 0.0), capped_steps=0, wall_time=None,
+    )
 
 
 @pytest.mark.parametrize("chunk_size", [700, 16 * 1024])
@@ -350,4 +436,7 @@ def test_fast_message_path_writes_the_same_bytes_as_mcap_writer(tmp_path: Path, 
         reader = make_reader(f, validate_crcs=True)
         n = sum(1 for _ in reader.iter_messages())
         stats = reader.get_summary().statistics
-    assert n == stats.message_count == 3 * (2 + 3 * 400 + 1)  # scene, start, steps, /other
+    n_wrench = sum(len(t.wrench_records) for t in data.trials)
+    assert 3 * 400 / 2 < n_wrench < 3 * 400  # sparse, but more than the changes alone (hold records)
+    # scene, start, tf + metrics per step, wrench records, /other, end records of trials 0 and 1
+    assert n == stats.message_count == 3 * (2 + 2 * 400 + 1) + n_wrench + 2
