@@ -394,7 +394,7 @@ def _hull_indices(pts: FloatArray) -> NDArray[np.int64]:
         # Vectorised pre-filter: only shapely's hull vertices can be hull vertices.
         hull = shapely.convex_hull(shapely.multipoints(pts))
         hv = np.asarray(hull.exterior.coords)[:-1] if hasattr(hull, "exterior") else pts
-        cand = np.flatnonzero(shapely.intersects_xy(hull.boundary.buffer(1e-12 * np.ptp(pts)), pts[:, 0], pts[:, 1]))
+        cand = np.flatnonzero(shapely.intersects_xy(hull.boundary.buffer(TOL.coincide * float(np.ptp(pts))), pts[:, 0], pts[:, 1]))
         if len(cand) >= 3 and len(hv) >= 3:
             order = cand[np.lexsort((pts[cand, 1], pts[cand, 0]))]
     lower = chain(order)
@@ -438,7 +438,7 @@ def _crossing_edges(pts: FloatArray) -> tuple[int, int] | None:
     hi = np.maximum(a, b)
     span = float(np.max(pts.max(axis=0) - pts.min(axis=0)))
     length = np.linalg.norm(b - a, axis=1)
-    h = max(float(np.median(length)), span / math.sqrt(n), span * 1e-9)
+    h = max(float(np.median(length)), span / math.sqrt(n), TOL.coincide * span)
     origin = pts.min(axis=0)
     c0 = np.floor((lo - origin) / h).astype(np.int64)
     c1 = np.floor((hi - origin) / h).astype(np.int64)
