@@ -164,3 +164,15 @@ def test_large_star_polygon_is_validated() -> None:
     P = Polygon.from_points(random_star(rng, 20000))
     assert P.n == 20000 and not P.is_convex
     assert Polygon.from_points(regular(64)).is_convex
+
+
+@pytest.mark.parametrize("n", [200, 6000])
+def test_hull_matches_geos(n: int) -> None:
+    """Exact monotone chain (with the vectorised pre-filter above 4096 points) against GEOS."""
+    rng = np.random.default_rng(n)
+    P = Polygon.from_points(random_star(rng, n), check_simple=n < 1000)
+    ref = shapely.convex_hull(shapely.multipoints(P.vertices))
+    hull = P.vertices[P.hull_indices]
+    assert len(hull) == len(ref.exterior.coords) - 1
+    assert shapely.Polygon(hull).area == pytest.approx(ref.area, rel=1e-12)
+    assert P.diameter == pytest.approx(max(np.linalg.norm(p - q) for p in hull for q in hull))
