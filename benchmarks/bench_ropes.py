@@ -72,7 +72,7 @@ def main(quick: bool = False) -> None:
     for n in sizes:
         P = Polygon.from_points(star_with_pockets(np.random.default_rng(n), n), check_simple=False)
         R = convex_ropes(P, clearances=False)
-        sec = _best(lambda: convex_ropes(P, clearances=False), 3 if n <= 10**5 else 1)
+        sec = _best(lambda: convex_ropes(P, clearances=False), 3)  # same repeats at every n, so ratios compare like with like
         times[n] = sec
         print(
             f"{n:>9} {sec:>9.3f} {1e6 * sec / n:>10.2f} {R.orientation_tests / n:>8.2f} "
