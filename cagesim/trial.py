@@ -226,17 +226,20 @@ def run_trial(
         set_vel, set_w = _lib.cpBodySetVelocity, _lib.cpBodySetAngularVelocity
         query, qinfo = _lib.cpShapePointQuery, _ffi.new("cpPointQueryInfo *")
         shape_ptrs = [sh._shape for sh in world.shapes]
+        # The robot centres as cpVect structs made once: passing a struct to cffi is cheaper than
+        # converting a tuple on every query (the same doubles, so the same distances).
+        robot_vects = [_ffi.new("cpVect *", p)[0] for p in robots]
 
     def penetration_now() -> float:
         best = -math.inf
         if fast and len(shape_ptrs) == 1:
             s0 = shape_ptrs[0]
-            for p in robots:
+            for p in robot_vects:
                 d = r - query(s0, p, qinfo)
                 if d > best:
                     best = d
         elif fast:
-            for p in robots:
+            for p in robot_vects:
                 d = min([query(sp_, p, qinfo) for sp_ in shape_ptrs])
                 if r - d > best:
                     best = r - d
@@ -267,20 +270,26 @@ def run_trial(
     capped = 0
     px, py, pa = x0, y0, a0
     fx = fy = tq = 0.0
+    last_wrench: Any = None
     step = 0
     t = 0.0
     for step in range(1, nsteps + 1):
         base = (step - 1) * substeps
         if fast:
             for j in range(substeps):
-                fx, fy, tq = wrench_of(world, (base + j) * h)
+                wr = wrench_of(world, (base + j) * h)
                 # The force goes in as the space's gravity F/m (the polygon is the only dynamic
                 # body, and Chipmunk integrates v += (g + f/m) dt, so this *is* the force F at
                 # the centroid). Unlike body forces, gravity is not cleared after each step,
                 # so it is set only when the force changes; the torque is re-applied each time.
-                if fx * inv_mass != gx or fy * inv_mass != gy:
-                    gx, gy = fx * inv_mass, fy * inv_mass
-                    set_gravity(sp, (gx, gy))
+                # A shaker holding a pulse returns the same tuple object again (tuples are
+                # immutable, so the same object means the same values): nothing to unpack.
+                if wr is not last_wrench or type(wr) is not tuple:
+                    last_wrench = wr
+                    fx, fy, tq = wr
+                    if fx * inv_mass != gx or fy * inv_mass != gy:
+                        gx, gy = fx * inv_mass, fy * inv_mass
+                        set_gravity(sp, (gx, gy))
                 if tq:
                     set_torque(bp, tq)
                 step_fn(sp, h)
@@ -311,7 +320,7 @@ def run_trial(
             break
         if single:  # inlined penetration_now() for the common one-piece polygon
             pen = no_robots
-            for q in robots:
+            for q in robot_vects:
                 d = r - query(s0, q, qinfo)
                 if d > pen:
                     pen = d
