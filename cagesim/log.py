@@ -67,6 +67,7 @@ import itertools
 import json
 import math
 import struct
+import weakref
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -457,16 +458,11 @@ class LogWriter:
 
     # --------------------------------------------------------------- trials
     def _polygon_mesh(self, P: Any) -> tuple[np.ndarray, list[tuple[int, int, int]]]:
-        """``V − centroid`` and the triangulation of polygon ``P`` (computed once per polygon:
-        polygons are immutable, and a run's trials usually share one)."""
+        """``V − centroid`` and the triangulation of polygon ``P`` (:func:`_polygon_mesh`)."""
         cached = self._mesh
         if cached is not None and cached[0] is P:
             return cached[1], cached[2]
-        from analytic.decompose import triangulate
-
-        local = P.vertices - P.centroid
-        strict = np.flatnonzero(P.turns != 0)
-        tris = [(int(strict[i]), int(strict[j]), int(strict[k])) for i, j, k in triangulate(P)]
+        local, tris = _polygon_mesh(P)
         self._mesh = (P, local, tris)
         return local, tris
 
@@ -593,6 +589,33 @@ class LogWriter:
 
     def __exit__(self, *exc: Any) -> None:
         self.finish()
+
+
+#: Meshes of live polygons, by ``id``: (weak reference to the polygon, V − centroid, triangles).
+_MESHES: dict[int, tuple[Any, np.ndarray, list[tuple[int, int, int]]]] = {}
+
+
+def _polygon_mesh(P: Any) -> tuple[np.ndarray, list[tuple[int, int, int]]]:
+    """``V − centroid`` (read-only) and the triangulation (indices into ``P.vertices``) of polygon
+    ``P``, computed once per polygon object for the whole process: polygons are immutable, and
+    the writers of one process (a run's trials, a campaign's files) usually share one. The
+    entry goes when the polygon is garbage-collected."""
+    entry = _MESHES.get(id(P))
+    if entry is not None and entry[0]() is P:
+        return entry[1], entry[2]
+    from analytic.decompose import triangulate
+
+    local = P.vertices - P.centroid
+    local.setflags(write=False)
+    strict = np.flatnonzero(P.turns != 0)
+    tris = [(int(strict[i]), int(strict[j]), int(strict[k])) for i, j, k in triangulate(P)]
+    key = id(P)
+    try:
+        ref = weakref.ref(P, lambda _r, key=key: _MESHES.pop(key, None))
+    except TypeError:  # not weakly referenceable: no process-wide cache
+        return local, tris
+    _MESHES[key] = (ref, local, tris)
+    return local, tris
 
 
 def _zero_signs(w: tuple[float, float, float]) -> tuple[float, float, float]:
