@@ -440,3 +440,44 @@ def test_fast_message_path_writes_the_same_bytes_as_mcap_writer(tmp_path: Path, 
     assert 3 * 400 / 2 < n_wrench < 3 * 400  # sparse, but more than the changes alone (hold records)
     # scene, start, tf + metrics per step, wrench records, /other, end records of trials 0 and 1
     assert n == stats.message_count == 3 * (2 + 2 * 400 + 1) + n_wrench + 2
+
+
+def test_polygon_mesh_is_computed_once_per_polygon_and_fills_it(tmp_path: Path, monkeypatch) -> None:  # noqa: ANN001
+    """The scene's fill is triangulated once per polygon object for the process (not per writer),
+    and each polygon gets its own fill: the triangles' areas sum to the polygon's area (shoelace)."""
+    import gc
+
+    import analytic.decompose as decompose
+    from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+    from mcap.reader import make_reader
+
+    calls = []
+    real = decompose.triangulate
+    monkeypatch.setattr(decompose, "triangulate", lambda P: calls.append(P.n) or real(P))
+
+    def fill_area(path: Path) -> list[float]:
+        out = []
+        with open(path, "rb") as f:
+            for _, _, message in make_reader(f).iter_messages(topics=[TOPICS["scene"]]):
+                ent = {e.id: e for e in SceneUpdate.FromString(message.data).entities}["polygon"]
+                p = np.array([(q.x, q.y) for q in ent.triangles[0].points]).reshape(-1, 3, 2)
+                e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+                out.append(float((0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])).sum()))
+        return out
+
+    def shoelace(P: Polygon) -> float:
+        x, y = P.vertices.T
+        return 0.5 * float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum())
+
+    for i, pts in enumerate([[(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)], [(0, 0), (3, 0), (3, 1), (0, 1)]] * 2):
+        P = Polygon.from_points(pts)  # a new object each time (the previous one may have its id)
+        w = build_world(P, [(-0.1, 0.5)], 0.1)
+        for j in range(2):  # two writers, two trials each, one polygon
+            path = tmp_path / f"m{i}{j}.mcap"
+            with LogWriter(path) as log:
+                for k in range(2):
+                    run_trial(w, RandomWrenchShaker(), k, 0.05, log, trial_id=k, log_every=0)
+            assert fill_area(path) == pytest.approx([shoelace(P)] * 2, rel=1e-12)
+        del P, w
+        gc.collect()
+    assert calls == [6, 4, 6, 4]  # once per polygon object, not per writer or trial
