@@ -229,16 +229,45 @@ class ReachableSurface:
 
 
 # ------------------------------------------------------------------ the stack algorithm
+def _exact_turn(xk: float, yk: float, xj: float, yj: float, xi: float, yi: float) -> int:
+    """Turn sign of k → j → i in rational arithmetic (+1 left or straight back, 0 straight on, −1 right).
+
+    The fallback of the float filter in :func:`_rope_pass`; a collinear triple turns
+    ``+1`` when ``j → i`` doubles back along ``k → j`` and ``0`` when it goes straight on.
+    """
+    frac = Fraction
+    fk, gk = frac(xk), frac(yk)
+    d = (frac(xj) - fk) * (frac(yi) - gk) - (frac(yj) - gk) * (frac(xi) - fk)
+    if d > 0:
+        return 1
+    if d < 0:
+        return -1
+    dx1, dy1, dx2, dy2 = xj - xk, yj - yk, xi - xj, yi - yj  # float signs are exact
+    if dx1 != 0 or dx2 != 0:
+        return 0 if (dx1 != 0 and dx2 != 0 and (dx1 > 0) == (dx2 > 0)) else 1
+    return 0 if (dy1 > 0) == (dy2 > 0) else 1
+
+
 def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[int]) -> tuple[list[int], list[int]]:
     """The paper's Section V on coordinates ``xs, ys`` (``n + 1`` entries, index ``n`` ≡ 0).
 
     Vertex 0 must be extremal in −x and the order counter-clockwise. ``wcum[i]`` is
     the winding of edge ``(i-1 → i)`` (cumangl = its angle + 2π·wcum). Returns
-    ``source`` and ``shadow`` (``-1`` where undefined).
+    ``source`` and ``shadow`` (``-1`` where undefined); ``counter`` gains the
+    orientation tests made and how many of them needed rational arithmetic.
+
+    The hot path — the turn ``below → top → i`` tested against every vertex ``i`` while
+    the stack is popped, and the path-patching test ``top → v → i`` — is written out
+    inline on coordinates cached in locals (``bx, by`` below, ``tx, ty`` top, ``xi, yi``),
+    with the same float filter, rational fallback and counts as :func:`tw`; the rare
+    patching cases call the helpers below.
     """
     n = len(xs) - 1
     errbound = _ERRBOUND
+    tiny = _TINY
+    huge = _HUGE
     frac = Fraction
+    exact_turn = _exact_turn
 
     def tw(k: int, j: int, i: int) -> tuple[int, int]:
         """Turn sign of k → j → i (+1 left or straight back, 0 straight on, −1 right) and the
@@ -257,20 +286,13 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
         det = left - right
         mag = (left if left > 0 else -left) + (right if right > 0 else -right)
         bound = errbound * mag
-        if det > bound and _TINY < mag < _HUGE:
+        if det > bound and tiny < mag < huge:
             t = 1
-        elif -det > bound and _TINY < mag < _HUGE:
+        elif -det > bound and tiny < mag < huge:
             t = -1
         else:
             counter[1] += 1
-            fk, gk = frac(xk), frac(yk)
-            d = (frac(xj) - fk) * (frac(yi) - gk) - (frac(yj) - gk) * (frac(xi) - fk)
-            t = (d > 0) - (d < 0)
-            if t == 0:
-                if dx1 != 0 or dx2 != 0:
-                    t = 0 if (dx1 != 0 and dx2 != 0 and (dx1 > 0) == (dx2 > 0)) else 1
-                else:
-                    t = 0 if (dy1 > 0) == (dy2 > 0) else 1
+            t = exact_turn(xk, yk, xj, yj, xi, yi)
         h1 = 0 if (dy1 > 0 or (dy1 == 0 and dx1 < 0)) else 1
         if t > 0:
             return t, (1 if (h1 == 0 and h2 == 1) else 0)
@@ -284,7 +306,7 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
         right = (ys[q] - ys[p]) * (xs[r] - xs[p])
         det = left - right
         mag = abs(left) + abs(right)
-        if abs(det) > errbound * mag and _TINY < mag < _HUGE:
+        if abs(det) > errbound * mag and tiny < mag < huge:
             return 1 if det > 0 else -1
         counter[1] += 1
         fp, gp = frac(xs[p]), frac(ys[p])
@@ -315,30 +337,105 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
     pw = [0, tw(-1, 0, 1)[1]]  # winding of vector (stack[k-1] → stack[k]); stack[-1] of 0 is virtual
     source[1] = 0
     mc_last[0] = 1
+    # Cached stack state: below = stack[-2] (−1: the virtual +x axis when the stack holds
+    # only vertex 0), top = stack[-1], their coordinates, and wtop = pw[-1].
+    below, top = 0, 1
+    bx, by, tx, ty = xs[0], ys[0], xs[1], ys[1]
+    wtop = pw[-1]
+    calls = 0  # orientation tests made inline (added to counter at the end)
+    exact = 0
     for i in range(2, n + 1):
-        below = stack[-2] if len(stack) > 1 else -1
-        top = stack[-1]
-        t, dw = tw(below, top, i)
-        wp = pw[-1] + dw
-        if wp > wcum[i]:
-            # Disagreement: the rope is wound one turn more than the chain — reject i-1.
-            stack.pop()
-            pw.pop()
-            below = stack[-2] if len(stack) > 1 else -1
-            top = stack[-1]
-            t, dw = tw(below, top, i)
-            wp = pw[-1] + dw
-        while t <= 0 and len(stack) > 1:
-            # Right turn (or straight on): top is shadowed by edge (i-1, i).
-            shadow[top] = i
-            stack.pop()
-            pw.pop()
-            below = stack[-2] if len(stack) > 1 else -1
-            top = stack[-1]
-            t, dw = tw(below, top, i)
-            wp = pw[-1] + dw
+        xi = xs[i]
+        yi = ys[i]
+        first = True
+        while True:
+            # ---- turn below → top → i and its winding increment dw (inline tw(below, top, i))
+            dx2 = xi - tx
+            dy2 = yi - ty
+            if below < 0:
+                t = 1 if dy2 > 0 else (-1 if dy2 < 0 else (0 if dx2 > 0 else 1))
+                dw = -1 if (t < 0 and (dy2 > 0 or (dy2 == 0 and dx2 < 0))) else 0
+            else:
+                dx1 = tx - bx
+                dy1 = ty - by
+                calls += 1
+                left = dx1 * (yi - by)
+                right = dy1 * (xi - bx)
+                det = left - right
+                mag = (left if left > 0 else -left) + (right if right > 0 else -right)
+                bound = errbound * mag
+                if det > bound and tiny < mag < huge:
+                    t = 1
+                elif -det > bound and tiny < mag < huge:
+                    t = -1
+                else:
+                    exact += 1
+                    t = exact_turn(bx, by, tx, ty, xi, yi)
+                if t > 0:
+                    # h1 == 0 and h2 == 1: (below → top) in the upper half, (top → i) in the lower.
+                    dw = (
+                        1
+                        if ((dy1 > 0 or (dy1 == 0 and dx1 < 0)) and not (dy2 > 0 or (dy2 == 0 and dx2 < 0)))
+                        else 0
+                    )
+                elif t < 0:
+                    dw = (
+                        -1
+                        if ((dy2 > 0 or (dy2 == 0 and dx2 < 0)) and not (dy1 > 0 or (dy1 == 0 and dx1 < 0)))
+                        else 0
+                    )
+                else:
+                    dw = 0
+            wp = wtop + dw
+            if first:
+                first = False
+                if wp > wcum[i]:
+                    # Disagreement: the rope is wound one turn more than the chain — reject i-1.
+                    stack.pop()
+                    pw.pop()
+                    top, tx, ty = below, bx, by
+                    wtop = pw[-1]
+                    if len(stack) > 1:
+                        below = stack[-2]
+                        bx = xs[below]
+                        by = ys[below]
+                    else:
+                        below = -1
+                    continue
+            if t <= 0 and below >= 0:
+                # Right turn (or straight on): top is shadowed by edge (i-1, i).
+                shadow[top] = i
+                stack.pop()
+                pw.pop()
+                top, tx, ty = below, bx, by
+                wtop = pw[-1]
+                if len(stack) > 1:
+                    below = stack[-2]
+                    bx = xs[below]
+                    by = ys[below]
+                else:
+                    below = -1
+                continue
+            break
         v = mc_last[top]
-        while v >= 0 and tw(top, v, i)[0] > 0:
+        while v >= 0:
+            # ---- is top → v → i a left turn? (inline tw(top, v, i)[0] > 0)
+            xv = xs[v]
+            yv = ys[v]
+            calls += 1
+            left = (xv - tx) * (yi - ty)
+            right = (yv - ty) * (xi - tx)
+            det = left - right
+            mag = (left if left > 0 else -left) + (right if right > 0 else -right)
+            bound = errbound * mag
+            if det > bound and tiny < mag < huge:
+                pass
+            elif -det > bound and tiny < mag < huge:
+                break
+            else:
+                exact += 1
+                if exact_turn(tx, ty, xv, yv, xi, yi) <= 0:
+                    break
             # Path patching (Fig. 9): case C (the new edge crosses top→v), case B (v concave
             # as seen along the path: the path to v+1 is wound more than the chain) or case A.
             tv, dv = tw(below, top, v)
@@ -349,23 +446,30 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
             else:
                 invalid = segments_meet(top, v, i - 1, i)
             if not invalid:
-                invalid = pw[-1] + dv + tw(top, v, v + 1)[1] > wcum[v + 1]
+                invalid = wtop + dv + tw(top, v, v + 1)[1] > wcum[v + 1]
             if invalid:
                 for x in range(v, i):
                     source[x] = -1
                 mc_last[top] = mc_prev[v]
             else:
                 stack.append(v)
-                pw.append(pw[-1] + dv)
-                below, top = top, v
+                wtop += dv
+                pw.append(wtop)
+                below, bx, by = top, tx, ty
+                top, tx, ty = v, xv, yv
                 t, dw = tw(below, top, i)
-                wp = pw[-1] + dw
+                wp = wtop + dw
             v = mc_last[top]
         source[i] = top
         mc_prev[i] = mc_last[top]
         mc_last[top] = i
         stack.append(i)
         pw.append(wp)
+        below, bx, by = top, tx, ty
+        top, tx, ty = i, xi, yi
+        wtop = wp
+    counter[0] += calls
+    counter[1] += exact
     source[0] = source[n]
     return source, shadow
 
