@@ -70,7 +70,8 @@ __all__ = [
 ]
 
 #: Largest polygon accepted by :func:`convex_ropes` (memory: a few dozen bytes per vertex
-#: in Python lists; time: about 1 µs per orientation test, ~8 tests per vertex).
+#: in Python lists; time: about 2.5 µs per vertex on ordinary polygons, ~7 orientation tests
+#: per vertex, so 5·10^6 vertices take about 15 s without clearances).
 MAX_ROPE_VERTICES = 5_000_000
 
 _ERRBOUND = (3.0 + 16.0 * EPS) * EPS
