@@ -388,24 +388,15 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
                 else:
                     dw = 0
             wp = wtop + dw
+            reject = False
             if first:
                 first = False
-                if wp > wcum[i]:
-                    # Disagreement: the rope is wound one turn more than the chain — reject i-1.
-                    stack.pop()
-                    pw.pop()
-                    top, tx, ty = below, bx, by
-                    wtop = pw[-1]
-                    if len(stack) > 1:
-                        below = stack[-2]
-                        bx = xs[below]
-                        by = ys[below]
-                    else:
-                        below = -1
-                    continue
-            if t <= 0 and below >= 0:
-                # Right turn (or straight on): top is shadowed by edge (i-1, i).
-                shadow[top] = i
+                # Disagreement: the rope is wound one turn more than the chain — reject i-1.
+                reject = wp > wcum[i]
+            if reject or (t <= 0 and below >= 0):
+                if not reject:
+                    # Right turn (or straight on): top is shadowed by edge (i-1, i).
+                    shadow[top] = i
                 stack.pop()
                 pw.pop()
                 top, tx, ty = below, bx, by
