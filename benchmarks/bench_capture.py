@@ -24,7 +24,13 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from analytic import CaptureProblem, Polygon, capture_region, classify, critical_orientations  # noqa: E402
+from analytic import (  # noqa: E402
+    CaptureProblem,
+    Polygon,
+    capture_region,
+    classify,
+    critical_orientations,
+)
 from benchmarks._reference import print_reference  # noqa: E402
 from cagesim.scenario import Scenario  # noqa: E402
 

@@ -13,7 +13,7 @@ Figures are pymunk steps (substeps) per second, all on the same space:
   which of the two raw figures is faster depends on that state);
 - harness: :func:`cagesim.run_trial` without a logger (wrench before every substep,
   per-step checks: finiteness, motion bound, penetration, speed caps, escape test);
-- harness + log every step / every 10th step (:class:`cagesim.log.LogWriter`).
+- harness + log every step / every 10th step (:class:`cagesim.logs.writer.LogWriter`).
 
 Goals (issue 3): harness >= 0.7 x raw, every-10th logging >= 0.6 x raw.
 """
@@ -31,13 +31,16 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from cagesim.cli.paths import SCENARIOS  # noqa: E402
+
 from benchmarks._reference import print_reference  # noqa: E402
-from cagesim.log import TOPICS, LogWriter, read_log  # noqa: E402
-from cagesim.paths import SCENARIOS  # noqa: E402
+from cagesim.logs.format import TOPICS
+from cagesim.logs.reader import read_log  # noqa: E402
+from cagesim.logs.writer import LogWriter
+from cagesim.physics.shakers import RandomWrenchShaker  # noqa: E402
+from cagesim.physics.trial import run_trial  # noqa: E402
+from cagesim.physics.world import build_world  # noqa: E402
 from cagesim.scenario import Scenario  # noqa: E402
-from cagesim.shakers import RandomWrenchShaker  # noqa: E402
-from cagesim.trial import run_trial  # noqa: E402
-from cagesim.world import build_world  # noqa: E402
 
 MAX_TIME = 3.0  # time units per measured trial
 ROUNDS = 7  # interleaved rounds; figures are medians over rounds (the machine is shared)

@@ -7,7 +7,7 @@ Run from the repository root::
 Figures (all on the default scenario, ``scenarios/ninegon.toml``):
 
 1. trials/s of the campaign's own worker function (random shaking + certificate
-   replays, as planned by ``cagesim.validate``) on a process pool of 1 and of 2
+   replays, as planned by ``cagesim.validation.run``) on a process pool of 1 and of 2
    workers, same task list — goal: speed-up ≥ 1.8×;
 2. a local Ray instance (2 CPUs) vs the pool (2 workers) on ≥ 1,000 shorter trials
    — goal: within 20 %;
@@ -33,12 +33,16 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
+from cagesim.cli.paths import default_scenario  # noqa: E402
 
 from benchmarks._reference import print_reference  # noqa: E402
-from cagesim.backends import PoolBackend, RayBackend  # noqa: E402
-from cagesim.campaign import CampaignSettings, plan_campaign, run_task_recorded  # noqa: E402
-from cagesim.paths import default_scenario  # noqa: E402
 from cagesim.scenario import Scenario  # noqa: E402
+from cagesim.validation.backends import PoolBackend, RayBackend  # noqa: E402
+from cagesim.validation.campaign import (  # noqa: E402
+    CampaignSettings,
+    plan_campaign,
+    run_task_recorded,
+)
 
 
 def outcomes(out: list) -> list[dict]:

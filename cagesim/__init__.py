@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from .scenario import Scenario, ScenarioError, load_polygon
+from cagesim.scenario import Scenario, ScenarioError, load_polygon
 
 try:
     __version__ = version("cagesim")
@@ -17,24 +17,31 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 __all__ = ["Scenario", "ScenarioError", "load_polygon", "__version__"]
 
 # --- physics harness (world.py, shakers.py, trial.py) -------------------------------------
-from .shakers import RandomWrenchShaker, Shaker  # noqa: E402
-from .trial import Outcome, TrialResult, run_trial  # noqa: E402
-from .world import PhysicsSettings, World, build_world  # noqa: E402
+from cagesim.physics.shakers import RandomWrenchShaker, Shaker  # noqa: E402
+from cagesim.physics.trial import Outcome, TrialResult, run_trial  # noqa: E402
+from cagesim.physics.world import PhysicsSettings, World, build_world  # noqa: E402
 
 __all__ += ["PhysicsSettings", "World", "build_world", "Shaker", "RandomWrenchShaker", "Outcome", "TrialResult", "run_trial"]
 
 # --- MCAP logs and review (log.py, review.py) ----------------------------------------------
-from .log import LogData, LogError, LogWriter, NotMcapError, read_log  # noqa: E402
-
-from .review import Review, review_log  # noqa: E402
+from cagesim.logs.format import LogError, NotMcapError
+from cagesim.logs.reader import LogData, read_log
+from cagesim.logs.writer import LogWriter  # noqa: E402
+from cagesim.validation.review import Review, review_log  # noqa: E402
 
 __all__ += ["LogWriter", "read_log", "LogData", "LogError", "NotMcapError", "Review", "review_log"]
 
 # --- validation campaigns (validate.py, backends.py) ---------------------------------------
-from .adversary import AdversarialShaker  # noqa: E402
-from .backends import Backend, PoolBackend, RayBackend, SerialBackend, make_backend  # noqa: E402
-from .validate import CampaignSettings, ValidationReport, validate  # noqa: E402
-from .validation_log import read_validation  # noqa: E402  (also registers the review section)
+from cagesim.physics.adversary import AdversarialShaker  # noqa: E402
+from cagesim.validation.backends import (  # noqa: E402
+    Backend,
+    PoolBackend,
+    RayBackend,
+    SerialBackend,
+    make_backend,
+)
+from cagesim.validation.log import read_validation  # noqa: E402  (also registers the review section)
+from cagesim.validation.run import CampaignSettings, ValidationReport, validate  # noqa: E402
 
 __all__ += [
     "AdversarialShaker",
@@ -50,6 +57,6 @@ __all__ += [
 ]
 
 # --- immobilizing grasps, physics check (grasp_check.py) -----------------------------------
-from .grasp_check import GraspCheck, check_grasp  # noqa: E402
+from cagesim.checks.grasp_check import GraspCheck, check_grasp  # noqa: E402
 
 __all__ += ["GraspCheck", "check_grasp"]

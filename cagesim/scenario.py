@@ -155,7 +155,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "samples": Key(_posint, False, "number of c samples"),
         "margin": Key(_nonneg, False, "extra border around X0 as a fraction of D"),
     },
-    # Overrides of cagesim.world.PhysicsSettings.derive (documented there, with their defaults).
+    # Overrides of cagesim.physics.world.PhysicsSettings.derive (documented there, with their defaults).
     "physics": {
         "floor_radius": Key(_positive, False, "radius simulated for point robots (default 0.02 D)"),
         "max_speed": Key(_positive, False, "centroid speed cap, defines the time unit (default D per T)"),
@@ -173,7 +173,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "friction": Key(_nonneg, False, "contact friction (default 0)"),
         "elasticity": Key(_nonneg, False, "contact restitution (default 0)"),
     },
-    # Defaults of `cagesim validate` (cagesim.campaign.CampaignSettings; options override them).
+    # Defaults of `cagesim validate` (cagesim.validation.campaign.CampaignSettings; options override them).
     "validation": {
         "trials": Key(_posint, False, "random-shaking trials per sample of c (default 2)"),
         "seed": Key(_nonnegint, False, "run seed of the campaign (default 0)"),

@@ -18,8 +18,15 @@ from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
 from analytic import CaptureRegion, Surface
-
-from .common import COLORS, draw_discs, draw_polygon, draw_shapely, finish_axes, new_figure, save
+from cagesim.plots.common import (
+    COLORS,
+    draw_discs,
+    draw_polygon,
+    draw_shapely,
+    finish_axes,
+    new_figure,
+    save,
+)
 
 __all__ = ["SURFACE_COLORS", "draw_capture", "draw_surfaces", "plot_capture"]
 

@@ -13,7 +13,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.patches import Circle, Polygon as PolygonPatch  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+from matplotlib.patches import Polygon as PolygonPatch
 
 __all__ = ["new_figure", "save", "draw_polygon", "draw_discs", "draw_shapely", "finish_axes", "COLORS"]
 
@@ -70,8 +71,8 @@ def draw_discs(ax: Axes, centers: Iterable[Sequence[float]], radius: float, *, l
 
 def draw_shapely(ax: Axes, geom: Any, **kw: Any) -> None:
     """Draw a shapely (Multi)Polygon with holes, filled."""
-    from matplotlib.path import Path as MplPath
     from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MplPath
 
     if geom is None or geom.is_empty:
         return

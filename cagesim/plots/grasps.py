@@ -10,8 +10,14 @@ import numpy as np
 from matplotlib.patches import Polygon as PolygonPatch
 
 from analytic import GraspKind, GraspSet, Polygon, contacts
-
-from .common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, save
+from cagesim.plots.common import (
+    COLORS,
+    draw_discs,
+    draw_polygon,
+    finish_axes,
+    new_figure,
+    save,
+)
 
 __all__ = ["draw_grasp", "plot_grasps"]
 

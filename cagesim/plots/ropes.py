@@ -10,8 +10,7 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from analytic import ConvexRopes, JawGrasp
-
-from .common import COLORS, draw_polygon, finish_axes, new_figure, save
+from cagesim.plots.common import COLORS, draw_polygon, finish_axes, new_figure, save
 
 __all__ = ["draw_ropes", "draw_grasps", "ropes_figure", "default_vertex"]
 

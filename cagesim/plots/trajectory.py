@@ -7,7 +7,14 @@ from typing import Sequence
 
 import numpy as np
 
-from .common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, save
+from cagesim.plots.common import (
+    COLORS,
+    draw_discs,
+    draw_polygon,
+    finish_axes,
+    new_figure,
+    save,
+)
 
 __all__ = ["placed_outlines", "plot_trajectory", "animate_trajectory"]
 

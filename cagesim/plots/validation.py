@@ -17,7 +17,15 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .common import COLORS, draw_discs, draw_polygon, draw_shapely, finish_axes, new_figure, save
+from cagesim.plots.common import (
+    COLORS,
+    draw_discs,
+    draw_polygon,
+    draw_shapely,
+    finish_axes,
+    new_figure,
+    save,
+)
 
 __all__ = ["agreement_classes", "plot_agreement", "plot_margins", "plot_report", "region_rings", "AGREEMENT_STYLE"]
 
@@ -165,7 +173,9 @@ def plot_report(
         "margins": plot_margins(folder / "margins.png", diameter, points, classes),
     }
     if worst is not None:
-        from .trajectory import plot_trajectory  # the harness's trial picture
+        from cagesim.plots.trajectory import (
+            plot_trajectory,  # the harness's trial picture
+        )
 
         wtitle, wrobots, poses = worst
         paths["worst_contradiction"] = plot_trajectory(

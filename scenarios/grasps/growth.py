@@ -18,9 +18,22 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from analytic import Polygon, form_closure_grasps, is_form_closure, is_second_order_immobile, line_grasps, second_order_grasps  # noqa: E402
-from analytic.grasps_examples import fig7_polygon, fig9_polygon, fig10_polygon, rectilinear_polygon  # noqa: E402
-from cagesim.console import console, table  # noqa: E402
+from cagesim.cli.console import console, table  # noqa: E402
+
+from analytic import (  # noqa: E402
+    Polygon,
+    form_closure_grasps,
+    is_form_closure,
+    is_second_order_immobile,
+    line_grasps,
+    second_order_grasps,
+)
+from analytic.grasps_examples import (  # noqa: E402
+    fig7_polygon,
+    fig9_polygon,
+    fig10_polygon,
+    rectilinear_polygon,
+)
 
 
 def exponent(ns: list[int], counts: list[int]) -> float:

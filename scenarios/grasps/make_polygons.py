@@ -14,7 +14,12 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[1]))
 
 from analytic import Polygon  # noqa: E402
-from analytic.grasps_examples import fig7_polygon, fig9_polygon, fig10_polygon, rectilinear_polygon  # noqa: E402
+from analytic.grasps_examples import (  # noqa: E402
+    fig7_polygon,
+    fig9_polygon,
+    fig10_polygon,
+    rectilinear_polygon,
+)
 
 R3 = np.sqrt(3.0)
 FILES = {

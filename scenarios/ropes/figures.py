@@ -125,8 +125,9 @@ def arc_comb_polygon(teeth: int, facets: int | None = None) -> Polygon:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    from cagesim.jaw_check import check_jaw_grasp
-    from cagesim.paths import LOGS
+    from cagesim.cli.paths import LOGS
+
+    from cagesim.checks.jaw_check import check_jaw_grasp
     from cagesim.plots.ropes import ropes_figure
     from cagesim.scenario import load_polygon
 

@@ -1,0 +1,236 @@
+"""``cagesim validate``: Monte-Carlo cross-validation of a scenario's capture region.
+
+Samples positions of the third robot, classifies each analytically, shakes each
+in physics (plus one replay of the analytic escape certificate per uncaptured
+sample), and prints the confusion matrix, contradictions, escape discovery rates,
+orientation-bound violations, invalid trials and throughput. Everything goes into
+one MCAP log; the report (JSON + PNGs) into a folder.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import signal
+from pathlib import Path
+from typing import Any
+
+from cagesim.cli.console import console, print_json, table
+from cagesim.cli.paths import LOGS
+from cagesim.validation.report import ValidationReport
+
+__all__ = ["register", "run", "print_report", "report_renderables"]
+
+_ROWS = 10  # rows shown per findings table
+
+
+def register(sub: Any) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "validate",
+        help="cross-validate the capture region against physics (Monte Carlo)",
+        description=(
+            "Sample positions of robot c around X0, classify each analytically, run K random-shaking trials "
+            "per sample plus one replay of the escape certificate per uncaptured sample, and compare. "
+            "Runs in-process, on a local process pool (--workers) or on Ray (--ray [ADDRESS])."
+        ),
+    )
+    p.add_argument("scenario", metavar="SCENARIO", help="scenario file (TOML) with robots a and b")
+    p.add_argument("--samples", type=int, metavar="N", help="positions of c to sample (default: [sampling] samples or 400)")
+    p.add_argument("--trials", type=int, metavar="K", help="random-shaking trials per sample (default: [validation] trials or 2)")
+    p.add_argument("--seed", type=int, metavar="S", help="run seed (default: [validation] seed or 0)")
+    p.add_argument("--max-time", type=float, metavar="T", help="simulated time per random trial (default: [validation] max_time or 3)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, metavar="W", help="local worker processes (default: all cores; 1: in-process)")
+    where.add_argument(
+        "--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+        help="run on Ray: a local instance, or the cluster at ADDRESS (HOST:PORT or auto); needs the cluster extra",
+    )
+    p.add_argument("--log", metavar="FILE", help="MCAP log to write (default: logs/validate-<scenario>.mcap)")
+    p.add_argument("--report", metavar="DIR", help="report folder (default: logs/validate-<scenario>/)")
+    p.add_argument("--resume", action="store_true", help="continue the campaign recorded in --log, running only what is missing")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from cagesim.errors import UsageError
+    from cagesim.scenario import Scenario
+    from cagesim.validation.backends import make_backend
+    from cagesim.validation.run import validate
+
+    for name in ("samples", "trials", "workers"):
+        v = getattr(args, name)
+        if v is not None and v < 1:
+            raise UsageError(f"--{name} must be >= 1, got {v}")
+    if args.seed is not None and args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    if args.max_time is not None and not (args.max_time > 0 and math.isfinite(args.max_time)):
+        raise UsageError(f"--max-time must be a number > 0, got {args.max_time}")
+    scenario = Scenario.load(args.scenario)
+    stem = _slug(scenario.name)
+    log = Path(args.log) if args.log else LOGS / f"validate-{stem}.mcap"
+    report_dir = Path(args.report) if args.report else LOGS / f"validate-{stem}"
+    backend = make_backend(args.workers, args.ray)
+    # a polite kill (SIGTERM: batch schedulers, `timeout`) finalises the log like Ctrl-C
+    previous = signal.signal(signal.SIGTERM, _as_interrupt)
+    try:
+        report = validate(
+            scenario,
+            samples=args.samples,
+            trials=args.trials,
+            seed=args.seed,
+            backend=backend,
+            log=log,
+            report_dir=report_dir,
+            resume=args.resume,
+            progress=not args.json,
+            max_time=args.max_time,
+        )
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        backend.close()
+    if args.json:
+        print_json({"log": str(log), "report_dir": str(report_dir), "report": report.to_dict()})
+        return 0
+    print_report(report)
+    console.print(f"log: {log}")
+    console.print(f"report: {report_dir / 'report.json'} and pictures in {report_dir}/")
+    return 0
+
+
+def _as_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def _slug(name: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_" else "-" for ch in name).strip("-") or "scenario"
+
+
+def _pct(rate: Any) -> str:
+    return "—" if rate is None else f"{100 * rate:.1f} %"
+
+
+def _rate_cells(r: Any) -> list[Any]:
+    total, escaped, rate = r
+    return [f"{escaped}/{total}", _pct(rate)]
+
+
+def print_report(report: ValidationReport, out: Any = None) -> None:
+    """Print a validation report as tables (on ``out``, default stdout)."""
+    out = out or console
+    for item in report_renderables(report):
+        out.print(item)
+
+
+def report_renderables(report: ValidationReport) -> list[Any]:
+    """The printed form of a report: rich tables and lines, in order (also used by ``cagesim review``)."""
+    items: list[Any] = []
+    info = report.info
+    D = info.diameter
+    tp = report.throughput
+    rows = [
+        ["scenario", info.scenario],
+        ["samples of c", f"{info.samples} drawn, {report.points} valid, {info.skipped_polygon} inside P ⊕ disc(r), {info.skipped_robot} on a robot"],
+        ["analytic", f"{report.captured_points} captured, {report.points - report.captured_points} not captured"],
+        ["trials", f"{report.trials_run}/{report.trials_planned} ({info.trials} random per sample + 1 certificate replay per uncaptured sample)"],
+        ["physics radius", f"{info.radius:.4g} (D = {D:.4g})"],
+        ["domain of c", "[{:.4g}, {:.4g}] × [{:.4g}, {:.4g}]".format(info.domain[0], info.domain[2], info.domain[1], info.domain[3])],
+        ["seed / max time", f"{info.seed} / {info.max_time:g} T"],
+    ]
+    if tp.trials:
+        rows.append(["throughput", f"{tp.trials} trials in {tp.wall_time:.1f} s = {tp.trials_per_second or 0:.1f} trials/s ({tp.backend}, {tp.workers} workers)"])
+    if not report.complete:
+        rows.append(["status", "INCOMPLETE: run again with --resume"])
+    items.append(table("Validation campaign", ["item", "value"], rows))
+
+    conf = report.confusion
+    items.append(
+        table(
+            "Theory × physics (samples)",
+            ["analytic \\ physics", "escaped in some trial", "never escaped", "all trials invalid"],
+            [
+                ["captured", conf["captured"]["escaped"], conf["captured"]["never"], conf["captured"]["undecided"]],
+                ["not captured", conf["not_captured"]["escaped"], conf["not_captured"]["never"], conf["not_captured"]["undecided"]],
+            ],
+        )
+    )
+
+    disc = report.discovery
+    kinds = list(disc["random"]["by_kind"])
+    items.append(
+        table(
+            "Escape discovery on uncaptured samples (by escape kind)",
+            ["kind", "random shaking", "rate", "certificate replay", "rate"],
+            [[k, *_rate_cells(disc["random"]["by_kind"][k]), *_rate_cells(disc["certificate"]["by_kind"][k])] for k in kinds]
+            + [["all", *_rate_cells(disc["random"]["overall"]), *_rate_cells(disc["certificate"]["overall"])]],
+        )
+    )
+    bands = list(disc["random"]["by_band"])
+    items.append(
+        table(
+            "Escape discovery by margin to the region boundary (fraction of D)",
+            ["margin", "random shaking", "rate", "certificate replay", "rate", "contradictions"],
+            [
+                [b, *_rate_cells(disc["random"]["by_band"][b]), *_rate_cells(disc["certificate"]["by_band"].get(b, (0, 0, None))), report.contradictions_by_band.get(b, 0)]
+                for b in bands
+            ],
+        )
+    )
+    per = disc["random"]["per_trial"]
+    items.append(f"random shaking: {per.escaped} of {per.total} trials on uncaptured samples escaped ({_pct(per.rate)})")
+
+    strong = report.contradictions_at(0.01)
+    items.append(
+        f"contradictions (analytic captured, physics escaped): {len(report.contradictions)}"
+        f" — {len(strong)} at margin ≥ 1 % of D"
+    )
+    if report.contradictions:
+        items.append(
+            table(
+                None,
+                ["sample", "c", "margin / D", "escaping trials", "log time (s)", "escape time (T)"],
+                [
+                    [x.point, f"({x.c[0]:.4g}, {x.c[1]:.4g})", f"{100 * x.margin_fraction:.3g} %", ",".join(map(str, x.trial_ids)),
+                     ",".join(f"{t:.1f}" for t in x.log_times), ",".join(f"{t:.3g}" for t in x.escape_times)]
+                    for x in report.contradictions[:_ROWS]
+                ],
+            )
+        )
+    items.append(f"failed certificate replays: {len(report.certificate_failures)}")
+    if report.certificate_failures:
+        items.append(
+            table(
+                None,
+                ["sample", "c", "kind", "margin / D", "trial", "log time (s)", "outcome"],
+                [
+                    [f.point, f"({f.c[0]:.4g}, {f.c[1]:.4g})", f.escape_kind, _band_pct(f.margin_fraction), f.trial_id, f"{f.log_time:.1f}", f.outcome]
+                    for f in sorted(report.certificate_failures, key=lambda f: -f.margin)[:_ROWS]
+                ],
+            )
+        )
+    items.append(
+        f"orientation-bound violations: {len(report.orientation_violations)}"
+        + (f" ({report.orientation_unchecked} captured samples within the penetration tolerance of the boundary not checked)"
+           if report.orientation_unchecked else "")
+    )
+    if report.orientation_violations:
+        items.append(
+            table(
+                None,
+                ["sample", "trial", "visited θ", "[φ, ψ]", "tolerance", "excess (rad)", "log time (s)"],
+                [
+                    [v.point, v.trial_id, f"[{v.theta_min:.4g}, {v.theta_max:.4g}]", f"[{v.phi:.4g}, {v.psi:.4g}]", f"{v.tolerance:.3g}", f"{v.excess:.3g}", f"{v.log_time:.1f}"]
+                    for v in sorted(report.orientation_violations, key=lambda v: -v.excess)[:_ROWS]
+                ],
+            )
+        )
+    items.append(f"invalid trials: {len(report.invalid_trials)}")
+    if report.invalid_trials:
+        items.append(table(None, ["trial", "sample", "kind", "reason"], [list(t) for t in report.invalid_trials[:_ROWS]]))
+    return items
+
+
+def _band_pct(fraction: float) -> str:
+    return "—" if math.isinf(fraction) else f"{100 * fraction:.3g} %"
+

@@ -1,0 +1,98 @@
+"""Terminal output shared by every command: tables, JSON, progress bars.
+
+Human output goes to stdout through :data:`console`; progress bars and messages
+go to stderr so that ``--json`` output on stdout stays machine-readable.
+"""
+
+from __future__ import annotations
+
+import enum
+import json
+import math
+import sys
+from contextlib import contextmanager
+from typing import Any, Iterator, Sequence
+
+import numpy as np
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+from rich.table import Table
+
+__all__ = ["console", "err_console", "UsageError", "to_jsonable", "print_json", "table", "progress", "parse_point"]
+
+from cagesim.errors import UsageError  # noqa: E402  (re-exported for the commands)
+from cagesim.jsonable import to_jsonable  # noqa: E402
+
+console = Console(highlight=False, soft_wrap=False, emoji=False)
+err_console = Console(stderr=True, highlight=False, emoji=False)
+
+
+
+def print_json(obj: Any) -> None:
+    """Write ``obj`` as indented JSON on stdout."""
+    sys.stdout.write(json.dumps(to_jsonable(obj), indent=2, sort_keys=False) + "\n")
+    sys.stdout.flush()
+
+
+def table(title: str | None, columns: Sequence[str], rows: Sequence[Sequence[Any]]) -> Table:
+    """A rich table with right-aligned numeric columns; print it with ``console.print``."""
+    t = Table(title=title, title_justify="left", header_style="bold")
+    numeric = [bool(rows) and all(isinstance(r[i], (int, float, np.number)) for r in rows) for i in range(len(columns))]
+    for name, num in zip(columns, numeric):
+        t.add_column(name, justify="right" if num else "left")
+    for r in rows:
+        t.add_row(*[_fmt(v) for v in r])
+    return t
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, enum.Enum):
+        return str(v.value)
+    if isinstance(v, (float, np.floating)):
+        return f"{float(v):.4g}"
+    return str(v)
+
+
+@contextmanager
+def progress(total: int, description: str, *, enabled: bool = True) -> Iterator[Progress]:
+    """A progress bar on stderr with done/total, elapsed time and ETA.
+
+    Use ``bar.update(task_id, advance=1, info="...")``; the task id is ``bar.task_ids[0]``.
+    Disabled (but still usable) when ``enabled`` is false.
+    """
+    bar = Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[info]}"),
+        TimeElapsedColumn(),
+        TextColumn("ETA"),
+        TimeRemainingColumn(),
+        console=err_console,
+        disable=not enabled,
+        transient=False,
+    )
+    with bar:
+        bar.add_task(description, total=total, info="")
+        yield bar
+
+
+def parse_point(text: str, option: str = "--c") -> tuple[float, float]:
+    """Parse ``"X,Y"`` into a point, or raise :class:`UsageError` naming the option."""
+    parts = text.replace(" ", "").split(",")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        x, y = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise UsageError(f"{option} expects X,Y (two numbers separated by a comma), got {text!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise UsageError(f"{option} expects finite numbers, got {text!r}")
+    return (x, y)

@@ -1,0 +1,71 @@
+"""The log format: topics, JSON schemas, the timeline constants and the log errors.
+
+See :mod:`cagesim.logs` for the layout of a log.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+#: Format version written in the "cagesim" metadata record.
+FORMAT_VERSION = "2"  # 2: /cagesim/wrench only when the wrench changes (1: every logged step)
+#: Time units between the end of one trial and the start of the next on the timeline.
+TRIAL_GAP = 1.0
+MAGIC = b"\x89MCAP0\r\n"
+
+TOPICS = {
+    "scene": "/cagesim/scene",
+    "tf": "/cagesim/tf",
+    "trial": "/cagesim/trial",
+    "wrench": "/cagesim/wrench",
+    "metrics": "/cagesim/metrics",
+}
+
+_NUM = {"type": "number"}
+_SCHEMAS: dict[str, dict[str, Any]] = {
+    TOPICS["trial"]: {
+        "title": "cagesim.Trial",
+        "description": "Trial start (seed, robots, prediction) and end (outcome and metrics) records",
+        "type": "object",
+        "properties": {"event": {"type": "string", "enum": ["start", "end"]}, "trial": {"type": "integer"}},
+        "required": ["event", "trial"],
+    },
+    TOPICS["wrench"]: {
+        "title": "cagesim.Wrench",
+        "description": (
+            "Wrench at the centroid (world frame) applied during the last substep of the logged step at t; "
+            "written only when it differs from the previous logged step's (and at the last step before a "
+            "change and at trial end): the logged steps carry it from t until the next message"
+        ),
+        "type": "object",
+        "properties": {"trial": {"type": "integer"}, "t": _NUM, "fx": _NUM, "fy": _NUM, "torque": _NUM},
+    },
+    TOPICS["metrics"]: {
+        "title": "cagesim.Metrics",
+        "description": "Pose, deepest penetration and kinetic energy at the end of the step",
+        "type": "object",
+        "properties": {
+            "trial": {"type": "integer"},
+            "t": _NUM,
+            "x": _NUM,
+            "y": _NUM,
+            "theta": _NUM,
+            "penetration": _NUM,
+            "kinetic_energy": _NUM,
+        },
+    },
+}
+
+
+class LogError(ValueError):
+    """A log cannot be read (the message says why)."""
+
+
+class NotMcapError(LogError):
+    """The input is not an MCAP file (bad magic)."""
+
+
+def _num(v: float) -> str:
+    """A float as exact JSON (``repr``), ``null`` when not finite."""
+    return repr(float(v)) if math.isfinite(v) else "null"

@@ -1,0 +1,407 @@
+"""Read an MCAP run log back, crash-tolerant (:func:`read_log`); see :mod:`cagesim.logs` for the layout."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.records import (
+    Attachment,
+    Channel,
+    Chunk,
+    DataEnd,
+    Footer,
+    Header,
+    Message,
+    Metadata,
+    Schema,
+)
+from mcap.stream_reader import breakup_chunk
+
+from cagesim.logs.format import MAGIC, TOPICS, NotMcapError
+from cagesim.physics.trial import TrialResult
+
+
+@dataclass(frozen=True)
+class JsonMessage:
+    """One decoded JSON message: ``log_time`` (ns on the timeline) and ``data``."""
+
+    log_time: int
+    data: Any
+
+
+@dataclass(frozen=True)
+class TrialLog:
+    """One trial as logged.
+
+    Attributes
+    ----------
+    trial_id : int
+    seed : int or None
+    start : dict
+        The start record (robots, radius, t0, shaker, and any ``info`` fields: ``c``,
+        ``prediction``, ``labels``...).
+    result : TrialResult or None
+        None when the log ends before the trial's end record (crash, truncation).
+    poses : (m, 4) float
+        ``t, x, y, θ`` of the logged steps (t: trial simulation time).
+    wrenches : (m, 4) float
+        ``t, fx, fy, torque`` of every logged step (the ``poses`` times): the wrench records
+        held onto the steps (zero-order hold; NaN for a step before any wrench record).
+    metrics : (m, 3) float
+        ``t, penetration, kinetic_energy``.
+    wrench_records : (k, 4) float
+        ``t, fx, fy, torque`` of the ``/cagesim/wrench`` messages as logged (only where the
+        wrench changes, plus hold records; every step in format 1 files).
+    """
+
+    trial_id: int
+    seed: int | None
+    start: dict[str, Any]
+    result: TrialResult | None
+    poses: np.ndarray
+    wrenches: np.ndarray
+    metrics: np.ndarray
+    wrench_records: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+
+    @property
+    def complete(self) -> bool:
+        return self.result is not None
+
+    @property
+    def t0(self) -> float:
+        """Start of the trial on the log's timeline (time units)."""
+        return float(self.start.get("t0", 0.0))
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """What the run was: header, metadata and attachments.
+
+    Attributes
+    ----------
+    library, profile : str
+        From the MCAP header.
+    metadata : dict of str to dict of str
+    attachments : dict of str to bytes
+    scenario_toml : str or None
+    settings : dict or None
+    prediction : object or None
+    version : str or None
+        cagesim version that wrote the file.
+    """
+
+    library: str = ""
+    profile: str = ""
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    attachments: dict[str, bytes] = field(default_factory=dict)
+    scenario_toml: str | None = None
+    settings: dict[str, Any] | None = None
+    prediction: Any = None
+    version: str | None = None
+    #: Outline rings of the capture region ((m, 2) lists), when the log stores one.
+    region: list[list[list[float]]] | None = None
+
+
+@dataclass(frozen=True)
+class LogData:
+    """Everything :func:`read_log` recovered from a file.
+
+    Attributes
+    ----------
+    path : str
+    run : RunInfo
+    trials : tuple of TrialLog
+        In file order.
+    topics : dict of str to list of JsonMessage
+        Every JSON topic except the per-step ``/cagesim/wrench`` and ``/cagesim/metrics``
+        (those are in ``trials``), e.g. ``/cagesim/trial`` and validation topics.
+    message_counts : dict of str to int
+        Messages read per topic (all encodings).
+    truncated : bool
+        The file does not end with a complete footer.
+    recovered_bytes : int
+        Bytes up to the end of the last complete, valid record.
+    total_bytes : int
+    lost : str or None
+        What was lost, in words (None for a complete file).
+    """
+
+    path: str
+    run: RunInfo
+    trials: tuple[TrialLog, ...]
+    topics: dict[str, list[JsonMessage]]
+    message_counts: dict[str, int]
+    truncated: bool
+    recovered_bytes: int
+    total_bytes: int
+    lost: str | None
+
+    @property
+    def runs(self) -> tuple[RunInfo, ...]:
+        """The runs in the file (one per file)."""
+        return (self.run,)
+
+    def trial(self, trial_id: int) -> TrialLog:
+        """The trial with this id (KeyError if absent)."""
+        for t in self.trials:
+            if t.trial_id == trial_id:
+                return t
+        raise KeyError(trial_id)
+
+
+def _records(data: bytes) -> tuple[list[tuple[int, int, int, bytes]], int, str | None]:
+    """Split the top-level records: ``[(opcode, start, end, body)]``, end of the last complete one, problem."""
+    out = []
+    pos = len(MAGIC)
+    n = len(data)
+    while True:
+        if pos + 9 > n:
+            return out, pos, None if pos == n else f"{n - pos} trailing bytes of an incomplete record header"
+        opcode, length = struct.unpack_from("<BQ", data, pos)
+        end = pos + 9 + length
+        if end > n:
+            return out, pos, f"record (opcode 0x{opcode:02x}) at offset {pos} needs {length} bytes, {n - pos - 9} present"
+        out.append((opcode, pos, end, data[pos + 9 : end]))
+        pos = end
+        if opcode == Opcode.FOOTER:
+            return out, pos, None
+
+
+def _parse(opcode: int, body: bytes) -> list[Any]:
+    s = ReadDataStream(io.BytesIO(body))
+    if opcode == Opcode.CHUNK:
+        return list(breakup_chunk(Chunk.read(s), validate_crc=True))
+    if opcode == Opcode.MESSAGE:
+        return [Message.read(s, len(body))]
+    for op, cls in (
+        (Opcode.HEADER, Header),
+        (Opcode.SCHEMA, Schema),
+        (Opcode.CHANNEL, Channel),
+        (Opcode.ATTACHMENT, Attachment),
+        (Opcode.METADATA, Metadata),
+        (Opcode.DATA_END, DataEnd),
+        (Opcode.FOOTER, Footer),
+    ):
+        if opcode == op:
+            return [cls.read(s)]
+    return []  # indexes, statistics, summary offsets: not needed to recover content
+
+
+def read_log(path: str | Path) -> LogData:
+    """Read a cagesim MCAP log, complete or cut short.
+
+    Records are read in file order; a record that is incomplete (truncation) or
+    invalid (CRC mismatch, undecodable) ends the read, and everything before it
+    is returned with ``truncated=True``, the bytes recovered and a description of
+    what was lost (bytes, the incomplete chunk, trials without an end record).
+
+    Raises
+    ------
+    FileNotFoundError
+    NotMcapError
+        The file does not start with the MCAP magic (a file shorter than the magic
+        that is a prefix of it counts as truncated, not as foreign).
+    """
+    p = Path(path)
+    data = p.read_bytes()
+    n = len(data)
+    if data[: len(MAGIC)] != MAGIC[: min(n, len(MAGIC))]:
+        raise NotMcapError(f"{p}: not an MCAP file (starts with {data[:8]!r})")
+    collected: list[Any] = []
+    recovered = min(n, len(MAGIC))
+    problem: str | None = None
+    complete = False
+    in_summary = False
+    if n >= len(MAGIC):
+        records, end, problem = _records(data)
+        for opcode, start, rec_end, body in records:
+            if opcode == Opcode.DATA_END:
+                in_summary = True
+            try:
+                items = _parse(opcode, body)
+            except Exception as exc:  # noqa: BLE001 - any decoding failure ends the read
+                problem = f"invalid record (opcode 0x{opcode:02x}) at offset {start}: {type(exc).__name__}: {exc}"
+                break
+            if not in_summary or opcode in (Opcode.DATA_END, Opcode.FOOTER):
+                collected.extend(items)
+            recovered = rec_end
+            if opcode == Opcode.FOOTER:
+                complete = data[rec_end:] == MAGIC
+                if not complete:
+                    problem = "footer not followed by the closing magic"
+                else:
+                    recovered = n
+        else:
+            if problem is None and not complete:
+                problem = "file ends before the footer"
+    else:
+        problem = "file ends inside the MCAP magic"
+    return _assemble(str(p), collected, n, recovered, problem, in_summary)
+
+
+def _assemble(
+    path: str, items: Sequence[Any], total: int, recovered: int, problem: str | None, data_complete: bool
+) -> LogData:
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    header: Header | None = None
+    metadata: dict[str, dict[str, str]] = {}
+    attachments: dict[str, bytes] = {}
+    topics: dict[str, list[JsonMessage]] = {}
+    counts: dict[str, int] = {}
+    starts: dict[int, dict[str, Any]] = {}
+    ends: dict[int, TrialResult] = {}
+    order: list[int] = []
+    steps: dict[int, dict[str, list[list[float]]]] = {}
+    undecodable = 0
+    for rec in items:
+        if isinstance(rec, Header):
+            header = rec
+        elif isinstance(rec, Schema):
+            schemas[rec.id] = rec
+        elif isinstance(rec, Channel):
+            channels[rec.id] = rec
+        elif isinstance(rec, Metadata):
+            metadata[rec.name] = dict(rec.metadata)
+        elif isinstance(rec, Attachment):
+            attachments[rec.name] = bytes(rec.data)
+        elif isinstance(rec, Message):
+            ch = channels.get(rec.channel_id)
+            if ch is None:
+                undecodable += 1
+                continue
+            counts[ch.topic] = counts.get(ch.topic, 0) + 1
+            if ch.message_encoding != "json":
+                continue
+            try:
+                obj = json.loads(rec.data)
+            except ValueError:
+                undecodable += 1
+                continue
+            if ch.topic in (TOPICS["wrench"], TOPICS["metrics"]) and isinstance(obj, dict):
+                k = obj.get("trial")
+                if not isinstance(k, int):
+                    continue
+                s = steps.setdefault(k, {"poses": [], "wrenches": [], "metrics": []})
+                f = _float
+                if ch.topic == TOPICS["wrench"]:
+                    s["wrenches"].append([f(obj.get("t")), f(obj.get("fx")), f(obj.get("fy")), f(obj.get("torque"))])
+                else:
+                    s["poses"].append([f(obj.get("t")), f(obj.get("x")), f(obj.get("y")), f(obj.get("theta"))])
+                    s["metrics"].append([f(obj.get("t")), f(obj.get("penetration")), f(obj.get("kinetic_energy"))])
+                continue
+            topics.setdefault(ch.topic, []).append(JsonMessage(rec.log_time, obj))
+            if ch.topic == TOPICS["trial"] and isinstance(obj, dict) and isinstance(obj.get("trial"), int):
+                k = obj["trial"]
+                if obj.get("event") == "start":
+                    if k not in starts:
+                        order.append(k)
+                    starts[k] = obj
+                elif obj.get("event") == "end" and isinstance(obj.get("result"), dict):
+                    try:
+                        ends[k] = TrialResult.from_dict(obj["result"])
+                    except (KeyError, TypeError, ValueError):
+                        undecodable += 1
+    trials = []
+    for k in order:
+        s = steps.get(k, {"poses": [], "wrenches": [], "metrics": []})
+        start = starts[k]
+        poses = np.array(s["poses"], dtype=float).reshape(-1, 4)
+        records = np.array(s["wrenches"], dtype=float).reshape(-1, 4)
+        trials.append(
+            TrialLog(
+                trial_id=k,
+                seed=start.get("seed") if isinstance(start.get("seed"), int) else None,
+                start=start,
+                result=ends.get(k),
+                poses=poses,
+                wrenches=_hold(records, poses[:, 0]),
+                metrics=np.array(s["metrics"], dtype=float).reshape(-1, 3),
+                wrench_records=records,
+            )
+        )
+    run = _run_info(header, metadata, attachments)
+    truncated = problem is not None
+    lost = None
+    if truncated:
+        parts = [f"{total - recovered} of {total} bytes after offset {recovered} unread ({problem})"]
+        if data_complete:
+            parts.append("the data section is complete (only the summary/index is missing)")
+        else:
+            parts.append("messages of the chunk in progress are lost")
+        open_trials = [t.trial_id for t in trials if not t.complete]
+        if open_trials:
+            parts.append(f"trial(s) {', '.join(map(str, open_trials))} have no end record")
+        if undecodable:
+            parts.append(f"{undecodable} message(s) could not be decoded")
+        lost = "; ".join(parts)
+    return LogData(
+        path=path,
+        run=run,
+        trials=tuple(trials),
+        topics=topics,
+        message_counts=counts,
+        truncated=truncated,
+        recovered_bytes=recovered,
+        total_bytes=total,
+        lost=lost,
+    )
+
+
+def _hold(records: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Zero-order hold of wrench records ``(k, 4)`` (t, fx, fy, torque) onto step ``times`` (m,):
+    ``(m, 4)`` rows ``times[i]`` and the values of the last record (in file order among equal
+    times) with ``t <= times[i]``; NaN where there is none."""
+    out = np.full((len(times), 4), np.nan)
+    out[:, 0] = times
+    if len(records) and len(times):
+        order = np.argsort(records[:, 0], kind="stable")
+        rt = records[order, 0]
+        i = np.searchsorted(rt, times, side="right") - 1
+        ok = i >= 0
+        out[ok, 1:] = records[order[i[ok]], 1:]
+    return out
+
+
+def _float(v: Any) -> float:
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else math.nan
+
+
+def _run_info(header: Header | None, metadata: dict[str, dict[str, str]], attachments: dict[str, bytes]) -> RunInfo:
+    def load_json(name: str) -> Any:
+        raw = attachments.get(name)
+        if raw is None:
+            return None
+        try:
+            return json.loads(raw)
+        except ValueError:
+            return None
+
+    toml = attachments.get("scenario.toml")
+    try:
+        scenario_toml = toml.decode("utf-8") if toml is not None else None
+    except UnicodeDecodeError:
+        scenario_toml = None
+    settings = load_json("settings.json")
+    region = load_json("capture_region.json")
+    rings = region.get("rings") if isinstance(region, dict) else None
+    return RunInfo(
+        library=header.library if header else "",
+        profile=header.profile if header else "",
+        metadata=metadata,
+        attachments=attachments,
+        scenario_toml=scenario_toml,
+        settings=settings if isinstance(settings, dict) else None,
+        prediction=load_json("prediction.json"),
+        version=metadata.get("cagesim", {}).get("version"),
+        region=rings if isinstance(rings, list) else None,
+    )

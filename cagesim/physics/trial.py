@@ -1,0 +1,403 @@
+"""One shaking trial: reset the world, shake, decide the outcome.
+
+Every harness step (``settings.dt``) runs ``settings.substeps`` pymunk steps, each
+preceded by the shaker's wrench, then checks, in this order:
+
+1. the state is finite (else ``invalid``: ``non-finite state``);
+2. no point of the polygon moved farther in the step than ``substeps ·
+   penetration_bound`` (else ``invalid``: a contact could have been skipped —
+   this is how an absurd time step is caught even when it tunnels cleanly);
+3. the penetration of every robot disc, measured at the end of the step
+   (:meth:`World.penetration`), plus the most it can have been larger in between
+   (``slack = dt/2 · (max_speed + max_angular_speed · R)``: no point moves farther
+   than that in half a step under the speed caps, and penetration depth changes
+   no faster than the points move) stays within ``penetration_bound`` (else
+   ``invalid``) — so the bound holds at every instant, not only at the samples
+   (the neglected excess speed a shaker can build up within one step is
+   ``a·dt``, about 2 % of the cap with the default shaker);
+4. the speed caps (velocity rescaled, angular velocity clamped);
+5. the escape test (:meth:`World.escaped`: a separating line between the hulls),
+   skipped — provably without changing its answer — while the last test's "no" is
+   still guaranteed: the centroid was inside the robots' hull (or too close to a
+   robot) by a margin ``m`` and has since moved less than ``m``, or the hulls' gap
+   was ``g`` below the threshold ``t`` and no point of the polygon has since moved
+   ``t − g`` (the gap is 1-Lipschitz in the points' displacement).
+
+A trial that runs to ``max_time`` without escaping is ``immobile`` when no point
+of the polygon ever moved farther than ``immobile_bound`` and ``caged`` otherwise.
+
+Determinism: a trial depends only on the world's inputs, the shaker's parameters,
+the seed and ``max_time``; the space is rebuilt at the start
+(:meth:`World.reset`), so the same call gives a bit-identical
+:class:`TrialResult` (``wall_time`` excepted: it is excluded from equality) and,
+with a logger, identical log records.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field, fields
+from enum import Enum
+from typing import Any, Mapping, Protocol
+
+import numpy as np
+
+from cagesim.physics.shakers import Shaker
+from cagesim.physics.world import World
+
+try:  # pymunk's cffi layer: the hot loop calls Chipmunk directly (same functions pymunk calls)
+    from pymunk._chipmunk_cffi import ffi as _ffi
+    from pymunk._chipmunk_cffi import lib as _lib
+except ImportError:  # pragma: no cover - a pymunk without the private module
+    _lib = None
+    _ffi = None
+
+__all__ = ["Outcome", "TrialResult", "TrialLogger", "run_trial"]
+
+
+class Outcome(str, Enum):
+    """How a trial ended."""
+
+    ESCAPED = "escaped"
+    CAGED = "caged"
+    IMMOBILE = "immobile"
+    INVALID = "invalid"
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """The outcome and measurements of one trial (lengths in scenario units, times in T).
+
+    Attributes
+    ----------
+    outcome : Outcome
+    escape_time : float or None
+        Simulation time of the step at which the escape test first held.
+    steps : int
+        Harness steps simulated (each ``settings.substeps`` pymunk steps).
+    sim_time : float
+        ``steps · dt``.
+    theta_min, theta_max : float
+        Range of orientations visited, radians, relative to the initial θ = 0.
+    max_displacement : float
+        Largest distance of the centroid from its initial position.
+    max_rotation : float
+        Largest ``|θ|``.
+    max_point_displacement : float
+        Upper bound on the distance any point of the polygon moved from its initial
+        place: ``max_displacement + 2 R sin(max_rotation / 2)`` (R: circumradius).
+    max_penetration : float
+        Largest penetration depth of a robot disc measured over all steps (≤ 0: never touched).
+    seed : int
+    trial_id : int
+    invalid_reason : str or None
+    final_pose : (x, y, θ)
+    capped_steps : int
+        Steps at which a speed cap was applied.
+    wall_time : float or None
+        Seconds of wall-clock time (not compared by ``==``; not stored in logs by default).
+    """
+
+    outcome: Outcome
+    escape_time: float | None
+    steps: int
+    sim_time: float
+    theta_min: float
+    theta_max: float
+    max_displacement: float
+    max_rotation: float
+    max_point_displacement: float
+    max_penetration: float
+    seed: int
+    trial_id: int = 0
+    invalid_reason: str | None = None
+    final_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    capped_steps: int = 0
+    wall_time: float | None = field(default=None, compare=False)
+
+    def to_dict(self, *, wall_time: bool = True) -> dict[str, Any]:
+        """Plain JSON-ready dict (``outcome`` as its string value); ``wall_time=False`` drops it."""
+        d = asdict(self)
+        d["outcome"] = self.outcome.value
+        d["final_pose"] = list(self.final_pose)
+        if not wall_time:
+            d.pop("wall_time")
+        return d
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "TrialResult":
+        """Inverse of :meth:`to_dict`; unknown keys are ignored."""
+        names = {f.name for f in fields(cls)}
+        d = {k: v for k, v in data.items() if k in names}
+        d["outcome"] = Outcome(d["outcome"])
+        d["final_pose"] = tuple(float(v) for v in d.get("final_pose", (0.0, 0.0, 0.0)))
+        return cls(**d)
+
+
+class TrialLogger(Protocol):
+    """What :func:`run_trial` calls on its ``logger`` (:class:`cagesim.logs.writer.LogWriter` implements it)."""
+
+    def begin_trial(self, trial_id: int, seed: int, world: World, shaker: Any, info: Mapping[str, Any] | None) -> None: ...
+
+    def step(
+        self,
+        t: float,
+        pose: tuple[float, float, float],
+        wrench: tuple[float, float, float],
+        penetration: float,
+        kinetic_energy: float,
+    ) -> None: ...
+
+    def end_trial(self, result: TrialResult) -> None: ...
+
+
+def run_trial(
+    world: World,
+    shaker: Shaker,
+    seed: int,
+    max_time: float,
+    logger: TrialLogger | None = None,
+    trial_id: int = 0,
+    log_every: int = 1,
+    info: Mapping[str, Any] | None = None,
+) -> TrialResult:
+    """Reset ``world``, shake it with ``shaker`` seeded by ``seed`` for up to ``max_time``.
+
+    Parameters
+    ----------
+    world : World
+    shaker : Shaker
+        Started with ``numpy.random.default_rng(seed)``.
+    seed : int
+    max_time : float
+        Simulation time limit (time units T); the trial runs ``ceil(max_time / dt)`` steps.
+    logger : TrialLogger, optional
+        Receives ``begin_trial``, a ``step`` every ``log_every`` steps (and the initial
+        state), and ``end_trial``.
+    trial_id : int
+        Recorded in the result and the log.
+    log_every : int
+        Decimation of logged steps; 0 logs only the trial's start and end records.
+    info : mapping, optional
+        Extra JSON-ready fields for the logged start record (e.g. ``c``, the prediction).
+
+    Returns
+    -------
+    TrialResult
+    """
+    if not (math.isfinite(max_time) and max_time > 0):
+        raise ValueError(f"max_time should be a finite number > 0, got {max_time}")
+    if log_every < 0:
+        raise ValueError(f"log_every should be >= 0, got {log_every}")
+    wall0 = time.perf_counter()
+    world.reset()
+    rng = np.random.default_rng(seed)
+    shaker.start(world, rng)
+    s = world.settings
+    substeps = int(s.substeps)
+    dt = float(s.dt)
+    h = dt / substeps
+    nsteps = max(1, int(math.ceil(max_time / dt - 1e-9)))
+    body = world.body
+    r = world.radius
+    R = world.circumradius
+    x0, y0, a0 = world.pose()
+    vmax, wmax = float(s.max_speed), float(s.max_angular_speed)
+    vmax2 = vmax * vmax
+    pen_bound = float(s.penetration_bound)
+    slack = 0.5 * dt * (vmax + wmax * R)
+    pen_limit = pen_bound - slack
+    move_bound = substeps * pen_bound
+    mass, moment = float(s.mass), float(s.moment)
+    wrench_of = shaker.wrench
+    robots = world._robot_list
+    logging = logger is not None
+    every = int(log_every) if logging else 0
+
+    fast = _lib is not None
+    if fast:
+        sp, bp = world.space._space, body._body
+        step_fn, set_gravity, set_torque = _lib.cpSpaceStep, _lib.cpSpaceSetGravity, _lib.cpBodySetTorque
+        inv_mass = 1.0 / mass
+        gx = gy = 0.0  # the space's gravity (zero after reset)
+        get_pos, get_angle = _lib.cpBodyGetPosition, _lib.cpBodyGetAngle
+        get_vel, get_w = _lib.cpBodyGetVelocity, _lib.cpBodyGetAngularVelocity
+        set_vel, set_w = _lib.cpBodySetVelocity, _lib.cpBodySetAngularVelocity
+        query, qinfo = _lib.cpShapePointQuery, _ffi.new("cpPointQueryInfo *")
+        shape_ptrs = [sh._shape for sh in world.shapes]
+        # The robot centres as cpVect structs made once: passing a struct to cffi is cheaper than
+        # converting a tuple on every query (the same doubles, so the same distances).
+        robot_vects = [_ffi.new("cpVect *", p)[0] for p in robots]
+
+    def penetration_now() -> float:
+        best = -math.inf
+        if fast and len(shape_ptrs) == 1:
+            s0 = shape_ptrs[0]
+            for p in robot_vects:
+                d = r - query(s0, p, qinfo)
+                if d > best:
+                    best = d
+        elif fast:
+            for p in robot_vects:
+                d = min([query(sp_, p, qinfo) for sp_ in shape_ptrs])
+                if r - d > best:
+                    best = r - d
+        else:
+            for p in robots:
+                d = min(sh.point_query(p).distance for sh in world.shapes)
+                best = max(best, r - d)
+        return best if robots else 0.0
+
+    escape_check = world._escape_check
+    centroid_budget = point_budget = 0.0
+    single = fast and len(shape_ptrs) == 1
+    s0 = shape_ptrs[0] if single else None
+    no_robots = -math.inf if robots else 0.0
+
+    if logging:
+        assert logger is not None
+        logger.begin_trial(trial_id, seed, world, shaker, info)
+        if every:
+            logger.step(0.0, (x0, y0, a0), (0.0, 0.0, 0.0), penetration_now(), 0.0)
+
+    outcome: Outcome | None = None
+    reason: str | None = None
+    escape_time: float | None = None
+    th_min = th_max = 0.0
+    max_d2 = 0.0
+    max_pen = penetration_now()
+    capped = 0
+    px, py, pa = x0, y0, a0
+    fx = fy = tq = 0.0
+    last_wrench: Any = None
+    step = 0
+    t = 0.0
+    for step in range(1, nsteps + 1):
+        base = (step - 1) * substeps
+        if fast:
+            for j in range(substeps):
+                wr = wrench_of(world, (base + j) * h)
+                # The force goes in as the space's gravity F/m (the polygon is the only dynamic
+                # body, and Chipmunk integrates v += (g + f/m) dt, so this *is* the force F at
+                # the centroid). Unlike body forces, gravity is not cleared after each step,
+                # so it is set only when the force changes; the torque is re-applied each time.
+                # A shaker holding a pulse returns the same tuple object again (tuples are
+                # immutable, so the same object means the same values): nothing to unpack.
+                if wr is not last_wrench or type(wr) is not tuple:
+                    last_wrench = wr
+                    fx, fy, tq = wr
+                    if fx * inv_mass != gx or fy * inv_mass != gy:
+                        gx, gy = fx * inv_mass, fy * inv_mass
+                        set_gravity(sp, (gx, gy))
+                if tq:
+                    set_torque(bp, tq)
+                step_fn(sp, h)
+            p = get_pos(bp)
+            x, y, a = p.x, p.y, get_angle(bp)
+            v = get_vel(bp)
+            vx, vy, w = v.x, v.y, get_w(bp)
+        else:  # pragma: no cover - public-API path, same physics
+            for j in range(substeps):
+                fx, fy, tq = wrench_of(world, (base + j) * h)
+                body.force = (fx, fy)
+                body.torque = tq
+                world.space.step(h)
+            (x, y), a = body.position, body.angle
+            (vx, vy), w = body.velocity, body.angular_velocity
+        t = step * dt
+        if not math.isfinite(x + y + a + vx + vy + w):
+            outcome, reason = Outcome.INVALID, f"non-finite state at t={t:.6g}"
+            break
+        dc = math.hypot(x - px, y - py)
+        moved = dc + R * abs(a - pa)
+        if moved > move_bound:
+            outcome = Outcome.INVALID
+            reason = (
+                f"moved {moved:.3g} in one step at t={t:.6g} (bound {move_bound:.3g} = substeps x penetration bound): "
+                "contacts may have been skipped; the time step is too large"
+            )
+            break
+        if single:  # inlined penetration_now() for the common one-piece polygon
+            pen = no_robots
+            for q in robot_vects:
+                d = r - query(s0, q, qinfo)
+                if d > pen:
+                    pen = d
+        else:
+            pen = penetration_now()
+        if pen > max_pen:
+            max_pen = pen
+        if pen > pen_limit:
+            outcome = Outcome.INVALID
+            reason = (
+                f"penetration {pen:.3g} (+ {slack:.3g} possible between samples) > bound {pen_bound:.3g} "
+                f"at t={t:.6g}"
+            )
+            break
+        px, py, pa = x, y, a
+        sp2 = vx * vx + vy * vy
+        if sp2 > vmax2 or w > wmax or w < -wmax:
+            capped += 1
+            if sp2 > vmax2:
+                k = vmax / math.sqrt(sp2)
+                vx, vy = vx * k, vy * k
+            w = max(-wmax, min(wmax, w))
+            if fast:
+                set_vel(bp, (vx, vy))
+                set_w(bp, w)
+            else:  # pragma: no cover
+                body.velocity = (vx, vy)
+                body.angular_velocity = w
+        dx, dy = x - x0, y - y0
+        d2 = dx * dx + dy * dy
+        if d2 > max_d2:
+            max_d2 = d2
+        if a < th_min:
+            th_min = a
+        elif a > th_max:
+            th_max = a
+        # Escape test. A "no" comes with budgets (World._escape_check): it provably stays "no"
+        # until the centroid has travelled centroid_budget or the polygon's points
+        # point_budget (sums of step displacements; `moved` bounds every point's), so those
+        # steps need no test.
+        centroid_budget -= dc
+        point_budget -= moved
+        if centroid_budget > 0.0 or point_budget > 0.0:
+            escaped = False
+        else:
+            escaped, centroid_budget, point_budget = escape_check(x, y, a)
+        if every and (step % every == 0 or escaped):
+            ke = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * moment * w * w
+            logger.step(t, (x, y, a), (fx, fy, tq), pen, ke)  # type: ignore[union-attr]
+        if escaped:
+            outcome, escape_time = Outcome.ESCAPED, t
+            break
+
+    max_disp = math.sqrt(max_d2)
+    max_rot = max(abs(th_min), abs(th_max))
+    point_disp = max_disp + 2.0 * R * math.sin(min(max_rot, math.pi) / 2.0)
+    if outcome is None:
+        outcome = Outcome.IMMOBILE if point_disp <= s.immobile_bound else Outcome.CAGED
+    final = world.pose() if reason is None or not reason.startswith("non-finite") else (px, py, pa)
+    result = TrialResult(
+        outcome=outcome,
+        escape_time=escape_time,
+        steps=step,
+        sim_time=step * dt,
+        theta_min=th_min,
+        theta_max=th_max,
+        max_displacement=max_disp,
+        max_rotation=max_rot,
+        max_point_displacement=point_disp,
+        max_penetration=max_pen,
+        seed=int(seed),
+        trial_id=int(trial_id),
+        invalid_reason=reason,
+        final_pose=tuple(float(v) for v in final),  # type: ignore[arg-type]
+        capped_steps=capped,
+        wall_time=time.perf_counter() - wall0,
+    )
+    if logging:
+        logger.end_trial(result)  # type: ignore[union-attr]
+    return result

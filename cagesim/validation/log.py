@@ -1,0 +1,328 @@
+"""A validation campaign inside one MCAP log, and reading it back.
+
+The campaign is written through :class:`cagesim.logs.writer.LogWriter` (the same file
+format as ``cagesim simulate``: scenario, settings and version stored in the file,
+Foxglove topics for trajectories) with four JSON topics of its own:
+
+``/validation/campaign`` (t = 0, once)
+    :class:`~cagesim.validation.report.CampaignInfo`, the campaign settings, the
+    scenario's TOML text, the robots as the physics placed them, the backend.
+``/validation/point`` (t = 0, one per valid sample)
+    :class:`~cagesim.validation.report.SamplePoint` (analytic verdict and margin).
+``/validation/trial`` (at the trial's place on the timeline)
+    :class:`~cagesim.validation.report.TrialRecord` (task key, seed, result).
+``/validation/report`` (after the last trial)
+    :meth:`ValidationReport.to_dict` — also attached as ``validation_report.json``.
+
+Every trial is also logged as a harness trial (start and end records); trials
+that are findings (contradictions, failed certificates, orientation violations)
+carry their trajectory (every :data:`~cagesim.validation.campaign.FINDING_LOG_EVERY` steps),
+so they can be watched in Foxglove. The timeline is the log's
+(:data:`cagesim.logs.format.TRIAL_GAP` between trials, each as long as it simulated);
+trials are written in task order, so a trial's position (``TrialRecord.log_time``,
+computed by :class:`Timeline` without needing a log) does not depend on the
+backend, and a resumed log places every trial where an uninterrupted run does.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from cagesim.validation.report import (
+    CampaignInfo,
+    SamplePoint,
+    TrialRecord,
+    ValidationReport,
+)
+
+__all__ = [
+    "TOPIC_CAMPAIGN",
+    "TOPIC_POINT",
+    "TOPIC_TRIAL",
+    "TOPIC_REPORT",
+    "CampaignLog",
+    "Timeline",
+    "ValidationLog",
+    "read_validation",
+    "is_validation_log",
+]
+
+TOPIC_CAMPAIGN = "/validation/campaign"
+TOPIC_POINT = "/validation/point"
+TOPIC_TRIAL = "/validation/trial"
+TOPIC_REPORT = "/validation/report"
+
+
+def _ns(seconds: float) -> int:
+    return int(round(seconds * 1e9))
+
+
+class Timeline:
+    """Start times of consecutive trials, exactly as :class:`cagesim.logs.writer.LogWriter` lays them out.
+
+    Trial ``k`` starts ``TRIAL_GAP`` after trial ``k-1`` ended (integer nanoseconds,
+    the same rounding as the writer), so positions are known with or without a log.
+    """
+
+    def __init__(self) -> None:
+        self.next_ns = 0
+
+    def place(self, sim_time: float) -> float:
+        """Start (seconds) of a trial simulating ``sim_time``; advances the clock."""
+        from cagesim.logs.format import TRIAL_GAP
+
+        start = self.next_ns
+        end = start + int(round(float(sim_time) * 1e9))
+        self.next_ns = end + int(round(TRIAL_GAP * 1e9))
+        return start / 1e9
+
+
+class CampaignLog:
+    """Writes one campaign into an MCAP log (the driver's only writer).
+
+    Parameters
+    ----------
+    path : path
+    scenario : Scenario
+    plan : cagesim.validation.campaign.Plan
+    backend : dict
+        ``Backend.describe()``.
+    """
+
+    def __init__(self, path: str | Path, scenario: Any, plan: Any, backend: Mapping[str, Any]) -> None:
+        from cagesim import __version__
+        from cagesim.logs.writer import LogWriter
+
+        self.plan = plan
+        self.scenario = scenario
+        info: CampaignInfo = plan.info
+        n_cap = sum(p.captured for p in plan.points)
+        prediction = {
+            "kind": "capture_region",
+            "explanation": (
+                f"validation campaign: analytic capture region of area {float(plan.region.area):.4g} "
+                f"({int(plan.region.components)} component(s)) at the physics radius {plan.context.radius:.4g}; "
+                f"{n_cap} of {len(plan.points)} sampled positions of c captured"
+            ),
+            "region_area": float(plan.region.area),
+            "components": int(plan.region.components),
+            "captured_points": sum(p.captured for p in plan.points),
+            "points": len(plan.points),
+        }
+        self.writer = LogWriter(
+            Path(path),
+            scenario=scenario,
+            settings=plan.context.settings,
+            prediction=prediction,
+            metadata={"kind": "validation", "samples": str(info.samples), "seed": str(info.seed), "trials": str(info.trials)},
+        )
+        header = {
+            "info": info.to_dict(),
+            "settings": asdict(plan.settings),
+            "scenario_source": scenario.source,
+            "scenario_name": scenario.name,
+            "robots": [list(plan.context.a), list(plan.context.b)],
+            "radius": plan.context.radius,
+            "backend": dict(backend),
+            "version": __version__,
+        }
+        self.writer.write_json(TOPIC_CAMPAIGN, header, 0)
+        for p in plan.points:
+            self.writer.write_json(TOPIC_POINT, p.to_dict(), 0)
+        self._tasks = {t.trial_id: t for t in plan.tasks}
+        self._world_key: Any = None
+        self._world: Any = None
+        self._end = 0.0
+
+    def _world_for(self, c: tuple[float, float]) -> Any:
+        from cagesim.validation.campaign import make_world
+
+        if self._world_key != c:
+            self._world, self._world_key = make_world(self.plan.context, c), c
+        return self._world
+
+    def trial(self, record: TrialRecord, steps: Sequence[Any] | None, recovered: bool = False) -> None:
+        """Log one trial: harness start/end records (+ ``steps``), then the campaign record.
+
+        A recovered finding (``recovered`` and no steps given) is re-simulated —
+        trials are deterministic — so the rewritten log keeps its trajectory.
+        """
+        from cagesim.physics.trial import TrialResult
+        from cagesim.validation.campaign import run_task_recorded, shaker_for
+
+        task = self._tasks[record.trial_id]
+        if recovered and steps is None:
+            result = TrialResult.from_dict(record.result)
+            if task.is_finding(result):
+                steps = run_task_recorded(self.plan.context, task)[1]
+        world = self._world_for(task.c)
+        point = next((p for p in self.plan.points if p.index == task.point), None)
+        info = {
+            "c": list(task.c),
+            "campaign_trial": record.trial_id,
+            "point": task.point,
+            "kind": task.kind,
+            "repeat": task.repeat,
+            "labels": ["a", "b", "c"],
+        }
+        if point is not None:
+            info["prediction"] = {
+                "kind": "capture",
+                "captured": point.captured,
+                "expected": "caged" if point.captured else "escaped",
+                "code": "translation" if point.escape_kind == "translation" else "canonical",
+                "explanation": (
+                    f"c = ({task.c[0]:.4g}, {task.c[1]:.4g}) is "
+                    + ("captured" if point.captured else f"not captured (escape: {point.escape_kind})")
+                    + f", margin {point.margin:.3g} to the region boundary"
+                ),
+                "a": list(self.plan.context.a),
+                "b": list(self.plan.context.b),
+                "c": list(task.c),
+                "radius": self.plan.context.radius,
+                "others": 0,
+            }
+        if self.writer.next_start_ns != _ns(record.log_time):
+            raise RuntimeError(
+                f"trial {record.trial_id}: log timeline at {self.writer.next_start_ns} ns, record says {_ns(record.log_time)} ns"
+            )
+        self.writer.begin_trial(record.trial_id, record.seed, world, shaker_for(task), info)
+        for s in steps or ():
+            self.writer.step(*s)
+        # the campaign record goes before the end record: end_trial closes the chunk,
+        # so a trial is on disk with both records or not at all
+        self.writer.write_json(TOPIC_TRIAL, record.to_dict(), _ns(record.log_time + float(record.result.get("sim_time") or 0.0)))
+        self.writer.end_trial(TrialResult.from_dict(record.result))
+        self._end = self.writer.next_start_ns / 1e9
+
+    def report(self, report: ValidationReport) -> None:
+        """Log the final report (topic and attachment)."""
+        data = report.to_dict()
+        self.writer.write_json(TOPIC_REPORT, data, _ns(self._end))
+        self.writer.add_attachment("validation_report.json", json.dumps(data, indent=2).encode("utf-8"), "application/json")
+
+    def finish(self) -> None:
+        self.writer.finish()
+
+
+@dataclass(frozen=True)
+class ValidationLog:
+    """A validation campaign read back from a log (possibly cut short).
+
+    Attributes
+    ----------
+    info : CampaignInfo or None
+        ``None`` when the file holds no campaign header.
+    header : dict
+    scenario_source : str
+    points : tuple of SamplePoint
+    trials : tuple of TrialRecord
+        In log order.
+    report : dict or None
+        The report as logged at the end of the run (``None`` if the run did not finish).
+    lost : str
+        What the reader could not recover (empty for a complete file).
+    """
+
+    info: CampaignInfo | None
+    header: Mapping[str, Any]
+    scenario_source: str
+    points: tuple[SamplePoint, ...]
+    trials: tuple[TrialRecord, ...]
+    report: Mapping[str, Any] | None
+    lost: str
+
+    def summarize(self) -> ValidationReport:
+        """The report recomputed from the logged records."""
+        from cagesim.validation.report import summarize
+
+        if self.info is None:
+            raise ValueError("not a validation log: no /validation/campaign record")
+        return summarize(self.info, self.points, self.trials)
+
+
+def _messages(data: Any, topic: str) -> list[Any]:
+    """JSON payloads of ``topic`` from a :class:`cagesim.logs.reader.LogData`, in log order."""
+    return [m.data for m in data.topics.get(topic, [])]
+
+
+def _lost(data: Any) -> str:
+    return str(data.lost or "")
+
+
+def is_validation_log(data: Any) -> bool:
+    """Whether a :class:`cagesim.logs.reader.LogData` holds a validation campaign."""
+    return bool(data.topics.get(TOPIC_CAMPAIGN))
+
+
+def read_validation(source: str | Path | Any) -> ValidationLog:
+    """Read the campaign records of a log (path or an already read ``LogData``)."""
+    if isinstance(source, (str, Path)):
+        from cagesim.logs.reader import read_log
+
+        data = read_log(Path(source))
+    else:
+        data = source
+    headers = _messages(data, TOPIC_CAMPAIGN)
+    if not headers:
+        return ValidationLog(None, {}, "", (), (), None, _lost(data))
+    header = headers[0]
+    points = tuple(SamplePoint.from_dict(p) for p in _messages(data, TOPIC_POINT))
+    trials = tuple(TrialRecord.from_dict(t) for t in _messages(data, TOPIC_TRIAL))
+    reports = _messages(data, TOPIC_REPORT)
+    return ValidationLog(
+        CampaignInfo.from_dict(header["info"]),
+        header,
+        str(header.get("scenario_source", "")),
+        points,
+        trials,
+        reports[-1] if reports else None,
+        _lost(data),
+    )
+
+
+# ------------------------------------------------------------------ cagesim review
+def _strip_timing(report: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in report.items() if k != "throughput"}
+
+
+def review_section(review: Any) -> Any:
+    """The ``cagesim review`` section of a validation log (``None`` for other logs).
+
+    The report is recomputed from the logged records and compared with the
+    report logged at the end of the run (``matches_logged``; ``None`` when the
+    run did not finish — the recomputed report then covers the trials recovered).
+    """
+    from cagesim.validation.review import ReviewSection
+
+    if not review.topics.get(TOPIC_CAMPAIGN):
+        return None
+    from cagesim.cli.commands.validate import report_renderables
+
+    found = read_validation(review.log)
+    report = found.summarize()
+    data = report.to_dict()
+    matches = None if found.report is None else _strip_timing(found.report) == _strip_timing(data)
+    if matches is None:
+        note = f"the run did not finish: report of the {report.trials_run} recovered trials (of {report.trials_planned})"
+    elif matches:
+        note = "the report recomputed from the logged records matches the one logged at the end of the run"
+    else:
+        note = "WARNING: the report recomputed from the logged records differs from the one logged at the end of the run"
+    return ReviewSection(
+        title="validation campaign",
+        lines=[*report_renderables(report), note],
+        json={"report": data, "logged": found.report is not None, "matches_logged": matches, "lost": found.lost},
+    )
+
+
+def _register() -> None:
+    from cagesim.validation.review import register_section
+
+    register_section(review_section)
+
+
+_register()

@@ -1,0 +1,549 @@
+"""The report of a validation campaign, computed from its records alone.
+
+A campaign produces two kinds of records: one :class:`SamplePoint` per sampled
+position of the third robot ``c`` (the analytic verdict and its margin) and one
+:class:`TrialRecord` per physics trial. :func:`summarize` turns them into a
+frozen :class:`ValidationReport`. Because the report is a pure function of the
+records, the same report comes out of an uninterrupted run, a resumed run, any
+backend, and a log read back by ``cagesim review``.
+
+Definitions
+-----------
+margin
+    Distance from ``c`` to the boundary of the analytic capture region ``X``
+    (``capture_region(...).polygons()``): for a captured point, how far ``c`` is
+    inside ``X``; for an uncaptured point (in or out of ``X0``), how far it is
+    from ``X``. ``inf`` when ``X`` is empty (no boundary to be near). Bands are
+    fractions of the polygon diameter ``D`` (:data:`MARGIN_BANDS`).
+physics escaped
+    Some trial of the point ended ``escaped`` (random shaking or the
+    certificate replay). ``never``: at least one valid trial and none escaped.
+    ``undecided``: every trial was ``invalid``.
+contradiction
+    Analytically captured, escaped in physics.
+certificate failure
+    Analytically not captured, but the replay of the analytic escape
+    certificate (:class:`cagesim.physics.adversary.AdversarialShaker`) did not escape.
+orientation violation
+    Analytically captured, but a trial visited an orientation outside
+    ``[φ - tol, ψ + tol]`` (``orientation_bounds`` widened by the angular
+    equivalent of the penetration tolerance, recorded per point).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any, Iterable, Mapping, NamedTuple, Sequence
+
+__all__ = [
+    "EscapeKind",
+    "TrialKind",
+    "MARGIN_BANDS",
+    "margin_band",
+    "SamplePoint",
+    "TrialRecord",
+    "Rate",
+    "Contradiction",
+    "CertificateFailure",
+    "OrientationViolation",
+    "InvalidTrial",
+    "Throughput",
+    "CampaignInfo",
+    "ValidationReport",
+    "summarize",
+]
+
+
+class EscapeKind(str, Enum):
+    """How an uncaptured point escapes analytically (Erickson et al., Sec. II)."""
+
+    TRANSLATION = "translation"  # c not in X0: pure translation at θ = 0
+    AB = "ab"
+    AC = "ac"
+    BC = "bc"
+
+
+class TrialKind(str, Enum):
+    """What drove the polygon in a trial."""
+
+    RANDOM = "random"  # RandomWrenchShaker
+    CERTIFICATE = "certificate"  # AdversarialShaker replaying escape_motion
+
+
+#: Margin band edges as fractions of the diameter D (last band open-ended).
+MARGIN_BANDS: tuple[float, ...] = (0.0, 0.005, 0.01, 0.02, 0.05, math.inf)
+_BAND_LABELS: tuple[str, ...] = ("<0.5%", "0.5-1%", "1-2%", "2-5%", ">=5%")
+
+
+def margin_band(fraction: float) -> str:
+    """Label of the band holding ``margin / D`` (``"none"`` for an empty region)."""
+    if math.isinf(fraction):
+        return "none"
+    for lo, hi, label in zip(MARGIN_BANDS[:-1], MARGIN_BANDS[1:], _BAND_LABELS):
+        if lo <= fraction < hi:
+            return label
+    return _BAND_LABELS[0]
+
+
+def _f(x: Any) -> float:
+    """JSON value back to float (``None`` stands for ``inf``: JSON has no infinity)."""
+    return math.inf if x is None else float(x)
+
+
+def _jf(x: float) -> float | None:
+    return None if math.isinf(x) or math.isnan(x) else float(x)
+
+
+@dataclass(frozen=True)
+class SamplePoint:
+    """One sampled position of robot ``c`` and its analytic verdict.
+
+    Attributes
+    ----------
+    index : int
+        Position in the stratified sample (0 .. samples-1); skipped points keep
+        their index, so indices of valid points have gaps.
+    c : (2,) tuple of float
+        World coordinates.
+    captured : bool
+        ``classify(...).captured``.
+    escape_kind : str or None
+        :class:`EscapeKind` value of the certificate for uncaptured points.
+    margin : float
+        Distance to the boundary of the capture region (see module docs); ``inf``
+        when the region is empty.
+    phi, psi : float
+        ``orientation_bounds`` for captured points (``-inf``/``inf`` for a full
+        turn); NaN for uncaptured points.
+    angle_tolerance : float
+        Radians added on both sides of ``[phi, psi]`` before a visited
+        orientation counts as a violation.
+    """
+
+    index: int
+    c: tuple[float, float]
+    captured: bool
+    escape_kind: str | None
+    margin: float
+    phi: float = math.nan
+    psi: float = math.nan
+    angle_tolerance: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "index": self.index,
+            "c": [float(self.c[0]), float(self.c[1])],
+            "captured": self.captured,
+            "escape_kind": self.escape_kind,
+            "margin": _jf(self.margin),
+            "phi": None if math.isnan(self.phi) else (("-inf" if self.phi < 0 else "inf") if math.isinf(self.phi) else self.phi),
+            "psi": None if math.isnan(self.psi) else (("-inf" if self.psi < 0 else "inf") if math.isinf(self.psi) else self.psi),
+            "angle_tolerance": _jf(self.angle_tolerance),
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "SamplePoint":
+        def ang(x: Any) -> float:
+            return math.nan if x is None else float(x)
+
+        return cls(
+            index=int(d["index"]),
+            c=(float(d["c"][0]), float(d["c"][1])),
+            captured=bool(d["captured"]),
+            escape_kind=d.get("escape_kind"),
+            margin=_f(d.get("margin")),
+            phi=ang(d.get("phi")),
+            psi=ang(d.get("psi")),
+            angle_tolerance=_f(d.get("angle_tolerance", 0.0)),
+        )
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """One physics trial of a campaign, as the driver logs it.
+
+    Attributes
+    ----------
+    trial_id : int
+        Position in the campaign's task list (the log's order).
+    point : int
+        :attr:`SamplePoint.index` of its ``c``.
+    kind : str
+        :class:`TrialKind` value.
+    repeat : int
+        0 .. K-1 for random trials, 0 for the certificate replay.
+    seed : int
+        Seed passed to ``run_trial`` (from the run seed and the trial's key).
+    log_time : float
+        Seconds: where the trial sits on the log's timeline.
+    result : dict
+        ``TrialResult.to_dict()``.
+    """
+
+    trial_id: int
+    point: int
+    kind: str
+    repeat: int
+    seed: int
+    log_time: float
+    result: Mapping[str, Any]
+
+    @property
+    def outcome(self) -> str:
+        o = self.result.get("outcome")
+        return str(getattr(o, "value", o))
+
+    @property
+    def escaped(self) -> bool:
+        return self.outcome == "escaped"
+
+    @property
+    def invalid(self) -> bool:
+        return self.outcome == "invalid"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "trial_id": self.trial_id,
+            "point": self.point,
+            "kind": self.kind,
+            "repeat": self.repeat,
+            "seed": self.seed,
+            "log_time": self.log_time,
+            "result": dict(self.result),
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "TrialRecord":
+        return cls(
+            trial_id=int(d["trial_id"]),
+            point=int(d["point"]),
+            kind=str(d["kind"]),
+            repeat=int(d["repeat"]),
+            seed=int(d["seed"]),
+            log_time=float(d["log_time"]),
+            result=dict(d["result"]),
+        )
+
+
+class Rate(NamedTuple):
+    """``escaped`` of ``total`` (``rate`` is ``None`` when ``total`` is 0)."""
+
+    total: int
+    escaped: int
+    rate: float | None
+
+
+def _rate(total: int, escaped: int) -> Rate:
+    return Rate(total, escaped, (escaped / total) if total else None)
+
+
+class Contradiction(NamedTuple):
+    """Analytically captured, escaped in physics."""
+
+    point: int
+    c: tuple[float, float]
+    margin: float
+    margin_fraction: float  # margin / D
+    trial_ids: tuple[int, ...]  # the trials that escaped
+    log_times: tuple[float, ...]  # their positions on the log timeline (s)
+    escape_times: tuple[float, ...]  # simulation time of each escape (s)
+
+
+class CertificateFailure(NamedTuple):
+    """Analytically not captured, but the certificate replay did not escape."""
+
+    point: int
+    c: tuple[float, float]
+    escape_kind: str
+    margin: float
+    margin_fraction: float
+    trial_id: int
+    log_time: float
+    outcome: str
+
+
+class OrientationViolation(NamedTuple):
+    """A captured point whose trial left ``[phi - tolerance, psi + tolerance]``."""
+
+    point: int
+    c: tuple[float, float]
+    trial_id: int
+    log_time: float
+    theta_min: float
+    theta_max: float
+    phi: float
+    psi: float
+    tolerance: float
+    excess: float  # radians beyond the widened interval
+
+
+class InvalidTrial(NamedTuple):
+    """A trial the harness rejected (penetration beyond its bound, non-finite state)."""
+
+    trial_id: int
+    point: int
+    kind: str
+    reason: str
+
+
+class Throughput(NamedTuple):
+    """How fast the campaign ran (not part of report equality)."""
+
+    wall_time: float  # seconds the driver spent on trials in this run
+    trials: int  # trials run in this run (resumed trials excluded)
+    trials_per_second: float | None
+    trial_seconds: float  # sum of per-trial wall times over all records
+    backend: str
+    workers: int
+
+
+@dataclass(frozen=True)
+class CampaignInfo:
+    """What the campaign was asked to do (stored in the log's header)."""
+
+    scenario: str
+    samples: int
+    trials: int  # random trials per point (K)
+    seed: int
+    max_time: float
+    domain: tuple[float, float, float, float]
+    diameter: float
+    radius: float  # the robot radius the physics used
+    skipped_polygon: int  # sampled c inside P ⊕ disc(r)
+    skipped_robot: int  # sampled c overlapping a robot
+    tasks: int  # trials planned in total
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "CampaignInfo":
+        return cls(
+            scenario=str(d["scenario"]),
+            samples=int(d["samples"]),
+            trials=int(d["trials"]),
+            seed=int(d["seed"]),
+            max_time=float(d["max_time"]),
+            domain=tuple(float(x) for x in d["domain"]),  # type: ignore[arg-type]
+            diameter=float(d["diameter"]),
+            radius=float(d["radius"]),
+            skipped_polygon=int(d["skipped_polygon"]),
+            skipped_robot=int(d["skipped_robot"]),
+            tasks=int(d["tasks"]),
+        )
+
+
+@dataclass(frozen=True)
+class ValidationReport:
+    """Analytic capture regions checked against physics, point by point.
+
+    Equality ignores :attr:`throughput` (timings differ between runs); every
+    other field is a deterministic function of the campaign's records.
+
+    Attributes
+    ----------
+    info : CampaignInfo
+    points : int
+        Valid sampled points (not skipped).
+    captured_points : int
+    trials_run, trials_planned : int
+    complete : bool
+        Every planned trial has a record.
+    confusion : dict
+        ``{"captured" | "not_captured": {"escaped" | "never" | "undecided": n}}``
+        over points (analytic × physics).
+    contradictions : tuple of Contradiction
+        Sorted by decreasing margin (the first is the worst).
+    contradictions_by_band : dict
+        Count per margin band.
+    certificate_failures : tuple of CertificateFailure
+    discovery : dict
+        ``{"random" | "certificate": {"overall": Rate, "per_trial": Rate (random
+        only), "by_kind": {kind: Rate}, "by_band": {band: Rate}}}`` over
+        analytically uncaptured points: the share whose escape was found.
+    orientation_violations : tuple of OrientationViolation
+    orientation_unchecked : int
+        Captured samples whose bounds were not checked: ``c`` lies within the
+        penetration tolerance of the region's boundary (infinite angular
+        tolerance, see :func:`cagesim.validation.campaign.angle_tolerances`).
+    invalid_trials : tuple of InvalidTrial
+    throughput : Throughput
+    """
+
+    info: CampaignInfo
+    points: int
+    captured_points: int
+    trials_run: int
+    trials_planned: int
+    complete: bool
+    confusion: Mapping[str, Mapping[str, int]]
+    contradictions: tuple[Contradiction, ...]
+    contradictions_by_band: Mapping[str, int]
+    certificate_failures: tuple[CertificateFailure, ...]
+    discovery: Mapping[str, Mapping[str, Any]]
+    orientation_violations: tuple[OrientationViolation, ...]
+    orientation_unchecked: int
+    invalid_trials: tuple[InvalidTrial, ...]
+    throughput: Throughput = field(compare=False)
+
+    @property
+    def worst_contradiction(self) -> Contradiction | None:
+        return self.contradictions[0] if self.contradictions else None
+
+    def contradictions_at(self, min_fraction: float) -> tuple[Contradiction, ...]:
+        """Contradictions whose margin is at least ``min_fraction · D``."""
+        return tuple(x for x in self.contradictions if x.margin_fraction >= min_fraction)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict (``inf`` margins become ``None``)."""
+        from cagesim.jsonable import to_jsonable
+
+        out = {
+            "info": self.info.to_dict(),
+            "points": self.points,
+            "captured_points": self.captured_points,
+            "trials_run": self.trials_run,
+            "trials_planned": self.trials_planned,
+            "complete": self.complete,
+            "confusion": self.confusion,
+            "contradictions": [x._asdict() for x in self.contradictions],
+            "contradictions_by_band": self.contradictions_by_band,
+            "certificate_failures": [x._asdict() for x in self.certificate_failures],
+            "discovery": self.discovery,
+            "orientation_violations": [x._asdict() for x in self.orientation_violations],
+            "orientation_unchecked": self.orientation_unchecked,
+            "invalid_trials": [x._asdict() for x in self.invalid_trials],
+            "throughput": self.throughput._asdict(),
+        }
+        return to_jsonable(out)
+
+
+def _unchecked(p: SamplePoint) -> bool:
+    """Captured sample whose orientation bounds cannot be checked (no bounds, or infinite tolerance)."""
+    return math.isnan(p.phi) or math.isnan(p.psi) or math.isinf(p.angle_tolerance)
+
+
+def summarize(
+    info: CampaignInfo,
+    points: Sequence[SamplePoint],
+    trials: Iterable[TrialRecord],
+    throughput: Throughput | None = None,
+) -> ValidationReport:
+    """The report of a campaign from its records (order of ``trials`` is irrelevant).
+
+    Parameters
+    ----------
+    info : CampaignInfo
+    points : sequence of SamplePoint
+        The valid sampled points.
+    trials : iterable of TrialRecord
+        Completed trials (a partial set gives a partial report, ``complete`` false).
+    throughput : Throughput, optional
+    """
+    D = info.diameter
+    by_point: dict[int, list[TrialRecord]] = {p.index: [] for p in points}
+    records = sorted(trials, key=lambda r: r.trial_id)
+    for r in records:
+        if r.point in by_point:
+            by_point[r.point].append(r)
+
+    confusion = {k: {"escaped": 0, "never": 0, "undecided": 0} for k in ("captured", "not_captured")}
+    contradictions: list[Contradiction] = []
+    failures: list[CertificateFailure] = []
+    violations: list[OrientationViolation] = []
+    invalid: list[InvalidTrial] = []
+    kinds = [k.value for k in EscapeKind]
+    bands = [*_BAND_LABELS, "none"]
+    disc: dict[str, dict[str, dict[str, list[int]]]] = {
+        s: {"by_kind": {k: [0, 0] for k in kinds}, "by_band": {b: [0, 0] for b in bands}, "overall": {"_": [0, 0]}}
+        for s in ("random", "certificate")
+    }
+    per_trial = [0, 0]
+    band_counts = {b: 0 for b in bands}
+
+    for p in points:
+        rs = by_point[p.index]
+        for r in rs:
+            if r.invalid:
+                invalid.append(InvalidTrial(r.trial_id, r.point, r.kind, str(r.result.get("invalid_reason") or "")))
+        valid = [r for r in rs if not r.invalid]
+        escaped = [r for r in valid if r.escaped]
+        row = confusion["captured" if p.captured else "not_captured"]
+        if escaped:
+            row["escaped"] += 1
+        elif valid:
+            row["never"] += 1
+        elif rs:
+            row["undecided"] += 1
+        frac = p.margin / D if D > 0 else math.inf
+        band = margin_band(frac)
+        if p.captured:
+            if escaped:
+                contradictions.append(
+                    Contradiction(
+                        p.index,
+                        p.c,
+                        p.margin,
+                        frac,
+                        tuple(r.trial_id for r in escaped),
+                        tuple(r.log_time for r in escaped),
+                        tuple(_f(r.result.get("escape_time")) for r in escaped),
+                    )
+                )
+                band_counts[band] += 1
+            lo, hi = p.phi - p.angle_tolerance, p.psi + p.angle_tolerance
+            for r in valid:
+                tmin, tmax = float(r.result.get("theta_min", 0.0)), float(r.result.get("theta_max", 0.0))
+                excess = max(lo - tmin, tmax - hi, 0.0)
+                if excess > 0:
+                    violations.append(
+                        OrientationViolation(p.index, p.c, r.trial_id, r.log_time, tmin, tmax, p.phi, p.psi, p.angle_tolerance, excess)
+                    )
+            continue
+        kind = p.escape_kind or EscapeKind.TRANSLATION.value
+        rand = [r for r in valid if r.kind == TrialKind.RANDOM.value]
+        cert = [r for r in valid if r.kind == TrialKind.CERTIFICATE.value]
+        for source, rs_ in (("random", rand), ("certificate", cert)):
+            if not rs_:
+                continue
+            hit = int(any(r.escaped for r in rs_))
+            for bucket in (disc[source]["by_kind"][kind], disc[source]["by_band"][band], disc[source]["overall"]["_"]):
+                bucket[0] += 1
+                bucket[1] += hit
+        per_trial[0] += len(rand)
+        per_trial[1] += sum(r.escaped for r in rand)
+        for r in cert:
+            if not r.escaped:
+                failures.append(CertificateFailure(p.index, p.c, kind, p.margin, frac, r.trial_id, r.log_time, r.outcome))
+
+    discovery: dict[str, dict[str, Any]] = {}
+    for source, d in disc.items():
+        discovery[source] = {
+            "overall": _rate(*d["overall"]["_"]),
+            "by_kind": {k: _rate(*v) for k, v in d["by_kind"].items()},
+            "by_band": {b: _rate(*v) for b, v in d["by_band"].items() if v[0] or b != "none"},
+        }
+    discovery["random"]["per_trial"] = _rate(*per_trial)
+
+    contradictions.sort(key=lambda x: (-x.margin, x.point))
+    if throughput is None:
+        throughput = Throughput(0.0, 0, None, sum(float(r.result.get("wall_time", 0.0)) for r in records), "none", 0)
+    return ValidationReport(
+        info=info,
+        points=len(points),
+        captured_points=sum(p.captured for p in points),
+        trials_run=len(records),
+        trials_planned=info.tasks,
+        complete=len(records) == info.tasks,
+        confusion=confusion,
+        contradictions=tuple(contradictions),
+        contradictions_by_band={b: n for b, n in band_counts.items() if n or b != "none"},
+        certificate_failures=tuple(failures),
+        discovery=discovery,
+        orientation_violations=tuple(violations),
+        orientation_unchecked=sum(1 for p in points if p.captured and _unchecked(p)),
+        invalid_trials=tuple(invalid),
+        throughput=throughput,
+    )

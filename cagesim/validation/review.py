@@ -1,0 +1,288 @@
+"""Review of a run log: what the run was, outcome counts, per-trial rows, and the re-check of
+every logged outcome against the logged analytic prediction.
+
+:func:`review_log` does the work and returns a frozen :class:`Review`; the
+``cagesim review`` command only prints it. Other modules add sections (e.g. a
+validation report read from their own topics, available in ``Review.topics``) by
+registering a function with :func:`register_section`; the command prints every
+registered section and includes it in ``--json``.
+
+Two checks are made per trial: the logged outcome against the logged prediction
+(:func:`cagesim.validation.prediction.agreement`), and the logged prediction itself, re-derived
+from the trial's logged polygon, robots and radius with :func:`analytic.classify`
+(:func:`rederive`) — so a log whose prediction does not match its own geometry is caught.
+
+Only real disagreements are listed as such: a *contradiction* (escaped although
+predicted captured) and an *invalid* trial (it checks nothing). An *unconfirmed*
+trial — predicted not captured, not escaped within the time limit — is not one: the
+prediction says an escape exists, and random shaking may simply not find it; those
+are counted (``Review.unconfirmed``, ``Review.agreements``), listed per trial only
+on request.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from cagesim.logs.reader import JsonMessage, LogData, TrialLog, read_log
+from cagesim.physics.trial import Outcome
+from cagesim.validation.prediction import Agreement, agreement
+
+__all__ = [
+    "Review", "TrialRow", "ReviewSection", "review_log", "register_section", "SECTIONS", "review_to_dict", "rederive",
+    "DISAGREEMENTS",
+]
+
+
+@dataclass(frozen=True)
+class TrialRow:
+    """One trial in the review (``outcome`` None: no end record in the file)."""
+
+    trial_id: int
+    seed: int | None
+    outcome: Outcome | None
+    escape_time: float | None
+    sim_time: float | None
+    theta_min: float | None
+    theta_max: float | None
+    max_penetration: float | None
+    logged_steps: int
+    predicted: str | None
+    agreement: Agreement | None
+    invalid_reason: str | None = None
+    #: The logged capture verdict re-derived from the logged polygon, robots and radius:
+    #: True (same verdict), False (differs: the log's prediction is stale or wrong), None (n/a).
+    prediction_rederived: bool | None = None
+
+
+@dataclass(frozen=True)
+class ReviewSection:
+    """An extra section: a table (``columns``, ``rows``), lines of text, and its JSON form."""
+
+    title: str
+    columns: Sequence[str] = ()
+    rows: Sequence[Sequence[Any]] = ()
+    lines: Sequence[str] = ()
+    json: Any = None
+
+
+@dataclass(frozen=True)
+class Review:
+    """Everything ``cagesim review`` shows.
+
+    Attributes
+    ----------
+    path : str
+    log : LogData
+        The data read (trajectories for plots are in ``log.trials``).
+    scenario : str or None
+        Scenario name (metadata) — the TOML text is ``log.run.scenario_toml``.
+    version : str or None
+    settings : dict or None
+    prediction : object or None
+        The run's prediction (attachment).
+    counts : dict of str to int
+        Trials per outcome (``incomplete``: no end record).
+    rows : tuple of TrialRow
+    disagreements : tuple of TrialRow
+        Rows whose agreement is ``contradiction`` or ``invalid`` (see :data:`DISAGREEMENTS`).
+    unconfirmed : tuple of TrialRow
+        Rows whose agreement is ``unconfirmed`` (predicted escape not found by the shaking).
+    agreements : dict of str to int
+        Trials per :class:`~cagesim.validation.prediction.Agreement` value (complete trials only).
+    topics : dict of str to list of JsonMessage
+        Every other JSON topic of the log (for sections added by other modules).
+    sections : tuple of ReviewSection
+        Filled by the registered section functions.
+    """
+
+    path: str
+    log: LogData
+    scenario: str | None
+    version: str | None
+    settings: dict[str, Any] | None
+    prediction: Any
+    counts: dict[str, int]
+    rows: tuple[TrialRow, ...]
+    disagreements: tuple[TrialRow, ...]
+    topics: dict[str, list[JsonMessage]] = field(default_factory=dict)
+    unconfirmed: tuple[TrialRow, ...] = ()
+    agreements: dict[str, int] = field(default_factory=dict)
+    sections: tuple[ReviewSection, ...] = ()
+
+    @property
+    def truncated(self) -> bool:
+        return self.log.truncated
+
+
+#: The agreements that are real disagreements with the prediction (listed by ``cagesim review``).
+DISAGREEMENTS = (Agreement.CONTRADICTION, Agreement.INVALID)
+
+#: Section functions, called in order by :func:`review_log`; each returns a section or None.
+SECTIONS: list[Callable[[Review], ReviewSection | None]] = []
+
+
+def register_section(fn: Callable[[Review], ReviewSection | None]) -> Callable[[Review], ReviewSection | None]:
+    """Register ``fn(review) -> ReviewSection | None`` (usable as a decorator; idempotent)."""
+    if fn not in SECTIONS:
+        SECTIONS.append(fn)
+    return fn
+
+
+def rederive(trials: Sequence[TrialLog], run_prediction: Any) -> list[bool | None]:
+    """Recompute each trial's capture verdict from its logged geometry; compare with its prediction.
+
+    Uses every start record's ``polygon``, ``robots``, ``radius`` and ``labels`` (a, b, c)
+    and :func:`analytic.classify` — one classification per distinct (polygon, a, b, r),
+    vectorised over the trials' ``c``. Per trial: True (same verdict as logged), False
+    (differs), None (not a capture prediction, geometry missing, or analytic unavailable).
+    """
+    out: list[bool | None] = [None] * len(trials)
+    groups: dict[Any, list[tuple[int, Any, bool]]] = {}
+    for i, t in enumerate(trials):
+        start = t.start
+        pred = start.get("prediction", run_prediction)
+        labels, robots = start.get("labels"), start.get("robots")
+        if not (isinstance(pred, dict) and pred.get("kind") == "capture" and isinstance(pred.get("captured"), bool)):
+            continue
+        if not (isinstance(labels, list) and isinstance(robots, list) and {"a", "b", "c"} <= set(labels)):
+            continue
+        try:
+            a, b, c = (robots[labels.index(n)] for n in ("a", "b", "c"))
+            key = (json.dumps(start["polygon"]), json.dumps(a), json.dumps(b), float(start.get("radius", 0.0)))
+        except (KeyError, IndexError, TypeError, ValueError):
+            continue
+        groups.setdefault(key, []).append((i, c, pred["captured"]))
+    if not groups:
+        return out
+    try:
+        from analytic import CaptureProblem, GeometryError, Polygon, classify
+    except ImportError:  # pragma: no cover
+        return out
+    for (poly, a, b, radius), members in groups.items():
+        try:
+            problem = CaptureProblem(Polygon.from_points(json.loads(poly)), json.loads(a), json.loads(b), radius=radius)
+            verdicts = classify(problem, [m[1] for m in members]).captured
+        except (GeometryError, TypeError, ValueError):
+            continue
+        for (i, _, logged), v in zip(members, verdicts):
+            out[i] = bool(v) == logged
+    return out
+
+
+def _row(t: TrialLog, run_prediction: Any, again: bool | None) -> TrialRow:
+    pred = t.start.get("prediction", run_prediction)
+    predicted = pred.get("expected") if isinstance(pred, dict) else None
+    r = t.result
+    if r is None:
+        return TrialRow(t.trial_id, t.seed, None, None, None, None, None, None, len(t.poses), predicted, None, None, again)
+    return TrialRow(
+        trial_id=t.trial_id,
+        seed=t.seed,
+        outcome=r.outcome,
+        escape_time=r.escape_time,
+        sim_time=r.sim_time,
+        theta_min=r.theta_min,
+        theta_max=r.theta_max,
+        max_penetration=r.max_penetration,
+        logged_steps=len(t.poses),
+        predicted=predicted,
+        agreement=agreement(pred if isinstance(pred, dict) else None, r.outcome),
+        invalid_reason=r.invalid_reason,
+        prediction_rederived=again,
+    )
+
+
+def review_log(path: str | Path, data: LogData | None = None) -> Review:
+    """Read ``path`` (or use ``data`` already read) and build its :class:`Review`.
+
+    Raises
+    ------
+    FileNotFoundError, cagesim.logs.format.NotMcapError
+    """
+    data = read_log(path) if data is None else data
+    run = data.run
+    again = rederive(data.trials, run.prediction)
+    rows = tuple(_row(t, run.prediction, g) for t, g in zip(data.trials, again))
+    counts = Counter(r.outcome.value if r.outcome else "incomplete" for r in rows)
+    ordered = {o.value: counts.get(o.value, 0) for o in Outcome}
+    if counts.get("incomplete"):
+        ordered["incomplete"] = counts["incomplete"]
+    agreements = Counter(r.agreement.value for r in rows if r.agreement is not None)
+    review = Review(
+        path=str(path),
+        log=data,
+        scenario=run.metadata.get("cagesim", {}).get("scenario"),
+        version=run.version,
+        settings=run.settings,
+        prediction=run.prediction,
+        counts=ordered,
+        rows=rows,
+        disagreements=tuple(r for r in rows if r.agreement in DISAGREEMENTS),
+        topics=data.topics,
+        unconfirmed=tuple(r for r in rows if r.agreement is Agreement.UNCONFIRMED),
+        agreements={a.value: agreements[a.value] for a in Agreement if agreements.get(a.value)},
+    )
+    sections = []
+    for fn in SECTIONS:
+        section = fn(review)
+        if section is not None:
+            sections.append(section)
+    if not sections:
+        return review
+    from dataclasses import replace
+
+    return replace(review, sections=tuple(sections))
+
+
+def _clean(v: Any) -> Any:
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def review_to_dict(review: Review) -> dict[str, Any]:
+    """JSON-ready summary (no trajectories)."""
+    log = review.log
+    return {
+        "path": review.path,
+        "scenario": review.scenario,
+        "version": review.version,
+        "settings": review.settings,
+        "prediction": review.prediction,
+        "metadata": log.run.metadata,
+        "attachments": sorted(log.run.attachments),
+        "truncated": log.truncated,
+        "recovered_bytes": log.recovered_bytes,
+        "total_bytes": log.total_bytes,
+        "lost": log.lost,
+        "counts": review.counts,
+        "trials": [
+            {
+                "trial": r.trial_id,
+                "seed": r.seed,
+                "outcome": r.outcome.value if r.outcome else None,
+                "escape_time": r.escape_time,
+                "sim_time": r.sim_time,
+                "theta_min": _clean(r.theta_min),
+                "theta_max": _clean(r.theta_max),
+                "max_penetration": _clean(r.max_penetration),
+                "logged_steps": r.logged_steps,
+                "predicted": r.predicted,
+                "agreement": r.agreement.value if r.agreement else None,
+                "invalid_reason": r.invalid_reason,
+                "prediction_rederived": r.prediction_rederived,
+            }
+            for r in review.rows
+        ],
+        "disagreements": [r.trial_id for r in review.disagreements],
+        "unconfirmed": [r.trial_id for r in review.unconfirmed],
+        "agreements": review.agreements,
+        "topics": {k: len(v) for k, v in review.topics.items()},
+        "sections": [{"title": s.title, "data": s.json} for s in review.sections],
+    }

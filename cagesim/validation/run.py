@@ -1,0 +1,282 @@
+"""Monte-Carlo cross-validation of analytic capture regions against physics.
+
+:func:`validate` plans a campaign (:func:`cagesim.validation.campaign.plan_campaign`: a
+stratified sample of ``c``, the analytic verdict and margin of each, the list of
+trials with their seeds), runs the trials on a backend
+(:mod:`cagesim.validation.backends`), writes everything into one MCAP log as results stream
+back in order, and returns the :class:`~cagesim.validation.report.ValidationReport`.
+
+Crash safety and resume. The driver alone writes the log, one record per trial,
+in task order; the log is finalised on every exit path (Ctrl-C included) and a
+file cut short by a crash is readable up to its last complete chunk. With
+``resume=True`` the recovered trial records are read back, checked against the
+campaign (same scenario text, settings and seed), written into a fresh file
+followed by the missing trials only, and the fresh file atomically replaces the
+old one. Since trials are deterministic and the report is a function of the
+records, the resumed report equals the uninterrupted one.
+
+Examples
+--------
+A campaign on all cores, logged, with pictures (about a minute on two cores)::
+
+    from cagesim import PoolBackend, validate
+    with PoolBackend() as pool:
+        report = validate("scenarios/ninegon.toml", samples=400, trials=2, backend=pool,
+                          log="logs/nine.mcap", report_dir="logs/nine")
+    report.contradictions_at(0.01)      # contradictions at margin >= 1 % of D: ()
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from contextlib import closing
+from pathlib import Path
+from typing import Any, Callable
+
+from cagesim.cli.console import err_console
+from cagesim.cli.console import progress as progress_bar
+from cagesim.errors import UsageError
+from cagesim.scenario import Scenario
+from cagesim.validation.backends import Backend, SerialBackend
+from cagesim.validation.campaign import (
+    CampaignSettings,
+    Plan,
+    plan_campaign,
+    run_task_recorded,
+)
+from cagesim.validation.log import CampaignLog, Timeline, read_validation
+from cagesim.validation.report import (
+    Throughput,
+    TrialRecord,
+    ValidationReport,
+    summarize,
+)
+
+__all__ = ["validate", "ValidationReport", "CampaignSettings"]
+
+
+def _load(scenario: Scenario | str | Path) -> Scenario:
+    return scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
+
+
+def validate(
+    scenario: Scenario | str | Path,
+    samples: int | None = None,
+    trials: int | None = None,
+    seed: int | None = None,
+    backend: Backend | None = None,
+    log: str | Path | None = None,
+    report_dir: str | Path | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    *,
+    max_time: float | None = None,
+    resolution: int | None = None,
+    on_result: Callable[[TrialRecord], None] | None = None,
+) -> ValidationReport:
+    """Run a validation campaign and return its report.
+
+    Parameters
+    ----------
+    scenario : Scenario or path
+        Must have robots ``a`` and ``b`` (and no extra robots).
+    samples, trials, seed, max_time, resolution : optional
+        Override the scenario's ``[sampling] samples`` and ``[validation]``
+        ``trials``, ``seed``, ``max_time``, ``resolution`` (defaults in
+        :class:`~cagesim.validation.campaign.CampaignSettings`).
+    backend : Backend, optional
+        Where trials run; default in-process (:class:`SerialBackend`). It is
+        not closed here.
+    log : path, optional
+        The MCAP log to write (default: none).
+    report_dir : path, optional
+        Folder for ``report.json`` and the PNG pictures.
+    resume : bool
+        Continue the campaign recorded in ``log`` (see module docs); a missing
+        log starts afresh.
+    progress : bool
+        Show a progress bar on stderr (done/total, escapes so far, ETA).
+    on_result : callable, optional
+        Called with every :class:`TrialRecord` after it is logged (tests use it
+        to simulate an interruption).
+
+    Returns
+    -------
+    ValidationReport
+
+    Raises
+    ------
+    UsageError
+        ``resume`` with a log of a different campaign, or without ``log``.
+    """
+    sc = _load(scenario)
+    settings = CampaignSettings.from_scenario(sc, samples=samples, trials=trials, seed=seed, max_time=max_time, resolution=resolution)
+    plan = plan_campaign(sc, settings)
+    backend = backend or SerialBackend()
+    log_path = Path(log) if log is not None else None
+
+    recovered: list[TrialRecord] = []
+    if resume:
+        if log_path is None:
+            raise UsageError("--resume needs --log FILE (the log of the campaign to continue)")
+        if log_path.exists():
+            recovered = _recover(log_path, sc, plan)
+        if progress:
+            err_console.print(f"resume: {len(recovered)} of {len(plan.tasks)} trials recovered from {log_path}", markup=False)
+    done = {r.trial_id for r in recovered}
+    todo = [t for t in plan.tasks if t.trial_id not in done]
+
+    write_path = log_path
+    if log_path is not None and recovered:
+        write_path = log_path.with_name(log_path.name + ".resume.tmp")
+    campaign_log = CampaignLog(write_path, sc, plan, backend.describe()) if write_path is not None else None
+
+    records: list[TrialRecord] = []
+    timeline = Timeline()
+    for r in recovered:
+        timeline.place(float(r.result.get("sim_time") or 0.0))
+    t0 = time.perf_counter()
+    ran = 0
+    try:
+        if campaign_log is not None:
+            for r in recovered:
+                campaign_log.trial(r, None, recovered=True)
+        records.extend(recovered)
+        escapes = sum(r.escaped for r in records)
+        with progress_bar(len(plan.tasks), f"validate {sc.name}", enabled=progress) as bar:
+            task_id = bar.task_ids[0]
+            bar.update(task_id, completed=len(records), info=f"escapes {escapes}")
+            with closing(backend.imap(run_task_recorded, plan.context, todo)) as stream:
+                for task, (result, steps) in zip(todo, stream):
+                    start = timeline.place(float(result.get("sim_time") or 0.0))
+                    record = TrialRecord(task.trial_id, task.point, task.kind, task.repeat, task.seed, start, result)
+                    if campaign_log is not None:
+                        campaign_log.trial(record, steps)
+                    records.append(record)
+                    ran += 1
+                    escapes += record.escaped
+                    bar.update(task_id, advance=1, info=f"escapes {escapes}")
+                    if on_result is not None:
+                        on_result(record)
+        wall = time.perf_counter() - t0
+        report = summarize(plan.info, plan.points, records, _throughput(records, ran, wall, backend))
+        if campaign_log is not None:
+            campaign_log.report(report)
+    finally:
+        if campaign_log is not None:
+            campaign_log.finish()
+            if write_path != log_path and log_path is not None and write_path is not None:
+                os.replace(write_path, log_path)
+    if report_dir is not None:
+        write_report(report, plan, records, report_dir)
+    return report
+
+
+def _throughput(records: list[TrialRecord], ran: int, wall: float, backend: Backend) -> Throughput:
+    return Throughput(
+        wall_time=wall,
+        trials=ran,
+        trials_per_second=(ran / wall) if wall > 0 and ran else None,
+        trial_seconds=sum(float(r.result.get("wall_time") or 0.0) for r in records),
+        backend=backend.name,
+        workers=backend.workers,
+    )
+
+
+def _recover(path: Path, scenario: Scenario, plan: Plan) -> list[TrialRecord]:
+    """Trial records of an earlier run of the same campaign (checked), possibly truncated."""
+    from cagesim.logs.format import LogError
+    from cagesim.logs.reader import read_log
+
+    try:
+        data = read_log(path)
+    except LogError as exc:
+        raise UsageError(f"--resume: cannot read {path}: {exc}") from None
+    found = read_validation(data)
+    if found.info is None:
+        if data.trials:
+            raise UsageError(f"--resume: {path} is not a validation log (it holds {len(data.trials)} other trials); use a new --log")
+        return []  # cut short before its header: start afresh
+    mismatch = [
+        name
+        for name, old, new in (
+            ("scenario", found.scenario_source, scenario.source),
+            ("campaign", found.info, plan.info),
+        )
+        if old != new
+    ]
+    if mismatch:
+        raise UsageError(
+            f"--resume: {path} records a different campaign ({', '.join(mismatch)} differ); "
+            "use the same scenario, --samples, --trials and --seed, or a new --log"
+        )
+    # Keep the longest prefix of the task list (trials are written in order; a
+    # prefix keeps every later trial at the timeline position of an uninterrupted run).
+    good: list[TrialRecord] = []
+    for r in found.trials:
+        k = len(good)
+        if r.trial_id != k or k >= len(plan.tasks) or plan.tasks[k].seed != r.seed:
+            break
+        good.append(r)
+    if found.lost:
+        err_console.print(f"resume: {path} was cut short ({found.lost})", markup=False)
+    return good
+
+
+def worst_trajectory(report: ValidationReport, plan: Plan) -> tuple[str, Any, Any] | None:
+    """``(title, robots (3, 2), poses (m, 3))`` of the worst contradiction, else the worst
+    failed certificate; re-simulated (trials are deterministic), ``None`` if neither exists."""
+    import numpy as np
+
+    if report.contradictions:
+        x = report.contradictions[0]
+        trial_id = x.trial_ids[0]
+        title = f"worst contradiction: c = ({x.c[0]:.3g}, {x.c[1]:.3g}), margin {100 * x.margin_fraction:.2g} % of D, trial {trial_id}"
+    elif report.certificate_failures:
+        x = max(report.certificate_failures, key=lambda f: (f.margin, -f.point))
+        trial_id = x.trial_id
+        title = f"worst failed certificate ({x.escape_kind}): c = ({x.c[0]:.3g}, {x.c[1]:.3g}), margin {100 * x.margin_fraction:.2g} % of D"
+    else:
+        return None
+    task = plan.tasks[trial_id]
+    _, steps = run_task_recorded(plan.context, task, keep_steps=True)
+    poses = np.array([s[1] for s in steps or ()], dtype=float).reshape(-1, 3)
+    robots = np.array([plan.context.a, plan.context.b, task.c], dtype=float)
+    return title, robots, poses
+
+
+def write_report(report: ValidationReport, plan: Plan, trials: list[TrialRecord], folder: str | Path) -> dict[str, Path]:
+    """Write ``report.json`` and the pictures (:mod:`cagesim.plots.validation`) into ``folder``.
+
+    Returns the written paths by name (``report``, ``agreement``, ``margins`` and,
+    when there is a contradiction or a failed certificate, ``worst_contradiction``).
+    """
+    import json
+
+    import numpy as np
+
+    from cagesim.jsonable import to_jsonable
+    from cagesim.plots.validation import plot_report
+
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {"report": out / "report.json"}
+    paths["report"].write_text(json.dumps(to_jsonable(report.to_dict()), indent=2) + "\n", encoding="utf-8")
+    ctx = plan.context
+    paths.update(
+        plot_report(
+            out,
+            ctx.polygon,
+            np.array([ctx.a, ctx.b], dtype=float),
+            ctx.radius,
+            plan.info.diameter,
+            plan.info.domain,
+            plan.points,
+            trials,
+            region=plan.region,
+            worst=worst_trajectory(report, plan),
+            title=f"{plan.info.scenario}: {report.points} samples, {report.trials_run} trials",
+        )
+    )
+    return paths
