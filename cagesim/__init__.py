@@ -5,14 +5,8 @@ See ``README.md`` for the command line and ``DESIGN.md`` for the architecture.
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, version
-
+from cagesim._version import __version__
 from cagesim.scenario import Scenario, ScenarioError, load_polygon
-
-try:
-    __version__ = version("cagesim")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0+source"
 
 __all__ = ["Scenario", "ScenarioError", "load_polygon", "__version__"]
 
@@ -40,7 +34,7 @@ from cagesim.validation.backends import (  # noqa: E402
     SerialBackend,
     make_backend,
 )
-from cagesim.validation.log import read_validation  # noqa: E402  (also registers the review section)
+from cagesim.validation.log import read_validation  # noqa: E402
 from cagesim.validation.run import CampaignSettings, ValidationReport, validate  # noqa: E402
 
 __all__ += [

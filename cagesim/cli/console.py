@@ -25,7 +25,9 @@ from rich.progress import (
 )
 from rich.table import Table
 
-__all__ = ["console", "err_console", "UsageError", "to_jsonable", "print_json", "table", "progress", "parse_point"]
+__all__ = [
+    "console", "err_console", "UsageError", "to_jsonable", "print_json", "table", "progress", "ProgressBar", "parse_point",
+]
 
 from cagesim.errors import UsageError  # noqa: E402  (re-exported for the commands)
 from cagesim.jsonable import to_jsonable  # noqa: E402
@@ -68,13 +70,7 @@ def progress(total: int, description: str, *, enabled: bool = True) -> Iterator[
     Disabled (but still usable) when ``enabled`` is false.
     """
     bar = Progress(
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("{task.fields[info]}"),
-        TimeElapsedColumn(),
-        TextColumn("ETA"),
-        TimeRemainingColumn(),
+        *_columns(),
         console=err_console,
         disable=not enabled,
         transient=False,
@@ -82,6 +78,55 @@ def progress(total: int, description: str, *, enabled: bool = True) -> Iterator[
     with bar:
         bar.add_task(description, total=total, info="")
         yield bar
+
+
+class ProgressBar:
+    """A progress bar on stderr driven by a library's progress callback; a context manager.
+
+    Call it with ``(done, total, info, note)``: the bar appears on the first call (when the
+    total is known), ``note`` (if any) is printed above it. Disabled: notes and bar are dropped.
+
+    Examples
+    --------
+    >>> with ProgressBar("demo", enabled=False) as bar:
+    ...     bar(1, 2, "escapes 0")
+    """
+
+    def __init__(self, description: str, *, enabled: bool = True) -> None:
+        self.description = description
+        self.enabled = enabled
+        self._bar: Progress | None = None
+
+    def __enter__(self) -> "ProgressBar":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._bar is not None:
+            self._bar.stop()
+            self._bar = None
+
+    def __call__(self, done: int, total: int, info: str = "", note: str = "") -> None:
+        if not self.enabled:
+            return
+        if note:
+            err_console.print(note, markup=False)
+        if self._bar is None:
+            self._bar = Progress(*_columns(), console=err_console, transient=False)
+            self._bar.start()
+            self._bar.add_task(self.description, total=total, info="")
+        self._bar.update(self._bar.task_ids[0], completed=done, total=total, info=info)
+
+
+def _columns() -> tuple[Any, ...]:
+    return (
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[info]}"),
+        TimeElapsedColumn(),
+        TextColumn("ETA"),
+        TimeRemainingColumn(),
+    )
 
 
 def parse_point(text: str, option: str = "--c") -> tuple[float, float]:

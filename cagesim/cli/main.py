@@ -31,7 +31,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every available subcommand registered."""
-    from cagesim import __version__
+    from cagesim._version import __version__
 
     parser = _Parser(
         prog="cagesim",

@@ -26,9 +26,9 @@ self-describing, readable with any MCAP tool, plottable in Foxglove, and they ca
 evolve without regenerating code. Floats are written with ``repr`` (exact round trip).
 
 Wrench records: the wrench a logged step carries is the one applied during the step's
-last substep (what :func:`cagesim.trial.run_trial` hands :meth:`LogWriter.step`; the
+last substep (what :func:`cagesim.physics.trial.run_trial` hands :meth:`LogWriter.step`; the
 trial's initial state carries zero). The shakers' wrenches are piecewise constant
-(:class:`~cagesim.shakers.RandomWrenchShaker` holds each pulse for many steps), so a
+(:class:`~cagesim.physics.shakers.RandomWrenchShaker` holds each pulse for many steps), so a
 ``/cagesim/wrench`` message is written only at a logged step whose wrench differs from
 the previous logged step's (``!=`` on a component, or a zero that changed sign: ``-0.0``
 is a change from ``0.0``; NaN always counts as a change) — the first

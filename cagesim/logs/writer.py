@@ -62,7 +62,7 @@ class LogWriter:
         timing: bool = False,
         log_every: int | None = None,
     ) -> None:
-        from cagesim import __version__
+        from cagesim._version import __version__
 
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)

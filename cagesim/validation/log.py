@@ -93,7 +93,7 @@ class CampaignLog:
     """
 
     def __init__(self, path: str | Path, scenario: Any, plan: Any, backend: Mapping[str, Any]) -> None:
-        from cagesim import __version__
+        from cagesim._version import __version__
         from cagesim.logs.writer import LogWriter
 
         self.plan = plan
@@ -282,47 +282,3 @@ def read_validation(source: str | Path | Any) -> ValidationLog:
         reports[-1] if reports else None,
         _lost(data),
     )
-
-
-# ------------------------------------------------------------------ cagesim review
-def _strip_timing(report: Mapping[str, Any]) -> dict[str, Any]:
-    return {k: v for k, v in report.items() if k != "throughput"}
-
-
-def review_section(review: Any) -> Any:
-    """The ``cagesim review`` section of a validation log (``None`` for other logs).
-
-    The report is recomputed from the logged records and compared with the
-    report logged at the end of the run (``matches_logged``; ``None`` when the
-    run did not finish — the recomputed report then covers the trials recovered).
-    """
-    from cagesim.validation.review import ReviewSection
-
-    if not review.topics.get(TOPIC_CAMPAIGN):
-        return None
-    from cagesim.cli.commands.validate import report_renderables
-
-    found = read_validation(review.log)
-    report = found.summarize()
-    data = report.to_dict()
-    matches = None if found.report is None else _strip_timing(found.report) == _strip_timing(data)
-    if matches is None:
-        note = f"the run did not finish: report of the {report.trials_run} recovered trials (of {report.trials_planned})"
-    elif matches:
-        note = "the report recomputed from the logged records matches the one logged at the end of the run"
-    else:
-        note = "WARNING: the report recomputed from the logged records differs from the one logged at the end of the run"
-    return ReviewSection(
-        title="validation campaign",
-        lines=[*report_renderables(report), note],
-        json={"report": data, "logged": found.report is not None, "matches_logged": matches, "lost": found.lost},
-    )
-
-
-def _register() -> None:
-    from cagesim.validation.review import register_section
-
-    register_section(review_section)
-
-
-_register()

@@ -2,10 +2,11 @@
 every logged outcome against the logged analytic prediction.
 
 :func:`review_log` does the work and returns a frozen :class:`Review`; the
-``cagesim review`` command only prints it. Other modules add sections (e.g. a
-validation report read from their own topics, available in ``Review.topics``) by
-registering a function with :func:`register_section`; the command prints every
-registered section and includes it in ``--json``.
+``cagesim review`` command only prints it. Extra sections (e.g. a validation report read
+from its own topics, available in ``Review.topics``) come from the section functions passed
+to :func:`review_log` (default: :data:`BUILTIN_SECTIONS`, today :func:`validation_section`);
+there is no registry and nothing happens at import time. The command prints every section
+and includes it in ``--json``.
 
 Two checks are made per trial: the logged outcome against the logged prediction
 (:func:`cagesim.validation.prediction.agreement`), and the logged prediction itself, re-derived
@@ -25,17 +26,18 @@ from __future__ import annotations
 import json
 import math
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
 from cagesim.logs.reader import JsonMessage, LogData, TrialLog, read_log
 from cagesim.physics.trial import Outcome
+from cagesim.validation.log import TOPIC_CAMPAIGN, read_validation
 from cagesim.validation.prediction import Agreement, agreement
 
 __all__ = [
-    "Review", "TrialRow", "ReviewSection", "review_log", "register_section", "SECTIONS", "review_to_dict", "rederive",
-    "DISAGREEMENTS",
+    "Review", "TrialRow", "ReviewSection", "SectionFunction", "review_log", "validation_section", "BUILTIN_SECTIONS",
+    "review_to_dict", "rederive", "DISAGREEMENTS",
 ]
 
 
@@ -62,13 +64,19 @@ class TrialRow:
 
 @dataclass(frozen=True)
 class ReviewSection:
-    """An extra section: a table (``columns``, ``rows``), lines of text, and its JSON form."""
+    """An extra section: a table (``columns``, ``rows``), lines of text, and its JSON form.
+
+    ``data`` holds the section's own result object when it has one (the
+    :class:`~cagesim.validation.report.ValidationReport` of :func:`validation_section`), for
+    front ends that render it themselves; it is not part of the JSON form.
+    """
 
     title: str
     columns: Sequence[str] = ()
     rows: Sequence[Sequence[Any]] = ()
     lines: Sequence[str] = ()
     json: Any = None
+    data: Any = None
 
 
 @dataclass(frozen=True)
@@ -123,15 +131,45 @@ class Review:
 #: The agreements that are real disagreements with the prediction (listed by ``cagesim review``).
 DISAGREEMENTS = (Agreement.CONTRADICTION, Agreement.INVALID)
 
-#: Section functions, called in order by :func:`review_log`; each returns a section or None.
-SECTIONS: list[Callable[[Review], ReviewSection | None]] = []
+#: ``fn(review) -> ReviewSection | None``: an extra section of a review (None: not applicable).
+SectionFunction = Callable[[Review], ReviewSection | None]
 
 
-def register_section(fn: Callable[[Review], ReviewSection | None]) -> Callable[[Review], ReviewSection | None]:
-    """Register ``fn(review) -> ReviewSection | None`` (usable as a decorator; idempotent)."""
-    if fn not in SECTIONS:
-        SECTIONS.append(fn)
-    return fn
+def _strip_timing(report: Any) -> dict[str, Any]:
+    return {k: v for k, v in report.items() if k != "throughput"}
+
+
+def validation_section(review: Review) -> ReviewSection | None:
+    """The section of a validation log (``None`` for other logs).
+
+    The report is recomputed from the logged records and compared with the
+    report logged at the end of the run (``matches_logged``; ``None`` when the
+    run did not finish — the recomputed report then covers the trials recovered).
+    ``lines`` holds the verdict of that comparison, ``data`` the recomputed
+    :class:`~cagesim.validation.report.ValidationReport`.
+    """
+    if not review.topics.get(TOPIC_CAMPAIGN):
+        return None
+    found = read_validation(review.log)
+    report = found.summarize()
+    data = report.to_dict()
+    matches = None if found.report is None else _strip_timing(found.report) == _strip_timing(data)
+    if matches is None:
+        note = f"the run did not finish: report of the {report.trials_run} recovered trials (of {report.trials_planned})"
+    elif matches:
+        note = "the report recomputed from the logged records matches the one logged at the end of the run"
+    else:
+        note = "WARNING: the report recomputed from the logged records differs from the one logged at the end of the run"
+    return ReviewSection(
+        title="validation campaign",
+        lines=[note],
+        json={"report": data, "logged": found.report is not None, "matches_logged": matches, "lost": found.lost},
+        data=report,
+    )
+
+
+#: The sections :func:`review_log` adds when not told otherwise, in order.
+BUILTIN_SECTIONS: tuple[SectionFunction, ...] = (validation_section,)
 
 
 def rederive(trials: Sequence[TrialLog], run_prediction: Any) -> list[bool | None]:
@@ -198,8 +236,10 @@ def _row(t: TrialLog, run_prediction: Any, again: bool | None) -> TrialRow:
     )
 
 
-def review_log(path: str | Path, data: LogData | None = None) -> Review:
+def review_log(path: str | Path, data: LogData | None = None, sections: Sequence[SectionFunction] | None = None) -> Review:
     """Read ``path`` (or use ``data`` already read) and build its :class:`Review`.
+
+    ``sections``: the section functions to run, in order (default :data:`BUILTIN_SECTIONS`).
 
     Raises
     ------
@@ -228,16 +268,8 @@ def review_log(path: str | Path, data: LogData | None = None) -> Review:
         unconfirmed=tuple(r for r in rows if r.agreement is Agreement.UNCONFIRMED),
         agreements={a.value: agreements[a.value] for a in Agreement if agreements.get(a.value)},
     )
-    sections = []
-    for fn in SECTIONS:
-        section = fn(review)
-        if section is not None:
-            sections.append(section)
-    if not sections:
-        return review
-    from dataclasses import replace
-
-    return replace(review, sections=tuple(sections))
+    found = [s for s in (fn(review) for fn in (BUILTIN_SECTIONS if sections is None else sections)) if s is not None]
+    return replace(review, sections=tuple(found)) if found else review
 
 
 def _clean(v: Any) -> Any:

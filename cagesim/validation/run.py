@@ -31,12 +31,13 @@ from __future__ import annotations
 import os
 import time
 from contextlib import closing
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from cagesim.cli.console import err_console
-from cagesim.cli.console import progress as progress_bar
-from cagesim.errors import UsageError
+from cagesim.errors import CampaignMismatchError, ResumeError
+from cagesim.logs.format import LogError
+from cagesim.logs.reader import read_log
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import Backend, SerialBackend
 from cagesim.validation.campaign import (
@@ -45,7 +46,7 @@ from cagesim.validation.campaign import (
     plan_campaign,
     run_task_recorded,
 )
-from cagesim.validation.log import CampaignLog, Timeline, read_validation
+from cagesim.validation.log import CampaignLog, Timeline, ValidationLog, read_validation
 from cagesim.validation.report import (
     Throughput,
     TrialRecord,
@@ -53,7 +54,32 @@ from cagesim.validation.report import (
     summarize,
 )
 
-__all__ = ["validate", "ValidationReport", "CampaignSettings"]
+__all__ = ["validate", "ValidationReport", "CampaignSettings", "CampaignProgress", "ProgressCallback"]
+
+
+@dataclass(frozen=True)
+class CampaignProgress:
+    """A progress event of :func:`validate`.
+
+    Attributes
+    ----------
+    done, total : int
+        Trials done (recovered ones included) and planned.
+    escapes : int
+        Trials done so far whose polygon escaped.
+    note : str
+        A message for the user (what a resume recovered, a log cut short), else empty.
+    """
+
+    done: int
+    total: int
+    escapes: int
+    note: str = ""
+
+
+#: Called by :func:`validate` with a :class:`CampaignProgress` once the campaign is planned,
+#: after every trial, and with every note.
+ProgressCallback = Callable[[CampaignProgress], None]
 
 
 def _load(scenario: Scenario | str | Path) -> Scenario:
@@ -69,7 +95,7 @@ def validate(
     log: str | Path | None = None,
     report_dir: str | Path | None = None,
     resume: bool = False,
-    progress: bool = True,
+    progress: ProgressCallback | None = None,
     *,
     max_time: float | None = None,
     resolution: int | None = None,
@@ -95,8 +121,9 @@ def validate(
     resume : bool
         Continue the campaign recorded in ``log`` (see module docs); a missing
         log starts afresh.
-    progress : bool
-        Show a progress bar on stderr (done/total, escapes so far, ETA).
+    progress : callable, optional
+        Called with a :class:`CampaignProgress` as the campaign advances (the CLI draws a
+        progress bar from it); ``None`` (or ``False``): silent.
     on_result : callable, optional
         Called with every :class:`TrialRecord` after it is logged (tests use it
         to simulate an interruption).
@@ -107,8 +134,12 @@ def validate(
 
     Raises
     ------
-    UsageError
-        ``resume`` with a log of a different campaign, or without ``log``.
+    CampaignMismatchError
+        ``resume`` with a log of a different campaign (``field``, ``logged``, ``requested``).
+    ResumeError
+        ``resume`` without ``log``, or with a log that is unreadable or not a validation log.
+
+    Both are :class:`cagesim.errors.UsageError` (a ``ValueError``).
     """
     sc = _load(scenario)
     settings = CampaignSettings.from_scenario(sc, samples=samples, trials=trials, seed=seed, max_time=max_time, resolution=resolution)
@@ -116,14 +147,17 @@ def validate(
     backend = backend or SerialBackend()
     log_path = Path(log) if log is not None else None
 
+    notify: ProgressCallback = progress or (lambda event: None)
+    total = len(plan.tasks)
     recovered: list[TrialRecord] = []
     if resume:
         if log_path is None:
-            raise UsageError("--resume needs --log FILE (the log of the campaign to continue)")
+            raise ResumeError(None, "resume=True needs a log (the log of the campaign to continue)")
         if log_path.exists():
-            recovered = _recover(log_path, sc, plan)
-        if progress:
-            err_console.print(f"resume: {len(recovered)} of {len(plan.tasks)} trials recovered from {log_path}", markup=False)
+            recovered, lost = _recover(log_path, sc, plan)
+            if lost:
+                notify(CampaignProgress(0, total, 0, f"resume: {log_path} was cut short ({lost})"))
+        notify(CampaignProgress(0, total, 0, f"resume: {len(recovered)} of {total} trials recovered from {log_path}"))
     done = {r.trial_id for r in recovered}
     todo = [t for t in plan.tasks if t.trial_id not in done]
 
@@ -144,21 +178,19 @@ def validate(
                 campaign_log.trial(r, None, recovered=True)
         records.extend(recovered)
         escapes = sum(r.escaped for r in records)
-        with progress_bar(len(plan.tasks), f"validate {sc.name}", enabled=progress) as bar:
-            task_id = bar.task_ids[0]
-            bar.update(task_id, completed=len(records), info=f"escapes {escapes}")
-            with closing(backend.imap(run_task_recorded, plan.context, todo)) as stream:
-                for task, (result, steps) in zip(todo, stream):
-                    start = timeline.place(float(result.get("sim_time") or 0.0))
-                    record = TrialRecord(task.trial_id, task.point, task.kind, task.repeat, task.seed, start, result)
-                    if campaign_log is not None:
-                        campaign_log.trial(record, steps)
-                    records.append(record)
-                    ran += 1
-                    escapes += record.escaped
-                    bar.update(task_id, advance=1, info=f"escapes {escapes}")
-                    if on_result is not None:
-                        on_result(record)
+        notify(CampaignProgress(len(records), total, escapes))
+        with closing(backend.imap(run_task_recorded, plan.context, todo)) as stream:
+            for task, (result, steps) in zip(todo, stream):
+                start = timeline.place(float(result.get("sim_time") or 0.0))
+                record = TrialRecord(task.trial_id, task.point, task.kind, task.repeat, task.seed, start, result)
+                if campaign_log is not None:
+                    campaign_log.trial(record, steps)
+                records.append(record)
+                ran += 1
+                escapes += record.escaped
+                notify(CampaignProgress(len(records), total, escapes))
+                if on_result is not None:
+                    on_result(record)
         wall = time.perf_counter() - t0
         report = summarize(plan.info, plan.points, records, _throughput(records, ran, wall, backend))
         if campaign_log is not None:
@@ -184,33 +216,19 @@ def _throughput(records: list[TrialRecord], ran: int, wall: float, backend: Back
     )
 
 
-def _recover(path: Path, scenario: Scenario, plan: Plan) -> list[TrialRecord]:
-    """Trial records of an earlier run of the same campaign (checked), possibly truncated."""
-    from cagesim.logs.format import LogError
-    from cagesim.logs.reader import read_log
-
+def _recover(path: Path, scenario: Scenario, plan: Plan) -> tuple[list[TrialRecord], str]:
+    """Trial records of an earlier run of the same campaign (checked), possibly truncated,
+    and what the reader could not recover (empty for a complete file)."""
     try:
         data = read_log(path)
     except LogError as exc:
-        raise UsageError(f"--resume: cannot read {path}: {exc}") from None
+        raise ResumeError(path, f"cannot read it: {exc}") from None
     found = read_validation(data)
     if found.info is None:
         if data.trials:
-            raise UsageError(f"--resume: {path} is not a validation log (it holds {len(data.trials)} other trials); use a new --log")
-        return []  # cut short before its header: start afresh
-    mismatch = [
-        name
-        for name, old, new in (
-            ("scenario", found.scenario_source, scenario.source),
-            ("campaign", found.info, plan.info),
-        )
-        if old != new
-    ]
-    if mismatch:
-        raise UsageError(
-            f"--resume: {path} records a different campaign ({', '.join(mismatch)} differ); "
-            "use the same scenario, --samples, --trials and --seed, or a new --log"
-        )
+            raise ResumeError(path, f"it is not a validation log (it holds {len(data.trials)} other trials); use a new log")
+        return [], found.lost  # cut short before its header: start afresh
+    _check_same_campaign(path, found, scenario, plan)
     # Keep the longest prefix of the task list (trials are written in order; a
     # prefix keeps every later trial at the timeline position of an uninterrupted run).
     good: list[TrialRecord] = []
@@ -219,9 +237,23 @@ def _recover(path: Path, scenario: Scenario, plan: Plan) -> list[TrialRecord]:
         if r.trial_id != k or k >= len(plan.tasks) or plan.tasks[k].seed != r.seed:
             break
         good.append(r)
-    if found.lost:
-        err_console.print(f"resume: {path} was cut short ({found.lost})", markup=False)
-    return good
+    return good, found.lost
+
+
+def _check_same_campaign(path: Path, found: ValidationLog, scenario: Scenario, plan: Plan) -> None:
+    """Raise :class:`CampaignMismatchError` naming the first setting that differs."""
+    logged_settings = found.header.get("settings")
+    if isinstance(logged_settings, dict):
+        for name, requested in asdict(plan.settings).items():
+            if name in logged_settings and logged_settings[name] != requested:
+                raise CampaignMismatchError(path, name, logged_settings[name], requested)
+    if found.scenario_source != scenario.source:
+        raise CampaignMismatchError(path, "scenario", found.scenario_source, scenario.source)
+    if found.info != plan.info:
+        assert found.info is not None
+        logged, requested = found.info.to_dict(), plan.info.to_dict()
+        name = next((k for k in requested if logged.get(k) != requested[k]), "campaign")
+        raise CampaignMismatchError(path, name, logged.get(name), requested.get(name))
 
 
 def worst_trajectory(report: ValidationReport, plan: Plan) -> tuple[str, Any, Any] | None:

@@ -18,9 +18,8 @@ from cagesim.physics.trial import Outcome, run_trial
 from cagesim.physics.world import build_world
 from cagesim.validation.prediction import Agreement, agreement
 from cagesim.validation.review import (
-    SECTIONS,
+    BUILTIN_SECTIONS,
     ReviewSection,
-    register_section,
     review_log,
     review_to_dict,
 )
@@ -126,7 +125,8 @@ def test_unconfirmed_is_counted_not_listed_invalid_is_listed(tmp_path: Path, cap
     assert "disagreements with the prediction" in out and "invalid" in out and "unconfirmed: 1 trial(s)" in out
 
 
-def test_sections_hook(logged) -> None:  # noqa: ANN001
+def test_sections_are_passed_explicitly(logged) -> None:  # noqa: ANN001
+    """Sections come from the functions given to review_log (no registry, no import side effects)."""
     path, _ = logged
 
     def report(rv):  # noqa: ANN001, ANN202
@@ -135,14 +135,11 @@ def test_sections_hook(logged) -> None:  # noqa: ANN001
             return None
         return ReviewSection("test report", ["ok"], [[m.data["ok"]] for m in msgs], json={"n": len(msgs)})
 
-    register_section(report)
-    register_section(report)  # idempotent
-    try:
-        rv = review_log(path)
-        assert [s.title for s in rv.sections] == ["test report"]
-        assert review_to_dict(rv)["sections"] == [{"title": "test report", "data": {"n": 1}}]
-    finally:
-        SECTIONS.remove(report)
+    rv = review_log(path, sections=(*BUILTIN_SECTIONS, report))
+    assert [s.title for s in rv.sections] == ["test report"]  # not a validation log: that section is None
+    assert review_to_dict(rv)["sections"] == [{"title": "test report", "data": {"n": 1}}]
+    assert review_log(path).sections == ()  # default: the built-in sections only
+    assert review_log(path, sections=()).sections == ()
 
 
 def test_review_cli_pictures(logged, tmp_path: Path, capsys) -> None:  # noqa: ANN001

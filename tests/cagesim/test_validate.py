@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from cagesim.cli.main import main
 
-from cagesim.errors import UsageError
+from cagesim.errors import CampaignMismatchError, ResumeError, UsageError
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import PoolBackend
 from cagesim.validation.campaign import (
@@ -27,7 +27,7 @@ from cagesim.validation.campaign import (
 )
 from cagesim.validation.log import read_validation
 from cagesim.validation.report import CampaignInfo, SamplePoint, TrialRecord, summarize
-from cagesim.validation.run import validate
+from cagesim.validation.run import CampaignProgress, validate
 
 QUAD = """
 name = "quad"
@@ -133,11 +133,17 @@ def test_interrupt_and_resume(serial, scenario: Path, folder: Path) -> None:
         validate(scenario, log=log, on_result=interrupt, **CAMPAIGN)
     partial = read_validation(log)
     assert [t.trial_id for t in partial.trials] == list(range(9)) and partial.report is None
-    resumed = validate(scenario, log=log, resume=True, **CAMPAIGN)
+    events: list[CampaignProgress] = []
+    resumed = validate(scenario, log=log, resume=True, **{**CAMPAIGN, "progress": events.append})
     assert resumed == serial
     assert resumed.throughput.trials == serial.trials_run - 9  # only what was missing ran
     back = read_validation(log)
     assert len(back.trials) == serial.trials_run and back.summarize() == serial
+    # progress: the resume note, then done/total/escapes after the recovered trials and every new one
+    total = serial.trials_planned
+    assert events[0].note == f"resume: 9 of {total} trials recovered from {log}"
+    assert [e.done for e in events[1:]] == list(range(9, total + 1)) and {e.total for e in events} == {total}
+    assert [e.escapes for e in events[1:]] == list(np.cumsum([r.escaped for r in back.trials]))[8:]
 
 
 def test_resume_after_a_crash(serial, scenario: Path, folder: Path) -> None:
@@ -147,14 +153,24 @@ def test_resume_after_a_crash(serial, scenario: Path, folder: Path) -> None:
     log.write_bytes(data[: int(len(data) * 0.4)])
     partial = read_validation(log)
     assert partial.lost and 0 < len(partial.trials) < serial.trials_run
-    assert validate(scenario, log=log, resume=True, **CAMPAIGN) == serial
+    notes: list[str] = []
+    progress = lambda e: notes.append(e.note) if e.note else None  # noqa: E731
+    assert validate(scenario, log=log, resume=True, **{**CAMPAIGN, "progress": progress}) == serial
+    assert notes[0] == f"resume: {log} was cut short ({partial.lost})" and "trials recovered" in notes[1]
 
 
 def test_resume_refuses_another_campaign(scenario: Path, folder: Path) -> None:
     log = folder / "other.mcap"
     shutil.copy(folder / "serial.mcap", log)
-    with pytest.raises(UsageError, match="different campaign"):
+    with pytest.raises(UsageError, match="different campaign: seed is 1 in the log, 2 requested") as info:
         validate(scenario, log=log, resume=True, **{**CAMPAIGN, "seed": 2})
+    assert isinstance(info.value, CampaignMismatchError)
+    assert (info.value.field, info.value.logged, info.value.requested, info.value.path) == ("seed", 1, 2, log)
+    with pytest.raises(CampaignMismatchError, match="max_time is 1.5 in the log, 1.25 requested"):
+        validate(scenario, log=log, resume=True, **{**CAMPAIGN, "max_time": 1.25})
+    with pytest.raises(ResumeError, match="needs a log") as no_log:
+        validate(scenario, resume=True, **CAMPAIGN)
+    assert no_log.value.path is None
 
 
 # ------------------------------------------------------------------ log and report
@@ -280,7 +296,9 @@ def test_cli_resume_other_campaign(scenario: Path, folder: Path, capsys: pytest.
     log = folder / "cli-other.mcap"
     shutil.copy(folder / "serial.mcap", log)
     assert main(["validate", str(scenario), "--samples", "36", "--seed", "9", "--log", str(log), "--resume", "--workers", "1"]) == 2
-    assert "different campaign" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    # the first differing option is named: --trials (1 logged, the default 2 requested), before --seed
+    assert "different campaign (--trials differs: 1 in the log, 2 requested)" in err and "Traceback" not in err
 
 
 def test_resume_refuses_a_foreign_log(scenario: Path, tmp_path: Path) -> None:

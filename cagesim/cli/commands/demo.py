@@ -75,12 +75,14 @@ def run_demo(
     summary, _, _ = summarize(scn, DEMO_RESOLUTION, None, out / "demo_capture.png")
     result: dict[str, Any] = {"scenario": str(path), "capture": summary, "files": {"capture_png": summary["png"]}}
     if validation:
+        from cagesim.cli.commands.validate import run_validation
         from cagesim.validation.backends import make_backend
-        from cagesim.validation.run import validate
 
         log, folder = out / "demo.mcap", out / "demo_validation"
         with make_backend() as backend:
-            result["validation"] = validate(scn, trials=DEMO_TRIALS, backend=backend, log=log, report_dir=folder, progress=progress)
+            result["validation"] = run_validation(
+                scn, trials=DEMO_TRIALS, backend=backend, log=log, report_dir=folder, progress=progress
+            )
         result["files"]["validation_log"] = str(log)
         for f in sorted(folder.iterdir()):
             result["files"][f"validation_{f.stem}"] = str(f)

@@ -8,7 +8,12 @@ from pathlib import Path
 from cagesim.cli.console import console, print_json, table
 from cagesim.errors import UsageError
 from cagesim.logs.format import LogError
-from cagesim.validation.review import Review, review_log, review_to_dict
+from cagesim.cli.commands.validate import report_renderables
+from cagesim.validation.report import ValidationReport
+from cagesim.validation.review import Review, SectionFunction, review_log, review_to_dict, validation_section
+
+#: The review sections this command asks for, in order (explicit: nothing registers itself).
+SECTIONS: tuple[SectionFunction, ...] = (validation_section,)
 
 
 def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -110,6 +115,9 @@ def print_review(rv: Review, trials: bool) -> None:
             console.print(table(sec.title, list(sec.columns), [list(r) for r in sec.rows]))
         else:
             console.print(f"[bold]{sec.title}[/bold]")
+        if isinstance(sec.data, ValidationReport):
+            for item in report_renderables(sec.data):
+                console.print(item)
         for line in sec.lines:
             console.print(line)
 
@@ -141,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
     if (args.png or args.gif) and args.trial is None:
         raise UsageError("--png/--gif need --trial K")
     try:
-        rv = review_log(args.log)
+        rv = review_log(args.log, sections=SECTIONS)
     except LogError as exc:
         raise UsageError(str(exc)) from None
     written = draw(rv, args.trial, args.png, args.gif) if args.trial is not None and (args.png or args.gif) else []

@@ -15,7 +15,7 @@ import signal
 from pathlib import Path
 from typing import Any
 
-from cagesim.cli.console import console, print_json, table
+from cagesim.cli.console import ProgressBar, console, print_json, table
 from cagesim.cli.paths import LOGS
 from cagesim.validation.report import ValidationReport
 
@@ -57,7 +57,6 @@ def run(args: argparse.Namespace) -> int:
     from cagesim.errors import UsageError
     from cagesim.scenario import Scenario
     from cagesim.validation.backends import make_backend
-    from cagesim.validation.run import validate
 
     for name in ("samples", "trials", "workers"):
         v = getattr(args, name)
@@ -75,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     # a polite kill (SIGTERM: batch schedulers, `timeout`) finalises the log like Ctrl-C
     previous = signal.signal(signal.SIGTERM, _as_interrupt)
     try:
-        report = validate(
+        report = run_validation(
             scenario,
             samples=args.samples,
             trials=args.trials,
@@ -97,6 +96,33 @@ def run(args: argparse.Namespace) -> int:
     console.print(f"log: {log}")
     console.print(f"report: {report_dir / 'report.json'} and pictures in {report_dir}/")
     return 0
+
+
+def run_validation(scenario: Any, *, progress: bool, **options: Any) -> ValidationReport:
+    """:func:`cagesim.validation.run.validate` with a progress bar on stderr (when ``progress``)
+    and its resume errors phrased with the command's options."""
+    from cagesim.errors import CampaignMismatchError, UsageError
+    from cagesim.validation.run import CampaignProgress, validate
+
+    with ProgressBar(f"validate {scenario.name}", enabled=progress) as bar:
+
+        def show(event: CampaignProgress) -> None:
+            bar(event.done, event.total, f"escapes {event.escapes}", event.note)
+
+        try:
+            return validate(scenario, progress=show, **options)
+        except CampaignMismatchError as exc:
+            option = "the scenario" if exc.field == "scenario" else f"--{exc.field.replace('_', '-')}"
+            raise UsageError(
+                f"--resume: {exc.path} records a different campaign ({option} differs: "
+                f"{_short(exc.logged)} in the log, {_short(exc.requested)} requested); "
+                "use the same scenario, --samples, --trials and --seed, or a new --log"
+            ) from None
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:39] + "…"
 
 
 def _as_interrupt(signum: int, frame: Any) -> None:
