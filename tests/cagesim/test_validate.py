@@ -159,7 +159,7 @@ def test_resume_after_a_crash(serial, scenario: Path, folder: Path) -> None:
     assert notes[0] == f"resume: {log} was cut short ({partial.lost})" and "trials recovered" in notes[1]
 
 
-def test_resume_refuses_another_campaign(scenario: Path, folder: Path) -> None:
+def test_resume_refuses_another_campaign(serial, scenario: Path, folder: Path) -> None:
     log = folder / "other.mcap"
     shutil.copy(folder / "serial.mcap", log)
     with pytest.raises(UsageError, match="different campaign: seed is 1 in the log, 2 requested") as info:
@@ -292,7 +292,7 @@ def test_cli_bad_input(scenario: Path, bad: list[str], capsys: pytest.CaptureFix
     assert "error" in err and "Traceback" not in err
 
 
-def test_cli_resume_other_campaign(scenario: Path, folder: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_resume_other_campaign(serial, scenario: Path, folder: Path, capsys: pytest.CaptureFixture[str]) -> None:
     log = folder / "cli-other.mcap"
     shutil.copy(folder / "serial.mcap", log)
     assert main(["validate", str(scenario), "--samples", "36", "--seed", "9", "--log", str(log), "--resume", "--workers", "1"]) == 2
