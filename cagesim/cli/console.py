@@ -6,6 +6,7 @@ go to stderr so that ``--json`` output on stdout stays machine-readable.
 
 from __future__ import annotations
 
+import argparse
 import enum
 import json
 import math
@@ -25,7 +26,17 @@ from rich.progress import (
 )
 from rich.table import Table
 
-__all__ = ["console", "err_console", "UsageError", "to_jsonable", "print_json", "table", "progress", "parse_point"]
+__all__ = [
+    "console",
+    "err_console",
+    "UsageError",
+    "to_jsonable",
+    "print_json",
+    "table",
+    "progress",
+    "parse_point",
+    "seed_arg",
+]
 
 from cagesim.errors import UsageError  # noqa: E402  (re-exported for the commands)
 from cagesim.jsonable import to_jsonable  # noqa: E402
@@ -96,3 +107,21 @@ def parse_point(text: str, option: str = "--c") -> tuple[float, float]:
     if not (math.isfinite(x) and math.isfinite(y)):
         raise UsageError(f"{option} expects finite numbers, got {text!r}")
     return (x, y)
+
+
+#: Largest seed accepted on the command line (seeds feed numpy's 32-bit-word seeding).
+MAX_SEED = 2**63 - 1
+
+
+def seed_arg(text: str) -> int:
+    """``argparse`` type of a ``--seed`` option: an integer in ``[0, 2**63 - 1]``.
+
+    A bad value becomes the parser's one-line usage error (exit 2).
+    """
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"expected an integer in [0, 2**63 - 1], got {text}")
+    return value

@@ -21,7 +21,22 @@ from cagesim.scenario import ScenarioError
 __all__ = ["main", "build_parser"]
 
 #: Errors that mean "the input was bad" (exit code 2).
-BAD_INPUT: tuple[type[BaseException], ...] = (GeometryError, ScenarioError, UsageError, FileNotFoundError)
+BAD_INPUT: tuple[type[BaseException], ...] = (
+    GeometryError,
+    ScenarioError,
+    UsageError,
+    FileNotFoundError,
+    IsADirectoryError,
+    NotADirectoryError,
+    PermissionError,
+)
+
+_OS_ERROR_WORDS = {
+    FileNotFoundError: "no such file",
+    IsADirectoryError: "is a directory, expected a file",
+    NotADirectoryError: "not a directory",
+    PermissionError: "permission denied",
+}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -64,8 +79,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if debug:
             raise
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        if isinstance(exc, FileNotFoundError) and exc.filename:
-            msg = f"no such file: {exc.filename}"
+        if isinstance(exc, OSError) and exc.filename:
+            msg = f"{_OS_ERROR_WORDS.get(type(exc), exc.strerror)}: {exc.filename}"
         err_console.print(f"cagesim: error: {msg}", markup=False, highlight=False, soft_wrap=True)
         return 2
     except KeyboardInterrupt:

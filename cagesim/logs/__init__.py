@@ -64,6 +64,7 @@ from cagesim.logs.format import (
     FORMAT_VERSION,
     TOPICS,
     TRIAL_GAP,
+    EmptyLogError,
     LogError,
     NotMcapError,
 )
@@ -79,6 +80,7 @@ __all__ = [
     "JsonMessage",
     "LogError",
     "NotMcapError",
+    "EmptyLogError",
     "TOPICS",
     "TRIAL_GAP",
     "FORMAT_VERSION",

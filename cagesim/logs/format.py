@@ -66,6 +66,10 @@ class NotMcapError(LogError):
     """The input is not an MCAP file (bad magic)."""
 
 
+class EmptyLogError(LogError):
+    """The file holds no MCAP records (empty, or only the magic): nothing to review."""
+
+
 def _num(v: float) -> str:
     """A float as exact JSON (``repr``), ``null`` when not finite."""
     return repr(float(v)) if math.isfinite(v) else "null"

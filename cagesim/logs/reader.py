@@ -133,6 +133,9 @@ class LogData:
     total_bytes : int
     lost : str or None
         What was lost, in words (None for a complete file).
+    records : int
+        Records recovered (header, schemas, channels, messages, ...); 0 for an empty file
+        or one holding only (part of) the magic — see :attr:`empty`.
     """
 
     path: str
@@ -144,6 +147,12 @@ class LogData:
     recovered_bytes: int
     total_bytes: int
     lost: str | None
+    records: int = 0
+
+    @property
+    def empty(self) -> bool:
+        """No record at all could be read (an empty file, the magic only, a cut header)."""
+        return self.records == 0
 
     @property
     def runs(self) -> tuple[RunInfo, ...]:
@@ -354,6 +363,7 @@ def _assemble(
         recovered_bytes=recovered,
         total_bytes=total,
         lost=lost,
+        records=len(items),
     )
 
 

@@ -160,8 +160,12 @@ _POOL_STATE: dict[str, Any] = {}
 
 def _pool_init(fn: Worker, context: Any) -> None:
     # The driver handles Ctrl-C and tears the pool down; workers must not print
-    # KeyboardInterrupt tracebacks of their own.
+    # KeyboardInterrupt tracebacks of their own. A forked worker also inherits the
+    # driver's SIGTERM handler (``cagesim validate`` turns SIGTERM into Ctrl-C), so
+    # stopping it would raise KeyboardInterrupt inside it: restore the default
+    # (exit quietly) instead.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _POOL_STATE["fn"] = fn
     _POOL_STATE["context"] = context
 
@@ -208,16 +212,18 @@ class PoolBackend(Backend):
             initargs=(fn, context),
         )
         inflight: deque[Future[list[Any]]] = deque()
-        finished = False
+        remaining = len(tasks)
         try:
             while pending or inflight:
                 while pending and len(inflight) < self.window:
                     inflight.append(executor.submit(_pool_batch, pending.popleft()))
                 for result in inflight.popleft().result():
+                    remaining -= 1
                     yield result
-            finished = True
         finally:
-            if finished:
+            # Closed after the last result (e.g. by ``zip``) is a normal end: no
+            # work is left, so the workers are shut down, not killed.
+            if remaining == 0:
                 executor.shutdown(wait=True)
             else:
                 _terminate(executor)
@@ -246,9 +252,11 @@ def _check_reachable(address: str) -> None:
     """Fail fast on a ``HOST:PORT`` nobody listens on (Ray itself retries for minutes)."""
     import socket
 
+    if address == "auto":
+        return
     host, sep, port = address.removeprefix("ray://").rpartition(":")
-    if not sep or not port.isdigit():
-        return  # "auto" or another form Ray understands
+    if not sep or not host or not port.isdigit():
+        raise UsageError(f"--ray {address}: expected HOST:PORT (e.g. 127.0.0.1:6379), ray://HOST:PORT or auto")
     try:
         socket.create_connection((host, int(port)), timeout=5).close()
     except OSError as exc:
@@ -291,7 +299,7 @@ class RayBackend(Backend):
                 kwargs["num_cpus"] = int(workers or default_workers())
             try:
                 self.ray.init(**kwargs)
-            except ConnectionError as exc:
+            except (ConnectionError, ValueError) as exc:
                 raise UsageError(f"--ray {address}: cannot connect to a Ray cluster ({exc})") from None
             self._owns = True
         cpus = int(self.ray.cluster_resources().get("CPU", 1))

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from cagesim.logs.format import EmptyLogError
 from cagesim.logs.reader import JsonMessage, LogData, TrialLog, read_log
 from cagesim.physics.trial import Outcome
 from cagesim.validation.prediction import Agreement, agreement
@@ -204,8 +205,13 @@ def review_log(path: str | Path, data: LogData | None = None) -> Review:
     Raises
     ------
     FileNotFoundError, cagesim.logs.format.NotMcapError
+    cagesim.logs.format.EmptyLogError
+        The file holds no records (empty, or only the MCAP magic).
     """
     data = read_log(path) if data is None else data
+    if data.empty:
+        what = "is empty" if data.total_bytes == 0 else f"holds only {data.total_bytes} bytes of the MCAP magic/header"
+        raise EmptyLogError(f"{path}: no records to review (the file {what})")
     run = data.run
     again = rederive(data.trials, run.prediction)
     rows = tuple(_row(t, run.prediction, g) for t, g in zip(data.trials, again))

@@ -131,3 +131,49 @@ def test_unreachable_ray_address_fails_fast() -> None:
     with pytest.raises(UsageError, match="no Ray head node"):
         _check_reachable("127.0.0.1:1")
     _check_reachable("auto")  # left to Ray
+
+
+_QUIET_SCRIPT = """
+import signal, sys
+from cagesim.validation.backends import PoolBackend
+
+def square(context, task):
+    return context * task * task
+
+def interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+# What the validate command does: SIGTERM in the driver becomes Ctrl-C.
+signal.signal(signal.SIGTERM, interrupt)
+tasks = list(range(40))
+for mode in ("zip", "early", "full"):
+    b = PoolBackend(3)
+    it = b.imap(square, 1, tasks, 1)
+    if mode == "zip":      # the campaign driver: zip(tasks, stream) never asks for StopIteration
+        got = [r for _, r in zip(tasks, it)]
+        assert got == [t * t for t in tasks]
+    elif mode == "early":  # a break: queued work is cancelled, workers stopped
+        [next(it) for _ in range(3)]
+    else:
+        assert list(it) == [t * t for t in tasks]
+    it.close()
+print("ok")
+"""
+
+
+def test_pool_prints_no_worker_tracebacks() -> None:
+    """A run that succeeds (or stops early on purpose) prints nothing on stderr.
+
+    The workers are forked from a driver whose SIGTERM handler raises
+    KeyboardInterrupt; stopping them must not run that handler (it printed
+    ``Process ForkProcess-N: ... KeyboardInterrupt`` tracebacks). The race is
+    repeated to catch it.
+    """
+    import subprocess
+    import sys
+
+    for _ in range(6):
+        proc = subprocess.run([sys.executable, "-c", _QUIET_SCRIPT], capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stdout.strip() == "ok"
+        assert "Traceback" not in proc.stderr and "KeyboardInterrupt" not in proc.stderr, proc.stderr

@@ -18,7 +18,7 @@ from analytic import (
     line_grasps,
     second_order_grasps,
 )
-from cagesim.cli.console import console, err_console, print_json, progress, table
+from cagesim.cli.console import console, err_console, print_json, progress, seed_arg, table
 from cagesim.cli.paths import LOGS
 from cagesim.errors import UsageError
 from cagesim.scenario import Scenario
@@ -52,7 +52,7 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--kind", choices=[k.value for k in GraspKind], default=GraspKind.FORM_CLOSURE.value, help="which grasps (default form-closure)")
     p.add_argument("--method", choices=["search", "brute"], default="search", help="output-sensitive search (default) or brute force")
     p.add_argument("--sample", type=int, default=4, metavar="K", help="sampled grasps to draw / check (default 4)")
-    p.add_argument("--seed", type=int, default=0, help="sampling and shaking seed (default 0)")
+    p.add_argument("--seed", type=seed_arg, default=0, help="sampling and shaking seed (default 0)")
     p.add_argument("--check", action="store_true", help="shake each sampled grasp in the physics harness")
     p.add_argument("--trials", type=int, default=2, metavar="N", help="shaking trials per grasp with --check (default 2)")
     p.add_argument("--max-time", type=float, default=2.0, metavar="T", help="time units per trial (default 2)")

@@ -14,6 +14,7 @@ from cagesim.cli.console import (
     parse_point,
     print_json,
     progress,
+    seed_arg,
     table,
 )
 from cagesim.cli.paths import LOGS
@@ -44,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("scenario", type=Path, help="scenario TOML file")
     p.add_argument("--c", metavar="X,Y", help="position of robot c (overrides the scenario's)")
     p.add_argument("--trials", type=int, default=10, metavar="N", help="number of trials (default 10)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of trial 0 (default 0)")
+    p.add_argument("--seed", type=seed_arg, default=0, metavar="S", help="seed of trial 0 (default 0)")
     p.add_argument("--max-time", type=float, default=10.0, metavar="T", help="time limit per trial, time units (default 10)")
     p.add_argument("--log", type=Path, metavar="FILE", help="MCAP log path (default logs/<scenario>-s<seed>.mcap)")
     p.add_argument(

@@ -15,7 +15,7 @@ import signal
 from pathlib import Path
 from typing import Any
 
-from cagesim.cli.console import console, print_json, table
+from cagesim.cli.console import console, print_json, seed_arg, table
 from cagesim.cli.paths import LOGS
 from cagesim.validation.report import ValidationReport
 
@@ -37,7 +37,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("scenario", metavar="SCENARIO", help="scenario file (TOML) with robots a and b")
     p.add_argument("--samples", type=int, metavar="N", help="positions of c to sample (default: [sampling] samples or 400)")
     p.add_argument("--trials", type=int, metavar="K", help="random-shaking trials per sample (default: [validation] trials or 2)")
-    p.add_argument("--seed", type=int, metavar="S", help="run seed (default: [validation] seed or 0)")
+    p.add_argument("--seed", type=seed_arg, metavar="S", help="run seed (default: [validation] seed or 0)")
     p.add_argument("--max-time", type=float, metavar="T", help="simulated time per random trial (default: [validation] max_time or 3)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, metavar="W", help="local worker processes (default: all cores; 1: in-process)")
