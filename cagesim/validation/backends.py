@@ -230,12 +230,17 @@ class PoolBackend(Backend):
 
 
 def _terminate(executor: ProcessPoolExecutor) -> None:
-    """Stop a pool now: cancel queued batches and kill the processes it started."""
+    """Stop a pool now: cancel queued batches and kill the processes it started.
+
+    SIGKILL, not SIGTERM: a worker forked a moment ago may not have run
+    :func:`_pool_init` yet and would still carry the driver's SIGTERM handler
+    (which raises KeyboardInterrupt and prints a traceback).
+    """
     processes = list(getattr(executor, "_processes", {}).values())
     executor.shutdown(wait=False, cancel_futures=True)
     for p in processes:
         if p.is_alive():
-            p.terminate()
+            p.kill()
     for p in processes:
         p.join(timeout=5)
 
