@@ -30,7 +30,8 @@ Determinism: a trial depends only on the world's inputs, the shaker's parameters
 the seed and ``max_time``; the space is rebuilt at the start
 (:meth:`World.reset`), so the same call gives a bit-identical
 :class:`TrialResult` (``wall_time`` excepted: it is excluded from equality) and,
-with a logger, identical log records.
+with a logger, identical log records — whichever :class:`~cagesim.physics._chipmunk.Stepper`
+runs the substeps (Chipmunk through cffi, or pymunk's public API: the same doubles).
 """
 
 from __future__ import annotations
@@ -43,15 +44,9 @@ from typing import Any, Mapping, Protocol
 
 import numpy as np
 
+from cagesim.physics._chipmunk import DEFAULT_STEPPER, Stepper
 from cagesim.physics.shakers import Shaker
 from cagesim.physics.world import World
-
-try:  # pymunk's cffi layer: the hot loop calls Chipmunk directly (same functions pymunk calls)
-    from pymunk._chipmunk_cffi import ffi as _ffi
-    from pymunk._chipmunk_cffi import lib as _lib
-except ImportError:  # pragma: no cover - a pymunk without the private module
-    _lib = None
-    _ffi = None
 
 __all__ = ["Outcome", "TrialResult", "TrialLogger", "run_trial"]
 
@@ -161,6 +156,8 @@ def run_trial(
     trial_id: int = 0,
     log_every: int = 1,
     info: Mapping[str, Any] | None = None,
+    *,
+    stepper: type[Stepper] | None = None,
 ) -> TrialResult:
     """Reset ``world``, shake it with ``shaker`` seeded by ``seed`` for up to ``max_time``.
 
@@ -181,6 +178,10 @@ def run_trial(
         Decimation of logged steps; 0 logs only the trial's start and end records.
     info : mapping, optional
         Extra JSON-ready fields for the logged start record (e.g. ``c``, the prediction).
+    stepper : Stepper class, optional
+        What runs the substeps (:mod:`cagesim.physics._chipmunk`); default
+        :data:`~cagesim.physics._chipmunk.DEFAULT_STEPPER` (Chipmunk through cffi), the
+        reference is ``PymunkStepper`` (public API). Both give the same result and log records.
 
     Returns
     -------
@@ -192,17 +193,46 @@ def run_trial(
         raise ValueError(f"log_every should be >= 0, got {log_every}")
     wall0 = time.perf_counter()
     world.reset()
-    rng = np.random.default_rng(seed)
-    shaker.start(world, rng)
+    shaker.start(world, np.random.default_rng(seed))
+    physics = (stepper or DEFAULT_STEPPER)(world, shaker)
+    every = int(log_every) if logger is not None else 0
+    run = _Run(world.pose(), physics.penetration())
+    if logger is not None:
+        logger.begin_trial(trial_id, seed, world, shaker, info)
+        if every:
+            logger.step(0.0, run.start, (0.0, 0.0, 0.0), run.max_pen, 0.0)
+    _shake(world, physics, max_time, run, logger if every else None, every)
+    result = _result(world, run, seed, trial_id, time.perf_counter() - wall0)
+    if logger is not None:
+        logger.end_trial(result)
+    return result
+
+
+class _Run:
+    """What the step loop records (mutable; becomes a :class:`TrialResult`)."""
+
+    def __init__(self, start: tuple[float, float, float], penetration: float) -> None:
+        self.start = start
+        self.outcome: Outcome | None = None
+        self.reason: str | None = None
+        self.escape_time: float | None = None
+        self.steps = 0
+        self.th_min = self.th_max = 0.0
+        self.max_d2 = 0.0
+        self.max_pen = penetration
+        self.capped = 0
+        self.last = start  # the last pose that passed the checks
+
+
+def _shake(world: World, physics: Stepper, max_time: float, run: _Run, logger: TrialLogger | None, every: int) -> None:
+    """The step loop: advance, check (finite, motion bound, penetration), cap speeds, test
+    for escape, log; fills ``run``. One function with everything in locals: it is the hot loop."""
     s = world.settings
-    substeps = int(s.substeps)
     dt = float(s.dt)
-    h = dt / substeps
     nsteps = max(1, int(math.ceil(max_time / dt - 1e-9)))
-    body = world.body
-    r = world.radius
+    substeps = int(s.substeps)
     R = world.circumradius
-    x0, y0, a0 = world.pose()
+    x0, y0, _ = px, py, pa = run.start
     vmax, wmax = float(s.max_speed), float(s.max_angular_speed)
     vmax2 = vmax * vmax
     pen_bound = float(s.penetration_bound)
@@ -210,130 +240,33 @@ def run_trial(
     pen_limit = pen_bound - slack
     move_bound = substeps * pen_bound
     mass, moment = float(s.mass), float(s.moment)
-    wrench_of = shaker.wrench
-    robots = world._robot_list
-    logging = logger is not None
-    every = int(log_every) if logging else 0
-
-    fast = _lib is not None
-    if fast:
-        sp, bp = world.space._space, body._body
-        step_fn, set_gravity, set_torque = _lib.cpSpaceStep, _lib.cpSpaceSetGravity, _lib.cpBodySetTorque
-        inv_mass = 1.0 / mass
-        gx = gy = 0.0  # the space's gravity (zero after reset)
-        get_pos, get_angle = _lib.cpBodyGetPosition, _lib.cpBodyGetAngle
-        get_vel, get_w = _lib.cpBodyGetVelocity, _lib.cpBodyGetAngularVelocity
-        set_vel, set_w = _lib.cpBodySetVelocity, _lib.cpBodySetAngularVelocity
-        query, qinfo = _lib.cpShapePointQuery, _ffi.new("cpPointQueryInfo *")
-        shape_ptrs = [sh._shape for sh in world.shapes]
-        # The robot centres as cpVect structs made once: passing a struct to cffi is cheaper than
-        # converting a tuple on every query (the same doubles, so the same distances).
-        robot_vects = [_ffi.new("cpVect *", p)[0] for p in robots]
-
-    def penetration_now() -> float:
-        best = -math.inf
-        if fast and len(shape_ptrs) == 1:
-            s0 = shape_ptrs[0]
-            for p in robot_vects:
-                d = r - query(s0, p, qinfo)
-                if d > best:
-                    best = d
-        elif fast:
-            for p in robot_vects:
-                d = min([query(sp_, p, qinfo) for sp_ in shape_ptrs])
-                if r - d > best:
-                    best = r - d
-        else:
-            for p in robots:
-                d = min(sh.point_query(p).distance for sh in world.shapes)
-                best = max(best, r - d)
-        return best if robots else 0.0
-
+    advance, penetration, set_velocity = physics.advance, physics.penetration, physics.set_velocity
     escape_check = world._escape_check
     centroid_budget = point_budget = 0.0
-    single = fast and len(shape_ptrs) == 1
-    s0 = shape_ptrs[0] if single else None
-    no_robots = -math.inf if robots else 0.0
-
-    if logging:
-        assert logger is not None
-        logger.begin_trial(trial_id, seed, world, shaker, info)
-        if every:
-            logger.step(0.0, (x0, y0, a0), (0.0, 0.0, 0.0), penetration_now(), 0.0)
-
-    outcome: Outcome | None = None
-    reason: str | None = None
-    escape_time: float | None = None
-    th_min = th_max = 0.0
-    max_d2 = 0.0
-    max_pen = penetration_now()
-    capped = 0
-    px, py, pa = x0, y0, a0
-    fx = fy = tq = 0.0
-    last_wrench: Any = None
+    th_min = th_max = max_d2 = 0.0
+    max_pen, capped = run.max_pen, 0
     step = 0
-    t = 0.0
     for step in range(1, nsteps + 1):
-        base = (step - 1) * substeps
-        if fast:
-            for j in range(substeps):
-                wr = wrench_of(world, (base + j) * h)
-                # The force goes in as the space's gravity F/m (the polygon is the only dynamic
-                # body, and Chipmunk integrates v += (g + f/m) dt, so this *is* the force F at
-                # the centroid). Unlike body forces, gravity is not cleared after each step,
-                # so it is set only when the force changes; the torque is re-applied each time.
-                # A shaker holding a pulse returns the same tuple object again (tuples are
-                # immutable, so the same object means the same values): nothing to unpack.
-                if wr is not last_wrench or type(wr) is not tuple:
-                    last_wrench = wr
-                    fx, fy, tq = wr
-                    if fx * inv_mass != gx or fy * inv_mass != gy:
-                        gx, gy = fx * inv_mass, fy * inv_mass
-                        set_gravity(sp, (gx, gy))
-                if tq:
-                    set_torque(bp, tq)
-                step_fn(sp, h)
-            p = get_pos(bp)
-            x, y, a = p.x, p.y, get_angle(bp)
-            v = get_vel(bp)
-            vx, vy, w = v.x, v.y, get_w(bp)
-        else:  # pragma: no cover - public-API path, same physics
-            for j in range(substeps):
-                fx, fy, tq = wrench_of(world, (base + j) * h)
-                body.force = (fx, fy)
-                body.torque = tq
-                world.space.step(h)
-            (x, y), a = body.position, body.angle
-            (vx, vy), w = body.velocity, body.angular_velocity
+        x, y, a, vx, vy, w = advance((step - 1) * substeps)
         t = step * dt
         if not math.isfinite(x + y + a + vx + vy + w):
-            outcome, reason = Outcome.INVALID, f"non-finite state at t={t:.6g}"
+            run.outcome, run.reason = Outcome.INVALID, f"non-finite state at t={t:.6g}"
             break
         dc = math.hypot(x - px, y - py)
         moved = dc + R * abs(a - pa)
         if moved > move_bound:
-            outcome = Outcome.INVALID
-            reason = (
+            run.outcome = Outcome.INVALID
+            run.reason = (
                 f"moved {moved:.3g} in one step at t={t:.6g} (bound {move_bound:.3g} = substeps x penetration bound): "
                 "contacts may have been skipped; the time step is too large"
             )
             break
-        if single:  # inlined penetration_now() for the common one-piece polygon
-            pen = no_robots
-            for q in robot_vects:
-                d = r - query(s0, q, qinfo)
-                if d > pen:
-                    pen = d
-        else:
-            pen = penetration_now()
+        pen = penetration()
         if pen > max_pen:
             max_pen = pen
         if pen > pen_limit:
-            outcome = Outcome.INVALID
-            reason = (
-                f"penetration {pen:.3g} (+ {slack:.3g} possible between samples) > bound {pen_bound:.3g} "
-                f"at t={t:.6g}"
-            )
+            run.outcome = Outcome.INVALID
+            run.reason = f"penetration {pen:.3g} (+ {slack:.3g} possible between samples) > bound {pen_bound:.3g} at t={t:.6g}"
             break
         px, py, pa = x, y, a
         sp2 = vx * vx + vy * vy
@@ -343,12 +276,7 @@ def run_trial(
                 k = vmax / math.sqrt(sp2)
                 vx, vy = vx * k, vy * k
             w = max(-wmax, min(wmax, w))
-            if fast:
-                set_vel(bp, (vx, vy))
-                set_w(bp, w)
-            else:  # pragma: no cover
-                body.velocity = (vx, vy)
-                body.angular_velocity = w
+            set_velocity(vx, vy, w)
         dx, dy = x - x0, y - y0
         d2 = dx * dx + dy * dy
         if d2 > max_d2:
@@ -367,37 +295,43 @@ def run_trial(
             escaped = False
         else:
             escaped, centroid_budget, point_budget = escape_check(x, y, a)
-        if every and (step % every == 0 or escaped):
+        if logger is not None and (step % every == 0 or escaped):
             ke = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * moment * w * w
-            logger.step(t, (x, y, a), (fx, fy, tq), pen, ke)  # type: ignore[union-attr]
+            logger.step(t, (x, y, a), physics.wrench, pen, ke)
         if escaped:
-            outcome, escape_time = Outcome.ESCAPED, t
+            run.outcome, run.escape_time = Outcome.ESCAPED, t
             break
+    run.steps, run.last = step, (px, py, pa)
+    run.th_min, run.th_max, run.max_d2, run.max_pen, run.capped = th_min, th_max, max_d2, max_pen, capped
 
-    max_disp = math.sqrt(max_d2)
-    max_rot = max(abs(th_min), abs(th_max))
+
+def _result(world: World, run: _Run, seed: int, trial_id: int, wall_time: float) -> TrialResult:
+    """The :class:`TrialResult` of a finished step loop (outcome ``immobile``/``caged`` decided here)."""
+    R = world.circumradius
+    max_disp = math.sqrt(run.max_d2)
+    max_rot = max(abs(run.th_min), abs(run.th_max))
     point_disp = max_disp + 2.0 * R * math.sin(min(max_rot, math.pi) / 2.0)
+    outcome = run.outcome
     if outcome is None:
-        outcome = Outcome.IMMOBILE if point_disp <= s.immobile_bound else Outcome.CAGED
-    final = world.pose() if reason is None or not reason.startswith("non-finite") else (px, py, pa)
-    result = TrialResult(
+        outcome = Outcome.IMMOBILE if point_disp <= world.settings.immobile_bound else Outcome.CAGED
+    reason = run.reason
+    final = world.pose() if reason is None or not reason.startswith("non-finite") else run.last
+    x, y, a = (float(v) for v in final)
+    return TrialResult(
         outcome=outcome,
-        escape_time=escape_time,
-        steps=step,
-        sim_time=step * dt,
-        theta_min=th_min,
-        theta_max=th_max,
+        escape_time=run.escape_time,
+        steps=run.steps,
+        sim_time=run.steps * float(world.settings.dt),
+        theta_min=run.th_min,
+        theta_max=run.th_max,
         max_displacement=max_disp,
         max_rotation=max_rot,
         max_point_displacement=point_disp,
-        max_penetration=max_pen,
+        max_penetration=run.max_pen,
         seed=int(seed),
         trial_id=int(trial_id),
         invalid_reason=reason,
-        final_pose=tuple(float(v) for v in final),  # type: ignore[arg-type]
-        capped_steps=capped,
-        wall_time=time.perf_counter() - wall0,
+        final_pose=(x, y, a),
+        capped_steps=run.capped,
+        wall_time=wall_time,
     )
-    if logging:
-        logger.end_trial(result)  # type: ignore[union-attr]
-    return result

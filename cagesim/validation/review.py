@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any, Callable, Sequence
 
 from cagesim.logs.format import EmptyLogError
+from analytic import CaptureProblem, GeometryError, Polygon, classify
 from cagesim.logs.reader import JsonMessage, LogData, TrialLog, read_log
 from cagesim.physics.trial import Outcome
 from cagesim.validation.log import TOPIC_CAMPAIGN, read_validation
@@ -179,7 +180,7 @@ def rederive(trials: Sequence[TrialLog], run_prediction: Any) -> list[bool | Non
     Uses every start record's ``polygon``, ``robots``, ``radius`` and ``labels`` (a, b, c)
     and :func:`analytic.classify` — one classification per distinct (polygon, a, b, r),
     vectorised over the trials' ``c``. Per trial: True (same verdict as logged), False
-    (differs), None (not a capture prediction, geometry missing, or analytic unavailable).
+    (differs), None (not a capture prediction, or its geometry missing or not a capture problem).
     """
     out: list[bool | None] = [None] * len(trials)
     groups: dict[Any, list[tuple[int, Any, bool]]] = {}
@@ -198,10 +199,6 @@ def rederive(trials: Sequence[TrialLog], run_prediction: Any) -> list[bool | Non
             continue
         groups.setdefault(key, []).append((i, c, pred["captured"]))
     if not groups:
-        return out
-    try:
-        from analytic import CaptureProblem, GeometryError, Polygon, classify
-    except ImportError:  # pragma: no cover
         return out
     for (poly, a, b, radius), members in groups.items():
         try:

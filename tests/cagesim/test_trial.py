@@ -209,3 +209,66 @@ def test_escape_time_is_first_step_passing_the_exact_test(seed: int) -> None:
         assert rec.poses[first][0] == res.escape_time and first == len(verdicts) - 1
     else:
         assert not any(verdicts)
+
+
+# ------------------------------------------------------------------ the two steppers
+def _stepper_cases() -> list[tuple[str, object, object, int, float]]:
+    """(name, world, shaker, seed, max_time) covering every outcome and both penetration loops."""
+    square = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    tri = Polygon.from_points(TRIANGLE)
+    L = Polygon.from_points(L_SHAPE)
+    ring = Polygon.regular(64, 1.0)
+    ang = np.arange(6) * 2 * math.pi / 6
+    bad = build_world(square, [(-R, 0.5), (1 + R, 0.5)], R).settings
+    import dataclasses
+
+    huge = dataclasses.replace(bad, dt=bad.dt * 200.0)
+    return [
+        ("escaped", build_world(square, [(-R, 0.5), (1 + R, 0.5)], R), RandomWrenchShaker(), 3, 5.0),
+        ("immobile", build_world(tri, midpoint_robots(tri, R), R), RandomWrenchShaker(), 1, 1.0),
+        ("caged, speed caps", build_world(ring, (1.0 + R + 0.3) * np.c_[np.cos(ang), np.sin(ang)], R), RandomWrenchShaker(force_scale=5.0), 0, 2.0),
+        ("two pieces", build_world(L, [(-R, 1.0), (2 + R, 0.5), (1.0, 2 + R)], R), RandomWrenchShaker(), 42, 2.0),
+        ("notch, constant push", build_world(L, [np.array([1.4, 1.4])], 0.3), ConstantPush(2.0, 2.0), 0, 1.0),
+        ("invalid: time step", build_world(square, [(-R, 0.5), (1 + R, 0.5)], R, huge), RandomWrenchShaker(force_scale=20.0), 0, 200 * huge.dt),
+        ("invalid: non-finite", build_world(tri, midpoint_robots(tri, R)[:1], R), ConstantPush(float("nan"), 0.0), 0, 1.0),
+        ("no robots", build_world(tri, np.zeros((0, 2)), R), RandomWrenchShaker(), 0, 0.2),
+    ]
+
+
+@pytest.mark.parametrize("case", range(8))
+def test_chipmunk_and_public_pymunk_steppers_are_bit_identical(case: int, tmp_path) -> None:  # noqa: ANN001
+    """The fast stepper (Chipmunk through cffi) and the public-API one give the same
+    TrialResult and the same log bytes, on every outcome."""
+    from cagesim.logs.writer import LogWriter
+    from cagesim.physics._chipmunk import DEFAULT_STEPPER, ChipmunkStepper, PymunkStepper
+
+    assert DEFAULT_STEPPER is ChipmunkStepper
+    name, world, shaker, seed, max_time = _stepper_cases()[case]
+    results, files = [], []
+    for stepper in (ChipmunkStepper, PymunkStepper):
+        path = tmp_path / f"{stepper.__name__}.mcap"
+        with LogWriter(path) as log:
+            res = run_trial(world, shaker, seed, max_time, log, trial_id=case, log_every=1, stepper=stepper)
+            again = run_trial(world, shaker, seed, max_time, trial_id=case, stepper=stepper)  # unlogged: the same
+        assert again == res
+        results.append(res)
+        files.append(path.read_bytes())
+    fast, public = results
+    assert fast == public, name
+    assert repr(fast.to_dict(wall_time=False)) == repr(public.to_dict(wall_time=False))  # signs of zeros too
+    assert files[0] == files[1], name
+    assert run_trial(world, shaker, seed, max_time, trial_id=case) == fast  # the default is the fast one
+    expected = {"escaped": Outcome.ESCAPED, "immobile": Outcome.IMMOBILE, "two pieces": None}
+    if name.startswith("invalid"):
+        assert fast.outcome is Outcome.INVALID
+    elif name in expected and expected[name] is not None:
+        assert fast.outcome is expected[name]
+
+
+def test_the_stepper_cases_cover_every_outcome_and_the_caps() -> None:
+    outcomes, capped = set(), 0
+    for _, world, shaker, seed, max_time in _stepper_cases():
+        res = run_trial(world, shaker, seed, max_time)
+        outcomes.add(res.outcome)
+        capped += res.capped_steps
+    assert outcomes == set(Outcome) and capped > 0
