@@ -45,3 +45,18 @@ def random_star(rng: np.random.Generator, n: int, depth: float = 0.5) -> np.ndar
     t = (np.arange(n) + rng.uniform(0.05, 0.95, n)) * (2 * np.pi / n)
     r = 1.0 - depth * rng.random(n)
     return np.c_[r * np.cos(t), r * np.sin(t)]
+
+
+def gap_all_directions(A: np.ndarray, B: np.ndarray) -> float:
+    """Brute-force reference for hull_gap: the separation maximised over a superset of the
+    directions where it can peak (normals of every pair within A and within B, every a - b)."""
+    dirs = [(A[:, None, :] - B[None, :, :]).reshape(-1, 2)]
+    for S in (A, B):
+        d = (S[:, None, :] - S[None, :, :]).reshape(-1, 2)
+        dirs += [np.c_[d[:, 1], -d[:, 0]], np.c_[-d[:, 1], d[:, 0]]]
+    U = np.concatenate(dirs)
+    norm = np.hypot(U[:, 0], U[:, 1])
+    if not (norm > 0).any():
+        return 0.0
+    U = U[norm > 0] / norm[norm > 0, None]
+    return float(((A @ U.T).min(axis=0) - (B @ U.T).max(axis=0)).max())

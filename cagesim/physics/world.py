@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from analytic import Polygon, RobotInsidePolygonError, as_points
 from analytic.decompose import convex_decomposition
+from analytic.separation import Hull, hull_gap, hull_halfplanes, points_to_segments
 
 __all__ = [
     "PhysicsSettings",
@@ -280,151 +281,6 @@ def polar_moment(polygon: Polygon, mass: float) -> float:
     return mass * j / float(polygon.area)
 
 
-@dataclass(frozen=True)
-class _Hull:
-    """The convex hull of a finite point set, ready for separation tests.
-
-    Attributes
-    ----------
-    vertices : (h, 2) float
-        Hull vertices, counter-clockwise (h = 1: a point, h = 2: a segment).
-    normals : (e, 2) float
-        Outward unit normals of the edges (a segment has two, one per side; a point none).
-    offsets : (e,) float
-        ``normals[i] · v`` for a vertex ``v`` of edge ``i`` (the hull is ``{p: n·p ≤ offset}``).
-    starts, vectors : (s, 2) float
-        The edges as segments ``starts + t · vectors``, ``t ∈ [0, 1]`` (a point: one segment
-        of length 0).
-    sq_lengths : (s,) float
-        ``|vectors|²``, with 1.0 in place of 0 (a point's segment; its ``t`` is then 0).
-    dim : int
-        0 (point), 1 (segment) or 2.
-    """
-
-    vertices: FloatArray
-    normals: FloatArray
-    offsets: FloatArray
-    starts: FloatArray
-    vectors: FloatArray
-    sq_lengths: FloatArray
-    dim: int
-
-    @classmethod
-    def of_ring(cls, V: FloatArray) -> "_Hull":
-        """From hull vertices ``V`` (h, 2), counter-clockwise, distinct, no repeated first vertex."""
-        V = np.array(V, dtype=float).reshape(-1, 2)
-        if len(V) == 1:
-            z = np.zeros((0, 2))
-            return cls(V, z, np.zeros(0), V.copy(), np.zeros((1, 2)), np.ones(1), 0)
-        if len(V) == 2:
-            e = V[1] - V[0]
-            n = np.array([e[1], -e[0]]) / math.hypot(e[0], e[1])
-            normals = np.array([n, -n])
-            return cls(V, normals, normals @ V[0], V[:1].copy(), e[None, :], np.array([e @ e]), 1)
-        E = np.roll(V, -1, axis=0) - V
-        L = np.hypot(E[:, 0], E[:, 1])
-        normals = np.c_[E[:, 1], -E[:, 0]] / L[:, None]
-        return cls(V, normals, (normals * V).sum(axis=1), V.copy(), E, L * L, 2)
-
-    @classmethod
-    def of_points(cls, points: ArrayLike) -> "_Hull":
-        """The hull of any non-empty (k, 2) point set (duplicates and collinear points allowed)."""
-        P = np.asarray(points, dtype=float).reshape(-1, 2)
-        hull = shapely.MultiPoint([tuple(p) for p in P]).convex_hull
-        if hull.geom_type == "Polygon" and hull.area > 0:
-            ring = np.asarray(shapely.geometry.polygon.orient(hull, 1.0).exterior.coords)[:-1]
-            return cls.of_ring(ring)
-        # collinear or coincident: the two extreme points of the set (or one)
-        lo = np.lexsort((P[:, 1], P[:, 0]))
-        a, b = P[lo[0]], P[lo[-1]]
-        return cls.of_ring(np.array([a]) if np.array_equal(a, b) else np.array([a, b]))
-
-
-def _edge_gap(A: _Hull, B: _Hull) -> float:
-    """Largest separation over the edge normals of both hulls (−inf when neither has an edge).
-
-    Along the outward normal ``n`` of an edge of ``A`` the separation is
-    ``min_{b∈B} n·b − offset``, and symmetrically.
-    """
-    g = -math.inf
-    if len(A.normals):
-        g = max(g, float(((A.normals @ B.vertices.T).min(axis=1) - A.offsets).max()))
-    if len(B.normals):
-        g = max(g, float(((B.normals @ A.vertices.T).min(axis=1) - B.offsets).max()))
-    return g
-
-
-def _points_to_segments(Q: FloatArray, starts: FloatArray, vectors: FloatArray, sq_lengths: FloatArray) -> float:
-    """Smallest distance from the points ``Q`` (q, 2) to the segments (s of them); vectorised."""
-    D = Q[:, None, :] - starts[None, :, :]
-    t = np.clip((D[..., 0] * vectors[:, 0] + D[..., 1] * vectors[:, 1]) / sq_lengths, 0.0, 1.0)
-    ex = D[..., 0] - t * vectors[:, 0]
-    ey = D[..., 1] - t * vectors[:, 1]
-    return math.sqrt(float((ex * ex + ey * ey).min()))
-
-
-def _hulls_distance(A: _Hull, B: _Hull) -> float:
-    """Distance between the hulls when they are disjoint (0 when they meet): vertex-to-edge minimum."""
-    return min(
-        _points_to_segments(A.vertices, B.starts, B.vectors, B.sq_lengths),
-        _points_to_segments(B.vertices, A.starts, A.vectors, A.sq_lengths),
-    )
-
-
-def _difference_is_2d(A: _Hull, B: _Hull) -> bool:
-    """Whether ``hull(A) ⊖ hull(B)`` has an interior: one hull is 2-D, or both are non-parallel segments."""
-    if A.dim == 2 or B.dim == 2:
-        return True
-    if A.dim == 1 and B.dim == 1:
-        (ux, uy), (vx, vy) = A.vectors[0], B.vectors[0]
-        return ux * vy - uy * vx != 0.0
-    return False
-
-
-def _hulls_gap(A: _Hull, B: _Hull) -> float:
-    """:func:`hull_gap` of two hulls (see there for why this is exact)."""
-    g = _edge_gap(A, B)
-    if g <= 0.0 and _difference_is_2d(A, B):
-        return g  # the hulls meet, and the deepest overlap is along an edge normal
-    d = _hulls_distance(A, B)
-    if d > 0.0 or g > 0.0:
-        return d
-    return g if math.isfinite(g) else 0.0
-
-
-def hull_gap(A: ArrayLike, B: ArrayLike) -> float:
-    """Largest separation ``max_u [min_{a∈A} u·a − max_{b∈B} u·b]`` over unit directions ``u``.
-
-    For two finite point sets it equals the Euclidean distance between their
-    convex hulls when those are disjoint, and is ≤ 0 when they intersect.
-
-    Parameters
-    ----------
-    A : (m, 2) float, m ≥ 1
-    B : (k, 2) float, k ≥ 1
-
-    Notes
-    -----
-    The value is ``−min_u h_M(−u)`` for the Minkowski difference ``M = hull(A) ⊖
-    hull(B)`` (``h_M``: its support function). When one hull is 2-D, ``M`` is a
-    convex polygon whose edges are parallel to edges of ``hull(A)`` or ``hull(B)``:
-
-    - if ``M`` does not contain the origin, some edge line of ``M`` separates it
-      from the origin, so the best edge normal of the two hulls gives a positive
-      separation (separating-axis theorem), and the value is the distance between
-      the hulls, the smallest vertex-to-edge distance between them;
-    - if it does, the value (≤ 0) is minus the distance from the origin to the
-      boundary of ``M``, attained on an edge of ``M``: again an edge normal.
-
-    So the edge normals of both hulls (``m + k`` directions) and the ``m·k``
-    vertex-to-edge distances give the exact value (up to rounding, relative error
-    ~1e-15 of the coordinates). When both hulls are points or segments the
-    vertex-to-edge distance covers the disjoint case; two crossing segments have a
-    parallelogram as ``M`` (their normals suffice), parallel ones meeting give 0.
-    """
-    return _hulls_gap(_Hull.of_points(as_points(A, "A", min_rows=1)), _Hull.of_points(as_points(B, "B", min_rows=1)))
-
-
 class World:
     """A pymunk space holding the polygon (one dynamic body) and the robots (static discs).
 
@@ -467,11 +323,11 @@ class World:
         self.hull_local: FloatArray = np.array(hull)
         # Distance from the centroid to the boundary of the polygon's hull (escape prefilter).
         self._rho = float(shapely.distance(shapely.LinearRing(hull), shapely.Point(0.0, 0.0)))
-        self._robot_halfplanes = _hull_halfplanes(robots)
+        self._robot_halfplanes = hull_halfplanes(robots)
         # The escape test's data: the polygon's hull in body coordinates (edge normals, offsets,
         # edge vectors: rotated per test, never recomputed) and the robots' hull (fixed).
-        self._body_hull = _Hull.of_ring(self.hull_local)
-        self._robot_hull = _Hull.of_points(robots) if len(robots) else None
+        self._body_hull = Hull.of_ring(self.hull_local)
+        self._robot_hull = Hull.of_points(robots) if len(robots) else None
         self._escape_threshold = self.radius + polygon.length_tol("contact")
         # Budgets of skipped tests are shortened by this much, so rounding in the gap and in
         # the summed displacements can never let a skip hide an escape.
@@ -603,29 +459,12 @@ class World:
             return True, 0.0, 0.0
         if g > 0.0:
             g = min(
-                _points_to_segments(P, B.starts, B.vectors, B.sq_lengths),
-                _points_to_segments(B.vertices, P, A.vectors @ rot, A.sq_lengths),
+                points_to_segments(P, B.starts, B.vectors, B.sq_lengths),
+                points_to_segments(B.vertices, P, A.vectors @ rot, A.sq_lengths),
             )
             if g > t:
                 return True, 0.0, 0.0
         return False, 0.0, t - g - guard
-
-
-def _hull_halfplanes(points: FloatArray) -> list[tuple[float, float, float]]:
-    """Outward unit normals and offsets of the hull of ``points`` (empty when degenerate)."""
-    if len(points) < 3:
-        return []
-    hull = shapely.MultiPoint([tuple(p) for p in points]).convex_hull
-    if hull.geom_type != "Polygon" or hull.area <= 0:
-        return []
-    ring = np.asarray(shapely.geometry.polygon.orient(hull, 1.0).exterior.coords)
-    out = []
-    for (ax, ay), (bx, by) in zip(ring[:-1], ring[1:]):
-        ex, ey = bx - ax, by - ay
-        n = math.hypot(ex, ey)
-        nx, ny = ey / n, -ex / n
-        out.append((nx, ny, nx * ax + ny * ay))
-    return out
 
 
 def _closest_on_boundary(polygon: Polygon, p: FloatArray, inside: bool = False) -> tuple[float, FloatArray]:

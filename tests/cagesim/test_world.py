@@ -7,14 +7,12 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
-from hypothesis import strategies as st
 from shapely.geometry import Polygon as ShapelyPolygon
 
 from analytic import Polygon, RobotInsidePolygonError
-from cagesim.physics.world import PhysicsSettings, build_world, hull_gap, polar_moment
+from cagesim.physics.world import PhysicsSettings, build_world, polar_moment
 
-from tests.common import L_SHAPE, NINEGON, TRIANGLE, random_convex, regular
+from tests.common import L_SHAPE, NINEGON, TRIANGLE, gap_all_directions, random_convex, regular
 
 
 def test_pose_matches_analytic_configuration() -> None:
@@ -109,19 +107,6 @@ def test_polar_moment_matches_pymunk_for_convex() -> None:
     assert polar_moment(L, 1.0) == pytest.approx(ref, rel=1e-12)
 
 
-def test_hull_gap_is_distance_between_hulls() -> None:
-    rng = np.random.default_rng(5)
-    for _ in range(30):
-        A = rng.normal(size=(6, 2))
-        B = rng.normal(size=(4, 2)) + rng.normal(scale=4, size=2)
-        ref = shapely.MultiPoint(A).convex_hull.distance(shapely.MultiPoint(B).convex_hull)
-        g = hull_gap(A, B)
-        if ref > 0:
-            assert g == pytest.approx(ref, rel=1e-9, abs=1e-12)
-        else:
-            assert g <= 1e-12
-
-
 def test_escaped_exact_threshold() -> None:
     P = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
     r = 0.1
@@ -146,47 +131,6 @@ def test_escaped_with_surrounding_robots() -> None:
     assert w.escaped()
     w.body.position = (1.6, 0.0)  # centroid outside the robots' hull, but the hexagon still overlaps it
     assert not w.escaped()
-
-
-def gap_all_directions(A: np.ndarray, B: np.ndarray) -> float:
-    """Brute-force reference for hull_gap: the separation maximised over a superset of the
-    directions where it can peak (normals of every pair within A and within B, every a - b)."""
-    dirs = [(A[:, None, :] - B[None, :, :]).reshape(-1, 2)]
-    for S in (A, B):
-        d = (S[:, None, :] - S[None, :, :]).reshape(-1, 2)
-        dirs += [np.c_[d[:, 1], -d[:, 0]], np.c_[-d[:, 1], d[:, 0]]]
-    U = np.concatenate(dirs)
-    norm = np.hypot(U[:, 0], U[:, 1])
-    if not (norm > 0).any():
-        return 0.0
-    U = U[norm > 0] / norm[norm > 0, None]
-    return float(((A @ U.T).min(axis=0) - (B @ U.T).max(axis=0)).max())
-
-
-def _point_set(kind: str, rng: np.random.Generator, n: int) -> np.ndarray:
-    if kind == "point":
-        return np.repeat(rng.normal(size=(1, 2)), n, axis=0)  # one point, repeated
-    if kind == "collinear":
-        return rng.normal(size=2) + rng.normal(size=(n, 1)) * rng.normal(size=2)
-    if kind == "grid":  # duplicates and collinear triples
-        return rng.integers(-2, 3, size=(n, 2)).astype(float)
-    return rng.normal(size=(n, 2))
-
-
-@settings(deadline=None, max_examples=60)
-@given(
-    st.integers(0, 2**32 - 1),
-    st.sampled_from(["generic", "point", "collinear", "grid"]),
-    st.sampled_from(["generic", "point", "collinear", "grid"]),
-    st.integers(1, 9),
-    st.integers(1, 6),
-    st.floats(0.0, 4.0),
-)
-def test_hull_gap_matches_all_directions(seed: int, ka: str, kb: str, m: int, k: int, shift: float) -> None:
-    rng = np.random.default_rng(seed)
-    A = _point_set(ka, rng, m)
-    B = _point_set(kb, rng, k) + shift * rng.normal(size=2)
-    assert hull_gap(A, B) == pytest.approx(gap_all_directions(A, B), rel=1e-9, abs=1e-9)
 
 
 def _placed_hull(w, x: float, y: float, th: float) -> np.ndarray:  # noqa: ANN001
