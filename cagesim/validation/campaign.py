@@ -134,7 +134,7 @@ class TrialTask:
         Index of the sample point.
     c : (2,) tuple
     kind : str
-        :class:`TrialKind` value.
+        :class:`TrialKind`.
     repeat : int
     seed : int
     max_time : float
@@ -155,7 +155,7 @@ class TrialTask:
     trial_id: int
     point: int
     c: tuple[float, float]
-    kind: str
+    kind: TrialKind
     repeat: int
     seed: int
     max_time: float
@@ -171,7 +171,7 @@ class TrialTask:
         outcome = str(getattr(result.outcome, "value", result.outcome))
         if outcome == "invalid":
             return False
-        if self.kind == TrialKind.CERTIFICATE.value:
+        if self.kind is TrialKind.CERTIFICATE:
             return outcome != "escaped"
         if not self.captured:
             return False
@@ -248,14 +248,14 @@ def make_world(context: TrialContext, c: tuple[float, float]) -> Any:
     return build_world(context.polygon, robots, context.radius, context.settings)
 
 
-def _escape_kind(code: int, certificate: Any) -> str:
+def _escape_kind(code: int, certificate: Any) -> EscapeKind:
     if code == PointCode.TRANSLATION or certificate is None:
-        return EscapeKind.TRANSLATION.value
+        return EscapeKind.TRANSLATION
     name = str(getattr(certificate.kind, "name", certificate.kind)).lower()
     for kind in (EscapeKind.AB, EscapeKind.AC, EscapeKind.BC):
         if name.endswith(kind.value):
-            return kind.value
-    return EscapeKind.TRANSLATION.value
+            return kind
+    return EscapeKind.TRANSLATION
 
 
 def angle_tolerances(problem: CaptureProblem, points: np.ndarray, phi: np.ndarray, psi: np.ndarray, delta: float) -> np.ndarray:
@@ -375,7 +375,7 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
         for j in range(settings.trials):
             tasks.append(
                 TrialTask(
-                    len(tasks), i, ct, TrialKind.RANDOM.value, j, trial_seed(settings.seed, 1, i, j), settings.max_time,
+                    len(tasks), i, ct, TrialKind.RANDOM, j, trial_seed(settings.seed, 1, i, j), settings.max_time,
                     captured=bool(captured[i]), theta_low=lo, theta_high=hi,
                 )
             )
@@ -386,7 +386,7 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
             need = AdversarialShaker(poses, direction, path).planned_duration(polygon, phys)
             tasks.append(
                 TrialTask(
-                    len(tasks), i, ct, TrialKind.CERTIFICATE.value, 0, trial_seed(settings.seed, 2, i, 0),
+                    len(tasks), i, ct, TrialKind.CERTIFICATE, 0, trial_seed(settings.seed, 2, i, 0),
                     max(settings.max_time, need), poses, direction, path,
                 )
             )
@@ -409,7 +409,7 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
 
 def shaker_for(task: TrialTask) -> Any:
     """The shaker a task asks for."""
-    if task.kind == TrialKind.CERTIFICATE.value:
+    if task.kind is TrialKind.CERTIFICATE:
         assert task.poses is not None and task.translation is not None
         return AdversarialShaker(task.poses, task.translation, task.path)
     return RandomWrenchShaker()

@@ -31,8 +31,10 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from cagesim.validation.prediction import Prediction
 from cagesim.validation.report import (
     CampaignInfo,
+    EscapeKind,
     SamplePoint,
     TrialRecord,
     ValidationReport,
@@ -100,23 +102,20 @@ class CampaignLog:
         self.scenario = scenario
         info: CampaignInfo = plan.info
         n_cap = sum(p.captured for p in plan.points)
-        prediction = {
-            "kind": "capture_region",
-            "explanation": (
-                f"validation campaign: analytic capture region of area {float(plan.region.area):.4g} "
-                f"({int(plan.region.components)} component(s)) at the physics radius {plan.context.radius:.4g}; "
-                f"{n_cap} of {len(plan.points)} sampled positions of c captured"
-            ),
-            "region_area": float(plan.region.area),
-            "components": int(plan.region.components),
-            "captured_points": sum(p.captured for p in plan.points),
-            "points": len(plan.points),
-        }
+        prediction = Prediction.region(
+            f"validation campaign: analytic capture region of area {float(plan.region.area):.4g} "
+            f"({int(plan.region.components)} component(s)) at the physics radius {plan.context.radius:.4g}; "
+            f"{n_cap} of {len(plan.points)} sampled positions of c captured",
+            float(plan.region.area),
+            int(plan.region.components),
+            n_cap,
+            len(plan.points),
+        )
         self.writer = LogWriter(
             Path(path),
             scenario=scenario,
             settings=plan.context.settings,
-            prediction=prediction,
+            prediction=prediction.to_dict(),
             metadata={"kind": "validation", "samples": str(info.samples), "seed": str(info.seed), "trials": str(info.trials)},
         )
         header = {
@@ -169,22 +168,17 @@ class CampaignLog:
             "labels": ["a", "b", "c"],
         }
         if point is not None:
-            info["prediction"] = {
-                "kind": "capture",
-                "captured": point.captured,
-                "expected": "caged" if point.captured else "escaped",
-                "code": "translation" if point.escape_kind == "translation" else "canonical",
-                "explanation": (
-                    f"c = ({task.c[0]:.4g}, {task.c[1]:.4g}) is "
-                    + ("captured" if point.captured else f"not captured (escape: {point.escape_kind})")
-                    + f", margin {point.margin:.3g} to the region boundary"
-                ),
-                "a": list(self.plan.context.a),
-                "b": list(self.plan.context.b),
-                "c": list(task.c),
-                "radius": self.plan.context.radius,
-                "others": 0,
-            }
+            info["prediction"] = Prediction.capture(
+                point.captured,
+                "translation" if point.escape_kind == EscapeKind.TRANSLATION else "canonical",
+                f"c = ({task.c[0]:.4g}, {task.c[1]:.4g}) is "
+                + ("captured" if point.captured else f"not captured (escape: {point.escape_kind})")
+                + f", margin {point.margin:.3g} to the region boundary",
+                self.plan.context.a,
+                self.plan.context.b,
+                task.c,
+                self.plan.context.radius,
+            ).to_dict()
         if self.writer.next_start_ns != _ns(record.log_time):
             raise RuntimeError(
                 f"trial {record.trial_id}: log timeline at {self.writer.next_start_ns} ns, record says {_ns(record.log_time)} ns"

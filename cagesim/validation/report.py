@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from typing import Any, Iterable, Mapping, NamedTuple, Sequence
 
 __all__ = [
@@ -56,7 +56,7 @@ __all__ = [
 ]
 
 
-class EscapeKind(str, Enum):
+class EscapeKind(StrEnum):
     """How an uncaptured point escapes analytically (Erickson et al., Sec. II)."""
 
     TRANSLATION = "translation"  # c not in X0: pure translation at θ = 0
@@ -65,7 +65,7 @@ class EscapeKind(str, Enum):
     BC = "bc"
 
 
-class TrialKind(str, Enum):
+class TrialKind(StrEnum):
     """What drove the polygon in a trial."""
 
     RANDOM = "random"  # RandomWrenchShaker
@@ -110,7 +110,7 @@ class SamplePoint:
     captured : bool
         ``classify(...).captured``.
     escape_kind : str or None
-        :class:`EscapeKind` value of the certificate for uncaptured points.
+        :class:`EscapeKind` of the certificate for uncaptured points.
     margin : float
         Distance to the boundary of the capture region (see module docs); ``inf``
         when the region is empty.
@@ -125,7 +125,7 @@ class SamplePoint:
     index: int
     c: tuple[float, float]
     captured: bool
-    escape_kind: str | None
+    escape_kind: EscapeKind | None
     margin: float
     phi: float = math.nan
     psi: float = math.nan
@@ -152,7 +152,7 @@ class SamplePoint:
             index=int(d["index"]),
             c=(float(d["c"][0]), float(d["c"][1])),
             captured=bool(d["captured"]),
-            escape_kind=d.get("escape_kind"),
+            escape_kind=None if d.get("escape_kind") is None else EscapeKind(d["escape_kind"]),
             margin=_f(d.get("margin")),
             phi=ang(d.get("phi")),
             psi=ang(d.get("psi")),
@@ -171,7 +171,7 @@ class TrialRecord:
     point : int
         :attr:`SamplePoint.index` of its ``c``.
     kind : str
-        :class:`TrialKind` value.
+        :class:`TrialKind`.
     repeat : int
         0 .. K-1 for random trials, 0 for the certificate replay.
     seed : int
@@ -184,7 +184,7 @@ class TrialRecord:
 
     trial_id: int
     point: int
-    kind: str
+    kind: TrialKind
     repeat: int
     seed: int
     log_time: float
@@ -219,7 +219,7 @@ class TrialRecord:
         return cls(
             trial_id=int(d["trial_id"]),
             point=int(d["point"]),
-            kind=str(d["kind"]),
+            kind=TrialKind(d["kind"]),
             repeat=int(d["repeat"]),
             seed=int(d["seed"]),
             log_time=float(d["log_time"]),
@@ -256,7 +256,7 @@ class CertificateFailure(NamedTuple):
 
     point: int
     c: tuple[float, float]
-    escape_kind: str
+    escape_kind: EscapeKind
     margin: float
     margin_fraction: float
     trial_id: int
@@ -284,7 +284,7 @@ class InvalidTrial(NamedTuple):
 
     trial_id: int
     point: int
-    kind: str
+    kind: TrialKind
     reason: str
 
 
@@ -502,9 +502,9 @@ def summarize(
                         OrientationViolation(p.index, p.c, r.trial_id, r.log_time, tmin, tmax, p.phi, p.psi, p.angle_tolerance, excess)
                     )
             continue
-        kind = p.escape_kind or EscapeKind.TRANSLATION.value
-        rand = [r for r in valid if r.kind == TrialKind.RANDOM.value]
-        cert = [r for r in valid if r.kind == TrialKind.CERTIFICATE.value]
+        kind = p.escape_kind or EscapeKind.TRANSLATION
+        rand = [r for r in valid if r.kind == TrialKind.RANDOM]
+        cert = [r for r in valid if r.kind == TrialKind.CERTIFICATE]
         for source, rs_ in (("random", rand), ("certificate", cert)):
             if not rs_:
                 continue

@@ -35,7 +35,7 @@ from analytic import CaptureProblem, GeometryError, Polygon, classify
 from cagesim.logs.reader import JsonMessage, LogData, TrialLog, read_log
 from cagesim.physics.trial import Outcome
 from cagesim.validation.log import TOPIC_CAMPAIGN, read_validation
-from cagesim.validation.prediction import Agreement, agreement
+from cagesim.validation.prediction import Agreement, Prediction, PredictionKind, agreement
 
 __all__ = [
     "Review", "TrialRow", "ReviewSection", "SectionFunction", "review_log", "validation_section", "BUILTIN_SECTIONS",
@@ -186,9 +186,9 @@ def rederive(trials: Sequence[TrialLog], run_prediction: Any) -> list[bool | Non
     groups: dict[Any, list[tuple[int, Any, bool]]] = {}
     for i, t in enumerate(trials):
         start = t.start
-        pred = start.get("prediction", run_prediction)
+        pred = Prediction.from_dict(start.get("prediction", run_prediction))
         labels, robots = start.get("labels"), start.get("robots")
-        if not (isinstance(pred, dict) and pred.get("kind") == "capture" and isinstance(pred.get("captured"), bool)):
+        if pred is None or pred.kind is not PredictionKind.CAPTURE or pred.captured is None:
             continue
         if not (isinstance(labels, list) and isinstance(robots, list) and {"a", "b", "c"} <= set(labels)):
             continue
@@ -197,7 +197,7 @@ def rederive(trials: Sequence[TrialLog], run_prediction: Any) -> list[bool | Non
             key = (json.dumps(start["polygon"]), json.dumps(a), json.dumps(b), float(start.get("radius", 0.0)))
         except (KeyError, IndexError, TypeError, ValueError):
             continue
-        groups.setdefault(key, []).append((i, c, pred["captured"]))
+        groups.setdefault(key, []).append((i, c, pred.captured))
     if not groups:
         return out
     for (poly, a, b, radius), members in groups.items():
@@ -212,8 +212,8 @@ def rederive(trials: Sequence[TrialLog], run_prediction: Any) -> list[bool | Non
 
 
 def _row(t: TrialLog, run_prediction: Any, again: bool | None) -> TrialRow:
-    pred = t.start.get("prediction", run_prediction)
-    predicted = pred.get("expected") if isinstance(pred, dict) else None
+    pred = Prediction.from_dict(t.start.get("prediction", run_prediction))
+    predicted = None if pred is None or pred.expected is None else pred.expected.value
     r = t.result
     if r is None:
         return TrialRow(t.trial_id, t.seed, None, None, None, None, None, None, len(t.poses), predicted, None, None, again)
@@ -228,7 +228,7 @@ def _row(t: TrialLog, run_prediction: Any, again: bool | None) -> TrialRow:
         max_penetration=r.max_penetration,
         logged_steps=len(t.poses),
         predicted=predicted,
-        agreement=agreement(pred if isinstance(pred, dict) else None, r.outcome),
+        agreement=agreement(pred, r.outcome),
         invalid_reason=r.invalid_reason,
         prediction_rederived=again,
     )

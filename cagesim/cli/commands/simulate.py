@@ -25,6 +25,7 @@ from cagesim.physics.trial import Outcome, run_trial
 from cagesim.physics.world import PhysicsSettings, build_world
 from cagesim.scenario import Scenario
 from cagesim.validation.prediction import (
+    PredictionKind,
     agreement,
     capture_prediction,
     capture_region_rings,
@@ -99,13 +100,13 @@ def run(args: argparse.Namespace) -> int:
     info: dict[str, Any] = {
         "labels": labels,
         "c": list(world.robots[labels.index("c")]) if "c" in labels else None,
-        "prediction": prediction,
+        "prediction": prediction.to_dict(),
     }
     results = []
     counts: Counter[str] = Counter()
     t0 = time.perf_counter()
-    rings = None if args.no_region or prediction["kind"] != "capture" else capture_region_rings(world, labels)
-    with LogWriter(log_path, scenario=scenario, settings=settings, prediction=prediction, log_every=args.log_every) as log:
+    rings = None if args.no_region or prediction.kind is not PredictionKind.CAPTURE else capture_region_rings(world, labels)
+    with LogWriter(log_path, scenario=scenario, settings=settings, prediction=prediction.to_dict(), log_every=args.log_every) as log:
         if rings:
             log.add_region(rings, f"capture region of c for a, b at r = {world.radius:.6g}")
         with progress(args.trials, f"simulate {scenario.name}", enabled=not args.json) as bar:
@@ -124,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
                 "scenario": scenario.name,
                 "robots": dict(zip(labels, world.robots.tolist())),
                 "radius": world.radius,
-                "prediction": prediction,
+                "prediction": prediction.to_dict(),
                 "settings": settings.to_dict(),
                 "counts": {o.value: counts.get(o.value, 0) for o in Outcome},
                 "agreement": dict(agreements),
@@ -140,10 +141,10 @@ def run(args: argparse.Namespace) -> int:
             " touching robots were pushed out to touch",
             highlight=False,
         )
-    if prediction["kind"] == "capture":
-        console.print(f"prediction (r = {world.radius:.4g}): {prediction['explanation']}")
+    if prediction.kind is PredictionKind.CAPTURE:
+        console.print(f"prediction (r = {world.radius:.4g}): {prediction.explanation}")
     else:
-        console.print(f"prediction: none ({prediction['reason']})")
+        console.print(f"prediction: none ({prediction.reason})")
     rows = [
         (o.value, counts.get(o.value, 0), f"{100.0 * counts.get(o.value, 0) / len(results):.0f}%") for o in Outcome
     ]
@@ -152,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
     escapes = [r.escape_time for r in results if r.escape_time is not None]
     if escapes:
         console.print(f"escape time: min {min(escapes):.3g}, median {sorted(escapes)[len(escapes) // 2]:.3g}, max {max(escapes):.3g}")
-    if prediction["kind"] == "capture":
+    if prediction.kind is PredictionKind.CAPTURE:
         console.print("agreement with the prediction: " + ", ".join(f"{k} {v}" for k, v in sorted(agreements.items())))
     steps = sum(r.steps for r in results) * settings.substeps
     console.print(f"{steps} physics steps in {elapsed:.2f} s; log: {log_path}")
