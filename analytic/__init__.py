@@ -64,3 +64,8 @@ from .jaws import JawGrasp, parallel_jaw_grasps  # noqa: E402
 from .ropes import ConvexRopes, ReachableSurface, RopeClass, convex_ropes, reachable_surfaces  # noqa: E402
 
 __all__ += ["ConvexRopes", "ReachableSurface", "RopeClass", "JawGrasp", "convex_ropes", "reachable_surfaces", "parallel_jaw_grasps"]
+
+# --- any polygon, any discs: cage verdicts with proofs (cage/) ---------------------------
+from .cage import CageProof, CageRegion, CageStatus, CageVerdict, ProofCheck, SliceGraph, cage_region, check_proof, verify_cage  # noqa: E402
+
+__all__ += ["CageProof", "CageRegion", "CageStatus", "CageVerdict", "ProofCheck", "SliceGraph", "cage_region", "check_proof", "verify_cage"]

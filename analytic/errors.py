@@ -25,6 +25,8 @@ __all__ = [
     "DuplicatePointsError",
     "ProblemSizeError",
     "NotHullEdgeError",
+    "NoRobotsError",
+    "ObstacleOverlapError",
 ]
 
 
@@ -92,3 +94,11 @@ class ProblemSizeError(GeometryError):
 
 class NotHullEdgeError(GeometryError):
     """A line contact was asked along an edge that is not a convex-hull edge (``edge``, ``hull_edges``)."""
+
+
+class NoRobotsError(GeometryError):
+    """A cage query was given no robots (``count``)."""
+
+
+class ObstacleOverlapError(GeometryError):
+    """A fixed obstacle overlaps the part at the start (``obstacle``, ``area``)."""

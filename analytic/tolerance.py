@@ -60,6 +60,12 @@ class Tolerance:
         are treated as (anti)parallel when the grasp search generates candidates
         (it then takes the antiparallel route, a superset); also the angular slack
         (radians) of its orientation sweep. Decisions are made by the exact kernels.
+    cage : float
+        Safety margin of the cage verifier's proofs (:mod:`analytic.cage`): the
+        forbidden sets of a ``captured`` proof are eroded by this much more than the
+        motion within an orientation slice requires, and :func:`analytic.check_proof`
+        re-derives them with half of it, so float noise of the polygon operations
+        (≈ 1e-15 D) can never decide a proof.
     """
 
     coincide: float = 1e-9
@@ -72,6 +78,7 @@ class Tolerance:
     parallel: float = 1e-9
     param: float = 1e-7
     probe: float = 1e-7
+    cage: float = 1e-6
 
     def length(self, diameter: float, kind: str = "coincide") -> float:
         """Absolute length tolerance of the given ``kind`` for a part of ``diameter``."""

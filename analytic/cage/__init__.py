@@ -1,0 +1,33 @@
+"""Cages of any simple polygon by any number of disc robots (and fixed obstacles), with proofs.
+
+* :func:`verify_cage` → :class:`CageVerdict` (``captured`` with a :class:`CageProof`,
+  ``escapes`` with a path of poses, or ``undecided`` with the remaining gap);
+* :func:`check_proof` re-verifies a proof independently;
+* :func:`cage_region` → :class:`CageRegion`: the placements of one more robot that cage.
+
+Modules: :mod:`.scene` (validated input, conservative polygon operations),
+:mod:`.slices` (the slice graph, reusable by later searches), :mod:`.verify`,
+:mod:`.proof`, :mod:`.paths` (paths inside a cell), :mod:`.region`.
+"""
+
+from __future__ import annotations
+
+from .proof import ProofCheck, check_proof
+from .region import CageRegion, cage_region
+from .scene import Scene
+from .slices import Cell, SliceGraph
+from .verify import CageProof, CageStatus, CageVerdict, verify_cage
+
+__all__ = [
+    "CageProof",
+    "CageRegion",
+    "CageStatus",
+    "CageVerdict",
+    "Cell",
+    "ProofCheck",
+    "Scene",
+    "SliceGraph",
+    "cage_region",
+    "check_proof",
+    "verify_cage",
+]

@@ -1,0 +1,449 @@
+"""The slice graph: free-space cells per orientation slice, linked across neighbouring slices.
+
+The configuration space of the part is ``R² × S¹``. An orientation *slice* is a closed
+interval ``[θ₀, θ₁]`` of a partition ``0 = θ₀ < θ₁ < … < θ_m = 2π`` (θ periodic: slice
+``m − 1`` neighbours slice ``0`` at ``2π ≡ 0``). For each slice and each *mode*
+
+* ``"over"``: the free translations of **some** θ of the slice are contained in the cells
+  (the forbidden sets are those forbidden at every θ of the slice) — a conservative
+  over-approximation of the free space, whose bounded start component proves capture;
+* ``"under"``: the cells hold only translations free at **every** θ of the slice — an
+  under-approximation, whose paths are collision-free motions,
+
+:meth:`SliceGraph.cells` returns the connected components (:class:`Cell`) of
+``box \\ ∪ forbidden`` (shapely geometry; pieces touching at a point are one cell). The cell
+touching the box boundary is the unbounded component (``bounded = False``). A node is the
+pair ``(slice index, cell index)``; two nodes of neighbouring slices are adjacent when their
+cells intersect (touching counts: the shared orientation belongs to both slices).
+
+The graph is lazy (slices are computed on first use and cached per interval, so a refined
+partition reuses every slice it keeps) and can be re-partitioned with :meth:`refined`.
+It is the structure later searches (bottleneck / energy) run on: ``cells(i)``,
+``neighbours(node)``, ``locate(i, point)`` and ``thetas`` are its whole interface.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Iterator, Literal
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+from shapely.geometry.base import BaseGeometry
+
+from .scene import Scene, minkowski_sum, safe_buffer
+
+__all__ = ["Cell", "SliceGraph", "Mode", "forbidden_set"]
+
+Mode = Literal["over", "under"]
+Node = tuple[int, int]
+FloatArray = NDArray[np.float64]
+
+#: Arc polygonisation error as a fraction of the slice's displacement bound δ.
+ARC_FRACTION = 0.2
+
+
+@dataclass(frozen=True, eq=False)
+class Cell:
+    """One connected component of a slice's free set.
+
+    Attributes
+    ----------
+    slice : int
+        Index of the slice in the partition it was built for.
+    index : int
+        Index among the slice's cells.
+    geometry : shapely Polygon or MultiPolygon
+        The closed cell (translations of the centroid).
+    bounded : bool
+        False for the component that reaches the box boundary (the unbounded one).
+    """
+
+    slice: int
+    index: int
+    geometry: BaseGeometry
+    bounded: bool
+
+
+def _rings(geom: BaseGeometry) -> list[tuple[FloatArray, list[FloatArray]]]:
+    """(shell, holes) coordinate arrays of each polygon of ``geom``."""
+    out = []
+    for g in getattr(geom, "geoms", [geom]):
+        if g.is_empty:
+            continue
+        out.append((np.asarray(g.exterior.coords), [np.asarray(h.coords) for h in g.interiors]))
+    return out
+
+
+def _rotated(rings: list[tuple[FloatArray, list[FloatArray]]], angle: float, offset: FloatArray) -> list[BaseGeometry]:
+    """The polygons of ``rings`` rotated by ``angle`` about the origin, then translated by ``offset``."""
+    c, s = math.cos(angle), math.sin(angle)
+    M = np.array([[c, s], [-s, c]])  # row vectors: xy @ M == R(angle) xy
+    out = []
+    for shell, holes in rings:
+        if holes:
+            out.append(shapely.Polygon(shell @ M + offset, [h @ M + offset for h in holes]))
+        else:
+            out.append(shapely.polygons(shell @ M + offset))
+    return out
+
+
+class _PartShapes:
+    """Buffered copies of the part per (mode, δ), as rings, cached (a dyadic partition has few δ)."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self._robot: dict[tuple[str, float, float], list[tuple[FloatArray, list[FloatArray]]]] = {}
+        self._obst: dict[tuple[str, float], BaseGeometry] = {}
+
+    def robot_shape(self, mode: str, half: float, extra: float = 0.0) -> list[tuple[FloatArray, list[FloatArray]]]:
+        """Rings of ``P₀ ⊕ disc(r − δ − μ − extra)`` (over) or ``P₀ ⊕ disc(r + δ + extra)`` (under), safe side."""
+        key = (mode, round(half, 15), extra)
+        g = self._robot.get(key)
+        if g is None:
+            sc = self.scene
+            d = sc.delta(half)
+            err = max(ARC_FRACTION * d, 0.05 * sc.contact_tol) if d > 0 else sc.contact_tol
+            if mode == "over":
+                geom = safe_buffer(sc.part0, sc.radius - d - sc.margin - extra, inner=True, error=err)
+            else:
+                geom = safe_buffer(sc.part0, sc.radius + d + extra, inner=False, error=err)
+            g = _rings(geom)
+            self._robot[key] = g
+        return g
+
+    def obstacle_shape(self, mode: str, half: float) -> BaseGeometry:
+        """``P₀ ⊖ (δ_P + μ)`` (over) or ``P₀ ⊕ δ_P`` (under), to be reflected, rotated and summed with obstacles."""
+        key = (mode, round(half, 15))
+        g = self._obst.get(key)
+        if g is None:
+            sc = self.scene
+            d = sc.delta(half, with_radius=False)
+            err = max(ARC_FRACTION * d, 0.05 * sc.contact_tol) if d > 0 else sc.contact_tol
+            if mode == "over":
+                g = safe_buffer(sc.part0, -d - sc.margin, inner=True, error=err)
+            else:
+                g = safe_buffer(sc.part0, d, inner=False, error=err)
+            self._obst[key] = g
+        return g
+
+
+def forbidden_pieces(
+    scene: Scene,
+    shapes: _PartShapes,
+    a: float,
+    b: float,
+    mode: str,
+    extra: FloatArray | None = None,
+) -> list[BaseGeometry]:
+    """The configuration obstacles of slice ``[a, b]`` in ``mode`` (see :mod:`.scene`), one per robot / obstacle piece.
+
+    ``extra`` (k,) optionally erodes (over) or grows (under) robot ``i``'s obstacle by
+    ``extra[i]`` more: a proof built so holds for every robot within that distance.
+    """
+    mid, half = 0.5 * (a + b), 0.5 * (b - a)
+    pieces: list[BaseGeometry] = []
+    ang = mid + math.pi  # −R(θm) X = R(θm + π) X
+    for i, p in enumerate(scene.robots):
+        e = 0.0 if extra is None else float(extra[i])
+        pieces.extend(_rotated(shapes.robot_shape(mode, half, e), ang, p))
+    if scene.obstacles:
+        E = shapes.obstacle_shape(mode, half)
+        if not E.is_empty:
+            Er = shapely.union_all(_rotated(_rings(E), ang, np.zeros(2)))
+            for o in scene.obstacle_geoms:
+                pieces.append(minkowski_sum(o, Er))
+    return pieces
+
+
+def forbidden_set(scene: Scene, shapes: _PartShapes, a: float, b: float, mode: str, extra: FloatArray | None = None) -> BaseGeometry:
+    """The union of :func:`forbidden_pieces`."""
+    pieces = forbidden_pieces(scene, shapes, a, b, mode, extra)
+    return shapely.union_all(pieces) if pieces else shapely.Polygon()
+
+
+@dataclass
+class _Slice:
+    """One evaluated slice: its cells (index 0 is the unbounded one) and the filled outer obstacles."""
+
+    forbidden: BaseGeometry
+    cells: list[BaseGeometry | None]  # cells[0] (unbounded) built on demand
+    filled: list[BaseGeometry]
+    tree: shapely.STRtree | None = None
+
+
+def _evaluate(scene: Scene, shapes: _PartShapes, a: float, b: float, mode: str, extra: FloatArray | None) -> _Slice:
+    """Cells of one slice: the bounded ones are the holes of the forbidden union (minus what lies inside).
+
+    A hole whose ring touches the shell (directly or through holes touching it) is joined to
+    the unbounded region at that point and is left open in :attr:`_Slice.filled`.
+    """
+    pieces = forbidden_pieces(scene, shapes, a, b, mode, extra)
+    U = shapely.union_all(pieces) if pieces else shapely.Polygon()
+    polys = [g for g in getattr(U, "geoms", [U]) if not g.is_empty]
+    cells: list[BaseGeometry | None] = [None]
+    filled: list[BaseGeometry] = []
+    if not any(len(g.interiors) for g in polys):
+        filled = [shapely.Polygon(g.exterior.coords) for g in polys]
+    else:
+        reps = shapely.points([g.representative_point().coords[0] for g in polys])
+        nested = np.zeros(len(polys), dtype=bool)
+        fills: list[tuple[int, list[BaseGeometry]]] = []
+        for gi, g in enumerate(polys):
+            open_holes: list[BaseGeometry] = []
+            hs = [shapely.Polygon(h.coords) for h in g.interiors]
+            if hs:
+                groups = _components(shapely.MultiPolygon(hs) if len(hs) > 1 else hs[0], as_groups=True)
+                shell = g.exterior
+                for grp in groups:
+                    if any(shell.intersects(h.exterior) for h in grp):
+                        open_holes.extend(grp)
+                        continue
+                    region = grp[0] if len(grp) == 1 else shapely.union_all(grp)
+                    inside = shapely.contains(region, reps)
+                    inside[gi] = False
+                    if inside.any():
+                        nested |= inside
+                        free = region.difference(shapely.union_all([polys[q] for q in np.flatnonzero(inside)]))
+                        cells.extend(_components(free))
+                    else:
+                        cells.append(region)
+            fills.append((gi, open_holes))
+        for gi, open_holes in fills:
+            if not nested[gi]:
+                ring = polys[gi].exterior.coords
+                filled.append(shapely.Polygon(ring, [h.exterior.coords for h in open_holes]) if open_holes else shapely.Polygon(ring))
+    for f in filled:
+        shapely.prepare(f)
+    return _Slice(U, cells, filled)
+
+
+def _components(free: BaseGeometry, as_groups: bool = False) -> Any:
+    """Connected components of a polygonal set (parts touching at points merged).
+
+    Returns geometries, or with ``as_groups`` the lists of polygons of each component.
+    """
+    parts = [g for g in getattr(free, "geoms", [free]) if not g.is_empty and g.area > 0]
+    if len(parts) <= 1:
+        return [parts] if as_groups and parts else parts
+    tree = shapely.STRtree(parts)
+    left, right = tree.query(parts, predicate="intersects")
+    parent = list(range(len(parts)))
+
+    def find(x: int) -> int:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for i, j in zip(left.tolist(), right.tolist()):
+        ri, rj = find(i), find(j)
+        if ri != rj:
+            parent[ri] = rj
+    groups: dict[int, list[BaseGeometry]] = {}
+    for i, g in enumerate(parts):
+        groups.setdefault(find(i), []).append(g)
+    if as_groups:
+        return list(groups.values())
+    return [gs[0] if len(gs) == 1 else shapely.MultiPolygon(gs) for gs in groups.values()]
+
+
+@dataclass
+class SliceGraph:
+    """Lazily built free-space cells over an orientation partition (see the module docstring).
+
+    Parameters
+    ----------
+    scene : Scene
+    mode : "over" or "under"
+    thetas : (m + 1,) float
+        Slice boundaries, strictly increasing from 0 to 2π.
+    extra : (k,) float, optional
+        Per-robot extra erosion (over) / growth (under) of the configuration obstacles.
+
+    Attributes
+    ----------
+    evaluations : int
+        Number of slices computed so far (cache misses), shared with refinements.
+    """
+
+    scene: Scene
+    mode: Mode
+    thetas: FloatArray
+    extra: FloatArray | None = None
+    _cache: dict[tuple[float, float], _Slice] = field(default_factory=dict, repr=False)
+    _shapes: _PartShapes | None = field(default=None, repr=False)
+    _links_cache: dict[tuple[tuple[float, float], tuple[float, float]], dict[int, list[int]]] = field(default_factory=dict, repr=False)
+    counter: list[int] = field(default_factory=lambda: [0], repr=False)
+    memo: dict[Any, Any] = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        self.thetas = np.asarray(self.thetas, dtype=float)
+        if self._shapes is None:
+            self._shapes = _PartShapes(self.scene)
+
+    # --------------------------------------------------------------- structure
+    @property
+    def m(self) -> int:
+        """Number of slices."""
+        return len(self.thetas) - 1
+
+    @property
+    def evaluations(self) -> int:
+        return self.counter[0]
+
+    def interval(self, i: int) -> tuple[float, float]:
+        """``(θ₀, θ₁)`` of slice ``i``."""
+        return float(self.thetas[i]), float(self.thetas[i + 1])
+
+    def half_width(self, i: int) -> float:
+        a, b = self.interval(i)
+        return 0.5 * (b - a)
+
+    def gap(self, i: int) -> float:
+        """Width (length unit) between the over- and under-approximated obstacles of slice ``i``: ``2δ``."""
+        return 2.0 * self.scene.delta(self.half_width(i))
+
+    def _slice(self, i: int) -> _Slice:
+        a, b = self.interval(i)
+        key = (a, b)
+        got = self._cache.get(key)
+        if got is None:
+            self.counter[0] += 1
+            assert self._shapes is not None
+            got = _evaluate(self.scene, self._shapes, a, b, self.mode, self.extra)
+            self._cache[key] = got
+        return got
+
+    def forbidden(self, i: int) -> BaseGeometry:
+        """The union of configuration obstacles of slice ``i`` (this graph's mode)."""
+        return self._slice(i).forbidden
+
+    def cell_count(self, i: int) -> int:
+        """Number of cells of slice ``i`` (cell 0 is the unbounded one)."""
+        return len(self._slice(i).cells)
+
+    def geometry(self, i: int, j: int) -> BaseGeometry:
+        """Geometry of cell ``j`` of slice ``i`` (cell 0, the unbounded one, is clipped to the box)."""
+        sl = self._slice(i)
+        g = sl.cells[j]
+        if g is None:
+            box = shapely.box(*self.scene.box)
+            outer = shapely.union_all(sl.filled) if sl.filled else shapely.Polygon()
+            g = box.difference(outer) if not outer.is_empty else box
+            sl.cells[0] = g
+        return g
+
+    def cells(self, i: int) -> tuple[Cell, ...]:
+        """The cells of slice ``i`` (computed on first use); ``cells(i)[0]`` is unbounded."""
+        sl = self._slice(i)
+        return tuple(Cell(i, j, self.geometry(i, j), j != 0) for j in range(len(sl.cells)))
+
+    def bounded(self, node: Node) -> bool:
+        return node[1] != 0
+
+    def _outside_fill(self, k: int, g: BaseGeometry) -> bool:
+        """True when ``g`` meets the closure of the unbounded region of slice ``k``."""
+        for f in self._slice(k).filled:
+            if f.contains_properly(g):
+                return False
+        return True
+
+    def _tree(self, k: int) -> shapely.STRtree | None:
+        sl = self._slice(k)
+        if len(sl.cells) <= 1:
+            return None
+        if sl.tree is None:
+            sl.tree = shapely.STRtree(sl.cells[1:])  # type: ignore[arg-type]
+        return sl.tree
+
+    def locate(self, i: int, point: FloatArray) -> int | None:
+        """Index of the cell of slice ``i`` that covers ``point`` (None if it is forbidden there)."""
+        sl = self._slice(i)
+        p = shapely.Point(float(point[0]), float(point[1]))
+        tree = self._tree(i)
+        if tree is not None:
+            hits = tree.query(p, predicate="intersects")
+            if len(hits):
+                return int(hits[0]) + 1
+        for f in sl.filled:
+            if f.contains_properly(p):
+                return None
+        return 0
+
+    def _links(self, i: int, k: int) -> dict[int, list[int]]:
+        """For every cell of slice ``i``, the cells of slice ``k`` it meets (cached per pair of intervals)."""
+        key = (self.interval(i), self.interval(k))
+        got = self._links_cache.get(key)
+        if got is not None:
+            return got
+        si, sk = self._slice(i), self._slice(k)
+        links: dict[int, list[int]] = {j: [] for j in range(len(si.cells))}
+        links[0].append(0)  # far away, both unbounded regions coincide
+        bi = np.array(si.cells[1:], dtype=object)
+        bk = np.array(sk.cells[1:], dtype=object)
+        if len(bi) and len(bk):
+            left, right = shapely.STRtree(bk).query(bi, predicate="intersects")
+            for x, y in zip(left.tolist(), right.tolist()):
+                links[x + 1].append(y + 1)
+        if len(bi):  # bounded cells of i meeting the unbounded region of k
+            inside = np.zeros(len(bi), dtype=bool)
+            for f in sk.filled:
+                inside |= shapely.contains_properly(f, bi)
+            for x in np.flatnonzero(~inside).tolist():
+                links[x + 1].append(0)
+        if len(bk):  # the unbounded region of i meeting bounded cells of k
+            inside = np.zeros(len(bk), dtype=bool)
+            for f in si.filled:
+                inside |= shapely.contains_properly(f, bk)
+            links[0].extend((np.flatnonzero(~inside) + 1).tolist())
+        self._links_cache[key] = links
+        return links
+
+    def neighbours(self, node: Node) -> Iterator[Node]:
+        """Nodes of slices ``i − 1`` and ``i + 1`` (cyclic) whose cells meet this node's cell."""
+        i, j = node
+        for k in {(i - 1) % self.m, (i + 1) % self.m}:
+            for h in self._links(i, k)[j]:
+                yield (k, h)
+
+    def refined(self, split: set[int] | list[int]) -> "SliceGraph":
+        """A graph over the partition with slices ``split`` halved (the cache is shared)."""
+        t = self.thetas
+        new = [float(t[0])]
+        for i in range(self.m):
+            if i in split:
+                new.append(0.5 * (float(t[i]) + float(t[i + 1])))
+            new.append(float(t[i + 1]))
+        g = SliceGraph(self.scene, self.mode, np.array(new), self.extra, self._cache, self._shapes, self._links_cache, self.counter, self.memo)
+        return g
+
+    def search(self, starts: list[Node], stop_at_unbounded: bool = True) -> tuple[dict[Node, Node | None], Node | None]:
+        """Breadth-first search from ``starts``; returns (parent map of visited nodes, first unbounded node)."""
+        parent: dict[Node, Node | None] = {}
+        queue: list[Node] = []
+        for s in starts:
+            if s not in parent:
+                parent[s] = None
+                queue.append(s)
+        head = 0
+        hit: Node | None = None
+        while head < len(queue):
+            node = queue[head]
+            head += 1
+            if node[1] == 0:
+                hit = node if hit is None else hit
+                if stop_at_unbounded:
+                    return parent, hit
+            for nb in self.neighbours(node):
+                if nb not in parent:
+                    parent[nb] = node
+                    queue.append(nb)
+        return parent, hit
+
+
+def uniform_thetas(m: int) -> FloatArray:
+    """``m + 1`` boundaries of ``m`` equal slices of ``[0, 2π]``."""
+    return np.linspace(0.0, 2.0 * math.pi, m + 1)

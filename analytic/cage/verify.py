@@ -1,0 +1,476 @@
+"""``verify_cage``: is a polygon caged by disc robots (and fixed obstacles)? A proof either way.
+
+Method
+------
+The free space of the part over an orientation partition is approximated twice
+(:class:`~analytic.cage.slices.SliceGraph`): from outside (``"over"``: obstacles shrunk by
+the most any point moves within a slice) and from inside (``"under"``: obstacles grown by
+as much). Starting from 8 equal slices:
+
+1. breadth-first search of the over-approximation from the start cell. If it never reaches
+   the unbounded cell, the part is **captured**; the visited cells are the proof.
+2. otherwise search the under-approximation from the start (after a straight, exactly
+   checked translation at θ = 0 that leaves the contacts). Reaching the unbounded cell is an
+   **escape**; its cells give a path of poses, every straight interpolation between two
+   consecutive poses is collision-free.
+3. otherwise halve every slice the over-approximate search visited (θ refinement; the arc
+   polygonisation, the only spatial approximation, is refined with the slices: its error is
+   ``0.2 δ``) until a decision, until every visited slice has ``2δ ≤ tolerance · D``, or until
+   ``budget`` slice evaluations. Then the verdict is **undecided** and carries ``gap``, the
+   largest ``2δ`` left (length unit).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, Sequence
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike, NDArray
+from shapely.geometry.base import BaseGeometry
+
+from ..errors import InputShapeError
+from .paths import path_in_cell, subdivide
+from .scene import Scene
+from .slices import Node, SliceGraph, uniform_thetas
+
+__all__ = ["CageStatus", "CageProof", "CageVerdict", "verify_cage", "DEFAULT_BUDGET", "INITIAL_SLICES"]
+
+FloatArray = NDArray[np.float64]
+
+#: Default limit on slice evaluations (over- and under-approximation counted together).
+DEFAULT_BUDGET = 20000
+#: Slices of the first partition.
+INITIAL_SLICES = 8
+#: Largest displacement (fraction of D) of any part point between consecutive path poses.
+PATH_STEP = 0.02
+
+
+class CageStatus(str, enum.Enum):
+    """Verdict of :func:`verify_cage`."""
+
+    CAPTURED = "captured"
+    ESCAPES = "escapes"
+    UNDECIDED = "undecided"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass(frozen=True, eq=False)
+class CageProof:
+    """Certificate of capture: the free cells that hold every reachable configuration.
+
+    Attributes
+    ----------
+    thetas : (m + 1,) float
+        Slice boundaries ``0 = θ₀ < … < θ_m = 2π``.
+    cells : tuple of m shapely geometries
+        ``cells[i]``: the union of the over-approximated free cells of slice ``i`` that the
+        start reaches (empty where the part never gets that orientation). Bounded.
+    start : (3,) float
+        Start pose ``(x, y, 0)``.
+
+    Notes
+    -----
+    :func:`analytic.check_proof` re-derives, independently, the obstacles forbidden at
+    every θ of each slice and checks that no free path can leave these cells.
+    """
+
+    thetas: FloatArray
+    cells: tuple[BaseGeometry, ...]
+    start: FloatArray
+
+    @property
+    def slices(self) -> int:
+        return len(self.cells)
+
+    def reached(self) -> NDArray[np.bool_]:
+        """(m,) bool: slices whose orientation the part can reach."""
+        return np.array([not c.is_empty for c in self.cells])
+
+
+@dataclass(frozen=True, eq=False)
+class CageVerdict:
+    """Result of :func:`verify_cage`.
+
+    Attributes
+    ----------
+    status : CageStatus
+    path : (p, 3) float or None
+        ``escapes``: poses ``(x, y, θ)`` of the centroid from the start to a pose where the
+        part's convex hull is disjoint from the hull of robots and obstacles (θ unwrapped:
+        it may leave ``[0, 2π)``). The straight interpolation between consecutive poses is
+        collision-free; no point of the part moves more than ``PATH_STEP · D`` between them.
+    proof : CageProof or None
+        ``captured``: the certificate (see :func:`analytic.check_proof`).
+    clearance : float (computed on first access)
+        ``escapes``: the least distance (length unit) between a robot or obstacle and the part
+        along the path after its first, contact-leaving move — each robot could move that far
+        without blocking it. ``captured``: the largest erosion of every robot's obstacle
+        (tried ``tolerance · D · 2⁻ᵏ``, k = 1…3) under which the same slices still prove
+        capture (0 if none did). ``undecided``: 0.
+    gap : float
+        ``undecided``: the largest ``2δ`` (length unit) of the slices left undecided; 0 otherwise.
+    slices : int
+        Slices in the final partition.
+    evaluations : int
+        Slice evaluations spent (over + under).
+    graph : SliceGraph
+        The final over-approximation slice graph (for reuse by later searches).
+    """
+
+    status: CageStatus
+    path: FloatArray | None
+    proof: CageProof | None
+    gap: float
+    slices: int
+    evaluations: int
+    graph: SliceGraph = field(repr=False)
+    tolerance: float = field(default=0.01, repr=False)
+
+    @cached_property
+    def clearance(self) -> float:
+        """See the class docstring (computed on first access, then kept)."""
+        if self.status == CageStatus.CAPTURED:
+            return _captured_clearance(self.graph.scene, self.graph, self.tolerance)
+        if self.status == CageStatus.ESCAPES:
+            assert self.path is not None
+            return _path_clearance(self.graph.scene, self.path)
+        return 0.0
+
+    @property
+    def decided(self) -> bool:
+        return self.status != CageStatus.UNDECIDED
+
+    def explain(self) -> str:
+        """One sentence describing the verdict."""
+        if self.status == CageStatus.CAPTURED:
+            assert self.proof is not None
+            reached = int(self.proof.reached().sum())
+            return (
+                f"captured: every reachable configuration lies in {reached} of {self.slices} orientation slices' "
+                f"bounded free cells (clearance {self.clearance:.3g})"
+            )
+        if self.status == CageStatus.ESCAPES:
+            assert self.path is not None
+            turn = float(self.path[-1, 2] - self.path[0, 2])
+            return (
+                f"escapes: a collision-free path of {len(self.path)} poses (turning {turn:+.3g} rad) takes the part to "
+                f"a pose whose convex hull is clear of the robots (clearance {self.clearance:.3g})"
+            )
+        return f"undecided: the approximations still differ by {self.gap:.3g} after {self.evaluations} slice evaluations"
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def _check_tolerance(tolerance: float, budget: int) -> tuple[float, int]:
+    try:
+        t = float(tolerance)
+    except (TypeError, ValueError) as exc:
+        raise InputShapeError(f"tolerance should be a number, got {tolerance!r:.40}", expected="0 < tolerance < 1", got=repr(tolerance)) from exc
+    if not (math.isfinite(t) and 0 < t < 1):
+        raise InputShapeError(f"tolerance should be in (0, 1) (a fraction of D), got {t}", expected="0 < tolerance < 1", got=t)
+    if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or int(budget) < 1:
+        raise InputShapeError(f"budget should be a positive integer (slice evaluations), got {budget!r}", expected="int >= 1", got=budget)
+    return t, int(budget)
+
+
+def verify_cage(
+    polygon: Any,
+    robots: ArrayLike,
+    radius: float = 0.0,
+    *,
+    obstacles: Sequence[Any] = (),
+    tolerance: float = 0.01,
+    budget: int = DEFAULT_BUDGET,
+) -> CageVerdict:
+    """Decide whether ``robots`` (and ``obstacles``) cage ``polygon``, with a proof either way.
+
+    Parameters
+    ----------
+    polygon : Polygon or (n, 2) array
+        The part, any simple polygon, in its initial configuration (the start pose).
+    robots : (k, 2) float, k ≥ 1
+        Centres of the static disc robots.
+    radius : float
+        Disc radius ``r ≥ 0`` (0: point robots).
+    obstacles : sequence of polygons
+        Fixed obstacles (walls, fixtures), as :class:`Polygon` or vertex arrays.
+    tolerance : float
+        Refinement stops when every relevant slice's over/under gap ``2δ`` is at most
+        ``tolerance · D``.
+    budget : int
+        Largest number of slice evaluations.
+
+    Returns
+    -------
+    CageVerdict
+
+    Raises
+    ------
+    NoRobotsError, InputShapeError, NonFiniteError, SelfIntersectionError, RobotInsidePolygonError,
+    ObstacleOverlapError
+        Bad input (see :meth:`analytic.cage.Scene.build`).
+
+    Examples
+    --------
+    >>> from analytic import Polygon, verify_cage
+    >>> square = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    >>> verify_cage(square, [(-0.1, 0.5), (1.1, 0.5), (0.5, -0.1), (0.5, 1.1)]).status.value
+    'captured'
+    >>> verify_cage(square, [(-0.2, 0.5)]).status.value
+    'escapes'
+    """
+    tol, budget = _check_tolerance(tolerance, budget)
+    scene = Scene.build(polygon, robots, radius, obstacles)
+    return _verify(scene, tol, budget)
+
+
+def _verify(scene: Scene, tol: float, budget: int, extra: FloatArray | None = None) -> CageVerdict:
+    D = scene.D
+    thetas = uniform_thetas(INITIAL_SLICES)
+    over = SliceGraph(scene, "over", thetas, extra)
+    under = SliceGraph(scene, "under", thetas, None if extra is None else -extra, counter=over.counter)
+    t0 = scene.start[:2]
+    while True:
+        starts = [(i, c) for i in (0, over.m - 1) if (c := over.locate(i, t0)) is not None]
+        parent, hit = over.search(starts)
+        if hit is None:
+            proof = _proof(scene, over, parent)
+            return CageVerdict(CageStatus.CAPTURED, None, proof, 0.0, over.m, over.evaluations, over, tol)
+        path, seen = _escape(scene, under)
+        if path is not None:
+            return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
+        # refine where the over-approximation leaks and around what the under-approximation reaches
+        visited = {n[0] for n in parent} | {(i + d) % over.m for i in seen for d in (-1, 0, 1)}
+        split = {i for i in visited if over.gap(i) > tol * D}
+        if not split or over.evaluations >= budget:
+            gap = max(over.gap(i) for i in visited)
+            return CageVerdict(CageStatus.UNDECIDED, None, None, gap, over.m, over.evaluations, over, tol)
+        over = over.refined(split)
+        under = under.refined(split)
+
+
+def _proof(scene: Scene, over: SliceGraph, parent: dict[Node, Node | None]) -> CageProof:
+    per: dict[int, list[BaseGeometry]] = {}
+    for i, j in parent:
+        per.setdefault(i, []).append(over.geometry(i, j))
+    cells = tuple(shapely.union_all(per[i]) if i in per else shapely.Polygon() for i in range(over.m))
+    th = np.array(over.thetas, dtype=float)
+    th.setflags(write=False)
+    st = scene.start.copy()
+    st.setflags(write=False)
+    return CageProof(th, cells, st)
+
+
+def _captured_clearance(scene: Scene, over: SliceGraph, tol: float) -> float:
+    """Largest tried erosion η under which the final partition still proves capture."""
+    t0 = scene.start[:2]
+    k = len(scene.robots)
+    for frac in (0.25,):
+        eta = frac * tol * scene.D
+        g = SliceGraph(scene, "over", over.thetas, np.full(k, eta))
+        starts = [(i, c) for i in (0, g.m - 1) if (c := g.locate(i, t0)) is not None]
+        _, hit = g.search(starts)
+        if hit is None:
+            return eta
+    return 0.0
+
+
+# ------------------------------------------------------------------------------ escape paths
+def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatArray]]:
+    """Contact-leaving moves at θ = 0: (slice, cell, point) reachable by a checked straight translation.
+
+    Candidates leave the grown obstacles of the slice by the shortest way and along 16 rays
+    (shortest blocked stretch first); the first that passes :func:`_translation_free` is kept.
+    """
+    t0 = scene.start[:2]
+    P0 = shapely.Point(float(t0[0]), float(t0[1]))
+    out = []
+    for i in (0, under.m - 1):
+        key = ("start", under.interval(i))
+        if key in under.memo:
+            if under.memo[key] is not None:
+                out.append((i, *under.memo[key]))
+            continue
+        under.memo[key] = None
+        K = under.forbidden(i)
+        d = under.gap(i)
+        cands: list[tuple[float, FloatArray]] = []
+        if K.is_empty or not K.covers(P0):
+            cands.append((0.0, np.array(t0, dtype=float)))
+        else:
+            near = shapely.ops.nearest_points(K.boundary, P0)[0]
+            n = np.array([near.x, near.y])
+            v = n - t0
+            L = float(np.hypot(*v))
+            if L > 0:
+                cands.append((L, t0 + v * (1.0 + 0.25 * d / L)))
+            angs = np.linspace(0, 2 * math.pi, 16, endpoint=False)
+            rays = shapely.linestrings([[t0, t0 + np.array([math.cos(x), math.sin(x)]) * 2.0 * scene.D] for x in angs])
+            for hit in shapely.difference(rays, K):
+                if hit.is_empty:
+                    continue
+                segs = list(getattr(hit, "geoms", [hit]))
+                c0 = np.asarray(min(segs, key=lambda g: shapely.distance(g, P0)).coords)
+                a_, b_ = c0[0], c0[-1]
+                if np.hypot(*(b_ - t0)) < np.hypot(*(a_ - t0)):
+                    a_, b_ = b_, a_
+                seglen = float(np.hypot(*(b_ - a_)))
+                p = a_ + (b_ - a_) * min(0.5, 0.25 * d / seglen if seglen > 0 else 0.0)
+                cands.append((float(np.hypot(*(a_ - t0))), p))
+        cands.sort(key=lambda x: x[0])
+        # a long blocked stretch means the ray runs through an obstacle: try the short ones only
+        cands = [c for c in cands if c[0] <= cands[0][0] + 8.0 * d][:6]
+        for _, p in cands:
+            j = under.locate(i, p)
+            if j is None:
+                continue
+            if _translation_free(scene, t0, p):
+                out.append((i, j, p))
+                under.memo[key] = (j, p)
+                break
+    return out
+
+
+def _translation_free(scene: Scene, t0: FloatArray, t1: FloatArray) -> bool:
+    """Exact test: the part translating from ``t0`` to ``t1`` at θ = 0 never overlaps a robot or obstacle.
+
+    A robot at ``p`` meets the part translated by ``s·d`` iff ``p − s·d`` meets the part, so the
+    least distance over the motion is the distance from the segment ``[p, p − d]`` to the part.
+    Overlap up to the contact tolerance is contact.
+    """
+    d = np.asarray(t1, dtype=float) - np.asarray(t0, dtype=float)
+    part, inner = scene.start_part
+    lim = scene.radius - scene.contact_tol
+    if float(np.hypot(*d)) == 0:
+        return True
+    segs = shapely.linestrings(np.stack([scene.robots, scene.robots - d], axis=1))
+    if lim > 0:
+        return bool(np.all(shapely.distance(segs, part) >= lim)) and _obstacles_clear(scene, part, d)
+    # point robots: the segment may not cross the part deeper than the tolerance
+    if not inner.is_empty and np.any(shapely.intersects(segs, inner)):
+        return False
+    return _obstacles_clear(scene, part, d)
+
+
+def _obstacles_clear(scene: Scene, part: BaseGeometry, d: FloatArray) -> bool:
+    if not scene.obstacles:
+        return True
+    swept = shapely.union_all([part, shapely.affinity.translate(part, *d), _sweep_hull(scene.placed(scene.start), d)])
+    inner = swept.buffer(-scene.contact_tol)
+    return not any(inner.intersects(o) for o in scene.obstacle_geoms)
+
+
+def _sweep_hull(V: FloatArray, d: FloatArray) -> BaseGeometry:
+    """The region swept by polygon ``V`` translating by ``d`` (union over its triangles)."""
+    tris = shapely.constrained_delaunay_triangles(shapely.Polygon(V))
+    pieces = []
+    for t in getattr(tris, "geoms", [tris]):
+        c = np.asarray(t.exterior.coords)[:3]
+        pieces.append(shapely.MultiPoint(np.vstack([c, c + d])).convex_hull)
+    return shapely.union_all(pieces)
+
+
+def _escape(scene: Scene, under: SliceGraph) -> tuple[FloatArray | None, set[int]]:
+    """An escape path in the under-approximation, or None; and the slices the search reached."""
+    moves = _start_moves(scene, under)
+    if not moves:
+        return None, {0, under.m - 1}
+    starts = [(i, j) for i, j, _ in moves]
+    parent, hit = under.search(starts)
+    seen = {n[0] for n in parent}
+    if hit is None:
+        return None, seen
+    chain = [hit]
+    while parent[chain[-1]] is not None:
+        chain.append(parent[chain[-1]])  # type: ignore[arg-type]
+    chain.reverse()
+    first = next(p for i, j, p in moves if (i, j) == chain[0])
+    try:
+        return _poses(scene, under, chain, first), seen
+    except RuntimeError:  # a cell pinched at a point: no triangulated path this round
+        return None, seen
+
+
+def _poses(scene: Scene, g: SliceGraph, chain: list[Node], first: FloatArray) -> FloatArray:
+    m = g.m
+    t0 = scene.start[:2]
+    i0 = chain[0][0]
+    w = 0 if i0 == 0 else -1  # slice m−1 is [−Δ, 0] in unwrapped angles
+    phi = 0.0
+    poses: list[FloatArray] = [np.array([t0[0], t0[1], 0.0]), np.array([first[0], first[1], 0.0])]
+    cur = first
+    for (i, j), (k, h) in zip(chain[:-1], chain[1:]):
+        up = k == (i + 1) % m
+        if up:
+            b = float(g.thetas[i + 1]) + 2 * math.pi * w
+            if i == m - 1:
+                w += 1
+        else:
+            b = float(g.thetas[i]) + 2 * math.pi * w
+            if i == 0:
+                w -= 1
+        inter = g.geometry(i, j).intersection(g.geometry(k, h))
+        rp = inter.representative_point() if not inter.is_empty else g.geometry(k, h).representative_point()
+        x = np.array([rp.x, rp.y])
+        poses.extend(_leg(g.geometry(i, j), cur, x, phi, b))
+        cur, phi = x, b
+    # final, unbounded cell: go to a box corner
+    cell = g.geometry(*chain[-1])
+    xmin, ymin, xmax, ymax = scene.box
+    inset = 0.02 * (xmax - xmin)
+    for gx, gy in ((xmax - inset, ymax - inset), (xmin + inset, ymax - inset), (xmin + inset, ymin + inset), (xmax - inset, ymin + inset)):
+        goal = np.array([gx, gy])
+        if cell.covers(shapely.Point(gx, gy)) and scene.escaped((gx, gy, phi)):
+            poses.extend(_leg(cell, cur, goal, phi, phi))
+            break
+    else:  # pragma: no cover - the box is built so that its corners are escape poses
+        raise RuntimeError("no escape pose in the unbounded cell")
+    out = np.array(poses)
+    return subdivide(out, PATH_STEP * scene.D, scene.rho)
+
+
+def _leg(cell: BaseGeometry, a: FloatArray, b: FloatArray, phi_a: float, phi_b: float) -> list[FloatArray]:
+    pts = path_in_cell(cell, a, b)
+    seg = np.hypot(*np.diff(pts, axis=0).T)
+    s = np.r_[0.0, np.cumsum(seg)]
+    frac = s / s[-1] if s[-1] > 0 else np.linspace(0, 1, len(pts))
+    th = phi_a + (phi_b - phi_a) * frac
+    return [np.array([p[0], p[1], t]) for p, t in zip(pts[1:], th[1:])] if len(pts) > 1 else []
+
+
+def _path_clearance(scene: Scene, path: FloatArray) -> float:
+    """Lower bound on the robot/obstacle distance to the part over the path after its first move (length unit).
+
+    Distances at the poses, less half the largest point displacement between neighbours.
+    """
+    poses = path[1:]
+    parts = shapely.polygons(placed_many(scene, poses))
+    step = float(np.max(np.hypot(*np.diff(poses[:, :2], axis=0).T) + scene.rho * np.abs(np.diff(poses[:, 2])))) if len(poses) > 1 else 0.0
+    best = math.inf
+    for p in scene.robots:
+        best = min(best, float(np.min(shapely.distance(parts, shapely.Point(*p)))) - scene.radius)
+    for o in scene.obstacle_geoms:
+        best = min(best, float(np.min(shapely.distance(parts, o))))
+    return max(0.0, best - 0.5 * step)
+
+
+def placed_many(scene: Scene, poses: FloatArray) -> FloatArray:
+    """(p, n, 2) float: the part's vertices at each of the ``(p, 3)`` poses."""
+    poses = np.asarray(poses, dtype=float)
+    c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+    L = scene.local
+    x = c * L[None, :, 0] - s * L[None, :, 1] + poses[:, 0:1]
+    y = s * L[None, :, 0] + c * L[None, :, 1] + poses[:, 1:2]
+    return np.stack([x, y], axis=2)
+
+
+import shapely.affinity  # noqa: E402
+import shapely.ops  # noqa: E402
