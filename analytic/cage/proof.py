@@ -29,7 +29,7 @@ import shapely
 from numpy.typing import ArrayLike, NDArray
 from shapely.geometry.base import BaseGeometry
 
-from .scene import Scene
+from .scene import Scene, quad_segs_for
 
 __all__ = ["ProofCheck", "check_proof"]
 
@@ -96,21 +96,38 @@ def _sum(a: BaseGeometry, b: BaseGeometry) -> BaseGeometry:
     return shapely.union_all(hulls) if hulls else shapely.Polygon()
 
 
+#: Orientations sampled across a slice (the verifier's documented rule, see ``slices.SAMPLES``).
+CHECK_SAMPLES = 9
+
+
+def _common(G: BaseGeometry, half: float, R: float, extra: float, err: float) -> BaseGeometry:
+    """A subset of ``∩_{|φ| ≤ half} R(φ) G ⊖ extra`` (sampled intersection, eroded by the sampling error)."""
+    if G.is_empty:
+        return G
+    angles = np.linspace(-half, half, CHECK_SAMPLES)
+    inter = G
+    for f in angles:
+        inter = inter.intersection(_turn(G, float(f), 0.0, 0.0))
+    step = 2.0 * half / (CHECK_SAMPLES - 1)
+    # a point at radius ≤ R turned by φ is within R·2 sin(step/4) of its copy at the nearest sample
+    return _eroded(inter, R * 2.0 * math.sin(step / 4.0) + extra, err)
+
+
 def _forbidden(scene: Scene, a: float, b: float) -> BaseGeometry:
     """``K'_s``: translations forbidden at every θ of ``[a, b]`` (built independently of the verifier)."""
     mid, half = 0.5 * (a + b), 0.5 * (b - a)
     mu = 0.5 * scene.margin
     err = 0.125 * scene.margin
-    chord = 2.0 * math.sin(min(half, math.pi) / 2.0)
     P0 = shapely.Polygon(scene.polygon.vertices - scene.polygon.centroid)
-    G = _grown_inside(P0, scene.radius, err)
-    G = _eroded(G, (scene.rho + scene.radius) * chord + mu, err)
+    # the grown part: the same GEOS polygonisation as the verifier (inscribed arcs, error 0.1 μ)
+    G = P0.buffer(scene.radius, quad_segs=quad_segs_for(scene.radius, 0.1 * scene.margin), join_style="round") if scene.radius > 0 else P0
+    W = _common(G, half, scene.rho + scene.radius, mu, err)
     pieces = []
-    if not G.is_empty:
+    if not W.is_empty:
         for p in scene.robots:
-            pieces.append(_turn(G, mid + math.pi, float(p[0]), float(p[1])))
+            pieces.append(_turn(W, mid + math.pi, float(p[0]), float(p[1])))
     if scene.obstacles:
-        E = _eroded(P0, scene.rho * chord + mu, err)
+        E = _common(P0, half, scene.rho, mu, err)
         if not E.is_empty:
             Er = _turn(E, mid + math.pi, 0.0, 0.0)
             for o in scene.obstacles:

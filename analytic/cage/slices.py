@@ -33,7 +33,7 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry.base import BaseGeometry
 
-from .scene import Scene, minkowski_sum, safe_buffer
+from .scene import Scene, minkowski_sum, quad_segs_for, safe_buffer
 
 __all__ = ["Cell", "SliceGraph", "Mode", "forbidden_set"]
 
@@ -90,42 +90,127 @@ def _rotated(rings: list[tuple[FloatArray, list[FloatArray]]], angle: float, off
     return out
 
 
+#: Douglas–Peucker tolerance of the slice shapes, as a fraction of their sampling error.
+SIMPLIFY = 0.1
+#: Orientations sampled across a slice for the swept (union) and common (intersection) shapes.
+SAMPLES = 9
+
+
+def sample_angles(half: float) -> FloatArray:
+    """The :data:`SAMPLES` orientations ``φ_j`` spread evenly over ``[−half, half]``."""
+    return np.linspace(-half, half, SAMPLES)
+
+
+def sample_error(R: float, half: float) -> float:
+    """Largest distance from a point at radius ≤ ``R`` turned by any φ ∈ [−half, half] to its nearest sample."""
+    sub = 2.0 * half / (SAMPLES - 1)
+    return R * 2.0 * math.sin(min(sub, 2 * math.pi) / 4.0)
+
+
+def _turn(geom: BaseGeometry, angle: float) -> BaseGeometry:
+    c, s_ = math.cos(angle), math.sin(angle)
+    M = np.array([[c, s_], [-s_, c]])
+    return shapely.transform(geom, lambda xy: xy @ M)
+
+
+def common_shape(G: BaseGeometry, half: float, R: float, erosion: float, err: float) -> BaseGeometry:
+    """A subset of ``∩_{|φ| ≤ half} R(φ) G``: the sampled intersection eroded by the sampling error (+ ``erosion``).
+
+    A point ``w`` whose arc ``{R(−φ) w}`` would leave ``G`` between two samples comes within
+    :func:`sample_error` of the nearest sample's copy of the boundary, so eroding by it is safe.
+    """
+    if G.is_empty:
+        return G
+    if half == 0:
+        return safe_buffer(G, -erosion, inner=True, error=err) if erosion > 0 else G
+    inter = shapely.intersection_all([_turn(G, float(f)) for f in sample_angles(half)])
+    # erode by the simplification tolerance too, so the simplified outline stays inside
+    e = sample_error(R, half) + erosion
+    simp = SIMPLIFY * e
+    out = safe_buffer(inter, -(e + simp), inner=True, error=err)
+    return _simplified(out, simp)
+
+
+def swept_shape(G: BaseGeometry, half: float, R: float, growth: float, err: float) -> BaseGeometry:
+    """A superset of ``∪_{|φ| ≤ half} R(φ) G``: the sampled union grown by the sampling error (+ ``growth``)."""
+    if G.is_empty:
+        return G
+    if half == 0:
+        return safe_buffer(G, growth, inner=False, error=err) if growth > 0 else G
+    uni = shapely.union_all([_turn(G, float(f)) for f in sample_angles(half)])
+    e = sample_error(R, half) + growth
+    simp = SIMPLIFY * e
+    out = safe_buffer(uni, e + simp, inner=False, error=err)
+    return _simplified(out, simp)
+
+
+def _simplified(g: BaseGeometry, tol: float) -> BaseGeometry:
+    """Douglas–Peucker within ``tol`` (the caller has already moved the outline by ``tol`` to the safe side)."""
+    if tol <= 0 or g.is_empty:
+        return g
+    out = shapely.simplify(g, tol, preserve_topology=True)
+    return out if not out.is_empty else g
+
+
 class _PartShapes:
-    """Buffered copies of the part per (mode, δ), as rings, cached (a dyadic partition has few δ)."""
+    """The part's shapes per (mode, slice half-width), as rings, cached (a dyadic partition has few widths).
+
+    ``over`` (robots): ``∩_φ R(φ) (P₀ ⊕ disc r)`` eroded by the sampling error and the margin μ —
+    every robot piece built from it is forbidden at **every** θ of the slice;
+    ``under`` (robots): ``∪_φ R(φ) (P₀ ⊕ disc r)`` grown by the sampling error — it holds the
+    robot's obstacle of **every** θ of the slice. Obstacles use ``P₀`` alone.
+    """
 
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
         self._robot: dict[tuple[str, float, float], list[tuple[FloatArray, list[FloatArray]]]] = {}
         self._obst: dict[tuple[str, float], BaseGeometry] = {}
+        self._base: dict[str, BaseGeometry] = {}
+        #: union of the first ``fixed`` robots' (and the obstacles') pieces per (mode, slice), shared
+        #: by every scene that has those robots first (cage regions vary only the last robot)
+        self.fixed: dict[tuple[str, float, float, int], BaseGeometry] = {}
+
+    def _grown(self, mode: str) -> BaseGeometry:
+        g = self._base.get(mode)
+        if g is None:
+            sc = self.scene
+            err = 0.1 * sc.margin
+            if mode == "over":  # inscribed arcs within 0.1 μ (check_proof builds the same polygon)
+                g = sc.part0.buffer(sc.radius, quad_segs=quad_segs_for(sc.radius, err), join_style="round") if sc.radius > 0 else sc.part0
+            else:
+                g = safe_buffer(sc.part0, sc.radius, inner=False, error=max(err, 1e-3 * sc.radius)) if sc.radius > 0 else sc.part0
+            self._base[mode] = g
+        return g
 
     def robot_shape(self, mode: str, half: float, extra: float = 0.0) -> list[tuple[FloatArray, list[FloatArray]]]:
-        """Rings of ``P₀ ⊕ disc(r − δ − μ − extra)`` (over) or ``P₀ ⊕ disc(r + δ + extra)`` (under), safe side."""
-        key = (mode, round(half, 15), extra)
+        """Rings of the common (over) or swept (under) grown part for slices of half-width ``half``."""
+        key = (mode, half, extra)
         g = self._robot.get(key)
         if g is None:
             sc = self.scene
+            R = sc.rho + sc.radius
             d = sc.delta(half)
-            err = max(ARC_FRACTION * d, 0.05 * sc.contact_tol) if d > 0 else sc.contact_tol
+            err = max(ARC_FRACTION * d, 0.05 * sc.contact_tol)
             if mode == "over":
-                geom = safe_buffer(sc.part0, sc.radius - d - sc.margin - extra, inner=True, error=err)
+                geom = common_shape(self._grown("over"), half, R, sc.margin + extra, err)
             else:
-                geom = safe_buffer(sc.part0, sc.radius + d + extra, inner=False, error=err)
+                geom = swept_shape(self._grown("under"), half, R, extra, err)
             g = _rings(geom)
             self._robot[key] = g
         return g
 
     def obstacle_shape(self, mode: str, half: float) -> BaseGeometry:
-        """``P₀ ⊖ (δ_P + μ)`` (over) or ``P₀ ⊕ δ_P`` (under), to be reflected, rotated and summed with obstacles."""
-        key = (mode, round(half, 15))
+        """Common (over) or swept (under) ``P₀``, to be reflected, rotated and summed with obstacles."""
+        key = (mode, half)
         g = self._obst.get(key)
         if g is None:
             sc = self.scene
             d = sc.delta(half, with_radius=False)
-            err = max(ARC_FRACTION * d, 0.05 * sc.contact_tol) if d > 0 else sc.contact_tol
+            err = max(ARC_FRACTION * d, 0.05 * sc.contact_tol)
             if mode == "over":
-                g = safe_buffer(sc.part0, -d - sc.margin, inner=True, error=err)
+                g = common_shape(sc.part0, half, sc.rho, sc.margin, err)
             else:
-                g = safe_buffer(sc.part0, d, inner=False, error=err)
+                g = swept_shape(sc.part0, half, sc.rho, 0.0, err)
             self._obst[key] = g
         return g
 
@@ -137,6 +222,7 @@ def forbidden_pieces(
     b: float,
     mode: str,
     extra: FloatArray | None = None,
+    fixed: int = 0,
 ) -> list[BaseGeometry]:
     """The configuration obstacles of slice ``[a, b]`` in ``mode`` (see :mod:`.scene`), one per robot / obstacle piece.
 
@@ -146,6 +232,22 @@ def forbidden_pieces(
     mid, half = 0.5 * (a + b), 0.5 * (b - a)
     pieces: list[BaseGeometry] = []
     ang = mid + math.pi  # −R(θm) X = R(θm + π) X
+    first = 0
+    if fixed > 0 and (extra is None or not np.any(extra[:fixed])):
+        key = (mode, a, b, fixed)
+        U = shapes.fixed.get(key)
+        if U is None:
+            sub = Scene(scene.polygon, scene.robots[:fixed], scene.radius, scene.obstacles)
+            sub.__dict__.update({k: scene.__dict__[k] for k in ("local", "rho", "part0", "obstacle_geoms") if k in scene.__dict__})
+            U = forbidden_set(sub, shapes, a, b, mode)
+            shapes.fixed[key] = U
+        if not U.is_empty:
+            pieces.append(U)
+        first = fixed
+        for i in range(first, len(scene.robots)):
+            e = 0.0 if extra is None else float(extra[i])
+            pieces.extend(_rotated(shapes.robot_shape(mode, half, e), ang, scene.robots[i]))
+        return pieces
     for i, p in enumerate(scene.robots):
         e = 0.0 if extra is None else float(extra[i])
         pieces.extend(_rotated(shapes.robot_shape(mode, half, e), ang, p))
@@ -174,13 +276,13 @@ class _Slice:
     tree: shapely.STRtree | None = None
 
 
-def _evaluate(scene: Scene, shapes: _PartShapes, a: float, b: float, mode: str, extra: FloatArray | None) -> _Slice:
+def _evaluate(scene: Scene, shapes: _PartShapes, a: float, b: float, mode: str, extra: FloatArray | None, fixed: int = 0) -> _Slice:
     """Cells of one slice: the bounded ones are the holes of the forbidden union (minus what lies inside).
 
     A hole whose ring touches the shell (directly or through holes touching it) is joined to
     the unbounded region at that point and is left open in :attr:`_Slice.filled`.
     """
-    pieces = forbidden_pieces(scene, shapes, a, b, mode, extra)
+    pieces = forbidden_pieces(scene, shapes, a, b, mode, extra, fixed)
     U = shapely.union_all(pieces) if pieces else shapely.Polygon()
     polys = [g for g in getattr(U, "geoms", [U]) if not g.is_empty]
     cells: list[BaseGeometry | None] = [None]
@@ -278,9 +380,12 @@ class SliceGraph:
     _links_cache: dict[tuple[tuple[float, float], tuple[float, float]], dict[int, list[int]]] = field(default_factory=dict, repr=False)
     counter: list[int] = field(default_factory=lambda: [0], repr=False)
     memo: dict[Any, Any] = field(default_factory=dict, repr=False)
+    fixed: int = 0
 
     def __post_init__(self) -> None:
         self.thetas = np.asarray(self.thetas, dtype=float)
+        t = self.thetas.tolist()
+        self._iv = list(zip(t[:-1], t[1:]))
         if self._shapes is None:
             self._shapes = _PartShapes(self.scene)
 
@@ -296,7 +401,7 @@ class SliceGraph:
 
     def interval(self, i: int) -> tuple[float, float]:
         """``(θ₀, θ₁)`` of slice ``i``."""
-        return float(self.thetas[i]), float(self.thetas[i + 1])
+        return self._iv[i]
 
     def half_width(self, i: int) -> float:
         a, b = self.interval(i)
@@ -313,7 +418,7 @@ class SliceGraph:
         if got is None:
             self.counter[0] += 1
             assert self._shapes is not None
-            got = _evaluate(self.scene, self._shapes, a, b, self.mode, self.extra)
+            got = _evaluate(self.scene, self._shapes, a, b, self.mode, self.extra, self.fixed)
             self._cache[key] = got
         return got
 
@@ -417,31 +522,42 @@ class SliceGraph:
             if i in split:
                 new.append(0.5 * (float(t[i]) + float(t[i + 1])))
             new.append(float(t[i + 1]))
-        g = SliceGraph(self.scene, self.mode, np.array(new), self.extra, self._cache, self._shapes, self._links_cache, self.counter, self.memo)
+        g = SliceGraph(self.scene, self.mode, np.array(new), self.extra, self._cache, self._shapes, self._links_cache, self.counter, self.memo, self.fixed)
         return g
 
-    def search(self, starts: list[Node], stop_at_unbounded: bool = True) -> tuple[dict[Node, Node | None], Node | None]:
-        """Breadth-first search from ``starts``; returns (parent map of visited nodes, first unbounded node)."""
+    def search(self, starts: list[Node], max_hits: int = 1) -> tuple[dict[Node, Node | None], list[Node]]:
+        """Breadth-first search from ``starts`` over bounded cells.
+
+        Unbounded cells reached are recorded as *hits* and not expanded; the search stops
+        after ``max_hits`` of them. Returns the parent map of the visited nodes (a start maps
+        to None) and the hits (empty: the start's component is bounded, the part is caged in
+        this approximation).
+        """
         parent: dict[Node, Node | None] = {}
         queue: list[Node] = []
+        hits: list[Node] = []
         for s in starts:
             if s not in parent:
                 parent[s] = None
                 queue.append(s)
         head = 0
-        hit: Node | None = None
+        m = self.m
         while head < len(queue):
             node = queue[head]
             head += 1
-            if node[1] == 0:
-                hit = node if hit is None else hit
-                if stop_at_unbounded:
-                    return parent, hit
-            for nb in self.neighbours(node):
-                if nb not in parent:
-                    parent[nb] = node
-                    queue.append(nb)
-        return parent, hit
+            i, j = node
+            if j == 0:
+                hits.append(node)
+                if len(hits) >= max_hits:
+                    break
+                continue
+            for k in (i - 1) % m, (i + 1) % m:
+                for h in self._links(i, k)[j]:
+                    nb = (k, h)
+                    if nb not in parent:
+                        parent[nb] = node
+                        queue.append(nb)
+        return parent, hits
 
 
 def uniform_thetas(m: int) -> FloatArray:

@@ -46,6 +46,8 @@ FloatArray = NDArray[np.float64]
 DEFAULT_BUDGET = 20000
 #: Slices of the first partition.
 INITIAL_SLICES = 8
+#: Leak paths (spurious escapes of the over-approximation) refined per round.
+MAX_LEAKS = 16
 #: Largest displacement (fraction of D) of any part point between consecutive path poses.
 PATH_STEP = 0.02
 
@@ -232,26 +234,50 @@ def verify_cage(
     return _verify(scene, tol, budget)
 
 
-def _verify(scene: Scene, tol: float, budget: int, extra: FloatArray | None = None) -> CageVerdict:
+def _verify(
+    scene: Scene,
+    tol: float,
+    budget: int,
+    extra: FloatArray | None = None,
+    shapes: tuple[Any, Any] | None = None,
+    fixed: int = 0,
+) -> CageVerdict:
+    """The refinement loop; ``extra`` erodes (over) / grows (under) each robot's obstacle,
+    ``shapes`` shares buffered parts and fixed-robot unions between queries on one part."""
     D = scene.D
     thetas = uniform_thetas(INITIAL_SLICES)
-    over = SliceGraph(scene, "over", thetas, extra)
-    under = SliceGraph(scene, "under", thetas, None if extra is None else -extra, counter=over.counter)
+    so, su = shapes if shapes is not None else (None, None)
+    over = SliceGraph(scene, "over", thetas, extra, _shapes=so, fixed=fixed)
+    under = SliceGraph(scene, "under", thetas, extra, _shapes=su, counter=over.counter, fixed=fixed)
     t0 = scene.start[:2]
     while True:
         starts = [(i, c) for i in (0, over.m - 1) if (c := over.locate(i, t0)) is not None]
-        parent, hit = over.search(starts)
-        if hit is None:
+        if not starts:  # cannot happen for a validated scene: the over-approximated obstacles are eroded
+            raise RuntimeError("the start lies in the over-approximated obstacles")
+        parent, hits = over.search(starts, max_hits=MAX_LEAKS)
+        if not hits:
             proof = _proof(scene, over, parent)
             return CageVerdict(CageStatus.CAPTURED, None, proof, 0.0, over.m, over.evaluations, over, tol)
         path, seen = _escape(scene, under)
         if path is not None:
             return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
-        # refine where the over-approximation leaks and around what the under-approximation reaches
-        visited = {n[0] for n in parent} | {(i + d) % over.m for i in seen for d in (-1, 0, 1)}
-        split = {i for i in visited if over.gap(i) > tol * D}
+        # refine the slices of the spurious escape (the over-approximation's leak path); when they
+        # are all fine, widen the under-approximation's reach around what it attained
+        leak: set[int] = set()
+        for hit in hits:
+            node: Node | None = hit
+            while node is not None:
+                leak.add(node[0])
+                node = parent[node]
+        # the coarsest slices of the leak paths are split first (the culprits, most often)
+        wide = {i for i in leak if over.gap(i) > tol * D}
+        top = max((over.gap(i) for i in wide), default=0.0)
+        split = {i for i in wide if over.gap(i) >= 0.5 * top}
+        if not split:
+            near = {(i + d) % over.m for i in seen for d in (-1, 0, 1)}
+            split = {i for i in near if over.gap(i) > tol * D}
         if not split or over.evaluations >= budget:
-            gap = max(over.gap(i) for i in visited)
+            gap = max(over.gap(i) for i in leak | seen)
             return CageVerdict(CageStatus.UNDECIDED, None, None, gap, over.m, over.evaluations, over, tol)
         over = over.refined(split)
         under = under.refined(split)
@@ -277,8 +303,8 @@ def _captured_clearance(scene: Scene, over: SliceGraph, tol: float) -> float:
         eta = frac * tol * scene.D
         g = SliceGraph(scene, "over", over.thetas, np.full(k, eta))
         starts = [(i, c) for i in (0, g.m - 1) if (c := g.locate(i, t0)) is not None]
-        _, hit = g.search(starts)
-        if hit is None:
+        _, hits = g.search(starts)
+        if not hits:
             return eta
     return 0.0
 
@@ -384,10 +410,11 @@ def _escape(scene: Scene, under: SliceGraph) -> tuple[FloatArray | None, set[int
     if not moves:
         return None, {0, under.m - 1}
     starts = [(i, j) for i, j, _ in moves]
-    parent, hit = under.search(starts)
+    parent, hits = under.search(starts)
     seen = {n[0] for n in parent}
-    if hit is None:
+    if not hits:
         return None, seen
+    hit = hits[0]
     chain = [hit]
     while parent[chain[-1]] is not None:
         chain.append(parent[chain[-1]])  # type: ignore[arg-type]
