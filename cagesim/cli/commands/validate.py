@@ -15,7 +15,7 @@ import signal
 from pathlib import Path
 from typing import Any
 
-from cagesim.cli.console import console, print_json, table
+from cagesim.cli.console import ProgressBar, console, print_json, seed_arg, table
 from cagesim.cli.paths import LOGS
 from cagesim.validation.report import ValidationReport
 
@@ -37,7 +37,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("scenario", metavar="SCENARIO", help="scenario file (TOML) with robots a and b")
     p.add_argument("--samples", type=int, metavar="N", help="positions of c to sample (default: [sampling] samples or 400)")
     p.add_argument("--trials", type=int, metavar="K", help="random-shaking trials per sample (default: [validation] trials or 2)")
-    p.add_argument("--seed", type=int, metavar="S", help="run seed (default: [validation] seed or 0)")
+    p.add_argument("--seed", type=seed_arg, metavar="S", help="run seed (default: [validation] seed or 0)")
     p.add_argument("--max-time", type=float, metavar="T", help="simulated time per random trial (default: [validation] max_time or 3)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, metavar="W", help="local worker processes (default: all cores; 1: in-process)")
@@ -57,7 +57,6 @@ def run(args: argparse.Namespace) -> int:
     from cagesim.errors import UsageError
     from cagesim.scenario import Scenario
     from cagesim.validation.backends import make_backend
-    from cagesim.validation.run import validate
 
     for name in ("samples", "trials", "workers"):
         v = getattr(args, name)
@@ -75,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     # a polite kill (SIGTERM: batch schedulers, `timeout`) finalises the log like Ctrl-C
     previous = signal.signal(signal.SIGTERM, _as_interrupt)
     try:
-        report = validate(
+        report = run_validation(
             scenario,
             samples=args.samples,
             trials=args.trials,
@@ -97,6 +96,33 @@ def run(args: argparse.Namespace) -> int:
     console.print(f"log: {log}")
     console.print(f"report: {report_dir / 'report.json'} and pictures in {report_dir}/")
     return 0
+
+
+def run_validation(scenario: Any, *, progress: bool, **options: Any) -> ValidationReport:
+    """:func:`cagesim.validation.run.validate` with a progress bar on stderr (when ``progress``)
+    and its resume errors phrased with the command's options."""
+    from cagesim.errors import CampaignMismatchError, UsageError
+    from cagesim.validation.run import CampaignProgress, validate
+
+    with ProgressBar(f"validate {scenario.name}", enabled=progress) as bar:
+
+        def show(event: CampaignProgress) -> None:
+            bar(event.done, event.total, f"escapes {event.escapes}", event.note)
+
+        try:
+            return validate(scenario, progress=show, **options)
+        except CampaignMismatchError as exc:
+            option = "the scenario" if exc.field == "scenario" else f"--{exc.field.replace('_', '-')}"
+            raise UsageError(
+                f"--resume: {exc.path} records a different campaign ({option} differs: "
+                f"{_short(exc.logged)} in the log, {_short(exc.requested)} requested); "
+                "use the same scenario, --samples, --trials and --seed, or a new --log"
+            ) from None
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:39] + "…"
 
 
 def _as_interrupt(signum: int, frame: Any) -> None:
