@@ -1,0 +1,155 @@
+"""Benchmarks of the general cage verifier (analytic.cage): prints the figures of issue 12.
+
+    python benchmarks/bench_cage.py [--quick] [--region N] [--workers W]
+
+* one decided query: median wall / CPU time over random placements of the third robot for the
+  nine-gon of scenarios/ninegon.toml (tolerance 1 % D), and for a 100-vertex non-convex outline
+  with five robots; the fraction decided; the published anchors beside them;
+* cage_region at N × N for the nine-gon on W worker processes;
+* growth of one query against the number of vertices n (10 → 1000) and of robots k (2 → 8),
+  with fitted exponents (least squares on log time vs log size).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from analytic import CageStatus, Polygon, cage_region, verify_cage  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+ANCHORS = "anchors: Varava et al. (IJRR 2020) 554–1,363 ms per query; EBCA-2D ≈ 180 s per problem"
+
+
+def ninegon() -> tuple[Polygon, np.ndarray, np.ndarray, tuple[float, ...]]:
+    d = tomllib.loads((REPO / "scenarios" / "ninegon.toml").read_text())
+    P = Polygon.from_points(d["polygon"]["vertices"])
+    return P, np.array(d["robots"]["a"]), np.array(d["robots"]["b"]), tuple(d["sampling"]["bounds"])
+
+
+def star(n: int, seed: int = 0, depth: float = 0.35) -> Polygon:
+    """A seeded non-convex star outline with ``n`` vertices (radius between 1 − depth and 1)."""
+    rng = np.random.default_rng(seed)
+    t = (np.arange(n) + rng.uniform(0.2, 0.8, n)) * (2 * math.pi / n)
+    r = 1.0 - depth * (0.5 + 0.5 * np.sin(5 * t + rng.uniform(0, 0.3, n)))
+    return Polygon.from_points(np.c_[r * np.cos(t), r * np.sin(t)])
+
+
+def ring_robots(P: Polygon, k: int, gap: float, phase: float = 0.0) -> np.ndarray:
+    """``k`` point robots on rays from the centroid, ``gap`` outside the outline's farthest point on each ray."""
+    c = P.centroid
+    out = []
+    for j in range(k):
+        a = phase + 2 * math.pi * j / k
+        u = np.array([math.cos(a), math.sin(a)])
+        far = 2.0 * P.diameter
+        hit = shapely.LineString([c, c + far * u]).intersection(P.to_shapely().exterior)
+        pts = np.array([g.coords[0] for g in getattr(hit, "geoms", [hit])])
+        d = float(np.max(np.hypot(*(pts - c).T)))
+        out.append(c + (d + gap) * u)
+    return np.array(out)
+
+
+def timed(f):
+    w, c = time.perf_counter(), time.process_time()
+    out = f()
+    return out, time.perf_counter() - w, time.process_time() - c
+
+
+def query_table(label: str, scenes: list[tuple], goal_ms: float) -> None:
+    walls, cpus, statuses = [], [], []
+    for P, robots in scenes:
+        v, w, c = timed(lambda: verify_cage(P, robots, 0.0, tolerance=0.01))
+        statuses.append(v.status)
+        if v.status != CageStatus.UNDECIDED:
+            walls.append(w)
+            cpus.append(c)
+    n = len(scenes)
+    dec = sum(s != CageStatus.UNDECIDED for s in statuses)
+    cap = sum(s == CageStatus.CAPTURED for s in statuses)
+    print(
+        f"{label}: {n} queries, decided {dec}/{n} ({100 * dec / n:.1f} %; {cap} captured, {dec - cap} escapes); "
+        f"median decided query {1e3 * np.median(walls):.1f} ms wall, {1e3 * np.median(cpus):.1f} ms CPU "
+        f"(p90 {1e3 * np.percentile(walls, 90):.0f} ms wall) — goal ≤ {goal_ms:.0f} ms"
+    )
+
+
+def fit(xs: list[float], ys: list[float]) -> float:
+    return float(np.polyfit(np.log(xs), np.log(ys), 1)[0])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="fewer queries, small region")
+    ap.add_argument("--region", type=int, default=128, help="cage_region resolution (0: skip)")
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args()
+    q = 12 if args.quick else 60
+    print(ANCHORS)
+
+    P, a, b, box = ninegon()
+    rng = np.random.default_rng(7)
+    scenes = []
+    while len(scenes) < q:
+        c = rng.uniform(box[:2], box[2:])
+        if P.signed_distance(c[None, :])[0] > 1e-6 * P.diameter:
+            scenes.append((P, np.array([a, b, c])))
+    query_table("nine-gon, 3 robots (a, b touching, c random in the sampling box)", scenes, 50)
+
+    S = star(100, seed=3)
+    scenes = []
+    for j in range(q):
+        gaps = rng.uniform(0.02, 0.35)
+        scenes.append((S, ring_robots(S, 5, gaps * S.diameter, phase=rng.uniform(0, 2 * math.pi))))
+    query_table("100-vertex non-convex star, 5 robots on rays (gap 2–35 % D)", scenes, 250)
+
+    if args.region:
+        N = 32 if args.quick else args.region
+        ticks = []
+        reg, w, c = timed(
+            lambda: cage_region(P, [a, b], 0.0, bounds=box, resolution=N, workers=args.workers, progress=lambda d, t: ticks.append(d))
+        )
+        print(
+            f"cage_region nine-gon {N}×{N} on {args.workers} workers: {w:.1f} s wall ({N * N} pixels, {reg.queries} verifier runs, "
+            f"captured {int(reg.mask.sum())}, undecided {int(reg.undecided.sum())}, invalid {int(reg.invalid.sum())}) — goal ≤ 30 s at 128×128"
+        )
+
+    ns = [10, 30, 100, 300, 1000] if not args.quick else [10, 30, 100]
+    rows = []
+    for n in ns:
+        S = star(n, seed=5, depth=0.2)
+        R = ring_robots(S, 4, 0.08 * S.diameter, phase=0.3)
+        v, w, c = timed(lambda: verify_cage(S, R))
+        rows.append((n, w, c, v.evaluations))
+        print(f"  n = {n:5d}: {1e3 * w:8.1f} ms wall, {1e3 * c:8.1f} ms CPU ({v.status}, {v.evaluations} slice evaluations, {1e3 * c / v.evaluations:.2f} ms CPU each)")
+    print(
+        f"growth vs n: fitted exponent {fit(ns, [r[2] for r in rows]):.2f} (query CPU), "
+        f"{fit(ns, [r[2] / r[3] for r in rows]):.2f} (CPU per slice evaluation)"
+    )
+    ks = [2, 3, 4, 6, 8]
+    rows = []
+    S = star(40, seed=5, depth=0.2)
+    for k in ks:
+        R = ring_robots(S, k, 0.08 * S.diameter, phase=0.3)
+        v, w, c = timed(lambda: verify_cage(S, R))
+        rows.append((k, w, c, v.evaluations))
+        print(f"  k = {k}: {1e3 * w:8.1f} ms wall, {1e3 * c:8.1f} ms CPU ({v.status}, {v.evaluations} slice evaluations, {1e3 * c / v.evaluations:.2f} ms CPU each)")
+    print(
+        f"growth vs k: fitted exponent {fit(ks, [r[2] for r in rows]):.2f} (query CPU), "
+        f"{fit(ks, [r[2] / r[3] for r in rows]):.2f} (CPU per slice evaluation); the verdict changes with k, so whole-query times mix verdicts"
+    )
+    print(f"(load average while measuring: {', '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores)")
+
+
+if __name__ == "__main__":
+    main()
