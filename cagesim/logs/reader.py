@@ -169,7 +169,7 @@ class LogData:
 
 def _records(data: bytes) -> tuple[list[tuple[int, int, int, bytes]], int, str | None]:
     """Split the top-level records: ``[(opcode, start, end, body)]``, end of the last complete one, problem."""
-    out = []
+    out: list[tuple[int, int, int, bytes]] = []
     pos = len(MAGIC)
     n = len(data)
     while True:

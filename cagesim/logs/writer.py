@@ -214,8 +214,8 @@ class LogWriter:
         }
         if shaker is not None and hasattr(shaker, "params"):
             record["shaker"] = shaker.params()
-        for k, v in (info or {}).items():
-            record.setdefault(k, v)
+        for name, value in (info or {}).items():
+            record.setdefault(name, value)
         self.write_json(TOPICS["trial"], record, self._t0_ns)
 
     def step(
@@ -329,7 +329,10 @@ def _polygon_mesh(P: Any) -> tuple[np.ndarray, list[tuple[int, int, int]]]:
     tris = [(int(strict[i]), int(strict[j]), int(strict[k])) for i, j, k in triangulate(P)]
     key = id(P)
     try:
-        ref = weakref.ref(P, lambda _r, key=key: _MESHES.pop(key, None))
+        def forget(_ref: Any, key: int = key) -> None:
+            _MESHES.pop(key, None)
+
+        ref = weakref.ref(P, forget)
     except TypeError:  # not weakly referenceable: no process-wide cache
         return local, tris
     _MESHES[key] = (ref, local, tris)

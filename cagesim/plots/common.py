@@ -57,7 +57,7 @@ def draw_polygon(ax: Axes, vertices: np.ndarray, *, fill: bool = True, alpha: fl
     ax.add_patch(PolygonPatch(np.asarray(vertices), closed=True, alpha=alpha, **kw))
 
 
-def draw_discs(ax: Axes, centers: Iterable[Sequence[float]], radius: float, *, labels: Sequence[str] | None = None, color: str | None = None, point_size: float = 5.0) -> None:
+def draw_discs(ax: Axes, centers: Iterable[Sequence[float] | np.ndarray], radius: float, *, labels: Sequence[str] | None = None, color: str | None = None, point_size: float = 5.0) -> None:
     """Draw robots: discs of ``radius`` (a dot when ``radius`` is 0), optionally labelled."""
     color = color or COLORS["robot"]
     for i, c in enumerate(centers):

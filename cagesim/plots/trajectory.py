@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from cagesim.plots.common import (
     COLORS,
@@ -58,7 +59,7 @@ def plot_trajectory(
     labels: Sequence[str] | None = None,
     title: str | None = None,
     max_outlines: int = 40,
-    region: Sequence[np.ndarray] | None = None,
+    region: Sequence[ArrayLike] | None = None,
 ) -> Path:
     """PNG of a trial: the initial polygon, up to ``max_outlines`` later poses fading in, the final pose.
 

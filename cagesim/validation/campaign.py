@@ -323,7 +323,7 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
     probe = build_world(polygon, np.array([a, b], dtype=float), scenario.radius, phys)
     radius = float(probe.radius)
     pa, pb = (tuple(float(v) for v in probe.robots[i]) for i in (0, 1))
-    problem = CaptureProblem(polygon, pa, pb, radius=radius)
+    problem = CaptureProblem(polygon, np.array(pa), np.array(pb), radius=radius)
     region = capture_region(problem, settings.resolution)
     domain = sampling_domain(scenario, problem, region)
     D = polygon.diameter
@@ -343,10 +343,10 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
     near_robot = np.min(np.linalg.norm(pts[:, None, :] - robots[None, :, :], axis=2), axis=1) < 2 * radius
     phi = np.full(len(pts), math.nan)
     psi = np.full(len(pts), math.nan)
-    for i in np.flatnonzero(captured):
-        bounds = orientation_bounds(problem, pts[i])
+    for ic in np.flatnonzero(captured):
+        bounds = orientation_bounds(problem, pts[ic])
         if bounds is not None:
-            phi[i], psi[i] = bounds
+            phi[ic], psi[ic] = bounds
     tol = np.full(len(pts), math.inf)
     ok = captured & ~np.isnan(phi) & ~np.isnan(psi)
     tol[ok] = angle_tolerances(problem, pts[ok], phi[ok], psi[ok], delta)

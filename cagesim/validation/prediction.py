@@ -171,7 +171,7 @@ class Prediction:
         if not isinstance(data, Mapping):
             return None
         try:
-            kind = PredictionKind(data.get("kind"))
+            kind = PredictionKind(str(data.get("kind")))
         except ValueError:
             return None
         if kind is PredictionKind.NONE:

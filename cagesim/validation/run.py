@@ -179,7 +179,7 @@ def validate(
         records.extend(recovered)
         escapes = sum(r.escaped for r in records)
         notify(CampaignProgress(len(records), total, escapes))
-        with closing(backend.imap(run_task_recorded, plan.context, todo)) as stream:
+        with closing(backend.imap(run_task_recorded, plan.context, todo)) as stream:  # type: ignore[type-var]  # a generator
             for task, (result, steps) in zip(todo, stream):
                 start = timeline.place(float(result.get("sim_time") or 0.0))
                 record = TrialRecord(task.trial_id, task.point, task.kind, task.repeat, task.seed, start, result)
@@ -266,9 +266,9 @@ def worst_trajectory(report: ValidationReport, plan: Plan) -> tuple[str, Any, An
         trial_id = x.trial_ids[0]
         title = f"worst contradiction: c = ({x.c[0]:.3g}, {x.c[1]:.3g}), margin {100 * x.margin_fraction:.2g} % of D, trial {trial_id}"
     elif report.certificate_failures:
-        x = max(report.certificate_failures, key=lambda f: (f.margin, -f.point))
-        trial_id = x.trial_id
-        title = f"worst failed certificate ({x.escape_kind}): c = ({x.c[0]:.3g}, {x.c[1]:.3g}), margin {100 * x.margin_fraction:.2g} % of D"
+        f = max(report.certificate_failures, key=lambda f: (f.margin, -f.point))
+        trial_id = f.trial_id
+        title = f"worst failed certificate ({f.escape_kind}): c = ({f.c[0]:.3g}, {f.c[1]:.3g}), margin {100 * f.margin_fraction:.2g} % of D"
     else:
         return None
     task = plan.tasks[trial_id]

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 import time
+
+import numpy as np
 from pathlib import Path
 from typing import Any
 
@@ -55,7 +57,7 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 def capture_problem(scenario: Scenario) -> CaptureProblem:
     """The :class:`analytic.CaptureProblem` of a scenario (robots a, b required)."""
     a, b = scenario.require_capture()
-    return CaptureProblem(scenario.polygon, a, b, scenario.radius)
+    return CaptureProblem(scenario.polygon, np.asarray(a, dtype=float), np.asarray(b, dtype=float), scenario.radius)
 
 
 def parse_bounds(text: str, option: str = "--bounds") -> tuple[float, float, float, float]:

@@ -80,7 +80,7 @@ def print_review(rv: Review, trials: bool) -> None:
             table(
                 "disagreements with the prediction",
                 ["trial", "seed", "outcome", "predicted", "check", "reason"],
-                [(r.trial_id, r.seed, r.outcome.value if r.outcome else "-", r.predicted or "-", r.agreement.value,
+                [(r.trial_id, r.seed, r.outcome.value if r.outcome else "-", r.predicted or "-", r.agreement.value if r.agreement else "-",
                   r.invalid_reason or "") for r in rv.disagreements],
             )
         )

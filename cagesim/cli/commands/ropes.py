@@ -150,14 +150,14 @@ def run(args: argparse.Namespace) -> int:
     more = f" (first {SHOWN} of {P.n})" if P.n > SHOWN else ""
     console.print(table(f"vertices{more}", ["j", "CCW source", "CW source", "view range", "width", "CCW clearance", "CW clearance"], rows))
     if want_grasps:
-        rows = []
+        grasp_rows: list[list[str]] = []
         for k, g in enumerate(grasps[:SHOWN]):
             row = [f"({g.ccw.j},{g.ccw.source})" + ("*" if g.ccw.virtual else ""), f"({g.cw.j},{g.cw.source})" + ("*" if g.cw.virtual else ""), f"{math.degrees(g.approach):.1f}°", f"{g.width:.4g}", f"{g.clearance:.3g}"]
             if checks:
                 row.append(checks[k].verdict.value)
-            rows.append(row)
+            grasp_rows.append(row)
         cols = ["CCW surface", "CW surface", "approach", "width", "clearance"] + (["physics"] if checks else [])
-        console.print(table(f"{len(grasps)} parallel-jaw grasp(s) (* virtual surface)", cols, rows))
+        console.print(table(f"{len(grasps)} parallel-jaw grasp(s) (* virtual surface)", cols, grasp_rows))
     if checks:
         bad = [k for k, c in enumerate(checks) if not c.ok]
         if bad:
