@@ -260,111 +260,136 @@ def read_log(path: str | Path) -> LogData:
 def _assemble(
     path: str, items: Sequence[Any], total: int, recovered: int, problem: str | None, data_complete: bool
 ) -> LogData:
-    schemas: dict[int, Schema] = {}
-    channels: dict[int, Channel] = {}
-    header: Header | None = None
-    metadata: dict[str, dict[str, str]] = {}
-    attachments: dict[str, bytes] = {}
-    topics: dict[str, list[JsonMessage]] = {}
-    counts: dict[str, int] = {}
-    starts: dict[int, dict[str, Any]] = {}
-    ends: dict[int, TrialResult] = {}
-    order: list[int] = []
-    steps: dict[int, dict[str, list[list[float]]]] = {}
-    undecodable = 0
+    """The :class:`LogData` of the records read (``problem``: why reading stopped early, if it did)."""
+    c = _Collector()
     for rec in items:
-        if isinstance(rec, Header):
-            header = rec
-        elif isinstance(rec, Schema):
-            schemas[rec.id] = rec
-        elif isinstance(rec, Channel):
-            channels[rec.id] = rec
-        elif isinstance(rec, Metadata):
-            metadata[rec.name] = dict(rec.metadata)
-        elif isinstance(rec, Attachment):
-            attachments[rec.name] = bytes(rec.data)
-        elif isinstance(rec, Message):
-            ch = channels.get(rec.channel_id)
-            if ch is None:
-                undecodable += 1
-                continue
-            counts[ch.topic] = counts.get(ch.topic, 0) + 1
-            if ch.message_encoding != "json":
-                continue
-            try:
-                obj = json.loads(rec.data)
-            except ValueError:
-                undecodable += 1
-                continue
-            if ch.topic in (TOPICS["wrench"], TOPICS["metrics"]) and isinstance(obj, dict):
-                k = obj.get("trial")
-                if not isinstance(k, int):
-                    continue
-                s = steps.setdefault(k, {"poses": [], "wrenches": [], "metrics": []})
-                f = _float
-                if ch.topic == TOPICS["wrench"]:
-                    s["wrenches"].append([f(obj.get("t")), f(obj.get("fx")), f(obj.get("fy")), f(obj.get("torque"))])
-                else:
-                    s["poses"].append([f(obj.get("t")), f(obj.get("x")), f(obj.get("y")), f(obj.get("theta"))])
-                    s["metrics"].append([f(obj.get("t")), f(obj.get("penetration")), f(obj.get("kinetic_energy"))])
-                continue
-            topics.setdefault(ch.topic, []).append(JsonMessage(rec.log_time, obj))
-            if ch.topic == TOPICS["trial"] and isinstance(obj, dict) and isinstance(obj.get("trial"), int):
-                k = obj["trial"]
-                if obj.get("event") == "start":
-                    if k not in starts:
-                        order.append(k)
-                    starts[k] = obj
-                elif obj.get("event") == "end" and isinstance(obj.get("result"), dict):
-                    try:
-                        ends[k] = TrialResult.from_dict(obj["result"])
-                    except (KeyError, TypeError, ValueError):
-                        undecodable += 1
-    trials = []
-    for k in order:
-        s = steps.get(k, {"poses": [], "wrenches": [], "metrics": []})
-        start = starts[k]
-        poses = np.array(s["poses"], dtype=float).reshape(-1, 4)
-        records = np.array(s["wrenches"], dtype=float).reshape(-1, 4)
-        trials.append(
-            TrialLog(
-                trial_id=k,
-                seed=start.get("seed") if isinstance(start.get("seed"), int) else None,
-                start=start,
-                result=ends.get(k),
-                poses=poses,
-                wrenches=_hold(records, poses[:, 0]),
-                metrics=np.array(s["metrics"], dtype=float).reshape(-1, 3),
-                wrench_records=records,
-            )
-        )
-    run = _run_info(header, metadata, attachments)
+        c.add(rec)
+    trials = c.trials()
     truncated = problem is not None
     lost = None
     if truncated:
-        parts = [f"{total - recovered} of {total} bytes after offset {recovered} unread ({problem})"]
-        if data_complete:
-            parts.append("the data section is complete (only the summary/index is missing)")
-        else:
-            parts.append("messages of the chunk in progress are lost")
-        open_trials = [t.trial_id for t in trials if not t.complete]
-        if open_trials:
-            parts.append(f"trial(s) {', '.join(map(str, open_trials))} have no end record")
-        if undecodable:
-            parts.append(f"{undecodable} message(s) could not be decoded")
-        lost = "; ".join(parts)
+        lost = _lost(total, recovered, problem, data_complete, [t.trial_id for t in trials if not t.complete], c.undecodable)
     return LogData(
         path=path,
-        run=run,
+        run=_run_info(c.header, c.metadata, c.attachments),
         trials=tuple(trials),
-        topics=topics,
-        message_counts=counts,
+        topics=c.topics,
+        message_counts=c.counts,
         truncated=truncated,
         recovered_bytes=recovered,
         total_bytes=total,
         lost=lost,
         records=len(items),
     )
+
+
+def _lost(total: int, recovered: int, problem: str | None, data_complete: bool, open_trials: list[int], undecodable: int) -> str:
+    """What a truncated file lost, in words."""
+    parts = [f"{total - recovered} of {total} bytes after offset {recovered} unread ({problem})"]
+    if data_complete:
+        parts.append("the data section is complete (only the summary/index is missing)")
+    else:
+        parts.append("messages of the chunk in progress are lost")
+    if open_trials:
+        parts.append(f"trial(s) {', '.join(map(str, open_trials))} have no end record")
+    if undecodable:
+        parts.append(f"{undecodable} message(s) could not be decoded")
+    return "; ".join(parts)
+
+
+class _Collector:
+    """Sorts the records of a file as they come: run info, JSON topics, steps and trial records."""
+
+    def __init__(self) -> None:
+        self.channels: dict[int, Channel] = {}
+        self.header: Header | None = None
+        self.metadata: dict[str, dict[str, str]] = {}
+        self.attachments: dict[str, bytes] = {}
+        self.topics: dict[str, list[JsonMessage]] = {}
+        self.counts: dict[str, int] = {}
+        self.starts: dict[int, dict[str, Any]] = {}
+        self.ends: dict[int, TrialResult] = {}
+        self.order: list[int] = []
+        self.steps: dict[int, dict[str, list[list[float]]]] = {}
+        self.undecodable = 0
+
+    def add(self, rec: Any) -> None:
+        if isinstance(rec, Header):
+            self.header = rec
+        elif isinstance(rec, Channel):
+            self.channels[rec.id] = rec
+        elif isinstance(rec, Metadata):
+            self.metadata[rec.name] = dict(rec.metadata)
+        elif isinstance(rec, Attachment):
+            self.attachments[rec.name] = bytes(rec.data)
+        elif isinstance(rec, Message):
+            self._message(rec)
+
+    def _message(self, rec: Message) -> None:
+        ch = self.channels.get(rec.channel_id)
+        if ch is None:
+            self.undecodable += 1
+            return
+        self.counts[ch.topic] = self.counts.get(ch.topic, 0) + 1
+        if ch.message_encoding != "json":
+            return
+        try:
+            obj = json.loads(rec.data)
+        except ValueError:
+            self.undecodable += 1
+            return
+        if ch.topic in (TOPICS["wrench"], TOPICS["metrics"]) and isinstance(obj, dict):
+            self._step(ch.topic, obj)
+            return
+        self.topics.setdefault(ch.topic, []).append(JsonMessage(rec.log_time, obj))
+        if ch.topic == TOPICS["trial"] and isinstance(obj, dict) and isinstance(obj.get("trial"), int):
+            self._trial_record(obj)
+
+    def _step(self, topic: str, obj: dict[str, Any]) -> None:
+        k = obj.get("trial")
+        if not isinstance(k, int):
+            return
+        s = self.steps.setdefault(k, {"poses": [], "wrenches": [], "metrics": []})
+        f = _float
+        if topic == TOPICS["wrench"]:
+            s["wrenches"].append([f(obj.get("t")), f(obj.get("fx")), f(obj.get("fy")), f(obj.get("torque"))])
+        else:
+            s["poses"].append([f(obj.get("t")), f(obj.get("x")), f(obj.get("y")), f(obj.get("theta"))])
+            s["metrics"].append([f(obj.get("t")), f(obj.get("penetration")), f(obj.get("kinetic_energy"))])
+
+    def _trial_record(self, obj: dict[str, Any]) -> None:
+        k = obj["trial"]
+        if obj.get("event") == "start":
+            if k not in self.starts:
+                self.order.append(k)
+            self.starts[k] = obj
+        elif obj.get("event") == "end" and isinstance(obj.get("result"), dict):
+            try:
+                self.ends[k] = TrialResult.from_dict(obj["result"])
+            except (KeyError, TypeError, ValueError):
+                self.undecodable += 1
+
+    def trials(self) -> list[TrialLog]:
+        """Every trial with a start record, in the order of those records."""
+        out = []
+        for k in self.order:
+            s = self.steps.get(k, {"poses": [], "wrenches": [], "metrics": []})
+            start = self.starts[k]
+            poses = np.array(s["poses"], dtype=float).reshape(-1, 4)
+            records = np.array(s["wrenches"], dtype=float).reshape(-1, 4)
+            out.append(
+                TrialLog(
+                    trial_id=k,
+                    seed=start.get("seed") if isinstance(start.get("seed"), int) else None,
+                    start=start,
+                    result=self.ends.get(k),
+                    poses=poses,
+                    wrenches=_hold(records, poses[:, 0]),
+                    metrics=np.array(s["metrics"], dtype=float).reshape(-1, 3),
+                    wrench_records=records,
+                )
+            )
+        return out
 
 
 def _hold(records: np.ndarray, times: np.ndarray) -> np.ndarray:

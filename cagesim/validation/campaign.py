@@ -326,70 +326,21 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
     problem = CaptureProblem(polygon, np.array(pa), np.array(pb), radius=radius)
     region = capture_region(problem, settings.resolution)
     domain = sampling_domain(scenario, problem, region)
-    D = polygon.diameter
-
     pts = stratified_sample(domain, settings.samples, settings.seed)
-    cls = classify(problem, pts)
-    codes = np.asarray(cls.code)
-    captured = np.asarray(cls.captured, dtype=bool)
-    geom = region.polygons()
-    if geom is None or geom.is_empty:
-        margins = np.full(len(pts), math.inf)
-    else:
-        margins = shapely.distance(geom.boundary, shapely.points(pts))
-    delta = float(phys.penetration_bound)
-
-    robots = np.array([pa, pb])
-    near_robot = np.min(np.linalg.norm(pts[:, None, :] - robots[None, :, :], axis=2), axis=1) < 2 * radius
-    phi = np.full(len(pts), math.nan)
-    psi = np.full(len(pts), math.nan)
-    for ic in np.flatnonzero(captured):
-        bounds = orientation_bounds(problem, pts[ic])
-        if bounds is not None:
-            phi[ic], psi[ic] = bounds
-    tol = np.full(len(pts), math.inf)
-    ok = captured & ~np.isnan(phi) & ~np.isnan(psi)
-    tol[ok] = angle_tolerances(problem, pts[ok], phi[ok], psi[ok], delta)
-
+    verdicts = _Verdicts.of(problem, region, pts, float(phys.penetration_bound), np.array([pa, pb]), radius)
     points: list[SamplePoint] = []
     tasks: list[TrialTask] = []
     skipped_polygon = skipped_robot = 0
     for i, c in enumerate(pts):
-        if codes[i] == PointCode.INVALID:
-            if near_robot[i]:
+        if verdicts.codes[i] == PointCode.INVALID:
+            if verdicts.near_robot[i]:
                 skipped_robot += 1
             else:
                 skipped_polygon += 1
             continue
-        ct = (float(c[0]), float(c[1]))
-        cert = None
-        if captured[i]:
-            point = SamplePoint(i, ct, True, None, float(margins[i]), float(phi[i]), float(psi[i]), float(tol[i]))
-        else:
-            cert = escape_motion(problem, c)
-            point = SamplePoint(i, ct, False, _escape_kind(int(codes[i]), cert), float(margins[i]))
+        point, cert = verdicts.point(problem, i, c)
         points.append(point)
-        lo, hi = point.phi - point.angle_tolerance, point.psi + point.angle_tolerance
-        if not point.captured or math.isnan(lo) or math.isnan(hi):
-            lo, hi = -math.inf, math.inf
-        for j in range(settings.trials):
-            tasks.append(
-                TrialTask(
-                    len(tasks), i, ct, TrialKind.RANDOM, j, trial_seed(settings.seed, 1, i, j), settings.max_time,
-                    captured=bool(captured[i]), theta_low=lo, theta_high=hi,
-                )
-            )
-        if cert is not None:
-            poses = np.asarray(cert.poses, dtype=float).reshape(-1, 3)
-            direction = np.asarray(cert.translation, dtype=float)
-            path = np.asarray(cert.path, dtype=float).reshape(-1, 2)
-            need = AdversarialShaker(poses, direction, path).planned_duration(polygon, phys)
-            tasks.append(
-                TrialTask(
-                    len(tasks), i, ct, TrialKind.CERTIFICATE, 0, trial_seed(settings.seed, 2, i, 0),
-                    max(settings.max_time, need), poses, direction, path,
-                )
-            )
+        tasks.extend(_tasks_for(point, cert, settings, phys, polygon, len(tasks)))
     info = CampaignInfo(
         scenario=scenario.name,
         samples=settings.samples,
@@ -397,7 +348,7 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
         seed=settings.seed,
         max_time=settings.max_time,
         domain=tuple(float(v) for v in domain),  # type: ignore[arg-type]
-        diameter=float(D),
+        diameter=float(polygon.diameter),
         radius=radius,
         skipped_polygon=skipped_polygon,
         skipped_robot=skipped_robot,
@@ -405,6 +356,81 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
     )
     context = TrialContext(polygon, pa, pb, radius, phys)  # type: ignore[arg-type]
     return Plan(info, settings, problem, region, tuple(points), tuple(tasks), context)
+
+
+@dataclass(frozen=True)
+class _Verdicts:
+    """The analytic side of every sample: codes, verdicts, margins, orientation bounds and
+    their tolerances, and which invalid samples sit on a robot."""
+
+    codes: np.ndarray
+    captured: np.ndarray
+    margins: np.ndarray
+    phi: np.ndarray
+    psi: np.ndarray
+    tol: np.ndarray
+    near_robot: np.ndarray
+
+    @classmethod
+    def of(
+        cls, problem: CaptureProblem, region: CaptureRegion, pts: np.ndarray, delta: float, robots: np.ndarray, radius: float
+    ) -> "_Verdicts":
+        cls_ = classify(problem, pts)
+        codes = np.asarray(cls_.code)
+        captured = np.asarray(cls_.captured, dtype=bool)
+        geom = region.polygons()
+        if geom is None or geom.is_empty:
+            margins = np.full(len(pts), math.inf)
+        else:
+            margins = shapely.distance(geom.boundary, shapely.points(pts))
+        near_robot = np.min(np.linalg.norm(pts[:, None, :] - robots[None, :, :], axis=2), axis=1) < 2 * radius
+        phi = np.full(len(pts), math.nan)
+        psi = np.full(len(pts), math.nan)
+        for ic in np.flatnonzero(captured):
+            bounds = orientation_bounds(problem, pts[ic])
+            if bounds is not None:
+                phi[ic], psi[ic] = bounds
+        tol = np.full(len(pts), math.inf)
+        ok = captured & ~np.isnan(phi) & ~np.isnan(psi)
+        tol[ok] = angle_tolerances(problem, pts[ok], phi[ok], psi[ok], delta)
+        return cls(codes, captured, margins, phi, psi, tol, near_robot)
+
+    def point(self, problem: CaptureProblem, i: int, c: np.ndarray) -> tuple[SamplePoint, Any]:
+        """The :class:`SamplePoint` of valid sample ``i`` and its escape certificate (None if captured)."""
+        ct = (float(c[0]), float(c[1]))
+        if self.captured[i]:
+            return SamplePoint(i, ct, True, None, float(self.margins[i]), float(self.phi[i]), float(self.psi[i]), float(self.tol[i])), None
+        cert = escape_motion(problem, c)
+        return SamplePoint(i, ct, False, _escape_kind(int(self.codes[i]), cert), float(self.margins[i])), cert
+
+
+def _tasks_for(
+    point: SamplePoint, cert: Any, settings: CampaignSettings, phys: PhysicsSettings, polygon: Polygon, first_id: int
+) -> list[TrialTask]:
+    """The trials of one point: K random-shaking trials, then the certificate replay (uncaptured)."""
+    i, ct = point.index, point.c
+    lo, hi = point.phi - point.angle_tolerance, point.psi + point.angle_tolerance
+    if not point.captured or math.isnan(lo) or math.isnan(hi):
+        lo, hi = -math.inf, math.inf
+    tasks = [
+        TrialTask(
+            first_id + j, i, ct, TrialKind.RANDOM, j, trial_seed(settings.seed, 1, i, j), settings.max_time,
+            captured=point.captured, theta_low=lo, theta_high=hi,
+        )
+        for j in range(settings.trials)
+    ]
+    if cert is not None:
+        poses = np.asarray(cert.poses, dtype=float).reshape(-1, 3)
+        direction = np.asarray(cert.translation, dtype=float)
+        path = np.asarray(cert.path, dtype=float).reshape(-1, 2)
+        need = AdversarialShaker(poses, direction, path).planned_duration(polygon, phys)
+        tasks.append(
+            TrialTask(
+                first_id + len(tasks), i, ct, TrialKind.CERTIFICATE, 0, trial_seed(settings.seed, 2, i, 0),
+                max(settings.max_time, need), poses, direction, path,
+            )
+        )
+    return tasks
 
 
 def shaker_for(task: TrialTask) -> Any:

@@ -442,94 +442,19 @@ def summarize(
         Completed trials (a partial set gives a partial report, ``complete`` false).
     throughput : Throughput, optional
     """
-    D = info.diameter
-    by_point: dict[int, list[TrialRecord]] = {p.index: [] for p in points}
     records = sorted(trials, key=lambda r: r.trial_id)
+    tally = _Tally(info.diameter)
+    by_point: dict[int, list[TrialRecord]] = {p.index: [] for p in points}
     for r in records:
         if r.point in by_point:
             by_point[r.point].append(r)
-
-    confusion = {k: {"escaped": 0, "never": 0, "undecided": 0} for k in ("captured", "not_captured")}
-    contradictions: list[Contradiction] = []
-    failures: list[CertificateFailure] = []
-    violations: list[OrientationViolation] = []
-    invalid: list[InvalidTrial] = []
-    kinds = [k.value for k in EscapeKind]
-    bands = [*_BAND_LABELS, "none"]
-    disc: dict[str, dict[str, dict[str, list[int]]]] = {
-        s: {"by_kind": {k: [0, 0] for k in kinds}, "by_band": {b: [0, 0] for b in bands}, "overall": {"_": [0, 0]}}
-        for s in ("random", "certificate")
-    }
-    per_trial = [0, 0]
-    band_counts = {b: 0 for b in bands}
-
     for p in points:
-        rs = by_point[p.index]
-        for r in rs:
-            if r.invalid:
-                invalid.append(InvalidTrial(r.trial_id, r.point, r.kind, str(r.result.get("invalid_reason") or "")))
-        valid = [r for r in rs if not r.invalid]
-        escaped = [r for r in valid if r.escaped]
-        row = confusion["captured" if p.captured else "not_captured"]
-        if escaped:
-            row["escaped"] += 1
-        elif valid:
-            row["never"] += 1
-        elif rs:
-            row["undecided"] += 1
-        frac = p.margin / D if D > 0 else math.inf
-        band = margin_band(frac)
-        if p.captured:
-            if escaped:
-                contradictions.append(
-                    Contradiction(
-                        p.index,
-                        p.c,
-                        p.margin,
-                        frac,
-                        tuple(r.trial_id for r in escaped),
-                        tuple(r.log_time for r in escaped),
-                        tuple(_f(r.result.get("escape_time")) for r in escaped),
-                    )
-                )
-                band_counts[band] += 1
-            lo, hi = p.phi - p.angle_tolerance, p.psi + p.angle_tolerance
-            for r in valid:
-                tmin, tmax = float(r.result.get("theta_min", 0.0)), float(r.result.get("theta_max", 0.0))
-                excess = max(lo - tmin, tmax - hi, 0.0)
-                if excess > 0:
-                    violations.append(
-                        OrientationViolation(p.index, p.c, r.trial_id, r.log_time, tmin, tmax, p.phi, p.psi, p.angle_tolerance, excess)
-                    )
-            continue
-        kind = p.escape_kind or EscapeKind.TRANSLATION
-        rand = [r for r in valid if r.kind == TrialKind.RANDOM]
-        cert = [r for r in valid if r.kind == TrialKind.CERTIFICATE]
-        for source, rs_ in (("random", rand), ("certificate", cert)):
-            if not rs_:
-                continue
-            hit = int(any(r.escaped for r in rs_))
-            for bucket in (disc[source]["by_kind"][kind], disc[source]["by_band"][band], disc[source]["overall"]["_"]):
-                bucket[0] += 1
-                bucket[1] += hit
-        per_trial[0] += len(rand)
-        per_trial[1] += sum(r.escaped for r in rand)
-        for r in cert:
-            if not r.escaped:
-                failures.append(CertificateFailure(p.index, p.c, kind, p.margin, frac, r.trial_id, r.log_time, r.outcome))
-
-    discovery: dict[str, dict[str, Any]] = {}
-    for source, d in disc.items():
-        discovery[source] = {
-            "overall": _rate(*d["overall"]["_"]),
-            "by_kind": {k: _rate(*v) for k, v in d["by_kind"].items()},
-            "by_band": {b: _rate(*v) for b, v in d["by_band"].items() if v[0] or b != "none"},
-        }
-    discovery["random"]["per_trial"] = _rate(*per_trial)
-
-    contradictions.sort(key=lambda x: (-x.margin, x.point))
+        tally.add_point(p, by_point[p.index])
+    tally.contradictions.sort(key=lambda x: (-x.margin, x.point))
     if throughput is None:
         throughput = Throughput(0.0, 0, None, sum(float(r.result.get("wall_time", 0.0)) for r in records), "none", 0)
+    contradictions, failures, violations, invalid = tally.contradictions, tally.failures, tally.violations, tally.invalid
+    confusion, discovery, band_counts = tally.confusion, tally.discovery(), tally.band_counts
     return ValidationReport(
         info=info,
         points=len(points),
@@ -547,3 +472,98 @@ def summarize(
         invalid_trials=tuple(invalid),
         throughput=throughput,
     )
+
+
+class _Tally:
+    """What :func:`summarize` accumulates point by point (the report's counters and findings)."""
+
+    def __init__(self, diameter: float) -> None:
+        self.D = diameter
+        self.confusion = {k: {"escaped": 0, "never": 0, "undecided": 0} for k in ("captured", "not_captured")}
+        self.contradictions: list[Contradiction] = []
+        self.failures: list[CertificateFailure] = []
+        self.violations: list[OrientationViolation] = []
+        self.invalid: list[InvalidTrial] = []
+        bands = [*_BAND_LABELS, "none"]
+        self.disc: dict[str, dict[str, dict[str, list[int]]]] = {
+            s: {"by_kind": {k.value: [0, 0] for k in EscapeKind}, "by_band": {b: [0, 0] for b in bands}, "overall": {"_": [0, 0]}}
+            for s in ("random", "certificate")
+        }
+        self.per_trial = [0, 0]
+        self.band_counts = {b: 0 for b in bands}
+
+    def add_point(self, p: SamplePoint, rs: list[TrialRecord]) -> None:
+        """Count one sample point and its trials."""
+        for r in rs:
+            if r.invalid:
+                self.invalid.append(InvalidTrial(r.trial_id, r.point, r.kind, str(r.result.get("invalid_reason") or "")))
+        valid = [r for r in rs if not r.invalid]
+        escaped = [r for r in valid if r.escaped]
+        row = self.confusion["captured" if p.captured else "not_captured"]
+        if escaped:
+            row["escaped"] += 1
+        elif valid:
+            row["never"] += 1
+        elif rs:
+            row["undecided"] += 1
+        frac = p.margin / self.D if self.D > 0 else math.inf
+        band = margin_band(frac)
+        if p.captured:
+            self._captured(p, valid, escaped, frac, band)
+        else:
+            self._uncaptured(p, valid, frac, band)
+
+    def _captured(self, p: SamplePoint, valid: list[TrialRecord], escaped: list[TrialRecord], frac: float, band: str) -> None:
+        """Contradictions (escaped although captured) and orientation-bound violations."""
+        if escaped:
+            self.contradictions.append(
+                Contradiction(
+                    p.index,
+                    p.c,
+                    p.margin,
+                    frac,
+                    tuple(r.trial_id for r in escaped),
+                    tuple(r.log_time for r in escaped),
+                    tuple(_f(r.result.get("escape_time")) for r in escaped),
+                )
+            )
+            self.band_counts[band] += 1
+        lo, hi = p.phi - p.angle_tolerance, p.psi + p.angle_tolerance
+        for r in valid:
+            tmin, tmax = float(r.result.get("theta_min", 0.0)), float(r.result.get("theta_max", 0.0))
+            excess = max(lo - tmin, tmax - hi, 0.0)
+            if excess > 0:
+                self.violations.append(
+                    OrientationViolation(p.index, p.c, r.trial_id, r.log_time, tmin, tmax, p.phi, p.psi, p.angle_tolerance, excess)
+                )
+
+    def _uncaptured(self, p: SamplePoint, valid: list[TrialRecord], frac: float, band: str) -> None:
+        """Escape discovery by source (random shaking, certificate replay) and failed certificates."""
+        kind = p.escape_kind or EscapeKind.TRANSLATION
+        rand = [r for r in valid if r.kind == TrialKind.RANDOM]
+        cert = [r for r in valid if r.kind == TrialKind.CERTIFICATE]
+        for source, rs_ in (("random", rand), ("certificate", cert)):
+            if not rs_:
+                continue
+            hit = int(any(r.escaped for r in rs_))
+            d = self.disc[source]
+            for bucket in (d["by_kind"][kind], d["by_band"][band], d["overall"]["_"]):
+                bucket[0] += 1
+                bucket[1] += hit
+        self.per_trial[0] += len(rand)
+        self.per_trial[1] += sum(r.escaped for r in rand)
+        for r in cert:
+            if not r.escaped:
+                self.failures.append(CertificateFailure(p.index, p.c, kind, p.margin, frac, r.trial_id, r.log_time, r.outcome))
+
+    def discovery(self) -> dict[str, dict[str, Any]]:
+        """The discovery rates (``overall``, ``by_kind``, ``by_band``; ``per_trial`` for random shaking)."""
+        out: dict[str, dict[str, Any]] = {}
+        for source, d in self.disc.items():
+            out[source] = {
+                "overall": _rate(*d["overall"]["_"]),
+                "by_kind": {k: _rate(*v) for k, v in d["by_kind"].items()},
+                "by_band": {b: _rate(*v) for b, v in d["by_band"].items() if v[0] or b != "none"},
+            }
+        out["random"]["per_trial"] = _rate(*self.per_trial)
+        return out

@@ -148,50 +148,13 @@ def validate(
     log_path = Path(log) if log is not None else None
 
     notify: ProgressCallback = progress or (lambda event: None)
-    total = len(plan.tasks)
-    recovered: list[TrialRecord] = []
-    if resume:
-        if log_path is None:
-            raise ResumeError(None, "resume=True needs a log (the log of the campaign to continue)")
-        if log_path.exists():
-            recovered, lost = _recover(log_path, sc, plan)
-            if lost:
-                notify(CampaignProgress(0, total, 0, f"resume: {log_path} was cut short ({lost})"))
-        notify(CampaignProgress(0, total, 0, f"resume: {len(recovered)} of {total} trials recovered from {log_path}"))
-    done = {r.trial_id for r in recovered}
-    todo = [t for t in plan.tasks if t.trial_id not in done]
-
+    recovered = _resumed_records(log_path, sc, plan, notify) if resume else []
     write_path = log_path
     if log_path is not None and recovered:
         write_path = log_path.with_name(log_path.name + ".resume.tmp")
     campaign_log = CampaignLog(write_path, sc, plan, backend.describe()) if write_path is not None else None
-
-    records: list[TrialRecord] = []
-    timeline = Timeline()
-    for r in recovered:
-        timeline.place(float(r.result.get("sim_time") or 0.0))
-    t0 = time.perf_counter()
-    ran = 0
     try:
-        if campaign_log is not None:
-            for r in recovered:
-                campaign_log.trial(r, None, recovered=True)
-        records.extend(recovered)
-        escapes = sum(r.escaped for r in records)
-        notify(CampaignProgress(len(records), total, escapes))
-        with closing(backend.imap(run_task_recorded, plan.context, todo)) as stream:  # type: ignore[type-var]  # a generator
-            for task, (result, steps) in zip(todo, stream):
-                start = timeline.place(float(result.get("sim_time") or 0.0))
-                record = TrialRecord(task.trial_id, task.point, task.kind, task.repeat, task.seed, start, result)
-                if campaign_log is not None:
-                    campaign_log.trial(record, steps)
-                records.append(record)
-                ran += 1
-                escapes += record.escaped
-                notify(CampaignProgress(len(records), total, escapes))
-                if on_result is not None:
-                    on_result(record)
-        wall = time.perf_counter() - t0
+        records, ran, wall = _run_trials(plan, backend, recovered, campaign_log, notify, on_result)
         report = summarize(plan.info, plan.points, records, _throughput(records, ran, wall, backend))
         if campaign_log is not None:
             campaign_log.report(report)
@@ -203,6 +166,57 @@ def validate(
     if report_dir is not None:
         write_report(report, plan, records, report_dir)
     return report
+
+
+def _resumed_records(log_path: Path | None, scenario: Scenario, plan: Plan, notify: ProgressCallback) -> list[TrialRecord]:
+    """The trials of ``log_path`` to keep when resuming (none when it does not exist), with notes."""
+    total = len(plan.tasks)
+    if log_path is None:
+        raise ResumeError(None, "resume=True needs a log (the log of the campaign to continue)")
+    recovered: list[TrialRecord] = []
+    if log_path.exists():
+        recovered, lost = _recover(log_path, scenario, plan)
+        if lost:
+            notify(CampaignProgress(0, total, 0, f"resume: {log_path} was cut short ({lost})"))
+    notify(CampaignProgress(0, total, 0, f"resume: {len(recovered)} of {total} trials recovered from {log_path}"))
+    return recovered
+
+
+def _run_trials(
+    plan: Plan,
+    backend: Backend,
+    recovered: list[TrialRecord],
+    campaign_log: CampaignLog | None,
+    notify: ProgressCallback,
+    on_result: Callable[[TrialRecord], None] | None,
+) -> tuple[list[TrialRecord], int, float]:
+    """Log the recovered trials, run the others on ``backend`` and log each as it arrives (in
+    task order); returns all records, how many ran, and the wall time spent."""
+    total = len(plan.tasks)
+    done = {r.trial_id for r in recovered}
+    todo = [t for t in plan.tasks if t.trial_id not in done]
+    timeline = Timeline()
+    for r in recovered:
+        timeline.place(float(r.result.get("sim_time") or 0.0))
+    t0 = time.perf_counter()
+    if campaign_log is not None:
+        for r in recovered:
+            campaign_log.trial(r, None, recovered=True)
+    records = list(recovered)
+    escapes = sum(r.escaped for r in records)
+    notify(CampaignProgress(len(records), total, escapes))
+    with closing(backend.imap(run_task_recorded, plan.context, todo)) as stream:  # type: ignore[type-var]  # a generator
+        for task, (result, steps) in zip(todo, stream):
+            start = timeline.place(float(result.get("sim_time") or 0.0))
+            record = TrialRecord(task.trial_id, task.point, task.kind, task.repeat, task.seed, start, result)
+            if campaign_log is not None:
+                campaign_log.trial(record, steps)
+            records.append(record)
+            escapes += record.escaped
+            notify(CampaignProgress(len(records), total, escapes))
+            if on_result is not None:
+                on_result(record)
+    return records, len(records) - len(recovered), time.perf_counter() - t0
 
 
 def _throughput(records: list[TrialRecord], ran: int, wall: float, backend: Backend) -> Throughput:
