@@ -60,29 +60,51 @@ def run(args: argparse.Namespace) -> int:
     seconds = time.perf_counter() - t0
     surfaces = reachable_surfaces(R)
     grasps = parallel_jaw_grasps(R) if want_grasps else ()
+    checks = _jaw_checks(P, grasps, not args.json) if args.check and grasps else []
+    png = None if args.no_png else _figure(args, scenario, R, grasps if want_grasps else None, checks)
+    summary = _summary(args, P, R, seconds, surfaces, grasps if want_grasps else None, checks, png)
+    if args.json:
+        print_json(summary)
+    else:
+        _print(args, P, R, seconds, surfaces, grasps if want_grasps else None, checks, png)
+    return 0 if all(c.ok for c in checks) else 1
+
+
+def _jaw_checks(P: Any, grasps: Any, show: bool) -> list[Any]:
+    """The physics check of every grasp (:func:`cagesim.checks.jaw_check.check_jaw_grasp`), with a progress bar."""
+    from cagesim.checks.jaw_check import check_jaw_grasp
+
     checks = []
-    if args.check and grasps:
-        from cagesim.checks.jaw_check import check_jaw_grasp
+    with progress(len(grasps), "closing jaws", enabled=show) as bar:
+        for g in grasps:
+            checks.append(check_jaw_grasp(P, g))
+            bar.update(bar.task_ids[0], advance=1, info=f"({g.ccw.j},{g.ccw.source})|({g.cw.j},{g.cw.source})")
+    return checks
 
-        with progress(len(grasps), "closing jaws", enabled=not args.json) as bar:
-            for g in grasps:
-                checks.append(check_jaw_grasp(P, g))
-                bar.update(bar.task_ids[0], advance=1, info=f"({g.ccw.j},{g.ccw.source})|({g.cw.j},{g.cw.source})")
-    png = None
-    vertex = None
-    if not args.no_png:
-        from cagesim.plots.ropes import default_vertex, ropes_figure
 
-        vertex = default_vertex(R) if args.vertex is None else args.vertex % P.n
-        png = args.png or LOGS / f"ropes_{args.polygon.stem}.png"
-        ropes_figure(
-            R,
-            png,
-            vertex=vertex,
-            grasps=list(grasps) if want_grasps else None,
-            verdicts=[c.ok for c in checks] if checks else None,
-            title=scenario.name or args.polygon.stem,
-        )
+def _figure(args: argparse.Namespace, scenario: Scenario, R: Any, grasps: Any, checks: list[Any]) -> Path:
+    """Draw the ropes (and grasps, with their verdicts) to the PNG; returns its path."""
+    from cagesim.plots.ropes import default_vertex, ropes_figure
+
+    P = scenario.polygon
+    vertex = default_vertex(R) if args.vertex is None else args.vertex % P.n
+    png: Path = args.png or LOGS / f"ropes_{args.polygon.stem}.png"
+    ropes_figure(
+        R,
+        png,
+        vertex=vertex,
+        grasps=list(grasps) if grasps is not None else None,
+        verdicts=[c.ok for c in checks] if checks else None,
+        title=scenario.name or args.polygon.stem,
+    )
+    return png
+
+
+def _summary(
+    args: argparse.Namespace, P: Any, R: Any, seconds: float, surfaces: Any, grasps: Any, checks: list[Any], png: Path | None
+) -> dict[str, Any]:
+    """The ``--json`` form (``grasps`` only when they were asked for)."""
+    want_grasps = grasps is not None
     V = P.vertices
     summary: dict[str, Any] = {
         "polygon": str(args.polygon),
@@ -129,9 +151,14 @@ def run(args: argparse.Namespace) -> int:
             }
             for k, g in enumerate(grasps)
         ]
-    if args.json:
-        print_json(summary)
-        return 0 if all(c.ok for c in checks) else 1
+    return summary
+
+
+def _print(
+    args: argparse.Namespace, P: Any, R: Any, seconds: float, surfaces: Any, grasps: Any, checks: list[Any], png: Path | None
+) -> None:
+    """The human form: a summary, the vertices, the grasps and the failed checks."""
+    want_grasps = grasps is not None
     nvis = int(R.visible.sum())
     console.print(
         table(
@@ -164,4 +191,4 @@ def run(args: argparse.Namespace) -> int:
             err_console.print(f"{len(bad)} of {len(checks)} grasp(s) failed the jaw check: {[checks[k].verdict.value for k in bad]}")
     if png:
         console.print(f"picture: {png}")
-    return 0 if all(c.ok for c in checks) else 1
+

@@ -151,6 +151,11 @@ def print_report(report: ValidationReport, out: Any = None) -> None:
 
 def report_renderables(report: ValidationReport) -> list[Any]:
     """The printed form of a report: rich tables and lines, in order (also used by ``cagesim review``)."""
+    return [*_campaign_items(report), *_agreement_items(report), *_finding_items(report)]
+
+
+def _campaign_items(report: ValidationReport) -> list[Any]:
+    """What the campaign was: settings, samples, trials, throughput, status."""
     items: list[Any] = []
     info = report.info
     D = info.diameter
@@ -170,6 +175,12 @@ def report_renderables(report: ValidationReport) -> list[Any]:
         rows.append(["status", "INCOMPLETE: run again with --resume"])
     items.append(table("Validation campaign", ["item", "value"], rows))
 
+    return items
+
+
+def _agreement_items(report: ValidationReport) -> list[Any]:
+    """Theory × physics per sample, and the escape discovery rates."""
+    items: list[Any] = []
     conf = report.confusion
     items.append(
         table(
@@ -206,6 +217,12 @@ def report_renderables(report: ValidationReport) -> list[Any]:
     per = disc["random"]["per_trial"]
     items.append(f"random shaking: {per.escaped} of {per.total} trials on uncaptured samples escaped ({_pct(per.rate)})")
 
+    return items
+
+
+def _finding_items(report: ValidationReport) -> list[Any]:
+    """Contradictions, failed certificates, orientation-bound violations and invalid trials."""
+    items: list[Any] = []
     strong = report.contradictions_at(0.01)
     items.append(
         f"contradictions (analytic captured, physics escaped): {len(report.contradictions)}"
