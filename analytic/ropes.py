@@ -14,9 +14,9 @@ thresholds replaced by exact arithmetic: every cumulative angle (``cumangl``,
 ``pathangl``) is the angle of a known vector plus ``2π`` times an integer
 winding, the windings are updated from exact orientation signs, and the paper's
 tests ``pathangl − cumangl > 0.1`` become exact winding comparisons. The
-orientation predicate is a float determinant accepted when Shewchuk's static
-error bound certifies its sign and re-evaluated in rational arithmetic
-otherwise; every call is counted (:attr:`ConvexRopes.orientation_tests`; the
+orientation predicate is the kernel of :mod:`analytic.predicates`: a float
+determinant accepted when Shewchuk's static error bound certifies its sign and
+re-evaluated in rational arithmetic otherwise; every call is counted (:attr:`ConvexRopes.orientation_tests`; the
 paper reports about ``8n`` for random polygons). Expected time is linear; the
 comb of the paper's Fig. 10 is quadratic.
 
@@ -57,8 +57,7 @@ from numpy.typing import NDArray
 
 from .errors import ProblemSizeError
 from .polygon import Polygon
-from .predicates import orient
-from .tolerance import EPS
+from .predicates import ORIENT_ERRBOUND, ORIENT_FILTER_COUNT, ORIENT_HUGE, ORIENT_TINY, orient, orient_exact, orient_xy
 
 __all__ = [
     "ConvexRopes",
@@ -73,10 +72,6 @@ __all__ = [
 #: in Python lists; time: about 2.5 µs per vertex on ordinary polygons, ~7 orientation tests
 #: per vertex, so 5·10^6 vertices take about 15 s without clearances).
 MAX_ROPE_VERTICES = 5_000_000
-
-_ERRBOUND = (3.0 + 16.0 * EPS) * EPS
-_TINY = 1e-280
-_HUGE = 1e150
 
 
 class RopeClass(Enum):
@@ -233,16 +228,16 @@ class ReachableSurface:
 def _exact_turn(xk: float, yk: float, xj: float, yj: float, xi: float, yi: float) -> int:
     """Turn sign of k → j → i in rational arithmetic (+1 left or straight back, 0 straight on, −1 right).
 
-    The fallback of the float filter in :func:`_rope_pass`; a collinear triple turns
+    The fallback of the float filter in :func:`_rope_pass`: the sign of
+    :func:`~analytic.predicates.orient_exact`, except that a collinear triple turns
     ``+1`` when ``j → i`` doubles back along ``k → j`` and ``0`` when it goes straight on.
     """
-    frac = Fraction
-    fk, gk = frac(xk), frac(yk)
-    d = (frac(xj) - fk) * (frac(yi) - gk) - (frac(yj) - gk) * (frac(xi) - fk)
-    if d > 0:
-        return 1
-    if d < 0:
-        return -1
+    d = orient_exact(xk, yk, xj, yj, xi, yi)
+    return d if d != 0 else _collinear_turn(xk, yk, xj, yj, xi, yi)
+
+
+def _collinear_turn(xk: float, yk: float, xj: float, yj: float, xi: float, yi: float) -> int:
+    """Turn of an exactly collinear k → j → i: ``+1`` straight back, ``0`` straight on."""
     dx1, dy1, dx2, dy2 = xj - xk, yj - yk, xi - xj, yi - yj  # float signs are exact
     if dx1 != 0 or dx2 != 0:
         return 0 if (dx1 != 0 and dx2 != 0 and (dx1 > 0) == (dx2 > 0)) else 1
@@ -258,16 +253,15 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
     orientation tests made and how many of them needed rational arithmetic.
 
     The hot path — the turn ``below → top → i`` tested against every vertex ``i`` while
-    the stack is popped, and the path-patching test ``top → v → i`` — is written out
-    inline on coordinates cached in locals (``bx, by`` below, ``tx, ty`` top, ``xi, yi``),
-    with the same float filter, rational fallback and counts as :func:`tw`; the rare
-    patching cases call the helpers below.
+    the stack is popped, and the path-patching test ``top → v → i`` — applies the filter
+    of :func:`analytic.predicates.orient_xy` inline (same constants, fallback and counts;
+    a call per test would cost about a third of the pass) on coordinates cached in locals
+    (``bx, by`` below, ``tx, ty`` top, ``xi, yi``); the rare patching cases call the kernel.
     """
     n = len(xs) - 1
-    errbound = _ERRBOUND
-    tiny = _TINY
-    huge = _HUGE
-    frac = Fraction
+    errbound = ORIENT_ERRBOUND
+    tiny = ORIENT_TINY
+    huge = ORIENT_HUGE
     exact_turn = _exact_turn
 
     def tw(k: int, j: int, i: int) -> tuple[int, int]:
@@ -281,19 +275,9 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
             return t, (-1 if (t < 0 and h2 == 0) else 0)
         xk, yk = xs[k], ys[k]
         dx1, dy1 = xj - xk, yj - yk
-        counter[0] += 1
-        left = dx1 * (yi - yk)
-        right = dy1 * (xi - xk)
-        det = left - right
-        mag = (left if left > 0 else -left) + (right if right > 0 else -right)
-        bound = errbound * mag
-        if det > bound and tiny < mag < huge:
-            t = 1
-        elif -det > bound and tiny < mag < huge:
-            t = -1
-        else:
-            counter[1] += 1
-            t = exact_turn(xk, yk, xj, yj, xi, yi)
+        t = orient_xy(xk, yk, xj, yj, xi, yi, counter)
+        if t == 0:
+            t = _collinear_turn(xk, yk, xj, yj, xi, yi)
         h1 = 0 if (dy1 > 0 or (dy1 == 0 and dx1 < 0)) else 1
         if t > 0:
             return t, (1 if (h1 == 0 and h2 == 1) else 0)
@@ -302,17 +286,7 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
         return 0, 0
 
     def orient(p: int, q: int, r: int) -> int:
-        counter[0] += 1
-        left = (xs[q] - xs[p]) * (ys[r] - ys[p])
-        right = (ys[q] - ys[p]) * (xs[r] - xs[p])
-        det = left - right
-        mag = abs(left) + abs(right)
-        if abs(det) > errbound * mag and tiny < mag < huge:
-            return 1 if det > 0 else -1
-        counter[1] += 1
-        fp, gp = frac(xs[p]), frac(ys[p])
-        d = (frac(xs[q]) - fp) * (frac(ys[r]) - gp) - (frac(ys[q]) - gp) * (frac(xs[r]) - fp)
-        return (d > 0) - (d < 0)
+        return orient_xy(xs[p], ys[p], xs[q], ys[q], xs[r], ys[r], counter)
 
     def segments_meet(p: int, q: int, r: int, s: int) -> bool:
         o1, o2 = orient(p, q, r), orient(p, q, s)
@@ -471,8 +445,6 @@ def _cumulative_windings(X: NDArray[np.float64], counter: list[int]) -> list[int
 
     ``X`` holds the ``n + 1`` pass coordinates (last row = first row).
     """
-    from .predicates import ORIENT_FILTER_COUNT, orient
-
     d = np.diff(X, axis=0)  # d[i-1] = edge (i-1 → i); only its sign pattern is used
     dx = X[1:, 0] - X[:-1, 0]
     dy = X[1:, 1] - X[:-1, 1]
@@ -529,8 +501,6 @@ def _first_hits(
     backward for CW ropes).
     """
     import shapely
-
-    from .predicates import ORIENT_FILTER_COUNT, orient
 
     V = polygon.vertices
     n = polygon.n
