@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from analytic import (
@@ -229,6 +229,11 @@ def _transform(pr: CaptureProblem, rot: float, shift: np.ndarray, mirror: bool) 
     mirror=st.booleans(),
     r=st.sampled_from([0.0, 0.04]),
 )
+# X⁰ a sliver 0.0026 × 0.015 near one vertex (D ≈ 2; escape cone of a and b ≈ 158°; checked
+# against brute-force translation sweeps): the default bounds are 0.016 wide, narrower than
+# four 2e-3·D probes, so the probe step must follow the sampled box.
+@example(seed=1396, rot=0.0, dx=0.0, dy=0.0, mirror=False, r=0.04)
+@example(seed=1396, rot=2.0, dx=-7.5, dy=3.25, mirror=True, r=0.04)
 def test_rigid_motions_and_mirror_images_map_the_region(seed, rot, dx, dy, mirror, r):
     """Moving (and mirroring) the whole problem moves the region; a mirror swaps ccw and cw."""
     pr = _random_problem(seed, r)
@@ -243,12 +248,12 @@ def test_rigid_motions_and_mirror_images_map_the_region(seed, rot, dx, dy, mirro
     assert g1.symmetric_difference(g2).area <= 2 * px * perimeter + 1e-12
     assert reg1.components == reg2.components or abs(reg1.area - reg2.area) < 4 * px * perimeter
     # X0 maps exactly
+    # with r > 0 the circumscribed arcs of P ⊕ disc(r) are not rotation-equivariant
+    band = pr.polygon.offset_error(pr.radius)[1] if pr.radius > 0 else 1e-9
     if reg1.x0.is_empty:
         assert reg2.x0.is_empty
     else:
         x0m = shapely.transform(reg1.x0, f)
-        # with r > 0 the circumscribed arcs of P ⊕ disc(r) are not rotation-equivariant
-        band = pr.polygon.offset_error(pr.radius)[1] if pr.radius > 0 else 1e-9
         assert x0m.symmetric_difference(reg2.x0).area < 2 * band * reg1.x0.length + 1e-12
     # point by point, away from boundaries: same verdicts; mirrored ccw ↔ cw with angles negated
     rng = np.random.default_rng(seed + 1)
@@ -257,9 +262,13 @@ def test_rigid_motions_and_mirror_images_map_the_region(seed, rot, dx, dy, mirro
     D = pr.grown.diameter
     k1 = classify(pr, pts)
     k2 = classify(pr2, f(pts))
+    # "Away from boundaries": probes 2e-3·D apart, or 2 % of the sampled box when the box is
+    # small (a sliver X⁰), but never closer than twice the arc band by which the rotated
+    # P ⊕ disc(r) may differ.
+    step = max(min(2e-3 * D, 0.02 * float(np.min(hi - lo))), 2 * band)
     stable = np.ones(len(pts), dtype=bool)
     for d in ((1, 0), (0, 1), (-1, 0), (0, -1)):
-        kd = classify(pr, pts + 2e-3 * D * np.array(d))
+        kd = classify(pr, pts + step * np.array(d))
         stable &= (kd.code == k1.code) & (kd.ccw == k1.ccw) & (kd.cw == k1.cw)
     assert stable.sum() > 200
     s = stable
