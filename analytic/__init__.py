@@ -10,18 +10,18 @@ from .errors import *  # noqa: F403
 from .errors import __all__ as _errors_all
 from .polygon import Polygon, as_points, rotation_matrix
 from .predicates import orient
-from .tolerance import TOL, Tolerance
+from .tolerance import RES, TOL, Resolution, Tolerance
 
-__all__ = [*_errors_all, "Polygon", "as_points", "rotation_matrix", "orient", "TOL", "Tolerance"]
+__all__ = [*_errors_all, "Polygon", "as_points", "rotation_matrix", "orient", "TOL", "Tolerance", "RES", "Resolution"]
 
 # --- Erickson et al.: capture regions (capture.py, region.py) ---------------------------
-from .calipers import CanonicalSweep, ContactFeature, CriticalOrientations
+from .calipers import CanonicalSweep, ContactFeature, CriticalOrientations, FeatureKind
 from .capture import CaptureProblem, Classification, Motion, PointCode, Translation, classify, critical_orientations
 from .escape import EscapeCertificate, NoEscapePathError, contact_pose, escape_motion, orientation_bounds
 
 __all__ += [
     "CaptureProblem", "Classification", "Motion", "PointCode", "Translation", "classify", "critical_orientations",
-    "CanonicalSweep", "ContactFeature", "CriticalOrientations",
+    "CanonicalSweep", "ContactFeature", "CriticalOrientations", "FeatureKind",
     "EscapeCertificate", "NoEscapePathError", "contact_pose", "escape_motion", "orientation_bounds",
 ]
 from .region import CaptureRegion, Surface, capture_region, translation_region
@@ -29,7 +29,7 @@ from .region import CaptureRegion, Surface, capture_region, translation_region
 __all__ += ["CaptureRegion", "Surface", "capture_region", "translation_region"]
 
 # --- van der Stappen et al.: immobilizing grasps (immobility.py, grasps.py) -------------
-from .grasps import ConcurrencyRegion, FormClosureRegion, GraspKind, GraspSet, form_closure_grasps, line_grasps, second_order_grasps
+from .grasps import ConcurrencyRegion, FormClosureRegion, GraspKind, GraspMethod, GraspSet, form_closure_grasps, line_grasps, second_order_grasps
 from .immobility import (
     Contact,
     ImmobilityVerdict,
@@ -51,6 +51,7 @@ __all__ += [
     "is_form_closure_with_line",
     "is_second_order_immobile",
     "GraspKind",
+    "GraspMethod",
     "GraspSet",
     "FormClosureRegion",
     "ConcurrencyRegion",

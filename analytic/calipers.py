@@ -27,17 +27,19 @@ chord nearest to the current one; this never happens in general position.
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .tolerance import TOL, Tolerance
+from .tolerance import RES, TOL, Tolerance
 
 __all__ = [
     "ContactFeature",
+    "FeatureKind",
     "CanonicalSweep",
     "CriticalOrientations",
     "sweep_critical_orientations",
@@ -52,11 +54,25 @@ FloatArray = NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
 
 
-class ContactFeature(NamedTuple):
-    """Where a robot touches the grown polygon: ``kind`` is ``"edge"`` or ``"vertex"``, ``index`` its index in ``G``."""
+class FeatureKind(enum.StrEnum):
+    """What a robot touches: an edge or a vertex of the grown polygon (compares equal to ``"edge"`` / ``"vertex"``)."""
 
-    kind: str
-    index: int
+    EDGE = "edge"
+    VERTEX = "vertex"
+
+
+class ContactFeature(NamedTuple):
+    """Where a robot touches the grown polygon: ``kind`` (:class:`FeatureKind`), ``index`` its index in ``G``."""
+
+    kind: FeatureKind
+    index: int  # type: ignore[assignment]  # the public field name shadows tuple.index
+
+
+class _Param(enum.StrEnum):
+    """Which chord parameter of a :class:`_Pair`: ``S`` on edge ``i`` (robot ``a``), ``T`` on edge ``j`` (robot ``b``)."""
+
+    S = "s"
+    T = "t"
 
 
 @dataclass(frozen=True, eq=False)
@@ -231,11 +247,11 @@ def contact_feature(V: FloatArray, p: FloatArray, tol: float) -> ContactFeature:
     d = np.hypot(*(V - p).T)
     k = int(np.argmin(d))
     if d[k] <= tol:
-        return ContactFeature("vertex", k)
+        return ContactFeature(FeatureKind.VERTEX, k)
     E = np.roll(V, -1, axis=0) - V
     t = np.clip(((p - V) * E).sum(axis=1) / (E * E).sum(axis=1), 0.0, 1.0)
     dist = np.hypot(*(V + t[:, None] * E - p).T)
-    return ContactFeature("edge", int(np.argmin(dist)))
+    return ContactFeature(FeatureKind.EDGE, int(np.argmin(dist)))
 
 
 def _chains(V: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -263,7 +279,7 @@ def _interp_chain(yc: FloatArray, xc: FloatArray, h: FloatArray, side: int) -> F
         np.minimum.at(ext, inv, xc)
     if len(keep_y) == 1:
         return np.full(len(h), ext[0])
-    return np.interp(h, keep_y, ext)
+    return cast("FloatArray", np.interp(h, keep_y, ext))
 
 
 def solve_chord(V: FloatArray, u: FloatArray, L: float) -> list[tuple[FloatArray, FloatArray]]:
@@ -320,7 +336,7 @@ class _Pair:
         self.i, self.j, self.A, self.B, self.C, self.At, self.Bt, self.Ct, self.ok = i, j, A, B, C, At, Bt, Ct, ok
 
 
-def _pair(V: list, E: list, ehat: tuple[float, float], L: float, i: int, j: int, cross_tol: float) -> _Pair:
+def _pair(V: list[list[float]], E: list[list[float]], ehat: tuple[float, float], L: float, i: int, j: int, cross_tol: float) -> _Pair:
     eix, eiy = E[i]
     ejx, ejy = E[j]
     D = eix * ejy - eiy * ejx
@@ -338,9 +354,9 @@ def _pair(V: list, E: list, ehat: tuple[float, float], L: float, i: int, j: int,
     return _Pair(i, j, Ks / D, -L * ex_j / D, -L * ed_j / D, -Kt / D, -L * ex_i / D, -L * ed_i / D)
 
 
-def _param(p: _Pair, th: float, which: str) -> tuple[float, float]:
+def _param(p: _Pair, th: float, which: _Param) -> tuple[float, float]:
     c, s = math.cos(th), math.sin(th)
-    if which == "s":
+    if which is _Param.S:
         return p.A + p.B * c + p.C * s, -p.B * s + p.C * c
     return p.At + p.Bt * c + p.Ct * s, -p.Bt * s + p.Ct * c
 
@@ -363,7 +379,7 @@ def _valid_start(p: _Pair, th: float, d: int, ptol: float) -> bool:
     return True
 
 
-def _next_event(p: _Pair, th: float, d: int, limit: float, atol: float) -> tuple[float, str, int] | None:
+def _next_event(p: _Pair, th: float, d: int, limit: float, atol: float) -> tuple[float, _Param, int] | None:
     """First exit of ``s`` or ``t`` from [0, 1] after ``th`` (within ``limit``, sweep order).
 
     ``B cos θ + C sin θ = R cos(θ − φ)``; at the root ``φ + ε·arccos(·)`` (ε = ±1) its
@@ -372,8 +388,8 @@ def _next_event(p: _Pair, th: float, d: int, limit: float, atol: float) -> tuple
     (ε = −d), leaving through 0 needs ``d·s' < 0`` (ε = +d).
     """
     best_delta = math.inf
-    best: tuple[float, str, int] | None = None
-    for which, A, B, C in (("s", p.A, p.B, p.C), ("t", p.At, p.Bt, p.Ct)):
+    best: tuple[float, _Param, int] | None = None
+    for which, A, B, C in ((_Param.S, p.A, p.B, p.C), (_Param.T, p.At, p.Bt, p.Ct)):
         R = math.hypot(B, C)
         if R == 0.0:
             continue
@@ -431,7 +447,7 @@ def sweep_critical_orientations(
     ptol = tol.param
     cross_tol = tol.angle * float((E * E).sum(axis=1).max())  # |e_i × e_j|: edges parallel within tol.angle
     vtol = tol.length(diameter, "coincide")
-    cap = max_events if max_events is not None else 64 * n * n + 1024
+    cap = max_events if max_events is not None else RES.sweep_event_cap(n)
 
     misses: list[float] = []  # degenerate events resolved by a best guess (see CanonicalSweep.best_effort)
 
@@ -460,7 +476,7 @@ def sweep_critical_orientations(
         if rank is None:
             rank = rank_of(th, ap)
         last: tuple[_Pair | None, float] = (None, th)
-        for step in (tol.probe / 100, tol.probe, tol.probe * 100):
+        for step in (tol.probe / RES.probe_spread, tol.probe, tol.probe * RES.probe_spread):
             t2 = th + d * step
             if d * (t2 - end) >= 0:
                 return last
@@ -469,7 +485,7 @@ def sweep_critical_orientations(
                 return last  # A_θ ∩ B_θ = ∅ just after th
             ap2, bp2 = chords[min(rank, len(chords) - 1)]
             p = _pair(Vl, El, eh, L, _edge_of(V, E, ap2), _edge_of(V, E, bp2), cross_tol)
-            if _valid_start(p, t2, d, 10 * ptol):
+            if _valid_start(p, t2, d, RES.probe_param_slack * ptol):
                 return p, t2
             if p.ok:
                 last = (p, t2)
@@ -477,13 +493,13 @@ def sweep_critical_orientations(
         return last  # best effort: the chord's edges a little after th
 
     def point_a(p: _Pair, t: float) -> FloatArray:
-        sv, _ = _param(p, t, "s")
-        return V[p.i] + sv * E[p.i]
+        sv, _ = _param(p, t, _Param.S)
+        return cast("FloatArray", V[p.i] + sv * E[p.i])
 
     # initial pair: candidate edges at the contacts
     def candidates(pt: FloatArray) -> list[int]:
         f = contact_feature(V, pt, vtol)
-        return [f.index] if f.kind == "edge" else [(f.index - 1) % n, f.index]
+        return [f.index] if f.kind is FeatureKind.EDGE else [(f.index - 1) % n, f.index]
 
     pair: _Pair | None = None
     static: _Pair | None = None  # a pair holding the chord at θ = 0 whatever the direction
@@ -506,7 +522,7 @@ def sweep_critical_orientations(
     changed: list[int] = []
     vertex: list[int] = []
     slides: list[tuple[float, float, float, int]] = []
-    if pair is None and static is not None and not (escape_angle is not None and abs(escape_angle) <= 100 * tol.probe):
+    if pair is None and static is not None and not (escape_angle is not None and abs(escape_angle) <= RES.zero_escape_probes * tol.probe):
         # A_θ ∩ B_θ ≠ ∅ just after 0 (closed-form σ), yet no re-solved chord validated: go on
         # with the chord at θ = 0 (never seen in the tests; recorded for diagnosis).
         misses.append(0.0)
@@ -540,7 +556,7 @@ def sweep_critical_orientations(
         if len(angles) >= cap:
             raise RuntimeError(f"critical-orientation sweep exceeded {cap} events (n = {n})")
         i, j = pair.i, pair.j
-        if which == "s":
+        if which is _Param.S:
             vtx = (i + 1) % n if target == 1 else i
             i = (i + 1) % n if target == 1 else (i - 1) % n
             changed.append(0)
@@ -551,7 +567,7 @@ def sweep_critical_orientations(
         vertex.append(vtx)
         angles.append(th)
         new = _pair(Vl, El, eh, L, i, j, cross_tol)
-        if stalled > 4 or not _valid_start(new, th, d, ptol):
+        if stalled > RES.sweep_stall or not _valid_start(new, th, d, ptol):
             ap_old = point_a(pair, th)
             # the branch is read a hair *before* the event, where the current chord is regular
             t_before = th - d * tol.probe

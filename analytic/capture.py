@@ -41,6 +41,8 @@ the true offset, and ``a``, ``b`` are projected onto its boundary.
 
 from __future__ import annotations
 
+from typing import cast
+
 import enum
 import math
 from dataclasses import dataclass, field
@@ -54,6 +56,7 @@ from .calipers import (
     CanonicalSweep,
     ContactFeature,
     CriticalOrientations,
+    FeatureKind,
     contact_feature,
     first_exit_angles,
     first_exit_angles_both,
@@ -71,6 +74,7 @@ __all__ = [
     "classify",
     "critical_orientations",
     "ContactFeature",
+    "FeatureKind",
     "CanonicalSweep",
     "CriticalOrientations",
 ]
@@ -243,7 +247,7 @@ class _Geometry:
     a: FloatArray
     b: FloatArray
     D: float
-    sigma: dict  # direction -> escape angle or None
+    sigma: dict[int, float | None]  # direction -> escape angle or None
     feat_a: ContactFeature
     feat_b: ContactFeature
     pocket: bool
@@ -280,7 +284,7 @@ class _Geometry:
         a = np.zeros(2)
         b = _project_to_boundary(V, E, pr.b - origin)
         angle_tol = pr.polygon.tol.angle
-        sigma: dict = {}
+        sigma: dict[int, float | None] = {}
         for d in (1, -1):
             s = float(first_exit_angles(N, widths, (b - a)[None, :], d, angle_tol)[0])
             sigma[d] = None if (not math.isfinite(s) or abs(s) >= TWO_PI) else s
@@ -299,7 +303,7 @@ class _Geometry:
         i = sweep.edges[k, 0]
         A, B, C = sweep.coeffs[k]
         s = A + B * np.cos(theta) + C * np.sin(theta)
-        return self.V[i] + s[:, None] * self.E[i]
+        return cast("FloatArray", self.V[i] + s[:, None] * self.E[i])
 
 
 def _widths(V: FloatArray, N: FloatArray) -> FloatArray:
@@ -315,20 +319,20 @@ def _widths(V: FloatArray, N: FloatArray) -> FloatArray:
     target = np.mod(nu + math.pi - unwrapped[0], 2 * math.pi) + unwrapped[0]
     j = np.searchsorted(unwrapped, target, side="left") % n  # vertex j between edges j−1 and j
     h_min = np.minimum.reduce([(N * V[(j + s) % n]).sum(axis=1) for s in (-1, 0, 1)])
-    return (N * V).sum(axis=1) - h_min
+    return cast("FloatArray", (N * V).sum(axis=1) - h_min)
 
 
 def _project_to_boundary(V: FloatArray, E: FloatArray, p: FloatArray) -> FloatArray:
     t = np.clip(((p - V) * E).sum(axis=1) / (E * E).sum(axis=1), 0.0, 1.0)
     q = V + t[:, None] * E
-    return q[int(np.argmin(np.hypot(*(q - p).T)))].copy()
+    return cast("FloatArray", q[int(np.argmin(np.hypot(*(q - p).T)))].copy())
 
 
 def _normal_arc(N: FloatArray, f: ContactFeature) -> tuple[float, float]:
     """(start angle, CCW span) of the normal cone of ``G`` at a contact feature."""
     nu = np.arctan2(N[:, 1], N[:, 0])
     n = len(N)
-    if f.kind == "edge":
+    if f.kind is FeatureKind.EDGE:
         return float(nu[f.index]), 0.0
     k = f.index
     start = float(nu[(k - 1) % n])
@@ -347,7 +351,7 @@ def _support(V: FloatArray, phi: float, tol: float, ccw_most: bool) -> FloatArra
             k = nxt
         else:
             break
-    return V[k].copy()
+    return cast("FloatArray", V[k].copy())
 
 
 def _pocket_chord(
@@ -518,7 +522,7 @@ class _RadialPolygon:
         k = np.searchsorted(self.angles, phi, side="right") - 1
         k = np.clip(k, 0, len(self.V) - 1)
         Nk = self.N[k]
-        return Nk[:, 0] * pts[:, 0] + Nk[:, 1] * pts[:, 1] - self.off[k]
+        return cast("FloatArray", Nk[:, 0] * pts[:, 0] + Nk[:, 1] * pts[:, 1] - self.off[k])
 
 
 def _minkowski_difference(V: FloatArray) -> FloatArray:
@@ -532,7 +536,7 @@ def _minkowski_difference(V: FloatArray) -> FloatArray:
     start = V[key_lo] - V[key_hi]
     Q = start + np.concatenate([[np.zeros(2)], np.cumsum(vec[:-1], axis=0)])
     keep = np.hypot(*(np.roll(Q, -1, axis=0) - Q).T) > 0
-    return Q[keep]
+    return cast("FloatArray", Q[keep])
 
 
 def _invalid_mask(problem: CaptureProblem, pts: FloatArray) -> NDArray[np.bool_]:
@@ -562,7 +566,7 @@ def _invalid_mask(problem: CaptureProblem, pts: FloatArray) -> NDArray[np.bool_]
     ctol = P.length_tol("coincide")
     for rb in (problem.a, problem.b):
         bad |= np.hypot(pts[:, 0] - rb[0], pts[:, 1] - rb[1]) < max(2 * r - tol, ctol)
-    return bad
+    return cast("NDArray[np.bool_]", bad)
 
 
 def classify(problem: CaptureProblem, points: ArrayLike) -> Classification:
@@ -633,7 +637,7 @@ def classify(problem: CaptureProblem, points: ArrayLike) -> Classification:
 
 
 def _canonical(
-    problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, exits: tuple[dict, dict]
+    problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, exits: tuple[dict[int, FloatArray], dict[int, FloatArray]]
 ) -> tuple[NDArray[np.int8], FloatArray]:
     """Outcome and signed end angle of the canonical motion in ``sweep.direction`` for X0 points."""
     g = problem._geo
@@ -679,7 +683,7 @@ def _interval_data(problem: CaptureProblem, sweep: CanonicalSweep) -> list[_Inte
     """Per-interval constants of the blocking equations (cached per problem and direction)."""
     cache = problem.__dict__.setdefault("_interval_cache", {})
     if sweep.direction in cache:
-        return cache[sweep.direction]
+        return cast("list[_IntervalData]", cache[sweep.direction])
     g = problem._geo
     d = sweep.direction
     V, E, N, off = g.V, g.E, g.N, g.off
@@ -788,9 +792,9 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
         h = problem.polygon.tol.probe
         A, B, C = sweep.coeffs[0]
         i0 = sweep.edges[0, 0]
-        th = d * h
-        ap = V[i0] + (A + B * math.cos(th) + C * math.sin(th)) * E[i0]
-        cb = math.cos(th) * w[near] + math.sin(th) * wp[near] + ap
+        th0 = d * h
+        ap = V[i0] + (A + B * math.cos(th0) + C * math.sin(th0)) * E[i0]
+        cb = math.cos(th0) * w[near] + math.sin(th0) * wp[near] + ap
         gh = (_dots(cb, N) - off[None, :]).max(axis=1)
         cb0 = w[near] + V[i0] + (A + B) * E[i0]
         g00 = (_dots(cb0, N) - off[None, :]).max(axis=1)
@@ -876,4 +880,4 @@ def _placed_grown(g: "_Geometry", sweep: CanonicalSweep, k: int, theta: float) -
     ap = g.contact_offset(sweep, k, np.array([theta]))[0]
     c, s = math.cos(theta), math.sin(theta)
     R = np.array([[c, -s], [s, c]])
-    return (g.V - ap) @ R.T + g.a
+    return cast("FloatArray", (g.V - ap) @ R.T + g.a)

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .slabs import Slabs
+from .tolerance import RES
 
 __all__ = ["cramer_affine", "cell_margins", "sample_cell"]
 
@@ -110,11 +111,11 @@ def cell_margins(g0: FloatArray, G: FloatArray) -> tuple[FloatArray, FloatArray]
             As = Ab[:, _SUBSETS]  # (B, S, 5, 5)
             bs = bb[:, _SUBSETS]
             det = np.linalg.det(As)
-            ok = np.abs(det) > 1e-12
+            ok = np.abs(det) > RES.lp_singular
             As = np.where(ok[..., None, None], As, np.eye(5))
             x = np.linalg.solve(As, bs[..., None])[..., 0]  # (B, S, 5)
             slack = bb[:, None, :] - np.einsum("bkj,bsj->bsk", Ab, x)
-            feas = ok & np.all(slack >= -1e-11, axis=2)
+            feas = ok & np.all(slack >= -RES.cell_slack, axis=2)
             t = np.where(feas, x[..., 4], -np.inf)
             best = np.argmax(t, axis=1)
             rows = np.arange(len(Ab))
@@ -133,9 +134,9 @@ def sample_cell(g0: FloatArray, G: FloatArray, s: float, centre: FloatArray, mar
     b = b - A_t * (margin / 4.0)
     # Step from the (possibly on-face) LP maximiser towards the cube centre: each coordinate
     # moves by ≤ eps/2, so the λ rows change by ≤ lip·eps/2 ≤ margin/2.
-    eps = min(margin / lip, 1e-2)
+    eps = min(margin / lip, RES.sample_step)
     # Keep away from the cube faces too (fingers strictly inside edges).
-    b[4:] -= min(1e-6, 0.25 * eps)
+    b[4:] -= min(RES.face_margin, 0.25 * eps)
     x = np.array(centre, dtype=float) + eps * (0.5 - np.asarray(centre, dtype=float))
     out = np.empty((k, 4))
     for i in range(k):
@@ -146,8 +147,8 @@ def sample_cell(g0: FloatArray, G: FloatArray, s: float, centre: FloatArray, mar
             r = b - A @ x
             with np.errstate(divide="ignore", invalid="ignore"):
                 ts = r / Ad
-            hi = np.min(ts[Ad > 1e-15], initial=np.inf)
-            lo = np.max(ts[Ad < -1e-15], initial=-np.inf)
+            hi = np.min(ts[Ad > RES.direction_floor], initial=np.inf)
+            lo = np.max(ts[Ad < -RES.direction_floor], initial=-np.inf)
             if np.isfinite(hi) and np.isfinite(lo) and hi > lo:
                 x = x + rng.uniform(lo, hi) * d
         out[i] = x

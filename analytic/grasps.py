@@ -35,7 +35,7 @@ import enum
 import itertools
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Iterator
+from typing import Any, Iterator, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -62,6 +62,13 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+
+
+class GraspMethod(enum.StrEnum):
+    """How an enumeration finds its candidate tuples (compares equal to ``"brute"`` / ``"search"``)."""
+
+    BRUTE = "brute"
+    SEARCH = "search"
 
 
 class GraspKind(str, enum.Enum):
@@ -122,14 +129,14 @@ class FormClosureRegion:
         """(k,) bool: parameters ``alpha`` (k, 4) lie in ``F`` (strictly inside a cell)."""
         g0, G = self.affine
         lam = g0[None] + np.asarray(alpha, dtype=float) @ G.T
-        return np.all(lam > 0, axis=1) | np.all(lam < 0, axis=1)
+        return cast("NDArray[np.bool_]", np.all(lam > 0, axis=1) | np.all(lam < 0, axis=1))
 
     def points(self, alpha: FloatArray) -> FloatArray:
         """(k, 4, 2) float: finger positions for parameters ``alpha`` (k, 4)."""
         V = self.polygon.vertices
         E = self.polygon.edge_vectors
         e = np.array(self.edges)
-        return V[e][None] + np.asarray(alpha)[..., None] * E[e][None]
+        return cast("FloatArray", V[e][None] + np.asarray(alpha)[..., None] * E[e][None])
 
     def sample(self, k: int, seed: int | np.random.Generator = 0) -> FloatArray:
         """(k, 4, 2) float: ``k`` form-closure grasps drawn from the cells (hit-and-run)."""
@@ -181,7 +188,7 @@ class ConcurrencyRegion:
         e = np.array(self.finger_edges)
         u = E[e] / np.linalg.norm(E[e], axis=1)[:, None]
         t = ((p[:, None, :] - V[e][None]) * u[None]).sum(axis=2)
-        return V[e][None] + t[..., None] * u[None]
+        return cast("FloatArray", V[e][None] + t[..., None] * u[None])
 
     def sample_points(self, k: int, seed: int | np.random.Generator = 0) -> FloatArray:
         """(k, 2) float: concurrency points uniform in the region shrunk towards its centroid."""
@@ -197,7 +204,7 @@ class ConcurrencyRegion:
         flip = r1 + r2 > 1
         r1[flip], r2[flip] = 1 - r1[flip], 1 - r2[flip]
         A, B, C = P[tri[pick, 0]], P[tri[pick, 1]], P[tri[pick, 2]]
-        return A + r1[:, None] * (B - A) + r2[:, None] * (C - A)
+        return cast("FloatArray", A + r1[:, None] * (B - A) + r2[:, None] * (C - A))
 
     def sample(self, k: int, seed: int | np.random.Generator = 0) -> FloatArray:
         """(k, f, 2) float: ``k`` grasps (finger positions) represented by points of the region."""
@@ -218,8 +225,8 @@ class GraspSet:
     edges : (m, k) int, read-only
         The edge tuples, sorted lexicographically (k = 4 form closure, 3 otherwise; for
         line grasps the first column is the hull edge carrying the line).
-    method : str
-        ``"brute"`` or ``"search"``.
+    method : GraspMethod
+        ``"brute"`` or ``"search"`` (a str enum).
     stats : dict
         ``candidates`` (tuples given to the final kernels), ``degenerate`` (rejected with
         empty interior, within tolerance), ``lp`` (form closure: tuples that needed the LP).
@@ -231,7 +238,7 @@ class GraspSet:
     kind: GraspKind
     polygon: Polygon
     edges: IntArray
-    method: str
+    method: GraspMethod
     stats: dict[str, Any] = field(default_factory=dict)
     radius: FloatArray | None = None
 
@@ -264,7 +271,7 @@ class GraspSet:
     def cells(self) -> int:
         """Number of convex cells (form closure: 1–2 per quadruple, computed; otherwise one per tuple)."""
         if self.kind is GraspKind.FORM_CLOSURE:
-            return int(sum(len(r.cells) for r in self))  # type: ignore[union-attr]
+            return sum(len(cast(FormClosureRegion, r).cells) for r in self)
         return len(self)
 
     def sample(self, k: int, seed: int = 0) -> list[tuple[tuple[int, ...], FloatArray]]:
@@ -357,7 +364,7 @@ def _span4(S: Any, q: IntArray) -> NDArray[np.bool_]:
     if len(q) == 0:
         return np.zeros(0, dtype=bool)
     sub = S[q[:, :, None], q[:, None, :]]  # (m, 4, 4)
-    return np.all(np.any(sub > 0, axis=2) & np.any(sub < 0, axis=2), axis=1)
+    return cast("NDArray[np.bool_]", np.all(np.any(sub > 0, axis=2) & np.any(sub < 0, axis=2), axis=1))
 
 
 # ------------------------------------------------------------------------ brute force
@@ -406,25 +413,27 @@ def brute_quadruples(sl: Slabs) -> IntArray:
 
 
 # ------------------------------------------------------------------------ entry points
-def _method(method: str) -> str:
-    if method not in ("brute", "search"):
+def _method(method: str) -> GraspMethod:
+    try:
+        return GraspMethod(method)
+    except ValueError:
         from .errors import InputShapeError
 
-        raise InputShapeError(f"method should be 'brute' or 'search', got {method!r}", expected="brute|search", got=method)
-    return method
+        raise InputShapeError(f"method should be 'brute' or 'search', got {method!r}", expected="brute|search", got=method) from None
 
 
-def second_order_grasps(polygon: Polygon, method: str = "search") -> GraspSet:
+def second_order_grasps(polygon: Polygon, method: GraspMethod | str = GraspMethod.SEARCH) -> GraspSet:
     """All 2nd-order-immobility grasps with three point fingers (§4), as concurrency regions.
 
     Parameters
     ----------
     polygon : Polygon
-    method : {"search", "brute"}
+    method : GraspMethod or {"search", "brute"}
         Output-sensitive geometric search (default) or the brute-force reference.
     """
+    method = _method(method)
     sl = slabs_of(polygon)
-    if _method(method) == "brute":
+    if method is GraspMethod.BRUTE:
         cand = brute_triples(sl)
     else:
         from .grasps_search import search_triples
@@ -434,10 +443,11 @@ def second_order_grasps(polygon: Polygon, method: str = "search") -> GraspSet:
     return GraspSet(GraspKind.SECOND_ORDER, polygon, _ro(rows), method, {"candidates": int(len(cand)), "degenerate": degenerate}, _ro(radius))
 
 
-def line_grasps(polygon: Polygon, method: str = "search") -> GraspSet:
+def line_grasps(polygon: Polygon, method: GraspMethod | str = GraspMethod.SEARCH) -> GraspSet:
     """All form-closure grasps with a line along a hull edge and two point fingers (§5)."""
+    method = _method(method)
     sl = slabs_of(polygon)
-    if _method(method) == "brute":
+    if method is GraspMethod.BRUTE:
         cand = brute_line_triples(polygon, sl)
     else:
         from .grasps_search import search_line_triples
@@ -447,15 +457,16 @@ def line_grasps(polygon: Polygon, method: str = "search") -> GraspSet:
     return GraspSet(GraspKind.LINE, polygon, _ro(rows), method, {"candidates": int(len(cand)), "degenerate": degenerate}, _ro(radius))
 
 
-def form_closure_grasps(polygon: Polygon, method: str = "search") -> GraspSet:
+def form_closure_grasps(polygon: Polygon, method: GraspMethod | str = GraspMethod.SEARCH) -> GraspSet:
     """All form-closure grasps with four point fingers (§3), as cells in the 4-cube.
 
     The brute-force reference tests all ``O(n⁴)`` edge multisets and is meant for small
     polygons; ``"search"`` generates candidates as in §3.2 (plus the two-antiparallel-
     pairs case the paper's reduction misses, see :mod:`analytic.grasps_search`).
     """
+    method = _method(method)
     sl = slabs_of(polygon)
-    if _method(method) == "brute":
+    if method is GraspMethod.BRUTE:
         cand = brute_quadruples(sl)
     else:
         from .grasps_search import search_quadruples

@@ -185,7 +185,7 @@ def _antiparallel_pairs(polygon: Polygon, sl: Slabs) -> IntArray:
             same = (S[e] == 0) & (cls < 0)
             cls[same] = k
             k += 1
-    pairs = {+1: {}, -1: {}}  # sign -> class -> list of pairs
+    pairs: dict[int, dict[int, list[tuple[int, int]]]] = {+1: {}, -1: {}}  # sign -> class -> list of pairs
     for e in range(n):
         for f in range(e + 1, n):
             if cls[e] != cls[f] or float(sl.u[e] @ sl.u[f]) >= 0:

@@ -56,6 +56,8 @@ Examples
 
 from __future__ import annotations
 
+from typing import cast
+
 import enum
 import itertools
 from dataclasses import dataclass
@@ -66,7 +68,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .errors import ConvexVertexContactError, DuplicatePointsError, NotHullEdgeError, PointNotOnBoundaryError
 from .polygon import Polygon, as_points
-from .tolerance import EPS
+from .tolerance import EPS, TOL
 
 __all__ = [
     "Contact",
@@ -220,7 +222,7 @@ def wrenches(polygon: Polygon, cs: tuple[Contact, ...]) -> FloatArray:
     a = np.array([x.point for x in cs], dtype=float).reshape(-1, 2) - c
     n = np.array([x.normal for x in cs], dtype=float).reshape(-1, 2)
     m = (a[:, 0] * n[:, 1] - a[:, 1] * n[:, 0]) / D
-    return np.c_[n, m]
+    return cast("FloatArray", np.c_[n, m])
 
 
 # --------------------------------------------------------------------- exact determinants
@@ -337,9 +339,9 @@ def _form_closure_core(polygon: Polygon, cs: tuple[Contact, ...]) -> tuple[bool,
             certain_no |= ok_certain
         for l in range(k):
             if l not in (i, j):
-                t, _ = _sorted3(i, j, l)
-                if t not in structural:
-                    margin = min(margin, abs(values[t]))
+                tri, _ = _sorted3(i, j, l)
+                if tri not in structural:
+                    margin = min(margin, abs(values[tri]))
     # Rank < 3 (all determinants zero) leaves every candidate allowed: handled above.
     immobile = not exact_no
     # The verdict is robust when the same answer holds for every sign of the near-zero
@@ -437,7 +439,7 @@ def is_second_order_immobile(polygon: Polygon, points: ArrayLike) -> ImmobilityV
     W = wrenches(polygon, cs)
     tau = polygon.tol.degenerate
     rays, kind = _free_rays(W, tau)
-    if kind == "open":
+    if kind is _Cone.OPEN:
         return ImmobilityVerdict(False, fc_deg, Reason.OPEN_CONE, 0.0, None, lemma1, cs)
     if not rays:  # no free direction found numerically: the (degenerate) first-order verdict stands
         reason = Reason.FORM_CLOSURE if fc_imm else Reason.FREE_TWIST
@@ -469,7 +471,14 @@ def is_second_order_immobile(polygon: Polygon, points: ArrayLike) -> ImmobilityV
     return ImmobilityVerdict(immobile, bool(degenerate), reason, float(worst if np.isfinite(worst) else 0.0), centre, lemma1, cs)
 
 
-def _free_rays(W: FloatArray, tau: float) -> tuple[list[FloatArray], str]:
+class _Cone(enum.StrEnum):
+    """What :func:`_free_rays` found: a cone containing a separating direction, or its test rays."""
+
+    OPEN = "open"
+    RAYS = "rays"
+
+
+def _free_rays(W: FloatArray, tau: float) -> tuple[list[FloatArray], _Cone]:
     """Test directions of the first-order free cone ``{t : W t ≥ 0}``.
 
     Returns ``(rays, kind)``: ``kind`` is ``"open"`` when the cone has a direction that
@@ -482,7 +491,7 @@ def _free_rays(W: FloatArray, tau: float) -> tuple[list[FloatArray], str]:
     _, sv, vt = np.linalg.svd(W, full_matrices=True) if k else (None, np.zeros(0), np.eye(3))
     rank = int(np.sum(sv > tau * max(1.0, sv[0] if len(sv) else 1.0)))
     if rank <= 1:
-        return [], "open"
+        return [], _Cone.OPEN
     if rank == 2:
         t0 = vt[2]
         # Do the wrenches positively span their plane? Project to 2-D and look at angular gaps.
@@ -491,8 +500,8 @@ def _free_rays(W: FloatArray, tau: float) -> tuple[list[FloatArray], str]:
         ang = np.sort(np.arctan2(q[:, 1], q[:, 0]))
         gaps = np.diff(np.r_[ang, ang[0] + 2 * np.pi])
         if gaps.max() < np.pi - tau:
-            return [t0, -t0], "rays"
-        return [], "open"
+            return [t0, -t0], _Cone.RAYS
+        return [], _Cone.OPEN
     rays: list[FloatArray] = []
     for i, j in itertools.combinations(range(k), 2):
         c = np.cross(W[i], W[j])
@@ -501,14 +510,14 @@ def _free_rays(W: FloatArray, tau: float) -> tuple[list[FloatArray], str]:
             continue
         c = c / nc
         for t in (c, -c):
-            if np.all(W @ t >= -np.sqrt(tau)) and not any(np.dot(t, r) > 1 - 1e-12 for r in rays):
+            if np.all(W @ t >= -np.sqrt(tau)) and not any(np.dot(t, r) > 1 - TOL.same_direction for r in rays):
                 rays.append(t)
     if not rays:
-        return [], "rays"
+        return [], _Cone.RAYS
     R = np.array(rays)
     dim = int(np.sum(np.linalg.svd(R, compute_uv=False) > np.sqrt(tau)))
     if dim >= 3:
-        return [], "open"
+        return [], _Cone.OPEN
     if dim == 2:
         # A 2-D pointed cone: its extreme rays are the pair farthest apart.
         best, pair = 2.0, (0, 0)
@@ -519,9 +528,9 @@ def _free_rays(W: FloatArray, tau: float) -> tuple[list[FloatArray], str]:
         r1, r2 = R[pair[0]], R[pair[1]]
         mid = r1 + r2
         if np.all(W @ mid > np.sqrt(tau) * np.linalg.norm(mid)):
-            return [], "open"
-        return [r1, r2, mid], "rays"
-    return [R[0]], "rays"
+            return [], _Cone.OPEN
+        return [r1, r2, mid], _Cone.RAYS
+    return [R[0]], _Cone.RAYS
 
 
 def _best_equilibrium(n: FloatArray, s: FloatArray, active: NDArray[np.int64], tau: float) -> float:

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Iterable, Sequence
+from typing import Iterable, Sequence, cast
 
 import numpy as np
 import shapely
@@ -180,7 +180,7 @@ class Polygon:
     def outward_normals(self) -> FloatArray:
         """(n, 2) float: unit outward normal of each edge (right of the CCW direction)."""
         e = self.edge_vectors / self.edge_lengths[:, None]
-        return np.c_[e[:, 1], -e[:, 0]]
+        return cast("FloatArray", np.c_[e[:, 1], -e[:, 0]])
 
     @cached_property
     def turns(self) -> NDArray[np.int64]:
@@ -213,7 +213,7 @@ class Polygon:
         c = ((v + w) * cross[:, None]).sum(axis=0) / (3.0 * cross.sum())
         out = c + self.vertices[0]
         out.setflags(write=False)
-        return out
+        return cast("FloatArray", out)
 
     @cached_property
     def hull_indices(self) -> NDArray[np.int64]:
@@ -281,7 +281,7 @@ class Polygon:
     def placed(self, q: Sequence[float]) -> FloatArray:
         """(n, 2) float: vertices at configuration ``q = (x, y, θ)`` of the centroid."""
         x, y, theta = (float(v) for v in q)
-        return (self.vertices - self.centroid) @ rotation_matrix(theta).T + np.array([x, y])
+        return cast("FloatArray", (self.vertices - self.centroid) @ rotation_matrix(theta).T + np.array([x, y]))
 
     @property
     def initial_configuration(self) -> tuple[float, float, float]:
@@ -414,7 +414,7 @@ def _segments_intersect(p1: FloatArray, p2: FloatArray, q1: FloatArray, q2: Floa
     lo_p, hi_p = np.minimum(p1, p2), np.maximum(p1, p2)
     lo_q, hi_q = np.minimum(q1, q2), np.maximum(q1, q2)
     overlap = np.all((lo_p <= hi_q) & (lo_q <= hi_p), axis=1)
-    return np.where(collinear, overlap, proper)
+    return cast("NDArray[np.bool_]", np.where(collinear, overlap, proper))
 
 
 def _crossing_edges(pts: FloatArray) -> tuple[int, int] | None:

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -78,9 +78,9 @@ def orient_det(a: ArrayLike, b: ArrayLike, c: ArrayLike) -> NDArray[np.float64]:
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
     c = np.asarray(c, dtype=float)
-    return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (
+    return cast("NDArray[np.float64]", (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (
         c[..., 0] - a[..., 0]
-    )
+    ))
 
 
 def orient_exact(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> int:

@@ -28,8 +28,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import IntEnum
-from typing import Sequence, Union
+from enum import IntEnum, StrEnum
+from typing import Sequence, Union, cast
 
 import numpy as np
 import shapely
@@ -133,6 +133,18 @@ def surface_of_motion(motion: ArrayLikeInt, code: ArrayLikeInt | None = None) ->
 
 
 # ---------------------------------------------------------------------- X⁰
+class _Mark(StrEnum):
+    """Marks on ∂P in :func:`translation_region`: the robots and their antipodes ``a*``, ``b*``.
+
+    The values order the marks at one arc position (antipodes before robots, as ASCII).
+    """
+
+    ROBOT_A = "a"
+    ROBOT_B = "b"
+    ANTIPODE_A = "A"
+    ANTIPODE_B = "B"
+
+
 def translation_region(problem: CaptureProblem) -> BaseGeometry:
     """``X⁰``: positions of c that prevent escape by pure translation at θ = 0 (Lemma 3).
 
@@ -183,20 +195,20 @@ def translation_region(problem: CaptureProblem) -> BaseGeometry:
     pos_v[0] = 0.0
     s_a = float(ring.project(shapely.Point(a)))
     s_b = float(ring.project(shapely.Point(b)))
-    events: list[tuple[float, str, int]] = [(s_a, "a", -1), (s_b, "b", -1)]
-    events += [(float(pos_v[i]), "A", int(i)) for i in Ta]
-    events += [(float(pos_v[i]), "B", int(i)) for i in Tb]
+    events: list[tuple[float, _Mark, int]] = [(s_a, _Mark.ROBOT_A, -1), (s_b, _Mark.ROBOT_B, -1)]
+    events += [(float(pos_v[i]), _Mark.ANTIPODE_A, int(i)) for i in Ta]
+    events += [(float(pos_v[i]), _Mark.ANTIPODE_B, int(i)) for i in Tb]
     # a robot exactly at an antipode of the other (parallel contact lines) → no X⁰
     for s_r in (s_a, s_b):
         for i in np.r_[Ta, Tb]:
             if _arc_gap(s_r, float(pos_v[i]), perim) <= tol:
                 return empty
-    events.sort(key=lambda e: (e[0], e[1]))
+    events.sort(key=lambda e: (e[0], e[1].value))
     m = len(events)
     pairs = []
     for k in range(m):
         e1, e2 = events[k], events[(k + 1) % m]
-        if {e1[1], e2[1]} == {"A", "B"}:
+        if {e1[1], e2[1]} == {_Mark.ANTIPODE_A, _Mark.ANTIPODE_B}:
             pairs.append((e1, e2))
     if len(pairs) != 1:
         # zero: a* and b* interleave with a, b wrongly; two: a shared antipode — degenerate
@@ -501,12 +513,12 @@ def _refined_outline(
     # vertical edge (j, i) between nodes (j,i),(j+1,i): id = 2*(j*nx+i)+1
     def edge_id(j: NDArray[np.int64], i: NDArray[np.int64], e: int) -> NDArray[np.int64]:
         if e == _B:
-            return 2 * (j * nx + i)
+            return cast("NDArray[np.int64]", 2 * (j * nx + i))
         if e == _T:
-            return 2 * ((j + 1) * nx + i)
+            return cast("NDArray[np.int64]", 2 * ((j + 1) * nx + i))
         if e == _L:
-            return 2 * (j * nx + i) + 1
-        return 2 * (j * nx + i + 1) + 1
+            return cast("NDArray[np.int64]", 2 * (j * nx + i) + 1)
+        return cast("NDArray[np.int64]", 2 * (j * nx + i + 1) + 1)
 
     starts: list[NDArray[np.int64]] = []
     ends: list[NDArray[np.int64]] = []
@@ -537,7 +549,7 @@ def _refined_outline(
     i1 = np.where(horiz, i0 + 1, i0)
 
     def pos(j: NDArray[np.int64], i: NDArray[np.int64]) -> NDArray[np.float64]:
-        return np.c_[xmin + (i - 0.5) * dx, ymin + (j - 0.5) * dy]
+        return cast("NDArray[np.float64]", np.c_[xmin + (i - 0.5) * dx, ymin + (j - 0.5) * dy])
 
     p0, p1 = pos(j0, i0), pos(j1, i1)
     v0 = M[j0, i0]
@@ -552,7 +564,7 @@ def _refined_outline(
     xy[border] = 0.5 * (p0[border] + p1[border])
     xy[:, 0] = np.clip(xy[:, 0], xmin, xmax)
     xy[:, 1] = np.clip(xy[:, 1], ymin, ymax)
-    tol = max(dx, dy) * 16.0 ** -(-(-REFINE_STEPS // 4))
+    tol = max(dx, dy) * float(_PROBES + 1) ** -(-(-REFINE_STEPS // 4))
 
     # chain segments into rings
     index_of = {int(e): k for k, e in enumerate(eids)}
@@ -625,7 +637,7 @@ def _refine_midpoints(
     v2 = np.concatenate([np.roll(r, -1, axis=0) for r in rings])
     d = v2 - v1
     L = np.hypot(d[:, 0], d[:, 1])
-    eps = 1e-9 * reach
+    eps = TOL.coincide * reach  # on the box edge: coincident at the pixel scale
     on_edge = (
         ((np.abs(v1[:, 0] - xmin) < eps) & (np.abs(v2[:, 0] - xmin) < eps))
         | ((np.abs(v1[:, 0] - xmax) < eps) & (np.abs(v2[:, 0] - xmax) < eps))

@@ -47,6 +47,8 @@ Examples
 
 from __future__ import annotations
 
+from typing import cast
+
 import math
 from dataclasses import dataclass
 from enum import Enum
@@ -57,6 +59,7 @@ from numpy.typing import NDArray
 
 from .errors import ProblemSizeError
 from .polygon import Polygon
+from .tolerance import FLOOR, RES
 from .predicates import ORIENT_ERRBOUND, ORIENT_FILTER_COUNT, ORIENT_HUGE, ORIENT_TINY, orient, orient_exact, orient_xy
 
 __all__ = [
@@ -191,7 +194,7 @@ class ConvexRopes:
             return np.full(2, np.nan)
         V = self.polygon.vertices
         u = V[j] - V[src[j]]
-        return V[j] + clr[j] * u / np.hypot(*u)
+        return cast("NDArray[np.float64]", V[j] + clr[j] * u / np.hypot(*u))
 
 
 @dataclass(frozen=True)
@@ -459,7 +462,7 @@ def _cumulative_windings(X: NDArray[np.float64], counter: list[int]) -> list[int
     w1 = -1 if (dy[0] < 0 and half[0] == 0) else 0  # from the +x axis: never wraps
     del d
     w = np.concatenate([[0, w1], w1 + np.cumsum(dw)])
-    return w.astype(int).tolist()
+    return cast("list[int]", w.astype(int).tolist())
 
 
 # ---------------------------------------------------------------------------- clearance
@@ -552,7 +555,7 @@ def _first_hits(
         with np.errstate(divide="ignore", invalid="ignore"):
             tb = ((bp[:, 0] - cr[:, 0]) * wb[:, 1] - (bp[:, 1] - cr[:, 1]) * wb[:, 0]) / denb
         valid &= np.isfinite(tb) & (tb > 0)
-        reach = np.where(valid, tb * ulen * (1 + 1e-6) + polygon.length_tol("coincide"), reach)
+        reach = np.where(valid, tb * ulen * (1 + RES.ray_reach_slack) + polygon.length_tol("coincide"), reach)
         ends = C[rest] + u[rest] * (reach / ulen)[:, None]
         rays = shapely.linestrings(np.stack([C[rest], ends], axis=1))
         P, Q = V, np.roll(V, -1, axis=0)
@@ -562,7 +565,7 @@ def _first_hits(
         # it in floating point); every candidate is then decided exactly below.
         qe, ee = shapely.STRtree(edges).query(rays, predicate="intersects")
         qv, vv = shapely.STRtree(shapely.points(V)).query(
-            rays, predicate="dwithin", distance=polygon.length_tol("coincide") + 1e-300
+            rays, predicate="dwithin", distance=polygon.length_tol("coincide") + FLOOR
         )
         key = np.unique(np.concatenate([qe * n + ee, qv * n + vv, qv * n + (vv - 1) % n]))
         qi, ei = key // n, key % n
@@ -602,15 +605,14 @@ def _first_hits(
             tmin = t[a]
             near = b
             for k in range(a + 1, b):
-                if t[k] > tmin * (1 + 1e-9) + 1e-300:
+                if t[k] > tmin * (1 + RES.ray_tie) + FLOOR:
                     near = k
                     break
             if near - a == 1:
                 e, tbest = int(ei[a]), float(tmin)
             else:
                 cand = [(_exact_t(V[j], S[rest][r], P[int(ei[k])], Q[int(ei[k])]), int(ei[k])) for k in range(a, near)]
-                key = (lambda e: (e - j) % n) if forward_order else (lambda e: (j - 1 - e) % n)
-                tq_, e = min(cand, key=lambda te: (te[0], key(te[1])))
+                tq_, e = min(cand, key=lambda te: (te[0], (te[1] - j) % n if forward_order else (j - 1 - te[1]) % n))
                 tbest = float(tq_)
             idx = rest[r]
             shadow[idx] = (e + 1) % n

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 from functools import cached_property
 
 import numpy as np
@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 
 from .polygon import Polygon
 from .predicates import orient
+from .tolerance import FLOOR, RES
 
 __all__ = ["Slabs", "DirectionSigns", "slabs_of", "direction_signs", "positively_span3", "chebyshev_radius", "inward_triangle", "clip_region"]
 
@@ -134,7 +135,7 @@ def direction_signs(polygon: Polygon) -> NDArray[np.int8]:
 def positively_span3(S: "DirectionSigns | NDArray[np.int8]", i: IntArray, j: IntArray, k: IntArray) -> NDArray[np.bool_]:
     """(m,) bool: the inward normals of edges ``i, j, k`` positively span R² (exact)."""
     a = S[i, j]
-    return (a != 0) & (S[j, k] == a) & (S[k, i] == a)
+    return cast("NDArray[np.bool_]", (a != 0) & (S[j, k] == a) & (S[k, i] == a))
 
 
 def chebyshev_radius(sl: Slabs, idx: IntArray) -> FloatArray:
@@ -156,11 +157,11 @@ def chebyshev_radius(sl: Slabs, idx: IntArray) -> FloatArray:
         As = A[:, _TRIPLES6]  # (b, 20, 3, 3)
         hs = h[:, _TRIPLES6]  # (b, 20, 3)
         det = np.linalg.det(As)
-        ok = np.abs(det) > 1e-12
+        ok = np.abs(det) > RES.lp_singular
         As = np.where(ok[..., None, None], As, np.eye(3))
         sol = np.linalg.solve(As, hs[..., None])[..., 0]  # (b, 20, 3)
         slack = h[:, None, :] - np.einsum("bkj,bvj->bvk", A, sol)  # (b, 20, 6)
-        feas = ok & np.all(slack >= -1e-12, axis=2)
+        feas = ok & np.all(slack >= -RES.slab_slack, axis=2)
         r = np.where(feas, np.minimum(sol[..., 2], 1.0), -np.inf)
         best = r.max(axis=1)
         # No feasible vertex: empty (or unbounded with < 3 directions; treat as 1).
@@ -184,7 +185,7 @@ def inward_triangle(sl: Slabs, idx: IntArray) -> FloatArray:
 
     lam = np.stack([cross(n[:, 1], n[:, 2]), cross(n[:, 2], n[:, 0]), cross(n[:, 0], n[:, 1])], axis=1)
     lam = np.abs(lam)
-    return -(lam * c).sum(axis=1) / np.maximum(lam.sum(axis=1), 1e-300)
+    return cast("FloatArray", -(lam * c).sum(axis=1) / np.maximum(lam.sum(axis=1), FLOOR))
 
 
 def clip_region(sl: Slabs, edges: tuple[int, ...]) -> FloatArray:

@@ -1,22 +1,30 @@
-"""The one place where numerical tolerances live.
+"""The one place where numerical tolerances and resolution knobs live.
 
 Every tolerance is *relative*: a length tolerance is a fraction of the polygon's
 diameter ``D`` (so a part measured in millimetres and the same part in kilometres
 behave identically), an angular tolerance is in radians. Code in :mod:`analytic`
 never writes a literal ``1e-9``; it asks a :class:`Tolerance` instead.
 
+:class:`Resolution` (:data:`RES`) holds the other kind of number: how finely or how
+long a search runs (probe ladders, event budgets, the epsilons of the small linear
+programs on the unit cube, float filters in front of exact decisions). They trade
+time against best-effort accuracy; they never say when two things are equal.
+
 Examples
 --------
->>> from analytic.tolerance import TOL
+>>> from analytic.tolerance import RES, TOL
 >>> TOL.length(2.0, "coincide")
-2e-12
+2e-09
+>>> RES.sweep_event_cap(10)
+7424
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Any
 
-__all__ = ["Tolerance", "TOL", "EPS"]
+__all__ = ["Tolerance", "TOL", "EPS", "Resolution", "RES", "FLOOR"]
 
 #: Unit round-off of IEEE double precision.
 EPS: float = 2.0**-52
@@ -60,6 +68,10 @@ class Tolerance:
         are treated as (anti)parallel when the grasp search generates candidates
         (it then takes the antiparallel route, a superset); also the angular slack
         (radians) of its orientation sweep. Decisions are made by the exact kernels.
+    same_direction : float
+        Two unit vectors whose dot product exceeds ``1 − same_direction`` point the same
+        way (an angle below about ``sqrt(2 · same_direction)`` ≈ 1.4e-6 rad); used to drop
+        duplicate rays of a cone.
     """
 
     coincide: float = 1e-9
@@ -72,6 +84,7 @@ class Tolerance:
     parallel: float = 1e-9
     param: float = 1e-7
     probe: float = 1e-7
+    same_direction: float = 1e-12
 
     def length(self, diameter: float, kind: str = "coincide") -> float:
         """Absolute length tolerance of the given ``kind`` for a part of ``diameter``."""
@@ -84,3 +97,79 @@ class Tolerance:
 
 #: The default tolerances.
 TOL = Tolerance()
+
+
+@dataclass(frozen=True)
+class Resolution:
+    """Resolution and budget knobs of the searches in :mod:`analytic` (dimensionless).
+
+    Attributes
+    ----------
+    probe_spread : float
+        When a contact chord is re-solved just after a degenerate critical orientation
+        (``calipers``), it is tried at ``probe / probe_spread``, ``probe`` and
+        ``probe · probe_spread`` after the event (:attr:`Tolerance.probe`), in turn.
+    probe_param_slack : float
+        Factor on :attr:`Tolerance.param` for accepting such a re-solved chord (it sits
+        a probe step away from the event, so its parameters may overshoot a little more).
+    zero_escape_probes : float
+        An escape angle within this many :attr:`Tolerance.probe` of 0 is numerically 0:
+        the sweep does not fall back on the chord at θ = 0 (``calipers``).
+    sweep_events_per_pair, sweep_events_extra : int
+        Event budget of one canonical sweep, ``per_pair · n² + extra`` (a sweep past it
+        is a bug: the theory bounds the events by O(n²)); see :meth:`sweep_event_cap`.
+    sweep_stall : int
+        Consecutive events at one angle (degenerate chords along an edge) after which
+        the sweep re-solves the chord instead of stepping edge by edge.
+    lp_singular : float
+        ``|det|`` below which a basis of the small vertex-enumeration LPs is singular
+        and skipped (form-closure cells on the unit cube, slab triples in units of ``D``).
+    cell_slack, slab_slack : float
+        Constraint violation still counted feasible at an enumerated LP vertex (cells on
+        the unit cube; slab triples in units of ``D``).
+    sample_step : float
+        Largest step (unit-cube coordinates) from a cell's LP maximiser towards the cube
+        centre before hit-and-run sampling starts.
+    face_margin : float
+        Samples keep at least this far (unit-cube coordinates) from the cube faces, so
+        fingers lie strictly inside their edges.
+    direction_floor : float
+        ``|A·d|`` below which a hit-and-run direction ``d`` is parallel to a constraint.
+    ray_reach_slack : float
+        Relative slack on the float bound of a shadow ray's search segment (``ropes``;
+        the candidates it gathers are then decided exactly).
+    ray_tie : float
+        Relative gap of ray parameters below which two first-hit candidates are re-decided
+        in rational arithmetic (``ropes``).
+    """
+
+    probe_spread: float = 100.0
+    probe_param_slack: float = 10.0
+    zero_escape_probes: float = 100.0
+    sweep_events_per_pair: int = 64
+    sweep_events_extra: int = 1024
+    sweep_stall: int = 4
+    lp_singular: float = 1e-12
+    cell_slack: float = 1e-11
+    slab_slack: float = 1e-12
+    sample_step: float = 1e-2
+    face_margin: float = 1e-6
+    direction_floor: float = 1e-15
+    ray_reach_slack: float = 1e-6
+    ray_tie: float = 1e-9
+
+    def sweep_event_cap(self, n: int) -> int:
+        """Event budget of one canonical sweep over a polygon of ``n`` vertices."""
+        return self.sweep_events_per_pair * n * n + self.sweep_events_extra
+
+    def with_(self, **changes: Any) -> "Resolution":
+        """A copy with some fields changed (the default :data:`RES` is frozen)."""
+        return replace(self, **changes)
+
+
+#: The default resolution knobs.
+RES = Resolution()
+
+#: Positive floor added to distances and divisors that may be exactly 0 (keeps a
+#: comparison or a division defined; far below any length the code meets).
+FLOOR: float = 1e-300
