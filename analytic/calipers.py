@@ -434,38 +434,73 @@ def sweep_critical_orientations(
         σ in this direction (from :func:`first_exit_angles`), where the sweep stops.
     diameter : float
         ``D`` of ``G`` (scale of the tolerances).
+    max_events : int, optional
+        Event budget (default :meth:`Resolution.sweep_event_cap`); exceeding it raises.
     """
-    d = 1 if direction > 0 else -1
-    n = len(V)
-    E = np.roll(V, -1, axis=0) - V
-    Lvec = b - a
-    L = float(np.hypot(*Lvec))
-    ehat = Lvec / L
-    Vl, El, eh = V.tolist(), E.tolist(), (float(ehat[0]), float(ehat[1]))
-    end = escape_angle if escape_angle is not None else d * TWO_PI
-    atol = tol.angle
-    ptol = tol.param
-    cross_tol = tol.angle * float((E * E).sum(axis=1).max())  # |e_i × e_j|: edges parallel within tol.angle
-    vtol = tol.length(diameter, "coincide")
-    cap = max_events if max_events is not None else RES.sweep_event_cap(n)
+    return _Sweep(V, a, b, direction, escape_angle, diameter, tol, max_events).run()
 
-    misses: list[float] = []  # degenerate events resolved by a best guess (see CanonicalSweep.best_effort)
 
-    def u_at(t: float) -> FloatArray:
+class _Sweep:
+    """State of one canonical sweep (:func:`sweep_critical_orientations`), split into steps.
+
+    The chord ``a'b'`` of length ``L = |ab|`` is followed edge pair by edge pair
+    (:class:`_Pair`, closed form in θ); :meth:`run` steps from event to event and, where a
+    closed-form pair stops being valid (degenerate events), :meth:`_resolve` re-solves the
+    chord a hair later on the same branch (:meth:`_fallback`).
+    """
+
+    def __init__(
+        self,
+        V: FloatArray,
+        a: FloatArray,
+        b: FloatArray,
+        direction: int,
+        escape_angle: float | None,
+        diameter: float,
+        tol: Tolerance,
+        max_events: int | None,
+    ) -> None:
+        self.d = 1 if direction > 0 else -1
+        self.V = V
+        self.a = a
+        self.b = b
+        self.n = n = len(V)
+        self.E = E = np.roll(V, -1, axis=0) - V
+        Lvec = b - a
+        self.L = float(np.hypot(*Lvec))
+        self.ehat = ehat = Lvec / self.L
+        self.Vl: list[list[float]] = V.tolist()
+        self.El: list[list[float]] = E.tolist()
+        self.eh = (float(ehat[0]), float(ehat[1]))
+        self.escape_angle = escape_angle
+        self.end = escape_angle if escape_angle is not None else self.d * TWO_PI
+        self.diameter = diameter
+        self.tol = tol
+        self.cross_tol = tol.angle * float((E * E).sum(axis=1).max())  # |e_i × e_j|: edges parallel within tol.angle
+        self.cap = max_events if max_events is not None else RES.sweep_event_cap(n)
+        self.misses: list[float] = []  # degenerate events resolved by a best guess (see CanonicalSweep.best_effort)
+        self.slides: list[tuple[float, float, float, int]] = []
+
+    # ------------------------------------------------------------------ chord helpers
+    def _pair(self, i: int, j: int) -> _Pair:
+        return _pair(self.Vl, self.El, self.eh, self.L, i, j, self.cross_tol)
+
+    def _u_at(self, t: float) -> FloatArray:
         c, s = math.cos(t), math.sin(t)
+        ehat = self.ehat
         return np.array([c * ehat[0] + s * ehat[1], -s * ehat[0] + c * ehat[1]])
 
-    def rank_of(t: float, ap: FloatArray) -> int:
+    def _rank_of(self, t: float, ap: FloatArray) -> int:
         """Branch of the chord starting at ``ap``: 0 = lower offset root of ℓ(h) = L, 1 = upper."""
-        u = u_at(t)
-        chords = solve_chord(V, u, L)
+        u = self._u_at(t)
+        chords = solve_chord(self.V, u, self.L)
         if len(chords) < 2:
             return 0
         uperp = np.array([-u[1], u[0]])
         h = float(uperp @ ap)
         return int(np.argmin([abs(float(uperp @ ch[0]) - h) for ch in chords]))
 
-    def fallback(th: float, ap: FloatArray, rank: int | None = None) -> tuple[_Pair | None, float]:
+    def _fallback(self, th: float, ap: FloatArray, rank: int | None = None) -> tuple[_Pair | None, float]:
         """Re-solve the chord a hair after ``th`` on the same branch as the chord at ``ap``.
 
         The branch (which root of the concave chord-length function) is the label that
@@ -473,130 +508,163 @@ def sweep_critical_orientations(
         than L, the contact point jumps along that edge (the polygon *slides* with both
         robots on the edge), which a nearest-chord rule would get wrong.
         """
+        V, E, d, probe = self.V, self.E, self.d, self.tol.probe
         if rank is None:
-            rank = rank_of(th, ap)
+            rank = self._rank_of(th, ap)
         last: tuple[_Pair | None, float] = (None, th)
-        for step in (tol.probe / RES.probe_spread, tol.probe, tol.probe * RES.probe_spread):
+        for step in (probe / RES.probe_spread, probe, probe * RES.probe_spread):
             t2 = th + d * step
-            if d * (t2 - end) >= 0:
+            if d * (t2 - self.end) >= 0:
                 return last
-            chords = solve_chord(V, u_at(t2), L)
+            chords = solve_chord(V, self._u_at(t2), self.L)
             if not chords:
                 return last  # A_θ ∩ B_θ = ∅ just after th
             ap2, bp2 = chords[min(rank, len(chords) - 1)]
-            p = _pair(Vl, El, eh, L, _edge_of(V, E, ap2), _edge_of(V, E, bp2), cross_tol)
-            if _valid_start(p, t2, d, RES.probe_param_slack * ptol):
+            p = self._pair(_edge_of(V, E, ap2), _edge_of(V, E, bp2))
+            if _valid_start(p, t2, d, RES.probe_param_slack * self.tol.param):
                 return p, t2
             if p.ok:
                 last = (p, t2)
-        misses.append(th)
+        self.misses.append(th)
         return last  # best effort: the chord's edges a little after th
 
-    def point_a(p: _Pair, t: float) -> FloatArray:
+    def _point_a(self, p: _Pair, t: float) -> FloatArray:
         sv, _ = _param(p, t, _Param.S)
-        return cast("FloatArray", V[p.i] + sv * E[p.i])
+        return cast("FloatArray", self.V[p.i] + sv * self.E[p.i])
 
-    # initial pair: candidate edges at the contacts
-    def candidates(pt: FloatArray) -> list[int]:
-        f = contact_feature(V, pt, vtol)
-        return [f.index] if f.kind is FeatureKind.EDGE else [(f.index - 1) % n, f.index]
+    def _candidates(self, pt: FloatArray) -> list[int]:
+        """Candidate edges at a contact: its edge, or both edges at its vertex."""
+        f = contact_feature(self.V, pt, self.tol.length(self.diameter, "coincide"))
+        return [f.index] if f.kind is FeatureKind.EDGE else [(f.index - 1) % self.n, f.index]
 
-    pair: _Pair | None = None
-    static: _Pair | None = None  # a pair holding the chord at θ = 0 whatever the direction
-    for i in candidates(a):
-        for j in candidates(b):
-            p = _pair(Vl, El, eh, L, i, j, cross_tol)
-            if static is None and _valid_start(p, 0.0, 0, ptol):
-                static = p
-            if _valid_start(p, 0.0, d, ptol):
-                pair = p
-                break
-        if pair is not None:
-            break
-    search_from = 0.0
-    if pair is None:
-        pair, search_from = fallback(0.0, a)
-    angles: list[float] = []
-    edges: list[tuple[int, int]] = []
-    coeffs: list[tuple[float, float, float]] = []
-    changed: list[int] = []
-    vertex: list[int] = []
-    slides: list[tuple[float, float, float, int]] = []
-    if pair is None and static is not None and not (escape_angle is not None and abs(escape_angle) <= RES.zero_escape_probes * tol.probe):
-        # A_θ ∩ B_θ ≠ ∅ just after 0 (closed-form σ), yet no re-solved chord validated: go on
-        # with the chord at θ = 0 (never seen in the tests; recorded for diagnosis).
-        misses.append(0.0)
-        pair = static
-    if pair is None:
-        # No chord just after θ = 0 in this direction: the escape angle is (numerically) 0.
-        f = (static.i, static.j) if static is not None else (_edge_of(V, E, a), _edge_of(V, E, b))
-        cf = (static.A, static.B, static.C) if static is not None else (0.0, 0.0, 0.0)
-        return CanonicalSweep(d, np.zeros(0), np.array([f], dtype=np.int64), np.zeros(0, np.int8),
-                              np.zeros(0, np.int64), 0.0, 0.0, np.array([cf], dtype=float))
-
-    def note_slide(t: float, old_ap: FloatArray, new: _Pair, k: int) -> None:
-        delta = point_a(new, t) - old_ap
-        if float(np.hypot(*delta)) > tol.length(diameter, "contact"):  # shorter jumps are rounding of θ_e
+    def _note_slide(self, t: float, old_ap: FloatArray, new: _Pair, k: int) -> None:
+        delta = self._point_a(new, t) - old_ap
+        if float(np.hypot(*delta)) > self.tol.length(self.diameter, "contact"):  # shorter jumps are rounding of θ_e
             c, s = math.cos(t), math.sin(t)
             shift = -np.array([c * delta[0] - s * delta[1], s * delta[0] + c * delta[1]])
-            slides.append((t, float(shift[0]), float(shift[1]), k))
+            self.slides.append((t, float(shift[0]), float(shift[1]), k))
 
-    note_slide(0.0, a, pair, 0)
-    th = 0.0
-    stalled = 0  # consecutive events at one angle (degenerate chords along an edge)
-    while True:
-        ev = _next_event(pair, search_from, d, end, atol)
-        edges.append((pair.i, pair.j))
-        coeffs.append((pair.A, pair.B, pair.C))
-        if ev is None or d * (ev[0] - end) >= -atol:
-            break
-        stalled = stalled + 1 if ev[0] == th else 0
-        th, which, target = ev
-        search_from = th
-        if len(angles) >= cap:
-            raise RuntimeError(f"critical-orientation sweep exceeded {cap} events (n = {n})")
-        i, j = pair.i, pair.j
-        if which is _Param.S:
-            vtx = (i + 1) % n if target == 1 else i
-            i = (i + 1) % n if target == 1 else (i - 1) % n
-            changed.append(0)
-        else:
-            vtx = (j + 1) % n if target == 1 else j
-            j = (j + 1) % n if target == 1 else (j - 1) % n
-            changed.append(1)
-        vertex.append(vtx)
-        angles.append(th)
-        new = _pair(Vl, El, eh, L, i, j, cross_tol)
-        if stalled > RES.sweep_stall or not _valid_start(new, th, d, ptol):
-            ap_old = point_a(pair, th)
-            # the branch is read a hair *before* the event, where the current chord is regular
-            t_before = th - d * tol.probe
-            if d * t_before > 0:
-                rank = rank_of(t_before, point_a(pair, t_before))
-            else:
-                rank = rank_of(th, ap_old)
-            fb, t_ok = fallback(th, ap_old, rank)
-            if fb is None:
-                end = th  # no chord beyond: the escape angle, within the angular tolerance
-                escape_angle = th
+    # ------------------------------------------------------------------ steps
+    def _initial_pair(self) -> tuple[_Pair | None, _Pair | None, float]:
+        """``(pair, static, search_from)``: the edge pair valid just after θ = 0 in this direction
+        (re-solved a hair later if none of the contact candidates is), and a pair holding the
+        chord at θ = 0 whatever the direction."""
+        ptol = self.tol.param
+        pair: _Pair | None = None
+        static: _Pair | None = None
+        for i in self._candidates(self.a):
+            for j in self._candidates(self.b):
+                p = self._pair(i, j)
+                if static is None and _valid_start(p, 0.0, 0, ptol):
+                    static = p
+                if _valid_start(p, 0.0, self.d, ptol):
+                    pair = p
+                    break
+            if pair is not None:
                 break
-            note_slide(th, ap_old, fb, len(angles))
-            new = fb
-            search_from = t_ok  # the re-solved pair is validated from here on
-            stalled = 0
-        pair = new
-    sl = np.array(slides, dtype=float).reshape(-1, 4)
-    return CanonicalSweep(
-        direction=d,
-        angles=np.array(angles, dtype=float),
-        edges=np.array(edges, dtype=np.int64).reshape(-1, 2),
-        changed=np.array(changed, dtype=np.int8),
-        vertex=np.array(vertex, dtype=np.int64),
-        escape_angle=escape_angle,
-        end_angle=float(end),
-        coeffs=np.array(coeffs, dtype=float).reshape(-1, 3),
-        slide_angles=sl[:, 0].copy(),
-        slide_shift=sl[:, 1:3].copy(),
-        slide_interval=sl[:, 3].astype(np.int64),
-        best_effort=np.array(misses, dtype=float),
-    )
+        search_from = 0.0
+        if pair is None:
+            pair, search_from = self._fallback(0.0, self.a)
+        esc = self.escape_angle
+        if pair is None and static is not None and not (esc is not None and abs(esc) <= RES.zero_escape_probes * self.tol.probe):
+            # A_θ ∩ B_θ ≠ ∅ just after 0 (closed-form σ), yet no re-solved chord validated: go on
+            # with the chord at θ = 0 (never seen in the tests; recorded for diagnosis).
+            self.misses.append(0.0)
+            pair = static
+        return pair, static, search_from
+
+    def _escape_at_zero(self, static: _Pair | None) -> CanonicalSweep:
+        """No chord just after θ = 0 in this direction: the escape angle is (numerically) 0."""
+        V, E = self.V, self.E
+        f = (static.i, static.j) if static is not None else (_edge_of(V, E, self.a), _edge_of(V, E, self.b))
+        cf = (static.A, static.B, static.C) if static is not None else (0.0, 0.0, 0.0)
+        return CanonicalSweep(self.d, np.zeros(0), np.array([f], dtype=np.int64), np.zeros(0, np.int8),
+                              np.zeros(0, np.int64), 0.0, 0.0, np.array([cf], dtype=float))
+
+    def _resolve(self, pair: _Pair, th: float, events: int) -> tuple[_Pair, float] | None:
+        """Re-solve the chord after the degenerate event at ``th``; ``None``: no chord beyond (σ)."""
+        d = self.d
+        ap_old = self._point_a(pair, th)
+        # the branch is read a hair *before* the event, where the current chord is regular
+        t_before = th - d * self.tol.probe
+        if d * t_before > 0:
+            rank = self._rank_of(t_before, self._point_a(pair, t_before))
+        else:
+            rank = self._rank_of(th, ap_old)
+        fb, t_ok = self._fallback(th, ap_old, rank)
+        if fb is None:
+            return None
+        self._note_slide(th, ap_old, fb, events)
+        return fb, t_ok
+
+    def run(self) -> CanonicalSweep:
+        """Step from critical orientation to critical orientation up to the end angle."""
+        pair, static, search_from = self._initial_pair()
+        if pair is None:
+            return self._escape_at_zero(static)
+        d, n, ptol, atol = self.d, self.n, self.tol.param, self.tol.angle
+        angles: list[float] = []
+        edges: list[tuple[int, int]] = []
+        coeffs: list[tuple[float, float, float]] = []
+        changed: list[int] = []
+        vertex: list[int] = []
+        self._note_slide(0.0, self.a, pair, 0)
+        th = 0.0
+        stalled = 0  # consecutive events at one angle (degenerate chords along an edge)
+        while True:
+            ev = _next_event(pair, search_from, d, self.end, atol)
+            edges.append((pair.i, pair.j))
+            coeffs.append((pair.A, pair.B, pair.C))
+            if ev is None or d * (ev[0] - self.end) >= -atol:
+                break
+            stalled = stalled + 1 if ev[0] == th else 0
+            th, which, target = ev
+            search_from = th
+            if len(angles) >= self.cap:
+                raise RuntimeError(f"critical-orientation sweep exceeded {self.cap} events (n = {n})")
+            i, j = pair.i, pair.j
+            if which is _Param.S:
+                vtx = (i + 1) % n if target == 1 else i
+                i = (i + 1) % n if target == 1 else (i - 1) % n
+                changed.append(0)
+            else:
+                vtx = (j + 1) % n if target == 1 else j
+                j = (j + 1) % n if target == 1 else (j - 1) % n
+                changed.append(1)
+            vertex.append(vtx)
+            angles.append(th)
+            new = self._pair(i, j)
+            if stalled > RES.sweep_stall or not _valid_start(new, th, d, ptol):
+                resolved = self._resolve(pair, th, len(angles))
+                if resolved is None:
+                    self.end = th  # no chord beyond: the escape angle, within the angular tolerance
+                    self.escape_angle = th
+                    break
+                new, search_from = resolved  # the re-solved pair is validated from there on
+                stalled = 0
+            pair = new
+        return self._result(angles, edges, changed, vertex, coeffs)
+
+    def _result(
+        self,
+        angles: list[float],
+        edges: list[tuple[int, int]],
+        changed: list[int],
+        vertex: list[int],
+        coeffs: list[tuple[float, float, float]],
+    ) -> CanonicalSweep:
+        sl = np.array(self.slides, dtype=float).reshape(-1, 4)
+        return CanonicalSweep(
+            direction=self.d,
+            angles=np.array(angles, dtype=float),
+            edges=np.array(edges, dtype=np.int64).reshape(-1, 2),
+            changed=np.array(changed, dtype=np.int8),
+            vertex=np.array(vertex, dtype=np.int64),
+            escape_angle=self.escape_angle,
+            end_angle=float(self.end),
+            coeffs=np.array(coeffs, dtype=float).reshape(-1, 3),
+            slide_angles=sl[:, 0].copy(),
+            slide_shift=sl[:, 1:3].copy(),
+            slide_interval=sl[:, 3].astype(np.int64),
+            best_effort=np.array(self.misses, dtype=float),
+        )

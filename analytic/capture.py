@@ -774,31 +774,14 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
     edge over the interval (points bucketed in a uniform grid).
     """
     g = problem._geo
-    d = sweep.direction
-    V, E, N, off = g.V, g.E, g.N, g.off
-    n = len(V)
     m = len(pts)
     found = np.full(m, np.inf)
     w = pts - g.a
     wp = np.c_[w[:, 1], -w[:, 0]]  # R(−θ) w = cos θ w + sin θ wp
-    ee = (E * E).sum(axis=1)
+    ee = (g.E * g.E).sum(axis=1)
     ttol_e = g.vtol / np.sqrt(ee)
     atol = problem.polygon.tol.angle
-    # Points touching or (within the offset band) inside G at θ = 0: blocked at once iff moving inward.
-    near = np.flatnonzero(g.Gr.edge_offset(pts) <= g.band)  # a lower bound of max_k (n_k · c − d_k)
-    if len(near):
-        near = near[(_dots(pts[near], N) - off[None, :]).max(axis=1) <= g.band]
-    if len(near):
-        h = problem.polygon.tol.probe
-        A, B, C = sweep.coeffs[0]
-        i0 = sweep.edges[0, 0]
-        th0 = d * h
-        ap = V[i0] + (A + B * math.cos(th0) + C * math.sin(th0)) * E[i0]
-        cb = math.cos(th0) * w[near] + math.sin(th0) * wp[near] + ap
-        gh = (_dots(cb, N) - off[None, :]).max(axis=1)
-        cb0 = w[near] + V[i0] + (A + B) * E[i0]
-        g00 = (_dots(cb0, N) - off[None, :]).max(axis=1)
-        found[near[gh < g00]] = 0.0
+    found[_blocked_at_start(problem, sweep, pts, w, wp)] = 0.0
     grid_idx = np.arange(m)
     grid = _PointGrid(pts)
     for iv in _interval_data(problem, sweep):
@@ -820,49 +803,100 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
         sel = alive[pv] & (xv >= iv.lo[ek, 0]) & (xv <= iv.hi[ek, 0]) & (yv >= iv.lo[ek, 1]) & (yv <= iv.hi[ek, 1])
         if not sel.any():
             continue
-        pg = pv[sel]
-        ek = ek[sel]
-        ne = iv.ne[ek]
-        alpha = iv.alpha[ek]
-        wx, wy = w[pg, 0], w[pg, 1]
-        Nx, Ny = N[ek, 0], N[ek, 1]
-        beta = iv.B * ne + Nx * wx + Ny * wy
-        gamma = iv.C * ne + Nx * wy - Ny * wx
-        R2 = beta * beta + gamma * gamma
-        keep = alpha * alpha <= R2
-        if not keep.any():
-            continue
-        pg, ek, alpha, beta, gamma, R2, wx, wy = pg[keep], ek[keep], alpha[keep], beta[keep], gamma[keep], R2[keep], wx[keep], wy[keep]
-        R = np.sqrt(R2)
-        ca = np.minimum(np.maximum(-alpha / R, -1.0), 1.0)
-        sa = np.sqrt(1.0 - ca * ca)
-        cphi, sphi = beta / R, gamma / R
-        # root θ = φ + d·arccos(ca): the crossing that enters edge m's half-plane
-        c_ = cphi * ca - d * sphi * sa
-        s_ = sphi * ca + d * cphi * sa
-        sv = iv.A + iv.B * c_ + iv.C * s_
-        i = iv.i
-        cbx = V[i, 0] + sv * E[i, 0] + c_ * wx + s_ * wy
-        cby = V[i, 1] + sv * E[i, 1] + c_ * wy - s_ * wx
-        tau = ((cbx - V[ek, 0]) * E[ek, 0] + (cby - V[ek, 1]) * E[ek, 1]) / ee[ek]
-        ttol = ttol_e[ek]
-        on = (tau >= -ttol) & (tau <= 1 + ttol)
-        if not on.any():
-            continue
-        pg = pg[on]
-        r = np.arctan2(s_[on], c_[on])
-        if d > 0:
-            th = t0 + np.mod(r - t0, TWO_PI)
-            th = np.where(th > t0 + TWO_PI - atol, t0, th)
-            win = th <= t1 + atol
-        else:
-            th = -t0 - np.mod(-t0 - r, TWO_PI)
-            th = np.where(th < -t0 - TWO_PI + atol, -t0, th)
-            win = th >= -t1 - atol
-        if win.any():
-            np.minimum.at(found, pg[win], np.abs(th[win]))
-    # Slides: the polygon translates at fixed θ with both robots on one of its edges; c blocks
-    # it when c lies in the region swept by that translation (hull of the two placements).
+        pg, th = _interval_hits(g, iv, sweep.direction, pv[sel], ek[sel], w, ee, ttol_e, atol)
+        if len(pg):
+            np.minimum.at(found, pg, np.abs(th))
+    _block_by_slides(g, sweep, pts, found, horizon)
+    return found
+
+
+def _blocked_at_start(
+    problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, w: FloatArray, wp: FloatArray
+) -> NDArray[np.int64]:
+    """Indices of the points touching or (within the offset band) inside G at θ = 0 that the
+    first probe step of the motion pushes inward: they block at once (angle 0)."""
+    g = problem._geo
+    V, E, N, off = g.V, g.E, g.N, g.off
+    near = np.flatnonzero(g.Gr.edge_offset(pts) <= g.band)  # a lower bound of max_k (n_k · c − d_k)
+    if len(near):
+        near = near[(_dots(pts[near], N) - off[None, :]).max(axis=1) <= g.band]
+    if not len(near):
+        return near
+    h = problem.polygon.tol.probe
+    A, B, C = sweep.coeffs[0]
+    i0 = sweep.edges[0, 0]
+    th0 = sweep.direction * h
+    ap = V[i0] + (A + B * math.cos(th0) + C * math.sin(th0)) * E[i0]
+    cb = math.cos(th0) * w[near] + math.sin(th0) * wp[near] + ap
+    gh = (_dots(cb, N) - off[None, :]).max(axis=1)
+    cb0 = w[near] + V[i0] + (A + B) * E[i0]
+    g00 = (_dots(cb0, N) - off[None, :]).max(axis=1)
+    return cast("NDArray[np.int64]", near[gh < g00])
+
+
+def _interval_hits(
+    g: "_Geometry",
+    iv: "_IntervalData",
+    d: int,
+    pg: NDArray[np.int64],
+    ek: NDArray[np.int64],
+    w: FloatArray,
+    ee: FloatArray,
+    ttol_e: FloatArray,
+    atol: float,
+) -> tuple[NDArray[np.int64], FloatArray]:
+    """Points ``pg`` whose ``c`` enters the half-plane of edge ``ek`` within interval ``iv``.
+
+    Returns the points that do (foot on the edge, angle inside the interval) and the signed
+    angles θ where they do, for the (point, edge) candidate pairs ``(pg, ek)``.
+    """
+    V, E, N = g.V, g.E, g.N
+    ne = iv.ne[ek]
+    alpha = iv.alpha[ek]
+    wx, wy = w[pg, 0], w[pg, 1]
+    Nx, Ny = N[ek, 0], N[ek, 1]
+    beta = iv.B * ne + Nx * wx + Ny * wy
+    gamma = iv.C * ne + Nx * wy - Ny * wx
+    R2 = beta * beta + gamma * gamma
+    keep = alpha * alpha <= R2
+    none = (np.zeros(0, np.int64), np.zeros(0))
+    if not keep.any():
+        return none
+    pg, ek, alpha, beta, gamma, R2, wx, wy = pg[keep], ek[keep], alpha[keep], beta[keep], gamma[keep], R2[keep], wx[keep], wy[keep]
+    R = np.sqrt(R2)
+    ca = np.minimum(np.maximum(-alpha / R, -1.0), 1.0)
+    sa = np.sqrt(1.0 - ca * ca)
+    cphi, sphi = beta / R, gamma / R
+    # root θ = φ + d·arccos(ca): the crossing that enters edge m's half-plane
+    c_ = cphi * ca - d * sphi * sa
+    s_ = sphi * ca + d * cphi * sa
+    sv = iv.A + iv.B * c_ + iv.C * s_
+    i = iv.i
+    cbx = V[i, 0] + sv * E[i, 0] + c_ * wx + s_ * wy
+    cby = V[i, 1] + sv * E[i, 1] + c_ * wy - s_ * wx
+    tau = ((cbx - V[ek, 0]) * E[ek, 0] + (cby - V[ek, 1]) * E[ek, 1]) / ee[ek]
+    ttol = ttol_e[ek]
+    on = (tau >= -ttol) & (tau <= 1 + ttol)
+    if not on.any():
+        return none
+    pg = pg[on]
+    r = np.arctan2(s_[on], c_[on])
+    t0, t1 = iv.t0, iv.t1
+    if d > 0:
+        th = t0 + np.mod(r - t0, TWO_PI)
+        th = np.where(th > t0 + TWO_PI - atol, t0, th)
+        win = th <= t1 + atol
+    else:
+        th = -t0 - np.mod(-t0 - r, TWO_PI)
+        th = np.where(th < -t0 - TWO_PI + atol, -t0, th)
+        win = th >= -t1 - atol
+    return pg[win], th[win]
+
+
+def _block_by_slides(g: "_Geometry", sweep: CanonicalSweep, pts: FloatArray, found: FloatArray, horizon: FloatArray) -> None:
+    """Slides: the polygon translates at fixed θ with both robots on one of its edges; c blocks
+    it when c lies in the region swept by that translation (hull of the two placements).
+    Updates ``found`` in place."""
     for th_s, shift, k in zip(sweep.slide_angles, sweep.slide_shift, sweep.slide_interval):
         t_s = abs(float(th_s))
         cand = np.flatnonzero((found > t_s) & (horizon >= t_s))
@@ -872,7 +906,6 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
         hull = shapely.convex_hull(shapely.multipoints(np.r_[before, before + shift]))
         inside = shapely.contains_xy(hull, pts[cand, 0], pts[cand, 1])
         found[cand[inside]] = t_s
-    return found
 
 
 def _placed_grown(g: "_Geometry", sweep: CanonicalSweep, k: int, theta: float) -> FloatArray:

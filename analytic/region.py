@@ -165,7 +165,6 @@ def translation_region(problem: CaptureProblem) -> BaseGeometry:
     """
     P: Polygon = problem.grown
     V = np.asarray(P.vertices, dtype=float)
-    n = len(V)
     D = float(P.diameter)
     tol = TOL.length(D, "coincide")
     ring = P.to_shapely().exterior
@@ -180,14 +179,43 @@ def translation_region(problem: CaptureProblem) -> BaseGeometry:
     empty = ShapelyPolygon()
     if S.is_empty or S.area <= TOL.area * D * D:
         return empty
+    arc = _antipode_arc(ring, V, a, b, A_star, B_star, tol)
+    if arc is None:
+        return empty
+    half = _far_side(V, a, b, *arc, D)
+    if half is None:
+        return empty
+    X0 = S.intersection(half).difference(P.to_shapely())
+    if problem.radius > 0:
+        # a disc robot c may not overlap robots a, b either (centres closer than 2r)
+        robots = shapely.union(shapely.Point(a).buffer(2 * problem.radius, quad_segs=64),
+                               shapely.Point(b).buffer(2 * problem.radius, quad_segs=64))
+        X0 = X0.difference(robots)
+    pieces = [g for g in getattr(X0, "geoms", [X0]) if g.geom_type == "Polygon" and g.area > TOL.area * D * D]
+    if not pieces:
+        return empty
+    return max(pieces, key=lambda g: g.area)
 
+
+def _antipode_arc(
+    ring: BaseGeometry,
+    V: NDArray[np.float64],
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+    A_star: BaseGeometry,
+    B_star: BaseGeometry,
+    tol: float,
+) -> tuple[int, int] | None:
+    """Vertices ``(i1, i2)`` of ``P`` bounding the arc of ``∂P`` between the antipodes ``a*``,
+    ``b*`` (counter-clockwise from ``i1``) that holds neither robot; ``None`` when degenerate
+    (no antipode, a robot at an antipode of the other, a shared antipode, wrong interleaving)."""
     # Antipodes: the vertices of P on ∂A*₀ (resp. ∂B*₀).
     da = shapely.distance(A_star.exterior, shapely.points(V))
     db = shapely.distance(B_star.exterior, shapely.points(V))
     Ta = np.flatnonzero(da <= tol)
     Tb = np.flatnonzero(db <= tol)
     if len(Ta) == 0 or len(Tb) == 0:
-        return empty
+        return None
 
     # Arc-length positions around ∂P (counter-clockwise from vertex 0).
     perim = float(ring.length)
@@ -202,20 +230,29 @@ def translation_region(problem: CaptureProblem) -> BaseGeometry:
     for s_r in (s_a, s_b):
         for i in np.r_[Ta, Tb]:
             if _arc_gap(s_r, float(pos_v[i]), perim) <= tol:
-                return empty
+                return None
     events.sort(key=lambda e: (e[0], e[1].value))
     m = len(events)
-    pairs = []
+    pairs: list[tuple[tuple[float, _Mark, int], tuple[float, _Mark, int]]] = []
     for k in range(m):
         e1, e2 = events[k], events[(k + 1) % m]
         if {e1[1], e2[1]} == {_Mark.ANTIPODE_A, _Mark.ANTIPODE_B}:
             pairs.append((e1, e2))
     if len(pairs) != 1:
         # zero: a* and b* interleave with a, b wrongly; two: a shared antipode — degenerate
-        return empty
-    (s1, _, i1), (s2, _, i2) = pairs[0]
+        return None
+    (_, _, i1), (_, _, i2) = pairs[0]
     if i1 == i2:
-        return empty
+        return None
+    return i1, i2
+
+
+def _far_side(
+    V: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64], i1: int, i2: int, D: float
+) -> ShapelyPolygon | None:
+    """The (large) half-plane beyond the chord ``V[i1] V[i2]`` on the side of the arc from ``i1``
+    to ``i2`` (away from the robots when the arc has no inner vertex); ``None`` if flat."""
+    n = len(V)
     e1p, e2p = V[i1], V[i2]
     # vertices strictly inside the arc from i1 to i2 (counter-clockwise)
     inner = [(i1 + k) % n for k in range(1, (i2 - i1) % n)]
@@ -226,21 +263,11 @@ def translation_region(problem: CaptureProblem) -> BaseGeometry:
     else:
         side = -float(np.sign(((a + b) / 2 - e1p) @ normal))
     if side == 0:
-        return empty
+        return None
     big = 4.0 * D + float(np.max(np.abs(np.r_[V.ravel(), a, b])))
     u = d / np.linalg.norm(d)
     nrm = side * normal / np.linalg.norm(normal)
-    half = ShapelyPolygon([e1p - big * u, e1p + big * u, e1p + big * u + big * nrm, e1p - big * u + big * nrm])
-    X0 = S.intersection(half).difference(P.to_shapely())
-    if problem.radius > 0:
-        # a disc robot c may not overlap robots a, b either (centres closer than 2r)
-        robots = shapely.union(shapely.Point(a).buffer(2 * problem.radius, quad_segs=64),
-                               shapely.Point(b).buffer(2 * problem.radius, quad_segs=64))
-        X0 = X0.difference(robots)
-    pieces = [g for g in getattr(X0, "geoms", [X0]) if g.geom_type == "Polygon" and g.area > TOL.area * D * D]
-    if not pieces:
-        return empty
-    return max(pieces, key=lambda g: g.area)
+    return ShapelyPolygon([e1p - big * u, e1p + big * u, e1p + big * u + big * nrm, e1p - big * u + big * nrm])
 
 
 def _snap_to_boundary(ring: BaseGeometry, p: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -493,6 +520,24 @@ def _refined_outline(
     dx, dy = (xmax - xmin) / N, (ymax - ymin) / N
     if not mask.any():
         return ShapelyPolygon(), 0.0
+    M, start, end = _marching_squares(problem, mask, box)
+    eids = np.unique(start)
+    xy = _crossings(problem, M, eids, box)
+    tol = max(dx, dy) * float(_PROBES + 1) ** -(-(-REFINE_STEPS // 4))
+    rings = _chain_rings(start, end, eids, xy)
+    rings = _refine_midpoints(problem, rings, box, max(dx, dy))
+    return _assemble(rings), tol
+
+
+def _marching_squares(
+    problem: CaptureProblem, mask: NDArray[np.bool_], box: tuple[float, float, float, float]
+) -> tuple[NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64]]:
+    """Marching squares on ``mask`` padded by one False pixel: ``(M, start, end)``, the padded
+    mask and the outline segments as pairs of lattice-edge ids (saddles decided by classifying
+    the cell centre)."""
+    N = mask.shape[0]
+    xmin, ymin, xmax, ymax = box
+    dx, dy = (xmax - xmin) / N, (ymax - ymin) / N
     M = np.zeros((N + 2, N + 2), dtype=bool)
     M[1:-1, 1:-1] = mask
     # node (j, i) of the padded lattice sits at pixel centre (j-1, i-1)
@@ -537,11 +582,18 @@ def _refined_outline(
             for e1, e2 in segs:
                 starts.append(edge_id(cj[sel], ci[sel], e1))
                 ends.append(edge_id(cj[sel], ci[sel], e2))
-    start = np.concatenate(starts)
-    end = np.concatenate(ends)
+    return M, np.concatenate(starts), np.concatenate(ends)
 
-    # crossing points: one per edge id used
-    eids = np.unique(start)
+
+def _crossings(
+    problem: CaptureProblem, M: NDArray[np.bool_], eids: NDArray[np.int64], box: tuple[float, float, float, float]
+) -> NDArray[np.float64]:
+    """(k, 2) crossing point on each lattice edge ``eids``, bisected onto the classifier's
+    boundary (edges against the padding: the box edge)."""
+    N = M.shape[0] - 2
+    nx = N + 2
+    xmin, ymin, xmax, ymax = box
+    dx, dy = (xmax - xmin) / N, (ymax - ymin) / N
     horiz = (eids % 2) == 0
     node = eids // 2
     j0, i0 = node // nx, node % nx
@@ -564,9 +616,13 @@ def _refined_outline(
     xy[border] = 0.5 * (p0[border] + p1[border])
     xy[:, 0] = np.clip(xy[:, 0], xmin, xmax)
     xy[:, 1] = np.clip(xy[:, 1], ymin, ymax)
-    tol = max(dx, dy) * float(_PROBES + 1) ** -(-(-REFINE_STEPS // 4))
+    return xy
 
-    # chain segments into rings
+
+def _chain_rings(
+    start: NDArray[np.int64], end: NDArray[np.int64], eids: NDArray[np.int64], xy: NDArray[np.float64]
+) -> list[NDArray[np.float64]]:
+    """Chain the outline segments (``start → end`` edge ids) into closed rings of crossing points."""
     index_of = {int(e): k for k, e in enumerate(eids)}
     nxt = dict(zip(start.tolist(), end.tolist()))
     seen: set[int] = set()
@@ -582,8 +638,7 @@ def _refined_outline(
             e = nxt[e]
         if len(ring_ids) >= 3:
             rings.append(xy[ring_ids])
-    rings = _refine_midpoints(problem, rings, box, max(dx, dy))
-    return _assemble(rings), tol
+    return rings
 
 
 #: Points probed per segment and round by :func:`_bisect` (2**4 − 1: four bits per round).

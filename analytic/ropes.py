@@ -247,6 +247,66 @@ def _collinear_turn(xk: float, yk: float, xj: float, yj: float, xi: float, yi: f
     return 0 if (dy1 > 0) == (dy2 > 0) else 1
 
 
+def _turn(xs: list[float], ys: list[float], k: int, j: int, i: int, counter: list[int]) -> tuple[int, int]:
+    """Turn sign of k → j → i (+1 left or straight back, 0 straight on, −1 right) and the
+    winding increment from the angle of (k→j) to that of (j→i). k = −1: the +x axis."""
+    xj, yj, xi, yi = xs[j], ys[j], xs[i], ys[i]
+    dx2, dy2 = xi - xj, yi - yj
+    h2 = 0 if (dy2 > 0 or (dy2 == 0 and dx2 < 0)) else 1
+    if k < 0:
+        t = 1 if dy2 > 0 else (-1 if dy2 < 0 else (0 if dx2 > 0 else 1))
+        return t, (-1 if (t < 0 and h2 == 0) else 0)
+    xk, yk = xs[k], ys[k]
+    dx1, dy1 = xj - xk, yj - yk
+    t = orient_xy(xk, yk, xj, yj, xi, yi, counter)
+    if t == 0:
+        t = _collinear_turn(xk, yk, xj, yj, xi, yi)
+    h1 = 0 if (dy1 > 0 or (dy1 == 0 and dx1 < 0)) else 1
+    if t > 0:
+        return t, (1 if (h1 == 0 and h2 == 1) else 0)
+    if t < 0:
+        return t, (-1 if (h1 == 1 and h2 == 0) else 0)
+    return 0, 0
+
+
+def _segments_meet(xs: list[float], ys: list[float], p: int, q: int, r: int, s: int, counter: list[int]) -> bool:
+    """Do the closed segments ``pq`` and ``rs`` (vertex indices) meet? Exact."""
+    o1 = orient_xy(xs[p], ys[p], xs[q], ys[q], xs[r], ys[r], counter)
+    o2 = orient_xy(xs[p], ys[p], xs[q], ys[q], xs[s], ys[s], counter)
+    if o1 * o2 > 0:
+        return False
+    o3 = orient_xy(xs[r], ys[r], xs[s], ys[s], xs[p], ys[p], counter)
+    o4 = orient_xy(xs[r], ys[r], xs[s], ys[s], xs[q], ys[q], counter)
+    if o3 * o4 > 0:
+        return False
+    if o1 == 0 and o2 == 0:
+        return (
+            min(xs[p], xs[q]) <= max(xs[r], xs[s])
+            and min(xs[r], xs[s]) <= max(xs[p], xs[q])
+            and min(ys[p], ys[q]) <= max(ys[r], ys[s])
+            and min(ys[r], ys[s]) <= max(ys[p], ys[q])
+        )
+    return True
+
+
+def _patch_fails(
+    xs: list[float], ys: list[float], wcum: list[int], top: int, v: int, i: int, w_v: int, counter: list[int]
+) -> bool:
+    """Path patching (Fig. 9): may the rope not be extended from ``top`` to ``v`` for vertex ``i``?
+
+    Case C: the new edge ``(i-1, i)`` crosses the path segment ``top → v`` (when the segment
+    ends where the edge starts, they "cross" only when the edge doubles back along it);
+    case B: ``v`` is concave as seen along the path, i.e. the path to ``v + 1`` is wound
+    more than the chain (``w_v`` is the winding of ``top → v``); otherwise case A (extend).
+    """
+    if v == i - 1:
+        if orient_xy(xs[top], ys[top], xs[v], ys[v], xs[i], ys[i], counter) == 0:
+            return True
+    elif _segments_meet(xs, ys, top, v, i - 1, i, counter):
+        return True
+    return w_v + _turn(xs, ys, top, v, v + 1, counter)[1] > wcum[v + 1]
+
+
 def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[int]) -> tuple[list[int], list[int]]:
     """The paper's Section V on coordinates ``xs, ys`` (``n + 1`` entries, index ``n`` ≡ 0).
 
@@ -260,6 +320,10 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
     of :func:`analytic.predicates.orient_xy` inline (same constants, fallback and counts;
     a call per test would cost about a third of the pass) on coordinates cached in locals
     (``bx, by`` below, ``tx, ty`` top, ``xi, yi``); the rare patching cases call the kernel.
+    The per-vertex loop stays one function on purpose: handing its cached stack state to a
+    helper and back costs a call with about ten arguments per vertex, a sizeable share of
+    the ~4 µs per vertex the pass takes; its steps are marked below, the patching decision
+    is :func:`_patch_fails`.
     """
     n = len(xs) - 1
     errbound = ORIENT_ERRBOUND
@@ -267,52 +331,12 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
     huge = ORIENT_HUGE
     exact_turn = _exact_turn
 
-    def tw(k: int, j: int, i: int) -> tuple[int, int]:
-        """Turn sign of k → j → i (+1 left or straight back, 0 straight on, −1 right) and the
-        winding increment from the angle of (k→j) to that of (j→i). k = −1: the +x axis."""
-        xj, yj, xi, yi = xs[j], ys[j], xs[i], ys[i]
-        dx2, dy2 = xi - xj, yi - yj
-        h2 = 0 if (dy2 > 0 or (dy2 == 0 and dx2 < 0)) else 1
-        if k < 0:
-            t = 1 if dy2 > 0 else (-1 if dy2 < 0 else (0 if dx2 > 0 else 1))
-            return t, (-1 if (t < 0 and h2 == 0) else 0)
-        xk, yk = xs[k], ys[k]
-        dx1, dy1 = xj - xk, yj - yk
-        t = orient_xy(xk, yk, xj, yj, xi, yi, counter)
-        if t == 0:
-            t = _collinear_turn(xk, yk, xj, yj, xi, yi)
-        h1 = 0 if (dy1 > 0 or (dy1 == 0 and dx1 < 0)) else 1
-        if t > 0:
-            return t, (1 if (h1 == 0 and h2 == 1) else 0)
-        if t < 0:
-            return t, (-1 if (h1 == 1 and h2 == 0) else 0)
-        return 0, 0
-
-    def orient(p: int, q: int, r: int) -> int:
-        return orient_xy(xs[p], ys[p], xs[q], ys[q], xs[r], ys[r], counter)
-
-    def segments_meet(p: int, q: int, r: int, s: int) -> bool:
-        o1, o2 = orient(p, q, r), orient(p, q, s)
-        if o1 * o2 > 0:
-            return False
-        o3, o4 = orient(r, s, p), orient(r, s, q)
-        if o3 * o4 > 0:
-            return False
-        if o1 == 0 and o2 == 0:
-            return (
-                min(xs[p], xs[q]) <= max(xs[r], xs[s])
-                and min(xs[r], xs[s]) <= max(xs[p], xs[q])
-                and min(ys[p], ys[q]) <= max(ys[r], ys[s])
-                and min(ys[r], ys[s]) <= max(ys[p], ys[q])
-            )
-        return True
-
     source = [-1] * (n + 1)
     shadow = [-1] * (n + 1)
     mc_last = [-1] * (n + 1)  # most-CW list of each vertex (a stack kept as a linked list)
     mc_prev = [-1] * (n + 1)
     stack = [0, 1]
-    pw = [0, tw(-1, 0, 1)[1]]  # winding of vector (stack[k-1] → stack[k]); stack[-1] of 0 is virtual
+    pw = [0, _turn(xs, ys, -1, 0, 1, counter)[1]]  # winding of vector (stack[k-1] → stack[k]); stack[-1] of 0 is virtual
     source[1] = 0
     mc_last[0] = 1
     # Cached stack state: below = stack[-2] (−1: the virtual +x axis when the stack holds
@@ -405,18 +429,9 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
                 exact += 1
                 if exact_turn(tx, ty, xv, yv, xi, yi) <= 0:
                     break
-            # Path patching (Fig. 9): case C (the new edge crosses top→v), case B (v concave
-            # as seen along the path: the path to v+1 is wound more than the chain) or case A.
-            tv, dv = tw(below, top, v)
-            if v == i - 1:
-                # The path segment ends where the new edge starts: they "cross" only when the
-                # edge doubles back along it.
-                invalid = orient(top, v, i) == 0
-            else:
-                invalid = segments_meet(top, v, i - 1, i)
-            if not invalid:
-                invalid = wtop + dv + tw(top, v, v + 1)[1] > wcum[v + 1]
-            if invalid:
+            # Path patching (Fig. 9): drop v's subtree (cases B, C) or extend the path to v (A).
+            dv = _turn(xs, ys, below, top, v, counter)[1]
+            if _patch_fails(xs, ys, wcum, top, v, i, wtop + dv, counter):
                 for x in range(v, i):
                     source[x] = -1
                 mc_last[top] = mc_prev[v]
@@ -426,7 +441,7 @@ def _rope_pass(xs: list[float], ys: list[float], wcum: list[int], counter: list[
                 pw.append(wtop)
                 below, bx, by = top, tx, ty
                 top, tx, ty = v, xv, yv
-                t, dw = tw(below, top, i)
+                t, dw = _turn(xs, ys, below, top, i, counter)
                 wp = wtop + dw
             v = mc_last[top]
         source[i] = top
@@ -503,8 +518,6 @@ def _first_hits(
     go to the edge met first in the pass's order (forward from ``j`` for CCW ropes,
     backward for CW ropes).
     """
-    import shapely
-
     V = polygon.vertices
     n = polygon.n
     m = len(js)
@@ -513,6 +526,32 @@ def _first_hits(
     if m == 0:
         return shadow, clear
     before = ORIENT_FILTER_COUNT.calls, ORIENT_FILTER_COUNT.exact
+    outside = _leaves_outside(V, js, src)
+    immediate = ~outside
+    shadow[immediate] = ((js[immediate] + 1) % n) if forward_order else js[immediate]
+    clear[immediate] = 0.0
+    # The pass's shadow edge (where j left the stack) bounds the search: the ray crosses it,
+    # so the first hit is no farther. Without one, j is a strict hull corner: nothing ahead.
+    outside &= bound_edge >= 0
+    rest = np.flatnonzero(outside)
+    if len(rest):
+        C, S = V[js[rest]], V[src[rest]]
+        reach = _search_reach(polygon, C, S, bound_edge[rest])
+        qi, ei, t = _ray_candidates(polygon, js[rest], C, S, reach)
+        ulen = np.hypot(C[:, 0] - S[:, 0], C[:, 1] - S[:, 1])
+        for r, e, tbest in _nearest_per_ray(V, js[rest], C, S, qi, ei, t, forward_order):
+            shadow[rest[r]] = (e + 1) % n
+            clear[rest[r]] = tbest * float(ulen[r])
+    counter[0] += ORIENT_FILTER_COUNT.calls - before[0]
+    counter[1] += ORIENT_FILTER_COUNT.exact - before[1]
+    return shadow, clear
+
+
+def _leaves_outside(V: NDArray[np.float64], js: NDArray[np.int64], src: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """(m,) bool: the ray from ``src`` through ``j`` continues outside the polygon just beyond ``j``
+    (else it enters at ``j``, or runs along an edge at ``j``: clearance 0). Exact."""
+    n = len(V)
+    m = len(js)
     C, S = V[js], V[src]
     U, W = V[(js - 1) % n], V[(js + 1) % n]
     u = C - S
@@ -531,95 +570,129 @@ def _first_hits(
     along_w = (o_ws == 0) & _same_direction(W[:, 0] - C[:, 0], W[:, 1] - C[:, 1], u[:, 0], u[:, 1])
     inside_small = (-o_us > 0) & (o_ws > 0)
     inside_big = ~((-o_ws > 0) & (o_us > 0))
-    outside = np.where(s_uw > 0, inside_small, np.where(s_uw < 0, inside_big, -o_us > 0)) & ~along_u & ~along_w
-    immediate = ~outside
-    shadow[immediate] = ((js[immediate] + 1) % n) if forward_order else js[immediate]
-    clear[immediate] = 0.0
-    # The pass's shadow edge (where j left the stack) bounds the search: the ray crosses it,
-    # so the first hit is no farther. Without one, j is a strict hull corner: nothing ahead.
-    outside &= bound_edge >= 0
-    rest = np.flatnonzero(outside)
-    if len(rest):
-        ulen = np.hypot(u[rest, 0], u[rest, 1])
-        lo, hi = V.min(axis=0), V.max(axis=0)
-        reach = np.full(len(rest), 2.0 * float(np.hypot(*(hi - lo))) + 1.0)
-        be = bound_edge[rest]
-        bp, bq = V[(be - 1) % n], V[be % n]
-        cr, sr = C[rest], S[rest]
-        ob_p = np.asarray(orient(sr, cr, bp))
-        ob_q = np.asarray(orient(sr, cr, bq))
-        ob_c = np.asarray(orient(bp, bq, cr))
-        valid = (ob_p * ob_q < 0) & (np.sign(ob_c) == np.sign(ob_q))
-        wb = bq - bp
-        denb = u[rest, 0] * wb[:, 1] - u[rest, 1] * wb[:, 0]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tb = ((bp[:, 0] - cr[:, 0]) * wb[:, 1] - (bp[:, 1] - cr[:, 1]) * wb[:, 0]) / denb
-        valid &= np.isfinite(tb) & (tb > 0)
-        reach = np.where(valid, tb * ulen * (1 + RES.ray_reach_slack) + polygon.length_tol("coincide"), reach)
-        ends = C[rest] + u[rest] * (reach / ulen)[:, None]
-        rays = shapely.linestrings(np.stack([C[rest], ends], axis=1))
-        P, Q = V, np.roll(V, -1, axis=0)
-        edges = shapely.linestrings(np.stack([P, Q], axis=1))
-        # Candidates: edges GEOS sees crossing the (float) ray segment, plus both edges of every
-        # vertex within the coincidence tolerance of it (a ray grazing a vertex exactly may miss
-        # it in floating point); every candidate is then decided exactly below.
-        qe, ee = shapely.STRtree(edges).query(rays, predicate="intersects")
-        qv, vv = shapely.STRtree(shapely.points(V)).query(
-            rays, predicate="dwithin", distance=polygon.length_tol("coincide") + FLOOR
-        )
-        key = np.unique(np.concatenate([qe * n + ee, qv * n + vv, qv * n + (vv - 1) % n]))
-        qi, ei = key // n, key % n
-        jj = js[rest][qi]
-        keep = (ei != jj) & ((ei + 1) % n != jj)
-        qi, ei = qi[keep], ei[keep]
-        c, s = C[rest][qi], S[rest][qi]
-        p, q = P[ei], Q[ei]
-        op = np.asarray(orient(s, c, p))
-        oq = np.asarray(orient(s, c, q))
-        opq = np.asarray(orient(p, q, c))
-        dvx, dvy = c[:, 0] - s[:, 0], c[:, 1] - s[:, 1]
-        ahead_p = (op == 0) & _same_direction(p[:, 0] - c[:, 0], p[:, 1] - c[:, 1], dvx, dvy)
-        ahead_q = (oq == 0) & _same_direction(q[:, 0] - c[:, 0], q[:, 1] - c[:, 1], dvx, dvy)
-        cross_ahead = (op * oq < 0) & (np.sign(opq) == np.sign(oq))
-        hit = cross_ahead | ahead_p | ahead_q
-        qi, ei, c, s, p, q = qi[hit], ei[hit], c[hit], s[hit], p[hit], q[hit]
-        ahead_p, ahead_q = ahead_p[hit], ahead_q[hit]
-        uu = c - s
-        w = q - p
-        den = uu[:, 0] * w[:, 1] - uu[:, 1] * w[:, 0]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t_cross = ((p[:, 0] - c[:, 0]) * w[:, 1] - (p[:, 1] - c[:, 1]) * w[:, 0]) / den
-            uu2 = (uu * uu).sum(axis=1)
-            tp = np.where(ahead_p, ((p - c) * uu).sum(axis=1) / uu2, np.inf)
-            tq = np.where(ahead_q, ((q - c) * uu).sum(axis=1) / uu2, np.inf)
-        t = np.where(ahead_p | ahead_q, np.minimum(tp, tq), t_cross)
-        t = np.maximum(t, 0.0)
-        order = np.lexsort((t, qi))
-        qi, ei, t = qi[order], ei[order], t[order]
-        first = np.r_[True, qi[1:] != qi[:-1]] if len(qi) else np.zeros(0, bool)
-        starts = np.flatnonzero(first)
-        bounds = np.r_[starts, len(qi)] if len(qi) else np.zeros(1, np.int64)
-        for a, b in zip(bounds[:-1], bounds[1:]):
-            r = int(qi[a])
-            j = int(js[rest][r])
-            tmin = t[a]
-            near = b
-            for k in range(a + 1, b):
-                if t[k] > tmin * (1 + RES.ray_tie) + FLOOR:
-                    near = k
-                    break
-            if near - a == 1:
-                e, tbest = int(ei[a]), float(tmin)
-            else:
-                cand = [(_exact_t(V[j], S[rest][r], P[int(ei[k])], Q[int(ei[k])]), int(ei[k])) for k in range(a, near)]
-                tq_, e = min(cand, key=lambda te: (te[0], (te[1] - j) % n if forward_order else (j - 1 - te[1]) % n))
-                tbest = float(tq_)
-            idx = rest[r]
-            shadow[idx] = (e + 1) % n
-            clear[idx] = tbest * float(ulen[r])
-    counter[0] += ORIENT_FILTER_COUNT.calls - before[0]
-    counter[1] += ORIENT_FILTER_COUNT.exact - before[1]
-    return shadow, clear
+    out = np.where(s_uw > 0, inside_small, np.where(s_uw < 0, inside_big, -o_us > 0)) & ~along_u & ~along_w
+    return cast("NDArray[np.bool_]", out)
+
+
+def _search_reach(
+    polygon: Polygon, C: NDArray[np.float64], S: NDArray[np.float64], be: NDArray[np.int64]
+) -> NDArray[np.float64]:
+    """(k,) float: length along each ray ``S → C`` beyond ``C`` within which the first hit lies.
+
+    The crossing with the pass's shadow edge ``be`` when it is certified (exact orientations),
+    with a little slack; else a length that leaves the polygon's bounding box.
+    """
+    V = polygon.vertices
+    n = polygon.n
+    u = C - S
+    ulen = np.hypot(u[:, 0], u[:, 1])
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    reach = np.full(len(C), 2.0 * float(np.hypot(*(hi - lo))) + 1.0)
+    bp, bq = V[(be - 1) % n], V[be % n]
+    ob_p = np.asarray(orient(S, C, bp))
+    ob_q = np.asarray(orient(S, C, bq))
+    ob_c = np.asarray(orient(bp, bq, C))
+    valid = (ob_p * ob_q < 0) & (np.sign(ob_c) == np.sign(ob_q))
+    wb = bq - bp
+    denb = u[:, 0] * wb[:, 1] - u[:, 1] * wb[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tb = ((bp[:, 0] - C[:, 0]) * wb[:, 1] - (bp[:, 1] - C[:, 1]) * wb[:, 0]) / denb
+    valid &= np.isfinite(tb) & (tb > 0)
+    return cast("NDArray[np.float64]", np.where(valid, tb * ulen * (1 + RES.ray_reach_slack) + polygon.length_tol("coincide"), reach))
+
+
+def _ray_candidates(
+    polygon: Polygon, js: NDArray[np.int64], C: NDArray[np.float64], S: NDArray[np.float64], reach: NDArray[np.float64]
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+    """Edges each ray ``S → C`` (beyond ``C``, within ``reach``) hits, decided exactly.
+
+    Returns ``(qi, ei, t)`` sorted by ray then parameter: ray index, edge ``(ei, ei + 1)`` and
+    the float ray parameter of the hit (in units of ``|C − S|``).
+    """
+    import shapely
+
+    V = polygon.vertices
+    n = polygon.n
+    u = C - S
+    ulen = np.hypot(u[:, 0], u[:, 1])
+    ends = C + u * (reach / ulen)[:, None]
+    rays = shapely.linestrings(np.stack([C, ends], axis=1))
+    P, Q = V, np.roll(V, -1, axis=0)
+    edges = shapely.linestrings(np.stack([P, Q], axis=1))
+    # Candidates: edges GEOS sees crossing the (float) ray segment, plus both edges of every
+    # vertex within the coincidence tolerance of it (a ray grazing a vertex exactly may miss
+    # it in floating point); every candidate is then decided exactly below.
+    qe, ee = shapely.STRtree(edges).query(rays, predicate="intersects")
+    qv, vv = shapely.STRtree(shapely.points(V)).query(
+        rays, predicate="dwithin", distance=polygon.length_tol("coincide") + FLOOR
+    )
+    key = np.unique(np.concatenate([qe * n + ee, qv * n + vv, qv * n + (vv - 1) % n]))
+    qi, ei = key // n, key % n
+    jj = js[qi]
+    keep = (ei != jj) & ((ei + 1) % n != jj)
+    qi, ei = qi[keep], ei[keep]
+    c, s = C[qi], S[qi]
+    p, q = P[ei], Q[ei]
+    op = np.asarray(orient(s, c, p))
+    oq = np.asarray(orient(s, c, q))
+    opq = np.asarray(orient(p, q, c))
+    dvx, dvy = c[:, 0] - s[:, 0], c[:, 1] - s[:, 1]
+    ahead_p = (op == 0) & _same_direction(p[:, 0] - c[:, 0], p[:, 1] - c[:, 1], dvx, dvy)
+    ahead_q = (oq == 0) & _same_direction(q[:, 0] - c[:, 0], q[:, 1] - c[:, 1], dvx, dvy)
+    cross_ahead = (op * oq < 0) & (np.sign(opq) == np.sign(oq))
+    hit = cross_ahead | ahead_p | ahead_q
+    qi, ei, c, s, p, q = qi[hit], ei[hit], c[hit], s[hit], p[hit], q[hit]
+    ahead_p, ahead_q = ahead_p[hit], ahead_q[hit]
+    uu = c - s
+    w = q - p
+    den = uu[:, 0] * w[:, 1] - uu[:, 1] * w[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_cross = ((p[:, 0] - c[:, 0]) * w[:, 1] - (p[:, 1] - c[:, 1]) * w[:, 0]) / den
+        uu2 = (uu * uu).sum(axis=1)
+        tp = np.where(ahead_p, ((p - c) * uu).sum(axis=1) / uu2, np.inf)
+        tq = np.where(ahead_q, ((q - c) * uu).sum(axis=1) / uu2, np.inf)
+    t = np.where(ahead_p | ahead_q, np.minimum(tp, tq), t_cross)
+    t = np.maximum(t, 0.0)
+    order = np.lexsort((t, qi))
+    return qi[order], ei[order], t[order]
+
+
+def _nearest_per_ray(
+    V: NDArray[np.float64],
+    js: NDArray[np.int64],
+    C: NDArray[np.float64],
+    S: NDArray[np.float64],
+    qi: NDArray[np.int64],
+    ei: NDArray[np.int64],
+    t: NDArray[np.float64],
+    forward_order: bool,
+) -> list[tuple[int, int, float]]:
+    """``(ray, edge, t)`` of the first hit of each ray, from the sorted candidates of
+    :func:`_ray_candidates`; float near-ties are re-decided in rational arithmetic, exact ties
+    go to the edge met first in the pass's order."""
+    n = len(V)
+    P, Q = V, np.roll(V, -1, axis=0)
+    first = np.r_[True, qi[1:] != qi[:-1]] if len(qi) else np.zeros(0, bool)
+    starts = np.flatnonzero(first)
+    bounds = np.r_[starts, len(qi)] if len(qi) else np.zeros(1, np.int64)
+    out: list[tuple[int, int, float]] = []
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        r = int(qi[a])
+        j = int(js[r])
+        tmin = t[a]
+        near = b
+        for k in range(a + 1, b):
+            if t[k] > tmin * (1 + RES.ray_tie) + FLOOR:
+                near = k
+                break
+        if near - a == 1:
+            e, tbest = int(ei[a]), float(tmin)
+        else:
+            cand = [(_exact_t(C[r], S[r], P[int(ei[k])], Q[int(ei[k])]), int(ei[k])) for k in range(a, near)]
+            tq_, e = min(cand, key=lambda te: (te[0], (te[1] - j) % n if forward_order else (j - 1 - te[1]) % n))
+            tbest = float(tq_)
+        out.append((r, e, tbest))
+    return out
 
 
 # ------------------------------------------------------------------------------- public
@@ -652,26 +725,7 @@ def convex_ropes(polygon: Polygon, *, clearances: bool = True) -> ConvexRopes:
     V = polygon.vertices
     root = int(np.lexsort((V[:, 1], V[:, 0]))[0])
     counter = [0, 0]
-    sources: list[NDArray[np.int64]] = []
-    bounds: list[NDArray[np.int64]] = []
-    for sign in (1, -1):
-        # CCW pass on (root + t) mod n; CW pass on the reversed order mirrored (y → −y),
-        # which is counter-clockwise again with the same leftmost vertex 0.
-        idx = (root + sign * np.arange(n + 1)) % n
-        X = V[idx] * np.array([1.0, float(sign)])
-        wcum = _cumulative_windings(X, counter)
-        src_int, shadow_int = _rope_pass(X[:, 0].tolist(), X[:, 1].tolist(), wcum, counter)
-        arr = np.asarray(src_int[:n], dtype=np.int64)
-        res = np.full(n, -1, dtype=np.int64)
-        res[idx[:n]] = np.where(arr >= 0, idx[np.clip(arr, 0, n)], -1)
-        sources.append(res)
-        # Pass edge (i-1, i) is polygon edge idx[i-1]–idx[i]; name it by its CCW end vertex.
-        sh = np.asarray(shadow_int[:n], dtype=np.int64)
-        end = np.where(sign > 0, idx[np.clip(sh, 0, n)], idx[np.clip(sh - 1, 0, n)])
-        bound = np.full(n, -1, dtype=np.int64)
-        bound[idx[:n]] = np.where(sh >= 0, end, -1)
-        bounds.append(bound)
-    ccw_src, cw_src = sources
+    (ccw_src, ccw_bound), (cw_src, cw_bound) = (_pass_in_polygon(V, root, sign, counter) for sign in (1, -1))
     visible = (ccw_src >= 0) & (cw_src >= 0)
     ccw_src[~visible] = -1
     cw_src[~visible] = -1
@@ -687,8 +741,8 @@ def convex_ropes(polygon: Polygon, *, clearances: bool = True) -> ConvexRopes:
         view[vis, 0] = np.arctan2(da[:, 1], da[:, 0])
         view[vis, 1] = np.arctan2(db[:, 1], db[:, 0])
     if len(vis) and clearances:
-        ccw_shadow[vis], ccw_clr[vis] = _first_hits(polygon, vis, ccw_src[vis], True, counter, bounds[0][vis])
-        cw_shadow[vis], cw_clr[vis] = _first_hits(polygon, vis, cw_src[vis], False, counter, bounds[1][vis])
+        ccw_shadow[vis], ccw_clr[vis] = _first_hits(polygon, vis, ccw_src[vis], True, counter, ccw_bound[vis])
+        cw_shadow[vis], cw_clr[vis] = _first_hits(polygon, vis, cw_src[vis], False, counter, cw_bound[vis])
     for a in (ccw_src, cw_src, visible, view, ccw_shadow, cw_shadow, ccw_clr, cw_clr):
         a.setflags(write=False)
     return ConvexRopes(
@@ -705,6 +759,31 @@ def convex_ropes(polygon: Polygon, *, clearances: bool = True) -> ConvexRopes:
         orientation_tests=counter[0],
         exact_tests=counter[1],
     )
+
+
+def _pass_in_polygon(
+    V: NDArray[np.float64], root: int, sign: int, counter: list[int]
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """One rope pass in polygon indices: ``(source, bound)``, the rope sources and the CCW end
+    vertex of each vertex's shadow edge in the pass (``-1`` where undefined).
+
+    CCW pass (``sign = 1``) on ``(root + t) mod n``; CW pass on the reversed order mirrored
+    (y → −y), which is counter-clockwise again with the same leftmost vertex 0.
+    """
+    n = len(V)
+    idx = (root + sign * np.arange(n + 1)) % n
+    X = V[idx] * np.array([1.0, float(sign)])
+    wcum = _cumulative_windings(X, counter)
+    src_int, shadow_int = _rope_pass(X[:, 0].tolist(), X[:, 1].tolist(), wcum, counter)
+    arr = np.asarray(src_int[:n], dtype=np.int64)
+    res = np.full(n, -1, dtype=np.int64)
+    res[idx[:n]] = np.where(arr >= 0, idx[np.clip(arr, 0, n)], -1)
+    # Pass edge (i-1, i) is polygon edge idx[i-1]–idx[i]; name it by its CCW end vertex.
+    sh = np.asarray(shadow_int[:n], dtype=np.int64)
+    end = np.where(sign > 0, idx[np.clip(sh, 0, n)], idx[np.clip(sh - 1, 0, n)])
+    bound = np.full(n, -1, dtype=np.int64)
+    bound[idx[:n]] = np.where(sh >= 0, end, -1)
+    return res, bound
 
 
 def reachable_surfaces(polygon: Polygon | ConvexRopes) -> tuple[ReachableSurface, ...]:
