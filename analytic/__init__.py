@@ -29,7 +29,16 @@ from .region import CaptureRegion, Surface, capture_region, translation_region
 __all__ += ["CaptureRegion", "Surface", "capture_region", "translation_region"]
 
 # --- van der Stappen et al.: immobilizing grasps (immobility.py, grasps.py) -------------
-from .grasps import ConcurrencyRegion, FormClosureRegion, GraspKind, GraspMethod, GraspSet, form_closure_grasps, line_grasps, second_order_grasps
+from .grasps import (
+    ConcurrencyRegion,
+    FormClosureRegion,
+    GraspKind,
+    GraspMethod,
+    GraspSet,
+    form_closure_grasps,
+    line_grasps,
+    second_order_grasps,
+)
 from .immobility import (
     Contact,
     ImmobilityVerdict,

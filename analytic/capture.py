@@ -41,12 +41,11 @@ the true offset, and ``a``, ``b`` are projected onto its boundary.
 
 from __future__ import annotations
 
-from typing import cast
-
 import enum
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import cast
 
 import numpy as np
 import shapely
@@ -372,10 +371,10 @@ def _pocket_chord(
     span_a = max(wa, ((sb - sa) % TWO_PI) + wb)
     span_b = max(wb, ((sa - sb) % TWO_PI) + wa)
     if span_a <= span_b:
-        (sf, wf), (ss_, ws) = (sa, wa), (sb, wb)
+        (sf, wf), (ss_, _) = (sa, wa), (sb, wb)
         span = span_a
     else:
-        (sf, wf), (ss_, ws) = (sb, wb), (sa, wa)
+        (sf, wf), (ss_, _) = (sb, wb), (sa, wa)
         span = span_b
     zero = np.zeros(2)
     if span >= math.pi - ang_tol or span <= ang_tol:
@@ -640,9 +639,7 @@ def _canonical(
     problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, exits: tuple[dict[int, FloatArray], dict[int, FloatArray]]
 ) -> tuple[NDArray[np.int8], FloatArray]:
     """Outcome and signed end angle of the canonical motion in ``sweep.direction`` for X0 points."""
-    g = problem._geo
     d = sweep.direction
-    atol = problem.polygon.tol.angle
     t_a = np.abs(exits[0][d])
     t_b = np.abs(exits[1][d])
     sig = abs(sweep.escape_angle) if sweep.escape_angle is not None else np.inf

@@ -56,12 +56,11 @@ Examples
 
 from __future__ import annotations
 
-from typing import cast
-
 import enum
 import itertools
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -487,7 +486,6 @@ def _free_rays(W: FloatArray, tau: float) -> tuple[list[FloatArray], _Cone]:
     2-dimensional face, its mid-direction).
     """
     k = len(W)
-    scale = 1.0
     _, sv, vt = np.linalg.svd(W, full_matrices=True) if k else (None, np.zeros(0), np.eye(3))
     rank = int(np.sum(sv > tau * max(1.0, sv[0] if len(sv) else 1.0)))
     if rank <= 1:

@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import IntEnum, StrEnum
-from typing import Sequence, Union, cast
+from typing import Sequence, cast
 
 import numpy as np
 import shapely
@@ -45,7 +45,7 @@ from .polygon import Polygon
 from .tolerance import TOL
 
 #: Integer codes, as an array or a sequence.
-ArrayLikeInt = Union[NDArray[np.integer], Sequence[int]]
+ArrayLikeInt = NDArray[np.integer] | Sequence[int]
 
 __all__ = [
     "Surface",
@@ -523,7 +523,7 @@ def _refined_outline(
     M, start, end = _marching_squares(problem, mask, box)
     eids = np.unique(start)
     xy = _crossings(problem, M, eids, box)
-    tol = max(dx, dy) * float(_PROBES + 1) ** -(-(-REFINE_STEPS // 4))
+    tol = max(dx, dy) * float(_PROBES + 1) ** -_ROUNDS
     rings = _chain_rings(start, end, eids, xy)
     rings = _refine_midpoints(problem, rings, box, max(dx, dy))
     return _assemble(rings), tol
@@ -643,6 +643,8 @@ def _chain_rings(
 
 #: Points probed per segment and round by :func:`_bisect` (2**4 − 1: four bits per round).
 _PROBES = 15
+#: Rounds of :func:`_bisect` (four bits each) to reach ``2**-REFINE_STEPS`` of a segment.
+_ROUNDS = -(-REFINE_STEPS // 4)
 
 
 def _bisect(
@@ -661,7 +663,7 @@ def _bisect(
     if m == 0:
         return lo, hi
     t = np.arange(1, _PROBES + 1) / (_PROBES + 1)
-    rounds = -(-REFINE_STEPS // 4)
+    rounds = _ROUNDS
     rows = np.arange(m)
     for _ in range(rounds):
         d = hi - lo

@@ -47,20 +47,19 @@ Examples
 
 from __future__ import annotations
 
-from typing import cast
-
 import math
 from dataclasses import dataclass
 from enum import Enum
 from fractions import Fraction
+from typing import cast
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .errors import ProblemSizeError
 from .polygon import Polygon
-from .tolerance import FLOOR, RES
 from .predicates import ORIENT_ERRBOUND, ORIENT_FILTER_COUNT, ORIENT_HUGE, ORIENT_TINY, orient, orient_exact, orient_xy
+from .tolerance import FLOOR, RES
 
 __all__ = [
     "ConvexRopes",

@@ -43,13 +43,13 @@ def bench_critical(name: str, P: Polygon, i: int, j: int) -> None:
     V = P.vertices
     a = 0.5 * (V[i] + V[(i + 1) % P.n])
     b = 0.3 * V[j] + 0.7 * V[(j + 1) % P.n]
-    P.diameter  # cached on the polygon (foundation), not part of the sweep
+    _ = P.diameter  # cached on the polygon (foundation), not part of the sweep
     setup = best_of(lambda: CaptureProblem(P, a, b)._geo)
     holder: dict = {}
 
     def run() -> None:
         pr = CaptureProblem(P, a, b)
-        pr._geo
+        _ = pr._geo
         t0 = time.perf_counter()
         holder["co"] = critical_orientations(pr)
         holder["t"] = min(holder.get("t", float("inf")), time.perf_counter() - t0)
@@ -87,7 +87,7 @@ def main() -> None:
     for label, pts in (("X0 bounding box", box), ("2x polygon box", wide), ("all in X0 (worst)", inx0)):
         holder: dict = {}
 
-        def run() -> None:
+        def run(holder: dict = holder, pts: np.ndarray = pts) -> None:
             holder["cl"] = classify(pr, pts)
 
         dt = best_of(run, 3)

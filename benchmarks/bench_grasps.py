@@ -49,7 +49,7 @@ def main() -> None:
     last_brute = None
     for n in (250, 500, 1000, 2000):
         P = fig10_polygon(n + 1)  # odd vertex counts are exact for this family
-        P.diameter, P.centroid  # the polygon's cached properties are not part of either timing
+        _ = P.diameter, P.centroid  # the polygon's cached properties are not part of either timing
         g, t_s = timed(second_order_grasps, P, method="search")
         ns.append(P.n)
         ts.append(t_s)
@@ -72,7 +72,7 @@ def main() -> None:
     print("\n== Fig. 10-type polygon: line grasps ==")
     for n in (250, 1000, 2000):
         P = fig10_polygon(n + 1)
-        P.diameter, P.centroid, P.hull_indices
+        _ = P.diameter, P.centroid, P.hull_indices
         g, t_s = timed(line_grasps, P, method="search")
         print(f"n = {P.n:>5}: {len(g)} tuples, search {t_s:.3f} s")
 
@@ -80,7 +80,7 @@ def main() -> None:
     print(f"{'n':>6} {'triples':>9} {'seconds':>9} {'us/triple':>10}")
     for n in (64, 128, 256):
         P = fig9_polygon(n)
-        P.diameter, P.centroid
+        _ = P.diameter, P.centroid
         g, t_s = timed(second_order_grasps, P, method="search")
         print(f"{P.n:>6} {len(g):>9} {t_s:>9.3f} {1e6 * t_s / max(1, len(g)):>10.2f}")
 

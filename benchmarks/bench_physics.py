@@ -31,9 +31,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from cagesim.cli.paths import SCENARIOS  # noqa: E402
-
 from benchmarks._reference import print_reference  # noqa: E402
+from cagesim.cli.paths import SCENARIOS  # noqa: E402
 from cagesim.logs.format import TOPICS
 from cagesim.logs.reader import read_log  # noqa: E402
 from cagesim.logs.writer import LogWriter

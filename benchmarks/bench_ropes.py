@@ -72,7 +72,7 @@ def main(quick: bool = False) -> None:
     for n in sizes:
         P = Polygon.from_points(star_with_pockets(np.random.default_rng(n), n), check_simple=False)
         R = convex_ropes(P, clearances=False)
-        sec = _best(lambda: convex_ropes(P, clearances=False), 3)  # same repeats at every n, so ratios compare like with like
+        sec = _best(lambda P=P: convex_ropes(P, clearances=False), 3)  # same repeats at every n, so ratios compare like with like
         times[n] = sec
         print(
             f"{n:>9} {sec:>9.3f} {1e6 * sec / n:>10.2f} {R.orientation_tests / n:>8.2f} "
@@ -87,7 +87,7 @@ def main(quick: bool = False) -> None:
     print(f"{'n':>9} {'seconds':>9} {'µs/vertex':>10}")
     for n in [10**3, 10**4] + ([] if quick else [10**5]):
         P = Polygon.from_points(star_with_pockets(np.random.default_rng(n), n), check_simple=False)
-        sec = _best(lambda: convex_ropes(P), 1)
+        sec = _best(lambda P=P: convex_ropes(P), 1)
         print(f"{n:>9} {sec:>9.3f} {1e6 * sec / n:>10.2f}")
     print("\ncomb of Fig. 10 (scenarios/ropes/figures.py: comb_polygon; facets = 2 teeth, about n/2 and n/4)")
     sys.path.insert(0, str(ROOT / "scenarios" / "ropes"))

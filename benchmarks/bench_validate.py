@@ -33,9 +33,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
-from cagesim.cli.paths import default_scenario  # noqa: E402
 
 from benchmarks._reference import print_reference  # noqa: E402
+from cagesim.cli.paths import default_scenario  # noqa: E402
 from cagesim.scenario import Scenario  # noqa: E402
 from cagesim.validation.backends import PoolBackend, RayBackend  # noqa: E402
 from cagesim.validation.campaign import (  # noqa: E402

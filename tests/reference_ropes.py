@@ -101,7 +101,6 @@ def _farthest(c: np.ndarray, V: np.ndarray, ks: list[int]) -> int:
 def _first_hit(V: np.ndarray, s: int, j: int, *, forward_order: bool) -> tuple[int, float]:
     """(shadow, clearance) of the ray from V[s] through V[j], beyond V[j] (shadow −1: none)."""
     n = len(V)
-    c = V[j]
     u = V[j] - V[s]
     # Does the ray start inside the polygon or along one of j's edges? (clearance 0)
     d = _dir(V[s], V[j])

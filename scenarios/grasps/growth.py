@@ -18,8 +18,6 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from cagesim.cli.console import console, table  # noqa: E402
-
 from analytic import (  # noqa: E402
     Polygon,
     form_closure_grasps,
@@ -34,6 +32,7 @@ from analytic.grasps_examples import (  # noqa: E402
     fig10_polygon,
     rectilinear_polygon,
 )
+from cagesim.cli.console import console, table  # noqa: E402
 
 
 def exponent(ns: list[int], counts: list[int]) -> float:

@@ -42,7 +42,6 @@ from analytic import (
     orientation_bounds,
 )
 from analytic.escape import _translation_path
-
 from tests.common import (
     L_SHAPE,
     NINEGON,
@@ -228,7 +227,7 @@ def test_slides_keep_both_robots_on_one_edge() -> None:
     co = critical_orientations(pr)
     for sw in (co.ccw, co.cw):
         assert len(sw.slide_angles) >= 2
-        for th, shift, k in zip(sw.slide_angles, sw.slide_shift, sw.slide_interval):
+        for th, shift, _k in zip(sw.slide_angles, sw.slide_shift, sw.slide_interval):
             before = contact_pose(pr, sw.direction, [th - sw.direction * 1e-9])[0]
             after = contact_pose(pr, sw.direction, [th])[0]
             assert np.allclose(after[:2] - before[:2], shift, atol=1e-6)
@@ -461,7 +460,7 @@ def test_explain_mentions_outcomes() -> None:
     pr = ninegon_problem()
     pts = sample_points(pr, 2000, 1)
     cl = classify(pr, pts)
-    k = int(np.flatnonzero((cl.ccw == Motion.ESCAPE_AC))[0])
+    k = int(np.flatnonzero(cl.ccw == Motion.ESCAPE_AC)[0])
     assert "through ac" in cl.explain(k)
     k = int(np.flatnonzero(cl.captured)[0])
     assert "is captured" in cl.explain(k)

@@ -24,7 +24,6 @@ from analytic import (
     classify,
     translation_region,
 )
-
 from tests.common import random_convex
 from tests.reference_capture import DenseThetaReference
 
@@ -125,7 +124,6 @@ def test_classify_matches_dense_theta_reference(seed, n, r, vertex):
 def test_reference_agrees_on_the_scenarios():
     """The nine-gon's region is confirmed point by point, and the Fig. 1 triangle captures nothing."""
     from cagesim.cli.commands.capture import capture_problem
-
     from cagesim.scenario import Scenario
 
     total_captured = 0

@@ -11,7 +11,6 @@ from shapely.geometry import Polygon as ShapelyPolygon
 
 from analytic import Polygon
 from analytic.decompose import convex_decomposition, triangulate
-
 from tests.common import ALL_SHAPES, L_SHAPE, random_star
 
 COMB = np.array([[0, 0], [5, 0], [5, 3], [4, 3], [4, 1], [3, 1], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]], float)

@@ -23,7 +23,6 @@ from analytic.grasps_examples import (
     fig10_polygon,
     rectilinear_polygon,
 )
-
 from tests.common import L_SHAPE, RECTANGLE, TRIANGLE, random_convex
 from tests.reference_grasps import random_simple_polygon
 

@@ -20,7 +20,6 @@ from analytic import (
     is_second_order_immobile,
 )
 from analytic.slabs import clip_region, slabs_of
-
 from tests.common import L_SHAPE, RECTANGLE, TRIANGLE, random_convex, regular
 from tests.reference_grasps import escape_margin, lp_form_closure, random_simple_polygon
 

@@ -21,7 +21,6 @@ from analytic import (
     ZeroAreaError,
     orient,
 )
-
 from tests.common import ALL_SHAPES, CONVEX_SHAPES, L_SHAPE, SQUARE, random_star, regular
 
 

@@ -32,7 +32,6 @@ from analytic import (
     translation_region,
 )
 from analytic.region import surface_of_motion
-
 from tests.common import PARALLELOGRAM, RECTANGLE, random_convex
 
 REPO = Path(__file__).resolve().parents[2]
@@ -117,7 +116,6 @@ def test_rectangle_opposite_sides_empty():
 def test_uncapturable_triangle_scenario_is_empty_but_x0_is_not():
     """Fig. 1: X0 is not empty, yet no c captures the triangle."""
     from cagesim.cli.commands.capture import capture_problem
-
     from cagesim.scenario import Scenario
 
     pr = capture_problem(Scenario.load(REPO / "scenarios" / "triangle_uncapturable.toml"))
@@ -286,7 +284,6 @@ def test_rigid_motions_and_mirror_images_map_the_region(seed, rot, dx, dy, mirro
 @pytest.fixture(scope="module")
 def ninegon_region():
     from cagesim.cli.commands.capture import capture_problem
-
     from cagesim.scenario import Scenario
 
     pr = capture_problem(Scenario.load(REPO / "scenarios" / "ninegon.toml"))
@@ -300,7 +297,6 @@ SCENARIO_PROBLEMS = ["ninegon.toml", "ninegon_disc.toml", "escape_angle.toml", "
 def test_region_is_inside_x0(name):
     """X ⊆ X0, and the geometric X0 agrees with classify's translation test."""
     from cagesim.cli.commands.capture import capture_problem
-
     from cagesim.scenario import Scenario
 
     pr = capture_problem(Scenario.load(REPO / "scenarios" / name))
@@ -458,9 +454,8 @@ def test_regular_polygon_surface_codes_cover_lemma4(ninegon_region):
 
 def test_escape_angle_scenario_shows_pi_prime():
     """Fig. 7 third case: |ab| exceeds the width, both directions have an escape angle (Π′ visible)."""
-    from cagesim.cli.commands.capture import capture_problem
-
     from analytic import critical_orientations
+    from cagesim.cli.commands.capture import capture_problem
     from cagesim.scenario import Scenario
 
     pr = capture_problem(Scenario.load(REPO / "scenarios" / "escape_angle.toml"))
@@ -488,9 +483,9 @@ CAPTURE_SCENARIOS = {
 
 @pytest.mark.parametrize("name", sorted(CAPTURE_SCENARIOS))
 def test_capture_scenarios_load_and_render(name, tmp_path):
-    from cagesim.cli.commands.capture import summarize
     from PIL import Image
 
+    from cagesim.cli.commands.capture import summarize
     from cagesim.scenario import Scenario
 
     empty, escapes = CAPTURE_SCENARIOS[name]

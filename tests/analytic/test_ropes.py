@@ -25,7 +25,6 @@ from analytic import (
     reachable_surfaces,
 )
 from analytic.predicates import orient
-
 from tests.common import CONVEX_SHAPES, L_SHAPE, random_convex
 from tests.reference_ropes import random_simple_polygon, reference_ropes
 
@@ -293,7 +292,6 @@ def test_bad_input_and_size_limit(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_orientation_tests_are_counted_and_scenarios_match_brute_force() -> None:
     from cagesim.cli.paths import SCENARIOS
-
     from cagesim.scenario import load_polygon
 
     R = convex_ropes(Polygon.regular(200), clearances=False)

@@ -17,7 +17,6 @@ import pytest
 from analytic import GeometryError, Polygon
 from cagesim import build_world, run_trial
 from cagesim.physics.adversary import OVERSHOOT, AdversarialShaker
-
 from tests.common import SQUARE
 
 R = 0.05
@@ -119,11 +118,10 @@ def test_replays_analytic_certificates(kind: str) -> None:
 
     The analytic problem is built at the radius and robot positions the physics uses.
     """
-    from cagesim.cli.paths import SCENARIOS
-
     from analytic.capture import CaptureProblem, Motion, PointCode, classify
     from analytic.escape import escape_motion
     from cagesim import Scenario
+    from cagesim.cli.paths import SCENARIOS
 
     sc = Scenario.load(SCENARIOS / "escape_angle.toml")
     probe = build_world(sc.polygon, np.array([sc.a, sc.b]), sc.radius)

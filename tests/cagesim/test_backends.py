@@ -21,7 +21,6 @@ from cagesim.validation.backends import (
     make_backend,
     trial_seed,
 )
-
 from tests.common import SQUARE
 
 R = 0.05

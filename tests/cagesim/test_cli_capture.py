@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
+
 from cagesim.cli.main import main
 
 REPO = Path(__file__).resolve().parents[2]

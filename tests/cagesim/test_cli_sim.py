@@ -6,9 +6,9 @@ import json
 from pathlib import Path
 
 import pytest
+
 from cagesim.cli.main import main
 from cagesim.cli.paths import SCENARIOS
-
 from cagesim.logs.reader import read_log
 
 SQUARE = """name = "square-box"

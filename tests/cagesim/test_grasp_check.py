@@ -6,8 +6,6 @@ import json
 
 import numpy as np
 import pytest
-from cagesim.cli.main import main
-from cagesim.cli.paths import REPO_ROOT
 
 from analytic import (
     Polygon,
@@ -18,7 +16,8 @@ from analytic import (
 )
 from analytic.grasps_examples import fig9_polygon
 from cagesim.checks.grasp_check import check_grasp, finger_discs
-
+from cagesim.cli.main import main
+from cagesim.cli.paths import REPO_ROOT
 from tests.common import RECTANGLE, TRIANGLE
 
 GRASPS = REPO_ROOT / "scenarios" / "grasps"

@@ -6,12 +6,11 @@ import math
 
 import numpy as np
 import pytest
-from cagesim.cli.paths import SCENARIOS
 
 from analytic import JawGrasp, Polygon, ReachableSurface, RopeClass, parallel_jaw_grasps
 from cagesim.checks.jaw_check import JawVerdict, check_jaw_grasp
+from cagesim.cli.paths import SCENARIOS
 from cagesim.scenario import load_polygon
-
 from tests.common import L_SHAPE
 
 ROPE_SCENARIOS = sorted((SCENARIOS / "ropes").glob("*.toml"))

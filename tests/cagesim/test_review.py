@@ -7,11 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cagesim.cli.main import main
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from analytic import Polygon
+from cagesim.cli.main import main
 from cagesim.logs.writer import LogWriter
 from cagesim.physics.shakers import RandomWrenchShaker
 from cagesim.physics.trial import Outcome, run_trial

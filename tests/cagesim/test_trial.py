@@ -11,7 +11,6 @@ from analytic import Polygon
 from cagesim.physics.shakers import RandomWrenchShaker
 from cagesim.physics.trial import Outcome, TrialResult, run_trial
 from cagesim.physics.world import build_world
-
 from tests.common import L_SHAPE, TRIANGLE
 
 R = 0.1

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cagesim.cli.main import main
 
+from cagesim.cli.main import main
 from cagesim.errors import CampaignMismatchError, ResumeError, UsageError
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import PoolBackend

@@ -13,7 +13,6 @@ from shapely.geometry import Polygon as ShapelyPolygon
 
 from analytic import Polygon, RobotInsidePolygonError
 from cagesim.physics.world import PhysicsSettings, build_world, hull_gap, polar_moment
-
 from tests.common import L_SHAPE, NINEGON, TRIANGLE, random_convex, regular
 
 
