@@ -603,6 +603,7 @@ class _Sweep:
         if pair is None:
             return self._escape_at_zero(static)
         d, n, ptol, atol = self.d, self.n, self.tol.param, self.tol.angle
+        Vl, El, eh, L, cross_tol, end = self.Vl, self.El, self.eh, self.L, self.cross_tol, self.end
         angles: list[float] = []
         edges: list[tuple[int, int]] = []
         coeffs: list[tuple[float, float, float]] = []
@@ -612,10 +613,10 @@ class _Sweep:
         th = 0.0
         stalled = 0  # consecutive events at one angle (degenerate chords along an edge)
         while True:
-            ev = _next_event(pair, search_from, d, self.end, atol)
+            ev = _next_event(pair, search_from, d, end, atol)
             edges.append((pair.i, pair.j))
             coeffs.append((pair.A, pair.B, pair.C))
-            if ev is None or d * (ev[0] - self.end) >= -atol:
+            if ev is None or d * (ev[0] - end) >= -atol:
                 break
             stalled = stalled + 1 if ev[0] == th else 0
             th, which, target = ev
@@ -633,7 +634,7 @@ class _Sweep:
                 changed.append(1)
             vertex.append(vtx)
             angles.append(th)
-            new = self._pair(i, j)
+            new = _pair(Vl, El, eh, L, i, j, cross_tol)
             if stalled > RES.sweep_stall or not _valid_start(new, th, d, ptol):
                 resolved = self._resolve(pair, th, len(angles))
                 if resolved is None:

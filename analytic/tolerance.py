@@ -72,6 +72,12 @@ class Tolerance:
         Two unit vectors whose dot product exceeds ``1 − same_direction`` point the same
         way (an angle below about ``sqrt(2 · same_direction)`` ≈ 1.4e-6 rad); used to drop
         duplicate rays of a cone.
+    cage : float
+        Safety margin of the cage verifier's proofs (:mod:`analytic.cage`): the
+        forbidden sets of a ``captured`` proof are eroded by this much more than the
+        motion within an orientation slice requires, and :func:`analytic.check_proof`
+        re-derives them with half of it, so float noise of the polygon operations
+        (≈ 1e-15 D) can never decide a proof.
     """
 
     coincide: float = 1e-9
@@ -85,6 +91,7 @@ class Tolerance:
     param: float = 1e-7
     probe: float = 1e-7
     same_direction: float = 1e-12
+    cage: float = 1e-6
 
     def length(self, diameter: float, kind: str = "coincide") -> float:
         """Absolute length tolerance of the given ``kind`` for a part of ``diameter``."""

@@ -129,7 +129,7 @@ class Backend(ABC):
         driver) cancels the work still queued.
         """
 
-    def close(self) -> None:
+    def close(self) -> None:  # noqa: B027 - a no-op default, not an abstract method
         """Release workers (idempotent)."""
 
     def describe(self) -> dict[str, Any]:
@@ -327,8 +327,7 @@ class RayBackend(Backend):
             while pending or inflight:
                 while pending and len(inflight) < self.window:
                     inflight.append(self._remote.remote(fn_ref, ctx_ref, pending.popleft()))
-                for result in ray.get(inflight.popleft()):
-                    yield result
+                yield from ray.get(inflight.popleft())
             finished = True
         finally:
             if not finished:
