@@ -75,6 +75,12 @@ class _Param(enum.StrEnum):
     T = "t"
 
 
+# Module constants: looking a member up on an Enum class costs a descriptor call, too slow
+# for the per-event code of the sweep.
+_S = _Param.S
+_T = _Param.T
+
+
 @dataclass(frozen=True, eq=False)
 class CanonicalSweep:
     """The canonical motion in one direction.
@@ -356,7 +362,7 @@ def _pair(V: list[list[float]], E: list[list[float]], ehat: tuple[float, float],
 
 def _param(p: _Pair, th: float, which: _Param) -> tuple[float, float]:
     c, s = math.cos(th), math.sin(th)
-    if which is _Param.S:
+    if which is _S:
         return p.A + p.B * c + p.C * s, -p.B * s + p.C * c
     return p.At + p.Bt * c + p.Ct * s, -p.Bt * s + p.Ct * c
 
@@ -389,7 +395,7 @@ def _next_event(p: _Pair, th: float, d: int, limit: float, atol: float) -> tuple
     """
     best_delta = math.inf
     best: tuple[float, _Param, int] | None = None
-    for which, A, B, C in ((_Param.S, p.A, p.B, p.C), (_Param.T, p.At, p.Bt, p.Ct)):
+    for which, A, B, C in ((_S, p.A, p.B, p.C), (_T, p.At, p.Bt, p.Ct)):
         R = math.hypot(B, C)
         if R == 0.0:
             continue
@@ -529,7 +535,7 @@ class _Sweep:
         return last  # best effort: the chord's edges a little after th
 
     def _point_a(self, p: _Pair, t: float) -> FloatArray:
-        sv, _ = _param(p, t, _Param.S)
+        sv, _ = _param(p, t, _S)
         return cast("FloatArray", self.V[p.i] + sv * self.E[p.i])
 
     def _candidates(self, pt: FloatArray) -> list[int]:
@@ -624,7 +630,7 @@ class _Sweep:
             if len(angles) >= self.cap:
                 raise RuntimeError(f"critical-orientation sweep exceeded {self.cap} events (n = {n})")
             i, j = pair.i, pair.j
-            if which is _Param.S:
+            if which is _S:
                 vtx = (i + 1) % n if target == 1 else i
                 i = (i + 1) % n if target == 1 else (i - 1) % n
                 changed.append(0)
