@@ -45,6 +45,7 @@ import enum
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import cast
 
 import numpy as np
 import shapely
@@ -54,6 +55,7 @@ from .calipers import (
     CanonicalSweep,
     ContactFeature,
     CriticalOrientations,
+    FeatureKind,
     contact_feature,
     first_exit_angles,
     first_exit_angles_both,
@@ -71,6 +73,7 @@ __all__ = [
     "classify",
     "critical_orientations",
     "ContactFeature",
+    "FeatureKind",
     "CanonicalSweep",
     "CriticalOrientations",
 ]
@@ -243,7 +246,7 @@ class _Geometry:
     a: FloatArray
     b: FloatArray
     D: float
-    sigma: dict  # direction -> escape angle or None
+    sigma: dict[int, float | None]  # direction -> escape angle or None
     feat_a: ContactFeature
     feat_b: ContactFeature
     pocket: bool
@@ -280,7 +283,7 @@ class _Geometry:
         a = np.zeros(2)
         b = _project_to_boundary(V, E, pr.b - origin)
         angle_tol = pr.polygon.tol.angle
-        sigma: dict = {}
+        sigma: dict[int, float | None] = {}
         for d in (1, -1):
             s = float(first_exit_angles(N, widths, (b - a)[None, :], d, angle_tol)[0])
             sigma[d] = None if (not math.isfinite(s) or abs(s) >= TWO_PI) else s
@@ -299,7 +302,7 @@ class _Geometry:
         i = sweep.edges[k, 0]
         A, B, C = sweep.coeffs[k]
         s = A + B * np.cos(theta) + C * np.sin(theta)
-        return self.V[i] + s[:, None] * self.E[i]
+        return cast("FloatArray", self.V[i] + s[:, None] * self.E[i])
 
 
 def _widths(V: FloatArray, N: FloatArray) -> FloatArray:
@@ -315,20 +318,20 @@ def _widths(V: FloatArray, N: FloatArray) -> FloatArray:
     target = np.mod(nu + math.pi - unwrapped[0], 2 * math.pi) + unwrapped[0]
     j = np.searchsorted(unwrapped, target, side="left") % n  # vertex j between edges j−1 and j
     h_min = np.minimum.reduce([(N * V[(j + s) % n]).sum(axis=1) for s in (-1, 0, 1)])
-    return (N * V).sum(axis=1) - h_min
+    return cast("FloatArray", (N * V).sum(axis=1) - h_min)
 
 
 def _project_to_boundary(V: FloatArray, E: FloatArray, p: FloatArray) -> FloatArray:
     t = np.clip(((p - V) * E).sum(axis=1) / (E * E).sum(axis=1), 0.0, 1.0)
     q = V + t[:, None] * E
-    return q[int(np.argmin(np.hypot(*(q - p).T)))].copy()
+    return cast("FloatArray", q[int(np.argmin(np.hypot(*(q - p).T)))].copy())
 
 
 def _normal_arc(N: FloatArray, f: ContactFeature) -> tuple[float, float]:
     """(start angle, CCW span) of the normal cone of ``G`` at a contact feature."""
     nu = np.arctan2(N[:, 1], N[:, 0])
     n = len(N)
-    if f.kind == "edge":
+    if f.kind is FeatureKind.EDGE:
         return float(nu[f.index]), 0.0
     k = f.index
     start = float(nu[(k - 1) % n])
@@ -347,7 +350,7 @@ def _support(V: FloatArray, phi: float, tol: float, ccw_most: bool) -> FloatArra
             k = nxt
         else:
             break
-    return V[k].copy()
+    return cast("FloatArray", V[k].copy())
 
 
 def _pocket_chord(
@@ -368,10 +371,10 @@ def _pocket_chord(
     span_a = max(wa, ((sb - sa) % TWO_PI) + wb)
     span_b = max(wb, ((sa - sb) % TWO_PI) + wa)
     if span_a <= span_b:
-        (sf, wf), (ss_, ws) = (sa, wa), (sb, wb)
+        (sf, wf), (ss_, _) = (sa, wa), (sb, wb)
         span = span_a
     else:
-        (sf, wf), (ss_, ws) = (sb, wb), (sa, wa)
+        (sf, wf), (ss_, _) = (sb, wb), (sa, wa)
         span = span_b
     zero = np.zeros(2)
     if span >= math.pi - ang_tol or span <= ang_tol:
@@ -518,7 +521,7 @@ class _RadialPolygon:
         k = np.searchsorted(self.angles, phi, side="right") - 1
         k = np.clip(k, 0, len(self.V) - 1)
         Nk = self.N[k]
-        return Nk[:, 0] * pts[:, 0] + Nk[:, 1] * pts[:, 1] - self.off[k]
+        return cast("FloatArray", Nk[:, 0] * pts[:, 0] + Nk[:, 1] * pts[:, 1] - self.off[k])
 
 
 def _minkowski_difference(V: FloatArray) -> FloatArray:
@@ -532,7 +535,7 @@ def _minkowski_difference(V: FloatArray) -> FloatArray:
     start = V[key_lo] - V[key_hi]
     Q = start + np.concatenate([[np.zeros(2)], np.cumsum(vec[:-1], axis=0)])
     keep = np.hypot(*(np.roll(Q, -1, axis=0) - Q).T) > 0
-    return Q[keep]
+    return cast("FloatArray", Q[keep])
 
 
 def _invalid_mask(problem: CaptureProblem, pts: FloatArray) -> NDArray[np.bool_]:
@@ -562,7 +565,7 @@ def _invalid_mask(problem: CaptureProblem, pts: FloatArray) -> NDArray[np.bool_]
     ctol = P.length_tol("coincide")
     for rb in (problem.a, problem.b):
         bad |= np.hypot(pts[:, 0] - rb[0], pts[:, 1] - rb[1]) < max(2 * r - tol, ctol)
-    return bad
+    return cast("NDArray[np.bool_]", bad)
 
 
 def classify(problem: CaptureProblem, points: ArrayLike) -> Classification:
@@ -633,12 +636,10 @@ def classify(problem: CaptureProblem, points: ArrayLike) -> Classification:
 
 
 def _canonical(
-    problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, exits: tuple[dict, dict]
+    problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, exits: tuple[dict[int, FloatArray], dict[int, FloatArray]]
 ) -> tuple[NDArray[np.int8], FloatArray]:
     """Outcome and signed end angle of the canonical motion in ``sweep.direction`` for X0 points."""
-    g = problem._geo
     d = sweep.direction
-    atol = problem.polygon.tol.angle
     t_a = np.abs(exits[0][d])
     t_b = np.abs(exits[1][d])
     sig = abs(sweep.escape_angle) if sweep.escape_angle is not None else np.inf
@@ -679,7 +680,7 @@ def _interval_data(problem: CaptureProblem, sweep: CanonicalSweep) -> list[_Inte
     """Per-interval constants of the blocking equations (cached per problem and direction)."""
     cache = problem.__dict__.setdefault("_interval_cache", {})
     if sweep.direction in cache:
-        return cache[sweep.direction]
+        return cast("list[_IntervalData]", cache[sweep.direction])
     g = problem._geo
     d = sweep.direction
     V, E, N, off = g.V, g.E, g.N, g.off
@@ -770,31 +771,14 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
     edge over the interval (points bucketed in a uniform grid).
     """
     g = problem._geo
-    d = sweep.direction
-    V, E, N, off = g.V, g.E, g.N, g.off
-    n = len(V)
     m = len(pts)
     found = np.full(m, np.inf)
     w = pts - g.a
     wp = np.c_[w[:, 1], -w[:, 0]]  # R(−θ) w = cos θ w + sin θ wp
-    ee = (E * E).sum(axis=1)
+    ee = (g.E * g.E).sum(axis=1)
     ttol_e = g.vtol / np.sqrt(ee)
     atol = problem.polygon.tol.angle
-    # Points touching or (within the offset band) inside G at θ = 0: blocked at once iff moving inward.
-    near = np.flatnonzero(g.Gr.edge_offset(pts) <= g.band)  # a lower bound of max_k (n_k · c − d_k)
-    if len(near):
-        near = near[(_dots(pts[near], N) - off[None, :]).max(axis=1) <= g.band]
-    if len(near):
-        h = problem.polygon.tol.probe
-        A, B, C = sweep.coeffs[0]
-        i0 = sweep.edges[0, 0]
-        th = d * h
-        ap = V[i0] + (A + B * math.cos(th) + C * math.sin(th)) * E[i0]
-        cb = math.cos(th) * w[near] + math.sin(th) * wp[near] + ap
-        gh = (_dots(cb, N) - off[None, :]).max(axis=1)
-        cb0 = w[near] + V[i0] + (A + B) * E[i0]
-        g00 = (_dots(cb0, N) - off[None, :]).max(axis=1)
-        found[near[gh < g00]] = 0.0
+    found[_blocked_at_start(problem, sweep, pts, w, wp)] = 0.0
     grid_idx = np.arange(m)
     grid = _PointGrid(pts)
     for iv in _interval_data(problem, sweep):
@@ -816,49 +800,100 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
         sel = alive[pv] & (xv >= iv.lo[ek, 0]) & (xv <= iv.hi[ek, 0]) & (yv >= iv.lo[ek, 1]) & (yv <= iv.hi[ek, 1])
         if not sel.any():
             continue
-        pg = pv[sel]
-        ek = ek[sel]
-        ne = iv.ne[ek]
-        alpha = iv.alpha[ek]
-        wx, wy = w[pg, 0], w[pg, 1]
-        Nx, Ny = N[ek, 0], N[ek, 1]
-        beta = iv.B * ne + Nx * wx + Ny * wy
-        gamma = iv.C * ne + Nx * wy - Ny * wx
-        R2 = beta * beta + gamma * gamma
-        keep = alpha * alpha <= R2
-        if not keep.any():
-            continue
-        pg, ek, alpha, beta, gamma, R2, wx, wy = pg[keep], ek[keep], alpha[keep], beta[keep], gamma[keep], R2[keep], wx[keep], wy[keep]
-        R = np.sqrt(R2)
-        ca = np.minimum(np.maximum(-alpha / R, -1.0), 1.0)
-        sa = np.sqrt(1.0 - ca * ca)
-        cphi, sphi = beta / R, gamma / R
-        # root θ = φ + d·arccos(ca): the crossing that enters edge m's half-plane
-        c_ = cphi * ca - d * sphi * sa
-        s_ = sphi * ca + d * cphi * sa
-        sv = iv.A + iv.B * c_ + iv.C * s_
-        i = iv.i
-        cbx = V[i, 0] + sv * E[i, 0] + c_ * wx + s_ * wy
-        cby = V[i, 1] + sv * E[i, 1] + c_ * wy - s_ * wx
-        tau = ((cbx - V[ek, 0]) * E[ek, 0] + (cby - V[ek, 1]) * E[ek, 1]) / ee[ek]
-        ttol = ttol_e[ek]
-        on = (tau >= -ttol) & (tau <= 1 + ttol)
-        if not on.any():
-            continue
-        pg = pg[on]
-        r = np.arctan2(s_[on], c_[on])
-        if d > 0:
-            th = t0 + np.mod(r - t0, TWO_PI)
-            th = np.where(th > t0 + TWO_PI - atol, t0, th)
-            win = th <= t1 + atol
-        else:
-            th = -t0 - np.mod(-t0 - r, TWO_PI)
-            th = np.where(th < -t0 - TWO_PI + atol, -t0, th)
-            win = th >= -t1 - atol
-        if win.any():
-            np.minimum.at(found, pg[win], np.abs(th[win]))
-    # Slides: the polygon translates at fixed θ with both robots on one of its edges; c blocks
-    # it when c lies in the region swept by that translation (hull of the two placements).
+        pg, th = _interval_hits(g, iv, sweep.direction, pv[sel], ek[sel], w, ee, ttol_e, atol)
+        if len(pg):
+            np.minimum.at(found, pg, np.abs(th))
+    _block_by_slides(g, sweep, pts, found, horizon)
+    return found
+
+
+def _blocked_at_start(
+    problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray, w: FloatArray, wp: FloatArray
+) -> NDArray[np.int64]:
+    """Indices of the points touching or (within the offset band) inside G at θ = 0 that the
+    first probe step of the motion pushes inward: they block at once (angle 0)."""
+    g = problem._geo
+    V, E, N, off = g.V, g.E, g.N, g.off
+    near = np.flatnonzero(g.Gr.edge_offset(pts) <= g.band)  # a lower bound of max_k (n_k · c − d_k)
+    if len(near):
+        near = near[(_dots(pts[near], N) - off[None, :]).max(axis=1) <= g.band]
+    if not len(near):
+        return near
+    h = problem.polygon.tol.probe
+    A, B, C = sweep.coeffs[0]
+    i0 = sweep.edges[0, 0]
+    th0 = sweep.direction * h
+    ap = V[i0] + (A + B * math.cos(th0) + C * math.sin(th0)) * E[i0]
+    cb = math.cos(th0) * w[near] + math.sin(th0) * wp[near] + ap
+    gh = (_dots(cb, N) - off[None, :]).max(axis=1)
+    cb0 = w[near] + V[i0] + (A + B) * E[i0]
+    g00 = (_dots(cb0, N) - off[None, :]).max(axis=1)
+    return cast("NDArray[np.int64]", near[gh < g00])
+
+
+def _interval_hits(
+    g: "_Geometry",
+    iv: "_IntervalData",
+    d: int,
+    pg: NDArray[np.int64],
+    ek: NDArray[np.int64],
+    w: FloatArray,
+    ee: FloatArray,
+    ttol_e: FloatArray,
+    atol: float,
+) -> tuple[NDArray[np.int64], FloatArray]:
+    """Points ``pg`` whose ``c`` enters the half-plane of edge ``ek`` within interval ``iv``.
+
+    Returns the points that do (foot on the edge, angle inside the interval) and the signed
+    angles θ where they do, for the (point, edge) candidate pairs ``(pg, ek)``.
+    """
+    V, E, N = g.V, g.E, g.N
+    ne = iv.ne[ek]
+    alpha = iv.alpha[ek]
+    wx, wy = w[pg, 0], w[pg, 1]
+    Nx, Ny = N[ek, 0], N[ek, 1]
+    beta = iv.B * ne + Nx * wx + Ny * wy
+    gamma = iv.C * ne + Nx * wy - Ny * wx
+    R2 = beta * beta + gamma * gamma
+    keep = alpha * alpha <= R2
+    none = (np.zeros(0, np.int64), np.zeros(0))
+    if not keep.any():
+        return none
+    pg, ek, alpha, beta, gamma, R2, wx, wy = pg[keep], ek[keep], alpha[keep], beta[keep], gamma[keep], R2[keep], wx[keep], wy[keep]
+    R = np.sqrt(R2)
+    ca = np.minimum(np.maximum(-alpha / R, -1.0), 1.0)
+    sa = np.sqrt(1.0 - ca * ca)
+    cphi, sphi = beta / R, gamma / R
+    # root θ = φ + d·arccos(ca): the crossing that enters edge m's half-plane
+    c_ = cphi * ca - d * sphi * sa
+    s_ = sphi * ca + d * cphi * sa
+    sv = iv.A + iv.B * c_ + iv.C * s_
+    i = iv.i
+    cbx = V[i, 0] + sv * E[i, 0] + c_ * wx + s_ * wy
+    cby = V[i, 1] + sv * E[i, 1] + c_ * wy - s_ * wx
+    tau = ((cbx - V[ek, 0]) * E[ek, 0] + (cby - V[ek, 1]) * E[ek, 1]) / ee[ek]
+    ttol = ttol_e[ek]
+    on = (tau >= -ttol) & (tau <= 1 + ttol)
+    if not on.any():
+        return none
+    pg = pg[on]
+    r = np.arctan2(s_[on], c_[on])
+    t0, t1 = iv.t0, iv.t1
+    if d > 0:
+        th = t0 + np.mod(r - t0, TWO_PI)
+        th = np.where(th > t0 + TWO_PI - atol, t0, th)
+        win = th <= t1 + atol
+    else:
+        th = -t0 - np.mod(-t0 - r, TWO_PI)
+        th = np.where(th < -t0 - TWO_PI + atol, -t0, th)
+        win = th >= -t1 - atol
+    return pg[win], th[win]
+
+
+def _block_by_slides(g: "_Geometry", sweep: CanonicalSweep, pts: FloatArray, found: FloatArray, horizon: FloatArray) -> None:
+    """Slides: the polygon translates at fixed θ with both robots on one of its edges; c blocks
+    it when c lies in the region swept by that translation (hull of the two placements).
+    Updates ``found`` in place."""
     for th_s, shift, k in zip(sweep.slide_angles, sweep.slide_shift, sweep.slide_interval):
         t_s = abs(float(th_s))
         cand = np.flatnonzero((found > t_s) & (horizon >= t_s))
@@ -868,7 +903,6 @@ def _first_block(problem: CaptureProblem, sweep: CanonicalSweep, pts: FloatArray
         hull = shapely.convex_hull(shapely.multipoints(np.r_[before, before + shift]))
         inside = shapely.contains_xy(hull, pts[cand, 0], pts[cand, 1])
         found[cand[inside]] = t_s
-    return found
 
 
 def _placed_grown(g: "_Geometry", sweep: CanonicalSweep, k: int, theta: float) -> FloatArray:
@@ -876,4 +910,4 @@ def _placed_grown(g: "_Geometry", sweep: CanonicalSweep, k: int, theta: float) -
     ap = g.contact_offset(sweep, k, np.array([theta]))[0]
     c, s = math.cos(theta), math.sin(theta)
     R = np.array([[c, -s], [s, c]])
-    return (g.V - ap) @ R.T + g.a
+    return cast("FloatArray", (g.V - ap) @ R.T + g.a)

@@ -69,7 +69,7 @@ def timed(f):
 def query_table(label: str, scenes: list[tuple], goal_ms: float) -> None:
     walls, cpus, statuses = [], [], []
     for P, robots in scenes:
-        v, w, c = timed(lambda: verify_cage(P, robots, 0.0, tolerance=0.01))
+        v, w, c = timed(lambda P=P, robots=robots: verify_cage(P, robots, 0.0, tolerance=0.01))
         statuses.append(v.status)
         if v.status != CageStatus.UNDECIDED:
             walls.append(w)
@@ -108,7 +108,7 @@ def main() -> None:
 
     S = star(100, seed=3)
     scenes = []
-    for j in range(q):
+    for _ in range(q):
         gaps = rng.uniform(0.02, 0.35)
         scenes.append((S, ring_robots(S, 5, gaps * S.diameter, phase=rng.uniform(0, 2 * math.pi))))
     query_table("100-vertex non-convex star, 5 robots on rays (gap 2–35 % D)", scenes, 250)
@@ -129,7 +129,7 @@ def main() -> None:
     for n in ns:
         S = star(n, seed=5, depth=0.2)
         R = ring_robots(S, 4, 0.08 * S.diameter, phase=0.3)
-        v, w, c = timed(lambda: verify_cage(S, R))
+        v, w, c = timed(lambda S=S, R=R: verify_cage(S, R))
         rows.append((n, w, c, v.evaluations))
         print(f"  n = {n:5d}: {1e3 * w:8.1f} ms wall, {1e3 * c:8.1f} ms CPU ({v.status}, {v.evaluations} slice evaluations, {1e3 * c / v.evaluations:.2f} ms CPU each)")
     print(
@@ -141,7 +141,7 @@ def main() -> None:
     S = star(40, seed=5, depth=0.2)
     for k in ks:
         R = ring_robots(S, k, 0.08 * S.diameter, phase=0.3)
-        v, w, c = timed(lambda: verify_cage(S, R))
+        v, w, c = timed(lambda S=S, R=R: verify_cage(S, R))
         rows.append((k, w, c, v.evaluations))
         print(f"  k = {k}: {1e3 * w:8.1f} ms wall, {1e3 * c:8.1f} ms CPU ({v.status}, {v.evaluations} slice evaluations, {1e3 * c / v.evaluations:.2f} ms CPU each)")
     print(

@@ -166,7 +166,7 @@ def _campaign_items(report: ValidationReport) -> list[Any]:
         ["analytic", f"{report.captured_points} captured, {report.points - report.captured_points} not captured"],
         ["trials", f"{report.trials_run}/{report.trials_planned} ({info.trials} random per sample + 1 certificate replay per uncaptured sample)"],
         ["physics radius", f"{info.radius:.4g} (D = {D:.4g})"],
-        ["domain of c", "[{:.4g}, {:.4g}] × [{:.4g}, {:.4g}]".format(info.domain[0], info.domain[2], info.domain[1], info.domain[3])],
+        ["domain of c", f"[{info.domain[0]:.4g}, {info.domain[2]:.4g}] × [{info.domain[1]:.4g}, {info.domain[3]:.4g}]"],
         ["seed / max time", f"{info.seed} / {info.max_time:g} T"],
     ]
     if tp.trials:
