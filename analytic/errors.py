@@ -13,6 +13,7 @@ __all__ = [
     "GeometryError",
     "InputShapeError",
     "NonFiniteError",
+    "ScaleError",
     "TooFewVerticesError",
     "ZeroAreaError",
     "SelfIntersectionError",
@@ -44,6 +45,11 @@ class InputShapeError(GeometryError):
 
 class NonFiniteError(GeometryError):
     """An input coordinate is NaN or infinite (``index`` of the first bad row)."""
+
+
+class ScaleError(GeometryError):
+    """Coordinates too large or a diameter too small to compute with (``diameter``,
+    ``max_abs``, ``limits`` = ``(MIN_LENGTH, MAX_LENGTH)``); rescale the input."""
 
 
 class TooFewVerticesError(GeometryError):

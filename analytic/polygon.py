@@ -29,12 +29,13 @@ from .errors import (
     InputShapeError,
     NonFiniteError,
     NotConvexError,
+    ScaleError,
     SelfIntersectionError,
     TooFewVerticesError,
     ZeroAreaError,
 )
 from .predicates import orient
-from .tolerance import TOL, Tolerance
+from .tolerance import MAX_LENGTH, MIN_LENGTH, TOL, Tolerance
 
 __all__ = ["Polygon", "as_points", "rotation_matrix"]
 
@@ -128,6 +129,7 @@ class Polygon:
         pts = as_points(points, "polygon vertices")
         if len(pts) < 3:
             raise TooFewVerticesError(f"a polygon needs at least 3 vertices, got {len(pts)}", count=len(pts))
+        check_scale(pts)
         span = float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
         eps = tol.coincide * span
         pts = _merge_duplicates(pts, eps)
@@ -354,6 +356,25 @@ class Polygon:
 
 
 # ---------------------------------------------------------------------- helpers
+def check_scale(pts: FloatArray, name: str = "polygon") -> None:
+    """Raise :class:`ScaleError` unless ``|coordinates| <= MAX_LENGTH`` and the
+    extent (a lower bound of the diameter, within a factor sqrt(2)) is ``>= MIN_LENGTH``
+    (zero extents are left to the duplicate/area checks). Computed without overflow."""
+    big = float(np.max(np.abs(pts))) if len(pts) else 0.0
+    # (no subtraction of huge values: it could overflow and warn)
+    extent = float(np.max(pts.max(axis=0) - pts.min(axis=0))) if len(pts) and big <= MAX_LENGTH else 0.0
+    if big > MAX_LENGTH or 0.0 < extent < MIN_LENGTH:
+        what = f"largest |coordinate| {big:.3g}" if big > MAX_LENGTH else f"extent {extent:.3g}"
+        raise ScaleError(
+            f"{name} out of range ({what}): cagesim computes with diameters >= {MIN_LENGTH:g} and "
+            f"|coordinates| <= {MAX_LENGTH:g} (areas times tolerances and the moment of inertia ~ D^4 "
+            "must stay finite, normal doubles); rescale the input, e.g. change its unit",
+            diameter=extent,
+            max_abs=big,
+            limits=(MIN_LENGTH, MAX_LENGTH),
+        )
+
+
 def _merge_duplicates(pts: FloatArray, eps: float) -> FloatArray:
     """Drop vertices within ``eps`` of the previous kept vertex (and a closing duplicate)."""
     step = np.linalg.norm(np.diff(pts, axis=0), axis=1)

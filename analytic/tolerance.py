@@ -16,10 +16,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-__all__ = ["Tolerance", "TOL", "EPS"]
+__all__ = ["Tolerance", "TOL", "EPS", "MIN_LENGTH", "MAX_LENGTH"]
 
 #: Unit round-off of IEEE double precision.
 EPS: float = 2.0**-52
+
+#: Range of lengths a polygon may have: its diameter ``D >= MIN_LENGTH`` and every
+#: ``|coordinate| <= MAX_LENGTH``. Areas (``D**2``) multiplied by ``D**2``-sized
+#: tolerances, and the physics' moment of inertia (``~ D**4``), must stay normal
+#: doubles (between 2.2e-308 and 1.8e308); outside this range results would be
+#: silently wrong (overflow / underflow), so inputs are refused instead.
+MIN_LENGTH: float = 1e-75
+MAX_LENGTH: float = 1e75
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ from analytic import (
     orient,
 )
 
-from tests.common import ALL_SHAPES, CONVEX_SHAPES, L_SHAPE, SQUARE, random_star, regular
+from tests.common import ALL_SHAPES, CONVEX_SHAPES, L_SHAPE, NINEGON, SQUARE, random_star, regular
 
 
 @pytest.mark.parametrize("name", sorted(ALL_SHAPES))
@@ -176,3 +176,36 @@ def test_hull_matches_geos(n: int) -> None:
     assert len(hull) == len(ref.exterior.coords) - 1
     assert shapely.Polygon(hull).area == pytest.approx(ref.area, rel=1e-12)
     assert P.diameter == pytest.approx(max(np.linalg.norm(p - q) for p in hull for q in hull))
+
+
+# ----------------------------------------------------------------- extreme scales (issue 10)
+@pytest.mark.parametrize("scale", [1e150, 1e200, 1e300, 1e-150, 1e-200, 1e-300])
+def test_extreme_scales_are_refused_without_numpy_warnings(scale: float) -> None:
+    """At 1e150 the capture area came out 17 % low (silently); at 1e±200 the error said
+    'needs at least 3 distinct vertices' after four numpy warnings."""
+    import warnings
+
+    from analytic.errors import ScaleError
+    from analytic.tolerance import MAX_LENGTH, MIN_LENGTH
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ScaleError) as info:
+            Polygon.from_points(NINEGON * scale)
+    assert info.value.limits == (MIN_LENGTH, MAX_LENGTH)
+    assert "out of range" in str(info.value) and "rescale" in str(info.value)
+
+
+@pytest.mark.parametrize("scale", [1e70, 1e-70])
+def test_capture_region_scales_exactly_at_the_range_ends(scale: float) -> None:
+    from analytic import CaptureProblem, capture_region
+
+    P1 = Polygon.from_points(NINEGON)
+    a, b = (P1.vertices[0] + P1.vertices[1]) / 2, (P1.vertices[4] + P1.vertices[5]) / 2
+    ref = capture_region(CaptureProblem(P1, a, b, 0.0), resolution=48)
+    Ps = Polygon.from_points(NINEGON * scale)
+    got = capture_region(CaptureProblem(Ps, a * scale, b * scale, 0.0), resolution=48)
+    assert ref.area > 0
+    assert got.area / scale**2 == pytest.approx(ref.area, rel=1e-9)
+    assert got.x0.area / scale**2 == pytest.approx(ref.x0.area, rel=1e-9)
+    assert np.array_equal(got.mask, ref.mask)

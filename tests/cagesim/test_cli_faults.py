@@ -71,3 +71,20 @@ def test_read_log_of_an_empty_file_is_empty(tmp_path: Path) -> None:
     p.write_bytes(MAGIC)
     data = read_log(p)
     assert data.empty and data.truncated and data.trials == ()
+
+
+@pytest.mark.parametrize("scale", [1e150, 1e200, 1e-200])
+def test_capture_at_extreme_scale_exits_2_without_warnings(
+    scale: float, tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    import tomllib
+
+    d = tomllib.loads((SCENARIOS / "ninegon.toml").read_text())
+    v = [[x * scale for x in p] for p in d["polygon"]["vertices"]]
+    a = [x * scale for x in d["robots"]["a"]]
+    b = [x * scale for x in d["robots"]["b"]]
+    p = tmp_path / "scaled.toml"
+    p.write_text(f'name = "scaled"\n[polygon]\nvertices = {v}\n[robots]\nradius = 0.0\na = {a}\nb = {b}\n')
+    assert main(["capture", str(p), "--no-png"]) == 2
+    err = capfd.readouterr().err
+    assert "Warning" not in err and "out of range" in err and len(err.strip().splitlines()) == 1, err
