@@ -260,11 +260,16 @@ class GraspSet:
     def __iter__(self) -> Iterator[Region]:
         return (self.region(i) for i in range(len(self)))
 
-    @property
+    @cached_property
     def cells(self) -> int:
-        """Number of convex cells (form closure: 1–2 per quadruple, computed; otherwise one per tuple)."""
+        """Number of convex cells (form closure: 1–2 per quadruple, computed; otherwise one per tuple).
+
+        Form closure: the same count as ``sum(len(r.cells) for r in self)`` (each region's
+        LP margins), decided in blocks by grid witnesses and emptiness bounds first, the
+        LP only for the rest (:func:`form_closure_cell_signs`).
+        """
         if self.kind is GraspKind.FORM_CLOSURE:
-            return int(sum(len(r.cells) for r in self))  # type: ignore[union-attr]
+            return int(form_closure_cell_signs(self.polygon, self.edges).sum())
         return len(self)
 
     def sample(self, k: int, seed: int = 0) -> list[tuple[tuple[int, ...], FloatArray]]:
@@ -350,6 +355,39 @@ def finish_quadruples(polygon: Polygon, sl: Slabs, quads: IntArray) -> tuple[Int
         accept[rest[ok]] = True
         degenerate = int(np.sum(~ok & np.any(margin > -tol, axis=1)))
     return q[accept], degenerate, int(len(rest))
+
+
+def form_closure_cell_signs(polygon: Polygon, quads: IntArray, block: int = 20000) -> NDArray[np.bool_]:
+    """(m, 2) bool: whether the cells ``s = +1, −1`` of each quadruple have interior.
+
+    Exactly :attr:`FormClosureRegion.cells` (LP margin ``> TOL.degenerate``), vectorised:
+    a grid point whose margin exceeds the tolerance proves a cell non-empty (the LP margin
+    is a maximum over the cube), ``min_k max_cube s·λ_k <= tol`` proves it empty, and only
+    the cells neither decides go to the LP (:func:`analytic.fc_cells.cell_margins`).
+    """
+    q = np.asarray(quads, dtype=np.int64).reshape(-1, 4)
+    out = np.zeros((len(q), 2), dtype=bool)
+    if not len(q):
+        return out
+    sl = slabs_of(polygon)
+    tol = polygon.tol.degenerate
+    undecided = np.zeros((len(q), 2), dtype=bool)
+    for start in range(0, len(q), block):
+        blk = q[start : start + block]
+        g0, G = cramer_affine(sl, blk)
+        lam = g0[:, None, :] + np.einsum("mkq,gq->mgk", G, _GRID)
+        hi = g0 + np.clip(G, 0, None).sum(axis=2)
+        lo = g0 + np.clip(G, None, 0).sum(axis=2)
+        for si, (wit, bound) in enumerate(((lam.min(axis=2), hi.min(axis=1)), ((-lam).min(axis=2), (-lo).min(axis=1)))):
+            yes = wit.max(axis=1) > tol
+            out[start : start + len(blk), si] = yes
+            undecided[start : start + len(blk), si] = ~yes & (bound > tol)
+    rest = np.flatnonzero(undecided.any(axis=1))
+    if len(rest):
+        g0, G = cramer_affine(sl, q[rest])
+        margin, _ = cell_margins(g0, G)
+        out[rest] = np.where(undecided[rest], margin > tol, out[rest])
+    return out
 
 
 def _span4(S: Any, q: IntArray) -> NDArray[np.bool_]:

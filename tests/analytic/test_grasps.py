@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from analytic import (
+    FormClosureRegion,
     GraspKind,
     Polygon,
     form_closure_grasps,
@@ -291,3 +292,26 @@ def test_near_degenerate_inputs_scale_and_agree(kind: str) -> None:
         assert a.tuples == b.tuples == ref
     sq, sqc = f(Polygon.from_points(SQUARE)), f(Polygon.from_points(SQUARE_COLLINEAR))
     assert len(sq) <= len(sqc) and (len(sq) == 0) == (len(sqc) == 0)
+
+
+def test_cell_count_equals_the_per_region_lp_count() -> None:
+    """GraspSet.cells (vectorised: witnesses, emptiness bounds, LP for the rest) counts the
+    same cells as every region's own LP margins (it took 675 s on the 64-gon one by one)."""
+    from analytic.grasps import form_closure_cell_signs
+
+    polys = [*_polygons()[:3], Polygon.from_points(RECTANGLE), Polygon.regular(8)]
+    checked = 0
+    for P in polys:
+        gs = form_closure_grasps(P)
+        signs = form_closure_cell_signs(P, gs.edges, block=7)  # small blocks: the block loop too
+        ref = [gs.region(i).cells for i in range(len(gs))]
+        assert [tuple(s for s, ok in zip((1, -1), row) if ok) for row in signs] == ref
+        assert gs.cells == sum(len(c) for c in ref)
+        checked += len(gs)
+    # Non-reported quadruples (empty or degenerate cells) are decided the same way too.
+    P = Polygon.regular(7)
+    quads = np.array(list(itertools.combinations_with_replacement(range(7), 4)))
+    signs = form_closure_cell_signs(P, quads)
+    ref = np.array([[s in FormClosureRegion(P, tuple(int(x) for x in q)).cells for s in (1, -1)] for q in quads])
+    assert np.array_equal(signs, ref) and ref.any() and not ref.all()
+    assert checked > 50

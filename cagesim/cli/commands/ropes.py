@@ -111,6 +111,7 @@ def run(args: argparse.Namespace) -> int:
             for s in surfaces
         ],
         "png": str(png) if png else None,
+        "drawn_vertex": vertex,
     }
     if want_grasps:
         summary["grasps"] = [
@@ -162,6 +163,8 @@ def run(args: argparse.Namespace) -> int:
         bad = [k for k, c in enumerate(checks) if not c.ok]
         if bad:
             err_console.print(f"{len(bad)} of {len(checks)} grasp(s) failed the jaw check: {[checks[k].verdict.value for k in bad]}")
+    if vertex is not None and not R.visible[vertex]:
+        console.print(f"vertex {vertex} is hidden: no ray from it escapes, so it has no convex rope (marked in the picture)")
     if png:
         console.print(f"picture: {png}")
     return 0 if all(c.ok for c in checks) else 1
