@@ -39,12 +39,16 @@ def new_figure(ncols: int = 1, size: float = 5.0, nrows: int = 1) -> tuple[Figur
     return fig, axes[0, 0] if nrows * ncols == 1 else axes.ravel()
 
 
-def save(fig: Figure, path: str | Path, dpi: int = 130) -> Path:
-    """Save ``fig`` as PNG at ``path`` (parent folders created) and close it."""
+def save(fig: Figure, path: str | Path, dpi: int = 130, *, layout: bool = True) -> Path:
+    """Save ``fig`` as PNG at ``path`` (parent folders created) and close it
+    (``layout=False``: the caller has laid the figure out already)."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(p, dpi=dpi)
+    if layout:
+        fig.tight_layout()
+        fig.savefig(p, dpi=dpi)
+    else:
+        fig.savefig(p, dpi=dpi, bbox_inches="tight", pad_inches=0.15)
     plt.close(fig)
     return p
 

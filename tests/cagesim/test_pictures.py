@@ -69,3 +69,47 @@ def test_jaw_grasps_are_numbered_in_a_legend() -> None:
     for k in range(len(G)):
         assert any(t.startswith(f"#{k + 1} ") for t in texts)
     assert "contacts" in texts
+
+
+def _captured_figure(monkeypatch: pytest.MonkeyPatch, module) -> list:  # noqa: ANN001
+    figs: list = []
+    real = module.save
+
+    def keep(fig, path, *a, **k):  # noqa: ANN001, ANN002, ANN003, ANN202
+        figs.append((fig, [(ax.get_title(), [t.get_text() for t in ax.texts]) for ax in fig.axes],
+                     [t.get_text() for leg in fig.legends for t in leg.get_texts()]))
+        return real(fig, path, *a, **k)
+
+    monkeypatch.setattr(module, "save", keep)
+    return figs
+
+
+def test_grasp_picture_without_grasps_says_so(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import cagesim.plots.grasps as mod
+    from analytic import second_order_grasps
+
+    figs = _captured_figure(monkeypatch, mod)
+    P = Scenario.load(SCENARIOS / "grasps" / "rectangle.toml").polygon
+    gs = second_order_grasps(P)
+    assert len(gs) == 0
+    mod.plot_grasps(gs, [], tmp_path / "none.png", title="rectangle: 0 second-order tuples")
+    (fig, axes, _), = figs
+    title, texts = axes[0]
+    assert "no grasps" in title and "no grasps" in texts
+    assert len(axes[0]) and fig.axes[0].patches  # the polygon is drawn
+
+
+@pytest.mark.parametrize(("name", "kind", "zoom"), [("fig10", "line", True), ("rectangle", "form-closure", False)])
+def test_grasp_pictures_have_a_legend_and_fig10_a_zoom(
+    name: str, kind: str, zoom: bool, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import cagesim.plots.grasps as mod
+
+    figs = _captured_figure(monkeypatch, mod)
+    assert main(["grasps", str(SCENARIOS / "grasps" / f"{name}.toml"), "--kind", kind, "--sample", "2",
+                 "--png", str(tmp_path / "g.png")]) == 0
+    (_, axes, legend), = figs
+    assert "finger (point contact)" in legend and "inward normal" in legend
+    if kind == "line":
+        assert {"concurrency region", "normal lines", "their common point", "line contact (hull edge)"} <= set(legend)
+    assert any("zoom on the part" in title for title, _ in axes) is zoom
