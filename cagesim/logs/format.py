@@ -9,13 +9,16 @@ import math
 from typing import Any
 
 #: Format version written in the "cagesim" metadata record.
-FORMAT_VERSION = "2"  # 2: /cagesim/wrench only when the wrench changes (1: every logged step)
+#: 3: world → object transforms at every trial's start and end, the capture region on its
+#: own topic /cagesim/region; 2: /cagesim/wrench only when the wrench changes (1: every logged step)
+FORMAT_VERSION = "3"
 #: Time units between the end of one trial and the start of the next on the timeline.
 TRIAL_GAP = 1.0
 MAGIC = b"\x89MCAP0\r\n"
 
 TOPICS = {
     "scene": "/cagesim/scene",
+    "region": "/cagesim/region",
     "tf": "/cagesim/tf",
     "trial": "/cagesim/trial",
     "wrench": "/cagesim/wrench",

@@ -26,6 +26,7 @@ from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from foxglove_schemas_protobuf.TextPrimitive_pb2 import TextPrimitive
 from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrimitive
 from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
+from google.protobuf.duration_pb2 import Duration
 from google.protobuf.timestamp_pb2 import Timestamp
 
 __all__ = [
@@ -79,6 +80,7 @@ def scene_update(
         timestamp=ts,
         frame_id=OBJECT_FRAME,
         id="polygon",
+        lifetime=Duration(),
         frame_locked=True,
         lines=[
             LinePrimitive(
@@ -115,7 +117,8 @@ def scene_update(
         for (x, y), label in zip(robots, labels or [])
     ]
     robots_entity = SceneEntity(
-        timestamp=ts, frame_id=WORLD_FRAME, id="robots", frame_locked=True, cylinders=cylinders, texts=texts
+        timestamp=ts, frame_id=WORLD_FRAME, id="robots", lifetime=Duration(), frame_locked=True, cylinders=cylinders,
+        texts=texts,
     )
     return SceneUpdate(entities=[polygon, robots_entity])
 
@@ -134,7 +137,10 @@ def region_update(rings: Sequence[np.ndarray], ns: int) -> SceneUpdate:
         for ring in rings
         if len(ring) >= 3
     ]
-    entity = SceneEntity(timestamp=timestamp(ns), frame_id=WORLD_FRAME, id="capture_region", frame_locked=True, lines=lines)
+    entity = SceneEntity(
+        timestamp=timestamp(ns), frame_id=WORLD_FRAME, id="capture_region", lifetime=Duration(), frame_locked=True,
+        lines=lines,
+    )
     return SceneUpdate(entities=[entity])
 
 

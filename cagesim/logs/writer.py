@@ -80,6 +80,8 @@ class LogWriter:
             tf_schema = self._protobuf_schema(FrameTransform)
             self._scene = self._w.register_channel(TOPICS["scene"], "protobuf", scene_schema)
             self._tf = self._w.register_channel(TOPICS["tf"], "protobuf", tf_schema)
+            self._region_ch: int | None = None
+            self._scene_schema = scene_schema
             for key in ("trial", "wrench", "metrics"):
                 self._json_channel(TOPICS[key])
             self._trial_ch = self._channels[TOPICS["trial"]]
@@ -155,15 +157,21 @@ class LogWriter:
 
     def add_region(self, rings: Sequence[Any], description: str = "") -> None:
         """Store the analytic capture region: attachment ``capture_region.json`` and an entity
-        ``capture_region`` on ``/cagesim/scene`` (world frame) at the next trial's start time.
+        ``capture_region`` (world frame) on its own topic ``/cagesim/region`` at the next
+        trial's start time.
 
-        ``rings`` are ``(m, 2)`` closed outlines (exteriors and holes) in world coordinates.
+        Its own topic, sent once: Foxglove delivers the last message of every topic before
+        the playhead after a seek, so the region stays drawn wherever one seeks (on
+        ``/cagesim/scene`` the next trial's scene would replace it). ``rings`` are ``(m, 2)``
+        closed outlines (exteriors and holes) in world coordinates.
         """
         rings = [np.asarray(r, dtype=float).reshape(-1, 2) for r in rings]
         doc = {"rings": [r.tolist() for r in rings], "description": description}
         self.add_attachment("capture_region.json", json.dumps(to_jsonable(doc)), "application/json")
+        if self._region_ch is None:
+            self._region_ch = self._w.register_channel(TOPICS["region"], "protobuf", self._scene_schema)
         ns = self._next_t0_ns
-        self._w.add_message(self._scene, ns, region_update(rings, ns).SerializeToString(), ns)
+        self._w.add_message(self._region_ch, ns, region_update(rings, ns).SerializeToString(), ns)
 
     def flush(self) -> None:
         """Close the chunk in progress and flush the file to the OS."""
@@ -202,6 +210,10 @@ class LogWriter:
         labels = _robot_labels(len(world.robots), info)
         update = scene_update(local, tris, world.robots, world.radius, self._t0_ns, labels)
         self._w.add_message(self._scene, self._t0_ns, update.SerializeToString(), self._t0_ns)
+        # world → object at the start (and, in end_trial, the end) of every trial, also when
+        # no step is logged (--log-every 0, validation trials): the polygon, drawn in frame
+        # "object", is then drawable at any playhead
+        self._write_transform(self._t0_ns, world.pose())
         record: dict[str, Any] = {
             "event": "start",
             "trial": int(trial_id),
@@ -259,6 +271,12 @@ class LogWriter:
             for ch, data in items:
                 self._w.add_message(ch, ns, data, ns)
 
+    def _write_transform(self, ns: int, pose: Sequence[float]) -> None:
+        x, y, th = (float(v) for v in pose)
+        if not math.isfinite(x + y + th):  # a broken trial: keep the last good transform
+            return
+        self._w.add_message(self._tf, ns, self._tf_encoder.encode(ns, x, y, th), ns)
+
     def _wrench_record(self, t: float, w: tuple[float, float, float]) -> bytes:
         fmt = self._step_formats[0]
         fx, fy, tq = w
@@ -285,6 +303,7 @@ class LogWriter:
             self._write_hold()
         self._wrench_prev = None
         ns = self._t0_ns + int(round(result.sim_time * 1e9))
+        self._write_transform(ns, result.final_pose)
         record = {"event": "end", "trial": int(result.trial_id), "result": result.to_dict(wall_time=self.timing)}
         self.write_json(TOPICS["trial"], record, ns)
         self._next_t0_ns = ns + int(round(TRIAL_GAP * 1e9))

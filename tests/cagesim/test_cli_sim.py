@@ -123,9 +123,11 @@ def test_ninegon_point_robots_use_floor_radius(tmp_path: Path, capsys) -> None: 
     data = read_log(log)
     assert data.run.region and len(data.run.region[0]) >= 3
     with open(log, "rb") as f:
-        ids = [e.id for _, _, m in make_reader(f).iter_messages(topics=["/cagesim/scene"])
+        ids = [(c.topic, e.id) for _, c, m in make_reader(f).iter_messages(topics=["/cagesim/scene", "/cagesim/region"])
                for e in SceneUpdate.FromString(m.data).entities]
-    assert ids.count("capture_region") == 1 and ids.count("polygon") == 2
+    # the region on its own topic (sent once, it survives a seek: issue 10), the scene per trial
+    assert ids.count(("/cagesim/region", "capture_region")) == 1 and ids.count(("/cagesim/scene", "polygon")) == 2
+    assert len(ids) == 1 + 2 * 2
     ring = Polygon.from_points(data.run.region[0])
     P = Polygon.from_points(data.trials[0].start["polygon"])
     assert ring.to_shapely().intersection(P.to_shapely()).area < 1e-6 * P.area

@@ -211,8 +211,13 @@ def test_foxglove_messages_decode_with_official_classes(run) -> None:  # noqa: A
     with open(path, "rb") as f:  # the schema stored in the file decodes them too (what Foxglove does)
         for _, _, _, msg in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(topics=[TOPICS["tf"]]):
             dynamic.append((msg.translation.x, msg.translation.y))
-    assert len(scenes) == 3 and len(tfs) == sum(len(r) for r in recorded) == len(dynamic)
-    poses = np.concatenate(recorded)[:, 1:4]
+    # world → object at every logged step, plus one at each trial's start and end (issue 10:
+    # the polygon is drawable at any playhead, also between logged steps and with log_every 0)
+    assert len(scenes) == 3 and len(tfs) == sum(len(r) + 2 for r in recorded) == len(dynamic)
+    poses = np.concatenate(
+        [np.vstack([r[:1, 1:4], r[:, 1:4], [res.final_pose]]) for r, res in zip(recorded, results)]
+    )
+    assert len(poses) == len(tfs)
     for tf, (x, y, th) in zip(tfs, poses):
         assert (tf.parent_frame_id, tf.child_frame_id) == ("world", "object")
         assert (tf.translation.x, tf.translation.y) == (x, y)
@@ -249,7 +254,8 @@ def test_decimation_and_summary_only(tmp_path: Path) -> None:
     data = read_log(tmp_path / "s.mcap")
     assert [len(t.poses) for t in data.trials] == [0, 0]
     assert all(t.complete for t in data.trials)
-    assert data.message_counts.get(TOPICS["tf"], 0) == 0
+    # no step transforms, but one at each trial's start and end (the polygon stays drawable)
+    assert data.message_counts.get(TOPICS["tf"], 0) == 2 * 2
 
 
 def test_finished_on_exception_and_interrupt(tmp_path: Path) -> None:
@@ -440,8 +446,9 @@ def test_fast_message_path_writes_the_same_bytes_as_mcap_writer(tmp_path: Path, 
         stats = reader.get_summary().statistics
     n_wrench = sum(len(t.wrench_records) for t in data.trials)
     assert 3 * 400 / 2 < n_wrench < 3 * 400  # sparse, but more than the changes alone (hold records)
-    # scene, start, tf + metrics per step, wrench records, /other, end records of trials 0 and 1
-    assert n == stats.message_count == 3 * (2 + 2 * 400 + 1) + n_wrench + 2
+    # scene, start tf, start, tf + metrics per step, wrench records, /other, end tf + end records
+    # of trials 0 and 1
+    assert n == stats.message_count == 3 * (2 + 2 * 400 + 1 + 1) + n_wrench + 2 * 2
 
 
 def test_polygon_mesh_is_computed_once_per_polygon_and_fills_it(tmp_path: Path, monkeypatch) -> None:  # noqa: ANN001

@@ -12,6 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from analytic import Polygon
+from cagesim.logs.reader import read_log
 from cagesim.logs.writer import LogWriter
 from cagesim.physics.shakers import RandomWrenchShaker
 from cagesim.physics.trial import Outcome, run_trial
@@ -180,6 +181,10 @@ def test_review_of_truncated_log_never_crashes(logged, tmp_path: Path, capsys, f
     cut = int(fraction * len(raw))
     short = tmp_path / "cut.mcap"
     short.write_bytes(raw[:cut])
+    if read_log(short).empty:  # nothing but (part of) the magic / header: nothing to review
+        assert main(["review", str(short), "--trials", "--json"]) == 2
+        assert "no records" in capsys.readouterr().err
+        return
     assert main(["review", str(short), "--trials", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["truncated"] == (cut < len(raw))
