@@ -37,6 +37,12 @@ from cagesim.validation.report import (
     TrialRecord,
     ValidationReport,
 )
+from cagesim.validation.schemas import (
+    CAMPAIGN_SCHEMA,
+    POINT_SCHEMA,
+    REPORT_SCHEMA,
+    TRIAL_SCHEMA,
+)
 
 __all__ = [
     "TOPIC_CAMPAIGN",
@@ -129,9 +135,11 @@ class CampaignLog:
             "backend": dict(backend),
             "version": __version__,
         }
-        self.writer.write_json(TOPIC_CAMPAIGN, header, 0)
+        self.writer.write_json(TOPIC_CAMPAIGN, header, 0, schema=CAMPAIGN_SCHEMA)
         for p in plan.points:
-            self.writer.write_json(TOPIC_POINT, p.to_dict(), 0)
+            self.writer.write_json(TOPIC_POINT, p.to_dict(), 0, schema=POINT_SCHEMA)
+        # the region validated, as in simulate's logs (attachment + /cagesim/region, drawn in Foxglove)
+        self.writer.add_region(_region_rings(plan.region), "analytic capture region X (refined polygons)")
         self._tasks = {t.trial_id: t for t in plan.tasks}
         self._world_key: Any = None
         self._world: Any = None
@@ -194,14 +202,17 @@ class CampaignLog:
             self.writer.step(*s)
         # the campaign record goes before the end record: end_trial closes the chunk,
         # so a trial is on disk with both records or not at all
-        self.writer.write_json(TOPIC_TRIAL, record.to_dict(), _ns(record.log_time + float(record.result.get("sim_time") or 0.0)))
+        self.writer.write_json(
+            TOPIC_TRIAL, record.to_dict(), _ns(record.log_time + float(record.result.get("sim_time") or 0.0)),
+            schema=TRIAL_SCHEMA,
+        )
         self.writer.end_trial(TrialResult.from_dict(record.result))
         self._end = self.writer.next_start_ns / 1e9
 
     def report(self, report: ValidationReport) -> None:
         """Log the final report (topic and attachment)."""
         data = report.to_dict()
-        self.writer.write_json(TOPIC_REPORT, data, _ns(self._end))
+        self.writer.write_json(TOPIC_REPORT, data, _ns(self._end), schema=REPORT_SCHEMA)
         self.writer.add_attachment("validation_report.json", json.dumps(data, indent=2).encode("utf-8"), "application/json")
 
     def finish(self) -> None:
@@ -242,6 +253,20 @@ class ValidationLog:
         if self.info is None:
             raise ValueError("not a validation log: no /validation/campaign record")
         return summarize(self.info, self.points, self.trials)
+
+
+def _region_rings(region: Any) -> list[Any]:
+    """Outline rings ((m, 2) arrays: exteriors and holes) of a capture region's refined polygons."""
+    import numpy as np
+
+    rings = []
+    geom = region.polygons()
+    for poly in getattr(geom, "geoms", [geom]):
+        if poly.geom_type != "Polygon" or poly.is_empty:
+            continue
+        for ring in (poly.exterior, *poly.interiors):
+            rings.append(np.asarray(ring.coords)[:-1])
+    return rings
 
 
 def _messages(data: Any, topic: str) -> list[Any]:

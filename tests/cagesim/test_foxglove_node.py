@@ -95,6 +95,12 @@ def test_the_demo_log_of_the_quick_start_reads_too() -> None:
     demo = Path(__file__).resolve().parents[2] / "logs" / "demo.mcap"
     if not demo.exists():
         pytest.skip("logs/demo.mcap not written (README's first quick-start command writes it)")
+    from cagesim.logs.format import FORMAT_VERSION
+    from cagesim.logs.reader import read_log
+
+    written = read_log(demo).run.metadata.get("cagesim", {}).get("format")
+    if written != FORMAT_VERSION:
+        pytest.skip(f"logs/demo.mcap is log format {written}, this cagesim writes {FORMAT_VERSION}: run `cagesim demo` again")
     rc, (r,) = run_check(demo)
     assert r["errors"] == [] and rc == 0
 
@@ -105,6 +111,7 @@ def test_the_check_catches_what_foxglove_would_not_draw(tmp_path: Path) -> None:
     from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
     from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
     from google.protobuf.duration_pb2 import Duration
+    from google.protobuf.timestamp_pb2 import Timestamp
     from mcap.writer import Writer
     from mcap_protobuf.schema import build_file_descriptor_set
 
@@ -120,7 +127,7 @@ def test_the_check_catches_what_foxglove_would_not_draw(tmp_path: Path) -> None:
         k = w.register_channel("/k", "json", kid)
 
         def ent(i: str, frame: str) -> SceneEntity:
-            return SceneEntity(id=i, frame_id=frame, lifetime=Duration())
+            return SceneEntity(id=i, frame_id=frame, lifetime=Duration(), timestamp=Timestamp())
 
         w.add_message(scene, 0, SceneUpdate(entities=[ent("polygon", "object"), ent("capture_region", "world")]).SerializeToString(), 0)
         w.add_message(trial, 0, b'{"event": "start", "trial": 0}', 0)
