@@ -26,6 +26,8 @@ __all__ = [
     "DuplicatePointsError",
     "ProblemSizeError",
     "NotHullEdgeError",
+    "NoRobotsError",
+    "ObstacleOverlapError",
 ]
 
 
@@ -98,3 +100,11 @@ class ProblemSizeError(GeometryError):
 
 class NotHullEdgeError(GeometryError):
     """A line contact was asked along an edge that is not a convex-hull edge (``edge``, ``hull_edges``)."""
+
+
+class NoRobotsError(GeometryError):
+    """A cage query was given no robots (``count``)."""
+
+
+class ObstacleOverlapError(GeometryError):
+    """A fixed obstacle overlaps the part at the start (``obstacle``, ``area``)."""
