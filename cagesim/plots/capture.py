@@ -15,6 +15,7 @@ from typing import Any, Sequence
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.colors import ListedColormap
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from analytic import CaptureRegion, Surface
@@ -28,7 +29,7 @@ from cagesim.plots.common import (
     save,
 )
 
-__all__ = ["SURFACE_COLORS", "draw_capture", "draw_surfaces", "plot_capture"]
+__all__ = ["SURFACE_COLORS", "draw_capture", "draw_surfaces", "plot_capture", "capture_title"]
 
 #: One colour per :class:`analytic.Surface` (Π white and Π′ grey, as in the paper's Fig. 7).
 SURFACE_COLORS: dict[Surface, str] = {
@@ -72,8 +73,65 @@ def draw_capture(ax: Axes, region: CaptureRegion, *, c: Sequence[float] | None =
         Patch(facecolor=COLORS["region"], edgecolor="#2e7d32", label=f"capture region X (area {region.area:.4g})"),
         Patch(facecolor="none", edgecolor=COLORS["x0"], linestyle="--", label="X⁰ (no escape by translation)"),
     ]
-    ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.85)
+    # components too small to see at this scale are ringed, so the count in the title is visible
+    tiny = _tiny_components(region, float(np.max(hi - lo)))
+    if tiny:
+        for cx, cy in tiny:
+            ax.plot([cx], [cy], "o", markersize=14, markerfacecolor="none", markeredgecolor="#2e7d32", markeredgewidth=1.2)
+        handles.append(Line2D([], [], marker="o", linestyle="none", markersize=10, markerfacecolor="none",
+                              markeredgecolor="#2e7d32", label="parts too small to see here (ringed)"))
+    handles.append(Patch(facecolor=COLORS["robot"], edgecolor="black", label=f"robots a, b (r = {pr.radius:.3g})"))
+    if c is not None:
+        handles.append(Patch(facecolor=COLORS["robot_c"], edgecolor="black", label="robot c"))
+    # below the axes: inside, the legend covered parts of the picture (the triangle's apex)
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=_below_xlabel(ax), fontsize=7, framealpha=0.85, ncol=2)
     finish_axes(ax, title, (lo[0] - pad, lo[1] - pad, hi[0] + pad, hi[1] + pad))
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+
+
+def _below_xlabel(ax: Axes) -> Any:
+    """Axes coordinates shifted down past the tick labels and the x label (for a legend under them)."""
+    from matplotlib.transforms import offset_copy
+
+    return offset_copy(ax.transAxes, fig=ax.figure, y=-34, units="points")
+
+
+def _tiny_components(region: CaptureRegion, view: float) -> list[tuple[float, float]]:
+    """Centres of the region's parts smaller than 1 % of the view (invisible as patches): the
+    tiny components and the specks (parts thinner than a pixel)."""
+    return [c for c, _ in _small_parts(region, view)]
+
+
+def _small_parts(region: CaptureRegion, view: float) -> list[tuple[tuple[float, float], bool]]:
+    """``((x, y), counted)`` of every part below 1 % of the view; ``counted``: it is one of
+    :attr:`CaptureRegion.components` (area at least a pixel), else a speck."""
+    geom = region.polygons()
+    xmin, ymin, xmax, ymax = region.bounds
+    pixel = (xmax - xmin) * (ymax - ymin) / float(region.resolution) ** 2
+    out = []
+    for g in getattr(geom, "geoms", [geom]):
+        if g.is_empty:
+            continue
+        x0, y0, x1, y1 = g.bounds
+        if max(x1 - x0, y1 - y0) < 0.01 * view:
+            c = g.centroid
+            out.append(((float(c.x), float(c.y)), bool(g.area >= pixel)))
+    return out
+
+
+def capture_title(region: CaptureRegion, view: float) -> str:
+    """"N components" and, when some cannot be seen at this scale, how many are tiny or specks."""
+    n = region.components
+    small = _small_parts(region, view)
+    tiny = sum(1 for _, counted in small if counted)
+    specks = len(small) - tiny
+    out = f"{n} component{'s' if n != 1 else ''}"
+    if tiny:
+        out += f" ({tiny} tiny, ringed)"
+    if specks:
+        out += f" + {specks} speck{'s' if specks != 1 else ''} thinner than a pixel (ringed)"
+    return out
 
 
 def draw_surfaces(ax: Axes, region: CaptureRegion, which: str = "ccw", *, title: str | None = None, legend: bool = True) -> None:
@@ -95,12 +153,21 @@ def draw_surfaces(ax: Axes, region: CaptureRegion, which: str = "ccw", *, title:
         for g in getattr(region.x0, "geoms", [region.x0]):
             xy = np.asarray(g.exterior.coords)
             ax.plot(xy[:, 0], xy[:, 1], "-", color="black", linewidth=0.9)
-    draw_polygon(ax, region.problem.polygon.vertices, fill=False, linewidth=0.6)
+    pr = region.problem
+    draw_polygon(ax, pr.polygon.vertices, fill=False, linewidth=0.6)
+    draw_discs(ax, [pr.a, pr.b], pr.radius, labels=["a", "b"])  # the robots the map is about
     if legend:
         present = sorted({int(v) for v in np.unique(codes)})
         handles = [Patch(facecolor=SURFACE_COLORS[Surface(v)], edgecolor="#555555", label=_SURFACE_NAMES[Surface(v)]) for v in present]
-        ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.85)
-    finish_axes(ax, title, region.bounds)
+        handles.append(Line2D([], [], color="black", linewidth=0.9, label="X⁰ outline"))
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=_below_xlabel(ax), fontsize=7, framealpha=0.85, ncol=2)
+    xmin, ymin, xmax, ymax = region.bounds
+    pts = np.array([pr.a, pr.b], dtype=float)
+    m = pr.radius + 0.06 * max(xmax - xmin, ymax - ymin)
+    view = (min(xmin, *(pts[:, 0] - m)), min(ymin, *(pts[:, 1] - m)), max(xmax, *(pts[:, 0] + m)), max(ymax, *(pts[:, 1] + m)))
+    finish_axes(ax, title, view)
+    ax.set_xlabel("x (position of c)")
+    ax.set_ylabel("y")
 
 
 def plot_capture(
@@ -130,15 +197,11 @@ def plot_capture(
         Where the picture was written.
     """
     fig, axes = new_figure(3, 5.0)
-    fig.set_size_inches(15.0, 5.8)
+    fig.set_size_inches(15.0, 6.6)
     head = f"{name}: " if name else ""
-    n_comp = region.components
-    draw_capture(
-        axes[0],
-        region,
-        c=c,
-        title=f"{head}capture region, {n_comp} component{'s' if n_comp != 1 else ''}",
-    )
+    xs = [region.problem.grown.bounds, region.bounds]
+    view = max(max(b[2] for b in xs) - min(b[0] for b in xs), max(b[3] for b in xs) - min(b[1] for b in xs))
+    draw_capture(axes[0], region, c=c, title=f"{head}capture region\n{capture_title(region, view)}")
     for ax, which, label in ((axes[1], "ccw", "X⁺: counter-clockwise"), (axes[2], "cw", "X⁻: clockwise")):
         extra = ""
         if critical is not None:
@@ -147,4 +210,5 @@ def plot_capture(
             plural = "s" if sweep.count != 1 else ""
             extra = f"\n{sweep.count} critical orientation{plural}, escape angle σ {sigma}"
         draw_surfaces(ax, region, which, title=f"first surface, {label}{extra}")
-    return save(fig, path)
+    fig.tight_layout()
+    return save(fig, path, layout=False)  # cropped to what is drawn (legends under the axes)

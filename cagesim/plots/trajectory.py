@@ -37,8 +37,10 @@ def placed_outlines(vertices: np.ndarray, poses: np.ndarray) -> np.ndarray:
     return np.stack([x, y], axis=2)
 
 
-def _bounds(vertices: np.ndarray, outlines: np.ndarray, robots: np.ndarray, radius: float) -> tuple[float, float, float, float]:
-    pts = [vertices, outlines.reshape(-1, 2)]
+def _bounds(
+    vertices: np.ndarray, outlines: np.ndarray, robots: np.ndarray, radius: float, rings: Sequence[np.ndarray] = ()
+) -> tuple[float, float, float, float]:
+    pts = [vertices, outlines.reshape(-1, 2), *[np.asarray(r, dtype=float).reshape(-1, 2) for r in rings]]
     if len(robots):
         pts.append(robots - radius)
         pts.append(robots + radius)
@@ -116,14 +118,18 @@ def animate_trajectory(
     title: str | None = None,
     frames: int = 60,
     fps: int = 15,
-    size: int = 420,
+    size: int = 640,
+    region: Sequence[np.ndarray] | None = None,
 ) -> Path:
     """Animated GIF of the trial: ``frames`` frames evenly spaced over the logged poses.
 
     Drawn directly with Pillow (a few milliseconds per frame; matplotlib's animation
-    writer takes a tenth of a second per frame). ``size`` is the image width and
-    height in pixels.
+    writer takes a tenth of a second per frame): x and y axes with ticks in scenario
+    units, the capture region's outline (``region``: rings ``(m, 2)``, green) when given,
+    the robots, the polygon at each pose and its track. ``size`` is the plot's width
+    and height in pixels (plus margins for the axes and the title).
     """
+    from matplotlib.ticker import MaxNLocator
     from PIL import Image, ImageDraw
 
     poses = np.asarray(poses, dtype=float).reshape(-1, 3)
@@ -131,23 +137,47 @@ def animate_trajectory(
     if len(poses) == 0:
         poses = placed_origin(V)
     robots = np.asarray(robots, dtype=float).reshape(-1, 2)
+    rings = [np.asarray(r, dtype=float).reshape(-1, 2) for r in (region or []) if len(r) >= 3]
     outlines = placed_outlines(V, poses)
     idx = np.unique(np.linspace(0, len(outlines) - 1, min(frames, len(outlines))).round().astype(int))
-    x0, y0, x1, y1 = _bounds(V, outlines, robots, radius)
-    top = 22 if title else 0
+    x0, y0, x1, y1 = _bounds(V, outlines, robots, radius, rings)
+    left, bottom, right = 52, 34, 10
+    top = 26 if title else 8
     scale = (size - 8) / max(x1 - x0, y1 - y0)
+    width = left + int((x1 - x0) * scale) + 8 + right
+    height = top + int((y1 - y0) * scale) + 8 + bottom
 
     def px(p: np.ndarray) -> list[tuple[float, float]]:
         p = np.asarray(p, dtype=float).reshape(-1, 2)
-        return [(4 + (x - x0) * scale, top + 4 + (y1 - y) * scale) for x, y in p]
+        return [(left + 4 + (x - x0) * scale, top + 4 + (y1 - y) * scale) for x, y in p]
 
     def hexrgb(h: str) -> tuple[int, int, int]:
         return tuple(int(h[i : i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]
 
-    base = Image.new("RGB", (size, size + top), "white")
+    base = Image.new("RGB", (width, height), "white")
     d = ImageDraw.Draw(base)
     if title:
-        d.text((6, 4), title, fill="black")
+        d.text((6, 6), title, fill="black")
+    # axes: frame, ticks, tick labels, axis names
+    (fx0, fy1), (fx1, fy0) = px(np.array([[x0, y0], [x1, y1]]))
+    d.rectangle([fx0 - 4, fy0 - 4, fx1 + 4, fy1 + 4], outline="black")
+    grid = (225, 225, 225)
+    for t in MaxNLocator(6).tick_values(x0, x1):
+        if x0 <= t <= x1:
+            (gx, _), = px(np.array([[t, y0]]))
+            d.line([(gx, fy0 - 4), (gx, fy1 + 4)], fill=grid)
+            d.line([(gx, fy1 + 4), (gx, fy1 + 9)], fill="black")
+            d.text((gx - 10, fy1 + 11), f"{t:.3g}", fill="black")
+    for t in MaxNLocator(6).tick_values(y0, y1):
+        if y0 <= t <= y1:
+            (_, gy), = px(np.array([[x0, t]]))
+            d.line([(fx0 - 4, gy), (fx1 + 4, gy)], fill=grid)
+            d.line([(fx0 - 9, gy), (fx0 - 4, gy)], fill="black")
+            d.text((4, gy - 6), f"{t:.3g}", fill="black")
+    d.text(((fx0 + fx1) / 2, height - 12), "x", fill="black")
+    d.text((4, top - 2 if title else 0), "y", fill="black")
+    for ring in rings:
+        d.polygon(px(ring), outline=hexrgb(COLORS["good"]))
     d.polygon(px(V), outline=hexrgb(COLORS["neutral"]))
     rr = max(radius * scale, 2.0)
     robot_px = px(robots)
@@ -164,7 +194,7 @@ def animate_trajectory(
             if labels is not None and k < len(labels):
                 dd.text((cx + rr + 2, cy - rr - 10), str(labels[k]), fill="black")
         if times is not None and len(times) > i:
-            dd.text((6, size + top - 16), f"t = {float(times[i]):.3g}", fill="black")
+            dd.text((fx1 - 80, fy0 + 2), f"t = {float(times[i]):.3g}", fill="black")
         images.append(im.convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)

@@ -70,17 +70,31 @@ def agreement_classes(points: Sequence[Any], trials: Sequence[Any]) -> dict[int,
     return out
 
 
-def _draw_problem(ax: Any, polygon: Any, robots: np.ndarray, radius: float, region: Any = None) -> None:
+def _draw_problem(ax: Any, polygon: Any, robots: np.ndarray, radius: float, region: Any = None) -> list[Any]:
+    """Draw region, X⁰, polygon and robots; returns legend handles for them."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles: list[Any] = []
+
     if region is not None:
         geom = region.polygons()
         draw_shapely(ax, geom, facecolor=COLORS["region"], alpha=0.35, edgecolor=COLORS["region"], linewidth=0.8)
+        handles.append(Patch(facecolor=COLORS["region"], alpha=0.35, edgecolor=COLORS["region"],
+                             label="capture region X (analytic, at the physics radius)"))
         x0 = getattr(region, "x0", None)
         if x0 is not None and not x0.is_empty:
             for g in getattr(x0, "geoms", [x0]):
                 xy = np.asarray(g.exterior.coords)
-                ax.plot(xy[:, 0], xy[:, 1], color=COLORS["x0"], linewidth=0.8, linestyle="--", label="X0")
+                ax.plot(xy[:, 0], xy[:, 1], color=COLORS["x0"], linewidth=0.8, linestyle="--")
+            handles.append(Line2D([], [], color=COLORS["x0"], linewidth=0.8, linestyle="--",
+                                  label="X⁰ (no escape by translation)"))
     draw_polygon(ax, polygon.vertices)
     draw_discs(ax, robots, radius, labels=["a", "b"])
+    # the robots are drawn as the physics simulates them (point robots get the floor radius)
+    handles.append(Patch(facecolor=COLORS["robot"], edgecolor="black", alpha=0.85,
+                         label=f"robots a, b at the physics radius r = {radius:.3g}"))
+    return handles
 
 
 def plot_agreement(
@@ -96,7 +110,7 @@ def plot_agreement(
 ) -> Path:
     """Capture region with every sample coloured by its agreement class."""
     fig, ax = new_figure(1, 7.0)
-    _draw_problem(ax, polygon, robots, radius, region)
+    problem_handles = _draw_problem(ax, polygon, robots, radius, region)
     xy = np.array([p.c for p in points], dtype=float).reshape(-1, 2)
     cls = np.array([classes.get(p.index, "undecided") for p in points])
     for key, (label, color, marker) in AGREEMENT_STYLE.items():
@@ -108,11 +122,19 @@ def plot_agreement(
             xy[sel, 0], xy[sel, 1], s=36 if big else 9, c=color, marker=marker, label=f"{label} ({int(sel.sum())})",
             edgecolors="black" if big else "none", linewidths=0.5, zorder=4 if big else 3,
         )
-    ax.legend(loc="upper left", fontsize=7, framealpha=0.85, bbox_to_anchor=(1.01, 1.0))
-    lo = np.minimum(np.asarray(domain[:2], dtype=float), robots.min(axis=0) - 2 * radius)
-    hi = np.maximum(np.asarray(domain[2:], dtype=float), robots.max(axis=0) + 2 * radius)
-    finish_axes(ax, title or "validation: theory vs physics per sample of c", (lo[0], lo[1], hi[0], hi[1]))
-    fig.set_size_inches(10.5, 7.0)
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=problem_handles + handles, loc="upper left", fontsize=7, framealpha=0.85,
+              bbox_to_anchor=(1.01, 1.0))
+    # everything drawn stays in view: the sampling domain, the robots and the whole polygon
+    V = np.asarray(polygon.vertices, dtype=float)
+    lo = np.minimum.reduce([np.asarray(domain[:2], dtype=float), robots.min(axis=0) - 2 * radius, V.min(axis=0)])
+    hi = np.maximum.reduce([np.asarray(domain[2:], dtype=float), robots.max(axis=0) + 2 * radius, V.max(axis=0)])
+    pad = 0.03 * float(np.max(hi - lo))
+    finish_axes(ax, title or "validation: theory vs physics per sample of c",
+                (lo[0] - pad, lo[1] - pad, hi[0] + pad, hi[1] + pad))
+    ax.set_xlabel("x (scenario units)")
+    ax.set_ylabel("y (scenario units)")
+    fig.set_size_inches(11.5, 7.0)
     return save(fig, path)
 
 

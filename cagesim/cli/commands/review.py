@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from cagesim.cli.console import console, print_json, table
+from cagesim.cli.console import console, err_console, print_json, table
 from cagesim.errors import UsageError
 from cagesim.logs.format import LogError
 from cagesim.cli.commands.validate import report_renderables
@@ -133,15 +133,29 @@ def draw(rv: Review, k: int, png: Path | None, gif: Path | None) -> list[str]:
         raise UsageError(f"--trial {k}: no such trial in the log (trials: {ids[:20]})") from None
     if "polygon" not in t.start:
         raise UsageError(f"trial {k} has no polygon in its start record (log written by an older cagesim)")
+    notes = []
+    if len(t.poses) == 0:
+        campaign = bool(rv.log.topics.get("/validation/campaign"))
+        why = (
+            "validation logs carry trajectories only for findings (contradictions, failed certificates, "
+            "orientation violations)"
+            if campaign
+            else "the log has no steps for it (written with --log-every 0)"
+        )
+        notes.append(f"trial {k} has no logged trajectory: {why}; the picture shows its start pose only")
     labels = t.start.get("labels")
     outcome = t.result.outcome.value if t.result else "incomplete"
     title = f"{rv.scenario or ''} trial {k} (seed {t.seed}): {outcome}"
+    if notes:
+        title += " - start pose only, no trajectory logged"
     args = (t.start["polygon"], t.start.get("robots", []), float(t.start.get("radius", 0.0)), t.poses[:, 1:4])
-    out = []
+    out: list[str] = []
+    for n in notes:
+        err_console.print(f"note: {n}", markup=False, highlight=False, soft_wrap=True)
     if png:
         out.append(str(plot_trajectory(png, *args, labels=labels, title=title, region=rv.log.run.region)))
     if gif:
-        out.append(str(animate_trajectory(gif, *args, t.poses[:, 0], labels=labels, title=title)))
+        out.append(str(animate_trajectory(gif, *args, t.poses[:, 0], labels=labels, title=title, region=rv.log.run.region)))
     return out
 
 
