@@ -54,6 +54,7 @@ __all__ = [
     "ValidationLog",
     "read_validation",
     "is_validation_log",
+    "logged_settings",
 ]
 
 TOPIC_CAMPAIGN = "/validation/campaign"
@@ -253,6 +254,22 @@ class ValidationLog:
         if self.info is None:
             raise ValueError("not a validation log: no /validation/campaign record")
         return summarize(self.info, self.points, self.trials)
+
+
+def logged_settings(path: str | Path) -> dict[str, Any]:
+    """The campaign settings (``samples``, ``trials``, ``seed``, ``max_time``, ``resolution``)
+    recorded in a validation log, ``{}`` when the file is missing, unreadable or holds no
+    campaign (``--resume`` takes the options it is not given from here)."""
+    from cagesim.logs.format import LogError
+    from cagesim.logs.reader import read_log
+
+    try:
+        data = read_log(Path(path))
+    except (OSError, LogError):
+        return {}
+    headers = _messages(data, TOPIC_CAMPAIGN)
+    settings = headers[0].get("settings") if headers and isinstance(headers[0], dict) else None
+    return dict(settings) if isinstance(settings, dict) else {}
 
 
 def _region_rings(region: Any) -> list[Any]:

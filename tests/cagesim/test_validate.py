@@ -297,8 +297,27 @@ def test_cli_resume_other_campaign(serial, scenario: Path, folder: Path, capsys:
     shutil.copy(folder / "serial.mcap", log)
     assert main(["validate", str(scenario), "--samples", "36", "--seed", "9", "--log", str(log), "--resume", "--workers", "1"]) == 2
     err = capsys.readouterr().err
-    # the first differing option is named: --trials (1 logged, the default 2 requested), before --seed
-    assert "different campaign (--trials differs: 1 in the log, 2 requested)" in err and "Traceback" not in err
+    # options not given come from the log (--trials 1, --max-time 1.5); the given one that differs
+    # is named with its logged and its given value
+    assert "resume: options from" in err and "--trials 1" in err
+    assert "different campaign (--seed differs: 1 in the log, 9 requested)" in err and "Traceback" not in err
+
+
+def test_cli_resume_takes_the_campaign_options_from_the_log(
+    serial, scenario: Path, folder: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """README's resume line gives only --log and --resume (issue 10: it failed with "campaign differ")."""
+    from cagesim.logs.reader import read_log
+
+    log = folder / "cli-resume.mcap"
+    raw = (folder / "serial.mcap").read_bytes()
+    log.write_bytes(raw[: len(raw) // 2])  # cut short, as by a crash
+    assert 0 < len(read_validation(log).trials) < serial.trials_run
+    assert main(["validate", str(scenario), "--log", str(log), "--resume", "--workers", "1", "--report",
+                 str(folder / "cli-resume"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["report"]["trials_run"] == serial.trials_run
+    assert read_validation(log).summarize() == serial and not read_log(log).truncated
 
 
 def test_resume_refuses_a_foreign_log(scenario: Path, tmp_path: Path) -> None:

@@ -15,7 +15,7 @@ import signal
 from pathlib import Path
 from typing import Any
 
-from cagesim.cli.console import ProgressBar, console, print_json, seed_arg, table
+from cagesim.cli.console import ProgressBar, console, err_console, print_json, seed_arg, table
 from cagesim.cli.paths import LOGS
 from cagesim.validation.report import ValidationReport
 
@@ -70,6 +70,18 @@ def run(args: argparse.Namespace) -> int:
     stem = _slug(scenario.name)
     log = Path(args.log) if args.log else LOGS / f"validate-{stem}.mcap"
     report_dir = Path(args.report) if args.report else LOGS / f"validate-{stem}"
+    taken: list[str] = []
+    if args.resume:
+        # the campaign's own options, from its log, unless given on the command line
+        from cagesim.validation.log import logged_settings
+
+        logged = logged_settings(log)
+        for name in ("samples", "trials", "seed", "max_time"):
+            if getattr(args, name) is None and name in logged:
+                setattr(args, name, logged[name])
+                taken.append(f"--{name.replace('_', '-')} {logged[name]}")
+        if taken and not args.json:
+            err_console.print(f"resume: options from {log}: {', '.join(taken)}", markup=False, highlight=False)
     backend = make_backend(args.workers, args.ray)
     # a polite kill (SIGTERM: batch schedulers, `timeout`) finalises the log like Ctrl-C
     previous = signal.signal(signal.SIGTERM, _as_interrupt)
