@@ -93,7 +93,9 @@ class LogWriter:
             if scenario is not None:
                 meta["scenario"] = str(getattr(scenario, "name", ""))
                 if getattr(scenario, "path", None):
-                    meta["scenario_path"] = str(scenario.path)
+                    # the file name only (the path as given may be absolute: not reproducible);
+                    # its content travels as the scenario.toml attachment
+                    meta["scenario_file"] = Path(str(scenario.path)).name
                 if getattr(scenario, "source", ""):
                     self.add_attachment("scenario.toml", scenario.source, "application/toml")
             meta.update({str(k): str(v) for k, v in (metadata or {}).items()})

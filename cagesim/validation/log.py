@@ -97,14 +97,20 @@ class CampaignLog:
     plan : cagesim.validation.campaign.Plan
     backend : dict
         ``Backend.describe()``.
+    timing : bool
+        Also log wall times (each trial's ``wall_time`` and the report's ``throughput``).
+        Off by default, so that the same campaign gives a byte-identical log.
     """
 
-    def __init__(self, path: str | Path, scenario: Any, plan: Any, backend: Mapping[str, Any]) -> None:
+    def __init__(
+        self, path: str | Path, scenario: Any, plan: Any, backend: Mapping[str, Any], *, timing: bool = False
+    ) -> None:
         from cagesim._version import __version__
         from cagesim.logs.writer import LogWriter
 
         self.plan = plan
         self.scenario = scenario
+        self.timing = bool(timing)
         info: CampaignInfo = plan.info
         n_cap = sum(p.captured for p in plan.points)
         prediction = {
@@ -131,6 +137,7 @@ class CampaignLog:
             "settings": asdict(plan.settings),
             "scenario_source": scenario.source,
             "scenario_name": scenario.name,
+            "scenario_file": Path(scenario.path).name if getattr(scenario, "path", None) else "",
             "robots": [list(plan.context.a), list(plan.context.b)],
             "radius": plan.context.radius,
             "backend": dict(backend),
@@ -203,8 +210,11 @@ class CampaignLog:
             self.writer.step(*s)
         # the campaign record goes before the end record: end_trial closes the chunk,
         # so a trial is on disk with both records or not at all
+        rec = record.to_dict()
+        if not self.timing:  # wall time differs between runs: kept out of the log
+            rec["result"] = {k: v for k, v in rec["result"].items() if k != "wall_time"}
         self.writer.write_json(
-            TOPIC_TRIAL, record.to_dict(), _ns(record.log_time + float(record.result.get("sim_time") or 0.0)),
+            TOPIC_TRIAL, rec, _ns(record.log_time + float(record.result.get("sim_time") or 0.0)),
             schema=TRIAL_SCHEMA,
         )
         self.writer.end_trial(TrialResult.from_dict(record.result))
@@ -213,6 +223,8 @@ class CampaignLog:
     def report(self, report: ValidationReport) -> None:
         """Log the final report (topic and attachment)."""
         data = report.to_dict()
+        if not self.timing:  # throughput is wall time: kept out of the log (report.json has it)
+            data.pop("throughput", None)
         self.writer.write_json(TOPIC_REPORT, data, _ns(self._end), schema=REPORT_SCHEMA)
         self.writer.add_attachment("validation_report.json", json.dumps(data, indent=2).encode("utf-8"), "application/json")
 

@@ -9,6 +9,7 @@ meet, so the findings below are exercised on every kind of certificate.
 from __future__ import annotations
 
 import json
+import os
 import math
 import shutil
 from pathlib import Path
@@ -338,3 +339,21 @@ def test_resume_refuses_a_foreign_log(scenario: Path, tmp_path: Path) -> None:
     (tmp_path / "junk.mcap").write_bytes(b"not an mcap file")
     with pytest.raises(UsageError, match="cannot read"):
         validate(scenario, log=tmp_path / "junk.mcap", resume=True, **CAMPAIGN)
+
+
+def test_campaign_logs_are_byte_reproducible(scenario: Path, folder: Path) -> None:
+    """Issue 10: wall times (each trial's, the throughput record) made two identical runs differ, and
+    the scenario path was stored as given (absolute or not). Now: the same bytes, whatever the path."""
+    from cagesim.logs.reader import read_log
+
+    a, b = folder / "rep-a.mcap", folder / "rep-b.mcap"
+    small = {**CAMPAIGN, "samples": 8}
+    validate(scenario, log=a, **small)
+    rel = Path(os.path.relpath(scenario))
+    validate(rel if len(str(rel)) < len(str(scenario)) else scenario.resolve(), log=b, **small)
+    assert a.read_bytes() == b.read_bytes()
+    data = read_log(a)
+    assert data.run.metadata["cagesim"]["scenario_file"] == scenario.name
+    assert str(scenario.parent) not in a.read_bytes().decode("latin-1")
+    assert all("wall_time" not in m.data["result"] for m in data.topics["/validation/trial"])
+    assert "throughput" not in data.topics["/validation/report"][0].data
