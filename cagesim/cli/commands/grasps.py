@@ -95,7 +95,13 @@ def run(args: argparse.Namespace) -> int:
     P = scenario.polygon
     kind = GraspKind(args.kind)
     t0 = time.perf_counter()
-    gs = ENUMERATIONS[kind](P, method=args.method)
+    if args.json:
+        gs = ENUMERATIONS[kind](P, method=args.method)
+    else:  # large parts take a while (disc64: ~50 s): say what is running
+        with err_console.status(f"enumerating {kind.value} grasps of {args.polygon.name} (n = {P.n}) ..."):
+            gs = ENUMERATIONS[kind](P, method=args.method)
+            if kind is GraspKind.FORM_CLOSURE:
+                gs.cells  # noqa: B018 - computed (cached) under the same indicator
     seconds = time.perf_counter() - t0
     rng = np.random.default_rng(args.seed)
     picks = rng.choice(len(gs), size=min(args.sample, len(gs)), replace=False) if len(gs) else np.zeros(0, dtype=int)
