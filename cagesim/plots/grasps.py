@@ -17,7 +17,6 @@ from cagesim.plots.common import (
     draw_discs,
     draw_polygon,
     finish_axes,
-    new_figure,
     save,
 )
 

@@ -3,7 +3,6 @@ titles match what is drawn (issue 10). Checked on the matplotlib artists, not on
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import matplotlib.pyplot as plt
