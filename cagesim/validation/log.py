@@ -39,6 +39,12 @@ from cagesim.validation.report import (
     TrialRecord,
     ValidationReport,
 )
+from cagesim.validation.schemas import (
+    CAMPAIGN_SCHEMA,
+    POINT_SCHEMA,
+    REPORT_SCHEMA,
+    TRIAL_SCHEMA,
+)
 
 __all__ = [
     "TOPIC_CAMPAIGN",
@@ -50,6 +56,7 @@ __all__ = [
     "ValidationLog",
     "read_validation",
     "is_validation_log",
+    "logged_settings",
 ]
 
 TOPIC_CAMPAIGN = "/validation/campaign"
@@ -92,14 +99,20 @@ class CampaignLog:
     plan : cagesim.validation.campaign.Plan
     backend : dict
         ``Backend.describe()``.
+    timing : bool
+        Also log wall times (each trial's ``wall_time`` and the report's ``throughput``).
+        Off by default, so that the same campaign gives a byte-identical log.
     """
 
-    def __init__(self, path: str | Path, scenario: Any, plan: Any, backend: Mapping[str, Any]) -> None:
+    def __init__(
+        self, path: str | Path, scenario: Any, plan: Any, backend: Mapping[str, Any], *, timing: bool = False
+    ) -> None:
         from cagesim._version import __version__
         from cagesim.logs.writer import LogWriter
 
         self.plan = plan
         self.scenario = scenario
+        self.timing = bool(timing)
         info: CampaignInfo = plan.info
         n_cap = sum(p.captured for p in plan.points)
         prediction = Prediction.region(
@@ -123,14 +136,17 @@ class CampaignLog:
             "settings": asdict(plan.settings),
             "scenario_source": scenario.source,
             "scenario_name": scenario.name,
+            "scenario_file": Path(scenario.path).name if getattr(scenario, "path", None) else "",
             "robots": [list(plan.context.a), list(plan.context.b)],
             "radius": plan.context.radius,
             "backend": dict(backend),
             "version": __version__,
         }
-        self.writer.write_json(TOPIC_CAMPAIGN, header, 0)
+        self.writer.write_json(TOPIC_CAMPAIGN, header, 0, schema=CAMPAIGN_SCHEMA)
         for p in plan.points:
-            self.writer.write_json(TOPIC_POINT, p.to_dict(), 0)
+            self.writer.write_json(TOPIC_POINT, p.to_dict(), 0, schema=POINT_SCHEMA)
+        # the region validated, as in simulate's logs (attachment + /cagesim/region, drawn in Foxglove)
+        self.writer.add_region(_region_rings(plan.region), "analytic capture region X (refined polygons)")
         self._tasks = {t.trial_id: t for t in plan.tasks}
         self._world_key: Any = None
         self._world: Any = None
@@ -188,14 +204,22 @@ class CampaignLog:
             self.writer.step(*s)
         # the campaign record goes before the end record: end_trial closes the chunk,
         # so a trial is on disk with both records or not at all
-        self.writer.write_json(TOPIC_TRIAL, record.to_dict(), _ns(record.log_time + float(record.result.get("sim_time") or 0.0)))
+        rec = record.to_dict()
+        if not self.timing:  # wall time differs between runs: kept out of the log
+            rec["result"] = {k: v for k, v in rec["result"].items() if k != "wall_time"}
+        self.writer.write_json(
+            TOPIC_TRIAL, rec, _ns(record.log_time + float(record.result.get("sim_time") or 0.0)),
+            schema=TRIAL_SCHEMA,
+        )
         self.writer.end_trial(TrialResult.from_dict(record.result))
         self._end = self.writer.next_start_ns / 1e9
 
     def report(self, report: ValidationReport) -> None:
         """Log the final report (topic and attachment)."""
         data = report.to_dict()
-        self.writer.write_json(TOPIC_REPORT, data, _ns(self._end))
+        if not self.timing:  # throughput is wall time: kept out of the log (report.json has it)
+            data.pop("throughput", None)
+        self.writer.write_json(TOPIC_REPORT, data, _ns(self._end), schema=REPORT_SCHEMA)
         self.writer.add_attachment("validation_report.json", json.dumps(data, indent=2).encode("utf-8"), "application/json")
 
     def finish(self) -> None:
@@ -236,6 +260,36 @@ class ValidationLog:
         if self.info is None:
             raise ValueError("not a validation log: no /validation/campaign record")
         return summarize(self.info, self.points, self.trials)
+
+
+def logged_settings(path: str | Path) -> dict[str, Any]:
+    """The campaign settings (``samples``, ``trials``, ``seed``, ``max_time``, ``resolution``)
+    recorded in a validation log, ``{}`` when the file is missing, unreadable or holds no
+    campaign (``--resume`` takes the options it is not given from here)."""
+    from cagesim.logs.format import LogError
+    from cagesim.logs.reader import read_log
+
+    try:
+        data = read_log(Path(path))
+    except (OSError, LogError):
+        return {}
+    headers = _messages(data, TOPIC_CAMPAIGN)
+    settings = headers[0].get("settings") if headers and isinstance(headers[0], dict) else None
+    return dict(settings) if isinstance(settings, dict) else {}
+
+
+def _region_rings(region: Any) -> list[Any]:
+    """Outline rings ((m, 2) arrays: exteriors and holes) of a capture region's refined polygons."""
+    import numpy as np
+
+    rings = []
+    geom = region.polygons()
+    for poly in getattr(geom, "geoms", [geom]):
+        if poly.geom_type != "Polygon" or poly.is_empty:
+            continue
+        for ring in (poly.exterior, *poly.interiors):
+            rings.append(np.asarray(ring.coords)[:-1])
+    return rings
 
 
 def _messages(data: Any, topic: str) -> list[Any]:

@@ -211,8 +211,13 @@ def test_foxglove_messages_decode_with_official_classes(run) -> None:  # noqa: A
     with open(path, "rb") as f:  # the schema stored in the file decodes them too (what Foxglove does)
         for _, _, _, msg in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(topics=[TOPICS["tf"]]):
             dynamic.append((msg.translation.x, msg.translation.y))
-    assert len(scenes) == 3 and len(tfs) == sum(len(r) for r in recorded) == len(dynamic)
-    poses = np.concatenate(recorded)[:, 1:4]
+    # world → object at every logged step, plus one at each trial's start and end (issue 10:
+    # the polygon is drawable at any playhead, also between logged steps and with log_every 0)
+    assert len(scenes) == 3 and len(tfs) == sum(len(r) + 2 for r in recorded) == len(dynamic)
+    poses = np.concatenate(
+        [np.vstack([r[:1, 1:4], r[:, 1:4], [res.final_pose]]) for r, res in zip(recorded, results)]
+    )
+    assert len(poses) == len(tfs)
     for tf, (x, y, th) in zip(tfs, poses):
         assert (tf.parent_frame_id, tf.child_frame_id) == ("world", "object")
         assert (tf.translation.x, tf.translation.y) == (x, y)
@@ -249,7 +254,8 @@ def test_decimation_and_summary_only(tmp_path: Path) -> None:
     data = read_log(tmp_path / "s.mcap")
     assert [len(t.poses) for t in data.trials] == [0, 0]
     assert all(t.complete for t in data.trials)
-    assert data.message_counts.get(TOPICS["tf"], 0) == 0
+    # no step transforms, but one at each trial's start and end (the polygon stays drawable)
+    assert data.message_counts.get(TOPICS["tf"], 0) == 2 * 2
 
 
 def test_finished_on_exception_and_interrupt(tmp_path: Path) -> None:

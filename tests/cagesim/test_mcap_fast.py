@@ -87,7 +87,8 @@ def test_mcap_fast_path_writes_the_same_bytes_as_the_public_mcap_writer(tmp_path
     n_wrench = sum(len(t.wrench_records) for t in data.trials)
     assert 3 * 400 / 2 < n_wrench < 3 * 400  # sparse, but more than the changes alone (hold records)
     # scene, start, tf + metrics per step, wrench records, /other, end records of trials 0 and 1
-    assert n == stats.message_count == 3 * (2 + 2 * 400 + 1) + n_wrench + 2
+    # (+ the world → object transform at each trial start, and at the end of trials 0 and 1)
+    assert n == stats.message_count == 3 * (2 + 2 * 400 + 1 + 1) + n_wrench + 2 * 2
 
 
 

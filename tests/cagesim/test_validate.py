@@ -9,6 +9,7 @@ meet, so the findings below are exercised on every kind of certificate.
 from __future__ import annotations
 
 import json
+import os
 import math
 import shutil
 from pathlib import Path
@@ -297,8 +298,27 @@ def test_cli_resume_other_campaign(serial, scenario: Path, folder: Path, capsys:
     shutil.copy(folder / "serial.mcap", log)
     assert main(["validate", str(scenario), "--samples", "36", "--seed", "9", "--log", str(log), "--resume", "--workers", "1"]) == 2
     err = capsys.readouterr().err
-    # the first differing option is named: --trials (1 logged, the default 2 requested), before --seed
-    assert "different campaign (--trials differs: 1 in the log, 2 requested)" in err and "Traceback" not in err
+    # options not given come from the log (--trials 1, --max-time 1.5); the given one that differs
+    # is named with its logged and its given value
+    assert "resume: options from" in err and "--trials 1" in err
+    assert "different campaign (--seed differs: 1 in the log, 9 requested)" in err and "Traceback" not in err
+
+
+def test_cli_resume_takes_the_campaign_options_from_the_log(
+    serial, scenario: Path, folder: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """README's resume line gives only --log and --resume (issue 10: it failed with "campaign differ")."""
+    from cagesim.logs.reader import read_log
+
+    log = folder / "cli-resume.mcap"
+    raw = (folder / "serial.mcap").read_bytes()
+    log.write_bytes(raw[: len(raw) // 2])  # cut short, as by a crash
+    assert 0 < len(read_validation(log).trials) < serial.trials_run
+    assert main(["validate", str(scenario), "--log", str(log), "--resume", "--workers", "1", "--report",
+                 str(folder / "cli-resume"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["report"]["trials_run"] == serial.trials_run
+    assert read_validation(log).summarize() == serial and not read_log(log).truncated
 
 
 def test_resume_refuses_a_foreign_log(scenario: Path, tmp_path: Path) -> None:
@@ -319,3 +339,21 @@ def test_resume_refuses_a_foreign_log(scenario: Path, tmp_path: Path) -> None:
     (tmp_path / "junk.mcap").write_bytes(b"not an mcap file")
     with pytest.raises(UsageError, match="cannot read"):
         validate(scenario, log=tmp_path / "junk.mcap", resume=True, **CAMPAIGN)
+
+
+def test_campaign_logs_are_byte_reproducible(scenario: Path, folder: Path) -> None:
+    """Issue 10: wall times (each trial's, the throughput record) made two identical runs differ, and
+    the scenario path was stored as given (absolute or not). Now: the same bytes, whatever the path."""
+    from cagesim.logs.reader import read_log
+
+    a, b = folder / "rep-a.mcap", folder / "rep-b.mcap"
+    small = {**CAMPAIGN, "samples": 8}
+    validate(scenario, log=a, **small)
+    rel = Path(os.path.relpath(scenario))
+    validate(rel if len(str(rel)) < len(str(scenario)) else scenario.resolve(), log=b, **small)
+    assert a.read_bytes() == b.read_bytes()
+    data = read_log(a)
+    assert data.run.metadata["cagesim"]["scenario_file"] == scenario.name
+    assert str(scenario.parent) not in a.read_bytes().decode("latin-1")
+    assert all("wall_time" not in m.data["result"] for m in data.topics["/validation/trial"])
+    assert "throughput" not in data.topics["/validation/report"][0].data

@@ -133,6 +133,7 @@ def _summary(
             for s in surfaces
         ],
         "png": str(png) if png else None,
+        "drawn_vertex": vertex,
     }
     if want_grasps:
         summary["grasps"] = [
@@ -189,6 +190,8 @@ def _print(
         bad = [k for k, c in enumerate(checks) if not c.ok]
         if bad:
             err_console.print(f"{len(bad)} of {len(checks)} grasp(s) failed the jaw check: {[checks[k].verdict.value for k in bad]}")
+    if vertex is not None and not R.visible[vertex]:
+        console.print(f"vertex {vertex} is hidden: no ray from it escapes, so it has no convex rope (marked in the picture)")
     if png:
         console.print(f"picture: {png}")
 
