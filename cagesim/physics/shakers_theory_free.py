@@ -1,0 +1,452 @@
+"""Theory-free shakers that look for escapes near the boundary of a capture region.
+
+:class:`~cagesim.physics.shakers.RandomWrenchShaker` draws short pulses
+(0.05–0.5 T) in uniform directions with independent torques: it rarely keeps a
+consistent torque while pressing the part against two robots, and that is what a
+rotation escape needs (Erickson et al.: the canonical motion rotates the part
+while it keeps contact with ``a`` and ``b``). The shakers here keep a wrench long
+enough for the part to follow the constrained gradient flow it induces along
+its contacts, so narrow corridors of the free configuration space get explored.
+
+They are *theory-free*: like the baseline they receive only the world (polygon,
+robot centres, radius, physics settings) at :meth:`start` and the physics state
+(``world.pose()``, ``world.body``) at :meth:`wrench`. No analytic verdict, capture
+region, margin or escape certificate reaches them (their constructors take
+scalars only; a test checks the signatures and the imports of this module).
+
+Scales. As for the baseline, forces are ``F = force_scale · m · max_speed / T``
+and torques ``Γ = torque_scale · I · max_angular_speed / T`` (``max_speed = D / T``,
+``max_angular_speed = max_speed / R``), so the shaking is the same for a part of
+any size and density; durations are in time units ``T``.
+
+Determinism. All randomness comes from the generator passed to :meth:`start`
+(drawn in a fixed order that depends on nothing but the trial's own state), so the
+same world, parameters and seed give the same wrench sequence on every backend.
+A shaker holds its wrench as one tuple object between changes (the trial loop
+then skips re-unpacking it).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from cagesim.physics.shakers import Pulse, RandomWrenchShaker
+from cagesim.physics.world import World
+
+__all__ = [
+    "DEFAULT_SHAKER",
+    "SHAKERS",
+    "STRONGEST_SHAKER",
+    "MixedShaker",
+    "NoveltyShaker",
+    "OrnsteinUhlenbeckShaker",
+    "PressTwistShaker",
+    "TwistShaker",
+    "make_shaker",
+]
+
+
+def _check(name: str, v: float, positive: bool = False) -> float:
+    v = float(v)
+    if not math.isfinite(v) or v < 0 or (positive and v == 0):
+        raise ValueError(f"{name} should be a finite number {'>' if positive else '>='} 0, got {v}")
+    return v
+
+
+class _Scaled:
+    """Shared state: scales from the world, the generator, and the pulse history."""
+
+    force_scale: float
+    torque_scale: float
+
+    def _begin(self, world: World, rng: np.random.Generator) -> None:
+        s = world.settings
+        self._rng = rng
+        self._F = self.force_scale * s.mass * s.max_speed
+        self._G = self.torque_scale * s.moment * s.max_angular_speed
+        self._end = -math.inf
+        self._current: tuple[float, float, float] = (0.0, 0.0, 0.0)
+        self.pulses: list[Pulse] = []
+
+    def _hold(self, start: float, duration: float, wrench: tuple[float, float, float], t: float) -> tuple[float, float, float]:
+        self._end = start + duration
+        while self._end <= t:  # pragma: no cover - only if a caller skips ahead in time
+            self._end += duration
+        self._current = wrench
+        self.pulses.append(Pulse(start, self._end, *wrench))
+        return wrench
+
+    def _start_of_next(self, t: float) -> float:
+        return t if self._end == -math.inf else self._end
+
+    def _need_rng(self) -> np.random.Generator:
+        rng = getattr(self, "_rng", None)
+        if rng is None:
+            raise RuntimeError(f"{type(self).__name__}.wrench called before start()")
+        return rng
+
+
+class OrnsteinUhlenbeckShaker(_Scaled):
+    """Coloured-noise wrenches: an Ornstein–Uhlenbeck process with a long correlation time.
+
+    The wrench ``(F·u₁, F·u₂, Γ·u₃)`` follows a stationary OU process ``u`` with
+    correlation time ``correlation`` (T), sampled every ``update`` T (held
+    constant in between): ``u ← a·u + sqrt(1 − a²)·σ·ξ``, ``a = exp(−update /
+    correlation)``, ``ξ`` standard normal, ``σ = (1/√2, 1/√2, 1/√3)`` so that
+    ``E|f|² = F²`` and the torque's standard deviation is ``Γ/√3`` (the baseline's
+    uniform torque). A long correlation time keeps force and torque consistent
+    for about ``correlation`` T, then lets them wander to new combinations.
+
+    Parameters
+    ----------
+    force_scale, torque_scale : float
+        As :class:`~cagesim.physics.shakers.RandomWrenchShaker` (default 4).
+    correlation : float
+        Correlation time in T (default 0.3).
+    update : float
+        Sampling period in T (default 0.02).
+    """
+
+    name = "ou"
+
+    def __init__(self, force_scale: float = 4.0, torque_scale: float = 4.0, correlation: float = 0.3, update: float = 0.02) -> None:
+        self.force_scale = _check("force_scale", force_scale)
+        self.torque_scale = _check("torque_scale", torque_scale)
+        self.correlation = _check("correlation", correlation, positive=True)
+        self.update = _check("update", update, positive=True)
+        self.pulses: list[Pulse] = []
+
+    def params(self) -> dict[str, Any]:
+        """Constructor parameters (for logs)."""
+        return {"kind": self.name, "force_scale": self.force_scale, "torque_scale": self.torque_scale, "correlation": self.correlation, "update": self.update}
+
+    def start(self, world: World, rng: np.random.Generator) -> None:
+        self._begin(world, rng)
+        self._a = math.exp(-self.update / self.correlation)
+        self._b = math.sqrt(1.0 - self._a * self._a)
+        self._sigma = np.array([1.0 / math.sqrt(2.0), 1.0 / math.sqrt(2.0), 1.0 / math.sqrt(3.0)])
+        self._u = rng.standard_normal(3) * self._sigma  # stationary start
+        self._block: np.ndarray = np.zeros((0, 3))
+        self._k = 0
+
+    def wrench(self, world: World, t: float) -> tuple[float, float, float]:
+        if t < self._end:
+            return self._current
+        rng = self._need_rng()
+        if self._k >= len(self._block):
+            self._block = rng.standard_normal((256, 3)) * self._sigma
+            self._k = 0
+        u = self._u = self._a * self._u + self._b * self._block[self._k]
+        self._k += 1
+        return self._hold(self._start_of_next(t), self.update, (self._F * float(u[0]), self._F * float(u[1]), self._G * float(u[2])), t)
+
+
+class PressTwistShaker(_Scaled):
+    """Press-and-twist episodes: a constant force pressing the part against robots while a constant torque rotates it.
+
+    Each episode (duration uniform in ``[min_duration, max_duration]`` T) picks,
+    from the physics state at its start:
+
+    - with probability ``1 − free_share``, a set of robots to press against (a
+      random pair of the robots, or a single robot when there is only one); the
+      force points from the part towards them: the sum of the unit directions
+      from the closest point of the part to each chosen robot's centre, rotated
+      by a uniform jitter in ``±jitter`` rad; otherwise (or when that sum
+      vanishes) a uniform direction;
+    - a force level uniform in ``[min_level, 1]·F`` and a torque of random sign
+      with level uniform in ``[min_level, 1]·Γ``.
+
+    The wrench is then held constant in the world frame: the frictionless part
+    slides along its contacts under the constant wrench (a gradient flow of the
+    linear potential ``−f·x − τθ``), which is how the canonical rotation of a
+    capture problem keeps contact with two robots; when the rotation opens a gap,
+    the same constant force carries the part through it and away.
+
+    Parameters
+    ----------
+    force_scale, torque_scale : float
+        Default 4 (as the baseline).
+    min_duration, max_duration : float
+        Episode duration range in T (default 0.4–1.2).
+    min_level : float
+        Smallest force and torque level as a fraction of ``F``, ``Γ`` (default 0.3).
+    jitter : float
+        Half-width of the uniform rotation of the pressing direction, radians (default 0.6).
+    free_share : float
+        Probability that an episode pushes in a uniform direction instead (default 0.25).
+    """
+
+    name = "press-twist"
+
+    def __init__(
+        self,
+        force_scale: float = 4.0,
+        torque_scale: float = 4.0,
+        min_duration: float = 0.4,
+        max_duration: float = 1.2,
+        min_level: float = 0.3,
+        jitter: float = 0.6,
+        free_share: float = 0.25,
+    ) -> None:
+        self.force_scale = _check("force_scale", force_scale)
+        self.torque_scale = _check("torque_scale", torque_scale)
+        if not (0 < min_duration <= max_duration and math.isfinite(max_duration)):
+            raise ValueError(f"need 0 < min_duration <= max_duration, got {min_duration}, {max_duration}")
+        self.min_duration, self.max_duration = float(min_duration), float(max_duration)
+        self.min_level = _check("min_level", min_level)
+        self.jitter = _check("jitter", jitter)
+        if not 0.0 <= free_share <= 1.0:
+            raise ValueError(f"free_share should be in [0, 1], got {free_share}")
+        self.free_share = float(free_share)
+        self.pulses: list[Pulse] = []
+
+    def params(self) -> dict[str, Any]:
+        """Constructor parameters (for logs)."""
+        return {
+            "kind": self.name,
+            "force_scale": self.force_scale,
+            "torque_scale": self.torque_scale,
+            "min_duration": self.min_duration,
+            "max_duration": self.max_duration,
+            "min_level": self.min_level,
+            "jitter": self.jitter,
+            "free_share": self.free_share,
+        }
+
+    def start(self, world: World, rng: np.random.Generator) -> None:
+        self._begin(world, rng)
+        self._robots = [tuple(p) for p in world._robot_list]
+        n = len(self._robots)
+        self._pairs = [(i, j) for i in range(n) for j in range(i + 1, n)] or [(i,) for i in range(n)]
+
+    def _press_direction(self, world: World, chosen: tuple[int, ...]) -> tuple[float, float] | None:
+        sx = sy = 0.0
+        for i in chosen:
+            p = self._robots[i]
+            q = min((sh.point_query(p) for sh in world.shapes), key=lambda info: info.distance)
+            dx, dy = p[0] - float(q.point.x), p[1] - float(q.point.y)
+            n = math.hypot(dx, dy)
+            if n <= 0.0:  # centre on the boundary (cannot happen with r > 0): use the gradient
+                dx, dy = float(q.gradient.x), float(q.gradient.y)
+                n = math.hypot(dx, dy)
+            if q.distance < 0:  # centre inside the part: the closest point is behind it
+                dx, dy = -dx, -dy
+            if n > 0:
+                sx += dx / n
+                sy += dy / n
+        n = math.hypot(sx, sy)
+        return (sx / n, sy / n) if n > 1e-9 else None
+
+    def wrench(self, world: World, t: float) -> tuple[float, float, float]:
+        if t < self._end:
+            return self._current
+        rng = self._need_rng()
+        u = rng.random(6)  # fixed draw order: kind, pair, jitter, force level, torque, duration
+        direction = None
+        if self._pairs and float(u[0]) >= self.free_share:
+            chosen = self._pairs[min(int(float(u[1]) * len(self._pairs)), len(self._pairs) - 1)]
+            direction = self._press_direction(world, chosen)
+        if direction is None:
+            phi = 2.0 * math.pi * float(u[2])
+        else:
+            phi = math.atan2(direction[1], direction[0]) + self.jitter * (2.0 * float(u[2]) - 1.0)
+        lvl = self.min_level + (1.0 - self.min_level) * float(u[3])
+        mag = self._F * lvl
+        tu = 2.0 * float(u[4]) - 1.0
+        torque = self._G * math.copysign(self.min_level + (1.0 - self.min_level) * abs(tu), tu)
+        duration = self.min_duration + (self.max_duration - self.min_duration) * float(u[5])
+        return self._hold(self._start_of_next(t), duration, (mag * math.cos(phi), mag * math.sin(phi), torque), t)
+
+
+class NoveltyShaker(_Scaled):
+    """Steers towards the least-visited cells of ``(x, y, θ)`` seen so far in the trial.
+
+    Every ``period`` T the shaker records the current cell (size ``cell · D`` in
+    position, ``cell · D / R`` rad in orientation, so a cell's rotation moves a
+    point as far as its translation), scores ``candidates`` random unit directions
+    of ``(x, y, R·θ)`` by the visit count of the cell one ``lookahead`` step of
+    ``cell · D`` ahead (fewest first; ties by a random order), and pushes along
+    the best one at full force and torque for the next period.
+
+    Parameters
+    ----------
+    force_scale, torque_scale : float
+        Default 4.
+    period : float
+        Decision period in T (default 0.3).
+    cell : float
+        Cell size as a fraction of D (default 0.04).
+    candidates : int
+        Directions scored per decision (default 8).
+    lookahead : float
+        Cells ahead at which a direction is scored (default 1.5).
+    """
+
+    name = "novelty"
+
+    def __init__(
+        self,
+        force_scale: float = 4.0,
+        torque_scale: float = 4.0,
+        period: float = 0.3,
+        cell: float = 0.04,
+        candidates: int = 8,
+        lookahead: float = 1.5,
+    ) -> None:
+        self.force_scale = _check("force_scale", force_scale)
+        self.torque_scale = _check("torque_scale", torque_scale)
+        self.period = _check("period", period, positive=True)
+        self.cell = _check("cell", cell, positive=True)
+        if int(candidates) < 1:
+            raise ValueError(f"candidates should be >= 1, got {candidates}")
+        self.candidates = int(candidates)
+        self.lookahead = _check("lookahead", lookahead, positive=True)
+        self.pulses: list[Pulse] = []
+
+    def params(self) -> dict[str, Any]:
+        """Constructor parameters (for logs)."""
+        return {
+            "kind": self.name,
+            "force_scale": self.force_scale,
+            "torque_scale": self.torque_scale,
+            "period": self.period,
+            "cell": self.cell,
+            "candidates": self.candidates,
+            "lookahead": self.lookahead,
+        }
+
+    def start(self, world: World, rng: np.random.Generator) -> None:
+        self._begin(world, rng)
+        self._h = self.cell * float(world.settings.diameter)
+        self._R = float(world.circumradius)
+        self._visits: dict[tuple[int, int, int], int] = {}
+
+    def _key(self, x: float, y: float, rt: float) -> tuple[int, int, int]:
+        h = self._h
+        return (math.floor(x / h), math.floor(y / h), math.floor(rt / h))
+
+    def wrench(self, world: World, t: float) -> tuple[float, float, float]:
+        if t < self._end:
+            return self._current
+        rng = self._need_rng()
+        x, y, th = world.pose()
+        rt = self._R * th
+        key = self._key(x, y, rt)
+        self._visits[key] = self._visits.get(key, 0) + 1
+        d = rng.standard_normal((self.candidates, 3))
+        d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+        order = rng.random(self.candidates)
+        step = self.lookahead * self._h
+        best, best_score = 0, (math.inf, math.inf)
+        for k in range(self.candidates):
+            score = (self._visits.get(self._key(x + step * d[k, 0], y + step * d[k, 1], rt + step * d[k, 2]), 0), float(order[k]))
+            if score < best_score:
+                best, best_score = k, score
+        dx, dy, dr = (float(v) for v in d[best])
+        n = math.hypot(dx, dy)
+        w = (self._F * dx / max(n, 1e-12) * min(1.0, 2.0 * n), self._F * dy / max(n, 1e-12) * min(1.0, 2.0 * n), self._G * max(-1.0, min(1.0, 2.0 * dr)))
+        return self._hold(self._start_of_next(t), self.period, w, t)
+
+
+class MixedShaker:
+    """Alternates between shakers within one trial, segment by segment.
+
+    Each segment (duration uniform in ``[min_segment, max_segment]`` T) hands
+    the wrench to one member chosen with the given weights. Every member is
+    started once at :meth:`start` with its own generator spawned from the
+    trial's, so each keeps its state across segments and the whole sequence
+    depends only on the seed.
+
+    Parameters
+    ----------
+    members : sequence of (name, weight)
+        Registry names (:data:`SHAKERS`, not ``"mixed"``) and positive weights.
+    min_segment, max_segment : float
+        Segment duration range in T (default 0.8–1.6).
+    """
+
+    name = "mixed"
+
+    def __init__(self, members: Any = (("novelty", 1.0), ("ou", 1.0), ("twist", 1.0)), min_segment: float = 0.8, max_segment: float = 1.6) -> None:
+        members = tuple((str(n), float(w)) for n, w in members)
+        if not members or any(not (w > 0 and math.isfinite(w)) for _, w in members):
+            raise ValueError(f"members should be (name, weight > 0) pairs, got {members}")
+        if any(n == self.name or n not in SHAKERS for n, _ in members):
+            raise ValueError(f"unknown or nested member in {members}; choose from {sorted(set(SHAKERS) - {self.name})}")
+        if not (0 < min_segment <= max_segment and math.isfinite(max_segment)):
+            raise ValueError(f"need 0 < min_segment <= max_segment, got {min_segment}, {max_segment}")
+        self.members = members
+        self.min_segment, self.max_segment = float(min_segment), float(max_segment)
+        self._shakers = [SHAKERS[n]() for n, _ in members]
+        w = np.array([w for _, w in members])
+        self._cum = np.cumsum(w / w.sum())
+        self.pulses: list[Pulse] = []
+
+    def params(self) -> dict[str, Any]:
+        """Constructor parameters and the members' (for logs)."""
+        return {
+            "kind": self.name,
+            "members": [[n, w] for n, w in self.members],
+            "min_segment": self.min_segment,
+            "max_segment": self.max_segment,
+            "member_params": [s.params() for s in self._shakers],
+        }
+
+    def start(self, world: World, rng: np.random.Generator) -> None:
+        self._rng = rng
+        children = rng.spawn(len(self._shakers))
+        for s, child in zip(self._shakers, children):
+            s.start(world, child)
+        self._seg_end = -math.inf
+        self._active = self._shakers[0]
+        self.pulses = []
+
+    def wrench(self, world: World, t: float) -> tuple[float, float, float]:
+        if t >= self._seg_end:
+            u = self._rng.random(2)
+            k = min(int(np.searchsorted(self._cum, float(u[0]), side="right")), len(self._shakers) - 1)
+            self._active = self._shakers[k]
+            start = t if self._seg_end == -math.inf else self._seg_end
+            self._seg_end = start + self.min_segment + (self.max_segment - self.min_segment) * float(u[1])
+            # the new member starts a fresh pulse now (its held pulse belonged to an earlier segment)
+            self._active._end = -math.inf  # type: ignore[attr-defined]
+        w = self._active.wrench(world, t)
+        return w
+
+
+def TwistShaker() -> RandomWrenchShaker:
+    """The baseline's random pulses with twice its torque scale (8): rotations get pushed harder."""
+    return RandomWrenchShaker(torque_scale=8.0)
+
+
+#: Registry of shakers by name (``--shaker NAME``); each builds with its default, D- and r-scaled parameters.
+SHAKERS: dict[str, Any] = {
+    "random": RandomWrenchShaker,
+    "twist": TwistShaker,
+    "ou": OrnsteinUhlenbeckShaker,
+    "press-twist": PressTwistShaker,
+    "novelty": NoveltyShaker,
+    "mixed": MixedShaker,
+}
+
+#: The default shaker of ``validate`` and ``simulate`` (chosen by measured discovery, see README).
+DEFAULT_SHAKER = "mixed"
+#: The shaker used for stress trials of captured samples near the boundary.
+STRONGEST_SHAKER = "mixed"
+
+
+def make_shaker(name: str) -> Any:
+    """A new shaker by registry name (:data:`SHAKERS`).
+
+    Raises
+    ------
+    ValueError
+        An unknown name (the message lists the known ones).
+    """
+    try:
+        return SHAKERS[name]()
+    except KeyError:
+        raise ValueError(f"unknown shaker {name!r}; choose from {', '.join(SHAKERS)}") from None
