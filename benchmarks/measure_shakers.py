@@ -76,15 +76,22 @@ def main() -> None:
     ap.add_argument("--random", type=int, default=6)
     args = ap.parse_args()
     names = args.shakers.split(",")
-    scen = shipped_scenarios() + random_scenarios(args.random)
-    work = []
-    for sc in scen:
-        ctx, pts = uncaptured_band_points(sc, args.per)
-        work.append((sc.name, ctx, pts))
-        print(f"{sc.name}: {len(pts)} uncaptured band samples", flush=True)
+    scen = shipped_scenarios() + random_scenarios(args.random) if not Path(f"/tmp/measure_shakers_{args.per}_{args.random}.pkl").exists() else []
+    import pickle
+
+    cache = Path(f"/tmp/measure_shakers_{args.per}_{args.random}.pkl")
+    if cache.exists():
+        work = pickle.loads(cache.read_bytes())
+    else:
+        work = []
+        for sc in scen:
+            ctx, pts = uncaptured_band_points(sc, args.per)
+            work.append((sc.name, ctx, pts))
+            print(f"{sc.name}: {len(pts)} uncaptured band samples", flush=True)
+        cache.write_bytes(pickle.dumps(work))
     for name in names:
         spec, _, budget = name.partition("@")
-        k_trials, t_max = (int(budget.split(",")[0]), float(budget.split(",")[1])) if budget else (args.trials, args.max_time)
+        k_trials, t_max = (int(budget.split("x")[0]), float(budget.split("x")[1])) if budget else (args.trials, args.max_time)
         band = defaultdict(lambda: [0, 0])
         kind = defaultdict(lambda: [0, 0])
         cpu = 0.0

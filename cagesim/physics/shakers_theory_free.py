@@ -42,6 +42,7 @@ __all__ = [
     "STRONGEST_SHAKER",
     "MixedShaker",
     "NoveltyShaker",
+    "SweepShaker",
     "OrnsteinUhlenbeckShaker",
     "PressTwistShaker",
     "TwistShaker",
@@ -145,38 +146,36 @@ class OrnsteinUhlenbeckShaker(_Scaled):
 
 
 class PressTwistShaker(_Scaled):
-    """Press-and-twist episodes: a constant force pressing the part against robots while a constant torque rotates it.
+    """Press-and-twist episodes: a light constant force pressing the part against two robots while a strong torque turns it.
 
-    Each episode (duration uniform in ``[min_duration, max_duration]`` T) picks,
-    from the physics state at its start:
+    The canonical motions of a capture problem rotate the part while it keeps
+    contact with two robots (Erickson et al.); a light force pressing towards the
+    two robots plus a strong torque makes the frictionless part do exactly that,
+    sliding along both contacts (measured: turns of several radians), and when the
+    rotation opens a gap the same world-fixed force carries the part through it.
+    Which two robots and which sense of rotation matter, and nothing in the world
+    says which (that would be theory), so the shaker *cycles* through every
+    (robot pair, sense) combination in a seeded random order, one per episode
+    (duration uniform in ``[min_duration, max_duration]`` T), then reshuffles.
 
-    - with probability ``1 − free_share``, a set of robots to press against (a
-      random pair of the robots, or a single robot when there is only one); the
-      force points from the part towards them: the sum of the unit directions
-      from the closest point of the part to each chosen robot's centre, rotated
-      by a uniform jitter in ``±jitter`` rad; otherwise (or when that sum
-      vanishes) a uniform direction;
-    - a force level uniform in ``[min_level, 1]·F`` and a torque of random sign
-      with level uniform in ``[min_level, 1]·Γ``.
-
-    The wrench is then held constant in the world frame: the frictionless part
-    slides along its contacts under the constant wrench (a gradient flow of the
-    linear potential ``−f·x − τθ``), which is how the canonical rotation of a
-    capture problem keeps contact with two robots; when the rotation opens a gap,
-    the same constant force carries the part through it and away.
+    At an episode's start the force direction is computed from the physics state:
+    the sum of the unit vectors from the closest point of the part to the two
+    robots' centres, rotated by a uniform jitter in ``±jitter`` rad; its level is
+    uniform in ``[force_low, force_high]·F``, the torque's in ``[torque_low,
+    torque_high]·Γ``. Both are then held constant in the world frame.
 
     Parameters
     ----------
     force_scale, torque_scale : float
         Default 4 (as the baseline).
     min_duration, max_duration : float
-        Episode duration range in T (default 0.4–1.2).
-    min_level : float
-        Smallest force and torque level as a fraction of ``F``, ``Γ`` (default 0.3).
+        Episode duration range in T (default 0.8–1.2).
+    force_low, force_high : float
+        Force level range, fraction of F (default 0.2–0.45).
+    torque_low, torque_high : float
+        Torque level range, fraction of Γ (default 0.7–1).
     jitter : float
-        Half-width of the uniform rotation of the pressing direction, radians (default 0.6).
-    free_share : float
-        Probability that an episode pushes in a uniform direction instead (default 0.25).
+        Half-width of the uniform rotation of the pressing direction, radians (default 0.2).
     """
 
     name = "press-twist"
@@ -185,22 +184,25 @@ class PressTwistShaker(_Scaled):
         self,
         force_scale: float = 4.0,
         torque_scale: float = 4.0,
-        min_duration: float = 0.4,
+        min_duration: float = 0.8,
         max_duration: float = 1.2,
-        min_level: float = 0.3,
-        jitter: float = 0.6,
-        free_share: float = 0.25,
+        force_low: float = 0.2,
+        force_high: float = 0.45,
+        torque_low: float = 0.7,
+        torque_high: float = 1.0,
+        jitter: float = 0.2,
     ) -> None:
         self.force_scale = _check("force_scale", force_scale)
         self.torque_scale = _check("torque_scale", torque_scale)
         if not (0 < min_duration <= max_duration and math.isfinite(max_duration)):
             raise ValueError(f"need 0 < min_duration <= max_duration, got {min_duration}, {max_duration}")
         self.min_duration, self.max_duration = float(min_duration), float(max_duration)
-        self.min_level = _check("min_level", min_level)
+        for lo, hi, what in ((force_low, force_high, "force"), (torque_low, torque_high, "torque")):
+            if not (0 <= lo <= hi and math.isfinite(hi)):
+                raise ValueError(f"need 0 <= {what}_low <= {what}_high, got {lo}, {hi}")
+        self.force_low, self.force_high = float(force_low), float(force_high)
+        self.torque_low, self.torque_high = float(torque_low), float(torque_high)
         self.jitter = _check("jitter", jitter)
-        if not 0.0 <= free_share <= 1.0:
-            raise ValueError(f"free_share should be in [0, 1], got {free_share}")
-        self.free_share = float(free_share)
         self.pulses: list[Pulse] = []
 
     def params(self) -> dict[str, Any]:
@@ -211,16 +213,20 @@ class PressTwistShaker(_Scaled):
             "torque_scale": self.torque_scale,
             "min_duration": self.min_duration,
             "max_duration": self.max_duration,
-            "min_level": self.min_level,
+            "force_low": self.force_low,
+            "force_high": self.force_high,
+            "torque_low": self.torque_low,
+            "torque_high": self.torque_high,
             "jitter": self.jitter,
-            "free_share": self.free_share,
         }
 
     def start(self, world: World, rng: np.random.Generator) -> None:
         self._begin(world, rng)
         self._robots = [tuple(p) for p in world._robot_list]
         n = len(self._robots)
-        self._pairs = [(i, j) for i in range(n) for j in range(i + 1, n)] or [(i,) for i in range(n)]
+        groups: list[tuple[int, ...]] = [(i, j) for i in range(n) for j in range(i + 1, n)] or [(i,) for i in range(n)]
+        self._combos = [(g, sense) for g in groups for sense in (1.0, -1.0)] or [((), 1.0), ((), -1.0)]
+        self._order: list[int] = []
 
     def _press_direction(self, world: World, chosen: tuple[int, ...]) -> tuple[float, float] | None:
         sx = sy = 0.0
@@ -228,12 +234,9 @@ class PressTwistShaker(_Scaled):
             p = self._robots[i]
             q = min((sh.point_query(p) for sh in world.shapes), key=lambda info: info.distance)
             dx, dy = p[0] - float(q.point.x), p[1] - float(q.point.y)
-            n = math.hypot(dx, dy)
-            if n <= 0.0:  # centre on the boundary (cannot happen with r > 0): use the gradient
-                dx, dy = float(q.gradient.x), float(q.gradient.y)
-                n = math.hypot(dx, dy)
-            if q.distance < 0:  # centre inside the part: the closest point is behind it
+            if q.distance < 0:  # centre inside the part (cannot happen with r > 0): the closest point is behind it
                 dx, dy = -dx, -dy
+            n = math.hypot(dx, dy)
             if n > 0:
                 sx += dx / n
                 sy += dy / n
@@ -244,20 +247,18 @@ class PressTwistShaker(_Scaled):
         if t < self._end:
             return self._current
         rng = self._need_rng()
-        u = rng.random(6)  # fixed draw order: kind, pair, jitter, force level, torque, duration
-        direction = None
-        if self._pairs and float(u[0]) >= self.free_share:
-            chosen = self._pairs[min(int(float(u[1]) * len(self._pairs)), len(self._pairs) - 1)]
-            direction = self._press_direction(world, chosen)
+        if not self._order:
+            self._order = [int(k) for k in rng.permutation(len(self._combos))]
+        group, sense = self._combos[self._order.pop(0)]
+        u = rng.random(4)  # fixed draw order: jitter/direction, force level, torque level, duration
+        direction = self._press_direction(world, group) if group else None
         if direction is None:
-            phi = 2.0 * math.pi * float(u[2])
+            phi = 2.0 * math.pi * float(u[0])
         else:
-            phi = math.atan2(direction[1], direction[0]) + self.jitter * (2.0 * float(u[2]) - 1.0)
-        lvl = self.min_level + (1.0 - self.min_level) * float(u[3])
-        mag = self._F * lvl
-        tu = 2.0 * float(u[4]) - 1.0
-        torque = self._G * math.copysign(self.min_level + (1.0 - self.min_level) * abs(tu), tu)
-        duration = self.min_duration + (self.max_duration - self.min_duration) * float(u[5])
+            phi = math.atan2(direction[1], direction[0]) + self.jitter * (2.0 * float(u[0]) - 1.0)
+        mag = self._F * (self.force_low + (self.force_high - self.force_low) * float(u[1]))
+        torque = sense * self._G * (self.torque_low + (self.torque_high - self.torque_low) * float(u[2]))
+        duration = self.min_duration + (self.max_duration - self.min_duration) * float(u[3])
         return self._hold(self._start_of_next(t), duration, (mag * math.cos(phi), mag * math.sin(phi), torque), t)
 
 
@@ -351,6 +352,115 @@ class NoveltyShaker(_Scaled):
         return self._hold(self._start_of_next(t), self.period, w, t)
 
 
+class SweepShaker(_Scaled):
+    """Turn to a random orientation and hold it while random force pulses explore translations.
+
+    Segments of duration uniform in ``[min_segment, max_segment]`` T each pick a
+    target orientation ``θ* = θ + sweep·(2u − 1)`` (``θ`` read from the physics
+    state at the segment's start). A PD loop on the orientation (natural frequency
+    ``omega`` per T, critically damped, torque saturated at ``±Γ``, updated once per
+    harness step) turns the part to ``θ*`` — sliding it along its contacts when a
+    robot is in the way — and then holds it, while force pulses drawn as the
+    baseline's (uniform direction, level ``[min_level, 1]·F``, durations
+    ``[min_duration, max_duration]`` T) explore the translations at that
+    orientation. Escapes that need a rotation into a narrow window of orientations
+    followed by a translation through a maze at that orientation become a 2-D
+    search instead of a 3-D random walk.
+
+    Parameters
+    ----------
+    force_scale, torque_scale : float
+        Default 4.
+    sweep : float
+        Half-width of the target offsets, radians (default 1.2).
+    min_segment, max_segment : float
+        Segment durations in T (default 0.6–1.5).
+    min_duration, max_duration : float
+        Force pulse durations in T (default 0.05–0.5).
+    min_level : float
+        Smallest force level, fraction of F (default 0.25).
+    omega : float
+        Natural frequency of the orientation loop, rad per T (default 20).
+    """
+
+    name = "sweep"
+
+    def __init__(
+        self,
+        force_scale: float = 4.0,
+        torque_scale: float = 4.0,
+        sweep: float = 1.2,
+        min_segment: float = 0.6,
+        max_segment: float = 1.5,
+        min_duration: float = 0.05,
+        max_duration: float = 0.5,
+        min_level: float = 0.25,
+        omega: float = 20.0,
+    ) -> None:
+        self.force_scale = _check("force_scale", force_scale)
+        self.torque_scale = _check("torque_scale", torque_scale)
+        self.sweep = _check("sweep", sweep)
+        for lo, hi, what in ((min_segment, max_segment, "segment"), (min_duration, max_duration, "duration")):
+            if not (0 < lo <= hi and math.isfinite(hi)):
+                raise ValueError(f"need 0 < min_{what} <= max_{what}, got {lo}, {hi}")
+        self.min_segment, self.max_segment = float(min_segment), float(max_segment)
+        self.min_duration, self.max_duration = float(min_duration), float(max_duration)
+        self.min_level = _check("min_level", min_level)
+        self.omega = _check("omega", omega, positive=True)
+        self.pulses: list[Pulse] = []
+
+    def params(self) -> dict[str, Any]:
+        """Constructor parameters (for logs)."""
+        return {
+            "kind": self.name,
+            "force_scale": self.force_scale,
+            "torque_scale": self.torque_scale,
+            "sweep": self.sweep,
+            "min_segment": self.min_segment,
+            "max_segment": self.max_segment,
+            "min_duration": self.min_duration,
+            "max_duration": self.max_duration,
+            "min_level": self.min_level,
+            "omega": self.omega,
+        }
+
+    def start(self, world: World, rng: np.random.Generator) -> None:
+        self._begin(world, rng)
+        s = world.settings
+        self._I = float(s.moment)
+        self._kp = self.omega * self.omega
+        self._kd = 2.0 * self.omega
+        self._dt = float(s.dt)
+        self._seg_end = -math.inf
+        self._target = 0.0
+        self._force = (0.0, 0.0)
+        self._next_torque = -math.inf
+
+    def wrench(self, world: World, t: float) -> tuple[float, float, float]:
+        if t < self._next_torque and t < self._end:
+            return self._current
+        rng = self._need_rng()
+        body = world.body
+        if t >= self._seg_end:
+            u = rng.random(2)
+            self._target = float(body.angle) + self.sweep * (2.0 * float(u[0]) - 1.0)
+            start = t if self._seg_end == -math.inf else self._seg_end
+            self._seg_end = start + self.min_segment + (self.max_segment - self.min_segment) * float(u[1])
+        if t >= self._end:
+            u = rng.random(3)
+            phi = 2.0 * math.pi * float(u[0])
+            mag = self._F * (self.min_level + (1.0 - self.min_level) * float(u[1]))
+            self._force = (mag * math.cos(phi), mag * math.sin(phi))
+            self._end = self._start_of_next(t) + self.min_duration + (self.max_duration - self.min_duration) * float(u[2])
+            while self._end <= t:  # pragma: no cover
+                self._end += self.max_duration
+        tq = self._I * (self._kp * (self._target - float(body.angle)) - self._kd * float(body.angular_velocity))
+        tq = max(-self._G, min(self._G, tq))
+        self._next_torque = t + self._dt
+        self._current = (self._force[0], self._force[1], tq)
+        return self._current
+
+
 class MixedShaker:
     """Alternates between shakers within one trial, segment by segment.
 
@@ -429,6 +539,7 @@ SHAKERS: dict[str, Any] = {
     "ou": OrnsteinUhlenbeckShaker,
     "press-twist": PressTwistShaker,
     "novelty": NoveltyShaker,
+    "sweep": SweepShaker,
     "mixed": MixedShaker,
 }
 
