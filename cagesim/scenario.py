@@ -154,6 +154,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "bounds": Key(_bounds, False, "domain for c: [xmin, ymin, xmax, ymax]"),
         "samples": Key(_posint, False, "number of c samples"),
         "margin": Key(_nonneg, False, "extra border around X0 as a fraction of D"),
+        "uniform_share": Key(_nonneg, False, "share of samples drawn uniformly, the rest near the region boundary (default 0.3)"),
     },
     # Overrides of cagesim.physics.world.PhysicsSettings.derive (documented there, with their defaults).
     "physics": {
@@ -175,9 +176,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     # Defaults of `cagesim validate` (cagesim.validation.campaign.CampaignSettings; options override them).
     "validation": {
-        "trials": Key(_posint, False, "random-shaking trials per sample of c (default 2)"),
+        "trials": Key(_posint, False, "theory-free shaking trials per sample of c (default 1)"),
         "seed": Key(_nonnegint, False, "run seed of the campaign (default 0)"),
-        "max_time": Key(_positive, False, "simulated time per random trial, time units T (default 3)"),
+        "max_time": Key(_positive, False, "simulated time per theory-free trial, time units T (default 6)"),
+        "shaker": Key(_text, False, "theory-free shaker: random, twist, ou, press-twist, novelty, sweep, mixed (default novelty)"),
+        "stress": Key(_boolean, False, "extra, longer trials for captured samples within 2 % D of the boundary (default false)"),
         "resolution": Key(_posint, False, "raster resolution of the analytic region used for margins (default 192)"),
     },
 }

@@ -544,9 +544,9 @@ SHAKERS: dict[str, Any] = {
 }
 
 #: The default shaker of ``validate`` and ``simulate`` (chosen by measured discovery, see README).
-DEFAULT_SHAKER = "mixed"
-#: The shaker used for stress trials of captured samples near the boundary.
-STRONGEST_SHAKER = "mixed"
+DEFAULT_SHAKER = "novelty"
+#: The shaker used for stress trials of captured samples near the boundary (the best measured).
+STRONGEST_SHAKER = "novelty"
 
 
 def make_shaker(name: str) -> Any:

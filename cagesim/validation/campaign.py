@@ -9,8 +9,17 @@ certificate replay per uncaptured point — each task with its own seed from
 function the backends map over the tasks; it depends on nothing but its arguments, so any
 backend and worker count produce the same results.
 
-Seed streams (``trial_seed(seed, stream, ...)``): 0 — the sample of ``c``;
-1 — random trial ``(point, repeat)``; 2 — certificate replay ``(point, 0)``.
+Samples are drawn by :func:`cagesim.validation.sampling.design_sample`: a
+declared uniform share over the domain, the rest in margin bands around the
+refined boundary of X (both sides). Theory-free trials use the campaign's
+shaker (:data:`cagesim.physics.shakers_theory_free.DEFAULT_SHAKER` unless
+``shaker`` says otherwise); with ``stress`` on, every captured sample within
+:data:`STRESS_MARGIN` · D of ∂X gets ``stress_trials`` extra trials of
+``stress_factor`` × ``max_time`` with the strongest shaker.
+
+Seed streams (``trial_seed(seed, stream, ...)``): 0 — the uniform sample of
+``c``; 3 — the band samples; 1 — theory-free trial ``(point, repeat)``; 2 —
+certificate replay ``(point, 0)``; 4 — stress trial ``(point, repeat)``.
 """
 
 from __future__ import annotations
@@ -27,12 +36,13 @@ from analytic.capture import CaptureProblem, Motion, PointCode, classify
 from analytic.escape import escape_motion, orientation_bounds
 from analytic.region import CaptureRegion, capture_region
 from cagesim.physics.adversary import AdversarialShaker
-from cagesim.physics.shakers import RandomWrenchShaker
+from cagesim.physics.shakers_theory_free import DEFAULT_SHAKER, SHAKERS, STRONGEST_SHAKER, make_shaker
 from cagesim.physics.trial import run_trial
 from cagesim.physics.world import PhysicsSettings, build_world
 from cagesim.scenario import Scenario, ScenarioError
 from cagesim.validation.backends import trial_seed
 from cagesim.validation.report import CampaignInfo, EscapeKind, SamplePoint, TrialKind
+from cagesim.validation.sampling import DEFAULT_UNIFORM_SHARE, design_sample, stratified_sample
 
 __all__ = [
     "CampaignSettings",
@@ -52,6 +62,8 @@ __all__ = [
 
 #: Border added around X0 when the scenario gives no ``[sampling] bounds``, as a fraction of D.
 DEFAULT_DOMAIN_MARGIN = 0.15
+#: Captured samples closer than this fraction of D to ∂X get the stress trials (``stress`` on).
+STRESS_MARGIN = 0.02
 
 
 @dataclass(frozen=True)
@@ -63,21 +75,38 @@ class CampaignSettings:
     samples : int
         Positions of ``c`` drawn (skipped ones included).
     trials : int
-        Random-shaking trials per valid point (K).
+        Theory-free shaking trials per valid point (K; default 1: one long trial finds
+        more escapes than two of half its length, measured in ``benchmarks/bench_power.py``).
     seed : int
         Run seed; every other seed derives from it.
     max_time : float
-        Simulated seconds per random trial.
+        Simulated time units T per theory-free trial (default 6).
     resolution : int
         Raster resolution of the analytic capture region (its refined boundary
         gives the margins).
+    shaker : str
+        Name of the theory-free shaker (:data:`cagesim.physics.shakers_theory_free.SHAKERS`).
+    uniform_share : float
+        Declared share of samples drawn uniformly over the domain; the rest go to
+        margin bands around ∂X (:mod:`cagesim.validation.sampling`). 1.0: uniform only.
+    stress : bool
+        Give captured samples within :data:`STRESS_MARGIN` · D of ∂X extra trials.
+    stress_trials : int
+        Extra trials per such sample (default 1: with the default single trial, twice the trials).
+    stress_factor : float
+        Their length as a multiple of ``max_time`` (default 2).
     """
 
     samples: int = 400
-    trials: int = 2
+    trials: int = 1
     seed: int = 0
-    max_time: float = 3.0
+    max_time: float = 6.0
     resolution: int = 192
+    shaker: str = DEFAULT_SHAKER
+    uniform_share: float = DEFAULT_UNIFORM_SHARE
+    stress: bool = False
+    stress_trials: int = 1
+    stress_factor: float = 2.0
 
     @classmethod
     def from_scenario(cls, scenario: Scenario, **overrides: Any) -> "CampaignSettings":
@@ -86,9 +115,11 @@ class CampaignSettings:
         values: dict[str, Any] = {}
         if "samples" in scenario.sampling:
             values["samples"] = scenario.sampling["samples"]
-        for key in ("trials", "seed", "max_time", "resolution"):
+        for key in ("trials", "seed", "max_time", "resolution", "shaker", "stress"):
             if key in v:
                 values[key] = v[key]
+        if "uniform_share" in scenario.sampling:
+            values["uniform_share"] = scenario.sampling["uniform_share"]
         values.update({k: val for k, val in overrides.items() if val is not None})
         s = cls(**values)
         for name in ("samples", "trials", "resolution"):
@@ -98,6 +129,12 @@ class CampaignSettings:
             raise ScenarioError(scenario.path, "validation.max_time", f"expected a number > 0, got {s.max_time}")
         if s.seed < 0:
             raise ScenarioError(scenario.path, "validation.seed", f"expected an integer >= 0, got {s.seed}")
+        if not 0.0 <= float(s.uniform_share) <= 1.0:
+            raise ScenarioError(scenario.path, "sampling.uniform_share", f"expected a number in [0, 1], got {s.uniform_share}")
+        if s.shaker not in SHAKERS:
+            raise ScenarioError(scenario.path, "validation.shaker", f"unknown shaker {s.shaker!r}; choose from {', '.join(SHAKERS)}")
+        if int(s.stress_trials) < 1 or not (s.stress_factor > 0 and math.isfinite(s.stress_factor)):
+            raise ScenarioError(scenario.path, "validation.stress", f"need stress_trials >= 1 and stress_factor > 0, got {s.stress_trials}, {s.stress_factor}")
         return s
 
 
@@ -165,6 +202,7 @@ class TrialTask:
     captured: bool = False
     theta_low: float = -math.inf
     theta_high: float = math.inf
+    shaker: str = "random"
 
     def is_finding(self, result: Any) -> bool:
         """Would this result be reported (contradiction, failed certificate, orientation violation)?"""
@@ -193,35 +231,6 @@ class Plan:
     points: tuple[SamplePoint, ...]
     tasks: tuple[TrialTask, ...]
     context: TrialContext
-
-
-def stratified_sample(bounds: tuple[float, float, float, float], n: int, seed: int) -> np.ndarray:
-    """``n`` points of a box, one uniformly jittered point in each of ``n`` grid cells.
-
-    The box is cut into ``nx × ny ≥ n`` cells of near-square shape; a seeded
-    choice of ``n`` cells gets one uniform point each. Returned in cell order
-    (row-major from the lower left).
-
-    Parameters
-    ----------
-    bounds : (xmin, ymin, xmax, ymax)
-    n : int >= 1
-    seed : int
-        Run seed (stream 0 of :func:`trial_seed` is used).
-
-    Returns
-    -------
-    (n, 2) float
-    """
-    x0, y0, x1, y1 = (float(v) for v in bounds)
-    w, h = x1 - x0, y1 - y0
-    nx = max(1, int(round(math.sqrt(n * w / h))))
-    ny = max(1, math.ceil(n / nx))
-    rng = np.random.default_rng(trial_seed(seed, 0))
-    cells = np.sort(rng.choice(nx * ny, size=n, replace=False))
-    jitter = rng.random((n, 2))
-    ix, iy = cells % nx, cells // nx
-    return np.c_[x0 + (ix + jitter[:, 0]) * (w / nx), y0 + (iy + jitter[:, 1]) * (h / ny)]
 
 
 def sampling_domain(scenario: Scenario, problem: CaptureProblem, region: CaptureRegion) -> tuple[float, float, float, float]:
@@ -328,11 +337,13 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
     domain = sampling_domain(scenario, problem, region)
     D = polygon.diameter
 
-    pts = stratified_sample(domain, settings.samples, settings.seed)
+    geom = region.polygons()
+    # band samples avoid where a sample is invalid: P ⊕ disc(r) and the discs about a, b (the skip rule below)
+    excluded = shapely.union_all([problem.grown.to_shapely(), shapely.Point(pa).buffer(2 * radius), shapely.Point(pb).buffer(2 * radius)])
+    pts, design = design_sample(settings.samples, settings.seed, domain, geom, excluded, D, uniform_share=float(settings.uniform_share))
     cls = classify(problem, pts)
     codes = np.asarray(cls.code)
     captured = np.asarray(cls.captured, dtype=bool)
-    geom = region.polygons()
     if geom is None or geom.is_empty:
         margins = np.full(len(pts), math.inf)
     else:
@@ -376,9 +387,18 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
             tasks.append(
                 TrialTask(
                     len(tasks), i, ct, TrialKind.RANDOM.value, j, trial_seed(settings.seed, 1, i, j), settings.max_time,
-                    captured=bool(captured[i]), theta_low=lo, theta_high=hi,
+                    captured=bool(captured[i]), theta_low=lo, theta_high=hi, shaker=settings.shaker,
                 )
             )
+        if settings.stress and point.captured and point.margin < STRESS_MARGIN * D:
+            for j in range(settings.stress_trials):
+                tasks.append(
+                    TrialTask(
+                        len(tasks), i, ct, TrialKind.STRESS.value, j, trial_seed(settings.seed, 4, i, j),
+                        settings.max_time * settings.stress_factor,
+                        captured=True, theta_low=lo, theta_high=hi, shaker=STRONGEST_SHAKER,
+                    )
+                )
         if cert is not None:
             poses = np.asarray(cert.poses, dtype=float).reshape(-1, 3)
             direction = np.asarray(cert.translation, dtype=float)
@@ -402,6 +422,12 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
         skipped_polygon=skipped_polygon,
         skipped_robot=skipped_robot,
         tasks=len(tasks),
+        shaker=settings.shaker,
+        sampling=design.to_dict(),
+        stress=(
+            {"margin": STRESS_MARGIN, "trials": settings.stress_trials, "max_time": settings.max_time * settings.stress_factor, "shaker": STRONGEST_SHAKER}
+            if settings.stress else None
+        ),
     )
     context = TrialContext(polygon, pa, pb, radius, phys)  # type: ignore[arg-type]
     return Plan(info, settings, problem, region, tuple(points), tuple(tasks), context)
@@ -412,7 +438,7 @@ def shaker_for(task: TrialTask) -> Any:
     if task.kind == TrialKind.CERTIFICATE.value:
         assert task.poses is not None and task.translation is not None
         return AdversarialShaker(task.poses, task.translation, task.path)
-    return RandomWrenchShaker()
+    return make_shaker(task.shaker)
 
 
 class StepRecorder:

@@ -135,7 +135,7 @@ def power_statement(
         )
     else:
         sentence = (
-            f"Had X been too large by {pct} along its whole boundary, the {n} captured samples within {pct} of it "
+            f"Had X been too large by {pct} along its whole boundary, {_samples(n)} within {pct} of it "
             f"would really escape, and {shaker} would have shown at least one contradiction with probability "
             f"≥ {_prob_text(prob)} (assuming each is as easy to shake out as the uncaptured samples measured at the same "
             f"distance from the boundary, at their Wilson 95 % lower bounds, and independent trials; an error on only "
@@ -144,7 +144,13 @@ def power_statement(
     return PowerStatement(delta, n, prob, {k: (int(v[0]), float(v[1])) for k, v in per.items()}, sentence)
 
 
+def _samples(n: int) -> str:
+    return "the 1 captured sample" if n == 1 else f"the {n} captured samples"
+
+
 def _prob_text(p: float) -> str:
+    if 1.0 - p < 1e-6:
+        return "0.999999"
     if p >= 0.99:
         digits = min(6, max(2, int(-math.log10(max(1 - p, 1e-12)))))
         return f"{math.floor(p * 10**digits) / 10**digits:.{digits}f}"

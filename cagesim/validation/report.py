@@ -68,8 +68,9 @@ class EscapeKind(str, Enum):
 class TrialKind(str, Enum):
     """What drove the polygon in a trial."""
 
-    RANDOM = "random"  # RandomWrenchShaker
+    RANDOM = "random"  # the campaign's theory-free shaker (CampaignInfo.shaker)
     CERTIFICATE = "certificate"  # AdversarialShaker replaying escape_motion
+    STRESS = "stress"  # extra, longer theory-free trials of captured samples near the boundary
 
 
 #: Margin band edges as fractions of the diameter D (last band open-ended).
@@ -314,9 +315,20 @@ class CampaignInfo:
     skipped_polygon: int  # sampled c inside P ⊕ disc(r)
     skipped_robot: int  # sampled c overlapping a robot
     tasks: int  # trials planned in total
+    shaker: str = "random"  # theory-free shaker of the campaign's trials (logs before it: random)
+    sampling: Mapping[str, Any] | None = None  # SampleDesign.to_dict() (None: uniform, older logs)
+    stress: Mapping[str, Any] | None = None  # stress trials: margin, trials, max_time, shaker (None: off)
 
     def to_dict(self) -> dict[str, Any]:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
+
+    def sampling_sentence(self) -> str:
+        """How the samples were drawn, in one sentence."""
+        from cagesim.validation.sampling import SampleDesign
+
+        if not self.sampling:
+            return f"{self.samples} samples drawn uniformly (stratified) over the domain"
+        return SampleDesign.from_dict(self.sampling).describe()
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "CampaignInfo":
@@ -332,6 +344,9 @@ class CampaignInfo:
             skipped_polygon=int(d["skipped_polygon"]),
             skipped_robot=int(d["skipped_robot"]),
             tasks=int(d["tasks"]),
+            shaker=str(d.get("shaker", "random")),
+            sampling=d.get("sampling"),
+            stress=d.get("stress"),
         )
 
 
@@ -369,6 +384,11 @@ class ValidationReport:
         penetration tolerance of the region's boundary (infinite angular
         tolerance, see :func:`cagesim.validation.campaign.angle_tolerances`).
     invalid_trials : tuple of InvalidTrial
+    power : dict
+        What the campaign could have caught (:func:`power_section`): theory-free
+        discovery on uncaptured samples by band and kind with Wilson 95 % intervals,
+        rotation escapes by band, captured samples by band, the distribution of
+        time to escape, and the power statements (:mod:`cagesim.validation.power`).
     throughput : Throughput
     """
 
@@ -386,7 +406,8 @@ class ValidationReport:
     orientation_violations: tuple[OrientationViolation, ...]
     orientation_unchecked: int
     invalid_trials: tuple[InvalidTrial, ...]
-    throughput: Throughput = field(compare=False)
+    power: Mapping[str, Any] = field(default_factory=dict)
+    throughput: Throughput = field(compare=False, default=Throughput(0.0, 0, None, 0.0, "none", 0))
 
     @property
     def worst_contradiction(self) -> Contradiction | None:
@@ -415,6 +436,7 @@ class ValidationReport:
             "orientation_violations": [x._asdict() for x in self.orientation_violations],
             "orientation_unchecked": self.orientation_unchecked,
             "invalid_trials": [x._asdict() for x in self.invalid_trials],
+            "power": self.power,
             "throughput": self.throughput._asdict(),
         }
         return to_jsonable(out)
@@ -462,6 +484,9 @@ def summarize(
     }
     per_trial = [0, 0]
     band_counts = {b: 0 for b in bands}
+    found: list[tuple[str, str, bool]] = []  # (band, kind, escape found by theory-free shaking), uncaptured
+    escape_times: list[float] = []
+    captured_margins: list[float] = []
 
     for p in points:
         rs = by_point[p.index]
@@ -480,6 +505,7 @@ def summarize(
         frac = p.margin / D if D > 0 else math.inf
         band = margin_band(frac)
         if p.captured:
+            captured_margins.append(frac)
             if escaped:
                 contradictions.append(
                     Contradiction(
@@ -514,6 +540,9 @@ def summarize(
                 bucket[1] += hit
         per_trial[0] += len(rand)
         per_trial[1] += sum(r.escaped for r in rand)
+        if rand:
+            found.append((band, kind, any(r.escaped for r in rand)))
+            escape_times.extend(_f(r.result.get("escape_time")) for r in rand if r.escaped)
         for r in cert:
             if not r.escaped:
                 failures.append(CertificateFailure(p.index, p.c, kind, p.margin, frac, r.trial_id, r.log_time, r.outcome))
@@ -545,5 +574,63 @@ def summarize(
         orientation_violations=tuple(violations),
         orientation_unchecked=sum(1 for p in points if p.captured and _unchecked(p)),
         invalid_trials=tuple(invalid),
+        power=power_section(info, found, escape_times, captured_margins),
         throughput=throughput,
     )
+
+
+def _wilson_row(hits: Sequence[bool]) -> dict[str, Any]:
+    from cagesim.validation.power import wilson
+
+    k, n = int(sum(hits)), len(hits)
+    lo, hi = wilson(k, n)
+    return {"found": k, "total": n, "rate": (k / n) if n else None, "low": lo, "high": hi}
+
+
+def power_section(
+    info: CampaignInfo,
+    found: Sequence[tuple[str, str, bool]],
+    escape_times: Sequence[float],
+    captured_margins: Sequence[float],
+) -> dict[str, Any]:
+    """The report's ``power`` section (see :mod:`cagesim.validation.power` for the statement's assumptions).
+
+    Parameters
+    ----------
+    found : sequence of (band, escape kind, found)
+        One per analytically uncaptured sample with theory-free trials.
+    escape_times : sequence of float
+        Times to escape (T) of the escaping theory-free trials on those samples.
+    captured_margins : sequence of float
+        Margins / D of the captured samples.
+    """
+    from cagesim.validation.power import DEFAULT_DELTAS, escape_time_summary, power_statement
+
+    bands = list(_BAND_LABELS)
+    rotation = {EscapeKind.AB.value, EscapeKind.AC.value, EscapeKind.BC.value}
+    by_band = {b: _wilson_row([f for bb, _, f in found if bb == b]) for b in bands}
+    by_kind = {k.value: _wilson_row([f for _, kk, f in found if kk == k.value]) for k in EscapeKind}
+    rot = {b: _wilson_row([f for bb, kk, f in found if bb == b and kk in rotation]) for b in bands}
+    at_least = {
+        "margin >= 1% D": _wilson_row([f for bb, _, f in found if bb in ("1-2%", "2-5%", ">=5%")]),
+        "rotation, margin >= 1% D": _wilson_row([f for bb, kk, f in found if bb in ("1-2%", "2-5%", ">=5%") and kk in rotation]),
+    }
+    captured_by_band = {b: 0 for b in bands}
+    for m in captured_margins:
+        b = margin_band(m)
+        if b in captured_by_band:
+            captured_by_band[b] += 1
+    low = {b: float(r["low"]) if r["total"] else 0.0 for b, r in by_band.items()}
+    statements = [power_statement(d, captured_margins, low, margin_band, f"theory-free shaking ({info.shaker})").to_dict() for d in DEFAULT_DELTAS]
+    return {
+        "shaker": info.shaker,
+        "sampling": info.sampling_sentence(),
+        "bands": bands,
+        "discovery": by_band,
+        "by_kind": by_kind,
+        "rotation": rot,
+        "at_least": at_least,
+        "captured_by_band": captured_by_band,
+        "escape_times": escape_time_summary(escape_times, info.max_time),
+        "statements": statements,
+    }

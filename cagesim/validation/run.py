@@ -73,6 +73,9 @@ def validate(
     *,
     max_time: float | None = None,
     resolution: int | None = None,
+    shaker: str | None = None,
+    uniform_share: float | None = None,
+    stress: bool | None = None,
     on_result: Callable[[TrialRecord], None] | None = None,
 ) -> ValidationReport:
     """Run a validation campaign and return its report.
@@ -85,6 +88,13 @@ def validate(
         Override the scenario's ``[sampling] samples`` and ``[validation]``
         ``trials``, ``seed``, ``max_time``, ``resolution`` (defaults in
         :class:`~cagesim.validation.campaign.CampaignSettings`).
+    shaker : str, optional
+        Theory-free shaker by name (default
+        :data:`~cagesim.physics.shakers_theory_free.DEFAULT_SHAKER`).
+    uniform_share : float, optional
+        Declared share of uniformly drawn samples (the rest near ∂X).
+    stress : bool, optional
+        Extra, longer trials for captured samples near ∂X (default off).
     backend : Backend, optional
         Where trials run; default in-process (:class:`SerialBackend`). It is
         not closed here.
@@ -111,7 +121,10 @@ def validate(
         ``resume`` with a log of a different campaign, or without ``log``.
     """
     sc = _load(scenario)
-    settings = CampaignSettings.from_scenario(sc, samples=samples, trials=trials, seed=seed, max_time=max_time, resolution=resolution)
+    settings = CampaignSettings.from_scenario(
+        sc, samples=samples, trials=trials, seed=seed, max_time=max_time, resolution=resolution,
+        shaker=shaker, uniform_share=uniform_share, stress=stress,
+    )
     plan = plan_campaign(sc, settings)
     backend = backend or SerialBackend()
     log_path = Path(log) if log is not None else None
@@ -246,6 +259,10 @@ def worst_trajectory(report: ValidationReport, plan: Plan) -> tuple[str, Any, An
     return title, robots, poses
 
 
+def plot_title(plan: Plan) -> str:
+    return str(plan.info.scenario)
+
+
 def write_report(report: ValidationReport, plan: Plan, trials: list[TrialRecord], folder: str | Path) -> dict[str, Path]:
     """Write ``report.json`` and the pictures (:mod:`cagesim.plots.validation`) into ``folder``.
 
@@ -264,6 +281,10 @@ def write_report(report: ValidationReport, plan: Plan, trials: list[TrialRecord]
     paths = {"report": out / "report.json"}
     paths["report"].write_text(json.dumps(to_jsonable(report.to_dict()), indent=2) + "\n", encoding="utf-8")
     ctx = plan.context
+    if report.power:
+        from cagesim.plots.power import plot_power
+
+        paths["power"] = plot_power(out / "power.png", report.power, f"{plot_title(plan)}: theory-free discovery")
     paths.update(
         plot_report(
             out,

@@ -3,7 +3,7 @@
 It computes and draws the capture region of the default scenario
 (:func:`cagesim.cli.paths.default_scenario`, the nine-gon), then runs a small
 validation campaign on it (:func:`cagesim.validation.run.validate`: the scenario's
-samples of c, :data:`DEMO_TRIALS` random-shaking trials each plus one certificate
+:data:`DEMO_SAMPLES` samples of c (stress trials on), :data:`DEMO_TRIALS` theory-free trial each plus one certificate
 replay per uncaptured sample, on all cores) into ``demo.mcap`` and a report
 folder ``demo_validation/`` with pictures. :func:`run_demo` returns a dict of
 everything it produced.
@@ -21,12 +21,14 @@ from cagesim.cli.console import console, err_console, print_json
 from cagesim.cli.paths import LOGS, default_scenario
 from cagesim.scenario import Scenario
 
-__all__ = ["register", "run", "run_demo", "DEMO_RESOLUTION", "DEMO_TRIALS"]
+__all__ = ["register", "run", "run_demo", "DEMO_RESOLUTION", "DEMO_TRIALS", "DEMO_SAMPLES"]
 
 #: Raster side of the demo's capture region (fast: well under a second).
 DEMO_RESOLUTION = 256
-#: Random-shaking trials per sample in the demo's validation campaign.
-DEMO_TRIALS = 2
+#: Theory-free shaking trials per sample in the demo's validation campaign.
+DEMO_TRIALS = 1
+#: Samples of c drawn by the demo's campaign (most near the region boundary, all of those valid).
+DEMO_SAMPLES = 200
 
 
 def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -80,7 +82,7 @@ def run_demo(
 
         log, folder = out / "demo.mcap", out / "demo_validation"
         with make_backend() as backend:
-            result["validation"] = validate(scn, trials=DEMO_TRIALS, backend=backend, log=log, report_dir=folder, progress=progress)
+            result["validation"] = validate(scn, samples=DEMO_SAMPLES, trials=DEMO_TRIALS, backend=backend, log=log, report_dir=folder, progress=progress, stress=True)
         result["files"]["validation_log"] = str(log)
         for f in sorted(folder.iterdir()):
             result["files"][f"validation_{f.stem}"] = str(f)

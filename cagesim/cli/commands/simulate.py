@@ -20,7 +20,7 @@ from cagesim.cli.console import (
 from cagesim.cli.paths import LOGS
 from cagesim.errors import UsageError
 from cagesim.logs.writer import LogWriter
-from cagesim.physics.shakers import RandomWrenchShaker
+from cagesim.physics.shakers_theory_free import DEFAULT_SHAKER, SHAKERS, make_shaker
 from cagesim.physics.trial import Outcome, run_trial
 from cagesim.physics.world import PhysicsSettings, build_world
 from cagesim.scenario import Scenario
@@ -57,6 +57,10 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--no-region", action="store_true", help="do not compute the capture region for the log (saves about a second)"
+    )
+    p.add_argument(
+        "--shaker", choices=list(SHAKERS), default=DEFAULT_SHAKER, metavar="NAME",
+        help=f"theory-free shaker: {', '.join(SHAKERS)} (default {DEFAULT_SHAKER}; random: the baseline random wrench pulses)",
     )
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
     p.set_defaults(func=run)
@@ -95,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     world = build_world(scenario.polygon, pts, scenario.radius, settings)
     prediction = capture_prediction(world, labels)
     log_path = args.log or LOGS / f"{Path(args.scenario).stem}-s{args.seed}.mcap"
-    shaker = RandomWrenchShaker()
+    shaker = make_shaker(args.shaker)
     info: dict[str, Any] = {
         "labels": labels,
         "c": list(world.robots[labels.index("c")]) if "c" in labels else None,

@@ -38,7 +38,21 @@ def register(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, metavar="N", help="positions of c to sample (default: [sampling] samples or 400)")
     p.add_argument("--trials", type=int, metavar="K", help="random-shaking trials per sample (default: [validation] trials or 2)")
     p.add_argument("--seed", type=seed_arg, metavar="S", help="run seed (default: [validation] seed or 0)")
-    p.add_argument("--max-time", type=float, metavar="T", help="simulated time per random trial (default: [validation] max_time or 3)")
+    p.add_argument("--max-time", type=float, metavar="T", help="simulated time per theory-free trial (default: [validation] max_time or 6)")
+    from cagesim.physics.shakers_theory_free import DEFAULT_SHAKER, SHAKERS
+
+    p.add_argument(
+        "--shaker", choices=list(SHAKERS), metavar="NAME",
+        help=f"theory-free shaker: {', '.join(SHAKERS)} (default: [validation] shaker or {DEFAULT_SHAKER}; random: the baseline)",
+    )
+    p.add_argument(
+        "--uniform-share", type=float, metavar="F",
+        help="share of samples drawn uniformly over the domain, the rest in margin bands around the region boundary (default 0.3; 1: uniform only)",
+    )
+    p.add_argument(
+        "--stress", action=argparse.BooleanOptionalAction, default=None,
+        help="extra, longer trials (strongest shaker) for captured samples within 2 %% D of the boundary (default: [validation] stress or off)",
+    )
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, metavar="W", help="local worker processes (default: all cores; 1: in-process)")
     where.add_argument(
@@ -67,6 +81,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
     if args.max_time is not None and not (args.max_time > 0 and math.isfinite(args.max_time)):
         raise UsageError(f"--max-time must be a number > 0, got {args.max_time}")
+    if args.uniform_share is not None and not 0.0 <= args.uniform_share <= 1.0:
+        raise UsageError(f"--uniform-share must be in [0, 1], got {args.uniform_share}")
     scenario = Scenario.load(args.scenario)
     stem = _slug(scenario.name)
     log = Path(args.log) if args.log else LOGS / f"validate-{stem}.mcap"
@@ -86,6 +102,9 @@ def run(args: argparse.Namespace) -> int:
             resume=args.resume,
             progress=not args.json,
             max_time=args.max_time,
+            shaker=args.shaker,
+            uniform_share=args.uniform_share,
+            stress=args.stress,
         )
     finally:
         signal.signal(signal.SIGTERM, previous)
@@ -133,7 +152,11 @@ def report_renderables(report: ValidationReport) -> list[Any]:
         ["scenario", info.scenario],
         ["samples of c", f"{info.samples} drawn, {report.points} valid, {info.skipped_polygon} inside P ⊕ disc(r), {info.skipped_robot} on a robot"],
         ["analytic", f"{report.captured_points} captured, {report.points - report.captured_points} not captured"],
-        ["trials", f"{report.trials_run}/{report.trials_planned} ({info.trials} random per sample + 1 certificate replay per uncaptured sample)"],
+        ["trials", f"{report.trials_run}/{report.trials_planned} ({info.trials} theory-free per sample + 1 certificate replay per uncaptured sample"
+         + (f" + {info.stress['trials']} stress trials of {info.stress['max_time']:g} T per captured sample within {100 * info.stress['margin']:g} % D of ∂X" if info.stress else "")
+         + ")"],
+        ["shaker", f"{info.shaker} (theory-free: sees only the world and the physics state)"],
+        ["sampling", info.sampling_sentence()],
         ["physics radius", f"{info.radius:.4g} (D = {D:.4g})"],
         ["domain of c", "[{:.4g}, {:.4g}] × [{:.4g}, {:.4g}]".format(info.domain[0], info.domain[2], info.domain[1], info.domain[3])],
         ["seed / max time", f"{info.seed} / {info.max_time:g} T"],
@@ -161,7 +184,7 @@ def report_renderables(report: ValidationReport) -> list[Any]:
     items.append(
         table(
             "Escape discovery on uncaptured samples (by escape kind)",
-            ["kind", "random shaking", "rate", "certificate replay", "rate"],
+            ["kind", "theory-free shaking", "rate", "certificate replay", "rate"],
             [[k, *_rate_cells(disc["random"]["by_kind"][k]), *_rate_cells(disc["certificate"]["by_kind"][k])] for k in kinds]
             + [["all", *_rate_cells(disc["random"]["overall"]), *_rate_cells(disc["certificate"]["overall"])]],
         )
@@ -170,7 +193,7 @@ def report_renderables(report: ValidationReport) -> list[Any]:
     items.append(
         table(
             "Escape discovery by margin to the region boundary (fraction of D)",
-            ["margin", "random shaking", "rate", "certificate replay", "rate", "contradictions"],
+            ["margin", "theory-free shaking", "rate", "certificate replay", "rate", "contradictions"],
             [
                 [b, *_rate_cells(disc["random"]["by_band"][b]), *_rate_cells(disc["certificate"]["by_band"].get(b, (0, 0, None))), report.contradictions_by_band.get(b, 0)]
                 for b in bands
@@ -178,7 +201,8 @@ def report_renderables(report: ValidationReport) -> list[Any]:
         )
     )
     per = disc["random"]["per_trial"]
-    items.append(f"random shaking: {per.escaped} of {per.total} trials on uncaptured samples escaped ({_pct(per.rate)})")
+    items.append(f"theory-free shaking ({info.shaker}): {per.escaped} of {per.total} trials on uncaptured samples escaped ({_pct(per.rate)})")
+    items.extend(power_renderables(report))
 
     strong = report.contradictions_at(0.01)
     items.append(
@@ -228,6 +252,39 @@ def report_renderables(report: ValidationReport) -> list[Any]:
     items.append(f"invalid trials: {len(report.invalid_trials)}")
     if report.invalid_trials:
         items.append(table(None, ["trial", "sample", "kind", "reason"], [list(t) for t in report.invalid_trials[:_ROWS]]))
+    return items
+
+
+def _ci(row: Any) -> str:
+    if not row or not row.get("total"):
+        return "—"
+    return f"{100 * row['found'] / row['total']:.0f} % [{100 * row['low']:.0f}, {100 * row['high']:.0f}]"
+
+
+def power_renderables(report: ValidationReport) -> list[Any]:
+    """The power section: discovery with Wilson 95 % intervals, captured samples at stake, escape times, statements."""
+    pw = report.power
+    if not pw:
+        return []
+    items: list[Any] = []
+    rows = []
+    for b in pw["bands"]:
+        d, r = pw["discovery"].get(b), pw["rotation"].get(b)
+        rows.append([b, f"{d['found']}/{d['total']}" if d else "—", _ci(d), f"{r['found']}/{r['total']}" if r else "—", _ci(r), pw["captured_by_band"].get(b, 0)])
+    items.append(
+        table(
+            f"Power: theory-free discovery ({pw['shaker']}) by margin, Wilson 95 % intervals",
+            ["margin / D", "found", "rate [95 % CI]", "rotation (ab, ac, bc)", "rate [95 % CI]", "captured samples at stake"],
+            rows,
+        )
+    )
+    kinds = pw["by_kind"]
+    items.append("by escape kind: " + ", ".join(f"{k} {_ci(v)} (n={v['total']})" for k, v in kinds.items() if v["total"]))
+    et = pw["escape_times"]
+    if et["count"]:
+        items.append(f"time to escape ({et['count']} theory-free escapes): median {et['median']:.3g} T, 90 % within {et['p90']:.3g} T, longest {et['max']:.3g} T (trials of {report.info.max_time:g} T)")
+    for st in pw["statements"]:
+        items.append(st["sentence"])
     return items
 
 
