@@ -16,6 +16,16 @@ from cagesim.physics.trial import Outcome, TrialResult, run_trial  # noqa: E402
 from cagesim.physics.world import PhysicsSettings, World, build_world  # noqa: E402
 
 __all__ += ["PhysicsSettings", "World", "build_world", "Shaker", "RandomWrenchShaker", "Outcome", "TrialResult", "run_trial"]
+from cagesim.physics.shakers_theory_free import (  # noqa: E402
+    DEFAULT_SHAKER,
+    SHAKERS,
+    NoveltyShaker,
+    OrnsteinUhlenbeckShaker,
+    PressTwistShaker,
+    make_shaker,
+)
+
+__all__ += ["SHAKERS", "DEFAULT_SHAKER", "make_shaker", "NoveltyShaker", "OrnsteinUhlenbeckShaker", "PressTwistShaker"]
 
 # --- MCAP logs and review (log.py, review.py) ----------------------------------------------
 from cagesim.logs.format import LogError, NotMcapError

@@ -43,8 +43,8 @@ def plot_power(path: str | Path, power: Mapping[str, Any], title: str = "") -> P
             p = r["found"] / r["total"]
             xs.append(i + dx)
             ys.append(p)
-            lo.append(p - r["low"])
-            hi.append(r["high"] - p)
+            lo.append(max(0.0, p - r["low"]))
+            hi.append(max(0.0, r["high"] - p))
             ns.append(r["total"])
         if xs:
             ax.errorbar(xs, ys, yerr=[lo, hi], fmt="o", color=color, capsize=3, label=label)

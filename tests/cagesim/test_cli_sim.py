@@ -139,3 +139,17 @@ def test_ninegon_captured_c_never_escapes(tmp_path: Path, capsys) -> None:  # no
     assert out["prediction"]["captured"] is True
     assert out["counts"]["escaped"] == 0 and out["counts"]["invalid"] == 0
     assert out["agreement"] == {"agree": 2}
+
+
+def test_simulate_shaker_option(scenario: Path, tmp_path: Path, capsys) -> None:  # noqa: ANN001
+    from cagesim.physics.shakers_theory_free import DEFAULT_SHAKER
+
+    log = tmp_path / "s.mcap"
+    out = simulate(capsys, str(scenario), "--trials", "1", "--max-time", "0.3", "--log", str(log), "--shaker", "ou")
+    assert sum(out["counts"].values()) == 1
+    assert read_log(log).trials[0].start["shaker"]["kind"] == "ou"
+    simulate(capsys, str(scenario), "--trials", "1", "--max-time", "0.3", "--log", str(log))
+    assert read_log(log).trials[0].start["shaker"]["kind"] == DEFAULT_SHAKER
+    assert main(["simulate", str(scenario), "--shaker", "nope", "--log", str(log)]) == 2
+    err = capsys.readouterr().err
+    assert "nope" in err and "Traceback" not in err

@@ -282,10 +282,15 @@ def test_cli_json(scenario: Path, tmp_path: Path, capsys: pytest.CaptureFixture[
     assert code == 0
     out = json.loads(capsys.readouterr().out)
     assert out["report"]["complete"] is True and Path(out["log"]).exists()
-    assert (tmp_path / "rep" / "agreement.png").exists()
+    assert (tmp_path / "rep" / "agreement.png").exists() and (tmp_path / "rep" / "power.png").exists()
+    assert out["report"]["info"]["shaker"] == "novelty" and out["report"]["power"]["statements"]
+    code = main([*args, "--shaker", "random", "--stress", "--uniform-share", "1", "--log", str(tmp_path / "w.mcap"), "--report", str(tmp_path / "rep2"), "--json"])
+    assert code == 0
+    info = json.loads(capsys.readouterr().out)["report"]["info"]
+    assert info["shaker"] == "random" and info["stress"]["trials"] == 1 and info["sampling"]["uniform"] == 8
 
 
-@pytest.mark.parametrize("bad", [["--samples", "0"], ["--workers", "0"], ["--max-time", "-1"], ["--seed", "-3"]])
+@pytest.mark.parametrize("bad", [["--samples", "0"], ["--workers", "0"], ["--max-time", "-1"], ["--seed", "-3"], ["--shaker", "nope"], ["--uniform-share", "2"]])
 def test_cli_bad_input(scenario: Path, bad: list[str], capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["validate", str(scenario), *bad]) == 2
     err = capsys.readouterr().err
@@ -297,8 +302,8 @@ def test_cli_resume_other_campaign(serial, scenario: Path, folder: Path, capsys:
     shutil.copy(folder / "serial.mcap", log)
     assert main(["validate", str(scenario), "--samples", "36", "--seed", "9", "--log", str(log), "--resume", "--workers", "1"]) == 2
     err = capsys.readouterr().err
-    # the first differing option is named: --trials (1 logged, the default 2 requested), before --seed
-    assert "different campaign (--trials differs: 1 in the log, 2 requested)" in err and "Traceback" not in err
+    # the first differing option is named: --seed (1 logged, 9 requested), before --max-time (1.5 logged, default 6)
+    assert "different campaign (--seed differs: 1 in the log, 9 requested)" in err and "Traceback" not in err
 
 
 def test_resume_refuses_a_foreign_log(scenario: Path, tmp_path: Path) -> None:
