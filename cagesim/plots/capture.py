@@ -69,7 +69,7 @@ def draw_capture(ax: Axes, region: CaptureRegion, *, c: Sequence[float] | None =
     lo = np.min([[b[0], b[1]] for b in xs], axis=0)
     hi = np.max([[b[2], b[3]] for b in xs], axis=0)
     pad = 0.05 * float(np.max(hi - lo))
-    handles = [
+    handles: list[Any] = [
         Patch(facecolor=COLORS["region"], edgecolor="#2e7d32", label=f"capture region X (area {region.area:.4g})"),
         Patch(facecolor="none", edgecolor=COLORS["x0"], linestyle="--", label="X⁰ (no escape by translation)"),
     ]
@@ -94,7 +94,7 @@ def _below_xlabel(ax: Axes) -> Any:
     """Axes coordinates shifted down past the tick labels and the x label (for a legend under them)."""
     from matplotlib.transforms import offset_copy
 
-    return offset_copy(ax.transAxes, fig=ax.figure, y=-34, units="points")
+    return offset_copy(ax.transAxes, fig=ax.get_figure(root=True), y=-34, units="points")
 
 
 def _tiny_components(region: CaptureRegion, view: float) -> list[tuple[float, float]]:
@@ -158,7 +158,7 @@ def draw_surfaces(ax: Axes, region: CaptureRegion, which: str = "ccw", *, title:
     draw_discs(ax, [pr.a, pr.b], pr.radius, labels=["a", "b"])  # the robots the map is about
     if legend:
         present = sorted({int(v) for v in np.unique(codes)})
-        handles = [Patch(facecolor=SURFACE_COLORS[Surface(v)], edgecolor="#555555", label=_SURFACE_NAMES[Surface(v)]) for v in present]
+        handles: list[Any] = [Patch(facecolor=SURFACE_COLORS[Surface(v)], edgecolor="#555555", label=_SURFACE_NAMES[Surface(v)]) for v in present]
         handles.append(Line2D([], [], color="black", linewidth=0.9, label="X⁰ outline"))
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=_below_xlabel(ax), fontsize=7, framealpha=0.85, ncol=2)
     xmin, ymin, xmax, ymax = region.bounds

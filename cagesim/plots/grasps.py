@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
+import matplotlib.pyplot as plt  # noqa: E402  (after common, which selects the Agg backend)
 import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
@@ -19,8 +20,6 @@ from cagesim.plots.common import (
     finish_axes,
     save,
 )
-
-import matplotlib.pyplot as plt  # noqa: E402  (after common, which selects the Agg backend)
 
 __all__ = ["draw_grasp", "plot_grasps", "legend_handles"]
 

@@ -120,7 +120,7 @@ def animate_trajectory(
     frames: int = 60,
     fps: int = 15,
     size: int = 640,
-    region: Sequence[np.ndarray] | None = None,
+    region: Sequence[ArrayLike] | None = None,
 ) -> Path:
     """Animated GIF of the trial: ``frames`` frames evenly spaced over the logged poses.
 
@@ -138,7 +138,7 @@ def animate_trajectory(
     if len(poses) == 0:
         poses = placed_origin(V)
     robots = np.asarray(robots, dtype=float).reshape(-1, 2)
-    rings = [np.asarray(r, dtype=float).reshape(-1, 2) for r in (region or []) if len(r) >= 3]
+    rings = [a for a in (np.asarray(r, dtype=float).reshape(-1, 2) for r in (region or [])) if len(a) >= 3]
     outlines = placed_outlines(V, poses)
     idx = np.unique(np.linspace(0, len(outlines) - 1, min(frames, len(outlines))).round().astype(int))
     x0, y0, x1, y1 = _bounds(V, outlines, robots, radius, rings)

@@ -61,12 +61,18 @@ def run(args: argparse.Namespace) -> int:
     surfaces = reachable_surfaces(R)
     grasps = parallel_jaw_grasps(R) if want_grasps else ()
     checks = _jaw_checks(P, grasps, not args.json) if args.check and grasps else []
-    png = None if args.no_png else _figure(args, scenario, R, grasps if want_grasps else None, checks)
-    summary = _summary(args, P, R, seconds, surfaces, grasps if want_grasps else None, checks, png)
+    vertex: int | None = None
+    png = None
+    if not args.no_png:
+        from cagesim.plots.ropes import default_vertex
+
+        vertex = default_vertex(R) if args.vertex is None else args.vertex % P.n
+        png = _figure(args, scenario, R, vertex, grasps if want_grasps else None, checks)
+    summary = _summary(args, P, R, seconds, surfaces, grasps if want_grasps else None, checks, png, vertex)
     if args.json:
         print_json(summary)
     else:
-        _print(args, P, R, seconds, surfaces, grasps if want_grasps else None, checks, png)
+        _print(args, P, R, seconds, surfaces, grasps if want_grasps else None, checks, png, vertex)
     return 0 if all(c.ok for c in checks) else 1
 
 
@@ -82,12 +88,10 @@ def _jaw_checks(P: Any, grasps: Any, show: bool) -> list[Any]:
     return checks
 
 
-def _figure(args: argparse.Namespace, scenario: Scenario, R: Any, grasps: Any, checks: list[Any]) -> Path:
+def _figure(args: argparse.Namespace, scenario: Scenario, R: Any, vertex: int, grasps: Any, checks: list[Any]) -> Path:
     """Draw the ropes (and grasps, with their verdicts) to the PNG; returns its path."""
-    from cagesim.plots.ropes import default_vertex, ropes_figure
+    from cagesim.plots.ropes import ropes_figure
 
-    P = scenario.polygon
-    vertex = default_vertex(R) if args.vertex is None else args.vertex % P.n
     png: Path = args.png or LOGS / f"ropes_{args.polygon.stem}.png"
     ropes_figure(
         R,
@@ -101,7 +105,8 @@ def _figure(args: argparse.Namespace, scenario: Scenario, R: Any, grasps: Any, c
 
 
 def _summary(
-    args: argparse.Namespace, P: Any, R: Any, seconds: float, surfaces: Any, grasps: Any, checks: list[Any], png: Path | None
+    args: argparse.Namespace, P: Any, R: Any, seconds: float, surfaces: Any, grasps: Any, checks: list[Any], png: Path | None,
+    vertex: int | None,
 ) -> dict[str, Any]:
     """The ``--json`` form (``grasps`` only when they were asked for)."""
     want_grasps = grasps is not None
@@ -156,7 +161,8 @@ def _summary(
 
 
 def _print(
-    args: argparse.Namespace, P: Any, R: Any, seconds: float, surfaces: Any, grasps: Any, checks: list[Any], png: Path | None
+    args: argparse.Namespace, P: Any, R: Any, seconds: float, surfaces: Any, grasps: Any, checks: list[Any], png: Path | None,
+    vertex: int | None,
 ) -> None:
     """The human form: a summary, the vertices, the grasps and the failed checks."""
     want_grasps = grasps is not None
