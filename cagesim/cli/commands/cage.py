@@ -1,0 +1,146 @@
+"""``cagesim cage``: is the part caged by all of the scenario's robots? A verdict with its proof."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from analytic import cage_region, check_proof, verify_cage
+from cagesim.cli.console import console, print_json, table
+from cagesim.cli.paths import LOGS
+from cagesim.errors import UsageError
+from cagesim.scenario import Scenario
+
+__all__ = ["register", "run", "verdict_summary"]
+
+NAMES = ("a", "b", "c")
+
+
+def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "cage",
+        help="decide whether the robots cage the part (any polygon, any number of robots)",
+        description=(
+            "Decide whether all of the scenario's robots (a, b, c and others) cage its polygon, convex or not: "
+            "'captured' with a proof (bounded free cells over orientation slices, re-checked independently), "
+            "'escapes' with a collision-free path of poses to a pose whose hull is clear of the robots, or "
+            "'undecided' with the gap left at the tolerance. Draws the escape path or the proof cells; "
+            "--region draws the placements of one more robot that cage."
+        ),
+    )
+    p.add_argument("scenario", type=Path, help="scenario TOML file")
+    p.add_argument("--tolerance", type=float, default=0.01, help="refinement tolerance, fraction of D (default 0.01)")
+    p.add_argument("--json", action="store_true", help="print JSON on stdout")
+    p.add_argument("--png", type=Path, metavar="FILE", help="picture path (default logs/cage_<scenario>.png)")
+    p.add_argument("--no-png", action="store_true", help="do not draw the picture")
+    p.add_argument("--region", type=int, nargs="?", const=48, metavar="N", help="also rasterise the cage region of one more robot (N × N, default 48)")
+    p.add_argument("--free", metavar="NAME", help="with --region: the robot whose placement varies (a, b, c or oK for others[K]); default: one more robot")
+    p.add_argument("--workers", type=int, default=1, help="processes for --region (default 1)")
+    p.set_defaults(func=run)
+    return p
+
+
+def _free_index(scenario: Scenario, name: str | None) -> int | None:
+    if name is None:
+        return None
+    names = [n for n, p in zip(NAMES, (scenario.a, scenario.b, scenario.c)) if p is not None]
+    names += [f"o{k}" for k in range(len(scenario.others))]
+    if name not in names:
+        raise UsageError(f"--free {name!r} is not one of the scenario's robots ({', '.join(names)})")
+    return names.index(name)
+
+
+def verdict_summary(scenario: Scenario, tolerance: float = 0.01) -> tuple[dict[str, Any], Any]:
+    """Run :func:`analytic.verify_cage` on the scenario; returns (JSON-ready summary, verdict)."""
+    robots = np.asarray(scenario.robots, dtype=float)
+    if len(robots) == 0:
+        raise UsageError(f"{scenario.path}: the scenario has no robots")
+    t0 = time.perf_counter()
+    v = verify_cage(scenario.polygon, robots, scenario.radius, tolerance=tolerance)
+    t1 = time.perf_counter()
+    checked = None
+    if v.proof is not None:
+        checked = bool(check_proof(scenario.polygon, robots, scenario.radius, v.proof))
+    t2 = time.perf_counter()
+    out: dict[str, Any] = {
+        "scenario": scenario.name,
+        "path": scenario.path,
+        "n": scenario.polygon.n,
+        "convex": scenario.polygon.is_convex,
+        "robots": robots.tolist(),
+        "radius": scenario.radius,
+        "status": v.status.value,
+        "explanation": v.explain(),
+        "clearance": v.clearance,
+        "gap": v.gap,
+        "slices": v.slices,
+        "evaluations": v.evaluations,
+        "proof_checked": checked,
+        "path_poses": None if v.path is None else np.asarray(v.path).tolist(),
+        "seconds": {"verify": t1 - t0, "check_proof": t2 - t1},
+    }
+    return out, v
+
+
+def run(args: argparse.Namespace) -> int:
+    scenario = Scenario.load(args.scenario)
+    if not (0 < args.tolerance < 1):
+        raise UsageError(f"--tolerance must be in (0, 1), got {args.tolerance}")
+    if args.region is not None and not (2 <= args.region <= 1024):
+        raise UsageError(f"--region N must be between 2 and 1024, got {args.region}")
+    free = _free_index(scenario, args.free)
+    summary, v = verdict_summary(scenario, args.tolerance)
+    stem = Path(args.scenario).stem
+    if not args.no_png:
+        from cagesim.plots.cage import plot_verdict
+
+        png = args.png or LOGS / f"cage_{stem}.png"
+        try:
+            summary["png"] = str(plot_verdict(png, scenario.polygon.vertices, scenario.polygon.centroid, np.asarray(scenario.robots), scenario.radius, v, name=scenario.name))
+        except OSError as exc:
+            raise UsageError(f"cannot write the picture {png}: {exc.strerror or exc}") from None
+    if args.region is not None:
+        robots = np.asarray(scenario.robots, dtype=float)
+        t = time.perf_counter()
+        reg = cage_region(scenario.polygon, robots, scenario.radius, free=free, resolution=args.region, tolerance=args.tolerance, workers=args.workers)
+        summary["region"] = {
+            "resolution": reg.resolution,
+            "bounds": list(reg.bounds),
+            "captured": int(reg.mask.sum()),
+            "undecided": int(reg.undecided.sum()),
+            "invalid": int(reg.invalid.sum()),
+            "queries": reg.queries,
+            "seconds": time.perf_counter() - t,
+        }
+        if not args.no_png:
+            from cagesim.plots.cage import plot_cage_region
+
+            fixed = robots if free is None else np.delete(robots, free, axis=0)
+            summary["region"]["png"] = str(plot_cage_region(LOGS / f"cage_region_{stem}.png", scenario.polygon.vertices, fixed, scenario.radius, reg, name=scenario.name))
+    if args.json:
+        print_json(summary)
+        return 0
+    console.print(f"[bold]{scenario.name}[/bold]: {summary['explanation']}")
+    rows = [
+        ["part", f"{summary['n']} vertices, {'convex' if summary['convex'] else 'non-convex'}"],
+        ["robots", f"{len(summary['robots'])} (radius {summary['radius']:.4g})"],
+        ["verdict", summary["status"]],
+        ["proof re-checked", {None: "—", True: "yes", False: "NO"}[summary["proof_checked"]]],
+        ["clearance", f"{summary['clearance']:.4g}"],
+        ["slices / evaluations", f"{summary['slices']} / {summary['evaluations']}"],
+        ["time", f"{summary['seconds']['verify'] * 1e3:.1f} ms (+ {summary['seconds']['check_proof'] * 1e3:.1f} ms proof check)"],
+    ]
+    if "region" in summary:
+        r = summary["region"]
+        rows.append(["cage region", f"{r['resolution']}², {r['captured']} caging pixels, {r['undecided']} undecided ({r['seconds']:.1f} s)"])
+    console.print(table(f"Cage verdict of {scenario.name}", ["quantity", "value"], rows))
+    for key in ("png",):
+        if key in summary:
+            console.print(f"picture: {summary[key]}")
+    if "region" in summary and "png" in summary["region"]:
+        console.print(f"region picture: {summary['region']['png']}")
+    return 0
