@@ -106,6 +106,23 @@ class AdversarialShaker:
         self.path = w
         self._ready = False
 
+    @classmethod
+    def from_pose_path(cls, poses: Any, robots: Any) -> "AdversarialShaker":
+        """Follow an arbitrary pose path (e.g. ``analytic.verify_cage(...).path``), then translate out.
+
+        The path's poses are followed as the "rotation" phase (every pose, position and
+        orientation); the final translation points from the robots' centroid to the path's
+        last position (the path ends where the part's hull is clear of the robots' hull).
+        """
+        q = np.asarray(poses, dtype=float)
+        r = np.asarray(robots, dtype=float).reshape(-1, 2)
+        if q.ndim != 2 or q.shape[1] != 3 or len(q) == 0 or len(r) == 0:
+            raise InputShapeError(f"pose path should be (k>=1, 3) with robots (m>=1, 2), got {q.shape} and {r.shape}", expected="(k, 3), (m, 2)", got=(q.shape, r.shape))
+        d = q[-1, :2] - r.mean(axis=0)
+        if not np.isfinite(d).all() or float(np.hypot(*d)) == 0:
+            d = np.array([1.0, 0.0])
+        return cls(q, d)
+
     # ------------------------------------------------------------------ plan
     def _schedule(self, polygon: Any, settings: Any) -> np.ndarray:
         """Reference times ``(k',)`` of the (overshoot-extended) poses."""
