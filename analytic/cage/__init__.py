@@ -3,7 +3,9 @@
 * :func:`verify_cage` → :class:`CageVerdict` (``captured`` with a :class:`CageProof`,
   ``escapes`` with a path of poses, or ``undecided`` with the remaining gap);
 * :func:`check_proof` re-verifies a proof independently;
-* :func:`cage_region` → :class:`CageRegion`: the placements of one more robot that cage.
+* :func:`cage_region` → :class:`CageRegion`: the placements of one more robot that cage;
+* :func:`escape_energy` → :class:`EscapeEnergy`: the energy an escape costs under a constant
+  field (gravity), bounded from both sides (:mod:`.energy`).
 
 Modules: :mod:`.scene` (validated input, conservative polygon operations),
 :mod:`.slices` (the slice graph, reusable by later searches), :mod:`.verify`,
@@ -12,6 +14,7 @@ Modules: :mod:`.scene` (validated input, conservative polygon operations),
 
 from __future__ import annotations
 
+from .energy import EnergyStatus, EscapeEnergy, escape_energy
 from .proof import ProofCheck, check_proof
 from .region import CageRegion, cage_region
 from .scene import Scene
@@ -24,10 +27,13 @@ __all__ = [
     "CageStatus",
     "CageVerdict",
     "Cell",
+    "EnergyStatus",
+    "EscapeEnergy",
     "ProofCheck",
     "Scene",
     "SliceGraph",
     "cage_region",
     "check_proof",
+    "escape_energy",
     "verify_cage",
 ]

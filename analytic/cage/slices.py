@@ -276,13 +276,24 @@ class _Slice:
     tree: shapely.STRtree | None = None
 
 
-def _evaluate(scene: Scene, shapes: _PartShapes, a: float, b: float, mode: str, extra: FloatArray | None, fixed: int = 0) -> _Slice:
+def _evaluate(
+    scene: Scene,
+    shapes: _PartShapes,
+    a: float,
+    b: float,
+    mode: str,
+    extra: FloatArray | None,
+    fixed: int = 0,
+    more: tuple[BaseGeometry, ...] = (),
+) -> _Slice:
     """Cells of one slice: the bounded ones are the holes of the forbidden union (minus what lies inside).
 
     A hole whose ring touches the shell (directly or through holes touching it) is joined to
     the unbounded region at that point and is left open in :attr:`_Slice.filled`.
+    ``more`` adds orientation-independent forbidden translations (the energy cap of
+    :mod:`.energy`), exact in both modes.
     """
-    pieces = forbidden_pieces(scene, shapes, a, b, mode, extra, fixed)
+    pieces = forbidden_pieces(scene, shapes, a, b, mode, extra, fixed) + list(more)
     U = shapely.union_all(pieces) if pieces else shapely.Polygon()
     polys = [g for g in getattr(U, "geoms", [U]) if not g.is_empty]
     cells: list[BaseGeometry | None] = [None]
