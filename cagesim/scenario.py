@@ -174,6 +174,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "elasticity": Key(_nonneg, False, "contact restitution (default 0)"),
     },
     # Defaults of `cagesim validate` (cagesim.validation.campaign.CampaignSettings; options override them).
+    "energy": {
+        "field": Key(_point, False, "constant acceleration on the part's centroid per unit mass (default [0, -1])"),
+        "tolerance": Key(_positive, False, "target upper - lower of the escape energy, fraction of g D (default 0.01)"),
+        "free": Key(_text, False, "robot the energy map moves: a, b, c or others.N (default: the last robot)"),
+        "map_resolution": Key(_posint, False, "pixels per side of the energy map (default 16)"),
+    },
     "validation": {
         "trials": Key(_posint, False, "random-shaking trials per sample of c (default 2)"),
         "seed": Key(_nonnegint, False, "run seed of the campaign (default 0)"),
@@ -212,7 +218,7 @@ class Scenario:
         Robot positions in world coordinates.
     others : list of (2,) tuples
         Additional robots (physics only).
-    sampling, physics, validation : dict
+    sampling, physics, validation, energy : dict
         The validated contents of those sections (possibly empty).
     source : str
         The TOML text as read (stored in logs so they are self-contained).
@@ -230,6 +236,7 @@ class Scenario:
     sampling: Mapping[str, Any] = field(default_factory=dict)
     physics: Mapping[str, Any] = field(default_factory=dict)
     validation: Mapping[str, Any] = field(default_factory=dict)
+    energy: Mapping[str, Any] = field(default_factory=dict)
     source: str = ""
     path: str | None = None
 
@@ -278,6 +285,7 @@ class Scenario:
             sampling=values["sampling"],
             physics=values["physics"],
             validation=values["validation"],
+            energy=values["energy"],
             source=text,
             path=str(path) if path else None,
         )

@@ -15,6 +15,7 @@ Modules: :mod:`.scene` (validated input, conservative polygon operations),
 from __future__ import annotations
 
 from .energy import EnergyStatus, EscapeEnergy, escape_energy
+from .energy_map import EnergyMap, escape_energy_map
 from .proof import ProofCheck, check_proof
 from .region import CageRegion, cage_region
 from .scene import Scene
@@ -27,6 +28,7 @@ __all__ = [
     "CageStatus",
     "CageVerdict",
     "Cell",
+    "EnergyMap",
     "EnergyStatus",
     "EscapeEnergy",
     "ProofCheck",
@@ -35,5 +37,6 @@ __all__ = [
     "cage_region",
     "check_proof",
     "escape_energy",
+    "escape_energy_map",
     "verify_cage",
 ]

@@ -54,7 +54,7 @@ from shapely.geometry.base import BaseGeometry
 from ..errors import InputShapeError, NonFiniteError
 from .scene import Scene
 from .slices import Node, SliceGraph, _evaluate, _PartShapes, _Slice
-from .verify import DEFAULT_BUDGET, MAX_LEAKS, CageStatus, CageVerdict, _check_tolerance, _escape, _verify
+from .verify import DEFAULT_BUDGET, MAX_LEAKS, CageStatus, CageVerdict, _check_tolerance, _poses, _start_moves, _verify
 
 __all__ = ["EnergyStatus", "EscapeEnergy", "escape_energy", "potential"]
 
@@ -185,8 +185,10 @@ class _CappedGraph(SliceGraph):
 class _Problem:
     """The capped searches of one scene and field, sharing part shapes and fixed-robot unions."""
 
-    def __init__(self, scene: Scene, f: FloatArray, shapes: tuple[_PartShapes, _PartShapes] | None = None) -> None:
+    def __init__(self, scene: Scene, f: FloatArray, shapes: tuple[_PartShapes, _PartShapes] | None = None, fixed: int | None = None) -> None:
         self.scene = scene
+        #: robots whose union per slice is cached in the shared shapes (all of them unless shared by a map)
+        self.fixed = len(scene.robots) if fixed is None else fixed
         self.f = f
         self.g = float(np.hypot(*f))
         self.u = f / self.g
@@ -198,6 +200,7 @@ class _Problem:
         pad = 0.5 * (x1 - x0 + y1 - y0)
         self.big = shapely.box(x0 - pad, y0 - pad, x1 + pad, y1 + pad)
         self.reach = 2.0 * (x1 - x0 + y1 - y0)
+        self._moves: dict[tuple[float, float], FloatArray] = {}
 
     def cap(self, e: float) -> BaseGeometry:
         """The translations with ``U > U(q₀) + e``: ``u · t < s₀ − e / g`` (clipped to a box around the scene's)."""
@@ -211,8 +214,7 @@ class _Problem:
 
     def graph(self, mode: str, thetas: FloatArray, e: float) -> _CappedGraph:
         sh = self.shapes[0] if mode == "over" else self.shapes[1]
-        k = len(self.scene.robots)
-        return _CappedGraph(self.scene, mode, thetas, None, _shapes=sh, counter=self.counter, fixed=k, cap=self.cap(e))  # type: ignore[arg-type]
+        return _CappedGraph(self.scene, mode, thetas, None, _shapes=sh, counter=self.counter, fixed=self.fixed, cap=self.cap(e))  # type: ignore[arg-type]
 
     def over_caged(self, thetas: FloatArray, e: float) -> tuple[bool, list[Node], dict[Node, Node | None], _CappedGraph]:
         """Is the start's component of the capped over-approximation bounded? (and the leak hits)."""
@@ -223,10 +225,55 @@ class _Problem:
         parent, hits = g.search(starts, max_hits=MAX_LEAKS)
         return not hits, hits, parent, g
 
-    def under_path(self, thetas: FloatArray, e: float) -> tuple[FloatArray | None, set[int]]:
+    def moves(self, g: _CappedGraph, e: float) -> list[tuple[int, int, FloatArray]]:
+        """Contact-leaving first moves into the capped under-approximation ``g`` at level ``e``.
+
+        The verifier's moves of the uncapped slice are computed once per slice and reused
+        while they stay below the cap; otherwise they are searched again in ``g``.
+        """
+        out: list[tuple[int, int, FloatArray]] = []
+        for i in (0, g.m - 1):
+            key = g.interval(i)
+            got = self._moves.get(key)
+            if got is None:
+                free = SliceGraph(self.scene, "under", np.array(key), _shapes=self.shapes[1], counter=self.counter, fixed=self.fixed)
+                mv = _start_moves(self.scene, free)
+                got = mv[0][2] if mv else np.array([np.nan, np.nan])
+                self._moves[key] = got
+            if np.all(np.isfinite(got)) and self.level(got) <= e and (j := g.locate(i, got)) is not None:
+                out.append((i, j, got))
+        if not out:  # the stored moves rise above the cap (or there were none): search under it
+            out = _start_moves(self.scene, g)
+        return out
+
+    def under_reach(self, thetas: FloatArray, e: float) -> tuple[Any, set[int]]:
+        """Search the capped under-approximation; returns (graph, moves, chain) or None, and the slices reached."""
         g = self.graph("under", thetas, e)
-        path, seen = _escape(self.scene, g)
-        return path, seen
+        moves = self.moves(g, e)
+        if not moves:
+            return None, {0, g.m - 1}
+        parent, hits = g.search([(i, j) for i, j, _ in moves])
+        seen = {n[0] for n in parent}
+        if not hits:
+            return None, seen
+        chain = [hits[0]]
+        while parent[chain[-1]] is not None:
+            chain.append(parent[chain[-1]])  # type: ignore[arg-type]
+        chain.reverse()
+        return (g, moves, chain), seen
+
+    def path(self, found: Any) -> FloatArray | None:
+        """The poses of a search result of :meth:`under_reach` (None if a cell was pinched)."""
+        g, moves, chain = found
+        first = next(p for i, j, p in moves if (i, j) == chain[0])
+        try:
+            return _poses(self.scene, g, chain, first)
+        except RuntimeError:
+            return None
+
+    def level(self, t: FloatArray) -> float:
+        """``U(t) − U(q₀)`` at translation ``t``."""
+        return -self.g * (float(self.u @ np.asarray(t, dtype=float)[:2]) - self.s0)
 
     def energy(self, path: FloatArray) -> tuple[float, int]:
         """``max U − U(q₀)`` over the poses of ``path`` and the index attaining it."""
@@ -294,12 +341,17 @@ def _energy(
     tol: float,
     budget: int,
     shapes: tuple[_PartShapes, _PartShapes] | None = None,
-    verdict: CageVerdict | None = None,
+    fixed: int | None = None,
 ) -> EscapeEnergy:
+    """The bisection / refinement loop (see the module docstring); ``shapes`` and ``fixed`` share
+    part shapes and the first ``fixed`` robots' unions between problems on one part (maps)."""
     D = scene.D
     fro = f.copy()
     fro.setflags(write=False)
-    v = verdict if verdict is not None else _verify(scene, tol, budget)
+    if shapes is None:
+        shapes = (_PartShapes(scene), _PartShapes(scene))
+        fixed = len(scene.robots)
+    v = _verify(scene, tol, budget, None, shapes, fixed=fixed or 0)
     g = float(np.hypot(*f))
     scale = g * D
     if v.status == CageStatus.CAPTURED:
@@ -309,7 +361,7 @@ def _energy(
             assert v.path is not None
             return EscapeEnergy(EnergyStatus.BOUNDED, 0.0, 0.0, v.path, v.path[0].copy(), fro, 0.0, tol, v.slices, v.evaluations, v)
         return EscapeEnergy(EnergyStatus.GAP, 0.0, math.inf, None, None, fro, 0.0, tol, v.slices, v.evaluations, v)
-    pb = _Problem(scene, f, shapes)
+    pb = _Problem(scene, f, shapes, fixed)
     pb.counter[0] = v.evaluations
     thetas = np.asarray(v.graph.thetas, dtype=float)
     lo = 0.0
@@ -324,9 +376,10 @@ def _energy(
     x0, y0, x1, y1 = scene.box
     corners = np.array([[x0, y0], [x0, y1], [x1, y0], [x1, y1]])
     top = float(np.max(-g * (corners @ pb.u - pb.s0)))
-    eps = BISECT_FRACTION * tol * scale
+    eps0 = BISECT_FRACTION * tol * scale
     target = tol * scale
     while True:
+        eps = eps0
         # --- lower: the largest level at which the capped over-approximation is captured
         a, b = lo, min(hi, top)
         leak_hits: list[Node] = []
@@ -342,27 +395,32 @@ def _energy(
         lo = max(lo, a)
         if not leak_hits and not math.isinf(hi):
             _, leak_hits, leak_parent, _ = pb.over_caged(thetas, min(b, hi))
-        # --- upper: the lowest level at which the capped under-approximation has an escape path
+        # --- upper: the lowest level at which the capped under-approximation has an escape path;
+        # probe just above lower first (the bounds are usually that close), then bisect
         seen: set[int] = set()
+        found: Any = None
         a, b = lo, min(hi, top)
+        if math.isinf(hi):  # no path yet: is there one below the top level at all?
+            found, s = pb.under_reach(thetas, top)
+            seen |= s
+            if found is None:
+                a = b
+        probe = lo + 0.9 * target
         while b - a > eps:
-            mid = 0.5 * (a + b)
-            p, s = pb.under_path(thetas, mid)
+            mid = probe if a < probe < b else 0.5 * (a + b)
+            probe = -1.0
+            hit, s = pb.under_reach(thetas, mid)
+            if hit is not None:
+                found, b = hit, mid
+            else:
+                seen |= s
+                a = mid
+        if found is not None:
+            p = pb.path(found)
             if p is not None:
                 en, k = pb.energy(p)
                 if en < hi:
                     hi, path, saddle = en, p, p[k].copy()
-                b = min(mid, en)
-            else:
-                a = mid
-                seen |= s
-        if math.isinf(hi):
-            p, s = pb.under_path(thetas, top)
-            if p is not None:
-                en, k = pb.energy(p)
-                hi, path, saddle = en, p, p[k].copy()
-                continue
-            seen |= s
         if hi - lo <= target:
             status = EnergyStatus.BOUNDED
             break
@@ -374,11 +432,12 @@ def _energy(
             while node is not None:
                 leak.add(node[0])
                 node = leak_parent.get(node)
-        near = {(i + d) % m for i in seen for d in (-1, 0, 1)}
         width = np.diff(thetas)
-        cand = leak | near
         min_width = 2.0 * math.asin(min(1.0, 0.125 * tol * D / (scene.rho + scene.radius)))
-        cand = {i for i in cand if width[i] > min_width}
+        cand = {i for i in leak if width[i] > min_width}
+        if not cand:
+            near = {(i + d) % m for i in seen for d in (-1, 0, 1)}
+            cand = {i for i in near if width[i] > min_width}
         if not cand or pb.counter[0] >= budget:
             status = EnergyStatus.GAP
             break

@@ -181,3 +181,26 @@ def test_bad_field():
         escape_energy(SQUARE, CAGE4, field="down")
     with pytest.raises(InputShapeError):
         escape_energy(SQUARE, CAGE4, tolerance=0.0)
+
+
+def test_energy_map_matches_single_queries():
+    """Each pixel of the map brackets the same value as a cold escape_energy at that placement."""
+    from analytic import escape_energy_map
+
+    fixed = CAGE4[:3]
+    box = (0.3, 1.0, 0.7, 1.6)
+    calls: list[tuple[int, int]] = []
+    m = escape_energy_map(SQUARE, fixed, 0.0, bounds=box, resolution=2, tolerance=0.05, progress=lambda d, t: calls.append((d, t)))
+    assert calls and calls[-1][0] == calls[-1][1]
+    assert m.status.shape == (2, 2) and m.lower.shape == (2, 2)
+    assert m.caged.any() and not m.caged.all()
+    c = m.pixel_centres()
+    for j in range(2):
+        for i in range(2):
+            one = escape_energy(SQUARE, np.vstack([fixed, c[j, i]]), 0.0, tolerance=0.05)
+            if math.isinf(one.lower):
+                assert m.caged[j, i]
+            else:
+                assert max(one.lower, m.lower[j, i]) <= min(one.upper, m.upper[j, i]) + 1e-9
+    freed = escape_energy_map(SQUARE, CAGE4, 0.0, free=3, bounds=box, resolution=2, tolerance=0.05, workers=2)
+    np.testing.assert_array_equal(freed.status, m.status)
