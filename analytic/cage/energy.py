@@ -43,8 +43,10 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, field as dc_field
-from typing import Any, Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass
+from dataclasses import field as dc_field
+from typing import Any
 
 import numpy as np
 import shapely
@@ -54,7 +56,16 @@ from shapely.geometry.base import BaseGeometry
 from ..errors import InputShapeError, NonFiniteError
 from .scene import Scene
 from .slices import Node, SliceGraph, _evaluate, _PartShapes, _Slice
-from .verify import DEFAULT_BUDGET, MAX_LEAKS, CageStatus, CageVerdict, _check_tolerance, _poses, _start_moves, _verify
+from .verify import (
+    DEFAULT_BUDGET,
+    MAX_LEAKS,
+    CageStatus,
+    CageVerdict,
+    _check_tolerance,
+    _poses,
+    _start_moves,
+    _verify,
+)
 
 __all__ = ["EnergyStatus", "EscapeEnergy", "escape_energy", "potential"]
 
@@ -147,7 +158,8 @@ def potential(field: ArrayLike, poses: ArrayLike) -> FloatArray:
     """``U = −field · (x, y)`` per unit mass at each pose; ``(p, 3)`` or ``(p, 2)`` → ``(p,)``."""
     q = np.atleast_2d(np.asarray(poses, dtype=float))
     f = np.asarray(field, dtype=float)
-    return -(q[:, 0] * f[0] + q[:, 1] * f[1])
+    out: FloatArray = -(q[:, 0] * f[0] + q[:, 1] * f[1])
+    return out
 
 
 def _check_field(field: Any) -> FloatArray:

@@ -12,9 +12,10 @@ tiles finish.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -26,7 +27,7 @@ from .scene import Scene
 from .slices import _PartShapes
 from .verify import DEFAULT_BUDGET, _check_tolerance
 
-__all__ = ["EnergyMap", "escape_energy_map", "MAX_ENERGY_RESOLUTION", "ENERGY_TILE"]
+__all__ = ["ENERGY_TILE", "MAX_ENERGY_RESOLUTION", "EnergyMap", "escape_energy_map"]
 
 #: Largest raster side.
 MAX_ENERGY_RESOLUTION = 256
@@ -68,15 +69,15 @@ class EnergyMap:
 
     @property
     def invalid(self) -> NDArray[np.bool_]:
-        return self.status == _INVALID
+        return np.asarray(self.status == _INVALID, dtype=bool)
 
     @property
     def caged(self) -> NDArray[np.bool_]:
-        return self.status == _INFINITE
+        return np.asarray(self.status == _INFINITE, dtype=bool)
 
     @property
     def bounded(self) -> NDArray[np.bool_]:
-        return self.status == _BOUNDED
+        return np.asarray(self.status == _BOUNDED, dtype=bool)
 
     def pixel_centres(self) -> NDArray[np.float64]:
         """(N, N, 2) float: the free robot's position at each pixel."""

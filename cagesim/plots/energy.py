@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
-from cagesim.plots.common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, save
+from cagesim.plots.common import (
+    COLORS,
+    draw_discs,
+    draw_polygon,
+    finish_axes,
+    new_figure,
+    save,
+)
 
 __all__ = ["energy_figure"]
 

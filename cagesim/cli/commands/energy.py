@@ -16,7 +16,7 @@ from cagesim.cli.paths import LOGS
 from cagesim.errors import UsageError
 from cagesim.scenario import Scenario
 
-__all__ = ["register", "run", "robot_names"]
+__all__ = ["register", "robot_names", "run"]
 
 
 def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
