@@ -211,6 +211,7 @@ class _Problem:
         x0, y0, x1, y1 = scene.box
         pad = 0.5 * (x1 - x0 + y1 - y0)
         self.big = shapely.box(x0 - pad, y0 - pad, x1 + pad, y1 + pad)
+        self.centre = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
         self.reach = 2.0 * (x1 - x0 + y1 - y0)
         self._moves: dict[tuple[float, float], FloatArray] = {}
 
@@ -219,7 +220,7 @@ class _Problem:
         s = self.s0 - e / self.g
         u = self.u
         w = np.array([-u[1], u[0]])
-        base = u * s
+        base = self.centre + u * (s - float(u @ self.centre))  # on the cap's line, beside the scene
         L = self.reach
         quad = shapely.Polygon([base + w * L, base - w * L, base - w * L - u * L, base + w * L - u * L])
         return self.big.intersection(quad)

@@ -92,9 +92,11 @@ def test_rectangle_closed_form_mirrored_and_turned_with_the_field():
     a = 0.7
     R = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
     f = R @ np.array([0.0, -1.0])
-    res = escape_energy(V @ R.T + [3.0, -2.0], fingers @ R.T + [3.0, -2.0], 0.0, field=f, tolerance=0.05)
+    off = np.array([300.0, -200.0])  # far from the origin (the cap's half-plane is built beside the scene)
+    res = escape_energy(V @ R.T + off, fingers @ R.T + off, 0.0, field=f, tolerance=0.05)
     assert res.lower <= E + 1e-9 <= res.upper + 2e-9
-    check_path(V @ R.T + [3.0, -2.0], fingers @ R.T + [3.0, -2.0], 0.0, res, field=f)
+    assert res.upper - res.lower <= 0.05 * res.scale
+    check_path(V @ R.T + off, fingers @ R.T + off, 0.0, res, field=f)
 
 
 def test_energy_scales_with_g():
