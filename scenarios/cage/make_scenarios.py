@@ -64,7 +64,6 @@ def comb(teeth: int = 5) -> np.ndarray:
     """A comb: a spine along the bottom with ``teeth`` teeth pointing up."""
     w, gap, h, base = 0.12, 0.23, 1.0, 0.3
     pts = [[0.0, 0.0]]
-    x = 0.0
     total = teeth * w + (teeth - 1) * gap
     pts.append([total, 0.0])
     top = []
