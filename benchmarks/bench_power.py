@@ -76,7 +76,6 @@ def run_campaign(job: tuple[str, str, str, dict, int | None]) -> dict:
     report = validate(sc, samples=samples, backend=SerialBackend(), progress=False, on_result=seen, **overrides)
     cpu = time.process_time() - t0
     bound = PENETRATION_FRACTION * report.info.radius
-    rows = []  # (band, kind, found) per uncaptured sample, from the power section's inputs
     pw = report.power
     return {
         "scenario": name,
@@ -96,7 +95,6 @@ def run_campaign(job: tuple[str, str, str, dict, int | None]) -> dict:
         "sampling": pw["sampling"],
         "shaker": pw["shaker"],
         "found": sum(r["found"] for r in pw["discovery"].values()),
-        "rows": rows,
         "certificate_failures": len(report.certificate_failures),
         "statement": pw["statements"][1]["sentence"] if len(pw["statements"]) > 1 else "",
     }
@@ -122,36 +120,43 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=None, help="samples per campaign (default: the scenario's or 400)")
     ap.add_argument("--random", type=int, default=6, help="random convex scenarios (default 6)")
     ap.add_argument("--workers", type=int, default=2, help="campaigns run at a time (default 2)")
+    ap.add_argument("--max-time", type=float, default=None, help="override max_time of the new and random campaigns (default: the campaign default)")
+    ap.add_argument("--configs", default=",".join(CONFIGS), help="campaigns to run (default new,random,today)")
     args = ap.parse_args()
+    if args.max_time is not None:
+        for cfg in ("new", "random"):
+            CONFIGS[cfg] = {**CONFIGS[cfg], "max_time": args.max_time}
 
     print_reference()
     print(f"load average: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     scen = shipped_scenarios() + random_scenarios(args.random)
-    jobs = [(sc.name, cfg, sc.source, CONFIGS[cfg], args.samples) for sc in scen for cfg in CONFIGS]
+    jobs = [(sc.name, cfg, sc.source, CONFIGS[cfg], args.samples) for sc in scen for cfg in CONFIGS if cfg in args.configs.split(",")]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(run_campaign, jobs))
     print(f"{len(jobs)} campaigns in {time.perf_counter() - t0:.0f} s wall on {args.workers} workers")
-    by = defaultdict(dict)
+    by: dict = defaultdict(dict)
     for r in results:
         by[r["config"]][r["scenario"]] = r
+    ran = [c for c in CONFIGS if c in by]
 
     print("\nper scenario (points: valid samples; cap: captured; cpu: process seconds of the campaign)")
     print(f"{'scenario':24s} {'config':7s} {'points':>6s} {'cap':>4s} {'trials':>6s} {'cpu s':>7s} {'found':>6s} {'contra':>6s} {'≥1%':>4s} {'inval':>5s} {'pen/bound':>9s} {'cert fail':>9s}")
     for sc in scen:
-        for cfg in CONFIGS:
+        for cfg in ran:
             r = by[cfg][sc.name]
             strong = sum(1 for m, _ in r["contradictions"] if m >= 0.01)
             print(
                 f"{sc.name[:24]:24s} {cfg:7s} {r['points']:6d} {r['captured']:4d} {r['trials']:6d} {r['cpu']:7.1f} {r['found']:6d} "
                 f"{len(r['contradictions']):6d} {strong:4d} {r['invalid']:5d} {r['max_pen_ratio']:9.2f} {r['certificate_failures']:9d}"
             )
-    print("\nsampling of the new design, nine-gon:", by["new"][scen[0].name]["sampling"])
+    if "new" in by:
+        print("\nsampling of the new design, nine-gon:", by["new"][scen[0].name]["sampling"])
 
     print("\ntheory-free discovery of uncaptured samples, all scenarios (found/total = rate [Wilson 95 %])")
     bands = ("<0.5%", "0.5-1%", "1-2%", "2-5%", ">=5%")
     agg = {}
-    for cfg in CONFIGS:
+    for cfg in ran:
         d, rot, kind = defaultdict(lambda: [0, 0]), defaultdict(lambda: [0, 0]), defaultdict(lambda: [0, 0])
         for r in by[cfg].values():
             _add(d, r["discovery"])
@@ -175,30 +180,33 @@ def main() -> None:
             print(f"    time to escape: median of the scenarios' medians {med:.2f} T, largest 90th percentile {p90:.2f} T")
 
     print("\ncost")
-    tot = {cfg: sum(r["cpu"] for r in by[cfg].values()) for cfg in CONFIGS}
-    pts = {cfg: sum(r["points"] for r in by[cfg].values()) for cfg in CONFIGS}
-    for cfg in CONFIGS:
+    tot = {cfg: sum(r["cpu"] for r in by[cfg].values()) for cfg in ran}
+    pts = {cfg: sum(r["points"] for r in by[cfg].values()) for cfg in ran}
+    for cfg in ran:
         print(f"  {cfg:7s} CPU {tot[cfg]:7.1f} s for {len(by[cfg])} campaigns = {tot[cfg] / len(by[cfg]):6.1f} s per campaign, {1000 * tot[cfg] / max(pts[cfg], 1):6.1f} ms per valid sample")
-    ratio = tot["new"] / tot["today"]
-    print(f"  new / today per campaign (same --samples): {ratio:.2f} x   goal <= 1.5 x -> {'MET' if ratio <= 1.5 else 'NOT MET'}")
-    print(f"  new / today per valid sample: {(tot['new'] / pts['new']) / (tot['today'] / pts['today']):.2f} x "
-          f"(the band stage draws only valid samples: {pts['new']} valid vs {pts['today']} for today's uniform draw)")
-    per_s = {cfg: sum(r["found"] for r in by[cfg].values()) / tot[cfg] for cfg in ("new", "random")}
-    print(f"  escapes found per CPU second, same samples: new shaker {per_s['new']:.2f}, RandomWrenchShaker {per_s['random']:.2f}")
+    if "today" in by and "new" in by:
+        ratio = tot["new"] / tot["today"]
+        print(f"  new / today per campaign (same --samples): {ratio:.2f} x   goal <= 1.5 x -> {'MET' if ratio <= 1.5 else 'NOT MET'}")
+        print(f"  new / today per valid sample: {(tot['new'] / pts['new']) / (tot['today'] / pts['today']):.2f} x "
+              f"(the band stage draws only valid samples: {pts['new']} valid vs {pts['today']} for today's uniform draw)")
+    if "new" in by and "random" in by:
+        per_s = {cfg: sum(r["found"] for r in by[cfg].values()) / tot[cfg] for cfg in ("new", "random")}
+        print(f"  escapes found per CPU second, same samples: new shaker {per_s['new']:.2f}, RandomWrenchShaker {per_s['random']:.2f}")
 
     print("\ncontradictions (analytic captured, physics escaped)")
-    for cfg in CONFIGS:
+    for cfg in ran:
         allc = [(s, m, n) for s, r in by[cfg].items() for m, n in r["contradictions"]]
         strong = [c for c in allc if c[1] >= 0.01]
         print(f"  {cfg:7s} {len(allc)} in all, {len(strong)} at margin >= 1 % D (goal 0)" + ("" if not allc else ": " + ", ".join(f"{s} at {100 * m:.3g} % D ({n} trials)" for s, m, n in sorted(allc, key=lambda c: -c[1])[:8])))
 
     print("\ninvalid trials and penetration")
-    for cfg in CONFIGS:
+    for cfg in ran:
         n = sum(r["trials"] for r in by[cfg].values())
         inv = sum(r["invalid"] for r in by[cfg].values())
         pen = max(r["max_pen_ratio"] for r in by[cfg].values())
         print(f"  {cfg:7s} {inv}/{n} invalid = {100 * inv / max(n, 1):.2f} % (goal < 1 %); max penetration {pen:.2f} x its bound (0.1 r)")
-    print("\npower statement, nine-gon (new):", by["new"][scen[0].name]["statement"])
+    if "new" in by:
+        print("\npower statement, nine-gon (new):", by["new"][scen[0].name]["statement"])
 
 
 if __name__ == "__main__":

@@ -222,7 +222,7 @@ class PressTwistShaker(_Scaled):
 
     def start(self, world: World, rng: np.random.Generator) -> None:
         self._begin(world, rng)
-        self._robots = [tuple(p) for p in world._robot_list]
+        self._robots: list[tuple[float, float]] = [(float(p[0]), float(p[1])) for p in world._robot_list]
         n = len(self._robots)
         groups: list[tuple[int, ...]] = [(i, j) for i in range(n) for j in range(i + 1, n)] or [(i,) for i in range(n)]
         self._combos = [(g, sense) for g in groups for sense in (1.0, -1.0)] or [((), 1.0), ((), -1.0)]
