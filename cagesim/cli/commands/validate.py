@@ -184,7 +184,7 @@ def report_renderables(report: ValidationReport) -> list[Any]:
         ["shaker", f"{info.shaker} (theory-free: sees only the world and the physics state)"],
         ["sampling", info.sampling_sentence()],
         ["physics radius", f"{info.radius:.4g} (D = {D:.4g})"],
-        ["domain of c", "[{:.4g}, {:.4g}] × [{:.4g}, {:.4g}]".format(info.domain[0], info.domain[2], info.domain[1], info.domain[3])],
+        ["domain of c", f"[{info.domain[0]:.4g}, {info.domain[2]:.4g}] × [{info.domain[1]:.4g}, {info.domain[3]:.4g}]"],
         ["seed / max time", f"{info.seed} / {info.max_time:g} T"],
     ]
     if tp.trials:
