@@ -98,7 +98,7 @@ def main() -> None:
         times = []
         invalid = trials = 0
         maxpen = 0.0
-        for sname, ctx, pts in work:
+        for _sname, ctx, pts in work:
             for i, (c, frac, k) in enumerate(pts):
                 hit = False
                 for j in range(k_trials):
