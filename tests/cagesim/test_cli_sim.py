@@ -58,7 +58,8 @@ def test_simulate_json_and_log(scenario: Path, tmp_path: Path, capsys) -> None: 
 
 def test_simulate_human_output(scenario: Path, tmp_path: Path, capsys) -> None:  # noqa: ANN001
     log = tmp_path / "h.mcap"
-    assert main(["simulate", str(scenario), "--trials", "2", "--max-time", "3", "--log", str(log), "--log-every", "5"]) == 0
+    # 6 T: the default (novelty) shaker needs 4.3 T for seed 1 here (measured)
+    assert main(["simulate", str(scenario), "--trials", "2", "--max-time", "6", "--log", str(log), "--log-every", "5"]) == 0
     out = capsys.readouterr().out
     assert "escaped" in out and str(log) in out and "prediction: none" in out
     data = read_log(log)
