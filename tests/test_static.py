@@ -1,7 +1,7 @@
 """Type gate: ``python -m mypy`` with the ``[tool.mypy]`` config of pyproject.toml finds no error.
 
-The config says what is checked (``files``): cagesim with mypy's default settings (and analytic
-with its stricter per-module settings once they are configured there).
+The config checks both packages (``files``): cagesim with mypy's default settings, analytic with
+the strict flags of its override. (The lint gate, ruff, is ``tests/test_ruff.py``.)
 """
 
 from __future__ import annotations

@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 import math
 import time
-
-import numpy as np
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from analytic import (
     CaptureProblem,
