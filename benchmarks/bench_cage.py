@@ -93,27 +93,31 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="fewer queries, small region")
     ap.add_argument("--region", type=int, default=128, help="cage_region resolution (0: skip)")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--parts", default="queries,region,growth", help="comma list of: queries, region, growth")
     args = ap.parse_args()
+    parts = set(args.parts.split(","))
     q = 12 if args.quick else 60
     print(ANCHORS)
 
     P, a, b, box = ninegon()
     rng = np.random.default_rng(7)
     scenes = []
-    while len(scenes) < q:
+    while "queries" in parts and len(scenes) < q:
         c = rng.uniform(box[:2], box[2:])
         if P.signed_distance(c[None, :])[0] > 1e-6 * P.diameter:
             scenes.append((P, np.array([a, b, c])))
-    query_table("nine-gon, 3 robots (a, b touching, c random in the sampling box)", scenes, 50)
+    if scenes:
+        query_table("nine-gon, 3 robots (a, b touching, c random in the sampling box)", scenes, 50)
 
     S = star(100, seed=3)
     scenes = []
-    for j in range(q):
+    for j in range(q if "queries" in parts else 0):
         gaps = rng.uniform(0.02, 0.35)
         scenes.append((S, ring_robots(S, 5, gaps * S.diameter, phase=rng.uniform(0, 2 * math.pi))))
-    query_table("100-vertex non-convex star, 5 robots on rays (gap 2–35 % D)", scenes, 250)
+    if scenes:
+        query_table("100-vertex non-convex star, 5 robots on rays (gap 2–35 % D)", scenes, 250)
 
-    if args.region:
+    if args.region and "region" in parts:
         N = 32 if args.quick else args.region
         ticks = []
         reg, w, c = timed(
@@ -124,6 +128,8 @@ def main() -> None:
             f"captured {int(reg.mask.sum())}, undecided {int(reg.undecided.sum())}, invalid {int(reg.invalid.sum())}) — goal ≤ 30 s at 128×128"
         )
 
+    if "growth" not in parts:
+        return
     ns = [10, 30, 100, 300, 1000] if not args.quick else [10, 30, 100]
     rows = []
     for n in ns:
