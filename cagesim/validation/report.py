@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import StrEnum
+from enum import Enum
 from typing import Any, Iterable, Mapping, NamedTuple, Sequence
 
 __all__ = [
@@ -56,7 +56,7 @@ __all__ = [
 ]
 
 
-class EscapeKind(StrEnum):
+class EscapeKind(str, Enum):
     """How an uncaptured point escapes analytically (Erickson et al., Sec. II)."""
 
     TRANSLATION = "translation"  # c not in X0: pure translation at θ = 0
@@ -65,11 +65,12 @@ class EscapeKind(StrEnum):
     BC = "bc"
 
 
-class TrialKind(StrEnum):
+class TrialKind(str, Enum):
     """What drove the polygon in a trial."""
 
-    RANDOM = "random"  # RandomWrenchShaker
+    RANDOM = "random"  # the campaign's theory-free shaker (CampaignInfo.shaker)
     CERTIFICATE = "certificate"  # AdversarialShaker replaying escape_motion
+    STRESS = "stress"  # extra, longer theory-free trials of captured samples near the boundary
 
 
 #: Margin band edges as fractions of the diameter D (last band open-ended).
@@ -110,7 +111,7 @@ class SamplePoint:
     captured : bool
         ``classify(...).captured``.
     escape_kind : str or None
-        :class:`EscapeKind` of the certificate for uncaptured points.
+        :class:`EscapeKind` value of the certificate for uncaptured points.
     margin : float
         Distance to the boundary of the capture region (see module docs); ``inf``
         when the region is empty.
@@ -125,7 +126,7 @@ class SamplePoint:
     index: int
     c: tuple[float, float]
     captured: bool
-    escape_kind: EscapeKind | None
+    escape_kind: str | None
     margin: float
     phi: float = math.nan
     psi: float = math.nan
@@ -152,7 +153,7 @@ class SamplePoint:
             index=int(d["index"]),
             c=(float(d["c"][0]), float(d["c"][1])),
             captured=bool(d["captured"]),
-            escape_kind=None if d.get("escape_kind") is None else EscapeKind(d["escape_kind"]),
+            escape_kind=d.get("escape_kind"),
             margin=_f(d.get("margin")),
             phi=ang(d.get("phi")),
             psi=ang(d.get("psi")),
@@ -171,7 +172,7 @@ class TrialRecord:
     point : int
         :attr:`SamplePoint.index` of its ``c``.
     kind : str
-        :class:`TrialKind`.
+        :class:`TrialKind` value.
     repeat : int
         0 .. K-1 for random trials, 0 for the certificate replay.
     seed : int
@@ -184,7 +185,7 @@ class TrialRecord:
 
     trial_id: int
     point: int
-    kind: TrialKind
+    kind: str
     repeat: int
     seed: int
     log_time: float
@@ -219,7 +220,7 @@ class TrialRecord:
         return cls(
             trial_id=int(d["trial_id"]),
             point=int(d["point"]),
-            kind=TrialKind(d["kind"]),
+            kind=str(d["kind"]),
             repeat=int(d["repeat"]),
             seed=int(d["seed"]),
             log_time=float(d["log_time"]),
@@ -256,7 +257,7 @@ class CertificateFailure(NamedTuple):
 
     point: int
     c: tuple[float, float]
-    escape_kind: EscapeKind
+    escape_kind: str
     margin: float
     margin_fraction: float
     trial_id: int
@@ -284,7 +285,7 @@ class InvalidTrial(NamedTuple):
 
     trial_id: int
     point: int
-    kind: TrialKind
+    kind: str
     reason: str
 
 
@@ -314,9 +315,20 @@ class CampaignInfo:
     skipped_polygon: int  # sampled c inside P ⊕ disc(r)
     skipped_robot: int  # sampled c overlapping a robot
     tasks: int  # trials planned in total
+    shaker: str = "random"  # theory-free shaker of the campaign's trials (logs before it: random)
+    sampling: Mapping[str, Any] | None = None  # SampleDesign.to_dict() (None: uniform, older logs)
+    stress: Mapping[str, Any] | None = None  # stress trials: margin, trials, max_time, shaker (None: off)
 
     def to_dict(self) -> dict[str, Any]:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
+
+    def sampling_sentence(self) -> str:
+        """How the samples were drawn, in one sentence."""
+        from cagesim.validation.sampling import SampleDesign
+
+        if not self.sampling:
+            return f"{self.samples} samples drawn uniformly (stratified) over the domain"
+        return SampleDesign.from_dict(self.sampling).describe()
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "CampaignInfo":
@@ -332,6 +344,9 @@ class CampaignInfo:
             skipped_polygon=int(d["skipped_polygon"]),
             skipped_robot=int(d["skipped_robot"]),
             tasks=int(d["tasks"]),
+            shaker=str(d.get("shaker", "random")),
+            sampling=d.get("sampling"),
+            stress=d.get("stress"),
         )
 
 
@@ -369,6 +384,11 @@ class ValidationReport:
         penetration tolerance of the region's boundary (infinite angular
         tolerance, see :func:`cagesim.validation.campaign.angle_tolerances`).
     invalid_trials : tuple of InvalidTrial
+    power : dict
+        What the campaign could have caught (:func:`power_section`): theory-free
+        discovery on uncaptured samples by band and kind with Wilson 95 % intervals,
+        rotation escapes by band, captured samples by band, the distribution of
+        time to escape, and the power statements (:mod:`cagesim.validation.power`).
     throughput : Throughput
     """
 
@@ -386,7 +406,8 @@ class ValidationReport:
     orientation_violations: tuple[OrientationViolation, ...]
     orientation_unchecked: int
     invalid_trials: tuple[InvalidTrial, ...]
-    throughput: Throughput = field(compare=False)
+    power: Mapping[str, Any] = field(default_factory=dict)
+    throughput: Throughput = field(compare=False, default=Throughput(0.0, 0, None, 0.0, "none", 0))
 
     @property
     def worst_contradiction(self) -> Contradiction | None:
@@ -415,6 +436,7 @@ class ValidationReport:
             "orientation_violations": [x._asdict() for x in self.orientation_violations],
             "orientation_unchecked": self.orientation_unchecked,
             "invalid_trials": [x._asdict() for x in self.invalid_trials],
+            "power": self.power,
             "throughput": self.throughput._asdict(),
         }
         return to_jsonable(out)
@@ -442,19 +464,101 @@ def summarize(
         Completed trials (a partial set gives a partial report, ``complete`` false).
     throughput : Throughput, optional
     """
-    records = sorted(trials, key=lambda r: r.trial_id)
-    tally = _Tally(info.diameter)
+    D = info.diameter
     by_point: dict[int, list[TrialRecord]] = {p.index: [] for p in points}
+    records = sorted(trials, key=lambda r: r.trial_id)
     for r in records:
         if r.point in by_point:
             by_point[r.point].append(r)
+
+    confusion = {k: {"escaped": 0, "never": 0, "undecided": 0} for k in ("captured", "not_captured")}
+    contradictions: list[Contradiction] = []
+    failures: list[CertificateFailure] = []
+    violations: list[OrientationViolation] = []
+    invalid: list[InvalidTrial] = []
+    kinds = [k.value for k in EscapeKind]
+    bands = [*_BAND_LABELS, "none"]
+    disc: dict[str, dict[str, dict[str, list[int]]]] = {
+        s: {"by_kind": {k: [0, 0] for k in kinds}, "by_band": {b: [0, 0] for b in bands}, "overall": {"_": [0, 0]}}
+        for s in ("random", "certificate")
+    }
+    per_trial = [0, 0]
+    band_counts = {b: 0 for b in bands}
+    found: list[tuple[str, str, bool]] = []  # (band, kind, escape found by theory-free shaking), uncaptured
+    escape_times: list[float] = []
+    captured_margins: list[float] = []
+
     for p in points:
-        tally.add_point(p, by_point[p.index])
-    tally.contradictions.sort(key=lambda x: (-x.margin, x.point))
+        rs = by_point[p.index]
+        for r in rs:
+            if r.invalid:
+                invalid.append(InvalidTrial(r.trial_id, r.point, r.kind, str(r.result.get("invalid_reason") or "")))
+        valid = [r for r in rs if not r.invalid]
+        escaped = [r for r in valid if r.escaped]
+        row = confusion["captured" if p.captured else "not_captured"]
+        if escaped:
+            row["escaped"] += 1
+        elif valid:
+            row["never"] += 1
+        elif rs:
+            row["undecided"] += 1
+        frac = p.margin / D if D > 0 else math.inf
+        band = margin_band(frac)
+        if p.captured:
+            captured_margins.append(frac)
+            if escaped:
+                contradictions.append(
+                    Contradiction(
+                        p.index,
+                        p.c,
+                        p.margin,
+                        frac,
+                        tuple(r.trial_id for r in escaped),
+                        tuple(r.log_time for r in escaped),
+                        tuple(_f(r.result.get("escape_time")) for r in escaped),
+                    )
+                )
+                band_counts[band] += 1
+            lo, hi = p.phi - p.angle_tolerance, p.psi + p.angle_tolerance
+            for r in valid:
+                tmin, tmax = float(r.result.get("theta_min", 0.0)), float(r.result.get("theta_max", 0.0))
+                excess = max(lo - tmin, tmax - hi, 0.0)
+                if excess > 0:
+                    violations.append(
+                        OrientationViolation(p.index, p.c, r.trial_id, r.log_time, tmin, tmax, p.phi, p.psi, p.angle_tolerance, excess)
+                    )
+            continue
+        kind = p.escape_kind or EscapeKind.TRANSLATION.value
+        rand = [r for r in valid if r.kind == TrialKind.RANDOM.value]
+        cert = [r for r in valid if r.kind == TrialKind.CERTIFICATE.value]
+        for source, rs_ in (("random", rand), ("certificate", cert)):
+            if not rs_:
+                continue
+            hit = int(any(r.escaped for r in rs_))
+            for bucket in (disc[source]["by_kind"][kind], disc[source]["by_band"][band], disc[source]["overall"]["_"]):
+                bucket[0] += 1
+                bucket[1] += hit
+        per_trial[0] += len(rand)
+        per_trial[1] += sum(r.escaped for r in rand)
+        if rand:
+            found.append((band, kind, any(r.escaped for r in rand)))
+            escape_times.extend(_f(r.result.get("escape_time")) for r in rand if r.escaped)
+        for r in cert:
+            if not r.escaped:
+                failures.append(CertificateFailure(p.index, p.c, kind, p.margin, frac, r.trial_id, r.log_time, r.outcome))
+
+    discovery: dict[str, dict[str, Any]] = {}
+    for source, d in disc.items():
+        discovery[source] = {
+            "overall": _rate(*d["overall"]["_"]),
+            "by_kind": {k: _rate(*v) for k, v in d["by_kind"].items()},
+            "by_band": {b: _rate(*v) for b, v in d["by_band"].items() if v[0] or b != "none"},
+        }
+    discovery["random"]["per_trial"] = _rate(*per_trial)
+
+    contradictions.sort(key=lambda x: (-x.margin, x.point))
     if throughput is None:
         throughput = Throughput(0.0, 0, None, sum(float(r.result.get("wall_time", 0.0)) for r in records), "none", 0)
-    contradictions, failures, violations, invalid = tally.contradictions, tally.failures, tally.violations, tally.invalid
-    confusion, discovery, band_counts = tally.confusion, tally.discovery(), tally.band_counts
     return ValidationReport(
         info=info,
         points=len(points),
@@ -470,100 +574,63 @@ def summarize(
         orientation_violations=tuple(violations),
         orientation_unchecked=sum(1 for p in points if p.captured and _unchecked(p)),
         invalid_trials=tuple(invalid),
+        power=power_section(info, found, escape_times, captured_margins),
         throughput=throughput,
     )
 
 
-class _Tally:
-    """What :func:`summarize` accumulates point by point (the report's counters and findings)."""
+def _wilson_row(hits: Sequence[bool]) -> dict[str, Any]:
+    from cagesim.validation.power import wilson
 
-    def __init__(self, diameter: float) -> None:
-        self.D = diameter
-        self.confusion = {k: {"escaped": 0, "never": 0, "undecided": 0} for k in ("captured", "not_captured")}
-        self.contradictions: list[Contradiction] = []
-        self.failures: list[CertificateFailure] = []
-        self.violations: list[OrientationViolation] = []
-        self.invalid: list[InvalidTrial] = []
-        bands = [*_BAND_LABELS, "none"]
-        self.disc: dict[str, dict[str, dict[str, list[int]]]] = {
-            s: {"by_kind": {k.value: [0, 0] for k in EscapeKind}, "by_band": {b: [0, 0] for b in bands}, "overall": {"_": [0, 0]}}
-            for s in ("random", "certificate")
-        }
-        self.per_trial = [0, 0]
-        self.band_counts = {b: 0 for b in bands}
+    k, n = int(sum(hits)), len(hits)
+    lo, hi = wilson(k, n)
+    return {"found": k, "total": n, "rate": (k / n) if n else None, "low": lo, "high": hi}
 
-    def add_point(self, p: SamplePoint, rs: list[TrialRecord]) -> None:
-        """Count one sample point and its trials."""
-        for r in rs:
-            if r.invalid:
-                self.invalid.append(InvalidTrial(r.trial_id, r.point, r.kind, str(r.result.get("invalid_reason") or "")))
-        valid = [r for r in rs if not r.invalid]
-        escaped = [r for r in valid if r.escaped]
-        row = self.confusion["captured" if p.captured else "not_captured"]
-        if escaped:
-            row["escaped"] += 1
-        elif valid:
-            row["never"] += 1
-        elif rs:
-            row["undecided"] += 1
-        frac = p.margin / self.D if self.D > 0 else math.inf
-        band = margin_band(frac)
-        if p.captured:
-            self._captured(p, valid, escaped, frac, band)
-        else:
-            self._uncaptured(p, valid, frac, band)
 
-    def _captured(self, p: SamplePoint, valid: list[TrialRecord], escaped: list[TrialRecord], frac: float, band: str) -> None:
-        """Contradictions (escaped although captured) and orientation-bound violations."""
-        if escaped:
-            self.contradictions.append(
-                Contradiction(
-                    p.index,
-                    p.c,
-                    p.margin,
-                    frac,
-                    tuple(r.trial_id for r in escaped),
-                    tuple(r.log_time for r in escaped),
-                    tuple(_f(r.result.get("escape_time")) for r in escaped),
-                )
-            )
-            self.band_counts[band] += 1
-        lo, hi = p.phi - p.angle_tolerance, p.psi + p.angle_tolerance
-        for r in valid:
-            tmin, tmax = float(r.result.get("theta_min", 0.0)), float(r.result.get("theta_max", 0.0))
-            excess = max(lo - tmin, tmax - hi, 0.0)
-            if excess > 0:
-                self.violations.append(
-                    OrientationViolation(p.index, p.c, r.trial_id, r.log_time, tmin, tmax, p.phi, p.psi, p.angle_tolerance, excess)
-                )
+def power_section(
+    info: CampaignInfo,
+    found: Sequence[tuple[str, str, bool]],
+    escape_times: Sequence[float],
+    captured_margins: Sequence[float],
+) -> dict[str, Any]:
+    """The report's ``power`` section (see :mod:`cagesim.validation.power` for the statement's assumptions).
 
-    def _uncaptured(self, p: SamplePoint, valid: list[TrialRecord], frac: float, band: str) -> None:
-        """Escape discovery by source (random shaking, certificate replay) and failed certificates."""
-        kind = p.escape_kind or EscapeKind.TRANSLATION
-        rand = [r for r in valid if r.kind == TrialKind.RANDOM]
-        cert = [r for r in valid if r.kind == TrialKind.CERTIFICATE]
-        for source, rs_ in (("random", rand), ("certificate", cert)):
-            if not rs_:
-                continue
-            hit = int(any(r.escaped for r in rs_))
-            d = self.disc[source]
-            for bucket in (d["by_kind"][kind], d["by_band"][band], d["overall"]["_"]):
-                bucket[0] += 1
-                bucket[1] += hit
-        self.per_trial[0] += len(rand)
-        self.per_trial[1] += sum(r.escaped for r in rand)
-        for r in cert:
-            if not r.escaped:
-                self.failures.append(CertificateFailure(p.index, p.c, kind, p.margin, frac, r.trial_id, r.log_time, r.outcome))
+    Parameters
+    ----------
+    found : sequence of (band, escape kind, found)
+        One per analytically uncaptured sample with theory-free trials.
+    escape_times : sequence of float
+        Times to escape (T) of the escaping theory-free trials on those samples.
+    captured_margins : sequence of float
+        Margins / D of the captured samples.
+    """
+    from cagesim.validation.power import DEFAULT_DELTAS, escape_time_summary, power_statement
 
-    def discovery(self) -> dict[str, dict[str, Any]]:
-        """The discovery rates (``overall``, ``by_kind``, ``by_band``; ``per_trial`` for random shaking)."""
-        out: dict[str, dict[str, Any]] = {}
-        for source, d in self.disc.items():
-            out[source] = {
-                "overall": _rate(*d["overall"]["_"]),
-                "by_kind": {k: _rate(*v) for k, v in d["by_kind"].items()},
-                "by_band": {b: _rate(*v) for b, v in d["by_band"].items() if v[0] or b != "none"},
-            }
-        out["random"]["per_trial"] = _rate(*self.per_trial)
-        return out
+    bands = list(_BAND_LABELS)
+    rotation = {EscapeKind.AB.value, EscapeKind.AC.value, EscapeKind.BC.value}
+    by_band = {b: _wilson_row([f for bb, _, f in found if bb == b]) for b in bands}
+    by_kind = {k.value: _wilson_row([f for _, kk, f in found if kk == k.value]) for k in EscapeKind}
+    rot = {b: _wilson_row([f for bb, kk, f in found if bb == b and kk in rotation]) for b in bands}
+    at_least = {
+        "margin >= 1% D": _wilson_row([f for bb, _, f in found if bb in ("1-2%", "2-5%", ">=5%")]),
+        "rotation, margin >= 1% D": _wilson_row([f for bb, kk, f in found if bb in ("1-2%", "2-5%", ">=5%") and kk in rotation]),
+    }
+    captured_by_band = {b: 0 for b in bands}
+    for m in captured_margins:
+        b = margin_band(m)
+        if b in captured_by_band:
+            captured_by_band[b] += 1
+    low = {b: float(r["low"]) if r["total"] else 0.0 for b, r in by_band.items()}
+    statements = [power_statement(d, captured_margins, low, margin_band, f"theory-free shaking ({info.shaker})").to_dict() for d in DEFAULT_DELTAS]
+    return {
+        "shaker": info.shaker,
+        "sampling": info.sampling_sentence(),
+        "bands": bands,
+        "discovery": by_band,
+        "by_kind": by_kind,
+        "rotation": rot,
+        "at_least": at_least,
+        "captured_by_band": captured_by_band,
+        "escape_times": escape_time_summary(escape_times, info.max_time),
+        "statements": statements,
+    }
