@@ -522,7 +522,7 @@ class MixedShaker:
             start = t if self._seg_end == -math.inf else self._seg_end
             self._seg_end = start + self.min_segment + (self.max_segment - self.min_segment) * float(u[1])
             # the new member starts a fresh pulse now (its held pulse belonged to an earlier segment)
-            self._active._end = -math.inf  # type: ignore[attr-defined]
+            self._active._end = -math.inf
         w = self._active.wrench(world, t)
         return w
 
