@@ -253,17 +253,32 @@ def _import_ray() -> Any:
         raise UsageError('--ray needs the optional dependency ray: pip install -e ".[cluster]"') from None
 
 
+def _parse_address(address: str) -> tuple[str, int] | None:
+    """``(host, port)`` of a ``HOST:PORT`` or ``ray://HOST:PORT`` address, None for ``auto``.
+
+    Raises
+    ------
+    UsageError
+        The address is malformed (checked whether or not Ray is already running here).
+    """
+    if address == "auto":
+        return None
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise UsageError(f"--ray {address}: expected HOST:PORT (e.g. 127.0.0.1:6379), ray://HOST:PORT or auto")
+    return host, int(port)
+
+
 def _check_reachable(address: str) -> None:
     """Fail fast on a ``HOST:PORT`` nobody listens on (Ray itself retries for minutes)."""
     import socket
 
-    if address == "auto":
+    parsed = _parse_address(address)
+    if parsed is None:
         return
-    host, sep, port = address.removeprefix("ray://").rpartition(":")
-    if not sep or not host or not port.isdigit():
-        raise UsageError(f"--ray {address}: expected HOST:PORT (e.g. 127.0.0.1:6379), ray://HOST:PORT or auto")
+    host, port = parsed
     try:
-        socket.create_connection((host, int(port)), timeout=5).close()
+        socket.create_connection((host, port), timeout=5).close()
     except OSError as exc:
         raise UsageError(f"--ray {address}: no Ray head node reachable there ({exc.strerror or exc}); start one with `ray start --head`") from None
 
@@ -292,6 +307,8 @@ class RayBackend(Backend):
 
     def __init__(self, address: str | None = None, workers: int | None = None, window: int | None = None) -> None:
         self.ray = _import_ray()
+        if address:
+            _parse_address(address)  # a malformed address is bad input even when Ray already runs here
         if address and not self.ray.is_initialized():
             _check_reachable(address)
         self.address = address

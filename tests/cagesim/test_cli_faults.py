@@ -49,6 +49,28 @@ def test_bad_options_exit_2(argv: list[str], words: list[str], tmp_path: Path, c
     assert not (tmp_path / "x.mcap").exists()
 
 
+@pytest.mark.ray
+def test_malformed_ray_address_exits_2_with_ray_already_running(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """With a Ray instance already up in the process (an earlier test, a notebook), a malformed
+    --ray address used to be ignored and the campaign ran on that instance (exit 0)."""
+    ray = pytest.importorskip("ray")
+    started = not ray.is_initialized()
+    if started:
+        ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False)
+    try:
+        for address in ("notahost", ":6379"):
+            log = tmp_path / f"{address.strip(':')}.mcap"
+            assert main(["validate", NINEGON, "--samples", "4", "--ray", address, "--log", str(log)]) == 2
+            # (Ray's own logging handler may still point at an earlier test's captured stream and
+            # complain on stderr first; the command's message is the last line)
+            last = capsys.readouterr().err.strip().splitlines()[-1]
+            assert last.startswith("cagesim: error:") and f"--ray {address}" in last, last
+            assert not log.exists()
+    finally:
+        if started:
+            ray.shutdown()
+
+
 def test_review_of_a_directory_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["review", str(tmp_path)]) == 2
     one_line_error(capsys, "is a directory", str(tmp_path))
