@@ -180,7 +180,7 @@ def test_log_reproduces_the_report(serial, folder: Path) -> None:
     assert back.lost == "" and back.info == serial.info
     assert back.summarize() == serial
     logged = dict(back.report)
-    logged.pop("throughput")
+    assert "throughput" not in logged  # wall time: kept out of the log (byte-reproducible), in report.json
     fresh = serial.to_dict()
     fresh.pop("throughput")
     assert logged == fresh
