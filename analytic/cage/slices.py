@@ -461,7 +461,7 @@ class SliceGraph:
         if len(sl.cells) <= 1:
             return None
         if sl.tree is None:
-            sl.tree = shapely.STRtree(sl.cells[1:])  # type: ignore[arg-type]
+            sl.tree = shapely.STRtree(sl.cells[1:])
         return sl.tree
 
     def locate(self, i: int, point: FloatArray) -> int | None:

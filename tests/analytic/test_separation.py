@@ -13,7 +13,6 @@ from hypothesis import strategies as st
 
 from analytic.errors import InputShapeError, NonFiniteError
 from analytic.separation import Hull, hull_gap, hull_halfplanes, hulls_gap
-
 from tests.common import gap_all_directions
 
 

@@ -7,11 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cagesim.cli.main import main
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from analytic import Polygon
+from cagesim.cli.main import main
 from cagesim.logs.reader import read_log
 from cagesim.logs.writer import LogWriter
 from cagesim.physics.shakers import RandomWrenchShaker

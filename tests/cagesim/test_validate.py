@@ -9,15 +9,15 @@ meet, so the findings below are exercised on every kind of certificate.
 from __future__ import annotations
 
 import json
-import os
 import math
+import os
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
-from cagesim.cli.main import main
 
+from cagesim.cli.main import main
 from cagesim.errors import CampaignMismatchError, ResumeError, UsageError
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import PoolBackend
@@ -283,10 +283,15 @@ def test_cli_json(scenario: Path, tmp_path: Path, capsys: pytest.CaptureFixture[
     assert code == 0
     out = json.loads(capsys.readouterr().out)
     assert out["report"]["complete"] is True and Path(out["log"]).exists()
-    assert (tmp_path / "rep" / "agreement.png").exists()
+    assert (tmp_path / "rep" / "agreement.png").exists() and (tmp_path / "rep" / "power.png").exists()
+    assert out["report"]["info"]["shaker"] == "novelty" and out["report"]["power"]["statements"]
+    code = main([*args, "--shaker", "random", "--stress", "--uniform-share", "1", "--log", str(tmp_path / "w.mcap"), "--report", str(tmp_path / "rep2"), "--json"])
+    assert code == 0
+    info = json.loads(capsys.readouterr().out)["report"]["info"]
+    assert info["shaker"] == "random" and info["stress"]["trials"] == 1 and info["sampling"]["uniform"] == 8
 
 
-@pytest.mark.parametrize("bad", [["--samples", "0"], ["--workers", "0"], ["--max-time", "-1"], ["--seed", "-3"]])
+@pytest.mark.parametrize("bad", [["--samples", "0"], ["--workers", "0"], ["--max-time", "-1"], ["--seed", "-3"], ["--shaker", "nope"], ["--uniform-share", "2"]])
 def test_cli_bad_input(scenario: Path, bad: list[str], capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["validate", str(scenario), *bad]) == 2
     err = capsys.readouterr().err

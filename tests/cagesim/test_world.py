@@ -11,7 +11,6 @@ from shapely.geometry import Polygon as ShapelyPolygon
 
 from analytic import Polygon, RobotInsidePolygonError
 from cagesim.physics.world import PhysicsSettings, build_world, polar_moment
-
 from tests.common import L_SHAPE, NINEGON, TRIANGLE, gap_all_directions, random_convex, regular
 
 

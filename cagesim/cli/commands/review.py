@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from cagesim.cli.commands.validate import report_renderables
 from cagesim.cli.console import console, err_console, print_json, table
 from cagesim.errors import UsageError
 from cagesim.logs.format import LogError
-from cagesim.cli.commands.validate import report_renderables
 from cagesim.validation.report import ValidationReport
 from cagesim.validation.review import Review, SectionFunction, review_log, review_to_dict, validation_section
 
