@@ -99,8 +99,9 @@ POINT_SCHEMA = _obj(
         "captured": _BOOL,
         "escape_kind": {"type": ["string", "null"]},
         "margin": _NUM_OR_NULL,
-        "phi": _NUM_OR_NULL,
-        "psi": _NUM_OR_NULL,
+        # reachable orientations [phi, psi] (radians); "-inf"/"inf" when c lets the part turn fully
+        "phi": {"type": ["number", "string", "null"]},
+        "psi": {"type": ["number", "string", "null"]},
         "angle_tolerance": _NUM_OR_NULL,
     },
     ["index", "c", "captured"],
@@ -112,7 +113,7 @@ TRIAL_SCHEMA = _obj(
     {
         "trial_id": _INT,
         "point": _INT,
-        "kind": {"type": "string", "enum": ["random", "certificate"]},
+        "kind": {"type": "string", "description": "what drove the polygon (cagesim.validation.report.TrialKind)"},
         "repeat": _INT,
         "seed": _INT,
         "log_time": _NUM,
