@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Sequence
+from typing import Any, Sequence, cast
 
 import numpy as np
 import shapely
@@ -288,12 +288,12 @@ class Scene:
         R = self.rho + (self.radius if with_radius else 0.0)
         return R * 2.0 * math.sin(min(abs(half_width), math.pi) / 2.0)
 
-    def placed(self, pose: Sequence[float]) -> FloatArray:
+    def placed(self, pose: Sequence[float] | FloatArray) -> FloatArray:
         """(n, 2) float: the part's vertices at ``pose = (x, y, θ)``."""
         x, y, th = (float(v) for v in pose)
         c, s = math.cos(th), math.sin(th)
         L = self.local
-        return np.c_[c * L[:, 0] - s * L[:, 1] + x, s * L[:, 0] + c * L[:, 1] + y]
+        return cast("FloatArray", np.c_[c * L[:, 0] - s * L[:, 1] + x, s * L[:, 0] + c * L[:, 1] + y])
 
     def escaped(self, pose: Sequence[float]) -> bool:
         """The harness's escape test at ``pose``: part hull disjoint from the hull of robots and obstacles."""

@@ -30,8 +30,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from cagesim.logs.format import EmptyLogError
 from analytic import CaptureProblem, GeometryError, Polygon, classify
+from cagesim.logs.format import EmptyLogError
 from cagesim.logs.reader import JsonMessage, LogData, TrialLog, read_log
 from cagesim.physics.trial import Outcome
 from cagesim.validation.log import TOPIC_CAMPAIGN, read_validation

@@ -101,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
         from cagesim.cli.commands.validate import print_report
 
         print_report(result["validation"])
-    for name, p in result["files"].items():
+    for p in result["files"].values():
         console.print(f"wrote {p}")
     err_console.print(f"demo finished in {result['seconds']:.2f} s")
     return 0
