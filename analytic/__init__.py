@@ -76,6 +76,21 @@ from .ropes import ConvexRopes, ReachableSurface, RopeClass, convex_ropes, reach
 __all__ += ["ConvexRopes", "ReachableSurface", "RopeClass", "JawGrasp", "convex_ropes", "reachable_surfaces", "parallel_jaw_grasps"]
 
 # --- any polygon, any discs: cage verdicts with proofs (cage/) ---------------------------
-from .cage import CageProof, CageRegion, CageStatus, CageVerdict, EnergyMap, EnergyStatus, EscapeEnergy, ProofCheck, SliceGraph, cage_region, check_proof, escape_energy, escape_energy_map, verify_cage  # noqa: E402
+from .cage import (  # noqa: E402
+    CageProof,
+    CageRegion,
+    CageStatus,
+    CageVerdict,
+    EnergyMap,
+    EnergyStatus,
+    EscapeEnergy,
+    ProofCheck,
+    SliceGraph,
+    cage_region,
+    check_proof,
+    escape_energy,
+    escape_energy_map,
+    verify_cage,
+)
 
 __all__ += ["CageProof", "CageRegion", "CageStatus", "CageVerdict", "EnergyMap", "EnergyStatus", "EscapeEnergy", "ProofCheck", "SliceGraph", "cage_region", "check_proof", "escape_energy", "escape_energy_map", "verify_cage"]
