@@ -70,6 +70,15 @@ def run(args: argparse.Namespace) -> int:
     return 0 if all(c.ok for c in checks) else 1
 
 
+def _drawn_vertex(args: argparse.Namespace, R: Any, P: Any) -> int | None:
+    """The vertex whose ropes the picture draws (None without a picture)."""
+    if args.no_png:
+        return None
+    from cagesim.plots.ropes import default_vertex
+
+    return default_vertex(R) if args.vertex is None else int(args.vertex) % P.n
+
+
 def _jaw_checks(P: Any, grasps: Any, show: bool) -> list[Any]:
     """The physics check of every grasp (:func:`cagesim.checks.jaw_check.check_jaw_grasp`), with a progress bar."""
     from cagesim.checks.jaw_check import check_jaw_grasp
@@ -133,7 +142,7 @@ def _summary(
             for s in surfaces
         ],
         "png": str(png) if png else None,
-        "drawn_vertex": vertex,
+        "drawn_vertex": _drawn_vertex(args, R, P),
     }
     if want_grasps:
         summary["grasps"] = [
@@ -190,6 +199,7 @@ def _print(
         bad = [k for k, c in enumerate(checks) if not c.ok]
         if bad:
             err_console.print(f"{len(bad)} of {len(checks)} grasp(s) failed the jaw check: {[checks[k].verdict.value for k in bad]}")
+    vertex = _drawn_vertex(args, R, P)
     if vertex is not None and not R.visible[vertex]:
         console.print(f"vertex {vertex} is hidden: no ray from it escapes, so it has no convex rope (marked in the picture)")
     if png:
