@@ -61,19 +61,23 @@ def run(args: argparse.Namespace) -> int:
     surfaces = reachable_surfaces(R)
     grasps = parallel_jaw_grasps(R) if want_grasps else ()
     checks = _jaw_checks(P, grasps, not args.json) if args.check and grasps else []
-    vertex: int | None = None
-    png = None
-    if not args.no_png:
-        from cagesim.plots.ropes import default_vertex
-
-        vertex = default_vertex(R) if args.vertex is None else args.vertex % P.n
-        png = _figure(args, scenario, R, vertex, grasps if want_grasps else None, checks)
+    vertex = _drawn_vertex(args, R, P)
+    png = None if vertex is None else _figure(args, scenario, R, vertex, grasps if want_grasps else None, checks)
     summary = _summary(args, P, R, seconds, surfaces, grasps if want_grasps else None, checks, png, vertex)
     if args.json:
         print_json(summary)
     else:
         _print(args, P, R, seconds, surfaces, grasps if want_grasps else None, checks, png, vertex)
     return 0 if all(c.ok for c in checks) else 1
+
+
+def _drawn_vertex(args: argparse.Namespace, R: Any, P: Any) -> int | None:
+    """The vertex whose ropes the picture draws (None without a picture)."""
+    if args.no_png:
+        return None
+    from cagesim.plots.ropes import default_vertex
+
+    return default_vertex(R) if args.vertex is None else int(args.vertex) % P.n
 
 
 def _jaw_checks(P: Any, grasps: Any, show: bool) -> list[Any]:
