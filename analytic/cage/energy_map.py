@@ -13,16 +13,15 @@ tiles finish.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InputShapeError, ProblemSizeError
-from ..polygon import as_points
 from .energy import EnergyStatus, _check_field, _energy
+from .raster import check_resolution, fixed_robots, raster_box, run_tiles, tile_origins
 from .scene import Scene
 from .slices import _PartShapes
 from .verify import DEFAULT_BUDGET, _check_tolerance
@@ -138,59 +137,23 @@ def escape_energy_map(
     """
     tol, budget = _check_tolerance(tolerance, budget)
     f = _check_field(field)
-    R = np.asarray(robots, dtype=float).reshape(-1, 2) if np.size(robots) else np.zeros((0, 2))
-    if free is not None:
-        if not (isinstance(free, (int, np.integer)) and 0 <= int(free) < len(R)):
-            raise InputShapeError(f"free should index one of the {len(R)} robots, got {free!r}", expected=f"0..{len(R) - 1}", got=free)
-        R = np.delete(R, int(free), axis=0)
-    if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or int(resolution) < 2:
-        raise InputShapeError(f"resolution should be an integer >= 2, got {resolution!r}", expected="int >= 2", got=resolution)
-    N = int(resolution)
-    if N > MAX_ENERGY_RESOLUTION:
-        raise ProblemSizeError(f"resolution {N} exceeds {MAX_ENERGY_RESOLUTION}", size=N, limit=MAX_ENERGY_RESOLUTION)
+    R = fixed_robots(robots, free)
+    N = check_resolution(resolution, MAX_ENERGY_RESOLUTION)
     probe = Scene.build(polygon, np.vstack([R, [[1e3, 1e3]]]) if len(R) else [[1e3, 1e3]], radius, obstacles)
     P = probe.polygon
-    if bounds is None:
-        xmin, ymin, xmax, ymax = P.bounds
-        pad = 0.6 * P.diameter + probe.radius
-        box = (xmin - pad, ymin - pad, xmax + pad, ymax + pad)
-    else:
-        b = as_points(np.asarray(bounds, dtype=float).reshape(-1, 2), "bounds")
-        if b.shape != (2, 2) or not (b[1, 0] > b[0, 0] and b[1, 1] > b[0, 1]):
-            raise InputShapeError(f"bounds should be (xmin, ymin, xmax, ymax) with xmin < xmax, ymin < ymax, got {list(bounds)}", expected="(xmin, ymin, xmax, ymax)", got=list(bounds))
-        box = (float(b[0, 0]), float(b[0, 1]), float(b[1, 0]), float(b[1, 1]))
-    tiles = [(j0, i0) for j0 in range(0, N, ENERGY_TILE) for i0 in range(0, N, ENERGY_TILE)]
+    box = raster_box(P, probe.radius, bounds)
+    tiles = tile_origins(N, ENERGY_TILE)
     args = (P.vertices.copy(), R, float(probe.radius), [o.copy() for o in probe.obstacles], box, N, f, tol, budget)
     lower = np.full((N, N), np.nan)
     upper = np.full((N, N), np.nan)
     status = np.full((N, N), _INVALID, dtype=np.int8)
     evaluations = 0
-    done = 0
-
-    def collect(res: tuple[int, int, NDArray[np.float64], NDArray[np.float64], NDArray[np.int8], int]) -> None:
-        nonlocal evaluations, done
-        j0, i0, lo, hi, st, ev = res
+    for j0, i0, lo, hi, st, ev in run_tiles(_energy_tile, args, tiles, workers, executor, progress):
         h, w = st.shape
         lower[j0 : j0 + h, i0 : i0 + w] = lo
         upper[j0 : j0 + h, i0 : i0 + w] = hi
         status[j0 : j0 + h, i0 : i0 + w] = st
         evaluations += ev
-        done += 1
-        if progress is not None:
-            progress(done, len(tiles))
-
-    if executor is None and workers <= 1:
-        for t in tiles:
-            collect(_energy_tile(args, t))
-    else:
-        own = executor is None
-        ex = executor if executor is not None else ProcessPoolExecutor(max_workers=int(workers))
-        try:
-            for fut in [ex.submit(_energy_tile, args, t) for t in tiles]:
-                collect(fut.result())
-        finally:
-            if own:
-                ex.shutdown()
     for a in (lower, upper, status):
         a.setflags(write=False)
     fro = f.copy()

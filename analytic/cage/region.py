@@ -22,7 +22,7 @@ called as tiles finish.
 from __future__ import annotations
 
 import math
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
@@ -30,8 +30,7 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InputShapeError, ProblemSizeError
-from ..polygon import as_points
+from .raster import check_resolution, fixed_robots, raster_box, run_tiles, tile_origins
 from .scene import Scene
 from .slices import _PartShapes
 from .verify import DEFAULT_BUDGET, CageStatus, _check_tolerance, _verify, placed_many
@@ -137,61 +136,21 @@ def cage_region(
         ``bounds`` or ``resolution``.
     """
     tol, budget = _check_tolerance(tolerance, budget)
-    R = np.asarray(robots, dtype=float).reshape(-1, 2) if np.size(robots) else np.zeros((0, 2))
-    if free is not None:
-        if not (isinstance(free, (int, np.integer)) and 0 <= int(free) < len(R)):
-            raise InputShapeError(f"free should index one of the {len(R)} robots, got {free!r}", expected=f"0..{len(R) - 1}", got=free)
-        R = np.delete(R, int(free), axis=0)
-    if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or int(resolution) < 2:
-        raise InputShapeError(f"resolution should be an integer >= 2, got {resolution!r}", expected="int >= 2", got=resolution)
-    N = int(resolution)
-    if N > MAX_CAGE_RESOLUTION:
-        raise ProblemSizeError(f"resolution {N} exceeds {MAX_CAGE_RESOLUTION}", size=N, limit=MAX_CAGE_RESOLUTION)
+    R = fixed_robots(robots, free)
+    N = check_resolution(resolution, MAX_CAGE_RESOLUTION)
     # validate the scene with a far-away probe robot standing in for the free one
     probe = Scene.build(polygon, np.vstack([R, [[1e3, 1e3]]]) if len(R) else [[1e3, 1e3]], radius, obstacles)
     P = probe.polygon
-    if bounds is None:
-        xmin, ymin, xmax, ymax = P.bounds
-        pad = 0.6 * P.diameter + probe.radius
-        box = (xmin - pad, ymin - pad, xmax + pad, ymax + pad)
-    else:
-        b = as_points(np.asarray(bounds, dtype=float).reshape(-1, 2), "bounds")
-        if b.shape != (2, 2) or not (b[1, 0] > b[0, 0] and b[1, 1] > b[0, 1]):
-            raise InputShapeError(f"bounds should be (xmin, ymin, xmax, ymax) with xmin < xmax, ymin < ymax, got {list(bounds)}", expected="(xmin, ymin, xmax, ymax)", got=list(bounds))
-        box = (float(b[0, 0]), float(b[0, 1]), float(b[1, 0]), float(b[1, 1]))
-    tiles = [(j0, i0) for j0 in range(0, N, TILE) for i0 in range(0, N, TILE)]
+    box = raster_box(P, probe.radius, bounds)
+    tiles = tile_origins(N, TILE)
     args = (P.vertices.copy(), R, float(probe.radius), [o.copy() for o in probe.obstacles], box, N, tol, budget)
-    mask = np.zeros((N, N), dtype=bool)
-    und = np.zeros((N, N), dtype=bool)
-    inv = np.zeros((N, N), dtype=bool)
+    codes = np.zeros((N, N), dtype=np.int8)
     queries = 0
-    done = 0
-
-    def collect(res: tuple[int, int, NDArray[np.int8], int]) -> None:
-        nonlocal queries, done
-        j0, i0, codes, q = res
-        h, w = codes.shape
-        mask[j0 : j0 + h, i0 : i0 + w] = codes == _CAPTURED
-        und[j0 : j0 + h, i0 : i0 + w] = codes == _UNDECIDED
-        inv[j0 : j0 + h, i0 : i0 + w] = codes == _INVALID
+    for j0, i0, tile_codes, q in run_tiles(_tile, args, tiles, workers, executor, progress):
+        h, w = tile_codes.shape
+        codes[j0 : j0 + h, i0 : i0 + w] = tile_codes
         queries += q
-        done += 1
-        if progress is not None:
-            progress(done, len(tiles))
-
-    if executor is None and workers <= 1:
-        for t in tiles:
-            collect(_tile(args, t))
-    else:
-        own = executor is None
-        ex = executor if executor is not None else ProcessPoolExecutor(max_workers=int(workers))
-        try:
-            futures = [ex.submit(_tile, args, t) for t in tiles]
-            for f in futures:
-                collect(f.result())
-        finally:
-            if own:
-                ex.shutdown()
+    mask, und, inv = codes == _CAPTURED, codes == _UNDECIDED, codes == _INVALID
     for a in (mask, und, inv):
         a.setflags(write=False)
     return CageRegion(mask, und, inv, box, N, queries)

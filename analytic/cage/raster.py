@@ -1,0 +1,117 @@
+"""What the placement rasters share (:func:`~analytic.cage.cage_region`, :func:`~analytic.cage.escape_energy_map`).
+
+The checks of the fixed robots, the resolution and the box, and the tile runner (in this
+process, on a new process pool, or on any :class:`concurrent.futures.Executor`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor
+from typing import Any, TypeVar
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import InputShapeError, ProblemSizeError
+from ..polygon import Polygon, as_points
+
+__all__ = ["fixed_robots", "check_resolution", "raster_box", "tile_origins", "run_tiles"]
+
+T = TypeVar("T")
+Box = tuple[float, float, float, float]
+
+
+def fixed_robots(robots: ArrayLike, free: int | None) -> NDArray[np.float64]:
+    """The fixed robots, ``(k, 2)``: all of ``robots``, or all but robot ``free`` (the free one).
+
+    Raises
+    ------
+    InputShapeError
+        ``free`` does not index one of the robots.
+    """
+    R = np.asarray(robots, dtype=float).reshape(-1, 2) if np.size(robots) else np.zeros((0, 2))
+    if free is None:
+        return R
+    if not (isinstance(free, (int, np.integer)) and 0 <= int(free) < len(R)):
+        raise InputShapeError(f"free should index one of the {len(R)} robots, got {free!r}", expected=f"0..{len(R) - 1}", got=free)
+    return np.delete(R, int(free), axis=0)
+
+
+def check_resolution(resolution: Any, limit: int) -> int:
+    """``resolution`` as an int in ``[2, limit]``.
+
+    Raises
+    ------
+    InputShapeError
+        Not an integer >= 2.
+    ProblemSizeError
+        Above ``limit``.
+    """
+    if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or int(resolution) < 2:
+        raise InputShapeError(f"resolution should be an integer >= 2, got {resolution!r}", expected="int >= 2", got=resolution)
+    N = int(resolution)
+    if N > limit:
+        raise ProblemSizeError(f"resolution {N} exceeds {limit}", size=N, limit=limit)
+    return N
+
+
+def raster_box(P: Polygon, radius: float, bounds: Sequence[float] | None) -> Box:
+    """The raster box: ``bounds`` checked, or the part's bounding box grown by ``0.6 D + r``.
+
+    Raises
+    ------
+    InputShapeError
+        ``bounds`` is not ``(xmin, ymin, xmax, ymax)`` with ``xmin < xmax``, ``ymin < ymax``.
+    """
+    if bounds is None:
+        xmin, ymin, xmax, ymax = P.bounds
+        pad = 0.6 * P.diameter + radius
+        return (xmin - pad, ymin - pad, xmax + pad, ymax + pad)
+    b = as_points(np.asarray(bounds, dtype=float).reshape(-1, 2), "bounds")
+    if b.shape != (2, 2) or not (b[1, 0] > b[0, 0] and b[1, 1] > b[0, 1]):
+        raise InputShapeError(
+            f"bounds should be (xmin, ymin, xmax, ymax) with xmin < xmax, ymin < ymax, got {list(bounds)}",
+            expected="(xmin, ymin, xmax, ymax)",
+            got=list(bounds),
+        )
+    return (float(b[0, 0]), float(b[0, 1]), float(b[1, 0]), float(b[1, 1]))
+
+
+def tile_origins(N: int, size: int) -> list[tuple[int, int]]:
+    """``(row, column)`` of the first pixel of each ``size × size`` tile of an ``N × N`` raster."""
+    return [(j0, i0) for j0 in range(0, N, size) for i0 in range(0, N, size)]
+
+
+def run_tiles(
+    fn: Callable[[Any, tuple[int, int]], T],
+    args: Any,
+    tiles: Sequence[tuple[int, int]],
+    workers: int,
+    executor: Executor | None,
+    progress: Callable[[int, int], None] | None,
+) -> Iterator[T]:
+    """``fn(args, tile)`` for every tile, yielded in tile order; ``progress(done, total)`` after each.
+
+    In this process when ``executor`` is None and ``workers <= 1``; otherwise on ``executor``
+    or on a process pool of ``workers`` made (and shut down) here.
+    """
+    def report(done: int) -> None:
+        if progress is not None:
+            progress(done, len(tiles))
+
+    if executor is None and workers <= 1:
+        for done, t in enumerate(tiles, 1):
+            yield fn(args, t)
+            report(done)
+        return
+    own = executor is None
+    ex = executor if executor is not None else ProcessPoolExecutor(max_workers=int(workers))
+    try:
+        futures = [ex.submit(fn, args, t) for t in tiles]
+        for done, fut in enumerate(futures, 1):
+            yield fut.result()
+            report(done)
+    finally:
+        if own:
+            ex.shutdown()
