@@ -392,42 +392,8 @@ def _energy(
     eps0 = BISECT_FRACTION * tol * scale
     target = tol * scale
     while True:
-        eps = eps0
-        # --- lower: the largest level at which the capped over-approximation is captured
-        a, b = lo, min(hi, top)
-        leak_hits: list[Node] = []
-        leak_parent: dict[Node, Node | None] = {}
-        while b - a > eps:
-            mid = 0.5 * (a + b)
-            caged, hits, parent, _ = pb.over_caged(thetas, mid)
-            if caged:
-                a = mid
-            else:
-                b = mid
-                leak_hits, leak_parent = hits, parent
-        lo = max(lo, a)
-        if not leak_hits and not math.isinf(hi):
-            _, leak_hits, leak_parent, _ = pb.over_caged(thetas, min(b, hi))
-        # --- upper: the lowest level at which the capped under-approximation has an escape path;
-        # probe just above lower first (the bounds are usually that close), then bisect
-        seen: set[int] = set()
-        found: Any = None
-        a, b = lo, min(hi, top)
-        if math.isinf(hi):  # no path yet: is there one below the top level at all?
-            found, s = pb.under_reach(thetas, top)
-            seen |= s
-            if found is None:
-                a = b
-        probe = lo + 0.9 * target
-        while b - a > eps:
-            mid = probe if a < probe < b else 0.5 * (a + b)
-            probe = -1.0
-            hit, s = pb.under_reach(thetas, mid)
-            if hit is not None:
-                found, b = hit, mid
-            else:
-                seen |= s
-                a = mid
+        lo, leak_hits, leak_parent = _lower_level(pb, thetas, lo, hi, top, eps0)
+        found, seen = _upper_level(pb, thetas, lo, hi, top, eps0, target)
         if found is not None:
             p = pb.path(found)
             if p is not None:
@@ -437,34 +403,98 @@ def _energy(
         if hi - lo <= target:
             status = EnergyStatus.BOUNDED
             break
-        # --- refine: the leak path's slices and where the under-approximation got stuck
-        m = len(thetas) - 1
-        leak: set[int] = set()
-        for hit in leak_hits:
-            node: Node | None = hit
-            while node is not None:
-                leak.add(node[0])
-                node = leak_parent.get(node)
-        width = np.diff(thetas)
-        min_width = 2.0 * math.asin(min(1.0, 0.125 * tol * D / (scene.rho + scene.radius)))
-        cand = {i for i in leak if width[i] > min_width}
-        if not cand:
-            near = {(i + d) % m for i in seen for d in (-1, 0, 1)}
-            cand = {i for i in near if width[i] > min_width}
-        if not cand or pb.counter[0] >= budget:
+        refined = None if pb.counter[0] >= budget else _refined(thetas, leak_hits, leak_parent, seen, scene, tol)
+        if refined is None:
             status = EnergyStatus.GAP
             break
-        top_w = max(width[i] for i in cand)
-        split = {i for i in cand if width[i] >= 0.5 * top_w}
-        new = [float(thetas[0])]
-        for i in range(m):
-            if i in split:
-                new.append(0.5 * (float(thetas[i]) + float(thetas[i + 1])))
-            new.append(float(thetas[i + 1]))
-        thetas = np.array(new)
+        thetas = refined
     if path is not None:
         path = np.asarray(path, dtype=float)
         path.setflags(write=False)
     if saddle is not None:
         saddle.setflags(write=False)
     return EscapeEnergy(status, lo, hi, path, saddle, fro, scale, tol, len(thetas) - 1, pb.counter[0], v)
+
+
+def _lower_level(
+    pb: _Problem, thetas: FloatArray, lo: float, hi: float, top: float, eps: float
+) -> tuple[float, list[Node], dict[Node, Node | None]]:
+    """Bisect for the largest level at which the capped over-approximation is captured.
+
+    Returns the new ``lower`` and the leak (hits and BFS parents) of the lowest level found
+    leaking, which the refinement follows.
+    """
+    a, b = lo, min(hi, top)
+    leak_hits: list[Node] = []
+    leak_parent: dict[Node, Node | None] = {}
+    while b - a > eps:
+        mid = 0.5 * (a + b)
+        caged, hits, parent, _ = pb.over_caged(thetas, mid)
+        if caged:
+            a = mid
+        else:
+            b = mid
+            leak_hits, leak_parent = hits, parent
+    lo = max(lo, a)
+    if not leak_hits and not math.isinf(hi):
+        _, leak_hits, leak_parent, _ = pb.over_caged(thetas, min(b, hi))
+    return lo, leak_hits, leak_parent
+
+
+def _upper_level(
+    pb: _Problem, thetas: FloatArray, lo: float, hi: float, top: float, eps: float, target: float
+) -> tuple[Any, set[int]]:
+    """Bisect for the lowest level at which the capped under-approximation has an escape path.
+
+    Probes just above ``lower`` first (the bounds are usually that close). Returns the escape
+    found (or None) and the slices where the under-approximation got stuck.
+    """
+    seen: set[int] = set()
+    found: Any = None
+    a, b = lo, min(hi, top)
+    if math.isinf(hi):  # no path yet: is there one below the top level at all?
+        found, s = pb.under_reach(thetas, top)
+        seen |= s
+        if found is None:
+            a = b
+    probe = lo + 0.9 * target
+    while b - a > eps:
+        mid = probe if a < probe < b else 0.5 * (a + b)
+        probe = -1.0
+        hit, s = pb.under_reach(thetas, mid)
+        if hit is not None:
+            found, b = hit, mid
+        else:
+            seen |= s
+            a = mid
+    return found, seen
+
+
+def _refined(
+    thetas: FloatArray, leak_hits: list[Node], leak_parent: dict[Node, Node | None], seen: set[int], scene: Scene, tol: float
+) -> FloatArray | None:
+    """The partition with the widest slices of the leak path halved (or, when none is left to
+    split, those next to where the under-approximation got stuck); None when nothing can be split."""
+    m = len(thetas) - 1
+    leak: set[int] = set()
+    for hit in leak_hits:
+        node: Node | None = hit
+        while node is not None:
+            leak.add(node[0])
+            node = leak_parent.get(node)
+    width = np.diff(thetas)
+    min_width = 2.0 * math.asin(min(1.0, 0.125 * tol * scene.D / (scene.rho + scene.radius)))
+    cand = {i for i in leak if width[i] > min_width}
+    if not cand:
+        near = {(i + d) % m for i in seen for d in (-1, 0, 1)}
+        cand = {i for i in near if width[i] > min_width}
+    if not cand:
+        return None
+    top_w = max(width[i] for i in cand)
+    split = {i for i in cand if width[i] >= 0.5 * top_w}
+    new = [float(thetas[0])]
+    for i in range(m):
+        if i in split:
+            new.append(0.5 * (float(thetas[i]) + float(thetas[i + 1])))
+        new.append(float(thetas[i + 1]))
+    return np.array(new)
