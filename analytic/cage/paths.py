@@ -14,16 +14,52 @@ __all__ = ["path_in_cell", "interior_point_near"]
 FloatArray = NDArray[np.float64]
 
 
-def _triangles(cell: BaseGeometry) -> list[FloatArray]:
+def _triangles(cell: BaseGeometry) -> FloatArray:
+    """(T, 3, 2) float: the constrained Delaunay triangles of ``cell`` with positive area."""
     tris = shapely.constrained_delaunay_triangles(cell)
-    return [np.asarray(t.exterior.coords)[:3] for t in getattr(tris, "geoms", [tris]) if not t.is_empty and t.area > 0]
+    parts = shapely.get_parts(tris)
+    if not len(parts):
+        return np.zeros((0, 3, 2))
+    counts = shapely.get_num_coordinates(parts)
+    xy = shapely.get_coordinates(parts)
+    if not np.all(counts == 4):  # pragma: no cover - GEOS returns closed 3-vertex rings
+        xy = np.vstack([np.asarray(g.exterior.coords)[:3] for g in parts if not g.is_empty])
+        T = xy.reshape(-1, 3, 2)
+    else:
+        T = xy.reshape(-1, 4, 2)[:, :3, :]
+    a = (T[:, 1, 0] - T[:, 0, 0]) * (T[:, 2, 1] - T[:, 0, 1]) - (T[:, 1, 1] - T[:, 0, 1]) * (T[:, 2, 0] - T[:, 0, 0])
+    return np.ascontiguousarray(T[a != 0])
 
 
-def _locate(tris: list[FloatArray], p: FloatArray) -> int:
+def _locate(tris: FloatArray, p: FloatArray) -> int:
     """Index of the triangle nearest to ``p`` (containing it if any)."""
-    polys = shapely.polygons([t for t in tris])
+    polys = shapely.polygons(tris)
     d = shapely.distance(polys, shapely.Point(float(p[0]), float(p[1])))
     return int(np.argmin(d))
+
+
+def _adjacency(tris: FloatArray) -> dict[int, list[tuple[int, FloatArray]]]:
+    """Triangles sharing an edge (exactly equal end points), with the edge's midpoint."""
+    T = len(tris)
+    a = tris
+    b = np.roll(tris, -1, axis=1)
+    swap = (a[:, :, 0] > b[:, :, 0]) | ((a[:, :, 0] == b[:, :, 0]) & (a[:, :, 1] > b[:, :, 1]))
+    lo = np.where(swap[:, :, None], b, a).reshape(-1, 2)
+    hi = np.where(swap[:, :, None], a, b).reshape(-1, 2)
+    keys = np.c_[lo, hi]
+    owner = np.repeat(np.arange(T), 3)
+    _, inv, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    inv = inv.reshape(-1)
+    order = np.argsort(inv, kind="stable")
+    shared = counts[inv[order]] == 2
+    idx = order[shared].reshape(-1, 2)  # pairs of edge rows, each an edge two triangles share
+    adj: dict[int, list[tuple[int, FloatArray]]] = {}
+    for e0, e1 in idx.tolist():
+        t0, t1 = int(owner[e0]), int(owner[e1])
+        mid = 0.5 * (lo[e0] + hi[e0])
+        adj.setdefault(t0, []).append((t1, mid))
+        adj.setdefault(t1, []).append((t0, mid))
+    return adj
 
 
 def path_in_cell(cell: BaseGeometry, start: FloatArray, goal: FloatArray) -> FloatArray:
@@ -41,24 +77,13 @@ def path_in_cell(cell: BaseGeometry, start: FloatArray, goal: FloatArray) -> Flo
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
     seg = shapely.LineString([start, goal])
-    if cell.buffer(1e-12 * max(1.0, float(np.hypot(*(goal - start))))).covers(seg):
+    if cell.covers(seg) or cell.buffer(1e-12 * max(1.0, float(np.hypot(*(goal - start))))).covers(seg):
         return np.array([start, goal])
     tris = _triangles(cell)
-    if not tris:
+    if not len(tris):
         raise RuntimeError("empty cell")
     s, g = _locate(tris, start), _locate(tris, goal)
-    edges: dict[tuple[tuple[float, float], tuple[float, float]], list[int]] = {}
-    for k, t in enumerate(tris):
-        for u in range(3):
-            a, b = tuple(t[u]), tuple(t[(u + 1) % 3])
-            key = (a, b) if a <= b else (b, a)
-            edges.setdefault(key, []).append(k)
-    adj: dict[int, list[tuple[int, FloatArray]]] = {}
-    for key, ts in edges.items():
-        if len(ts) == 2:
-            mid = 0.5 * (np.array(key[0]) + np.array(key[1]))
-            adj.setdefault(ts[0], []).append((ts[1], mid))
-            adj.setdefault(ts[1], []).append((ts[0], mid))
+    adj = _adjacency(tris)
     prev: dict[int, tuple[int, FloatArray] | None] = {s: None}
     q = deque([s])
     while q:

@@ -90,6 +90,19 @@ def _rotated(rings: list[tuple[FloatArray, list[FloatArray]]], angle: float, off
     return out
 
 
+def _rotated_many(rings: list[tuple[FloatArray, list[FloatArray]]], angle: float, offsets: FloatArray) -> list[BaseGeometry]:
+    """:func:`_rotated` for each row of ``offsets`` (k, 2), hole-free rings built in one call."""
+    if any(holes for _, holes in rings):
+        return [g for o in offsets for g in _rotated(rings, angle, o)]
+    c, s = math.cos(angle), math.sin(angle)
+    M = np.array([[c, s], [-s, c]])
+    out: list[BaseGeometry] = []
+    for shell, _ in rings:
+        turned = shell @ M
+        out.extend(shapely.polygons(turned[None, :, :] + np.asarray(offsets, dtype=float)[:, None, :]).tolist())
+    return out
+
+
 #: Douglas–Peucker tolerance of the slice shapes, as a fraction of their sampling error.
 SIMPLIFY = 0.1
 #: Orientations sampled across a slice for the swept (union) and common (intersection) shapes.
@@ -152,6 +165,35 @@ def _simplified(g: BaseGeometry, tol: float) -> BaseGeometry:
     return out if not out.is_empty else g
 
 
+#: Parts whose shapes are kept (least recently used dropped first).
+PART_CACHE_SIZE = 8
+#: Shapes kept per part before its cache is emptied (bounds memory under varied ``extra``).
+PART_CACHE_ENTRIES = 2048
+_PART_CACHE: dict[tuple[Any, ...], tuple[dict[Any, Any], dict[Any, Any], dict[Any, Any]]] = {}
+
+
+def _part_cache(scene: Scene) -> tuple[dict[Any, Any], dict[Any, Any], dict[Any, Any]]:
+    """The shape dictionaries (robot rings, obstacle shapes, grown part) of ``scene``'s part and radius.
+
+    Keyed by the exact vertex bytes, radius and tolerances, so two scenes share them only
+    when every input of the shapes is identical (the robots' positions are not an input).
+    """
+    L = np.ascontiguousarray(scene.local, dtype=float)
+    key = (L.shape, L.tobytes(), float(scene.radius), float(scene.margin), float(scene.contact_tol), float(scene.rho))
+    got = _PART_CACHE.pop(key, None)
+    if got is None or sum(len(d) for d in got) > PART_CACHE_ENTRIES:
+        got = ({}, {}, {})
+    _PART_CACHE[key] = got  # most recent last
+    while len(_PART_CACHE) > PART_CACHE_SIZE:
+        _PART_CACHE.pop(next(iter(_PART_CACHE)))
+    return got
+
+
+def clear_part_cache() -> None:
+    """Forget every cached part shape (benchmarks of cold queries)."""
+    _PART_CACHE.clear()
+
+
 class _PartShapes:
     """The part's shapes per (mode, slice half-width), as rings, cached (a dyadic partition has few widths).
 
@@ -163,9 +205,8 @@ class _PartShapes:
 
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
-        self._robot: dict[tuple[str, float, float], list[tuple[FloatArray, list[FloatArray]]]] = {}
-        self._obst: dict[tuple[str, float], BaseGeometry] = {}
-        self._base: dict[str, BaseGeometry] = {}
+        # the shapes depend on the part and radius only: shared by every query on the same part
+        self._robot, self._obst, self._base = _part_cache(scene)
         #: union of the first ``fixed`` robots' (and the obstacles') pieces per (mode, slice), shared
         #: by every scene that has those robots first (cage regions vary only the last robot)
         self.fixed: dict[tuple[str, float, float, int], BaseGeometry] = {}
@@ -244,13 +285,9 @@ def forbidden_pieces(
         if not U.is_empty:
             pieces.append(U)
         first = fixed
-        for i in range(first, len(scene.robots)):
-            e = 0.0 if extra is None else float(extra[i])
-            pieces.extend(_rotated(shapes.robot_shape(mode, half, e), ang, scene.robots[i]))
+    _robot_pieces(pieces, scene, shapes, mode, half, ang, extra, first)
+    if first > 0:
         return pieces
-    for i, p in enumerate(scene.robots):
-        e = 0.0 if extra is None else float(extra[i])
-        pieces.extend(_rotated(shapes.robot_shape(mode, half, e), ang, p))
     if scene.obstacles:
         E = shapes.obstacle_shape(mode, half)
         if not E.is_empty:
@@ -258,6 +295,18 @@ def forbidden_pieces(
             for o in scene.obstacle_geoms:
                 pieces.append(minkowski_sum(o, Er))
     return pieces
+
+
+def _robot_pieces(
+    pieces: list[BaseGeometry], scene: Scene, shapes: _PartShapes, mode: str, half: float, ang: float, extra: FloatArray | None, first: int
+) -> None:
+    """Append the pieces of robots ``first …`` (grouped by their extra erosion, one call per group)."""
+    R = scene.robots[first:]
+    if not len(R):
+        return
+    e = np.zeros(len(R)) if extra is None else np.asarray(extra, dtype=float)[first:]
+    for val in dict.fromkeys(e.tolist()):
+        pieces.extend(_rotated_many(shapes.robot_shape(mode, half, float(val)), ang, R[e == val]))
 
 
 def forbidden_set(scene: Scene, shapes: _PartShapes, a: float, b: float, mode: str, extra: FloatArray | None = None) -> BaseGeometry:

@@ -26,7 +26,7 @@ import enum
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Sequence
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 import shapely
@@ -328,33 +328,7 @@ def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatA
         under.memo[key] = None
         K = under.forbidden(i)
         d = under.gap(i)
-        cands: list[tuple[float, FloatArray]] = []
-        if K.is_empty or not K.covers(P0):
-            cands.append((0.0, np.array(t0, dtype=float)))
-        else:
-            near = shapely.ops.nearest_points(K.boundary, P0)[0]
-            n = np.array([near.x, near.y])
-            v = n - t0
-            L = float(np.hypot(*v))
-            if L > 0:
-                cands.append((L, t0 + v * (1.0 + 0.25 * d / L)))
-            angs = np.linspace(0, 2 * math.pi, 16, endpoint=False)
-            rays = shapely.linestrings([[t0, t0 + np.array([math.cos(x), math.sin(x)]) * 2.0 * scene.D] for x in angs])
-            for hit in shapely.difference(rays, K):
-                if hit.is_empty:
-                    continue
-                segs = list(getattr(hit, "geoms", [hit]))
-                c0 = np.asarray(min(segs, key=lambda g: shapely.distance(g, P0)).coords)
-                a_, b_ = c0[0], c0[-1]
-                if np.hypot(*(b_ - t0)) < np.hypot(*(a_ - t0)):
-                    a_, b_ = b_, a_
-                seglen = float(np.hypot(*(b_ - a_)))
-                p = a_ + (b_ - a_) * min(0.5, 0.25 * d / seglen if seglen > 0 else 0.0)
-                cands.append((float(np.hypot(*(a_ - t0))), p))
-        cands.sort(key=lambda x: x[0])
-        # a long blocked stretch means the ray runs through an obstacle: try the short ones only
-        cands = [c for c in cands if c[0] <= cands[0][0] + 8.0 * d][:6]
-        for _, p in cands:
+        for p in _start_candidates(scene, K, P0, t0, d):
             j = under.locate(i, p)
             if j is None:
                 continue
@@ -363,6 +337,44 @@ def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatA
                 under.memo[key] = (j, p)
                 break
     return out
+
+
+def _start_candidates(scene: Scene, K: BaseGeometry, P0: shapely.Point, t0: FloatArray, d: float) -> Iterator[FloatArray]:
+    """Candidate first points, shortest blocked stretch first (the rays are built only if needed).
+
+    The shortest way out of ``K`` comes first: no ray leaves ``K`` sooner than the nearest
+    boundary point. Then the 16 rays, at most 6 candidates in all, and only those whose blocked
+    stretch is within ``8 d`` of the shortest.
+    """
+    if K.is_empty or not K.covers(P0):
+        yield np.array(t0, dtype=float)
+        return
+    near = shapely.ops.nearest_points(K.boundary, P0)[0]
+    n = np.array([near.x, near.y])
+    v = n - t0
+    L = float(np.hypot(*v))
+    if L > 0:
+        yield t0 + v * (1.0 + 0.25 * d / L)
+    cands: list[tuple[float, FloatArray]] = []
+    angs = np.linspace(0, 2 * math.pi, 16, endpoint=False)
+    rays = shapely.linestrings([[t0, t0 + np.array([math.cos(x), math.sin(x)]) * 2.0 * scene.D] for x in angs])
+    for hit in shapely.difference(rays, K):
+        if hit.is_empty:
+            continue
+        segs = list(getattr(hit, "geoms", [hit]))
+        c0 = np.asarray(min(segs, key=lambda g: shapely.distance(g, P0)).coords)
+        a_, b_ = c0[0], c0[-1]
+        if np.hypot(*(b_ - t0)) < np.hypot(*(a_ - t0)):
+            a_, b_ = b_, a_
+        seglen = float(np.hypot(*(b_ - a_)))
+        p = a_ + (b_ - a_) * min(0.5, 0.25 * d / seglen if seglen > 0 else 0.0)
+        cands.append((float(np.hypot(*(a_ - t0))), p))
+    cands.sort(key=lambda x: x[0])
+    # a long blocked stretch means the ray runs through an obstacle: try the short ones only
+    first = L if L > 0 else (cands[0][0] if cands else 0.0)
+    cands = [c for c in cands if c[0] <= first + 8.0 * d][: 5 if L > 0 else 6]
+    for _, p in cands:
+        yield p
 
 
 def _translation_free(scene: Scene, t0: FloatArray, t1: FloatArray) -> bool:
