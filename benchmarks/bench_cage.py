@@ -1,11 +1,15 @@
 """Benchmarks of the general cage verifier (analytic.cage): prints the figures of issue 12.
 
-    python benchmarks/bench_cage.py [--quick] [--region N] [--workers W]
+    python benchmarks/bench_cage.py [--quick] [--region N] [--workers W] [--parts queries,erickson,region,growth]
 
 * one decided query: median wall / CPU time over random placements of the third robot for the
   nine-gon of scenarios/ninegon.toml (tolerance 1 % D), and for a 100-vertex non-convex outline
-  with five robots; the fraction decided; the published anchors beside them;
-* cage_region at N × N for the nine-gon on W worker processes;
+  with five robots; the fraction decided; the published anchors beside them. The part's
+  buffered shapes are cached per part across queries (as in a campaign on one part); a second
+  line times the first queries cold (cache emptied before each);
+* the Erickson cross-check figure: the share of nine-gon samples at margin ≥ 1 % D from ∂X that
+  verify_cage decides (goal ≥ 99 %) and how many of those agree with ``classify``;
+* cage_region at N × N for the nine-gon on W worker processes (wall and CPU time of all processes);
 * growth of one query against the number of vertices n (10 → 1000) and of robots k (2 → 8),
   with fitted exponents (least squares on log time vs log size).
 """
@@ -15,6 +19,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import resource
 import sys
 import time
 import tomllib
@@ -26,6 +31,7 @@ import shapely
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from analytic import CageStatus, Polygon, cage_region, verify_cage  # noqa: E402
+from analytic.cage.slices import clear_part_cache  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 ANCHORS = "anchors: Varava et al. (IJRR 2020) 554–1,363 ms per query; EBCA-2D ≈ 180 s per problem"
@@ -66,7 +72,8 @@ def timed(f):
     return out, time.perf_counter() - w, time.process_time() - c
 
 
-def query_table(label: str, scenes: list[tuple], goal_ms: float) -> None:
+def query_table(label: str, scenes: list[tuple], goal_ms: float, cold: int) -> None:
+    """Median decided query; ``cold`` of the queries are also timed with the part-shape cache emptied first."""
     walls, cpus, statuses = [], [], []
     for P, robots in scenes:
         v, w, c = timed(lambda P=P, robots=robots: verify_cage(P, robots, 0.0, tolerance=0.01))
@@ -82,6 +89,43 @@ def query_table(label: str, scenes: list[tuple], goal_ms: float) -> None:
         f"median decided query {1e3 * np.median(walls):.1f} ms wall, {1e3 * np.median(cpus):.1f} ms CPU "
         f"(p90 {1e3 * np.percentile(walls, 90):.0f} ms wall) — goal ≤ {goal_ms:.0f} ms"
     )
+    cpus_cold = []
+    for (P, robots), st in list(zip(scenes, statuses))[:cold]:
+        clear_part_cache()
+        _, _, c = timed(lambda P=P, robots=robots: verify_cage(P, robots, 0.0, tolerance=0.01))
+        if st != CageStatus.UNDECIDED:
+            cpus_cold.append(c)
+    if cpus_cold:
+        print(
+            f"  the same, cold (part shapes rebuilt for every query, first {min(cold, n)} queries): "
+            f"median decided query {1e3 * np.median(cpus_cold):.1f} ms CPU (warm above: shapes cached per part, as in a campaign)"
+        )
+
+
+def erickson_fraction(samples: int) -> None:
+    """Issue 12 cross-check 1: the share of samples with margin ≥ 1 % D to ∂X that verify_cage decides (and agreement)."""
+    from analytic import CaptureProblem, PointCode, capture_region, classify
+
+    P, a, b, box = ninegon()
+    problem = CaptureProblem(P, a, b, radius=0.0)
+    geom = capture_region(problem, resolution=96).polygons()
+    rng = np.random.default_rng(12)
+    pts = rng.uniform(box[:2], box[2:], (4 * samples, 2))
+    cls = classify(problem, pts)
+    valid = np.asarray(cls.code) != PointCode.INVALID
+    margin = np.asarray(shapely.distance(geom.boundary, shapely.points(pts)))
+    idx = np.flatnonzero(valid & (margin >= 0.01 * P.diameter))[:samples]
+    captured = np.asarray(cls.captured)
+    dec = agree = 0
+    for i in idx:
+        v = verify_cage(P, [a, b, pts[i]], 0.0)
+        if v.status != CageStatus.UNDECIDED:
+            dec += 1
+            agree += (v.status == CageStatus.CAPTURED) == bool(captured[i])
+    print(
+        f"Erickson cross-check (nine-gon, c at margin ≥ 1 % D from ∂X): decided {dec}/{len(idx)} "
+        f"({100 * dec / len(idx):.1f} %, goal ≥ 99 %), agreeing with classify on {agree}/{dec}"
+    )
 
 
 def fit(xs: list[float], ys: list[float]) -> float:
@@ -93,7 +137,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="fewer queries, small region")
     ap.add_argument("--region", type=int, default=128, help="cage_region resolution (0: skip)")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--parts", default="queries,region,growth", help="comma list of: queries, region, growth")
+    ap.add_argument("--parts", default="queries,erickson,region,growth", help="comma list of: queries, erickson, region, growth")
     args = ap.parse_args()
     parts = set(args.parts.split(","))
     q = 12 if args.quick else 60
@@ -107,7 +151,7 @@ def main() -> None:
         if P.signed_distance(c[None, :])[0] > 1e-6 * P.diameter:
             scenes.append((P, np.array([a, b, c])))
     if scenes:
-        query_table("nine-gon, 3 robots (a, b touching, c random in the sampling box)", scenes, 50)
+        query_table("nine-gon, 3 robots (a, b touching, c random in the sampling box)", scenes, 50, cold=q if args.quick else 20)
 
     S = star(100, seed=3)
     scenes = []
@@ -115,16 +159,23 @@ def main() -> None:
         gaps = rng.uniform(0.02, 0.35)
         scenes.append((S, ring_robots(S, 5, gaps * S.diameter, phase=rng.uniform(0, 2 * math.pi))))
     if scenes:
-        query_table("100-vertex non-convex star, 5 robots on rays (gap 2–35 % D)", scenes, 250)
+        query_table("100-vertex non-convex star, 5 robots on rays (gap 2–35 % D)", scenes, 250, cold=q if args.quick else 20)
+    if "erickson" in parts:
+        erickson_fraction(20 if args.quick else 70)
 
     if args.region and "region" in parts:
         N = 32 if args.quick else args.region
         ticks = []
+        load0 = os.getloadavg()[0]
+        child0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         reg, w, c = timed(
             lambda: cage_region(P, [a, b], 0.0, bounds=box, resolution=N, workers=args.workers, progress=lambda d, t: ticks.append(d))
         )
+        child1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        c += (child1.ru_utime + child1.ru_stime) - (child0.ru_utime + child0.ru_stime)
         print(
-            f"cage_region nine-gon {N}×{N} on {args.workers} workers: {w:.1f} s wall ({N * N} pixels, {reg.queries} verifier runs, "
+            f"cage_region nine-gon {N}×{N} on {args.workers} workers: {w:.1f} s wall, {c:.1f} s CPU in all processes "
+            f"(load average {load0:.1f} → {os.getloadavg()[0]:.1f}) ({N * N} pixels, {reg.queries} verifier runs, "
             f"captured {int(reg.mask.sum())}, undecided {int(reg.undecided.sum())}, invalid {int(reg.invalid.sum())}) — goal ≤ 30 s at 128×128"
         )
 

@@ -30,6 +30,7 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
+from .paths import subdivide
 from .raster import check_resolution, fixed_robots, raster_box, run_tiles, tile_origins
 from .scene import Scene
 from .slices import _PartShapes
@@ -157,6 +158,25 @@ def cage_region(
 
 
 _PENDING, _CAPTURED, _ESCAPES, _UNDECIDED, _INVALID = 0, 1, 2, 3, 4
+#: Largest displacement (fraction of D) of a part point between the poses of a reused escape path.
+REUSE_STEP = 0.002
+#: Smallest block (pixels) tried as one eroded query before its pixels are queried one by one.
+MIN_BLOCK = 2
+#: Queries start from the final partition of the last decided query of the same block size.
+SEED_PARTITION = True
+_SHAPES: dict[Any, tuple[_PartShapes, _PartShapes]] = {}
+
+
+def _shared_shapes(probe: Scene, args: tuple[Any, ...]) -> tuple[_PartShapes, _PartShapes]:
+    """The tiles' shapes and fixed-robot unions, shared by every tile of one raster in this process."""
+    V, R, r, obst = args[:4]
+    key = (np.asarray(V).tobytes(), np.asarray(R, dtype=float).tobytes(), float(r), tuple(np.asarray(o).tobytes() for o in obst))
+    got = _SHAPES.get(key)
+    if got is None:
+        _SHAPES.clear()  # one raster's unions at a time
+        got = (_PartShapes(probe), _PartShapes(probe))
+        _SHAPES[key] = got
+    return got
 
 
 class _Tile:
@@ -180,29 +200,36 @@ class _Tile:
         pts = c.reshape(-1, 2)
         sd = P.signed_distance(pts)
         self.codes[(sd < r - probe.contact_tol).reshape(h, w)] = _INVALID
-        self.shapes = (_PartShapes(probe), _PartShapes(probe))
+        self.shapes = _shared_shapes(probe, args)
         self.queries = 0
         self.paths: list[tuple[Any, Any]] = []
+        #: final partition of the last decided query per erosion η (the next one starts from it)
+        self.seeds: dict[float, NDArray[np.float64]] = {}
 
     def scene(self, c: NDArray[np.float64]) -> Scene:
-        return Scene(self.probe.polygon, np.vstack([self.fixed, c[None, :]]), self.r, self.probe.obstacles)
+        sc = Scene(self.probe.polygon, np.vstack([self.fixed, c[None, :]]), self.r, self.probe.obstacles)
+        sc.__dict__.update({k: self.probe.__dict__[k] for k in ("local", "rho", "part0", "obstacle_geoms", "start_part") if k in self.probe.__dict__})
+        return sc
 
     def verify(self, c: NDArray[np.float64], eta: float) -> Any:
         sc = self.scene(c)
-        sc.__dict__.update({k: self.probe.__dict__[k] for k in ("local", "rho", "part0", "obstacle_geoms", "start_part") if k in self.probe.__dict__})
         extra = np.zeros(len(sc.robots))
         extra[-1] = eta
         tol = max(self.tol, 2.0 * eta / sc.D) if eta > 0 else self.tol
         self.queries += 1
-        return _verify(sc, tol, self.budget, extra if eta > 0 else None, self.shapes, fixed=len(self.fixed))
+        seed = self.seeds.get(eta) if SEED_PARTITION else None
+        v = _verify(sc, tol, self.budget, extra if eta > 0 else None, self.shapes, fixed=len(self.fixed), thetas=seed)
+        if v.status != CageStatus.UNDECIDED:
+            self.seeds[eta] = np.asarray(v.graph.thetas, dtype=float)
+        return v
 
     def add_path(self, path: NDArray[np.float64]) -> None:
         sc = self.probe
-        poses = np.asarray(path, dtype=float)
+        # finer poses: the clearance asked of other pixels' discs shrinks with the step
+        poses = subdivide(np.asarray(path, dtype=float), REUSE_STEP * sc.D, sc.rho)
         parts = shapely.polygons(placed_many(sc, poses))
         step = float(np.max(np.hypot(*np.diff(poses[:, :2], axis=0).T) + sc.rho * np.abs(np.diff(poses[:, 2])))) if len(poses) > 1 else 0.0
-        swept = shapely.union_all(parts)
-        shapely.prepare(swept)
+        swept = shapely.STRtree(parts)  # nearest-pose distances without the union of the poses
         final = shapely.MultiPoint(placed_many(sc, poses[-1:])[0]).convex_hull
         self.paths.append((swept, (final, 0.5 * step)))
         self.apply_paths(len(self.paths) - 1)
@@ -218,7 +245,10 @@ class _Tile:
             if not todo.any():
                 break
             p = pts[todo]
-            ok = shapely.distance(swept, shapely.points(p)) >= self.r + half + self.probe.contact_tol
+            (which, _), d = swept.query_nearest(shapely.points(p), return_distance=True, all_matches=False)
+            dist = np.zeros(len(p))  # a pixel the tree did not answer for counts as blocked
+            dist[which] = d
+            ok = dist >= self.r + half + self.probe.contact_tol
             if ok.any():
                 # the final pose must stay hull-disjoint with the new robot in the hull
                 hulls = [shapely.MultiPoint(np.vstack([self.fixed, q[None, :]])).convex_hull for q in p[ok]]
@@ -244,7 +274,10 @@ class _Tile:
         c = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
         eta = 0.5 * float(np.hypot(*(pts.max(axis=0) - pts.min(axis=0))))
         sd = self.probe.polygon.signed_distance(c[None, :])[0]
-        if sd - self.r > eta + self.probe.contact_tol:  # the centre and its η-disc are valid placements
+        # a block holding a pixel already known to escape (or undecided) cannot be proved captured
+        mixed = bool(np.isin(self.codes[sl], (_ESCAPES, _UNDECIDED)).any())
+        if not mixed and cj * ci >= MIN_BLOCK and sd - self.r > eta + self.probe.contact_tol:
+            # the centre and its η-disc are valid placements
             v = self.verify(c, eta)
             if v.status == CageStatus.CAPTURED:
                 s = self.codes[sl]

@@ -348,14 +348,15 @@ def _evaluate(
     cells: list[BaseGeometry | None] = [None]
     filled: list[BaseGeometry] = []
     if not any(len(g.interiors) for g in polys):
-        filled = [shapely.Polygon(g.exterior.coords) for g in polys]
+        filled = shapely.polygons(shapely.get_exterior_ring(polys)).tolist() if polys else []
     else:
         reps = shapely.points([g.representative_point().coords[0] for g in polys])
         nested = np.zeros(len(polys), dtype=bool)
         fills: list[tuple[int, list[BaseGeometry]]] = []
         for gi, g in enumerate(polys):
             open_holes: list[BaseGeometry] = []
-            hs = [shapely.Polygon(h.coords) for h in g.interiors]
+            nh = shapely.get_num_interior_rings(g)
+            hs = shapely.polygons(shapely.get_interior_ring(g, np.arange(nh))).tolist() if nh else []
             if hs:
                 groups = _components(shapely.MultiPolygon(hs) if len(hs) > 1 else hs[0], as_groups=True)
                 shell = g.exterior
@@ -375,10 +376,12 @@ def _evaluate(
             fills.append((gi, open_holes))
         for gi, open_holes in fills:
             if not nested[gi]:
-                ring = polys[gi].exterior.coords
-                filled.append(shapely.Polygon(ring, [h.exterior.coords for h in open_holes]) if open_holes else shapely.Polygon(ring))
-    for f in filled:
-        shapely.prepare(f)
+                if open_holes:
+                    filled.append(shapely.Polygon(polys[gi].exterior.coords, [h.exterior.coords for h in open_holes]))
+                else:
+                    filled.append(shapely.polygons(polys[gi].exterior))
+    if filled:
+        shapely.prepare(np.array(filled, dtype=object))
     return _Slice(U, cells, filled)
 
 
@@ -446,6 +449,7 @@ class SliceGraph:
         self.thetas = np.asarray(self.thetas, dtype=float)
         t = self.thetas.tolist()
         self._iv = list(zip(t[:-1], t[1:]))
+        self._local: dict[tuple[int, int], dict[int, list[int]]] = {}
         if self._shapes is None:
             self._shapes = _PartShapes(self.scene)
 
@@ -567,6 +571,14 @@ class SliceGraph:
         self._links_cache[key] = links
         return links
 
+    def _links_at(self, i: int, k: int) -> dict[int, list[int]]:
+        """:meth:`_links` through a cache keyed by this partition's slice indices."""
+        got = self._local.get((i, k))
+        if got is None:
+            got = self._links(i, k)
+            self._local[(i, k)] = got
+        return got
+
     def neighbours(self, node: Node) -> Iterator[Node]:
         """Nodes of slices ``i − 1`` and ``i + 1`` (cyclic) whose cells meet this node's cell."""
         i, j = node
@@ -602,6 +614,7 @@ class SliceGraph:
                 queue.append(s)
         head = 0
         m = self.m
+        links_at = self._links_at
         while head < len(queue):
             node = queue[head]
             head += 1
@@ -612,7 +625,7 @@ class SliceGraph:
                     break
                 continue
             for k in (i - 1) % m, (i + 1) % m:
-                for h in self._links(i, k)[j]:
+                for h in links_at(i, k)[j]:
                     nb = (k, h)
                     if nb not in parent:
                         parent[nb] = node

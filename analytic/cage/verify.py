@@ -48,6 +48,10 @@ DEFAULT_BUDGET = 20000
 INITIAL_SLICES = 8
 #: Leak paths (spurious escapes of the over-approximation) refined per round.
 MAX_LEAKS = 16
+#: The under-approximation is searched again once the partition has grown by this factor
+#: since its last search (and always before widening or giving up): refinement rounds of a
+#: capture mostly fail to find an escape, so most of them skip it.
+UNDER_GROWTH = 2.0
 #: Largest displacement (fraction of D) of any part point between consecutive path poses.
 PATH_STEP = 0.02
 
@@ -241,15 +245,20 @@ def _verify(
     extra: FloatArray | None = None,
     shapes: tuple[Any, Any] | None = None,
     fixed: int = 0,
+    thetas: FloatArray | None = None,
 ) -> CageVerdict:
     """The refinement loop; ``extra`` erodes (over) / grows (under) each robot's obstacle,
-    ``shapes`` shares buffered parts and fixed-robot unions between queries on one part."""
+    ``shapes`` shares buffered parts and fixed-robot unions between queries on one part;
+    ``thetas`` is the first partition (default :data:`INITIAL_SLICES` equal slices; a
+    neighbouring query's final partition saves its refinement rounds)."""
     D = scene.D
-    thetas = uniform_thetas(INITIAL_SLICES)
+    thetas = uniform_thetas(INITIAL_SLICES) if thetas is None else np.asarray(thetas, dtype=float)
     so, su = shapes if shapes is not None else (None, None)
     over = SliceGraph(scene, "over", thetas, extra, _shapes=so, fixed=fixed)
     under = SliceGraph(scene, "under", thetas, extra, _shapes=su, counter=over.counter, fixed=fixed)
     t0 = scene.start[:2]
+    under_m = 0  # partition size at the last search of the under-approximation
+    seen: set[int] = set()
     while True:
         starts = [(i, c) for i in (0, over.m - 1) if (c := over.locate(i, t0)) is not None]
         if not starts:  # cannot happen for a validated scene: the over-approximated obstacles are eroded
@@ -258,9 +267,12 @@ def _verify(
         if not hits:
             proof = _proof(scene, over, parent)
             return CageVerdict(CageStatus.CAPTURED, None, proof, 0.0, over.m, over.evaluations, over, tol)
-        path, seen = _escape(scene, under)
-        if path is not None:
-            return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
+        ran = over.m >= UNDER_GROWTH * under_m
+        if ran:
+            under_m = over.m
+            path, seen = _escape(scene, under)
+            if path is not None:
+                return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
         # refine the slices of the spurious escape (the over-approximation's leak path); when they
         # are all fine, widen the under-approximation's reach around what it attained
         leak: set[int] = set()
@@ -270,17 +282,31 @@ def _verify(
                 leak.add(node[0])
                 node = parent[node]
         # the coarsest slices of the leak paths are split first (the culprits, most often)
-        wide = {i for i in leak if over.gap(i) > tol * D}
-        top = max((over.gap(i) for i in wide), default=0.0)
-        split = {i for i in wide if over.gap(i) >= 0.5 * top}
+        gaps = _gaps(scene, over.thetas)
+        wide = {i for i in leak if gaps[i] > tol * D}
+        top = max((gaps[i] for i in wide), default=0.0)
+        split = {i for i in wide if gaps[i] >= 0.5 * top}
+        if (not split or over.evaluations >= budget) and not ran:
+            # about to widen or stop: search the under-approximation of this very partition first
+            under_m = over.m
+            path, seen = _escape(scene, under)
+            if path is not None:
+                return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
         if not split:
             near = {(i + d) % over.m for i in seen for d in (-1, 0, 1)}
-            split = {i for i in near if over.gap(i) > tol * D}
+            split = {i for i in near if gaps[i] > tol * D}
         if not split or over.evaluations >= budget:
-            gap = max(over.gap(i) for i in leak | seen)
+            gap = max(float(gaps[i]) for i in leak | seen)
             return CageVerdict(CageStatus.UNDECIDED, None, None, gap, over.m, over.evaluations, over, tol)
         over = over.refined(split)
         under = under.refined(split)
+
+
+def _gaps(scene: Scene, thetas: FloatArray) -> FloatArray:
+    """(m,) float: :meth:`SliceGraph.gap` of every slice of ``thetas`` (``2δ``, length unit)."""
+    half = np.minimum(0.5 * np.abs(np.diff(np.asarray(thetas, dtype=float))), math.pi)
+    gaps: FloatArray = 2.0 * (scene.rho + scene.radius) * 2.0 * np.sin(half / 2.0)
+    return gaps
 
 
 def _proof(scene: Scene, over: SliceGraph, parent: dict[Node, Node | None]) -> CageProof:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analytic import CageStatus, CaptureProblem, PointCode, Polygon, cage_region, classify, verify_cage
+from analytic import CageStatus, CaptureProblem, PointCode, Polygon, cage_region, check_proof, classify, verify_cage
 from analytic.errors import InputShapeError, ProblemSizeError
 from tests.analytic.test_cage import _scenario
 
@@ -65,3 +65,77 @@ def test_bad_region_arguments():
         cage_region(sq, [(2, 2)], bounds=(1, 1, 0, 0))
     with pytest.raises(InputShapeError):
         cage_region(sq, [(2, 2)], free=3)
+
+
+# ------------------------------------------------------------------ the shortcuts, checked independently
+def test_reused_escape_paths_pass_the_swept_check_for_every_pixel_they_mark(ninegon):
+    """Path reuse: each pixel a reused path marks as an escape gets a path that the
+    independent swept-collision and hull checks accept with that pixel's robot in place."""
+    from analytic.cage import region as RG
+    from tests.analytic.cage_checks import hull_escaped, swept_collision_free
+
+    P, a, b, r, box = ninegon
+    N = 16
+    args = (P.vertices.copy(), np.array([a, b]), r, [], box, N, 0.01, 20000)
+    tile = RG._Tile(args, (0, 0))
+    pending = tile.codes == RG._PENDING
+    centres = tile.centres
+    # the first pending pixel whose cold query escapes donates its path
+    donor = next(
+        (c, v) for c in centres[pending] if (v := verify_cage(P, [a, b, c], r)).status == CageStatus.ESCAPES
+    )
+    tile.add_path(donor[1].path)
+    marked = np.argwhere(pending & (tile.codes == RG._ESCAPES))
+    assert len(marked) >= 3
+    D = P.diameter
+    for j, i in marked[:: max(1, len(marked) // 8)]:
+        robots = np.array([a, b, centres[j, i]])
+        ok, why = swept_collision_free(P.vertices, robots, r, donor[1].path, step=2e-3 * D, slack=P.tol.contact * D)
+        assert ok, (centres[j, i].tolist(), why)
+        assert hull_escaped(P.vertices, robots, r, donor[1].path[-1])
+
+
+def test_a_seeded_partition_still_gives_proofs(ninegon):
+    """Seeding a query with a neighbour's final partition: the verdict is the cold one and its
+    certificate passes the independent checks."""
+    from analytic.cage.scene import Scene
+    from analytic.cage.verify import _verify
+    from tests.analytic.test_cage import check_escape
+
+    P, a, b, r, box = ninegon
+    rng = np.random.default_rng(3)
+    pts = rng.uniform(box[:2], box[2:], (40, 2))
+    pts = pts[P.signed_distance(pts) > r + 0.02 * P.diameter][:6]
+    seed = None
+    seen = set()
+    for c in pts:
+        robots = np.array([a, b, c])
+        cold = verify_cage(P, robots, r)
+        v = _verify(Scene.build(P, robots, r), 0.01, 20000, thetas=seed)
+        if cold.decided and v.decided:
+            assert v.status == cold.status
+        if v.status == CageStatus.CAPTURED:
+            assert check_proof(P, robots, r, v.proof)
+        elif v.status == CageStatus.ESCAPES:
+            check_escape(P, robots, r, v)
+        seen.add(v.status)
+        if v.decided:
+            seed = np.asarray(v.graph.thetas)
+    assert seed is not None and len(seed) > 9  # a refined partition was reused
+
+
+def test_region_agrees_with_cold_queries_on_a_sample(ninegon):
+    """Every decided pixel of the incremental raster (blocks, seeds, shared unions, reused paths)
+    agrees with a cold verify_cage at its centre wherever that decides."""
+    P, a, b, r, box = ninegon
+    N = 10
+    reg = cage_region(P, [a, b], r, bounds=box, resolution=N)
+    centres = reg.pixel_centres()
+    rng = np.random.default_rng(5)
+    cap, esc = np.argwhere(reg.mask), np.argwhere(reg.escapes)
+    assert len(cap) and len(esc)
+    pick = [g[k] for g in (cap, esc) for k in rng.choice(len(g), size=min(6, len(g)), replace=False)]
+    for j, i in pick:
+        v = verify_cage(P, [a, b, centres[j, i]], r)
+        if v.decided:
+            assert (v.status == CageStatus.CAPTURED) == bool(reg.mask[j, i]), (centres[j, i].tolist(), v.status)
