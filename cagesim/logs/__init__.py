@@ -12,7 +12,12 @@ Layout of a log (``LogWriter`` writes it, :func:`read_log` reads it back)::
                       entity "capture_region" (outlines, frame "world") once, if computed
     /cagesim/tf       foxglove.FrameTransform (protobuf) world → object, every logged step
     /cagesim/trial    JSON {"event": "start", trial, seed, t0, polygon, robots, radius, shaker, ...info}
-                      and {"event": "end", trial, result: TrialResult.to_dict()}
+                      and {"event": "end", trial, result: TrialResult.to_dict()}; a trial under a
+                      constant field adds "field": [fx, fy] (acceleration, length / T²) to its start
+                      record, one under an energy budget "energy_budget" (E_inject per unit mass),
+                      and their results carry max_energy, max_potential (and energy_budget,
+                      budget_clamps) — keys absent otherwise, so older logs read the same
+                      (format version unchanged: the additions are optional keys)
     /cagesim/wrench   JSON {trial, t, fx, fy, torque}: the wrench of the logged steps, written only
                       when it changes (see "Wrench records" below)
     /cagesim/metrics  JSON {trial, t, x, y, theta, penetration, kinetic_energy}

@@ -81,6 +81,20 @@ class TrialLog:
         """Start of the trial on the log's timeline (time units)."""
         return float(self.start.get("t0", 0.0))
 
+    @property
+    def field(self) -> tuple[float, float]:
+        """The constant field of the trial (``(0.0, 0.0)`` when the start record has none)."""
+        f = self.start.get("field")
+        if isinstance(f, list) and len(f) == 2:
+            return (float(f[0]), float(f[1]))
+        return (0.0, 0.0)
+
+    @property
+    def energy_budget(self) -> float | None:
+        """``E_inject`` per unit mass of the trial, None when it ran without a budget."""
+        b = self.start.get("energy_budget")
+        return float(b) if isinstance(b, (int, float)) and not isinstance(b, bool) else None
+
 
 @dataclass(frozen=True)
 class RunInfo:

@@ -226,6 +226,9 @@ class LogWriter:
             "radius": float(world.radius),
             "initial_pose": list(world.pose()),
         }
+        field = tuple(getattr(world, "field", (0.0, 0.0)))
+        if field != (0.0, 0.0):  # written only when set: logs without a field are as before
+            record["field"] = [float(v) for v in field]
         if shaker is not None and hasattr(shaker, "params"):
             record["shaker"] = shaker.params()
         for name, value in (info or {}).items():

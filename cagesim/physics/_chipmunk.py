@@ -18,6 +18,13 @@ polygon is the only dynamic body, and Chipmunk integrates ``v += (g + f·m⁻¹)
 (adding an exact zero) — and sets it only when the force changes, because unlike body forces
 gravity is not cleared after each step. The torque is set before every substep in both (a zero
 torque is what Chipmunk's cleared torque already is).
+
+A world's constant ``field`` (an acceleration, :attr:`World.field`) is the space's gravity in
+both: :meth:`World.reset` sets it, so :class:`PymunkStepper` integrates ``v += (field + F·m⁻¹) dt``
+with nothing more to do, and :class:`ChipmunkStepper` sets the gravity ``F·m⁻¹ + field`` (the same
+sum of the same two doubles; Chipmunk then adds the zero body force). With the default zero
+field the fast stepper runs exactly the code it ran before the field existed (the sum is not
+formed: ``x + 0.0`` would turn a ``-0.0`` into ``0.0``).
 """
 
 from __future__ import annotations
@@ -126,7 +133,9 @@ class ChipmunkStepper:
         substeps = int(world.settings.substeps)
         h = float(world.settings.dt) / substeps
         inv_mass = 1.0 / float(world.settings.mass)
-        gx = gy = 0.0  # the space's gravity (zero after reset)
+        ax, ay = world.field
+        with_field = ax != 0.0 or ay != 0.0
+        gx, gy = (ax, ay) if with_field else (0.0, 0.0)  # the space's gravity after reset
         fx = fy = tq = 0.0
         last: Any = None
         stepper = self
@@ -140,7 +149,12 @@ class ChipmunkStepper:
                 if wr is not last or type(wr) is not tuple:
                     last = wr
                     fx, fy, tq = wr
-                    if fx * inv_mass != gx or fy * inv_mass != gy:
+                    if with_field:
+                        nx, ny = fx * inv_mass + ax, fy * inv_mass + ay
+                        if nx != gx or ny != gy:
+                            gx, gy = nx, ny
+                            set_gravity(sp, (gx, gy))
+                    elif fx * inv_mass != gx or fy * inv_mass != gy:
                         gx, gy = fx * inv_mass, fy * inv_mass
                         set_gravity(sp, (gx, gy))
                 if tq:

@@ -26,6 +26,18 @@ replay that does not escape within its time is a finding of the validation.
 
 Forces and torques are scaled by the body's mass and moment of inertia, speeds
 by D, so the controller behaves the same for any size of part.
+
+Under a constant field (:attr:`cagesim.physics.world.World.field`, e.g. gravity) the controller
+adds the feed-forward ``−m · field`` to its force in every phase, so it holds the part against
+the field while it follows the path (the PD then only corrects tracking errors). Given an
+``energy_budget`` (``E_inject`` per unit mass, for trials under
+:func:`~cagesim.physics.trial.run_trial`'s budget) and the ``field`` it is meant for, the
+reference slows down where the path climbs: on each segment the reference's kinetic energy
+``½|v|² + ½ (I/m) ω²`` is at most :data:`KE_SHARE` of the room ``E_inject − (U − U₀)`` left at
+the segment's higher end (never below :data:`MIN_SPEED_SHARE` of the normal speed), and the
+final translation turns perpendicular to the field when it would climb, at a speed within the
+room at the path's end. The replay then keeps ``E_mech`` below the budget whenever the budget
+exceeds the path's highest potential, ``EscapeEnergy.upper``, by a little.
 """
 
 from __future__ import annotations
@@ -47,6 +59,10 @@ SPEED_FRACTION = 0.5
 LAG_LIMIT = 0.02
 #: Damping ratio of the PD loops.
 ZETA = 1.0
+#: Share of the energy room (budget − potential) the reference's kinetic energy may use.
+KE_SHARE = 0.25
+#: Slowest reference under a budget, as a fraction of the normal reference speeds.
+MIN_SPEED_SHARE = 0.01
 
 
 def _limits(polygon: Any, settings: Any) -> tuple[float, float, float]:
@@ -72,6 +88,11 @@ class AdversarialShaker:
     path : (h, 2) float, optional
         Centroid waypoints between the rotation and the final translation
         (``EscapeCertificate.path``; ``path[0]`` is the last pose's position).
+    field : (2,) float, optional
+        The constant field the replay is planned for (with ``energy_budget``); default none.
+        The feed-forward against the field always uses the world's own field.
+    energy_budget : float, optional
+        ``E_inject`` per unit mass the replay must stay within (module docstring); default none.
 
     Raises
     ------
@@ -86,7 +107,7 @@ class AdversarialShaker:
     ``rng``.
     """
 
-    def __init__(self, poses: Any, translation: Any, path: Any = None) -> None:
+    def __init__(self, poses: Any, translation: Any, path: Any = None, *, field: Any = None, energy_budget: float | None = None) -> None:
         q = np.asarray(poses, dtype=float)
         if q.ndim == 1 and q.shape == (3,):
             q = q[None, :]
@@ -101,18 +122,41 @@ class AdversarialShaker:
         w = np.zeros((0, 2)) if path is None else np.asarray(path, dtype=float).reshape(-1, 2)
         if not np.isfinite(w).all():
             raise NonFiniteError("certificate path contains a non-finite value", value=w.tolist())
+        f = np.zeros(2) if field is None else np.asarray(field, dtype=float).reshape(-1)
+        if f.shape != (2,) or not np.isfinite(f).all():
+            raise InputShapeError(f"field should be a finite (2,) vector, got {f.tolist()}", expected="(2,)", got=f.tolist())
+        if energy_budget is not None and not (math.isfinite(energy_budget) and energy_budget >= 0):
+            raise NonFiniteError(f"energy_budget should be a finite number >= 0, got {energy_budget}", value=energy_budget)
         self.poses = q
-        self.translation = d / n
+        self.field = f
+        self.energy_budget = None if energy_budget is None else float(energy_budget)
+        self.translation = self._level_direction(d / n)
         self.path = w
         self._ready = False
 
+    def _level_direction(self, d: np.ndarray) -> np.ndarray:
+        """``d``, turned perpendicular to the planned field when it would climb against it."""
+        g = float(np.hypot(*self.field))
+        if self.energy_budget is None or g == 0.0:
+            return d
+        u = self.field / g
+        up = float(d @ u)
+        if up >= 0.0:
+            return d
+        flat = d - up * u
+        n = float(np.hypot(*flat))
+        return flat / n if n > 1e-12 else d
+
     @classmethod
-    def from_pose_path(cls, poses: Any, robots: Any) -> "AdversarialShaker":
-        """Follow an arbitrary pose path (e.g. ``analytic.verify_cage(...).path``), then translate out.
+    def from_pose_path(cls, poses: Any, robots: Any, *, field: Any = None, energy_budget: float | None = None) -> "AdversarialShaker":
+        """Follow an arbitrary pose path (e.g. ``analytic.verify_cage(...).path`` or
+        ``analytic.escape_energy(...).path``), then translate out.
 
         The path's poses are followed as the "rotation" phase (every pose, position and
         orientation); the final translation points from the robots' centroid to the path's
-        last position (the path ends where the part's hull is clear of the robots' hull).
+        last position (the path ends where the part's hull is clear of the robots' hull),
+        made level when it would climb against ``field`` under an ``energy_budget``
+        (class docstring).
         """
         q = np.asarray(poses, dtype=float)
         r = np.asarray(robots, dtype=float).reshape(-1, 2)
@@ -121,7 +165,7 @@ class AdversarialShaker:
         d = q[-1, :2] - r.mean(axis=0)
         if not np.isfinite(d).all() or float(np.hypot(*d)) == 0:
             d = np.array([1.0, 0.0])
-        return cls(q, d)
+        return cls(q, d, field=field, energy_budget=energy_budget)
 
     # ------------------------------------------------------------------ plan
     def _schedule(self, polygon: Any, settings: Any) -> np.ndarray:
@@ -130,7 +174,32 @@ class AdversarialShaker:
         q = self._extended()
         dq = np.diff(q, axis=0)
         seg = np.maximum(np.hypot(dq[:, 0], dq[:, 1]) / v, np.abs(dq[:, 2]) / w)
+        if self.energy_budget is not None:
+            # ½|Δc|²/τ² + ½ (I/m) Δθ²/τ² ≤ KE_SHARE · room  ⇒  τ ≥ sqrt(…/ (KE_SHARE · room))
+            j_m = float(settings.moment) / float(settings.mass)
+            room = self._room(q)
+            need = 0.5 * (dq[:, 0] ** 2 + dq[:, 1] ** 2) + 0.5 * j_m * dq[:, 2] ** 2
+            floor = seg / MIN_SPEED_SHARE
+            with np.errstate(divide="ignore", invalid="ignore"):
+                slow = np.where(room > 0, np.sqrt(need / (KE_SHARE * np.maximum(room, 1e-300))), floor)
+            seg = np.maximum(seg, np.minimum(slow, floor))
         return np.concatenate([[0.0], np.cumsum(seg)])
+
+    def _room(self, q: np.ndarray) -> np.ndarray:
+        """Per segment of the reference ``q``: budget − (U − U₀) at its higher end (per unit mass)."""
+        assert self.energy_budget is not None
+        du = -(q[:, :2] - q[0, :2]) @ self.field
+        return self.energy_budget - np.maximum(du[:-1], du[1:])
+
+    def _out_speed(self, v: float) -> float:
+        """Reference speed of the final translation (within the room at the path's end under a budget)."""
+        if self.energy_budget is None:
+            return v
+        q = self._extended()
+        room = float(self.energy_budget - (-(q[-1, :2] - q[0, :2]) @ self.field))
+        if room <= 0:
+            return MIN_SPEED_SHARE * v
+        return max(MIN_SPEED_SHARE * v, min(v, math.sqrt(2.0 * KE_SHARE * room)))
 
     def _extended(self) -> np.ndarray:
         """Reference poses: the rotation, its overshoot, then the path's waypoints."""
@@ -158,7 +227,7 @@ class AdversarialShaker:
         v, _, omega = _limits(polygon, settings)
         rotation = float(self._schedule(polygon, settings)[-1])  # rotation and path
         radius = float(getattr(settings, "radius", 0.0) or 0.0)
-        out = (2.0 * float(polygon.diameter) + 4.0 * radius) / v
+        out = (2.0 * float(polygon.diameter) + 4.0 * radius) / self._out_speed(v)
         return 1.5 * (rotation + out) + 10.0 / omega + 0.5
 
     def params(self) -> dict[str, Any]:
@@ -171,7 +240,7 @@ class AdversarialShaker:
             "path": self.path.tolist(),
             "translation": self.translation.tolist(),
             "overshoot": OVERSHOOT,
-        }
+        } | ({} if self.energy_budget is None else {"field": self.field.tolist(), "energy_budget": self.energy_budget})
 
     # ------------------------------------------------------------------ protocol
     def start(self, world: Any, rng: Any = None) -> None:
@@ -182,6 +251,10 @@ class AdversarialShaker:
         self._v, self._w, self._omega = _limits(world.polygon, world.settings)
         self._q = self._extended()
         self._times = self._schedule(world.polygon, world.settings)
+        self._vout = self._out_speed(self._v)
+        ax, ay = getattr(world, "field", (0.0, 0.0))
+        # feed-forward against the world's field (none for a zero field: the wrenches stay bit for bit)
+        self._hold = (-self._mass * float(ax), -self._mass * float(ay)) if (ax != 0.0 or ay != 0.0) else None
         self._tau = 0.0  # reference time along the rotation
         self._last_t: float | None = None
         self._ready = True
@@ -217,10 +290,12 @@ class AdversarialShaker:
             fx = m * (kp * (ref[0] - x) + kd * (dref[0] - vx))
             fy = m * (kp * (ref[1] - y) + kd * (dref[1] - vy))
             tq = inertia * (kp * (ref[2] - th) + kd * (dref[2] - wz))
-            return fx, fy, tq
-        d = self.translation
-        target = self._v * d
-        fx = m * kd * (target[0] - vx)
-        fy = m * kd * (target[1] - vy)
-        tq = inertia * (kp * (self._q[-1, 2] - th) - kd * wz)
+        else:
+            d = self.translation
+            target = self._vout * d
+            fx = m * kd * (target[0] - vx)
+            fy = m * kd * (target[1] - vy)
+            tq = inertia * (kp * (self._q[-1, 2] - th) - kd * wz)
+        if self._hold is not None:
+            fx, fy = fx + self._hold[0], fy + self._hold[1]
         return fx, fy, tq

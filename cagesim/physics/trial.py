@@ -23,6 +23,29 @@ preceded by the shaker's wrench, then checks, in this order:
    was ``g`` below the threshold ``t`` and no point of the polygon has since moved
    ``t − g`` (the gap is 1-Lipschitz in the points' displacement).
 
+Energy (a world with a ``field``, or a trial with an ``energy_budget``). Per unit mass, with
+``U(c) = −field · c`` (:attr:`World.field`, the potential of :func:`analytic.escape_energy`), the
+trial tracks the mechanical energy relative to the start,
+``E_mech = ½|v|² + ½ (I/m) ω² + U(c) − U(c₀)``, read at the end of every step straight after the
+physics (before the speed caps and the clamp below), and records its maximum
+(:attr:`TrialResult.max_energy`) and that of ``U(c) − U(c₀)`` (:attr:`TrialResult.max_potential`).
+
+The budget ``E_inject`` (per unit mass, same units as :attr:`analytic.EscapeEnergy.lower`) is
+enforced twice (:mod:`cagesim.physics.budget`):
+
+a. *the shaker's work is cut*: before every substep the shaker's wrench is replaced by zero
+   while ``E_mech ≥ E_inject`` (:class:`~cagesim.physics.budget.BudgetGate`; the field and the
+   contacts still act), so the shaker does work only from below the budget — at most one
+   substep's worth past it;
+b. *the clamp*: after every step (after the speed caps, step 4 below) the velocities are scaled
+   by one factor so that ``½|v|² + ½ (I/m) ω² ≤ E_inject − (U(c) − U(c₀))`` (set to zero when the
+   potential alone is at or above the budget); :attr:`TrialResult.budget_clamps` counts the steps.
+
+Contacts (inelastic), damping and the speed caps only remove energy; what can still exceed
+the budget is the one substep of shaker work before the gate sees it, the solver's position
+correction (penetration push-out moves the body without adding velocity), and the sampling
+of ``E_mech`` once per step — ``max_energy − E_inject`` measures it (the campaigns report it as δ).
+
 A trial that runs to ``max_time`` without escaping is ``immobile`` when no point
 of the polygon ever moved farther than ``immobile_bound`` and ``caged`` otherwise.
 
@@ -45,6 +68,7 @@ from typing import Any, Mapping, Protocol
 import numpy as np
 
 from cagesim.physics._chipmunk import DEFAULT_STEPPER, Stepper
+from cagesim.physics.budget import BudgetGate
 from cagesim.physics.shakers import Shaker
 from cagesim.physics.world import World
 
@@ -90,6 +114,15 @@ class TrialResult:
     final_pose : (x, y, θ)
     capped_steps : int
         Steps at which a speed cap was applied.
+    energy_budget : float or None
+        ``E_inject`` per unit mass when the trial ran under an energy budget, else None.
+    max_energy : float or None
+        Largest ``E_mech`` per unit mass over the steps (module docstring, "Energy"), measured
+        before the speed caps and the clamp; None unless the world has a field or the trial a budget.
+    max_potential : float or None
+        Largest ``U(c) − U(c₀)`` per unit mass over the steps (likewise).
+    budget_clamps : int or None
+        Steps whose velocities the budget clamp scaled down (None without a budget).
     wall_time : float or None
         Seconds of wall-clock time (not compared by ``==``; not stored in logs by default).
     """
@@ -109,13 +142,26 @@ class TrialResult:
     invalid_reason: str | None = None
     final_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
     capped_steps: int = 0
+    energy_budget: float | None = None
+    max_energy: float | None = None
+    max_potential: float | None = None
+    budget_clamps: int | None = None
     wall_time: float | None = field(default=None, compare=False)
 
+    #: Fields left out of :meth:`to_dict` when None (trials without field or budget: the dict,
+    #: and so the log records, are exactly those of the harness before energy tracking existed).
+    ENERGY_FIELDS = ("energy_budget", "max_energy", "max_potential", "budget_clamps")
+
     def to_dict(self, *, wall_time: bool = True) -> dict[str, Any]:
-        """Plain JSON-ready dict (``outcome`` as its string value); ``wall_time=False`` drops it."""
+        """Plain JSON-ready dict (``outcome`` as its string value); ``wall_time=False`` drops it.
+
+        The energy fields appear only when set (see :attr:`ENERGY_FIELDS`)."""
         d = asdict(self)
         d["outcome"] = self.outcome.value
         d["final_pose"] = list(self.final_pose)
+        for k in self.ENERGY_FIELDS:
+            if d[k] is None:
+                del d[k]
         if not wall_time:
             d.pop("wall_time")
         return d
@@ -158,6 +204,7 @@ def run_trial(
     info: Mapping[str, Any] | None = None,
     *,
     stepper: type[Stepper] | None = None,
+    energy_budget: float | None = None,
 ) -> TrialResult:
     """Reset ``world``, shake it with ``shaker`` seeded by ``seed`` for up to ``max_time``.
 
@@ -182,6 +229,11 @@ def run_trial(
         What runs the substeps (:mod:`cagesim.physics._chipmunk`); default
         :data:`~cagesim.physics._chipmunk.DEFAULT_STEPPER` (Chipmunk through cffi), the
         reference is ``PymunkStepper`` (public API). Both give the same result and log records.
+    energy_budget : float, optional
+        ``E_inject`` per unit mass (≥ 0): the shaker may raise the mechanical energy
+        ``E_mech`` (module docstring, "Energy") to it and no more — its wrench is gated
+        (:class:`~cagesim.physics.budget.BudgetGate`) and the velocities clamped after every
+        step. Recorded in the result and in the log's start record (``"energy_budget"``).
 
     Returns
     -------
@@ -191,12 +243,19 @@ def run_trial(
         raise ValueError(f"max_time should be a finite number > 0, got {max_time}")
     if log_every < 0:
         raise ValueError(f"log_every should be >= 0, got {log_every}")
+    if energy_budget is not None:
+        energy_budget = float(energy_budget)
+        if not (math.isfinite(energy_budget) and energy_budget >= 0):
+            raise ValueError(f"energy_budget should be a finite number >= 0, got {energy_budget}")
+        info = {**(info or {}), "energy_budget": energy_budget}
     wall0 = time.perf_counter()
     world.reset()
-    shaker.start(world, np.random.default_rng(seed))
-    physics = (stepper or DEFAULT_STEPPER)(world, shaker)
+    driver: Shaker = shaker if energy_budget is None else BudgetGate(shaker, energy_budget)
+    driver.start(world, np.random.default_rng(seed))  # a gate starts the shaker it wraps with this generator
+    physics = (stepper or DEFAULT_STEPPER)(world, driver)
     every = int(log_every) if logger is not None else 0
     run = _Run(world.pose(), physics.penetration())
+    run.budget = energy_budget
     if logger is not None:
         logger.begin_trial(trial_id, seed, world, shaker, info)
         if every:
@@ -222,6 +281,10 @@ class _Run:
         self.max_pen = penetration
         self.capped = 0
         self.last = start  # the last pose that passed the checks
+        self.budget: float | None = None
+        self.max_energy: float | None = None
+        self.max_potential: float | None = None
+        self.clamps: int | None = None
 
 
 def _shake(world: World, physics: Stepper, max_time: float, run: _Run, logger: TrialLogger | None, every: int) -> None:
@@ -242,6 +305,12 @@ def _shake(world: World, physics: Stepper, max_time: float, run: _Run, logger: T
     mass, moment = float(s.mass), float(s.moment)
     advance, penetration, set_velocity = physics.advance, physics.penetration, physics.set_velocity
     escape_check = world._escape_check
+    ax, ay = world.field
+    budget = run.budget
+    track = ax != 0.0 or ay != 0.0 or budget is not None
+    j_m = moment / mass  # I/m: energies per unit mass
+    e_max = u_max = -math.inf
+    clamps = 0
     centroid_budget = point_budget = 0.0
     th_min = th_max = max_d2 = 0.0
     max_pen, capped = run.max_pen, 0
@@ -270,6 +339,13 @@ def _shake(world: World, physics: Stepper, max_time: float, run: _Run, logger: T
             break
         px, py, pa = x, y, a
         sp2 = vx * vx + vy * vy
+        if track:
+            du = -(ax * (x - x0) + ay * (y - y0))  # U(c) − U(c₀) per unit mass
+            e = 0.5 * sp2 + 0.5 * j_m * w * w + du
+            if e > e_max:
+                e_max = e
+            if du > u_max:
+                u_max = du
         if sp2 > vmax2 or w > wmax or w < -wmax:
             capped += 1
             if sp2 > vmax2:
@@ -277,6 +353,14 @@ def _shake(world: World, physics: Stepper, max_time: float, run: _Run, logger: T
                 vx, vy = vx * k, vy * k
             w = max(-wmax, min(wmax, w))
             set_velocity(vx, vy, w)
+        if budget is not None:
+            ke = 0.5 * (vx * vx + vy * vy) + 0.5 * j_m * w * w
+            room = budget - du
+            if ke > room:
+                clamps += 1
+                k = math.sqrt(room / ke) if room > 0.0 else 0.0
+                vx, vy, w = vx * k, vy * k, w * k
+                set_velocity(vx, vy, w)
         dx, dy = x - x0, y - y0
         d2 = dx * dx + dy * dy
         if d2 > max_d2:
@@ -303,6 +387,11 @@ def _shake(world: World, physics: Stepper, max_time: float, run: _Run, logger: T
             break
     run.steps, run.last = step, (px, py, pa)
     run.th_min, run.th_max, run.max_d2, run.max_pen, run.capped = th_min, th_max, max_d2, max_pen, capped
+    if track:
+        run.max_energy = e_max if e_max > -math.inf else 0.0
+        run.max_potential = u_max if u_max > -math.inf else 0.0
+    if budget is not None:
+        run.clamps = clamps
 
 
 def _result(world: World, run: _Run, seed: int, trial_id: int, wall_time: float) -> TrialResult:
@@ -333,5 +422,9 @@ def _result(world: World, run: _Run, seed: int, trial_id: int, wall_time: float)
         invalid_reason=reason,
         final_pose=(x, y, a),
         capped_steps=run.capped,
+        energy_budget=run.budget,
+        max_energy=run.max_energy,
+        max_potential=run.max_potential,
+        budget_clamps=run.clamps,
         wall_time=wall_time,
     )

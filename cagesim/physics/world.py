@@ -7,6 +7,14 @@ travel at most its own diameter per time unit). Every setting below is derived
 from ``D``, ``R`` and the physics radius ``r`` in :meth:`PhysicsSettings.derive`,
 and each field documents its derivation.
 
+Field. A world may carry a constant acceleration ``field`` (a ``(2,)`` vector, length / T²
+in the scenario's length unit and the time unit ``T`` above; ``(0, −1)`` is gravity of
+magnitude 1). The body of mass ``m`` then feels the force ``m · field`` at its centroid, and its
+potential energy is ``U(q) = −m · field · c(q)`` — per unit mass exactly
+:func:`analytic.cage.energy.potential`, the potential of :func:`analytic.escape_energy`.
+Default ``(0, 0)``: the horizontal plane of the capture problems (and, bit for bit, the
+harness as it was before the field existed).
+
 Frames. The polygon body's position is its centroid and its angle is ``θ``; the
 shapes hold ``V − centroid`` in body coordinates, so the pose ``(x, y, θ)`` of
 the body is exactly the configuration ``q`` of :meth:`analytic.Polygon.placed`:
@@ -305,11 +313,22 @@ class World:
     radius : float
         The robot radius the physics uses, ``settings.radius``.
     settings : PhysicsSettings
+    field : (fx, fy) float
+        Constant acceleration on the body (module docstring, "Field"); ``(0.0, 0.0)`` by default.
+        It is the space's gravity (:meth:`reset`).
     """
 
-    def __init__(self, polygon: Polygon, robots: FloatArray, input_robots: FloatArray, settings: PhysicsSettings) -> None:
+    def __init__(
+        self,
+        polygon: Polygon,
+        robots: FloatArray,
+        input_robots: FloatArray,
+        settings: PhysicsSettings,
+        field: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
         self.polygon = polygon
         self.settings = settings
+        self.field = (float(field[0]), float(field[1]))
         self.radius = float(settings.radius)
         self.robots = robots
         self.robots.setflags(write=False)
@@ -345,7 +364,7 @@ class World:
         """
         s = self.settings
         space = pymunk.Space()
-        space.gravity = (0.0, 0.0)
+        space.gravity = self.field  # (0.0, 0.0) unless a field is set
         space.iterations = int(s.iterations)
         space.collision_slop = float(s.collision_slop)
         space.collision_bias = float(s.collision_bias)
@@ -376,6 +395,11 @@ class World:
         """``(x, y, θ)``: centroid position and orientation now (θ relative to the initial 0)."""
         x, y = self.body.position
         return (float(x), float(y), float(self.body.angle))
+
+    def potential(self, x: float, y: float) -> float:
+        """``U = −m · field · (x, y)``: the potential energy of the body with its centroid at ``(x, y)``."""
+        fx, fy = self.field
+        return -float(self.settings.mass) * (fx * x + fy * y)
 
     def placed(self) -> FloatArray:
         """(n, 2) float: the polygon's vertices at the current pose."""
@@ -497,6 +521,8 @@ def build_world(
     robots: ArrayLike,
     radius: float,
     settings: PhysicsSettings | None = None,
+    *,
+    field: ArrayLike | None = None,
 ) -> World:
     """Place ``polygon`` (initial configuration) among static disc robots in a fresh space.
 
@@ -510,6 +536,9 @@ def build_world(
         Robot radius ``r ≥ 0`` (scenario units).
     settings : PhysicsSettings, optional
         Default: ``PhysicsSettings.derive(polygon, radius)``.
+    field : (2,) float, optional
+        Constant acceleration (length / T², e.g. ``(0, −1)``: gravity of magnitude 1) applied to
+        the body as the force ``m · field`` at its centroid; default none (``(0, 0)``).
 
     Returns
     -------
@@ -531,6 +560,7 @@ def build_world(
     analytic comparisons must use ``World.robots`` and ``World.radius``.
     """
     pts = as_points(robots, "robots") if np.size(robots) else np.zeros((0, 2))
+    g = _check_field(field)
     if not (math.isfinite(radius) and radius >= 0):
         raise ValueError(f"robot radius should be finite and >= 0, got {radius}")
     if settings is None:
@@ -556,4 +586,15 @@ def build_world(
                     robot=i,
                     depth=r - d,
                 )
-    return World(polygon, used, np.array(pts, dtype=float), settings)
+    return World(polygon, used, np.array(pts, dtype=float), settings, g)
+
+
+def _check_field(field: ArrayLike | None) -> tuple[float, float]:
+    """``field`` as two finite floats (``None`` → ``(0.0, 0.0)``)."""
+    if field is None:
+        return (0.0, 0.0)
+    f = np.asarray(field, dtype=float).reshape(-1)
+    if f.shape != (2,) or not np.all(np.isfinite(f)):
+        raise ValueError(f"field should be two finite numbers (fx, fy), got {np.asarray(field).tolist()!r}")
+    # + 0.0 turns a -0.0 into 0.0: a zero field is then exactly the default (0.0, 0.0)
+    return (float(f[0]) + 0.0, float(f[1]) + 0.0)

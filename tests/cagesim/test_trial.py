@@ -231,24 +231,46 @@ def _stepper_cases() -> list[tuple[str, object, object, int, float]]:
         ("invalid: time step", build_world(square, [(-R, 0.5), (1 + R, 0.5)], R, huge), RandomWrenchShaker(force_scale=20.0), 0, 200 * huge.dt),
         ("invalid: non-finite", build_world(tri, midpoint_robots(tri, R)[:1], R), ConstantPush(float("nan"), 0.0), 0, 1.0),
         ("no robots", build_world(tri, np.zeros((0, 2)), R), RandomWrenchShaker(), 0, 0.2),
+    ] + _field_cases()
+
+
+def _field_cases() -> list[tuple[str, object, object, int, float]]:
+    """Under a field (gravity): shaking, a constant push, and an energy budget (with a path replay)."""
+    from cagesim.physics.adversary import AdversarialShaker
+
+    rect = Polygon.from_points([(0, 0), (0.848528, 0.848528), (0.141421, 1.555635), (-0.707107, 0.707107)])
+    fingers = [(0.459619, 0.459619), (-0.459619, 0.459619)]
+    g = (0.0, -1.0)
+    on_fingers = build_world(rect, fingers, 0.0, field=g)
+    c = rect.centroid
+    path = [(c[0], c[1], 0.0), (c[0] + 0.05, c[1] + 0.1, -0.3), (c[0] + 0.6, c[1] + 0.2, -0.8), (c[0] + 1.5, c[1] + 0.2, -0.8)]
+    replay = AdversarialShaker.from_pose_path(path, on_fingers.robots, field=g, energy_budget=0.25)
+    return [
+        ("field: shaken on two fingers", on_fingers, RandomWrenchShaker(), 5, 2.0),
+        ("field: sideways push", build_world(rect, fingers, 0.0, field=(0.3, -1.0)), ConstantPush(0.5, 0.0), 0, 1.0),
+        ("field + budget: shaken", on_fingers, (RandomWrenchShaker(), 0.1), 2, 2.0),
+        ("field + budget: replay", on_fingers, (replay, 0.25), 0, 3.0),
     ]
 
 
-@pytest.mark.parametrize("case", range(8))
+@pytest.mark.parametrize("case", range(12))
 def test_chipmunk_and_public_pymunk_steppers_are_bit_identical(case: int, tmp_path) -> None:  # noqa: ANN001
     """The fast stepper (Chipmunk through cffi) and the public-API one give the same
-    TrialResult and the same log bytes, on every outcome."""
+    TrialResult and the same log bytes, on every outcome, with and without a field and a budget."""
     from cagesim.logs.writer import LogWriter
     from cagesim.physics._chipmunk import DEFAULT_STEPPER, ChipmunkStepper, PymunkStepper
 
     assert DEFAULT_STEPPER is ChipmunkStepper
     name, world, shaker, seed, max_time = _stepper_cases()[case]
+    budget = None
+    if isinstance(shaker, tuple):
+        shaker, budget = shaker
     results, files = [], []
     for stepper in (ChipmunkStepper, PymunkStepper):
         path = tmp_path / f"{stepper.__name__}.mcap"
         with LogWriter(path) as log:
-            res = run_trial(world, shaker, seed, max_time, log, trial_id=case, log_every=1, stepper=stepper)
-            again = run_trial(world, shaker, seed, max_time, trial_id=case, stepper=stepper)  # unlogged: the same
+            res = run_trial(world, shaker, seed, max_time, log, trial_id=case, log_every=1, stepper=stepper, energy_budget=budget)
+            again = run_trial(world, shaker, seed, max_time, trial_id=case, stepper=stepper, energy_budget=budget)  # unlogged: the same
         assert again == res
         results.append(res)
         files.append(path.read_bytes())
@@ -256,7 +278,9 @@ def test_chipmunk_and_public_pymunk_steppers_are_bit_identical(case: int, tmp_pa
     assert fast == public, name
     assert repr(fast.to_dict(wall_time=False)) == repr(public.to_dict(wall_time=False))  # signs of zeros too
     assert files[0] == files[1], name
-    assert run_trial(world, shaker, seed, max_time, trial_id=case) == fast  # the default is the fast one
+    assert run_trial(world, shaker, seed, max_time, trial_id=case, energy_budget=budget) == fast  # the default is the fast one
+    if name.startswith("field"):
+        assert fast.max_energy is not None and (fast.budget_clamps is None) == (budget is None)
     expected = {"escaped": Outcome.ESCAPED, "immobile": Outcome.IMMOBILE, "two pieces": None}
     if name.startswith("invalid"):
         assert fast.outcome is Outcome.INVALID
@@ -267,7 +291,10 @@ def test_chipmunk_and_public_pymunk_steppers_are_bit_identical(case: int, tmp_pa
 def test_the_stepper_cases_cover_every_outcome_and_the_caps() -> None:
     outcomes, capped = set(), 0
     for _, world, shaker, seed, max_time in _stepper_cases():
-        res = run_trial(world, shaker, seed, max_time)
+        budget = None
+        if isinstance(shaker, tuple):
+            shaker, budget = shaker
+        res = run_trial(world, shaker, seed, max_time, energy_budget=budget)
         outcomes.add(res.outcome)
         capped += res.capped_steps
     assert outcomes == set(Outcome) and capped > 0
