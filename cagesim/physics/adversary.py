@@ -201,6 +201,12 @@ class AdversarialShaker:
             return MIN_SPEED_SHARE * v
         return max(MIN_SPEED_SHARE * v, min(v, math.sqrt(2.0 * KE_SHARE * room)))
 
+    def schedule(self, polygon: Any, settings: Any) -> np.ndarray:
+        """Reference times (T) of the reference poses: the poses given, the rotation's overshoot
+        pose (when the poses rotate), then the path's waypoints; ``times[k]`` for ``k <`` the
+        number of poses is the time the reference reaches pose ``k`` (without waiting for lag)."""
+        return self._schedule(polygon, settings)
+
     def _extended(self) -> np.ndarray:
         """Reference poses: the rotation, its overshoot, then the path's waypoints."""
         q = self.poses

@@ -1,0 +1,105 @@
+"""Energy campaigns: budgets below the lower bound never free the part, the path replay above
+the upper bound does, δ is measured, trials are recorded with field and budget, and the campaign
+is the same on every backend."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from cagesim.errors import UsageError
+from cagesim.logs.reader import read_log
+from cagesim.scenario import Scenario
+from cagesim.validation.backends import PoolBackend, SerialBackend
+from cagesim.validation.energy_campaign import REPORT_TOPIC, validate_energy
+
+REPO = Path(__file__).resolve().parents[2]
+ENERGY = REPO / "scenarios" / "energy"
+SMALL = dict(trials=2, levels=((1.0,), (1.0,)), shakers=("random", "ou"), max_time=2.0)
+
+
+@pytest.fixture(scope="module")
+def rectangle(tmp_path_factory):  # noqa: ANN001, ANN201
+    out = tmp_path_factory.mktemp("energy")
+    rep = validate_energy(ENERGY / "rectangle_two_fingers.toml", seed=3, log=out / "serial.mcap", report_dir=out, **SMALL)
+    return rep, out
+
+
+def test_rectangle_bounds_bracket_the_closed_form(rectangle) -> None:  # noqa: ANN001
+    # The rectangle (1.2 x 1) turns 45 degrees over the right finger until its unit-height edge
+    # lies on it: E = y_f + r + h/2 - c_y, with the finger centre and radius the physics uses
+    # (point fingers become discs of the floor radius, pushed out to touch).
+    rep, out = rectangle
+    s = Scenario.load(ENERGY / "rectangle_two_fingers.toml")
+    info = json.loads(read_log(out / "serial.mcap").run.attachments["prediction.json"])
+    y_f = max(p[1] for p in info["robots"])
+    closed = y_f + rep.radius + 0.5 - float(s.polygon.centroid[1])
+    assert rep.status == "bounded"
+    assert rep.lower <= closed <= rep.upper
+    assert rep.upper - rep.lower <= 0.01 * 1.0 * float(s.polygon.diameter)
+
+
+def test_rectangle_never_escapes_below_lower_and_the_replay_escapes_above(rectangle) -> None:  # noqa: ANN001
+    rep, _ = rectangle
+    below = [lv for lv in rep.levels if lv.level.side == "below"]
+    above = [lv for lv in rep.levels if lv.level.side == "above"]
+    assert len(below) == 1 and len(above) == 1
+    assert all(lv.level.e_inject < rep.lower * (1 - rep.delta_nominal) + 1e-12 for lv in below)
+    assert all(lv.level.e_inject > rep.upper * (1 + rep.delta_nominal) - 1e-12 for lv in above)
+    assert rep.contradictions == () and rep.escapes_below == 0
+    assert all(lv.shaking_escapes == 0 and lv.replay == "caged" for lv in below)
+    assert above[0].replay == "escaped" and rep.replay_escape_rate == 1.0
+    assert all(t.outcome != "invalid" for t in rep.trials)
+    # δ measured, small, and what the trials say it is
+    g = 1.0
+    assert 0 < rep.delta <= rep.delta_nominal and rep.delta_ok
+    assert rep.delta == max(t.slack(g) / t.e_inject for t in rep.trials)
+    assert all(t.max_energy <= t.e_inject * (1 + rep.delta) for t in rep.trials)
+
+
+def test_every_trial_is_logged_with_field_and_budget(rectangle) -> None:  # noqa: ANN001
+    rep, out = rectangle
+    data = read_log(out / "serial.mcap")
+    assert len(data.trials) == len(rep.trials) == 2 * (2 + 1)
+    for logged, t in zip(data.trials, rep.trials):
+        assert logged.field == (0.0, -1.0) and logged.energy_budget == t.e_inject
+        assert logged.trial_id == t.trial_id and logged.seed == t.seed
+        assert logged.result is not None and logged.result.outcome.value == t.outcome
+        assert logged.result.max_energy == t.max_energy
+    assert data.run.metadata["cagesim"]["campaign"] == "energy"
+    assert "escape_path.json" in data.run.attachments
+    (report,) = [m.data for m in data.topics.get(REPORT_TOPIC, [])]
+    assert report["contradictions"] == [] and report["lower"] == rep.lower
+    assert json.loads((out / "energy_report.json").read_text())["escapes_below"] == 0
+
+
+def test_the_same_campaign_on_a_pool_gives_the_same_report_and_log(tmp_path) -> None:  # noqa: ANN001
+    kw = dict(trials=3, levels=((0.9,), (1.5,)), replay=False, max_time=1.0, seed=5)
+    one = validate_energy(ENERGY / "rectangle_two_fingers.toml", log=tmp_path / "serial.mcap", **kw)
+    with PoolBackend(2) as pool:
+        two = validate_energy(ENERGY / "rectangle_two_fingers.toml", backend=pool, log=tmp_path / "pool.mcap", **kw)
+    assert two == one and two.backend["name"] == "pool"
+    assert (tmp_path / "pool.mcap").read_bytes() == (tmp_path / "serial.mcap").read_bytes()
+
+
+def test_a_part_caged_at_every_energy_never_escapes() -> None:
+    rep = validate_energy(ENERGY / "four_disc_L.toml", trials=1, levels=((0.5,), (2.0,)), max_time=2.0, backend=SerialBackend())
+    assert rep.status == "infinite" and math.isinf(rep.lower)
+    assert [lv.level.side for lv in rep.levels] == ["below", "below"]
+    assert rep.replay_escape_rate is None and rep.shaking_escape_rate_above is None
+    assert not any(t.escaped for t in rep.trials) and rep.contradictions == ()
+    assert rep.to_dict()["lower"] is None  # infinite as JSON null
+
+
+def test_bad_input() -> None:
+    with pytest.raises(UsageError, match="no \\[energy\\] field"):
+        validate_energy(REPO / "scenarios" / "ninegon.toml")
+    with pytest.raises(UsageError, match="zero"):
+        validate_energy(ENERGY / "u_hanging.toml", field=(0, 0))
+    with pytest.raises(UsageError, match="shaker"):
+        validate_energy(ENERGY / "u_hanging.toml", shakers=("nope",))
+    with pytest.raises(UsageError):
+        validate_energy(ENERGY / "u_hanging.toml", levels=((1.5,), (2.0,)))
