@@ -86,11 +86,13 @@ from .cage import (  # noqa: E402
     EscapeEnergy,
     ProofCheck,
     SliceGraph,
+    FreeRobotMargin,
     cage_region,
     check_proof,
     escape_energy,
     escape_energy_map,
+    free_robot_margin,
     verify_cage,
 )
 
-__all__ += ["CageProof", "CageRegion", "CageStatus", "CageVerdict", "EnergyMap", "EnergyStatus", "EscapeEnergy", "ProofCheck", "SliceGraph", "cage_region", "check_proof", "escape_energy", "escape_energy_map", "verify_cage"]
+__all__ += ["CageProof", "CageRegion", "CageStatus", "CageVerdict", "EnergyMap", "EnergyStatus", "EscapeEnergy", "ProofCheck", "SliceGraph", "cage_region", "check_proof", "escape_energy", "escape_energy_map", "FreeRobotMargin", "free_robot_margin", "verify_cage"]

@@ -314,6 +314,26 @@ class Scenario:
         pts = [p for p in (self.a, self.b, self.c) if p is not None] + list(self.others)
         return np.array(pts, dtype=float).reshape(-1, 2)
 
+    @property
+    def robot_names(self) -> list[str]:
+        """Names of :attr:`robots`, in order: ``a``, ``b``, ``c`` (those given), ``others.0``, ``others.1``, …"""
+        names = [k for k in ("a", "b", "c") if getattr(self, k) is not None]
+        return names + [f"others.{i}" for i in range(len(self.others))]
+
+    def robot_index(self, name: str, key: str = "--free") -> int:
+        """Index in :attr:`robots` of the robot called ``name`` (``oK`` is accepted for ``others.K``).
+
+        Raises
+        ------
+        ScenarioError
+            No robot of that name (the message lists the names; ``key`` names the option).
+        """
+        names = self.robot_names
+        alias = f"others.{name[1:]}" if len(name) > 1 and name[0] == "o" and name[1:].isdigit() else name
+        if alias not in names:
+            raise ScenarioError(self.path, key, f"{name!r} is not a robot of this scenario (robots: {', '.join(names) or 'none'})")
+        return names.index(alias)
+
     def with_c(self, c: tuple[float, float] | None) -> "Scenario":
         """A copy with robot ``c`` replaced."""
         from dataclasses import replace

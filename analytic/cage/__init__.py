@@ -9,13 +9,15 @@
 
 Modules: :mod:`.scene` (validated input, conservative polygon operations),
 :mod:`.slices` (the slice graph, reusable by later searches), :mod:`.verify`,
-:mod:`.proof`, :mod:`.paths` (paths inside a cell), :mod:`.region`.
+:mod:`.proof`, :mod:`.paths` (paths inside a cell), :mod:`.region`, :mod:`.margin` (how far one
+robot can move and keep the verdict: the certified margin of validation campaigns).
 """
 
 from __future__ import annotations
 
 from .energy import EnergyStatus, EscapeEnergy, escape_energy
 from .energy_map import EnergyMap, escape_energy_map
+from .margin import FreeRobotMargin, free_robot_margin
 from .proof import ProofCheck, check_proof
 from .region import CageRegion, cage_region
 from .scene import Scene
@@ -31,6 +33,7 @@ __all__ = [
     "EnergyMap",
     "EnergyStatus",
     "EscapeEnergy",
+    "FreeRobotMargin",
     "ProofCheck",
     "Scene",
     "SliceGraph",
@@ -38,5 +41,6 @@ __all__ = [
     "check_proof",
     "escape_energy",
     "escape_energy_map",
+    "free_robot_margin",
     "verify_cage",
 ]

@@ -1,20 +1,25 @@
 """Planning a validation campaign and running one of its trials.
 
-A campaign is fixed before any physics runs: a stratified, seeded sample of
-positions of the third robot ``c``; the analytic verdict of each (``classify``,
-the margin to the capture region, the escape certificate or the orientation
-bounds); and a task list — ``K`` random-shaking trials per point plus one
-certificate replay per uncaptured point — each task with its own seed from
+A campaign is fixed before any physics runs: a stratified, seeded sample of placements of
+the free robot (``c`` unless ``free`` says otherwise); the analytic verdict of each; and a
+task list — ``K`` theory-free shaking trials per point plus one replay of the analytic escape
+per escaping point — each task with its own seed from
 :func:`cagesim.validation.backends.trial_seed`. :func:`run_task_recorded` is the worker
 function the backends map over the tasks; it depends on nothing but its arguments, so any
 backend and worker count produce the same results.
 
-Samples are drawn by :func:`cagesim.validation.sampling.design_sample`: a
+The theory (:mod:`cagesim.validation.theory`) is Erickson et al.'s capture region for a
+convex part with ``a``, ``b`` touching and ``c`` free — ``classify``, the margin to the
+region's refined boundary, the escape certificate, the orientation bounds — and otherwise
+(any simple part, any number of robots, any free robot) :func:`analytic.verify_cage`, planned
+by :func:`cagesim.validation.cage_plan.plan_cage`.
+
+Erickson samples are drawn by :func:`cagesim.validation.sampling.design_sample`: a
 declared uniform share over the domain, the rest in margin bands around the
 refined boundary of X (both sides). Theory-free trials use the campaign's
 shaker (:data:`cagesim.physics.shakers_theory_free.DEFAULT_SHAKER` unless
 ``shaker`` says otherwise); with ``stress`` on, every captured sample within
-:data:`STRESS_MARGIN` · D of ∂X gets ``stress_trials`` extra trials of
+:data:`STRESS_MARGIN` · D of the boundary gets ``stress_trials`` extra trials of
 ``stress_factor`` × ``max_time`` with the strongest shaker.
 
 Seed streams (``trial_seed(seed, stream, ...)``): 0 — the uniform sample of
@@ -26,32 +31,50 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 import shapely
 
-from analytic import TOL, Polygon
+from analytic import TOL
 from analytic.capture import CaptureProblem, Motion, PointCode, classify
 from analytic.escape import escape_motion, orientation_bounds
 from analytic.region import CaptureRegion, capture_region
 from cagesim.physics.adversary import AdversarialShaker
-from cagesim.physics.shakers_theory_free import DEFAULT_SHAKER, SHAKERS, STRONGEST_SHAKER, make_shaker
+from cagesim.physics.shakers_theory_free import make_shaker
 from cagesim.physics.trial import run_trial
 from cagesim.physics.world import PhysicsSettings, build_world
 from cagesim.scenario import Scenario, ScenarioError
-from cagesim.validation.backends import trial_seed
+from cagesim.validation.backends import Backend
+from cagesim.validation.cage_plan import plan_cage
 from cagesim.validation.report import CampaignInfo, EscapeKind, SamplePoint, TrialKind
-from cagesim.validation.sampling import DEFAULT_UNIFORM_SHARE, design_sample, stratified_sample
+from cagesim.validation.sampling import design_sample, stratified_sample
+from cagesim.validation.tasks import (
+    DEFAULT_DOMAIN_MARGIN,
+    FINDING_LOG_EVERY,
+    STRESS_MARGIN,
+    CampaignSettings,
+    Plan,
+    TrialContext,
+    TrialTask,
+    make_world,
+    stress_info,
+    tasks_for_point,
+)
+from cagesim.validation.theory import Theory, erickson_reason
 
 __all__ = [
     "CampaignSettings",
     "TrialContext",
     "TrialTask",
     "Plan",
+    "STRESS_MARGIN",
+    "FINDING_LOG_EVERY",
+    "DEFAULT_DOMAIN_MARGIN",
     "stratified_sample",
     "sampling_domain",
     "plan_campaign",
+    "choose_theory",
     "angle_tolerances",
     "shaker_for",
     "run_task",
@@ -59,178 +82,6 @@ __all__ = [
     "StepRecorder",
     "make_world",
 ]
-
-#: Border added around X0 when the scenario gives no ``[sampling] bounds``, as a fraction of D.
-DEFAULT_DOMAIN_MARGIN = 0.15
-#: Captured samples closer than this fraction of D to ∂X get the stress trials (``stress`` on).
-STRESS_MARGIN = 0.02
-
-
-@dataclass(frozen=True)
-class CampaignSettings:
-    """What to run (defaults come from the scenario's ``[validation]`` / ``[sampling]``).
-
-    Attributes
-    ----------
-    samples : int
-        Positions of ``c`` drawn (skipped ones included).
-    trials : int
-        Theory-free shaking trials per valid point (K; default 1: one long trial finds
-        more escapes than two of half its length, measured in ``benchmarks/bench_power.py``).
-    seed : int
-        Run seed; every other seed derives from it.
-    max_time : float
-        Simulated time units T per theory-free trial (default 6).
-    resolution : int
-        Raster resolution of the analytic capture region (its refined boundary
-        gives the margins).
-    shaker : str
-        Name of the theory-free shaker (:data:`cagesim.physics.shakers_theory_free.SHAKERS`).
-    uniform_share : float
-        Declared share of samples drawn uniformly over the domain; the rest go to
-        margin bands around ∂X (:mod:`cagesim.validation.sampling`). 1.0: uniform only.
-    stress : bool
-        Give captured samples within :data:`STRESS_MARGIN` · D of ∂X extra trials.
-    stress_trials : int
-        Extra trials per such sample (default 1: with the default single trial, twice the trials).
-    stress_factor : float
-        Their length as a multiple of ``max_time`` (default 2).
-    """
-
-    samples: int = 400
-    trials: int = 1
-    seed: int = 0
-    max_time: float = 6.0
-    resolution: int = 192
-    shaker: str = DEFAULT_SHAKER
-    uniform_share: float = DEFAULT_UNIFORM_SHARE
-    stress: bool = False
-    stress_trials: int = 1
-    stress_factor: float = 2.0
-
-    @classmethod
-    def from_scenario(cls, scenario: Scenario, **overrides: Any) -> "CampaignSettings":
-        """Defaults, then the scenario's ``[sampling]``/``[validation]`` keys, then non-None ``overrides``."""
-        v = dict(scenario.validation)
-        values: dict[str, Any] = {}
-        if "samples" in scenario.sampling:
-            values["samples"] = scenario.sampling["samples"]
-        for key in ("trials", "seed", "max_time", "resolution", "shaker", "stress"):
-            if key in v:
-                values[key] = v[key]
-        if "uniform_share" in scenario.sampling:
-            values["uniform_share"] = scenario.sampling["uniform_share"]
-        values.update({k: val for k, val in overrides.items() if val is not None})
-        s = cls(**values)
-        for name in ("samples", "trials", "resolution"):
-            if int(getattr(s, name)) < 1:
-                raise ScenarioError(scenario.path, f"validation.{name}", f"expected a positive integer, got {getattr(s, name)}")
-        if not (s.max_time > 0 and math.isfinite(s.max_time)):
-            raise ScenarioError(scenario.path, "validation.max_time", f"expected a number > 0, got {s.max_time}")
-        if s.seed < 0:
-            raise ScenarioError(scenario.path, "validation.seed", f"expected an integer >= 0, got {s.seed}")
-        if not 0.0 <= float(s.uniform_share) <= 1.0:
-            raise ScenarioError(scenario.path, "sampling.uniform_share", f"expected a number in [0, 1], got {s.uniform_share}")
-        if s.shaker not in SHAKERS:
-            raise ScenarioError(scenario.path, "validation.shaker", f"unknown shaker {s.shaker!r}; choose from {', '.join(SHAKERS)}")
-        if int(s.stress_trials) < 1 or not (s.stress_factor > 0 and math.isfinite(s.stress_factor)):
-            raise ScenarioError(scenario.path, "validation.stress", f"need stress_trials >= 1 and stress_factor > 0, got {s.stress_trials}, {s.stress_factor}")
-        return s
-
-
-@dataclass(frozen=True)
-class TrialContext:
-    """Everything a worker needs besides the task (shipped once per worker).
-
-    Attributes
-    ----------
-    polygon : Polygon
-    a, b : (2,) tuple
-        Robots a and b as the physics places them.
-    radius : float
-        Robot radius the physics uses (the scenario's, or the documented floor).
-    settings : PhysicsSettings
-    """
-
-    polygon: Polygon
-    a: tuple[float, float]
-    b: tuple[float, float]
-    radius: float
-    settings: PhysicsSettings
-
-
-@dataclass(frozen=True)
-class TrialTask:
-    """One physics trial of the campaign.
-
-    Attributes
-    ----------
-    trial_id : int
-        Index in the task list (the log's order).
-    point : int
-        Index of the sample point.
-    c : (2,) tuple
-    kind : str
-        :class:`TrialKind`.
-    repeat : int
-    seed : int
-    max_time : float
-        Simulated seconds (certificate replays get the time their plan needs).
-    poses : (k, 3) float array or None
-        Certificate poses (certificate replays only).
-    translation : (2,) float array or None
-        Certificate escape direction (certificate replays only).
-    path : (h, 2) float array or None
-        Certificate translation waypoints (certificate replays only).
-    captured : bool
-        The analytic verdict of ``c``.
-    theta_low, theta_high : float
-        Orientation bounds widened by the tolerance (captured points), for
-        deciding whether the trial is a finding.
-    """
-
-    trial_id: int
-    point: int
-    c: tuple[float, float]
-    kind: TrialKind
-    repeat: int
-    seed: int
-    max_time: float
-    poses: np.ndarray | None = None
-    translation: np.ndarray | None = None
-    path: np.ndarray | None = None
-    captured: bool = False
-    theta_low: float = -math.inf
-    theta_high: float = math.inf
-    shaker: str = "random"
-
-    def is_finding(self, result: Any) -> bool:
-        """Would this result be reported (contradiction, failed certificate, orientation violation)?"""
-        outcome = str(getattr(result.outcome, "value", result.outcome))
-        if outcome == "invalid":
-            return False
-        if self.kind is TrialKind.CERTIFICATE:
-            return outcome != "escaped"
-        if not self.captured:
-            return False
-        return outcome == "escaped" or result.theta_min < self.theta_low or result.theta_max > self.theta_high
-
-
-#: Steps between recorded poses of a finding's trajectory.
-FINDING_LOG_EVERY = 10
-
-
-@dataclass(frozen=True)
-class Plan:
-    """A campaign fixed before any physics runs."""
-
-    info: CampaignInfo
-    settings: CampaignSettings
-    problem: CaptureProblem
-    region: CaptureRegion
-    points: tuple[SamplePoint, ...]
-    tasks: tuple[TrialTask, ...]
-    context: TrialContext
 
 
 def sampling_domain(scenario: Scenario, problem: CaptureProblem, region: CaptureRegion) -> tuple[float, float, float, float]:
@@ -249,12 +100,6 @@ def sampling_domain(scenario: Scenario, problem: CaptureProblem, region: Capture
     else:
         box = x0.bounds
     return (box[0] - border, box[1] - border, box[2] + border, box[3] + border)
-
-
-def make_world(context: TrialContext, c: tuple[float, float]) -> Any:
-    """A fresh world with robots a, b, c at the context's radius."""
-    robots = np.array([context.a, context.b, c], dtype=float)
-    return build_world(context.polygon, robots, context.radius, context.settings)
 
 
 def _escape_kind(code: int, certificate: Any) -> EscapeKind:
@@ -308,24 +153,56 @@ def angle_tolerances(problem: CaptureProblem, points: np.ndarray, phi: np.ndarra
     return out
 
 
-def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
-    """Sample ``c``, classify every sample analytically, and list the trials.
+def choose_theory(scenario: Scenario, settings: CampaignSettings) -> tuple[Theory, str]:
+    """The theory the campaign checks, and why Erickson's does not apply ('' when it does).
 
-    The analytic problem is built from the robots *as the physics places them*
-    (radius possibly raised to the physics floor), so both sides judge the same
-    configuration.
+    ``auto``: Erickson's capture region when the free robot is ``c``, the only other robots
+    are ``a`` and ``b`` and they touch the convex part (judged at the scenario radius);
+    otherwise the general verifier. ``erickson`` insists (a :class:`ScenarioError` names the
+    reason when it does not apply); ``cage`` always takes the general verifier.
 
     Raises
     ------
     ScenarioError
-        The scenario has no robots a/b, or has extra robots (the theory is for
-        three robots).
-    GeometryError
-        From ``CaptureProblem`` (non-convex polygon, robots not touching, ...).
+        The free robot is not a robot of the scenario, or ``erickson`` cannot apply.
     """
+    scenario.robot_index(settings.free)  # raises, naming the robots, for an unknown name
+    free = scenario.robot_names[scenario.robot_index(settings.free)]
+    reason = erickson_reason(scenario.polygon, scenario.robot_names, free, scenario.a, scenario.b, scenario.radius)
+    if settings.theory == "cage":
+        return Theory.CAGE, reason or "the general verifier was asked for"
+    if settings.theory == "erickson" and reason:
+        raise ScenarioError(scenario.path, "validation.theory", f"Erickson's capture region does not apply: {reason}; use theory auto or cage")
+    return (Theory.CAGE, reason) if reason else (Theory.ERICKSON, "")
+
+
+def plan_campaign(
+    scenario: Scenario, settings: CampaignSettings, backend: Backend | None = None, on_verdict: Callable[[int, int], None] | None = None
+) -> Plan:
+    """Sample the free robot, give every sample its analytic verdict, and list the trials.
+
+    The theory is :func:`choose_theory`'s; the analytic problem is built from the robots *as
+    the physics places them* (radius possibly raised to the physics floor), so both sides
+    judge the same configuration. ``backend`` runs the general verifier's per-sample work
+    (default in-process) and ``on_verdict(done, total)`` follows it; Erickson's verdicts
+    are vectorised here.
+
+    Raises
+    ------
+    ScenarioError
+        Unknown free robot, or ``theory = "erickson"`` where it does not apply.
+    GeometryError
+        From the analytic side (e.g. a fixed robot inside the part).
+    """
+    theory, reason = choose_theory(scenario, settings)
+    if theory is Theory.CAGE:
+        return plan_cage(scenario, settings, reason, backend, on_verdict)
+    return _plan_erickson(scenario, settings)
+
+
+def _plan_erickson(scenario: Scenario, settings: CampaignSettings) -> Plan:
+    """Erickson's campaign: classify, margins to the refined region boundary, certificates."""
     a, b = scenario.require_capture()
-    if scenario.others:
-        raise ScenarioError(scenario.path, "robots.others", "validation compares with the three-robot theory; remove the extra robots")
     polygon = scenario.polygon
     phys = PhysicsSettings.derive(polygon, scenario.radius, **dict(scenario.physics))
     # robots touching at the scenario radius are pushed out to touch at the physics radius
@@ -353,7 +230,10 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
             continue
         point, cert = verdicts.point(problem, i, c)
         points.append(point)
-        tasks.extend(_tasks_for(point, cert, settings, phys, polygon, len(tasks)))
+        replay = None
+        if cert is not None:
+            replay = AdversarialShaker(np.asarray(cert.poses, dtype=float).reshape(-1, 3), cert.translation, np.asarray(cert.path, dtype=float).reshape(-1, 2))
+        tasks.extend(tasks_for_point(point, replay, settings, phys, polygon, len(tasks)))
     info = CampaignInfo(
         scenario=scenario.name,
         samples=settings.samples,
@@ -368,13 +248,10 @@ def plan_campaign(scenario: Scenario, settings: CampaignSettings) -> Plan:
         tasks=len(tasks),
         shaker=settings.shaker,
         sampling=design.to_dict(),
-        stress=(
-            {"margin": STRESS_MARGIN, "trials": settings.stress_trials, "max_time": settings.max_time * settings.stress_factor, "shaker": STRONGEST_SHAKER}
-            if settings.stress else None
-        ),
+        stress=stress_info(settings),
     )
-    context = TrialContext(polygon, pa, pb, radius, phys)  # type: ignore[arg-type]
-    return Plan(info, settings, problem, region, tuple(points), tuple(tasks), context)
+    context = TrialContext(polygon, (pa, pb), radius, phys, ("a", "b", "c"))  # type: ignore[arg-type]
+    return Plan(info, settings, problem, region, tuple(points), tuple(tasks), context, Theory.ERICKSON)
 
 
 @dataclass(frozen=True)
@@ -421,44 +298,6 @@ class _Verdicts:
             return SamplePoint(i, ct, True, None, float(self.margins[i]), float(self.phi[i]), float(self.psi[i]), float(self.tol[i])), None
         cert = escape_motion(problem, c)
         return SamplePoint(i, ct, False, _escape_kind(int(self.codes[i]), cert), float(self.margins[i])), cert
-
-
-def _tasks_for(
-    point: SamplePoint, cert: Any, settings: CampaignSettings, phys: PhysicsSettings, polygon: Polygon, first_id: int
-) -> list[TrialTask]:
-    """The trials of one point: K theory-free shaking trials, the stress trials (captured, near ∂X), then the certificate replay (uncaptured)."""
-    i, ct = point.index, point.c
-    lo, hi = point.phi - point.angle_tolerance, point.psi + point.angle_tolerance
-    if not point.captured or math.isnan(lo) or math.isnan(hi):
-        lo, hi = -math.inf, math.inf
-    tasks = [
-        TrialTask(
-            first_id + j, i, ct, TrialKind.RANDOM, j, trial_seed(settings.seed, 1, i, j), settings.max_time,
-            captured=point.captured, theta_low=lo, theta_high=hi, shaker=settings.shaker,
-        )
-        for j in range(settings.trials)
-    ]
-    if settings.stress and point.captured and point.margin < STRESS_MARGIN * polygon.diameter:
-        tasks += [
-            TrialTask(
-                first_id + len(tasks) + j, i, ct, TrialKind.STRESS, j, trial_seed(settings.seed, 4, i, j),
-                settings.max_time * settings.stress_factor,
-                captured=True, theta_low=lo, theta_high=hi, shaker=STRONGEST_SHAKER,
-            )
-            for j in range(settings.stress_trials)
-        ]
-    if cert is not None:
-        poses = np.asarray(cert.poses, dtype=float).reshape(-1, 3)
-        direction = np.asarray(cert.translation, dtype=float)
-        path = np.asarray(cert.path, dtype=float).reshape(-1, 2)
-        need = AdversarialShaker(poses, direction, path).planned_duration(polygon, phys)
-        tasks.append(
-            TrialTask(
-                first_id + len(tasks), i, ct, TrialKind.CERTIFICATE, 0, trial_seed(settings.seed, 2, i, 0),
-                max(settings.max_time, need), poses, direction, path,
-            )
-        )
-    return tasks
 
 
 def shaker_for(task: TrialTask) -> Any:

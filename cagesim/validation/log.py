@@ -115,15 +115,23 @@ class CampaignLog:
         self.timing = bool(timing)
         info: CampaignInfo = plan.info
         n_cap = sum(p.captured for p in plan.points)
-        prediction = Prediction.region(
-            f"validation campaign: analytic capture region of area {float(plan.region.area):.4g} "
-            f"({int(plan.region.components)} component(s)) at the physics radius {plan.context.radius:.4g}; "
-            f"{n_cap} of {len(plan.points)} sampled positions of c captured",
-            float(plan.region.area),
-            int(plan.region.components),
-            n_cap,
-            len(plan.points),
-        )
+        if plan.region is not None:
+            prediction = Prediction.region(
+                f"validation campaign: analytic capture region of area {float(plan.region.area):.4g} "
+                f"({int(plan.region.components)} component(s)) at the physics radius {plan.context.radius:.4g}; "
+                f"{n_cap} of {len(plan.points)} sampled positions of c captured",
+                float(plan.region.area),
+                int(plan.region.components),
+                n_cap,
+                len(plan.points),
+            )
+        else:
+            n_und = sum(p.undecided for p in plan.points)
+            prediction = Prediction.cage_campaign(
+                f"validation campaign judged by analytic.verify_cage at the physics radius {plan.context.radius:.4g}: "
+                f"{n_cap} of {len(plan.points)} sampled placements of {info.free} captured, {n_und} undecided",
+                n_cap, n_und, len(plan.points),
+            )
         self.writer = LogWriter(
             Path(path),
             scenario=scenario,
@@ -137,7 +145,8 @@ class CampaignLog:
             "scenario_source": scenario.source,
             "scenario_name": scenario.name,
             "scenario_file": Path(scenario.path).name if getattr(scenario, "path", None) else "",
-            "robots": [list(plan.context.a), list(plan.context.b)],
+            "robots": [list(p) for p in plan.context.fixed],
+            "labels": list(plan.context.labels),
             "radius": plan.context.radius,
             "backend": dict(backend),
             "version": __version__,
@@ -146,7 +155,8 @@ class CampaignLog:
         for p in plan.points:
             self.writer.write_json(TOPIC_POINT, p.to_dict(), 0, schema=POINT_SCHEMA)
         # the region validated, as in simulate's logs (attachment + /cagesim/region, drawn in Foxglove)
-        self.writer.add_region(_region_rings(plan.region), "analytic capture region X (refined polygons)")
+        if plan.region is not None:
+            self.writer.add_region(_region_rings(plan.region), "analytic capture region X (refined polygons)")
         self._tasks = {t.trial_id: t for t in plan.tasks}
         self._world_key: Any = None
         self._world: Any = None
@@ -181,17 +191,28 @@ class CampaignLog:
             "point": task.point,
             "kind": task.kind,
             "repeat": task.repeat,
-            "labels": ["a", "b", "c"],
+            "labels": list(self.plan.context.labels),
         }
-        if point is not None:
+        if point is not None and self.plan.region is None:
+            status = "undecided" if point.undecided else "captured" if point.captured else "escapes"
+            info["prediction"] = Prediction.cage(
+                status,
+                f"{self.plan.context.free_label} = ({task.c[0]:.4g}, {task.c[1]:.4g}): verify_cage says {status}"
+                + (f", certified margin {point.margin:.3g}" if status != "undecided" else f" (gap {point.gap:.3g})"),
+                self.plan.context.robots_with(task.c),
+                self.plan.context.labels,
+                self.plan.context.radius,
+                point.margin,
+            ).to_dict()
+        elif point is not None:
             info["prediction"] = Prediction.capture(
                 point.captured,
                 "translation" if point.escape_kind == EscapeKind.TRANSLATION else "canonical",
                 f"c = ({task.c[0]:.4g}, {task.c[1]:.4g}) is "
                 + ("captured" if point.captured else f"not captured (escape: {point.escape_kind})")
                 + f", margin {point.margin:.3g} to the region boundary",
-                self.plan.context.a,
-                self.plan.context.b,
+                self.plan.context.fixed[0],
+                self.plan.context.fixed[1],
                 task.c,
                 self.plan.context.radius,
             ).to_dict()

@@ -14,6 +14,13 @@ only block more, so "captured" still forbids escape).
 A validation campaign's run prediction is ``{"kind": "capture_region", "explanation": str,
 "region_area": float, "components": int, "captured_points": int, "points": int}``.
 
+For a placement judged by the general cage verifier (:func:`analytic.verify_cage`, any part,
+any robots): ``{"kind": "cage", "status": "captured" | "escapes" | "undecided", "captured": bool,
+"expected": "caged" | "escaped" | None, "explanation": str, "robots": [[x, y], ...], "labels":
+[str, ...], "radius": float, "margin": float}`` — ``expected`` is None for ``undecided`` (no
+prediction: never agreement). Such a campaign's run prediction is ``{"kind": "cage_campaign",
+"explanation": str, "captured_points": int, "undecided_points": int, "points": int}``.
+
 Otherwise ``{"kind": "none", "reason": str}``.
 
 Examples
@@ -53,6 +60,8 @@ class PredictionKind(StrEnum):
 
     CAPTURE = "capture"  # the verdict for one position of c
     CAPTURE_REGION = "capture_region"  # a campaign's region (each trial has its own CAPTURE)
+    CAGE = "cage"  # analytic.verify_cage's verdict for one placement
+    CAGE_CAMPAIGN = "cage_campaign"  # a verify_cage campaign (each trial has its own CAGE)
     NONE = "none"  # not a capture problem (``reason``)
 
 
@@ -85,6 +94,16 @@ class Prediction:
     region_area : float or None
     components, captured_points, points : int or None
         ``capture_region``: area and connected components of the region, captured and valid samples.
+    status : str or None
+        ``cage``: the verifier's status.
+    robots : tuple of (2,) tuples or None
+        ``cage``: every robot as the physics placed it (the free one last).
+    labels : tuple of str or None
+        ``cage``: their names.
+    margin : float or None
+        ``cage``: the certified margin of the free robot.
+    undecided_points : int or None
+        ``cage_campaign``: samples left undecided.
     """
 
     kind: PredictionKind
@@ -102,6 +121,11 @@ class Prediction:
     components: int | None = None
     captured_points: int | None = None
     points: int | None = None
+    status: str | None = None
+    robots: tuple[Point, ...] | None = None
+    labels: tuple[str, ...] | None = None
+    margin: float | None = None
+    undecided_points: int | None = None
 
     @classmethod
     def none(cls, reason: str) -> "Prediction":
@@ -138,8 +162,55 @@ class Prediction:
             points=int(points),
         )
 
+    @classmethod
+    def cage(cls, status: str, explanation: str, robots: Any, labels: Any, radius: float, margin: float) -> "Prediction":
+        """The general verifier's verdict for one placement (``expected`` follows from ``status``)."""
+        expected = {"captured": Outcome.CAGED, "escapes": Outcome.ESCAPED}.get(str(status))
+        return cls(
+            PredictionKind.CAGE,
+            captured=str(status) == "captured",
+            expected=expected,
+            explanation=explanation,
+            status=str(status),
+            robots=tuple(_point(p) for p in robots),
+            labels=tuple(str(x) for x in labels),
+            radius=float(radius),
+            margin=float(margin),
+        )
+
+    @classmethod
+    def cage_campaign(cls, explanation: str, captured_points: int, undecided_points: int, points: int) -> "Prediction":
+        """A validation campaign judged by the general verifier."""
+        return cls(
+            PredictionKind.CAGE_CAMPAIGN,
+            explanation=explanation,
+            captured_points=int(captured_points),
+            undecided_points=int(undecided_points),
+            points=int(points),
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """The JSON form (plain types, the keys of its kind only, in a fixed order)."""
+        if self.kind is PredictionKind.CAGE:
+            return {
+                "kind": self.kind.value,
+                "status": self.status,
+                "captured": self.captured,
+                "expected": None if self.expected is None else self.expected.value,
+                "explanation": self.explanation,
+                "robots": [list(p) for p in self.robots or ()],
+                "labels": list(self.labels or ()),
+                "radius": self.radius,
+                "margin": self.margin,
+            }
+        if self.kind is PredictionKind.CAGE_CAMPAIGN:
+            return {
+                "kind": self.kind.value,
+                "explanation": self.explanation,
+                "captured_points": self.captured_points,
+                "undecided_points": self.undecided_points,
+                "points": self.points,
+            }
         if self.kind is PredictionKind.CAPTURE:
             return {
                 "kind": self.kind.value,
@@ -176,6 +247,26 @@ class Prediction:
             return None
         if kind is PredictionKind.NONE:
             return cls.none(str(data.get("reason", "")))
+        if kind is PredictionKind.CAGE_CAMPAIGN:
+            return cls(
+                kind,
+                explanation=str(data.get("explanation", "")),
+                captured_points=_opt(int, data.get("captured_points")),
+                undecided_points=_opt(int, data.get("undecided_points")),
+                points=_opt(int, data.get("points")),
+            )
+        if kind is PredictionKind.CAGE:
+            status = data.get("status")
+            if status not in ("captured", "escapes", "undecided"):
+                return None
+            try:
+                robots = [_point(p) for p in data.get("robots") or ()]
+            except (TypeError, ValueError):
+                robots = []
+            return cls.cage(
+                str(status), str(data.get("explanation", "")), robots, [str(x) for x in data.get("labels") or ()],
+                _opt(float, data.get("radius")) or 0.0, _opt(float, data.get("margin")) or 0.0,
+            )
         if kind is PredictionKind.CAPTURE_REGION:
             return cls(
                 kind,
@@ -288,7 +379,9 @@ def agreement(prediction: Prediction | Mapping[str, Any] | None, outcome: Outcom
         return Agreement.INVALID
     if not isinstance(prediction, Prediction):
         prediction = Prediction.from_dict(prediction)
-    if prediction is None or prediction.kind is not PredictionKind.CAPTURE or prediction.captured is None:
+    if prediction is None or prediction.kind not in (PredictionKind.CAPTURE, PredictionKind.CAGE) or prediction.captured is None:
+        return Agreement.NO_PREDICTION
+    if prediction.kind is PredictionKind.CAGE and prediction.expected is None:  # undecided: no prediction
         return Agreement.NO_PREDICTION
     escaped = outcome is Outcome.ESCAPED
     if prediction.captured:

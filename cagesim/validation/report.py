@@ -9,12 +9,26 @@ backend, and a log read back by ``cagesim review``.
 
 Definitions
 -----------
+theory
+    Which analytic side ran (:attr:`CampaignInfo.theory`): ``erickson`` — Erickson et al.'s
+    capture region (:func:`analytic.classify`), for a convex part with ``a``, ``b`` touching
+    and ``c`` free; ``verify_cage`` — the general verifier (:func:`analytic.verify_cage`), for
+    any simple part, any robots and any free robot (:attr:`CampaignInfo.free`).
 margin
-    Distance from ``c`` to the boundary of the analytic capture region ``X``
+    ``erickson``: distance from ``c`` to the boundary of the analytic capture region ``X``
     (``capture_region(...).polygons()``): for a captured point, how far ``c`` is
     inside ``X``; for an uncaptured point (in or out of ``X0``), how far it is
-    from ``X``. ``inf`` when ``X`` is empty (no boundary to be near). Bands are
-    fractions of the polygon diameter ``D`` (:data:`MARGIN_BANDS`).
+    from ``X``. ``inf`` when ``X`` is empty (no boundary to be near).
+    ``verify_cage``: a *certified lower bound* on that distance
+    (:func:`analytic.free_robot_margin`): the free robot may move this far and keep the
+    verdict, proved (capture: re-proved with its obstacle eroded by the margin; escape: the
+    path's clearance). A margin band therefore never overstates how far a sample is from
+    the verdict's boundary. Bands are fractions of the polygon diameter ``D``
+    (:data:`MARGIN_BANDS`).
+undecided
+    ``verify_cage`` left the sample undecided at its tolerance: reported apart (its own
+    confusion row, :attr:`ValidationReport.undecided`), never counted as agreement or as a
+    contradiction.
 physics escaped
     Some trial of the point ended ``escaped`` (random shaking or the
     certificate replay). ``never``: at least one valid trial and none escaped.
@@ -49,6 +63,7 @@ __all__ = [
     "CertificateFailure",
     "OrientationViolation",
     "InvalidTrial",
+    "UndecidedSample",
     "Throughput",
     "CampaignInfo",
     "ValidationReport",
@@ -63,6 +78,7 @@ class EscapeKind(StrEnum):
     AB = "ab"
     AC = "ac"
     BC = "bc"
+    PATH = "path"  # the general verifier's escape path (analytic.verify_cage)
 
 
 class TrialKind(StrEnum):
@@ -121,6 +137,11 @@ class SamplePoint:
     angle_tolerance : float
         Radians added on both sides of ``[phi, psi]`` before a visited
         orientation counts as a violation.
+    undecided : bool
+        ``verify_cage`` campaigns: the verifier left the sample undecided (``captured`` is
+        then False and the sample is reported apart).
+    gap : float
+        Undecided samples: the gap the verifier left (length); 0 otherwise.
     """
 
     index: int
@@ -131,6 +152,8 @@ class SamplePoint:
     phi: float = math.nan
     psi: float = math.nan
     angle_tolerance: float = 0.0
+    undecided: bool = False
+    gap: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -142,6 +165,8 @@ class SamplePoint:
             "phi": None if math.isnan(self.phi) else (("-inf" if self.phi < 0 else "inf") if math.isinf(self.phi) else self.phi),
             "psi": None if math.isnan(self.psi) else (("-inf" if self.psi < 0 else "inf") if math.isinf(self.psi) else self.psi),
             "angle_tolerance": _jf(self.angle_tolerance),
+            "undecided": self.undecided,
+            "gap": _jf(self.gap),
         }
 
     @classmethod
@@ -158,6 +183,8 @@ class SamplePoint:
             phi=ang(d.get("phi")),
             psi=ang(d.get("psi")),
             angle_tolerance=_f(d.get("angle_tolerance", 0.0)),
+            undecided=bool(d.get("undecided", False)),
+            gap=_f(d.get("gap", 0.0)),
         )
 
 
@@ -280,6 +307,16 @@ class OrientationViolation(NamedTuple):
     excess: float  # radians beyond the widened interval
 
 
+class UndecidedSample(NamedTuple):
+    """A sample the general verifier left undecided, and what physics saw."""
+
+    point: int
+    c: tuple[float, float]
+    gap: float  # the verifier's remaining gap (length)
+    physics: str  # "escaped", "never" or "undecided" (every trial invalid)
+    trial_ids: tuple[int, ...]  # its escaping trials (empty when none escaped)
+
+
 class InvalidTrial(NamedTuple):
     """A trial the harness rejected (penetration beyond its bound, non-finite state)."""
 
@@ -318,6 +355,10 @@ class CampaignInfo:
     shaker: str = "random"  # theory-free shaker of the campaign's trials (logs before it: random)
     sampling: Mapping[str, Any] | None = None  # SampleDesign.to_dict() (None: uniform, older logs)
     stress: Mapping[str, Any] | None = None  # stress trials: margin, trials, max_time, shaker (None: off)
+    theory: str = "erickson"  # the analytic side: "erickson" (classify) or "verify_cage"
+    free: str = "c"  # the sampled robot
+    labels: tuple[str, ...] = ("a", "b", "c")  # the fixed robots' names, then the free one's
+    theory_note: str = ""  # why Erickson's theory did not apply ('' when it ran)
 
     def to_dict(self) -> dict[str, Any]:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
@@ -347,7 +388,19 @@ class CampaignInfo:
             shaker=str(d.get("shaker", "random")),
             sampling=d.get("sampling"),
             stress=d.get("stress"),
+            theory=str(d.get("theory", "erickson")),
+            free=str(d.get("free", "c")),
+            labels=tuple(str(x) for x in d.get("labels", ("a", "b", "c"))),
+            theory_note=str(d.get("theory_note", "")),
         )
+
+    def theory_sentence(self) -> str:
+        """Which theory ran, in one sentence."""
+        if self.theory == "verify_cage":
+            fixed = ", ".join(self.labels[:-1]) or "none"
+            why = f" ({self.theory_note})" if self.theory_note else ""
+            return f"theory: the general cage verifier analytic.verify_cage (free robot {self.free}, fixed {fixed}){why}"
+        return "theory: Erickson et al.'s capture region (analytic.classify; a, b touching, c free)"
 
 
 @dataclass(frozen=True)
@@ -367,8 +420,13 @@ class ValidationReport:
     complete : bool
         Every planned trial has a record.
     confusion : dict
-        ``{"captured" | "not_captured": {"escaped" | "never" | "undecided": n}}``
-        over points (analytic × physics).
+        ``{"captured" | "not_captured" | "undecided": {"escaped" | "never" | "undecided": n}}``
+        over points (analytic × physics; the analytic ``undecided`` row only for
+        ``verify_cage`` campaigns, the physics ``undecided`` column: every trial invalid).
+    undecided_points : int
+        Samples the general verifier left undecided (never counted as agreement).
+    undecided : tuple of UndecidedSample
+        Those samples, with what physics saw.
     contradictions : tuple of Contradiction
         Sorted by decreasing margin (the first is the worst).
     contradictions_by_band : dict
@@ -407,6 +465,8 @@ class ValidationReport:
     orientation_unchecked: int
     invalid_trials: tuple[InvalidTrial, ...]
     power: Mapping[str, Any] = field(default_factory=dict)
+    undecided_points: int = 0
+    undecided: tuple[UndecidedSample, ...] = ()
     throughput: Throughput = field(compare=False, default=Throughput(0.0, 0, None, 0.0, "none", 0))
 
     @property
@@ -437,6 +497,8 @@ class ValidationReport:
             "orientation_unchecked": self.orientation_unchecked,
             "invalid_trials": [x._asdict() for x in self.invalid_trials],
             "power": self.power,
+            "undecided_points": self.undecided_points,
+            "undecided": [x._asdict() for x in self.undecided],
             "throughput": self.throughput._asdict(),
         }
         return to_jsonable(out)
@@ -493,6 +555,8 @@ def summarize(
         orientation_unchecked=sum(1 for p in points if p.captured and _unchecked(p)),
         invalid_trials=tuple(invalid),
         power=power_section(info, tally.found, tally.escape_times, tally.captured_margins),
+        undecided_points=sum(1 for p in points if p.undecided),
+        undecided=tuple(tally.undecided),
         throughput=throughput,
     )
 
@@ -502,7 +566,8 @@ class _Tally:
 
     def __init__(self, diameter: float) -> None:
         self.D = diameter
-        self.confusion = {k: {"escaped": 0, "never": 0, "undecided": 0} for k in ("captured", "not_captured")}
+        self.confusion = {k: {"escaped": 0, "never": 0, "undecided": 0} for k in ("captured", "not_captured", "undecided")}
+        self.undecided: list[UndecidedSample] = []
         self.contradictions: list[Contradiction] = []
         self.failures: list[CertificateFailure] = []
         self.violations: list[OrientationViolation] = []
@@ -527,13 +592,13 @@ class _Tally:
                 self.invalid.append(InvalidTrial(r.trial_id, r.point, r.kind, str(r.result.get("invalid_reason") or "")))
         valid = [r for r in rs if not r.invalid]
         escaped = [r for r in valid if r.escaped]
-        row = self.confusion["captured" if p.captured else "not_captured"]
-        if escaped:
-            row["escaped"] += 1
-        elif valid:
-            row["never"] += 1
-        elif rs:
-            row["undecided"] += 1
+        row = self.confusion["undecided" if p.undecided else "captured" if p.captured else "not_captured"]
+        physics = "escaped" if escaped else "never" if valid else "undecided"
+        if escaped or valid or rs:
+            row[physics] += 1
+        if p.undecided:  # apart: neither agreement nor contradiction
+            self.undecided.append(UndecidedSample(p.index, p.c, p.gap, physics, tuple(r.trial_id for r in escaped)))
+            return
         frac = p.margin / self.D if self.D > 0 else math.inf
         band = margin_band(frac)
         if p.captured:

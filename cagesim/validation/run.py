@@ -69,12 +69,16 @@ class CampaignProgress:
         Trials done so far whose polygon escaped.
     note : str
         A message for the user (what a resume recovered, a log cut short), else empty.
+    phase : str
+        ``"trials"`` (physics), or ``"analytic"`` while a general-verifier campaign judges its
+        samples (``done``/``total`` count samples then, ``escapes`` is 0).
     """
 
     done: int
     total: int
     escapes: int
     note: str = ""
+    phase: str = "trials"
 
 
 #: Called by :func:`validate` with a :class:`CampaignProgress` once the campaign is planned,
@@ -102,6 +106,9 @@ def validate(
     shaker: str | None = None,
     uniform_share: float | None = None,
     stress: bool | None = None,
+    free: str | None = None,
+    theory: str | None = None,
+    tolerance: float | None = None,
     on_result: Callable[[TrialRecord], None] | None = None,
 ) -> ValidationReport:
     """Run a validation campaign and return its report.
@@ -109,7 +116,9 @@ def validate(
     Parameters
     ----------
     scenario : Scenario or path
-        Must have robots ``a`` and ``b`` (and no extra robots).
+        Any scenario with robots: Erickson's capture problems (``a``, ``b`` touching a convex
+        part, ``c`` free) use his theory, everything else the general verifier
+        (:mod:`cagesim.validation.theory`).
     samples, trials, seed, max_time, resolution : optional
         Override the scenario's ``[sampling] samples`` and ``[validation]``
         ``trials``, ``seed``, ``max_time``, ``resolution`` (defaults in
@@ -121,6 +130,13 @@ def validate(
         Declared share of uniformly drawn samples (the rest near ∂X).
     stress : bool, optional
         Extra, longer trials for captured samples near ∂X (default off).
+    free : str, optional
+        The sampled robot (``a``, ``b``, ``c`` or ``others.K``; default ``[validation] free``
+        or ``c``); the others stay fixed.
+    theory : str, optional
+        ``auto`` (default), ``erickson`` or ``cage`` (:func:`cagesim.validation.campaign.choose_theory`).
+    tolerance : float, optional
+        The general verifier's tolerance, fraction of D (default 0.01).
     backend : Backend, optional
         Where trials run; default in-process (:class:`SerialBackend`). It is
         not closed here.
@@ -154,13 +170,13 @@ def validate(
     sc = _load(scenario)
     settings = CampaignSettings.from_scenario(
         sc, samples=samples, trials=trials, seed=seed, max_time=max_time, resolution=resolution,
-        shaker=shaker, uniform_share=uniform_share, stress=stress,
+        shaker=shaker, uniform_share=uniform_share, stress=stress, free=free, theory=theory, tolerance=tolerance,
     )
-    plan = plan_campaign(sc, settings)
     backend = backend or SerialBackend()
+    notify: ProgressCallback = progress or (lambda event: None)
+    plan = plan_campaign(sc, settings, backend, on_verdict=lambda done, total: notify(CampaignProgress(done, total, 0, phase="analytic")))
     log_path = Path(log) if log is not None else None
 
-    notify: ProgressCallback = progress or (lambda event: None)
     recovered = _resumed_records(log_path, sc, plan, notify) if resume else []
     write_path = log_path
     if log_path is not None and recovered:
@@ -284,24 +300,24 @@ def _check_same_campaign(path: Path, found: ValidationLog, scenario: Scenario, p
 
 
 def worst_trajectory(report: ValidationReport, plan: Plan) -> tuple[str, Any, Any] | None:
-    """``(title, robots (3, 2), poses (m, 3))`` of the worst contradiction, else the worst
+    """``(title, robots (k, 2), poses (m, 3))`` of the worst contradiction, else the worst
     failed certificate; re-simulated (trials are deterministic), ``None`` if neither exists."""
     import numpy as np
 
     if report.contradictions:
         x = report.contradictions[0]
         trial_id = x.trial_ids[0]
-        title = f"worst contradiction: c = ({x.c[0]:.3g}, {x.c[1]:.3g}), margin {100 * x.margin_fraction:.2g} % of D, trial {trial_id}"
+        title = f"worst contradiction: {plan.context.free_label} = ({x.c[0]:.3g}, {x.c[1]:.3g}), margin {100 * x.margin_fraction:.2g} % of D, trial {trial_id}"
     elif report.certificate_failures:
         f = max(report.certificate_failures, key=lambda f: (f.margin, -f.point))
         trial_id = f.trial_id
-        title = f"worst failed certificate ({f.escape_kind}): c = ({f.c[0]:.3g}, {f.c[1]:.3g}), margin {100 * f.margin_fraction:.2g} % of D"
+        title = f"worst failed {'escape-path replay' if f.escape_kind == 'path' else 'certificate'} ({f.escape_kind}): {plan.context.free_label} = ({f.c[0]:.3g}, {f.c[1]:.3g}), margin {100 * f.margin_fraction:.2g} % of D"
     else:
         return None
     task = plan.tasks[trial_id]
     _, steps = run_task_recorded(plan.context, task, keep_steps=True)
     poses = np.array([s[1] for s in steps or ()], dtype=float).reshape(-1, 3)
-    robots = np.array([plan.context.a, plan.context.b, task.c], dtype=float)
+    robots = plan.context.robots_with(task.c)
     return title, robots, poses
 
 
@@ -335,7 +351,7 @@ def write_report(report: ValidationReport, plan: Plan, trials: list[TrialRecord]
         plot_report(
             out,
             ctx.polygon,
-            np.array([ctx.a, ctx.b], dtype=float),
+            np.asarray(ctx.fixed, dtype=float).reshape(-1, 2),
             ctx.radius,
             plan.info.diameter,
             plan.info.domain,

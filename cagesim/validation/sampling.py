@@ -28,7 +28,7 @@ from shapely.geometry.base import BaseGeometry
 
 from cagesim.validation.backends import trial_seed
 
-__all__ = ["BAND_EDGES", "DEFAULT_UNIFORM_SHARE", "SampleDesign", "band_regions", "design_sample", "stratified_sample"]
+__all__ = ["BAND_EDGES", "DEFAULT_UNIFORM_SHARE", "SampleDesign", "band_regions", "design_sample", "near_part_sample", "stratified_sample"]
 
 #: Edges of the margin bands of the band stage, fractions of D (|distance to ∂X|).
 BAND_EDGES: tuple[float, ...] = (0.0, 0.005, 0.01, 0.02, 0.05)
@@ -52,6 +52,11 @@ class SampleDesign:
         Samples drawn in each band (indices follow the uniform stage, band by band).
     note : str
         Why the design fell back to uniform sampling, if it did ('' otherwise).
+    near_part : float
+        General-verifier campaigns: the samples after the uniform stage are drawn uniformly
+        where the free disc is within ``near_part · D`` of the part (0: no such stage).
+    near_count : int
+        Samples of that stage.
     """
 
     uniform_share: float
@@ -59,13 +64,21 @@ class SampleDesign:
     band_edges: tuple[float, ...]
     band_counts: tuple[int, ...]
     note: str = ""
+    near_part: float = 0.0
+    near_count: int = 0
 
     @property
     def total(self) -> int:
-        return self.uniform + sum(self.band_counts)
+        return self.uniform + sum(self.band_counts) + self.near_count
 
     def describe(self) -> str:
         """One plain sentence: how the samples were drawn."""
+        if self.near_count:
+            return (
+                f"{self.uniform} samples ({100 * self.uniform_share:.0f} % declared) drawn uniformly (stratified) over the domain, "
+                f"then {self.near_count} uniformly where the free disc is within {100 * self.near_part:g} % D of the part"
+                + (f" ({self.note})" if self.note else "")
+            )
         if not sum(self.band_counts):
             return f"{self.uniform} samples drawn uniformly (stratified) over the domain" + (f" ({self.note})" if self.note else "")
         bands = ", ".join(
@@ -83,6 +96,8 @@ class SampleDesign:
             "band_edges": list(self.band_edges),
             "band_counts": list(self.band_counts),
             "note": self.note,
+            "near_part": self.near_part,
+            "near_count": self.near_count,
         }
 
     @classmethod
@@ -93,6 +108,8 @@ class SampleDesign:
             tuple(float(v) for v in d["band_edges"]),
             tuple(int(v) for v in d["band_counts"]),
             str(d.get("note", "")),
+            float(d.get("near_part", 0.0)),
+            int(d.get("near_count", 0)),
         )
 
 
@@ -164,6 +181,36 @@ def _uniform_in(geom: BaseGeometry, n: int, rng: np.random.Generator) -> np.ndar
         got.append(ok[: n - have])
         have += len(got[-1])
     return np.concatenate(got)
+
+
+def near_part_sample(
+    n: int,
+    seed: int,
+    domain: tuple[float, float, float, float],
+    part: BaseGeometry,
+    radius: float,
+    width: float,
+    uniform_share: float = DEFAULT_UNIFORM_SHARE,
+) -> tuple[np.ndarray, SampleDesign]:
+    """``n`` placements of a free disc: the uniform stage, then uniformly near the part.
+
+    The second stage draws where the disc of radius ``radius`` is clear of ``part`` but
+    within ``width`` (length) of it, inside ``domain`` — where one more robot can block a
+    motion of the part (the general verifier has no region boundary to sample near).
+    Streams as :func:`design_sample`: 0 for the uniform stage, 3 for the second.
+    """
+    if not 0.0 <= uniform_share <= 1.0:
+        raise ValueError(f"uniform_share should be in [0, 1], got {uniform_share}")
+    D = max(float(shapely.minimum_bounding_radius(part)) * 2.0, 1e-300)
+    ring = part.buffer(radius + width, quad_segs=16).difference(part.buffer(radius, quad_segs=16)).intersection(shapely.box(*domain))
+    n_uniform = int(round(uniform_share * n))
+    if ring.is_empty or ring.area <= 0 or n_uniform == n:
+        note = "" if n_uniform == n else "no room near the part within the domain"
+        return stratified_sample(domain, n, seed), SampleDesign(1.0, n, (), (), note)
+    rng = np.random.default_rng(trial_seed(seed, 3))
+    parts = [stratified_sample(domain, n_uniform, seed)] if n_uniform else []
+    parts.append(_uniform_in(ring, n - n_uniform, rng))
+    return np.concatenate(parts), SampleDesign(float(uniform_share), n_uniform, (), (), "", width / D, n - n_uniform)
 
 
 def design_sample(

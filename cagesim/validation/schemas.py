@@ -42,6 +42,10 @@ _INFO = _obj(
         "skipped_polygon": _INT,
         "skipped_robot": _INT,
         "tasks": _INT,
+        "theory": {"type": "string", "enum": ["erickson", "verify_cage"], "description": "the analytic side that ran"},
+        "free": {"type": "string", "description": "the sampled robot"},
+        "labels": {"type": "array", "items": _STR, "description": "fixed robots' names, then the free one's"},
+        "theory_note": _STR,
     },
 )
 
@@ -71,13 +75,13 @@ TRIAL_RESULT_SCHEMA = _obj(
 
 CAMPAIGN_SCHEMA = _obj(
     "cagesim.validation.Campaign",
-    "The campaign (once, t = 0): settings, the scenario's TOML text, robots a and b as the physics placed them, backend",
+    "The campaign (once, t = 0): settings, the scenario's TOML text, the fixed robots as the physics placed them, backend",
     {
         "info": _INFO,
         "settings": _obj(
             "cagesim.validation.Settings",
             "Campaign settings",
-            {"samples": _INT, "trials": _INT, "seed": _INT, "max_time": _NUM, "resolution": _INT},
+            {"samples": _INT, "trials": _INT, "seed": _INT, "max_time": _NUM, "resolution": _INT, "free": _STR, "theory": _STR, "tolerance": _NUM},
         ),
         "scenario_source": _STR,
         "scenario_name": _STR,
@@ -92,7 +96,7 @@ CAMPAIGN_SCHEMA = _obj(
 
 POINT_SCHEMA = _obj(
     "cagesim.validation.SamplePoint",
-    "One sampled position of c with its analytic verdict and margin to the capture region's boundary",
+    "One sampled position of the free robot with its analytic verdict and margin (to the capture region's boundary, or verify_cage's certified margin)",
     {
         "index": _INT,
         "c": _POINT,
@@ -103,6 +107,8 @@ POINT_SCHEMA = _obj(
         "phi": {"type": ["number", "string", "null"]},
         "psi": {"type": ["number", "string", "null"]},
         "angle_tolerance": _NUM_OR_NULL,
+        "undecided": {"type": "boolean", "description": "verify_cage left the sample undecided"},
+        "gap": _NUM_OR_NULL,
     },
     ["index", "c", "captured"],
 )
@@ -135,7 +141,9 @@ REPORT_SCHEMA = _obj(
         "trials_run": _INT,
         "trials_planned": _INT,
         "complete": _BOOL,
-        "confusion": {"type": "object", "properties": {"captured": _COUNTS, "not_captured": _COUNTS}},
+        "confusion": {"type": "object", "properties": {"captured": _COUNTS, "not_captured": _COUNTS, "undecided": _COUNTS}},
+        "undecided_points": _INT,
+        "undecided": {"type": "array", "items": {"type": "object"}},
         "contradictions": {"type": "array", "items": {"type": "object"}},
         "contradictions_by_band": _COUNTS,
         "certificate_failures": {"type": "array", "items": {"type": "object"}},

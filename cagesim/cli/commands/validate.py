@@ -1,10 +1,12 @@
-"""``cagesim validate``: Monte-Carlo cross-validation of a scenario's capture region.
+"""``cagesim validate``: Monte-Carlo cross-validation of a scenario's analytic verdicts.
 
-Samples positions of the third robot, classifies each analytically, shakes each
-in physics (plus one replay of the analytic escape certificate per uncaptured
-sample), and prints the confusion matrix, contradictions, escape discovery rates,
-orientation-bound violations, invalid trials and throughput. Everything goes into
-one MCAP log; the report (JSON + PNGs) into a folder.
+Samples placements of the free robot (``--free``, default ``c``), judges each analytically —
+Erickson's capture region for a convex part with ``a``, ``b`` touching and ``c`` free, the
+general cage verifier for everything else (``--theory``) — shakes each in physics (plus one
+replay of the analytic escape per escaping sample), and prints the confusion matrix,
+contradictions, escape discovery rates, orientation-bound violations, undecided samples,
+invalid trials and throughput. Everything goes into one MCAP log; the report (JSON + PNGs)
+into a folder.
 """
 
 from __future__ import annotations
@@ -27,14 +29,21 @@ _ROWS = 10  # rows shown per findings table
 def register(sub: Any) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "validate",
-        help="cross-validate the capture region against physics (Monte Carlo)",
+        help="cross-validate the analytic cage verdicts against physics (Monte Carlo)",
         description=(
-            "Sample positions of robot c around X0, classify each analytically, run K random-shaking trials "
-            "per sample plus one replay of the escape certificate per uncaptured sample, and compare. "
+            "Sample placements of the free robot (--free, default c), judge each analytically (Erickson's capture "
+            "region for convex parts with a, b touching and c free, else the general cage verifier), run K theory-free "
+            "shaking trials per sample plus one replay of the analytic escape per escaping sample, and compare. "
             "Runs in-process, on a local process pool (--workers) or on Ray (--ray [ADDRESS])."
         ),
     )
-    p.add_argument("scenario", metavar="SCENARIO", help="scenario file (TOML) with robots a and b")
+    p.add_argument("scenario", metavar="SCENARIO", help="scenario file (TOML): any part, any robots")
+    p.add_argument("--free", metavar="NAME", help="the sampled robot: a, b, c or others.K (default: [validation] free or c)")
+    p.add_argument(
+        "--theory", choices=["auto", "erickson", "cage"],
+        help="analytic side: erickson (capture region), cage (analytic.verify_cage) or auto (erickson where it applies; default)",
+    )
+    p.add_argument("--tolerance", type=float, metavar="F", help="the cage verifier's tolerance, fraction of D (default 0.01)")
     p.add_argument("--samples", type=int, metavar="N", help="positions of c to sample (default: [sampling] samples or 400)")
     p.add_argument("--trials", type=int, metavar="K", help="random-shaking trials per sample (default: [validation] trials or 2)")
     p.add_argument("--seed", type=seed_arg, metavar="S", help="run seed (default: [validation] seed or 0)")
@@ -80,6 +89,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
     if args.max_time is not None and not (args.max_time > 0 and math.isfinite(args.max_time)):
         raise UsageError(f"--max-time must be a number > 0, got {args.max_time}")
+    if args.tolerance is not None and not (0 < args.tolerance < 1):
+        raise UsageError(f"--tolerance must be in (0, 1) (a fraction of D), got {args.tolerance}")
     if args.uniform_share is not None and not 0.0 <= args.uniform_share <= 1.0:
         raise UsageError(f"--uniform-share must be in [0, 1], got {args.uniform_share}")
     scenario = Scenario.load(args.scenario)
@@ -92,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
         from cagesim.validation.log import logged_settings
 
         logged = logged_settings(log)
-        for name in ("samples", "trials", "seed", "max_time"):
+        for name in ("samples", "trials", "seed", "max_time", "free", "theory", "tolerance"):
             if getattr(args, name) is None and name in logged:
                 setattr(args, name, logged[name])
                 taken.append(f"--{name.replace('_', '-')} {logged[name]}")
@@ -116,6 +127,9 @@ def run(args: argparse.Namespace) -> int:
             shaker=args.shaker,
             uniform_share=args.uniform_share,
             stress=args.stress,
+            free=args.free,
+            theory=args.theory,
+            tolerance=args.tolerance,
         )
     finally:
         signal.signal(signal.SIGTERM, previous)
@@ -138,7 +152,10 @@ def run_validation(scenario: Any, *, progress: bool, **options: Any) -> Validati
     with ProgressBar(f"validate {scenario.name}", enabled=progress) as bar:
 
         def show(event: CampaignProgress) -> None:
-            bar(event.done, event.total, f"escapes {event.escapes}", event.note)
+            if event.phase == "analytic":
+                bar(event.done, event.total, "analytic verdicts (verify_cage)", event.note)
+            else:
+                bar(event.done, event.total, f"escapes {event.escapes}", event.note)
 
         try:
             return validate(scenario, progress=show, **options)
@@ -191,17 +208,22 @@ def _campaign_items(report: ValidationReport) -> list[Any]:
     info = report.info
     D = info.diameter
     tp = report.throughput
+    cage = info.theory == "verify_cage"
+    free = info.free
+    und = report.undecided_points
     rows = [
         ["scenario", info.scenario],
-        ["samples of c", f"{info.samples} drawn, {report.points} valid, {info.skipped_polygon} inside P ⊕ disc(r), {info.skipped_robot} on a robot"],
-        ["analytic", f"{report.captured_points} captured, {report.points - report.captured_points} not captured"],
-        ["trials", f"{report.trials_run}/{report.trials_planned} ({info.trials} theory-free per sample + 1 certificate replay per uncaptured sample"
+        ["theory", info.theory_sentence().removeprefix("theory: ")],
+        [f"samples of {free}", f"{info.samples} drawn, {report.points} valid, {info.skipped_polygon} inside P ⊕ disc(r), {info.skipped_robot} on a robot"],
+        ["analytic", f"{report.captured_points} captured, {report.points - report.captured_points - und} not captured" + (f", {und} undecided (reported apart)" if cage else "")],
+        ["trials", f"{report.trials_run}/{report.trials_planned} ({info.trials} theory-free per sample + 1 "
+         + ("escape-path replay per escaping sample" if cage else "certificate replay per uncaptured sample")
          + (f" + {info.stress['trials']} stress trials of {info.stress['max_time']:g} T per captured sample within {100 * info.stress['margin']:g} % D of ∂X" if info.stress else "")
          + ")"],
         ["shaker", f"{info.shaker} (theory-free: sees only the world and the physics state)"],
         ["sampling", info.sampling_sentence()],
         ["physics radius", f"{info.radius:.4g} (D = {D:.4g})"],
-        ["domain of c", f"[{info.domain[0]:.4g}, {info.domain[2]:.4g}] × [{info.domain[1]:.4g}, {info.domain[3]:.4g}]"],
+        [f"domain of {free}", f"[{info.domain[0]:.4g}, {info.domain[2]:.4g}] × [{info.domain[1]:.4g}, {info.domain[3]:.4g}]"],
         ["seed / max time", f"{info.seed} / {info.max_time:g} T"],
     ]
     if tp.trials:
@@ -224,7 +246,8 @@ def _agreement_items(report: ValidationReport) -> list[Any]:
             [
                 ["captured", conf["captured"]["escaped"], conf["captured"]["never"], conf["captured"]["undecided"]],
                 ["not captured", conf["not_captured"]["escaped"], conf["not_captured"]["never"], conf["not_captured"]["undecided"]],
-            ],
+            ]
+            + ([["undecided (apart)", *(conf["undecided"][k] for k in ("escaped", "never", "undecided"))]] if "undecided" in conf and report.info.theory == "verify_cage" else []),
         )
     )
 
@@ -276,7 +299,7 @@ def _finding_items(report: ValidationReport) -> list[Any]:
                 ],
             )
         )
-    items.append(f"failed certificate replays: {len(report.certificate_failures)}")
+    items.append(f"failed {'escape-path' if report.info.theory == 'verify_cage' else 'certificate'} replays: {len(report.certificate_failures)}")
     if report.certificate_failures:
         items.append(
             table(
@@ -288,11 +311,14 @@ def _finding_items(report: ValidationReport) -> list[Any]:
                 ],
             )
         )
-    items.append(
-        f"orientation-bound violations: {len(report.orientation_violations)}"
-        + (f" ({report.orientation_unchecked} captured samples within the penetration tolerance of the boundary not checked)"
-           if report.orientation_unchecked else "")
-    )
+    if report.info.theory == "verify_cage":
+        items.append("orientation-bound violations: not checked (orientation bounds are Erickson's theory; verify_cage proves capture without them)")
+    else:
+        items.append(
+            f"orientation-bound violations: {len(report.orientation_violations)}"
+            + (f" ({report.orientation_unchecked} captured samples within the penetration tolerance of the boundary not checked)"
+               if report.orientation_unchecked else "")
+        )
     if report.orientation_violations:
         items.append(
             table(
@@ -304,6 +330,19 @@ def _finding_items(report: ValidationReport) -> list[Any]:
                 ],
             )
         )
+    if report.info.theory == "verify_cage":
+        items.append(
+            f"undecided samples (verify_cage at its tolerance; never counted as agreement): {report.undecided_points}"
+            + (f" — physics escaped on {sum(u.physics == 'escaped' for u in report.undecided)}" if report.undecided else "")
+        )
+        if report.undecided:
+            items.append(
+                table(
+                    None,
+                    ["sample", report.info.free, "gap (length)", "physics", "escaping trials"],
+                    [[u.point, f"({u.c[0]:.4g}, {u.c[1]:.4g})", f"{u.gap:.3g}", u.physics, ",".join(map(str, u.trial_ids)) or "—"] for u in report.undecided[:_ROWS]],
+                )
+            )
     items.append(f"invalid trials: {len(report.invalid_trials)}")
     if report.invalid_trials:
         items.append(table(None, ["trial", "sample", "kind", "reason"], [list(t) for t in report.invalid_trials[:_ROWS]]))

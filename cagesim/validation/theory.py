@@ -1,0 +1,114 @@
+"""Which theory a validation campaign checks, and the general-cage verdict of one sample.
+
+Two theories predict a sample (a placement of the *free* robot, the others fixed):
+
+* :attr:`Theory.ERICKSON` — Erickson et al.'s capture region (:func:`analytic.classify`):
+  a convex part, robots ``a`` and ``b`` touching it, ``c`` free, nothing else;
+* :attr:`Theory.CAGE` — :func:`analytic.verify_cage` for any simple part and any number of
+  robots (:func:`analytic.free_robot_margin`: the verdict and its certified margin). It may
+  be ``undecided`` at its tolerance; such samples are reported apart, never as agreement.
+
+``auto`` (the default) picks Erickson where it applies and the general verifier otherwise;
+the campaign's header and report say which ran.
+
+The worker :func:`cage_sample` depends only on its arguments, so the analytic side of a
+campaign runs on any backend (in-process, pool, Ray) with the same results.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import Any
+
+import numpy as np
+
+from analytic import GeometryError, Polygon, free_robot_margin
+from analytic.capture import CaptureProblem
+
+__all__ = ["Theory", "THEORY_CHOICES", "CageContext", "CageSample", "cage_sample", "erickson_reason"]
+
+
+class Theory(StrEnum):
+    """The analytic side of a campaign."""
+
+    ERICKSON = "erickson"  # analytic.classify: convex part, a and b touching, c free
+    CAGE = "verify_cage"  # analytic.verify_cage: any simple part, any robots
+
+
+#: Values of ``--theory`` / ``[validation] theory``.
+THEORY_CHOICES = ("auto", "erickson", "cage")
+
+
+def erickson_reason(polygon: Polygon, names: list[str], free: str, a: Any, b: Any, radius: float) -> str:
+    """Why Erickson's theory does not apply ('' when it does): the free robot must be ``c``,
+    the only others ``a`` and ``b``, touching the convex part."""
+    if free != "c":
+        return f"the free robot is {free}, not c"
+    if sorted(names) != ["a", "b", "c"]:
+        extra = [n for n in names if n not in ("a", "b", "c")]
+        missing = [n for n in ("a", "b", "c") if n not in names]
+        return f"robots {', '.join(extra)} beyond a, b, c" if extra else f"no robot {', '.join(missing)}"
+    try:
+        CaptureProblem(polygon, np.asarray(a, dtype=float), np.asarray(b, dtype=float), radius=radius)
+    except GeometryError as exc:
+        return str(exc)
+    return ""
+
+
+@dataclass(frozen=True)
+class CageContext:
+    """What the general-cage worker needs besides the sample (shipped once per worker).
+
+    Attributes
+    ----------
+    polygon : Polygon
+    fixed : tuple of (2,) tuples
+        The fixed robots as the physics places them.
+    radius : float
+        The physics radius (every robot, the free one too).
+    tolerance : float
+        :func:`analytic.verify_cage` tolerance (fraction of D).
+    budget : int
+        Its budget of slice evaluations.
+    """
+
+    polygon: Polygon
+    fixed: tuple[tuple[float, float], ...]
+    radius: float
+    tolerance: float
+    budget: int
+
+
+@dataclass(frozen=True)
+class CageSample:
+    """The general-cage verdict of one placement of the free robot (picklable, plain values).
+
+    Attributes
+    ----------
+    status : str
+        ``captured``, ``escapes`` or ``undecided`` (:class:`analytic.CageStatus`).
+    margin : float
+        Certified margin (length): the free robot may move this far and keep the verdict.
+    gap : float
+        ``undecided``: the gap left (length); else 0.
+    evaluations : int
+        Slice evaluations spent.
+    path : (p, 3) float array or None
+        ``escapes``: the escape path of poses (x, y, θ) of the centroid.
+    """
+
+    status: str
+    margin: float
+    gap: float
+    evaluations: int
+    path: np.ndarray | None
+
+
+def cage_sample(context: CageContext, c: tuple[float, float]) -> CageSample:
+    """The worker: :func:`analytic.free_robot_margin` with the free robot at ``c`` (last)."""
+    robots = np.vstack([np.asarray(context.fixed, dtype=float).reshape(-1, 2), np.asarray(c, dtype=float)[None, :]])
+    fm = free_robot_margin(context.polygon, robots, context.radius, free=-1, tolerance=context.tolerance, budget=context.budget)
+    v = fm.verdict
+    path = None if v.path is None else np.asarray(v.path, dtype=float)
+    return CageSample(str(v.status.value), float(fm.margin), float(v.gap), int(fm.evaluations), path)
