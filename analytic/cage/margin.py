@@ -10,8 +10,9 @@ verdict, proved:
 * ``captured``: the over-approximation is re-run with the free robot's configuration
   obstacle eroded by ``η`` (the obstacle of every disc within ``η`` of ``c`` contains the
   eroded one, so a capture proof of the eroded scene holds for all of them, as the block
-  proofs of :func:`analytic.cage_region` use). ``m`` is the largest ``η`` of ``ladder · D``
-  that still proves capture (0 when none does).
+  proofs of :func:`analytic.cage_region` use). ``m`` is an ``η`` of ``ladder · D`` that
+  still proves capture, found by binary search over the ladder (0 when none does; a larger
+  one may exist — the bound stays a bound).
 * ``escapes``: the escape path stays clear of the free robot by at least the distance from
   ``c`` to the part at the path's poses, less the radius and half the largest point
   displacement between neighbouring poses; and the final pose stays hull-disjoint while the
@@ -110,16 +111,21 @@ def free_robot_margin(
         return FreeRobotMargin(verdict, _escape_margin(scene, verdict.path, i), spent)
     if verdict.status != CageStatus.CAPTURED:
         return FreeRobotMargin(verdict, 0.0, spent)
+    # binary search over the ladder (a larger erosion proves less): at most ⌈log2(len + 1)⌉ runs
+    steps = sorted(float(f) for f in ladder)
+    lo, hi = 0, len(steps)  # steps[:lo] known to prove capture (the largest kept), steps[hi:] unknown or failing
     best = 0.0
-    for frac in sorted(float(f) for f in ladder):
-        eta = frac * scene.D
+    while lo < hi:
+        mid = (lo + hi) // 2
+        eta = steps[mid] * scene.D
         extra = np.zeros(k)
         extra[i] = eta
         v = _verify(scene, max(tol, 2.0 * eta / scene.D), budget, extra)
         spent += v.evaluations
-        if v.status != CageStatus.CAPTURED:
-            break
-        best = eta
+        if v.status == CageStatus.CAPTURED:
+            best, lo = eta, mid + 1
+        else:
+            hi = mid
     return FreeRobotMargin(verdict, best, spent)
 
 

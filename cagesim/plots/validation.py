@@ -38,6 +38,7 @@ AGREEMENT_STYLE: dict[str, tuple[str, str, str]] = {
     "certificate_failed": ("certificate replay did not escape", "#ff8f00", "^"),
     "violation": ("orientation bound exceeded", "#8e24aa", "D"),
     "undecided": ("every trial invalid", "black", "s"),
+    "theory_undecided": ("verify_cage undecided (reported apart)", "#fdd835", "s"),
 }
 
 
@@ -54,7 +55,9 @@ def agreement_classes(points: Sequence[Any], trials: Sequence[Any]) -> dict[int,
             out[p.index] = "undecided"
             continue
         escaped = any(r.escaped for r in rs)
-        if p.captured:
+        if getattr(p, "undecided", False):
+            out[p.index] = "theory_undecided"
+        elif p.captured:
             if escaped:
                 out[p.index] = "contradiction"
             else:
@@ -70,7 +73,7 @@ def agreement_classes(points: Sequence[Any], trials: Sequence[Any]) -> dict[int,
     return out
 
 
-def _draw_problem(ax: Any, polygon: Any, robots: np.ndarray, radius: float, region: Any = None) -> list[Any]:
+def _draw_problem(ax: Any, polygon: Any, robots: np.ndarray, radius: float, region: Any = None, labels: Sequence[str] = ("a", "b")) -> list[Any]:
     """Draw region, X⁰, polygon and robots; returns legend handles for them."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
@@ -90,10 +93,11 @@ def _draw_problem(ax: Any, polygon: Any, robots: np.ndarray, radius: float, regi
             handles.append(Line2D([], [], color=COLORS["x0"], linewidth=0.8, linestyle="--",
                                   label="X⁰ (no escape by translation)"))
     draw_polygon(ax, polygon.vertices)
-    draw_discs(ax, robots, radius, labels=["a", "b"])
+    names = list(labels)[: len(robots)]
+    draw_discs(ax, robots, radius, labels=names)
     # the robots are drawn as the physics simulates them (point robots get the floor radius)
     handles.append(Patch(facecolor=COLORS["robot"], edgecolor="black", alpha=0.85,
-                         label=f"robots a, b at the physics radius r = {radius:.3g}"))
+                         label=f"robots {', '.join(names)} (physics radius r = {radius:.3g})"))
     return handles
 
 
@@ -107,17 +111,18 @@ def plot_agreement(
     domain: Sequence[float],
     region: Any = None,
     title: str = "",
+    labels: Sequence[str] = ("a", "b"),
 ) -> Path:
-    """Capture region with every sample coloured by its agreement class."""
+    """Capture region (Erickson campaigns) with every sample coloured by its agreement class."""
     fig, ax = new_figure(1, 7.0)
-    problem_handles = _draw_problem(ax, polygon, robots, radius, region)
+    problem_handles = _draw_problem(ax, polygon, robots, radius, region, labels)
     xy = np.array([p.c for p in points], dtype=float).reshape(-1, 2)
     cls = np.array([classes.get(p.index, "undecided") for p in points])
     for key, (label, color, marker) in AGREEMENT_STYLE.items():
         sel = cls == key
         if not sel.any():
             continue
-        big = key in ("contradiction", "certificate_failed", "violation", "undecided")
+        big = key in ("contradiction", "certificate_failed", "violation", "undecided", "theory_undecided")
         ax.scatter(
             xy[sel, 0], xy[sel, 1], s=36 if big else 9, c=color, marker=marker, label=f"{label} ({int(sel.sum())})",
             edgecolors="black" if big else "none", linewidths=0.5, zorder=4 if big else 3,
@@ -162,7 +167,7 @@ def plot_margins(path: str | Path, diameter: float, points: Sequence[Any], class
     else:
         ax.text(0.5, 0.6, "no disagreements", transform=ax.transAxes, ha="center", fontsize=12, color=COLORS["good"])
     ax.axvline(0.01, color="black", linestyle=":", linewidth=1, label="1 % of D")
-    ax.set_xlabel("margin to the capture-region boundary / D")
+    ax.set_xlabel("margin to the verdict boundary / D (verify_cage: certified lower bound)")
     ax.set_ylabel("samples")
     ax.yaxis.get_major_locator().set_params(integer=True)
     ax.legend(fontsize=7)
@@ -183,15 +188,17 @@ def plot_report(
     region: Any = None,
     worst: tuple[str, np.ndarray, np.ndarray] | None = None,
     title: str = "",
+    labels: Sequence[str] = ("a", "b", "c"),
 ) -> dict[str, Path]:
     """Write every picture of a campaign into ``out``; returns paths by name.
 
-    ``worst`` is ``(title, robots (3, 2), poses (m, 3))`` of the trajectory to draw.
+    ``worst`` is ``(title, robots (k, 2), poses (m, 3))`` of the trajectory to draw;
+    ``labels`` names the fixed robots, then the free one.
     """
     folder = Path(out)
     classes = agreement_classes(points, trials)
     paths = {
-        "agreement": plot_agreement(folder / "agreement.png", polygon, robots, radius, points, classes, domain, region, title),
+        "agreement": plot_agreement(folder / "agreement.png", polygon, robots, radius, points, classes, domain, region, title, labels[:-1]),
         "margins": plot_margins(folder / "margins.png", diameter, points, classes),
     }
     if worst is not None:
@@ -202,7 +209,7 @@ def plot_report(
         wtitle, wrobots, poses = worst
         paths["worst_contradiction"] = plot_trajectory(
             folder / "worst_contradiction.png", polygon.vertices, wrobots, radius, poses,
-            labels=["a", "b", "c"], title=wtitle, region=region_rings(region),
+            labels=list(labels), title=wtitle, region=region_rings(region),
         )
     return paths
 

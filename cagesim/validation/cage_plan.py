@@ -42,7 +42,7 @@ from cagesim.validation.tasks import (
     stress_info,
     tasks_for_point,
 )
-from cagesim.validation.theory import CageContext, CageSample, Theory, cage_sample
+from cagesim.validation.theory import CageContext, CageSample, Theory, cage_sample, free_robot
 
 __all__ = ["plan_cage", "cage_domain", "DEFAULT_CAGE_BUDGET"]
 
@@ -85,11 +85,9 @@ def plan_cage(
         Called as verdicts arrive (and once before the first).
     """
     polygon = scenario.polygon
+    free, fixed_names = free_robot(scenario, settings.free)
     names = scenario.robot_names
-    idx = scenario.robot_index(settings.free)
-    free = names[idx]
-    fixed_names = tuple(n for i, n in enumerate(names) if i != idx)
-    fixed_in = np.delete(scenario.robots, idx, axis=0)
+    fixed_in = scenario.robots[[names.index(n) for n in fixed_names]] if fixed_names else np.zeros((0, 2))
     phys = PhysicsSettings.derive(polygon, scenario.radius, **dict(scenario.physics))
     # fixed robots touching at the scenario radius are pushed out to touch at the physics radius
     probe = build_world(polygon, fixed_in, scenario.radius, phys)

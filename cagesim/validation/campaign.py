@@ -61,7 +61,7 @@ from cagesim.validation.tasks import (
     stress_info,
     tasks_for_point,
 )
-from cagesim.validation.theory import Theory, erickson_reason
+from cagesim.validation.theory import Theory, erickson_reason, free_robot
 
 __all__ = [
     "CampaignSettings",
@@ -166,9 +166,8 @@ def choose_theory(scenario: Scenario, settings: CampaignSettings) -> tuple[Theor
     ScenarioError
         The free robot is not a robot of the scenario, or ``erickson`` cannot apply.
     """
-    scenario.robot_index(settings.free)  # raises, naming the robots, for an unknown name
-    free = scenario.robot_names[scenario.robot_index(settings.free)]
-    reason = erickson_reason(scenario.polygon, scenario.robot_names, free, scenario.a, scenario.b, scenario.radius)
+    free, fixed_names = free_robot(scenario, settings.free)
+    reason = erickson_reason(scenario.polygon, [*fixed_names, free], free, scenario.a, scenario.b, scenario.radius)
     if settings.theory == "cage":
         return Theory.CAGE, reason or "the general verifier was asked for"
     if settings.theory == "erickson" and reason:

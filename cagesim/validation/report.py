@@ -539,6 +539,8 @@ def summarize(
         throughput = Throughput(0.0, 0, None, sum(float(r.result.get("wall_time", 0.0)) for r in records), "none", 0)
     contradictions, failures, violations, invalid = tally.contradictions, tally.failures, tally.violations, tally.invalid
     confusion, discovery, band_counts = tally.confusion, tally.discovery(), tally.band_counts
+    if info.theory != "verify_cage":  # Erickson's theory decides every valid sample
+        confusion = {k: v for k, v in confusion.items() if k != "undecided"}
     return ValidationReport(
         info=info,
         points=len(points),

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from analytic import CaptureProblem, GeometryError, Polygon, classify
+from analytic import CaptureProblem, GeometryError, Polygon, classify, verify_cage
 from cagesim.logs.format import EmptyLogError
 from cagesim.logs.reader import JsonMessage, LogData, TrialLog, read_log
 from cagesim.physics.trial import Outcome
@@ -179,14 +179,21 @@ def rederive(trials: Sequence[TrialLog], run_prediction: Any) -> list[bool | Non
 
     Uses every start record's ``polygon``, ``robots``, ``radius`` and ``labels`` (a, b, c)
     and :func:`analytic.classify` — one classification per distinct (polygon, a, b, r),
-    vectorised over the trials' ``c``. Per trial: True (same verdict as logged), False
-    (differs), None (not a capture prediction, or its geometry missing or not a capture problem).
+    vectorised over the trials' ``c``; general-verifier predictions (kind ``cage``) are
+    recomputed with :func:`analytic.verify_cage` at the logged robots and radius, once per
+    distinct placement. Per trial: True (same verdict as logged), False (differs), None (no
+    decided prediction, its geometry missing, or the verifier now undecided).
     """
     out: list[bool | None] = [None] * len(trials)
     groups: dict[Any, list[tuple[int, Any, bool]]] = {}
+    cages: dict[Any, list[tuple[int, str]]] = {}
     for i, t in enumerate(trials):
         start = t.start
         pred = Prediction.from_dict(start.get("prediction", run_prediction))
+        if pred is not None and pred.kind is PredictionKind.CAGE and pred.status in ("captured", "escapes") and "polygon" in start:
+            ckey = (json.dumps(start["polygon"]), json.dumps([list(p) for p in pred.robots or ()]), float(pred.radius or 0.0))
+            cages.setdefault(ckey, []).append((i, str(pred.status)))
+            continue
         labels, robots = start.get("labels"), start.get("robots")
         if pred is None or pred.kind is not PredictionKind.CAPTURE or pred.captured is None:
             continue
@@ -198,6 +205,13 @@ def rederive(trials: Sequence[TrialLog], run_prediction: Any) -> list[bool | Non
         except (KeyError, IndexError, TypeError, ValueError):
             continue
         groups.setdefault(key, []).append((i, c, pred.captured))
+    for (cpoly, crobots, cradius), cmembers in cages.items():
+        try:
+            status = verify_cage(Polygon.from_points(json.loads(cpoly)), json.loads(crobots), cradius).status.value
+        except (GeometryError, TypeError, ValueError):
+            continue
+        for i, said in cmembers:
+            out[i] = None if status == "undecided" else status == said
     if not groups:
         return out
     for (poly, a, b, radius), members in groups.items():

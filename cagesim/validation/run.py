@@ -360,6 +360,7 @@ def write_report(report: ValidationReport, plan: Plan, trials: list[TrialRecord]
             region=plan.region,
             worst=worst_trajectory(report, plan),
             title=f"{plan.info.scenario}: {report.points} samples, {report.trials_run} trials",
+            labels=plan.context.labels,
         )
     )
     return paths

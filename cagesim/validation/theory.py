@@ -25,8 +25,9 @@ import numpy as np
 
 from analytic import GeometryError, Polygon, free_robot_margin
 from analytic.capture import CaptureProblem
+from cagesim.scenario import Scenario
 
-__all__ = ["Theory", "THEORY_CHOICES", "CageContext", "CageSample", "cage_sample", "erickson_reason"]
+__all__ = ["free_robot", "Theory", "THEORY_CHOICES", "CageContext", "CageSample", "cage_sample", "erickson_reason"]
 
 
 class Theory(StrEnum):
@@ -38,6 +39,24 @@ class Theory(StrEnum):
 
 #: Values of ``--theory`` / ``[validation] theory``.
 THEORY_CHOICES = ("auto", "erickson", "cage")
+
+
+def free_robot(scenario: Scenario, name: str) -> tuple[str, tuple[str, ...]]:
+    """The free robot's name and the fixed robots' names, in scenario order.
+
+    ``c`` may be absent from the scenario: it is then one more robot and every given robot is
+    fixed (the usual capture problem, robots ``a`` and ``b`` only).
+
+    Raises
+    ------
+    ScenarioError
+        ``name`` is neither a robot of the scenario nor ``c``.
+    """
+    names = scenario.robot_names
+    if name == "c" and "c" not in names:
+        return "c", tuple(names)
+    i = scenario.robot_index(name)
+    return names[i], tuple(n for j, n in enumerate(names) if j != i)
 
 
 def erickson_reason(polygon: Polygon, names: list[str], free: str, a: Any, b: Any, radius: float) -> str:
