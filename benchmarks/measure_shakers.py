@@ -42,7 +42,7 @@ def uncaptured_band_points(sc, n, seed=0):
     prob, region = plan.problem, plan.region
     D = prob.polygon.diameter
     r = plan.context.radius
-    excluded = shapely.union_all([prob.grown.to_shapely(), shapely.Point(plan.context.a).buffer(2 * r), shapely.Point(plan.context.b).buffer(2 * r)])
+    excluded = shapely.union_all([prob.grown.to_shapely(), shapely.Point(plan.context.fixed[0]).buffer(2 * r), shapely.Point(plan.context.fixed[1]).buffer(2 * r)])
     domain = sampling_domain(sc, prob, region)
     pts, _ = design_sample(n, seed, domain, region.polygons(), excluded, D, uniform_share=0.0)
     cls = classify(prob, pts)
