@@ -84,13 +84,15 @@ from .cage import (  # noqa: E402
     EnergyMap,
     EnergyStatus,
     EscapeEnergy,
+    FreeRobotMargin,
     ProofCheck,
     SliceGraph,
     cage_region,
     check_proof,
     escape_energy,
     escape_energy_map,
+    free_robot_margin,
     verify_cage,
 )
 
-__all__ += ["CageProof", "CageRegion", "CageStatus", "CageVerdict", "EnergyMap", "EnergyStatus", "EscapeEnergy", "ProofCheck", "SliceGraph", "cage_region", "check_proof", "escape_energy", "escape_energy_map", "verify_cage"]
+__all__ += ["CageProof", "CageRegion", "CageStatus", "CageVerdict", "EnergyMap", "EnergyStatus", "EscapeEnergy", "ProofCheck", "SliceGraph", "cage_region", "check_proof", "escape_energy", "escape_energy_map", "FreeRobotMargin", "free_robot_margin", "verify_cage"]
