@@ -34,7 +34,7 @@ import os
 import signal
 from abc import ABC, abstractmethod
 from collections import deque
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from typing import Any, Callable, Iterable, Iterator, Sequence, TypeVar
 
 import numpy as np
@@ -46,6 +46,7 @@ __all__ = [
     "SerialBackend",
     "PoolBackend",
     "RayBackend",
+    "RayExecutor",
     "make_backend",
     "trial_seed",
     "default_workers",
@@ -354,10 +355,33 @@ class RayBackend(Backend):
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "workers": self.workers, "address": self.address or "local"}
 
+    def executor(self) -> "RayExecutor":
+        """A :class:`concurrent.futures.Executor` over this Ray instance (for the tile runners
+        of :func:`analytic.cage_region` and :func:`analytic.escape_energy_map`)."""
+        return RayExecutor(self.ray)
+
     def close(self) -> None:
         if self._owns and self.ray.is_initialized():
             self.ray.shutdown()
         self._owns = False
+
+
+class RayExecutor(Executor):
+    """``submit(fn, *args)`` as a Ray task (one CPU); the future is Ray's own
+    (``ObjectRef.future()``). :meth:`shutdown` leaves Ray running (its backend owns it)."""
+
+    def __init__(self, ray: Any) -> None:
+        self._ray = ray
+        self._remotes: dict[Any, Any] = {}
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        remote = self._remotes.get(fn)
+        if remote is None:
+            remote = self._remotes[fn] = self._ray.remote(num_cpus=1)(fn)
+        return remote.remote(*args, **kwargs).future()  # type: ignore[no-any-return]
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        self._remotes.clear()
 
 
 def make_backend(workers: int | None = None, ray: str | bool | None = None) -> Backend:

@@ -38,8 +38,13 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--png", type=Path, metavar="FILE", help="picture path (default logs/cage_<scenario>.png)")
     p.add_argument("--no-png", action="store_true", help="do not draw the picture")
     p.add_argument("--region", type=int, nargs="?", const=48, metavar="N", help="also rasterise the cage region of one more robot (N × N, default 48)")
-    p.add_argument("--free", metavar="NAME", help="with --region: the robot whose placement varies (a, b, c or oK for others[K]); default: one more robot")
-    p.add_argument("--workers", type=int, default=1, help="processes for --region (default 1)")
+    p.add_argument("--free", metavar="NAME", help="with --region: the robot whose placement varies (a, b, c or others.K); default: one more robot")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=1, help="processes for --region (default 1)")
+    where.add_argument(
+        "--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+        help="run --region's tiles on Ray: a local instance, or the cluster at ADDRESS (HOST:PORT or auto)",
+    )
     p.set_defaults(func=run)
     return p
 
@@ -47,11 +52,31 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 def _free_index(scenario: Scenario, name: str | None) -> int | None:
     if name is None:
         return None
-    names = [n for n, p in zip(NAMES, (scenario.a, scenario.b, scenario.c)) if p is not None]
-    names += [f"o{k}" for k in range(len(scenario.others))]
-    if name not in names:
-        raise UsageError(f"--free {name!r} is not one of the scenario's robots ({', '.join(names)})")
-    return names.index(name)
+    try:
+        return scenario.robot_index(name)
+    except ValueError:
+        raise UsageError(f"--free {name!r} is not one of the scenario's robots ({', '.join(scenario.robot_names)})") from None
+
+
+def _region(scenario: Scenario, robots: np.ndarray, free: int | None, args: argparse.Namespace) -> Any:
+    """cage_region on the chosen backend (in-process, a process pool, or Ray), with a progress bar."""
+    from cagesim.cli.console import ProgressBar
+    from cagesim.validation.backends import RayBackend, make_backend
+
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    backend = make_backend(args.workers if args.ray is None else None, args.ray) if args.ray is not None else None
+    try:
+        executor = backend.executor() if isinstance(backend, RayBackend) else None
+        with ProgressBar(f"cage region {args.region}x{args.region}", enabled=not args.json) as bar:
+            return cage_region(
+                scenario.polygon, robots, scenario.radius, free=free, resolution=args.region, tolerance=args.tolerance,
+                workers=args.workers if backend is None else backend.workers, executor=executor,
+                progress=lambda done, total: bar(done, total, "tiles"),
+            )
+    finally:
+        if backend is not None:
+            backend.close()
 
 
 def verdict_summary(scenario: Scenario, tolerance: float = 0.01) -> tuple[dict[str, Any], Any]:
@@ -106,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
     if args.region is not None:
         robots = np.asarray(scenario.robots, dtype=float)
         t = time.perf_counter()
-        reg = cage_region(scenario.polygon, robots, scenario.radius, free=free, resolution=args.region, tolerance=args.tolerance, workers=args.workers)
+        reg = _region(scenario, robots, free, args)
         summary["region"] = {
             "resolution": reg.resolution,
             "bounds": list(reg.bounds),
