@@ -117,6 +117,12 @@ def scenarios() -> dict[str, tuple[str, np.ndarray, np.ndarray]]:
     }
 
 
+#: The robot `cagesim validate` samples (``[validation] free``) where ``c`` alone is redundant: a
+#: robot without which the part escapes (checked with verify_cage at the physics radius), so the
+#: campaign's placements decide between caging and escaping.
+FREE = {"comb_caged": "others.0", "letter_c_caged": "others.1", "letter_g_caged": "others.2", "tee_caged": "a"}
+
+
 def toml(name: str, desc: str, V: np.ndarray, R: np.ndarray) -> str:
     P = Polygon.from_points(V)
     names = ["a", "b", "c"]
@@ -130,6 +136,8 @@ def toml(name: str, desc: str, V: np.ndarray, R: np.ndarray) -> str:
     xmin, ymin, xmax, ymax = P.bounds
     pad = 0.3 * P.diameter
     lines += ["", "[sampling]", f"bounds = [{xmin - pad:.4f}, {ymin - pad:.4f}, {xmax + pad:.4f}, {ymax + pad:.4f}]", "samples = 60", ""]
+    if name in FREE:
+        lines += ["[validation]", f'free = "{FREE[name]}"', ""]
     return "\n".join(lines)
 
 
