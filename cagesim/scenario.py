@@ -188,6 +188,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "shaker": Key(_text, False, "theory-free shaker: random, twist, ou, press-twist, novelty, sweep, mixed (default novelty)"),
         "stress": Key(_boolean, False, "extra, longer trials for captured samples within 2 % D of the boundary (default false)"),
         "resolution": Key(_posint, False, "raster resolution of the analytic region used for margins (default 192)"),
+        "free": Key(_text, False, "the sampled robot: a, b, c or others.K (default c; the others stay fixed)"),
+        "theory": Key(_text, False, "analytic side: auto (Erickson where it applies, else verify_cage), erickson or cage (default auto)"),
+        "tolerance": Key(_positive, False, "verify_cage tolerance, fraction of D (default 0.01)"),
     },
 }
 
