@@ -30,7 +30,7 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=1)
     ap.add_argument("--max-time", type=float, default=4.0)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--free", default="c")
+    ap.add_argument("--free", default=None, help="the sampled robot (default: the scenario's [validation] free, else c)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--only", default="", help="comma list of scenario names (default: all)")
     args = ap.parse_args()
@@ -41,7 +41,7 @@ def main() -> None:
     backend = PoolBackend(args.workers) if args.workers > 1 else SerialBackend()
     tot = dict(points=0, captured=0, undecided=0, contra=0, contra1=0, rep=0, rep_ok=0, rand=0, rand_ok=0, trials=0)
     t0 = time.perf_counter()
-    print(f"{args.samples} samples × ({args.trials} theory-free trial of {args.max_time:g} T + replays) per scenario, free robot {args.free}, {backend.describe()}")
+    print(f"{args.samples} samples × ({args.trials} theory-free trial of {args.max_time:g} T + replays) per scenario, free robot {args.free or "as the scenario says"}, {backend.describe()}")
     try:
         for f in files:
             t1 = time.perf_counter()
@@ -51,7 +51,7 @@ def main() -> None:
             esc = r.points - r.captured_points - r.undecided_points
             c1 = len(r.contradictions_at(0.01))
             print(
-                f"  {f.stem:18s} [{r.info.theory}] {r.points:3d} samples: {r.captured_points:3d} captured, {esc:3d} escapes, "
+                f"  {f.stem:18s} [{r.info.theory}, free {r.info.free}] {r.points:3d} samples: {r.captured_points:3d} captured, {esc:3d} escapes, "
                 f"{r.undecided_points:2d} undecided | contradictions {len(r.contradictions)} ({c1} at ≥ 1 % D) | "
                 f"replays escaped {cert.escaped}/{cert.total} | theory-free found {rand.escaped}/{rand.total} | "
                 f"invalid trials {len(r.invalid_trials)} | {time.perf_counter() - t1:.0f} s"
