@@ -3,7 +3,7 @@
     python benchmarks/bench_cage_validate.py [--samples N] [--trials K] [--max-time T] [--workers W] [--free NAME]
 
 For each scenario a validation campaign (:func:`cagesim.validate`, theory ``verify_cage``, the
-free robot ``c`` unless ``--free``) and one line: valid samples, captured / escapes / undecided,
+free robot the scenario's ``[validation] free`` (else ``c``) unless ``--free``) and one line: valid samples, captured / escapes / undecided,
 contradictions (captured, yet escaped) in total and at a certified margin ≥ 1 % D, escape-path
 replays that escaped, and theory-free discovery on escaping samples. Then the totals, with the
 goals: 0 contradictions at margin ≥ 1 % D, 100 % of the replays escape.
