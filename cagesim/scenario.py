@@ -188,6 +188,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "shaker": Key(_text, False, "theory-free shaker: random, twist, ou, press-twist, novelty, sweep, mixed (default novelty)"),
         "stress": Key(_boolean, False, "extra, longer trials for captured samples within 2 % D of the boundary (default false)"),
         "resolution": Key(_posint, False, "raster resolution of the analytic region used for margins (default 192)"),
+        "free": Key(_text, False, "the sampled robot: a, b, c or others.K (default c; the others stay fixed)"),
+        "theory": Key(_text, False, "analytic side: auto (Erickson where it applies, else verify_cage), erickson or cage (default auto)"),
+        "tolerance": Key(_positive, False, "verify_cage tolerance, fraction of D (default 0.01)"),
     },
 }
 
@@ -313,6 +316,26 @@ class Scenario:
         """(k, 2) float: every robot position given (a, b, c, others), in that order."""
         pts = [p for p in (self.a, self.b, self.c) if p is not None] + list(self.others)
         return np.array(pts, dtype=float).reshape(-1, 2)
+
+    @property
+    def robot_names(self) -> list[str]:
+        """Names of :attr:`robots`, in order: ``a``, ``b``, ``c`` (those given), ``others.0``, ``others.1``, …"""
+        names = [k for k in ("a", "b", "c") if getattr(self, k) is not None]
+        return names + [f"others.{i}" for i in range(len(self.others))]
+
+    def robot_index(self, name: str, key: str = "--free") -> int:
+        """Index in :attr:`robots` of the robot called ``name`` (``oK`` is accepted for ``others.K``).
+
+        Raises
+        ------
+        ScenarioError
+            No robot of that name (the message lists the names; ``key`` names the option).
+        """
+        names = self.robot_names
+        alias = f"others.{name[1:]}" if len(name) > 1 and name[0] == "o" and name[1:].isdigit() else name
+        if alias not in names:
+            raise ScenarioError(self.path, key, f"{name!r} is not a robot of this scenario (robots: {', '.join(names) or 'none'})")
+        return names.index(alias)
 
     def with_c(self, c: tuple[float, float] | None) -> "Scenario":
         """A copy with robot ``c`` replaced."""
