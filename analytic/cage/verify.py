@@ -52,6 +52,9 @@ MAX_LEAKS = 16
 #: since its last search (and always before widening or giving up): refinement rounds of a
 #: capture mostly fail to find an escape, so most of them skip it.
 UNDER_GROWTH = 2.0
+#: Halvings of a leak slice per refinement round (while its halves' gap exceeds the tolerance):
+#: every round re-searches all it reaches, so skipping a level saves that level's evaluations.
+SPLIT_LEVELS = 2
 #: Largest displacement (fraction of D) of any part point between consecutive path poses.
 PATH_STEP = 0.02
 
@@ -298,8 +301,22 @@ def _verify(
         if not split or over.evaluations >= budget:
             gap = max(float(gaps[i]) for i in leak | seen)
             return CageVerdict(CageStatus.UNDECIDED, None, None, gap, over.m, over.evaluations, over, tol)
-        over = over.refined(split)
-        under = under.refined(split)
+        over, under = _split(scene, over, under, split, gaps, tol * D)
+
+
+def _split(scene: Scene, over: SliceGraph, under: SliceGraph, split: set[int], gaps: FloatArray, fine: float) -> tuple[SliceGraph, SliceGraph]:
+    """Both graphs with slices ``split`` halved, and their halves again (up to :data:`SPLIT_LEVELS`)
+    while the halves' gap ``2δ`` still exceeds ``fine`` (length unit)."""
+    for _ in range(SPLIT_LEVELS):
+        over, under = over.refined(split), under.refined(split)
+        # the halves of slice i are the slices at i + (number of split slices before i) and one after
+        before = np.cumsum([0] + [1 if i in split else 0 for i in range(len(gaps))])
+        halves = [(i + int(before[i]), i + int(before[i]) + 1) for i in sorted(split)]
+        gaps = _gaps(scene, over.thetas)
+        split = {h for pair in halves for h in pair if gaps[h] > fine}
+        if not split:
+            break
+    return over, under
 
 
 def _gaps(scene: Scene, thetas: FloatArray) -> FloatArray:
