@@ -20,23 +20,24 @@ escape set. With ``field = 0``, ``E`` is 0 when the part escapes and ``∞`` whe
 Bounds
 ------
 Cap the potential at ``U(q₀) + e``: the translations ``{U > U(q₀) + e}`` form a half-plane,
-the same at every θ, added exactly to every slice of the cage verifier's slice graphs
-(:class:`~analytic.cage.slices.SliceGraph`) as one more forbidden piece. Then
+the same at every θ. Rather than one capped slice graph per level, each slice's free set of
+the cage verifier's two approximations is triangulated once and searched for the least level
+at which the start connects to an escape (a bottleneck Dijkstra, :mod:`.sublevel`):
 
 * ``E ≤ e`` implies an escape inside ``{U ≤ U(q₀) + e}`` that continues to infinity inside it
-  (above), so the start's cell of the capped **over**-approximation is unbounded. Hence when
-  the capped over-approximation is *captured*, no escape costs ``e`` or less: **lower ≥ e**.
-  ``lower`` is the largest such ``e`` found by bisection — conservative whatever the graph's
-  resolution.
-* a path of the capped **under**-approximation (collision-free, built by the verifier's escape
-  construction, ending at an escape pose) is a real escape; ``upper`` is the exact maximum of
-  ``U − U(q₀)`` over its poses (``U`` is linear in the translation, so the maximum along each
-  straight leg is at a pose). ``saddle`` is the pose attaining it.
+  (above), so it lies in the capped **over**-approximation and leaves the (eroded) hull of
+  non-escape poses there. The over-approximation's bottleneck level is therefore at most
+  ``E``: it is **lower**, exact for the partition (no bisection), conservative whatever the
+  partition's resolution.
+* the **under**-approximation's bottleneck comes with a path of triangles, each leg straight
+  inside one triangle of one slice (collision-free at every θ of the slice), ending at an
+  escape pose; ``upper`` is the exact maximum of ``U − U(q₀)`` over its poses (``U`` is
+  linear in the translation, so the maximum along each straight leg is at a pose).
+  ``saddle`` is the pose attaining it.
 
-Both bisections run on the current orientation partition; while ``upper − lower`` exceeds
-``tolerance · g · D`` the slices of the over-approximation's cheapest leak path (at the level
-just above ``lower``) and the slices the under-approximation reached are halved (as
-:func:`analytic.verify_cage` refines), until the gap closes or the budget is spent.
+While ``upper − lower`` exceeds ``tolerance · g · D``, the slices at the tops of the leaks
+of the over-approximation (every slice's cheapest leak below ``upper − tolerance · g · D``)
+and of the under-approximation's path are halved, until the gap closes or the budget is spent.
 """
 
 from __future__ import annotations
@@ -49,31 +50,31 @@ from dataclasses import field as dc_field
 from typing import Any
 
 import numpy as np
-import shapely
 from numpy.typing import ArrayLike, NDArray
 from shapely.geometry.base import BaseGeometry
 
 from ..errors import InputShapeError, NonFiniteError
+from .paths import subdivide
 from .scene import Scene
-from .slices import Node, SliceGraph, _evaluate, _PartShapes, _Slice
+from .slices import SliceGraph, _PartShapes
+from .sublevel import Found, SublevelSearch, chain_poses
 from .verify import (
     DEFAULT_BUDGET,
-    MAX_LEAKS,
+    PATH_STEP,
     CageStatus,
     CageVerdict,
     _check_tolerance,
-    _poses,
     _start_moves,
     _verify,
 )
 
 __all__ = ["EnergyStatus", "EscapeEnergy", "escape_energy", "potential"]
 
+#: The top of a bottleneck path (where its slices are refined): levels within this fraction of the
+#: tolerance (``tolerance · g · D``) of its highest.
+WINDOW = 0.25
+
 FloatArray = NDArray[np.float64]
-
-#: Bisection resolution as a fraction of the requested tolerance (both bounds).
-BISECT_FRACTION = 0.25
-
 
 class EnergyStatus(str, enum.Enum):
     """Outcome of :func:`escape_energy`."""
@@ -175,114 +176,81 @@ def _check_field(field: Any) -> FloatArray:
     return f
 
 
-@dataclass
-class _CappedGraph(SliceGraph):
-    """A slice graph with one more forbidden piece, the same at every θ: ``{U > U(q₀) + e}``."""
-
-    cap: BaseGeometry | None = None
-
-    def _slice(self, i: int) -> _Slice:
-        a, b = self.interval(i)
-        key = (a, b)
-        got = self._cache.get(key)
-        if got is None:
-            self.counter[0] += 1
-            assert self._shapes is not None
-            more = (self.cap,) if self.cap is not None and not self.cap.is_empty else ()
-            got = _evaluate(self.scene, self._shapes, a, b, self.mode, None, self.fixed, more)
-            self._cache[key] = got
-        return got
-
-
 class _Problem:
-    """The capped searches of one scene and field, sharing part shapes and fixed-robot unions."""
+    """The two bottleneck searches of one scene and field, sharing part shapes and fixed-robot unions."""
 
-    def __init__(self, scene: Scene, f: FloatArray, shapes: tuple[_PartShapes, _PartShapes] | None = None, fixed: int | None = None) -> None:
+    def __init__(
+        self,
+        scene: Scene,
+        f: FloatArray,
+        shapes: tuple[_PartShapes, _PartShapes],
+        fixed: int,
+        counter: list[int],
+        over_cache: dict[tuple[float, float], BaseGeometry],
+    ) -> None:
         self.scene = scene
-        #: robots whose union per slice is cached in the shared shapes (all of them unless shared by a map)
-        self.fixed = len(scene.robots) if fixed is None else fixed
-        self.f = f
+        self.shapes = shapes
+        self.fixed = fixed
         self.g = float(np.hypot(*f))
         self.u = f / self.g
         self.t0 = scene.start[:2]
         self.s0 = float(self.u @ self.t0)  # "downness" of the start: U = −g s
-        self.shapes = shapes if shapes is not None else (_PartShapes(scene), _PartShapes(scene))
-        self.counter = [0]
-        x0, y0, x1, y1 = scene.box
-        pad = 0.5 * (x1 - x0 + y1 - y0)
-        self.big = shapely.box(x0 - pad, y0 - pad, x1 + pad, y1 + pad)
-        self.centre = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
-        self.reach = 2.0 * (x1 - x0 + y1 - y0)
-        self._moves: dict[tuple[float, float], FloatArray] = {}
+        self.counter = counter
+        self.over = SublevelSearch(scene, "over", shapes[0], fixed, self.u, self.g, self.s0, counter, over_cache)
+        self.under = SublevelSearch(scene, "under", shapes[1], fixed, self.u, self.g, self.s0, counter)
+        self._moves: dict[tuple[float, float], FloatArray | None] = {}
+        #: the top of a path: levels within this of its highest (slices refined there)
+        self.window = 0.0
 
-    def cap(self, e: float) -> BaseGeometry:
-        """The translations with ``U > U(q₀) + e``: ``u · t < s₀ − e / g`` (clipped to a box around the scene's)."""
-        s = self.s0 - e / self.g
-        u = self.u
-        w = np.array([-u[1], u[0]])
-        base = self.centre + u * (s - float(u @ self.centre))  # on the cap's line, beside the scene
-        L = self.reach
-        quad = shapely.Polygon([base + w * L, base - w * L, base - w * L - u * L, base + w * L - u * L])
-        return self.big.intersection(quad)
+    def lower(self, thetas: FloatArray, cap: float, more: float) -> tuple[Found | None, list[Found]]:
+        """The over-approximation's bottleneck from the start (None: no leak at or below ``cap``),
+        and the other slices' leaks below ``more``."""
+        m = len(thetas) - 1
+        return self.over.search(thetas, [(0, self.t0, 0.0), (m - 1, self.t0, 0.0)], cap, more=more, window=self.window)
 
-    def graph(self, mode: str, thetas: FloatArray, e: float) -> _CappedGraph:
-        sh = self.shapes[0] if mode == "over" else self.shapes[1]
-        return _CappedGraph(self.scene, mode, thetas, None, _shapes=sh, counter=self.counter, fixed=self.fixed, cap=self.cap(e))  # type: ignore[arg-type]
+    def move(self, thetas: FloatArray, i: int) -> FloatArray | None:
+        """The verifier's contact-leaving first move into the under-approximation of slice ``i`` (cached per interval)."""
+        key = (float(thetas[i]), float(thetas[i + 1]))
+        if key not in self._moves:
+            free = SliceGraph(self.scene, "under", np.array(key), _shapes=self.shapes[1], counter=self.counter, fixed=self.fixed)
+            mv = _start_moves(self.scene, free)
+            self._moves[key] = mv[0][2] if mv else None
+        return self._moves[key]
 
-    def over_caged(self, thetas: FloatArray, e: float) -> tuple[bool, list[Node], dict[Node, Node | None], _CappedGraph]:
-        """Is the start's component of the capped over-approximation bounded? (and the leak hits)."""
-        g = self.graph("over", thetas, e)
-        starts = [(i, c) for i in (0, g.m - 1) if (c := g.locate(i, self.t0)) is not None]
-        if not starts:  # the start is on the cap's boundary only for e ≤ 0
-            return False, [], {}, g
-        parent, hits = g.search(starts, max_hits=MAX_LEAKS)
-        return not hits, hits, parent, g
+    def upper(self, thetas: FloatArray, cap: float, near: FloatArray | None = None) -> tuple[FloatArray | None, Found | None]:
+        """The under-approximation's cheapest escape below ``cap``: its poses (None if none / pinched) and the search result.
 
-    def moves(self, g: _CappedGraph, e: float) -> list[tuple[int, int, FloatArray]]:
-        """Contact-leaving first moves into the capped under-approximation ``g`` at level ``e``.
-
-        The verifier's moves of the uncapped slice are computed once per slice and reused
-        while they stay below the cap; otherwise they are searched again in ``g``.
+        With ``near`` (angles), the search first keeps to the slices holding them and their
+        neighbours (a corridor: what it finds is as valid, if not the cheapest), and searches
+        every slice only when the corridor has no escape.
         """
-        out: list[tuple[int, int, FloatArray]] = []
-        for i in (0, g.m - 1):
-            key = g.interval(i)
-            got = self._moves.get(key)
-            if got is None:
-                free = SliceGraph(self.scene, "under", np.array(key), _shapes=self.shapes[1], counter=self.counter, fixed=self.fixed)
-                mv = _start_moves(self.scene, free)
-                got = mv[0][2] if mv else np.array([np.nan, np.nan])
-                self._moves[key] = got
-            if np.all(np.isfinite(got)) and self.level(got) <= e and (j := g.locate(i, got)) is not None:
-                out.append((i, j, got))
-        if not out:  # the stored moves rise above the cap (or there were none): search under it
-            out = _start_moves(self.scene, g)
-        return out
+        m = len(thetas) - 1
+        if near is not None and len(near):
+            idx = np.clip(np.searchsorted(thetas, np.mod(near, 2 * math.pi), side="right") - 1, 0, m - 1)
+            only = {(int(i) + d) % m for i in idx for d in (-1, 0, 1)} | {0, m - 1}
+            got = self.upper(thetas, cap, None) if len(only) >= m else self._upper(thetas, cap, only)
+            if got[0] is not None or len(only) >= m:
+                return got
+        return self._upper(thetas, cap, None)
 
-    def under_reach(self, thetas: FloatArray, e: float) -> tuple[Any, set[int]]:
-        """Search the capped under-approximation; returns (graph, moves, chain) or None, and the slices reached."""
-        g = self.graph("under", thetas, e)
-        moves = self.moves(g, e)
-        if not moves:
-            return None, {0, g.m - 1}
-        parent, hits = g.search([(i, j) for i, j, _ in moves])
-        seen = {n[0] for n in parent}
-        if not hits:
-            return None, seen
-        chain = [hits[0]]
-        while parent[chain[-1]] is not None:
-            chain.append(parent[chain[-1]])  # type: ignore[arg-type]
-        chain.reverse()
-        return (g, moves, chain), seen
-
-    def path(self, found: Any) -> FloatArray | None:
-        """The poses of a search result of :meth:`under_reach` (None if a cell was pinched)."""
-        g, moves, chain = found
-        first = next(p for i, j, p in moves if (i, j) == chain[0])
-        try:
-            return _poses(self.scene, g, chain, first)
-        except RuntimeError:
-            return None
+    def _upper(self, thetas: FloatArray, cap: float, only: set[int] | None) -> tuple[FloatArray | None, Found | None]:
+        m = len(thetas) - 1
+        starts = []
+        first: dict[int, FloatArray] = {}
+        for i in (0, m - 1):
+            p = self.move(thetas, i)
+            if p is not None:
+                first[i] = p
+                starts.append((i, p, max(0.0, self.level(p))))
+        if not starts:
+            return None, None
+        found, _ = self.under.search(thetas, starts, cap, only=only, window=self.window)
+        if found is None or found.chain[0][1] < 0:
+            return None, None
+        i0 = found.chain[0][0]
+        head = [np.array([self.t0[0], self.t0[1], 0.0]), np.array([first[i0][0], first[i0][1], 0.0])]
+        poses = chain_poses(self.scene, thetas, found, head)
+        return subdivide(poses, PATH_STEP * self.scene.D, self.scene.rho), found
 
     def level(self, t: FloatArray) -> float:
         """``U(t) − U(q₀)`` at translation ``t``."""
@@ -374,8 +342,8 @@ def _energy(
             assert v.path is not None
             return EscapeEnergy(EnergyStatus.BOUNDED, 0.0, 0.0, v.path, v.path[0].copy(), fro, 0.0, tol, v.slices, v.evaluations, v)
         return EscapeEnergy(EnergyStatus.GAP, 0.0, math.inf, None, None, fro, 0.0, tol, v.slices, v.evaluations, v)
-    pb = _Problem(scene, f, shapes, fixed)
-    pb.counter[0] = v.evaluations
+    cache = {key: sl.forbidden for key, sl in v.graph._cache.items()}
+    pb = _Problem(scene, f, shapes, fixed or 0, v.graph.counter, cache)
     thetas = np.asarray(v.graph.thetas, dtype=float)
     lo = 0.0
     hi = math.inf
@@ -389,21 +357,29 @@ def _energy(
     x0, y0, x1, y1 = scene.box
     corners = np.array([[x0, y0], [x0, y1], [x1, y0], [x1, y1]])
     top = float(np.max(-g * (corners @ pb.u - pb.s0)))
-    eps0 = BISECT_FRACTION * tol * scale
     target = tol * scale
+    pb.window = WINDOW * target
+    esc_near: list[float] = []
     while True:
-        lo, leak_hits, leak_parent = _lower_level(pb, thetas, lo, hi, top, eps0)
-        found, seen = _upper_level(pb, thetas, lo, hi, top, eps0, target)
-        if found is not None:
-            p = pb.path(found)
-            if p is not None:
-                en, k = pb.energy(p)
-                if en < hi:
-                    hi, path, saddle = en, p, p[k].copy()
+        cap = min(hi, top)
+        leak, others = pb.lower(thetas, cap, hi - target)
+        lo = max(lo, leak.level if leak is not None else cap)
+        near = [0.5 * (thetas[i] + thetas[i + 1]) for i, _, _ in leak.chain] if leak is not None else []
+        p, esc = pb.upper(thetas, hi, np.array(near + esc_near))
+        if esc is not None:
+            esc_near = [0.5 * (thetas[i] + thetas[i + 1]) for i, _, _ in esc.chain]
+        if p is not None and scene.escaped(p[-1]):
+            en, k = pb.energy(p)
+            if en < hi:
+                hi, path, saddle = en, p, p[k].copy()
         if hi - lo <= target:
             status = EnergyStatus.BOUNDED
             break
-        refined = None if pb.counter[0] >= budget else _refined(thetas, leak_hits, leak_parent, seen, scene, tol)
+        tops = [f for f in ([leak] if leak is not None else []) + others if f.level < hi - target]
+        if esc is not None:
+            tops.append(esc)
+        route = {i for f in (leak, esc) if f is not None for i, _, _ in f.chain}
+        refined = None if pb.counter[0] >= budget else _refined(thetas, tops, scene, tol, route)
         if refined is None:
             status = EnergyStatus.GAP
             break
@@ -416,82 +392,24 @@ def _energy(
     return EscapeEnergy(status, lo, hi, path, saddle, fro, scale, tol, len(thetas) - 1, pb.counter[0], v)
 
 
-def _lower_level(
-    pb: _Problem, thetas: FloatArray, lo: float, hi: float, top: float, eps: float
-) -> tuple[float, list[Node], dict[Node, Node | None]]:
-    """Bisect for the largest level at which the capped over-approximation is captured.
+def _refined(thetas: FloatArray, found: list[Found], scene: Scene, tol: float, route: set[int]) -> FloatArray | None:
+    """The partition with the slices at the tops of the given paths halved (see :attr:`Found.critical`),
+    and the slices of ``route`` (the over-approximation's cheapest leak, which the under-approximation
+    has to follow all along) as wide as the widest of those.
 
-    Returns the new ``lower`` and the leak (hits and BFS parents) of the lowest level found
-    leaking, which the refinement follows.
+    When none of them is wider than the finest slice the verifier would use, every slice of
+    the paths is a candidate. None when nothing can be split.
     """
-    a, b = lo, min(hi, top)
-    leak_hits: list[Node] = []
-    leak_parent: dict[Node, Node | None] = {}
-    while b - a > eps:
-        mid = 0.5 * (a + b)
-        caged, hits, parent, _ = pb.over_caged(thetas, mid)
-        if caged:
-            a = mid
-        else:
-            b = mid
-            leak_hits, leak_parent = hits, parent
-    lo = max(lo, a)
-    if not leak_hits and not math.isinf(hi):
-        _, leak_hits, leak_parent, _ = pb.over_caged(thetas, min(b, hi))
-    return lo, leak_hits, leak_parent
-
-
-def _upper_level(
-    pb: _Problem, thetas: FloatArray, lo: float, hi: float, top: float, eps: float, target: float
-) -> tuple[Any, set[int]]:
-    """Bisect for the lowest level at which the capped under-approximation has an escape path.
-
-    Probes just above ``lower`` first (the bounds are usually that close). Returns the escape
-    found (or None) and the slices where the under-approximation got stuck.
-    """
-    seen: set[int] = set()
-    found: Any = None
-    a, b = lo, min(hi, top)
-    if math.isinf(hi):  # no path yet: is there one below the top level at all?
-        found, s = pb.under_reach(thetas, top)
-        seen |= s
-        if found is None:
-            a = b
-    probe = lo + 0.9 * target
-    while b - a > eps:
-        mid = probe if a < probe < b else 0.5 * (a + b)
-        probe = -1.0
-        hit, s = pb.under_reach(thetas, mid)
-        if hit is not None:
-            found, b = hit, mid
-        else:
-            seen |= s
-            a = mid
-    return found, seen
-
-
-def _refined(
-    thetas: FloatArray, leak_hits: list[Node], leak_parent: dict[Node, Node | None], seen: set[int], scene: Scene, tol: float
-) -> FloatArray | None:
-    """The partition with the widest slices of the leak path halved (or, when none is left to
-    split, those next to where the under-approximation got stuck); None when nothing can be split."""
     m = len(thetas) - 1
-    leak: set[int] = set()
-    for hit in leak_hits:
-        node: Node | None = hit
-        while node is not None:
-            leak.add(node[0])
-            node = leak_parent.get(node)
     width = np.diff(thetas)
     min_width = 2.0 * math.asin(min(1.0, 0.125 * tol * scene.D / (scene.rho + scene.radius)))
-    cand = {i for i in leak if width[i] > min_width}
-    if not cand:
-        near = {(i + d) % m for i in seen for d in (-1, 0, 1)}
-        cand = {i for i in near if width[i] > min_width}
-    if not cand:
+    crit = set().union(*(f.critical for f in found)) if found else set()
+    every = {i for f in found for i, _, _ in f.chain}
+    split = {i for i in crit if width[i] > min_width} or {i for i in every if width[i] > min_width}
+    if not split:
         return None
-    top_w = max(width[i] for i in cand)
-    split = {i for i in cand if width[i] >= 0.5 * top_w}
+    top_w = max(width[i] for i in split)
+    split |= {i for i in route if width[i] >= top_w and width[i] > min_width}
     new = [float(thetas[0])]
     for i in range(m):
         if i in split:

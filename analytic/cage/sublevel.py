@@ -1,0 +1,625 @@
+"""Bottleneck (minimax) searches of a linear potential over triangulated slice free sets.
+
+Used by :mod:`.energy`. For one orientation partition and one mode (``"over"`` / ``"under"``
+as in :mod:`.slices`), the free set ``F_i = box \\ forbidden_i`` of every slice is cut into
+closed triangles (a constrained Delaunay triangulation). A triangle is convex and the
+potential ``U`` is linear in the translation, so
+
+* inside one triangle, a straight move between two of its points never rises above the
+  higher end, at every θ of the slice (the triangle is free at the slice's θ in its mode);
+* two closed triangles ``T``, ``T'`` (same slice, or neighbouring slices at their shared
+  orientation) that meet can be crossed at the lowest point of ``T ∩ T'``: a convex polygon
+  whose vertices are vertices of one triangle lying in the other, or crossings of their edges.
+
+The search is Dijkstra on the *bottleneck* cost: a triangle entered at level ``k`` reaches
+its neighbour at ``max(k, min U(T ∩ T'))`` and the box boundary (every point of which is an
+escape pose, :attr:`Scene.box`) at ``max(k, min U over its box vertices)``. Its value is the
+least level ``e`` at which the start's component of ``∪_i F_i ∩ {U ≤ U(q₀) + e}`` (slices
+linked where they meet) reaches the box boundary — exactly what a cap at ``e`` would give,
+without one graph per level:
+
+* ``over``: every collision-free escape path with ``max U ≤ U(q₀) + e`` continues to the
+  box boundary without rising (see :mod:`.energy`) and runs through triangles that meet one
+  after the other, so the value is a **lower** bound of the escape energy. Membership tests
+  use a slack of ``EPS · D`` (more links: the value can only drop).
+* ``under``: the triangles and crossing points found are a collision-free path (legs inside
+  one triangle each) whose potential peaks at the value: an **upper** bound, with its path.
+
+Triangles whose lowest point lies above the search's cap are dropped before any link is
+computed (they cannot be on a path below the cap).
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+from shapely.geometry.base import BaseGeometry
+
+from .scene import Scene
+from .slices import _PartShapes, forbidden_pieces
+
+__all__ = ["SublevelSearch", "Found"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+#: Slack of the point-in-triangle and edge-crossing tests, as a fraction of D.
+EPS = 1e-9
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    out: FloatArray = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
+def _inside_xy(px: FloatArray, py: FloatArray, tx: FloatArray, ty: FloatArray, eps: float) -> NDArray[np.bool_]:
+    """``(N, p)`` bool: point ``(px, py)[n, j]`` lies in the closed triangle ``(tx, ty)[n]`` (``(N, 3)``; slack ``eps``)."""
+    o = np.sign((tx[:, 1] - tx[:, 0]) * (ty[:, 2] - ty[:, 0]) - (ty[:, 1] - ty[:, 0]) * (tx[:, 2] - tx[:, 0]))[:, None]
+    ok = np.ones(px.shape, dtype=bool)
+    for q in range(3):
+        x0, y0 = tx[:, q : q + 1], ty[:, q : q + 1]
+        ex = tx[:, (q + 1) % 3 : (q + 1) % 3 + 1] - x0
+        ey = ty[:, (q + 1) % 3 : (q + 1) % 3 + 1] - y0
+        L = np.hypot(ex, ey)
+        ok &= o * (ex * (py - y0) - ey * (px - x0)) >= -eps * L
+    return ok
+
+
+def _inside(P: FloatArray, T: FloatArray, eps: float) -> NDArray[np.bool_]:
+    """``(N, p)`` bool: point ``P[n, j]`` lies in the closed triangle ``T[n]`` (slack ``eps``, length unit)."""
+    return _inside_xy(P[..., 0], P[..., 1], T[..., 0], T[..., 1], eps)
+
+
+def meet(A: FloatArray, B: FloatArray, u: FloatArray, eps: float) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
+    """For triangle pairs ``A[n]``, ``B[n]`` (``(N, 3, 2)`` each): do they meet, and where is ``u · p`` largest on ``A ∩ B``?
+
+    Returns ``(ok (N,) bool, s (N,) float, p (N, 2) float)``: ``s = max u · p`` over the
+    intersection (a vertex of it: a vertex of one triangle in the other, or an edge crossing).
+    """
+    N = len(A)
+    if N == 0:
+        return np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2))
+    ax, ay = np.ascontiguousarray(A[..., 0]), np.ascontiguousarray(A[..., 1])
+    bx, by = np.ascontiguousarray(B[..., 0]), np.ascontiguousarray(B[..., 1])
+    inAB = _inside_xy(ax, ay, bx, by, eps)
+    inBA = _inside_xy(bx, by, ax, ay, eps)
+    rx, ry = ax[:, [1, 2, 0]] - ax, ay[:, [1, 2, 0]] - ay
+    sx, sy = bx[:, [1, 2, 0]] - bx, by[:, [1, 2, 0]] - by
+    Rx, Ry = rx[:, :, None], ry[:, :, None]
+    Sx, Sy = sx[:, None, :], sy[:, None, :]
+    den = Rx * Sy - Ry * Sx
+    qx = bx[:, None, :] - ax[:, :, None]
+    qy = by[:, None, :] - ay[:, :, None]
+    lr = np.hypot(Rx, Ry)
+    ls = np.hypot(Sx, Sy)
+    good = np.abs(den) > 1e-12 * lr * ls
+    d = np.where(good, den, 1.0)
+    t = (qx * Sy - qy * Sx) / d
+    w = (qx * Ry - qy * Rx) / d
+    et = eps / lr
+    es = eps / ls
+    okc = good & (t >= -et) & (t <= 1 + et) & (w >= -es) & (w <= 1 + es)
+    tc = np.clip(t, 0.0, 1.0)
+    Xx = (ax[:, :, None] + tc * Rx).reshape(N, 9)
+    Xy = (ay[:, :, None] + tc * Ry).reshape(N, 9)
+    px = np.concatenate([ax, bx, Xx], axis=1)
+    py = np.concatenate([ay, by, Xy], axis=1)
+    oks = np.concatenate([inAB, inBA, okc.reshape(N, 9)], axis=1)
+    s = np.where(oks, px * u[0] + py * u[1], -np.inf)
+    k = np.argmax(s, axis=1)
+    r = np.arange(N)
+    best = s[r, k]
+    return np.isfinite(best), best, np.stack([px[r, k], py[r, k]], axis=1)
+
+
+@dataclass
+class _Links:
+    """CSR adjacency ``a → (b, s, p)``: neighbour triangle, ``max u·p`` on the intersection and that point."""
+
+    indptr: IntArray
+    nbr: IntArray
+    s: FloatArray
+    pt: FloatArray
+    lists: tuple[list[list[int]], list[list[float]]] | None = None
+
+    @classmethod
+    def build(cls, n: int, a: IntArray, b: IntArray, s: FloatArray, pt: FloatArray) -> "_Links":
+        order = np.argsort(a, kind="stable")
+        indptr = np.searchsorted(a[order], np.arange(n + 1)).astype(np.int64)
+        return cls(indptr, b[order].astype(np.int64), s[order], pt[order])
+
+    def as_lists(self) -> tuple[list[list[int]], list[list[float]]]:
+        """Per triangle: neighbour list and height list (Python lists, built once)."""
+        if self.lists is None:
+            ip = self.indptr.tolist()
+            nb = self.nbr.tolist()
+            ss = self.s.tolist()
+            self.lists = ([nb[ip[t] : ip[t + 1]] for t in range(len(ip) - 1)], [ss[ip[t] : ip[t + 1]] for t in range(len(ip) - 1)])
+        return self.lists
+
+    def point(self, t: int, q: int) -> FloatArray:
+        out: FloatArray = self.pt[int(self.indptr[t]) + q]
+        return out
+
+
+@dataclass
+class _Mesh:
+    """The triangles of one slice's search domain (free, inside the escape hull, at or below the cap ``s ≥ cap_s``)."""
+
+    tri: FloatArray  # (n, 3, 2)
+    polys: Any  # (n,) shapely polygons
+    tree: shapely.STRtree
+    exit_s: list[float]  # (n,) largest u·v over the triangle's target vertices (−inf: none)
+    exit_pt: FloatArray  # (n, 2)
+    cap_s: float
+    links: _Links  # within the slice
+
+    @property
+    def n(self) -> int:
+        return len(self.tri)
+
+    def containing(self, p: FloatArray, eps: float) -> list[int]:
+        """Triangles holding point ``p`` (slack ``eps``)."""
+        if self.n == 0:
+            return []
+        cand = self.tree.query(shapely.box(p[0] - eps, p[1] - eps, p[0] + eps, p[1] + eps))
+        if len(cand) == 0:
+            return []
+        ok = _inside(np.broadcast_to(p, (len(cand), 1, 2)).copy(), self.tri[cand], eps)[:, 0]
+        return [int(x) for x in cand[ok]]
+
+
+@dataclass(frozen=True)
+class Found:
+    """A search result: the level reached and the chain of triangles that reaches it.
+
+    ``chain[q] = (slice, triangle, point)``: the triangle entered at ``point`` (the start point
+    for ``q = 0``); ``exit`` is the target vertex the last triangle leaves by.
+    ``level`` is in energy units relative to ``U(q₀)`` (the search's start level included).
+    """
+
+    level: float
+    chain: tuple[tuple[int, int, FloatArray], ...]
+    exit: FloatArray
+    #: slices of the path's top: the nodes reached at a level within the search's ``window`` of ``level``
+    critical: frozenset[int] = frozenset()
+
+
+def _halfplanes(poly: BaseGeometry) -> tuple[FloatArray, FloatArray]:
+    """Outward unit normals ``(e, 2)`` and offsets ``(e,)`` of a convex polygon: ``poly = {x : n · x ≤ c}``."""
+    xy = np.asarray(poly.exterior.coords)
+    if shapely.is_ccw(poly.exterior):
+        d = xy[1:] - xy[:-1]
+    else:
+        d = xy[:-1] - xy[1:]
+    n = np.c_[d[:, 1], -d[:, 0]]
+    L = np.hypot(n[:, 0], n[:, 1])
+    keep = L > 0
+    n = n[keep] / L[keep, None]
+    c = np.einsum("ij,ij->i", n, xy[:-1][keep])
+    return n, c
+
+
+class SublevelSearch:
+    """Bottleneck searches over one scene, mode and field, caching meshes and links per slice interval.
+
+    Parameters
+    ----------
+    scene : Scene
+    mode : "over" or "under"
+    shapes : _PartShapes
+        The part shapes of this mode (shared with the verifier and other problems).
+    fixed : int
+        Leading robots whose per-slice union is cached in ``shapes``.
+    u : (2,) float
+        Unit field direction; ``g`` its magnitude; ``s0 = u · t₀``. ``U − U(q₀) = g (s₀ − u · t)``.
+    counter : list of one int
+        Slice evaluations, incremented per forbidden set computed here.
+    forbidden : dict, optional
+        Already computed forbidden unions per interval (e.g. the verifier's over-approximation).
+
+    Notes
+    -----
+    **Targets.** Write ``C`` for the robot centres and obstacle vertices and ``V`` for the
+    vertices of the part's hull about its centroid. At orientation θ the pose is an escape
+    pose (:meth:`Scene.escaped`) exactly when the translation lies outside
+    ``K_θ = hull(C − R(θ) V) ⊕ disc(r)``. Within a slice of mid-angle ``θm`` and half-width
+    ``h``, the support function of ``hull(C − R(θ) V)`` moves by at most
+    ``δ_P = ρ · 2 sin(h / 2)``, so
+
+    * ``over``: ``K_θ ⊇ hull(C − R(θm) V) ⊖ δ_P =: K⁻`` for every θ of the slice. A real
+      escape path, before it first reaches an escape pose, leaves ``K⁻``; the search domain
+      is ``F_i ∩ K⁻`` and its targets the vertices on ``∂K⁻``.
+    * ``under``: ``K_θ ⊆ hull(C − R(θm) V) ⊕ (r + δ_P) =: K⁺`` (edges moved out; plus a hair).
+      A translation on ``∂K⁺`` is an escape pose at every θ of the slice; the domain is
+      ``F_i ∩ K⁺`` and its targets the vertices on ``∂K⁺``.
+
+    Both domains are clipped to the box (whose boundary is escape poses too) and to the cap.
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        mode: str,
+        shapes: _PartShapes,
+        fixed: int,
+        u: FloatArray,
+        g: float,
+        s0: float,
+        counter: list[int],
+        forbidden: dict[tuple[float, float], BaseGeometry] | None = None,
+    ) -> None:
+        self.scene = scene
+        self.mode = mode
+        self.shapes = shapes
+        self.fixed = fixed
+        self.u = np.asarray(u, dtype=float)
+        self.g = float(g)
+        self.s0 = float(s0)
+        self.counter = counter
+        self.eps = scene.polygon.length_tol("coincide")
+        self._forbidden: dict[tuple[float, float], BaseGeometry] = dict(forbidden or {})
+        self._meshes: dict[tuple[float, float], _Mesh] = {}
+        self._cross: dict[tuple[tuple[float, float], tuple[float, float]], tuple[_Mesh, _Mesh, _Links]] = {}
+        x0, y0, x1, y1 = scene.box
+        self.box = (x0, y0, x1, y1)
+        self._boxgeom = shapely.box(x0, y0, x1, y1)
+        pts = [scene.robots] + list(scene.obstacles)
+        self._C = np.vstack(pts)
+        hull = shapely.MultiPoint(scene.local).convex_hull
+        self._V = np.asarray(hull.exterior.coords)[:-1]
+        span = 4.0 * (x1 - x0 + y1 - y0)
+        self._span = span
+        self._centre = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
+
+    # ------------------------------------------------------------------ geometry per slice
+    def forbidden(self, key: tuple[float, float]) -> BaseGeometry:
+        got = self._forbidden.get(key)
+        if got is None:
+            self.counter[0] += 1
+            pieces = forbidden_pieces(self.scene, self.shapes, key[0], key[1], self.mode, None, self.fixed)
+            got = shapely.union_all(pieces) if pieces else shapely.Polygon()
+            self._forbidden[key] = got
+        return got
+
+    def cap_s(self, cap: float) -> float:
+        return -math.inf if math.isinf(cap) else self.s0 - cap / self.g
+
+    def hull(self, key: tuple[float, float]) -> BaseGeometry:
+        """``K⁻`` (over) or ``K⁺`` (under) of the slice (see the class notes)."""
+        a, b = key
+        mid, half = 0.5 * (a + b), 0.5 * (b - a)
+        c, s_ = math.cos(mid), math.sin(mid)
+        RV = self._V @ np.array([[c, s_], [-s_, c]])
+        pts = (self._C[:, None, :] - RV[None, :, :]).reshape(-1, 2)
+        H = shapely.MultiPoint(pts).convex_hull
+        dP = self.scene.delta(half, with_radius=False)
+        if self.mode == "over":
+            d = -(dP + self.eps)
+        else:
+            d = self.scene.radius + dP + 1e3 * self.eps
+        return shapely.buffer(H, d, join_style="mitre", mitre_limit=1e6)
+
+    def _below(self, cap_s: float) -> BaseGeometry:
+        """The half-plane ``u · t ≥ cap_s`` (around the box), or the box's surroundings if uncapped."""
+        u = self.u
+        w = np.array([-u[1], u[0]])
+        L = self._span
+        base = self._centre + u * ((cap_s if math.isfinite(cap_s) else float(u @ self._centre) - L) - float(u @ self._centre))
+        return shapely.Polygon([base + w * L, base - w * L, base - w * L + u * 2 * L, base + w * L + u * 2 * L])
+
+    def mesh(self, key: tuple[float, float], cap_s: float) -> _Mesh:
+        got = self._meshes.get(key)
+        if got is not None and got.cap_s <= cap_s:
+            return got
+        K = self.forbidden(key)
+        Q = self.hull(key)
+        dom = shapely.intersection(shapely.intersection(Q, self._boxgeom), self._below(cap_s))
+        free = dom.difference(K) if not K.is_empty else dom
+        tris = shapely.get_parts(shapely.constrained_delaunay_triangles(free)) if not free.is_empty else np.zeros(0, dtype=object)
+        T = shapely.get_coordinates(tris).reshape(-1, 4, 2)[:, :3].copy() if len(tris) else np.zeros((0, 3, 2))
+        area = 0.5 * np.abs(_cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]))
+        T = T[area > 0]
+        n = len(T)
+        s = T @ self.u
+        # target vertices: on ∂Q (or the box boundary)
+        flat = T.reshape(-1, 2)
+        if not Q.is_empty:
+            nq, cq = _halfplanes(Q)
+            out = np.max(flat @ nq.T - cq[None, :], axis=1) >= -self.eps
+        else:
+            out = np.ones(len(flat), dtype=bool)
+        x0, y0, x1, y1 = self.box
+        out |= (flat[:, 0] <= x0) | (flat[:, 0] >= x1) | (flat[:, 1] <= y0) | (flat[:, 1] >= y1)
+        es = np.where(out.reshape(n, 3), s, -np.inf)
+        k = np.argmax(es, axis=1) if n else np.zeros(0, dtype=np.int64)
+        exit_s = es[np.arange(n), k]
+        exit_pt = T[np.arange(n), k]
+        polys = shapely.polygons(np.concatenate([T, T[:, :1]], axis=1)) if n else np.zeros(0, dtype=object)
+        tree = shapely.STRtree(polys)
+        links = self._inner_links(T, s, free)
+        m = _Mesh(T, polys, tree, exit_s.tolist(), exit_pt, cap_s, links)
+        self._meshes[key] = m
+        return m
+
+    def _inner_links(self, T: FloatArray, s: FloatArray, free: BaseGeometry) -> _Links:
+        """Links between triangles of one slice: shared edges, and shared pinch vertices.
+
+        The triangles of one constrained Delaunay triangulation meet at shared vertices or
+        edges. Two triangles around a vertex are joined through the fan of triangles around
+        it (at that vertex's level) unless the free set pinches there: a point where two of
+        its rings (or polygons) touch, which GEOS outputs as a vertex of both. Those vertices
+        link every triangle around them.
+        """
+        n = len(T)
+        if n == 0:
+            return _Links.build(0, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros((0, 2)))
+        flat = T.reshape(-1, 2)
+        uz, vid = np.unique(flat[:, 0] + 1j * flat[:, 1], return_inverse=True)  # exact: both doubles kept
+        uniq = np.c_[uz.real, uz.imag]
+        vid = vid.reshape(n, 3)
+        vs = uniq @ self.u
+        tri_of = np.repeat(np.arange(n), 3)
+        e0 = vid.reshape(-1)
+        e1 = vid[:, [1, 2, 0]].reshape(-1)
+        lo, hi = np.minimum(e0, e1), np.maximum(e0, e1)
+        code = lo.astype(np.int64) * (len(uniq) + 1) + hi
+        order = np.argsort(code, kind="stable")
+        cs = code[order]
+        same = np.flatnonzero(cs[1:] == cs[:-1])
+        a = tri_of[order][same]
+        b = tri_of[order][same + 1]
+        lo_v, hi_v = lo[order][same], hi[order][same]
+        pick = np.where(vs[lo_v] >= vs[hi_v], lo_v, hi_v)
+        A, B, S, P = [a], [b], [vs[pick]], [uniq[pick]]
+        # pinch vertices: ring coordinates shared by two rings / polygons
+        rings = []
+        for g in getattr(free, "geoms", [free]):
+            if g.is_empty:
+                continue
+            rings.append(np.asarray(g.exterior.coords)[:-1])
+            rings.extend(np.asarray(h.coords)[:-1] for h in g.interiors)
+        if len(rings) > 1:
+            allr = np.vstack(rings)
+            rz, rc = np.unique(allr[:, 0] + 1j * allr[:, 1], return_counts=True)
+            pinch = np.c_[rz.real, rz.imag][rc > 1]
+            for v in (np.flatnonzero(np.all(uniq == q[None, :], axis=1)) for q in pinch):
+                if len(v) == 0:
+                    continue
+                ts = np.flatnonzero(np.any(vid == int(v[0]), axis=1))
+                if len(ts) > 1:
+                    A.append(np.full(len(ts) - 1, ts[0]))
+                    B.append(ts[1:])
+                    S.append(np.full(len(ts) - 1, vs[int(v[0])]))
+                    P.append(np.repeat(uniq[int(v[0])][None, :], len(ts) - 1, axis=0))
+        a, b, ss, pp = np.concatenate(A), np.concatenate(B), np.concatenate(S), np.concatenate(P)
+        return _Links.build(n, np.r_[a, b], np.r_[b, a], np.r_[ss, ss], np.r_[pp, pp])
+
+    def cross(self, ki: tuple[float, float], kk: tuple[float, float], cap_s: float) -> _Links:
+        """Links from the triangles of slice interval ``ki`` to those of ``kk``."""
+        mi, mk = self.mesh(ki, cap_s), self.mesh(kk, cap_s)
+        got = self._cross.get((ki, kk))
+        if got is not None and got[0] is mi and got[1] is mk:
+            return got[2]
+        if mi.n and mk.n:
+            a, b = mk.tree.query(mi.polys)
+        else:
+            a = b = np.zeros(0, dtype=np.int64)
+        ok, ss, pp = meet(mi.tri[a], mk.tri[b], self.u, self.eps)
+        a, b, ss, pp = a[ok], b[ok], ss[ok], pp[ok]
+        fwd = _Links.build(mi.n, a, b, ss, pp)
+        bwd = _Links.build(mk.n, b, a, ss, pp)
+        self._cross[(ki, kk)] = (mi, mk, fwd)
+        self._cross[(kk, ki)] = (mk, mi, bwd)
+        return fwd
+
+    def prepare(self, keys: list[tuple[float, float]], cap_s: float, only: set[int] | None = None) -> None:
+        """Build the meshes of the slices and the links of neighbouring pairs not cached yet (one vectorised
+        intersection test for all new pairs)."""
+        m = len(keys)
+        idx = range(m) if only is None else sorted(only)
+        for i in idx:
+            self.mesh(keys[i], cap_s)
+        todo = []
+        for i in idx:
+            j = (i + 1) % m
+            if only is not None and j not in only:
+                continue
+            ki, kk = keys[i], keys[j]
+            mi, mk = self._meshes[ki], self._meshes[kk]
+            got = self._cross.get((ki, kk))
+            if got is not None and got[0] is mi and got[1] is mk:
+                continue
+            if mi.n and mk.n:
+                a, b = mk.tree.query(mi.polys)
+            else:
+                a = b = np.zeros(0, dtype=np.int64)
+            todo.append((ki, kk, mi, mk, a, b))
+        if not todo:
+            return
+        A = np.concatenate([t[2].tri[t[4]] for t in todo]) if todo else np.zeros((0, 3, 2))
+        B = np.concatenate([t[3].tri[t[5]] for t in todo]) if todo else np.zeros((0, 3, 2))
+        ok, ss, pp = meet(A, B, self.u, self.eps)
+        pos = 0
+        for ki, kk, mi, mk, a, b in todo:
+            sl = slice(pos, pos + len(a))
+            pos += len(a)
+            o = ok[sl]
+            a2, b2, s2, p2 = a[o], b[o], ss[sl][o], pp[sl][o]
+            fwd = _Links.build(mi.n, a2, b2, s2, p2)
+            bwd = _Links.build(mk.n, b2, a2, s2, p2)
+            self._cross[(ki, kk)] = (mi, mk, fwd)
+            self._cross[(kk, ki)] = (mk, mi, bwd)
+
+    # ------------------------------------------------------------------ the search
+    def search(
+        self,
+        thetas: FloatArray,
+        starts: list[tuple[int, FloatArray, float]],
+        cap: float = math.inf,
+        more: float | None = None,
+        only: set[int] | None = None,
+        window: float = 0.0,
+    ) -> tuple[Found | None, list[Found]]:
+        """Least bottleneck level from the start points to a target, at most ``cap``.
+
+        Parameters
+        ----------
+        thetas : (m + 1,) float
+            The partition.
+        starts : list of (slice, point (2,), level)
+            Start points in a slice and the level already spent to get there.
+        cap : float
+            Levels above it are not explored.
+        more : float, optional
+            Keep searching after the first target, collecting every slice's first target
+            reached at a level below ``more`` (the other leaks).
+        only : set of int, optional
+            Search these slices only (a corridor; any path found is still valid).
+        window : float
+            :attr:`Found.critical` holds the slices of the path's nodes reached within
+            ``window`` of its level (levels never decrease along a path of the search).
+
+        Returns
+        -------
+        (Found or None, list of Found)
+            The cheapest result, and the further leaks (one per slice, cheapest first).
+        """
+        th = np.asarray(thetas, dtype=float).tolist()
+        m = len(th) - 1
+        keys = list(zip(th[:-1], th[1:]))
+        cs = self.cap_s(cap)
+        g, s0 = self.g, self.s0
+        best: dict[tuple[int, int], float] = {}
+        parent: dict[tuple[int, int], tuple[tuple[int, int] | None, FloatArray | tuple[_Links, int, int]]] = {}
+        heap: list[tuple[float, int, int, int]] = []  # (level, kind 0 tri / 1 exit, slice, tri)
+        meshes: dict[int, _Mesh] = {}
+        rel: dict[int, list[tuple[int, list[list[int]], list[list[float]], _Links]]] = {}
+
+        self.prepare(keys, cs, only)
+
+        def mesh_of(i: int) -> _Mesh:
+            got = meshes.get(i)
+            if got is None:
+                got = meshes[i] = self.mesh(keys[i], cs)
+            return got
+
+        for i, p, lev in starts:
+            if lev > cap or (only is not None and i not in only):
+                continue
+            for t in mesh_of(i).containing(p, self.eps):
+                if lev < best.get((i, t), math.inf):
+                    best[(i, t)] = lev
+                    parent[(i, t)] = (None, np.asarray(p, dtype=float))
+                    heapq.heappush(heap, (lev, 0, i, t))
+        if not heap:  # no start point in the domain: it lies outside the target hull (or above the cap)
+            ok = [(lev, i, p) for i, p, lev in starts if lev <= cap and (only is None or i in only)]
+            if not ok:
+                return None, []
+            lev, i, p = min(ok, key=lambda x: x[0])
+            return Found(lev, tuple((i_, -1, np.asarray(p_, dtype=float)) for _, i_, p_ in ok), np.asarray(p, dtype=float)), []
+        first: Found | None = None
+        leaks: list[Found] = []
+        leaked: set[int] = set()
+        limit = cap
+        while heap:
+            k, kind, i, t = heapq.heappop(heap)
+            if k > limit:
+                break
+            node = (i, t)
+            if kind == 1:
+                if i in leaked:
+                    continue
+                leaked.add(i)
+                crit = {i}
+                cur: tuple[int, int] | None = node
+                while cur is not None and best[cur] >= k - window:
+                    crit.add(cur[0])
+                    cur = parent[cur][0]
+                if first is None:
+                    f = Found(k, self._chain(node, parent), meshes[i].exit_pt[t].copy(), frozenset(crit))
+                    first = f
+                    if more is None:
+                        break
+                    limit = min(cap, more)
+                else:  # further leaks: their slice and exit only
+                    leaks.append(Found(k, ((i, t, meshes[i].exit_pt[t].copy()),), meshes[i].exit_pt[t].copy(), frozenset(crit)))
+                continue
+            if k > best.get(node, math.inf):
+                continue
+            mesh = mesh_of(i)
+            es = mesh.exit_s[t]
+            if es >= cs:
+                heapq.heappush(heap, (max(k, g * (s0 - es)), 1, i, t))
+            R = rel.get(i)
+            if R is None:
+                R = []
+                for j in (i, (i - 1) % m, (i + 1) % m):
+                    if only is not None and j not in only:
+                        continue
+                    L = mesh.links if j == i else self.cross(keys[i], keys[j], cs)
+                    if j != i:
+                        mesh_of(j)
+                    nbl, ssl = L.as_lists()
+                    R.append((j, nbl, ssl, L))
+                rel[i] = R
+            for j, nbl, ssl, L in R:
+                for q, (h, sv) in enumerate(zip(nbl[t], ssl[t])):
+                    if sv < cs:
+                        continue
+                    key = g * (s0 - sv)
+                    if key < k:
+                        key = k
+                    n2 = (j, h)
+                    if key < best.get(n2, math.inf):
+                        best[n2] = key
+                        parent[n2] = (node, (L, t, q))
+                        heapq.heappush(heap, (key, 0, j, h))
+        return first, leaks
+
+    def _chain(self, node: tuple[int, int], parent: dict[tuple[int, int], tuple[tuple[int, int] | None, Any]]) -> tuple[tuple[int, int, FloatArray], ...]:
+        out = []
+        cur: tuple[int, int] | None = node
+        while cur is not None:
+            prev, p = parent[cur]
+            pt = p[0].point(p[1], p[2]) if isinstance(p, tuple) else p
+            out.append((cur[0], cur[1], np.asarray(pt, dtype=float).copy()))
+            cur = prev
+        out.reverse()
+        return tuple(out)
+
+
+def chain_poses(scene: Scene, thetas: FloatArray, found: Found, head: list[FloatArray]) -> FloatArray:
+    """Poses ``(x, y, θ)`` of an ``under`` search result, after the ``head`` poses (start, first move).
+
+    Each leg runs inside one triangle of one slice: between two consecutive entry points of
+    the same slice at a constant θ, into the next slice at their shared orientation (θ
+    unwrapped, so it may leave ``[0, 2π)``), and out to the exit vertex on the box boundary.
+    """
+    th = np.asarray(thetas, dtype=float)
+    m = len(th) - 1
+    i0 = found.chain[0][0]
+    w = 0 if i0 == 0 else -1  # slice m − 1 is [−Δ, 0] in unwrapped angles
+    phi = float(head[-1][2])
+    poses = list(head)
+    for (i, _, _), (k, _, p) in zip(found.chain[:-1], found.chain[1:]):
+        if k == i:
+            b = phi
+        elif k == (i + 1) % m:
+            b = float(th[i + 1]) + 2 * math.pi * w
+            if i == m - 1:
+                w += 1
+        else:
+            b = float(th[i]) + 2 * math.pi * w
+            if i == 0:
+                w -= 1
+        poses.append(np.array([p[0], p[1], b]))
+        phi = b
+    poses.append(np.array([found.exit[0], found.exit[1], phi]))
+    return np.array(poses)

@@ -1,0 +1,157 @@
+"""The bottleneck search behind escape_energy, checked against shapely and against independent escapes.
+
+* :func:`analytic.cage.sublevel.meet` (do two triangles meet, and where is the potential lowest on
+  their intersection) against shapely's exact intersection;
+* the links of one slice's triangulation against the connected components of the capped free
+  set ``F ∩ {U ≤ e}`` computed by shapely, at several levels ``e``;
+* ``lower`` never above the cost of escape paths built and checked without the library (straight
+  lifts in many directions, rigid turns about each finger followed by a lift), ``upper`` with its
+  checked path, on a pentagon resting on two fingers (no closed form there).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from analytic import EnergyStatus, Polygon, escape_energy
+from analytic.cage.scene import Scene
+from analytic.cage.slices import _components, _PartShapes
+from analytic.cage.sublevel import SublevelSearch, meet
+from tests.analytic.cage_checks import hull_escaped, place, swept_collision_free
+from tests.analytic.test_energy import check_path
+
+
+def test_meet_matches_shapely_intersection():
+    rng = np.random.default_rng(7)
+    A = rng.random((400, 3, 2))
+    B = rng.random((400, 3, 2)) * 0.8 + 0.1
+    # a few pairs sharing a vertex or an edge, and one touching at a point only
+    B[:40, 0] = A[:40, 1]
+    B[40:60, :2] = A[40:60, [2, 0]]
+    A[60] = [[0, 0], [1, 0], [0, 1]]
+    B[60] = [[1, 0], [2, 0], [1.5, 1]]
+    u = np.array([0.6, -0.8])
+    ok, s, p = meet(A, B, u, 1e-12)
+    P = shapely.polygons(np.concatenate([A, A[:, :1]], axis=1))
+    Q = shapely.polygons(np.concatenate([B, B[:, :1]], axis=1))
+    inter = shapely.intersection(P, Q)
+    want = ~shapely.is_empty(inter)
+    np.testing.assert_array_equal(ok, want)
+    for k in np.flatnonzero(want):
+        xy = shapely.get_coordinates(inter[k])
+        assert s[k] == pytest.approx(float(np.max(xy @ u)), abs=1e-12)
+        assert float(p[k] @ u) == pytest.approx(s[k], abs=1e-15)
+        assert shapely.distance(inter[k], shapely.Point(p[k])) < 1e-12
+
+
+def gear(n: int = 40) -> np.ndarray:
+    phi = 2 * math.pi * np.arange(n) / n
+    r = 1.0 + 0.08 * np.cos(10 * phi)
+    return np.c_[r * np.cos(phi), r * np.sin(phi)]
+
+
+def _find(parent: dict[int, int], x: int) -> int:
+    while parent[x] != x:
+        parent[x] = parent[parent[x]]
+        x = parent[x]
+    return x
+
+
+@pytest.mark.parametrize("mode", ["over", "under"])
+def test_slice_links_give_the_components_of_the_capped_free_set(mode):
+    """Union-find over the triangles and links below a level = shapely's components of F ∩ {U ≤ e}."""
+    V = gear()
+    fingers = np.array([[-0.58, -0.83], [0.58, -0.83], [0.95, 0.36]])
+    scene = Scene.build(V, fingers, 0.0)
+    u = np.array([0.0, -1.0])
+    s0 = float(u @ scene.start[:2])
+    search = SublevelSearch(scene, mode, _PartShapes(scene), 0, u, 1.0, s0, [0])
+    key = (0.3, 0.3 + 2 * math.pi / 64)
+    mesh = search.mesh(key, -math.inf)
+    dom = shapely.intersection(search.hull(key), search._boxgeom).difference(search.forbidden(key))
+    links = mesh.links
+    for e in (0.05, 0.2, 0.35, 0.6, 1.0):
+        se = s0 - e
+        half = shapely.Polygon([(-50, -se), (50, -se), (50, -60), (-50, -60)])  # u·t ≥ se  ⇔  y ≤ −se
+        want = len(_components(dom.intersection(half)))
+        alive = np.flatnonzero(np.max(mesh.tri @ u, axis=1) >= se)
+        parent = {int(t): int(t) for t in alive}
+        for t in alive.tolist():
+            lo, hi = int(links.indptr[t]), int(links.indptr[t + 1])
+            for q in range(lo, hi):
+                if links.s[q] >= se:
+                    a, b = _find(parent, t), _find(parent, int(links.nbr[q]))
+                    parent[a] = b
+        got = len({_find(parent, t) for t in parent})
+        assert got == want, (mode, e, got, want)
+
+
+PENTAGON = np.array([[math.cos(a), math.sin(a)] for a in np.linspace(-math.pi / 2, 1.5 * math.pi, 5, endpoint=False)]) * 0.6
+
+
+def pentagon_problem():
+    V = PENTAGON + np.array([0.0, 0.0])
+    P = shapely.Polygon(V)
+    # fingers touching the two lower edges
+    fingers = []
+    for a in (-125.0, -55.0):
+        d = np.array([math.cos(math.radians(a)), math.sin(math.radians(a))])
+        hit = P.exterior.intersection(shapely.LineString([(0, 0), tuple(3 * d)]))
+        fingers.append(np.array(hit.coords[0]) + 1e-4 * d)
+    return V, np.array(fingers)
+
+
+def independent_escape_costs(V: np.ndarray, fingers: np.ndarray) -> list[float]:
+    """Costs (max rise of the centroid) of escape paths built and checked here, without the library.
+
+    Straight lifts in 9 directions, and rigid turns about each finger (by up to ±60°, the finger
+    kept as pivot) followed by a straight lift; every path is checked collision-free by dense
+    sampling and must end hull-escaped.
+    """
+    c0 = np.array(shapely.Polygon(V).centroid.coords[0])
+    D = Polygon.from_points(V).diameter
+    out = []
+
+    def lift(start: np.ndarray, head: list[np.ndarray]) -> None:
+        for a in np.linspace(math.radians(30), math.radians(150), 9):
+            d = np.array([math.cos(a), math.sin(a)])
+            for s in np.linspace(0.01, 1.5, 150) * D:
+                end = start + np.array([d[0] * s, d[1] * s, 0.0])
+                if hull_escaped(V, fingers, 0.0, end):
+                    break
+            else:
+                continue
+            poses = np.array(head + [start + (end - start) * k for k in np.linspace(0, 1, 40)])
+            ok, _ = swept_collision_free(V, fingers, 0.0, poses, step=4e-3 * D, slack=1e-3 * D)
+            if ok:
+                out.append(float(np.max(poses[:, 1]) - c0[1]))
+
+    start = np.array([c0[0], c0[1], 0.0])
+    lift(start, [start])
+    for f in fingers:
+        for turn in np.radians([-60, -35, 35, 60]):
+            head = []
+            for t in np.linspace(0.0, turn, 30):
+                R = np.array([[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]])
+                c = f + R @ (c0 - f)
+                head.append(np.array([c[0], c[1], t]))
+            lift(head[-1], head)
+    assert all(np.isfinite(out)) and out
+    return out
+
+
+def test_pentagon_on_two_fingers_bounds_bracket_independent_escapes():
+    V, fingers = pentagon_problem()
+    res = escape_energy(V, fingers, 0.0, tolerance=0.02)
+    assert res.status == EnergyStatus.BOUNDED
+    assert 0.0 < res.lower <= res.upper <= res.lower + 0.02 * res.scale
+    check_path(V, fingers, 0.0, res)
+    costs = independent_escape_costs(V, fingers)
+    assert res.lower <= min(costs) + 1e-9
+    # the placed saddle pose touches no finger (it is on a checked path) and is not yet escaped
+    assert not hull_escaped(V, fingers, 0.0, res.path[0])
+    assert place(V, res.saddle).shape == V.shape
