@@ -73,6 +73,8 @@ __all__ = ["EnergyStatus", "EscapeEnergy", "escape_energy", "potential"]
 #: The top of a bottleneck path (where its slices are refined): levels within this fraction of the
 #: tolerance (``tolerance · g · D``) of its highest.
 WINDOW = 0.25
+#: Slices are cut in four instead of halved while the gap exceeds this many tolerances.
+SPLIT4 = 4.0
 
 FloatArray = NDArray[np.float64]
 
@@ -379,7 +381,8 @@ def _energy(
         if esc is not None:
             tops.append(esc)
         route = {i for f in (leak, esc) if f is not None for i, _, _ in f.chain}
-        refined = None if pb.counter[0] >= budget else _refined(thetas, tops, scene, tol, route)
+        parts = 4 if hi - lo > SPLIT4 * target else 2
+        refined = None if pb.counter[0] >= budget else _refined(thetas, tops, scene, tol, route, parts)
         if refined is None:
             status = EnergyStatus.GAP
             break
@@ -392,7 +395,7 @@ def _energy(
     return EscapeEnergy(status, lo, hi, path, saddle, fro, scale, tol, len(thetas) - 1, pb.counter[0], v)
 
 
-def _refined(thetas: FloatArray, found: list[Found], scene: Scene, tol: float, route: set[int]) -> FloatArray | None:
+def _refined(thetas: FloatArray, found: list[Found], scene: Scene, tol: float, route: set[int], parts: int = 2) -> FloatArray | None:
     """The partition with the slices at the tops of the given paths halved (see :attr:`Found.critical`),
     and the slices of ``route`` (the over-approximation's cheapest leak, which the under-approximation
     has to follow all along) as wide as the widest of those.
@@ -412,7 +415,9 @@ def _refined(thetas: FloatArray, found: list[Found], scene: Scene, tol: float, r
     split |= {i for i in route if width[i] >= top_w and width[i] > min_width}
     new = [float(thetas[0])]
     for i in range(m):
+        a, b = float(thetas[i]), float(thetas[i + 1])
         if i in split:
-            new.append(0.5 * (float(thetas[i]) + float(thetas[i + 1])))
-        new.append(float(thetas[i + 1]))
+            n = parts if (b - a) / parts > min_width else 2
+            new.extend(a + (b - a) * k / n for k in range(1, n))
+        new.append(b)
     return np.array(new)

@@ -379,14 +379,11 @@ class SublevelSearch:
         pick = np.where(vs[lo_v] >= vs[hi_v], lo_v, hi_v)
         A, B, S, P = [a], [b], [vs[pick]], [uniq[pick]]
         # pinch vertices: ring coordinates shared by two rings / polygons
-        rings = []
-        for g in getattr(free, "geoms", [free]):
-            if g.is_empty:
-                continue
-            rings.append(np.asarray(g.exterior.coords)[:-1])
-            rings.extend(np.asarray(h.coords)[:-1] for h in g.interiors)
+        rings = shapely.get_rings(shapely.get_parts(free))
         if len(rings) > 1:
-            allr = np.vstack(rings)
+            xy, ri = shapely.get_coordinates(rings, return_index=True)
+            last = np.r_[ri[1:] != ri[:-1], True]  # the closing point of each ring
+            allr = xy[~last]
             rz, rc = np.unique(allr[:, 0] + 1j * allr[:, 1], return_counts=True)
             pinch = np.c_[rz.real, rz.imag][rc > 1]
             for v in (np.flatnonzero(np.all(uniq == q[None, :], axis=1)) for q in pinch):
@@ -399,7 +396,7 @@ class SublevelSearch:
                     S.append(np.full(len(ts) - 1, vs[int(v[0])]))
                     P.append(np.repeat(uniq[int(v[0])][None, :], len(ts) - 1, axis=0))
         a, b, ss, pp = np.concatenate(A), np.concatenate(B), np.concatenate(S), np.concatenate(P)
-        return _Links.build(n, np.r_[a, b], np.r_[b, a], np.r_[ss, ss], np.r_[pp, pp])
+        return _Links.build(n, np.concatenate([a, b]), np.concatenate([b, a]), np.concatenate([ss, ss]), np.concatenate([pp, pp]))
 
     def cross(self, ki: tuple[float, float], kk: tuple[float, float], cap_s: float) -> _Links:
         """Links from the triangles of slice interval ``ki`` to those of ``kk``."""
