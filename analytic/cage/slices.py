@@ -90,6 +90,19 @@ def _rotated(rings: list[tuple[FloatArray, list[FloatArray]]], angle: float, off
     return out
 
 
+def _rotated_many(rings: list[tuple[FloatArray, list[FloatArray]]], angle: float, offsets: FloatArray) -> list[BaseGeometry]:
+    """:func:`_rotated` for each row of ``offsets`` (k, 2), hole-free rings built in one call."""
+    if any(holes for _, holes in rings):
+        return [g for o in offsets for g in _rotated(rings, angle, o)]
+    c, s = math.cos(angle), math.sin(angle)
+    M = np.array([[c, s], [-s, c]])
+    out: list[BaseGeometry] = []
+    for shell, _ in rings:
+        turned = shell @ M
+        out.extend(shapely.polygons(turned[None, :, :] + np.asarray(offsets, dtype=float)[:, None, :]).tolist())
+    return out
+
+
 #: Douglas–Peucker tolerance of the slice shapes, as a fraction of their sampling error.
 SIMPLIFY = 0.1
 #: Orientations sampled across a slice for the swept (union) and common (intersection) shapes.
@@ -152,6 +165,35 @@ def _simplified(g: BaseGeometry, tol: float) -> BaseGeometry:
     return out if not out.is_empty else g
 
 
+#: Parts whose shapes are kept (least recently used dropped first).
+PART_CACHE_SIZE = 8
+#: Shapes kept per part before its cache is emptied (bounds memory under varied ``extra``).
+PART_CACHE_ENTRIES = 2048
+_PART_CACHE: dict[tuple[Any, ...], tuple[dict[Any, Any], dict[Any, Any], dict[Any, Any]]] = {}
+
+
+def _part_cache(scene: Scene) -> tuple[dict[Any, Any], dict[Any, Any], dict[Any, Any]]:
+    """The shape dictionaries (robot rings, obstacle shapes, grown part) of ``scene``'s part and radius.
+
+    Keyed by the exact vertex bytes, radius and tolerances, so two scenes share them only
+    when every input of the shapes is identical (the robots' positions are not an input).
+    """
+    L = np.ascontiguousarray(scene.local, dtype=float)
+    key = (L.shape, L.tobytes(), float(scene.radius), float(scene.margin), float(scene.contact_tol), float(scene.rho))
+    got = _PART_CACHE.pop(key, None)
+    if got is None or sum(len(d) for d in got) > PART_CACHE_ENTRIES:
+        got = ({}, {}, {})
+    _PART_CACHE[key] = got  # most recent last
+    while len(_PART_CACHE) > PART_CACHE_SIZE:
+        _PART_CACHE.pop(next(iter(_PART_CACHE)))
+    return got
+
+
+def clear_part_cache() -> None:
+    """Forget every cached part shape (benchmarks of cold queries)."""
+    _PART_CACHE.clear()
+
+
 class _PartShapes:
     """The part's shapes per (mode, slice half-width), as rings, cached (a dyadic partition has few widths).
 
@@ -163,9 +205,8 @@ class _PartShapes:
 
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
-        self._robot: dict[tuple[str, float, float], list[tuple[FloatArray, list[FloatArray]]]] = {}
-        self._obst: dict[tuple[str, float], BaseGeometry] = {}
-        self._base: dict[str, BaseGeometry] = {}
+        # the shapes depend on the part and radius only: shared by every query on the same part
+        self._robot, self._obst, self._base = _part_cache(scene)
         #: union of the first ``fixed`` robots' (and the obstacles') pieces per (mode, slice), shared
         #: by every scene that has those robots first (cage regions vary only the last robot)
         self.fixed: dict[tuple[str, float, float, int], BaseGeometry] = {}
@@ -244,13 +285,9 @@ def forbidden_pieces(
         if not U.is_empty:
             pieces.append(U)
         first = fixed
-        for i in range(first, len(scene.robots)):
-            e = 0.0 if extra is None else float(extra[i])
-            pieces.extend(_rotated(shapes.robot_shape(mode, half, e), ang, scene.robots[i]))
+    _robot_pieces(pieces, scene, shapes, mode, half, ang, extra, first)
+    if first > 0:
         return pieces
-    for i, p in enumerate(scene.robots):
-        e = 0.0 if extra is None else float(extra[i])
-        pieces.extend(_rotated(shapes.robot_shape(mode, half, e), ang, p))
     if scene.obstacles:
         E = shapes.obstacle_shape(mode, half)
         if not E.is_empty:
@@ -258,6 +295,18 @@ def forbidden_pieces(
             for o in scene.obstacle_geoms:
                 pieces.append(minkowski_sum(o, Er))
     return pieces
+
+
+def _robot_pieces(
+    pieces: list[BaseGeometry], scene: Scene, shapes: _PartShapes, mode: str, half: float, ang: float, extra: FloatArray | None, first: int
+) -> None:
+    """Append the pieces of robots ``first …`` (grouped by their extra erosion, one call per group)."""
+    R = scene.robots[first:]
+    if not len(R):
+        return
+    e = np.zeros(len(R)) if extra is None else np.asarray(extra, dtype=float)[first:]
+    for val in dict.fromkeys(e.tolist()):
+        pieces.extend(_rotated_many(shapes.robot_shape(mode, half, float(val)), ang, R[e == val]))
 
 
 def forbidden_set(scene: Scene, shapes: _PartShapes, a: float, b: float, mode: str, extra: FloatArray | None = None) -> BaseGeometry:
@@ -299,14 +348,15 @@ def _evaluate(
     cells: list[BaseGeometry | None] = [None]
     filled: list[BaseGeometry] = []
     if not any(len(g.interiors) for g in polys):
-        filled = [shapely.Polygon(g.exterior.coords) for g in polys]
+        filled = shapely.polygons(shapely.get_exterior_ring(polys)).tolist() if polys else []
     else:
         reps = shapely.points([g.representative_point().coords[0] for g in polys])
         nested = np.zeros(len(polys), dtype=bool)
         fills: list[tuple[int, list[BaseGeometry]]] = []
         for gi, g in enumerate(polys):
             open_holes: list[BaseGeometry] = []
-            hs = [shapely.Polygon(h.coords) for h in g.interiors]
+            nh = shapely.get_num_interior_rings(g)
+            hs = shapely.polygons(shapely.get_interior_ring(g, np.arange(nh))).tolist() if nh else []
             if hs:
                 groups = _components(shapely.MultiPolygon(hs) if len(hs) > 1 else hs[0], as_groups=True)
                 shell = g.exterior
@@ -326,10 +376,12 @@ def _evaluate(
             fills.append((gi, open_holes))
         for gi, open_holes in fills:
             if not nested[gi]:
-                ring = polys[gi].exterior.coords
-                filled.append(shapely.Polygon(ring, [h.exterior.coords for h in open_holes]) if open_holes else shapely.Polygon(ring))
-    for f in filled:
-        shapely.prepare(f)
+                if open_holes:
+                    filled.append(shapely.Polygon(polys[gi].exterior.coords, [h.exterior.coords for h in open_holes]))
+                else:
+                    filled.append(shapely.polygons(polys[gi].exterior))
+    if filled:
+        shapely.prepare(np.array(filled, dtype=object))
     return _Slice(U, cells, filled)
 
 
@@ -397,6 +449,7 @@ class SliceGraph:
         self.thetas = np.asarray(self.thetas, dtype=float)
         t = self.thetas.tolist()
         self._iv = list(zip(t[:-1], t[1:]))
+        self._local: dict[tuple[int, int], dict[int, list[int]]] = {}
         if self._shapes is None:
             self._shapes = _PartShapes(self.scene)
 
@@ -518,6 +571,14 @@ class SliceGraph:
         self._links_cache[key] = links
         return links
 
+    def _links_at(self, i: int, k: int) -> dict[int, list[int]]:
+        """:meth:`_links` through a cache keyed by this partition's slice indices."""
+        got = self._local.get((i, k))
+        if got is None:
+            got = self._links(i, k)
+            self._local[(i, k)] = got
+        return got
+
     def neighbours(self, node: Node) -> Iterator[Node]:
         """Nodes of slices ``i − 1`` and ``i + 1`` (cyclic) whose cells meet this node's cell."""
         i, j = node
@@ -553,6 +614,7 @@ class SliceGraph:
                 queue.append(s)
         head = 0
         m = self.m
+        links_at = self._links_at
         while head < len(queue):
             node = queue[head]
             head += 1
@@ -563,7 +625,7 @@ class SliceGraph:
                     break
                 continue
             for k in (i - 1) % m, (i + 1) % m:
-                for h in self._links(i, k)[j]:
+                for h in links_at(i, k)[j]:
                     nb = (k, h)
                     if nb not in parent:
                         parent[nb] = node

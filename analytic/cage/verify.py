@@ -26,7 +26,7 @@ import enum
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Sequence
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 import shapely
@@ -48,6 +48,10 @@ DEFAULT_BUDGET = 20000
 INITIAL_SLICES = 8
 #: Leak paths (spurious escapes of the over-approximation) refined per round.
 MAX_LEAKS = 16
+#: The under-approximation is searched again once the partition has grown by this factor
+#: since its last search (and always before widening or giving up): refinement rounds of a
+#: capture mostly fail to find an escape, so most of them skip it.
+UNDER_GROWTH = 2.0
 #: Largest displacement (fraction of D) of any part point between consecutive path poses.
 PATH_STEP = 0.02
 
@@ -241,15 +245,20 @@ def _verify(
     extra: FloatArray | None = None,
     shapes: tuple[Any, Any] | None = None,
     fixed: int = 0,
+    thetas: FloatArray | None = None,
 ) -> CageVerdict:
     """The refinement loop; ``extra`` erodes (over) / grows (under) each robot's obstacle,
-    ``shapes`` shares buffered parts and fixed-robot unions between queries on one part."""
+    ``shapes`` shares buffered parts and fixed-robot unions between queries on one part;
+    ``thetas`` is the first partition (default :data:`INITIAL_SLICES` equal slices; a
+    neighbouring query's final partition saves its refinement rounds)."""
     D = scene.D
-    thetas = uniform_thetas(INITIAL_SLICES)
+    thetas = uniform_thetas(INITIAL_SLICES) if thetas is None else np.asarray(thetas, dtype=float)
     so, su = shapes if shapes is not None else (None, None)
     over = SliceGraph(scene, "over", thetas, extra, _shapes=so, fixed=fixed)
     under = SliceGraph(scene, "under", thetas, extra, _shapes=su, counter=over.counter, fixed=fixed)
     t0 = scene.start[:2]
+    under_m = 0  # partition size at the last search of the under-approximation
+    seen: set[int] = set()
     while True:
         starts = [(i, c) for i in (0, over.m - 1) if (c := over.locate(i, t0)) is not None]
         if not starts:  # cannot happen for a validated scene: the over-approximated obstacles are eroded
@@ -258,9 +267,12 @@ def _verify(
         if not hits:
             proof = _proof(scene, over, parent)
             return CageVerdict(CageStatus.CAPTURED, None, proof, 0.0, over.m, over.evaluations, over, tol)
-        path, seen = _escape(scene, under)
-        if path is not None:
-            return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
+        ran = over.m >= UNDER_GROWTH * under_m
+        if ran:
+            under_m = over.m
+            path, seen = _escape(scene, under)
+            if path is not None:
+                return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
         # refine the slices of the spurious escape (the over-approximation's leak path); when they
         # are all fine, widen the under-approximation's reach around what it attained
         leak: set[int] = set()
@@ -270,17 +282,31 @@ def _verify(
                 leak.add(node[0])
                 node = parent[node]
         # the coarsest slices of the leak paths are split first (the culprits, most often)
-        wide = {i for i in leak if over.gap(i) > tol * D}
-        top = max((over.gap(i) for i in wide), default=0.0)
-        split = {i for i in wide if over.gap(i) >= 0.5 * top}
+        gaps = _gaps(scene, over.thetas)
+        wide = {i for i in leak if gaps[i] > tol * D}
+        top = max((gaps[i] for i in wide), default=0.0)
+        split = {i for i in wide if gaps[i] >= 0.5 * top}
+        if (not split or over.evaluations >= budget) and not ran:
+            # about to widen or stop: search the under-approximation of this very partition first
+            under_m = over.m
+            path, seen = _escape(scene, under)
+            if path is not None:
+                return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
         if not split:
             near = {(i + d) % over.m for i in seen for d in (-1, 0, 1)}
-            split = {i for i in near if over.gap(i) > tol * D}
+            split = {i for i in near if gaps[i] > tol * D}
         if not split or over.evaluations >= budget:
-            gap = max(over.gap(i) for i in leak | seen)
+            gap = max(float(gaps[i]) for i in leak | seen)
             return CageVerdict(CageStatus.UNDECIDED, None, None, gap, over.m, over.evaluations, over, tol)
         over = over.refined(split)
         under = under.refined(split)
+
+
+def _gaps(scene: Scene, thetas: FloatArray) -> FloatArray:
+    """(m,) float: :meth:`SliceGraph.gap` of every slice of ``thetas`` (``2δ``, length unit)."""
+    half = np.minimum(0.5 * np.abs(np.diff(np.asarray(thetas, dtype=float))), math.pi)
+    gaps: FloatArray = 2.0 * (scene.rho + scene.radius) * 2.0 * np.sin(half / 2.0)
+    return gaps
 
 
 def _proof(scene: Scene, over: SliceGraph, parent: dict[Node, Node | None]) -> CageProof:
@@ -328,33 +354,7 @@ def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatA
         under.memo[key] = None
         K = under.forbidden(i)
         d = under.gap(i)
-        cands: list[tuple[float, FloatArray]] = []
-        if K.is_empty or not K.covers(P0):
-            cands.append((0.0, np.array(t0, dtype=float)))
-        else:
-            near = shapely.ops.nearest_points(K.boundary, P0)[0]
-            n = np.array([near.x, near.y])
-            v = n - t0
-            L = float(np.hypot(*v))
-            if L > 0:
-                cands.append((L, t0 + v * (1.0 + 0.25 * d / L)))
-            angs = np.linspace(0, 2 * math.pi, 16, endpoint=False)
-            rays = shapely.linestrings([[t0, t0 + np.array([math.cos(x), math.sin(x)]) * 2.0 * scene.D] for x in angs])
-            for hit in shapely.difference(rays, K):
-                if hit.is_empty:
-                    continue
-                segs = list(getattr(hit, "geoms", [hit]))
-                c0 = np.asarray(min(segs, key=lambda g: shapely.distance(g, P0)).coords)
-                a_, b_ = c0[0], c0[-1]
-                if np.hypot(*(b_ - t0)) < np.hypot(*(a_ - t0)):
-                    a_, b_ = b_, a_
-                seglen = float(np.hypot(*(b_ - a_)))
-                p = a_ + (b_ - a_) * min(0.5, 0.25 * d / seglen if seglen > 0 else 0.0)
-                cands.append((float(np.hypot(*(a_ - t0))), p))
-        cands.sort(key=lambda x: x[0])
-        # a long blocked stretch means the ray runs through an obstacle: try the short ones only
-        cands = [c for c in cands if c[0] <= cands[0][0] + 8.0 * d][:6]
-        for _, p in cands:
+        for p in _start_candidates(scene, K, P0, t0, d):
             j = under.locate(i, p)
             if j is None:
                 continue
@@ -363,6 +363,44 @@ def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatA
                 under.memo[key] = (j, p)
                 break
     return out
+
+
+def _start_candidates(scene: Scene, K: BaseGeometry, P0: shapely.Point, t0: FloatArray, d: float) -> Iterator[FloatArray]:
+    """Candidate first points, shortest blocked stretch first (the rays are built only if needed).
+
+    The shortest way out of ``K`` comes first: no ray leaves ``K`` sooner than the nearest
+    boundary point. Then the 16 rays, at most 6 candidates in all, and only those whose blocked
+    stretch is within ``8 d`` of the shortest.
+    """
+    if K.is_empty or not K.covers(P0):
+        yield np.array(t0, dtype=float)
+        return
+    near = shapely.ops.nearest_points(K.boundary, P0)[0]
+    n = np.array([near.x, near.y])
+    v = n - t0
+    L = float(np.hypot(*v))
+    if L > 0:
+        yield t0 + v * (1.0 + 0.25 * d / L)
+    cands: list[tuple[float, FloatArray]] = []
+    angs = np.linspace(0, 2 * math.pi, 16, endpoint=False)
+    rays = shapely.linestrings([[t0, t0 + np.array([math.cos(x), math.sin(x)]) * 2.0 * scene.D] for x in angs])
+    for hit in shapely.difference(rays, K):
+        if hit.is_empty:
+            continue
+        segs = list(getattr(hit, "geoms", [hit]))
+        c0 = np.asarray(min(segs, key=lambda g: shapely.distance(g, P0)).coords)
+        a_, b_ = c0[0], c0[-1]
+        if np.hypot(*(b_ - t0)) < np.hypot(*(a_ - t0)):
+            a_, b_ = b_, a_
+        seglen = float(np.hypot(*(b_ - a_)))
+        p = a_ + (b_ - a_) * min(0.5, 0.25 * d / seglen if seglen > 0 else 0.0)
+        cands.append((float(np.hypot(*(a_ - t0))), p))
+    cands.sort(key=lambda x: x[0])
+    # a long blocked stretch means the ray runs through an obstacle: try the short ones only
+    first = L if L > 0 else (cands[0][0] if cands else 0.0)
+    cands = [c for c in cands if c[0] <= first + 8.0 * d][: 5 if L > 0 else 6]
+    for _, p in cands:
+        yield p
 
 
 def _translation_free(scene: Scene, t0: FloatArray, t1: FloatArray) -> bool:
