@@ -247,10 +247,16 @@ class _Problem:
         if not starts:
             return None, None
         found, _ = self.under.search(thetas, starts, cap, only=only, window=self.window)
-        if found is None or found.chain[0][1] < 0:
+        if found is None:
             return None, None
         i0 = found.chain[0][0]
         head = [np.array([self.t0[0], self.t0[1], 0.0]), np.array([first[i0][0], first[i0][1], 0.0])]
+        if found.chain[0][1] < 0:  # the first move already leaves K⁺: an escape pose if the exact test agrees
+            ok = [i for i, _, _ in found.chain if self.scene.escaped((first[i][0], first[i][1], 0.0))]
+            if not ok:
+                return None, None
+            head[1] = np.array([first[ok[0]][0], first[ok[0]][1], 0.0])
+            return subdivide(np.array(head), PATH_STEP * self.scene.D, self.scene.rho), found
         poses = chain_poses(self.scene, thetas, found, head)
         return subdivide(poses, PATH_STEP * self.scene.D, self.scene.rho), found
 

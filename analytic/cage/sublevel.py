@@ -42,7 +42,7 @@ from numpy.typing import NDArray
 from shapely.geometry.base import BaseGeometry
 
 from .scene import Scene
-from .slices import _PartShapes, forbidden_pieces
+from .slices import _PartShapes, forbidden_pieces, sample_angles, sample_error
 
 __all__ = ["SublevelSearch", "Found"]
 
@@ -134,13 +134,13 @@ class _Links:
         indptr = np.searchsorted(a[order], np.arange(n + 1)).astype(np.int64)
         return cls(indptr, b[order].astype(np.int64), s[order], pt[order])
 
-    def as_lists(self) -> tuple[list[list[int]], list[list[float]]]:
-        """Per triangle: neighbour list and height list (Python lists, built once)."""
+    def levels(self, g: float, s0: float) -> tuple[list[list[int]], list[list[float]]]:
+        """Per triangle: neighbour list and link level ``g (s₀ − s)`` list (Python lists, built once per search object)."""
         if self.lists is None:
             ip = self.indptr.tolist()
             nb = self.nbr.tolist()
-            ss = self.s.tolist()
-            self.lists = ([nb[ip[t] : ip[t + 1]] for t in range(len(ip) - 1)], [ss[ip[t] : ip[t + 1]] for t in range(len(ip) - 1)])
+            lv = (g * (s0 - self.s)).tolist()
+            self.lists = ([nb[ip[t] : ip[t + 1]] for t in range(len(ip) - 1)], [lv[ip[t] : ip[t + 1]] for t in range(len(ip) - 1)])
         return self.lists
 
     def point(self, t: int, q: int) -> FloatArray:
@@ -229,16 +229,20 @@ class SublevelSearch:
     **Targets.** Write ``C`` for the robot centres and obstacle vertices and ``V`` for the
     vertices of the part's hull about its centroid. At orientation θ the pose is an escape
     pose (:meth:`Scene.escaped`) exactly when the translation lies outside
-    ``K_θ = hull(C − R(θ) V) ⊕ disc(r)``. Within a slice of mid-angle ``θm`` and half-width
-    ``h``, the support function of ``hull(C − R(θ) V)`` moves by at most
-    ``δ_P = ρ · 2 sin(h / 2)``, so
+    ``K_θ = hull(C − R(θ) V) ⊕ disc(r)``. Within a slice, sample θ at the
+    :func:`~analytic.cage.slices.sample_angles` ``θ_j``; between samples the support function
+    of ``hull(C − R(θ) V)`` moves by at most the sampling error ``ε``
+    (:func:`~analytic.cage.slices.sample_error` at radius ``ρ``), so
 
-    * ``over``: ``K_θ ⊇ hull(C − R(θm) V) ⊖ δ_P =: K⁻`` for every θ of the slice. A real
-      escape path, before it first reaches an escape pose, leaves ``K⁻``; the search domain
-      is ``F_i ∩ K⁻`` and its targets the vertices on ``∂K⁻``.
-    * ``under``: ``K_θ ⊆ hull(C − R(θm) V) ⊕ (r + δ_P) =: K⁺`` (edges moved out; plus a hair).
-      A translation on ``∂K⁺`` is an escape pose at every θ of the slice; the domain is
-      ``F_i ∩ K⁺`` and its targets the vertices on ``∂K⁺``.
+    * ``over``: with ``θm`` the mid-angle, ``K_θ ⊇ hull(C − R(θm) V) ⊖ δ_P =: K⁻`` for every θ
+      of the slice (``δ_P = ρ · 2 sin(h / 2)`` bounds how far the support function moves within
+      the half-width ``h``; a convex set eroded: its edges moved in). A real escape path,
+      before it first reaches an escape pose, leaves ``K⁻``; the search domain is ``F_i ∩ K⁻``
+      and its targets the vertices on ``∂K⁻``. (A smaller ``K⁻`` would do as well; this one
+      is small and cheap.)
+    * ``under``: ``K_θ ⊆ hull(∪_j (C − R(θ_j) V)) ⊕ (r + ε) =: K⁺`` (edges moved out; plus a
+      hair). A translation on ``∂K⁺`` is an escape pose at every θ of the slice; the domain
+      is ``F_i ∩ K⁺`` and its targets the vertices on ``∂K⁺``.
 
     Both domains are clipped to the box (whose boundary is escape poses too) and to the cap.
     """
@@ -295,15 +299,22 @@ class SublevelSearch:
         """``K⁻`` (over) or ``K⁺`` (under) of the slice (see the class notes)."""
         a, b = key
         mid, half = 0.5 * (a + b), 0.5 * (b - a)
-        c, s_ = math.cos(mid), math.sin(mid)
-        RV = self._V @ np.array([[c, s_], [-s_, c]])
-        pts = (self._C[:, None, :] - RV[None, :, :]).reshape(-1, 2)
-        H = shapely.MultiPoint(pts).convex_hull
-        dP = self.scene.delta(half, with_radius=False)
-        if self.mode == "over":
-            d = -(dP + self.eps)
+        ang = mid + sample_angles(half)
+        c, s_ = np.cos(ang), np.sin(ang)
+        V = self._V
+        # R(θ) v for every sample θ and hull vertex v: (S, n, 2)
+        RV = np.stack([c[:, None] * V[None, :, 0] - s_[:, None] * V[None, :, 1], s_[:, None] * V[None, :, 0] + c[:, None] * V[None, :, 1]], axis=2)
+        pts = self._C[None, :, None, :] - RV[:, None, :, :]  # (S, k, n, 2)
+        err = sample_error(self.scene.rho, half)
+        if self.mode == "over":  # the middle sample's hull eroded by δ_P: smaller than the sampled intersection,
+            # hence a smaller search domain (the bottleneck lies before the target in practice)
+            H = shapely.MultiPoint(pts[len(ang) // 2].reshape(-1, 2)).convex_hull
+            d = -(self.scene.delta(half, with_radius=False) + self.eps)
         else:
-            d = self.scene.radius + dP + 1e3 * self.eps
+            H = shapely.MultiPoint(pts.reshape(-1, 2)).convex_hull
+            d = self.scene.radius + err + 1e3 * self.eps
+        if H.is_empty or H.geom_type != "Polygon":
+            return shapely.Polygon()
         return shapely.buffer(H, d, join_style="mitre", mitre_limit=1e6)
 
     def _below(self, cap_s: float) -> BaseGeometry:
@@ -493,27 +504,30 @@ class SublevelSearch:
         keys = list(zip(th[:-1], th[1:]))
         cs = self.cap_s(cap)
         g, s0 = self.g, self.s0
-        best: dict[tuple[int, int], float] = {}
-        parent: dict[tuple[int, int], tuple[tuple[int, int] | None, FloatArray | tuple[_Links, int, int]]] = {}
-        heap: list[tuple[float, int, int, int]] = []  # (level, kind 0 tri / 1 exit, slice, tri)
-        meshes: dict[int, _Mesh] = {}
-        rel: dict[int, list[tuple[int, list[list[int]], list[list[float]], _Links]]] = {}
-
+        inf = math.inf
         self.prepare(keys, cs, only)
+        meshes: dict[int, _Mesh] = {}
+        best: dict[int, list[float]] = {}
+        #: parent of (i, t): (slice, triangle, links, link index) or the start point
+        parent: dict[int, list[Any]] = {}
+        heap: list[tuple[float, int, int, int]] = []  # (level, kind 0 tri / 1 exit, slice, tri)
+        rel: dict[int, list[tuple[int, list[float], list[Any], list[list[int]], list[list[float]], _Links]]] = {}
 
         def mesh_of(i: int) -> _Mesh:
             got = meshes.get(i)
             if got is None:
                 got = meshes[i] = self.mesh(keys[i], cs)
+                best[i] = [inf] * got.n
+                parent[i] = [None] * got.n
             return got
 
         for i, p, lev in starts:
             if lev > cap or (only is not None and i not in only):
                 continue
             for t in mesh_of(i).containing(p, self.eps):
-                if lev < best.get((i, t), math.inf):
-                    best[(i, t)] = lev
-                    parent[(i, t)] = (None, np.asarray(p, dtype=float))
+                if lev < best[i][t]:
+                    best[i][t] = lev
+                    parent[i][t] = np.asarray(p, dtype=float)
                     heapq.heappush(heap, (lev, 0, i, t))
         if not heap:  # no start point in the domain: it lies outside the target hull (or above the cap)
             ok = [(lev, i, p) for i, p, lev in starts if lev <= cap and (only is None or i in only)]
@@ -529,31 +543,33 @@ class SublevelSearch:
             k, kind, i, t = heapq.heappop(heap)
             if k > limit:
                 break
-            node = (i, t)
             if kind == 1:
                 if i in leaked:
                     continue
                 leaked.add(i)
                 crit = {i}
-                cur: tuple[int, int] | None = node
-                while cur is not None and best[cur] >= k - window:
-                    crit.add(cur[0])
-                    cur = parent[cur][0]
+                ci, ct = i, t
+                while best[ci][ct] >= k - window:
+                    crit.add(ci)
+                    par = parent[ci][ct]
+                    if not isinstance(par, tuple):
+                        break
+                    ci, ct = par[0], par[1]
                 if first is None:
-                    f = Found(k, self._chain(node, parent), meshes[i].exit_pt[t].copy(), frozenset(crit))
-                    first = f
+                    first = Found(k, self._chain(i, t, parent), meshes[i].exit_pt[t].copy(), frozenset(crit))
                     if more is None:
                         break
                     limit = min(cap, more)
                 else:  # further leaks: their slice and exit only
                     leaks.append(Found(k, ((i, t, meshes[i].exit_pt[t].copy()),), meshes[i].exit_pt[t].copy(), frozenset(crit)))
                 continue
-            if k > best.get(node, math.inf):
+            if k > best[i][t]:
                 continue
-            mesh = mesh_of(i)
+            mesh = meshes[i]
             es = mesh.exit_s[t]
             if es >= cs:
-                heapq.heappush(heap, (max(k, g * (s0 - es)), 1, i, t))
+                ke = g * (s0 - es)
+                heapq.heappush(heap, (ke if ke > k else k, 1, i, t))
             R = rel.get(i)
             if R is None:
                 R = []
@@ -561,33 +577,33 @@ class SublevelSearch:
                     if only is not None and j not in only:
                         continue
                     L = mesh.links if j == i else self.cross(keys[i], keys[j], cs)
-                    if j != i:
-                        mesh_of(j)
-                    nbl, ssl = L.as_lists()
-                    R.append((j, nbl, ssl, L))
+                    mesh_of(j)
+                    nbl, lvl = L.levels(g, s0)
+                    R.append((j, best[j], parent[j], nbl, lvl, L))
                 rel[i] = R
-            for j, nbl, ssl, L in R:
-                for q, (h, sv) in enumerate(zip(nbl[t], ssl[t])):
-                    if sv < cs:
-                        continue
-                    key = g * (s0 - sv)
-                    if key < k:
-                        key = k
-                    n2 = (j, h)
-                    if key < best.get(n2, math.inf):
-                        best[n2] = key
-                        parent[n2] = (node, (L, t, q))
-                        heapq.heappush(heap, (key, 0, j, h))
+            for j, bj, pj, nbl, lvl, L in R:
+                q = 0
+                for h, lv in zip(nbl[t], lvl[t]):
+                    if lv <= cap:
+                        key = lv if lv > k else k
+                        if key < bj[h]:
+                            bj[h] = key
+                            pj[h] = (i, t, L, q)
+                            heapq.heappush(heap, (key, 0, j, h))
+                    q += 1
         return first, leaks
 
-    def _chain(self, node: tuple[int, int], parent: dict[tuple[int, int], tuple[tuple[int, int] | None, Any]]) -> tuple[tuple[int, int, FloatArray], ...]:
+    def _chain(self, i: int, t: int, parent: dict[int, list[Any]]) -> tuple[tuple[int, int, FloatArray], ...]:
         out = []
-        cur: tuple[int, int] | None = node
-        while cur is not None:
-            prev, p = parent[cur]
-            pt = p[0].point(p[1], p[2]) if isinstance(p, tuple) else p
-            out.append((cur[0], cur[1], np.asarray(pt, dtype=float).copy()))
-            cur = prev
+        while True:
+            par = parent[i][t]
+            if isinstance(par, tuple):
+                pi, pt_, L, q = par
+                out.append((i, t, np.asarray(L.point(pt_, q), dtype=float).copy()))
+                i, t = pi, pt_
+            else:
+                out.append((i, t, np.asarray(par, dtype=float).copy()))
+                break
         out.reverse()
         return tuple(out)
 
