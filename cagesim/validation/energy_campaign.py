@@ -83,6 +83,7 @@ __all__ = [
     "EnergyProgress",
     "validate_energy",
     "REPORT_TOPIC",
+    "REPORT_SCHEMA",
 ]
 
 #: Levels below: fractions of ``lower · (1 − δ₀)`` (of ``g · D`` when the part is caged at every energy).
@@ -93,6 +94,66 @@ DEFAULT_ABOVE: tuple[float, ...] = (1.0, 1.5, 3.0)
 DEFAULT_SHAKERS: tuple[str, ...] = ("random", "ou", "sweep", "twist")
 #: Where the report goes in the log.
 REPORT_TOPIC = "/cagesim/energy/report"
+
+_NUM: dict[str, Any] = {"type": "number"}
+_NUM_OR_NULL: dict[str, Any] = {"type": ["number", "null"]}
+_TRIAL_PROPS: dict[str, Any] = {
+    "trial_id": {"type": "integer"},
+    "seed": {"type": "integer"},
+    "level": {"type": "integer"},
+    "e_inject": _NUM,
+    "kind": {"type": "string", "enum": ["shake", "replay"]},
+    "shaker": {"type": "string"},
+    "outcome": {"type": "string"},
+    "escape_time": _NUM_OR_NULL,
+    "max_energy": _NUM_OR_NULL,
+    "max_potential": _NUM_OR_NULL,
+    "max_penetration": _NUM_OR_NULL,
+    "budget_clamps": {"type": "integer"},
+    "sim_time": _NUM,
+    "invalid_reason": {"type": ["string", "null"]},
+}
+_TRIAL_SCHEMA: dict[str, Any] = {"type": "object", "properties": _TRIAL_PROPS}
+#: JSON Schema of :data:`REPORT_TOPIC` (:meth:`EnergyReport.to_dict` with ``timing=False``; extra fields allowed).
+REPORT_SCHEMA: dict[str, Any] = {
+    "title": "cagesim.EnergyReport",
+    "description": "Energy campaign: escape-energy bounds, budget levels, trials, contradictions (escapes with E_inject < lower), measured delta",
+    "type": "object",
+    "properties": {
+        "scenario": {"type": "string"},
+        "field": {"type": "array", "items": _NUM, "minItems": 2, "maxItems": 2},
+        "status": {"type": "string", "enum": ["bounded", "gap", "infinite"]},
+        "lower": _NUM_OR_NULL,
+        "upper": _NUM_OR_NULL,
+        "saddle": {"type": ["array", "null"], "items": _NUM},
+        "radius": _NUM,
+        "delta_nominal": _NUM,
+        "delta": _NUM,
+        "delta_ok": {"type": "boolean"},
+        "levels": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "properties": {
+                    "level": {"type": "object", "properties": {"index": {"type": "integer"}, "e_inject": _NUM, "side": {"type": "string"}, "factor": _NUM}},
+                    "shaking": {"type": "integer"},
+                    "shaking_escapes": {"type": "integer"},
+                    "escape_rate": _NUM,
+                    "wilson95": {"type": "array", "items": _NUM},
+                    "invalid": {"type": "integer"},
+                    "replay": {"type": ["string", "null"]},
+                    "max_slack": _NUM,
+                },
+            },
+        },
+        "trials": {"type": "array", "items": _TRIAL_SCHEMA},
+        "contradictions": {"type": "array", "items": _TRIAL_SCHEMA},
+        "escapes_below": {"type": "integer"},
+        "replay_escape_rate": _NUM_OR_NULL,
+        "shaking_escape_rate_above": _NUM_OR_NULL,
+    },
+    "required": ["scenario", "status", "delta", "contradictions", "escapes_below"],
+}
 
 
 @dataclass(frozen=True)
@@ -514,7 +575,7 @@ def validate_energy(
                 progress(EnergyProgress(len(done_trials), len(tasks), escapes))
         report = _summarize(sc, f, energy, world, lvls, delta, done_trials, g, analytic_seconds, time.perf_counter() - wall0, backend.describe())
         if writer is not None:
-            writer.write_json(REPORT_TOPIC, report.to_dict(timing=False), writer.next_start_ns)
+            writer.write_json(REPORT_TOPIC, report.to_dict(timing=False), writer.next_start_ns, schema=REPORT_SCHEMA)
     finally:
         if writer is not None:
             writer.finish()

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 from pathlib import Path
 
 import pytest
@@ -103,3 +104,13 @@ def test_bad_input() -> None:
         validate_energy(ENERGY / "u_hanging.toml", shakers=("nope",))
     with pytest.raises(UsageError):
         validate_energy(ENERGY / "u_hanging.toml", levels=((1.5,), (2.0,)))
+
+
+@pytest.mark.skipif(shutil.which("node") is None, reason="node is not installed (the Foxglove reader check needs node >= 18)")
+def test_the_energy_log_reads_in_the_foxglove_stack(rectangle) -> None:  # noqa: ANN001
+    from tests.cagesim.test_foxglove_node import run_check
+
+    _, out = rectangle
+    code, (result,) = run_check(out / "serial.mcap")
+    assert code == 0 and result["errors"] == [], result["errors"]
+    assert result["topics"][REPORT_TOPIC] == 1 and result["trials"] == 6
