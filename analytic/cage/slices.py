@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Iterator, Literal
+from typing import Any, Iterator, Literal, cast
 
 import numpy as np
 import shapely
@@ -304,7 +304,10 @@ def _robot_pieces(
     R = scene.robots[first:]
     if not len(R):
         return
-    e = np.zeros(len(R)) if extra is None else np.asarray(extra, dtype=float)[first:]
+    if extra is None:
+        pieces.extend(_rotated_many(shapes.robot_shape(mode, half, 0.0), ang, R))
+        return
+    e = np.asarray(extra, dtype=float)[first:]
     for val in dict.fromkeys(e.tolist()):
         pieces.extend(_rotated_many(shapes.robot_shape(mode, half, float(val)), ang, R[e == val]))
 
@@ -323,6 +326,20 @@ class _Slice:
     cells: list[BaseGeometry | None]  # cells[0] (unbounded) built on demand
     filled: list[BaseGeometry]
     tree: shapely.STRtree | None = None
+    _bounded: Any = field(default=None, repr=False)
+    _filled: Any = field(default=None, repr=False)
+
+    def bounded(self) -> NDArray[np.object_]:
+        """The bounded cells ``cells[1:]`` as an object array (built once)."""
+        if self._bounded is None:
+            self._bounded = np.array(self.cells[1:], dtype=object)
+        return cast("NDArray[np.object_]", self._bounded)
+
+    def filled_array(self) -> NDArray[np.object_]:
+        """:attr:`filled` as an object array (built once)."""
+        if self._filled is None:
+            self._filled = np.array(self.filled, dtype=object)
+        return cast("NDArray[np.object_]", self._filled)
 
 
 def _evaluate(
@@ -344,27 +361,34 @@ def _evaluate(
     """
     pieces = forbidden_pieces(scene, shapes, a, b, mode, extra, fixed) + list(more)
     U = shapely.union_all(pieces) if pieces else shapely.Polygon()
-    polys = [g for g in getattr(U, "geoms", [U]) if not g.is_empty]
+    parts = shapely.get_parts(U)
+    parts = parts[~shapely.is_empty(parts)] if len(parts) else parts
+    polys: list[BaseGeometry] = parts.tolist()
+    nholes = shapely.get_num_interior_rings(parts) if len(parts) else np.zeros(0, dtype=int)
     cells: list[BaseGeometry | None] = [None]
     filled: list[BaseGeometry] = []
-    if not any(len(g.interiors) for g in polys):
-        filled = shapely.polygons(shapely.get_exterior_ring(polys)).tolist() if polys else []
+    if not nholes.any():
+        filled = shapely.polygons(shapely.get_exterior_ring(parts)).tolist() if polys else []
     else:
-        reps = shapely.points([g.representative_point().coords[0] for g in polys])
+        # a polygon can lie in another's hole only when there are several
+        reps = shapely.point_on_surface(parts) if len(polys) > 1 else None
         nested = np.zeros(len(polys), dtype=bool)
         fills: list[tuple[int, list[BaseGeometry]]] = []
         for gi, g in enumerate(polys):
             open_holes: list[BaseGeometry] = []
-            nh = shapely.get_num_interior_rings(g)
+            nh = int(nholes[gi])
             hs = shapely.polygons(shapely.get_interior_ring(g, np.arange(nh))).tolist() if nh else []
             if hs:
-                groups = _components(shapely.MultiPolygon(hs) if len(hs) > 1 else hs[0], as_groups=True)
-                shell = g.exterior
+                groups = _components(shapely.MultiPolygon(hs) if len(hs) > 1 else hs[0], as_groups=True) if len(hs) > 1 else [hs]
+                shell = shapely.get_exterior_ring(g)
                 for grp in groups:
-                    if any(shell.intersects(h.exterior) for h in grp):
+                    if shapely.intersects(shell, shapely.get_exterior_ring(grp)).any():
                         open_holes.extend(grp)
                         continue
                     region = grp[0] if len(grp) == 1 else shapely.union_all(grp)
+                    if reps is None:
+                        cells.append(region)
+                        continue
                     inside = shapely.contains(region, reps)
                     inside[gi] = False
                     if inside.any():
@@ -551,22 +575,22 @@ class SliceGraph:
         si, sk = self._slice(i), self._slice(k)
         links: dict[int, list[int]] = {j: [] for j in range(len(si.cells))}
         links[0].append(0)  # far away, both unbounded regions coincide
-        bi = np.array(si.cells[1:], dtype=object)
-        bk = np.array(sk.cells[1:], dtype=object)
+        bi, bk = si.bounded(), sk.bounded()
         if len(bi) and len(bk):
-            left, right = shapely.STRtree(bk).query(bi, predicate="intersects")
+            if len(bi) * len(bk) <= 64:
+                left, right = np.nonzero(shapely.intersects(bi[:, None], bk[None, :]))
+            else:
+                left, right = shapely.STRtree(bk).query(bi, predicate="intersects")
             for x, y in zip(left.tolist(), right.tolist()):
                 links[x + 1].append(y + 1)
         if len(bi):  # bounded cells of i meeting the unbounded region of k
-            inside = np.zeros(len(bi), dtype=bool)
-            for f in sk.filled:
-                inside |= shapely.contains_properly(f, bi)
+            fk = sk.filled_array()
+            inside = shapely.contains_properly(fk[:, None], bi[None, :]).any(axis=0) if len(fk) else np.zeros(len(bi), dtype=bool)
             for x in np.flatnonzero(~inside).tolist():
                 links[x + 1].append(0)
         if len(bk):  # the unbounded region of i meeting bounded cells of k
-            inside = np.zeros(len(bk), dtype=bool)
-            for f in si.filled:
-                inside |= shapely.contains_properly(f, bk)
+            fi = si.filled_array()
+            inside = shapely.contains_properly(fi[:, None], bk[None, :]).any(axis=0) if len(fi) else np.zeros(len(bk), dtype=bool)
             links[0].extend((np.flatnonzero(~inside) + 1).tolist())
         self._links_cache[key] = links
         return links
