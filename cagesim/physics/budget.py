@@ -17,6 +17,7 @@ import math
 from typing import Any
 
 import numpy as np
+from pymunk._chipmunk_cffi import lib as _lib  # the calls pymunk's Body properties make (see _chipmunk.py)
 
 from cagesim.physics.world import World
 
@@ -72,7 +73,11 @@ class BudgetGate:
     def start(self, world: World, rng: np.random.Generator) -> None:
         """Start the wrapped shaker with ``rng``; remember the start centroid and the field."""
         self.shaker.start(world, rng)
-        self._body = world.body
+        bp = world.body._body
+        get_pos, get_vel, get_w = _lib.cpBodyGetPosition, _lib.cpBodyGetVelocity, _lib.cpBodyGetAngularVelocity
+        # the state read through Chipmunk directly: the same doubles as body.position / .velocity /
+        # .angular_velocity, without pymunk's Vec2d wrappers (read before every substep)
+        self._state = lambda: (get_pos(bp), get_vel(bp), get_w(bp))
         x, y = world.body.position
         self._x0, self._y0 = float(x), float(y)
         self._ax, self._ay = world.field
@@ -81,10 +86,9 @@ class BudgetGate:
 
     def wrench(self, world: World, t: float) -> tuple[float, float, float]:
         w = self.shaker.wrench(world, t)
-        body = self._body
-        (vx, vy), om = body.velocity, body.angular_velocity
-        (x, y) = body.position
-        e = 0.5 * (vx * vx + vy * vy) + 0.5 * self._j_m * om * om - (self._ax * (x - self._x0) + self._ay * (y - self._y0))
+        p, v, om = self._state()
+        vx, vy = v.x, v.y
+        e = 0.5 * (vx * vx + vy * vy) + 0.5 * self._j_m * om * om - (self._ax * (p.x - self._x0) + self._ay * (p.y - self._y0))
         if e >= self.budget:
             self.closed += 1
             return ZERO

@@ -166,7 +166,8 @@ class EnergyLevel:
     e_inject : float
         ``E_inject`` per unit mass.
     side : str
-        ``"below"`` (``E_inject ≤ lower · (1 − δ₀)``) or ``"above"`` (``≥ upper · (1 + δ₀)``).
+        ``"below"`` (``E_inject ≤ lower · (1 − δ₀)``), ``"above"`` (``≥ upper · (1 + δ₀)``), or
+        ``"between"`` (absolute budgets only: neither).
     factor : float
         ``e_inject`` over its reference (``lower · (1 − δ₀)``, ``upper · (1 + δ₀)``, or ``g · D``).
     """
@@ -446,6 +447,34 @@ def _levels(lower: float, upper: float, scale: float, delta: float, below: Seque
     return out
 
 
+def _absolute_levels(levels: Any) -> tuple[float, ...] | None:
+    """``levels`` as absolute budgets when it is a flat sequence of numbers, else None."""
+    if levels is None or len(levels) == 0 or not all(isinstance(k, (int, float)) and not isinstance(k, bool) for k in levels):
+        if levels is not None and len(levels) == 0:
+            raise UsageError("levels: give at least one level")
+        return None
+    out = tuple(float(k) for k in levels)
+    if not all(0 < k < math.inf for k in out):
+        raise UsageError(f"levels: absolute budgets should be finite numbers > 0, got {out}")
+    return out
+
+
+def _placed(lower: float, upper: float, scale: float, delta: float, budgets: Sequence[float]) -> list[EnergyLevel]:
+    """Absolute budgets, sorted, with their side (below / between / above) and factor."""
+    out: list[EnergyLevel] = []
+    for e in sorted(set(budgets)):
+        if math.isinf(lower):
+            side, ref = "below", scale
+        elif e < lower * (1.0 - delta):
+            side, ref = "below", lower * (1.0 - delta)
+        elif math.isfinite(upper) and e > upper * (1.0 + delta):
+            side, ref = "above", upper * (1.0 + delta)
+        else:
+            side, ref = "between", lower
+        out.append(EnergyLevel(len(out), e, side, e / ref if ref > 0 else math.inf))
+    return out
+
+
 def _saddle_time(shaker: AdversarialShaker, world: World, path: np.ndarray, field: tuple[float, float]) -> float:
     """Reference time (T) at which the replay's plan reaches its highest pose."""
     times = shaker.schedule(world.polygon, world.settings)
@@ -458,7 +487,7 @@ def _saddle_time(shaker: AdversarialShaker, world: World, path: np.ndarray, fiel
 def validate_energy(
     scenario: Scenario | str | Path,
     field: Any = None,
-    levels: tuple[Sequence[float], Sequence[float]] | None = None,
+    levels: tuple[Sequence[float], Sequence[float]] | Sequence[float] | None = None,
     trials: int = 8,
     seed: int = 0,
     backend: Backend | None = None,
@@ -481,9 +510,13 @@ def validate_energy(
     field : (2,) float, optional
         Constant acceleration (length / T²), default the scenario's ``[energy] field``
         (a :class:`~cagesim.errors.UsageError` when it has none).
-    levels : (below, above), optional
+    levels : (below, above) or sequence of float, optional
         Level factors: ``below`` fractions in (0, 1] of ``lower · (1 − δ₀)``, ``above``
         multiples ≥ 1 of ``upper · (1 + δ₀)``; default (:data:`DEFAULT_BELOW`, :data:`DEFAULT_ABOVE`).
+        A flat sequence of numbers gives absolute budgets ``E_inject`` (per unit mass, > 0)
+        instead; each is ``below`` when ``< lower · (1 − δ₀)``, ``above`` when ``> upper · (1 + δ₀)``
+        and ``between`` otherwise (run and reported; an escape there is a contradiction only if
+        ``E_inject < lower``), its factor relative to ``lower``, ``upper`` or ``g · D`` likewise.
     trials : int
         Theory-free shaking trials per level (≥ 0).
     seed : int
@@ -530,10 +563,17 @@ def validate_energy(
     if len(robots) == 0:
         raise UsageError(f"{sc.path or sc.name}: the scenario gives no robots")
     tol = float(tolerance if tolerance is not None else sc.energy.get("tolerance", 0.01))
-    below, above = levels if levels is not None else (DEFAULT_BELOW, DEFAULT_ABOVE)
-    below, above = tuple(float(k) for k in below), tuple(float(k) for k in above)
-    if not all(0 < k <= 1 for k in below) or not all(1 <= k < math.inf for k in above) or not (below or above):
-        raise UsageError(f"levels: below should be fractions in (0, 1] of lower·(1-delta), above multiples >= 1 of upper·(1+delta); got {below}, {above}")
+    absolute = _absolute_levels(levels)
+    below: tuple[float, ...] = ()
+    above: tuple[float, ...] = ()
+    if absolute is None:
+        pair: Any = levels if levels is not None else (DEFAULT_BELOW, DEFAULT_ABOVE)
+        try:
+            below, above = tuple(float(k) for k in pair[0]), tuple(float(k) for k in pair[1])
+        except (TypeError, ValueError, IndexError):
+            raise UsageError(f"levels: give (below factors, above factors) or absolute budgets, got {levels!r}") from None
+        if len(pair) != 2 or not all(0 < k <= 1 for k in below) or not all(1 <= k < math.inf for k in above) or not (below or above):
+            raise UsageError(f"levels: below should be fractions in (0, 1] of lower·(1-delta), above multiples >= 1 of upper·(1+delta); got {below}, {above}")
 
     ctx = _Context(np.asarray(sc.polygon.vertices, dtype=float), np.asarray(robots, dtype=float), float(sc.radius), dict(sc.physics), f, None, None)
     world = _build(ctx)
@@ -541,7 +581,10 @@ def validate_energy(
     energy = escape_energy(sc.polygon, world.robots, world.radius, field=f, tolerance=tol)
     analytic_seconds = time.process_time() - t0
     g = float(np.hypot(*f))
-    lvls = _levels(energy.lower, energy.upper, energy.scale, delta, below, above)
+    if absolute is None:
+        lvls = _levels(energy.lower, energy.upper, energy.scale, delta, below, above)
+    else:
+        lvls = _placed(energy.lower, energy.upper, energy.scale, delta, absolute)
     path = None if energy.path is None else np.array(energy.path, dtype=float)
     plan_budget = energy.upper * (1.0 + delta) if path is not None else None
     ctx = replace(ctx, path=path, plan_budget=plan_budget)

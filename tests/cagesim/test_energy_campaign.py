@@ -95,6 +95,15 @@ def test_a_part_caged_at_every_energy_never_escapes() -> None:
     assert rep.to_dict()["lower"] is None  # infinite as JSON null
 
 
+def test_absolute_budgets_are_placed_against_the_bounds() -> None:
+    rep = validate_energy(ENERGY / "rectangle_two_fingers.toml", levels=[0.5, 0.05, 0.19], trials=1, replay=False, max_time=0.5)
+    assert [(lv.level.e_inject, lv.level.side) for lv in rep.levels] == [(0.05, "below"), (0.19, "between"), (0.5, "above")]
+    assert rep.levels[0].level.factor == pytest.approx(0.05 / (rep.lower * 0.95))
+    assert rep.levels[1].level.factor == pytest.approx(0.19 / rep.lower)
+    assert rep.levels[2].level.factor == pytest.approx(0.5 / (rep.upper * 1.05))
+    assert len(rep.trials) == 3 and not rep.trials[0].escaped
+
+
 def test_bad_input() -> None:
     with pytest.raises(UsageError, match="no \\[energy\\] field"):
         validate_energy(REPO / "scenarios" / "ninegon.toml")
@@ -102,8 +111,9 @@ def test_bad_input() -> None:
         validate_energy(ENERGY / "u_hanging.toml", field=(0, 0))
     with pytest.raises(UsageError, match="shaker"):
         validate_energy(ENERGY / "u_hanging.toml", shakers=("nope",))
-    with pytest.raises(UsageError):
-        validate_energy(ENERGY / "u_hanging.toml", levels=((1.5,), (2.0,)))
+    for bad in (((1.5,), (2.0,)), ((0.5,), (0.5,)), (), (0.1, -1.0), (math.inf,)):
+        with pytest.raises(UsageError, match="levels"):
+            validate_energy(ENERGY / "u_hanging.toml", levels=bad)
 
 
 @pytest.mark.skipif(shutil.which("node") is None, reason="node is not installed (the Foxglove reader check needs node >= 18)")

@@ -197,3 +197,12 @@ def test_bad_field_and_budget() -> None:
     for bad in (-1.0, math.inf, math.nan):
         with pytest.raises(ValueError):
             run_trial(w, Idle(), 0, 1.0, energy_budget=bad)
+
+
+def test_a_budget_never_reached_changes_no_trajectory() -> None:
+    w = build_world(Polygon.from_points(RECT), FINGERS, 0.0, field=GRAVITY)
+    free = run_trial(w, RandomWrenchShaker(), 4, 1.5)
+    big = run_trial(w, RandomWrenchShaker(), 4, 1.5, energy_budget=1e6)
+    assert big.budget_clamps == 0 and big.energy_budget == 1e6
+    assert (big.outcome, big.final_pose, big.steps, big.max_energy, big.max_penetration) == (
+        free.outcome, free.final_pose, free.steps, free.max_energy, free.max_penetration)
