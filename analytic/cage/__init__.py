@@ -9,7 +9,8 @@
 
 Modules: :mod:`.scene` (validated input, conservative polygon operations),
 :mod:`.slices` (the slice graph, reusable by later searches), :mod:`.verify`,
-:mod:`.proof`, :mod:`.paths` (paths inside a cell), :mod:`.region`, :mod:`.margin` (how far one
+:mod:`.proof`, :mod:`.paths` (paths inside a cell), :mod:`.region`, :mod:`.energy` and
+:mod:`.sublevel` (its bottleneck searches over triangulated slices). :mod:`.margin` (how far one
 robot can move and keep the verdict: the certified margin of validation campaigns).
 """
 

@@ -73,6 +73,9 @@ __all__ = ["EnergyStatus", "EscapeEnergy", "escape_energy", "potential"]
 #: The top of a bottleneck path (where its slices are refined): levels within this fraction of the
 #: tolerance (``tolerance · g · D``) of its highest.
 WINDOW = 0.25
+#: Slices of the cheapest leak and of the escape path are split while at least this fraction of the
+#: widest slice split at a path's top (the under-approximation needs them finer all along).
+ROUTE = 1.0
 #: Slices are cut in four instead of halved while the gap exceeds this many tolerances.
 SPLIT4 = 4.0
 
@@ -418,7 +421,7 @@ def _refined(thetas: FloatArray, found: list[Found], scene: Scene, tol: float, r
     if not split:
         return None
     top_w = max(width[i] for i in split)
-    split |= {i for i in route if width[i] >= top_w and width[i] > min_width}
+    split |= {i for i in route if width[i] >= ROUTE * top_w and width[i] > min_width}
     new = [float(thetas[0])]
     for i in range(m):
         a, b = float(thetas[i]), float(thetas[i + 1])
