@@ -41,7 +41,7 @@ def main() -> None:
     backend = PoolBackend(args.workers) if args.workers > 1 else SerialBackend()
     tot = dict(points=0, captured=0, undecided=0, contra=0, contra1=0, rep=0, rep_ok=0, rand=0, rand_ok=0, trials=0)
     t0 = time.perf_counter()
-    print(f"{args.samples} samples × ({args.trials} theory-free trial of {args.max_time:g} T + replays) per scenario, free robot {args.free or "as the scenario says"}, {backend.describe()}")
+    print(f"{args.samples} samples × ({args.trials} theory-free trial of {args.max_time:g} T + replays) per scenario, free robot {args.free or 'as the scenario says'}, {backend.describe()}")
     try:
         for f in files:
             t1 = time.perf_counter()

@@ -43,7 +43,12 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "--theory", choices=["auto", "erickson", "cage"],
         help="analytic side: erickson (capture region), cage (analytic.verify_cage) or auto (erickson where it applies; default)",
     )
-    p.add_argument("--tolerance", type=float, metavar="F", help="the cage verifier's tolerance, fraction of D (default 0.01)")
+    p.add_argument("--tolerance", type=float, metavar="F", help="the cage verifier's tolerance, fraction of D (default 0.01); with --field: escape_energy's, fraction of g D")
+    p.add_argument(
+        "--field", nargs="?", const="scenario", default=None, metavar="X,Y",
+        help="energy campaign under a constant field (e.g. 0,-1; alone: the scenario's [energy] field): "
+        "energy-budgeted trials below lower·(1-δ) and above upper·(1+δ) of analytic.escape_energy",
+    )
     p.add_argument("--samples", type=int, metavar="N", help="positions of c to sample (default: [sampling] samples or 400)")
     p.add_argument("--trials", type=int, metavar="K", help="random-shaking trials per sample (default: [validation] trials or 2)")
     p.add_argument("--seed", type=seed_arg, metavar="S", help="run seed (default: [validation] seed or 0)")
@@ -94,6 +99,8 @@ def run(args: argparse.Namespace) -> int:
     if args.uniform_share is not None and not 0.0 <= args.uniform_share <= 1.0:
         raise UsageError(f"--uniform-share must be in [0, 1], got {args.uniform_share}")
     scenario = Scenario.load(args.scenario)
+    if args.field is not None:
+        return run_energy(args, scenario)
     stem = _slug(scenario.name)
     log = Path(args.log) if args.log else LOGS / f"validate-{stem}.mcap"
     report_dir = Path(args.report) if args.report else LOGS / f"validate-{stem}"
@@ -141,6 +148,92 @@ def run(args: argparse.Namespace) -> int:
     console.print(f"log: {log}")
     console.print(f"report: {report_dir / 'report.json'} and pictures in {report_dir}/")
     return 0
+
+
+def run_energy(args: argparse.Namespace, scenario: Any) -> int:
+    """``validate --field``: an energy campaign (:func:`cagesim.validation.energy_campaign.validate_energy`)."""
+    from cagesim.cli.console import parse_point
+    from cagesim.errors import UsageError
+    from cagesim.validation.backends import make_backend
+    from cagesim.validation.energy_campaign import validate_energy
+
+    if args.resume:
+        raise UsageError("--resume is not available for energy campaigns (--field): they are short; run again with a new --log")
+    for name in ("free", "theory", "shaker", "uniform_share", "stress"):
+        if getattr(args, name) not in (None, False):
+            raise UsageError(f"--{name.replace('_', '-')} does not apply to energy campaigns (--field)")
+    field = None if args.field == "scenario" else parse_point(args.field, "--field")
+    stem = _slug(scenario.name)
+    log = Path(args.log) if args.log else LOGS / f"validate-energy-{stem}.mcap"
+    report_dir = Path(args.report) if args.report else LOGS / f"validate-energy-{stem}"
+    options: dict[str, Any] = {}
+    if args.trials is not None:
+        options["trials"] = args.trials
+    if args.seed is not None:
+        options["seed"] = args.seed
+    if args.max_time is not None:
+        options["max_time"] = args.max_time
+    if args.tolerance is not None:
+        options["tolerance"] = args.tolerance
+    backend = make_backend(args.workers, args.ray)
+    previous = signal.signal(signal.SIGTERM, _as_interrupt)
+    try:
+        with ProgressBar(f"energy campaign {scenario.name}", enabled=not args.json) as bar:
+            report = validate_energy(
+                scenario, field, backend=backend, log=log, report_dir=report_dir,
+                progress=lambda e: bar(e.done, e.total, f"escapes {e.escapes}", e.note), **options,
+            )
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        backend.close()
+    png = None
+    try:
+        from cagesim.plots.energy_campaign import plot_energy_campaign
+
+        png = plot_energy_campaign(report_dir / "energy_campaign.png", report)
+    except OSError as exc:
+        raise UsageError(f"cannot write the picture in {report_dir}: {exc.strerror or exc}") from None
+    if args.json:
+        print_json({"log": str(log), "report_dir": str(report_dir), "png": str(png), "report": report.to_dict()})
+        return 0
+    print_energy_report(report)
+    console.print(f"log: {log}")
+    console.print(f"report: {report_dir / 'energy_report.json'} and {png}")
+    return 0
+
+
+def print_energy_report(report: Any, out: Any = None) -> None:
+    """An energy campaign's report as a table and lines."""
+    out = out or console
+    lo = "∞" if math.isinf(report.lower) else f"{report.lower:.5g}"
+    up = "∞" if math.isinf(report.upper) else f"{report.upper:.5g}"
+    out.print(
+        f"{report.scenario}: field ({report.field[0]:g}, {report.field[1]:g}), escape energy {report.status}: lower {lo}, upper {up} "
+        f"(per unit mass; physics radius {report.radius:.4g})"
+    )
+    rows = []
+    for s in report.levels:
+        lo95, hi95 = s.wilson95
+        rows.append([
+            s.level.side, f"{s.level.e_inject:.5g}", f"{s.level.factor:g}×", f"{s.shaking_escapes}/{s.shaking}",
+            f"{100 * s.escape_rate:.0f} % [{100 * lo95:.0f}–{100 * hi95:.0f}]", s.replay or "—", s.invalid, f"{s.max_slack:.2g}",
+        ])
+    out.print(table(
+        "Energy-budgeted trials per level (escaped: theory-free shaking; replay: the upper bound's path)",
+        ["side", "E_inject", "× ref", "escaped", "rate [95 % CI]", "replay", "invalid", "slack"],
+        rows,
+    ))
+    out.print(
+        f"δ measured {report.delta:.4g} (levels placed with δ₀ = {report.delta_nominal:g}{'' if report.delta_ok else '; EXCEEDED — the levels below may be within reach'}); "
+        f"escapes below lower·(1 − δ): {report.escapes_below} (goal 0); contradictions (escape with E_inject < lower): {len(report.contradictions)}"
+    )
+    rr, sr = report.replay_escape_rate, report.shaking_escape_rate_above
+    out.print(
+        f"above upper·(1 + δ): path replays escaped {'—' if rr is None else f'{100 * rr:.0f} %'}, "
+        f"theory-free shaking escaped {'—' if sr is None else f'{100 * sr:.0f} %'} of its trials"
+    )
+    for c in report.contradictions[:_ROWS]:
+        out.print(f"CONTRADICTION: trial {c.trial_id} (seed {c.seed}, {c.shaker}) escaped at t = {c.escape_time} with E_inject {c.e_inject:.5g} < lower")
 
 
 def run_validation(scenario: Any, *, progress: bool, **options: Any) -> ValidationReport:

@@ -1,0 +1,42 @@
+"""``cagesim validate --field``: the energy campaign from the command line (table, JSON, picture, exit codes)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from cagesim.cli.main import main
+
+REPO = Path(__file__).resolve().parents[2]
+RECT = str(REPO / "scenarios" / "energy" / "rectangle_two_fingers.toml")
+
+
+def test_energy_campaign_from_the_command_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["validate", RECT, "--field", "0,-1", "--trials", "1", "--max-time", "1.5", "--workers", "1",
+            "--log", str(tmp_path / "e.mcap"), "--report", str(tmp_path / "rep"), "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    rep = out["report"]
+    assert rep["status"] == "bounded" and rep["field"] == [0.0, -1.0]
+    assert rep["contradictions"] == [] and rep["escapes_below"] == 0
+    assert rep["replay_escape_rate"] == 1.0  # the upper bound's path escapes above upper·(1 + δ)
+    assert Path(out["png"]).stat().st_size > 10_000 and (tmp_path / "rep" / "energy_report.json").exists()
+    assert (tmp_path / "e.mcap").stat().st_size > 0
+
+
+@pytest.mark.parametrize(
+    ("extra", "words"),
+    [
+        (["--field", "0"], ["--field", "X,Y"]),
+        (["--field", "0,-1", "--resume"], ["--resume", "energy campaigns"]),
+        (["--field", "0,-1", "--free", "a"], ["--free", "energy campaigns"]),
+    ],
+)
+def test_bad_energy_options_exit_2(extra: list[str], words: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["validate", RECT, *extra, "--log", str(tmp_path / "x.mcap"), "--report", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    for w in words:
+        assert w in err, (w, err)
