@@ -1,8 +1,21 @@
-"""The pymunk harness: worlds scaled to the part, shakers, and trials with a rigorous escape test."""
+"""The pymunk harness: worlds scaled to the part (optionally under a constant field), shakers,
+energy-budgeted trials, and a rigorous escape test."""
 
 from cagesim.physics.adversary import AdversarialShaker
+from cagesim.physics.budget import BudgetGate
 from cagesim.physics.shakers import RandomWrenchShaker, Shaker
 from cagesim.physics.trial import Outcome, TrialResult, run_trial
 from cagesim.physics.world import PhysicsSettings, World, build_world
 
-__all__ = ["PhysicsSettings", "World", "build_world", "Shaker", "RandomWrenchShaker", "AdversarialShaker", "Outcome", "TrialResult", "run_trial"]
+__all__ = [
+    "PhysicsSettings",
+    "World",
+    "build_world",
+    "Shaker",
+    "RandomWrenchShaker",
+    "AdversarialShaker",
+    "BudgetGate",
+    "Outcome",
+    "TrialResult",
+    "run_trial",
+]
