@@ -161,7 +161,7 @@ def main() -> None:
     if scenes:
         query_table("100-vertex non-convex star, 5 robots on rays (gap 2–35 % D)", scenes, 250, cold=q if args.quick else 20)
     if "erickson" in parts:
-        erickson_fraction(20 if args.quick else 70)
+        erickson_fraction(70 if args.quick else 300)
 
     if args.region and "region" in parts:
         N = 32 if args.quick else args.region
