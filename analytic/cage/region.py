@@ -164,21 +164,19 @@ REUSE_STEP = 0.002
 MIN_BLOCK = 2
 #: Queries start from the final partition of the last decided query of the same block size.
 SEED_PARTITION = True
-#: Escape paths a tile shares with the later tiles of its process (most recent kept).
-SHARED_PATHS = 64
-_SHARED: dict[Any, tuple[tuple[_PartShapes, _PartShapes], list[tuple[Any, Any]]]] = {}
+_SHARED: dict[Any, tuple[_PartShapes, _PartShapes]] = {}
 
 
-def _shared(probe: Scene, args: tuple[Any, ...]) -> tuple[tuple[_PartShapes, _PartShapes], list[tuple[Any, Any]]]:
-    """What every tile of one raster shares in this process: the shapes and fixed-robot unions, and
-    the escape paths found so far (valid for any free robot they clear: same part, fixed robots,
-    radius and obstacles, which make the key)."""
+def _shared(probe: Scene, args: tuple[Any, ...]) -> tuple[_PartShapes, _PartShapes]:
+    """The shapes and fixed-robot unions every tile of one raster shares in this process (pure
+    caches: the same results whichever tile computes them first, so rasters do not depend on how
+    tiles are spread over processes; escape paths, which would, stay per tile)."""
     V, R, r, obst = args[:4]
     key = (np.asarray(V).tobytes(), np.asarray(R, dtype=float).tobytes(), float(r), tuple(np.asarray(o).tobytes() for o in obst))
     got = _SHARED.get(key)
     if got is None:
         _SHARED.clear()  # one raster's unions at a time
-        got = ((_PartShapes(probe), _PartShapes(probe)), [])
+        got = (_PartShapes(probe), _PartShapes(probe))
         _SHARED[key] = got
     return got
 
@@ -204,11 +202,9 @@ class _Tile:
         pts = c.reshape(-1, 2)
         sd = P.signed_distance(pts)
         self.codes[(sd < r - probe.contact_tol).reshape(h, w)] = _INVALID
-        self.shapes, self.shared_paths = _shared(probe, args)
+        self.shapes = _shared(probe, args)
         self.queries = 0
-        self.paths: list[tuple[Any, Any]] = list(self.shared_paths)
-        if self.paths:
-            self.apply_paths()
+        self.paths: list[tuple[Any, Any]] = []
         #: final partition of the last decided query per erosion η (the next one starts from it)
         self.seeds: dict[float, NDArray[np.float64]] = {}
 
@@ -238,8 +234,6 @@ class _Tile:
         swept = shapely.STRtree(parts)  # nearest-pose distances without the union of the poses
         final = shapely.MultiPoint(placed_many(sc, poses[-1:])[0]).convex_hull
         self.paths.append((swept, (final, 0.5 * step)))
-        self.shared_paths.append(self.paths[-1])
-        del self.shared_paths[:-SHARED_PATHS]
         self.apply_paths(len(self.paths) - 1)
 
     def apply_paths(self, start: int = 0) -> None:

@@ -128,8 +128,11 @@ def test_region_agrees_with_cold_queries_on_a_sample(ninegon):
     """Every decided pixel of the incremental raster (blocks, seeds, shared unions, reused paths)
     agrees with a cold verify_cage at its centre wherever that decides."""
     P, a, b, r, box = ninegon
-    N = 10
+    N = 18  # four tiles (16 + 2 pixels a side)
     reg = cage_region(P, [a, b], r, bounds=box, resolution=N)
+    # what tiles share in a process are pure caches: the raster does not depend on the workers
+    two = cage_region(P, [a, b], r, bounds=box, resolution=N, workers=2)
+    assert np.array_equal(reg.mask, two.mask) and np.array_equal(reg.undecided, two.undecided)
     centres = reg.pixel_centres()
     rng = np.random.default_rng(5)
     cap, esc = np.argwhere(reg.mask), np.argwhere(reg.escapes)
