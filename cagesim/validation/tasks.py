@@ -47,6 +47,7 @@ DEFAULT_DOMAIN_MARGIN = 0.15
 #: Captured samples closer than this fraction of D to the verdict's boundary get the stress trials (``stress`` on).
 STRESS_MARGIN = 0.02
 
+
 @dataclass(frozen=True)
 class CampaignSettings:
     """What to run (defaults come from the scenario's ``[validation]`` / ``[sampling]``).
@@ -54,7 +55,7 @@ class CampaignSettings:
     Attributes
     ----------
     samples : int
-        Positions of ``c`` drawn (skipped ones included).
+        Placements of the free robot drawn (skipped ones included).
     trials : int
         Theory-free shaking trials per valid point (K; default 1: one long trial finds
         more escapes than two of half its length, measured in ``benchmarks/bench_power.py``).
@@ -176,20 +177,22 @@ class TrialTask:
     point : int
         Index of the sample point.
     c : (2,) tuple
+        The free robot's placement.
     kind : str
-        :class:`TrialKind`.
+        :class:`TrialKind` (``certificate``: the replay of the analytic escape — Erickson's
+        certificate or the general verifier's path).
     repeat : int
     seed : int
     max_time : float
         Simulated seconds (certificate replays get the time their plan needs).
     poses : (k, 3) float array or None
-        Certificate poses (certificate replays only).
+        Poses the replay follows (replays only).
     translation : (2,) float array or None
-        Certificate escape direction (certificate replays only).
+        Its final escape direction (replays only).
     path : (h, 2) float array or None
-        Certificate translation waypoints (certificate replays only).
+        Certificate translation waypoints (Erickson's replays; empty for the verifier's paths).
     captured : bool
-        The analytic verdict of ``c``.
+        The analytic verdict of ``c`` (False for undecided samples).
     theta_low, theta_high : float
         Orientation bounds widened by the tolerance (captured points), for
         deciding whether the trial is a finding.
