@@ -170,8 +170,62 @@ def validation_section(review: Review) -> ReviewSection | None:
     )
 
 
+def _num(x: Any) -> str:
+    return "∞" if x is None else f"{float(x):.5g}"
+
+
+def energy_section(review: Review) -> ReviewSection | None:
+    """The section of an energy-campaign log (``None`` for other logs).
+
+    Recounts, from the logged trials alone (start records: ``energy_budget``; end records:
+    outcome), the escapes with ``E_inject < lower`` (contradictions) and checks that they are
+    the ones the logged report (:data:`cagesim.validation.energy_campaign.REPORT_TOPIC`) lists;
+    then summarises that report.
+    """
+    from cagesim.validation.energy_campaign import REPORT_TOPIC
+
+    pred = review.log.run.prediction
+    if not (isinstance(pred, dict) and pred.get("kind") == "escape_energy"):
+        return None
+    lower = pred.get("lower")
+    lower = math.inf if lower is None else float(lower)
+    budgets = [(t.trial_id, t.energy_budget, t.result) for t in review.log.trials]
+    recount = sorted(i for i, e, r in budgets if r is not None and e is not None and r.outcome.value == "escaped" and e < lower)
+    msgs = review.topics.get(REPORT_TOPIC) or []
+    logged = msgs[-1].data if msgs else None
+    lines: list[str] = []
+    if isinstance(logged, dict):
+        said = sorted(int(c["trial_id"]) for c in logged.get("contradictions") or [])
+        lines.append(
+            f"escape energy {logged.get('status')}: lower {lower:.5g}, upper {_num(pred.get('upper'))} under field {pred.get('field')}; "
+            f"measured δ {float(logged.get('delta', math.nan)):.3g}, escapes below lower·(1 − δ): {logged.get('escapes_below')}"
+        )
+        for lv in logged.get("levels") or []:
+            level = lv.get("level") or {}
+            lines.append(
+                f"  {level.get('side', '?'):5s} E = {float(level.get('e_inject', math.nan)):.5g}: shaking {lv.get('shaking_escapes')}/{lv.get('shaking')} escaped"
+                + (f", replay {lv.get('replay')}" if lv.get("replay") else "")
+            )
+        agree = said == recount
+        lines.append(
+            f"contradictions (escape with E_inject < lower) recounted from the trials: {len(recount)} — "
+            + ("the same as the logged report" if agree else f"WARNING: the logged report lists {said}")
+        )
+    else:
+        agree = None
+        lines.append(f"the run did not finish (no report logged): {len(recount)} contradictions among the {len(budgets)} trials recovered")
+    for i in recount[:10]:
+        lines.append(f"  CONTRADICTION: trial {i} escaped with a budget below lower")
+    return ReviewSection(
+        title="energy campaign",
+        lines=lines,
+        json={"report": logged, "contradictions_recounted": recount, "matches_logged": agree},
+        data=logged,
+    )
+
+
 #: The sections :func:`review_log` adds when not told otherwise, in order.
-BUILTIN_SECTIONS: tuple[SectionFunction, ...] = (validation_section,)
+BUILTIN_SECTIONS: tuple[SectionFunction, ...] = (validation_section, energy_section)
 
 
 def rederive(trials: Sequence[TrialLog], run_prediction: Any) -> list[bool | None]:

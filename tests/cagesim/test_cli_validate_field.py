@@ -24,6 +24,20 @@ def test_energy_campaign_from_the_command_line(tmp_path: Path, capsys: pytest.Ca
     assert rep["replay_escape_rate"] == 1.0  # the upper bound's path escapes above upper·(1 + δ)
     assert Path(out["png"]).stat().st_size > 10_000 and (tmp_path / "rep" / "energy_report.json").exists()
     assert (tmp_path / "e.mcap").stat().st_size > 0
+    # review: the contradictions recounted from the logged trials are the logged report's (none)
+    from dataclasses import replace
+
+    from cagesim.validation.review import energy_section, review_log
+
+    rv = review_log(tmp_path / "e.mcap")
+    sec = next(s for s in rv.sections if s.title == "energy campaign")
+    assert sec.json["matches_logged"] is True and sec.json["contradictions_recounted"] == []
+    # the recount can disagree: with the lower bound claimed far higher, every escape is a contradiction
+    escaped = [t.trial_id for t in rv.log.trials if t.result is not None and t.result.outcome.value == "escaped"]
+    assert escaped
+    fake = replace(rv, log=replace(rv.log, run=replace(rv.log.run, prediction={**rv.log.run.prediction, "lower": 1e9})))
+    bad = energy_section(fake)
+    assert bad is not None and bad.json["matches_logged"] is False and bad.json["contradictions_recounted"] == sorted(escaped)
 
 
 @pytest.mark.parametrize(

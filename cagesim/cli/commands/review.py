@@ -10,10 +10,10 @@ from cagesim.cli.console import console, err_console, print_json, table
 from cagesim.errors import UsageError
 from cagesim.logs.format import LogError
 from cagesim.validation.report import ValidationReport
-from cagesim.validation.review import Review, SectionFunction, review_log, review_to_dict, validation_section
+from cagesim.validation.review import Review, SectionFunction, energy_section, review_log, review_to_dict, validation_section
 
 #: The review sections this command asks for, in order (explicit: nothing registers itself).
-SECTIONS: tuple[SectionFunction, ...] = (validation_section,)
+SECTIONS: tuple[SectionFunction, ...] = (validation_section, energy_section)
 
 
 def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
