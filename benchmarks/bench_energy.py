@@ -6,10 +6,11 @@ Part: a 40-vertex gear outline ``r(φ) = 1 + 0.08 cos(10 φ)`` (non-convex), und
 ``(0, −1)``, resting in the V of two point fingers under it (touching it within 10⁻³ D);
 3 fingers adds one at its upper right, 4 fingers instead two at its sides just below the
 equator (all side fingers 10⁻² D away; the top stays open, so the escape energy is finite). Timed: one :func:`analytic.escape_energy` call
-per problem (cold: nothing cached), wall-clock. Printed beside it: EBCA-2D's ≈ 180 s per
+per problem (cold: nothing cached), wall-clock and CPU (``time.process_time``). Printed beside it: EBCA-2D's ≈ 180 s per
 problem (Mahler et al., RA-L 2016, C++, ~200,000 sampled poses; lower bound only).
 
-The machine's load average is printed too: the figures are wall-clock on a shared 2-core box.
+The machine's load average is printed too: wall-clock figures on a shared 2-core box drift with
+the load; the CPU column less so.
 """
 
 from __future__ import annotations
@@ -67,15 +68,15 @@ def problems() -> list[tuple[str, np.ndarray, np.ndarray]]:
 def main() -> None:
     tol = 0.05 if "--quick" in sys.argv else 0.01
     print(f"escape_energy, 40-vertex gear under gravity (0, -1), tolerance {tol:.0%} of g·D; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    print(f"{'problem':<10} {'status':<9} {'lower':>9} {'upper':>9} {'gap/gD':>8} {'slices':>6} {'evals':>6} {'seconds':>8}   EBCA-2D")
+    print(f"{'problem':<10} {'status':<9} {'lower':>9} {'upper':>9} {'gap/gD':>8} {'slices':>6} {'evals':>6} {'seconds':>8} {'cpu s':>7}   EBCA-2D")
     for name, V, F in problems():
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r = escape_energy(V, F, 0.0, field=(0.0, -1.0), tolerance=tol)
-        dt = time.perf_counter() - t0
+        dt, dc = time.perf_counter() - t0, time.process_time() - c0
         up = f"{r.upper:9.5f}" if math.isfinite(r.upper) else f"{'inf':>9}"
         lo = f"{r.lower:9.5f}" if math.isfinite(r.lower) else f"{'inf':>9}"
         gap = f"{r.relative_gap:8.3%}" if math.isfinite(r.gap) else f"{'-':>8}"
-        print(f"{name:<10} {r.status.value:<9} {lo} {up} {gap} {r.slices:6d} {r.evaluations:6d} {dt:8.2f}   ≈ {EBCA_SECONDS:.0f} s", flush=True)
+        print(f"{name:<10} {r.status.value:<9} {lo} {up} {gap} {r.slices:6d} {r.evaluations:6d} {dt:8.2f} {dc:7.2f}   ≈ {EBCA_SECONDS:.0f} s", flush=True)
 
 
 if __name__ == "__main__":

@@ -76,6 +76,9 @@ WINDOW = 0.25
 #: Slices of the cheapest leak and of the escape path are split while at least this fraction of the
 #: widest slice split at a path's top (the under-approximation needs them finer all along).
 ROUTE = 1.0
+#: The slices at θ = 0 may be split down to this fraction of the finest width while the first,
+#: contact-leaving move into the under-approximation is not found.
+FORCE_FLOOR = 0.25
 #: Slices are cut in four instead of halved while the gap exceeds this many tolerances.
 SPLIT4 = 4.0
 
@@ -391,7 +394,12 @@ def _energy(
             tops.append(esc)
         route = {i for f in (leak, esc) if f is not None for i, _, _ in f.chain}
         parts = 4 if hi - lo > SPLIT4 * target else 2
-        refined = None if pb.counter[0] >= budget else _refined(thetas, tops, scene, tol, route, parts)
+        m = len(thetas) - 1
+        # no escape path yet: the first move needs the slices at θ = 0 narrower too
+        force = {0, m - 1} if esc is None else set()
+        if math.isinf(hi):  # nothing to close the gap against yet: only the start's slices
+            tops = []
+        refined = None if pb.counter[0] >= budget else _refined(thetas, tops, scene, tol, route, parts, force)
         if refined is None:
             status = EnergyStatus.GAP
             break
@@ -404,13 +412,15 @@ def _energy(
     return EscapeEnergy(status, lo, hi, path, saddle, fro, scale, tol, len(thetas) - 1, pb.counter[0], v)
 
 
-def _refined(thetas: FloatArray, found: list[Found], scene: Scene, tol: float, route: set[int], parts: int = 2) -> FloatArray | None:
+def _refined(
+    thetas: FloatArray, found: list[Found], scene: Scene, tol: float, route: set[int], parts: int = 2, force: set[int] | None = None
+) -> FloatArray | None:
     """The partition with the slices at the tops of the given paths halved (see :attr:`Found.critical`),
     and the slices of ``route`` (the over-approximation's cheapest leak, which the under-approximation
     has to follow all along) as wide as the widest of those.
 
     When none of them is wider than the finest slice the verifier would use, every slice of
-    the paths is a candidate. None when nothing can be split.
+    the paths is a candidate. The ``force`` slices are split too. None when nothing can be split.
     """
     m = len(thetas) - 1
     width = np.diff(thetas)
@@ -418,10 +428,12 @@ def _refined(thetas: FloatArray, found: list[Found], scene: Scene, tol: float, r
     crit = set().union(*(f.critical for f in found)) if found else set()
     every = {i for f in found for i, _, _ in f.chain}
     split = {i for i in crit if width[i] > min_width} or {i for i in every if width[i] > min_width}
+    if split:
+        top_w = max(width[i] for i in split)
+        split |= {i for i in route if width[i] >= ROUTE * top_w and width[i] > min_width}
+    split |= {i for i in force or () if width[i] > FORCE_FLOOR * min_width}
     if not split:
         return None
-    top_w = max(width[i] for i in split)
-    split |= {i for i in route if width[i] >= ROUTE * top_w and width[i] > min_width}
     new = [float(thetas[0])]
     for i in range(m):
         a, b = float(thetas[i]), float(thetas[i + 1])

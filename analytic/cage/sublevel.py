@@ -567,7 +567,7 @@ class SublevelSearch:
                 continue
             mesh = meshes[i]
             es = mesh.exit_s[t]
-            if es >= cs:
+            if es >= cs and es > -inf:
                 ke = g * (s0 - es)
                 heapq.heappush(heap, (ke if ke > k else k, 1, i, t))
             R = rel.get(i)
