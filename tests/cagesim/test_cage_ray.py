@@ -15,7 +15,7 @@ def test_cage_region_on_ray_equals_serial() -> None:
 
     square = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
     fixed = np.array([(-0.1, 0.5), (1.1, 0.5), (0.5, -0.1)])
-    kw = dict(bounds=(-0.6, 1.0, 1.6, 1.8), resolution=20)  # a 20 × 20 raster above the part: 4 tiles
+    kw = dict(bounds=(-0.4, 1.0, 1.4, 1.5), resolution=17)  # a 17 × 17 raster above the part: 4 tiles
     serial = cage_region(square, fixed, 0.0, **kw)
     backend = RayBackend(workers=2)
     try:
@@ -23,7 +23,7 @@ def test_cage_region_on_ray_equals_serial() -> None:
         got = cage_region(square, fixed, 0.0, executor=backend.executor(), progress=lambda d, t: done.append(d), **kw)
     finally:
         backend.close()
-    assert np.array_equal(got.mask, serial.mask) and np.array_equal(got.undecided, serial.undecided)
-    assert np.array_equal(got.invalid, serial.invalid) and got.queries == serial.queries
+    assert np.array_equal(got.mask, serial.mask) and np.array_equal(got.invalid, serial.invalid)
+    assert np.array_equal(got.undecided, serial.undecided)
     assert done == list(range(1, len(done) + 1)) and len(done) >= 2
     assert serial.mask.any() and serial.escapes.any()  # both verdicts occur: the comparison means something

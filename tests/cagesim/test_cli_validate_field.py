@@ -14,7 +14,7 @@ RECT = str(REPO / "scenarios" / "energy" / "rectangle_two_fingers.toml")
 
 
 def test_energy_campaign_from_the_command_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    argv = ["validate", RECT, "--field", "0,-1", "--trials", "1", "--max-time", "1.5", "--workers", "1",
+    argv = ["validate", RECT, "--field", "0,-1", "--trials", "1", "--max-time", "1", "--workers", "1",
             "--log", str(tmp_path / "e.mcap"), "--report", str(tmp_path / "rep"), "--json"]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)

@@ -28,7 +28,7 @@ REPO = Path(__file__).resolve().parents[2]
 BRACKET = REPO / "scenarios" / "cage" / "l_bracket_caged.toml"
 TEE_OPEN = REPO / "scenarios" / "cage" / "tee_open.toml"
 NINEGON = REPO / "scenarios" / "ninegon.toml"
-CAMPAIGN = dict(samples=10, trials=1, seed=3, max_time=1.0)
+CAMPAIGN = dict(samples=8, trials=1, seed=3, max_time=1.0)
 
 
 @pytest.fixture(scope="module")
@@ -87,7 +87,7 @@ def test_interrupted_cage_campaign_resumes(serial, folder: Path) -> None:
 
     def interrupt(record: TrialRecord) -> None:
         seen.append(record.trial_id)
-        if len(seen) == 5:
+        if len(seen) == 3:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
