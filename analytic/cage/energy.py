@@ -105,7 +105,7 @@ class EscapeEnergy:
         ``bounded``: ``upper − lower ≤ tolerance · g · D``; ``infinite``: the part is caged
         (no escape at any energy; ``lower = upper = ∞``); ``gap``: the budget ran out first.
     lower : float
-        No escape path costs ``lower`` or less (``U`` never exceeds ``U(q₀) + lower``).
+        No escape path costs less than ``lower`` (every path to an escape pose rises at least to ``U(q₀) + lower``).
     upper : float
         ``max U − U(q₀)`` along :attr:`path` (``∞`` when no path was found).
     path : (p, 3) float or None
