@@ -24,6 +24,6 @@ def test_cage_region_on_ray_equals_serial() -> None:
     finally:
         backend.close()
     assert np.array_equal(got.mask, serial.mask) and np.array_equal(got.invalid, serial.invalid)
-    assert np.array_equal(got.undecided, serial.undecided)
+    assert np.array_equal(got.undecided, serial.undecided) and got.queries == serial.queries
     assert done == list(range(1, len(done) + 1)) and len(done) >= 2
     assert serial.mask.any() and serial.escapes.any()  # both verdicts occur: the comparison means something
