@@ -94,10 +94,11 @@ def _draw_problem(ax: Any, polygon: Any, robots: np.ndarray, radius: float, regi
                                   label="X⁰ (no escape by translation)"))
     draw_polygon(ax, polygon.vertices)
     names = list(labels)[: len(robots)]
-    draw_discs(ax, robots, radius, labels=names)
-    # the robots are drawn as the physics simulates them (point robots get the floor radius)
-    handles.append(Patch(facecolor=COLORS["robot"], edgecolor="black", alpha=0.85,
-                         label=f"robots {', '.join(names)} (physics radius r = {radius:.3g})"))
+    if len(robots):
+        draw_discs(ax, robots, radius, labels=names)
+        # the robots are drawn as the physics simulates them (point robots get the floor radius)
+        handles.append(Patch(facecolor=COLORS["robot"], edgecolor="black", alpha=0.85,
+                             label=f"robots {', '.join(names)} (physics radius r = {radius:.3g})"))
     return handles
 
 
@@ -132,8 +133,10 @@ def plot_agreement(
               bbox_to_anchor=(1.01, 1.0))
     # everything drawn stays in view: the sampling domain, the robots and the whole polygon
     V = np.asarray(polygon.vertices, dtype=float)
-    lo = np.minimum.reduce([np.asarray(domain[:2], dtype=float), robots.min(axis=0) - 2 * radius, V.min(axis=0)])
-    hi = np.maximum.reduce([np.asarray(domain[2:], dtype=float), robots.max(axis=0) + 2 * radius, V.max(axis=0)])
+    R = np.asarray(robots, dtype=float).reshape(-1, 2)
+    inner = np.vstack([V, R - 2 * radius, R + 2 * radius]) if len(R) else V  # no fixed robot: the free one is alone
+    lo = np.minimum(np.asarray(domain[:2], dtype=float), inner.min(axis=0))
+    hi = np.maximum(np.asarray(domain[2:], dtype=float), inner.max(axis=0))
     pad = 0.03 * float(np.max(hi - lo))
     finish_axes(ax, title or "validation: theory vs physics per sample of c",
                 (lo[0] - pad, lo[1] - pad, hi[0] + pad, hi[1] + pad))

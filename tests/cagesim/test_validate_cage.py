@@ -121,3 +121,14 @@ def test_bad_cage_options_exit_2(argv: list[str], words: list[str], tmp_path: Pa
     assert len(err.splitlines()) == 1 and "Traceback" not in err
     for w in words:
         assert w in err, (w, err)
+
+
+def test_a_scenario_without_robots_samples_the_only_one(tmp_path: Path) -> None:
+    """No robot in the file: c is the only robot (fixed: none); one disc never cages, and the replays show it."""
+    bare = tmp_path / "bare.toml"
+    bare.write_text('name = "bare"\n[polygon]\nvertices = [[0, 0], [1, 0], [1, 1], [0, 1]]\n', encoding="utf-8")
+    r = validate(bare, samples=4, trials=1, max_time=0.5, report_dir=tmp_path / "rep")
+    assert r.info.theory == "verify_cage" and r.info.labels == ("c",)
+    assert r.points > 0 and r.captured_points == 0 and r.undecided_points == 0
+    assert r.certificate_failures == () and r.discovery["certificate"]["overall"].escaped == r.points
+    assert (tmp_path / "rep" / "agreement.png").exists()
