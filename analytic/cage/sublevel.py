@@ -530,11 +530,7 @@ class SublevelSearch:
                     parent[i][t] = np.asarray(p, dtype=float)
                     heapq.heappush(heap, (lev, 0, i, t))
         if not heap:  # no start point in the domain: it lies outside the target hull (or above the cap)
-            ok = [(lev, i, p) for i, p, lev in starts if lev <= cap and (only is None or i in only)]
-            if not ok:
-                return None, []
-            lev, i, p = min(ok, key=lambda x: x[0])
-            return Found(lev, tuple((i_, -1, np.asarray(p_, dtype=float)) for _, i_, p_ in ok), np.asarray(p, dtype=float)), []
+            return _outside(starts, cap, only), []
         first: Found | None = None
         leaks: list[Found] = []
         leaked: set[int] = set()
@@ -547,21 +543,14 @@ class SublevelSearch:
                 if i in leaked:
                     continue
                 leaked.add(i)
-                crit = {i}
-                ci, ct = i, t
-                while best[ci][ct] >= k - window:
-                    crit.add(ci)
-                    par = parent[ci][ct]
-                    if not isinstance(par, tuple):
-                        break
-                    ci, ct = par[0], par[1]
+                crit = _critical(best, parent, i, t, k - window)
                 if first is None:
-                    first = Found(k, self._chain(i, t, parent), meshes[i].exit_pt[t].copy(), frozenset(crit))
+                    first = Found(k, self._chain(i, t, parent), meshes[i].exit_pt[t].copy(), crit)
                     if more is None:
                         break
                     limit = min(cap, more)
                 else:  # further leaks: their slice and exit only
-                    leaks.append(Found(k, ((i, t, meshes[i].exit_pt[t].copy()),), meshes[i].exit_pt[t].copy(), frozenset(crit)))
+                    leaks.append(Found(k, ((i, t, meshes[i].exit_pt[t].copy()),), meshes[i].exit_pt[t].copy(), crit))
                 continue
             if k > best[i][t]:
                 continue
@@ -636,3 +625,27 @@ def chain_poses(scene: Scene, thetas: FloatArray, found: Found, head: list[Float
         phi = b
     poses.append(np.array([found.exit[0], found.exit[1], phi]))
     return np.array(poses)
+
+
+def _critical(best: dict[int, list[float]], parent: dict[int, list[Any]], i: int, t: int, floor: float) -> frozenset[int]:
+    """Slices of the search path ending at node ``(i, t)`` whose nodes were reached at level ``≥ floor``
+    (walking back from the end; levels never decrease along a path of the search)."""
+    crit = {i}
+    ci, ct = i, t
+    while best[ci][ct] >= floor:
+        crit.add(ci)
+        par = parent[ci][ct]
+        if not isinstance(par, tuple):
+            break
+        ci, ct = par[0], par[1]
+    return frozenset(crit)
+
+
+def _outside(starts: list[tuple[int, FloatArray, float]], cap: float, only: set[int] | None) -> Found | None:
+    """The result when no start point lies in a searched domain: every start is already an
+    exit (outside the target hull); the cheapest one, or None when all are above ``cap``."""
+    ok = [(lev, i, p) for i, p, lev in starts if lev <= cap and (only is None or i in only)]
+    if not ok:
+        return None
+    lev, _, p = min(ok, key=lambda x: x[0])
+    return Found(lev, tuple((i_, -1, np.asarray(p_, dtype=float)) for _, i_, p_ in ok), np.asarray(p, dtype=float))

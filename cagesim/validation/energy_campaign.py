@@ -554,68 +554,27 @@ def validate_energy(
     """
     sc = _scenario(scenario)
     f = _field_of(sc, field)
-    if trials < 0 or not (0 <= delta < 1) or not (math.isfinite(max_time) and max_time > 0):
-        raise UsageError(f"need trials >= 0, 0 <= delta < 1, max_time > 0; got {trials}, {delta}, {max_time}")
-    bad = [s for s in shakers if s not in SHAKERS]
-    if bad or not shakers:
-        raise UsageError(f"unknown shaker(s) {bad}; choose from {', '.join(SHAKERS)}")
-    robots = sc.robots
-    if len(robots) == 0:
-        raise UsageError(f"{sc.path or sc.name}: the scenario gives no robots")
+    _check_options(sc, trials, delta, max_time, shakers)
+    absolute, below, above = _level_factors(levels)
     tol = float(tolerance if tolerance is not None else sc.energy.get("tolerance", 0.01))
-    absolute = _absolute_levels(levels)
-    below: tuple[float, ...] = ()
-    above: tuple[float, ...] = ()
-    if absolute is None:
-        pair: Any = levels if levels is not None else (DEFAULT_BELOW, DEFAULT_ABOVE)
-        try:
-            below, above = tuple(float(k) for k in pair[0]), tuple(float(k) for k in pair[1])
-        except (TypeError, ValueError, IndexError):
-            raise UsageError(f"levels: give (below factors, above factors) or absolute budgets, got {levels!r}") from None
-        if len(pair) != 2 or not all(0 < k <= 1 for k in below) or not all(1 <= k < math.inf for k in above) or not (below or above):
-            raise UsageError(f"levels: below should be fractions in (0, 1] of lower·(1-delta), above multiples >= 1 of upper·(1+delta); got {below}, {above}")
-
-    ctx = _Context(np.asarray(sc.polygon.vertices, dtype=float), np.asarray(robots, dtype=float), float(sc.radius), dict(sc.physics), f, None, None)
+    ctx = _Context(np.asarray(sc.polygon.vertices, dtype=float), np.asarray(sc.robots, dtype=float), float(sc.radius), dict(sc.physics), f, None, None)
     world = _build(ctx)
     t0 = time.process_time()
     energy = escape_energy(sc.polygon, world.robots, world.radius, field=f, tolerance=tol)
     analytic_seconds = time.process_time() - t0
-    g = float(np.hypot(*f))
     if absolute is None:
         lvls = _levels(energy.lower, energy.upper, energy.scale, delta, below, above)
     else:
         lvls = _placed(energy.lower, energy.upper, energy.scale, delta, absolute)
     path = None if energy.path is None else np.array(energy.path, dtype=float)
-    plan_budget = energy.upper * (1.0 + delta) if path is not None else None
-    ctx = replace(ctx, path=path, plan_budget=plan_budget)
-
-    tasks: list[_Task] = []
-    for lv in lvls:
-        for k in range(trials):
-            tasks.append(_Task(len(tasks), trial_seed(seed, lv.index, k), lv.index, lv.e_inject, "shake", shakers[k % len(shakers)], float(max_time)))
-        if replay and path is not None:
-            sh = _shaker(ctx, world, _Task(0, 0, lv.index, lv.e_inject, "replay", "replay", 0.0))
-            duration = sh.planned_duration(world.polygon, world.settings)
-            if lv.side == "below":
-                duration = min(duration, _saddle_time(sh, world, path, f) + 5.0)
-            tasks.append(_Task(len(tasks), trial_seed(seed, lv.index, trials), lv.index, lv.e_inject, "replay", "replay", float(duration)))
-
+    ctx = replace(ctx, path=path, plan_budget=energy.upper * (1.0 + delta) if path is not None else None)
+    tasks = _tasks(ctx, world, lvls, trials, seed, shakers, max_time, replay)
     backend = backend or SerialBackend()
     writer = _open_log(log, sc, world, energy, f, lvls, delta, seed) if log is not None else None
-    done_trials: list[EnergyTrial] = []
-    escapes = 0
-    wall0 = time.perf_counter()
     try:
-        for task, res in zip(tasks, backend.imap(_run, ctx, tasks)):
-            if writer is not None:
-                info = {"level": task.level, "kind": task.kind, "shaker_name": task.shaker, "energy_budget": task.e_inject}
-                writer.begin_trial(task.trial_id, task.seed, world, _shaker(ctx, world, task), info)
-                writer.end_trial(res)
-            tr = _record(task, res)
-            escapes += tr.escaped
-            done_trials.append(tr)
-            if progress is not None:
-                progress(EnergyProgress(len(done_trials), len(tasks), escapes))
+        wall0 = time.perf_counter()
+        done_trials = _run_logged(ctx, world, tasks, backend, writer, progress)
+        g = float(np.hypot(*f))
         report = _summarize(sc, f, energy, world, lvls, delta, done_trials, g, analytic_seconds, time.perf_counter() - wall0, backend.describe())
         if writer is not None:
             writer.write_json(REPORT_TOPIC, report.to_dict(timing=False), writer.next_start_ns, schema=REPORT_SCHEMA)
@@ -627,6 +586,68 @@ def validate_energy(
         out.mkdir(parents=True, exist_ok=True)
         (out / "energy_report.json").write_text(json.dumps(report.to_dict(), indent=1, allow_nan=False) + "\n", encoding="utf-8")
     return report
+
+
+def _check_options(sc: Scenario, trials: int, delta: float, max_time: float, shakers: Sequence[str]) -> None:
+    """Raise :class:`UsageError` for bad trials, delta, max_time or shakers, or a scenario without robots."""
+    if trials < 0 or not (0 <= delta < 1) or not (math.isfinite(max_time) and max_time > 0):
+        raise UsageError(f"need trials >= 0, 0 <= delta < 1, max_time > 0; got {trials}, {delta}, {max_time}")
+    bad = [s for s in shakers if s not in SHAKERS]
+    if bad or not shakers:
+        raise UsageError(f"unknown shaker(s) {bad}; choose from {', '.join(SHAKERS)}")
+    if len(sc.robots) == 0:
+        raise UsageError(f"{sc.path or sc.name}: the scenario gives no robots")
+
+
+def _level_factors(levels: Any) -> tuple[tuple[float, ...] | None, tuple[float, ...], tuple[float, ...]]:
+    """``(absolute budgets or None, below factors, above factors)`` of the ``levels`` argument (checked)."""
+    absolute = _absolute_levels(levels)
+    if absolute is not None:
+        return absolute, (), ()
+    pair: Any = levels if levels is not None else (DEFAULT_BELOW, DEFAULT_ABOVE)
+    try:
+        below, above = tuple(float(k) for k in pair[0]), tuple(float(k) for k in pair[1])
+    except (TypeError, ValueError, IndexError):
+        raise UsageError(f"levels: give (below factors, above factors) or absolute budgets, got {levels!r}") from None
+    if len(pair) != 2 or not all(0 < k <= 1 for k in below) or not all(1 <= k < math.inf for k in above) or not (below or above):
+        raise UsageError(f"levels: below should be fractions in (0, 1] of lower·(1-delta), above multiples >= 1 of upper·(1+delta); got {below}, {above}")
+    return None, below, above
+
+
+def _tasks(
+    ctx: _Context, world: World, lvls: list[EnergyLevel], trials: int, seed: int, shakers: Sequence[str], max_time: float, replay: bool
+) -> list[_Task]:
+    """Per level: ``trials`` theory-free trials (shakers in turn), then the path replay (when there is a path)."""
+    tasks: list[_Task] = []
+    for lv in lvls:
+        for k in range(trials):
+            tasks.append(_Task(len(tasks), trial_seed(seed, lv.index, k), lv.index, lv.e_inject, "shake", shakers[k % len(shakers)], float(max_time)))
+        if replay and ctx.path is not None:
+            sh = _shaker(ctx, world, _Task(0, 0, lv.index, lv.e_inject, "replay", "replay", 0.0))
+            duration = sh.planned_duration(world.polygon, world.settings)
+            if lv.side == "below":
+                duration = min(duration, _saddle_time(sh, world, ctx.path, ctx.field) + 5.0)
+            tasks.append(_Task(len(tasks), trial_seed(seed, lv.index, trials), lv.index, lv.e_inject, "replay", "replay", float(duration)))
+    return tasks
+
+
+def _run_logged(
+    ctx: _Context, world: World, tasks: list[_Task], backend: Backend, writer: LogWriter | None, progress: Callable[[EnergyProgress], None] | None
+) -> list[EnergyTrial]:
+    """Run the tasks on ``backend`` and log each as it comes back, in order; returns their records."""
+    done: list[EnergyTrial] = []
+    escapes = 0
+    for task, res in zip(tasks, backend.imap(_run, ctx, tasks)):
+        if writer is not None:
+            info = {"level": task.level, "kind": task.kind, "shaker_name": task.shaker, "energy_budget": task.e_inject}
+            writer.begin_trial(task.trial_id, task.seed, world, _shaker(ctx, world, task), info)
+            writer.end_trial(res)
+        tr = _record(task, res)
+        escapes += tr.escaped
+        done.append(tr)
+        if progress is not None:
+            progress(EnergyProgress(len(done), len(tasks), escapes))
+    return done
 
 
 def _record(task: _Task, res: TrialResult) -> EnergyTrial:

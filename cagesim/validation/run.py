@@ -176,8 +176,24 @@ def validate(
     notify: ProgressCallback = progress or (lambda event: None)
     plan = plan_campaign(sc, settings, backend, on_verdict=lambda done, total: notify(CampaignProgress(done, total, 0, phase="analytic")))
     log_path = Path(log) if log is not None else None
-
     recovered = _resumed_records(log_path, sc, plan, notify) if resume else []
+    report, records = _run_logged(sc, plan, backend, log_path, recovered, notify, on_result)
+    if report_dir is not None:
+        write_report(report, plan, records, report_dir)
+    return report
+
+
+def _run_logged(
+    sc: Scenario,
+    plan: Plan,
+    backend: Backend,
+    log_path: Path | None,
+    recovered: list[TrialRecord],
+    notify: ProgressCallback,
+    on_result: Callable[[TrialRecord], None] | None,
+) -> tuple[ValidationReport, list[TrialRecord]]:
+    """Run the campaign into its log (a fresh file replacing ``log_path`` atomically when
+    resuming) and return the report and every record; the log is finalised on every exit."""
     write_path = log_path
     if log_path is not None and recovered:
         write_path = log_path.with_name(log_path.name + ".resume.tmp")
@@ -192,9 +208,7 @@ def validate(
             campaign_log.finish()
             if write_path != log_path and log_path is not None and write_path is not None:
                 os.replace(write_path, log_path)
-    if report_dir is not None:
-        write_report(report, plan, records, report_dir)
-    return report
+    return report, records
 
 
 def _resumed_records(log_path: Path | None, scenario: Scenario, plan: Plan, notify: ProgressCallback) -> list[TrialRecord]:
