@@ -31,7 +31,7 @@ from cagesim.physics.adversary import AdversarialShaker
 from cagesim.physics.world import PhysicsSettings, build_world
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import Backend, SerialBackend
-from cagesim.validation.report import CampaignInfo, EscapeKind, SamplePoint
+from cagesim.validation.report import EscapeKind, SamplePoint
 from cagesim.validation.sampling import near_part_sample
 from cagesim.validation.tasks import (
     DEFAULT_DOMAIN_MARGIN,
@@ -39,7 +39,7 @@ from cagesim.validation.tasks import (
     Plan,
     TrialContext,
     TrialTask,
-    stress_info,
+    campaign_info,
     tasks_for_point,
 )
 from cagesim.validation.theory import CageContext, CageSample, Theory, cage_sample, free_robot
@@ -126,25 +126,9 @@ def plan_cage(
         if v.status == "escapes" and v.path is not None:
             replay = AdversarialShaker.from_pose_path(v.path, np.vstack([fixed, np.asarray(c)[None, :]]))
         tasks.extend(tasks_for_point(point, replay, settings, phys, polygon, len(tasks)))
-    info = CampaignInfo(
-        scenario=scenario.name,
-        samples=settings.samples,
-        trials=settings.trials,
-        seed=settings.seed,
-        max_time=settings.max_time,
-        domain=domain,
-        diameter=float(polygon.diameter),
-        radius=radius,
-        skipped_polygon=int(on_part.sum()),
-        skipped_robot=int((near_robot & ~on_part).sum()),
-        tasks=len(tasks),
-        shaker=settings.shaker,
-        sampling=design.to_dict(),
-        stress=stress_info(settings),
-        theory=Theory.CAGE.value,
-        free=free,
-        labels=(*fixed_names, free),
-        theory_note=reason,
+    info = campaign_info(
+        scenario, settings, domain, radius, (int(on_part.sum()), int((near_robot & ~on_part).sum())), len(tasks), design.to_dict(),
+        theory=Theory.CAGE.value, free=free, labels=(*fixed_names, free), theory_note=reason,
     )
     context = TrialContext(polygon, tuple((float(x), float(y)) for x, y in fixed), radius, phys, (*fixed_names, free))
     return Plan(info, settings, None, None, tuple(points), tuple(tasks), context, Theory.CAGE)

@@ -47,7 +47,7 @@ from cagesim.physics.world import PhysicsSettings, build_world
 from cagesim.scenario import Scenario, ScenarioError
 from cagesim.validation.backends import Backend
 from cagesim.validation.cage_plan import plan_cage
-from cagesim.validation.report import CampaignInfo, EscapeKind, SamplePoint, TrialKind
+from cagesim.validation.report import EscapeKind, SamplePoint, TrialKind
 from cagesim.validation.sampling import design_sample, stratified_sample
 from cagesim.validation.tasks import (
     DEFAULT_DOMAIN_MARGIN,
@@ -57,8 +57,8 @@ from cagesim.validation.tasks import (
     Plan,
     TrialContext,
     TrialTask,
+    campaign_info,
     make_world,
-    stress_info,
     tasks_for_point,
 )
 from cagesim.validation.theory import Theory, erickson_reason, free_robot
@@ -233,22 +233,7 @@ def _plan_erickson(scenario: Scenario, settings: CampaignSettings) -> Plan:
         if cert is not None:
             replay = AdversarialShaker(np.asarray(cert.poses, dtype=float).reshape(-1, 3), cert.translation, np.asarray(cert.path, dtype=float).reshape(-1, 2))
         tasks.extend(tasks_for_point(point, replay, settings, phys, polygon, len(tasks)))
-    info = CampaignInfo(
-        scenario=scenario.name,
-        samples=settings.samples,
-        trials=settings.trials,
-        seed=settings.seed,
-        max_time=settings.max_time,
-        domain=tuple(float(v) for v in domain),  # type: ignore[arg-type]
-        diameter=float(polygon.diameter),
-        radius=radius,
-        skipped_polygon=skipped_polygon,
-        skipped_robot=skipped_robot,
-        tasks=len(tasks),
-        shaker=settings.shaker,
-        sampling=design.to_dict(),
-        stress=stress_info(settings),
-    )
+    info = campaign_info(scenario, settings, domain, radius, (skipped_polygon, skipped_robot), len(tasks), design.to_dict())
     context = TrialContext(polygon, (pa, pb), radius, phys, ("a", "b", "c"))  # type: ignore[arg-type]
     return Plan(info, settings, problem, region, tuple(points), tuple(tasks), context, Theory.ERICKSON)
 

@@ -39,6 +39,7 @@ __all__ = [
     "make_world",
     "tasks_for_point",
     "stress_info",
+    "campaign_info",
 ]
 
 #: Border added around X0 (Erickson) or the part and fixed robots (general verifier) when the
@@ -292,3 +293,35 @@ def stress_info(settings: CampaignSettings) -> dict[str, Any] | None:
     if not settings.stress:
         return None
     return {"margin": STRESS_MARGIN, "trials": settings.stress_trials, "max_time": settings.max_time * settings.stress_factor, "shaker": STRONGEST_SHAKER}
+
+
+def campaign_info(
+    scenario: Scenario,
+    settings: CampaignSettings,
+    domain: Any,
+    radius: float,
+    skipped: tuple[int, int],
+    tasks: int,
+    sampling: dict[str, Any],
+    **theory: Any,
+) -> CampaignInfo:
+    """The :class:`CampaignInfo` of a plan: what the settings asked for, the domain, the
+    physics radius, ``skipped = (inside P ⊕ disc(r), on a robot)``, the task count and the
+    sampling design; ``theory`` sets ``theory``, ``free``, ``labels``, ``theory_note``."""
+    return CampaignInfo(
+        scenario=scenario.name,
+        samples=settings.samples,
+        trials=settings.trials,
+        seed=settings.seed,
+        max_time=settings.max_time,
+        domain=tuple(float(v) for v in domain),  # type: ignore[arg-type]
+        diameter=float(scenario.polygon.diameter),
+        radius=float(radius),
+        skipped_polygon=int(skipped[0]),
+        skipped_robot=int(skipped[1]),
+        tasks=int(tasks),
+        shaker=settings.shaker,
+        sampling=sampling,
+        stress=stress_info(settings),
+        **theory,
+    )
