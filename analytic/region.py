@@ -616,7 +616,7 @@ def _crossings(
     xy[border] = 0.5 * (p0[border] + p1[border])
     xy[:, 0] = np.clip(xy[:, 0], xmin, xmax)
     xy[:, 1] = np.clip(xy[:, 1], ymin, ymax)
-    return xy
+    return cast("NDArray[np.float64]", xy)
 
 
 def _chain_rings(

@@ -361,12 +361,13 @@ def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatA
     """
     t0 = scene.start[:2]
     P0 = shapely.Point(float(t0[0]), float(t0[1]))
-    out = []
+    out: list[tuple[int, int, FloatArray]] = []
     for i in (0, under.m - 1):
         key = ("start", under.interval(i))
         if key in under.memo:
-            if under.memo[key] is not None:
-                out.append((i, *under.memo[key]))
+            hit = under.memo[key]
+            if hit is not None:
+                out.append((i, int(hit[0]), hit[1]))
             continue
         under.memo[key] = None
         K = under.forbidden(i)
