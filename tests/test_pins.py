@@ -57,6 +57,6 @@ def test_checker_pins_agree_with_constraints() -> None:
 def test_readme_and_ci_install_with_the_constraints() -> None:
     ci = (ROOT / ".ci" / "run").read_text()
     readme = (ROOT / "README.md").read_text()
-    cmd = 'pip install -e ".[test,cluster]" -c constraints.txt'
+    cmd = 'pip install -e ".[test,cluster,docs]" -c constraints.txt'
     assert cmd in ci, "the install line of .ci/run does not use constraints.txt"
     assert cmd in readme, "README's install command does not use constraints.txt"
