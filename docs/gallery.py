@@ -78,6 +78,8 @@ RUNS: tuple[Run, ...] = (
         Picture("capture_ninegon_disc.png", "capture_ninegon_disc",
                 "The nine-gon with disc robots of radius 0.05 D: the analysis runs on P ⊕ disc(r)."),
     )),
+    Run("classify", ("classify", "{S}/ninegon.toml", "--c", "0.6,0.9"), (),
+        note="prints its verdict in words; draws no picture"),
     Run("simulate", ("simulate", "{S}/ninegon.toml", "--c", "0.57,1.16", "--trials", "2", "--max-time", "6",
                      "--log", "{W}/nine.mcap"), (), note="draws no picture; `review` draws its trials"),
     Run("review", ("review", "{W}/nine.mcap", "--trial", "0", "--png", "{W}/trial0.png"), (
@@ -138,7 +140,7 @@ RUNS: tuple[Run, ...] = (
     )),
 )
 
-GROUPS = ("demo", "capture", "simulate", "review", "validate", "grasps", "ropes", "cage", "energy")
+GROUPS = ("demo", "capture", "classify", "simulate", "review", "validate", "grasps", "ropes", "cage", "energy")
 
 
 def shown(args: tuple[str, ...]) -> str:

@@ -336,7 +336,10 @@ def test_gallery_page_is_written_by_the_script() -> None:
     assert page == gallery.render_markdown(), "docs/gallery.md is stale: run python docs/gallery.py --markdown"
     groups = {r.group for r in gallery.RUNS}
     _, subs = _cli().cli_parsers()
-    assert groups == set(subs), f"gallery groups {sorted(groups)} differ from the commands {sorted(subs)}"
+    assert groups == set(subs), (
+        f"gallery groups {sorted(groups)} differ from the commands {sorted(subs)}: add a Run per command to docs/gallery.py"
+    )
+    assert set(gallery.GROUPS) == groups, "docs/gallery.py: GROUPS must list every group of RUNS"
     for run in gallery.RUNS:
         for pic in run.pictures:
             assert (DOCS / "img" / "gallery" / f"{pic.name}.png").is_file(), f"missing picture {pic.name}: run python docs/gallery.py --only {run.group}"
