@@ -12,8 +12,12 @@ examples exist, and that the gallery page is the one ``docs/gallery.py`` writes,
 from __future__ import annotations
 
 import dataclasses
+import fcntl
 import importlib
+import importlib.util
 import inspect
+import json
+import os
 import re
 import shlex
 import subprocess
@@ -42,23 +46,43 @@ def _load(path: Path, name: str) -> ModuleType:
     return module
 
 
-@pytest.fixture(scope="module")
-def build(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    """Build the site once; the result holds the output folder, stderr and the build time."""
-    try:
-        import myst_parser  # noqa: F401
-        import numpydoc  # noqa: F401
-        import sphinx  # noqa: F401
-    except ImportError as exc:  # the quick start installs the docs extra: a missing one is an error
-        pytest.fail(f"the docs extra is not installed ({exc}); run: pip install -e \".[docs]\" -c constraints.txt")
-    out = tmp_path_factory.mktemp("docs")
+def _run_build(out: Path) -> dict[str, Any]:
     t0 = time.perf_counter()
     proc = subprocess.run(
         [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html",
          "-d", str(out / "doctrees"), str(DOCS), str(out / "html")],
         cwd=ROOT, capture_output=True, text=True, timeout=600,
     )
-    return {"html": out / "html", "proc": proc, "seconds": time.perf_counter() - t0}
+    return {"returncode": proc.returncode, "stdout": proc.stdout, "stderr": proc.stderr,
+            "seconds": time.perf_counter() - t0}
+
+
+@pytest.fixture(scope="module")
+def build(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """Build the site once (once per session also under pytest-xdist: the workers share one build
+    folder, the first builds under a lock); the result holds the output folder, the build's
+    return code, stdout, stderr and its time."""
+    try:
+        import myst_parser  # noqa: F401
+        import numpydoc  # noqa: F401
+        import sphinx  # noqa: F401
+    except ImportError as exc:  # the quick start installs the docs extra: a missing one is an error
+        pytest.fail(f"the docs extra is not installed ({exc}); run: pip install -e \".[docs]\" -c constraints.txt")
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent  # shared by every worker of this session
+    out = base / "docs-build"
+    out.mkdir(exist_ok=True)
+    result_file = out / "result.json"
+    with open(out / "lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if result_file.is_file():
+            result = json.loads(result_file.read_text())
+        else:
+            result = _run_build(out)
+            result_file.write_text(json.dumps(result))
+    result["html"] = out / "html"
+    return result
 
 
 def read_inventory(path: Path) -> dict[str, str]:
@@ -77,14 +101,13 @@ def read_inventory(path: Path) -> dict[str, str]:
 
 @pytest.fixture(scope="module")
 def inventory(build: dict[str, Any]) -> dict[str, str]:
-    assert build["proc"].returncode == 0, build["proc"].stdout + build["proc"].stderr
+    assert build["returncode"] == 0, build["stdout"] + build["stderr"]
     return read_inventory(build["html"] / "objects.inv")
 
 
 def test_docs_build_with_warnings_as_errors(build: dict[str, Any]) -> None:
-    proc = build["proc"]
-    assert proc.returncode == 0, f"sphinx -W failed:\n{proc.stdout}\n{proc.stderr}"
-    assert "WARNING" not in proc.stderr and "ERROR" not in proc.stderr, proc.stderr
+    assert build["returncode"] == 0, f"sphinx -W failed:\n{build['stdout']}\n{build['stderr']}"
+    assert "WARNING" not in build["stderr"] and "ERROR" not in build["stderr"], build["stderr"]
     for page in ("index", "guide/quickstart", "guide/cli", "api/index", "gallery", "about"):
         assert (build["html"] / f"{page}.html").is_file(), page
     print(f"docs built in {build['seconds']:.1f} s")
