@@ -327,7 +327,7 @@ def command_lines(text: str) -> list[str]:
 
 
 def test_example_commands_use_existing_options() -> None:
-    """Every option in a ``cagesim CMD …`` example of the guide or README is an option of CMD."""
+    """Every ``cagesim CMD …`` example of the guide or README parses with CMD's parser."""
     _, subs = _cli().cli_parsers()
     pages = [ROOT / "README.md", *sorted((DOCS / "guide").glob("*.md"))]
     checked = 0
@@ -340,6 +340,10 @@ def test_example_commands_use_existing_options() -> None:
                 if w.startswith("--"):
                     opt = w.split("=", 1)[0]
                     assert opt in options, f"{page.name}: `{line}` uses {opt}, not an option of cagesim {words[1]}"
+            try:  # the whole line parses: values of the right type, choices that exist, arguments given
+                subs[words[1]].parse_args(words[2:])
+            except (Exception, SystemExit) as exc:
+                pytest.fail(f"{page.name}: `{line}` does not parse: {exc}")
             checked += 1
     assert checked >= 20, f"only {checked} example commands found"
 
