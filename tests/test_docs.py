@@ -396,3 +396,13 @@ def test_readme_is_a_front_page() -> None:
     assert block, "README has no quick-start block"
     commands = [ln for ln in block.group(1).splitlines() if ln.strip()]
     assert len(commands) == 2, commands
+
+
+def test_readme_python_example_runs() -> None:
+    """README's Python example runs and says what its comment says."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"^```python\n(.*?)^```", readme, flags=re.S | re.M)
+    assert len(blocks) == 1, blocks
+    namespace: dict[str, Any] = {}
+    exec(compile(blocks[0], "README.md", "exec"), namespace)  # noqa: S102 - the project's own README
+    assert namespace["verdict"].status.value == "captured" and namespace["verdict"].proof is not None
