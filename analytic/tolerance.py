@@ -156,6 +156,14 @@ class Resolution:
     ray_tie : float
         Relative gap of ray parameters below which two first-hit candidates are re-decided
         in rational arithmetic (``ropes``).
+    crossing_parallel : float
+        ``|sin|`` of the angle between two triangle edges below which the bottleneck
+        search of ``analytic.cage.sublevel`` does not intersect them (their crossings are
+        then covered by the vertex-in-triangle tests; its slack is ``TOL.coincide · D``).
+    target_slack : float
+        The under-approximation's target hull of that search is grown by this many
+        ``TOL.coincide · D`` beyond the robots' radius and the sampling error (a hair, so a
+        translation on its boundary is strictly an escape pose).
     """
 
     probe_spread: float = 100.0
@@ -172,6 +180,8 @@ class Resolution:
     direction_floor: float = 1e-15
     ray_reach_slack: float = 1e-6
     ray_tie: float = 1e-9
+    crossing_parallel: float = 1e-12
+    target_slack: float = 1e3
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

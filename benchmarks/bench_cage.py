@@ -4,9 +4,9 @@
 
 * one decided query: median wall / CPU time over random placements of the third robot for the
   nine-gon of scenarios/ninegon.toml (tolerance 1 % D), and for a 100-vertex non-convex outline
-  with five robots; the fraction decided; the published anchors beside them. The part's
-  buffered shapes are cached per part across queries (as in a campaign on one part); a second
-  line times the first queries cold (cache emptied before each);
+  with five robots; the fraction decided; the published anchors beside them. The queries share
+  one :class:`analytic.cage.Part` per polygon (its buffered shapes cached across queries, as in
+  a campaign on one part); a second line times the first queries cold (a new ``Part`` each);
 * the Erickson cross-check figure: the share of nine-gon samples at margin ≥ 1 % D from ∂X that
   verify_cage decides (goal ≥ 99 %) and how many of those agree with ``classify``;
 * cage_region at N × N for the nine-gon on W worker processes (wall and CPU time of all processes);
@@ -31,7 +31,7 @@ import shapely
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from analytic import CageStatus, Polygon, cage_region, verify_cage  # noqa: E402
-from analytic.cage.slices import clear_part_cache  # noqa: E402
+from analytic.cage import Part  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 ANCHORS = "anchors: Varava et al. (IJRR 2020) 554–1,363 ms per query; EBCA-2D ≈ 180 s per problem"
@@ -73,10 +73,12 @@ def timed(f):
 
 
 def query_table(label: str, scenes: list[tuple], goal_ms: float, cold: int) -> None:
-    """Median decided query; ``cold`` of the queries are also timed with the part-shape cache emptied first."""
+    """Median decided query; ``cold`` of the queries are also timed on a new :class:`Part` each."""
     walls, cpus, statuses = [], [], []
+    parts: dict[int, Part] = {}
     for P, robots in scenes:
-        v, w, c = timed(lambda P=P, robots=robots: verify_cage(P, robots, 0.0, tolerance=0.01))
+        part = parts.setdefault(id(P), Part(P, 0.0))
+        v, w, c = timed(lambda part=part, robots=robots: verify_cage(part, robots, tolerance=0.01))
         statuses.append(v.status)
         if v.status != CageStatus.UNDECIDED:
             walls.append(w)
@@ -91,8 +93,7 @@ def query_table(label: str, scenes: list[tuple], goal_ms: float, cold: int) -> N
     )
     cpus_cold = []
     for (P, robots), st in list(zip(scenes, statuses))[:cold]:
-        clear_part_cache()
-        _, _, c = timed(lambda P=P, robots=robots: verify_cage(P, robots, 0.0, tolerance=0.01))
+        _, _, c = timed(lambda P=P, robots=robots: verify_cage(Part(P, 0.0), robots, tolerance=0.01))
         if st != CageStatus.UNDECIDED:
             cpus_cold.append(c)
     if cpus_cold:

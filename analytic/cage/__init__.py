@@ -7,7 +7,14 @@
 * :func:`escape_energy` → :class:`EscapeEnergy`: the energy an escape costs under a constant
   field (gravity), bounded from both sides (:mod:`.energy`).
 
-Modules: :mod:`.scene` (validated input, conservative polygon operations),
+The inner layer, public for searches built on the verifier: :class:`Part` (polygon + radius →
+shapes and their caches; pass one to any query to share them), :class:`Scene` (a part with
+robots and obstacles; :meth:`Scene.with_robots`), the :class:`SliceEvaluator` seam
+(:mod:`.evaluators`: :class:`ReferenceEvaluator`, chosen by the ``evaluator=`` keyword),
+:class:`SliceGraph`, :func:`verify_scene` and :func:`escape_energy_scene`.
+
+Modules: :mod:`.part` (the part and its caches), :mod:`.scene` (validated input),
+:mod:`.shapes` (conservative polygon operations), :mod:`.evaluators` (slice → cells),
 :mod:`.slices` (the slice graph, reusable by later searches), :mod:`.verify`,
 :mod:`.proof`, :mod:`.paths` (paths inside a cell), :mod:`.region`, :mod:`.energy` and
 :mod:`.sublevel` (its bottleneck searches over triangulated slices). :mod:`.margin` (how far one
@@ -16,16 +23,19 @@ robot can move and keep the verdict: the certified margin of validation campaign
 
 from __future__ import annotations
 
-from .energy import EnergyStatus, EscapeEnergy, escape_energy
+from .energy import EnergyStatus, EscapeEnergy, escape_energy, escape_energy_scene
 from .energy_map import EnergyMap, escape_energy_map
+from .evaluators import EVALUATORS, Evaluations, ReferenceEvaluator, SliceCells, SliceEvaluator, evaluator_of
 from .margin import FreeRobotMargin, free_robot_margin
+from .part import Part
 from .proof import ProofCheck, check_proof
 from .region import CageRegion, cage_region
 from .scene import Scene
 from .slices import Cell, SliceGraph
-from .verify import CageProof, CageStatus, CageVerdict, verify_cage
+from .verify import CageProof, CageStatus, CageVerdict, verify_cage, verify_scene
 
 __all__ = [
+    "EVALUATORS",
     "CageProof",
     "CageRegion",
     "CageStatus",
@@ -34,14 +44,22 @@ __all__ = [
     "EnergyMap",
     "EnergyStatus",
     "EscapeEnergy",
+    "Evaluations",
     "FreeRobotMargin",
+    "Part",
     "ProofCheck",
+    "ReferenceEvaluator",
     "Scene",
+    "SliceCells",
+    "SliceEvaluator",
     "SliceGraph",
     "cage_region",
     "check_proof",
     "escape_energy",
     "escape_energy_map",
+    "escape_energy_scene",
+    "evaluator_of",
     "free_robot_margin",
     "verify_cage",
+    "verify_scene",
 ]

@@ -47,28 +47,29 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from dataclasses import field as dc_field
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from shapely.geometry.base import BaseGeometry
 
 from ..errors import InputShapeError, NonFiniteError
+from .evaluators import Evaluations, SliceEvaluator, evaluator_of
 from .paths import subdivide
 from .scene import Scene
-from .slices import SliceGraph, _PartShapes
+from .slices import SliceGraph
 from .sublevel import Found, SublevelSearch, chain_poses
 from .verify import (
     DEFAULT_BUDGET,
     PATH_STEP,
     CageStatus,
     CageVerdict,
-    _check_tolerance,
-    _start_moves,
-    _verify,
+    check_tolerance,
+    start_moves,
+    verify_scene,
 )
 
-__all__ = ["EnergyStatus", "EscapeEnergy", "escape_energy", "potential"]
+__all__ = ["EnergyStatus", "EscapeEnergy", "escape_energy", "escape_energy_scene", "check_field", "potential"]
 
 #: The top of a bottleneck path (where its slices are refined): levels within this fraction of the
 #: tolerance (``tolerance · g · D``) of its highest.
@@ -171,7 +172,14 @@ def potential(field: ArrayLike, poses: ArrayLike) -> FloatArray:
     return out
 
 
-def _check_field(field: Any) -> FloatArray:
+def check_field(field: Any) -> FloatArray:
+    """``field`` as a finite ``(2,)`` float array.
+
+    Raises
+    ------
+    InputShapeError, NonFiniteError
+        Not two finite numbers.
+    """
     try:
         f = np.asarray(field, dtype=float).reshape(-1)
     except (TypeError, ValueError) as exc:
@@ -185,27 +193,27 @@ def _check_field(field: Any) -> FloatArray:
 
 
 class _Problem:
-    """The two bottleneck searches of one scene and field, sharing part shapes and fixed-robot unions."""
+    """The two bottleneck searches of one scene and field, sharing the part's shapes and fixed-robot unions."""
 
     def __init__(
         self,
         scene: Scene,
         f: FloatArray,
-        shapes: tuple[_PartShapes, _PartShapes],
+        evaluator: SliceEvaluator,
         fixed: int,
-        counter: list[int],
+        counter: Evaluations,
         over_cache: dict[tuple[float, float], BaseGeometry],
     ) -> None:
         self.scene = scene
-        self.shapes = shapes
+        self.evaluator = evaluator
         self.fixed = fixed
         self.g = float(np.hypot(*f))
         self.u = f / self.g
         self.t0 = scene.start[:2]
         self.s0 = float(self.u @ self.t0)  # "downness" of the start: U = −g s
         self.counter = counter
-        self.over = SublevelSearch(scene, "over", shapes[0], fixed, self.u, self.g, self.s0, counter, over_cache)
-        self.under = SublevelSearch(scene, "under", shapes[1], fixed, self.u, self.g, self.s0, counter)
+        self.over = SublevelSearch(scene, "over", evaluator, fixed, self.u, self.g, self.s0, counter, over_cache)
+        self.under = SublevelSearch(scene, "under", evaluator, fixed, self.u, self.g, self.s0, counter)
         self._moves: dict[tuple[float, float], FloatArray | None] = {}
         #: the top of a path: levels within this of its highest (slices refined there)
         self.window = 0.0
@@ -220,8 +228,8 @@ class _Problem:
         """The verifier's contact-leaving first move into the under-approximation of slice ``i`` (cached per interval)."""
         key = (float(thetas[i]), float(thetas[i + 1]))
         if key not in self._moves:
-            free = SliceGraph(self.scene, "under", np.array(key), _shapes=self.shapes[1], counter=self.counter, fixed=self.fixed)
-            mv = _start_moves(self.scene, free)
+            free = SliceGraph(self.scene, "under", np.array(key), None, self.evaluator, self.fixed, self.counter)
+            mv = start_moves(self.scene, free)
             self._moves[key] = mv[0][2] if mv else None
         return self._moves[key]
 
@@ -280,23 +288,26 @@ class _Problem:
 def escape_energy(
     polygon: Any,
     robots: ArrayLike,
-    radius: float = 0.0,
+    radius: float | None = None,
     *,
     field: ArrayLike = (0.0, -1.0),
     obstacles: Sequence[Any] = (),
     tolerance: float = 0.01,
     budget: int = DEFAULT_BUDGET,
+    evaluator: SliceEvaluator | str | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> EscapeEnergy:
     """Bound the energy the part needs to escape ``robots`` (and ``obstacles``) under ``field``.
 
     Parameters
     ----------
-    polygon : Polygon or (n, 2) array
-        The part (any simple polygon) at its start pose.
+    polygon : Part, Polygon or (n, 2) array
+        The part (any simple polygon) at its start pose; a :class:`~analytic.cage.Part`
+        shares its cached shapes.
     robots : (k, 2) float, k ≥ 1
         Disc centres.
-    radius : float
-        Disc radius ``r ≥ 0``.
+    radius : float, optional
+        Disc radius ``r ≥ 0`` (default 0, or the ``Part``'s radius).
     field : (2,) float
         Constant acceleration on the part's centroid (unit mass), e.g. ``(0, −g)``.
     obstacles : sequence of polygons
@@ -305,6 +316,12 @@ def escape_energy(
         Target ``upper − lower`` as a fraction of ``g · D`` (and the verifier's spatial tolerance).
     budget : int
         Largest number of slice evaluations.
+    evaluator : SliceEvaluator or str, optional
+        As for :func:`analytic.verify_cage`.
+    progress : callable(done, total), optional
+        Called after every slice evaluation (the verifier's first, then both bottleneck
+        searches') with ``done`` the evaluations so far and ``total = budget`` (``done`` capped
+        at ``total``); the query usually ends before its budget.
 
     Returns
     -------
@@ -324,29 +341,49 @@ def escape_energy(
     >>> escape_energy(square, [(-0.1, 0.5), (1.1, 0.5), (0.5, -0.1), (0.5, 1.1)]).status.value
     'infinite'
     """
-    tol, budget = _check_tolerance(tolerance, budget)
-    f = _check_field(field)
+    tol, budget = check_tolerance(tolerance, budget)
+    f = check_field(field)
+    ev = evaluator_of(evaluator)
     scene = Scene.build(polygon, robots, radius, obstacles)
-    return _energy(scene, f, tol, budget)
+    return escape_energy_scene(scene, f, tol, budget, evaluator=ev, progress=progress)
 
 
-def _energy(
+def escape_energy_scene(
     scene: Scene,
-    f: FloatArray,
-    tol: float,
-    budget: int,
-    shapes: tuple[_PartShapes, _PartShapes] | None = None,
+    field: ArrayLike,
+    tolerance: float = 0.01,
+    budget: int = DEFAULT_BUDGET,
+    *,
     fixed: int | None = None,
+    evaluator: SliceEvaluator | str | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> EscapeEnergy:
-    """The bisection / refinement loop (see the module docstring); ``shapes`` and ``fixed`` share
-    part shapes and the first ``fixed`` robots' unions between problems on one part (maps)."""
+    """:func:`escape_energy` on a validated :class:`~analytic.cage.Scene` (the refinement loop of the module docstring).
+
+    Parameters
+    ----------
+    scene : Scene
+    field : (2,) float
+    tolerance, budget, evaluator, progress
+        As for :func:`escape_energy` (``tolerance`` and ``budget`` not checked here).
+    fixed : int, optional
+        The first ``fixed`` robots' union per slice is cached on ``scene.part`` (default: all
+        robots; an energy map passes the number of its fixed robots).
+
+    Returns
+    -------
+    EscapeEnergy
+    """
+    f = np.asarray(field, dtype=float)
+    tol = float(tolerance)
     D = scene.D
     fro = f.copy()
     fro.setflags(write=False)
-    if shapes is None:
-        shapes = (_PartShapes(scene), _PartShapes(scene))
+    if fixed is None:
         fixed = len(scene.robots)
-    v = _verify(scene, tol, budget, None, shapes, fixed=fixed or 0)
+    ev = evaluator_of(evaluator)
+    count = Evaluations(budget, progress)
+    v = verify_scene(scene, tol, budget, fixed=fixed, evaluator=ev, counter=count)
     g = float(np.hypot(*f))
     scale = g * D
     if v.status == CageStatus.CAPTURED:
@@ -356,8 +393,7 @@ def _energy(
             assert v.path is not None
             return EscapeEnergy(EnergyStatus.BOUNDED, 0.0, 0.0, v.path, v.path[0].copy(), fro, 0.0, tol, v.slices, v.evaluations, v)
         return EscapeEnergy(EnergyStatus.GAP, 0.0, math.inf, None, None, fro, 0.0, tol, v.slices, v.evaluations, v)
-    cache = {key: sl.forbidden for key, sl in v.graph._cache.items()}
-    pb = _Problem(scene, f, shapes, fixed or 0, v.graph.counter, cache)
+    pb = _Problem(scene, f, ev, fixed, count, v.graph.computed())
     thetas = np.asarray(v.graph.thetas, dtype=float)
     lo = 0.0
     hi = math.inf
@@ -399,7 +435,7 @@ def _energy(
         force = {0, m - 1} if esc is None else set()
         if math.isinf(hi):  # nothing to close the gap against yet: only the start's slices
             tops = []
-        refined = None if pb.counter[0] >= budget else _refined(thetas, tops, scene, tol, route, parts, force)
+        refined = None if pb.counter.count >= budget else _refined(thetas, tops, scene, tol, route, parts, force)
         if refined is None:
             status = EnergyStatus.GAP
             break
@@ -409,7 +445,7 @@ def _energy(
         path.setflags(write=False)
     if saddle is not None:
         saddle.setflags(write=False)
-    return EscapeEnergy(status, lo, hi, path, saddle, fro, scale, tol, len(thetas) - 1, pb.counter[0], v)
+    return EscapeEnergy(status, lo, hi, path, saddle, fro, scale, tol, len(thetas) - 1, pb.counter.count, v)
 
 
 def _refined(

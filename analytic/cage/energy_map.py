@@ -3,7 +3,8 @@
 The energy analogue of :func:`analytic.cage_region`. Every pixel is one
 :func:`analytic.escape_energy` problem on the same part, radius, field and fixed robots, so the
 buffered part shapes and, per orientation slice, the union of the fixed robots' (and the
-obstacles') configuration obstacles are computed once per tile and shared by all its pixels
+obstacles') configuration obstacles are computed once and shared by the pixels of every tile
+a process runs: they are cached on the one :class:`~analytic.cage.part.Part` of the map
 (:class:`~analytic.cage.slices.SliceGraph` ``fixed``); only the free robot's piece and the
 energy cap change from pixel to pixel. Tiles run on a process pool (``workers``) or any
 :class:`concurrent.futures.Executor` (e.g. Ray-backed); ``progress(done, total)`` is called as
@@ -20,11 +21,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .energy import EnergyStatus, _check_field, _energy
-from .raster import check_resolution, fixed_robots, raster_box, run_tiles, tile_origins
+from .energy import EnergyStatus, check_field, escape_energy_scene
+from .evaluators import SliceEvaluator, evaluator_of
+from .raster import check_resolution, fixed_robots, pixel_centres, raster_box, run_tiles, tile_origins
 from .scene import Scene
-from .slices import _PartShapes
-from .verify import DEFAULT_BUDGET, _check_tolerance
+from .verify import DEFAULT_BUDGET, check_tolerance
 
 __all__ = ["ENERGY_TILE", "MAX_ENERGY_RESOLUTION", "EnergyMap", "escape_energy_map"]
 
@@ -80,20 +81,13 @@ class EnergyMap:
 
     def pixel_centres(self) -> NDArray[np.float64]:
         """(N, N, 2) float: the free robot's position at each pixel."""
-        return _centres(self.bounds, self.resolution)
-
-
-def _centres(box: tuple[float, float, float, float], N: int) -> NDArray[np.float64]:
-    xs = box[0] + (np.arange(N) + 0.5) * (box[2] - box[0]) / N
-    ys = box[1] + (np.arange(N) + 0.5) * (box[3] - box[1]) / N
-    X, Y = np.meshgrid(xs, ys)
-    return np.stack([X, Y], axis=-1)
+        return pixel_centres(self.bounds, self.resolution)
 
 
 def escape_energy_map(
     polygon: Any,
     robots: ArrayLike,
-    radius: float = 0.0,
+    radius: float | None = None,
     *,
     free: int | None = None,
     field: ArrayLike = (0.0, -1.0),
@@ -105,17 +99,19 @@ def escape_energy_map(
     workers: int = 1,
     executor: Executor | None = None,
     progress: Callable[[int, int], None] | None = None,
+    evaluator: SliceEvaluator | str | None = None,
 ) -> EnergyMap:
     """Rasterise :func:`analytic.escape_energy` over placements of one robot, the others fixed.
 
     Parameters
     ----------
-    polygon : Polygon or (n, 2) array
+    polygon : Part, Polygon or (n, 2) array
+        Anywhere in the plane. A :class:`~analytic.cage.Part` shares its cached shapes.
     robots : (k, 2) float
         With ``free=None`` all are fixed and the free robot is one more; with ``free=i``,
         robot ``i`` is the free one (its given position ignored).
-    radius : float
-        Radius of every robot.
+    radius : float, optional
+        Radius of every robot (default 0, or the ``Part``'s radius).
     field : (2,) float
         As for :func:`analytic.escape_energy`.
     bounds : (xmin, ymin, xmax, ymax), optional
@@ -129,31 +125,35 @@ def escape_energy_map(
     executor : concurrent.futures.Executor, optional
         Runs the tiles instead of a new process pool.
     progress : callable(done, total), optional
-        Called after each tile.
+        Called as tiles finish: ``done`` tiles of ``total`` (tiles of :data:`ENERGY_TILE` ×
+        :data:`ENERGY_TILE` pixels).
+    evaluator : SliceEvaluator or str, optional
+        As for :func:`analytic.verify_cage`.
 
     Returns
     -------
     EnergyMap
     """
-    tol, budget = _check_tolerance(tolerance, budget)
-    f = _check_field(field)
+    tol, budget = check_tolerance(tolerance, budget)
+    f = check_field(field)
+    ev = evaluator_of(evaluator)
     R = fixed_robots(robots, free)
     N = check_resolution(resolution, MAX_ENERGY_RESOLUTION)
-    probe = Scene.build(polygon, np.vstack([R, [[1e3, 1e3]]]) if len(R) else [[1e3, 1e3]], radius, obstacles)
-    P = probe.polygon
-    box = raster_box(P, probe.radius, bounds)
+    base = Scene.build(polygon, R, radius, obstacles, allow_empty=True)  # the fixed robots (maybe none)
+    P = base.polygon
+    box = raster_box(P, base.radius, bounds)
     tiles = tile_origins(N, ENERGY_TILE)
-    args = (P.vertices.copy(), R, float(probe.radius), [o.copy() for o in probe.obstacles], box, N, f, tol, budget)
+    args = (base, box, N, f, tol, budget, ev)
     lower = np.full((N, N), np.nan)
     upper = np.full((N, N), np.nan)
     status = np.full((N, N), _INVALID, dtype=np.int8)
     evaluations = 0
-    for j0, i0, lo, hi, st, ev in run_tiles(_energy_tile, args, tiles, workers, executor, progress):
+    for j0, i0, lo, hi, st, spent in run_tiles(_energy_tile, args, tiles, workers, executor, progress):
         h, w = st.shape
         lower[j0 : j0 + h, i0 : i0 + w] = lo
         upper[j0 : j0 + h, i0 : i0 + w] = hi
         status[j0 : j0 + h, i0 : i0 + w] = st
-        evaluations += ev
+        evaluations += spent
     for a in (lower, upper, status):
         a.setflags(write=False)
     fro = f.copy()
@@ -162,27 +162,24 @@ def escape_energy_map(
 
 
 def _energy_tile(args: tuple[Any, ...], origin: tuple[int, int]) -> tuple[int, int, NDArray[np.float64], NDArray[np.float64], NDArray[np.int8], int]:
-    """One tile of the map (top-level task of the pool): pixels share the part shapes and fixed-robot unions."""
-    V, R, r, obst, box, N, f, tol, budget = args
+    """One tile of the map (top-level task of the pool): pixels share the part's shapes and fixed-robot unions."""
+    base, box, N, f, tol, budget, ev = args
     j0, i0 = origin
     h, w = min(ENERGY_TILE, N - j0), min(ENERGY_TILE, N - i0)
-    c = _centres(box, N)[j0 : j0 + h, i0 : i0 + w]
-    fixed = np.asarray(R, dtype=float).reshape(-1, 2)
-    probe = Scene.build(V, np.vstack([fixed, [[1e3 * (1 + abs(box[2])), 0.0]]]), r, obst)
-    shapes = (_PartShapes(probe), _PartShapes(probe))
+    c = pixel_centres(box, N)[j0 : j0 + h, i0 : i0 + w]
+    fixed = base.robots
     lo = np.full((h, w), np.nan)
     hi = np.full((h, w), np.nan)
     st = np.full((h, w), _INVALID, dtype=np.int8)
-    sd = probe.polygon.signed_distance(c.reshape(-1, 2)).reshape(h, w)
-    ev = 0
+    valid = base.part.valid_placements(c.reshape(-1, 2)).reshape(h, w)
+    ev_count = 0
     for jj in range(h):
         for ii in range(w):
-            if sd[jj, ii] < r - probe.contact_tol:
+            if not valid[jj, ii]:
                 continue
-            sc = Scene(probe.polygon, np.vstack([fixed, c[jj, ii][None, :]]), r, probe.obstacles)
-            sc.__dict__.update({k: probe.__dict__[k] for k in ("local", "rho", "part0", "obstacle_geoms", "start_part") if k in probe.__dict__})
-            res = _energy(sc, f, tol, budget, shapes, fixed=len(fixed))
+            sc = base.with_robots(np.vstack([fixed, c[jj, ii][None, :]]), check=False)
+            res = escape_energy_scene(sc, f, tol, budget, fixed=len(fixed), evaluator=ev)
             lo[jj, ii], hi[jj, ii] = res.lower, res.upper
             st[jj, ii] = {EnergyStatus.BOUNDED: _BOUNDED, EnergyStatus.INFINITE: _INFINITE, EnergyStatus.GAP: _GAP}[res.status]
-            ev += res.evaluations
-    return j0, i0, lo, hi, st, ev
+            ev_count += res.evaluations
+    return j0, i0, lo, hi, st, ev_count

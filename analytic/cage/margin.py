@@ -33,8 +33,9 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
+from .evaluators import SliceEvaluator, evaluator_of
 from .scene import Scene
-from .verify import DEFAULT_BUDGET, CageStatus, CageVerdict, _check_tolerance, _verify, placed_many
+from .verify import DEFAULT_BUDGET, CageStatus, CageVerdict, check_tolerance, verify_scene
 
 __all__ = ["DEFAULT_LADDER", "FreeRobotMargin", "free_robot_margin"]
 
@@ -69,24 +70,27 @@ class FreeRobotMargin:
 def free_robot_margin(
     polygon: Any,
     robots: ArrayLike,
-    radius: float = 0.0,
+    radius: float | None = None,
     *,
     free: int = -1,
     obstacles: Sequence[Any] = (),
     tolerance: float = 0.01,
     budget: int = DEFAULT_BUDGET,
     ladder: Sequence[float] = DEFAULT_LADDER,
+    evaluator: SliceEvaluator | str | None = None,
 ) -> FreeRobotMargin:
     """:func:`analytic.verify_cage` with robot ``free`` as the sampled one, and its certified margin.
 
     Parameters
     ----------
     polygon, robots, radius, obstacles, tolerance, budget
-        As for :func:`analytic.verify_cage`.
+        As for :func:`analytic.verify_cage` (``polygon`` may be a :class:`~analytic.cage.Part`).
     free : int
         Index of the free (sampled) robot in ``robots`` (default the last).
     ladder : sequence of float
         Erosions tried for a captured verdict, fractions of D, increasing.
+    evaluator : SliceEvaluator or str, optional
+        As for :func:`analytic.verify_cage`.
 
     Returns
     -------
@@ -100,11 +104,12 @@ def free_robot_margin(
     >>> fm.status.value, fm.margin > 0
     ('captured', True)
     """
-    tol, budget = _check_tolerance(tolerance, budget)
+    tol, budget = check_tolerance(tolerance, budget)
+    ev = evaluator_of(evaluator)
     scene = Scene.build(polygon, robots, radius, obstacles)
     k = len(scene.robots)
     i = int(free) % k
-    verdict = _verify(scene, tol, budget)
+    verdict = verify_scene(scene, tol, budget, evaluator=ev)
     spent = verdict.evaluations
     if verdict.status == CageStatus.ESCAPES:
         assert verdict.path is not None
@@ -120,7 +125,7 @@ def free_robot_margin(
         eta = steps[mid] * scene.D
         extra = np.zeros(k)
         extra[i] = eta
-        v = _verify(scene, max(tol, 2.0 * eta / scene.D), budget, extra)
+        v = verify_scene(scene, max(tol, 2.0 * eta / scene.D), budget, extra=extra, evaluator=ev)
         spent += v.evaluations
         if v.status == CageStatus.CAPTURED:
             best, lo = eta, mid + 1
@@ -132,15 +137,11 @@ def free_robot_margin(
 def _escape_margin(scene: Scene, path: NDArray[np.float64], i: int) -> float:
     """Distance robot ``i`` can move and the escape path still clears it and still ends hull-disjoint."""
     poses = np.asarray(path, dtype=float)
-    parts = shapely.polygons(placed_many(scene, poses))
-    if len(poses) > 1:
-        d = np.diff(poses, axis=0)
-        step = float(np.max(np.hypot(d[:, 0], d[:, 1]) + scene.rho * np.abs(d[:, 2])))
-    else:
-        step = 0.0
+    parts = shapely.polygons(scene.part.placed_many(poses))
+    step = scene.part.max_step(poses)
     p = scene.robots[i]
     along = float(np.min(shapely.distance(parts, shapely.Point(float(p[0]), float(p[1]))))) - scene.radius - 0.5 * step
-    final = shapely.MultiPoint(placed_many(scene, poses[-1:])[0]).convex_hull
+    final = shapely.MultiPoint(scene.part.placed_many(poses[-1:])[0]).convex_hull
     pts = np.vstack([scene.robots] + [np.asarray(o, dtype=float) for o in scene.obstacles])
     hull_gap = float(shapely.distance(final, shapely.MultiPoint(pts).convex_hull)) - scene.radius
     m = min(along, hull_gap)

@@ -9,7 +9,9 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry.base import BaseGeometry
 
-__all__ = ["path_in_cell", "interior_point_near"]
+from .part import pose_steps
+
+__all__ = ["path_in_cell", "subdivide"]
 
 FloatArray = NDArray[np.float64]
 
@@ -122,33 +124,15 @@ def path_in_cell(cell: BaseGeometry, start: FloatArray, goal: FloatArray) -> Flo
     return out[keep]
 
 
-def interior_point_near(cell: BaseGeometry, p: FloatArray, depth: float) -> FloatArray:
-    """A point of ``cell`` near ``p``, at least about ``depth`` inside the cell when possible."""
-    inner = cell.buffer(-depth) if depth > 0 else cell
-    target = inner if not inner.is_empty else cell
-    pt = shapely.Point(float(p[0]), float(p[1]))
-    if target.covers(pt):
-        return np.array([float(p[0]), float(p[1])])
-    near = shapely.ops.nearest_points(target, pt)[0]
-    q = np.array([near.x, near.y])
-    if not cell.covers(shapely.Point(q)):
-        rp = cell.representative_point()
-        q = np.array([rp.x, rp.y])
-    return q
-
-
 def subdivide(poses: FloatArray, max_disp: float, rho: float) -> FloatArray:
     """Insert poses so that no point of the part moves more than ``max_disp`` between neighbours."""
     poses = np.asarray(poses, dtype=float)
     if len(poses) < 2:
         return poses
     d = np.diff(poses, axis=0)
-    disp = np.hypot(d[:, 0], d[:, 1]) + rho * np.abs(d[:, 2])
+    disp = pose_steps(poses, rho)
     n = np.maximum(1, np.ceil(disp / max_disp).astype(int))
     seg = np.repeat(np.arange(len(d)), n)
     k = np.concatenate([np.arange(1, m + 1) / m for m in n.tolist()])
     out = poses[seg] + d[seg] * k[:, None]
     return np.vstack([poses[:1], out])
-
-
-import shapely.ops  # noqa: E402  (nearest_points)

@@ -1,7 +1,10 @@
 """What the placement rasters share (:func:`~analytic.cage.cage_region`, :func:`~analytic.cage.escape_energy_map`).
 
-The checks of the fixed robots, the resolution and the box, and the tile runner (in this
-process, on a new process pool, or on any :class:`concurrent.futures.Executor`).
+The checks of the fixed robots, the resolution and the box, the pixel-centre grid, and the
+tile runner (in this process, on a new process pool, or on any
+:class:`concurrent.futures.Executor`). On a process pool made here the tiles go out in a few
+chunks per worker, so that the tiles of one chunk share one unpickled
+:class:`~analytic.cage.part.Part` (its cached shapes) as the tiles of a serial run do.
 """
 
 from __future__ import annotations
@@ -16,10 +19,22 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InputShapeError, ProblemSizeError
 from ..polygon import Polygon, as_points
 
-__all__ = ["fixed_robots", "check_resolution", "raster_box", "tile_origins", "run_tiles"]
+__all__ = ["fixed_robots", "check_resolution", "raster_box", "pixel_centres", "tile_origins", "run_tiles", "CHUNKS_PER_WORKER"]
 
 T = TypeVar("T")
 Box = tuple[float, float, float, float]
+
+#: Chunks of tiles per worker of a process pool made by :func:`run_tiles` (load balance against sharing).
+CHUNKS_PER_WORKER = 4
+
+
+def pixel_centres(box: Box, N: int) -> NDArray[np.float64]:
+    """(N, N, 2) float: the centres ``(xmin + (i+½)dx, ymin + (j+½)dy)`` at ``[j, i]`` (row 0 at ``ymin``)."""
+    xmin, ymin, xmax, ymax = box
+    xs = xmin + (np.arange(N) + 0.5) * (xmax - xmin) / N
+    ys = ymin + (np.arange(N) + 0.5) * (ymax - ymin) / N
+    X, Y = np.meshgrid(xs, ys)
+    return np.stack([X, Y], axis=-1)
 
 
 def fixed_robots(robots: ArrayLike, free: int | None) -> NDArray[np.float64]:
@@ -83,6 +98,11 @@ def tile_origins(N: int, size: int) -> list[tuple[int, int]]:
     return [(j0, i0) for j0 in range(0, N, size) for i0 in range(0, N, size)]
 
 
+def _chunk(fn: Callable[[Any, tuple[int, int]], T], args: Any, tiles: Sequence[tuple[int, int]]) -> list[T]:
+    """``fn(args, tile)`` for each tile of a chunk (one task of a pool: ``args`` unpickled once)."""
+    return [fn(args, t) for t in tiles]
+
+
 def run_tiles(
     fn: Callable[[Any, tuple[int, int]], T],
     args: Any,
@@ -91,14 +111,17 @@ def run_tiles(
     executor: Executor | None,
     progress: Callable[[int, int], None] | None,
 ) -> Iterator[T]:
-    """``fn(args, tile)`` for every tile, yielded in tile order; ``progress(done, total)`` after each.
+    """``fn(args, tile)`` for every tile, yielded in tile order; ``progress(done, total)`` as tiles finish.
 
-    In this process when ``executor`` is None and ``workers <= 1``; otherwise on ``executor``
-    or on a process pool of ``workers`` made (and shut down) here.
+    In this process when ``executor`` is None and ``workers <= 1``; on ``executor`` one task per
+    tile; otherwise on a process pool of ``workers`` made (and shut down) here, in
+    :data:`CHUNKS_PER_WORKER` chunks of consecutive tiles per worker.
     """
+    total = len(tiles)
+
     def report(done: int) -> None:
         if progress is not None:
-            progress(done, len(tiles))
+            progress(done, total)
 
     if executor is None and workers <= 1:
         for done, t in enumerate(tiles, 1):
@@ -107,11 +130,16 @@ def run_tiles(
         return
     own = executor is None
     ex = executor if executor is not None else ProcessPoolExecutor(max_workers=int(workers))
+    size = 1 if not own else max(1, -(-total // (CHUNKS_PER_WORKER * int(workers))))
+    chunks = [list(tiles[k : k + size]) for k in range(0, total, size)]
     try:
-        futures = [ex.submit(fn, args, t) for t in tiles]
-        for done, fut in enumerate(futures, 1):
-            yield fut.result()
-            report(done)
+        futures = [ex.submit(_chunk, fn, args, c) for c in chunks]
+        done = 0
+        for fut in futures:
+            for out in fut.result():
+                done += 1
+                yield out
+                report(done)
     finally:
         if own:
             ex.shutdown()

@@ -17,7 +17,10 @@ pair ``(slice index, cell index)``; two nodes of neighbouring slices are adjacen
 cells intersect (touching counts: the shared orientation belongs to both slices).
 
 The graph is lazy (slices are computed on first use and cached per interval, so a refined
-partition reuses every slice it keeps) and can be re-partitioned with :meth:`refined`.
+partition reuses every slice it keeps) and can be re-partitioned with :meth:`refined`. Its
+slices come from a :class:`~analytic.cage.evaluators.SliceEvaluator` (the reference one by
+default); the part's shapes they are built from are cached on the scene's
+:class:`~analytic.cage.part.Part`.
 It is the structure later searches (bottleneck / energy) run on: ``cells(i)``,
 ``neighbours(node)``, ``locate(i, point)`` and ``thetas`` are its whole interface.
 """
@@ -26,23 +29,25 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Iterator, Literal, cast
+from typing import Iterator, Literal
 
 import numpy as np
 import shapely
 from numpy.typing import NDArray
 from shapely.geometry.base import BaseGeometry
 
-from .scene import Scene, minkowski_sum, quad_segs_for, safe_buffer
+from .evaluators import Evaluations, SliceCells, SliceEvaluator, evaluator_of, forbidden_set
+from .scene import Scene
+from .shapes import sample_angles, sample_error
 
-__all__ = ["Cell", "SliceGraph", "Mode", "forbidden_set"]
+__all__ = ["Cell", "SliceGraph", "Mode", "Node", "StartMove", "forbidden_set", "sample_angles", "sample_error", "uniform_thetas"]
 
 Mode = Literal["over", "under"]
 Node = tuple[int, int]
 FloatArray = NDArray[np.float64]
-
-#: Arc polygonisation error as a fraction of the slice's displacement bound δ.
-ARC_FRACTION = 0.2
+#: A contact-leaving first move into a slice of the under-approximation: (cell index, point (2,)),
+#: or None when none was found (see :func:`analytic.cage.verify.start_moves`).
+StartMove = tuple[int, FloatArray] | None
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,378 +72,6 @@ class Cell:
     bounded: bool
 
 
-def _rings(geom: BaseGeometry) -> list[tuple[FloatArray, list[FloatArray]]]:
-    """(shell, holes) coordinate arrays of each polygon of ``geom``."""
-    out = []
-    for g in getattr(geom, "geoms", [geom]):
-        if g.is_empty:
-            continue
-        out.append((np.asarray(g.exterior.coords), [np.asarray(h.coords) for h in g.interiors]))
-    return out
-
-
-def _rotated(rings: list[tuple[FloatArray, list[FloatArray]]], angle: float, offset: FloatArray) -> list[BaseGeometry]:
-    """The polygons of ``rings`` rotated by ``angle`` about the origin, then translated by ``offset``."""
-    c, s = math.cos(angle), math.sin(angle)
-    M = np.array([[c, s], [-s, c]])  # row vectors: xy @ M == R(angle) xy
-    out = []
-    for shell, holes in rings:
-        if holes:
-            out.append(shapely.Polygon(shell @ M + offset, [h @ M + offset for h in holes]))
-        else:
-            out.append(shapely.polygons(shell @ M + offset))
-    return out
-
-
-def _rotated_many(rings: list[tuple[FloatArray, list[FloatArray]]], angle: float, offsets: FloatArray) -> list[BaseGeometry]:
-    """:func:`_rotated` for each row of ``offsets`` (k, 2), hole-free rings built in one call."""
-    if any(holes for _, holes in rings):
-        return [g for o in offsets for g in _rotated(rings, angle, o)]
-    c, s = math.cos(angle), math.sin(angle)
-    M = np.array([[c, s], [-s, c]])
-    out: list[BaseGeometry] = []
-    for shell, _ in rings:
-        turned = shell @ M
-        out.extend(shapely.polygons(turned[None, :, :] + np.asarray(offsets, dtype=float)[:, None, :]).tolist())
-    return out
-
-
-#: Douglas–Peucker tolerance of the slice shapes, as a fraction of their sampling error.
-SIMPLIFY = 0.1
-#: Orientations sampled across a slice for the swept (union) and common (intersection) shapes.
-SAMPLES = 9
-
-
-def sample_angles(half: float) -> FloatArray:
-    """The :data:`SAMPLES` orientations ``φ_j`` spread evenly over ``[−half, half]``."""
-    return np.linspace(-half, half, SAMPLES)
-
-
-def sample_error(R: float, half: float) -> float:
-    """Largest distance from a point at radius ≤ ``R`` turned by any φ ∈ [−half, half] to its nearest sample."""
-    sub = 2.0 * half / (SAMPLES - 1)
-    return R * 2.0 * math.sin(min(sub, 2 * math.pi) / 4.0)
-
-
-def _turn(geom: BaseGeometry, angle: float) -> BaseGeometry:
-    c, s_ = math.cos(angle), math.sin(angle)
-    M = np.array([[c, s_], [-s_, c]])
-    return shapely.transform(geom, lambda xy: xy @ M)
-
-
-def common_shape(G: BaseGeometry, half: float, R: float, erosion: float, err: float) -> BaseGeometry:
-    """A subset of ``∩_{|φ| ≤ half} R(φ) G``: the sampled intersection eroded by the sampling error (+ ``erosion``).
-
-    A point ``w`` whose arc ``{R(−φ) w}`` would leave ``G`` between two samples comes within
-    :func:`sample_error` of the nearest sample's copy of the boundary, so eroding by it is safe.
-    """
-    if G.is_empty:
-        return G
-    if half == 0:
-        return safe_buffer(G, -erosion, inner=True, error=err) if erosion > 0 else G
-    inter = shapely.intersection_all([_turn(G, float(f)) for f in sample_angles(half)])
-    # erode by the simplification tolerance too, so the simplified outline stays inside
-    e = sample_error(R, half) + erosion
-    simp = SIMPLIFY * e
-    out = safe_buffer(inter, -(e + simp), inner=True, error=err)
-    return _simplified(out, simp)
-
-
-def swept_shape(G: BaseGeometry, half: float, R: float, growth: float, err: float) -> BaseGeometry:
-    """A superset of ``∪_{|φ| ≤ half} R(φ) G``: the sampled union grown by the sampling error (+ ``growth``)."""
-    if G.is_empty:
-        return G
-    if half == 0:
-        return safe_buffer(G, growth, inner=False, error=err) if growth > 0 else G
-    uni = shapely.union_all([_turn(G, float(f)) for f in sample_angles(half)])
-    e = sample_error(R, half) + growth
-    simp = SIMPLIFY * e
-    out = safe_buffer(uni, e + simp, inner=False, error=err)
-    return _simplified(out, simp)
-
-
-def _simplified(g: BaseGeometry, tol: float) -> BaseGeometry:
-    """Douglas–Peucker within ``tol`` (the caller has already moved the outline by ``tol`` to the safe side)."""
-    if tol <= 0 or g.is_empty:
-        return g
-    out = shapely.simplify(g, tol, preserve_topology=True)
-    return out if not out.is_empty else g
-
-
-#: Parts whose shapes are kept (least recently used dropped first).
-PART_CACHE_SIZE = 8
-#: Shapes kept per part before its cache is emptied (bounds memory under varied ``extra``).
-PART_CACHE_ENTRIES = 2048
-_PART_CACHE: dict[tuple[Any, ...], tuple[dict[Any, Any], dict[Any, Any], dict[Any, Any]]] = {}
-
-
-def _part_cache(scene: Scene) -> tuple[dict[Any, Any], dict[Any, Any], dict[Any, Any]]:
-    """The shape dictionaries (robot rings, obstacle shapes, grown part) of ``scene``'s part and radius.
-
-    Keyed by the exact vertex bytes, radius and tolerances, so two scenes share them only
-    when every input of the shapes is identical (the robots' positions are not an input).
-    """
-    L = np.ascontiguousarray(scene.local, dtype=float)
-    key = (L.shape, L.tobytes(), float(scene.radius), float(scene.margin), float(scene.contact_tol), float(scene.rho))
-    got = _PART_CACHE.pop(key, None)
-    if got is None or sum(len(d) for d in got) > PART_CACHE_ENTRIES:
-        got = ({}, {}, {})
-    _PART_CACHE[key] = got  # most recent last
-    while len(_PART_CACHE) > PART_CACHE_SIZE:
-        _PART_CACHE.pop(next(iter(_PART_CACHE)))
-    return got
-
-
-def clear_part_cache() -> None:
-    """Forget every cached part shape (benchmarks of cold queries)."""
-    _PART_CACHE.clear()
-
-
-class _PartShapes:
-    """The part's shapes per (mode, slice half-width), as rings, cached (a dyadic partition has few widths).
-
-    ``over`` (robots): ``∩_φ R(φ) (P₀ ⊕ disc r)`` eroded by the sampling error and the margin μ —
-    every robot piece built from it is forbidden at **every** θ of the slice;
-    ``under`` (robots): ``∪_φ R(φ) (P₀ ⊕ disc r)`` grown by the sampling error — it holds the
-    robot's obstacle of **every** θ of the slice. Obstacles use ``P₀`` alone.
-    """
-
-    def __init__(self, scene: Scene) -> None:
-        self.scene = scene
-        # the shapes depend on the part and radius only: shared by every query on the same part
-        self._robot, self._obst, self._base = _part_cache(scene)
-        #: union of the first ``fixed`` robots' (and the obstacles') pieces per (mode, slice), shared
-        #: by every scene that has those robots first (cage regions vary only the last robot)
-        self.fixed: dict[tuple[str, float, float, int], BaseGeometry] = {}
-
-    def _grown(self, mode: str) -> BaseGeometry:
-        g = self._base.get(mode)
-        if g is None:
-            sc = self.scene
-            err = 0.1 * sc.margin
-            if mode == "over":  # inscribed arcs within 0.1 μ (check_proof builds the same polygon)
-                g = sc.part0.buffer(sc.radius, quad_segs=quad_segs_for(sc.radius, err), join_style="round") if sc.radius > 0 else sc.part0
-            else:
-                g = safe_buffer(sc.part0, sc.radius, inner=False, error=max(err, 1e-3 * sc.radius)) if sc.radius > 0 else sc.part0
-            self._base[mode] = g
-        return g
-
-    def robot_shape(self, mode: str, half: float, extra: float = 0.0) -> list[tuple[FloatArray, list[FloatArray]]]:
-        """Rings of the common (over) or swept (under) grown part for slices of half-width ``half``."""
-        key = (mode, half, extra)
-        g = self._robot.get(key)
-        if g is None:
-            sc = self.scene
-            R = sc.rho + sc.radius
-            d = sc.delta(half)
-            err = max(ARC_FRACTION * d, 0.05 * sc.contact_tol)
-            if mode == "over":
-                geom = common_shape(self._grown("over"), half, R, sc.margin + extra, err)
-            else:
-                geom = swept_shape(self._grown("under"), half, R, extra, err)
-            g = _rings(geom)
-            self._robot[key] = g
-        return g
-
-    def obstacle_shape(self, mode: str, half: float) -> BaseGeometry:
-        """Common (over) or swept (under) ``P₀``, to be reflected, rotated and summed with obstacles."""
-        key = (mode, half)
-        g = self._obst.get(key)
-        if g is None:
-            sc = self.scene
-            d = sc.delta(half, with_radius=False)
-            err = max(ARC_FRACTION * d, 0.05 * sc.contact_tol)
-            if mode == "over":
-                g = common_shape(sc.part0, half, sc.rho, sc.margin, err)
-            else:
-                g = swept_shape(sc.part0, half, sc.rho, 0.0, err)
-            self._obst[key] = g
-        return g
-
-
-def forbidden_pieces(
-    scene: Scene,
-    shapes: _PartShapes,
-    a: float,
-    b: float,
-    mode: str,
-    extra: FloatArray | None = None,
-    fixed: int = 0,
-) -> list[BaseGeometry]:
-    """The configuration obstacles of slice ``[a, b]`` in ``mode`` (see :mod:`.scene`), one per robot / obstacle piece.
-
-    ``extra`` (k,) optionally erodes (over) or grows (under) robot ``i``'s obstacle by
-    ``extra[i]`` more: a proof built so holds for every robot within that distance.
-    """
-    mid, half = 0.5 * (a + b), 0.5 * (b - a)
-    pieces: list[BaseGeometry] = []
-    ang = mid + math.pi  # −R(θm) X = R(θm + π) X
-    first = 0
-    if fixed > 0 and (extra is None or not np.any(extra[:fixed])):
-        key = (mode, a, b, fixed)
-        U = shapes.fixed.get(key)
-        if U is None:
-            sub = Scene(scene.polygon, scene.robots[:fixed], scene.radius, scene.obstacles)
-            sub.__dict__.update({k: scene.__dict__[k] for k in ("local", "rho", "part0", "obstacle_geoms") if k in scene.__dict__})
-            U = forbidden_set(sub, shapes, a, b, mode)
-            shapes.fixed[key] = U
-        if not U.is_empty:
-            pieces.append(U)
-        first = fixed
-    _robot_pieces(pieces, scene, shapes, mode, half, ang, extra, first)
-    if first > 0:
-        return pieces
-    if scene.obstacles:
-        E = shapes.obstacle_shape(mode, half)
-        if not E.is_empty:
-            Er = shapely.union_all(_rotated(_rings(E), ang, np.zeros(2)))
-            for o in scene.obstacle_geoms:
-                pieces.append(minkowski_sum(o, Er))
-    return pieces
-
-
-def _robot_pieces(
-    pieces: list[BaseGeometry], scene: Scene, shapes: _PartShapes, mode: str, half: float, ang: float, extra: FloatArray | None, first: int
-) -> None:
-    """Append the pieces of robots ``first …`` (grouped by their extra erosion, one call per group)."""
-    R = scene.robots[first:]
-    if not len(R):
-        return
-    if extra is None:
-        pieces.extend(_rotated_many(shapes.robot_shape(mode, half, 0.0), ang, R))
-        return
-    e = np.asarray(extra, dtype=float)[first:]
-    for val in dict.fromkeys(e.tolist()):
-        pieces.extend(_rotated_many(shapes.robot_shape(mode, half, float(val)), ang, R[e == val]))
-
-
-def forbidden_set(scene: Scene, shapes: _PartShapes, a: float, b: float, mode: str, extra: FloatArray | None = None) -> BaseGeometry:
-    """The union of :func:`forbidden_pieces`."""
-    pieces = forbidden_pieces(scene, shapes, a, b, mode, extra)
-    return shapely.union_all(pieces) if pieces else shapely.Polygon()
-
-
-@dataclass
-class _Slice:
-    """One evaluated slice: its cells (index 0 is the unbounded one) and the filled outer obstacles."""
-
-    forbidden: BaseGeometry
-    cells: list[BaseGeometry | None]  # cells[0] (unbounded) built on demand
-    filled: list[BaseGeometry]
-    tree: shapely.STRtree | None = None
-    _bounded: Any = field(default=None, repr=False)
-    _filled: Any = field(default=None, repr=False)
-
-    def bounded(self) -> NDArray[np.object_]:
-        """The bounded cells ``cells[1:]`` as an object array (built once)."""
-        if self._bounded is None:
-            self._bounded = np.array(self.cells[1:], dtype=object)
-        return cast("NDArray[np.object_]", self._bounded)
-
-    def filled_array(self) -> NDArray[np.object_]:
-        """:attr:`filled` as an object array (built once)."""
-        if self._filled is None:
-            self._filled = np.array(self.filled, dtype=object)
-        return cast("NDArray[np.object_]", self._filled)
-
-
-def _evaluate(
-    scene: Scene,
-    shapes: _PartShapes,
-    a: float,
-    b: float,
-    mode: str,
-    extra: FloatArray | None,
-    fixed: int = 0,
-    more: tuple[BaseGeometry, ...] = (),
-) -> _Slice:
-    """Cells of one slice: the bounded ones are the holes of the forbidden union (minus what lies inside).
-
-    A hole whose ring touches the shell (directly or through holes touching it) is joined to
-    the unbounded region at that point and is left open in :attr:`_Slice.filled`.
-    ``more`` adds orientation-independent forbidden translations (the energy cap of
-    :mod:`.energy`), exact in both modes.
-    """
-    pieces = forbidden_pieces(scene, shapes, a, b, mode, extra, fixed) + list(more)
-    U = shapely.union_all(pieces) if pieces else shapely.Polygon()
-    parts = shapely.get_parts(U)
-    parts = parts[~shapely.is_empty(parts)] if len(parts) else parts
-    polys: list[BaseGeometry] = parts.tolist()
-    nholes = shapely.get_num_interior_rings(parts) if len(parts) else np.zeros(0, dtype=int)
-    cells: list[BaseGeometry | None] = [None]
-    filled: list[BaseGeometry] = []
-    if not nholes.any():
-        filled = shapely.polygons(shapely.get_exterior_ring(parts)).tolist() if polys else []
-    else:
-        # a polygon can lie in another's hole only when there are several
-        reps = shapely.point_on_surface(parts) if len(polys) > 1 else None
-        nested = np.zeros(len(polys), dtype=bool)
-        fills: list[tuple[int, list[BaseGeometry]]] = []
-        for gi, g in enumerate(polys):
-            open_holes: list[BaseGeometry] = []
-            nh = int(nholes[gi])
-            hs = shapely.polygons(shapely.get_interior_ring(g, np.arange(nh))).tolist() if nh else []
-            if hs:
-                groups = _components(shapely.MultiPolygon(hs) if len(hs) > 1 else hs[0], as_groups=True) if len(hs) > 1 else [hs]
-                shell = shapely.get_exterior_ring(g)
-                for grp in groups:
-                    if shapely.intersects(shell, shapely.get_exterior_ring(grp)).any():
-                        open_holes.extend(grp)
-                        continue
-                    region = grp[0] if len(grp) == 1 else shapely.union_all(grp)
-                    if reps is None:
-                        cells.append(region)
-                        continue
-                    inside = shapely.contains(region, reps)
-                    inside[gi] = False
-                    if inside.any():
-                        nested |= inside
-                        free = region.difference(shapely.union_all([polys[q] for q in np.flatnonzero(inside)]))
-                        cells.extend(_components(free))
-                    else:
-                        cells.append(region)
-            fills.append((gi, open_holes))
-        for gi, open_holes in fills:
-            if not nested[gi]:
-                if open_holes:
-                    filled.append(shapely.Polygon(polys[gi].exterior.coords, [h.exterior.coords for h in open_holes]))
-                else:
-                    filled.append(shapely.polygons(polys[gi].exterior))
-    if filled:
-        shapely.prepare(np.array(filled, dtype=object))
-    return _Slice(U, cells, filled)
-
-
-def _components(free: BaseGeometry, as_groups: bool = False) -> Any:
-    """Connected components of a polygonal set (parts touching at points merged).
-
-    Returns geometries, or with ``as_groups`` the lists of polygons of each component.
-    """
-    parts = [g for g in getattr(free, "geoms", [free]) if not g.is_empty and g.area > 0]
-    if len(parts) <= 1:
-        return [parts] if as_groups and parts else parts
-    tree = shapely.STRtree(parts)
-    left, right = tree.query(parts, predicate="intersects")
-    parent = list(range(len(parts)))
-
-    def find(x: int) -> int:
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    for i, j in zip(left.tolist(), right.tolist()):
-        ri, rj = find(i), find(j)
-        if ri != rj:
-            parent[ri] = rj
-    groups: dict[int, list[BaseGeometry]] = {}
-    for i, g in enumerate(parts):
-        groups.setdefault(find(i), []).append(g)
-    if as_groups:
-        return list(groups.values())
-    return [gs[0] if len(gs) == 1 else shapely.MultiPolygon(gs) for gs in groups.values()]
-
-
 @dataclass
 class SliceGraph:
     """Lazily built free-space cells over an orientation partition (see the module docstring).
@@ -451,31 +84,39 @@ class SliceGraph:
         Slice boundaries, strictly increasing from 0 to 2π.
     extra : (k,) float, optional
         Per-robot extra erosion (over) / growth (under) of the configuration obstacles.
+    evaluator : SliceEvaluator, optional
+        Computes the slices (default :class:`~analytic.cage.evaluators.ReferenceEvaluator`).
+    fixed : int
+        The first ``fixed`` robots' union (with the obstacles') is cached on the part.
+    counter : Evaluations, optional
+        The slice-evaluation count to add to (shared by the graphs of one query).
 
     Attributes
     ----------
     evaluations : int
         Number of slices computed so far (cache misses), shared with refinements.
+    starts : dict
+        Per slice interval, the contact-leaving first move found into it (or None when none
+        was), filled by :func:`analytic.cage.verify.start_moves`; shared with refinements.
     """
 
     scene: Scene
     mode: Mode
     thetas: FloatArray
     extra: FloatArray | None = None
-    _cache: dict[tuple[float, float], _Slice] = field(default_factory=dict, repr=False)
-    _shapes: _PartShapes | None = field(default=None, repr=False)
-    _links_cache: dict[tuple[tuple[float, float], tuple[float, float]], dict[int, list[int]]] = field(default_factory=dict, repr=False)
-    counter: list[int] = field(default_factory=lambda: [0], repr=False)
-    memo: dict[Any, Any] = field(default_factory=dict, repr=False)
+    evaluator: SliceEvaluator | None = None
     fixed: int = 0
+    counter: Evaluations = field(default_factory=Evaluations, repr=False)
+    starts: dict[tuple[float, float], StartMove] = field(default_factory=dict, repr=False)
+    _cache: dict[tuple[float, float], SliceCells] = field(default_factory=dict, repr=False)
+    _links_cache: dict[tuple[tuple[float, float], tuple[float, float]], dict[int, list[int]]] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         self.thetas = np.asarray(self.thetas, dtype=float)
         t = self.thetas.tolist()
         self._iv = list(zip(t[:-1], t[1:]))
         self._local: dict[tuple[int, int], dict[int, list[int]]] = {}
-        if self._shapes is None:
-            self._shapes = _PartShapes(self.scene)
+        self.evaluator = evaluator_of(self.evaluator)
 
     # --------------------------------------------------------------- structure
     @property
@@ -485,7 +126,11 @@ class SliceGraph:
 
     @property
     def evaluations(self) -> int:
-        return self.counter[0]
+        return self.counter.count
+
+    def computed(self) -> dict[tuple[float, float], BaseGeometry]:
+        """The forbidden unions computed so far (of this graph and its refinements), per slice interval."""
+        return {key: sl.forbidden for key, sl in self._cache.items()}
 
     def interval(self, i: int) -> tuple[float, float]:
         """``(θ₀, θ₁)`` of slice ``i``."""
@@ -499,14 +144,14 @@ class SliceGraph:
         """Width (length unit) between the over- and under-approximated obstacles of slice ``i``: ``2δ``."""
         return 2.0 * self.scene.delta(self.half_width(i))
 
-    def _slice(self, i: int) -> _Slice:
+    def _slice(self, i: int) -> SliceCells:
         a, b = self.interval(i)
         key = (a, b)
         got = self._cache.get(key)
         if got is None:
-            self.counter[0] += 1
-            assert self._shapes is not None
-            got = _evaluate(self.scene, self._shapes, a, b, self.mode, self.extra, self.fixed)
+            self.counter.add()
+            assert self.evaluator is not None
+            got = self.evaluator.cells(self.scene, a, b, self.mode, self.extra, self.fixed)
             self._cache[key] = got
         return got
 
@@ -618,8 +263,9 @@ class SliceGraph:
             if i in split:
                 new.append(0.5 * (float(t[i]) + float(t[i + 1])))
             new.append(float(t[i + 1]))
-        g = SliceGraph(self.scene, self.mode, np.array(new), self.extra, self._cache, self._shapes, self._links_cache, self.counter, self.memo, self.fixed)
-        return g
+        return SliceGraph(
+            self.scene, self.mode, np.array(new), self.extra, self.evaluator, self.fixed, self.counter, self.starts, self._cache, self._links_cache
+        )
 
     def search(self, starts: list[Node], max_hits: int = 1) -> tuple[dict[Node, Node | None], list[Node]]:
         """Breadth-first search from ``starts`` over bounded cells.

@@ -21,7 +21,7 @@ without one graph per level:
 * ``over``: every collision-free escape path with ``max U ≤ U(q₀) + e`` continues to the
   box boundary without rising (see :mod:`.energy`) and runs through triangles that meet one
   after the other, so the value is a **lower** bound of the escape energy. Membership tests
-  use a slack of ``EPS · D`` (more links: the value can only drop).
+  use a slack of ``TOL.coincide · D`` (more links: the value can only drop).
 * ``under``: the triangles and crossing points found are a collision-free path (legs inside
   one triangle each) whose potential peaks at the value: an **upper** bound, with its path.
 
@@ -41,16 +41,15 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry.base import BaseGeometry
 
+from ..tolerance import RES
+from .evaluators import Evaluations, SliceEvaluator
 from .scene import Scene
-from .slices import _PartShapes, forbidden_pieces, sample_angles, sample_error
+from .shapes import sample_angles, sample_error
 
-__all__ = ["SublevelSearch", "Found"]
+__all__ = ["SublevelSearch", "Found", "meet", "chain_poses"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-
-#: Slack of the point-in-triangle and edge-crossing tests, as a fraction of D.
-EPS = 1e-9
 
 
 def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -98,7 +97,7 @@ def meet(A: FloatArray, B: FloatArray, u: FloatArray, eps: float) -> tuple[NDArr
     qy = by[:, None, :] - ay[:, :, None]
     lr = np.hypot(Rx, Ry)
     ls = np.hypot(Sx, Sy)
-    good = np.abs(den) > 1e-12 * lr * ls
+    good = np.abs(den) > RES.crossing_parallel * lr * ls
     d = np.where(good, den, 1.0)
     t = (qx * Sy - qy * Sx) / d
     w = (qx * Ry - qy * Rx) / d
@@ -213,13 +212,14 @@ class SublevelSearch:
     ----------
     scene : Scene
     mode : "over" or "under"
-    shapes : _PartShapes
-        The part shapes of this mode (shared with the verifier and other problems).
+    evaluator : SliceEvaluator
+        Computes the forbidden union of each slice (the part's caches shared with the
+        verifier and other problems on the part).
     fixed : int
-        Leading robots whose per-slice union is cached in ``shapes``.
+        Leading robots whose per-slice union is cached on the part.
     u : (2,) float
         Unit field direction; ``g`` its magnitude; ``s0 = u · t₀``. ``U − U(q₀) = g (s₀ − u · t)``.
-    counter : list of one int
+    counter : Evaluations
         Slice evaluations, incremented per forbidden set computed here.
     forbidden : dict, optional
         Already computed forbidden unions per interval (e.g. the verifier's over-approximation).
@@ -251,17 +251,17 @@ class SublevelSearch:
         self,
         scene: Scene,
         mode: str,
-        shapes: _PartShapes,
+        evaluator: SliceEvaluator,
         fixed: int,
         u: FloatArray,
         g: float,
         s0: float,
-        counter: list[int],
+        counter: Evaluations,
         forbidden: dict[tuple[float, float], BaseGeometry] | None = None,
     ) -> None:
         self.scene = scene
         self.mode = mode
-        self.shapes = shapes
+        self.evaluator = evaluator
         self.fixed = fixed
         self.u = np.asarray(u, dtype=float)
         self.g = float(g)
@@ -286,9 +286,8 @@ class SublevelSearch:
     def forbidden(self, key: tuple[float, float]) -> BaseGeometry:
         got = self._forbidden.get(key)
         if got is None:
-            self.counter[0] += 1
-            pieces = forbidden_pieces(self.scene, self.shapes, key[0], key[1], self.mode, None, self.fixed)
-            got = shapely.union_all(pieces) if pieces else shapely.Polygon()
+            self.counter.add()
+            got = self.evaluator.forbidden(self.scene, key[0], key[1], self.mode, None, self.fixed)
             self._forbidden[key] = got
         return got
 
@@ -312,7 +311,7 @@ class SublevelSearch:
             d = -(self.scene.delta(half, with_radius=False) + self.eps)
         else:
             H = shapely.MultiPoint(pts.reshape(-1, 2)).convex_hull
-            d = self.scene.radius + err + 1e3 * self.eps
+            d = self.scene.radius + err + RES.target_slack * self.eps
         if H.is_empty or H.geom_type != "Polygon":
             return shapely.Polygon()
         return shapely.buffer(H, d, join_style="mitre", mitre_limit=1e6)

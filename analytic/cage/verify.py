@@ -26,7 +26,7 @@ import enum
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Iterator, Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 import shapely
@@ -34,11 +34,23 @@ from numpy.typing import ArrayLike, NDArray
 from shapely.geometry.base import BaseGeometry
 
 from ..errors import InputShapeError
+from .evaluators import Evaluations, SliceEvaluator, evaluator_of
 from .paths import path_in_cell, subdivide
 from .scene import Scene
 from .slices import Node, SliceGraph, uniform_thetas
 
-__all__ = ["CageStatus", "CageProof", "CageVerdict", "verify_cage", "DEFAULT_BUDGET", "INITIAL_SLICES"]
+__all__ = [
+    "CageStatus",
+    "CageProof",
+    "CageVerdict",
+    "verify_cage",
+    "verify_scene",
+    "check_tolerance",
+    "start_moves",
+    "placed_many",
+    "DEFAULT_BUDGET",
+    "INITIAL_SLICES",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -57,6 +69,8 @@ UNDER_GROWTH = 2.0
 SPLIT_LEVELS = 2
 #: Largest displacement (fraction of D) of any part point between consecutive path poses.
 PATH_STEP = 0.02
+#: The erosion a captured verdict's clearance tries, as a fraction of ``tolerance · D``.
+CLEARANCE_EROSION = 0.25
 
 
 class CageStatus(str, enum.Enum):
@@ -120,9 +134,10 @@ class CageVerdict:
     clearance : float (computed on first access)
         ``escapes``: the least distance (length unit) between a robot or obstacle and the part
         along the path after its first, contact-leaving move — each robot could move that far
-        without blocking it. ``captured``: the largest erosion of every robot's obstacle
-        (tried ``tolerance · D · 2⁻ᵏ``, k = 1…3) under which the same slices still prove
-        capture (0 if none did). ``undecided``: 0.
+        without blocking it. ``captured``: ``η = tolerance · D / 4`` if every robot's obstacle
+        eroded by ``η`` still proves capture on the final partition (so each robot could move
+        that far and the part stays caged), else 0 (one erosion is tried, not a search).
+        ``undecided``: 0.
     gap : float
         ``undecided``: the largest ``2δ`` (length unit) of the slices left undecided; 0 otherwise.
     slices : int
@@ -178,7 +193,14 @@ class CageVerdict:
 # ---------------------------------------------------------------------------------------------
 
 
-def _check_tolerance(tolerance: float, budget: int) -> tuple[float, int]:
+def check_tolerance(tolerance: float, budget: int) -> tuple[float, int]:
+    """``(tolerance, budget)`` checked: a float in (0, 1) and an int ≥ 1.
+
+    Raises
+    ------
+    InputShapeError
+        Either is out of range or of the wrong type.
+    """
     try:
         t = float(tolerance)
     except (TypeError, ValueError) as exc:
@@ -193,22 +215,26 @@ def _check_tolerance(tolerance: float, budget: int) -> tuple[float, int]:
 def verify_cage(
     polygon: Any,
     robots: ArrayLike,
-    radius: float = 0.0,
+    radius: float | None = None,
     *,
     obstacles: Sequence[Any] = (),
     tolerance: float = 0.01,
     budget: int = DEFAULT_BUDGET,
+    evaluator: SliceEvaluator | str | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> CageVerdict:
     """Decide whether ``robots`` (and ``obstacles``) cage ``polygon``, with a proof either way.
 
     Parameters
     ----------
-    polygon : Polygon or (n, 2) array
-        The part, any simple polygon, in its initial configuration (the start pose).
+    polygon : Part, Polygon or (n, 2) array
+        The part, any simple polygon, in its initial configuration (the start pose). A
+        :class:`~analytic.cage.Part` carries the radius and its cached shapes: queries on the
+        same ``Part`` reuse them.
     robots : (k, 2) float, k ≥ 1
         Centres of the static disc robots.
-    radius : float
-        Disc radius ``r ≥ 0`` (0: point robots).
+    radius : float, optional
+        Disc radius ``r ≥ 0`` (0: point robots; default 0, or the ``Part``'s radius).
     obstacles : sequence of polygons
         Fixed obstacles (walls, fixtures), as :class:`Polygon` or vertex arrays.
     tolerance : float
@@ -216,6 +242,13 @@ def verify_cage(
         ``tolerance · D``.
     budget : int
         Largest number of slice evaluations.
+    evaluator : SliceEvaluator or str, optional
+        How slices are computed: None (the default evaluator), a name of
+        :data:`analytic.cage.EVALUATORS` (``"reference"``) or a
+        :class:`~analytic.cage.SliceEvaluator` instance. Every evaluator gives the same verdicts.
+    progress : callable(done, total), optional
+        Called after every slice evaluation with ``done`` the evaluations so far and ``total =
+        budget`` (``done`` is capped at ``total``). A query usually ends well before its budget.
 
     Returns
     -------
@@ -225,7 +258,7 @@ def verify_cage(
     ------
     NoRobotsError, InputShapeError, NonFiniteError, SelfIntersectionError, RobotInsidePolygonError,
     ObstacleOverlapError
-        Bad input (see :meth:`analytic.cage.Scene.build`).
+        Bad input (see :meth:`analytic.cage.Scene.build`); an unknown ``evaluator``.
 
     Examples
     --------
@@ -236,29 +269,56 @@ def verify_cage(
     >>> verify_cage(square, [(-0.2, 0.5)]).status.value
     'escapes'
     """
-    tol, budget = _check_tolerance(tolerance, budget)
+    tol, budget = check_tolerance(tolerance, budget)
+    ev = evaluator_of(evaluator)
     scene = Scene.build(polygon, robots, radius, obstacles)
-    return _verify(scene, tol, budget)
+    return verify_scene(scene, tol, budget, evaluator=ev, progress=progress)
 
 
-def _verify(
+def verify_scene(
     scene: Scene,
-    tol: float,
-    budget: int,
+    tolerance: float = 0.01,
+    budget: int = DEFAULT_BUDGET,
+    *,
     extra: FloatArray | None = None,
-    shapes: tuple[Any, Any] | None = None,
     fixed: int = 0,
     thetas: FloatArray | None = None,
+    evaluator: SliceEvaluator | str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    counter: Evaluations | None = None,
 ) -> CageVerdict:
-    """The refinement loop; ``extra`` erodes (over) / grows (under) each robot's obstacle,
-    ``shapes`` shares buffered parts and fixed-robot unions between queries on one part;
-    ``thetas`` is the first partition (default :data:`INITIAL_SLICES` equal slices; a
-    neighbouring query's final partition saves its refinement rounds)."""
+    """:func:`verify_cage` on a validated :class:`~analytic.cage.Scene` (the refinement loop of the module docstring).
+
+    Parameters
+    ----------
+    scene : Scene
+    tolerance, budget
+        As for :func:`verify_cage` (not checked here: ``tolerance`` may be ≥ 1).
+    extra : (k,) float, optional
+        Erodes (over) / grows (under) robot ``i``'s obstacle by ``extra[i]`` (length unit): a
+        ``captured`` verdict then holds for every robot ``i`` within ``extra[i]`` of its place.
+    fixed : int
+        The first ``fixed`` robots are shared by many queries on ``scene.part`` (a raster):
+        their union per slice is cached on the part.
+    thetas : (m + 1,) float, optional
+        The first partition (default :data:`INITIAL_SLICES` equal slices; a neighbouring
+        query's final partition saves its refinement rounds).
+    evaluator, progress
+        As for :func:`verify_cage`.
+    counter : Evaluations, optional
+        Count into this (and report through its ``progress``) instead of a new count.
+
+    Returns
+    -------
+    CageVerdict
+    """
+    tol = float(tolerance)
     D = scene.D
+    ev = evaluator_of(evaluator)
+    count = counter if counter is not None else Evaluations(budget, progress)
     thetas = uniform_thetas(INITIAL_SLICES) if thetas is None else np.asarray(thetas, dtype=float)
-    so, su = shapes if shapes is not None else (None, None)
-    over = SliceGraph(scene, "over", thetas, extra, _shapes=so, fixed=fixed)
-    under = SliceGraph(scene, "under", thetas, extra, _shapes=su, counter=over.counter, fixed=fixed)
+    over = SliceGraph(scene, "over", thetas, extra, ev, fixed, count)
+    under = SliceGraph(scene, "under", thetas, extra, ev, fixed, count)
     t0 = scene.start[:2]
     under_m = 0  # partition size at the last search of the under-approximation
     seen: set[int] = set()
@@ -321,8 +381,7 @@ def _split(scene: Scene, over: SliceGraph, under: SliceGraph, split: set[int], g
 
 def _gaps(scene: Scene, thetas: FloatArray) -> FloatArray:
     """(m,) float: :meth:`SliceGraph.gap` of every slice of ``thetas`` (``2δ``, length unit)."""
-    half = np.minimum(0.5 * np.abs(np.diff(np.asarray(thetas, dtype=float))), math.pi)
-    gaps: FloatArray = 2.0 * (scene.rho + scene.radius) * 2.0 * np.sin(half / 2.0)
+    gaps: FloatArray = 2.0 * scene.part.delta(0.5 * np.diff(np.asarray(thetas, dtype=float)))
     return gaps
 
 
@@ -339,21 +398,19 @@ def _proof(scene: Scene, over: SliceGraph, parent: dict[Node, Node | None]) -> C
 
 
 def _captured_clearance(scene: Scene, over: SliceGraph, tol: float) -> float:
-    """Largest tried erosion η under which the final partition still proves capture."""
+    """η = :data:`CLEARANCE_EROSION` · ``tol`` · D if the final partition still proves capture with every
+    robot's obstacle eroded by η, else 0."""
     t0 = scene.start[:2]
     k = len(scene.robots)
-    for frac in (0.25,):
-        eta = frac * tol * scene.D
-        g = SliceGraph(scene, "over", over.thetas, np.full(k, eta))
-        starts = [(i, c) for i in (0, g.m - 1) if (c := g.locate(i, t0)) is not None]
-        _, hits = g.search(starts)
-        if not hits:
-            return eta
-    return 0.0
+    eta = CLEARANCE_EROSION * tol * scene.D
+    g = SliceGraph(scene, "over", over.thetas, np.full(k, eta), over.evaluator)
+    starts = [(i, c) for i in (0, g.m - 1) if (c := g.locate(i, t0)) is not None]
+    _, hits = g.search(starts)
+    return eta if not hits else 0.0
 
 
 # ------------------------------------------------------------------------------ escape paths
-def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatArray]]:
+def start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatArray]]:
     """Contact-leaving moves at θ = 0: (slice, cell, point) reachable by a checked straight translation.
 
     Candidates leave the grown obstacles of the slice by the shortest way and along 16 rays
@@ -363,13 +420,13 @@ def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatA
     P0 = shapely.Point(float(t0[0]), float(t0[1]))
     out: list[tuple[int, int, FloatArray]] = []
     for i in (0, under.m - 1):
-        key = ("start", under.interval(i))
-        if key in under.memo:
-            hit = under.memo[key]
+        key = under.interval(i)
+        if key in under.starts:
+            hit = under.starts[key]
             if hit is not None:
                 out.append((i, int(hit[0]), hit[1]))
             continue
-        under.memo[key] = None
+        under.starts[key] = None
         K = under.forbidden(i)
         d = under.gap(i)
         for p in _start_candidates(scene, K, P0, t0, d):
@@ -378,7 +435,7 @@ def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatA
                 continue
             if _translation_free(scene, t0, p):
                 out.append((i, j, p))
-                under.memo[key] = (j, p)
+                under.starts[key] = (j, p)
                 break
     return out
 
@@ -462,7 +519,7 @@ def _sweep_hull(V: FloatArray, d: FloatArray) -> BaseGeometry:
 
 def _escape(scene: Scene, under: SliceGraph) -> tuple[FloatArray | None, set[int]]:
     """An escape path in the under-approximation, or None; and the slices the search reached."""
-    moves = _start_moves(scene, under)
+    moves = start_moves(scene, under)
     if not moves:
         return None, {0, under.m - 1}
     starts = [(i, j) for i, j, _ in moves]
@@ -536,7 +593,7 @@ def _path_clearance(scene: Scene, path: FloatArray) -> float:
     """
     poses = path[1:]
     parts = shapely.polygons(placed_many(scene, poses))
-    step = float(np.max(np.hypot(*np.diff(poses[:, :2], axis=0).T) + scene.rho * np.abs(np.diff(poses[:, 2])))) if len(poses) > 1 else 0.0
+    step = scene.part.max_step(poses)
     best = math.inf
     for p in scene.robots:
         best = min(best, float(np.min(shapely.distance(parts, shapely.Point(*p)))) - scene.radius)
@@ -546,13 +603,8 @@ def _path_clearance(scene: Scene, path: FloatArray) -> float:
 
 
 def placed_many(scene: Scene, poses: FloatArray) -> FloatArray:
-    """(p, n, 2) float: the part's vertices at each of the ``(p, 3)`` poses."""
-    poses = np.asarray(poses, dtype=float)
-    c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
-    L = scene.local
-    x = c * L[None, :, 0] - s * L[None, :, 1] + poses[:, 0:1]
-    y = s * L[None, :, 0] + c * L[None, :, 1] + poses[:, 1:2]
-    return np.stack([x, y], axis=2)
+    """(p, n, 2) float: the part's vertices at each of the ``(p, 3)`` poses (:meth:`Part.placed_many`)."""
+    return scene.part.placed_many(poses)
 
 
 import shapely.affinity  # noqa: E402

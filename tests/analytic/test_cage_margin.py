@@ -29,7 +29,9 @@ def test_placements_within_the_margin_keep_the_verdict(part: Polygon, robots: li
         assert fm.margin == 0
         return
     c = np.asarray(robots[-1], dtype=float)
-    # independent re-check: verify_cage at placements on the circle of (almost) the margin never says the opposite
+    # independent re-check: verify_cage at placements on the circle of (almost) the margin never says the opposite,
+    # and says the same at most of them (a check that every moved placement left undecided would not be one)
+    same = 0
     for t in np.linspace(0, 2 * math.pi, 6, endpoint=False):
         moved = [*robots[:-1], tuple(c + 0.98 * fm.margin * np.array([math.cos(t), math.sin(t)]))]
         try:
@@ -37,6 +39,8 @@ def test_placements_within_the_margin_keep_the_verdict(part: Polygon, robots: li
         except GeometryError:  # a moved point robot can only fail by entering the part, which a margin forbids
             pytest.fail(f"a placement within the margin {fm.margin} is not a valid placement")
         assert status in (fm.status, CageStatus.UNDECIDED), (t, status, fm.status, fm.margin)
+        same += status == fm.status
+    assert same >= 4, (same, fm.status, fm.margin)
 
 
 def test_a_captured_margin_is_positive_and_bounded_by_the_gap_to_opening() -> None:

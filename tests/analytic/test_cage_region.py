@@ -71,21 +71,21 @@ def test_bad_region_arguments():
 def test_reused_escape_paths_pass_the_swept_check_for_every_pixel_they_mark(ninegon):
     """Path reuse: each pixel a reused path marks as an escape gets a path that the
     independent swept-collision and hull checks accept with that pixel's robot in place."""
+    from analytic.cage import ReferenceEvaluator, Scene
     from analytic.cage import region as RG
     from tests.analytic.cage_checks import hull_escaped, swept_collision_free
 
     P, a, b, r, box = ninegon
     N = 16
-    args = (P.vertices.copy(), np.array([a, b]), r, [], box, N, 0.01, 20000)
-    tile = RG._Tile(args, (0, 0))
-    pending = tile.codes == RG._PENDING
+    tile = RG.CageTile(Scene.build(P, [a, b], r), box, N, 0.01, 20000, ReferenceEvaluator(), (0, 0))
+    pending = tile.codes == RG.PENDING
     centres = tile.centres
     # the first pending pixel whose cold query escapes donates its path
     donor = next(
         (c, v) for c in centres[pending] if (v := verify_cage(P, [a, b, c], r)).status == CageStatus.ESCAPES
     )
     tile.add_path(donor[1].path)
-    marked = np.argwhere(pending & (tile.codes == RG._ESCAPES))
+    marked = np.argwhere(pending & (tile.codes == RG.ESCAPES))
     assert len(marked) >= 3
     D = P.diameter
     for j, i in marked[:: max(1, len(marked) // 8)]:
@@ -98,20 +98,24 @@ def test_reused_escape_paths_pass_the_swept_check_for_every_pixel_they_mark(nine
 def test_a_seeded_partition_still_gives_proofs(ninegon):
     """Seeding a query with a neighbour's final partition: the verdict is the cold one and its
     certificate passes the independent checks."""
-    from analytic.cage.scene import Scene
-    from analytic.cage.verify import _verify
+    from analytic import CaptureProblem, classify
+    from analytic.cage import Part, Scene, verify_scene
     from tests.analytic.test_cage import check_escape
 
     P, a, b, r, box = ninegon
     rng = np.random.default_rng(3)
-    pts = rng.uniform(box[:2], box[2:], (40, 2))
-    pts = pts[P.signed_distance(pts) > r + 0.02 * P.diameter][:6]
+    pts = rng.uniform(box[:2], box[2:], (400, 2))
+    pts = pts[P.signed_distance(pts) > r + 0.02 * P.diameter]
+    # three placements Erickson's theory says cage and three it says do not, alternating
+    caged = np.asarray(classify(CaptureProblem(P, a, b, radius=r), pts).captured, dtype=bool)
+    pts = np.array([p for pair in zip(pts[caged][:3], pts[~caged][:3]) for p in pair])
     seed = None
     seen = set()
+    part = Part(P, r)
     for c in pts:
         robots = np.array([a, b, c])
         cold = verify_cage(P, robots, r)
-        v = _verify(Scene.build(P, robots, r), 0.01, 20000, thetas=seed)
+        v = verify_scene(Scene.build(part, robots), 0.01, 20000, thetas=seed)
         if cold.decided and v.decided:
             assert v.status == cold.status
         if v.status == CageStatus.CAPTURED:
@@ -122,6 +126,7 @@ def test_a_seeded_partition_still_gives_proofs(ninegon):
         if v.decided:
             seed = np.asarray(v.graph.thetas)
     assert seed is not None and len(seed) > 9  # a refined partition was reused
+    assert seen == {CageStatus.CAPTURED, CageStatus.ESCAPES}  # proofs were produced (and checked) both ways
 
 
 def test_region_agrees_with_cold_queries_on_a_sample(ninegon):

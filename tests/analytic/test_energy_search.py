@@ -18,8 +18,8 @@ import pytest
 import shapely
 
 from analytic import EnergyStatus, Polygon, escape_energy
+from analytic.cage.evaluators import Evaluations, ReferenceEvaluator, components
 from analytic.cage.scene import Scene
-from analytic.cage.slices import _components, _PartShapes
 from analytic.cage.sublevel import SublevelSearch, meet
 from tests.analytic.cage_checks import hull_escaped, place, swept_collision_free
 from tests.analytic.test_energy import check_path
@@ -69,7 +69,7 @@ def test_slice_links_give_the_components_of_the_capped_free_set(mode):
     scene = Scene.build(V, fingers, 0.0)
     u = np.array([0.0, -1.0])
     s0 = float(u @ scene.start[:2])
-    search = SublevelSearch(scene, mode, _PartShapes(scene), 0, u, 1.0, s0, [0])
+    search = SublevelSearch(scene, mode, ReferenceEvaluator(), 0, u, 1.0, s0, Evaluations())
     key = (0.3, 0.3 + 2 * math.pi / 64)
     mesh = search.mesh(key, -math.inf)
     dom = shapely.intersection(search.hull(key), search._boxgeom).difference(search.forbidden(key))
@@ -77,7 +77,7 @@ def test_slice_links_give_the_components_of_the_capped_free_set(mode):
     for e in (0.05, 0.2, 0.35, 0.6, 1.0):
         se = s0 - e
         half = shapely.Polygon([(-50, -se), (50, -se), (50, -60), (-50, -60)])  # u·t ≥ se  ⇔  y ≤ −se
-        want = len(_components(dom.intersection(half)))
+        want = len(components(dom.intersection(half)))
         alive = np.flatnonzero(np.max(mesh.tri @ u, axis=1) >= se)
         parent = {int(t): int(t) for t in alive}
         for t in alive.tolist():
@@ -152,6 +152,8 @@ def test_pentagon_on_two_fingers_bounds_bracket_independent_escapes():
     check_path(V, fingers, 0.0, res)
     costs = independent_escape_costs(V, fingers)
     assert res.lower <= min(costs) + 1e-9
-    # the placed saddle pose touches no finger (it is on a checked path) and is not yet escaped
-    assert not hull_escaped(V, fingers, 0.0, res.path[0])
-    assert place(V, res.saddle).shape == V.shape
+    # the saddle is a pose of the checked path, its placed part touches no finger, and it is not yet escaped
+    assert np.any(np.all(res.path == res.saddle, axis=1))
+    at_saddle = Polygon.from_points(place(V, res.saddle))
+    assert np.all(at_saddle.signed_distance(np.asarray(fingers, dtype=float)) > 0), at_saddle.signed_distance(np.asarray(fingers))
+    assert not hull_escaped(V, fingers, 0.0, res.saddle)

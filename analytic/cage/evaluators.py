@@ -1,0 +1,368 @@
+"""The slice evaluator seam: one orientation slice → its configuration obstacles and free cells.
+
+Every search of :mod:`analytic.cage` asks the same question of a slice ``[θ₀, θ₁]`` in a mode
+(``"over"`` / ``"under"``, see :mod:`.slices`): what is forbidden there, and what are the
+connected components of what is left? A :class:`SliceEvaluator` answers it:
+
+* :meth:`SliceEvaluator.forbidden` — the union of the configuration obstacles (the bottleneck
+  searches of :mod:`.sublevel` triangulate its complement);
+* :meth:`SliceEvaluator.cells` — a :class:`SliceCells`: that union, the bounded free cells (the
+  holes of the union, minus what lies inside them) and the filled outer obstacles whose
+  outside is the unbounded cell (:class:`~analytic.cage.slices.SliceGraph` links them).
+
+Both take ``extra`` (per-robot extra erosion / growth, for proofs that hold for every robot
+within that distance) and ``fixed`` (the first ``fixed`` robots' union, with the obstacles',
+is cached on the :class:`~analytic.cage.part.Part`: cage regions and energy maps vary the last
+robot only).
+
+:class:`ReferenceEvaluator` is the implementation every verdict so far was computed with
+(shapely unions of rotated, pre-turned part shapes). :func:`evaluator_of` turns the
+``evaluator=`` keyword of the public queries into an instance: ``None`` or ``"reference"``.
+A faster evaluator plugs in here and is held to the same tests
+(``tests/analytic/test_cage_evaluators.py`` runs each registered one on a corpus).
+
+:class:`Evaluations` counts slice evaluations against a budget and reports ``progress(done,
+total)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Protocol, cast, runtime_checkable
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+from shapely.geometry.base import BaseGeometry
+
+from ..errors import InputShapeError
+from .scene import Scene
+from .shapes import Rings, minkowski_sum, rings_of
+
+__all__ = [
+    "EVALUATORS",
+    "Evaluations",
+    "ReferenceEvaluator",
+    "SliceCells",
+    "SliceEvaluator",
+    "components",
+    "evaluator_of",
+    "forbidden_pieces",
+    "forbidden_set",
+    "slice_cells",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+class Evaluations:
+    """A count of slice evaluations, shared by the graphs and searches of one query.
+
+    Parameters
+    ----------
+    total : int
+        The query's evaluation budget (the ``total`` reported to ``progress``).
+    progress : callable(done, total), optional
+        Called after every evaluation with ``done = min(count, total)``.
+    """
+
+    __slots__ = ("count", "total", "progress")
+
+    def __init__(self, total: int = 0, progress: Callable[[int, int], None] | None = None) -> None:
+        self.count = 0
+        self.total = int(total)
+        self.progress = progress
+
+    def add(self) -> None:
+        """Count one evaluation (and report it)."""
+        self.count += 1
+        if self.progress is not None:
+            self.progress(min(self.count, self.total), self.total)
+
+    def __repr__(self) -> str:
+        return f"Evaluations({self.count} of {self.total})"
+
+
+@dataclass
+class SliceCells:
+    """One evaluated slice.
+
+    Attributes
+    ----------
+    forbidden : shapely geometry
+        The union of the slice's configuration obstacles (translations of the centroid).
+    cells : list
+        ``cells[0]`` stands for the unbounded cell (None: built on demand by the slice graph,
+        clipped to the scene's box); ``cells[1:]`` are the bounded free cells.
+    filled : list of shapely polygons
+        The outer obstacles with their bounded holes filled (prepared): the unbounded cell is
+        the box minus their union. A hole joined to the outside at a point stays open.
+    """
+
+    forbidden: BaseGeometry
+    cells: list[BaseGeometry | None]
+    filled: list[BaseGeometry]
+    tree: shapely.STRtree | None = None
+    _bounded: Any = field(default=None, repr=False)
+    _filled: Any = field(default=None, repr=False)
+
+    def bounded(self) -> NDArray[np.object_]:
+        """The bounded cells ``cells[1:]`` as an object array (built once)."""
+        if self._bounded is None:
+            self._bounded = np.array(self.cells[1:], dtype=object)
+        return cast("NDArray[np.object_]", self._bounded)
+
+    def filled_array(self) -> NDArray[np.object_]:
+        """:attr:`filled` as an object array (built once)."""
+        if self._filled is None:
+            self._filled = np.array(self.filled, dtype=object)
+        return cast("NDArray[np.object_]", self._filled)
+
+
+@runtime_checkable
+class SliceEvaluator(Protocol):
+    """What the slice graph, the bottleneck searches and the raster tiles ask of a slice.
+
+    Implementations must be picklable (tiles run in worker processes) and pure: the same
+    scene, interval, mode, ``extra`` and ``fixed`` give the same geometry whoever asks first
+    (their caches, if any, live on the scene's :class:`~analytic.cage.part.Part`).
+    """
+
+    #: Name of the implementation (the ``evaluator=`` keyword accepts it).
+    name: str
+
+    def forbidden(self, scene: Scene, a: float, b: float, mode: str, extra: FloatArray | None = None, fixed: int = 0) -> BaseGeometry:
+        """The union of the configuration obstacles of slice ``[a, b]`` in ``mode``."""
+        ...
+
+    def cells(self, scene: Scene, a: float, b: float, mode: str, extra: FloatArray | None = None, fixed: int = 0) -> SliceCells:
+        """The union and the free cells of slice ``[a, b]`` in ``mode``."""
+        ...
+
+
+def _rotated(rings: Rings, angle: float, offset: FloatArray) -> list[BaseGeometry]:
+    """The polygons of ``rings`` rotated by ``angle`` about the origin, then translated by ``offset``."""
+    c, s = math.cos(angle), math.sin(angle)
+    M = np.array([[c, s], [-s, c]])  # row vectors: xy @ M == R(angle) xy
+    out = []
+    for shell, holes in rings:
+        if holes:
+            out.append(shapely.Polygon(shell @ M + offset, [h @ M + offset for h in holes]))
+        else:
+            out.append(shapely.polygons(shell @ M + offset))
+    return out
+
+
+def _rotated_many(rings: Rings, angle: float, offsets: FloatArray) -> list[BaseGeometry]:
+    """:func:`_rotated` for each row of ``offsets`` (k, 2), hole-free rings built in one call."""
+    if any(holes for _, holes in rings):
+        return [g for o in offsets for g in _rotated(rings, angle, o)]
+    c, s = math.cos(angle), math.sin(angle)
+    M = np.array([[c, s], [-s, c]])
+    out: list[BaseGeometry] = []
+    for shell, _ in rings:
+        turned = shell @ M
+        out.extend(shapely.polygons(turned[None, :, :] + np.asarray(offsets, dtype=float)[:, None, :]).tolist())
+    return out
+
+
+def forbidden_pieces(
+    scene: Scene,
+    a: float,
+    b: float,
+    mode: str,
+    extra: FloatArray | None = None,
+    fixed: int = 0,
+) -> list[BaseGeometry]:
+    """The configuration obstacles of slice ``[a, b]`` in ``mode`` (see :mod:`.scene`), one per robot / obstacle piece.
+
+    ``extra`` (k,) optionally erodes (over) or grows (under) robot ``i``'s obstacle by
+    ``extra[i]`` more: a proof built so holds for every robot within that distance. With
+    ``fixed > 0`` (and no ``extra`` on them) the first ``fixed`` robots and the obstacles come
+    as one piece, their union, cached on the scene's part.
+    """
+    part = scene.part
+    mid, half = 0.5 * (a + b), 0.5 * (b - a)
+    pieces: list[BaseGeometry] = []
+    ang = mid + math.pi  # −R(θm) X = R(θm + π) X
+    first = 0
+    if fixed > 0 and (extra is None or not np.any(extra[:fixed])):
+        key = (np.ascontiguousarray(scene.robots[:fixed], dtype=float).tobytes() + scene.obstacles_key, mode, a, b)
+        U = part.fixed_union(key)
+        if U is None:
+            sub = Scene(part, scene.robots[:fixed], scene.obstacles, scene.obstacle_geoms)
+            U = forbidden_set(sub, a, b, mode)
+            part.keep_fixed_union(key, U)
+        if not U.is_empty:
+            pieces.append(U)
+        first = fixed
+    _robot_pieces(pieces, scene, mode, half, ang, extra, first)
+    if first > 0:
+        return pieces
+    if scene.obstacles:
+        E = part.obstacle_shape(mode, half)
+        if not E.is_empty:
+            Er = shapely.union_all(_rotated(rings_of(E), ang, np.zeros(2)))
+            for o in scene.obstacle_geoms:
+                pieces.append(minkowski_sum(o, Er))
+    return pieces
+
+
+def _robot_pieces(
+    pieces: list[BaseGeometry], scene: Scene, mode: str, half: float, ang: float, extra: FloatArray | None, first: int
+) -> None:
+    """Append the pieces of robots ``first …`` (grouped by their extra erosion, one call per group)."""
+    R = scene.robots[first:]
+    if not len(R):
+        return
+    part = scene.part
+    if extra is None:
+        pieces.extend(_rotated_many(part.robot_shape(mode, half, 0.0), ang, R))
+        return
+    e = np.asarray(extra, dtype=float)[first:]
+    for val in dict.fromkeys(e.tolist()):
+        pieces.extend(_rotated_many(part.robot_shape(mode, half, float(val)), ang, R[e == val]))
+
+
+def forbidden_set(scene: Scene, a: float, b: float, mode: str, extra: FloatArray | None = None, fixed: int = 0) -> BaseGeometry:
+    """The union of :func:`forbidden_pieces`."""
+    pieces = forbidden_pieces(scene, a, b, mode, extra, fixed)
+    return shapely.union_all(pieces) if pieces else shapely.Polygon()
+
+
+def slice_cells(scene: Scene, a: float, b: float, mode: str, extra: FloatArray | None = None, fixed: int = 0) -> SliceCells:
+    """Cells of one slice: the bounded ones are the holes of the forbidden union (minus what lies inside).
+
+    A hole whose ring touches the shell (directly or through holes touching it) is joined to
+    the unbounded region at that point and is left open in :attr:`SliceCells.filled`.
+    """
+    pieces = forbidden_pieces(scene, a, b, mode, extra, fixed)
+    U = shapely.union_all(pieces) if pieces else shapely.Polygon()
+    parts = shapely.get_parts(U)
+    parts = parts[~shapely.is_empty(parts)] if len(parts) else parts
+    polys: list[BaseGeometry] = parts.tolist()
+    nholes = shapely.get_num_interior_rings(parts) if len(parts) else np.zeros(0, dtype=int)
+    cells: list[BaseGeometry | None] = [None]
+    filled: list[BaseGeometry] = []
+    if not nholes.any():
+        filled = shapely.polygons(shapely.get_exterior_ring(parts)).tolist() if polys else []
+    else:
+        # a polygon can lie in another's hole only when there are several
+        reps = shapely.point_on_surface(parts) if len(polys) > 1 else None
+        nested = np.zeros(len(polys), dtype=bool)
+        fills: list[tuple[int, list[BaseGeometry]]] = []
+        for gi, g in enumerate(polys):
+            open_holes: list[BaseGeometry] = []
+            nh = int(nholes[gi])
+            hs = shapely.polygons(shapely.get_interior_ring(g, np.arange(nh))).tolist() if nh else []
+            if hs:
+                groups = components(shapely.MultiPolygon(hs) if len(hs) > 1 else hs[0], as_groups=True) if len(hs) > 1 else [hs]
+                shell = shapely.get_exterior_ring(g)
+                for grp in groups:
+                    if shapely.intersects(shell, shapely.get_exterior_ring(grp)).any():
+                        open_holes.extend(grp)
+                        continue
+                    region = grp[0] if len(grp) == 1 else shapely.union_all(grp)
+                    if reps is None:
+                        cells.append(region)
+                        continue
+                    inside = shapely.contains(region, reps)
+                    inside[gi] = False
+                    if inside.any():
+                        nested |= inside
+                        free = region.difference(shapely.union_all([polys[q] for q in np.flatnonzero(inside)]))
+                        cells.extend(components(free))
+                    else:
+                        cells.append(region)
+            fills.append((gi, open_holes))
+        for gi, open_holes in fills:
+            if not nested[gi]:
+                if open_holes:
+                    filled.append(shapely.Polygon(polys[gi].exterior.coords, [h.exterior.coords for h in open_holes]))
+                else:
+                    filled.append(shapely.polygons(polys[gi].exterior))
+    if filled:
+        shapely.prepare(np.array(filled, dtype=object))
+    return SliceCells(U, cells, filled)
+
+
+def components(free: BaseGeometry, as_groups: bool = False) -> Any:
+    """Connected components of a polygonal set (parts touching at points merged).
+
+    Returns geometries, or with ``as_groups`` the lists of polygons of each component.
+    """
+    parts = [g for g in getattr(free, "geoms", [free]) if not g.is_empty and g.area > 0]
+    if len(parts) <= 1:
+        return [parts] if as_groups and parts else parts
+    tree = shapely.STRtree(parts)
+    left, right = tree.query(parts, predicate="intersects")
+    parent = list(range(len(parts)))
+
+    def find(x: int) -> int:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for i, j in zip(left.tolist(), right.tolist()):
+        ri, rj = find(i), find(j)
+        if ri != rj:
+            parent[ri] = rj
+    groups: dict[int, list[BaseGeometry]] = {}
+    for i, g in enumerate(parts):
+        groups.setdefault(find(i), []).append(g)
+    if as_groups:
+        return list(groups.values())
+    return [gs[0] if len(gs) == 1 else shapely.MultiPolygon(gs) for gs in groups.values()]
+
+
+class ReferenceEvaluator:
+    """The reference :class:`SliceEvaluator`: shapely unions of the rotated, pre-turned part shapes.
+
+    The robots' pieces are the part's cached common (over) / swept (under) grown shapes
+    (:meth:`~analytic.cage.part.Part.robot_shape`) reflected, rotated to the slice's mid-angle
+    and placed at each robot; obstacles are exact Minkowski sums with the turned ``P₀``. The
+    free cells are the holes of the union (:func:`slice_cells`).
+    """
+
+    name = "reference"
+
+    def forbidden(self, scene: Scene, a: float, b: float, mode: str, extra: FloatArray | None = None, fixed: int = 0) -> BaseGeometry:
+        return forbidden_set(scene, a, b, mode, extra, fixed)
+
+    def cells(self, scene: Scene, a: float, b: float, mode: str, extra: FloatArray | None = None, fixed: int = 0) -> SliceCells:
+        return slice_cells(scene, a, b, mode, extra, fixed)
+
+    def __repr__(self) -> str:
+        return "ReferenceEvaluator()"
+
+
+#: The evaluators the ``evaluator=`` keyword knows by name (the first is the default).
+EVALUATORS: dict[str, Callable[[], SliceEvaluator]] = {"reference": ReferenceEvaluator}
+
+
+def evaluator_of(evaluator: SliceEvaluator | str | None) -> SliceEvaluator:
+    """The :class:`SliceEvaluator` of an ``evaluator=`` keyword: None (the default), a name of
+    :data:`EVALUATORS`, or an instance (used as it is).
+
+    Raises
+    ------
+    InputShapeError
+        An unknown name, or an object without ``forbidden`` and ``cells``.
+    """
+    if evaluator is None:
+        return next(iter(EVALUATORS.values()))()
+    if isinstance(evaluator, str):
+        make = EVALUATORS.get(evaluator)
+        if make is None:
+            raise InputShapeError(f"evaluator should be one of {sorted(EVALUATORS)}, got {evaluator!r}", expected=sorted(EVALUATORS), got=evaluator)
+        return make()
+    if not (callable(getattr(evaluator, "cells", None)) and callable(getattr(evaluator, "forbidden", None))):  # a quicker check than
+        # isinstance with the runtime-checkable protocol (this runs once per query)
+        raise InputShapeError(
+            f"evaluator should be a SliceEvaluator (forbidden, cells) or one of {sorted(EVALUATORS)}, got {type(evaluator).__name__}",
+            expected="SliceEvaluator",
+            got=type(evaluator).__name__,
+        )
+    return evaluator
