@@ -98,8 +98,8 @@ def query_table(label: str, scenes: list[tuple], goal_ms: float, cold: int) -> N
             cpus_cold.append(c)
     if cpus_cold:
         print(
-            f"  the same, cold (part shapes rebuilt for every query, first {min(cold, n)} queries): "
-            f"median decided query {1e3 * np.median(cpus_cold):.1f} ms CPU (warm above: shapes cached per part, as in a campaign)"
+            f"  the same, cold (a new Part, its shapes rebuilt, for every query, first {min(cold, n)} queries): "
+            f"median decided query {1e3 * np.median(cpus_cold):.1f} ms CPU (warm above: one Part per polygon passed to every query)"
         )
 
 

@@ -34,12 +34,18 @@ from ..errors import InputShapeError, NonFiniteError, NoRobotsError, ObstacleOve
 from ..polygon import Polygon, as_points
 from .shapes import Rings, common_shape, quad_segs_for, rings_of, safe_buffer, swept_shape
 
-__all__ = ["Part", "as_robots", "pose_steps", "ARC_FRACTION", "PART_CACHE_ENTRIES"]
+__all__ = ["Part", "as_robots", "pose_steps", "ARC_FRACTION", "ARC_FLOOR", "GROWN_ARC", "GROWN_ARC_FLOOR", "PART_CACHE_ENTRIES"]
 
 FloatArray = NDArray[np.float64]
 
-#: Arc polygonisation error of the slice shapes, as a fraction of the slice's displacement bound δ.
+#: Arc polygonisation error of the slice shapes, as a fraction of the slice's displacement bound δ ...
 ARC_FRACTION = 0.2
+#: ... and at least this fraction of the contact tolerance ``TOL.contact · D``.
+ARC_FLOOR = 0.05
+#: Arc error of the grown part ``G`` as a fraction of the proof margin μ (``check_proof`` builds the same polygon) ...
+GROWN_ARC = 0.1
+#: ... and, for the under-approximation's circumscribed arcs, at least this fraction of the radius.
+GROWN_ARC_FLOOR = 1e-3
 #: Shapes kept per part before its caches are emptied (bounds memory under varied erosions).
 PART_CACHE_ENTRIES = 2048
 
@@ -248,13 +254,13 @@ class Part:
         builds it) or circumscribed arcs (``"under"``)."""
         g = self._grown.get(mode)
         if g is None:
-            err = 0.1 * self.margin
+            err = GROWN_ARC * self.margin
             if self.radius <= 0:
                 g = self.part0
             elif mode == "over":
                 g = self.part0.buffer(self.radius, quad_segs=quad_segs_for(self.radius, err), join_style="round")
             else:
-                g = safe_buffer(self.part0, self.radius, inner=False, error=max(err, 1e-3 * self.radius))
+                g = safe_buffer(self.part0, self.radius, inner=False, error=max(err, GROWN_ARC_FLOOR * self.radius))
             self._grown[mode] = g
         return g
 
@@ -271,7 +277,7 @@ class Part:
         if g is None:
             self._room()
             R = self.rho + self.radius
-            err = max(ARC_FRACTION * self.delta(half), 0.05 * self.contact_tol)
+            err = max(ARC_FRACTION * self.delta(half), ARC_FLOOR * self.contact_tol)
             if mode == "over":
                 geom = common_shape(self.grown("over"), half, R, self.margin + extra, err)
             else:
@@ -286,7 +292,7 @@ class Part:
         g = self._obstacle.get(key)
         if g is None:
             self._room()
-            err = max(ARC_FRACTION * self.delta(half, with_radius=False), 0.05 * self.contact_tol)
+            err = max(ARC_FRACTION * self.delta(half, with_radius=False), ARC_FLOOR * self.contact_tol)
             if mode == "over":
                 g = common_shape(self.part0, half, self.rho, self.margin, err)
             else:

@@ -13,6 +13,8 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry.base import BaseGeometry
 
+from ..tolerance import FLOOR
+
 __all__ = [
     "Rings",
     "SAMPLES",
@@ -47,7 +49,7 @@ def quad_segs_for(radius: float, error: float) -> int:
         return 1
     # sagitta of a chord subtending 1.5 step: R (1 - cos(0.75 step)) <= error
     step = 2.0 * math.acos(max(-1.0, 1.0 - error / radius)) / 1.5
-    return int(min(1 << 12, max(1, math.ceil((math.pi / 2) / max(step, 1e-12)))))
+    return int(min(1 << 12, max(1, math.ceil((math.pi / 2) / max(step, FLOOR)))))
 
 
 def safe_buffer(geom: BaseGeometry, distance: float, *, inner: bool, error: float) -> BaseGeometry:
