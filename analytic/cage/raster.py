@@ -2,8 +2,8 @@
 
 The checks of the fixed robots, the resolution and the box, the pixel-centre grid, and the
 tile runner (in this process, on a new process pool, or on any
-:class:`concurrent.futures.Executor`). On a process pool made here the tiles go out in a few
-chunks per worker, so that the tiles of one chunk share one unpickled
+:class:`concurrent.futures.Executor`). On several workers the tiles go out in a few chunks
+per worker, so that the tiles of one chunk share one unpickled
 :class:`~analytic.cage.part.Part` (its cached shapes) as the tiles of a serial run do.
 """
 
@@ -113,9 +113,11 @@ def run_tiles(
 ) -> Iterator[T]:
     """``fn(args, tile)`` for every tile, yielded in tile order; ``progress(done, total)`` as tiles finish.
 
-    In this process when ``executor`` is None and ``workers <= 1``; on ``executor`` one task per
-    tile; otherwise on a process pool of ``workers`` made (and shut down) here, in
-    :data:`CHUNKS_PER_WORKER` chunks of consecutive tiles per worker.
+    In this process when ``executor`` is None and ``workers <= 1``; otherwise on ``executor`` or
+    on a process pool of ``workers`` made (and shut down) here. With ``workers > 1`` the tiles go
+    out in :data:`CHUNKS_PER_WORKER` chunks of consecutive tiles per worker (one task each, so the
+    tiles of a chunk share one unpickled ``args``); with an executor and ``workers <= 1``, one
+    task per tile.
     """
     total = len(tiles)
 
@@ -130,7 +132,7 @@ def run_tiles(
         return
     own = executor is None
     ex = executor if executor is not None else ProcessPoolExecutor(max_workers=int(workers))
-    size = 1 if not own else max(1, -(-total // (CHUNKS_PER_WORKER * int(workers))))
+    size = max(1, -(-total // (CHUNKS_PER_WORKER * int(workers)))) if workers > 1 else 1
     chunks = [list(tiles[k : k + size]) for k in range(0, total, size)]
     try:
         futures = [ex.submit(_chunk, fn, args, c) for c in chunks]
