@@ -46,7 +46,8 @@ ARC_FLOOR = 0.05
 GROWN_ARC = 0.1
 #: ... and, for the under-approximation's circumscribed arcs, at least this fraction of the radius.
 GROWN_ARC_FLOOR = 1e-3
-#: Shapes kept per part before its caches are emptied (bounds memory under varied erosions).
+#: Entries kept in each of a part's caches before that cache is emptied (bounds memory under varied
+#: erosions and robots).
 PART_CACHE_ENTRIES = 2048
 
 
@@ -113,9 +114,11 @@ class Part:
         """Forget every cached shape (e.g. to time cold queries)."""
         self._init_caches()
 
-    def _room(self) -> None:
-        if self.cached > PART_CACHE_ENTRIES:
-            self._init_caches()
+    def _room(self, cache: dict[Any, Any]) -> None:
+        """Empty ``cache`` once it holds :data:`PART_CACHE_ENTRIES` (each of the part's caches is bounded alone,
+        so many queries with other robots do not flush the turned shapes)."""
+        if len(cache) >= PART_CACHE_ENTRIES:
+            cache.clear()
 
     # ------------------------------------------------------------------ scale
     @property
@@ -275,7 +278,7 @@ class Part:
         key = (mode, half, extra)
         g = self._robot.get(key)
         if g is None:
-            self._room()
+            self._room(self._robot)
             R = self.rho + self.radius
             err = max(ARC_FRACTION * self.delta(half), ARC_FLOOR * self.contact_tol)
             if mode == "over":
@@ -291,7 +294,7 @@ class Part:
         key = (mode, half)
         g = self._obstacle.get(key)
         if g is None:
-            self._room()
+            self._room(self._obstacle)
             err = max(ARC_FRACTION * self.delta(half, with_radius=False), ARC_FLOOR * self.contact_tol)
             if mode == "over":
                 g = common_shape(self.part0, half, self.rho, self.margin, err)
@@ -306,7 +309,7 @@ class Part:
 
     def keep_fixed_union(self, key: tuple[bytes, str, float, float], union: BaseGeometry) -> None:
         """Cache ``union`` under ``key = (robots-and-obstacles bytes, mode, θ₀, θ₁)``."""
-        self._room()
+        self._room(self._fixed)
         self._fixed[key] = union
 
 

@@ -151,3 +151,4 @@ def test_a_part_covering_1000_1000_works_in_the_rasters_and_the_energy() -> None
     assert caged.status == EnergyStatus.INFINITE
     emap = escape_energy_map(FAR, FAR_FIXED, resolution=2, tolerance=0.1, budget=2000)
     assert emap.status.shape == (2, 2) and not emap.invalid.all()
+
