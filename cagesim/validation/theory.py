@@ -18,12 +18,14 @@ campaign runs on any backend (in-process, pool, Ray) with the same results.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from enum import StrEnum
 from typing import Any
 
 import numpy as np
 
 from analytic import GeometryError, Polygon, free_robot_margin
+from analytic.cage import Part
 from analytic.capture import CaptureProblem
 from cagesim.scenario import Scenario
 
@@ -98,6 +100,12 @@ class CageContext:
     tolerance: float
     budget: int
 
+    @cached_property
+    def part(self) -> Part:
+        """The part at the physics radius, built once per worker (it pickles to polygon and radius
+        only, so each worker builds its own shape caches and shares them over its samples)."""
+        return Part(self.polygon, self.radius)
+
 
 @dataclass(frozen=True)
 class CageSample:
@@ -127,7 +135,7 @@ class CageSample:
 def cage_sample(context: CageContext, c: tuple[float, float]) -> CageSample:
     """The worker: :func:`analytic.free_robot_margin` with the free robot at ``c`` (last)."""
     robots = np.vstack([np.asarray(context.fixed, dtype=float).reshape(-1, 2), np.asarray(c, dtype=float)[None, :]])
-    fm = free_robot_margin(context.polygon, robots, context.radius, free=-1, tolerance=context.tolerance, budget=context.budget)
+    fm = free_robot_margin(context.part, robots, free=-1, tolerance=context.tolerance, budget=context.budget)
     v = fm.verdict
     path = None if v.path is None else np.asarray(v.path, dtype=float)
     return CageSample(str(v.status.value), float(fm.margin), float(v.gap), int(fm.evaluations), path)
