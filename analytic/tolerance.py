@@ -86,6 +86,10 @@ class Tolerance:
         motion within an orientation slice requires, and :func:`analytic.check_proof`
         re-derives them with half of it, so float noise of the polygon operations
         (≈ 1e-15 D) can never decide a proof.
+    outline : float
+        Default Hausdorff error allowed when an imported outline (``cagesim import``: an
+        SVG, DXF or image outline, curves flattened) is simplified to the polygon that
+        replaces it, as a fraction of ``D``.
     """
 
     coincide: float = 1e-9
@@ -100,6 +104,7 @@ class Tolerance:
     probe: float = 1e-7
     same_direction: float = 1e-12
     cage: float = 1e-6
+    outline: float = 1e-3
 
     def length(self, diameter: float, kind: str = "coincide") -> float:
         """Absolute length tolerance of the given ``kind`` for a part of ``diameter``."""
@@ -156,6 +161,18 @@ class Resolution:
     ray_tie : float
         Relative gap of ray parameters below which two first-hit candidates are re-decided
         in rational arithmetic (``ropes``).
+    flatten_share : float
+        Share of an import's simplification tolerance (:attr:`Tolerance.outline` or the
+        user's ``--tolerance``) given to flattening its curves first: curves are replaced
+        by chords within ``flatten_share · tolerance · D`` of them, so the polygon is within
+        ``(1 + flatten_share) · tolerance · D`` of the drawn curve.
+    flatten_coarse : float
+        Chord error (fraction of the control points' extent) of the first, coarse flattening
+        that measures a drawn shape's extent before the real one.
+    hausdorff_densify : float
+        ``densify`` of :func:`shapely.hausdorff_distance` when an import measures its
+        simplification error (each segment is cut into pieces of at most this fraction of
+        its length, so the discrete Hausdorff distance sees points between the vertices).
     """
 
     probe_spread: float = 100.0
@@ -172,6 +189,9 @@ class Resolution:
     direction_floor: float = 1e-15
     ray_reach_slack: float = 1e-6
     ray_tie: float = 1e-9
+    flatten_share: float = 0.25
+    flatten_coarse: float = 0.01
+    hausdorff_densify: float = 0.1
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""
