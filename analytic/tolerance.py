@@ -169,10 +169,13 @@ class Resolution:
     flatten_coarse : float
         Chord error (fraction of the control points' extent) of the first, coarse flattening
         that measures a drawn shape's extent before the real one.
-    hausdorff_densify : float
-        ``densify`` of :func:`shapely.hausdorff_distance` when an import measures its
-        simplification error (each segment is cut into pieces of at most this fraction of
-        its length, so the discrete Hausdorff distance sees points between the vertices).
+    mask_pixels : float
+        An image mask traced without ``--tolerance`` is simplified to within this many pixels
+        (at least; :attr:`Tolerance.outline` when that is coarser): the traced boundary is itself
+        only within about half a pixel of the part.
+    simplify_retries : int
+        An imported outline whose Douglas–Peucker simplification crosses itself is simplified
+        again with half the tolerance, at most this many times.
     """
 
     probe_spread: float = 100.0
@@ -191,7 +194,8 @@ class Resolution:
     ray_tie: float = 1e-9
     flatten_share: float = 0.25
     flatten_coarse: float = 0.01
-    hausdorff_densify: float = 0.1
+    mask_pixels: float = 1.0
+    simplify_retries: int = 8
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

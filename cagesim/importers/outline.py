@@ -50,6 +50,8 @@ __all__ = [
     "dedupe_ring",
     "assemble",
     "simplify",
+    "chord_error",
+    "douglas_peucker",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -259,10 +261,13 @@ def _where(reason: str) -> tuple[float, float] | None:
 
 
 def _check(label: str, stage: str, ring: FloatArray, scale: float) -> shapely.Polygon:
+    """The ring as a shapely polygon, or the error saying why it is not a simple polygon."""
     area_floor = TOL.area * scale * scale
     if len(ring) < 3:
         raise DegenerateOutlineError(label, stage, len(ring), 0.0, diameter(ring))
     poly = shapely.Polygon(ring)
+    if float(shapely.area(shapely.convex_hull(poly))) <= area_floor:  # collinear or coincident points
+        raise DegenerateOutlineError(label, stage, len(ring), float(poly.area), diameter(ring))
     if not poly.is_valid:
         reason = explain_validity(poly)
         raise NonSimpleOutlineError(label, stage, reason.split("[")[0].strip(), _where(reason))
@@ -313,13 +318,95 @@ def assemble(label: str, rings: Sequence[FloatArray], *, outer: bool = False) ->
     return ring, len(holes)
 
 
+def chord_error(ring: FloatArray, vertices: FloatArray) -> float | None:
+    """Hausdorff distance between a ring and a simplification of it whose vertices are some of its
+    vertices, in order: the largest distance of a ring vertex from the chord that replaces it.
+
+    That is an upper bound of the Hausdorff distance of the two boundaries (every chord point has a
+    ring point at the same position along the chord, no farther from it than the ring's farthest
+    vertex; every ring vertex is that close to its chord), and equals it unless another chord passes
+    closer to the farthest vertex. ``O(m)``. ``None`` when ``vertices`` are not such a subsequence.
+
+    Examples
+    --------
+    >>> ring = np.array([[0.0, 0.0], [1.0, 0.1], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]])
+    >>> chord_error(ring, ring[[0, 2, 3, 4]])
+    0.1
+    """
+    m = len(ring)
+    lookup = {(float(x), float(y)): i for i, (x, y) in enumerate(ring)}
+    try:
+        idx = np.array([lookup[(float(x), float(y))] for x, y in vertices])
+    except KeyError:
+        return None
+    shift = (idx - idx[0]) % m
+    if len(idx) < 3 or not bool(np.all(np.diff(shift) > 0)):
+        return None
+    r = np.roll(ring, -int(idx[0]), axis=0)
+    ends = np.append(shift, m)
+    k = np.searchsorted(ends, np.arange(m), side="right") - 1
+    a, b = r[ends[k] % m], r[ends[k + 1] % m]
+    ab = b - a
+    L2 = (ab**2).sum(axis=1)
+    t = np.clip(((r - a) * ab).sum(axis=1) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
+    return float(np.sqrt(((r - a - t[:, None] * ab) ** 2).sum(axis=1)).max())
+
+
+def _segment_distances(points: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    ab = b - a
+    L2 = float(ab @ ab)
+    t = np.clip(((points - a) @ ab) / L2, 0.0, 1.0) if L2 > 0 else np.zeros(len(points))
+    return np.asarray(np.hypot(*(points - a - t[:, None] * ab).T))
+
+
+def douglas_peucker(ring: FloatArray, eps: float) -> NDArray[np.intp]:
+    """Indices of the vertices Douglas–Peucker keeps of a closed ring (every dropped vertex is within
+    ``eps`` of the chord between the kept vertices around it).
+
+    The ring is split at vertex 0 and the vertex farthest from it, then each chain is simplified.
+    Distances within :attr:`TOL.coincide` · extent of each other are ties, broken by the lower index
+    (evenly flattened arcs have exact ties; so a drawing and its scaled copy keep the same vertices).
+    (:func:`shapely.simplify` is not used: on polygon rings it can leave vertices farther than its
+    tolerance from the result, 0.070 for a tolerance of 0.05 on a 300-vertex star.)
+
+    Examples
+    --------
+    >>> ring = np.array([[0.0, 0.0], [1.0, 0.01], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]])
+    >>> douglas_peucker(ring, 0.05).tolist()
+    [0, 2, 3, 4]
+    """
+    m = len(ring)
+    tie = TOL.coincide * extent([ring])
+
+    def first_max(d: FloatArray) -> int:
+        return int(np.argmax(d >= d.max() - tie))
+
+    far = first_max(np.hypot(*(ring - ring[0]).T))
+    keep = np.zeros(m, bool)
+    keep[[0, far]] = True
+    closed = np.vstack([ring, ring[:1]])
+    stack = [(0, far), (far, m)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        d = _segment_distances(closed[i + 1 : j], closed[i], closed[j])
+        k = first_max(d)
+        if d[k] > eps:
+            mid = i + 1 + k
+            keep[mid] = True
+            stack += [(i, mid), (mid, j)]
+    return np.flatnonzero(keep)
+
+
 def simplify(label: str, ring: FloatArray, tolerance: float, *, holes: int = 0) -> Outline:
     """Simplify a flattened outer ring to within ``tolerance · D`` and measure the error.
 
-    Douglas–Peucker with topology preserved (:func:`shapely.simplify`): every dropped vertex is
-    within ``tolerance · D`` of the kept chord over it and the kept vertices lie on the ring, so the
-    Hausdorff distance of the two boundaries is at most ``tolerance · D``. The distance reported is
-    measured (:func:`shapely.hausdorff_distance` with ``densify`` = :attr:`RES.hausdorff_densify`).
+    Douglas–Peucker (:func:`douglas_peucker`): every dropped vertex is within ``tolerance · D`` of the
+    kept chord over it and the kept vertices lie on the ring, so the Hausdorff distance of the two
+    boundaries is at most ``tolerance · D``. Should the result cross itself, the ring is simplified
+    again with half the tolerance (at most :attr:`RES.simplify_retries` times). The distance reported
+    is measured by :func:`chord_error`.
 
     Parameters
     ----------
@@ -328,19 +415,25 @@ def simplify(label: str, ring: FloatArray, tolerance: float, *, holes: int = 0) 
     ring : (m, 2) float
         The flattened outer ring (simple; last vertex ≠ first).
     tolerance : float
-        Fraction of ``D`` (the flattened ring's diameter), ≥ 0 (0: only exact duplicates go).
+        Fraction of ``D`` (the flattened ring's diameter), > 0.
 
     Raises
     ------
     NonSimpleOutlineError, DegenerateOutlineError
-        The simplified outline crosses itself or collapses (a smaller tolerance may help).
+        The simplified outline crosses itself or collapses even with the smallest tolerance tried.
     """
     D = diameter(ring)
-    shell = _check(label, "flattened", ring, D)
-    simple = shapely.simplify(shell, tolerance * D, preserve_topology=True)
-    if not isinstance(simple, shapely.Polygon) or simple.is_empty:
-        raise DegenerateOutlineError(label, "simplified", 0, 0.0, D)
-    verts = np.asarray(simple.exterior.coords)[:-1]
-    _check(label, "simplified", verts, D)
-    h = float(shapely.hausdorff_distance(simple.exterior, shell.exterior, densify=RES.hausdorff_densify))
+    _check(label, "flattened", ring, D)
+    eps = tolerance * D
+    for attempt in range(RES.simplify_retries + 1):
+        verts = ring[douglas_peucker(ring, eps)]
+        try:
+            _check(label, "simplified", verts, D)
+            break
+        except (NonSimpleOutlineError, DegenerateOutlineError):
+            if attempt == RES.simplify_retries:
+                raise
+            eps /= 2.0
+    h = chord_error(ring, verts)
+    assert h is not None  # the kept vertices are ring vertices, in order
     return Outline(vertices=verts, flattened=ring, diameter=D, hausdorff=h, holes=holes)

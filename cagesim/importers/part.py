@@ -31,7 +31,7 @@ from cagesim.importers.errors import (
     ShapeChoiceError,
     UnsupportedFormatError,
 )
-from cagesim.importers.outline import FloatArray, Shape, assemble, extent, simplify
+from cagesim.importers.outline import FloatArray, Shape, assemble, diameter, extent, simplify
 
 __all__ = ["FORMATS", "ShapeInfo", "ImportedPart", "format_of", "list_shapes", "import_part", "polygon_file_text", "write_polygon_file"]
 
@@ -107,10 +107,12 @@ class ImportedPart:
         (units of the polygon).
     diameter : float
         ``D`` of the flattened outline (units of the polygon).
-    flattened_vertices : int
-        Vertices of the flattened outline (before simplification).
+    flattened : (m, 2) float
+        The flattened outline the polygon simplifies (units of the polygon; not oriented).
     holes_dropped : int
         Holes left out (only with ``outer=True``).
+    pixel : float
+        One pixel of a traced mask as a fraction of ``D`` (0 for drawings).
     scale : float
         Factor applied to the file's coordinates.
     """
@@ -125,14 +127,20 @@ class ImportedPart:
     flatten: float
     hausdorff: float
     diameter: float
-    flattened_vertices: int
+    flattened: FloatArray
     holes_dropped: int
+    pixel: float
     scale: float
 
     @property
     def hausdorff_relative(self) -> float:
         """:attr:`hausdorff` as a fraction of :attr:`diameter`."""
         return self.hausdorff / self.diameter
+
+    @property
+    def flattened_vertices(self) -> int:
+        """Vertices of the flattened outline (before simplification)."""
+        return len(self.flattened)
 
 
 def format_of(path: str | Path) -> str:
@@ -198,14 +206,14 @@ def _choose(path: Path, shapes: list[Shape], index: int | None, shape_id: str | 
     return shapes[0]
 
 
-def _contained(chosen: Shape, ring: FloatArray, shapes: list[Shape]) -> list[float]:
-    """Areas of the other closed shapes drawn inside ``ring`` (holes, in CAD files)."""
+def _contained(chosen: Shape, ring: FloatArray, shapes: list[Shape], eps: float) -> list[float]:
+    """Areas of the other closed shapes drawn inside ``ring`` (holes, in CAD files), flattened to ``eps``."""
     shell = shapely.Polygon(ring)
     areas = []
     for other in shapes:
         if other.index == chosen.index or not other.closed:
             continue
-        for r in _coarse(other):
+        for r in other.flatten(eps):
             if len(r) >= 3 and shell.contains(shapely.Point(r[0])) and shell.contains(shapely.Polygon(r).representative_point()):
                 areas.append(abs(float(shapely.Polygon(r).area)))
                 break
@@ -229,7 +237,8 @@ def import_part(
         ``.svg``, ``.dxf`` or an image mask (``.png`` …); the suffix picks the reader.
     tolerance : float, optional
         Hausdorff error allowed between the polygon and the flattened outline, as a fraction of
-        ``D`` (default :attr:`analytic.tolerance.Tolerance.outline`, 1e-3). Curves are flattened to
+        ``D`` (default :attr:`analytic.tolerance.Tolerance.outline`, 1e-3; for a mask at least
+        :attr:`~analytic.tolerance.Resolution.mask_pixels` pixels). Curves are flattened to
         :attr:`~analytic.tolerance.Resolution.flatten_share` of it first.
     index, shape_id : optional
         Which shape (see :func:`list_shapes`); needed when the file holds several.
@@ -276,10 +285,13 @@ def import_part(
         raise OpenOutlineError(shape.label, shape.gap, T * extent(rings))
     ring, holes = assemble(shape.label, rings, outer=outer)
     if fmt in SEPARATE_HOLES:
-        inner = _contained(shape, ring, shapes)
+        inner = _contained(shape, ring, shapes, RES.flatten_share * T * extent([ring]))
         if inner and not outer:
             raise HolesError(shape.label, len(inner), inner)
         holes += len(inner)
+    pixel = 1.0 / diameter(ring) if fmt == "image" else 0.0
+    if tolerance is None and fmt == "image":
+        T = max(T, RES.mask_pixels * pixel)
     outline = simplify(shape.label, ring, T, holes=holes)
     try:
         polygon = Polygon.from_points(outline.vertices * scale)
@@ -298,8 +310,9 @@ def import_part(
         flatten=eps / outline.diameter,
         hausdorff=outline.hausdorff * scale,
         diameter=outline.diameter * scale,
-        flattened_vertices=len(outline.flattened),
+        flattened=outline.flattened * scale,
         holes_dropped=outline.holes,
+        pixel=pixel,
         scale=scale,
     )
 
@@ -324,7 +337,8 @@ def polygon_file_text(part: ImportedPart, *, name: str | None = None) -> str:
         f"# source: {_comment(str(part.source))}",
         f"# sha256: {part.sha256}",
         f"# shape: index {s.index} of {part.shapes}, id {_comment(s.id)}, {_comment(s.kind)}" + (f", {_comment(s.note)}" if s.note else ""),
-        f"# tolerance: {part.tolerance:.6g} D (Douglas-Peucker); curves flattened to within {part.flatten:.6g} D",
+        f"# tolerance: {part.tolerance:.6g} D (Douglas-Peucker); "
+        + (f"traced from a mask, one pixel = {part.pixel:.6g} D" if part.format == "image" else f"curves flattened to within {part.flatten:.6g} D"),
         f"# hausdorff error: {part.hausdorff:.6g} = {part.hausdorff_relative:.6g} D (polygon vs flattened outline, D = {part.diameter:.6g})",
         f"# vertices: {part.polygon.n} (flattened outline: {part.flattened_vertices}); holes dropped: {part.holes_dropped}; scale: {part.scale:g}",
         f"name = {_toml_string(name or part.source.stem)}",

@@ -53,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     p.add_argument("file", type=Path, help="drawing or mask: .svg, .dxf, .png (or another image format)")
     p.add_argument("--out", type=Path, metavar="POLYGON.toml", help="polygon file to write (default: print it on stdout)")
-    p.add_argument("--tolerance", type=_fraction, metavar="T", help="Hausdorff error allowed, fraction of D (default 0.001)")
+    p.add_argument("--tolerance", type=_fraction, metavar="T", help="Hausdorff error allowed, fraction of D (default 0.001; masks: at least 1 pixel)")
     choice = p.add_mutually_exclusive_group()
     choice.add_argument("--index", type=int, metavar="K", help="the shape to import, by index (see --list)")
     choice.add_argument("--id", metavar="NAME", help="the shape to import, by id (SVG id, DXF handle, mask cK)")
@@ -83,6 +83,7 @@ def _summary(part: ImportedPart, out: Path | None, seconds: float) -> dict[str, 
         "vertices": P.n,
         "area": P.area,
         "holes_dropped": part.holes_dropped,
+        "pixel": part.pixel,
         "scale": part.scale,
         "seconds": seconds,
         "out": str(out) if out else None,
