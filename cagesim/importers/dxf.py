@@ -4,10 +4,11 @@ Each entity of the model space that draws a curve is one shape, in entity order,
 handle: ``LWPOLYLINE`` and 2D/3D ``POLYLINE`` (bulges are circular arcs), ``SPLINE``, ``CIRCLE``,
 ``ELLIPSE`` and ``ARC`` (open: listed, refused when chosen). Coordinates are the drawing's units,
 projected on the XY plane; an entity whose plane is not parallel to it is skipped. Lines, arcs and
-Bézier segments are flattened with the bounds of :mod:`.outline`; a non-rational spline is first
-split exactly into Bézier segments (ezdxf's ``bezier_decomposition``), a rational or periodic one is
-flattened by ezdxf's adaptive ``flattening`` (an estimate, not a bound; the measured error is
-reported all the same).
+Bézier segments are flattened with the bounds of :mod:`.outline`; a clamped non-rational spline is
+first split exactly into Bézier segments (ezdxf's ``bezier_decomposition``), an unclamped (periodic)
+one is sampled over its domain in equal parameter steps from the bound on ``|C''|`` given by the
+control points of its second derivative, a rational one is flattened by ezdxf's adaptive
+``flattening`` (an estimate, not a bound; the measured simplification error is reported all the same).
 
 In CAD a closed contour drawn inside another is a hole: :func:`cagesim.importers.import_part`
 refuses a chosen entity that contains others (unless ``outer``), as it refuses an SVG path with an
@@ -85,23 +86,40 @@ def _polyline(e: Any, sign: int) -> tuple[Callable[[float], list[FloatArray]], f
     return flatten, _size(pts), gap, exact
 
 
+def _second_derivative_bound(ctrl: FloatArray, knots: FloatArray, degree: int) -> float:
+    """``max |C''|`` of a non-rational B-spline: the largest control point of its second derivative
+    (a B-spline too, whose curve lies in their convex hull)."""
+    P, u, p = ctrl, knots, degree
+    for _ in range(2):
+        if p < 1 or len(P) < 2:
+            return 0.0
+        span = u[p + 1 : p + len(P)] - u[1 : len(P)]
+        P = np.where(span[:, None] > 0, p * np.diff(P, axis=0) / np.where(span > 0, span, 1.0)[:, None], 0.0)
+        u, p = u[1:-1], p - 1
+    return float(np.hypot(*P.T).max()) if len(P) else 0.0
+
+
 def _spline(e: Any) -> tuple[Callable[[float], list[FloatArray]], float, float, bool]:
     ct = e.construction_tool()
-    ctrl = np.array([tuple(p)[:2] for p in ct.control_points], float)
+    p = int(ct.degree)
+    ctrl = np.array([tuple(c)[:2] for c in ct.control_points], float)
+    knots = np.array(ct.knots(), float)
+    lo, hi = float(knots[p]), float(knots[len(ctrl)])  # the curve's domain (all of it when clamped)
     pieces: list[FloatArray] | None = None
-    if not ct.is_rational:
-        try:
-            pieces = [np.array([tuple(p)[:2] for p in piece], float) for piece in ct.bezier_decomposition()]
-        except Exception:  # noqa: BLE001 - ezdxf refuses some knot vectors (periodic splines)
-            pieces = None
-    ends = np.array([tuple(ct.point(0.0))[:2], tuple(ct.point(ct.max_t))[:2]], float)
-    gap = 0.0 if e.closed else _gap(ends)
+    if not ct.is_rational and ct.is_clamped:
+        pieces = [np.array([tuple(c)[:2] for c in piece], float) for piece in ct.bezier_decomposition()]
+    ends = np.array([tuple(ct.point(lo))[:2], tuple(ct.point(hi))[:2]], float)
+    gap = _gap(ends)
 
     def flatten(eps: float) -> list[FloatArray]:
-        if pieces is not None:
+        if pieces is not None:  # exact Bézier pieces, each flattened with its own bound
             pts = np.concatenate([pieces[0][:1]] + [bezier_points(c, eps)[1:] for c in pieces])
-        else:
-            pts = np.array([tuple(p)[:2] for p in ct.flattening(eps, segments=8)], float)
+        elif not ct.is_rational:  # unclamped (periodic): equal steps from the global bound on |C''|
+            bound = _second_derivative_bound(ctrl, knots, p)
+            n = max(len(ctrl), math.ceil((hi - lo) * math.sqrt(bound / (8.0 * eps))))
+            pts = np.array([tuple(c)[:2] for c in ct.points(np.linspace(lo, hi, n + 1))], float)
+        else:  # rational: ezdxf's adaptive flattening (an estimate; the measured error is reported)
+            pts = np.array([tuple(c)[:2] for c in ct.flattening(eps, segments=8)], float)
         if len(pts) > 1 and float(np.hypot(*(pts[-1] - pts[0]))) <= eps:
             pts = pts[:-1]
         return [pts]

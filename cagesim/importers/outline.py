@@ -21,6 +21,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Callable, Sequence
@@ -149,16 +150,22 @@ def bezier_steps(control: FloatArray, eps: float) -> int:
     return max(1, math.ceil(math.sqrt(bound / (8.0 * eps))))
 
 
+@functools.lru_cache(maxsize=1024)
+def _bernstein(p: int, n: int) -> FloatArray:
+    """``(n + 1, p + 1)`` Bernstein basis of degree ``p`` at ``n + 1`` equal parameter steps (cached, read-only)."""
+    t = (np.arange(n + 1) / n)[:, None]
+    k = np.arange(p + 1)[None, :]
+    basis = np.array([math.comb(p, j) for j in range(p + 1)], float)[None, :] * t**k * (1.0 - t) ** (p - k)
+    basis.setflags(write=False)
+    return basis
+
+
 def bezier_points(control: FloatArray, eps: float) -> FloatArray:
     """A Bézier curve flattened to within ``eps``: ``(steps + 1, 2)`` points from its start to its end."""
     n = bezier_steps(control, eps)
-    t = np.linspace(0.0, 1.0, n + 1)[:, None]
-    pts = np.repeat(control[None, :, :], n + 1, axis=0)
-    for k in range(len(control) - 1, 0, -1):  # de Casteljau, all parameters at once
-        pts = (1.0 - t[:, :, None]) * pts[:, :k] + t[:, :, None] * pts[:, 1 : k + 1]
-    out = pts[:, 0, :]
+    out = _bernstein(len(control) - 1, n) @ control
     out[0], out[-1] = control[0], control[-1]
-    return out
+    return np.asarray(out)
 
 
 def arc_points(center: FloatArray, u: FloatArray, v: FloatArray, t0: float, sweep: float, eps: float) -> FloatArray:
@@ -168,7 +175,7 @@ def arc_points(center: FloatArray, u: FloatArray, v: FloatArray, t0: float, swee
     """
     reach = math.hypot(float(np.hypot(*u)), float(np.hypot(*v)))  # bounds |C''| = |u cos t + v sin t|
     n = max(1, math.ceil(abs(sweep) * math.sqrt(reach / (8.0 * eps)))) if reach > 0 else 1
-    t = t0 + sweep * np.linspace(0.0, 1.0, n + 1)
+    t = t0 + sweep * (np.arange(n + 1) / n)
     return center[None, :] + np.cos(t)[:, None] * u[None, :] + np.sin(t)[:, None] * v[None, :]
 
 

@@ -40,41 +40,62 @@ def _xy(p: Any) -> FloatArray:
     return np.array([float(p.x), float(p.y)])
 
 
-def _segment_points(se: Any, seg: Any, eps: float) -> FloatArray | None:
-    """Points of one segment after its start (``None`` for a Move/Close, which add no curve)."""
-    if isinstance(seg, (se.Move, se.Close)):
-        return None
-    if isinstance(seg, se.Line):
-        return _xy(seg.end)[None, :]
-    if isinstance(seg, se.QuadraticBezier):
-        return bezier_points(np.array([_xy(seg.start), _xy(seg.control), _xy(seg.end)]), eps)[1:]
-    if isinstance(seg, se.CubicBezier):
-        return bezier_points(np.array([_xy(seg.start), _xy(seg.control1), _xy(seg.control2), _xy(seg.end)]), eps)[1:]
-    if isinstance(seg, se.Arc):
-        if seg.start == seg.end and not seg.sweep:
-            return None
-        c = _xy(seg.center)
-        u = _xy(seg.prx) - c
-        v = _xy(seg.pry) - c
-        pts = arc_points(c, u, v, float(seg.get_start_t()), float(seg.sweep), eps)
-        pts[-1] = _xy(seg.end)
-        return pts[1:]
-    raise UnreadableOutlineError("<svg>", f"unknown path segment {type(seg).__name__}")
+#: One segment after its start point: ("L", end) | ("B", control points) | ("A", centre, u, v, t0, sweep, end).
+Segment = tuple[Any, ...]
 
 
-def _flatten_path(se: Any, path: Any, eps: float) -> list[FloatArray]:
-    """Rings of a reified svgelements Path, y up (each subpath implicitly closed)."""
-    rings: list[FloatArray] = []
+def _segments(se: Any, path: Any) -> list[tuple[FloatArray, list[Segment], bool]]:
+    """The subpaths of a reified svgelements Path as plain arrays: ``(start, segments, closed)``.
+
+    Read once per shape (svgelements' arc parameters are slow to derive), flattened many times.
+    """
+    out: list[tuple[FloatArray, list[Segment], bool]] = []
     for sub in path.as_subpaths():
         segs = list(sub)
-        start = _start(se, segs)
-        if start is None:
+        if not segs:
             continue
-        pts = [_xy(start)[None, :]]
+        first = segs[0].end if isinstance(segs[0], se.Move) else segs[0].start
+        if first is None:
+            continue
+        items: list[Segment] = []
+        closed = False
         for seg in segs:
-            more = _segment_points(se, seg, eps)
-            if more is not None:
-                pts.append(more)
+            if isinstance(seg, se.Close):
+                closed = True
+            elif isinstance(seg, se.Move):
+                continue
+            elif isinstance(seg, se.Line):
+                items.append(("L", _xy(seg.end)))
+            elif isinstance(seg, se.QuadraticBezier):
+                items.append(("B", np.array([_xy(seg.start), _xy(seg.control), _xy(seg.end)])))
+            elif isinstance(seg, se.CubicBezier):
+                items.append(("B", np.array([_xy(seg.start), _xy(seg.control1), _xy(seg.control2), _xy(seg.end)])))
+            elif isinstance(seg, se.Arc):
+                if seg.start == seg.end and not seg.sweep:
+                    continue
+                c = _xy(seg.center)
+                items.append(("A", c, _xy(seg.prx) - c, _xy(seg.pry) - c, float(seg.get_start_t()), float(seg.sweep), _xy(seg.end)))
+            else:
+                raise UnreadableOutlineError("<svg>", f"unknown path segment {type(seg).__name__}")
+        out.append((_xy(first), items, closed))
+    return out
+
+
+def _flatten(subpaths: list[tuple[FloatArray, list[Segment], bool]], eps: float) -> list[FloatArray]:
+    """Rings of the subpaths, y up (each implicitly closed), curves within ``eps``."""
+    rings: list[FloatArray] = []
+    for start, items, _ in subpaths:
+        pts = [start[None, :]]
+        for item in items:
+            if item[0] == "L":
+                pts.append(item[1][None, :])
+            elif item[0] == "B":
+                pts.append(bezier_points(item[1], eps)[1:])
+            else:
+                _, c, u, v, t0, sweep, end = item
+                arc = arc_points(c, u, v, t0, sweep, eps)
+                arc[-1] = end
+                pts.append(arc[1:])
         ring = np.concatenate(pts) * _FLIP
         if len(ring) > 1 and np.array_equal(ring[-1], ring[0]):
             ring = ring[:-1]
@@ -82,31 +103,33 @@ def _flatten_path(se: Any, path: Any, eps: float) -> list[FloatArray]:
     return rings
 
 
-def _start(se: Any, segs: list[Any]) -> Any:
-    if not segs:
-        return None
-    return segs[0].end if isinstance(segs[0], se.Move) else segs[0].start
-
-
-def _gap(se: Any, path: Any) -> float:
+def _gap(subpaths: list[tuple[FloatArray, list[Segment], bool]]) -> float:
     """Largest distance between the ends of a subpath without ``Z`` (0 when all are closed)."""
     gap = 0.0
-    for sub in path.as_subpaths():
-        segs = list(sub)
-        start = _start(se, segs)
-        if start is None or any(isinstance(s, se.Close) for s in segs):
+    for start, items, closed in subpaths:
+        if closed or not items:
             continue
-        end = segs[-1].end
-        gap = max(gap, float(np.hypot(*(_xy(end) - _xy(start)))))
+        last = items[-1]
+        end = last[1][-1] if last[0] == "B" else last[-1]
+        gap = max(gap, float(np.hypot(*(end - start))))
     return gap
 
 
-def _control_size(path: Any) -> float:
-    box = path.bbox()
-    if box is None:
-        return 0.0
-    x0, y0, x1, y1 = (float(b) for b in box)
-    return max(x1 - x0, y1 - y0)
+def _control_size(subpaths: list[tuple[FloatArray, list[Segment], bool]]) -> float:
+    """``max(width, height)`` of the control points (arcs: their ellipse's bounding square)."""
+    pts: list[FloatArray] = []
+    for start, items, _ in subpaths:
+        pts.append(start[None, :])
+        for item in items:
+            if item[0] == "L":
+                pts.append(item[1][None, :])
+            elif item[0] == "B":
+                pts.append(item[1])
+            else:
+                reach = float(np.hypot(*item[2])) + float(np.hypot(*item[3]))
+                pts.append(item[1][None, :] + np.array([[-reach, -reach], [reach, reach]]))
+    allp = np.concatenate(pts)
+    return float((allp.max(axis=0) - allp.min(axis=0)).max())
 
 
 def read_svg(path: Path, data: bytes) -> tuple[list[Shape], dict[str, int]]:
@@ -146,14 +169,15 @@ def read_svg(path: Path, data: bytes) -> tuple[list[Shape], dict[str, int]]:
         if undo is not None:
             p *= undo
         p.reify()
-        if not any(not isinstance(s, (se.Move, se.Close)) for s in p):
+        subpaths = _segments(se, p)
+        if not any(items for _, items, _ in subpaths):
             continue
         index = len(shapes)
         ident = element.id if getattr(element, "id", None) else f"{kind}#{index}"
-        exact = all(isinstance(s, (se.Move, se.Close, se.Line)) for s in p)
+        exact = all(item[0] == "L" for _, items, _ in subpaths for item in items)
 
-        def flatten(eps: float, _p: Any = p) -> list[FloatArray]:
-            return _flatten_path(se, _p, eps)
+        def flatten(eps: float, _subpaths: list[tuple[FloatArray, list[Segment], bool]] = subpaths) -> list[FloatArray]:
+            return _flatten(_subpaths, eps)
 
-        shapes.append(Shape(index, str(ident), kind, _gap(se, p), flatten, _control_size(p), exact))
+        shapes.append(Shape(index, str(ident), kind, _gap(subpaths), flatten, _control_size(subpaths), exact))
     return shapes, skipped

@@ -181,6 +181,7 @@ def test_dxf_circle_ellipse_and_spline(tmp_path):
             {"type": "circle", "center": (-40, 2), "radius": 10},
             {"type": "ellipse", "center": (50, 0), "major": (20, 10), "ratio": 0.4},
             {"type": "spline", "control": [(0, 0), (10, -5), (20, 0), (25, 10), (15, 20), (5, 15), (0, 0)], "closed": False},
+            {"type": "spline", "control": regular(11, 8.0) * np.array([1.0, 0.6]) + np.array([0.0, 60.0]), "closed": True},
         ],
     )
     import ezdxf
@@ -196,8 +197,10 @@ def test_dxf_circle_ellipse_and_spline(tmp_path):
             dense = np.array([-40.0, 2.0]) + 10 * np.c_[np.cos(t), np.sin(t)]
         elif ent.dxftype() == "ELLIPSE":
             dense = np.array([tuple(v)[:2] for v in ent.construction_tool().vertices(np.linspace(0, 2 * np.pi, 4001)[:-1])])
-        else:
-            dense = np.array([tuple(v)[:2] for v in ct.points(np.linspace(0, ct.max_t, 4001))])[:-1]
+        else:  # over the spline's domain (a periodic spline's knots run past it)
+            knots = ct.knots()
+            lo, hi = knots[ct.degree], knots[ct.count]
+            dense = np.array([tuple(v)[:2] for v in ct.points(np.linspace(lo, hi, 4001))])[:-1]
         assert _true_hausdorff(part.polygon, dense) <= (1 + RES.flatten_share) * T * part.diameter * 1.001, ent.dxftype()
         _reported_error_is_checked(part)
 
