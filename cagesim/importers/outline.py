@@ -314,7 +314,8 @@ def assemble(label: str, rings: Sequence[FloatArray], *, outer: bool = False) ->
     main = order[0]
     ring = cleaned[main]
     shell = _check(label, "flattened", ring, scale)
-    holes, parts = [], []
+    holes: list[float] = []
+    parts: list[float] = []
     for i in order[1:]:
         inside = shell.contains(shapely.Point(cleaned[i][0])) or shell.contains(polys[i].representative_point())
         (holes if inside else parts).append(areas[i])
