@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("analytic", "cagesim")
 
 #: Rank of each layer: an arrow must go to a strictly lower rank (or stay in its own layer).
-RANK = {"analytic": 0, "shared": 1, "importers": 2, "physics": 2, "logs": 3, "plots": 4, "validation": 5, "checks": 5, "cli": 6}
+RANK = {"analytic": 0, "shared": 1, "importers": 2, "physics": 2, "logs": 3, "plots": 4, "validation": 5, "checks": 5, "datasets": 5.5, "cli": 6}
 SHARED = {"cagesim.scenario", "cagesim.errors", "cagesim.jsonable", "cagesim._version"}
 #: Modules outside the CLI that write reports with pictures, hence may import ``plots``.
 REPORT_WRITERS = {"cagesim.validation.run"}

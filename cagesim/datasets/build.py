@@ -1,0 +1,358 @@
+"""Build a labelled caging dataset: parts × placements → Parquet shards, a manifest and a card.
+
+Layout of a dataset folder::
+
+    DIR/dataset.json            settings, parts (id, hash, vertices), shard list: what --resume checks
+    DIR/shards/*.parquet        the rows (schema: :mod:`cagesim.datasets.schema`), one file per shard
+    DIR/timing/*.parquet        seconds per row, one file per shard (kept apart: timings differ from
+                                run to run, the shards do not)
+    DIR/README.md               the dataset card
+
+A shard is ``shard_rows`` consecutive placements of one part with one robot count. Workers (in
+process, a local pool or Ray: :mod:`cagesim.validation.backends`) compute rows; the driver alone
+writes files, each to a temporary name then renamed, so a shard on disk is complete or absent.
+Every row is seeded by ``(seed, part hash, k, row)``: the same bytes whatever the backend, the
+number of workers or an interruption followed by ``resume``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import platform
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from analytic import CageStatus, Polygon, check_proof, free_robot_margin, verify_cage
+from cagesim._version import __version__
+from cagesim.datasets.sampling import DESIGNS, place, row_rng
+from cagesim.datasets.schema import COLUMNS, SCHEMA_VERSION, arrow_schema
+from cagesim.errors import ResumeError, UsageError
+from cagesim.validation.backends import Backend, SerialBackend
+
+__all__ = ["MEASURES", "DatasetSettings", "DatasetPart", "DatasetSummary", "load_parts", "shard_plan", "build_dataset", "label_row"]
+
+#: Measures a dataset can carry (the verdict always).
+MEASURES = ("verdict", "margin")
+
+Progress = Callable[[int, int, str], None]
+
+
+def _pyarrow() -> Any:
+    try:
+        import pyarrow
+        import pyarrow.parquet
+    except ImportError:
+        raise UsageError("datasets need the optional package pyarrow: pip install 'cagesim[dataset]'") from None
+    return pyarrow
+
+
+@dataclass(frozen=True)
+class DatasetSettings:
+    """What a dataset is made of (recorded in ``dataset.json``; ``resume`` requires the same).
+
+    Attributes
+    ----------
+    robots : tuple of int
+        Robot counts ``k``; every part gets ``per_part`` placements for each.
+    per_part : int
+    measures : tuple of str
+        Subset of :data:`MEASURES` (``verdict`` always included).
+    radius : float
+        Robot radius, part units.
+    design : str
+        Placement design (:data:`cagesim.datasets.sampling.DESIGNS`).
+    seed : int
+    shard_rows : int
+        Placements per shard.
+    tolerance : float
+        ``verify_cage`` tolerance (fraction of D).
+    """
+
+    robots: tuple[int, ...] = (3, 4)
+    per_part: int = 100
+    measures: tuple[str, ...] = ("verdict", "margin")
+    radius: float = 0.0
+    design: str = "around"
+    seed: int = 0
+    shard_rows: int = 50
+    tolerance: float = 0.01
+
+    def __post_init__(self) -> None:
+        if not self.robots or any(isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= 16 for k in self.robots):
+            raise UsageError(f"--robots should be robot counts between 1 and 16, got {self.robots}")
+        if self.per_part < 1:
+            raise UsageError(f"--per-part should be >= 1, got {self.per_part}")
+        bad = [m for m in self.measures if m not in MEASURES]
+        if bad:
+            raise UsageError(f"--measures: {', '.join(bad)} not available (available: {', '.join(MEASURES)})")
+        if not (math.isfinite(self.radius) and self.radius >= 0):
+            raise UsageError(f"--radius should be a number >= 0, got {self.radius}")
+        if self.design not in DESIGNS:
+            raise UsageError(f"--design should be one of {', '.join(DESIGNS)}, got {self.design!r}")
+        if self.shard_rows < 1:
+            raise UsageError(f"--shard-rows should be >= 1, got {self.shard_rows}")
+        if not (0 < self.tolerance < 1):
+            raise UsageError(f"--tolerance should be in (0, 1), got {self.tolerance}")
+
+
+@dataclass(frozen=True)
+class DatasetPart:
+    """A part of a dataset: ``id`` (file stem), ``sha256`` of its vertices, ``vertices`` (n, 2) CCW."""
+
+    id: str
+    sha256: str
+    vertices: tuple[tuple[float, float], ...]
+
+    @property
+    def key(self) -> int:
+        """The part's seed key (from its hash: independent of the order of the parts)."""
+        return int(self.sha256[:15], 16)
+
+
+@dataclass(frozen=True)
+class DatasetSummary:
+    """What :func:`build_dataset` did: ``rows`` and ``shards`` in the dataset, ``written`` now,
+    ``skipped`` (already there: ``resume``), ``seconds`` of this run, ``counts`` per (k, verdict)."""
+
+    out: Path
+    rows: int
+    shards: int
+    written: int
+    skipped: int
+    seconds: float
+    counts: dict[str, int] = field(default_factory=dict)
+
+
+def _vertices_hash(vertices: np.ndarray) -> str:
+    return hashlib.sha256(np.ascontiguousarray(vertices, dtype="<f8").tobytes()).hexdigest()
+
+
+def load_parts(paths: Sequence[str | Path]) -> list[DatasetPart]:
+    """Polygon / scenario TOML files, or drawings and masks :func:`cagesim.importers.import_part` reads."""
+    from cagesim.importers import FORMATS, import_part
+    from cagesim.scenario import load_polygon
+
+    drawing = {s for suffixes, _ in FORMATS.values() for s in suffixes}
+    parts = []
+    for p in paths:
+        path = Path(p)
+        P = import_part(path).polygon if path.suffix.lower() in drawing else load_polygon(path)
+        parts.append(DatasetPart(path.stem, _vertices_hash(P.vertices), tuple((float(x), float(y)) for x, y in P.vertices)))
+    ids = [p.id for p in parts]
+    if len(set(ids)) != len(ids):
+        raise UsageError(f"two parts have the same name (file stem): {sorted({i for i in ids if ids.count(i) > 1})}")
+    return parts
+
+
+@dataclass(frozen=True)
+class ShardTask:
+    """One shard: ``rows`` placements of part ``part`` (index) with ``k`` robots from row ``first``."""
+
+    part: int
+    k: int
+    first: int
+    rows: int
+
+    @property
+    def name(self) -> str:
+        return f"part{self.part:04d}-k{self.k:02d}-row{self.first:07d}.parquet"
+
+
+def shard_plan(settings: DatasetSettings, parts: Sequence[DatasetPart]) -> list[ShardTask]:
+    """Every shard of the dataset, in write order."""
+    out = []
+    for i in range(len(parts)):
+        for k in settings.robots:
+            for first in range(0, settings.per_part, settings.shard_rows):
+                out.append(ShardTask(i, k, first, min(settings.shard_rows, settings.per_part - first)))
+    return out
+
+
+def _path_length(path: np.ndarray | None) -> float | None:
+    if path is None or len(path) < 2:
+        return None
+    d = np.diff(np.asarray(path, float)[:, :2], axis=0)
+    return float(np.hypot(d[:, 0], d[:, 1]).sum())
+
+
+def label_row(part: DatasetPart, polygon: Polygon, k: int, row: int, settings: DatasetSettings) -> tuple[dict[str, Any], float]:
+    """One row of the dataset and the seconds it took to label (placement drawn, verdict, margin, proof check)."""
+    robots = place(polygon, k, settings.radius, settings.design, row_rng(settings.seed, part.key, k, row))
+    t0 = time.perf_counter()
+    margin = None
+    if "margin" in settings.measures:
+        fm = free_robot_margin(polygon, robots, settings.radius, tolerance=settings.tolerance)
+        verdict, margin, evaluations = fm.verdict, float(fm.margin), int(fm.evaluations)
+    else:
+        verdict = verify_cage(polygon, robots, settings.radius, tolerance=settings.tolerance)
+        evaluations = int(verdict.evaluations)
+    checked = bool(check_proof(polygon, robots, settings.radius, verdict.proof)) if verdict.status == CageStatus.CAPTURED else None
+    seconds = time.perf_counter() - t0
+    values = {
+        "part_id": part.id,
+        "part_sha256": part.sha256,
+        "k": k,
+        "row": row,
+        "design": settings.design,
+        "radius": settings.radius,
+        "robots": robots.tolist(),
+        "verdict": verdict.status.value,
+        "slices": int(verdict.slices),
+        "evaluations": evaluations,
+        "proof_checked": checked,
+        "escape_path_length": _path_length(verdict.path) if verdict.status == CageStatus.ESCAPES else None,
+        "margin": margin,
+        "code_version": __version__,
+    }
+    return values, seconds
+
+
+def _label_shard(context: tuple[list[DatasetPart], DatasetSettings], task: ShardTask) -> tuple[ShardTask, list[dict[str, Any]], list[float]]:
+    """Worker: the rows of one shard (and their seconds)."""
+    parts, settings = context
+    part = parts[task.part]
+    polygon = Polygon.from_points(np.array(part.vertices))
+    rows, seconds = [], []
+    for row in range(task.first, task.first + task.rows):
+        values, s = label_row(part, polygon, task.k, row, settings)
+        rows.append(values)
+        seconds.append(s)
+    return task, rows, seconds
+
+
+def _write_atomic(table: Any, target: Path) -> None:
+    pa = _pyarrow()
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    os.close(fd)
+    try:
+        pa.parquet.write_table(table, tmp)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _shard_ok(path: Path, rows: int) -> bool:
+    pa = _pyarrow()
+    try:
+        meta = pa.parquet.read_metadata(path)
+    except Exception:  # noqa: BLE001 - any unreadable file is simply rewritten
+        return False
+    return bool(meta.num_rows == rows)
+
+
+def _manifest(settings: DatasetSettings, parts: Sequence[DatasetPart], plan: Sequence[ShardTask]) -> dict[str, Any]:
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "settings": asdict(settings),
+        "parts": [{"id": p.id, "sha256": p.sha256, "vertices": [list(v) for v in p.vertices]} for p in parts],
+        "shards": [t.name for t in plan],
+    }
+
+
+def build_dataset(
+    parts: Sequence[DatasetPart],
+    settings: DatasetSettings,
+    out: str | Path,
+    *,
+    backend: Backend | None = None,
+    resume: bool = False,
+    progress: Progress | None = None,
+    command: str = "",
+) -> DatasetSummary:
+    """Label ``settings.per_part`` placements per part and robot count and write the dataset to ``out``.
+
+    Parameters
+    ----------
+    parts : sequence of DatasetPart
+        From :func:`load_parts`.
+    settings : DatasetSettings
+    out : path
+        The dataset folder (created).
+    backend : Backend, optional
+        Where rows are computed (default in process).
+    resume : bool
+        Continue a dataset in ``out``: complete shards are kept, the others are computed. Without
+        it, ``out`` must hold no dataset.
+    progress : callable, optional
+        ``progress(done_rows, total_rows, info)`` after every shard written.
+    command : str
+        The command line, recorded in the card.
+
+    Raises
+    ------
+    ResumeError
+        ``out`` holds a dataset and ``resume`` is false, or it holds a different one.
+    """
+    pa = _pyarrow()
+    folder = Path(out)
+    plan = shard_plan(settings, parts)
+    manifest = _manifest(settings, parts, plan)
+    manifest_path = folder / "dataset.json"
+    if manifest_path.exists():
+        if not resume:
+            raise ResumeError(folder, "it already holds a dataset (use --resume to continue it, or a new folder)")
+        old = json.loads(manifest_path.read_text(encoding="utf-8"))
+        new = json.loads(json.dumps(manifest))  # tuples as JSON lists, as read back
+        for key in ("schema_version", "settings", "parts"):
+            if old.get(key) != new[key]:
+                raise ResumeError(folder, f"it holds a different dataset: its {key} differ from this command's")
+    elif resume and (folder / "shards").exists():
+        raise ResumeError(folder, "no dataset.json: not a dataset folder")
+    folder.mkdir(parents=True, exist_ok=True)
+    if not manifest_path.exists():
+        fd, tmp = tempfile.mkstemp(prefix=".dataset.json.", dir=folder)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(manifest, fh, indent=1)
+        os.replace(tmp, manifest_path)
+    todo = [t for t in plan if not _shard_ok(folder / "shards" / t.name, t.rows)]
+    total = sum(t.rows for t in plan)
+    done = total - sum(t.rows for t in todo)
+    schema = arrow_schema()
+    t0 = time.perf_counter()
+    labelled = 0
+    own = backend is None
+    backend = backend or SerialBackend()
+    try:
+        if progress:
+            progress(done, total, "")
+        for task, rows, seconds in backend.imap(_label_shard, (list(parts), settings), todo, batch_size=1):
+            table = pa.Table.from_pylist(rows, schema=schema)
+            _write_atomic(table, folder / "shards" / task.name)
+            timing = pa.table({"row": pa.array([r["row"] for r in rows], pa.int32()), "seconds": pa.array(seconds, pa.float64())})
+            _write_atomic(timing, folder / "timing" / task.name)
+            done += task.rows
+            labelled += task.rows
+            if progress:
+                rate = labelled / max(time.perf_counter() - t0, 1e-9)
+                progress(done, total, f"{rate:.2f} rows/s")
+    finally:
+        if own:
+            backend.close()
+    seconds = time.perf_counter() - t0
+    from cagesim.datasets.card import write_card
+
+    counts = write_card(folder, settings, parts, command=command, versions=_versions())
+    return DatasetSummary(folder, total, len(plan), len(todo), len(plan) - len(todo), seconds, counts)
+
+
+def _versions() -> dict[str, str]:
+    import numpy
+    import pyarrow
+    import shapely
+
+    return {"cagesim": __version__, "python": platform.python_version(), "numpy": numpy.__version__, "shapely": shapely.__version__, "pyarrow": pyarrow.__version__}
+
+
+def column_docs() -> list[tuple[str, str, str, str]]:
+    """The declared columns (name, type, unit, description), for the card."""
+    return list(COLUMNS)
