@@ -145,3 +145,17 @@ def test_cli_dataset(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["skipped"] == 2
     assert main(["dataset", str(NINEGON), "--out", str(tmp_path / "e"), "--measures", "verdict,clearance"]) == 2
     assert "clearance not available" in capsys.readouterr().err
+
+
+@pytest.mark.ray
+def test_ray_writes_the_same_bytes(tmp_path, parts):
+    pytest.importorskip("ray")
+    from cagesim.validation.backends import RayBackend
+
+    build_dataset(parts, FAST, tmp_path / "serial")
+    backend = RayBackend(workers=2)
+    try:
+        build_dataset(parts, FAST, tmp_path / "ray", backend=backend)
+    finally:
+        backend.close()
+    assert _shard_bytes(tmp_path / "ray") == _shard_bytes(tmp_path / "serial")
