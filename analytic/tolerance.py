@@ -86,6 +86,10 @@ class Tolerance:
         motion within an orientation slice requires, and :func:`analytic.check_proof`
         re-derives them with half of it, so float noise of the polygon operations
         (≈ 1e-15 D) can never decide a proof.
+    outline : float
+        Default Hausdorff error allowed when an imported outline (``cagesim import``: an
+        SVG, DXF or image outline, curves flattened) is simplified to the polygon that
+        replaces it, as a fraction of ``D``.
     """
 
     coincide: float = 1e-9
@@ -100,6 +104,7 @@ class Tolerance:
     probe: float = 1e-7
     same_direction: float = 1e-12
     cage: float = 1e-6
+    outline: float = 1e-3
 
     def length(self, diameter: float, kind: str = "coincide") -> float:
         """Absolute length tolerance of the given ``kind`` for a part of ``diameter``."""
@@ -164,6 +169,21 @@ class Resolution:
         The under-approximation's target hull of that search is grown by this many
         ``TOL.coincide · D`` beyond the robots' radius and the sampling error (a hair, so a
         translation on its boundary is strictly an escape pose).
+    flatten_share : float
+        Share of an import's simplification tolerance (:attr:`Tolerance.outline` or the
+        user's ``--tolerance``) given to flattening its curves first: curves are replaced
+        by chords within ``flatten_share · tolerance · D`` of them, so the polygon is within
+        ``(1 + flatten_share) · tolerance · D`` of the drawn curve.
+    flatten_coarse : float
+        Chord error (fraction of the control points' extent) of the first, coarse flattening
+        that measures a drawn shape's extent before the real one.
+    mask_pixels : float
+        An image mask traced without ``--tolerance`` is simplified to within this many pixels
+        (at least; :attr:`Tolerance.outline` when that is coarser): the traced boundary is itself
+        only within about half a pixel of the part.
+    simplify_retries : int
+        An imported outline whose Douglas–Peucker simplification crosses itself is simplified
+        again with half the tolerance, at most this many times.
     """
 
     probe_spread: float = 100.0
@@ -182,6 +202,10 @@ class Resolution:
     ray_tie: float = 1e-9
     crossing_parallel: float = 1e-12
     target_slack: float = 1e3
+    flatten_share: float = 0.25
+    flatten_coarse: float = 0.01
+    mask_pixels: float = 1.0
+    simplify_retries: int = 8
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""
