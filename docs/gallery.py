@@ -137,10 +137,13 @@ RUNS: tuple[Run, ...] = (
     )),
     Run("energy", ("energy", "{S}/energy/rectangle_two_fingers.toml", "--map", "8", "--png", "{W}/energy_rect_map.png"), (
         Picture("energy_rect_map.png", "energy_rectangle_map", "The same, over the 8 × 8 map of the escape energy over one finger's placements."),
-    )),
+    )),    Run("import", ("import", "{S}/parts/bracket.svg", "--id", "bracket", "--out", "{W}/bracket.toml"), (),
+        note="draws nothing: it writes the polygon file and prints the error bound"),
+    Run("dataset", ("dataset", "{S}/grasps/triangle.toml", "--robots", "3", "--per-part", "8", "--out", "{W}/ds"), (),
+        note="draws nothing yet: it writes Parquet shards and a text card"),
 )
 
-GROUPS = ("demo", "capture", "classify", "simulate", "review", "validate", "grasps", "ropes", "cage", "energy")
+GROUPS = ("demo", "capture", "classify", "simulate", "review", "validate", "grasps", "ropes", "cage", "energy", "import", "dataset")
 
 
 def shown(args: tuple[str, ...]) -> str:
