@@ -18,8 +18,8 @@ campaign runs on any backend (in-process, pool, Ray) with the same results.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
 from enum import StrEnum
+from functools import cached_property
 from typing import Any
 
 import numpy as np
