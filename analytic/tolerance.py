@@ -156,6 +156,33 @@ class Resolution:
     ray_tie : float
         Relative gap of ray parameters below which two first-hit candidates are re-decided
         in rational arithmetic (``ropes``).
+    leg_evaluations : int
+        Most poses one exactly checked leg of the cage verifier may evaluate
+        (:func:`analytic.cage.legs.leg_free`) before it is refused.
+    leg_min_piece : float
+        Shortest piece (fraction of D, largest point displacement) that leg check bisects to;
+        a leg not proved by then is refused (it may still be free).
+    contact_reach : tuple of float
+        Distances (fractions of D, largest point displacement) at which the contact-leaving
+        twists of :mod:`analytic.cage.contact` are sampled, increasing.
+    contact_turns : tuple of float
+        Shares ``λ`` of rotation in those twists (``ρ |ω| = λ``, ``|v| = 1 − λ``, both signs).
+    contact_directions : int
+        Translation directions of those twists (evenly spread).
+    contact_band : float
+        Robots within this gap (fraction of D) of the part at the start count as touching when
+        the contact-leaving twists are ranked by their first-order separation.
+    contact_samples, contact_best : int
+        Twists sampled evenly on the sphere for that ranking, and the best kept.
+    contact_tries : int
+        Best-scoring twists whose leg is checked exactly before giving up.
+    contact_refine : float
+        A cage query whose start touches (clearance within ``tolerance · D``) is refined on, once
+        every slice it needs is within the tolerance and it is still undecided, down to gaps of
+        ``contact_refine · tolerance · D`` (within its budget): leaks at the contacts and the way
+        out of them are finer than the tolerance.
+    shortcut_rounds : int
+        Random shortcut attempts per pose of an escape path (:mod:`analytic.cage.shortcut`).
     """
 
     probe_spread: float = 100.0
@@ -172,6 +199,17 @@ class Resolution:
     direction_floor: float = 1e-15
     ray_reach_slack: float = 1e-6
     ray_tie: float = 1e-9
+    leg_evaluations: int = 4096
+    leg_min_piece: float = 1e-9
+    contact_reach: tuple[float, ...] = (1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.02, 0.04, 0.08)
+    contact_turns: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75, 1.0)
+    contact_directions: int = 16
+    contact_band: float = 1e-3
+    contact_samples: int = 2000
+    contact_best: int = 24
+    contact_tries: int = 8
+    contact_refine: float = 0.125
+    shortcut_rounds: int = 3
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

@@ -34,6 +34,8 @@ from numpy.typing import ArrayLike, NDArray
 from shapely.geometry.base import BaseGeometry
 
 from ..errors import InputShapeError
+from ..tolerance import RES
+from .contact import contact_leaving_leg, start_clearance
 from .paths import path_in_cell, subdivide
 from .scene import Scene
 from .slices import Node, SliceGraph, uniform_thetas
@@ -261,6 +263,7 @@ def _verify(
     under = SliceGraph(scene, "under", thetas, extra, _shapes=su, counter=over.counter, fixed=fixed)
     t0 = scene.start[:2]
     under_m = 0  # partition size at the last search of the under-approximation
+    touching = start_clearance(scene) <= tol * D  # robots (or obstacles) within the tolerance of the part
     seen: set[int] = set()
     while True:
         starts = [(i, c) for i in (0, over.m - 1) if (c := over.locate(i, t0)) is not None]
@@ -273,7 +276,7 @@ def _verify(
         ran = over.m >= UNDER_GROWTH * under_m
         if ran:
             under_m = over.m
-            path, seen = _escape(scene, under)
+            path, seen = _escape(scene, under, tol)
             if path is not None:
                 return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
         # refine the slices of the spurious escape (the over-approximation's leak path); when they
@@ -292,12 +295,17 @@ def _verify(
         if (not split or over.evaluations >= budget) and not ran:
             # about to widen or stop: search the under-approximation of this very partition first
             under_m = over.m
-            path, seen = _escape(scene, under)
+            path, seen = _escape(scene, under, tol)
             if path is not None:
                 return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
         if not split:
             near = {(i + d) % over.m for i in seen for d in (-1, 0, 1)}
             split = {i for i in near if gaps[i] > tol * D}
+        if not split and touching:
+            # a touching start: its leaks pass at the contacts and its way out starts there, both
+            # finer than the tolerance; refine on (the slices of the turning start first)
+            near = {(i + d) % over.m for i in leak | seen for d in (-1, 0, 1)}
+            split = contact_split(scene, under, gaps) or {i for i in near if gaps[i] > RES.contact_refine * tol * D}
         if not split or over.evaluations >= budget:
             gap = max(float(gaps[i]) for i in leak | seen)
             return CageVerdict(CageStatus.UNDECIDED, None, None, gap, over.m, over.evaluations, over, tol)
@@ -460,35 +468,101 @@ def _sweep_hull(V: FloatArray, d: FloatArray) -> BaseGeometry:
     return shapely.union_all(pieces)
 
 
-def _escape(scene: Scene, under: SliceGraph) -> tuple[FloatArray | None, set[int]]:
-    """An escape path in the under-approximation, or None; and the slices the search reached."""
+def _escape(scene: Scene, under: SliceGraph, tol: float = 0.01) -> tuple[FloatArray | None, set[int]]:
+    """An escape path in the under-approximation, or None; and the slices the search reached.
+
+    The search starts from the contact-leaving translations at θ = 0 (:func:`_start_moves`);
+    when none leads out, from the end of a turning contact-leaving leg (:mod:`.contact`).
+    """
     moves = _start_moves(scene, under)
-    if not moves:
-        return None, {0, under.m - 1}
-    starts = [(i, j) for i, j, _ in moves]
-    parent, hits = under.search(starts)
-    seen = {n[0] for n in parent}
-    if not hits:
-        return None, seen
-    hit = hits[0]
+    seen = {0, under.m - 1}
+    if moves:
+        starts = [(i, j) for i, j, _ in moves]
+        parent, hits = under.search(starts)
+        seen = {n[0] for n in parent}
+        if hits:
+            chain = _chain(parent, hits[0])
+            first = next(p for i, j, p in moves if (i, j) == chain[0])
+            try:
+                return _poses(scene, under, chain, first), seen
+            except RuntimeError:  # a cell pinched at a point: no triangulated path this round
+                return None, seen
+    path, more = _turning_escape(scene, under, tol)
+    return path, seen | more
+
+
+def _chain(parent: dict[Node, Node | None], hit: Node) -> list[Node]:
+    """The nodes from a search start to ``hit``."""
     chain = [hit]
     while parent[chain[-1]] is not None:
         chain.append(parent[chain[-1]])  # type: ignore[arg-type]
     chain.reverse()
-    first = next(p for i, j, p in moves if (i, j) == chain[0])
+    return chain
+
+
+def _turning_escape(scene: Scene, under: SliceGraph, tol: float) -> tuple[FloatArray | None, set[int]]:
+    """An escape path that starts with a turning contact-leaving leg (:func:`.contact.contact_leaving_leg`).
+
+    The leg's end pose ``(p, φ)`` (clearance ``c``) starts the search in the cell of the slice
+    holding ``φ``; when that slice's grown obstacles still cover ``p``, the slice is recorded in
+    ``under.memo["contact_need"]`` as ``(φ mod 2π, c)`` for :func:`_verify` to split.
+    """
+    key = "contact_leg"
+    if key not in under.memo:
+        under.memo[key] = contact_leaving_leg(scene, tol * scene.D)
+    leg = under.memo[key]
+    if leg is None:
+        return None, set()
+    end, c = leg
+    phi = float(end[2])
+    at = phi % (2.0 * math.pi)
+    t = under.thetas
+    i = int(min(max(np.searchsorted(t, at, side="right") - 1, 0), under.m - 1))
+    j = under.locate(i, end[:2])
+    if j is None:
+        under.memo["contact_need"] = (at, c)
+        return None, {i}
+    parent, hits = under.search([(i, j)])
+    seen = {n[0] for n in parent}
+    if not hits:
+        return None, seen
+    chain = _chain(parent, hits[0])
+    w = math.floor(phi / (2.0 * math.pi))  # the unwrapped frame of slice i holds φ
     try:
-        return _poses(scene, under, chain, first), seen
-    except RuntimeError:  # a cell pinched at a point: no triangulated path this round
+        return _poses(scene, under, chain, end[:2], phi0=phi, wrap=w, head=[scene.start.copy(), np.array(end, dtype=float)]), seen
+    except RuntimeError:
         return None, seen
 
 
-def _poses(scene: Scene, g: SliceGraph, chain: list[Node], first: FloatArray) -> FloatArray:
+def contact_split(scene: Scene, under: SliceGraph, gaps: FloatArray) -> set[int]:
+    """Slices the turning start needs split: the one holding its leg's end, while its gap exceeds ``c / 2``."""
+    need = under.memo.get("contact_need")
+    if need is None:
+        return set()
+    at, c = need
+    t = under.thetas
+    i = int(min(max(np.searchsorted(t, at, side="right") - 1, 0), under.m - 1))
+    return {i} if gaps[i] > 0.5 * c else set()
+
+
+def _poses(
+    scene: Scene,
+    g: SliceGraph,
+    chain: list[Node],
+    first: FloatArray,
+    *,
+    phi0: float = 0.0,
+    wrap: int | None = None,
+    head: list[FloatArray] | None = None,
+) -> FloatArray:
+    """The poses through the cells of ``chain``: ``head`` (default: the start and ``first`` at θ = 0),
+    then from ``first`` at ``phi0`` (in the unwrapped frame ``wrap`` of ``chain[0]``'s slice)."""
     m = g.m
     t0 = scene.start[:2]
     i0 = chain[0][0]
-    w = 0 if i0 == 0 else -1  # slice m−1 is [−Δ, 0] in unwrapped angles
-    phi = 0.0
-    poses: list[FloatArray] = [np.array([t0[0], t0[1], 0.0]), np.array([first[0], first[1], 0.0])]
+    w = (0 if i0 == 0 else -1) if wrap is None else wrap  # slice m−1 is [−Δ, 0] in unwrapped angles
+    phi = phi0
+    poses: list[FloatArray] = head if head is not None else [np.array([t0[0], t0[1], 0.0]), np.array([first[0], first[1], 0.0])]
     cur = first
     for (i, j), (k, h) in zip(chain[:-1], chain[1:]):
         up = k == (i + 1) % m

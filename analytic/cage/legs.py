@@ -1,0 +1,148 @@
+"""Exactly checked straight legs of the part: a pose-to-pose motion proved collision-free.
+
+A *leg* from pose ``q₀ = (x₀, y₀, θ₀)`` to ``q₁`` moves the part along the straight
+interpolation ``q(u) = q₀ + u (q₁ − q₀)``, ``u ∈ [0, 1]``. No point of the part moves more than
+``L · |u − u'|`` between ``q(u)`` and ``q(u')``, with ``L = |Δt| + ρ |Δθ|`` (``ρ`` the part's
+largest vertex distance from its centroid: a point at radius ``≤ ρ`` turned by ``Δθ`` moves at
+most ``ρ |Δθ|`` along its arc). The *clearance* ``g(u)`` — the least over robots of the signed
+distance from the robot's centre to the placed part less ``r``, and over obstacles of their
+distance to the part — is therefore ``L``-Lipschitz in ``u``, and on an interval ``[u, u']``
+
+    ``min g ≥ (g(u) + g(u') − L |u' − u|) / 2``.
+
+:func:`leg_free` bisects the leg until that bound proves ``g ≥ floor`` on every piece
+(conservative advancement), and refuses the leg when a sample violates it or the pieces get
+shorter than ``RES.leg_min_piece · D``. ``floor = −TOL.contact · D`` accepts a leg that starts
+in contact (contact is not collision, as in :meth:`Scene.build`); ``floor = c > 0`` asks the
+leg to keep the robots and obstacles ``c`` away. Overlapping obstacles count as ``−∞`` (an
+under-estimate of the signed distance, so the bound stays a bound).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike, NDArray
+
+from ..tolerance import RES
+from .scene import Scene
+
+__all__ = ["clearances", "leg_free", "leg_length", "path_length"]
+
+FloatArray = NDArray[np.float64]
+
+
+def _placed(scene: Scene, poses: FloatArray) -> FloatArray:
+    """(p, n, 2) float: the part's vertices at each of the ``(p, 3)`` poses."""
+    c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+    L = scene.local
+    x = c * L[None, :, 0] - s * L[None, :, 1] + poses[:, 0:1]
+    y = s * L[None, :, 0] + c * L[None, :, 1] + poses[:, 1:2]
+    return np.stack([x, y], axis=2)
+
+
+def clearances(scene: Scene, poses: ArrayLike) -> FloatArray:
+    """(p,) float: the clearance ``g`` (length unit) of the part at each pose (see the module docstring).
+
+    Robots: signed distance of the centre from the placed part (negative inside) less the radius;
+    obstacles: their distance to the part, ``−inf`` when the interiors overlap.
+    """
+    Q = np.asarray(poses, dtype=float).reshape(-1, 3)
+    parts = shapely.polygons(_placed(scene, Q))
+    rings = shapely.get_exterior_ring(parts)
+    pts = shapely.points(scene.robots)
+    d = shapely.distance(rings[:, None], pts[None, :])
+    inside = shapely.contains(parts[:, None], pts[None, :])
+    g = np.min(np.where(inside, -d, d), axis=1) - scene.radius
+    for o in scene.obstacle_geoms:
+        do = shapely.distance(parts, o)
+        touch = do <= 0
+        if np.any(touch):
+            area = shapely.area(shapely.intersection(parts[touch], o))
+            do = do.copy()
+            do[np.flatnonzero(touch)[area > 0]] = -math.inf
+        g = np.minimum(g, do)
+    out: FloatArray = np.asarray(g, dtype=float)
+    return out
+
+
+def leg_length(scene: Scene, q0: ArrayLike, q1: ArrayLike) -> float:
+    """``|Δt| + ρ |Δθ|`` (length unit): the most any point of the part moves along the leg."""
+    a, b = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
+    return float(math.hypot(b[0] - a[0], b[1] - a[1]) + scene.rho * abs(b[2] - a[2]))
+
+
+def path_length(scene: Scene, path: ArrayLike) -> float:
+    """Sum of :func:`leg_length` over consecutive poses of a ``(p, 3)`` path (length unit)."""
+    P = np.asarray(path, dtype=float).reshape(-1, 3)
+    if len(P) < 2:
+        return 0.0
+    d = np.diff(P, axis=0)
+    return float(np.sum(np.hypot(d[:, 0], d[:, 1]) + scene.rho * np.abs(d[:, 2])))
+
+
+def leg_free(
+    scene: Scene,
+    q0: ArrayLike,
+    q1: ArrayLike,
+    floor: float,
+    *,
+    ends: Sequence[float] | None = None,
+    max_evaluations: int | None = None,
+) -> bool:
+    """True when the leg ``q0 → q1`` keeps the clearance at least ``floor`` (length unit) all along, proved.
+
+    Parameters
+    ----------
+    scene : Scene
+    q0, q1 : (3,) float
+        Poses ``(x, y, θ)`` of the centroid (θ unwrapped).
+    floor : float
+        Least clearance allowed (``−TOL.contact · D``: contact allowed; ``> 0``: keep away).
+    ends : (2,) float, optional
+        The clearances at ``q0`` and ``q1`` if already known.
+    max_evaluations : int, optional
+        Most poses evaluated (default ``RES.leg_evaluations``); the leg is refused past it.
+
+    Returns
+    -------
+    bool
+        False when the proof fails (a sample below ``floor``, pieces below
+        ``RES.leg_min_piece · D`` or the evaluation budget spent): the leg may still be free.
+    """
+    a, b = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
+    L = leg_length(scene, a, b)
+    g0, g1 = (float(v) for v in (ends if ends is not None else clearances(scene, np.stack([a, b]))))
+    if min(g0, g1) < floor:
+        return False
+    if L == 0:
+        return True
+    budget = RES.leg_evaluations if max_evaluations is None else int(max_evaluations)
+    shortest = RES.leg_min_piece * scene.D
+    todo: list[tuple[float, float, float, float]] = [(0.0, 1.0, g0, g1)]
+    spent = 0
+    while todo:
+        pending: list[tuple[float, float, float, float]] = []
+        for u0, u1, h0, h1 in todo:
+            if 0.5 * (h0 + h1 - L * (u1 - u0)) >= floor:
+                continue
+            if L * (u1 - u0) < shortest:
+                return False
+            pending.append((u0, u1, h0, h1))
+        if not pending:
+            return True
+        spent += len(pending)
+        if spent > budget:
+            return False
+        mids = np.array([0.5 * (u0 + u1) for u0, u1, _, _ in pending])
+        gm = clearances(scene, a[None, :] + mids[:, None] * (b - a)[None, :])
+        if np.any(gm < floor):
+            return False
+        todo = []
+        for (u0, u1, h0, h1), um, hm in zip(pending, mids.tolist(), gm.tolist()):
+            todo.append((u0, um, h0, hm))
+            todo.append((um, u1, hm, h1))
+    return True
