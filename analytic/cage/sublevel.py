@@ -41,8 +41,8 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry.base import BaseGeometry
 
-from .scene import Scene
-from .slices import _PartShapes, forbidden_pieces, sample_angles, sample_error
+from .scene import Scene, safe_buffer
+from .slices import ARC_FRACTION, _PartShapes, forbidden_pieces, sample_angles, sample_error
 
 __all__ = ["SublevelSearch", "Found"]
 
@@ -306,15 +306,19 @@ class SublevelSearch:
         RV = np.stack([c[:, None] * V[None, :, 0] - s_[:, None] * V[None, :, 1], s_[:, None] * V[None, :, 0] + c[:, None] * V[None, :, 1]], axis=2)
         pts = self._C[None, :, None, :] - RV[:, None, :, :]  # (S, k, n, 2)
         err = sample_error(self.scene.rho, half)
-        if self.mode == "over":  # the middle sample's hull eroded by δ_P: smaller than the sampled intersection,
-            # hence a smaller search domain (the bottleneck lies before the target in practice)
+        if self.mode == "over":  # the middle sample's hull moved by r − δ_P: its support function is at most
+            # that of K_θ at every θ of the slice, so it lies inside every K_θ (a smaller search domain)
             H = shapely.MultiPoint(pts[len(ang) // 2].reshape(-1, 2)).convex_hull
-            d = -(self.scene.delta(half, with_radius=False) + self.eps)
+            d = self.scene.radius - (self.scene.delta(half, with_radius=False) + self.eps)
         else:
             H = shapely.MultiPoint(pts.reshape(-1, 2)).convex_hull
             d = self.scene.radius + err + 1e3 * self.eps
         if H.is_empty or H.geom_type != "Polygon":
+            if self.mode == "over" and d > 0 and not H.is_empty:  # one robot (a point) or a segment: its disc
+                return safe_buffer(H, d, inner=True, error=max(ARC_FRACTION * d * 1e-2, self.eps))
             return shapely.Polygon()
+        if self.mode == "over" and d > 0:  # rounded corners on the inner side (chords inside the exact dilation)
+            return safe_buffer(H, d, inner=True, error=max(ARC_FRACTION * d * 1e-2, self.eps))
         return shapely.buffer(H, d, join_style="mitre", mitre_limit=1e6)
 
     def _below(self, cap_s: float) -> BaseGeometry:
