@@ -182,7 +182,14 @@ class Resolution:
         ``contact_refine · tolerance · D`` (within its budget): leaks at the contacts and the way
         out of them are finer than the tolerance.
     shortcut_rounds : int
-        Random shortcut attempts per pose of an escape path (:mod:`analytic.cage.shortcut`).
+        Random shortcut attempts per waypoint of an escape path (:mod:`analytic.cage.shortcut`).
+    shortcut_evaluations : int
+        Pose budget of one shortcut leg's check (a leg not proved within it is not taken).
+    shortcut_keep : float
+        A shortcut must keep at least this share of the raw path's certified clearance.
+    escape_clear : float
+        A shortened escape path ends where the hull gap less ``r`` is at least its clearance,
+        capped at this fraction of D.
     """
 
     probe_spread: float = 100.0
@@ -210,6 +217,9 @@ class Resolution:
     contact_tries: int = 8
     contact_refine: float = 0.125
     shortcut_rounds: int = 3
+    shortcut_evaluations: int = 256
+    shortcut_keep: float = 0.75
+    escape_clear: float = 0.02
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

@@ -104,7 +104,7 @@ def free_robot_margin(
     scene = Scene.build(polygon, robots, radius, obstacles)
     k = len(scene.robots)
     i = int(free) % k
-    verdict = _verify(scene, tol, budget)
+    verdict = _verify(scene, tol, budget, shorten=True)
     spent = verdict.evaluations
     if verdict.status == CageStatus.ESCAPES:
         assert verdict.path is not None

@@ -36,8 +36,10 @@ from shapely.geometry.base import BaseGeometry
 from ..errors import InputShapeError
 from ..tolerance import RES
 from .contact import contact_leaving_leg, start_clearance
+from .legs import path_length
 from .paths import path_in_cell, subdivide
 from .scene import Scene
+from .shortcut import shorten_escape
 from .slices import Node, SliceGraph, uniform_thetas
 
 __all__ = ["CageStatus", "CageProof", "CageVerdict", "verify_cage", "DEFAULT_BUDGET", "INITIAL_SLICES"]
@@ -117,6 +119,12 @@ class CageVerdict:
         part's convex hull is disjoint from the hull of robots and obstacles (θ unwrapped:
         it may leave ``[0, 2π)``). The straight interpolation between consecutive poses is
         collision-free; no point of the part moves more than ``PATH_STEP · D`` between them.
+        Cut where the hulls first separate and shortened by exactly checked shortcuts
+        (:mod:`analytic.cage.shortcut`), then moved on until the hull gap is the path's
+        clearance (at most ``RES.escape_clear · D``).
+    length : float (computed on first access)
+        ``escapes``: ``Σ |Δt| + ρ |Δθ|`` along :attr:`path` (length unit, ``ρ`` the part's largest
+        vertex distance from its centroid); 0 otherwise.
     proof : CageProof or None
         ``captured``: the certificate (see :func:`analytic.check_proof`).
     clearance : float (computed on first access)
@@ -153,6 +161,14 @@ class CageVerdict:
             assert self.path is not None
             return _path_clearance(self.graph.scene, self.path)
         return 0.0
+
+    @cached_property
+    def length(self) -> float:
+        """``escapes``: the path's length ``Σ |Δt| + ρ |Δθ|`` (length unit; ``ρ`` the part's largest
+        vertex distance from its centroid, so ``ρ |Δθ|`` bounds how far a turn moves any point); else 0."""
+        if self.path is None:
+            return 0.0
+        return path_length(self.graph.scene, self.path)
 
     @property
     def decided(self) -> bool:
@@ -240,7 +256,7 @@ def verify_cage(
     """
     tol, budget = _check_tolerance(tolerance, budget)
     scene = Scene.build(polygon, robots, radius, obstacles)
-    return _verify(scene, tol, budget)
+    return _verify(scene, tol, budget, shorten=True)
 
 
 def _verify(
@@ -251,11 +267,13 @@ def _verify(
     shapes: tuple[Any, Any] | None = None,
     fixed: int = 0,
     thetas: FloatArray | None = None,
+    shorten: bool = False,
 ) -> CageVerdict:
     """The refinement loop; ``extra`` erodes (over) / grows (under) each robot's obstacle,
     ``shapes`` shares buffered parts and fixed-robot unions between queries on one part;
     ``thetas`` is the first partition (default :data:`INITIAL_SLICES` equal slices; a
-    neighbouring query's final partition saves its refinement rounds)."""
+    neighbouring query's final partition saves its refinement rounds); ``shorten`` cuts and
+    shortens an escape path (:func:`.shortcut.shorten_escape`; the public queries do)."""
     D = scene.D
     thetas = uniform_thetas(INITIAL_SLICES) if thetas is None else np.asarray(thetas, dtype=float)
     so, su = shapes if shapes is not None else (None, None)
@@ -278,6 +296,7 @@ def _verify(
             under_m = over.m
             path, seen = _escape(scene, under, tol)
             if path is not None:
+                path = shorten_escape(scene, path, PATH_STEP * D) if shorten else path
                 return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
         # refine the slices of the spurious escape (the over-approximation's leak path); when they
         # are all fine, widen the under-approximation's reach around what it attained
@@ -297,6 +316,7 @@ def _verify(
             under_m = over.m
             path, seen = _escape(scene, under, tol)
             if path is not None:
+                path = shorten_escape(scene, path, PATH_STEP * D) if shorten else path
                 return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
         if not split:
             near = {(i + d) % over.m for i in seen for d in (-1, 0, 1)}
