@@ -190,6 +190,14 @@ class Resolution:
     escape_clear : float
         A shortened escape path ends where the hull gap less ``r`` is at least its clearance,
         capped at this fraction of D.
+    crossing_parallel : float
+        ``|sin|`` of the angle between two triangle edges below which the bottleneck
+        search of ``analytic.cage.sublevel`` does not intersect them (their crossings are
+        then covered by the vertex-in-triangle tests; its slack is ``TOL.coincide · D``).
+    target_slack : float
+        The under-approximation's target hull of that search is grown by this many
+        ``TOL.coincide · D`` beyond the robots' radius and the sampling error (a hair, so a
+        translation on its boundary is strictly an escape pose).
     """
 
     probe_spread: float = 100.0
@@ -220,6 +228,8 @@ class Resolution:
     shortcut_evaluations: int = 256
     shortcut_keep: float = 0.75
     escape_clear: float = 0.02
+    crossing_parallel: float = 1e-12
+    target_slack: float = 1e3
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

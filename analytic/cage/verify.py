@@ -26,7 +26,7 @@ import enum
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Iterator, Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 import shapely
@@ -37,12 +37,24 @@ from ..errors import InputShapeError
 from ..tolerance import RES
 from .contact import contact_leaving_leg, start_clearance
 from .legs import path_length
+from .evaluators import Evaluations, SliceEvaluator, evaluator_of
 from .paths import path_in_cell, subdivide
 from .scene import Scene
 from .shortcut import shorten_escape
 from .slices import Node, SliceGraph, uniform_thetas
 
-__all__ = ["CageStatus", "CageProof", "CageVerdict", "verify_cage", "DEFAULT_BUDGET", "INITIAL_SLICES"]
+__all__ = [
+    "CageStatus",
+    "CageProof",
+    "CageVerdict",
+    "verify_cage",
+    "verify_scene",
+    "check_tolerance",
+    "start_moves",
+    "placed_many",
+    "DEFAULT_BUDGET",
+    "INITIAL_SLICES",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -61,6 +73,8 @@ UNDER_GROWTH = 2.0
 SPLIT_LEVELS = 2
 #: Largest displacement (fraction of D) of any part point between consecutive path poses.
 PATH_STEP = 0.02
+#: The erosion a captured verdict's clearance tries, as a fraction of ``tolerance · D``.
+CLEARANCE_EROSION = 0.25
 
 
 class CageStatus(str, enum.Enum):
@@ -130,9 +144,10 @@ class CageVerdict:
     clearance : float (computed on first access)
         ``escapes``: the least distance (length unit) between a robot or obstacle and the part
         along the path after its first, contact-leaving move — each robot could move that far
-        without blocking it. ``captured``: the largest erosion of every robot's obstacle
-        (tried ``tolerance · D · 2⁻ᵏ``, k = 1…3) under which the same slices still prove
-        capture (0 if none did). ``undecided``: 0.
+        without blocking it. ``captured``: ``η = tolerance · D / 4`` if every robot's obstacle
+        eroded by ``η`` still proves capture on the final partition (so each robot could move
+        that far and the part stays caged), else 0 (one erosion is tried, not a search).
+        ``undecided``: 0.
     gap : float
         ``undecided``: the largest ``2δ`` (length unit) of the slices left undecided; 0 otherwise.
     slices : int
@@ -196,7 +211,14 @@ class CageVerdict:
 # ---------------------------------------------------------------------------------------------
 
 
-def _check_tolerance(tolerance: float, budget: int) -> tuple[float, int]:
+def check_tolerance(tolerance: float, budget: int) -> tuple[float, int]:
+    """``(tolerance, budget)`` checked: a float in (0, 1) and an int ≥ 1.
+
+    Raises
+    ------
+    InputShapeError
+        Either is out of range or of the wrong type.
+    """
     try:
         t = float(tolerance)
     except (TypeError, ValueError) as exc:
@@ -211,22 +233,26 @@ def _check_tolerance(tolerance: float, budget: int) -> tuple[float, int]:
 def verify_cage(
     polygon: Any,
     robots: ArrayLike,
-    radius: float = 0.0,
+    radius: float | None = None,
     *,
     obstacles: Sequence[Any] = (),
     tolerance: float = 0.01,
     budget: int = DEFAULT_BUDGET,
+    evaluator: SliceEvaluator | str | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> CageVerdict:
     """Decide whether ``robots`` (and ``obstacles``) cage ``polygon``, with a proof either way.
 
     Parameters
     ----------
-    polygon : Polygon or (n, 2) array
-        The part, any simple polygon, in its initial configuration (the start pose).
+    polygon : Part, Polygon or (n, 2) array
+        The part, any simple polygon, in its initial configuration (the start pose). A
+        :class:`~analytic.cage.Part` carries the radius and its cached shapes: queries on the
+        same ``Part`` reuse them.
     robots : (k, 2) float, k ≥ 1
         Centres of the static disc robots.
-    radius : float
-        Disc radius ``r ≥ 0`` (0: point robots).
+    radius : float, optional
+        Disc radius ``r ≥ 0`` (0: point robots; default 0, or the ``Part``'s radius).
     obstacles : sequence of polygons
         Fixed obstacles (walls, fixtures), as :class:`Polygon` or vertex arrays.
     tolerance : float
@@ -234,6 +260,13 @@ def verify_cage(
         ``tolerance · D``.
     budget : int
         Largest number of slice evaluations.
+    evaluator : SliceEvaluator or str, optional
+        How slices are computed: None (the default evaluator), a name of
+        :data:`analytic.cage.EVALUATORS` (``"reference"``) or a
+        :class:`~analytic.cage.SliceEvaluator` instance. Every evaluator gives the same verdicts.
+    progress : callable(done, total), optional
+        Called after every slice evaluation with ``done`` the evaluations so far and ``total =
+        budget`` (``done`` is capped at ``total``). A query usually ends well before its budget.
 
     Returns
     -------
@@ -243,7 +276,7 @@ def verify_cage(
     ------
     NoRobotsError, InputShapeError, NonFiniteError, SelfIntersectionError, RobotInsidePolygonError,
     ObstacleOverlapError
-        Bad input (see :meth:`analytic.cage.Scene.build`).
+        Bad input (see :meth:`analytic.cage.Scene.build`); an unknown ``evaluator``.
 
     Examples
     --------
@@ -254,34 +287,64 @@ def verify_cage(
     >>> verify_cage(square, [(-0.2, 0.5)]).status.value
     'escapes'
     """
-    tol, budget = _check_tolerance(tolerance, budget)
+    tol, budget = check_tolerance(tolerance, budget)
+    ev = evaluator_of(evaluator)
     scene = Scene.build(polygon, robots, radius, obstacles)
-    return _verify(scene, tol, budget, shorten=True)
+    return verify_scene(scene, tol, budget, evaluator=ev, progress=progress, shorten=True)
 
 
-def _verify(
+def verify_scene(
     scene: Scene,
-    tol: float,
-    budget: int,
+    tolerance: float = 0.01,
+    budget: int = DEFAULT_BUDGET,
+    *,
     extra: FloatArray | None = None,
-    shapes: tuple[Any, Any] | None = None,
     fixed: int = 0,
     thetas: FloatArray | None = None,
+    evaluator: SliceEvaluator | str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    counter: Evaluations | None = None,
     shorten: bool = False,
 ) -> CageVerdict:
-    """The refinement loop; ``extra`` erodes (over) / grows (under) each robot's obstacle,
-    ``shapes`` shares buffered parts and fixed-robot unions between queries on one part;
-    ``thetas`` is the first partition (default :data:`INITIAL_SLICES` equal slices; a
-    neighbouring query's final partition saves its refinement rounds); ``shorten`` cuts and
-    shortens an escape path (:func:`.shortcut.shorten_escape`; the public queries do)."""
+    """:func:`verify_cage` on a validated :class:`~analytic.cage.Scene` (the refinement loop of the module docstring).
+
+    Parameters
+    ----------
+    scene : Scene
+    tolerance, budget
+        As for :func:`verify_cage` (not checked here: ``tolerance`` may be ≥ 1).
+    extra : (k,) float, optional
+        Erodes (over) / grows (under) robot ``i``'s obstacle by ``extra[i]`` (length unit): a
+        ``captured`` verdict then holds for every robot ``i`` within ``extra[i]`` of its place.
+    fixed : int
+        The first ``fixed`` robots are shared by many queries on ``scene.part`` (a raster):
+        their union per slice is cached on the part.
+    thetas : (m + 1,) float, optional
+        The first partition (default :data:`INITIAL_SLICES` equal slices; a neighbouring
+        query's final partition saves its refinement rounds).
+    evaluator, progress
+        As for :func:`verify_cage`.
+    counter : Evaluations, optional
+        Count into this (and report through its ``progress``) instead of a new count.
+    shorten : bool
+        Cut and shorten an escape path (:func:`.shortcut.shorten_escape`; the public queries
+        do, searches that only need the verdict do not).
+
+    Returns
+    -------
+    CageVerdict
+    """
+    tol = float(tolerance)
     D = scene.D
+    ev = evaluator_of(evaluator)
+    count = counter if counter is not None else Evaluations(budget, progress)
     thetas = uniform_thetas(INITIAL_SLICES) if thetas is None else np.asarray(thetas, dtype=float)
-    so, su = shapes if shapes is not None else (None, None)
-    over = SliceGraph(scene, "over", thetas, extra, _shapes=so, fixed=fixed)
-    under = SliceGraph(scene, "under", thetas, extra, _shapes=su, counter=over.counter, fixed=fixed)
+    over = SliceGraph(scene, "over", thetas, extra, ev, fixed, count)
+    under = SliceGraph(scene, "under", thetas, extra, ev, fixed, count)
     t0 = scene.start[:2]
     under_m = 0  # partition size at the last search of the under-approximation
     touching = start_clearance(scene) <= tol * D  # robots (or obstacles) within the tolerance of the part
+    turning = TurningStart(tol * D)
     seen: set[int] = set()
     while True:
         starts = [(i, c) for i in (0, over.m - 1) if (c := over.locate(i, t0)) is not None]
@@ -294,7 +357,7 @@ def _verify(
         ran = over.m >= UNDER_GROWTH * under_m
         if ran:
             under_m = over.m
-            path, seen = _escape(scene, under, tol)
+            path, seen = _escape(scene, under, turning)
             if path is not None:
                 path = shorten_escape(scene, path, PATH_STEP * D) if shorten else path
                 return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
@@ -314,7 +377,7 @@ def _verify(
         if (not split or over.evaluations >= budget) and not ran:
             # about to widen or stop: search the under-approximation of this very partition first
             under_m = over.m
-            path, seen = _escape(scene, under, tol)
+            path, seen = _escape(scene, under, turning)
             if path is not None:
                 path = shorten_escape(scene, path, PATH_STEP * D) if shorten else path
                 return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
@@ -325,7 +388,7 @@ def _verify(
             # a touching start: its leaks pass at the contacts and its way out starts there, both
             # finer than the tolerance; refine on (the slices of the turning start first)
             near = {(i + d) % over.m for i in leak | seen for d in (-1, 0, 1)}
-            split = contact_split(scene, under, gaps) or {i for i in near if gaps[i] > RES.contact_refine * tol * D}
+            split = turning.split(under, gaps) or {i for i in near if gaps[i] > RES.contact_refine * tol * D}
         if not split or over.evaluations >= budget:
             gap = max(float(gaps[i]) for i in leak | seen)
             return CageVerdict(CageStatus.UNDECIDED, None, None, gap, over.m, over.evaluations, over, tol)
@@ -349,8 +412,7 @@ def _split(scene: Scene, over: SliceGraph, under: SliceGraph, split: set[int], g
 
 def _gaps(scene: Scene, thetas: FloatArray) -> FloatArray:
     """(m,) float: :meth:`SliceGraph.gap` of every slice of ``thetas`` (``2δ``, length unit)."""
-    half = np.minimum(0.5 * np.abs(np.diff(np.asarray(thetas, dtype=float))), math.pi)
-    gaps: FloatArray = 2.0 * (scene.rho + scene.radius) * 2.0 * np.sin(half / 2.0)
+    gaps: FloatArray = 2.0 * scene.part.delta(0.5 * np.diff(np.asarray(thetas, dtype=float)))
     return gaps
 
 
@@ -367,21 +429,19 @@ def _proof(scene: Scene, over: SliceGraph, parent: dict[Node, Node | None]) -> C
 
 
 def _captured_clearance(scene: Scene, over: SliceGraph, tol: float) -> float:
-    """Largest tried erosion η under which the final partition still proves capture."""
+    """η = :data:`CLEARANCE_EROSION` · ``tol`` · D if the final partition still proves capture with every
+    robot's obstacle eroded by η, else 0."""
     t0 = scene.start[:2]
     k = len(scene.robots)
-    for frac in (0.25,):
-        eta = frac * tol * scene.D
-        g = SliceGraph(scene, "over", over.thetas, np.full(k, eta))
-        starts = [(i, c) for i in (0, g.m - 1) if (c := g.locate(i, t0)) is not None]
-        _, hits = g.search(starts)
-        if not hits:
-            return eta
-    return 0.0
+    eta = CLEARANCE_EROSION * tol * scene.D
+    g = SliceGraph(scene, "over", over.thetas, np.full(k, eta), over.evaluator)
+    starts = [(i, c) for i in (0, g.m - 1) if (c := g.locate(i, t0)) is not None]
+    _, hits = g.search(starts)
+    return eta if not hits else 0.0
 
 
 # ------------------------------------------------------------------------------ escape paths
-def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatArray]]:
+def start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatArray]]:
     """Contact-leaving moves at θ = 0: (slice, cell, point) reachable by a checked straight translation.
 
     Candidates leave the grown obstacles of the slice by the shortest way and along 16 rays
@@ -391,13 +451,13 @@ def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatA
     P0 = shapely.Point(float(t0[0]), float(t0[1]))
     out: list[tuple[int, int, FloatArray]] = []
     for i in (0, under.m - 1):
-        key = ("start", under.interval(i))
-        if key in under.memo:
-            hit = under.memo[key]
+        key = under.interval(i)
+        if key in under.starts:
+            hit = under.starts[key]
             if hit is not None:
                 out.append((i, int(hit[0]), hit[1]))
             continue
-        under.memo[key] = None
+        under.starts[key] = None
         K = under.forbidden(i)
         d = under.gap(i)
         for p in _start_candidates(scene, K, P0, t0, d):
@@ -406,7 +466,7 @@ def _start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatA
                 continue
             if _translation_free(scene, t0, p):
                 out.append((i, j, p))
-                under.memo[key] = (j, p)
+                under.starts[key] = (j, p)
                 break
     return out
 
@@ -488,13 +548,13 @@ def _sweep_hull(V: FloatArray, d: FloatArray) -> BaseGeometry:
     return shapely.union_all(pieces)
 
 
-def _escape(scene: Scene, under: SliceGraph, tol: float = 0.01) -> tuple[FloatArray | None, set[int]]:
+def _escape(scene: Scene, under: SliceGraph, turning: "TurningStart | None" = None) -> tuple[FloatArray | None, set[int]]:
     """An escape path in the under-approximation, or None; and the slices the search reached.
 
-    The search starts from the contact-leaving translations at θ = 0 (:func:`_start_moves`);
+    The search starts from the contact-leaving translations at θ = 0 (:func:`start_moves`);
     when none leads out, from the end of a turning contact-leaving leg (:mod:`.contact`).
     """
-    moves = _start_moves(scene, under)
+    moves = start_moves(scene, under)
     seen = {0, under.m - 1}
     if moves:
         starts = [(i, j) for i, j, _ in moves]
@@ -507,7 +567,9 @@ def _escape(scene: Scene, under: SliceGraph, tol: float = 0.01) -> tuple[FloatAr
                 return _poses(scene, under, chain, first), seen
             except RuntimeError:  # a cell pinched at a point: no triangulated path this round
                 return None, seen
-    path, more = _turning_escape(scene, under, tol)
+    if turning is None:
+        return None, seen
+    path, more = _turning_escape(scene, under, turning)
     return path, seen | more
 
 
@@ -520,28 +582,66 @@ def _chain(parent: dict[Node, Node | None], hit: Node) -> list[Node]:
     return chain
 
 
-def _turning_escape(scene: Scene, under: SliceGraph, tol: float) -> tuple[FloatArray | None, set[int]]:
-    """An escape path that starts with a turning contact-leaving leg (:func:`.contact.contact_leaving_leg`).
+@dataclass
+class TurningStart:
+    """The turning contact-leaving first leg of one query (:func:`.contact.contact_leaving_leg`),
+    found once, and the slice its end still needs split.
+
+    Attributes
+    ----------
+    target : float
+        Clearance (length unit) the leg aims for (``tolerance · D``).
+    leg : (pose (3,), clearance) or None
+        The leg's end and its clearance (None: no leg); computed on first use.
+    need : (angle, clearance) or None
+        The end's orientation (mod 2π) and clearance while no under-approximated cell holds it.
+    """
+
+    target: float
+    leg: Any = None
+    tried: bool = False
+    need: tuple[float, float] | None = None
+
+    def get(self, scene: Scene) -> Any:
+        if not self.tried:
+            self.tried = True
+            self.leg = contact_leaving_leg(scene, self.target)
+        return self.leg
+
+    def split(self, under: SliceGraph, gaps: FloatArray) -> set[int]:
+        """The slice holding the leg's end while its gap exceeds half the end's clearance."""
+        if self.need is None:
+            return set()
+        at, c = self.need
+        i = _slice_of(under.thetas, at)
+        return {i} if gaps[i] > 0.5 * c else set()
+
+
+def _slice_of(thetas: FloatArray, angle: float) -> int:
+    """Index of the slice of ``thetas`` holding ``angle ∈ [0, 2π]``."""
+    m = len(thetas) - 1
+    return int(min(max(np.searchsorted(thetas, angle, side="right") - 1, 0), m - 1))
+
+
+def _turning_escape(scene: Scene, under: SliceGraph, turning: TurningStart) -> tuple[FloatArray | None, set[int]]:
+    """An escape path that starts with the turning contact-leaving leg.
 
     The leg's end pose ``(p, φ)`` (clearance ``c``) starts the search in the cell of the slice
-    holding ``φ``; when that slice's grown obstacles still cover ``p``, the slice is recorded in
-    ``under.memo["contact_need"]`` as ``(φ mod 2π, c)`` for :func:`_verify` to split.
+    holding ``φ``; when that slice's grown obstacles still cover ``p``, ``turning.need`` records
+    ``(φ mod 2π, c)`` for :func:`verify_scene` to split it.
     """
-    key = "contact_leg"
-    if key not in under.memo:
-        under.memo[key] = contact_leaving_leg(scene, tol * scene.D)
-    leg = under.memo[key]
+    leg = turning.get(scene)
     if leg is None:
         return None, set()
     end, c = leg
     phi = float(end[2])
     at = phi % (2.0 * math.pi)
-    t = under.thetas
-    i = int(min(max(np.searchsorted(t, at, side="right") - 1, 0), under.m - 1))
+    i = _slice_of(under.thetas, at)
     j = under.locate(i, end[:2])
     if j is None:
-        under.memo["contact_need"] = (at, c)
+        turning.need = (at, c)
         return None, {i}
+    turning.need = None
     parent, hits = under.search([(i, j)])
     seen = {n[0] for n in parent}
     if not hits:
@@ -552,17 +652,6 @@ def _turning_escape(scene: Scene, under: SliceGraph, tol: float) -> tuple[FloatA
         return _poses(scene, under, chain, end[:2], phi0=phi, wrap=w, head=[scene.start.copy(), np.array(end, dtype=float)]), seen
     except RuntimeError:
         return None, seen
-
-
-def contact_split(scene: Scene, under: SliceGraph, gaps: FloatArray) -> set[int]:
-    """Slices the turning start needs split: the one holding its leg's end, while its gap exceeds ``c / 2``."""
-    need = under.memo.get("contact_need")
-    if need is None:
-        return set()
-    at, c = need
-    t = under.thetas
-    i = int(min(max(np.searchsorted(t, at, side="right") - 1, 0), under.m - 1))
-    return {i} if gaps[i] > 0.5 * c else set()
 
 
 def _poses(
@@ -630,7 +719,7 @@ def _path_clearance(scene: Scene, path: FloatArray) -> float:
     """
     poses = path[1:]
     parts = shapely.polygons(placed_many(scene, poses))
-    step = float(np.max(np.hypot(*np.diff(poses[:, :2], axis=0).T) + scene.rho * np.abs(np.diff(poses[:, 2])))) if len(poses) > 1 else 0.0
+    step = scene.part.max_step(poses)
     best = math.inf
     for p in scene.robots:
         best = min(best, float(np.min(shapely.distance(parts, shapely.Point(*p)))) - scene.radius)
@@ -640,13 +729,8 @@ def _path_clearance(scene: Scene, path: FloatArray) -> float:
 
 
 def placed_many(scene: Scene, poses: FloatArray) -> FloatArray:
-    """(p, n, 2) float: the part's vertices at each of the ``(p, 3)`` poses."""
-    poses = np.asarray(poses, dtype=float)
-    c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
-    L = scene.local
-    x = c * L[None, :, 0] - s * L[None, :, 1] + poses[:, 0:1]
-    y = s * L[None, :, 0] + c * L[None, :, 1] + poses[:, 1:2]
-    return np.stack([x, y], axis=2)
+    """(p, n, 2) float: the part's vertices at each of the ``(p, 3)`` poses (:meth:`Part.placed_many`)."""
+    return scene.part.placed_many(poses)
 
 
 import shapely.affinity  # noqa: E402
