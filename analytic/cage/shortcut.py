@@ -65,7 +65,7 @@ def path_clearance(scene: Scene, path: ArrayLike) -> float:
 
 def _at(P: FloatArray, s: FloatArray, x: float) -> tuple[int, FloatArray]:
     """The pose at arc position ``x`` of the polyline ``P`` (cumulative positions ``s``) and its leg index."""
-    k = int(min(max(np.searchsorted(s, x, side="right") - 1, 0), len(P) - 2))
+    k = int(np.clip(int(np.searchsorted(s, x, side="right")) - 1, 0, len(P) - 2))
     span = s[k + 1] - s[k]
     f = (x - s[k]) / span if span > 0 else 0.0
     return k, P[k] + f * (P[k + 1] - P[k])

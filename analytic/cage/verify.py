@@ -36,8 +36,8 @@ from shapely.geometry.base import BaseGeometry
 from ..errors import InputShapeError
 from ..tolerance import RES
 from .contact import contact_leaving_leg, start_clearance
-from .legs import path_length
 from .evaluators import Evaluations, SliceEvaluator, evaluator_of
+from .legs import path_length
 from .paths import path_in_cell, subdivide
 from .scene import Scene
 from .shortcut import shorten_escape
@@ -620,7 +620,7 @@ class TurningStart:
 def _slice_of(thetas: FloatArray, angle: float) -> int:
     """Index of the slice of ``thetas`` holding ``angle ∈ [0, 2π]``."""
     m = len(thetas) - 1
-    return int(min(max(np.searchsorted(thetas, angle, side="right") - 1, 0), m - 1))
+    return int(np.clip(int(np.searchsorted(thetas, angle, side="right")) - 1, 0, m - 1))
 
 
 def _turning_escape(scene: Scene, under: SliceGraph, turning: TurningStart) -> tuple[FloatArray | None, set[int]]:
