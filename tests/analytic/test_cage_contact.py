@@ -1,0 +1,167 @@
+"""Touching starts (issue 17, item 4): decided, with proofs and paths checked independently.
+
+* placements at the physics floor radius (0.02 D) with every robot moved onto the part's
+  boundary are decided (before: undecided on the open L-bracket and S, their searches stopping
+  after 36–116 slice evaluations); escape paths pass the dense swept-collision check of
+  ``cage_checks`` and end hull-disjoint, capture proofs pass ``check_proof``;
+* the exactly checked legs (:mod:`analytic.cage.legs`) never accept a leg the dense check refutes;
+* the turning contact-leaving leg (:mod:`analytic.cage.contact`) leaves a start whose
+  translations are all blocked;
+* ``escape_energy`` of a 64-gon resting on two discs (r = 0.1): bounded with ``lower > 0``,
+  bracketing the closed form (before: ``gap`` with ``lower = 0`` after 82 evaluations).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from analytic import CageStatus, EnergyStatus, Polygon, check_proof, escape_energy, verify_cage
+from analytic.cage.contact import contact_leaving_leg, separating_twists, start_clearance
+from analytic.cage.legs import clearances, leg_free
+from analytic.cage.scene import Scene
+from cagesim.physics.world import FLOOR_RADIUS_FRACTION
+from cagesim.scenario import Scenario
+from tests.analytic.cage_checks import hull_escaped, swept_collision_free
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def touching(P: Polygon, pts: np.ndarray, r: float) -> np.ndarray:
+    """Each point moved onto the boundary of ``P ⊕ disc(r)`` (its disc touches the part)."""
+    poly = P.to_shapely()
+    ring, grown = poly.exterior, poly.buffer(r, quad_segs=256).exterior
+    out = []
+    for p in np.asarray(pts, float):
+        q = grown.interpolate(grown.project(shapely.Point(*p)))
+        x = np.array([q.x, q.y])
+        for _ in range(8):
+            b = ring.interpolate(ring.project(shapely.Point(*x)))
+            w = x - np.array([b.x, b.y])
+            x = np.array([b.x, b.y]) + w / np.hypot(*w) * (r + 1e-9 * P.diameter)
+        out.append(x)
+    return np.array(out)
+
+
+def scenario_touching(name: str) -> tuple[Polygon, np.ndarray, float]:
+    sc = Scenario.load(REPO / "scenarios" / "cage" / f"{name}.toml")
+    r = max(float(sc.radius), FLOOR_RADIUS_FRACTION * sc.polygon.diameter)
+    return sc.polygon, touching(sc.polygon, sc.robots, r), r
+
+
+def check_escape(P: Polygon, R: np.ndarray, r: float, path: np.ndarray) -> None:
+    ok, why = swept_collision_free(P.vertices, R, r, path, step=5e-4 * P.diameter, slack=P.length_tol("contact"))
+    assert ok, why
+    assert hull_escaped(P.vertices, R, r, path[-1])
+    np.testing.assert_allclose(path[0], [*P.centroid, 0.0], atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "name,expected",
+    [("l_bracket_open", CageStatus.ESCAPES), ("letter_s_open", CageStatus.ESCAPES), ("l_bracket_caged", CageStatus.CAPTURED), ("letter_c_caged", CageStatus.CAPTURED)],
+)
+def test_touching_placements_are_decided(name: str, expected: CageStatus) -> None:
+    P, R, r = scenario_touching(name)
+    scene = Scene.build(P, R, r)
+    assert abs(start_clearance(scene)) <= 1e-6 * P.diameter  # every robot touches (the least clearance is ~0)
+    v = verify_cage(P, R, r, tolerance=0.01, budget=4000)
+    assert v.status == expected, (v.status, v.evaluations, v.gap)
+    if expected == CageStatus.ESCAPES:
+        assert v.path is not None
+        check_escape(P, R, r, v.path)
+    else:
+        assert v.proof is not None and check_proof(P, R, r, v.proof).ok
+
+
+def test_turning_leg_leaves_a_start_blocked_in_translation() -> None:
+    """The S with every robot touching: no straight translation at θ = 0 leaves, a turning leg does."""
+    P, R, r = scenario_touching("letter_s_open")
+    scene = Scene.build(P, R, r)
+    assert len(separating_twists(scene, 2000)) > 0
+    leg = contact_leaving_leg(scene, 0.01 * P.diameter)
+    assert leg is not None
+    end, c = leg
+    assert end[2] != 0.0 and c > 0
+    assert c == pytest.approx(float(clearances(scene, end[None])[0]))
+    check = np.array([scene.start, end])
+    ok, why = swept_collision_free(P.vertices, R, r, check, step=1e-4 * P.diameter, slack=P.length_tol("contact"))
+    assert ok, why
+
+
+SQUARE = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+ROBOTS = np.array([[-0.15, 0.5], [1.12, 0.3], [0.5, 1.2]])
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-0.6, 0.6), st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-0.6, 0.6)
+)
+def test_leg_free_never_accepts_a_colliding_leg(x0: float, y0: float, t0: float, x1: float, y1: float, t1: float) -> None:
+    scene = Scene.build(SQUARE, ROBOTS, 0.05)
+    c = scene.start
+    a, b = c + np.array([x0, y0, t0]), c + np.array([x1, y1, t1])
+    floor = -scene.contact_tol
+    if leg_free(scene, a, b, floor):
+        ok, why = swept_collision_free(SQUARE.vertices, ROBOTS, 0.05, np.array([a, b]), step=1e-3, slack=SQUARE.length_tol("contact"))
+        assert ok, why
+
+
+def test_leg_free_refuses_a_leg_through_a_robot_and_keeps_a_clearance() -> None:
+    scene = Scene.build(SQUARE, ROBOTS, 0.05)
+    c = scene.start
+    assert not leg_free(scene, c, c + np.array([-0.5, 0.0, 0.0]), -scene.contact_tol)  # into the left robot
+    assert leg_free(scene, c, c + np.array([0.0, -0.5, 0.0]), -scene.contact_tol)  # down, nothing there
+    # a clearance floor above what the leg has is refused
+    g = float(np.min(clearances(scene, np.array([c, c + np.array([0.0, -0.5, 0.0])]))))
+    assert not leg_free(scene, c, c + np.array([0.0, -0.5, 0.0]), g + 0.01)
+
+
+def ngon_on_two_discs(R: float = 1.0, r: float = 0.1, a: float = 0.3658, n: int = 64) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """A regular n-gon (circumradius R, a vertex at the bottom) resting on two discs at ``(±a, −h)``.
+
+    ``h`` is found so that each disc touches the polygon. Gravity ``(0, −1)``.
+
+    Closed form (bracket). *Lower:* the inscribed disc (radius ``ρ_in = R cos(π/n)``) lies in the
+    part at every pose, so the centroid stays outside the discs of radius ``ρ_in + r`` about the
+    robots, which overlap (``a < ρ_in + r``); an escape pose (hull disjoint from the segment of
+    centres grown by ``r``) needs the centroid at distance ``> ρ_in + r`` from that segment, so
+    above ``y = −h + ρ_in + r`` inside the strip ``|x| ≤ a``, and leaving the strip crosses
+    ``x = ±a`` outside those discs, above the same height: ``E ≥ −h + ρ_in + r``.
+    *Upper:* translate the part straight up. It is convex, so the distance from a robot centre to
+    it is convex in the lift, and it starts to grow (each contact normal points down): no
+    collision. Once the lift exceeds ``R − h + r`` the whole part lies above ``y = −h + r``, more
+    than ``r`` from the segment of centres: hull-disjoint. So ``E ≤ −h + R + r``. The two bounds
+    differ by ``R (1 − cos(π/n)) ≈ 0.0012 R``.
+    """
+    ang = 2 * math.pi * np.arange(n) / n - math.pi / 2
+    V = R * np.c_[np.cos(ang), np.sin(ang)]
+    P = Polygon.from_points(V)
+    lo, hi = 0.0, R + r
+    for _ in range(200):
+        h = 0.5 * (lo + hi)
+        if float(P.signed_distance(np.array([[a, -h]]))[0]) < r:
+            lo = h
+        else:
+            hi = h
+    h = hi
+    return V, np.array([[-a, -h], [a, -h]]), -h + R * math.cos(math.pi / n) + r, -h + R + r
+
+
+def test_disc_robots_energy_is_bounded_with_a_positive_lower_bound() -> None:
+    V, robots, e_lo, e_hi = ngon_on_two_discs()
+    assert 0.0625 < e_lo < 0.0627 < e_hi < 0.0640  # the figures of the issue (exact ≈ 0.0626)
+    res = escape_energy(V, robots, 0.1, tolerance=0.01)
+    assert res.status == EnergyStatus.BOUNDED, (res.status, res.lower, res.upper, res.evaluations)
+    assert res.lower > 0.0
+    assert res.lower <= e_hi + 1e-9 and res.upper >= e_lo - 1e-9  # both bracket the true energy
+    assert res.upper - res.lower <= 0.01 * res.scale
+    assert res.lower >= e_lo - 0.01 * res.scale  # close to the closed form
+    assert res.path is not None
+    ok, why = swept_collision_free(V, robots, 0.1, np.asarray(res.path), step=2e-3 * 2.0, slack=1e-6 * 2.0)
+    assert ok, why
