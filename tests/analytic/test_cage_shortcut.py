@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 
 from analytic import CageStatus, verify_cage
-from analytic.tolerance import RES
 from analytic.cage.legs import clearances, path_length
 from analytic.cage.paths import subdivide
 from analytic.cage.scene import Scene
 from analytic.cage.shortcut import cut_at_escape, path_clearance, shorten_escape
 from analytic.cage.verify import PATH_STEP, verify_scene
+from analytic.tolerance import RES
 from cagesim.scenario import Scenario
 from tests.analytic.cage_checks import hull_escaped, swept_collision_free
 
