@@ -80,9 +80,10 @@ def test_reused_escape_paths_pass_the_swept_check_for_every_pixel_they_mark(nine
     tile = RG.CageTile(Scene.build(P, [a, b], r), box, N, 0.01, 20000, ReferenceEvaluator(), (0, 0))
     pending = tile.codes == RG.PENDING
     centres = tile.centres
-    # the first pending pixel whose cold query escapes donates its path
+    # the first pending pixel whose cold query escapes donates its path (the raw one the region
+    # keeps, as verify_scene gives it: verify_cage's is cut short where the hulls separate)
     donor = next(
-        (c, v) for c in centres[pending] if (v := verify_cage(P, [a, b, c], r)).status == CageStatus.ESCAPES
+        (c, v) for c in centres[pending] if (v := RG.verify_scene(Scene.build(P, [a, b, c], r), 0.01, 20000)).status == CageStatus.ESCAPES
     )
     tile.add_path(donor[1].path)
     marked = np.argwhere(pending & (tile.codes == RG.ESCAPES))
