@@ -12,12 +12,27 @@ as much). Starting from 8 equal slices:
 2. otherwise search the under-approximation from the start (after a straight, exactly
    checked translation at θ = 0 that leaves the contacts). Reaching the unbounded cell is an
    **escape**; its cells give a path of poses, every straight interpolation between two
-   consecutive poses is collision-free.
+   consecutive poses is collision-free. When robots touch the part so that no translation at
+   θ = 0 leaves (their contact normals span the plane), the search starts instead from the
+   end of a *turning* first leg that leaves every contact, proved free by conservative
+   advancement (:mod:`.contact`, :mod:`.legs`); the slice holding its end is split until a
+   free cell holds it.
 3. otherwise halve every slice the over-approximate search visited (θ refinement; the arc
    polygonisation, the only spatial approximation, is refined with the slices: its error is
    ``0.2 δ``) until a decision, until every visited slice has ``2δ ≤ tolerance · D``, or until
-   ``budget`` slice evaluations. Then the verdict is **undecided** and carries ``gap``, the
-   largest ``2δ`` left (length unit).
+   ``budget`` slice evaluations. A start whose robots touch the part (clearance within
+   ``tolerance · D``) is refined on past that, to ``2δ ≤ RES.contact_refine · tolerance · D``
+   around its leaks and its way out (the leaks of a touching start pass at the contacts, finer
+   than the tolerance). Then the verdict is **undecided** and carries ``gap``, the largest
+   ``2δ`` left (length unit).
+4. an escape path of :func:`verify_cage` is then cut at its first hull-disjoint pose and
+   shortened by exactly checked shortcuts (:mod:`.shortcut`); :attr:`CageVerdict.length`
+   is its length ``Σ |Δt| + ρ |Δθ|``.
+
+Decided verdicts are those of the loop without the touching-start additions: the extra
+refinement runs only where it would have stopped undecided, and the turning start is tried only
+when the translations found no escape; a capture proof still comes from the over-approximation
+alone (sound, so it never contradicts a real escape), an escape from a collision-free path.
 """
 
 from __future__ import annotations
