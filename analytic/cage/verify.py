@@ -359,7 +359,9 @@ def verify_scene(
     t0 = scene.start[:2]
     under_m = 0  # partition size at the last search of the under-approximation
     touching = start_clearance(scene) <= tol * D  # robots (or obstacles) within the tolerance of the part
-    turning = TurningStart(tol * D)
+    # only a touching start can be blocked in translation; its leg is checked against the robots
+    # as placed, so not for the grown obstacles of ``extra`` (whose escapes hold for moved robots)
+    turning = TurningStart(tol * D) if touching and (extra is None or not np.any(extra)) else None
     seen: set[int] = set()
     while True:
         starts = [(i, c) for i in (0, over.m - 1) if (c := over.locate(i, t0)) is not None]
@@ -403,7 +405,7 @@ def verify_scene(
             # a touching start: its leaks pass at the contacts and its way out starts there, both
             # finer than the tolerance; refine on (the slices of the turning start first)
             near = {(i + d) % over.m for i in leak | seen for d in (-1, 0, 1)}
-            split = turning.split(under, gaps) or {i for i in near if gaps[i] > RES.contact_refine * tol * D}
+            split = (turning.split(under, gaps) if turning is not None else set()) or {i for i in near if gaps[i] > RES.contact_refine * tol * D}
         if not split or over.evaluations >= budget:
             gap = max(float(gaps[i]) for i in leak | seen)
             return CageVerdict(CageStatus.UNDECIDED, None, None, gap, over.m, over.evaluations, over, tol)
