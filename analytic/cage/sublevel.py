@@ -43,8 +43,9 @@ from shapely.geometry.base import BaseGeometry
 
 from ..tolerance import RES
 from .evaluators import Evaluations, SliceEvaluator
+from .part import GROWN_ARC_FLOOR
 from .scene import Scene
-from .shapes import sample_angles, sample_error
+from .shapes import safe_buffer, sample_angles, sample_error
 
 __all__ = ["SublevelSearch", "Found", "meet", "chain_poses"]
 
@@ -305,15 +306,17 @@ class SublevelSearch:
         RV = np.stack([c[:, None] * V[None, :, 0] - s_[:, None] * V[None, :, 1], s_[:, None] * V[None, :, 0] + c[:, None] * V[None, :, 1]], axis=2)
         pts = self._C[None, :, None, :] - RV[:, None, :, :]  # (S, k, n, 2)
         err = sample_error(self.scene.rho, half)
-        if self.mode == "over":  # the middle sample's hull eroded by δ_P: smaller than the sampled intersection,
-            # hence a smaller search domain (the bottleneck lies before the target in practice)
+        if self.mode == "over":  # the middle sample's hull moved by r − δ_P: its support function is at most
+            # that of K_θ at every θ of the slice, so it lies inside every K_θ (a smaller search domain)
             H = shapely.MultiPoint(pts[len(ang) // 2].reshape(-1, 2)).convex_hull
-            d = -(self.scene.delta(half, with_radius=False) + self.eps)
+            d = self.scene.radius - (self.scene.delta(half, with_radius=False) + self.eps)
         else:
             H = shapely.MultiPoint(pts.reshape(-1, 2)).convex_hull
             d = self.scene.radius + err + RES.target_slack * self.eps
         if H.is_empty or H.geom_type != "Polygon":
             return shapely.Polygon()
+        if self.mode == "over" and d > 0:  # rounded corners on the inner side (chords inside the exact dilation)
+            return safe_buffer(H, d, inner=True, error=max(GROWN_ARC_FLOOR * d, self.eps))
         return shapely.buffer(H, d, join_style="mitre", mitre_limit=1e6)
 
     def _below(self, cap_s: float) -> BaseGeometry:

@@ -12,12 +12,27 @@ as much). Starting from 8 equal slices:
 2. otherwise search the under-approximation from the start (after a straight, exactly
    checked translation at θ = 0 that leaves the contacts). Reaching the unbounded cell is an
    **escape**; its cells give a path of poses, every straight interpolation between two
-   consecutive poses is collision-free.
+   consecutive poses is collision-free. When robots touch the part so that no translation at
+   θ = 0 leaves (their contact normals span the plane), the search starts instead from the
+   end of a *turning* first leg that leaves every contact, proved free by conservative
+   advancement (:mod:`.contact`, :mod:`.legs`); the slice holding its end is split until a
+   free cell holds it.
 3. otherwise halve every slice the over-approximate search visited (θ refinement; the arc
    polygonisation, the only spatial approximation, is refined with the slices: its error is
    ``0.2 δ``) until a decision, until every visited slice has ``2δ ≤ tolerance · D``, or until
-   ``budget`` slice evaluations. Then the verdict is **undecided** and carries ``gap``, the
-   largest ``2δ`` left (length unit).
+   ``budget`` slice evaluations. A start whose robots touch the part (clearance within
+   ``tolerance · D``) is refined on past that, to ``2δ ≤ RES.contact_refine · tolerance · D``
+   around its leaks and its way out (the leaks of a touching start pass at the contacts, finer
+   than the tolerance). Then the verdict is **undecided** and carries ``gap``, the largest
+   ``2δ`` left (length unit).
+4. an escape path of :func:`verify_cage` is then cut at its first hull-disjoint pose and
+   shortened by exactly checked shortcuts (:mod:`.shortcut`); :attr:`CageVerdict.length`
+   is its length ``Σ |Δt| + ρ |Δθ|``.
+
+Decided verdicts are those of the loop without the touching-start additions: the extra
+refinement runs only where it would have stopped undecided, and the turning start is tried only
+when the translations found no escape; a capture proof still comes from the over-approximation
+alone (sound, so it never contradicts a real escape), an escape from a collision-free path.
 """
 
 from __future__ import annotations
@@ -34,9 +49,13 @@ from numpy.typing import ArrayLike, NDArray
 from shapely.geometry.base import BaseGeometry
 
 from ..errors import InputShapeError
+from ..tolerance import RES
+from .contact import contact_leaving_leg, start_clearance
 from .evaluators import Evaluations, SliceEvaluator, evaluator_of
+from .legs import path_length
 from .paths import path_in_cell, subdivide
 from .scene import Scene
+from .shortcut import shorten_escape
 from .slices import Node, SliceGraph, uniform_thetas
 
 __all__ = [
@@ -129,6 +148,12 @@ class CageVerdict:
         part's convex hull is disjoint from the hull of robots and obstacles (θ unwrapped:
         it may leave ``[0, 2π)``). The straight interpolation between consecutive poses is
         collision-free; no point of the part moves more than ``PATH_STEP · D`` between them.
+        Cut where the hulls first separate and shortened by exactly checked shortcuts
+        (:mod:`analytic.cage.shortcut`), then moved on until the hull gap is the path's
+        clearance (at most ``RES.escape_clear · D``).
+    length : float (computed on first access)
+        ``escapes``: ``Σ |Δt| + ρ |Δθ|`` along :attr:`path` (length unit, ``ρ`` the part's largest
+        vertex distance from its centroid); 0 otherwise.
     proof : CageProof or None
         ``captured``: the certificate (see :func:`analytic.check_proof`).
     clearance : float (computed on first access)
@@ -166,6 +191,14 @@ class CageVerdict:
             assert self.path is not None
             return _path_clearance(self.graph.scene, self.path)
         return 0.0
+
+    @cached_property
+    def length(self) -> float:
+        """``escapes``: the path's length ``Σ |Δt| + ρ |Δθ|`` (length unit; ``ρ`` the part's largest
+        vertex distance from its centroid, so ``ρ |Δθ|`` bounds how far a turn moves any point); else 0."""
+        if self.path is None:
+            return 0.0
+        return path_length(self.graph.scene, self.path)
 
     @property
     def decided(self) -> bool:
@@ -272,7 +305,7 @@ def verify_cage(
     tol, budget = check_tolerance(tolerance, budget)
     ev = evaluator_of(evaluator)
     scene = Scene.build(polygon, robots, radius, obstacles)
-    return verify_scene(scene, tol, budget, evaluator=ev, progress=progress)
+    return verify_scene(scene, tol, budget, evaluator=ev, progress=progress, shorten=True)
 
 
 def verify_scene(
@@ -286,6 +319,7 @@ def verify_scene(
     evaluator: SliceEvaluator | str | None = None,
     progress: Callable[[int, int], None] | None = None,
     counter: Evaluations | None = None,
+    shorten: bool = False,
 ) -> CageVerdict:
     """:func:`verify_cage` on a validated :class:`~analytic.cage.Scene` (the refinement loop of the module docstring).
 
@@ -307,6 +341,9 @@ def verify_scene(
         As for :func:`verify_cage`.
     counter : Evaluations, optional
         Count into this (and report through its ``progress``) instead of a new count.
+    shorten : bool
+        Cut and shorten an escape path (:func:`.shortcut.shorten_escape`; the public queries
+        do, searches that only need the verdict do not).
 
     Returns
     -------
@@ -321,6 +358,10 @@ def verify_scene(
     under = SliceGraph(scene, "under", thetas, extra, ev, fixed, count)
     t0 = scene.start[:2]
     under_m = 0  # partition size at the last search of the under-approximation
+    touching = start_clearance(scene) <= tol * D  # robots (or obstacles) within the tolerance of the part
+    # only a touching start can be blocked in translation; its leg is checked against the robots
+    # as placed, so not for the grown obstacles of ``extra`` (whose escapes hold for moved robots)
+    turning = TurningStart(tol * D) if touching and (extra is None or not np.any(extra)) else None
     seen: set[int] = set()
     while True:
         starts = [(i, c) for i in (0, over.m - 1) if (c := over.locate(i, t0)) is not None]
@@ -333,8 +374,9 @@ def verify_scene(
         ran = over.m >= UNDER_GROWTH * under_m
         if ran:
             under_m = over.m
-            path, seen = _escape(scene, under)
+            path, seen = _escape(scene, under, turning)
             if path is not None:
+                path = shorten_escape(scene, path, PATH_STEP * D) if shorten else path
                 return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
         # refine the slices of the spurious escape (the over-approximation's leak path); when they
         # are all fine, widen the under-approximation's reach around what it attained
@@ -352,12 +394,18 @@ def verify_scene(
         if (not split or over.evaluations >= budget) and not ran:
             # about to widen or stop: search the under-approximation of this very partition first
             under_m = over.m
-            path, seen = _escape(scene, under)
+            path, seen = _escape(scene, under, turning)
             if path is not None:
+                path = shorten_escape(scene, path, PATH_STEP * D) if shorten else path
                 return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
         if not split:
             near = {(i + d) % over.m for i in seen for d in (-1, 0, 1)}
             split = {i for i in near if gaps[i] > tol * D}
+        if not split and touching:
+            # a touching start: its leaks pass at the contacts and its way out starts there, both
+            # finer than the tolerance; refine on (the slices of the turning start first)
+            near = {(i + d) % over.m for i in leak | seen for d in (-1, 0, 1)}
+            split = (turning.split(under, gaps) if turning is not None else set()) or {i for i in near if gaps[i] > RES.contact_refine * tol * D}
         if not split or over.evaluations >= budget:
             gap = max(float(gaps[i]) for i in leak | seen)
             return CageVerdict(CageStatus.UNDECIDED, None, None, gap, over.m, over.evaluations, over, tol)
@@ -517,35 +565,130 @@ def _sweep_hull(V: FloatArray, d: FloatArray) -> BaseGeometry:
     return shapely.union_all(pieces)
 
 
-def _escape(scene: Scene, under: SliceGraph) -> tuple[FloatArray | None, set[int]]:
-    """An escape path in the under-approximation, or None; and the slices the search reached."""
+def _escape(scene: Scene, under: SliceGraph, turning: "TurningStart | None" = None) -> tuple[FloatArray | None, set[int]]:
+    """An escape path in the under-approximation, or None; and the slices the search reached.
+
+    The search starts from the contact-leaving translations at θ = 0 (:func:`start_moves`);
+    when none leads out, from the end of a turning contact-leaving leg (:mod:`.contact`).
+    """
     moves = start_moves(scene, under)
-    if not moves:
-        return None, {0, under.m - 1}
-    starts = [(i, j) for i, j, _ in moves]
-    parent, hits = under.search(starts)
-    seen = {n[0] for n in parent}
-    if not hits:
+    seen = {0, under.m - 1}
+    if moves:
+        starts = [(i, j) for i, j, _ in moves]
+        parent, hits = under.search(starts)
+        seen = {n[0] for n in parent}
+        if hits:
+            chain = _chain(parent, hits[0])
+            first = next(p for i, j, p in moves if (i, j) == chain[0])
+            try:
+                return _poses(scene, under, chain, first), seen
+            except RuntimeError:  # a cell pinched at a point: no triangulated path this round
+                return None, seen
+    if turning is None:
         return None, seen
-    hit = hits[0]
+    path, more = _turning_escape(scene, under, turning)
+    return path, seen | more
+
+
+def _chain(parent: dict[Node, Node | None], hit: Node) -> list[Node]:
+    """The nodes from a search start to ``hit``."""
     chain = [hit]
     while parent[chain[-1]] is not None:
         chain.append(parent[chain[-1]])  # type: ignore[arg-type]
     chain.reverse()
-    first = next(p for i, j, p in moves if (i, j) == chain[0])
+    return chain
+
+
+@dataclass
+class TurningStart:
+    """The turning contact-leaving first leg of one query (:func:`.contact.contact_leaving_leg`),
+    found once, and the slice its end still needs split.
+
+    Attributes
+    ----------
+    target : float
+        Clearance (length unit) the leg aims for (``tolerance · D``).
+    leg : (pose (3,), clearance) or None
+        The leg's end and its clearance (None: no leg); computed on first use.
+    need : (angle, clearance) or None
+        The end's orientation (mod 2π) and clearance while no under-approximated cell holds it.
+    """
+
+    target: float
+    leg: Any = None
+    tried: bool = False
+    need: tuple[float, float] | None = None
+
+    def get(self, scene: Scene) -> Any:
+        if not self.tried:
+            self.tried = True
+            self.leg = contact_leaving_leg(scene, self.target)
+        return self.leg
+
+    def split(self, under: SliceGraph, gaps: FloatArray) -> set[int]:
+        """The slice holding the leg's end while its gap exceeds half the end's clearance."""
+        if self.need is None:
+            return set()
+        at, c = self.need
+        i = _slice_of(under.thetas, at)
+        return {i} if gaps[i] > 0.5 * c else set()
+
+
+def _slice_of(thetas: FloatArray, angle: float) -> int:
+    """Index of the slice of ``thetas`` holding ``angle ∈ [0, 2π]``."""
+    m = len(thetas) - 1
+    return int(np.clip(int(np.searchsorted(thetas, angle, side="right")) - 1, 0, m - 1))
+
+
+def _turning_escape(scene: Scene, under: SliceGraph, turning: TurningStart) -> tuple[FloatArray | None, set[int]]:
+    """An escape path that starts with the turning contact-leaving leg.
+
+    The leg's end pose ``(p, φ)`` (clearance ``c``) starts the search in the cell of the slice
+    holding ``φ``; when that slice's grown obstacles still cover ``p``, ``turning.need`` records
+    ``(φ mod 2π, c)`` for :func:`verify_scene` to split it.
+    """
+    leg = turning.get(scene)
+    if leg is None:
+        return None, set()
+    end, c = leg
+    phi = float(end[2])
+    at = phi % (2.0 * math.pi)
+    i = _slice_of(under.thetas, at)
+    j = under.locate(i, end[:2])
+    if j is None:
+        turning.need = (at, c)
+        return None, {i}
+    turning.need = None
+    parent, hits = under.search([(i, j)])
+    seen = {n[0] for n in parent}
+    if not hits:
+        return None, seen
+    chain = _chain(parent, hits[0])
+    w = math.floor(phi / (2.0 * math.pi))  # the unwrapped frame of slice i holds φ
     try:
-        return _poses(scene, under, chain, first), seen
-    except RuntimeError:  # a cell pinched at a point: no triangulated path this round
+        return _poses(scene, under, chain, end[:2], phi0=phi, wrap=w, head=[scene.start.copy(), np.array(end, dtype=float)]), seen
+    except RuntimeError:
         return None, seen
 
 
-def _poses(scene: Scene, g: SliceGraph, chain: list[Node], first: FloatArray) -> FloatArray:
+def _poses(
+    scene: Scene,
+    g: SliceGraph,
+    chain: list[Node],
+    first: FloatArray,
+    *,
+    phi0: float = 0.0,
+    wrap: int | None = None,
+    head: list[FloatArray] | None = None,
+) -> FloatArray:
+    """The poses through the cells of ``chain``: ``head`` (default: the start and ``first`` at θ = 0),
+    then from ``first`` at ``phi0`` (in the unwrapped frame ``wrap`` of ``chain[0]``'s slice)."""
     m = g.m
     t0 = scene.start[:2]
     i0 = chain[0][0]
-    w = 0 if i0 == 0 else -1  # slice m−1 is [−Δ, 0] in unwrapped angles
-    phi = 0.0
-    poses: list[FloatArray] = [np.array([t0[0], t0[1], 0.0]), np.array([first[0], first[1], 0.0])]
+    w = (0 if i0 == 0 else -1) if wrap is None else wrap  # slice m−1 is [−Δ, 0] in unwrapped angles
+    phi = phi0
+    poses: list[FloatArray] = head if head is not None else [np.array([t0[0], t0[1], 0.0]), np.array([first[0], first[1], 0.0])]
     cur = first
     for (i, j), (k, h) in zip(chain[:-1], chain[1:]):
         up = k == (i + 1) % m
