@@ -96,3 +96,8 @@ from .cage import (  # noqa: E402
 )
 
 __all__ += ["CageProof", "CageRegion", "CageStatus", "CageVerdict", "EnergyMap", "EnergyStatus", "EscapeEnergy", "ProofCheck", "SliceGraph", "cage_region", "check_proof", "escape_energy", "escape_energy_map", "FreeRobotMargin", "free_robot_margin", "verify_cage"]
+
+# --- cage quality: certified escape clearance (cage/clearance.py) ------------------------
+from .cage import ClearanceStatus, EscapeClearance, PathClearance, escape_clearance, path_clearance  # noqa: E402
+
+__all__ += ["ClearanceStatus", "EscapeClearance", "PathClearance", "escape_clearance", "path_clearance"]

@@ -156,6 +156,17 @@ class Resolution:
     ray_tie : float
         Relative gap of ray parameters below which two first-hit candidates are re-decided
         in rational arithmetic (``ropes``).
+    clearance_runs : int
+        Largest number of verifier runs of one :func:`analytic.escape_clearance` search.
+    clearance_verify : float
+        Each of those runs uses this fraction of the clearance tolerance as the verifier's tolerance
+        (its undecided band around the escape clearance must fit inside the target gap).
+    clearance_check : float
+        The independent path-clearance check halves path segments until each one's Lipschitz bound is
+        within this fraction of the target gap of the least sampled clearance (also the polygonisation
+        error of buffered obstacles, same fraction).
+    clearance_halvings : int
+        Largest number of halving rounds of that check (a bound is returned either way).
     """
 
     probe_spread: float = 100.0
@@ -172,6 +183,10 @@ class Resolution:
     direction_floor: float = 1e-15
     ray_reach_slack: float = 1e-6
     ray_tie: float = 1e-9
+    clearance_runs: int = 24
+    clearance_verify: float = 0.5
+    clearance_check: float = 0.05
+    clearance_halvings: int = 24
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

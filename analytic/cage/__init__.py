@@ -25,6 +25,10 @@ from .scene import Scene
 from .slices import Cell, SliceGraph
 from .verify import CageProof, CageStatus, CageVerdict, verify_cage
 
+# isort: split
+# cage quality, built on the public names above only
+from .clearance import ClearanceStatus, EscapeClearance, PathClearance, escape_clearance, path_clearance
+
 __all__ = [
     "CageProof",
     "CageRegion",
@@ -45,3 +49,4 @@ __all__ = [
     "free_robot_margin",
     "verify_cage",
 ]
+__all__ += ["ClearanceStatus", "EscapeClearance", "PathClearance", "escape_clearance", "path_clearance"]

@@ -1,0 +1,610 @@
+"""``escape_clearance``: how wide is the widest escape? Certified bounds from both sides.
+
+Definition
+----------
+The *clearance* of a path of the part is the least distance, along it, between the part and
+the robot discs and obstacles. The **escape clearance** ``ε*`` of a placement is the largest
+clearance of any escape path (from the start pose to infinity). Equivalently, ``ε*`` is the
+largest ``ε`` for which the part still escapes when every robot's radius grows by ``ε`` and
+every obstacle is buffered by ``ε``. Every path contains the start, so ``ε*`` is at most the
+start's own clearance ``d₀``; a caged placement has no escape path at all (``ε* = −∞``, the
+supremum of an empty set: it ranks below every partial cage).
+
+Bounds
+------
+* ``lower`` comes with :attr:`EscapeClearance.path`, an escape path whose clearance is
+  checked here independently of the verifier (:func:`path_clearance`): exact shapely
+  distances at its poses and, between two poses ``a, b`` where no part point moves more than
+  ``L``, the bound ``(f(a) + f(b) − L) / 2`` on the least clearance (the clearance is
+  ``L``-Lipschitz along the straight interpolation), the segments halved until that bound is
+  within a small fraction of the target gap of the sampled minimum. Beyond the path's last pose
+  (convex hulls disjoint) the part translates away along the hulls' separation direction, where
+  the clearance never falls below the hull distance less the radius (the path is extended when
+  that is smaller).
+* ``upper`` comes either with a capture proof (:attr:`EscapeClearance.proof`) of
+  :func:`analytic.verify_cage` at radius ``radius + upper`` with every obstacle replaced by an
+  inscribed polygonisation of its ``upper``-buffer (:attr:`EscapeClearance.proof_obstacles`, a
+  subset of the exact buffer, so capture holds for the exact one too), which
+  :func:`analytic.check_proof` accepts — or, when the start is the narrowest point, with the
+  start clearance ``d₀`` itself (``upper_by == "start"``, an exact distance).
+
+The search is a bisection over ``ε`` between the two, each step one
+:func:`analytic.verify_cage` run at ``radius + ε``; an escape's certified path clearance (usually
+above the ``ε`` tried) raises ``lower`` at once. An ``undecided`` run proves nothing: it is
+retried once with half the verifier tolerance, then the search bisects the intervals around it;
+when every remaining interval is below half the target the result is ``undecided`` with the
+bounds proved so far.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+import shapely
+import shapely.ops
+from numpy.typing import ArrayLike, NDArray
+from shapely.geometry.base import BaseGeometry
+
+from ..errors import GeometryError, InputShapeError
+from ..polygon import Polygon
+from ..tolerance import RES, TOL
+from . import CageProof, CageStatus, CageVerdict, check_proof, verify_cage
+
+__all__ = ["ClearanceStatus", "EscapeClearance", "PathClearance", "escape_clearance", "path_clearance", "grown_obstacles"]
+
+FloatArray = NDArray[np.float64]
+
+#: Default target gap ``upper − lower`` as a fraction of D.
+DEFAULT_TOLERANCE = 0.005
+#: Default slice-evaluation budget of each verifier run (the verifier's own default).
+DEFAULT_BUDGET = 20000
+
+
+class ClearanceStatus(str, enum.Enum):
+    """Outcome of :func:`escape_clearance`.
+
+    * ``caged``: the placement is caged (capture proof at ``radius``); no escape path exists.
+    * ``escapes``: an escape path of clearance ``lower`` is known and ``upper − lower ≤ tolerance · D``.
+    * ``narrow``: no escape path was proved, but every escape, if there is one, has clearance at
+      most ``upper ≤ tolerance · D`` (the part is caged or escapes only by squeezing through contact):
+      its escape clearance is 0 within the tolerance.
+    * ``undecided``: the verifier could not decide close enough to ``ε*``; the bounds are what was proved.
+    """
+
+    CAGED = "caged"
+    ESCAPES = "escapes"
+    NARROW = "narrow"
+    UNDECIDED = "undecided"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass(frozen=True, eq=False)
+class PathClearance:
+    """Result of :func:`path_clearance`: a certified lower bound on one path's clearance.
+
+    Attributes
+    ----------
+    value : float
+        Lower bound (length unit) on the least distance between the part and every robot disc
+        and obstacle along the straight interpolations of :attr:`poses` and, when ``tail``, beyond
+        the last pose (translating away along the hulls' separation). Negative: the check could
+        not exclude contact or overlap.
+    poses : (p, 3) float
+        The path checked (the input, extended by a translation when ``tail`` needed it).
+    bottleneck : (3,) float
+        The sampled pose of least clearance.
+    blocker : str
+        What is nearest there: ``"robot i"`` or ``"obstacle j"``.
+    sampled : float
+        The least clearance at a sampled pose (``value ≤ sampled``).
+    escaped : bool
+        The last pose's convex hull is disjoint from the hull of the robot discs and obstacles.
+    samples : int
+        Poses at which distances were computed.
+    """
+
+    value: float
+    poses: FloatArray
+    bottleneck: FloatArray
+    blocker: str
+    sampled: float
+    escaped: bool
+    samples: int
+
+
+@dataclass(frozen=True, eq=False)
+class EscapeClearance:
+    """Result of :func:`escape_clearance` (lengths in the scene's unit).
+
+    Attributes
+    ----------
+    status : ClearanceStatus
+    lower : float
+        The escape clearance is at least this: :attr:`path` is an escape path of clearance
+        ``≥ lower`` (``−∞`` when no escape path was proved).
+    upper : float
+        The escape clearance is at most this (``−∞`` when caged; see :attr:`upper_by`).
+    path : (p, 3) float or None
+        Poses ``(x, y, θ)`` of the centroid from the start to an escape pose (convex hulls
+        disjoint), straight interpolation between consecutive poses; clearance ``≥ lower``.
+    bottleneck : (3,) float or None
+        The pose of :attr:`path` where its clearance is least (the narrow passage).
+    blocker : str
+        What is nearest at :attr:`bottleneck` (``"robot i"``, ``"obstacle j"``), or ``""``.
+    proof : CageProof or None
+        ``upper_by == "proof"``: capture proof at radius :attr:`proof_radius` with obstacles
+        :attr:`proof_obstacles`; ``caged``: the proof at ``radius``.
+    proof_radius : float
+    proof_obstacles : tuple of (m, 2) float
+        Re-check with ``check_proof(polygon, robots, proof_radius, proof, obstacles=proof_obstacles)``.
+    upper_by : str
+        ``"proof"``, ``"start"`` (``upper`` is the start clearance: every path starts there) or
+        ``"caged"``.
+    start_clearance : float
+        ``d₀``: the least distance between the part at the start and the robot discs and obstacles.
+    D : float
+        The part's diameter (unit of :attr:`tolerance`).
+    tolerance : float
+        Target ``upper − lower`` as a fraction of D.
+    runs : int
+        :func:`analytic.verify_cage` runs made.
+    evaluations : int
+        Slice evaluations of all runs.
+    verdict : CageVerdict
+        The verifier's verdict at ``radius`` (the placement as given).
+    """
+
+    status: ClearanceStatus
+    lower: float
+    upper: float
+    path: FloatArray | None
+    bottleneck: FloatArray | None
+    blocker: str
+    proof: CageProof | None
+    proof_radius: float
+    proof_obstacles: tuple[FloatArray, ...]
+    upper_by: str
+    start_clearance: float
+    D: float
+    tolerance: float
+    runs: int
+    evaluations: int
+    verdict: CageVerdict = field(repr=False)
+
+    @property
+    def gap(self) -> float:
+        """``upper − lower`` (0 when caged, ``∞`` when no escape was proved)."""
+        if self.status == ClearanceStatus.CAGED:
+            return 0.0
+        return self.upper - self.lower if math.isfinite(self.lower) else math.inf
+
+    @property
+    def relative_gap(self) -> float:
+        """:attr:`gap` / D."""
+        return self.gap / self.D
+
+    @property
+    def value(self) -> float:
+        """The escape clearance to rank by: ``−∞`` caged, 0 narrow, ``lower`` otherwise (a proved lower bound)."""
+        if self.status == ClearanceStatus.CAGED:
+            return -math.inf
+        if self.status == ClearanceStatus.NARROW:
+            return 0.0
+        return self.lower
+
+    def explain(self) -> str:
+        """One sentence describing the result."""
+        D = self.D
+        if self.status == ClearanceStatus.CAGED:
+            return "caged: no escape path exists (capture proof at the given radius)"
+        up = f"{self.upper:.6g} ({self.upper / D:.3%} of D, by {'capture proof' if self.upper_by == 'proof' else 'start clearance'})"
+        if self.status == ClearanceStatus.NARROW:
+            return f"narrow: no escape with clearance above {up}; the part is caged or escapes only through contact"
+        lo = f"{self.lower:.6g} ({self.lower / D:.3%} of D)" if math.isfinite(self.lower) else "none proved"
+        msg = f"{self.status.value}: escape clearance in [{lo}, {up}]"
+        if self.bottleneck is not None:
+            x, y, th = self.bottleneck.tolist()
+            msg += f"; narrowest at ({x:.4g}, {y:.4g}, {th:.4g} rad) next to {self.blocker}"
+        return msg
+
+
+# ------------------------------------------------------------------------------ obstacles
+def _quad_segs(radius: float, error: float) -> int:
+    """GEOS segments per quarter circle keeping a chord's sagitta within ``error`` (a chord may subtend 1.5 steps)."""
+    if radius <= error:
+        return 1
+    step = 2.0 * math.acos(1.0 - error / radius) / 1.5
+    return int(min(1 << 10, max(1, math.ceil((math.pi / 2) / step))))
+
+
+def grown_obstacles(obstacles: Sequence[Any], amount: float, error: float) -> tuple[FloatArray, ...]:
+    """Simple polygons whose union lies inside ``∪ O ⊕ disc(amount)`` and within ``error`` of it.
+
+    GEOS's buffer places its chord vertices on the arcs, so it lies inside the exact buffer.
+    When a buffer closes a hole (a notch of the obstacle narrower than ``2 · amount``), it is
+    replaced by the obstacle and the (inscribed) buffers of its edges, each a simple convex
+    polygon, whose union is the same set. ``amount = 0`` returns the obstacles.
+
+    Parameters
+    ----------
+    obstacles : sequence of polygons or (m, 2) arrays
+    amount, error : float
+        Buffer radius and largest distance from the exact buffer (length unit).
+
+    Returns
+    -------
+    tuple of (m, 2) float
+    """
+    out: list[FloatArray] = []
+    for o in obstacles:
+        V = (o if isinstance(o, Polygon) else Polygon.from_points(o)).vertices
+        if amount <= 0:
+            out.append(np.array(V, dtype=float))
+            continue
+        q = _quad_segs(amount, error)
+        g = shapely.Polygon(V).buffer(amount, quad_segs=q, join_style="round")
+        if isinstance(g, shapely.Polygon) and not g.interiors:
+            out.append(np.asarray(g.exterior.coords, dtype=float)[:-1])
+            continue
+        out.append(np.array(V, dtype=float))
+        for a, b in zip(V, np.roll(V, -1, axis=0)):
+            cap = shapely.LineString([a, b]).buffer(amount, quad_segs=q)
+            out.append(np.asarray(cap.exterior.coords, dtype=float)[:-1])
+    return tuple(out)
+
+
+# ------------------------------------------------------------------------------ path check
+class _Clearances:
+    """Exact clearances of the part at poses: distances to the robot discs and obstacles."""
+
+    def __init__(self, polygon: Polygon, robots: FloatArray, radius: float, obstacles: Sequence[FloatArray]) -> None:
+        self.local = np.asarray(polygon.vertices - polygon.centroid, dtype=float)
+        self.rho = float(np.max(np.hypot(self.local[:, 0], self.local[:, 1])))
+        self.robots = robots
+        self.radius = radius
+        self.points = shapely.points(robots)
+        self.obstacles = [shapely.Polygon(o) for o in obstacles]
+        self.names = [f"robot {i}" for i in range(len(robots))] + [f"obstacle {j}" for j in range(len(obstacles))]
+        self.samples = 0
+
+    def parts(self, poses: FloatArray) -> NDArray[Any]:
+        c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+        L = self.local
+        x = c * L[None, :, 0] - s * L[None, :, 1] + poses[:, 0:1]
+        y = s * L[None, :, 0] + c * L[None, :, 1] + poses[:, 1:2]
+        return shapely.polygons(np.stack([x, y], axis=2))  # type: ignore[no-any-return]
+
+    def at(self, poses: FloatArray) -> tuple[FloatArray, NDArray[np.int64]]:
+        """(p,) least clearance at each pose and (p,) index into :attr:`names` of what attains it."""
+        self.samples += len(poses)
+        parts = self.parts(poses)
+        cols = [np.asarray(shapely.distance(parts[:, None], self.points[None, :]), dtype=float) - self.radius]
+        if self.obstacles:
+            cols.append(np.asarray(shapely.distance(parts[:, None], np.array(self.obstacles, dtype=object)[None, :]), dtype=float))
+        d = np.hstack(cols)
+        who = np.argmin(d, axis=1)
+        return d[np.arange(len(d)), who], who
+
+    def hull_gap(self, pose: FloatArray) -> tuple[float, FloatArray]:
+        """Distance between the part's hull at ``pose`` and the hull of the robot discs and obstacles
+        (a lower bound: centres' hull less the radius), and the unit direction separating them."""
+        ph = shapely.MultiPoint(self.parts(pose[None, :])[0].exterior.coords).convex_hull
+        pts = np.vstack([self.robots] + [np.asarray(o.exterior.coords) for o in self.obstacles])
+        oh = shapely.MultiPoint(pts).convex_hull
+        d = float(shapely.distance(ph, oh))
+        if d <= 0:
+            return -self.radius, np.zeros(2)
+        a, b = shapely.ops.nearest_points(oh, ph)
+        u = np.array([b.x - a.x, b.y - a.y])
+        return d - self.radius, u / float(np.hypot(*u))
+
+
+def path_clearance(
+    polygon: Any,
+    robots: ArrayLike,
+    radius: float,
+    path: ArrayLike,
+    *,
+    obstacles: Sequence[Any] = (),
+    resolution: float | None = None,
+    tail: bool = True,
+) -> PathClearance:
+    """Certified lower bound on the clearance of a path of poses (independent of the verifier).
+
+    Parameters
+    ----------
+    polygon : Polygon or (n, 2) array
+        The part at its start placement (poses are of its area centroid, as in :func:`analytic.verify_cage`).
+    robots : (k, 2) float
+        Disc centres.
+    radius : float
+        Disc radius.
+    path : (p, 3) float
+        Poses ``(x, y, θ)``; the motion between consecutive poses is their straight interpolation.
+    obstacles : sequence of polygons
+    resolution : float, optional
+        Segments are halved until each segment's bound is within ``resolution`` (length unit) of the
+        least sampled clearance (default ``RES.clearance_check · DEFAULT_TOLERANCE · D``).
+    tail : bool
+        Also bound the clearance beyond the last pose (the part translating away along the
+        separation of the convex hulls), extending the path by such a translation when the hull
+        gap there is below the path's clearance.
+
+    Returns
+    -------
+    PathClearance
+    """
+    P = polygon if isinstance(polygon, Polygon) else Polygon.from_points(polygon)
+    R = np.asarray(robots, dtype=float).reshape(-1, 2)
+    obs = tuple((o if isinstance(o, Polygon) else Polygon.from_points(o)).vertices for o in obstacles)
+    poses = np.array(path, dtype=float)
+    if poses.ndim != 2 or poses.shape[1] != 3 or len(poses) == 0 or not np.all(np.isfinite(poses)):
+        raise InputShapeError(f"path should be a non-empty (p, 3) array of finite poses, got shape {poses.shape}", expected="(p, 3)", got=list(poses.shape))
+    D = P.diameter
+    res = RES.clearance_check * DEFAULT_TOLERANCE * D if resolution is None else float(resolution)
+    C = _Clearances(P, R, float(radius), obs)
+    value, poses, f, who = _certify(C, poses, res)
+    escaped = False
+    if tail:
+        gap, u = C.hull_gap(poses[-1])
+        escaped = gap > -float(radius)
+        if escaped and gap < value:
+            far = poses[-1] + np.r_[u * (value - gap + D), 0.0]
+            value, poses, f, who = _certify(C, np.vstack([poses, far]), res)
+            gap, _ = C.hull_gap(poses[-1])
+        value = min(value, gap)
+    k = int(np.argmin(f))
+    value -= TOL.length(D, "coincide")  # float guard on the distances
+    return PathClearance(value, poses, poses[k].copy(), C.names[int(who[k])], float(f[k]), escaped, C.samples)
+
+
+def _certify(C: _Clearances, poses: FloatArray, res: float) -> tuple[float, FloatArray, FloatArray, NDArray[np.int64]]:
+    """Lipschitz bound on the least clearance over the path; segments halved near the minimum."""
+    f, who = C.at(poses)
+    for _ in range(RES.clearance_halvings):
+        if len(poses) < 2:
+            break
+        d = np.diff(poses, axis=0)
+        L = np.hypot(d[:, 0], d[:, 1]) + C.rho * np.abs(d[:, 2])
+        b = 0.5 * (f[:-1] + f[1:] - L)
+        bad = np.flatnonzero(b < float(np.min(f)) - res)
+        if not len(bad):
+            break
+        mids = 0.5 * (poses[bad] + poses[bad + 1])
+        fm, wm = C.at(mids)
+        poses = np.insert(poses, bad + 1, mids, axis=0)
+        f = np.insert(f, bad + 1, fm)
+        who = np.insert(who, bad + 1, wm)
+    if len(poses) < 2:
+        return float(f[0]), poses, f, who
+    d = np.diff(poses, axis=0)
+    L = np.hypot(d[:, 0], d[:, 1]) + C.rho * np.abs(d[:, 2])
+    return float(np.min(0.5 * (f[:-1] + f[1:] - L))), poses, f, who
+
+
+# ------------------------------------------------------------------------------ the search
+def _start_clearance(P: Polygon, R: FloatArray, r: float, obs: Sequence[FloatArray]) -> float:
+    part = P.to_shapely()
+    d = [float(np.min(shapely.distance(part, shapely.points(R)))) - r]
+    d += [float(shapely.distance(part, shapely.Polygon(o))) for o in obs]
+    return max(0.0, min(d))
+
+
+def _check_tolerance(tolerance: float) -> float:
+    try:
+        t = float(tolerance)
+    except (TypeError, ValueError) as exc:
+        raise InputShapeError(f"tolerance should be a number, got {tolerance!r:.40}", expected="0 < tolerance < 1", got=repr(tolerance)) from exc
+    if not (math.isfinite(t) and 0 < t < 1):
+        raise InputShapeError(f"tolerance should be in (0, 1) (a fraction of D), got {t}", expected="0 < tolerance < 1", got=t)
+    return t
+
+
+def _check_runs(runs: int) -> int:
+    if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or int(runs) < 1:
+        raise InputShapeError(f"runs should be a positive integer (verifier runs), got {runs!r}", expected="int >= 1", got=runs)
+    return int(runs)
+
+
+def escape_clearance(
+    polygon: Any,
+    robots: ArrayLike,
+    radius: float = 0.0,
+    *,
+    obstacles: Sequence[Any] = (),
+    tolerance: float = DEFAULT_TOLERANCE,
+    budget: int = DEFAULT_BUDGET,
+    runs: int = RES.clearance_runs,
+    check: bool = False,
+) -> EscapeClearance:
+    """Bound the escape clearance of a placement from both sides (see the module docstring).
+
+    Parameters
+    ----------
+    polygon : Polygon or (n, 2) array
+        The part at its start placement.
+    robots : (k, 2) float, k ≥ 1
+        Disc centres.
+    radius : float
+        Disc radius ``r ≥ 0``.
+    obstacles : sequence of polygons
+        Fixed obstacles.
+    tolerance : float in (0, 1)
+        Target ``upper − lower`` as a fraction of D.
+    budget : int
+        Slice-evaluation budget of each verifier run.
+    runs : int
+        Largest number of :func:`analytic.verify_cage` runs.
+    check : bool
+        Re-verify the final capture proof with :func:`analytic.check_proof` (about as costly as
+        a few runs); a proof that failed would be dropped for the next larger one.
+
+    Returns
+    -------
+    EscapeClearance
+
+    Raises
+    ------
+    GeometryError
+        Bad input (the validation of :func:`analytic.verify_cage`), bad ``tolerance`` or ``runs``.
+
+    Examples
+    --------
+    >>> from analytic import Polygon, escape_clearance
+    >>> square = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    >>> escape_clearance(square, [(-0.1, 0.5), (1.1, 0.5), (0.5, -0.1), (0.5, 1.1)]).status.value
+    'caged'
+    """
+    tol = _check_tolerance(tolerance)
+    nruns = _check_runs(runs)
+    vtol = tol * RES.clearance_verify
+    P = polygon if isinstance(polygon, Polygon) else Polygon.from_points(polygon)
+    v0 = verify_cage(P, robots, radius, obstacles=obstacles, tolerance=vtol, budget=budget)
+    R = np.asarray(robots, dtype=float).reshape(-1, 2)
+    obs = tuple((o if isinstance(o, Polygon) else Polygon.from_points(o)).vertices for o in obstacles)
+    return _search(P, R, float(radius), obs, tol, budget, nruns, check, v0)
+
+
+@dataclass
+class _State:
+    lower: float = -math.inf
+    certified: PathClearance | None = None
+    upper: float = math.inf
+    upper_by: str = "start"
+    proofs: list[tuple[float, CageProof, tuple[FloatArray, ...]]] = field(default_factory=list)
+    undecided: list[float] = field(default_factory=list)
+    runs: int = 1
+    evaluations: int = 0
+
+
+def _search(
+    P: Polygon, R: FloatArray, r: float, obs: tuple[FloatArray, ...], tol: float, budget: int, nruns: int, check: bool, v0: CageVerdict
+) -> EscapeClearance:
+    D = P.diameter
+    target = tol * D
+    res = RES.clearance_check * target
+    err = RES.clearance_check * target  # polygonisation error of the buffered obstacles
+    vtol = tol * RES.clearance_verify
+    d0 = _start_clearance(P, R, r, obs)
+    C = _Clearances(P, R, r, obs)
+    st = _State(upper=d0, evaluations=v0.evaluations)
+    if v0.status == CageStatus.CAPTURED:
+        return EscapeClearance(ClearanceStatus.CAGED, -math.inf, -math.inf, None, None, "", v0.proof, r, obs, "caged", d0, D, tol, 1, v0.evaluations, v0)
+
+    def take(path: FloatArray) -> None:
+        pc = _path_certificate(C, path, res, D)
+        if pc is not None and pc.value > st.lower:
+            st.lower, st.certified = max(0.0, pc.value), pc
+
+    if v0.status == CageStatus.ESCAPES and v0.path is not None:
+        take(v0.path)
+    while st.runs < nruns:
+        if math.isfinite(st.lower) and st.upper - st.lower <= target:
+            break
+        if not math.isfinite(st.lower) and st.upper <= target:
+            break
+        base = max(st.lower, 0.0)
+        pts = sorted({base, st.upper, *[u for u in st.undecided if base < u < st.upper]})
+        widths = np.diff(pts)
+        j = int(np.argmax(widths))
+        if widths[j] <= 0.5 * target:
+            break
+        eps = 0.5 * (pts[j] + pts[j + 1])
+        grown = grown_obstacles(obs, eps, err)
+        v = None
+        for t in (vtol, 0.5 * vtol):
+            if st.runs >= nruns:
+                break
+            st.runs += 1
+            try:
+                v = verify_cage(P, R, r + eps, obstacles=grown, tolerance=t, budget=budget)
+            except GeometryError:  # the grown scene is not a valid start (cannot happen for eps ≤ d0 but for float noise)
+                v = None
+                break
+            st.evaluations += v.evaluations
+            if v.decided:
+                break
+        if v is None or not v.decided:
+            st.undecided.append(eps)
+        elif v.status == CageStatus.CAPTURED:
+            assert v.proof is not None
+            st.proofs.append((eps, v.proof, grown))
+            if eps < st.upper:
+                st.upper, st.upper_by = eps, "proof"
+        else:
+            assert v.path is not None
+            before = st.lower
+            take(v.path)
+            if st.lower <= before:  # the path could not be certified above what is known: nothing to bisect on
+                st.undecided.append(eps)
+    proof, prad, pobs = None, r, obs
+    if st.upper_by == "proof":
+        chosen = _chosen_proof(P, R, r, st, check, d0)
+        if chosen is not None:
+            proof, prad, pobs = chosen[1], r + chosen[0], chosen[2]
+    if math.isfinite(st.lower) and st.upper - st.lower <= target:
+        status = ClearanceStatus.ESCAPES
+    elif not math.isfinite(st.lower) and st.upper <= target:
+        status = ClearanceStatus.NARROW
+    else:
+        status = ClearanceStatus.UNDECIDED
+    pc = st.certified
+    path = pc.poses if pc is not None else None
+    if path is not None:
+        path.setflags(write=False)
+    return EscapeClearance(
+        status,
+        st.lower,
+        st.upper,
+        path,
+        pc.bottleneck if pc is not None else None,
+        pc.blocker if pc is not None else "",
+        proof,
+        prad,
+        pobs,
+        st.upper_by,
+        d0,
+        D,
+        tol,
+        st.runs,
+        st.evaluations,
+        v0,
+    )
+
+
+def _chosen_proof(
+    P: Polygon, R: FloatArray, r: float, st: _State, check: bool, d0: float
+) -> tuple[float, CageProof, tuple[FloatArray, ...]] | None:
+    """The smallest capture proof (re-checked with check_proof when ``check``); updates ``st.upper``."""
+    for eps, proof, grown in sorted(st.proofs, key=lambda x: x[0]):
+        if not check or check_proof(P, R, r + eps, proof, obstacles=grown):
+            st.upper, st.upper_by = eps, "proof"
+            return eps, proof, grown
+    st.upper, st.upper_by = d0, "start"
+    return None
+
+
+def _path_certificate(C: _Clearances, path: FloatArray, res: float, D: float) -> PathClearance | None:
+    """:func:`path_clearance` of a verifier path with the scene's own data; None when it does not escape
+    or the independent check finds contact deeper than the contact tolerance."""
+    poses = np.array(path, dtype=float)
+    C.samples = 0
+    value, poses, f, who = _certify(C, poses, res)
+    gap, u = C.hull_gap(poses[-1])
+    if gap <= -C.radius:
+        return None
+    if gap < value:
+        far = poses[-1] + np.r_[u * (value - gap + D), 0.0]
+        value, poses, f, who = _certify(C, np.vstack([poses, far]), res)
+        gap, _ = C.hull_gap(poses[-1])
+    value = min(value, gap) - TOL.length(D, "coincide")
+    if float(np.min(f)) < -TOL.length(D, "contact"):
+        return None
+    k = int(np.argmin(f))
+    return PathClearance(value, poses, poses[k].copy(), C.names[int(who[k])], float(f[k]), True, C.samples)
