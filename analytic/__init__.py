@@ -97,7 +97,7 @@ from .cage import (  # noqa: E402
 
 __all__ += ["CageProof", "CageRegion", "CageStatus", "CageVerdict", "EnergyMap", "EnergyStatus", "EscapeEnergy", "ProofCheck", "SliceGraph", "cage_region", "check_proof", "escape_energy", "escape_energy_map", "FreeRobotMargin", "free_robot_margin", "verify_cage"]
 
-# --- cage quality: certified escape clearance (cage/clearance.py) ------------------------
-from .cage import ClearanceStatus, EscapeClearance, PathClearance, escape_clearance, path_clearance  # noqa: E402
+# --- cage quality: certified escape clearance and quality record (cage/clearance.py, quality.py)
+from .cage import CageQuality, ClearanceStatus, EscapeClearance, PathClearance, cage_quality, escape_clearance, path_clearance  # noqa: E402
 
-__all__ += ["ClearanceStatus", "EscapeClearance", "PathClearance", "escape_clearance", "path_clearance"]
+__all__ += ["CageQuality", "ClearanceStatus", "EscapeClearance", "PathClearance", "cage_quality", "escape_clearance", "path_clearance"]

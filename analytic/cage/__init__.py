@@ -28,6 +28,7 @@ from .verify import CageProof, CageStatus, CageVerdict, verify_cage
 # isort: split
 # cage quality, built on the public names above only
 from .clearance import ClearanceStatus, EscapeClearance, PathClearance, escape_clearance, path_clearance
+from .quality import CageQuality, cage_quality
 
 __all__ = [
     "CageProof",
@@ -49,4 +50,4 @@ __all__ = [
     "free_robot_margin",
     "verify_cage",
 ]
-__all__ += ["ClearanceStatus", "EscapeClearance", "PathClearance", "escape_clearance", "path_clearance"]
+__all__ += ["CageQuality", "ClearanceStatus", "EscapeClearance", "PathClearance", "cage_quality", "escape_clearance", "path_clearance"]

@@ -47,7 +47,6 @@ import numpy as np
 import shapely
 import shapely.ops
 from numpy.typing import ArrayLike, NDArray
-from shapely.geometry.base import BaseGeometry
 
 from ..errors import GeometryError, InputShapeError
 from ..polygon import Polygon
@@ -265,6 +264,7 @@ class _Clearances:
 
     def __init__(self, polygon: Polygon, robots: FloatArray, radius: float, obstacles: Sequence[FloatArray]) -> None:
         self.local = np.asarray(polygon.vertices - polygon.centroid, dtype=float)
+        self.part0 = shapely.Polygon(self.local)
         self.rho = float(np.max(np.hypot(self.local[:, 0], self.local[:, 1])))
         self.robots = robots
         self.radius = radius
@@ -280,8 +280,9 @@ class _Clearances:
         y = s * L[None, :, 0] + c * L[None, :, 1] + poses[:, 1:2]
         return shapely.polygons(np.stack([x, y], axis=2))  # type: ignore[no-any-return]
 
-    def at(self, poses: FloatArray) -> tuple[FloatArray, NDArray[np.int64]]:
-        """(p,) least clearance at each pose and (p,) index into :attr:`names` of what attains it."""
+    def at(self, poses: FloatArray) -> tuple[FloatArray, NDArray[np.int64], FloatArray]:
+        """(p,) least clearance at each pose, (p,) index into :attr:`names` of what attains it,
+        and the (p, k + m) clearances to every robot disc and obstacle."""
         self.samples += len(poses)
         parts = self.parts(poses)
         cols = [np.asarray(shapely.distance(parts[:, None], self.points[None, :]), dtype=float) - self.radius]
@@ -289,7 +290,36 @@ class _Clearances:
             cols.append(np.asarray(shapely.distance(parts[:, None], np.array(self.obstacles, dtype=object)[None, :]), dtype=float))
         d = np.hstack(cols)
         who = np.argmin(d, axis=1)
-        return d[np.arange(len(d)), who], who
+        return d[np.arange(len(d)), who], who, d
+
+    def segment_bounds(self, poses: FloatArray, full: FloatArray) -> FloatArray:
+        """(p − 1,) lower bounds on the least clearance along each straight interpolation.
+
+        Robots: in the part's frame a robot centre ``q(s) = R(−θ(s)) (p − t(s))`` follows a
+        curve with ``|q''| ≤ Δθ² U + 2 |Δθ| |Δt|`` (``U`` bounding ``|p − t|`` on the segment),
+        so it stays within ``|q''| / 8`` of the chord between its end points; the distance from
+        that chord to the part, less this and the radius, bounds the clearance (exact for a pure
+        translation). Obstacles: the clearance is ``L``-Lipschitz (``L`` the largest motion of a
+        part point), so it is at least ``(f(a) + f(b) − L) / 2``. Each term also takes that
+        Lipschitz bound when larger.
+        """
+        d = np.diff(poses, axis=0)
+        dt = np.hypot(d[:, 0], d[:, 1])
+        dth = np.abs(d[:, 2])
+        L = dt + self.rho * dth
+        lip = 0.5 * (full[:-1] + full[1:] - L[:, None])
+        k = len(self.robots)
+        u = self.robots[None, :, :] - poses[:, None, :2]  # (p, k, 2)
+        c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+        q = np.stack([c * u[..., 0] + s * u[..., 1], -s * u[..., 0] + c * u[..., 1]], axis=-1)  # R(−θ) u
+        chords = shapely.linestrings(np.stack([q[:-1], q[1:]], axis=2).reshape(-1, 2, 2)).reshape(-1, k)
+        nu = np.hypot(u[..., 0], u[..., 1])
+        U = np.minimum(nu[:-1], nu[1:]) + dt[:, None]
+        dev = (dth[:, None] ** 2 * U + 2.0 * dth[:, None] * dt[:, None]) / 8.0
+        rob = np.asarray(shapely.distance(chords, self.part0), dtype=float) - dev - self.radius
+        out = lip.copy()
+        out[:, :k] = np.maximum(lip[:, :k], rob)
+        return np.min(out, axis=1)  # type: ignore[no-any-return]
 
     def hull_gap(self, pose: FloatArray) -> tuple[float, FloatArray]:
         """Distance between the part's hull at ``pose`` and the hull of the robot discs and obstacles
@@ -349,43 +379,30 @@ def path_clearance(
     D = P.diameter
     res = RES.clearance_check * DEFAULT_TOLERANCE * D if resolution is None else float(resolution)
     C = _Clearances(P, R, float(radius), obs)
-    value, poses, f, who = _certify(C, poses, res)
-    escaped = False
-    if tail:
-        gap, u = C.hull_gap(poses[-1])
-        escaped = gap > -float(radius)
-        if escaped and gap < value:
-            far = poses[-1] + np.r_[u * (value - gap + D), 0.0]
-            value, poses, f, who = _certify(C, np.vstack([poses, far]), res)
-            gap, _ = C.hull_gap(poses[-1])
-        value = min(value, gap)
-    k = int(np.argmin(f))
-    value -= TOL.length(D, "coincide")  # float guard on the distances
-    return PathClearance(value, poses, poses[k].copy(), C.names[int(who[k])], float(f[k]), escaped, C.samples)
+    return _path_certificate(C, poses, res, D, tail=tail)
 
 
 def _certify(C: _Clearances, poses: FloatArray, res: float) -> tuple[float, FloatArray, FloatArray, NDArray[np.int64]]:
-    """Lipschitz bound on the least clearance over the path; segments halved near the minimum."""
-    f, who = C.at(poses)
+    """Bound on the least clearance over the path's straight interpolations; segments halved near the minimum.
+
+    Returns the bound, the poses (the input: halving only adds check points), the sampled least
+    clearance at each of them and what attains it.
+    """
+    f, who, full = C.at(poses)
+    pts, fm, bm = poses, full, C.segment_bounds(poses, full)
     for _ in range(RES.clearance_halvings):
-        if len(poses) < 2:
+        if len(pts) < 2:
             break
-        d = np.diff(poses, axis=0)
-        L = np.hypot(d[:, 0], d[:, 1]) + C.rho * np.abs(d[:, 2])
-        b = 0.5 * (f[:-1] + f[1:] - L)
-        bad = np.flatnonzero(b < float(np.min(f)) - res)
+        bad = np.flatnonzero(bm < float(np.min(fm)) - res)
         if not len(bad):
             break
-        mids = 0.5 * (poses[bad] + poses[bad + 1])
-        fm, wm = C.at(mids)
-        poses = np.insert(poses, bad + 1, mids, axis=0)
-        f = np.insert(f, bad + 1, fm)
-        who = np.insert(who, bad + 1, wm)
-    if len(poses) < 2:
-        return float(f[0]), poses, f, who
-    d = np.diff(poses, axis=0)
-    L = np.hypot(d[:, 0], d[:, 1]) + C.rho * np.abs(d[:, 2])
-    return float(np.min(0.5 * (f[:-1] + f[1:] - L))), poses, f, who
+        mids = 0.5 * (pts[bad] + pts[bad + 1])
+        _, _, fmid = C.at(mids)
+        pts = np.insert(pts, bad + 1, mids, axis=0)
+        fm = np.insert(fm, bad + 1, fmid, axis=0)
+        bm = C.segment_bounds(pts, fm)
+    value = float(np.min(bm)) if len(pts) > 1 else float(np.min(fm))
+    return min(value, float(np.min(fm))), poses, f, who
 
 
 # ------------------------------------------------------------------------------ the search
@@ -498,8 +515,10 @@ def _search(
         return EscapeClearance(ClearanceStatus.CAGED, -math.inf, -math.inf, None, None, "", v0.proof, r, obs, "caged", d0, D, tol, 1, v0.evaluations, v0)
 
     def take(path: FloatArray) -> None:
+        # an escape path counts when it ends hull-disjoint and the independent check finds no
+        # contact deeper than the contact tolerance (the verifier's guarantee: collision-free)
         pc = _path_certificate(C, path, res, D)
-        if pc is not None and pc.value > st.lower:
+        if pc.escaped and pc.sampled >= -TOL.length(D, "contact") and pc.value > st.lower:
             st.lower, st.certified = max(0.0, pc.value), pc
 
     if v0.status == CageStatus.ESCAPES and v0.path is not None:
@@ -590,21 +609,20 @@ def _chosen_proof(
     return None
 
 
-def _path_certificate(C: _Clearances, path: FloatArray, res: float, D: float) -> PathClearance | None:
-    """:func:`path_clearance` of a verifier path with the scene's own data; None when it does not escape
-    or the independent check finds contact deeper than the contact tolerance."""
+def _path_certificate(C: _Clearances, path: FloatArray, res: float, D: float, *, tail: bool = True) -> PathClearance:
+    """:func:`path_clearance` with the scene's data prepared (see there)."""
     poses = np.array(path, dtype=float)
     C.samples = 0
     value, poses, f, who = _certify(C, poses, res)
-    gap, u = C.hull_gap(poses[-1])
-    if gap <= -C.radius:
-        return None
-    if gap < value:
-        far = poses[-1] + np.r_[u * (value - gap + D), 0.0]
-        value, poses, f, who = _certify(C, np.vstack([poses, far]), res)
-        gap, _ = C.hull_gap(poses[-1])
-    value = min(value, gap) - TOL.length(D, "coincide")
-    if float(np.min(f)) < -TOL.length(D, "contact"):
-        return None
+    escaped = False
+    if tail:
+        gap, u = C.hull_gap(poses[-1])
+        escaped = gap > -C.radius
+        if escaped and gap < value:
+            far = poses[-1] + np.r_[u * (value - gap + D), 0.0]
+            value, poses, f, who = _certify(C, np.vstack([poses, far]), res)
+            gap, _ = C.hull_gap(poses[-1])
+        value = min(value, gap)
+    value -= TOL.length(D, "coincide")  # float guard on the distances
     k = int(np.argmin(f))
-    return PathClearance(value, poses, poses[k].copy(), C.names[int(who[k])], float(f[k]), True, C.samples)
+    return PathClearance(value, poses, poses[k].copy(), C.names[int(who[k])], float(f[k]), escaped, C.samples)

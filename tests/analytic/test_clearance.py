@@ -1,0 +1,214 @@
+"""escape_clearance: certified bounds on the widest escape, against closed forms and independent checks.
+
+Closed form used below (derived in the test docstrings): a centrally symmetric convex part whose
+centre must cross the segment between two robot centres ``c`` apart. At that moment the chord of
+the part along the segment's line through its centre has length ``2 ρ(φ) ≥ 2 ρ_min`` (``ρ_min``:
+the least distance from the centre to the boundary), and with every robot grown by ``ε`` the
+robots must stay outside it, so ``2 (ρ_min + ε + r) ≤ c``. Translating through with the
+``ρ_min`` direction along the segment attains it. Hence, when the start and the rest of the way
+are wider, ``ε* = c / 2 − ρ_min − r``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from analytic import (
+    ClearanceStatus,
+    GeometryError,
+    Polygon,
+    check_proof,
+    escape_clearance,
+    path_clearance,
+)
+from tests.analytic.cage_checks import hull_escaped, swept_collision_free
+
+SQUARE = Polygon.from_points([(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)])
+
+
+def ring(k: int, Rc: float, phase: float = 0.0) -> np.ndarray:
+    a = phase + 2 * math.pi * np.arange(k) / k
+    return np.c_[Rc * np.cos(a), Rc * np.sin(a)]
+
+
+def assert_certified(e, polygon: Polygon, robots, radius: float, obstacles=()) -> None:
+    """The bounds' certificates, re-checked independently of escape_clearance."""
+    V = np.asarray(polygon.vertices)
+    D = polygon.diameter
+    if e.proof is not None:
+        assert e.upper_by in ("proof", "caged")
+        assert check_proof(polygon, robots, e.proof_radius, e.proof, obstacles=e.proof_obstacles)
+        if e.upper_by == "proof":
+            assert e.proof_radius == pytest.approx(radius + e.upper, abs=1e-12)
+            # the proof's obstacles lie inside the exact upper-buffers of the obstacles
+            exact = shapely.union_all([shapely.Polygon(o).buffer(e.upper, quad_segs=256) for o in obstacles]) if obstacles else None
+            for o in e.proof_obstacles:
+                if exact is not None:
+                    assert exact.buffer(1e-9 * D).covers(shapely.Polygon(o))
+    if e.upper_by == "start":
+        assert e.upper == pytest.approx(e.start_clearance)
+    if e.path is not None:
+        assert math.isfinite(e.lower) and e.lower >= 0
+        np.testing.assert_allclose(e.path[0], [*polygon.centroid, 0.0], atol=1e-12)
+        # dense independent check: every sampled pose keeps each grown robot clear (step 1e-3 D)
+        ok, why = swept_collision_free(V, robots, radius + e.lower, e.path, obstacles=[], step=1e-3 * D, slack=0.0)
+        assert ok, why
+        for o in obstacles:
+            far = min(float(shapely.distance(shapely.Polygon(polygon.placed(q)), shapely.Polygon(o))) for q in e.path)
+            assert far >= e.lower - 1e-3 * D  # sampled at the poses (the Lipschitz part is checked for robots above)
+        assert hull_escaped(V, robots, radius + e.lower, e.path[-1], obstacles=obstacles)
+
+
+def test_square_in_a_ring_of_four_discs_matches_the_closed_form() -> None:
+    """Square of side 1 at the origin; disc robots (r = 0.05) at 45°, 135°, … on a circle of radius 1.
+
+    The gaps are the vertical/horizontal segments between neighbours, c = √2; ρ_min = 1/2 (the
+    flat sides), so ε* = √2/2 − 1/2 − 0.05 ≈ 0.1571. The start is wider: its clearance is
+    1 − √2/2 − 0.05 ≈ 0.2429 (the robots face the corners).
+    """
+    R, r = ring(4, 1.0, math.pi / 4), 0.05
+    exact = math.sqrt(2) / 2 - 0.5 - r
+    e = escape_clearance(SQUARE, R, r, tolerance=0.01)
+    assert e.status == ClearanceStatus.ESCAPES
+    assert e.lower <= exact <= e.upper
+    assert e.gap <= 0.01 * SQUARE.diameter
+    assert e.upper_by == "proof"
+    assert e.start_clearance == pytest.approx(1 - math.sqrt(2) / 2 - r)
+    assert e.blocker.startswith("robot")
+    assert_certified(e, SQUARE, R, r)
+
+
+def test_regular_64gon_in_a_ring_of_three_points_minds_the_polygonisation() -> None:
+    """Regular 64-gon of circumradius 1 (vertex at angle 0), point robots on a circle of radius 1.35.
+
+    ρ_min is the inradius cos(π/64) (the part turns freely in the ring, so the flat direction can
+    always face the gap), c = 2 · 1.35 · sin(π/3): ε* = 1.35 sin(π/3) − cos(π/64).
+    """
+    P = Polygon.regular(64, 1.0)
+    R = ring(3, 1.35, math.pi / 3)
+    exact = 1.35 * math.sin(math.pi / 3) - math.cos(math.pi / 64)
+    e = escape_clearance(P, R, 0.0, tolerance=0.01)
+    assert e.status == ClearanceStatus.ESCAPES
+    assert e.lower <= exact <= e.upper
+    assert e.gap <= 0.01 * P.diameter
+    assert_certified(e, P, R, 0.0)
+
+
+def test_the_start_is_the_bottleneck_between_two_robots() -> None:
+    """Two disc robots on either side of a 64-gon: moving away widens every distance, so ε* = d₀ (upper by the start)."""
+    P = Polygon.regular(64, 1.0)
+    R, r = np.array([(-1.3, 0.0), (1.3, 0.0)]), 0.1
+    d0 = 1.3 - 1.0 - r  # the robots face vertices
+    e = escape_clearance(P, R, r, tolerance=0.01)
+    assert e.status == ClearanceStatus.ESCAPES
+    assert e.upper_by == "start" and e.upper == pytest.approx(d0)
+    assert d0 - 0.01 * P.diameter <= e.lower <= d0
+    assert_certified(e, P, R, r)
+
+
+def test_a_slot_between_wall_obstacles() -> None:
+    """Square of side 1 in a box of walls whose top has a slot of width 1.4: ε* = (1.4 − 1) / 2 = 0.2.
+
+    The start is 0.5 from every wall; one point robot far away (clearance large).
+    """
+    walls = [
+        [(-1.2, -1.2), (-1.0, -1.2), (-1.0, 1.2), (-1.2, 1.2)],
+        [(1.0, -1.2), (1.2, -1.2), (1.2, 1.2), (1.0, 1.2)],
+        [(-1.0, -1.2), (1.0, -1.2), (1.0, -1.0), (-1.0, -1.0)],
+        [(-1.0, 1.0), (-0.7, 1.0), (-0.7, 1.2), (-1.0, 1.2)],
+        [(0.7, 1.0), (1.0, 1.0), (1.0, 1.2), (0.7, 1.2)],
+    ]
+    R = [(0.0, -3.0)]
+    e = escape_clearance(SQUARE, R, 0.0, obstacles=walls, tolerance=0.02)
+    assert e.status == ClearanceStatus.ESCAPES
+    assert e.lower <= 0.2 <= e.upper
+    assert e.gap <= 0.02 * SQUARE.diameter
+    assert e.blocker.startswith("obstacle")
+    assert_certified(e, SQUARE, R, 0.0, walls)
+
+
+def test_caged_placement_is_caged_with_a_proof() -> None:
+    R = [(-0.6, 0.0), (0.6, 0.0), (0.0, -0.6), (0.0, 0.6)]
+    e = escape_clearance(SQUARE, R)
+    assert e.status == ClearanceStatus.CAGED
+    assert e.lower == e.upper == -math.inf and e.value == -math.inf
+    assert e.path is None and e.upper_by == "caged"
+    assert_certified(e, SQUARE, R, 0.0)
+
+
+def test_gap_exactly_closed_is_zero_within_tolerance() -> None:
+    """The same ring as the first test with r = √2/2 − 1/2: ε* = 0 (only a squeeze through contact)."""
+    R, r = ring(4, 1.0, math.pi / 4), math.sqrt(2) / 2 - 0.5
+    e = escape_clearance(SQUARE, R, r, tolerance=0.01)
+    assert e.status in (ClearanceStatus.NARROW, ClearanceStatus.ESCAPES, ClearanceStatus.CAGED)
+    if e.status != ClearanceStatus.CAGED:
+        assert e.upper <= 0.01 * SQUARE.diameter
+        assert e.value <= e.upper
+    assert_certified(e, SQUARE, R, r)
+
+
+def test_too_few_runs_is_honest() -> None:
+    """With one verifier run only, whatever is reported is still proved (and the status says the gap is open)."""
+    R, r = ring(4, 1.0, math.pi / 4), 0.05
+    exact = math.sqrt(2) / 2 - 0.5 - r
+    e = escape_clearance(SQUARE, R, r, tolerance=0.001, runs=1)
+    assert e.runs == 1
+    assert e.status == ClearanceStatus.UNDECIDED
+    assert e.lower <= exact <= e.upper
+    assert_certified(e, SQUARE, R, r)
+
+
+@settings(max_examples=3, deadline=None)
+@given(
+    angle=st.floats(0, 2 * math.pi),
+    shift=st.tuples(st.floats(-50, 50), st.floats(-50, 50)),
+    scale=st.floats(0.01, 100),
+)
+def test_rigid_motions_and_scale(angle: float, shift: tuple[float, float], scale: float) -> None:
+    """The square in the ring, moved and scaled: the bounds still hold the (moved, scaled) closed form."""
+    c, s = math.cos(angle), math.sin(angle)
+    Rm = np.array([[c, -s], [s, c]])
+    t = np.array(shift)
+    P = Polygon.from_points(scale * np.asarray(SQUARE.vertices) @ Rm.T + t)
+    R = scale * ring(4, 1.0, math.pi / 4) @ Rm.T + t
+    r = 0.05 * scale
+    exact = scale * (math.sqrt(2) / 2 - 0.5 - 0.05)
+    e = escape_clearance(P, R, r, tolerance=0.02)
+    assert e.status == ClearanceStatus.ESCAPES
+    assert e.lower <= exact * (1 + 1e-9) and exact <= e.upper * (1 + 1e-9)
+    assert e.gap <= 0.02 * P.diameter * (1 + 1e-9)
+
+
+def test_path_clearance_of_a_known_translation() -> None:
+    """Square sliding right past a point robot 0.3 above its top edge: the clearance is 0.3 (edge facing it)."""
+    path = np.array([[-2.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
+    P = Polygon.from_points(np.asarray(SQUARE.vertices) + [-2.0, 0.0])
+    pc = path_clearance(P, [(0.0, 0.8)], 0.0, path, tail=False)
+    assert 0.3 - 1e-3 <= pc.value <= 0.3
+    assert pc.sampled == pytest.approx(0.3)
+    assert pc.blocker == "robot 0"
+    # a robot in the way: the bound is negative (overlap cannot be excluded)
+    hit = path_clearance(P, [(0.0, 0.2)], 0.0, path, tail=False)
+    assert hit.value < 0
+    # turning in place next to a robot: the corner comes within √2/2 of the centre
+    turn = np.array([[-2.0, 0.0, 0.0], [-2.0, 0.0, math.pi / 2]])
+    pt = path_clearance(P, [(-2.0, 0.9)], 0.0, turn, tail=False)
+    assert 0.9 - math.sqrt(2) / 2 - 1e-3 <= pt.value <= 0.9 - math.sqrt(2) / 2 + 1e-9
+
+
+def test_bad_input() -> None:
+    R = ring(4, 1.0, math.pi / 4)
+    with pytest.raises(GeometryError, match="tolerance"):
+        escape_clearance(SQUARE, R, tolerance=2.0)
+    with pytest.raises(GeometryError, match="runs"):
+        escape_clearance(SQUARE, R, runs=0)
+    with pytest.raises(GeometryError):
+        escape_clearance(SQUARE, [(0.0, 0.0)])  # robot inside the part
+    with pytest.raises(GeometryError, match="path"):
+        path_clearance(SQUARE, R, 0.0, [[0.0, 0.0]])
