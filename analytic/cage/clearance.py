@@ -28,12 +28,12 @@ Bounds
   :func:`analytic.check_proof` accepts — or, when the start is the narrowest point, with the
   start clearance ``d₀`` itself (``upper_by == "start"``, an exact distance).
 
-The search is a bisection over ``ε`` between the two, each step one
-:func:`analytic.verify_cage` run at ``radius + ε``; an escape's certified path clearance (usually
-above the ``ε`` tried) raises ``lower`` at once. An ``undecided`` run proves nothing: it is
-retried once with half the verifier tolerance, then the search bisects the intervals around it;
-when every remaining interval is below half the target the result is ``undecided`` with the
-bounds proved so far.
+The search runs over ``ε`` between the two, each step one :func:`analytic.verify_cage` run at
+``radius + ε``: every other step probes just above ``lower`` (a capture there closes the gap at
+once), the others bisect. An escape's certified path clearance (usually above the ``ε`` tried)
+raises ``lower`` at once. An ``undecided`` run proves nothing: the search bisects the intervals
+around it; when every remaining interval is below half the target the result is ``undecided``
+with the bounds proved so far.
 """
 
 from __future__ import annotations
@@ -59,8 +59,11 @@ FloatArray = NDArray[np.float64]
 
 #: Default target gap ``upper − lower`` as a fraction of D.
 DEFAULT_TOLERANCE = 0.005
-#: Default slice-evaluation budget of each verifier run (the verifier's own default).
-DEFAULT_BUDGET = 20000
+#: Default slice-evaluation budget of each verifier run: runs close to the escape clearance refine
+#: the most; a run that cannot decide within it is left undecided (the search tries elsewhere).
+DEFAULT_BUDGET = 3000
+#: A probe just above the certified lower bound, at ``lower + PROBE · target gap``.
+PROBE = 0.85
 
 
 class ClearanceStatus(str, enum.Enum):
@@ -496,6 +499,7 @@ class _State:
     upper_by: str = "start"
     proofs: list[tuple[float, CageProof, tuple[FloatArray, ...]]] = field(default_factory=list)
     undecided: list[float] = field(default_factory=list)
+    probe: bool = True
     runs: int = 1
     evaluations: int = 0
 
@@ -528,27 +532,17 @@ def _search(
             break
         if not math.isfinite(st.lower) and st.upper <= target:
             break
-        base = max(st.lower, 0.0)
-        pts = sorted({base, st.upper, *[u for u in st.undecided if base < u < st.upper]})
-        widths = np.diff(pts)
-        j = int(np.argmax(widths))
-        if widths[j] <= 0.5 * target:
+        eps = _next_level(st, target)
+        if eps is None:
             break
-        eps = 0.5 * (pts[j] + pts[j + 1])
         grown = grown_obstacles(obs, eps, err)
-        v = None
-        for t in (vtol, 0.5 * vtol):
-            if st.runs >= nruns:
-                break
-            st.runs += 1
-            try:
-                v = verify_cage(P, R, r + eps, obstacles=grown, tolerance=t, budget=budget)
-            except GeometryError:  # the grown scene is not a valid start (cannot happen for eps ≤ d0 but for float noise)
-                v = None
-                break
+        st.runs += 1
+        try:
+            v: CageVerdict | None = verify_cage(P, R, r + eps, obstacles=grown, tolerance=vtol, budget=budget)
+        except GeometryError:  # the grown scene is not a valid start (cannot happen for eps ≤ d0 but for float noise)
+            v = None
+        if v is not None:
             st.evaluations += v.evaluations
-            if v.decided:
-                break
         if v is None or not v.decided:
             st.undecided.append(eps)
         elif v.status == CageStatus.CAPTURED:
@@ -595,6 +589,30 @@ def _search(
         st.evaluations,
         v0,
     )
+
+
+def _next_level(st: _State, target: float) -> float | None:
+    """The next ``ε`` to try, or None when every interval left is below half the target.
+
+    Every other run *probes* just above the certified lower bound (``lower + PROBE · target``):
+    the verifier's escape paths often pass close to the widest one, and a capture there closes
+    the gap at once. The other runs bisect the widest interval between the bounds and the
+    undecided levels.
+    """
+    base = max(st.lower, 0.0)
+    holes = [u for u in st.undecided if base < u < st.upper]
+    if math.isfinite(st.lower) and st.probe and not holes:
+        st.probe = False
+        eps = st.lower + PROBE * target
+        if eps < st.upper - 0.25 * target:
+            return eps
+    st.probe = True
+    pts = sorted({base, st.upper, *holes})
+    widths = np.diff(pts)
+    j = int(np.argmax(widths))
+    if widths[j] <= 0.5 * target:
+        return None
+    return float(0.5 * (pts[j] + pts[j + 1]))
 
 
 def _chosen_proof(

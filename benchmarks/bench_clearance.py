@@ -1,0 +1,102 @@
+"""Escape clearance: median time per placement and the gap reached, ~100-vertex outlines, 3–4 robots.
+
+Run: ``python benchmarks/bench_clearance.py [--quick] [--tolerance T]`` (``--quick``: 4 placements).
+
+Outlines: seeded 100-vertex non-convex stars (``bench_cage.star``) and the letter S of
+``scenarios/cage/letter_s_open.toml`` resampled to 102 boundary vertices (same shape, more
+vertices). Placements: 3 or 4 point robots on rays from the centroid at random phases, each a
+random 3–25 % of D outside the outline's farthest point on its ray (seeded). Timed: one
+:func:`analytic.escape_clearance` call per placement (wall clock and CPU), at ``tolerance``
+(default 0.5 % of D). Printed: status counts, median / p90 time of the non-caged placements,
+the largest gap / D among those that reached ``escapes``, and the anchor: CageClearanceNN (Welle
+et al.) < 6 ms per placement on a GTX 1080 GPU, an uncertified estimate.
+
+The machine's load average is printed too (wall-clock figures on a shared box drift with the load).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from analytic import ClearanceStatus, Polygon, escape_clearance  # noqa: E402
+from benchmarks.bench_cage import ring_robots, star  # noqa: E402
+
+ANCHOR = "CageClearanceNN (Welle et al. 2021): < 6 ms per placement on a GTX 1080, uncertified"
+
+
+def letter_s(n: int = 102) -> Polygon:
+    d = tomllib.loads((ROOT / "scenarios" / "cage" / "letter_s_open.toml").read_text())
+    ring = shapely.Polygon(d["polygon"]["vertices"]).exterior
+    pts = [ring.interpolate(t, normalized=True).coords[0] for t in np.linspace(0, 1, n, endpoint=False)]
+    # keep the original corners too (a resampled ring alone would cut them)
+    verts = np.asarray(ring.coords)[:-1]
+    s = np.array([ring.project(shapely.Point(p), normalized=True) for p in verts])
+    allp = np.vstack([pts, verts])
+    order = np.argsort(np.r_[np.linspace(0, 1, n, endpoint=False), s], kind="stable")
+    return Polygon.from_points(allp[order])
+
+
+def placements(count: int, seed: int = 18) -> list[tuple[str, Polygon, np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    parts = [("star0", star(100, 0)), ("star1", star(100, 1)), ("letter S", letter_s())]
+    out = []
+    for j in range(count):
+        name, P = parts[j % len(parts)]
+        k = 3 + (j // len(parts)) % 2
+        gaps = rng.uniform(0.03, 0.25) * P.diameter
+        R = ring_robots(P, k, gaps, float(rng.uniform(0, 2 * math.pi / k)))
+        out.append((f"{name}, k={k}", P, R))
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="4 placements")
+    ap.add_argument("--count", type=int, default=12)
+    ap.add_argument("--tolerance", type=float, default=0.005)
+    a = ap.parse_args()
+    n = 4 if a.quick else a.count
+    print(f"escape_clearance at tolerance {a.tolerance:.2%} of D, {n} placements; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(f"{'placement':<16} {'n':>4} {'status':<9} {'lower/D':>8} {'upper/D':>8} {'gap/D':>7} {'runs':>4} {'ms wall':>8} {'ms cpu':>7}")
+    walls, cpus, gaps, statuses = [], [], [], []
+    for name, P, R in placements(n):
+        w0, c0 = time.perf_counter(), time.process_time()
+        e = escape_clearance(P, R, 0.0, tolerance=a.tolerance)
+        w, c = 1e3 * (time.perf_counter() - w0), 1e3 * (time.process_time() - c0)
+        D = P.diameter
+        statuses.append(e.status)
+        lo = f"{e.lower / D:8.4f}" if math.isfinite(e.lower) else f"{'-':>8}"
+        up = f"{e.upper / D:8.4f}" if math.isfinite(e.upper) else f"{'-':>8}"
+        gap = f"{e.relative_gap:7.3%}" if math.isfinite(e.relative_gap) else f"{'-':>7}"
+        print(f"{name:<16} {P.n:4d} {e.status.value:<9} {lo} {up} {gap} {e.runs:4d} {w:8.0f} {c:7.0f}", flush=True)
+        if e.status != ClearanceStatus.CAGED:
+            walls.append(w)
+            cpus.append(c)
+        if e.status == ClearanceStatus.ESCAPES:
+            gaps.append(e.relative_gap)
+    counts = {s.value: statuses.count(s) for s in ClearanceStatus}
+    print("statuses: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    if walls:
+        print(
+            f"non-caged placements: median {np.median(walls):.0f} ms wall, {np.median(cpus):.0f} ms CPU "
+            f"(p90 {np.percentile(walls, 90):.0f} ms wall) — goal ≤ 30 ms; {ANCHOR}"
+        )
+    if gaps:
+        print(f"largest gap of the 'escapes' results: {max(gaps):.3%} of D (goal ≤ 0.5 %)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,63 @@
+"""Cage-quality pictures: the widest escape path and its bottleneck pose (the narrow passage)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cagesim.plots.common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, save
+
+__all__ = ["quality_figure"]
+
+
+def _placed(local: np.ndarray, pose: Sequence[float] | np.ndarray) -> np.ndarray:
+    x, y, t = (float(v) for v in pose)
+    c, s = math.cos(t), math.sin(t)
+    return np.c_[c * local[:, 0] - s * local[:, 1] + x, s * local[:, 0] + c * local[:, 1] + y]
+
+
+def quality_figure(
+    vertices: np.ndarray,
+    centroid: np.ndarray,
+    robots: np.ndarray,
+    radius: float,
+    quality: Any,
+    path: str | Path,
+    *,
+    labels: Sequence[str] | None = None,
+    title: str | None = None,
+) -> Path:
+    """Draw the scene, the widest escape path (centroid trace, ghost poses) and its bottleneck pose.
+
+    ``quality`` is an :class:`analytic.CageQuality`. The robots are drawn at their radius and,
+    dashed, grown by the escape clearance's lower bound: the path clears those. A caged or
+    undecided placement is drawn without a path, and the title says why.
+    """
+    fig, ax = new_figure(size=6.0)
+    V = np.asarray(vertices, float)
+    local = V - np.asarray(centroid, float)
+    from matplotlib.patches import Circle
+
+    ec = quality.clearance
+    draw_polygon(ax, V, alpha=0.9)
+    if ec.path is not None:
+        p = np.asarray(ec.path)
+        ax.plot(p[:, 0], p[:, 1], "-", color=COLORS["robot_c"], linewidth=1.2, label="widest escape path (centroid)")
+        for q in p[:: max(1, len(p) // 8)]:
+            draw_polygon(ax, _placed(local, q), fill=False, alpha=0.25, edgecolor=COLORS["neutral"], linewidth=0.8)
+    if ec.bottleneck is not None:
+        b = np.asarray(ec.bottleneck)
+        draw_polygon(ax, _placed(local, b), fill=False, edgecolor=COLORS["bad"], linewidth=1.6, label=f"bottleneck pose (next to {ec.blocker})")
+        ax.plot([b[0]], [b[1]], "x", color=COLORS["bad"])
+    if ec.path is not None and math.isfinite(ec.lower) and ec.lower > 0:
+        for c in np.asarray(robots, float):
+            ax.add_patch(Circle((float(c[0]), float(c[1])), radius + ec.lower, fill=False, linestyle="--", edgecolor=COLORS["robot"], linewidth=0.8))
+        ax.plot([], [], "--", color=COLORS["robot"], linewidth=0.8, label=f"robots grown by the clearance {ec.lower:.3g}")
+    draw_discs(ax, robots, radius, labels=labels)
+    ax.legend(loc="upper right", fontsize=8)
+    finish_axes(ax, title)
+    return save(fig, path)
