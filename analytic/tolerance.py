@@ -163,8 +163,11 @@ class Resolution:
         (its undecided band around the escape clearance must fit inside the target gap).
     clearance_check : float
         The independent path-clearance check halves path segments until each one's Lipschitz bound is
-        within this fraction of the target gap of the least sampled clearance (also the polygonisation
-        error of buffered obstacles, same fraction).
+        within this fraction of the target gap of the least sampled clearance.
+    clearance_obstacle : float
+        Polygonisation error of the buffered obstacles of those runs, as a fraction of the target gap
+        (inscribed: a capture proof holds for the exact buffer; coarser is faster, the verifier's cost
+        grows with the obstacles' vertices).
     clearance_halvings : int
         Largest number of halving rounds of that check (a bound is returned either way).
     """
@@ -186,6 +189,7 @@ class Resolution:
     clearance_runs: int = 24
     clearance_verify: float = 0.5
     clearance_check: float = 0.05
+    clearance_obstacle: float = 0.25
     clearance_halvings: int = 24
 
     def sweep_event_cap(self, n: int) -> int:

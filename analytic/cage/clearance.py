@@ -100,7 +100,7 @@ class PathClearance:
     poses : (p, 3) float
         The path checked (the input, extended by a translation when ``tail`` needed it).
     bottleneck : (3,) float
-        The sampled pose of least clearance.
+        The sampled pose of least clearance (the path's poses and the check's halving points).
     blocker : str
         What is nearest there: ``"robot i"`` or ``"obstacle j"``.
     sampled : float
@@ -385,13 +385,13 @@ def path_clearance(
     return _path_certificate(C, poses, res, D, tail=tail)
 
 
-def _certify(C: _Clearances, poses: FloatArray, res: float) -> tuple[float, FloatArray, FloatArray, NDArray[np.int64]]:
+def _certify(C: _Clearances, poses: FloatArray, res: float) -> tuple[float, FloatArray, FloatArray, int, float]:
     """Bound on the least clearance over the path's straight interpolations; segments halved near the minimum.
 
-    Returns the bound, the poses (the input: halving only adds check points), the sampled least
-    clearance at each of them and what attains it.
+    Returns the bound, the poses (the input: halving only adds check points), the sampled pose of
+    least clearance (among the check points too), the index of what is nearest there, and that clearance.
     """
-    f, who, full = C.at(poses)
+    _, _, full = C.at(poses)
     pts, fm, bm = poses, full, C.segment_bounds(poses, full)
     for _ in range(RES.clearance_halvings):
         if len(pts) < 2:
@@ -405,7 +405,9 @@ def _certify(C: _Clearances, poses: FloatArray, res: float) -> tuple[float, Floa
         fm = np.insert(fm, bad + 1, fmid, axis=0)
         bm = C.segment_bounds(pts, fm)
     value = float(np.min(bm)) if len(pts) > 1 else float(np.min(fm))
-    return min(value, float(np.min(fm))), poses, f, who
+    i, j = np.unravel_index(int(np.argmin(fm)), fm.shape)
+    least = float(fm[i, j])
+    return min(value, least), poses, pts[i].copy(), int(j), least
 
 
 # ------------------------------------------------------------------------------ the search
@@ -510,7 +512,7 @@ def _search(
     D = P.diameter
     target = tol * D
     res = RES.clearance_check * target
-    err = RES.clearance_check * target  # polygonisation error of the buffered obstacles
+    err = RES.clearance_obstacle * target  # polygonisation error of the buffered obstacles
     vtol = tol * RES.clearance_verify
     d0 = _start_clearance(P, R, r, obs)
     C = _Clearances(P, R, r, obs)
@@ -631,16 +633,15 @@ def _path_certificate(C: _Clearances, path: FloatArray, res: float, D: float, *,
     """:func:`path_clearance` with the scene's data prepared (see there)."""
     poses = np.array(path, dtype=float)
     C.samples = 0
-    value, poses, f, who = _certify(C, poses, res)
+    value, poses, neck, who, least = _certify(C, poses, res)
     escaped = False
     if tail:
         gap, u = C.hull_gap(poses[-1])
         escaped = gap > -C.radius
         if escaped and gap < value:
             far = poses[-1] + np.r_[u * (value - gap + D), 0.0]
-            value, poses, f, who = _certify(C, np.vstack([poses, far]), res)
+            value, poses, neck, who, least = _certify(C, np.vstack([poses, far]), res)
             gap, _ = C.hull_gap(poses[-1])
         value = min(value, gap)
     value -= TOL.length(D, "coincide")  # float guard on the distances
-    k = int(np.argmin(f))
-    return PathClearance(value, poses, poses[k].copy(), C.names[int(who[k])], float(f[k]), escaped, C.samples)
+    return PathClearance(value, poses, neck, C.names[who], least, escaped, C.samples)

@@ -46,6 +46,8 @@ __all__ = ["CageQuality", "cage_quality", "DEFAULT_LADDER"]
 
 FloatArray = NDArray[np.float64]
 
+#: Verifier tolerance (fraction of D) of the margin runs.
+MARGIN_TOLERANCE = 0.01
 #: Shrinks of every robot tried for an all-at-once capture margin, fractions of D (increasing).
 DEFAULT_LADDER: tuple[float, ...] = (0.0025, 0.005, 0.01, 0.02, 0.05, 0.1)
 
@@ -162,7 +164,7 @@ def cage_quality(
     f = np.array(energy.field) if energy is not None else None
     k = len(R)
     D = P.diameter
-    vtol = v.tolerance
+    vtol = max(v.tolerance, MARGIN_TOLERANCE)  # margin runs: a capture proof is wanted, not a fine bound
     if v.status == CageStatus.CAPTURED:
         m, proof, mrad = _shrink_margin(P, R, r, obstacles, vtol, budget, ladder)
         if each:

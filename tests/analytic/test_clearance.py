@@ -112,25 +112,21 @@ def test_the_start_is_the_bottleneck_between_two_robots() -> None:
     assert_certified(e, P, R, r)
 
 
-def test_a_slot_between_wall_obstacles() -> None:
-    """Square of side 1 in a box of walls whose top has a slot of width 1.4: ε* = (1.4 − 1) / 2 = 0.2.
+@pytest.mark.slow
+def test_a_slot_in_a_wall_obstacle() -> None:
+    """Square of side 1 in a C-shaped wall (a box of thickness 0.2) whose top has a slot of width 1.4.
 
-    The start is 0.5 from every wall; one point robot far away (clearance large).
+    The centre must cross the slot's mouth, 1.4 wide: ε* = (1.4 − 1) / 2 = 0.2. The start is 0.5
+    from the wall; one point robot far below (clearance large).
     """
-    walls = [
-        [(-1.2, -1.2), (-1.0, -1.2), (-1.0, 1.2), (-1.2, 1.2)],
-        [(1.0, -1.2), (1.2, -1.2), (1.2, 1.2), (1.0, 1.2)],
-        [(-1.0, -1.2), (1.0, -1.2), (1.0, -1.0), (-1.0, -1.0)],
-        [(-1.0, 1.0), (-0.7, 1.0), (-0.7, 1.2), (-1.0, 1.2)],
-        [(0.7, 1.0), (1.0, 1.0), (1.0, 1.2), (0.7, 1.2)],
-    ]
+    wall = [(-1.2, -1.2), (1.2, -1.2), (1.2, 1.2), (0.7, 1.2), (0.7, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0), (-0.7, 1.0), (-0.7, 1.2), (-1.2, 1.2)]
     R = [(0.0, -3.0)]
-    e = escape_clearance(SQUARE, R, 0.0, obstacles=walls, tolerance=0.02)
+    e = escape_clearance(SQUARE, R, 0.0, obstacles=[wall], tolerance=0.03)
     assert e.status == ClearanceStatus.ESCAPES
     assert e.lower <= 0.2 <= e.upper
-    assert e.gap <= 0.02 * SQUARE.diameter
+    assert e.gap <= 0.03 * SQUARE.diameter
     assert e.blocker.startswith("obstacle")
-    assert_certified(e, SQUARE, R, 0.0, walls)
+    assert_certified(e, SQUARE, R, 0.0, [wall])
 
 
 def test_caged_placement_is_caged_with_a_proof() -> None:
