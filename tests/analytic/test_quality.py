@@ -26,9 +26,13 @@ def ring(k: int, Rc: float, phase: float = 0.0) -> np.ndarray:
 
 
 def moved(R: np.ndarray, m: float, seed: int) -> np.ndarray:
-    """Every robot moved by 0.98 m in a random direction."""
-    a = np.random.default_rng(seed).uniform(0, 2 * math.pi, len(R))
-    return R + 0.98 * m * np.c_[np.cos(a), np.sin(a)]
+    """Every robot moved by 0.98 m, at random outward or along the tangent of its circle about the origin
+    (so the placements stay valid: the margin speaks of displacements that leave the start collision-free)."""
+    rng = np.random.default_rng(seed)
+    radial = R / np.hypot(R[:, 0], R[:, 1])[:, None]
+    tangent = np.c_[-radial[:, 1], radial[:, 0]] * rng.choice([-1.0, 1.0], len(R))[:, None]
+    d = np.where(rng.random(len(R))[:, None] < 0.5, radial, tangent)
+    return R + 0.98 * m * d
 
 
 def test_captured_margin_holds_for_all_robots_at_once() -> None:
