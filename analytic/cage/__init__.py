@@ -16,19 +16,16 @@ robot can move and keep the verdict: the certified margin of validation campaign
 
 from __future__ import annotations
 
+from .clearance import ClearanceStatus, EscapeClearance, PathClearance, escape_clearance, path_clearance
 from .energy import EnergyStatus, EscapeEnergy, escape_energy
 from .energy_map import EnergyMap, escape_energy_map
 from .margin import FreeRobotMargin, free_robot_margin
 from .proof import ProofCheck, check_proof
+from .quality import CageQuality, cage_quality
 from .region import CageRegion, cage_region
 from .scene import Scene
 from .slices import Cell, SliceGraph
 from .verify import CageProof, CageStatus, CageVerdict, verify_cage
-
-# isort: split
-# cage quality, built on the public names above only
-from .clearance import ClearanceStatus, EscapeClearance, PathClearance, escape_clearance, path_clearance
-from .quality import CageQuality, cage_quality
 
 __all__ = [
     "CageProof",

@@ -51,7 +51,8 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import GeometryError, InputShapeError
 from ..polygon import Polygon
 from ..tolerance import RES, TOL
-from . import CageProof, CageStatus, CageVerdict, check_proof, verify_cage
+from .proof import check_proof
+from .verify import CageProof, CageStatus, CageVerdict, verify_cage
 
 __all__ = ["ClearanceStatus", "EscapeClearance", "PathClearance", "escape_clearance", "path_clearance", "grown_obstacles"]
 

@@ -39,8 +39,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..polygon import Polygon
-from . import CageProof, CageStatus, CageVerdict, EscapeEnergy, escape_energy, free_robot_margin, verify_cage
 from .clearance import DEFAULT_BUDGET, DEFAULT_TOLERANCE, EscapeClearance, escape_clearance, path_clearance
+from .energy import EscapeEnergy, escape_energy
+from .margin import free_robot_margin
+from .verify import CageProof, CageStatus, CageVerdict, verify_cage
 
 __all__ = ["CageQuality", "cage_quality", "DEFAULT_LADDER"]
 

@@ -109,11 +109,11 @@ def run(args: argparse.Namespace) -> int:
     lo = f"{ec.lower:.6g}" if math.isfinite(ec.lower) else "-"
     up = f"{ec.upper:.6g}" if math.isfinite(ec.upper) else "-"
     gap = f"{ec.relative_gap:.3%}" if math.isfinite(ec.relative_gap) else "-"
-    rows = [[q.status.value, f"{q.margin:.4g} ({q.margin / D:.2%} D)", ec.status.value, lo, up, gap, ec.upper_by, ec.runs, f"{seconds:.2f}"]]
+    rows = [[q.status.value, f"{q.margin:.4g}", ec.status.value, lo, up, gap, f"{ec.runs} / {seconds:.1f} s"]]
     console.print(
         table(
             f"quality of {s.name} (D = {D:.4g})",
-            ["verdict", "margin (all)", "clearance", "lower", "upper", "gap / D", "upper by", "runs", "seconds"],
+            ["verdict", "margin", "clearance", "lower", "upper", "gap/D", "runs"],
             rows,
         )
     )
