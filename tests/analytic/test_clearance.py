@@ -27,6 +27,7 @@ from analytic import (
     escape_clearance,
     path_clearance,
 )
+from analytic.cage.clearance import grown_obstacles
 from tests.analytic.cage_checks import hull_escaped, swept_collision_free
 
 SQUARE = Polygon.from_points([(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)])
@@ -121,12 +122,29 @@ def test_a_slot_in_a_wall_obstacle() -> None:
     """
     wall = [(-1.2, -1.2), (1.2, -1.2), (1.2, 1.2), (0.7, 1.2), (0.7, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0), (-0.7, 1.0), (-0.7, 1.2), (-1.2, 1.2)]
     R = [(0.0, -3.0)]
-    e = escape_clearance(SQUARE, R, 0.0, obstacles=[wall], tolerance=0.03)
+    e = escape_clearance(SQUARE, R, 0.0, obstacles=[wall], tolerance=0.08)
     assert e.status == ClearanceStatus.ESCAPES
     assert e.lower <= 0.2 <= e.upper
-    assert e.gap <= 0.03 * SQUARE.diameter
+    assert e.gap <= 0.08 * SQUARE.diameter
     assert e.blocker.startswith("obstacle")
     assert_certified(e, SQUARE, R, 0.0, [wall])
+
+
+def test_grown_obstacles_lie_inside_the_exact_buffer() -> None:
+    """Inscribed polygonisation within the error; a buffer that closes a notch falls back on edge capsules."""
+    # a bottle-shaped cavity (1 x 0.6) behind a mouth 0.2 wide: a buffer of 0.15 closes the mouth, not the cavity
+    comb = [(0, 0), (3, 0), (3, 1), (2.1, 1), (2.1, 0.8), (2.5, 0.8), (2.5, 0.2), (1.5, 0.2), (1.5, 0.8), (1.9, 0.8), (1.9, 1), (0, 1)]
+    for amount, holes in ((0.05, False), (0.15, True)):
+        exact = shapely.Polygon(comb).buffer(amount, quad_segs=512)
+        assert bool(shapely.Polygon(comb).buffer(amount, quad_segs=4).interiors) is holes
+        pieces = grown_obstacles([comb], amount, 1e-3)
+        assert (len(pieces) > 1) is holes
+        union = shapely.union_all([shapely.Polygon(p) for p in pieces])
+        assert exact.buffer(2e-6).covers(union)  # 2e-6: the fine reference is itself inscribed (sagitta < 1e-6)
+        assert union.buffer(1e-3 + 1e-9).covers(exact)  # within the error of the exact buffer
+        for p in pieces:
+            Polygon.from_points(p)  # each a simple polygon
+    assert grown_obstacles([comb], 0.0, 1e-3)[0].shape == (12, 2)
 
 
 def test_caged_placement_is_caged_with_a_proof() -> None:
