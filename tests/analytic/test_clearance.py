@@ -51,7 +51,8 @@ def assert_certified(e, polygon: Polygon, robots, radius: float, obstacles=()) -
             exact = shapely.union_all([shapely.Polygon(o).buffer(e.upper, quad_segs=256) for o in obstacles]) if obstacles else None
             for o in e.proof_obstacles:
                 if exact is not None:
-                    assert exact.buffer(1e-9 * D).covers(shapely.Polygon(o))
+                    # 1e-5 D: the fine reference is itself inscribed (its chords' sagitta < 4e-6 D here)
+                    assert exact.buffer(1e-5 * D).covers(shapely.Polygon(o))
     if e.upper_by == "start":
         assert e.upper == pytest.approx(e.start_clearance)
     if e.path is not None:
