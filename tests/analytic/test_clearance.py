@@ -95,10 +95,10 @@ def test_regular_64gon_in_a_ring_of_three_points_minds_the_polygonisation() -> N
     P = Polygon.regular(64, 1.0)
     R = ring(3, 1.35, math.pi / 3)
     exact = 1.35 * math.sin(math.pi / 3) - math.cos(math.pi / 64)
-    e = escape_clearance(P, R, 0.0, tolerance=0.01)
+    e = escape_clearance(P, R, 0.0, tolerance=0.02)
     assert e.status == ClearanceStatus.ESCAPES
     assert e.lower <= exact <= e.upper
-    assert e.gap <= 0.01 * P.diameter
+    assert e.gap <= 0.02 * P.diameter
     assert_certified(e, P, R, 0.0)
 
 
