@@ -76,7 +76,7 @@ def test_square_in_a_ring_of_four_discs_matches_the_closed_form() -> None:
     """
     R, r = ring(4, 1.0, math.pi / 4), 0.05
     exact = math.sqrt(2) / 2 - 0.5 - r
-    e = escape_clearance(SQUARE, R, r, tolerance=0.01)
+    e = escape_clearance(SQUARE, R, r, tolerance=0.01, check=True)
     assert e.status == ClearanceStatus.ESCAPES
     assert e.lower <= exact <= e.upper
     assert e.gap <= 0.01 * SQUARE.diameter
