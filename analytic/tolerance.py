@@ -218,6 +218,20 @@ class Resolution:
     simplify_retries : int
         An imported outline whose Douglas–Peucker simplification crosses itself is simplified
         again with half the tolerance, at most this many times.
+    clearance_runs : int
+        Largest number of verifier runs of one :func:`analytic.escape_clearance` search.
+    clearance_verify : float
+        Each of those runs uses this fraction of the clearance tolerance as the verifier's tolerance
+        (its undecided band around the escape clearance must fit inside the target gap).
+    clearance_check : float
+        The independent path-clearance check halves path segments until each one's Lipschitz bound is
+        within this fraction of the target gap of the least sampled clearance.
+    clearance_obstacle : float
+        Polygonisation error of the buffered obstacles of those runs, as a fraction of the target gap
+        (inscribed: a capture proof holds for the exact buffer; coarser is faster, the verifier's cost
+        grows with the obstacles' vertices).
+    clearance_halvings : int
+        Largest number of halving rounds of that check (a bound is returned either way).
     """
 
     probe_spread: float = 100.0
@@ -254,6 +268,11 @@ class Resolution:
     flatten_coarse: float = 0.01
     mask_pixels: float = 1.0
     simplify_retries: int = 8
+    clearance_runs: int = 24
+    clearance_verify: float = 0.5
+    clearance_check: float = 0.05
+    clearance_obstacle: float = 0.25
+    clearance_halvings: int = 24
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

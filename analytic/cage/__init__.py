@@ -23,12 +23,14 @@ robot can move and keep the verdict: the certified margin of validation campaign
 
 from __future__ import annotations
 
+from .clearance import ClearanceStatus, EscapeClearance, PathClearance, escape_clearance, path_clearance
 from .energy import EnergyStatus, EscapeEnergy, escape_energy, escape_energy_scene
 from .energy_map import EnergyMap, escape_energy_map
 from .evaluators import EVALUATORS, Evaluations, ReferenceEvaluator, SliceCells, SliceEvaluator, evaluator_of
 from .margin import FreeRobotMargin, free_robot_margin
 from .part import Part
 from .proof import ProofCheck, check_proof
+from .quality import CageQuality, cage_quality
 from .region import CageRegion, cage_region
 from .scene import Scene
 from .slices import Cell, SliceGraph
@@ -63,3 +65,4 @@ __all__ = [
     "verify_cage",
     "verify_scene",
 ]
+__all__ += ["CageQuality", "ClearanceStatus", "EscapeClearance", "PathClearance", "cage_quality", "escape_clearance", "path_clearance"]
