@@ -61,6 +61,115 @@ _SCHEMAS: dict[str, dict[str, Any]] = {
 }
 
 
+# ---------------------------------------------------------------- strict JSON Schema
+#: Draft-07 keywords (what Ajv's default class knows; any other key is an error in strict mode).
+_KEYWORDS = frozenset(
+    "$schema $id $ref $comment $defs definitions title description default examples readOnly writeOnly "
+    "type enum const multipleOf maximum exclusiveMaximum minimum exclusiveMinimum maxLength minLength pattern "
+    "format items additionalItems maxItems minItems uniqueItems contains maxProperties minProperties required "
+    "properties patternProperties additionalProperties dependencies propertyNames if then else allOf anyOf "
+    "oneOf not contentMediaType contentEncoding".split()
+)
+#: The data type a keyword applies to (strict mode wants that type declared where the keyword is).
+_KEYWORD_TYPE = {
+    **dict.fromkeys(("maximum", "minimum", "exclusiveMaximum", "exclusiveMinimum", "multipleOf"), "number"),
+    **dict.fromkeys(("maxLength", "minLength", "pattern", "format"), "string"),
+    **dict.fromkeys(("items", "additionalItems", "maxItems", "minItems", "uniqueItems", "contains"), "array"),
+    **dict.fromkeys(
+        ("maxProperties", "minProperties", "required", "properties", "patternProperties", "additionalProperties",
+         "dependencies", "propertyNames"),
+        "object",
+    ),
+}
+_TYPES = frozenset(("null", "boolean", "object", "array", "number", "integer", "string"))
+
+
+def _allows(types: tuple[str, ...], t: str) -> bool:
+    return t in types or (t == "integer" and "number" in types)
+
+
+def strict_schema_problems(schema: Any, path: str = "#") -> list[str]:
+    """What Ajv in strict mode (``strict: true``) rejects in a JSON Schema, one line each.
+
+    The rules of Ajv 8's strict mode that a schema (not the data) can break: an unknown
+    keyword (strictSchema); a union ``type`` of more than one non-null type, a keyword
+    without its type declared at its place (``items`` with no ``"type": "array"``), a branch
+    type its context excludes (strictTypes); a tuple ``items`` without ``minItems`` and
+    ``maxItems``/``additionalItems`` (strictTuples); a ``required`` name missing from
+    ``properties`` (strictRequired). ``tools/foxglove-check`` compiles every schema of a log
+    with Ajv ``strict: true`` as well; this is the same check without Node.
+
+    Parameters
+    ----------
+    schema : JSON Schema (dict or bool)
+    path : str
+        JSON pointer of ``schema`` in the problems' text.
+
+    Returns
+    -------
+    list of str
+        ``"<pointer>: <problem>"``; empty when Ajv in strict mode accepts the schema.
+    """
+    out: list[str] = []
+    _strict(schema, path, (), out)
+    return out
+
+
+def _strict(schema: Any, path: str, context: tuple[str, ...], out: list[str]) -> None:
+    if isinstance(schema, bool):
+        return
+    if not isinstance(schema, dict):
+        out.append(f"{path}: a schema must be an object or a boolean, not {type(schema).__name__}")
+        return
+    for key in schema:
+        if key not in _KEYWORDS:
+            out.append(f"{path}: unknown keyword {key!r} (strictSchema)")
+    declared = schema.get("type")
+    types: tuple[str, ...] = tuple(declared) if isinstance(declared, list) else (declared,) if isinstance(declared, str) else ()
+    for t in types:
+        if t not in _TYPES:
+            out.append(f"{path}: unknown type {t!r}")
+    if len([t for t in types if t != "null"]) > 1:
+        out.append(f"{path}: union type {list(types)} (strictTypes: one type per schema, or anyOf/oneOf branches)")
+    if types and context:
+        for t in types:
+            if not _allows(context, t):
+                out.append(f"{path}: type {t!r} not allowed by its context {list(context)} (strictTypes)")
+        types = tuple(t for t in context if _allows(types, t)) or types
+    elif not types:
+        types = context
+    for key in schema:
+        kt = _KEYWORD_TYPE.get(key)
+        if kt is not None and not (kt in types or (kt == "number" and "integer" in types)):
+            out.append(f"{path}: keyword {key!r} without \"type\": \"{kt}\" (strictTypes)")
+    items = schema.get("items")
+    if isinstance(items, list):
+        n = len(items)
+        if schema.get("minItems") != n or ("additionalItems" not in schema and schema.get("maxItems") != n):
+            out.append(f"{path}: tuple items without minItems = maxItems = {n} (strictTuples)")
+        for i, sub in enumerate(items):
+            _strict(sub, f"{path}/items/{i}", (), out)
+    elif items is not None:
+        _strict(items, f"{path}/items", (), out)
+    props = schema.get("properties", {})
+    for name in schema.get("required", ()):
+        if name not in props:
+            out.append(f"{path}: required property {name!r} not in properties (strictRequired)")
+    for key in ("properties", "patternProperties", "definitions", "$defs", "dependencies"):
+        for name, sub in (schema.get(key) or {}).items():
+            if key != "dependencies" or isinstance(sub, (dict, bool)):
+                _strict(sub, f"{path}/{key}/{name}", (), out)
+    for key in ("additionalProperties", "additionalItems", "contains", "propertyNames"):
+        if key in schema:
+            _strict(schema[key], f"{path}/{key}", (), out)
+    for key in ("allOf", "anyOf", "oneOf"):
+        for i, sub in enumerate(schema.get(key, ())):
+            _strict(sub, f"{path}/{key}/{i}", types, out)
+    for key in ("not", "if", "then", "else"):
+        if key in schema:
+            _strict(schema[key], f"{path}/{key}", types, out)
+
+
 class LogError(ValueError):
     """A log cannot be read (the message says why)."""
 

@@ -16,7 +16,7 @@ from mcap_protobuf.schema import build_file_descriptor_set
 
 from cagesim.jsonable import to_jsonable
 from cagesim.logs._mcap_fast import _MessageAppender
-from cagesim.logs.format import _SCHEMAS, FORMAT_VERSION, TOPICS, TRIAL_GAP, _num
+from cagesim.logs.format import _SCHEMAS, FORMAT_VERSION, TOPICS, TRIAL_GAP, LogError, _num, strict_schema_problems
 from cagesim.logs.scene import FrameTransformEncoder, region_update, scene_update
 from cagesim.physics.trial import TrialResult
 
@@ -132,6 +132,9 @@ class LogWriter:
     def _json_channel(self, topic: str, schema: Mapping[str, Any] | None = None) -> int:
         if topic not in self._channels:
             spec = dict(schema) if schema is not None else _SCHEMAS.get(topic, {"type": "object"})
+            problems = strict_schema_problems(spec)
+            if problems:  # strict readers (Ajv strict: true) would refuse every message of the topic
+                raise LogError(f"the JSON Schema of {topic} is not strict: " + "; ".join(problems))
             name = str(spec.get("title", topic.strip("/").replace("/", ".")))
             sid = self._w.register_schema(name, "jsonschema", json.dumps(spec, sort_keys=True).encode())
             self._channels[topic] = self._w.register_channel(topic, "json", sid)

@@ -18,6 +18,13 @@ _STR: dict[str, Any] = {"type": "string"}
 _BOOL: dict[str, Any] = {"type": "boolean"}
 _NUM_OR_NULL: dict[str, Any] = {"type": ["number", "null"]}
 _POINT: dict[str, Any] = {"type": "array", "items": _NUM, "minItems": 2, "maxItems": 2}
+#: A reachable orientation bound (radians): a number, the string "-inf" / "inf" when c lets the
+#: part turn fully that way (JSON has no infinity), or null. One type per branch: strict JSON
+#: Schema readers (Ajv ``strict: true``) reject a union ``"type": [...]`` of more than one
+#: non-null type; the messages are the same as before, only the schema says it explicitly.
+_ANGLE_BOUND: dict[str, Any] = {
+    "anyOf": [{"type": "number"}, {"type": "string", "enum": ["-inf", "inf"]}, {"type": "null"}],
+}
 
 
 def _obj(title: str, description: str, properties: dict[str, Any], required: list[str] | None = None) -> dict[str, Any]:
@@ -104,8 +111,8 @@ POINT_SCHEMA = _obj(
         "escape_kind": {"type": ["string", "null"]},
         "margin": _NUM_OR_NULL,
         # reachable orientations [phi, psi] (radians); "-inf"/"inf" when c lets the part turn fully
-        "phi": {"type": ["number", "string", "null"]},
-        "psi": {"type": ["number", "string", "null"]},
+        "phi": {**_ANGLE_BOUND, "description": "reachable orientation bound phi (rad)"},
+        "psi": {**_ANGLE_BOUND, "description": "reachable orientation bound psi (rad)"},
         "angle_tolerance": _NUM_OR_NULL,
         "undecided": {"type": "boolean", "description": "verify_cage left the sample undecided"},
         "gap": _NUM_OR_NULL,

@@ -7,14 +7,21 @@ checks that every entity's frame is reachable from ``world`` at its time and tha
 sent once survive a seek. Install once with ``npm ci`` in tools/foxglove-check (``.ci/run``
 does). Issue 10: before the fix the polygon had no ``world → object`` transform in
 validation and ``--log-every 0`` logs, the region vanished after a seek and the
-``/validation/*`` schemas were ``{"type": "object"}``.
+``/validation/*`` schemas were ``{"type": "object"}``. Issue 20: Ajv runs in strict mode, and
+the logs checked are the demo log, an Erickson campaign, a non-convex (verify_cage) campaign,
+an energy campaign and a campaign stopped by SIGINT (before the fix every validation log
+failed: ``phi`` / ``psi`` on ``/validation/point`` had the union type
+``["number", "string", "null"]``).
 """
 
 from __future__ import annotations
 
 import json
 import shutil
+import signal
 import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -22,7 +29,8 @@ import pytest
 from cagesim.cli.main import main
 from cagesim.cli.paths import SCENARIOS
 
-TOOL = Path(__file__).resolve().parents[2] / "tools" / "foxglove-check"
+REPO = Path(__file__).resolve().parents[2]
+TOOL = REPO / "tools" / "foxglove-check"
 NODE = shutil.which("node")
 
 pytestmark = [
@@ -70,14 +78,42 @@ def logs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         out[name] = d / f"{name}.mcap"
         args = ["simulate", nine, "--c", "0.57,1.16", "--trials", "3", "--max-time", "1", "--log", str(out[name]), *extra]
         assert main([*args, "--json"]) == 0
-    out["validate"] = d / "validate.mcap"
+    out["validate"] = d / "validate.mcap"  # Erickson's theory (a convex part)
     assert main(["validate", str(scn), "--samples", "10", "--trials", "1", "--workers", "1", "--log", str(out["validate"]),
                  "--report", str(d / "report"), "--json"]) == 0
+    out["validate_cage"] = d / "validate_cage.mcap"  # verify_cage (a non-convex part, four robots)
+    assert main(["validate", str(SCENARIOS / "cage" / "l_bracket_caged.toml"), "--samples", "6", "--trials", "1", "--seed", "3",
+                 "--max-time", "1", "--workers", "1", "--log", str(out["validate_cage"]), "--report", str(d / "report_cage"),
+                 "--json"]) == 0
+    from cagesim.validation.energy_campaign import validate_energy
+
+    out["energy"] = d / "energy.mcap"
+    validate_energy(SCENARIOS / "energy" / "rectangle_two_fingers.toml", log=out["energy"], trials=1, levels=((1.0,), (1.0,)),
+                    shakers=("random",), max_time=1.0)
+    out["sigint"] = _campaign_stopped_by_sigint(scn, d / "sigint.mcap")
     from cagesim.cli.commands.demo import run_demo
 
     demo = run_demo(d / "demo", scenario=scn)
     out["demo"] = Path(demo["files"]["validation_log"])
     return out
+
+
+def _campaign_stopped_by_sigint(scenario: Path, log: Path) -> Path:
+    """``cagesim validate`` in a subprocess, sent SIGINT once its first trials are on disk."""
+    cmd = [sys.executable, "-m", "cagesim", "validate", str(scenario), "--samples", "10", "--trials", "8", "--workers", "1",
+           "--log", str(log), "--report", str(log.with_suffix(""))]
+    proc = subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    start = time.monotonic()
+    while time.monotonic() - start < 120 and proc.poll() is None and not (log.exists() and log.stat().st_size > 20_000):
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    from cagesim.validation.log import read_validation
+
+    back = read_validation(log)
+    assert back.report is None and back.trials, "the campaign should have stopped part-way"
+    return log
 
 
 def test_every_log_reads_in_the_foxglove_stack(logs: dict[str, Path], capsys: pytest.CaptureFixture[str]) -> None:
@@ -87,8 +123,15 @@ def test_every_log_reads_in_the_foxglove_stack(logs: dict[str, Path], capsys: py
         assert r["errors"] == [], (r["file"], r["errors"])
         assert r["messages"] == r["streamed"] == r["protobuf"] + r["json"]
         assert r["entities"] > 0 and r["transforms"] >= 2 * r["trials"] > 0
-        assert "/cagesim/region" in r["topics"], r["file"]  # the capture region, validation logs too
+        if not r["file"].endswith(("energy.mcap", "validate_cage.mcap")):
+            assert "/cagesim/region" in r["topics"], r["file"]  # the capture region, validation logs too
+        if "validat" in r["file"] or "demo" in r["file"] or "sigint" in r["file"]:
+            assert r["topics"]["/validation/point"] > 0, r["file"]  # the topic strict Ajv refused before
     assert rc == 0
+    from cagesim.validation.log import read_validation
+
+    theories = {name: str(read_validation(path).info.theory) for name, path in logs.items() if name.startswith("validate")}
+    assert theories == {"validate": "erickson", "validate_cage": "verify_cage"}
 
 
 def test_the_demo_log_of_the_quick_start_reads_too() -> None:

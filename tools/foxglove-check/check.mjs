@@ -3,15 +3,22 @@
 // Foxglove can draw them completely.
 //
 //   node check.mjs FILE.mcap [FILE.mcap ...]      (prints one JSON summary per file)
+//   node check.mjs --schemas SCHEMAS.json          (compiles {name: JSON Schema, ...} only; prints
+//                                                   [{name, error}], error null when it compiles)
+//
+// Ajv runs in strict mode (strict: true: strictSchema, strictTypes, strictTuples,
+// strictRequired, strictNumbers): a schema a strict reader would refuse (a union
+// "type": ["number", "string"], a keyword without its type, an unknown keyword) is an error.
 //
 // For every file:
 //  1. McapIndexedReader (@mcap/core, file access through @mcap/nodejs, zstd/lz4 through
 //     @mcap/support) opens it and reads every message through the index;
 //  2. every protobuf message is decoded with protobufjs from the FileDescriptorSet embedded
 //     in its channel's schema, converted the way Foxglove does (Timestamp/Duration ->
-//     {sec, nsec}) and validated with ajv against the official JSON Schema of its type
+//     {sec, nsec}) and validated with ajv (strict) against the official JSON Schema of its type
 //     (@foxglove/schemas), so field names and types are Foxglove's;
-//  3. every JSON message is parsed and validated with ajv against its channel's JSON Schema,
+//  3. every JSON message is parsed and validated with ajv against its channel's JSON Schema
+//     (compiled in strict mode),
 //     and a schema that is only {"type": "object"} (nothing for Foxglove's message-path and
 //     plot pickers) is an error;
 //  4. the file is read again from the start with McapStreamReader with CRC validation
@@ -56,6 +63,25 @@ function foxgloveShape(value) {
   return value;
 }
 
+function strictAjv() {
+  return new Ajv({ strict: true, allErrors: false, validateFormats: false });
+}
+
+async function checkSchemas(path) {
+  const specs = JSON.parse(await (await import("node:fs/promises")).readFile(path, "utf8"));
+  const out = [];
+  for (const [name, spec] of Object.entries(specs)) {
+    try {
+      strictAjv().compile(spec);
+      out.push({ name, error: null });
+    } catch (err) {
+      out.push({ name, error: err.message });
+    }
+  }
+  process.stdout.write(JSON.stringify(out, null, 1) + "\n");
+  process.exit(out.some((r) => r.error !== null) ? 1 : 0);
+}
+
 function isTrivialSchema(schema) {
   const keys = Object.keys(schema).filter((k) => !["title", "description", "$schema", "$id", "$comment"].includes(k));
   return keys.length === 1 && schema.type === "object";
@@ -66,7 +92,7 @@ async function checkFile(path, decompressHandlers) {
   const fail = (msg) => {
     if (errors.length < MAX_ERRORS) errors.push(msg);
   };
-  const ajv = new Ajv({ strict: false, allErrors: false, validateFormats: false });
+  const ajv = strictAjv();
   const summary = { file: path, messages: 0, protobuf: 0, json: 0, entities: 0, topics: {}, transforms: 0, errors };
 
   // ---- 1. indexed read
@@ -253,8 +279,15 @@ async function checkFile(path, decompressHandlers) {
 
 async function main() {
   const files = process.argv.slice(2);
+  if (files[0] === "--schemas") {
+    if (files.length !== 2) {
+      console.error("usage: node check.mjs --schemas SCHEMAS.json");
+      process.exit(2);
+    }
+    return checkSchemas(files[1]);
+  }
   if (files.length === 0) {
-    console.error("usage: node check.mjs FILE.mcap [FILE.mcap ...]");
+    console.error("usage: node check.mjs FILE.mcap [FILE.mcap ...] | --schemas SCHEMAS.json");
     process.exit(2);
   }
   const decompressHandlers = await loadDecompressHandlers();
