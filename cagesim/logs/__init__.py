@@ -59,7 +59,10 @@ Durability: chunks are small (``chunk_size``, 64 KiB by default) and zstd-compre
 the chunk in progress is closed at the end of every trial, and :meth:`LogWriter.finish`
 runs on every exit path of the ``with`` block (exceptions and Ctrl-C too). A process
 killed mid-run loses only the chunk in progress; :func:`read_log` reads such a file
-up to its last complete record and reports what was lost.
+up to its last complete record and reports what was lost. A file whose bytes were altered
+(a chunk or attachment failing its CRC, the data-section or summary CRC of a file that ends
+with its footer, an undecodable record) is not "cut short": :func:`read_log` raises
+:class:`CorruptLogError` naming the first byte of the altered part.
 
 Determinism: nothing depends on the wall clock — wall time is not logged unless
 ``timing=True`` — so the same run gives a byte-identical file.
@@ -69,6 +72,7 @@ from cagesim.logs.format import (
     FORMAT_VERSION,
     TOPICS,
     TRIAL_GAP,
+    CorruptLogError,
     EmptyLogError,
     LogError,
     NotMcapError,
@@ -85,6 +89,7 @@ __all__ = [
     "JsonMessage",
     "LogError",
     "NotMcapError",
+    "CorruptLogError",
     "EmptyLogError",
     "TOPICS",
     "TRIAL_GAP",

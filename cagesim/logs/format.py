@@ -178,6 +178,23 @@ class NotMcapError(LogError):
     """The input is not an MCAP file (bad magic)."""
 
 
+class CorruptLogError(LogError):
+    """A log whose bytes were altered, not cut short: a CRC fails, or a record cannot be decoded.
+
+    Attributes
+    ----------
+    offset, end : int
+        The bytes ``[offset, end)`` of the file that hold the alteration (a chunk, an
+        attachment, the footer, ...; the whole data section when no smaller part can be named).
+    kind : str
+        ``"CRC mismatch"``, ``"bad record"`` or ``"bad magic"``.
+    """
+
+    def __init__(self, path: str, offset: int, end: int, kind: str, what: str) -> None:
+        self.path, self.offset, self.end, self.kind = path, int(offset), int(end), kind
+        super().__init__(f"{path}: corrupt ({kind}) at byte {offset}: {what}")
+
+
 class EmptyLogError(LogError):
     """The file holds no MCAP records (empty, or only the magic): nothing to review."""
 

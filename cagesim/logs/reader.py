@@ -6,6 +6,7 @@ import io
 import json
 import math
 import struct
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
@@ -24,9 +25,9 @@ from mcap.records import (
     Metadata,
     Schema,
 )
-from mcap.stream_reader import breakup_chunk
+from mcap.stream_reader import CRCValidationError, breakup_chunk
 
-from cagesim.logs.format import MAGIC, TOPICS, NotMcapError
+from cagesim.logs.format import MAGIC, TOPICS, CorruptLogError, NotMcapError
 from cagesim.physics.trial import TrialResult
 
 
@@ -222,10 +223,15 @@ def _parse(opcode: int, body: bytes) -> list[Any]:
 def read_log(path: str | Path) -> LogData:
     """Read a cagesim MCAP log, complete or cut short.
 
-    Records are read in file order; a record that is incomplete (truncation) or
-    invalid (CRC mismatch, undecodable) ends the read, and everything before it
-    is returned with ``truncated=True``, the bytes recovered and a description of
-    what was lost (bytes, the incomplete chunk, trials without an end record).
+    Records are read in file order; a record that is incomplete (truncation) ends the read,
+    and everything before it is returned with ``truncated=True``, the bytes recovered and a
+    description of what was lost (bytes, the incomplete chunk, trials without an end record).
+
+    A file whose bytes were altered is not "cut short": a chunk or attachment whose CRC
+    fails, a record that cannot be decoded, or a file that ends with its footer and closing
+    magic yet fails the data-section or summary CRC (or whose records do not fit between
+    header and footer) raises :class:`~cagesim.logs.format.CorruptLogError`, naming the
+    first byte of the altered part.
 
     Raises
     ------
@@ -233,11 +239,17 @@ def read_log(path: str | Path) -> LogData:
     NotMcapError
         The file does not start with the MCAP magic (a file shorter than the magic
         that is a prefix of it counts as truncated, not as foreign).
+    CorruptLogError
+        A CRC mismatch or an undecodable record (one flipped byte, a disk error).
     """
     p = Path(path)
     data = p.read_bytes()
     n = len(data)
+    footer = _footer(data)
     if data[: len(MAGIC)] != MAGIC[: min(n, len(MAGIC))]:
+        if footer is not None and n > 2 * len(MAGIC):  # ends like a whole MCAP file: its first bytes were altered
+            i = next(i for i in range(len(MAGIC)) if data[i] != MAGIC[i])
+            raise CorruptLogError(str(p), i, len(MAGIC), "bad magic", "the opening MCAP magic differs; the file ends with a footer")
         raise NotMcapError(f"{p}: not an MCAP file (starts with {data[:8]!r})")
     collected: list[Any] = []
     recovered = min(n, len(MAGIC))
@@ -246,14 +258,22 @@ def read_log(path: str | Path) -> LogData:
     in_summary = False
     if n >= len(MAGIC):
         records, end, problem = _records(data)
+        sections = _crc_failures(data, footer) if footer is not None else []
         for opcode, start, rec_end, body in records:
             if opcode == Opcode.DATA_END:
                 in_summary = True
             try:
                 items = _parse(opcode, body)
-            except Exception as exc:  # noqa: BLE001 - any decoding failure ends the read
-                problem = f"invalid record (opcode 0x{opcode:02x}) at offset {start}: {type(exc).__name__}: {exc}"
-                break
+                if opcode == Opcode.ATTACHMENT and _u32(body, len(body) - 4) not in (0, zlib.crc32(body[:-4])):
+                    raise _AttachmentCrcError
+            except (CRCValidationError, _AttachmentCrcError):
+                raise CorruptLogError(str(p), start, rec_end, "CRC mismatch", f"{_name(opcode)} (bytes {start}-{rec_end}) fails its CRC") from None
+            except Exception as exc:  # noqa: BLE001 - any decoding failure of a whole record is an alteration
+                kind = "CRC mismatch" if sections else "bad record"
+                raise CorruptLogError(
+                    str(p), start, rec_end, kind, f"{_name(opcode)} (bytes {start}-{rec_end}) cannot be decoded ({type(exc).__name__}: {exc})"
+                    + ("; the data section fails its CRC" if sections else "")
+                ) from None
             if not in_summary or opcode in (Opcode.DATA_END, Opcode.FOOTER):
                 collected.extend(items)
             recovered = rec_end
@@ -266,9 +286,97 @@ def read_log(path: str | Path) -> LogData:
         else:
             if problem is None and not complete:
                 problem = "file ends before the footer"
+        if footer is not None and (problem is not None or sections):
+            last = records[-2][1] if len(records) >= 2 and records[-1][1] >= footer[0] else records[-1][1] if records else end
+            _raise_corrupt(str(p), data, footer, sections, end, problem, last)
     else:
         problem = "file ends inside the MCAP magic"
     return _assemble(str(p), collected, n, recovered, problem, in_summary)
+
+
+class _AttachmentCrcError(Exception):
+    """An attachment's CRC (of its preceding fields) fails."""
+
+
+_FOOTER_LEN = 9 + 20  # opcode, length, summary_start, summary_offset_start, summary_crc
+
+
+def _u32(data: bytes, at: int) -> int:
+    return int(struct.unpack_from("<I", data, at)[0])
+
+
+def _name(opcode: int) -> str:
+    try:
+        return f"the {Opcode(opcode).name.lower().replace('_', ' ')} record"
+    except ValueError:
+        return f"a record of unknown opcode 0x{opcode:02x}"
+
+
+def _footer(data: bytes) -> tuple[int, int] | None:
+    """``(footer start, summary start)`` when the file ends like a whole MCAP file: the closing
+    magic (or a footer record, opcode and length intact, right before 8 final bytes); else None."""
+    n = len(data)
+    at = n - len(MAGIC) - _FOOTER_LEN
+    if at < len(MAGIC):
+        return None
+    opcode, length, summary_start = struct.unpack_from("<BQQ", data, at)
+    if data[-len(MAGIC):] != MAGIC and not (opcode == Opcode.FOOTER and length == 20):
+        return None
+    return at, int(summary_start)
+
+
+def _crc_failures(data: bytes, footer: tuple[int, int]) -> list[tuple[int, int, str]]:
+    """The sections of a whole-looking file whose CRC fails: ``[(start, end, what)]`` (data
+    section, data end record, summary, footer, closing magic)."""
+    n = len(data)
+    at, summary_start = footer
+    out: list[tuple[int, int, str]] = []
+    opcode, length = struct.unpack_from("<BQ", data, at)
+    if opcode != Opcode.FOOTER or length != 20:
+        out.append((at, at + 9, f"the footer record header (bytes {at}-{at + 9}) is not a footer's"))
+    if data[-len(MAGIC):] != MAGIC:
+        i = next(i for i in range(len(MAGIC)) if data[n - len(MAGIC) + i] != MAGIC[i])
+        out.append((n - len(MAGIC) + i, n, "the closing MCAP magic differs"))
+    summary_crc = _u32(data, at + 9 + 16)
+    summary_bad = False
+    if summary_start:
+        if not len(MAGIC) + 13 <= summary_start <= at:
+            out.append((at + 9, at + 17, f"the footer's summary start {summary_start} lies outside the file"))
+            return out
+        if summary_crc and zlib.crc32(data[summary_start : at + 9 + 16]) != summary_crc:
+            summary_bad = True
+            out.append((summary_start, at + _FOOTER_LEN, f"the summary section and footer (bytes {summary_start}-{at + _FOOTER_LEN}) fail their CRC"))
+        end_at = summary_start - 13
+    else:
+        end_at = at - 13
+    opcode, length = struct.unpack_from("<BQ", data, end_at)
+    if opcode != Opcode.DATA_END or length != 4:
+        if summary_bad:  # the footer's summary start (covered by the summary CRC) points at the wrong place
+            return [(at + 9, at + 17, f"the footer's summary start ({summary_start}) fails the summary CRC and points at no data end record")]
+        out.append((end_at, end_at + 13, f"no data end record at byte {end_at}, where the footer puts it"))
+    else:
+        data_crc = _u32(data, end_at + 9)
+        if data_crc and zlib.crc32(data[:end_at]) != data_crc:
+            out.append((0, end_at + 13, f"the data section (bytes 0-{end_at}) fails its CRC"))
+    return out
+
+
+def _raise_corrupt(
+    path: str, data: bytes, footer: tuple[int, int], sections: list[tuple[int, int, str]], end: int, problem: str | None, last: int
+) -> None:
+    """A file that ends with its footer cannot be cut short: name where it was altered
+    (``end``: where the records stopped lining up, ``last``: the start of the last record read)."""
+    if problem is not None and end < footer[0]:  # the records do not lead to the footer: a length or opcode was altered
+        last = min(last, end)
+        what = (
+            f"the records stop lining up at byte {end} ({problem}), yet the file ends with a footer at byte {footer[0]}: "
+            f"the record at byte {last} (or its length) was altered"
+        )
+        kind = "CRC mismatch" if sections else "bad record"
+        raise CorruptLogError(path, last, footer[0], kind, what)
+    start, stop, what = min(sections, key=lambda s: s[1] - s[0]) if sections else (end, len(data), str(problem))
+    kind = "bad magic" if "magic" in what else "CRC mismatch"
+    raise CorruptLogError(path, start, stop, kind, what)
 
 
 def _assemble(

@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from mcap.opcode import Opcode
 
 from analytic import Polygon
-from cagesim.logs.format import TOPICS, TRIAL_GAP, NotMcapError
-from cagesim.logs.reader import read_log
+from cagesim.logs.format import TOPICS, TRIAL_GAP, CorruptLogError, NotMcapError
+from cagesim.logs.reader import _records, read_log
 from cagesim.logs.writer import LogWriter
 from cagesim.physics.shakers import RandomWrenchShaker
 from cagesim.physics.trial import Outcome, run_trial
@@ -297,20 +298,90 @@ def test_not_mcap_and_empty(tmp_path: Path) -> None:
         read_log(tmp_path / "missing.mcap")
 
 
-def test_corrupted_chunk_stops_cleanly(run, tmp_path: Path) -> None:  # noqa: ANN001
+def test_a_flipped_byte_in_a_chunk_is_corrupt_not_truncated(run, tmp_path: Path) -> None:  # noqa: ANN001
+    """Issue 20: one flipped byte in the middle of the file is "corrupt (CRC mismatch) at byte N"
+    (the chunk holding it), not a file cut short."""
     path, *_ = run
     raw = bytearray(path.read_bytes())
-    full = read_log(path)
     middle = len(raw) // 2
-    raw[middle] ^= 0xFF
+    raw[middle] ^= 0x10
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(bytes(raw))
-    data = read_log(bad)
-    assert data.truncated and data.recovered_bytes <= middle
-    assert "invalid record" in (data.lost or "") or "needs" in (data.lost or "")
-    for t in data.trials:
-        if t.complete:
-            assert t.result == full.trial(t.trial_id).result
+    with pytest.raises(CorruptLogError, match=r"corrupt \(CRC mismatch\) at byte \d+: the chunk record") as err:
+        read_log(bad)
+    assert err.value.kind == "CRC mismatch" and err.value.offset <= middle < err.value.end
+    assert str(err.value).startswith(f"{bad}: corrupt (CRC mismatch) at byte {err.value.offset}: ")
+
+
+@settings(deadline=None, max_examples=60, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(where=st.floats(0.0, 1.0, exclude_max=True), bit=st.integers(0, 7))
+def test_one_flipped_bit_anywhere_is_named(run, tmp_path: Path, where: float, bit: int) -> None:  # noqa: ANN001
+    """Whatever byte is altered (chunks, attachments, metadata, index, footer, either magic),
+    the reader refuses the file with the bytes that hold the alteration; never a silent read."""
+    path, *_ = run
+    raw = bytearray(path.read_bytes())
+    pos = int(where * len(raw))
+    raw[pos] ^= 1 << bit
+    bad = tmp_path / "flipped.mcap"
+    bad.write_bytes(bytes(raw))
+    with pytest.raises(CorruptLogError) as err:
+        read_log(bad)
+    e = err.value
+    assert e.kind in ("CRC mismatch", "bad magic") and e.offset <= pos < e.end, (pos, str(e))
+
+
+@pytest.mark.parametrize("pos", [0, 3, -1, -8, -20, -37])
+def test_flips_at_the_ends_are_named_exactly(run, tmp_path: Path, pos: int) -> None:  # noqa: ANN001
+    """The magics and the footer: both magics give the exact byte; the footer its record."""
+    path, *_ = run
+    raw = bytearray(path.read_bytes())
+    at = pos % len(raw)
+    raw[at] ^= 0x01
+    bad = tmp_path / "ends.mcap"
+    bad.write_bytes(bytes(raw))
+    with pytest.raises(CorruptLogError) as err:
+        read_log(bad)
+    assert err.value.offset <= at < err.value.end
+    if pos in (0, 3, -1, -8):
+        assert err.value.kind == "bad magic" and err.value.offset == at
+
+
+def test_cut_short_after_a_flip_is_still_corrupt(run, tmp_path: Path) -> None:  # noqa: ANN001
+    """A chunk failing its own CRC is corrupt even in a file that was also cut short."""
+    path, *_ = run
+    full = read_log(path)
+    raw = bytearray(path.read_bytes())
+    chunks = [start for opcode, start, _e, _b in _records(bytes(raw))[0] if opcode == Opcode.CHUNK]
+    raw[chunks[0] + 80] ^= 0x04
+    bad = tmp_path / "both.mcap"
+    bad.write_bytes(bytes(raw[: chunks[-1] + 10]))
+    with pytest.raises(CorruptLogError, match=f"at byte {chunks[0]}: "):
+        read_log(bad)
+    short = tmp_path / "short.mcap"  # the same cut without the flip: truncated, read to the last complete chunk
+    short.write_bytes(path.read_bytes()[: chunks[-1] + 10])
+    data = read_log(short)
+    assert data.truncated and data.recovered_bytes == chunks[-1] and "needs" in (data.lost or "")
+    assert [t.trial_id for t in data.trials] == [t.trial_id for t in full.trials][: len(data.trials)] and data.trials
+
+
+def test_review_says_corrupt_on_one_line(run, tmp_path: Path, capsys) -> None:  # noqa: ANN001
+    """`cagesim review` of a flipped byte: exit 2, one line "corrupt (CRC mismatch) at byte N"."""
+    from cagesim.cli.main import main
+
+    path, *_ = run
+    raw = bytearray(path.read_bytes())
+    raw[len(raw) // 2] ^= 0x10
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(bytes(raw))
+    capsys.readouterr()
+    assert main(["review", str(bad)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1, err
+    assert "corrupt (CRC mismatch) at byte " in err and "truncated" not in err
+    short = tmp_path / "short.mcap"
+    short.write_bytes(path.read_bytes()[: len(raw) // 2])
+    assert main(["review", str(short)]) == 0
+    assert "truncated" in capsys.readouterr().out
 
 
 @settings(deadline=None, max_examples=40, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -373,7 +444,11 @@ def test_garbage_after_magic_never_crashes(tmp_path_factory, junk: bytes) -> Non
 
     p = tmp_path_factory.mktemp("junk") / "j.mcap"
     p.write_bytes(MAGIC + junk)
-    data = read_log(p)
+    try:
+        data = read_log(p)
+    except CorruptLogError as exc:  # a whole record that does not decode: an alteration, named
+        assert len(MAGIC) <= exc.offset < exc.end <= len(MAGIC) + len(junk)
+        return
     assert data.truncated and data.recovered_bytes <= len(MAGIC) + len(junk)
 
 
