@@ -55,7 +55,7 @@ def draw_capture(ax: Axes, region: CaptureRegion, *, c: Sequence[float] | None =
     """Polygon, robots, shaded capture region (refined polygons) and the ``X⁰`` outline."""
     pr = region.problem
     if pr.radius > 0:
-        draw_polygon(ax, pr.grown.vertices, fill=False, linestyle=":", linewidth=0.8)
+        draw_polygon(ax, pr.grown.vertices, fill=False, linestyle=":", linewidth=0.8, edgecolor=COLORS["polygon"])
     draw_polygon(ax, pr.polygon.vertices)
     draw_shapely(ax, region.polygons(), facecolor=COLORS["region"], edgecolor="#2e7d32", linewidth=0.8, alpha=0.75)
     if not region.x0.is_empty:
@@ -69,6 +69,10 @@ def draw_capture(ax: Axes, region: CaptureRegion, *, c: Sequence[float] | None =
     lo = np.min([[b[0], b[1]] for b in xs], axis=0)
     hi = np.max([[b[2], b[3]] for b in xs], axis=0)
     pad = 0.05 * float(np.max(hi - lo))
+    robots = np.array([pr.a, pr.b] + ([c] if c is not None else []), dtype=float)
+    room = pr.radius + 0.06 * float(np.max(hi - lo))  # the discs and their labels
+    lo = np.minimum(lo, robots.min(axis=0) - room + pad)
+    hi = np.maximum(hi, robots.max(axis=0) + room - pad)
     handles: list[Any] = [
         Patch(facecolor=COLORS["region"], edgecolor="#2e7d32", label=f"capture region X (area {region.area:.4g})"),
         Patch(facecolor="none", edgecolor=COLORS["x0"], linestyle="--", label="X⁰ (no escape by translation)"),
@@ -80,6 +84,9 @@ def draw_capture(ax: Axes, region: CaptureRegion, *, c: Sequence[float] | None =
             ax.plot([cx], [cy], "o", markersize=14, markerfacecolor="none", markeredgecolor="#2e7d32", markeredgewidth=1.2)
         handles.append(Line2D([], [], marker="o", linestyle="none", markersize=10, markerfacecolor="none",
                               markeredgecolor="#2e7d32", label="parts too small to see here (ringed)"))
+    if pr.radius > 0:
+        handles.append(Line2D([], [], color=COLORS["polygon"], linestyle=":", linewidth=0.8,
+                              label=f"P ⊕ disc(r): c's centre stays outside (r = {pr.radius:.3g})"))
     handles.append(Patch(facecolor=COLORS["robot"], edgecolor="black", label=f"robots a, b (r = {pr.radius:.3g})"))
     if c is not None:
         handles.append(Patch(facecolor=COLORS["robot_c"], edgecolor="black", label="robot c"))
@@ -161,10 +168,15 @@ def draw_surfaces(ax: Axes, region: CaptureRegion, which: str = "ccw", *, title:
         handles: list[Any] = [Patch(facecolor=SURFACE_COLORS[Surface(v)], edgecolor="#555555", label=_SURFACE_NAMES[Surface(v)]) for v in present]
         handles.append(Line2D([], [], color="black", linewidth=0.9, label="X⁰ outline"))
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=_below_xlabel(ax), fontsize=7, framealpha=0.85, ncol=2)
+    # the whole part, the robots with room for their labels, and the map
     xmin, ymin, xmax, ymax = region.bounds
+    px0, py0, px1, py1 = pr.polygon.bounds
     pts = np.array([pr.a, pr.b], dtype=float)
-    m = pr.radius + 0.06 * max(xmax - xmin, ymax - ymin)
-    view = (min(xmin, *(pts[:, 0] - m)), min(ymin, *(pts[:, 1] - m)), max(xmax, *(pts[:, 0] + m)), max(ymax, *(pts[:, 1] + m)))
+    span = max(xmax - xmin, ymax - ymin, px1 - px0, py1 - py0)
+    m = pr.radius + 0.08 * span
+    pad = 0.03 * span
+    view = (min(xmin, px0 - pad, *(pts[:, 0] - m)), min(ymin, py0 - pad, *(pts[:, 1] - m)),
+            max(xmax, px1 + pad, *(pts[:, 0] + m)), max(ymax, py1 + pad, *(pts[:, 1] + m)))
     finish_axes(ax, title, view)
     ax.set_xlabel("x (position of c)")
     ax.set_ylabel("y")

@@ -16,7 +16,11 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 from matplotlib.patches import Polygon as PolygonPatch
 
-__all__ = ["new_figure", "save", "draw_polygon", "draw_discs", "draw_shapely", "finish_axes", "COLORS"]
+__all__ = ["new_figure", "save", "draw_polygon", "draw_discs", "draw_shapely", "finish_axes", "figure_problems", "COLORS", "MAY_CLIP"]
+
+#: ``artist.set_gid(MAY_CLIP)``: the artist may run past its axes on purpose (an unbounded
+#: region, a field arrow drawn to the frame); :func:`figure_problems` then leaves it alone.
+MAY_CLIP = "cagesim-may-clip"
 
 #: Colours used consistently across pictures.
 COLORS = {
@@ -70,7 +74,10 @@ def draw_discs(ax: Axes, centers: Iterable[Sequence[float] | np.ndarray], radius
         else:
             ax.plot([c[0]], [c[1]], "o", color=color, markersize=point_size, markeredgecolor="black")
         if labels is not None and i < len(labels):
-            ax.annotate(labels[i], (float(c[0]), float(c[1])), textcoords="offset points", xytext=(5, 5), fontsize=10, weight="bold")
+            # at the disc's upper-right rim, pushed out: the label never covers the disc
+            rim = radius * np.sqrt(0.5)
+            ax.annotate(labels[i], (float(c[0]) + rim, float(c[1]) + rim), textcoords="offset points", xytext=(3, 3), fontsize=10,
+                        weight="bold", va="bottom", ha="left")
 
 
 def draw_shapely(ax: Axes, geom: Any, **kw: Any) -> None:
@@ -107,3 +114,140 @@ def finish_axes(ax: Axes, title: str | None = None, bounds: Sequence[float] | No
     if title:
         ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.25)
+
+
+def _text_of(artist: Any) -> str:
+    get = getattr(artist, "get_text", None)
+    return repr(get()) if get else type(artist).__name__
+
+
+def figure_problems(fig: Figure, *, slack: float = 1.5) -> list[str]:
+    """What a reader of the saved picture would see as broken, one line each.
+
+    * a legend with no entry (matplotlib draws an empty box and warns);
+    * a title, suptitle, axis label, text, annotation or legend that sticks out of the
+      figure (cut off in the PNG) — nothing may rely on ``bbox_inches="tight"`` to be seen;
+    * a text or annotation placed in data coordinates that sticks out of its axes (a robot's
+      label half over the frame);
+    * a drawn shape (patch, line, collection, image) in data coordinates that runs past the
+      axes' view, so the picture cuts it off (unless its gid is :data:`MAY_CLIP`).
+
+    Parameters
+    ----------
+    fig : matplotlib Figure
+        Drawn here (Agg) as it would be saved.
+    slack : float
+        Pixels an extent may pass a border by (antialiasing, line widths).
+
+    Returns
+    -------
+    list of str
+        Empty when the figure is clean.
+    """
+    from matplotlib.collections import Collection
+    from matplotlib.image import AxesImage
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    from matplotlib.text import Text
+    from matplotlib.transforms import Bbox
+
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    out: list[str] = []
+    W, H = fig.bbox.width, fig.bbox.height
+
+    def outside(box: Bbox, frame: Bbox) -> bool:
+        return bool(box.x0 < frame.x0 - slack or box.y0 < frame.y0 - slack or box.x1 > frame.x1 + slack or box.y1 > frame.y1 + slack)
+
+    legends = [(None, leg) for leg in fig.legends] + [(ax, ax.get_legend()) for ax in fig.axes if ax.get_legend() is not None]
+    for ax, leg in legends:
+        where = f"axes {ax.get_title()!r}" if ax is not None else "figure"
+        if not [t for t in leg.get_texts() if t.get_text()]:
+            out.append(f"{where}: empty legend")
+        box = leg.get_window_extent(renderer)
+        if outside(box, fig.bbox):
+            out.append(f"{where}: legend outside the figure ({box.x0:.0f}..{box.x1:.0f} x {box.y0:.0f}..{box.y1:.0f} px of {W:.0f} x {H:.0f})")
+    texts: list[tuple[Any, Text]] = []
+    sup = getattr(fig, "_suptitle", None)
+    if sup is not None and sup.get_text():
+        texts.append((None, sup))
+    texts += [(None, t) for t in fig.texts if t.get_text()]
+    for ax in fig.axes:
+        own = [ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None), ax.xaxis.label, ax.yaxis.label]
+        texts += [(ax, t) for t in own if t is not None and t.get_text() and t.get_visible()]
+        texts += [(ax, t) for t in ax.texts if t.get_text() and t.get_visible()]
+    for ax, t in texts:
+        box = t.get_window_extent(renderer)
+        if box.width == 0 and box.height == 0:
+            continue
+        if outside(box, fig.bbox):
+            kind = "title" if ax is not None and t is ax.title or t is sup else "text"
+            out.append(f"{kind} {_text_of(t)} outside the figure ({box.x0:.0f}..{box.x1:.0f} x {box.y0:.0f}..{box.y1:.0f} px of {W:.0f} x {H:.0f})")
+        elif ax is not None and t in ax.texts and _text_in_data(t, ax) and outside(box, ax.bbox):
+            out.append(f"axes {ax.get_title()!r}: text {_text_of(t)} sticks out of the axes")
+    for ax in fig.axes:
+        if not ax.get_visible() or not ax.axison and not ax.get_children():
+            continue
+        xlim, ylim = sorted(ax.get_xlim()), sorted(ax.get_ylim())
+        frame = Bbox.from_extents(xlim[0], ylim[0], xlim[1], ylim[1])
+        to_px = ax.transData
+        view_px = ax.bbox
+        for art in [*ax.patches, *ax.lines, *ax.collections, *ax.images]:
+            if not art.get_visible() or art.get_gid() == MAY_CLIP or not _in_data(art, ax):
+                continue
+            box = _data_extent(art, ax, (Patch, Line2D, Collection, AxesImage))
+            if box is None:
+                continue
+            px = Bbox(to_px.transform(box.get_points()))
+            if outside(px, view_px):
+                label = str(art.get_label() or "")
+                label = label if label and not label.startswith("_") else type(art).__name__
+                out.append(
+                    f"axes {ax.get_title()!r}: {label} runs past the axes (data {box.x0:.3g}..{box.x1:.3g} x "
+                    f"{box.y0:.3g}..{box.y1:.3g}, view {frame.x0:.3g}..{frame.x1:.3g} x {frame.y0:.3g}..{frame.y1:.3g})"
+                )
+    return out
+
+
+def _in_data(artist: Any, ax: Axes) -> bool:
+    """The artist is placed in ``ax``'s data coordinates (not axes or figure fractions)."""
+    tr = artist.get_transform()
+    return bool(tr == ax.transData or (tr.contains_branch(ax.transData) and not tr.contains_branch(ax.transAxes)))
+
+
+def _text_in_data(t: Any, ax: Axes) -> bool:
+    """A text (or annotation) anchored at a point in ``ax``'s data coordinates."""
+    from matplotlib.text import Annotation
+
+    if isinstance(t, Annotation):
+        return bool(t.xycoords == "data" or t.xycoords is ax.transData)
+    return _in_data(t, ax)
+
+
+def _data_extent(art: Any, ax: Axes, kinds: tuple[type, ...]) -> Any:
+    """Bounding box (data coordinates) of what ``art`` draws; None when it draws nothing."""
+    from matplotlib.collections import Collection
+    from matplotlib.image import AxesImage
+    from matplotlib.lines import Line2D
+    from matplotlib.transforms import Bbox
+
+    if isinstance(art, AxesImage):
+        x0, x1, y0, y1 = art.get_extent()
+        return Bbox.from_extents(min(x0, x1), min(y0, y1), max(x0, x1), max(y0, y1))
+    if isinstance(art, Line2D):
+        xy = np.asarray(art.get_xydata(), dtype=float).reshape(-1, 2)
+        xy = xy[np.isfinite(xy).all(axis=1)]
+        if len(xy) == 0:
+            return None
+        return Bbox.from_extents(*xy.min(axis=0), *xy.max(axis=0))
+    if isinstance(art, Collection):
+        box = art.get_datalim(ax.transData)
+        return None if not np.isfinite(box.get_points()).all() or (box.width == 0 and box.height == 0 and not len(art.get_offsets())) else box
+    path = art.get_path()
+    if len(path.vertices) == 0:
+        return None
+    verts = art.get_patch_transform().transform(path.vertices)
+    verts = verts[np.isfinite(verts).all(axis=1)]
+    if len(verts) == 0:
+        return None
+    return Bbox.from_extents(*verts.min(axis=0), *verts.max(axis=0))
