@@ -16,7 +16,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 from matplotlib.patches import Polygon as PolygonPatch
 
-__all__ = ["new_figure", "save", "draw_polygon", "draw_discs", "draw_shapely", "finish_axes", "figure_problems", "COLORS", "MAY_CLIP"]
+__all__ = ["new_figure", "save", "wrap", "robot_handle", "draw_polygon", "draw_discs", "draw_shapely", "finish_axes", "figure_problems", "COLORS", "MAY_CLIP"]
 
 #: ``artist.set_gid(MAY_CLIP)``: the artist may run past its axes on purpose (an unbounded
 #: region, a field arrow drawn to the frame); :func:`figure_problems` then leaves it alone.
@@ -55,6 +55,27 @@ def save(fig: Figure, path: str | Path, dpi: int = 130, *, layout: bool = True) 
         fig.savefig(p, dpi=dpi, bbox_inches="tight", pad_inches=0.15)
     plt.close(fig)
     return p
+
+
+def wrap(text: str, width_inches: float, fontsize: float = 10.0) -> str:
+    """``text`` broken into lines that fit ``width_inches`` at ``fontsize`` points (titles that
+    would run past the figure's edges otherwise)."""
+    import textwrap
+
+    chars = max(12, int(0.9 * width_inches * 72.0 / (0.62 * fontsize)))
+    return "\n".join(textwrap.fill(line, chars) for line in text.split("\n"))
+
+
+def robot_handle(radius: float, labels: Sequence[str] | None = None, *, color: str | None = None, what: str = "robots") -> Any:
+    """Legend entry for robots drawn by :func:`draw_discs` (names and radius in the label)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    names = f" {', '.join(labels)}" if labels else ""
+    label = f"{what}{names} (r = {radius:.3g})"
+    if radius > 0:
+        return Patch(facecolor=color or COLORS["robot"], edgecolor="black", alpha=0.85, label=label)
+    return Line2D([], [], marker="o", linestyle="none", color=color or COLORS["robot"], markeredgecolor="black", label=label)
 
 
 def draw_polygon(ax: Axes, vertices: np.ndarray, *, fill: bool = True, alpha: float = 1.0, **kw: Any) -> None:

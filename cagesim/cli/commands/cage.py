@@ -125,7 +125,8 @@ def run(args: argparse.Namespace) -> int:
 
         png = args.png or LOGS / f"cage_{stem}.png"
         try:
-            summary["png"] = str(plot_verdict(png, scenario.polygon.vertices, scenario.polygon.centroid, np.asarray(scenario.robots), scenario.radius, v, name=scenario.name))
+            summary["png"] = str(plot_verdict(png, scenario.polygon.vertices, scenario.polygon.centroid, np.asarray(scenario.robots), scenario.radius, v, name=scenario.name,
+                                                labels=scenario.robot_names))
         except OSError as exc:
             raise UsageError(f"cannot write the picture {png}: {exc.strerror or exc}") from None
     if args.region is not None:
@@ -145,7 +146,10 @@ def run(args: argparse.Namespace) -> int:
             from cagesim.plots.cage import plot_cage_region
 
             fixed = robots if free is None else np.delete(robots, free, axis=0)
-            summary["region"]["png"] = str(plot_cage_region(LOGS / f"cage_region_{stem}.png", scenario.polygon.vertices, fixed, scenario.radius, reg, name=scenario.name))
+            names = [n for i, n in enumerate(scenario.robot_names) if i != free]
+            what = "one more robot" if free is None else f"robot {scenario.robot_names[free]}"
+            summary["region"]["png"] = str(plot_cage_region(LOGS / f"cage_region_{stem}.png", scenario.polygon.vertices, fixed, scenario.radius, reg,
+                                                            name=scenario.name, labels=names, free=what))
     if args.json:
         print_json(summary)
         return 0
