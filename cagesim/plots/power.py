@@ -19,7 +19,7 @@ from cagesim.plots.common import COLORS, new_figure, save
 __all__ = ["plot_power"]
 
 
-def plot_power(path: str | Path, power: Mapping[str, Any], title: str = "") -> Path:
+def plot_power(path: str | Path, power: Mapping[str, Any], title: str = "", *, theory: str = "erickson") -> Path:
     """Draw ``power.png`` from a report's ``power`` section (:func:`cagesim.validation.report.summarize`).
 
     Parameters
@@ -28,6 +28,9 @@ def plot_power(path: str | Path, power: Mapping[str, Any], title: str = "") -> P
     power : mapping
         ``{"bands": [label...], "discovery": {band: {"found", "total", "low", "high"}},
         "rotation": {band: {...}}, "captured_by_band": {band: n}, "escape_times": {...}}``.
+    theory : str
+        ``"erickson"``: the bands are margins to the capture region's boundary;
+        ``"verify_cage"``: verify_cage's certified margins (there is no capture region).
     """
     fig, axes = new_figure(2, 4.6)
     ax, ax2 = axes
@@ -49,22 +52,30 @@ def plot_power(path: str | Path, power: Mapping[str, Any], title: str = "") -> P
         if xs:
             ax.errorbar(xs, ys, yerr=[lo, hi], fmt="o", color=color, capsize=3, label=label)
             for xi, yi, n in zip(xs, ys, ns):
-                ax.annotate(f"n={n}", (xi, yi), textcoords="offset points", xytext=(4, -10), fontsize=6, color=color)
-    ax.axhline(0.95, color="black", linestyle=":", linewidth=1)
+                ax.annotate(f"n={n}", (xi, yi), textcoords="offset points", xytext=(4, 4 if yi < 0.15 else -10), fontsize=6, color=color)
+    ax.axhline(0.95, color="black", linestyle=":", linewidth=1, label="95 % discovery")
     ax.set_xticks(x, bands, fontsize=8)
     ax.set_ylim(-0.02, 1.05)
-    ax.set_xlabel("margin to the capture-region boundary (fraction of D)")
+    ax.set_xlabel("verify_cage's certified margin (fraction of D)" if theory == "verify_cage"
+                  else "margin to the capture-region boundary (fraction of D)")
     ax.set_ylabel("escape found by theory-free shaking")
     ax.grid(True, alpha=0.25)
     cap = power.get("captured_by_band", {})
+    extra: list[Any] = []
     if cap:
         twin = ax.twinx()
-        twin.bar(x, [cap.get(b, 0) for b in bands], color=COLORS["good"], alpha=0.18, width=0.6, label="captured samples")
+        bars = twin.bar(x, [cap.get(b, 0) for b in bands], color=COLORS["good"], alpha=0.18, width=0.6,
+                        label="captured samples per band (right axis: at stake if the theory were wrong)")
         twin.set_ylabel("captured samples (at stake)", color=COLORS["good"], fontsize=8)
         twin.tick_params(axis="y", labelsize=7, colors=COLORS["good"])
         ax.set_zorder(twin.get_zorder() + 1)
         ax.patch.set_visible(False)
-    ax.legend(fontsize=7, loc="lower right")
+        extra.append(bars)
+    handles, names = ax.get_legend_handles_labels()
+    handles += extra
+    names += [h.get_label() for h in extra]
+    if handles:
+        ax.legend(handles, names, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=1)
     ax.set_title(title or "theory-free discovery (Wilson 95 %)", fontsize=10)
 
     et = power.get("escape_times", {})

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -12,6 +12,8 @@ from cagesim.plots.common import (
     COLORS,
     draw_discs,
     draw_polygon,
+    robot_handle,
+    wrap,
     finish_axes,
     new_figure,
     save,
@@ -94,16 +96,25 @@ def plot_trajectory(
         draw_polygon(ax, outlines[-1], fill=False, edgecolor=COLORS["robot_c"], linewidth=1.8, linestyle="--",
                      label="end", zorder=5)
     draw_discs(ax, robots, radius, labels=labels)
-    if region:
-        from matplotlib.patches import Patch
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
-        handles, names = ax.get_legend_handles_labels()
+    handles, names = ax.get_legend_handles_labels()
+    if len(outlines) > 1:
+        handles.append(Line2D([], [], color=COLORS["polygon"], linewidth=0.7, alpha=0.5))
+        names.append(f"poses in between ({min(max_outlines, len(outlines))} of {len(outlines)}, darker later)")
+    if region:
         handles.append(Patch(facecolor=COLORS["region"], alpha=0.45, edgecolor=COLORS["good"]))
         names.append("capture region of c")
-        ax.legend(handles, names, loc="upper right", fontsize=8)
-    else:
-        ax.legend(loc="upper right", fontsize=8)
-    finish_axes(ax, title, _bounds(np.asarray(vertices), outlines, robots, radius))
+    if len(robots):
+        h = robot_handle(radius, [str(x) for x in labels][: len(robots)] if labels is not None else None)
+        handles.append(h)
+        names.append(h.get_label())
+    ax.legend(handles, names, loc="upper center", bbox_to_anchor=(0.5, -0.1), fontsize=8, ncol=2, framealpha=0.9)
+    finish_axes(ax, wrap(title, 6.0, 10) if title else None, _bounds(np.asarray(vertices), outlines, robots, radius))
+    ax.set_xlabel("x (scenario units)")
+    ax.set_ylabel("y (scenario units)")
+    fig.set_size_inches(6.0, 7.2)
     return save(fig, path)
 
 
@@ -133,6 +144,7 @@ def animate_trajectory(
     from matplotlib.ticker import MaxNLocator
     from PIL import Image, ImageDraw
 
+    font, small = _gif_font(15), _gif_font(13)
     poses = np.asarray(poses, dtype=float).reshape(-1, 3)
     V = np.asarray(vertices, dtype=float)
     if len(poses) == 0:
@@ -142,10 +154,13 @@ def animate_trajectory(
     outlines = placed_outlines(V, poses)
     idx = np.unique(np.linspace(0, len(outlines) - 1, min(frames, len(outlines))).round().astype(int))
     x0, y0, x1, y1 = _bounds(V, outlines, robots, radius, rings)
-    left, bottom, right = 52, 34, 10
-    top = 26 if title else 8
     scale = (size - 8) / max(x1 - x0, y1 - y0)
-    width = left + int((x1 - x0) * scale) + 8 + right
+    left, bottom, right = 78, 56, 14
+    plot_w = int((x1 - x0) * scale) + 8
+    measure = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    lines = _wrap_px(title or "", font, left + plot_w + right - 12, measure) if title else []
+    top = 12 + 20 * len(lines) + 8
+    width = left + plot_w + right
     height = top + int((y1 - y0) * scale) + 8 + bottom
 
     def px(p: np.ndarray) -> list[tuple[float, float]]:
@@ -157,8 +172,8 @@ def animate_trajectory(
 
     base = Image.new("RGB", (width, height), "white")
     d = ImageDraw.Draw(base)
-    if title:
-        d.text((6, 6), title, fill="black")
+    for k, line in enumerate(lines):
+        d.text((8, 8 + 20 * k), line, fill="black", font=font)
     # axes: frame, ticks, tick labels, axis names
     (fx0, fy1), (fx1, fy0) = px(np.array([[x0, y0], [x1, y1]]))
     d.rectangle([fx0 - 4, fy0 - 4, fx1 + 4, fy1 + 4], outline="black")
@@ -168,15 +183,18 @@ def animate_trajectory(
             (gx, _), = px(np.array([[t, y0]]))
             d.line([(gx, fy0 - 4), (gx, fy1 + 4)], fill=grid)
             d.line([(gx, fy1 + 4), (gx, fy1 + 9)], fill="black")
-            d.text((gx - 10, fy1 + 11), f"{t:.3g}", fill="black")
+            d.text((gx, fy1 + 11), f"{t:.3g}", fill="black", font=small, anchor="ma")
     for t in MaxNLocator(6).tick_values(y0, y1):
         if y0 <= t <= y1:
             (_, gy), = px(np.array([[x0, t]]))
             d.line([(fx0 - 4, gy), (fx1 + 4, gy)], fill=grid)
             d.line([(fx0 - 9, gy), (fx0 - 4, gy)], fill="black")
-            d.text((4, gy - 6), f"{t:.3g}", fill="black")
-    d.text(((fx0 + fx1) / 2, height - 12), "x", fill="black")
-    d.text((4, top - 2 if title else 0), "y", fill="black")
+            d.text((fx0 - 11, gy), f"{t:.3g}", fill="black", font=small, anchor="rm")
+    d.text(((fx0 + fx1) / 2, height - 8), "x (scenario units)", fill="black", font=font, anchor="md")
+    ylab = Image.new("RGB", (int(d.textlength("y (scenario units)", font=font)) + 4, 20), "white")
+    ImageDraw.Draw(ylab).text((2, 1), "y (scenario units)", fill="black", font=font)
+    ylab = ylab.rotate(90, expand=True)
+    base.paste(ylab, (4, int((fy0 + fy1) / 2 - ylab.height / 2)))
     for ring in rings:
         d.polygon(px(ring), outline=hexrgb(COLORS["good"]))
     d.polygon(px(V), outline=hexrgb(COLORS["neutral"]))
@@ -193,14 +211,40 @@ def animate_trajectory(
         for k, (cx, cy) in enumerate(robot_px):  # robots last: never hidden by the polygon
             dd.ellipse([cx - rr, cy - rr, cx + rr, cy + rr], fill=hexrgb(COLORS["robot"]), outline="black")
             if labels is not None and k < len(labels):
-                dd.text((cx + rr + 2, cy - rr - 10), str(labels[k]), fill="black")
+                dd.text((cx + rr + 2, cy - rr - 2), str(labels[k]), fill="black", font=font, anchor="ld")
         if times is not None and len(times) > i:
-            dd.text((fx1 - 80, fy0 + 2), f"t = {float(times[i]):.3g}", fill="black")
+            dd.text((fx1, fy0), f"t = {float(times[i]):.3g}", fill="black", font=font, anchor="ra")
         images.append(im.convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     images[0].save(p, save_all=True, append_images=images[1:], duration=max(1, int(1000 / fps)), loop=0)
     return p
+
+
+def _gif_font(size: int) -> Any:
+    """Pillow's bundled scalable font at ``size`` pixels (the bitmap default is 11 px, too small to read)."""
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except (TypeError, OSError):  # Pillow without FreeType: the bitmap font
+        return ImageFont.load_default()
+
+
+def _wrap_px(text: str, font: Any, width: int, draw: Any) -> list[str]:
+    """``text`` in lines no wider than ``width`` pixels in ``font``."""
+    out: list[str] = []
+    for para in text.split("\n"):
+        line = ""
+        for word in para.split(" "):
+            trial = f"{line} {word}".strip()
+            if line and draw.textlength(trial, font=font) > width:
+                out.append(line)
+                line = word
+            else:
+                line = trial
+        out.append(line)
+    return out
 
 
 def placed_origin(vertices: np.ndarray) -> np.ndarray:

@@ -2,8 +2,8 @@
 
 * ``agreement.png`` — the analytic capture region (shaded, X0 outlined) with every
   sample coloured by agreement between theory and physics;
-* ``margins.png`` — histogram of the margins (fraction of D) of the disagreements
-  (contradictions and failed certificates) over the margins of all samples;
+* ``margins.png`` — histogram of the margins (fraction of D) of all samples, the
+  disagreements (contradictions, failed certificates, orientation violations) stacked on top;
 * ``worst_contradiction.png`` — the trajectory of the worst contradiction (the
   escaping trial of the captured sample farthest inside the region); when there is
   none, of the worst failed certificate, if any (drawn by
@@ -27,7 +27,7 @@ from cagesim.plots.common import (
     save,
 )
 
-__all__ = ["agreement_classes", "plot_agreement", "plot_margins", "plot_report", "region_rings", "AGREEMENT_STYLE"]
+__all__ = ["agreement_classes", "plot_agreement", "plot_margins", "plot_report", "region_rings", "AGREEMENT_STYLE", "MARGIN_LABEL"]
 
 #: Agreement class → (label, colour, marker).
 AGREEMENT_STYLE: dict[str, tuple[str, str, str]] = {
@@ -146,8 +146,19 @@ def plot_agreement(
     return save(fig, path)
 
 
-def plot_margins(path: str | Path, diameter: float, points: Sequence[Any], classes: Mapping[int, str]) -> Path:
-    """Histogram of margins / D of the disagreements, over all samples (light)."""
+#: What a sample's margin is, by the theory that judged the campaign.
+MARGIN_LABEL = {
+    "erickson": "margin to the capture-region boundary / D",
+    "verify_cage": "verify_cage's certified margin / D (a lower bound)",
+}
+
+
+def plot_margins(path: str | Path, diameter: float, points: Sequence[Any], classes: Mapping[int, str], *, theory: str = "erickson") -> Path:
+    """Histogram of margins / D of every sample (light), the disagreements stacked on top.
+
+    ``theory``: ``"erickson"`` (margin to the capture region's boundary) or ``"verify_cage"``
+    (the verifier's certified margin), which names the x axis.
+    """
     fig, ax = new_figure(1, 5.0)
     fig.set_size_inches(7.5, 4.5)
     m = np.array([p.margin / diameter for p in points], dtype=float)
@@ -167,14 +178,16 @@ def plot_margins(path: str | Path, diameter: float, points: Sequence[Any], class
             colors.append(color)
     if stacks:
         ax.hist(stacks, bins=bins, stacked=True, color=colors, label=labels, edgecolor="black", linewidth=0.4)
+        title = f"margins of {int(finite.sum())} samples, {sum(len(x) for x in stacks)} disagreements stacked on top"
     else:
         ax.text(0.5, 0.6, "no disagreements", transform=ax.transAxes, ha="center", fontsize=12, color=COLORS["good"])
+        title = f"margins of {int(finite.sum())} samples: no disagreement"
     ax.axvline(0.01, color="black", linestyle=":", linewidth=1, label="1 % of D")
-    ax.set_xlabel("margin to the verdict boundary / D (verify_cage: certified lower bound)")
+    ax.set_xlabel(MARGIN_LABEL.get(theory, MARGIN_LABEL["erickson"]))
     ax.set_ylabel("samples")
     ax.yaxis.get_major_locator().set_params(integer=True)
     ax.legend(fontsize=7)
-    ax.set_title("margins of the disagreements", fontsize=10)
+    ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.25)
     return save(fig, path)
 
@@ -192,17 +205,21 @@ def plot_report(
     worst: tuple[str, np.ndarray, np.ndarray] | None = None,
     title: str = "",
     labels: Sequence[str] = ("a", "b", "c"),
+    theory: str | None = None,
 ) -> dict[str, Path]:
     """Write every picture of a campaign into ``out``; returns paths by name.
 
     ``worst`` is ``(title, robots (k, 2), poses (m, 3))`` of the trajectory to draw;
-    ``labels`` names the fixed robots, then the free one.
+    ``labels`` names the fixed robots, then the free one; ``theory`` (``"erickson"`` or
+    ``"verify_cage"``, default: Erickson when there is a capture region) names the margins.
     """
+    if theory is None:
+        theory = "erickson" if region is not None else "verify_cage"
     folder = Path(out)
     classes = agreement_classes(points, trials)
     paths = {
         "agreement": plot_agreement(folder / "agreement.png", polygon, robots, radius, points, classes, domain, region, title, labels[:-1]),
-        "margins": plot_margins(folder / "margins.png", diameter, points, classes),
+        "margins": plot_margins(folder / "margins.png", diameter, points, classes, theory=str(theory)),
     }
     if worst is not None:
         from cagesim.plots.trajectory import (

@@ -360,7 +360,7 @@ def write_report(report: ValidationReport, plan: Plan, trials: list[TrialRecord]
     if report.power:
         from cagesim.plots.power import plot_power
 
-        paths["power"] = plot_power(out / "power.png", report.power, f"{plot_title(plan)}: theory-free discovery")
+        paths["power"] = plot_power(out / "power.png", report.power, f"{plot_title(plan)}: theory-free discovery", theory=str(plan.info.theory))
     paths.update(
         plot_report(
             out,
@@ -375,6 +375,7 @@ def write_report(report: ValidationReport, plan: Plan, trials: list[TrialRecord]
             worst=worst_trajectory(report, plan),
             title=f"{plan.info.scenario}: {report.points} samples, {report.trials_run} trials",
             labels=plan.context.labels,
+            theory=str(plan.info.theory),
         )
     )
     return paths
