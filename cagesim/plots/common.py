@@ -44,15 +44,14 @@ def new_figure(ncols: int = 1, size: float = 5.0, nrows: int = 1) -> tuple[Figur
 
 
 def save(fig: Figure, path: str | Path, dpi: int = 130, *, layout: bool = True) -> Path:
-    """Save ``fig`` as PNG at ``path`` (parent folders created) and close it
-    (``layout=False``: the caller has laid the figure out already)."""
+    """Save ``fig`` as PNG at ``path`` (parent folders created), cropped to what is drawn,
+    and close it (``layout=False``: the caller has laid the figure out already)."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     if layout:
         fig.tight_layout()
-        fig.savefig(p, dpi=dpi)
-    else:
-        fig.savefig(p, dpi=dpi, bbox_inches="tight", pad_inches=0.15)
+    # cropped to what is drawn (figure_problems checks that nothing needs the crop to be seen)
+    fig.savefig(p, dpi=dpi, bbox_inches="tight", pad_inches=0.15)
     plt.close(fig)
     return p
 

@@ -15,6 +15,7 @@ from matplotlib.patches import Polygon as PolygonPatch
 from analytic import GraspKind, GraspSet, Polygon, contacts
 from cagesim.plots.common import (
     COLORS,
+    MAY_CLIP,
     draw_discs,
     draw_polygon,
     finish_axes,
@@ -29,13 +30,18 @@ def draw_grasp(ax, polygon: Polygon, fingers: np.ndarray, *, region: np.ndarray 
     (``bounds``: view ``(xmin, ymin, xmax, ymax)``, default everything drawn)."""
     draw_polygon(ax, polygon.vertices)
     D = polygon.diameter
+    # a zoom (``bounds`` given) cuts the region and the lines to its point on purpose
+    gid = MAY_CLIP if bounds is not None else None
     if region is not None and len(region) >= 3:
-        ax.add_patch(PolygonPatch(region, closed=True, facecolor=COLORS["region"], edgecolor=COLORS["good"], alpha=0.35, linewidth=0.8))
+        ax.add_patch(PolygonPatch(region, closed=True, facecolor=COLORS["region"], edgecolor=COLORS["good"], alpha=0.35, linewidth=0.8,
+                                  gid=gid))
+    line_pts = np.zeros((0, 2))
     if line_edge is not None:
         V = polygon.vertices
         a, b = V[line_edge], V[(line_edge + 1) % polygon.n]
         d = (b - a) / np.linalg.norm(b - a)
-        ax.plot(*np.array([a - 0.3 * D * d, b + 0.3 * D * d]).T, color="black", linewidth=2.5)
+        line_pts = np.array([a - 0.3 * D * d, b + 0.3 * D * d])
+        ax.plot(*line_pts.T, color="black", linewidth=2.5, gid=gid)
     if discs is not None and disc_radius > 0:
         draw_discs(ax, discs, disc_radius, color=COLORS["neutral"])
     color = COLORS["finger"] if verdict is None else (COLORS["good"] if verdict else COLORS["bad"])
@@ -46,14 +52,15 @@ def draw_grasp(ax, polygon: Polygon, fingers: np.ndarray, *, region: np.ndarray 
         b = np.array([A[i] @ np.array(c.point) for i, c in enumerate(cs)])
         p = np.linalg.lstsq(A, b, rcond=None)[0]
         for c in cs:
-            ax.plot([c.point[0], p[0]], [c.point[1], p[1]], "--", color=color, linewidth=0.8, alpha=0.8)
-        ax.plot([p[0]], [p[1]], "*", color=color, markersize=9, markeredgecolor="black")
+            ax.plot([c.point[0], p[0]], [c.point[1], p[1]], "--", color=color, linewidth=0.8, alpha=0.8, gid=gid)
+        ax.plot([p[0]], [p[1]], "*", color=color, markersize=9, markeredgecolor="black", gid=gid)
     for c in cs:
         a, n = np.array(c.point), np.array(c.normal)
         ax.annotate("", xy=a + 0.18 * D * n, xytext=a, arrowprops=dict(arrowstyle="->", color=color, lw=1.2))
     ax.plot(fingers[:, 0], fingers[:, 1], "o", color=color, markersize=5, markeredgecolor="black")
     if bounds is None:
         pts = polygon.vertices if region is None or len(region) < 3 else np.vstack([polygon.vertices, region])
+        pts = np.vstack([pts, line_pts])
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         pad = 0.15 * D
         bounds = (lo[0] - pad, lo[1] - pad, hi[0] + pad, hi[1] + pad)
@@ -128,8 +135,16 @@ def plot_grasps(
     part_bounds = (lo[0] - pad, lo[1] - pad, hi[0] + pad, hi[1] + pad)
     # zoom rows as tall as the part's box needs at the panel width
     flat = min(1.0, max(0.25, (part_bounds[3] - part_bounds[1]) / (part_bounds[2] - part_bounds[0])))
-    ratios = ([1.0, flat] if zoom else [1.0]) * nrows
-    height = 3.6 * sum(ratios) + legend_h + 0.4
+    # main rows as tall as their views need at the panel width (a flat part leaves no empty band)
+    D = P.diameter
+    aspects = []
+    for reg in regions:
+        pts = P.vertices if reg is None or len(reg) < 3 else np.vstack([P.vertices, reg])
+        ext = pts.max(axis=0) - pts.min(axis=0) + 0.3 * D
+        aspects.append(float(ext[1] / ext[0]))
+    tall = min(1.0, max(0.3, max(aspects, default=1.0)))
+    ratios = ([tall, flat] if zoom else [tall]) * nrows
+    height = 3.6 * sum(ratios) + 0.55 * len(ratios) + legend_h + (0.5 if title else 0.1)
     fig, axes = plt.subplots(
         nrows * rows_per, ncols, figsize=(3.6 * ncols if ncols > 1 else 4.2, height), squeeze=False,
         gridspec_kw={"height_ratios": ratios},

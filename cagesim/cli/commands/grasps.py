@@ -133,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
             verdicts=[c.immobile for c in checks] if checks else None,
             discs=[c.centres for c in checks] if checks else None,
             disc_radius=checks[0].radius if checks else 0.0,
-            title=f"{name}: {len(gs)} {kind.value} tuples",
+            title=f"{name}: {len(gs)} {kind.value} tuple{'' if len(gs) == 1 else 's'}",
         )
     cells = gs.cells
     summary = {
