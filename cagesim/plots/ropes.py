@@ -10,12 +10,16 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from analytic import ConvexRopes, JawGrasp
-from cagesim.plots.common import COLORS, draw_polygon, finish_axes, new_figure, save
+from cagesim.plots.common import COLORS, draw_polygon, finish_axes, new_figure, save, wrap
 
 __all__ = ["draw_ropes", "draw_grasps", "ropes_figure", "default_vertex", "MARKER_LIMIT"]
 
 #: Above this many vertices, vertex markers are drawn small and rasterised.
 MARKER_LIMIT = 5000
+
+
+#: Reaches past the vertex shorter than this fraction of D are not drawn (smaller than a marker).
+VISIBLE_REACH = 0.005
 
 
 def default_vertex(R: ConvexRopes) -> int:
@@ -59,12 +63,13 @@ def draw_ropes(ax: Axes, R: ConvexRopes, vertex: int | None = None, *, labels: b
         ax.fill(wedge[:, 0], wedge[:, 1], color=COLORS["region"], alpha=0.25, zorder=3, label="view range")
         first = True
         for clr, src in ((R.ccw_clearance, R.ccw_source), (R.cw_clearance, R.cw_source)):
-            if np.isfinite(clr[j]):
+            # a reach shorter than a marker cannot be seen: neither drawn nor in the legend
+            if np.isfinite(clr[j]) and clr[j] > VISIBLE_REACH * D:
                 u = V[j] - V[src[j]]
                 h = V[j] + clr[j] * u / np.hypot(*u)
                 ax.plot(
                     [V[j, 0], h[0]], [V[j, 1], h[1]], ":", color=COLORS["bad"], lw=1.2, zorder=5,
-                    label="reach past j (clearance)" if first else None,
+                    label=f"reach past {j} (clearance)" if first else None,
                 )
                 ax.plot(
                     [h[0]], [h[1]], "s", color=COLORS["bad"], markersize=4, zorder=6,
@@ -130,14 +135,14 @@ def ropes_figure(
     """Write a PNG: ropes panel (and a grasps panel when ``grasps`` is given)."""
     ncols = 2 if grasps else 1
     fig, axes = new_figure(ncols, 5.0)
-    if grasps:
-        fig.set_size_inches(12.5, 5.0)
+    fig.set_size_inches(15.5 if grasps else 7.0, 5.0)
     ax0 = axes if ncols == 1 else axes[0]
     j = draw_ropes(ax0, R, vertex)
     n_vis = int(R.visible.sum())
     what = f"cardioid hull of {j}" if R.visible[j] else f"vertex {j} is hidden"
-    finish_axes(ax0, f"{title} convex ropes: {n_vis}/{R.n} visible; {what}".strip())
-    ax0.legend(fontsize=7, loc="best")
+    finish_axes(ax0, wrap(f"{title} convex ropes: {n_vis}/{R.n} visible; {what}".strip(), 5.0, 10))
+    # beside the axes: inside, it covered the part
+    ax0.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     if grasps is not None:
         ax1 = axes[1] if grasps else None
         if ax1 is not None:
