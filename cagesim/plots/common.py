@@ -191,7 +191,7 @@ def figure_problems(fig: Figure, *, slack: float = 1.5) -> list[str]:
     sup = getattr(fig, "_suptitle", None)
     if sup is not None and sup.get_text():
         texts.append((None, sup))
-    texts += [(None, t) for t in fig.texts if t.get_text()]
+    texts += [(None, t) for t in fig.texts if t.get_text() and t is not sup]
     for ax in fig.axes:
         own = [ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None), ax.xaxis.label, ax.yaxis.label]
         texts += [(ax, t) for t in own if t is not None and t.get_text() and t.get_visible()]
@@ -232,7 +232,7 @@ def figure_problems(fig: Figure, *, slack: float = 1.5) -> list[str]:
 def _in_data(artist: Any, ax: Axes) -> bool:
     """The artist is placed in ``ax``'s data coordinates (not axes or figure fractions)."""
     tr = artist.get_transform()
-    return bool(tr == ax.transData or (tr.contains_branch(ax.transData) and not tr.contains_branch(ax.transAxes)))
+    return bool(tr is ax.transData or tr.contains_branch(ax.transData))  # not ==: affine transforms compare by matrix
 
 
 def _text_in_data(t: Any, ax: Axes) -> bool:

@@ -33,7 +33,7 @@ def test_ropes_legend_names_clearance_marks() -> None:
     texts = legend_texts(ax)
     plt.close(fig)
     assert R.visible[j]
-    assert "reach past j (clearance)" in texts and "first edge hit (shadow)" in texts and f"vertex {j}" in texts
+    assert f"reach past {j} (clearance)" in texts and "first edge hit (shadow)" in texts and f"vertex {j}" in texts
 
 
 def test_ropes_on_a_hidden_vertex_says_so(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
