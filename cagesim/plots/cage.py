@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
-
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
@@ -80,7 +79,7 @@ def plot_verdict(
             finish_axes(ax, f"θ ∈ [{a:.3f}, {b:.3f}]", _view([start, mid, robots, *obstacles], radius))
             ax.set_xlabel("x")
             ax.set_ylabel("y")
-        handles = [
+        cell_handles: list[Any] = [
             Patch(facecolor=COLORS["good"], edgecolor="black", alpha=0.6, label="free cell of the centroid (the part cannot leave it)"),
             Patch(facecolor=COLORS["polygon_fill"], edgecolor=COLORS["polygon"], alpha=0.35, label="part at its start pose"),
             Line2D([], [], color=COLORS["polygon"], linestyle="--", label="part in the cell, at the slice's mid-angle"),
@@ -88,7 +87,7 @@ def plot_verdict(
             *obstacle_handles,
         ]
         width = fig.get_size_inches()[0]
-        fig.legend(handles=handles, loc="lower center", ncol=min(3, len(handles)) if width > 8 else 1, fontsize=8, framealpha=0.9)
+        fig.legend(handles=cell_handles, loc="lower center", ncol=min(3, len(cell_handles)) if width > 8 else 1, fontsize=8, framealpha=0.9)
         fig.suptitle(wrap(f"{name}: captured — proof cells in {len(reached)} of {len(verdict.proof.cells)} orientation slices θ",
                           width, 11), fontsize=11)
         fig.tight_layout(rect=(0, 0.2 if width > 8 else 0.3, 1, 1))

@@ -176,10 +176,11 @@ def figure_problems(fig: Figure, *, slack: float = 1.5) -> list[str]:
     out: list[str] = []
     W, H = fig.bbox.width, fig.bbox.height
 
-    def outside(box: Bbox, frame: Bbox) -> bool:
+    def outside(box: Any, frame: Any) -> bool:
         return bool(box.x0 < frame.x0 - slack or box.y0 < frame.y0 - slack or box.x1 > frame.x1 + slack or box.y1 > frame.y1 + slack)
 
-    legends = [(None, leg) for leg in fig.legends] + [(ax, ax.get_legend()) for ax in fig.axes if ax.get_legend() is not None]
+    legends: list[tuple[Any, Any]] = [(None, leg) for leg in fig.legends]
+    legends += [(ax, ax.get_legend()) for ax in fig.axes if ax.get_legend() is not None]
     for ax, leg in legends:
         where = f"axes {ax.get_title()!r}" if ax is not None else "figure"
         if not [t for t in leg.get_texts() if t.get_text()]:
@@ -262,7 +263,9 @@ def _data_extent(art: Any, ax: Axes, kinds: tuple[type, ...]) -> Any:
         return Bbox.from_extents(*xy.min(axis=0), *xy.max(axis=0))
     if isinstance(art, Collection):
         box = art.get_datalim(ax.transData)
-        return None if not np.isfinite(box.get_points()).all() or (box.width == 0 and box.height == 0 and not len(art.get_offsets())) else box
+        if not np.isfinite(box.get_points()).all():
+            return None
+        return None if box.width == 0 and box.height == 0 and np.asarray(art.get_offsets()).size == 0 else box
     path = art.get_path()
     if len(path.vertices) == 0:
         return None

@@ -12,11 +12,11 @@ from cagesim.plots.common import (
     COLORS,
     draw_discs,
     draw_polygon,
-    robot_handle,
-    wrap,
     finish_axes,
     new_figure,
+    robot_handle,
     save,
+    wrap,
 )
 
 __all__ = ["placed_outlines", "plot_trajectory", "animate_trajectory"]
