@@ -52,7 +52,7 @@ def _cage_region(d: Path) -> None:
 
 
 def _energy_map(d: Path) -> None:
-    _cli("energy", str(SC / "energy" / "u_hanging.toml"), "--map", "4", "--budget", "2000", "--png", "{d}/energy_map.png")(d)
+    _cli("energy", str(SC / "energy" / "u_hanging.toml"), "--map", "6", "--budget", "2000", "--png", "{d}/energy_map.png")(d)
 
 
 def _energy_campaign(d: Path) -> None:
@@ -82,15 +82,19 @@ def _worst_contradiction(d: Path) -> None:
 #: family → (the plot modules it draws, how to draw it into a folder).
 FAMILIES: dict[str, tuple[set[str], list[Callable[[Path], None]]]] = {
     "capture": ({"capture"}, [
-        _cli("capture", str(SC / name), "--resolution", "64", "--png", f"{{d}}/capture_{name}.png")
-        for name in ("triangle_uncapturable.toml", "escape_angle.toml", "ninegon.toml", "ninegon_disc.toml")
+        _cli("capture", str(SC / f"{name}.toml"), "--resolution", "64", "--png", f"{{d}}/capture_{name}.png")
+        for name in ("triangle_uncapturable", "escape_angle", "ninegon", "ninegon_disc")
     ]),
     "cage": ({"cage"}, [
         _cli("cage", str(SC / "cage" / "tee_open.toml"), "--png", "{d}/cage_tee_open.png"),
         _cli("cage", str(SC / "cage" / "l_bracket_caged.toml"), "--png", "{d}/cage_l_bracket_caged.png"),
         _cage_region,
     ]),
-    "energy": ({"energy"}, [_cli("energy", str(SC / "energy" / "rectangle_two_fingers.toml"), "--png", "{d}/energy.png"), _energy_map]),
+    "energy": ({"energy"}, [
+        _cli("energy", str(SC / "energy" / "rectangle_two_fingers.toml"), "--png", "{d}/energy.png"),
+        _cli("energy", str(SC / "energy" / "four_disc_L.toml"), "--png", "{d}/energy_caged.png"),  # no path: the legend was empty
+        _energy_map,
+    ]),
     "energy_campaign": ({"energy_campaign"}, [_energy_campaign]),
     "grasps": ({"grasps"}, [
         _cli("grasps", str(SC / "grasps" / "rectangle.toml"), "--png", "{d}/rect.png"),
@@ -121,15 +125,122 @@ def test_every_plot_module_is_in_a_family() -> None:
     assert modules <= covered, modules - covered
 
 
+def _summary(fig: Any) -> dict[str, Any]:
+    """What a reader sees in a figure, in words: titles, axis labels, legend entries, texts."""
+    legends = [*fig.legends, *(ax.get_legend() for ax in fig.axes if ax.get_legend() is not None)]
+    sup = getattr(fig, "_suptitle", None)
+    return {
+        "titles": [ax.get_title() for ax in fig.axes] + ([sup.get_text()] if sup is not None else []),
+        "xlabels": [ax.get_xlabel() for ax in fig.axes],
+        "ylabels": [ax.get_ylabel() for ax in fig.axes],
+        "legend": [t.get_text() for leg in legends for t in leg.get_texts()],
+        "texts": [t.get_text() for ax in fig.axes for t in ax.texts],
+        **_geometry(fig),
+    }
+
+
+def _geometry(fig: Any) -> dict[str, Any]:
+    """Measured on the drawn figure (before it is saved and closed)."""
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    ax = fig.axes[0]
+    leg = ax.get_legend()
+    return {
+        "labels_clear": _label_clear_of_discs(fig, r),
+        "axes0_height_share": ax.get_window_extent(r).height / fig.bbox.height,
+        "legend0_over_axes0": bool(leg is not None and leg.get_window_extent(r).overlaps(ax.get_window_extent(r))),
+    }
+
+
+def _label_clear_of_discs(fig: Any, r: Any) -> bool:
+    """Every one-letter robot label lies outside every disc of its axes (display coordinates)."""
+    from matplotlib.patches import Circle
+
+    for ax in fig.axes:
+        discs = [c.get_window_extent(r) for c in ax.patches if isinstance(c, Circle)]
+        for t in ax.texts:
+            if len(t.get_text()) == 1:
+                box = t.get_window_extent(r)
+                for d in discs:  # the point of the label's box nearest the disc's centre is outside the disc
+                    cx, cy, rad = (d.x0 + d.x1) / 2, (d.y0 + d.y1) / 2, d.width / 2
+                    nx, ny = min(max(cx, box.x0), box.x1), min(max(cy, box.y0), box.y1)
+                    if (nx - cx) ** 2 + (ny - cy) ** 2 < rad**2:
+                        return False
+    return True
+
+
+def _check_capture(seen: dict[str, list[dict[str, Any]]]) -> None:
+    disc = seen["capture_ninegon_disc.png"][0]
+    assert any("P ⊕ disc(r)" in t for t in disc["legend"])  # the dotted outline has its entry
+    assert disc["labels_clear"]
+
+
+def _check_cage(seen: dict[str, list[dict[str, Any]]]) -> None:
+    for name in ("cage_tee_open.png", "cage_l_bracket_caged.png", "cage_region_tee_open.png"):
+        v = seen[name][0]
+        assert v["legend"] and all(v["xlabels"][:1]) and all(v["ylabels"][:1]), name
+        assert {"a", "b", "c"} <= set(v["texts"]), name  # robot names at the robots
+    region = seen["cage_region_tee_open.png"][0]["legend"]
+    assert any("escapes" in t for t in region) and any("overlaps the part" in t for t in region)  # pink and white explained
+
+
+def _check_energy(seen: dict[str, list[dict[str, Any]]]) -> None:
+    for v in (v for vs in seen.values() for v in vs):
+        assert v["legend"] and any(t.startswith("field g = ") for t in v["texts"])  # the arrow is labelled
+    assert any("not shortened" in t for t in seen["energy.png"][0]["legend"])  # what a loop in the path is
+    assert any("would overlap the part" in t for t in seen["energy_map.png"][0]["legend"])  # the invalid pixels
+
+
+def _check_grasps(seen: dict[str, list[dict[str, Any]]]) -> None:
+    rect = seen["rect.png"][0]
+    assert "rectangle: 1 form-closure tuple" in rect["titles"]
+    assert rect["axes0_height_share"] > 0.45  # the panel fills the picture, not a band of whitespace
+
+
+def _check_ropes(seen: dict[str, list[dict[str, Any]]]) -> None:
+    v = seen["ropes_pockets.png"][0]
+    assert not v["legend0_over_axes0"]  # beside the part, not over it
+    assert not any("reach past" in t or "first edge hit" in t for t in v["legend"])  # not drawn for this vertex
+
+
+def _check_validation(seen: dict[str, list[dict[str, Any]]]) -> None:
+    margins = seen["margins.png"]
+    erickson, cage = margins[0], margins[1]
+    assert "verify_cage" not in erickson["xlabels"][0] and "capture-region boundary" in erickson["xlabels"][0]
+    assert "verify_cage" in cage["xlabels"][0]
+    for m in margins:
+        assert m["titles"][0].startswith("margins of ") and "samples" in m["titles"][0]  # every sample is drawn
+    powers = seen["power.png"]
+    assert "capture-region" not in powers[1]["xlabels"][0] and "verify_cage" in powers[1]["xlabels"][0]
+    assert any("captured samples" in t for t in powers[0]["legend"])  # the green bars
+    worst = seen["worst_contradiction.png"][0]
+    assert worst["xlabels"][0] and worst["ylabels"][0] and any(t.startswith("robots a, b, c") for t in worst["legend"])
+
+
+def _check_trajectory(seen: dict[str, list[dict[str, Any]]]) -> None:
+    v = seen["trial.png"][0]
+    assert v["xlabels"][0] and v["ylabels"][0] and any(t.startswith("robots") for t in v["legend"])
+
+
+CHECKS: dict[str, Callable[[dict[str, list[dict[str, Any]]]], None]] = {
+    "capture": _check_capture, "cage": _check_cage, "energy": _check_energy, "grasps": _check_grasps,
+    "ropes": _check_ropes, "validation": _check_validation, "trajectory": _check_trajectory,
+}
+
+
 @pytest.mark.parametrize("family", sorted(FAMILIES))
 def test_every_picture_is_clean(family: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The generic checks on every figure, then what issue 20 §6 found wrong in this family."""
     modules, steps = FAMILIES[family]
     found: dict[str, list[str]] = {}
+    seen: dict[str, list[dict[str, Any]]] = {}
     drawn_by: set[str] = set()
     real = matplotlib.figure.Figure.savefig
 
     def savefig(self: Any, fname: Any, *a: Any, **k: Any) -> Any:
-        found[Path(str(fname)).name] = figure_problems(self)
+        name = Path(str(fname)).name
+        found[name] = figure_problems(self)
+        seen.setdefault(name, []).append(_summary(self))
         for frame in inspect.stack()[1:12]:
             name = frame.frame.f_globals.get("__name__", "")
             if name.startswith("cagesim.plots.") and name != "cagesim.plots.common":
@@ -148,6 +259,8 @@ def test_every_picture_is_clean(family: str, tmp_path: Path, monkeypatch: pytest
     assert {name: p for name, p in found.items() if p} == {}
     for name in found:
         assert (pngs := list(tmp_path.rglob(name))) and pngs[0].stat().st_size > 0
+    if family in CHECKS:
+        CHECKS[family](seen)
 
 
 # ------------------------------------------------------------------ the check can fail
