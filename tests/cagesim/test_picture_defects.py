@@ -111,6 +111,9 @@ FAMILIES: dict[str, tuple[set[str], list[Callable[[Path], None]]]] = {
              "--max-time", "0.5", "--log", "{d}/vc.mcap", "--report", "{d}/verify_cage"),
         _worst_contradiction,
     ]),
+    "quality": ({"quality"}, [
+        _cli("quality", str(SC / "quality" / "square_ring.toml"), "--tolerance", "0.02", "--no-each", "--png", "{d}/quality.png"),
+    ]),
     "trajectory": ({"trajectory"}, [
         _cli("simulate", str(SC / "ninegon.toml"), "--c", "0.57,1.16", "--trials", "1", "--max-time", "0.5", "--log", "{d}/s.mcap",
              "--json"),
