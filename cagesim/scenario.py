@@ -40,7 +40,8 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from analytic import GeometryError, Polygon
+from analytic import TOL, GeometryError, Polygon
+from analytic.field import FieldError, parse_field
 
 __all__ = ["Scenario", "ScenarioError", "SCHEMA", "load_polygon"]
 
@@ -107,6 +108,23 @@ def _point(v: Any) -> tuple[float, float]:
     if not isinstance(v, list) or len(v) != 2:
         raise TypeError("a point [x, y]")
     return (_number(v[0]), _number(v[1]))
+
+
+def _fraction(v: Any) -> float:
+    x = _number(v)
+    if not 0 < x < 1:
+        raise TypeError("a fraction in (0, 1)")
+    return x
+
+
+def _field(v: Any) -> tuple[float, float]:
+    # the one field parser of the project (analytic/field.py); its reason becomes the message
+    if not isinstance(v, list):
+        raise TypeError("a field [fx, fy] of two finite numbers")
+    try:
+        return parse_field(v)
+    except FieldError as exc:
+        raise TypeError(f"a field [fx, fy] of two finite numbers ({exc.reason})") from None
 
 
 def _points(v: Any) -> list[tuple[float, float]]:
@@ -176,8 +194,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     # Defaults of `cagesim validate` (cagesim.validation.campaign.CampaignSettings; options override them).
     "energy": {
-        "field": Key(_point, False, "constant acceleration on the part's centroid per unit mass (default [0, -1])"),
-        "tolerance": Key(_positive, False, "target upper - lower of the escape energy, fraction of g D (default 0.01)"),
+        "field": Key(_field, False, "constant acceleration on the part's centroid per unit mass (default [0, -1])"),
+        "tolerance": Key(_fraction, False, "target upper - lower of the escape energy, fraction of g D, in (0, 1) (default 0.01)"),
         "free": Key(_text, False, "robot the energy map moves: a, b, c or others.N (default: the last robot)"),
         "map_resolution": Key(_posint, False, "pixels per side of the energy map (default 16)"),
     },
@@ -190,7 +208,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "resolution": Key(_posint, False, "raster resolution of the analytic region used for margins (default 192)"),
         "free": Key(_text, False, "the sampled robot: a, b, c or others.K (default c; the others stay fixed)"),
         "theory": Key(_text, False, "analytic side: auto (Erickson where it applies, else verify_cage), erickson or cage (default auto)"),
-        "tolerance": Key(_positive, False, "verify_cage tolerance, fraction of D (default 0.01)"),
+        "tolerance": Key(_fraction, False, "verify_cage tolerance, fraction of D, in (0, 1) (default 0.01)"),
     },
 }
 
@@ -206,6 +224,8 @@ CHECKERS: dict[str, Callable[[Any], Any]] = {
     "point": _point,
     "points": _points,
     "bounds": _bounds,
+    "fraction": _fraction,
+    "field": _field,
 }
 
 
@@ -279,6 +299,7 @@ class Scenario:
             polygon = Polygon.from_points(poly["vertices"])
         except GeometryError as exc:
             raise ScenarioError(path, "polygon.vertices", str(exc)) from None
+        _check_robots_apart(robots, polygon, path)
         return cls(
             name=top.get("name", Path(path).stem if path else "scenario"),
             description=top.get("description", ""),
@@ -342,6 +363,30 @@ class Scenario:
         from dataclasses import replace
 
         return replace(self, c=c)
+
+
+def _check_robots_apart(robots: Mapping[str, Any], polygon: Polygon, path: str | Path | None) -> None:
+    """Two robots (discs of radius r) overlap, or two point robots coincide: a ScenarioError
+    naming the later robot's key and the one it overlaps.
+
+    Discs touching (centres ``2 r`` apart, to the contact tolerance ``TOL.contact · D``) are
+    allowed; closer is an overlap no physics or geometry can realise.
+    """
+    r = float(robots.get("radius", 0.0))
+    named = [(k, robots[k]) for k in ("a", "b", "c") if k in robots]
+    named += [(f"others.{i}", p) for i, p in enumerate(robots.get("others", ()))]
+    slack = TOL.contact * polygon.diameter
+    for j in range(1, len(named)):
+        kj, pj = named[j]
+        for i in range(j):
+            ki, pi = named[i]
+            d = math.hypot(pj[0] - pi[0], pj[1] - pi[1])
+            if d < 2 * r - slack or d <= slack:
+                what = "coincides with" if d <= slack else "overlaps"
+                raise ScenarioError(
+                    path, f"robots.{kj}",
+                    f"robot {kj} at {list(pj)} {what} robot {ki} at {list(pi)} (centres {d:.6g} apart, discs of radius {r:g} need >= {2 * r:g})",
+                )
 
 
 def load_polygon(path: str | Path) -> Polygon:

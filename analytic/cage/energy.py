@@ -53,7 +53,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from shapely.geometry.base import BaseGeometry
 
-from ..errors import InputShapeError, NonFiniteError
+from ..field import parse_field
 from .paths import subdivide
 from .scene import Scene
 from .slices import SliceGraph, _PartShapes
@@ -172,16 +172,7 @@ def potential(field: ArrayLike, poses: ArrayLike) -> FloatArray:
 
 
 def _check_field(field: Any) -> FloatArray:
-    try:
-        f = np.asarray(field, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise InputShapeError(f"field should be two numbers, got {field!r:.40}", expected="(2,) float", got=repr(field)) from exc
-    if f.shape != (2,):
-        raise InputShapeError(f"field should be two numbers, got shape {f.shape}", expected="(2,) float", got=list(f.shape))
-    if not np.all(np.isfinite(f)):
-        bad = int(np.flatnonzero(~np.isfinite(f))[0])
-        raise NonFiniteError(f"field[{bad}] = {f[bad]} is not finite", index=bad, value=float(f[bad]))
-    return f
+    return np.asarray(parse_field(field), dtype=float)
 
 
 class _Problem:

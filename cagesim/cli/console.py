@@ -11,6 +11,7 @@ import enum
 import json
 import math
 import sys
+import threading
 from contextlib import contextmanager
 from typing import Any, Iterator, Sequence
 
@@ -20,11 +21,13 @@ from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
     Progress,
+    ProgressColumn,
+    Task,
     TextColumn,
     TimeElapsedColumn,
-    TimeRemainingColumn,
 )
 from rich.table import Table
+from rich.text import Text
 
 __all__ = [
     "console",
@@ -106,25 +109,49 @@ class ProgressBar:
         self.description = description
         self.enabled = enabled
         self._bar: Progress | None = None
+        self._lock = threading.Lock()  # tile runners call back from their pool's thread
 
     def __enter__(self) -> "ProgressBar":
         return self
 
     def __exit__(self, *exc: object) -> None:
-        if self._bar is not None:
-            self._bar.stop()
-            self._bar = None
+        with self._lock:
+            if self._bar is not None:
+                self._bar.stop()
+                self._bar = None
 
     def __call__(self, done: int, total: int, info: str = "", note: str = "") -> None:
         if not self.enabled:
             return
-        if note:
-            err_console.print(note, markup=False)
-        if self._bar is None:
-            self._bar = Progress(*_columns(), console=err_console, transient=False)
-            self._bar.start()
-            self._bar.add_task(self.description, total=total, info="")
-        self._bar.update(self._bar.task_ids[0], completed=done, total=total, info=info)
+        with self._lock:
+            if note:
+                err_console.print(note, markup=False)
+            if self._bar is None:
+                self._bar = Progress(*_columns(), console=err_console, transient=False)
+                self._bar.start()
+                self._bar.add_task(self.description, total=total, info="")
+            self._bar.update(self._bar.task_ids[0], completed=done, total=total, info=info)
+
+
+class AverageRemainingColumn(ProgressColumn):
+    """ETA from the average rate since the bar started: ``elapsed · (total − done) / done``.
+
+    rich's own ``TimeRemainingColumn`` divides by the speed of the last 30 s of updates, so
+    two tiles finishing a moment apart after seven minutes read as "ETA 0:00:01"; the
+    average over the whole run does not jump like that, and it grows while nothing finishes.
+    """
+
+    max_refresh = 0.5
+
+    def render(self, task: Task) -> Text:
+        elapsed = task.finished_time if task.finished else task.elapsed
+        if task.total is None or not task.completed or elapsed is None:
+            return Text("-:--:--", style="progress.remaining")
+        remaining = max(0.0, float(task.total) - float(task.completed))
+        seconds = int(round(elapsed * remaining / float(task.completed))) if not task.finished else 0
+        h, rest = divmod(seconds, 3600)
+        m, s = divmod(rest, 60)
+        return Text(f"{h}:{m:02d}:{s:02d}", style="progress.remaining")
 
 
 def _columns() -> tuple[Any, ...]:
@@ -135,7 +162,7 @@ def _columns() -> tuple[Any, ...]:
         TextColumn("{task.fields[info]}"),
         TimeElapsedColumn(),
         TextColumn("ETA"),
-        TimeRemainingColumn(),
+        AverageRemainingColumn(),
     )
 
 

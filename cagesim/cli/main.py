@@ -9,8 +9,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import re
 import sys
-from typing import Sequence
+from typing import Any, Sequence
 
 from analytic import GeometryError
 from cagesim.cli.commands import COMMANDS
@@ -39,9 +40,20 @@ _OS_ERROR_WORDS = {
 }
 
 
+#: A value of an X,Y option that starts with a minus sign: ``-1.03,0.01``, ``-1e-3,2``, ``-.5,-.5``.
+_NEGATIVE_TUPLE = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?,")
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UsageError(f"{self.prog}: {message}")
+
+    def _parse_optional(self, arg_string: str) -> Any:
+        # argparse takes "-1.03,0.01" for an option (it is not one number); every X,Y /
+        # XMIN,YMIN,XMAX,YMAX option of cagesim accepts negative coordinates after a space
+        if _NEGATIVE_TUPLE.match(arg_string):
+            return None
+        return super()._parse_optional(arg_string)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -48,6 +48,7 @@ from typing import Any
 import numpy as np
 
 from analytic.errors import InputShapeError, NonFiniteError
+from analytic.field import parse_field
 
 __all__ = ["AdversarialShaker", "OVERSHOOT"]
 
@@ -122,9 +123,7 @@ class AdversarialShaker:
         w = np.zeros((0, 2)) if path is None else np.asarray(path, dtype=float).reshape(-1, 2)
         if not np.isfinite(w).all():
             raise NonFiniteError("certificate path contains a non-finite value", value=w.tolist())
-        f = np.zeros(2) if field is None else np.asarray(field, dtype=float).reshape(-1)
-        if f.shape != (2,) or not np.isfinite(f).all():
-            raise InputShapeError(f"field should be a finite (2,) vector, got {f.tolist()}", expected="(2,)", got=f.tolist())
+        f = np.zeros(2) if field is None else np.asarray(parse_field(field), dtype=float)
         if energy_budget is not None and not (math.isfinite(energy_budget) and energy_budget >= 0):
             raise NonFiniteError(f"energy_budget should be a finite number >= 0, got {energy_budget}", value=energy_budget)
         self.poses = q

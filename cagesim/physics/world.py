@@ -44,6 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from analytic import Polygon, RobotInsidePolygonError, as_points
 from analytic.decompose import convex_decomposition
+from analytic.field import parse_field
 from analytic.separation import Hull, hull_gap, hull_halfplanes, points_to_segments
 
 __all__ = [
@@ -593,8 +594,5 @@ def _check_field(field: ArrayLike | None) -> tuple[float, float]:
     """``field`` as two finite floats (``None`` → ``(0.0, 0.0)``)."""
     if field is None:
         return (0.0, 0.0)
-    f = np.asarray(field, dtype=float).reshape(-1)
-    if f.shape != (2,) or not np.all(np.isfinite(f)):
-        raise ValueError(f"field should be two finite numbers (fx, fy), got {np.asarray(field).tolist()!r}")
-    # + 0.0 turns a -0.0 into 0.0: a zero field is then exactly the default (0.0, 0.0)
-    return (float(f[0]) + 0.0, float(f[1]) + 0.0)
+    # the one field parser; it also turns a -0.0 into 0.0, so a zero field is exactly the default
+    return parse_field(field)

@@ -368,20 +368,37 @@ class RayBackend(Backend):
 
 class RayExecutor(Executor):
     """``submit(fn, *args)`` as a Ray task (one CPU); the future is Ray's own
-    (``ObjectRef.future()``). :meth:`shutdown` leaves Ray running (its backend owns it)."""
+    (``ObjectRef.future()``). :meth:`shutdown` leaves Ray running (its backend owns it);
+    ``shutdown(cancel_futures=True)`` or :meth:`cancel_all` cancels the tasks not finished."""
 
     def __init__(self, ray: Any) -> None:
         self._ray = ray
         self._remotes: dict[Any, Any] = {}
+        self._refs: list[Any] = []
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
         remote = self._remotes.get(fn)
         if remote is None:
             remote = self._remotes[fn] = self._ray.remote(num_cpus=1)(fn)
-        return remote.remote(*args, **kwargs).future()  # type: ignore[no-any-return]
+        ref = remote.remote(*args, **kwargs)
+        self._refs.append(ref)
+        return ref.future()  # type: ignore[no-any-return]
+
+    def cancel_all(self) -> None:
+        """Cancel (force: kill the worker) every submitted task that has not finished."""
+        ready, pending = self._ray.wait(self._refs, num_returns=len(self._refs), timeout=0) if self._refs else ([], [])
+        for ref in pending:
+            try:
+                self._ray.cancel(ref, force=True)
+            except Exception:  # noqa: BLE001 - a task finishing meanwhile cannot be cancelled; nothing to do
+                pass
+        self._refs = []
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        if cancel_futures:
+            self.cancel_all()
         self._remotes.clear()
+        self._refs = []
 
 
 def make_backend(workers: int | None = None, ray: str | bool | None = None) -> Backend:

@@ -61,6 +61,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from analytic import Polygon, escape_energy
+from analytic.field import DEFAULT_FIELD, parse_field
 from cagesim.errors import UsageError
 from cagesim.jsonable import to_jsonable
 from cagesim.logs.writer import LogWriter
@@ -418,16 +419,11 @@ def _scenario(scenario: Scenario | str | Path) -> Scenario:
 
 
 def _field_of(sc: Scenario, field: Any) -> tuple[float, float]:
+    """The campaign's field: the one given, else the scenario's ``[energy] field``, else
+    :data:`analytic.field.DEFAULT_FIELD` ``(0, -1)`` — the same fallback as ``cagesim energy``."""
     if field is None:
-        if "field" not in sc.energy:
-            raise UsageError(f"{sc.path or sc.name}: no [energy] field in the scenario; give a field (e.g. 0,-1)")
-        field = sc.energy["field"]
-    f = np.asarray(field, dtype=float).reshape(-1)
-    if f.shape != (2,) or not np.all(np.isfinite(f)):
-        raise UsageError(f"field should be two finite numbers, got {field!r}")
-    if not np.any(f):
-        raise UsageError("field is zero: an energy campaign needs a non-zero field (use `cagesim validate` for capture)")
-    return (float(f[0]) + 0.0, float(f[1]) + 0.0)
+        return parse_field(sc.energy.get("field", DEFAULT_FIELD), where=f"{sc.path or sc.name}: energy.field", nonzero=True)
+    return parse_field(field, where="field", nonzero=True)
 
 
 def _levels(lower: float, upper: float, scale: float, delta: float, below: Sequence[float], above: Sequence[float]) -> list[EnergyLevel]:
@@ -508,8 +504,9 @@ def validate_energy(
     scenario : Scenario or path
         Any robots (a, b, c, others; at least one). Its ``[physics]`` table applies.
     field : (2,) float, optional
-        Constant acceleration (length / T²), default the scenario's ``[energy] field``
-        (a :class:`~cagesim.errors.UsageError` when it has none).
+        Constant acceleration (length / T²), default the scenario's ``[energy] field``, else
+        ``(0, -1)`` (:data:`analytic.field.DEFAULT_FIELD`, as for ``cagesim energy``); a bad or
+        zero field raises :class:`analytic.field.FieldError`.
     levels : (below, above) or sequence of float, optional
         Level factors: ``below`` fractions in (0, 1] of ``lower · (1 − δ₀)``, ``above``
         multiples ≥ 1 of ``upper · (1 + δ₀)``; default (:data:`DEFAULT_BELOW`, :data:`DEFAULT_ABOVE`).

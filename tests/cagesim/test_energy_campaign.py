@@ -11,11 +11,12 @@ from pathlib import Path
 
 import pytest
 
+from analytic.field import FieldError
 from cagesim.errors import UsageError
 from cagesim.logs.reader import read_log
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import PoolBackend, SerialBackend
-from cagesim.validation.energy_campaign import REPORT_TOPIC, validate_energy
+from cagesim.validation.energy_campaign import REPORT_TOPIC, _field_of, validate_energy
 
 REPO = Path(__file__).resolve().parents[2]
 ENERGY = REPO / "scenarios" / "energy"
@@ -105,9 +106,9 @@ def test_absolute_budgets_are_placed_against_the_bounds() -> None:
 
 
 def test_bad_input() -> None:
-    with pytest.raises(UsageError, match="no \\[energy\\] field"):
-        validate_energy(REPO / "scenarios" / "ninegon.toml")
-    with pytest.raises(UsageError, match="zero"):
+    # no [energy] field: (0, -1), the fallback of `cagesim energy` too (analytic.field.DEFAULT_FIELD)
+    assert _field_of(Scenario.load(REPO / "scenarios" / "ninegon.toml"), None) == (0.0, -1.0)
+    with pytest.raises(FieldError, match="zero"):
         validate_energy(ENERGY / "u_hanging.toml", field=(0, 0))
     with pytest.raises(UsageError, match="shaker"):
         validate_energy(ENERGY / "u_hanging.toml", shakers=("nope",))

@@ -39,6 +39,10 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--no-png", action="store_true", help="do not draw the picture")
     p.add_argument("--region", type=int, nargs="?", const=48, metavar="N", help="also rasterise the cage region of one more robot (N × N, default 48)")
     p.add_argument("--free", metavar="NAME", help="with --region: the robot whose placement varies (a, b, c or others.K); default: one more robot")
+    p.add_argument(
+        "--resume", action="store_true",
+        help="with --region: keep the tiles an interrupted run saved in logs/cage_region_<scenario>.tiles/ and compute only the rest",
+    )
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, default=1, help="processes for --region (default 1)")
     where.add_argument(
@@ -58,25 +62,44 @@ def _free_index(scenario: Scenario, name: str | None) -> int | None:
         raise UsageError(f"--free {name!r} is not one of the scenario's robots ({', '.join(scenario.robot_names)})") from None
 
 
-def _region(scenario: Scenario, robots: np.ndarray, free: int | None, args: argparse.Namespace) -> Any:
-    """cage_region on the chosen backend (in-process, a process pool, or Ray), with a progress bar."""
+def tile_folder(scenario_path: Path) -> Path:
+    """Where ``cage --region`` keeps finished tiles until the raster is complete."""
+    return LOGS / f"cage_region_{Path(scenario_path).stem}.tiles"
+
+
+def _region(scenario: Scenario, robots: np.ndarray, free: int | None, args: argparse.Namespace) -> tuple[Any, int]:
+    """cage_region on the chosen backend (in-process, a process pool, or Ray), with a progress bar.
+
+    Every finished tile is saved (atomically) in :func:`tile_folder`; Ctrl-C cancels the tiles
+    in flight and kills the pool at once; ``--resume`` takes the saved tiles. Returns the
+    region and the number of tiles taken from an earlier run.
+    """
+    from analytic.cage.region import TILE
     from cagesim.cli.console import ProgressBar
-    from cagesim.validation.backends import RayBackend, make_backend
+    from cagesim.validation.backends import RayBackend
+    from cagesim.validation.tiles import TileRunner, TileStore, tile_pixels
 
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
-    backend = make_backend(args.workers if args.ray is None else None, args.ray) if args.ray is not None else None
+    N = args.region
+    store = TileStore(tile_folder(args.scenario), resume=args.resume)
+    backend = RayBackend(address=args.ray or None) if args.ray is not None else None
     try:
-        executor = backend.executor() if isinstance(backend, RayBackend) else None
-        with ProgressBar(f"cage region {args.region}x{args.region}", enabled=not args.json) as bar:
-            return cage_region(
-                scenario.polygon, robots, scenario.radius, free=free, resolution=args.region, tolerance=args.tolerance,
-                workers=args.workers if backend is None else backend.workers, executor=executor,
-                progress=lambda done, total: bar(done, total, "tiles"),
-            )
+        with ProgressBar(f"cage region {N}x{N} (pixels)", enabled=not args.json) as bar:
+            with TileRunner(
+                args.workers, ray=backend, store=store, pixels=tile_pixels(N, TILE), total=N * N,
+                progress=lambda done, total: bar(done, total, ""),
+            ) as runner:
+                reg = cage_region(
+                    scenario.polygon, robots, scenario.radius, free=free, resolution=N, tolerance=args.tolerance,
+                    executor=runner,
+                )
     finally:
         if backend is not None:
             backend.close()
+    reused = store.reused
+    store.remove()
+    return reg, reused
 
 
 def verdict_summary(scenario: Scenario, tolerance: float = 0.01) -> tuple[dict[str, Any], Any]:
@@ -117,6 +140,10 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--tolerance must be in (0, 1), got {args.tolerance}")
     if args.region is not None and not (2 <= args.region <= 1024):
         raise UsageError(f"--region N must be between 2 and 1024, got {args.region}")
+    if args.region is None and (args.free is not None or args.resume):
+        raise UsageError(f"{'--free' if args.free is not None else '--resume'} needs --region (it applies to the cage region only)")
+    if args.region is None and (args.workers != 1 or args.ray is not None):
+        raise UsageError(f"{'--ray' if args.ray is not None else '--workers'} needs --region (the verdict runs in this process)")
     free = _free_index(scenario, args.free)
     summary, v = verdict_summary(scenario, args.tolerance)
     stem = Path(args.scenario).stem
@@ -131,8 +158,9 @@ def run(args: argparse.Namespace) -> int:
     if args.region is not None:
         robots = np.asarray(scenario.robots, dtype=float)
         t = time.perf_counter()
-        reg = _region(scenario, robots, free, args)
+        reg, reused = _region(scenario, robots, free, args)
         summary["region"] = {
+            "resumed_tiles": reused,
             "resolution": reg.resolution,
             "bounds": list(reg.bounds),
             "captured": int(reg.mask.sum()),
@@ -162,6 +190,8 @@ def run(args: argparse.Namespace) -> int:
     if "region" in summary:
         r = summary["region"]
         rows.append(["cage region", f"{r['resolution']}², {r['captured']} caging pixels, {r['undecided']} undecided ({r['seconds']:.1f} s)"])
+        if r["resumed_tiles"]:
+            rows.append(["resumed", f"{r['resumed_tiles']} tiles taken from the interrupted run"])
     console.print(table(f"Cage verdict of {scenario.name}", ["quantity", "value"], rows))
     for key in ("png",):
         if key in summary:

@@ -45,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument(
         "--bounds",
         metavar="XMIN,YMIN,XMAX,YMAX",
-        help="raster box (default: a square around X0); write --bounds=-1,... when XMIN is negative",
+        help="raster box, four numbers and commas, no spaces; negative numbers allowed (--bounds -1,-1,1,1) (default: a square around X0)",
     )
     p.add_argument("--png", type=Path, metavar="FILE", help="picture path (default logs/capture_<scenario>.png)")
     p.add_argument("--no-png", action="store_true", help="do not draw the picture")

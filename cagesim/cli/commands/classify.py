@@ -36,7 +36,7 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         ),
     )
     p.add_argument("scenario", type=Path, help="scenario TOML file (needs robots a and b)")
-    p.add_argument("--c", metavar="X,Y", help="position of robot c (default: the scenario's c)")
+    p.add_argument("--c", metavar="X,Y", help="position of robot c, two numbers and a comma, no spaces; negative numbers allowed (--c -1.03,0.01) (default: the scenario's c)")
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
     p.set_defaults(func=run)
     return p

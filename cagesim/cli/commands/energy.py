@@ -11,7 +11,8 @@ from typing import Any
 import numpy as np
 
 from analytic import escape_energy, escape_energy_map
-from cagesim.cli.console import ProgressBar, console, parse_point, print_json, table
+from analytic.field import DEFAULT_FIELD, parse_field
+from cagesim.cli.console import ProgressBar, console, print_json, table
 from cagesim.cli.paths import LOGS
 from cagesim.errors import UsageError
 from cagesim.scenario import Scenario
@@ -31,12 +32,12 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         ),
     )
     p.add_argument("scenario", type=Path, help="scenario TOML file (all robots given are used)")
-    p.add_argument("--field", type=lambda s: parse_point(s, "--field"), metavar="X,Y", help="field (default [energy] field or 0,-1)")
+    p.add_argument("--field", metavar="X,Y", help="constant field, two numbers and a comma; negative numbers allowed (--field -1,0) (default: [energy] field, else 0,-1)")
     p.add_argument("--tolerance", type=float, metavar="T", help="target upper - lower as a fraction of g D (default [energy] tolerance or 0.01)")
     p.add_argument("--budget", type=int, default=20000, metavar="N", help="slice evaluations per problem (default 20000)")
-    p.add_argument("--map", type=int, default=0, metavar="N", help="also compute the N x N energy map of one robot's placements")
-    p.add_argument("--free", metavar="NAME", help="robot the map moves: a, b, c or others.N (default [energy] free or the last robot)")
-    p.add_argument("--workers", type=int, default=1, metavar="K", help="processes for the map (default 1)")
+    p.add_argument("--map", type=int, default=None, metavar="N", help="also compute the N x N energy map of one robot's placements (N >= 2)")
+    p.add_argument("--free", metavar="NAME", help="with --map: robot the map moves: a, b, c or others.N (default [energy] free or the last robot)")
+    p.add_argument("--workers", type=int, default=None, metavar="K", help="with --map: processes for the map (default 1)")
     p.add_argument("--png", type=Path, metavar="FILE", help="picture path (default logs/energy_<name>.png)")
     p.add_argument("--no-png", action="store_true", help="do not draw the picture")
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
@@ -54,17 +55,41 @@ def _f(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
 
+def _energy_map(s: Scenario, robots: np.ndarray, free: int, field: Any, tol: float, args: argparse.Namespace) -> Any:
+    """escape_energy_map with a bar advanced by pixels; Ctrl-C cancels its tiles and kills the pool."""
+    from analytic.cage.energy_map import ENERGY_TILE
+    from cagesim.validation.tiles import TileRunner, tile_pixels
+
+    N = args.map
+    with ProgressBar(f"energy map {N}x{N} (pixels)", enabled=not args.json) as bar:
+        with TileRunner(
+            args.workers or 1, pixels=tile_pixels(N, ENERGY_TILE), total=N * N, progress=lambda d, t: bar(d, t),
+        ) as runner:
+            return escape_energy_map(
+                s.polygon, robots, s.radius, free=free, field=field, resolution=N,
+                tolerance=max(tol, 0.02), budget=args.budget, executor=runner,
+            )
+
+
 def run(args: argparse.Namespace) -> int:
     s = Scenario.load(args.scenario)
     robots = s.robots
     if len(robots) == 0:
         raise UsageError(f"{args.scenario}: the scenario gives no robots")
-    field = args.field if args.field is not None else s.energy.get("field", (0.0, -1.0))
+    # no field given: the scenario's [energy] field, else DEFAULT_FIELD (0, -1), as `validate --field`
+    field = parse_field(args.field, where="--field") if args.field is not None else s.energy.get("field", DEFAULT_FIELD)
+    # [energy] tolerance was checked (in (0, 1)) when the scenario was read, naming file and key
     tol = args.tolerance if args.tolerance is not None else s.energy.get("tolerance", 0.01)
-    if not (0 < tol < 1):
-        raise UsageError(f"--tolerance should be in (0, 1), got {tol}")
-    if args.map < 0 or args.map == 1:
-        raise UsageError(f"--map should be 0 (none) or >= 2, got {args.map}")
+    if args.tolerance is not None and not (0 < args.tolerance < 1):
+        raise UsageError(f"--tolerance should be in (0, 1), got {args.tolerance}")
+    if args.budget < 1:
+        raise UsageError(f"--budget should be >= 1 slice evaluations, got {args.budget}")
+    if args.map is not None and args.map < 2:
+        raise UsageError(f"--map N should be >= 2 (pixels per side), got {args.map}")
+    if args.map is None and (args.free is not None or args.workers is not None):
+        raise UsageError(f"{'--free' if args.free is not None else '--workers'} needs --map (it applies to the energy map only)")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers should be >= 1, got {args.workers}")
     names = robot_names(s)
     free_name = args.free or s.energy.get("free") or names[-1]
     if free_name not in names:
@@ -75,11 +100,7 @@ def run(args: argparse.Namespace) -> int:
     seconds = time.perf_counter() - t0
     emap = None
     if args.map:
-        with ProgressBar(f"energy map {args.map}x{args.map}", enabled=not args.json) as bar:
-            emap = escape_energy_map(
-                s.polygon, robots, s.radius, free=free, field=field, resolution=args.map,
-                tolerance=max(tol, 0.02), budget=args.budget, workers=args.workers, progress=bar,
-            )
+        emap = _energy_map(s, robots, free, field, tol, args)
     png = None
     if not args.no_png:
         from cagesim.plots.energy import energy_figure

@@ -44,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         ),
     )
     p.add_argument("scenario", type=Path, help="scenario TOML file")
-    p.add_argument("--c", metavar="X,Y", help="position of robot c (overrides the scenario's)")
+    p.add_argument("--c", metavar="X,Y", help="position of robot c, two numbers and a comma, no spaces; negative numbers allowed (--c -1.03,0.01) (overrides the scenario's)")
     p.add_argument("--trials", type=int, default=10, metavar="N", help="number of trials (default 10)")
     p.add_argument("--seed", type=seed_arg, default=0, metavar="S", help="seed of trial 0 (default 0)")
     p.add_argument("--max-time", type=float, default=10.0, metavar="T", help="time limit per trial, time units (default 10)")

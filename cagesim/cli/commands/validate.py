@@ -46,7 +46,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("--tolerance", type=float, metavar="F", help="the cage verifier's tolerance, fraction of D (default 0.01); with --field: escape_energy's, fraction of g D")
     p.add_argument(
         "--field", nargs="?", const="scenario", default=None, metavar="X,Y",
-        help="energy campaign under a constant field (e.g. 0,-1; alone: the scenario's [energy] field): "
+        help="energy campaign under a constant field X,Y (e.g. 0,-1 or -1,0; alone: the scenario's [energy] field, else 0,-1 as for `cagesim energy`): "
         "energy-budgeted trials below lower·(1-δ) and above upper·(1+δ) of analytic.escape_energy",
     )
     p.add_argument("--samples", type=int, metavar="N", help="positions of c to sample (default: [sampling] samples or 400)")
@@ -152,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
 
 def run_energy(args: argparse.Namespace, scenario: Any) -> int:
     """``validate --field``: an energy campaign (:func:`cagesim.validation.energy_campaign.validate_energy`)."""
-    from cagesim.cli.console import parse_point
+    from analytic.field import parse_field
     from cagesim.errors import UsageError
     from cagesim.validation.backends import make_backend
     from cagesim.validation.energy_campaign import validate_energy
@@ -162,7 +162,7 @@ def run_energy(args: argparse.Namespace, scenario: Any) -> int:
     for name in ("free", "theory", "shaker", "uniform_share", "stress"):
         if getattr(args, name) not in (None, False):
             raise UsageError(f"--{name.replace('_', '-')} does not apply to energy campaigns (--field)")
-    field = None if args.field == "scenario" else parse_point(args.field, "--field")
+    field = None if args.field == "scenario" else parse_field(args.field, where="--field", nonzero=True)
     stem = _slug(scenario.name)
     log = Path(args.log) if args.log else LOGS / f"validate-energy-{stem}.mcap"
     report_dir = Path(args.report) if args.report else LOGS / f"validate-energy-{stem}"
