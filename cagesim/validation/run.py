@@ -216,11 +216,12 @@ def _resumed_records(log_path: Path | None, scenario: Scenario, plan: Plan, noti
     total = len(plan.tasks)
     if log_path is None:
         raise ResumeError(None, "resume=True needs a log (the log of the campaign to continue)")
-    recovered: list[TrialRecord] = []
-    if log_path.exists():
-        recovered, lost = _recover(log_path, scenario, plan)
-        if lost:
-            notify(CampaignProgress(0, total, 0, f"resume: {log_path} was cut short ({lost})"))
+    if not log_path.exists():
+        # a typo in --log must not start a fresh full campaign under the user's feet
+        raise ResumeError(log_path, "no such log (nothing to resume; run without --resume to start the campaign)")
+    recovered, lost = _recover(log_path, scenario, plan)
+    if lost:
+        notify(CampaignProgress(0, total, 0, f"resume: {log_path} was cut short ({lost})"))
     notify(CampaignProgress(0, total, 0, f"resume: {len(recovered)} of {total} trials recovered from {log_path}"))
     return recovered
 

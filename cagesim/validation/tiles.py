@@ -197,8 +197,8 @@ class TileRunner(Executor):
     progress : callable(done, total), optional
         Called (from any thread) whenever a tile finishes or is taken from the store.
 
-    Submitted calls must look like ``fn(args, origin)`` (the tile runners of
-    :mod:`analytic.cage.raster`).
+    Submitted calls must look like ``fn(args, origin)`` or ``fn(tile_fn, args, origins)`` (the
+    two forms :func:`analytic.cage.raster.run_tiles` uses).
     """
 
     def __init__(
@@ -228,16 +228,25 @@ class TileRunner(Executor):
 
     # -- Executor
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
-        if kwargs or len(args) != 2:
-            raise TypeError("TileRunner runs tile calls fn(args, origin) only")
-        origin = tuple(args[1])
+        """Run a tile call: ``fn(args, origin)`` (one tile's result) or ``fn(tile_fn, args, [origins])``
+        (a chunk runner returning the list of its tiles' results) — the two forms of
+        :func:`analytic.cage.raster.run_tiles`."""
+        if kwargs:
+            raise TypeError("TileRunner runs tile calls without keyword arguments")
+        if len(args) == 2:
+            tile_fn, tile_args, origins, chunk = fn, args[0], [tuple(args[1])], False
+        elif len(args) == 3 and callable(args[0]):
+            tile_fn, tile_args, origins, chunk = args[0], args[1], [tuple(o) for o in args[2]], True
+        else:
+            raise TypeError("TileRunner runs fn(args, origin) or fn(tile_fn, args, origins) only")
         if self.store is not None:
-            self.store.bind(fn, args[0])
-            stored = self.store.load(origin)  # type: ignore[arg-type]
-            if stored is not None:
+            self.store.bind(tile_fn, tile_args)
+            stored = [self.store.load(o) for o in origins]  # type: ignore[arg-type]
+            if all(r is not None for r in stored):
                 fut: Future[Any] = Future()
-                fut.set_result(stored)
-                self._advance(origin)  # type: ignore[arg-type]
+                fut.set_result(stored if chunk else stored[0])
+                for o in origins:
+                    self._advance(o)  # type: ignore[arg-type]
                 return fut
         if self._ray_exec is not None:
             fut = self._ray_exec.submit(fn, *args)
@@ -245,15 +254,17 @@ class TileRunner(Executor):
             fut = self._pool.submit(fn, *args)
         else:
             fut = _LazyFuture(fn, args)
-        fut.add_done_callback(lambda f, o=origin: self._finished(f, o))  # type: ignore[misc]
+        fut.add_done_callback(lambda f, o=origins, c=chunk: self._finished(f, o, c))  # type: ignore[misc]
         return fut
 
-    def _finished(self, fut: Future[Any], origin: tuple[int, int]) -> None:
+    def _finished(self, fut: Future[Any], origins: list[tuple[int, int]], chunk: bool) -> None:
         if fut.cancelled() or fut.exception() is not None:
             return
-        if self.store is not None:
-            self.store.save(origin, fut.result())
-        self._advance(origin)
+        results = fut.result() if chunk else [fut.result()]
+        for o, r in zip(origins, results):
+            if self.store is not None:
+                self.store.save(o, r)
+            self._advance(o)
 
     def _advance(self, origin: tuple[int, int]) -> None:
         with self._lock:

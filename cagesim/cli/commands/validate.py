@@ -117,6 +117,7 @@ def run(args: argparse.Namespace) -> int:
         if taken and not args.json:
             err_console.print(f"resume: options from {log}: {', '.join(taken)}", markup=False, highlight=False)
     backend = make_backend(args.workers, args.ray)
+    notes: list[str] = []
     # a polite kill (SIGTERM: batch schedulers, `timeout`) finalises the log like Ctrl-C
     previous = signal.signal(signal.SIGTERM, _as_interrupt)
     try:
@@ -130,6 +131,7 @@ def run(args: argparse.Namespace) -> int:
             report_dir=report_dir,
             resume=args.resume,
             progress=not args.json,
+            notes=notes,
             max_time=args.max_time,
             shaker=args.shaker,
             uniform_share=args.uniform_share,
@@ -142,7 +144,19 @@ def run(args: argparse.Namespace) -> int:
         signal.signal(signal.SIGTERM, previous)
         backend.close()
     if args.json:
-        print_json({"log": str(log), "report_dir": str(report_dir), "report": report.to_dict()})
+        out: dict[str, Any] = {"log": str(log), "report_dir": str(report_dir)}
+        if args.resume:
+            ran = int(report.throughput.trials)
+            out["resume"] = {
+                "log": str(log),
+                "recovered_trials": int(report.trials_run) - ran,
+                "ran_trials": ran,
+                "planned_trials": int(report.trials_planned),
+                "options_from_log": taken,
+                "notes": notes,
+            }
+        out["report"] = report.to_dict()
+        print_json(out)
         return 0
     print_report(report)
     console.print(f"log: {log}")
@@ -236,15 +250,18 @@ def print_energy_report(report: Any, out: Any = None) -> None:
         out.print(f"CONTRADICTION: trial {c.trial_id} (seed {c.seed}, {c.shaker}) escaped at t = {c.escape_time} with E_inject {c.e_inject:.5g} < lower")
 
 
-def run_validation(scenario: Any, *, progress: bool, **options: Any) -> ValidationReport:
+def run_validation(scenario: Any, *, progress: bool, notes: list[str] | None = None, **options: Any) -> ValidationReport:
     """:func:`cagesim.validation.run.validate` with a progress bar on stderr (when ``progress``)
-    and its resume errors phrased with the command's options."""
+    and its resume errors phrased with the command's options; ``notes`` collects the
+    campaign's messages (what a resume recovered, a log cut short)."""
     from cagesim.errors import CampaignMismatchError, UsageError
     from cagesim.validation.run import CampaignProgress, validate
 
     with ProgressBar(f"validate {scenario.name}", enabled=progress) as bar:
 
         def show(event: CampaignProgress) -> None:
+            if event.note and notes is not None:
+                notes.append(event.note)
             if event.phase == "analytic":
                 bar(event.done, event.total, "analytic verdicts (verify_cage)", event.note)
             else:
