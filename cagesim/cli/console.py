@@ -10,6 +10,7 @@ import argparse
 import enum
 import json
 import math
+import re
 import sys
 import threading
 from contextlib import contextmanager
@@ -45,7 +46,16 @@ __all__ = [
 from cagesim.errors import UsageError  # noqa: E402  (re-exported for the commands)
 from cagesim.jsonable import to_jsonable  # noqa: E402
 
-console = Console(highlight=False, soft_wrap=False, emoji=False)
+
+class _Console(Console):
+    """rich's Console that never crops a line: a table wider than a narrow terminal is written
+    whole (the terminal wraps it) instead of losing its last digits."""
+
+    def print(self, *objects: Any, crop: bool = False, **kwargs: Any) -> None:  # type: ignore[override]
+        super().print(*objects, crop=crop, **kwargs)
+
+
+console = _Console(highlight=False, soft_wrap=False, emoji=False)
 err_console = Console(stderr=True, highlight=False, emoji=False)
 
 
@@ -57,14 +67,28 @@ def print_json(obj: Any) -> None:
 
 
 def table(title: str | None, columns: Sequence[str], rows: Sequence[Sequence[Any]]) -> Table:
-    """A rich table with right-aligned numeric columns; print it with ``console.print``."""
+    """A rich table with right-aligned numeric columns; print it with ``console.print``.
+
+    Nothing is ever cut to "…": a column of numbers keeps the width of its widest number
+    (the other columns fold their text onto more lines when the terminal is narrow).
+    """
     t = Table(title=title, title_justify="left", header_style="bold")
-    numeric = [bool(rows) and all(isinstance(r[i], (int, float, np.number)) for r in rows) for i in range(len(columns))]
-    for name, num in zip(columns, numeric):
-        t.add_column(name, justify="right" if num else "left")
-    for r in rows:
-        t.add_row(*[_fmt(v) for v in r])
+    cells = [[_fmt(v) for v in r] for r in rows]
+    for i, name in enumerate(columns):
+        num = bool(rows) and all(isinstance(r[i], (int, float, np.number)) for r in rows)
+        numeric_text = bool(rows) and all(_NUMBER.match(c[i]) for c in cells)
+        if num or numeric_text:
+            t.add_column(name, justify="right" if num else "left", no_wrap=True, overflow="fold",
+                         min_width=max(len(c[i]) for c in cells))
+        else:
+            t.add_column(name, justify="left", overflow="fold")
+    for r in cells:
+        t.add_row(*r)
     return t
+
+
+#: A cell that reads as a number (never to be cut): 0.1893, -1e-05, 0.922%, 1/2, ∞, —, 12.5 ms.
+_NUMBER = re.compile(r"^\s*([-+−]?(\d[\d.,_]*([eE][-+]?\d+)?|\.\d+)(\s?(%|s|ms|°|rad))?|[-+]?∞|-|—|\d+\s?/\s?\d+)\s*$")
 
 
 def _fmt(v: Any) -> str:
@@ -114,9 +138,12 @@ class ProgressBar:
     def __enter__(self) -> "ProgressBar":
         return self
 
-    def __exit__(self, *exc: object) -> None:
+    def __exit__(self, exc_type: object, *exc: object) -> None:
         with self._lock:
             if self._bar is not None:
+                if exc_type is None:  # the work is done, even when it ended before its budget
+                    task = self._bar.tasks[0]
+                    self._bar.update(task.id, completed=task.total)
                 self._bar.stop()
                 self._bar = None
 

@@ -85,10 +85,10 @@ def _region(scenario: Scenario, robots: np.ndarray, free: int | None, args: argp
     store = TileStore(tile_folder(args.scenario), resume=args.resume)
     backend = RayBackend(address=args.ray or None) if args.ray is not None else None
     try:
-        with ProgressBar(f"cage region {N}x{N} (pixels)", enabled=not args.json) as bar:
+        with ProgressBar(f"cage region {N}x{N}", enabled=not args.json) as bar:
             with TileRunner(
                 args.workers, ray=backend, store=store, pixels=tile_pixels(N, TILE), total=N * N,
-                progress=lambda done, total: bar(done, total, ""),
+                progress=lambda done, total: bar(done, total, "pixels"),
             ) as runner:
                 reg = cage_region(
                     scenario.polygon, robots, scenario.radius, free=free, resolution=N, tolerance=args.tolerance,
@@ -102,13 +102,18 @@ def _region(scenario: Scenario, robots: np.ndarray, free: int | None, args: argp
     return reg, reused
 
 
-def verdict_summary(scenario: Scenario, tolerance: float = 0.01) -> tuple[dict[str, Any], Any]:
-    """Run :func:`analytic.verify_cage` on the scenario; returns (JSON-ready summary, verdict)."""
+def verdict_summary(scenario: Scenario, tolerance: float = 0.01, *, progress: bool = False) -> tuple[dict[str, Any], Any]:
+    """Run :func:`analytic.verify_cage` on the scenario (a bar on stderr with ``progress``);
+    returns (JSON-ready summary, verdict)."""
     robots = np.asarray(scenario.robots, dtype=float)
     if len(robots) == 0:
         raise UsageError(f"{scenario.path}: the scenario has no robots")
     t0 = time.perf_counter()
-    v = verify_cage(scenario.polygon, robots, scenario.radius, tolerance=tolerance)
+    from cagesim.cli.console import ProgressBar
+
+    # the bar counts slice evaluations against the budget (the verifier usually ends before it)
+    with ProgressBar("verify_cage", enabled=progress) as bar:
+        v = verify_cage(scenario.polygon, robots, scenario.radius, tolerance=tolerance, progress=lambda d, t: bar(d, t, "evaluations"))
     t1 = time.perf_counter()
     checked = None
     if v.proof is not None:
@@ -145,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
     if args.region is None and (args.workers != 1 or args.ray is not None):
         raise UsageError(f"{'--ray' if args.ray is not None else '--workers'} needs --region (the verdict runs in this process)")
     free = _free_index(scenario, args.free)
-    summary, v = verdict_summary(scenario, args.tolerance)
+    summary, v = verdict_summary(scenario, args.tolerance, progress=not args.json)
     stem = Path(args.scenario).stem
     if not args.no_png:
         from cagesim.plots.cage import plot_verdict

@@ -61,9 +61,9 @@ def _energy_map(s: Scenario, robots: np.ndarray, free: int, field: Any, tol: flo
     from cagesim.validation.tiles import TileRunner, tile_pixels
 
     N = args.map
-    with ProgressBar(f"energy map {N}x{N} (pixels)", enabled=not args.json) as bar:
+    with ProgressBar(f"energy map {N}x{N}", enabled=not args.json) as bar:
         with TileRunner(
-            args.workers or 1, pixels=tile_pixels(N, ENERGY_TILE), total=N * N, progress=lambda d, t: bar(d, t),
+            args.workers or 1, pixels=tile_pixels(N, ENERGY_TILE), total=N * N, progress=lambda d, t: bar(d, t, "pixels"),
         ) as runner:
             return escape_energy_map(
                 s.polygon, robots, s.radius, free=free, field=field, resolution=N,
@@ -86,17 +86,22 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--budget should be >= 1 slice evaluations, got {args.budget}")
     if args.map is not None and args.map < 2:
         raise UsageError(f"--map N should be >= 2 (pixels per side), got {args.map}")
-    if args.map is None and (args.free is not None or args.workers is not None):
-        raise UsageError(f"{'--free' if args.free is not None else '--workers'} needs --map (it applies to the energy map only)")
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers should be >= 1, got {args.workers}")
     names = robot_names(s)
     free_name = args.free or s.energy.get("free") or names[-1]
     if free_name not in names:
         raise UsageError(f"--free {free_name!r}: not a robot of this scenario (robots: {', '.join(names)})")
     free = names.index(free_name)
+    if args.map is None and (args.free is not None or args.workers is not None):
+        raise UsageError(f"{'--free' if args.free is not None else '--workers'} needs --map (it applies to the energy map only)")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers should be >= 1, got {args.workers}")
     t0 = time.perf_counter()
-    res = escape_energy(s.polygon, robots, s.radius, field=field, tolerance=tol, budget=args.budget)
+    # the bar counts slice evaluations against --budget (the search usually ends before it)
+    with ProgressBar("escape_energy", enabled=not args.json) as bar:
+        res = escape_energy(
+            s.polygon, robots, s.radius, field=field, tolerance=tol, budget=args.budget,
+            progress=lambda d, t: bar(d, t, "evaluations"),
+        )
     seconds = time.perf_counter() - t0
     emap = None
     if args.map:
@@ -137,11 +142,20 @@ def run(args: argparse.Namespace) -> int:
     up = "∞" if math.isinf(res.upper) else f"{res.upper:.6g}"
     lo = "∞" if math.isinf(res.lower) else f"{res.lower:.6g}"
     rel = f"{res.relative_gap:.3%}" if res.scale > 0 and math.isfinite(res.gap) else "-"
+    # one quantity per row: the table fits any terminal and never cuts a number
     console.print(
         table(
             f"escape energy of {s.name} under field ({res.field[0]:g}, {res.field[1]:g})",
-            ["status", "lower", "upper", "gap / gD", "gD", "slices", "evaluations", "seconds"],
-            [[res.status.value, lo, up, rel, f"{res.scale:.4g}", res.slices, res.evaluations, f"{seconds:.2f}"]],
+            ["quantity", "value"],
+            [
+                ["status", res.status.value],
+                ["lower bound (per unit mass)", lo],
+                ["upper bound (per unit mass)", up],
+                ["gap / gD", rel],
+                ["gD", f"{res.scale:.6g}"],
+                ["slices / evaluations", f"{res.slices} / {res.evaluations}"],
+                ["time", f"{seconds:.2f} s"],
+            ],
         )
     )
     console.print(res.explain())
