@@ -32,14 +32,16 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks._reference import print_reference  # noqa: E402
-from cagesim.cli.paths import SCENARIOS  # noqa: E402
 from cagesim.logs.format import TOPICS
 from cagesim.logs.reader import read_log  # noqa: E402
 from cagesim.logs.writer import LogWriter
 from cagesim.physics.shakers import RandomWrenchShaker  # noqa: E402
 from cagesim.physics.trial import run_trial  # noqa: E402
 from cagesim.physics.world import build_world  # noqa: E402
-from cagesim.scenario import Scenario  # noqa: E402
+from cagesim.scenario import (
+    Scenario,  # noqa: E402
+    scenarios_dir,  # noqa: E402
+)
 
 MAX_TIME = 3.0  # time units per measured trial
 ROUNDS = 7  # interleaved rounds; figures are medians over rounds (the machine is shared)
@@ -49,10 +51,10 @@ def scenario_robots() -> tuple[Scenario, list, str]:
     """The 9-gon scenario with a captured c (so trials run their full length)."""
     from analytic import CaptureProblem, Polygon, classify
 
-    path = SCENARIOS / "ninegon.toml"
+    path = scenarios_dir() / "ninegon.toml"
     if path.exists():
         sc = Scenario.load(path)
-        note = str(path.relative_to(SCENARIOS.parent))
+        note = str(path.relative_to(scenarios_dir().parent))
     else:  # fallback: a regular 9-gon with a, b touching two edges
         P = Polygon.regular(9, 1.0)
         mids = (P.vertices + np.roll(P.vertices, -1, axis=0)) / 2 + 0.05 * P.outward_normals

@@ -35,8 +35,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
 from benchmarks._reference import print_reference  # noqa: E402
-from cagesim.cli.paths import default_scenario  # noqa: E402
-from cagesim.scenario import Scenario  # noqa: E402
+from cagesim.scenario import (
+    Scenario,  # noqa: E402
+    shipped_scenario,  # noqa: E402
+)
 from cagesim.validation.backends import PoolBackend, RayBackend  # noqa: E402
 from cagesim.validation.campaign import (  # noqa: E402
     CampaignSettings,
@@ -79,7 +81,7 @@ def main() -> None:
     print_reference()
     load = os.getloadavg()
     print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f} (1 / 5 / 15 min) at start")
-    scenario = Scenario.load(default_scenario())
+    scenario = Scenario.load(shipped_scenario("ninegon.toml"))
     t0 = time.perf_counter()
     plan = plan_campaign(scenario, CampaignSettings(samples=400, trials=2, seed=0, max_time=3.0))
     t_plan = time.perf_counter() - t0

@@ -6,9 +6,9 @@ See ``README.md`` for the command line and ``DESIGN.md`` for the architecture.
 from __future__ import annotations
 
 from cagesim._version import __version__
-from cagesim.scenario import Scenario, ScenarioError, load_polygon
+from cagesim.scenario import Scenario, ScenarioError, load_polygon, scenarios_dir, shipped_scenario
 
-__all__ = ["Scenario", "ScenarioError", "load_polygon", "__version__"]
+__all__ = ["Scenario", "ScenarioError", "load_polygon", "scenarios_dir", "shipped_scenario", "__version__"]
 
 # --- physics harness (world.py, shakers.py, trial.py) -------------------------------------
 from cagesim.physics.shakers import RandomWrenchShaker, Shaker  # noqa: E402

@@ -43,7 +43,43 @@ import numpy as np
 from analytic import TOL, GeometryError, Polygon
 from analytic.field import FieldError, parse_field
 
-__all__ = ["Scenario", "ScenarioError", "SCHEMA", "load_polygon"]
+__all__ = ["Scenario", "ScenarioError", "SCHEMA", "load_polygon", "scenarios_dir", "shipped_scenario", "DEFAULT_LOGS"]
+
+#: Default output folder for logs, reports and pictures (relative to the working directory).
+DEFAULT_LOGS = Path("logs")
+
+
+def scenarios_dir() -> Path:
+    """The folder of the scenarios shipped with cagesim (``scenarios/`` of the source tree,
+    which the editable install README describes uses in place).
+
+    Examples
+    --------
+    >>> (scenarios_dir() / "ninegon.toml").is_file()
+    True
+    """
+    return Path(__file__).resolve().parents[1] / "scenarios"
+
+
+def shipped_scenario(name: str) -> Path:
+    """The path of a shipped scenario: ``"ninegon.toml"``, ``"cage/tee_open.toml"`` (``.toml`` optional).
+
+    Raises
+    ------
+    ScenarioError
+        No such shipped scenario (the message names the folder searched).
+
+    Examples
+    --------
+    >>> shipped_scenario("cage/tee_open").name
+    'tee_open.toml'
+    """
+    p = scenarios_dir() / name
+    if p.suffix != ".toml":
+        p = p.with_name(p.name + ".toml")
+    if not p.is_file():
+        raise ScenarioError(p, None, f"no shipped scenario {name!r} in {scenarios_dir()}")
+    return p
 
 
 class ScenarioError(ValueError):

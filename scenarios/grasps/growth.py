@@ -18,6 +18,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
+from rich.console import Console  # noqa: E402
+from rich.table import Table  # noqa: E402
+
 from analytic import (  # noqa: E402
     Polygon,
     form_closure_grasps,
@@ -32,7 +35,18 @@ from analytic.grasps_examples import (  # noqa: E402
     fig10_polygon,
     rectilinear_polygon,
 )
-from cagesim.cli.console import console, table  # noqa: E402
+
+console = Console(highlight=False)
+
+
+def table(title: str, columns: list[str], rows: list[list[object]]) -> Table:
+    """A rich table of the rows (this script's own; the CLI's console module is private)."""
+    t = Table(title=title, title_justify="left", header_style="bold")
+    for name in columns:
+        t.add_column(name, overflow="fold")
+    for r in rows:
+        t.add_row(*[f"{v:.4g}" if isinstance(v, float) else str(v) for v in r])
+    return t
 
 
 def exponent(ns: list[int], counts: list[int]) -> float:

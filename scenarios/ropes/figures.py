@@ -126,8 +126,8 @@ def arc_comb_polygon(teeth: int, facets: int | None = None) -> Polygon:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     from cagesim.checks.jaw_check import check_jaw_grasp
-    from cagesim.cli.paths import LOGS
     from cagesim.plots.ropes import ropes_figure
+    from cagesim.scenario import DEFAULT_LOGS as LOGS
     from cagesim.scenario import load_polygon
 
     out = Path(argv[0]) if argv else LOGS

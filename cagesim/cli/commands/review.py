@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
+from typing import Any
 
 from cagesim.cli.commands.validate import report_renderables
 from cagesim.cli.console import console, err_console, print_json, table
@@ -40,6 +42,52 @@ def _fmt(v: float | None, spec: str = ".4g") -> str:
     return "-" if v is None else format(v, spec)
 
 
+def _num(v: Any) -> str:
+    if v is None:
+        return "∞"
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return str(v)
+    return "∞" if math.isinf(v) else f"{v:.6g}"
+
+
+def _vec(v: Any) -> str:
+    if isinstance(v, (list, tuple)) and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+        return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
+    if isinstance(v, (list, tuple)):
+        return f"{len(v)} items"
+    return _num(v)
+
+
+def describe_prediction(pred: dict[str, Any]) -> str:
+    """One readable sentence for a logged prediction (never the raw dict).
+
+    Examples
+    --------
+    >>> describe_prediction({"kind": "escape_energy", "status": "bounded", "lower": 0.18, "upper": 0.2,
+    ...                      "field": [0.0, -1.0], "saddle": [0.5, 1.0, -0.785], "path_poses": 89, "radius": 0.03, "tolerance": 0.01})
+    'escape energy bounded: in [0.18, 0.2] per unit mass under field (0, -1); saddle at (0.5, 1, -0.785); escape path of 89 poses; robot radius 0.03, tolerance 0.01 of g·D'
+    """
+    if pred.get("explanation") or pred.get("reason"):
+        return str(pred.get("explanation") or pred.get("reason"))
+    if pred.get("kind") == "escape_energy":
+        parts = [f"escape energy {pred.get('status', '?')}: in [{_num(pred.get('lower'))}, {_num(pred.get('upper'))}] per unit mass"
+                 + (f" under field {_vec(pred['field'])}" if "field" in pred else "")]
+        if pred.get("saddle") is not None:
+            parts.append(f"saddle at {_vec(pred['saddle'])}")
+        if pred.get("path_poses"):
+            parts.append(f"escape path of {pred['path_poses']} poses")
+        extra = []
+        if "radius" in pred:
+            extra.append(f"robot radius {_num(pred['radius'])}")
+        if "tolerance" in pred:
+            extra.append(f"tolerance {_num(pred['tolerance'])} of g·D")
+        if extra:
+            parts.append(", ".join(extra))
+        return "; ".join(parts)
+    shown = [f"{k} {_vec(v) if isinstance(v, (list, tuple)) else _num(v)}" for k, v in pred.items() if not isinstance(v, dict)]
+    return ", ".join(shown) if shown else "(empty)"
+
+
 def print_review(rv: Review, trials: bool) -> None:
     """Human summary of a review (sections from other modules included)."""
     log = rv.log
@@ -51,7 +99,7 @@ def print_review(rv: Review, trials: bool) -> None:
             f"penetration bound {s.get('penetration_bound', 0):.3g}, immobile bound {s.get('immobile_bound', 0):.3g}"
         )
     if isinstance(rv.prediction, dict):
-        console.print(f"prediction: {rv.prediction.get('explanation') or rv.prediction.get('reason') or rv.prediction}")
+        console.print(f"prediction: {describe_prediction(rv.prediction)}", markup=False)
     if log.truncated:
         console.print(
             f"[yellow]truncated[/yellow]: recovered {log.recovered_bytes} of {log.total_bytes} bytes, "
