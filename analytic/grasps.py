@@ -35,7 +35,7 @@ import enum
 import itertools
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Iterator, cast
+from typing import Any, Callable, Iterator, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -325,12 +325,20 @@ def finish_triples(polygon: Polygon, sl: Slabs, idx: IntArray, kind: GraspKind) 
 _GRID = np.array(list(itertools.product((0.15, 0.5, 0.85), repeat=4)))  # (81, 4) witness points
 
 
-def finish_quadruples(polygon: Polygon, sl: Slabs, quads: IntArray) -> tuple[IntArray, int, int]:
+#: Quadruples per LP call of :func:`finish_quadruples` (between two progress reports).
+LP_CHUNK = 256
+
+
+def finish_quadruples(
+    polygon: Polygon, sl: Slabs, quads: IntArray, progress: Callable[[int, int], None] | None = None
+) -> tuple[IntArray, int, int]:
     """Decide candidate quadruples (sorted multisets): non-empty form-closure cell.
 
     A quadruple is accepted iff the LP margin of one of its cells exceeds
     ``TOL.degenerate``. A grid point with margin above it is a witness (the LP margin
     is a maximum), so the LP runs only for quadruples without a witness.
+    ``progress(done, total)``: quadruples decided of the candidates, after every block of
+    the witness test and every :data:`LP_CHUNK` LPs.
     Returns (accepted rows, degenerate count, LP count).
     """
     q = np.asarray(quads, dtype=np.int64).reshape(-1, 4)
@@ -353,14 +361,20 @@ def finish_quadruples(polygon: Polygon, sl: Slabs, quads: IntArray) -> tuple[Int
         lo = g0 + np.clip(G, None, 0).sum(axis=2)
         dead = (hi.min(axis=1) <= tol) & ((-lo).min(axis=1) <= tol)
         empty[start : start + len(blk)] = dead & ~accept[start : start + len(blk)]
+        if progress is not None:
+            progress(int(np.sum(accept[: start + len(blk)] | empty[: start + len(blk)])), len(q))
     rest = np.flatnonzero(~accept & ~empty)
+    decided = len(q) - len(rest)
     degenerate = 0
-    if len(rest):
-        g0, G = cramer_affine(sl, q[rest])
+    for start in range(0, len(rest), LP_CHUNK):  # the LPs: the slow part on large polygons
+        part = rest[start : start + LP_CHUNK]
+        g0, G = cramer_affine(sl, q[part])
         margin, _ = cell_margins(g0, G)
         ok = np.any(margin > tol, axis=1)
-        accept[rest[ok]] = True
-        degenerate = int(np.sum(~ok & np.any(margin > -tol, axis=1)))
+        accept[part[ok]] = True
+        degenerate += int(np.sum(~ok & np.any(margin > -tol, axis=1)))
+        if progress is not None:
+            progress(decided + start + len(part), len(q))
     return q[accept], degenerate, int(len(rest))
 
 
@@ -495,12 +509,16 @@ def line_grasps(polygon: Polygon, method: GraspMethod | str = GraspMethod.SEARCH
     return GraspSet(GraspKind.LINE, polygon, _ro(rows), method, {"candidates": int(len(cand)), "degenerate": degenerate}, _ro(radius))
 
 
-def form_closure_grasps(polygon: Polygon, method: GraspMethod | str = GraspMethod.SEARCH) -> GraspSet:
+def form_closure_grasps(
+    polygon: Polygon, method: GraspMethod | str = GraspMethod.SEARCH, *, progress: Callable[[int, int], None] | None = None
+) -> GraspSet:
     """All form-closure grasps with four point fingers (§3), as cells in the 4-cube.
 
     The brute-force reference tests all ``O(n⁴)`` edge multisets and is meant for small
     polygons; ``"search"`` generates candidates as in §3.2 (plus the two-antiparallel-
     pairs case the paper's reduction misses, see :mod:`analytic.grasps_search`).
+    ``progress(done, total)``, optional: candidate quadruples decided (the LP-bound part of
+    the work; minutes on a 64-gon).
     """
     method = _method(method)
     sl = slabs_of(polygon)
@@ -510,7 +528,7 @@ def form_closure_grasps(polygon: Polygon, method: GraspMethod | str = GraspMetho
         from .grasps_search import search_quadruples
 
         cand = search_quadruples(polygon, sl)
-    rows, degenerate, lp = finish_quadruples(polygon, sl, cand)
+    rows, degenerate, lp = finish_quadruples(polygon, sl, cand, progress)
     return GraspSet(GraspKind.FORM_CLOSURE, polygon, _ro(rows), method, {"candidates": int(len(cand)), "degenerate": degenerate, "lp": lp})
 
 

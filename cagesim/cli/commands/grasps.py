@@ -18,7 +18,7 @@ from analytic import (
     line_grasps,
     second_order_grasps,
 )
-from cagesim.cli.console import console, err_console, print_json, progress, seed_arg, table
+from cagesim.cli.console import ProgressBar, console, err_console, print_json, progress, seed_arg, table
 from cagesim.cli.paths import LOGS
 from cagesim.errors import UsageError
 from cagesim.scenario import Scenario
@@ -97,11 +97,14 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     if args.json:
         gs = ENUMERATIONS[kind](P, method=args.method)
-    else:  # large parts take a while (disc64: ~50 s): say what is running
+    elif kind is GraspKind.FORM_CLOSURE:  # large parts take minutes (disc64): a bar over the candidates decided
+        with ProgressBar(f"form closure, n = {P.n}") as bar:
+            gs = form_closure_grasps(P, method=args.method, progress=lambda d, t: bar(d, t, "candidates"))
+        with err_console.status(f"counting the form-closure cells of {len(gs)} quadruples ..."):
+            gs.cells  # noqa: B018 - computed (cached) here, under an indicator
+    else:  # second-order and line grasps: seconds at most
         with err_console.status(f"enumerating {kind.value} grasps of {args.polygon.name} (n = {P.n}) ..."):
             gs = ENUMERATIONS[kind](P, method=args.method)
-            if kind is GraspKind.FORM_CLOSURE:
-                gs.cells  # noqa: B018 - computed (cached) under the same indicator
     seconds = time.perf_counter() - t0
     rng = np.random.default_rng(args.seed)
     picks = rng.choice(len(gs), size=min(args.sample, len(gs)), replace=False) if len(gs) else np.zeros(0, dtype=int)
