@@ -20,6 +20,7 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,13 +75,17 @@ class JawGrasp:
         return np.array(out)
 
 
-def parallel_jaw_grasps(polygon: Polygon | ConvexRopes) -> tuple[JawGrasp, ...]:
+def parallel_jaw_grasps(
+    polygon: Polygon | ConvexRopes, *, progress: Callable[[int, int], None] | None = None
+) -> tuple[JawGrasp, ...]:
     """All parallel-jaw grasps: CCW × CW surface pairs with parallel rays.
 
     Parameters
     ----------
     polygon : Polygon or ConvexRopes
         The part (or its already computed ropes).
+    progress : callable(done, total), optional
+        Called after each CCW surface is paired (``total``: the CCW surfaces).
 
     Returns
     -------
@@ -102,6 +107,8 @@ def parallel_jaw_grasps(polygon: Polygon | ConvexRopes) -> tuple[JawGrasp, ...]:
     tbs = tb[order]
     out: list[JawGrasp] = []
     for ia, sa in enumerate(A):
+        if progress is not None and ia:
+            progress(ia, len(A))
         for shift in (-2 * math.pi, 0.0, 2 * math.pi):
             lo = np.searchsorted(tbs, ta[ia] + shift - tol, side="left")
             hi = np.searchsorted(tbs, ta[ia] + shift + tol, side="right")
@@ -126,4 +133,6 @@ def parallel_jaw_grasps(polygon: Polygon | ConvexRopes) -> tuple[JawGrasp, ...]:
                     )
                 )
     out.sort(key=lambda g: (round(g.approach, 12), g.ccw.j, g.cw.j))
+    if progress is not None:
+        progress(len(A), len(A))
     return tuple(out)

@@ -51,7 +51,7 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 from fractions import Fraction
-from typing import cast
+from typing import Callable, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -695,7 +695,9 @@ def _nearest_per_ray(
 
 
 # ------------------------------------------------------------------------------- public
-def convex_ropes(polygon: Polygon, *, clearances: bool = True) -> ConvexRopes:
+def convex_ropes(
+    polygon: Polygon, *, clearances: bool = True, progress: Callable[[int, int], None] | None = None
+) -> ConvexRopes:
     """CCW and CW convex ropes, visible vertices, view ranges, shadows and clearances.
 
     Parameters
@@ -706,6 +708,9 @@ def convex_ropes(polygon: Polygon, *, clearances: bool = True) -> ConvexRopes:
         Also find shadows and clearances (exact ray shooting over an STR-tree of the
         edges; its cost grows with how many edges lie near each ray, which for long
         grazing rays dominates the linear rope passes). ``False`` leaves them −1 / NaN.
+    progress : callable(done, total), optional
+        Called after each of the four steps (the CCW and CW rope passes, the CCW and CW
+        shadows), counted in vertices: ``total = 4 n``.
 
     Returns
     -------
@@ -724,7 +729,15 @@ def convex_ropes(polygon: Polygon, *, clearances: bool = True) -> ConvexRopes:
     V = polygon.vertices
     root = int(np.lexsort((V[:, 1], V[:, 0]))[0])
     counter = [0, 0]
-    (ccw_src, ccw_bound), (cw_src, cw_bound) = (_pass_in_polygon(V, root, sign, counter) for sign in (1, -1))
+
+    def step(k: int) -> None:
+        if progress is not None:
+            progress(k * n, 4 * n)
+
+    ccw_src, ccw_bound = _pass_in_polygon(V, root, 1, counter)
+    step(1)
+    cw_src, cw_bound = _pass_in_polygon(V, root, -1, counter)
+    step(2)
     visible = (ccw_src >= 0) & (cw_src >= 0)
     ccw_src[~visible] = -1
     cw_src[~visible] = -1
@@ -741,7 +754,9 @@ def convex_ropes(polygon: Polygon, *, clearances: bool = True) -> ConvexRopes:
         view[vis, 1] = np.arctan2(db[:, 1], db[:, 0])
     if len(vis) and clearances:
         ccw_shadow[vis], ccw_clr[vis] = _first_hits(polygon, vis, ccw_src[vis], True, counter, ccw_bound[vis])
+        step(3)
         cw_shadow[vis], cw_clr[vis] = _first_hits(polygon, vis, cw_src[vis], False, counter, cw_bound[vis])
+    step(4)
     for a in (ccw_src, cw_src, visible, view, ccw_shadow, cw_shadow, ccw_clr, cw_clr):
         a.setflags(write=False)
     return ConvexRopes(

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from analytic import convex_ropes, parallel_jaw_grasps, reachable_surfaces
-from cagesim.cli.console import console, err_console, print_json, progress, table
+from cagesim.cli.console import ProgressBar, console, err_console, print_json, progress, table
 from cagesim.cli.paths import LOGS
 from cagesim.errors import UsageError
 from cagesim.scenario import Scenario
@@ -56,10 +56,14 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--vertex should be in [0, {P.n - 1}], got {args.vertex}")
     want_grasps = args.grasps or args.check
     t0 = time.perf_counter()
-    R = convex_ropes(P)
+    with ProgressBar(f"convex ropes, n = {P.n}", enabled=not args.json) as bar:
+        R = convex_ropes(P, progress=lambda d, t: bar(d, t, "vertex steps"))
     seconds = time.perf_counter() - t0
     surfaces = reachable_surfaces(R)
-    grasps = parallel_jaw_grasps(R) if want_grasps else ()
+    grasps: Any = ()
+    if want_grasps:
+        with ProgressBar("parallel-jaw grasps", enabled=not args.json) as bar:
+            grasps = parallel_jaw_grasps(R, progress=lambda d, t: bar(d, t, "CCW surfaces"))
     checks = _jaw_checks(P, grasps, not args.json) if args.check and grasps else []
     vertex = _drawn_vertex(args, R, P)
     png = None if vertex is None else _figure(args, scenario, R, vertex, grasps if want_grasps else None, checks)

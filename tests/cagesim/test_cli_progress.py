@@ -1,0 +1,74 @@
+"""Issue 20, part 2: long commands show progress advanced from the work itself.
+
+Before: ``energy`` was silent (145 s on parallel_jaw), ``cage`` drew no bar for its verdict,
+grasp enumeration showed only a spinner, ``ropes`` nothing, and the region bar advanced by
+tiles in tile order (so its ETA was wrong).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analytic import Polygon, cage_region, convex_ropes, form_closure_grasps, parallel_jaw_grasps
+from cagesim.cli.main import main
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _monotone_to_the_end(calls: list[tuple[int, int]]) -> None:
+    assert calls, "no progress reported"
+    done = [d for d, _ in calls]
+    assert done == sorted(done) and len({t for _, t in calls}) == 1
+    assert calls[-1][0] == calls[-1][1]
+
+
+def test_form_closure_enumeration_reports_candidates_decided() -> None:
+    from analytic.grasps_examples import fig9_polygon
+
+    calls: list[tuple[int, int]] = []
+    gs = form_closure_grasps(fig9_polygon(16), progress=lambda d, t: calls.append((d, t)))
+    _monotone_to_the_end(calls)
+    assert calls[-1][1] >= len(gs) > 0
+
+
+def test_ropes_and_jaws_report_their_steps() -> None:
+    P = Polygon.from_points([(0, 0), (4, 0), (4, 3), (3, 3), (3, 1), (1, 1), (1, 3), (0, 3)])
+    calls: list[tuple[int, int]] = []
+    R = convex_ropes(P, progress=lambda d, t: calls.append((d, t)))
+    assert calls == [(k * P.n, 4 * P.n) for k in range(1, 5)]
+    jaw: list[tuple[int, int]] = []
+    parallel_jaw_grasps(R, progress=lambda d, t: jaw.append((d, t)))
+    _monotone_to_the_end(jaw)
+
+
+def test_the_region_bar_advances_by_pixels_as_tiles_finish() -> None:
+    from analytic.cage.region import TILE
+    from cagesim.validation.tiles import TileRunner, tile_pixels
+
+    square = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    N = 17
+    calls: list[tuple[int, int]] = []
+    with TileRunner(1, pixels=tile_pixels(N, TILE), total=N * N, progress=lambda d, t: calls.append((d, t))) as runner:
+        cage_region(square, np.array([(-0.1, 0.5), (1.1, 0.5), (0.5, -0.1)]), 0.0, bounds=(-0.4, 1.0, 1.4, 1.5), resolution=N, executor=runner)
+    assert [d for d, _ in calls] == [256, 272, 288, 289]  # 16x16, 16x1, 1x16, 1x1 pixels
+    assert {t for _, t in calls} == {N * N}
+
+
+@pytest.mark.parametrize(
+    ("argv", "bar"),
+    [
+        (["energy", str(REPO / "scenarios/energy/rectangle_two_fingers.toml"), "--no-png", "--budget", "300"], "escape_energy"),
+        (["energy", str(REPO / "scenarios/energy/rectangle_two_fingers.toml"), "--no-png", "--budget", "60", "--map", "4"], "energy map 4x4"),
+        (["cage", str(REPO / "scenarios/cage/tee_open.toml"), "--no-png"], "verify_cage"),
+        (["grasps", str(REPO / "scenarios/grasps/triangle.toml"), "--no-png"], "form closure, n = 3"),
+        (["ropes", str(REPO / "scenarios/ropes/comb.toml"), "--grasps", "--no-png"], "parallel-jaw grasps"),
+    ],
+    ids=["energy", "energy-map", "cage", "grasps", "ropes"],
+)
+def test_commands_draw_a_bar_on_stderr(capsys: pytest.CaptureFixture[str], argv: list[str], bar: str) -> None:
+    assert main(argv) in (0, 1)
+    err = capsys.readouterr().err
+    assert bar in err and "ETA" in err, err
