@@ -50,6 +50,10 @@ class FieldError(InputShapeError):
         What is wrong, without ``where`` (scenario errors put it after file and key).
     """
 
+    where: str
+    value: Any
+    reason: str
+
     def __init__(self, where: str, value: Any, reason: str) -> None:
         super().__init__(f"{where}: {reason}", expected="two finite numbers X,Y", got=repr(value), where=where, value=value, reason=reason)
 

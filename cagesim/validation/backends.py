@@ -130,8 +130,8 @@ class Backend(ABC):
         driver) cancels the work still queued.
         """
 
-    def close(self) -> None:  # noqa: B027 - a no-op default, not an abstract method
-        """Release workers (idempotent)."""
+    def close(self, *, interrupted: bool = False) -> None:  # noqa: B027 - a no-op default, not an abstract method
+        """Release workers (idempotent); ``interrupted``: after Ctrl-C (the work is cancelled)."""
 
     def describe(self) -> dict[str, Any]:
         """JSON-friendly description: name and workers (stored in logs)."""
@@ -360,10 +360,33 @@ class RayBackend(Backend):
         of :func:`analytic.cage_region` and :func:`analytic.escape_energy_map`)."""
         return RayExecutor(self.ray)
 
-    def close(self) -> None:
+    def close(self, *, interrupted: bool = False) -> None:
+        """Shut the private local Ray instance down (a cluster is left running).
+
+        ``interrupted`` (Ctrl-C): the tasks were cancelled already and the process is about
+        to exit; Ray's graceful shutdown of a local instance takes seconds, so it is skipped
+        and :func:`ray_abandoned` tells the CLI to end the process at once — the instance's
+        processes share the driver's fate and stop with it.
+        """
+        global _RAY_ABANDONED
         if self._owns and self.ray.is_initialized():
-            self.ray.shutdown()
+            if interrupted and self.address is None:
+                _RAY_ABANDONED = True
+            else:
+                self.ray.shutdown()
         self._owns = False
+
+    def __exit__(self, exc_type: Any, *exc: Any) -> None:
+        self.close(interrupted=exc_type is not None and issubclass(exc_type, KeyboardInterrupt))
+
+
+_RAY_ABANDONED = False
+
+
+def ray_abandoned() -> bool:
+    """True when an interrupted command left its private local Ray instance for the process
+    exit to stop (:meth:`RayBackend.close` with ``interrupted``): exit with ``os._exit``."""
+    return _RAY_ABANDONED
 
 
 class RayExecutor(Executor):

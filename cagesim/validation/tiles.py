@@ -158,7 +158,7 @@ class TileStore:
         path = self._path(origin)
         tmp = path.with_name(path.name + f".{os.getpid()}.{threading.get_ident()}.tmp")
         with open(tmp, "wb") as fh:
-            np.savez(fh, **{f"r{k}": np.asarray(v) for k, v in enumerate(result)})
+            np.savez(fh, **{f"r{k}": np.asarray(v) for k, v in enumerate(result)})  # type: ignore[arg-type]
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)

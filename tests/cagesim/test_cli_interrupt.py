@@ -177,3 +177,17 @@ def test_ctrl_c_stops_an_energy_map_on_a_pool(tmp_path: Path) -> None:
     assert proc.returncode == 130 and seconds < LIMIT and out == "" and "Traceback" not in err
     time.sleep(0.5)
     assert _no_children_left(proc.pid)
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_cage_region_on_ray_at_once(tmp_path: Path) -> None:
+    pytest.importorskip("ray")
+    tiles = tmp_path / "logs" / "cage_region_letter_g_open.tiles"
+    proc = _start(["cage", str(REPO / "scenarios/cage/letter_g_open.toml"), "--region", "48", "--ray", "--no-png"], tmp_path)
+    seconds, out, err = _interrupt(proc, lambda: len(list(tiles.glob("tile-*.npz"))) >= 1)
+    print(f"cage --region 48 --ray: exit {proc.returncode} {seconds:.2f} s after SIGINT")
+    assert proc.returncode == 130 and seconds < LIMIT and out == "" and "Traceback" not in err
+    time.sleep(2.0)
+    # the private local instance's processes (raylet, gcs, workers) stopped with the driver
+    left = subprocess.run(["pgrep", "-f", f"session_.*_{proc.pid}/"], capture_output=True, text=True).stdout.split()
+    assert not left, left

@@ -84,6 +84,7 @@ def _region(scenario: Scenario, robots: np.ndarray, free: int | None, args: argp
     N = args.region
     store = TileStore(tile_folder(args.scenario), resume=args.resume)
     backend = RayBackend(address=args.ray or None) if args.ray is not None else None
+    interrupted = False
     try:
         with ProgressBar(f"cage region {N}x{N}", enabled=not args.json) as bar:
             with TileRunner(
@@ -94,9 +95,12 @@ def _region(scenario: Scenario, robots: np.ndarray, free: int | None, args: argp
                     scenario.polygon, robots, scenario.radius, free=free, resolution=N, tolerance=args.tolerance,
                     executor=runner,
                 )
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
     finally:
         if backend is not None:
-            backend.close()
+            backend.close(interrupted=interrupted)
     reused = store.reused
     store.remove()
     return reg, reused
@@ -117,7 +121,14 @@ def verdict_summary(scenario: Scenario, tolerance: float = 0.01, *, progress: bo
     t1 = time.perf_counter()
     checked = None
     if v.proof is not None:
-        checked = bool(check_proof(scenario.polygon, robots, scenario.radius, v.proof))
+        from contextlib import nullcontext
+
+        from cagesim.cli.console import err_console
+
+        # check_proof reports no progress (yet): say at least what runs (minutes on 20,000 vertices)
+        what = f"re-checking the proof ({v.slices} slices) ..."
+        with err_console.status(what) if progress else nullcontext():
+            checked = bool(check_proof(scenario.polygon, robots, scenario.radius, v.proof))
     t2 = time.perf_counter()
     out: dict[str, Any] = {
         "scenario": scenario.name,

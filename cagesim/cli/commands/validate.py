@@ -120,6 +120,7 @@ def run(args: argparse.Namespace) -> int:
     notes: list[str] = []
     # a polite kill (SIGTERM: batch schedulers, `timeout`) finalises the log like Ctrl-C
     previous = signal.signal(signal.SIGTERM, _as_interrupt)
+    interrupted = False
     try:
         report = run_validation(
             scenario,
@@ -140,9 +141,12 @@ def run(args: argparse.Namespace) -> int:
             theory=args.theory,
             tolerance=args.tolerance,
         )
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
     finally:
         signal.signal(signal.SIGTERM, previous)
-        backend.close()
+        backend.close(interrupted=interrupted)
     if args.json:
         out: dict[str, Any] = {"log": str(log), "report_dir": str(report_dir)}
         if args.resume:
@@ -191,15 +195,19 @@ def run_energy(args: argparse.Namespace, scenario: Any) -> int:
         options["tolerance"] = args.tolerance
     backend = make_backend(args.workers, args.ray)
     previous = signal.signal(signal.SIGTERM, _as_interrupt)
+    interrupted = False
     try:
         with ProgressBar(f"energy campaign {scenario.name}", enabled=not args.json) as bar:
             report = validate_energy(
                 scenario, field, backend=backend, log=log, report_dir=report_dir,
                 progress=lambda e: bar(e.done, e.total, f"escapes {e.escapes}", e.note), **options,
             )
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
     finally:
         signal.signal(signal.SIGTERM, previous)
-        backend.close()
+        backend.close(interrupted=interrupted)
     png = None
     try:
         from cagesim.plots.energy_campaign import plot_energy_campaign
