@@ -394,10 +394,22 @@ class Scenario:
             raise ScenarioError(self.path, key, f"{name!r} is not a robot of this scenario (robots: {', '.join(names) or 'none'})")
         return names.index(alias)
 
-    def with_c(self, c: tuple[float, float] | None) -> "Scenario":
-        """A copy with robot ``c`` replaced."""
+    def with_c(self, c: tuple[float, float] | None, *, key: str | None = None) -> "Scenario":
+        """A copy with robot ``c`` replaced.
+
+        ``key`` (e.g. ``"--c"``): check that the new ``c`` overlaps no other robot, naming
+        ``key`` in the :class:`ScenarioError`; None: no check (sampled placements, which
+        the campaigns classify themselves).
+        """
         from dataclasses import replace
 
+        if key is not None and c is not None:
+            robots: dict[str, Any] = {k: getattr(self, k) for k in ("a", "b") if getattr(self, k) is not None}
+            robots.update(radius=self.radius, c=c, others=list(self.others))
+            try:
+                _check_robots_apart(robots, self.polygon, self.path)
+            except ScenarioError as exc:
+                raise ScenarioError(self.path, key, exc.message) from None
         return replace(self, c=c)
 
 
@@ -419,10 +431,8 @@ def _check_robots_apart(robots: Mapping[str, Any], polygon: Polygon, path: str |
             d = math.hypot(pj[0] - pi[0], pj[1] - pi[1])
             if d < 2 * r - slack or d <= slack:
                 what = "coincides with" if d <= slack else "overlaps"
-                raise ScenarioError(
-                    path, f"robots.{kj}",
-                    f"robot {kj} at {list(pj)} {what} robot {ki} at {list(pi)} (centres {d:.6g} apart, discs of radius {r:g} need >= {2 * r:g})",
-                )
+                why = f"centres {d:.6g} apart, discs of radius {r:g} need >= {2 * r:g}" if r > 0 else "two point robots at one place"
+                raise ScenarioError(path, f"robots.{kj}", f"robot {kj} at {list(pj)} {what} robot {ki} at {list(pi)} ({why})")
 
 
 def load_polygon(path: str | Path) -> Polygon:

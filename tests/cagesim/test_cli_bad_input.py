@@ -175,3 +175,10 @@ def test_the_field_defaults_agree(capsys: pytest.CaptureFixture[str]) -> None:
     assert _field_of(s, None) == DEFAULT_FIELD == (0.0, -1.0)
     assert main(["energy", NINEGON, "--no-png", "--json", "--budget", "30"]) == 0
     assert '"field": [\n    0.0,\n    -1.0\n  ]' in capsys.readouterr().out
+
+
+def test_simulate_c_on_another_robot_names_the_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    f = tmp_path / "ok.toml"
+    f.write_text(SQUARE.format(r=0.05, c="[0.5, 1.3]"))
+    assert main(["simulate", str(f), "--c", "0.52,-0.3", "--trials", "1"]) == 2  # on others.0 (0.5, -0.3)
+    one_line_error(capsys, str(f), "--c", "others.0", "overlaps", "robot c")

@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--log-every should be >= 0, got {args.log_every}")
     scenario = Scenario.load(args.scenario)
     if args.c is not None:
-        scenario = scenario.with_c(parse_point(args.c, "--c"))
+        scenario = scenario.with_c(parse_point(args.c, "--c"), key="--c")
     pts, labels = robots_and_labels(scenario)
     try:
         settings = PhysicsSettings.derive(scenario.polygon, scenario.radius, **dict(scenario.physics))
