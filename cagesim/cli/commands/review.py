@@ -214,7 +214,14 @@ def run(args: argparse.Namespace) -> int:
         rv = review_log(args.log, sections=SECTIONS)
     except LogError as exc:
         raise UsageError(str(exc)) from None
-    written = draw(rv, args.trial, args.png, args.gif) if args.trial is not None and (args.png or args.gif) else []
+    written: list[str] = []
+    if args.trial is not None and (args.png or args.gif):
+        from contextlib import nullcontext
+
+        # animate_trajectory reports no frames yet (seconds for a GIF): say at least what runs
+        what = f"drawing trial {args.trial}" + (" (GIF: 60 frames)" if args.gif else "") + " ..."
+        with err_console.status(what) if not args.json else nullcontext():
+            written = draw(rv, args.trial, args.png, args.gif)
     if args.json:
         out = review_to_dict(rv)
         out["written"] = written
