@@ -29,9 +29,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .errors import InputShapeError
+from .errors import InputShapeError, NonFiniteError
 
-__all__ = ["DEFAULT_FIELD", "FieldError", "parse_field"]
+__all__ = ["DEFAULT_FIELD", "FieldError", "NonFiniteFieldError", "parse_field"]
 
 #: The field used when none is given: unit gravity along −y.
 DEFAULT_FIELD: tuple[float, float] = (0.0, -1.0)
@@ -58,6 +58,17 @@ class FieldError(InputShapeError):
         super().__init__(f"{where}: {reason}", expected="two finite numbers X,Y", got=repr(value), where=where, value=value, reason=reason)
 
 
+class NonFiniteFieldError(FieldError, NonFiniteError):
+    """A field component is NaN or infinite (``index`` of the first such component)."""
+
+    index: int
+
+    def __init__(self, where: str, value: Any, reason: str, index: int) -> None:
+        super().__init__(where, value, reason)
+        self.index = index
+        self.values["index"] = index
+
+
 def _count(n: int) -> str:
     return f"{n} value" + ("" if n == 1 else "s")
 
@@ -81,7 +92,9 @@ def parse_field(value: Any, *, where: str = "field", nonzero: bool = False) -> t
     Raises
     ------
     FieldError
-        Not two values, a value that is not a finite number, or zero with ``nonzero``.
+        Not two values, a value that is not a number, or zero with ``nonzero``;
+        :class:`NonFiniteFieldError` (also a :class:`~analytic.errors.NonFiniteError`) for a
+        NaN or infinite component.
     """
     if isinstance(value, str):
         parts = [p.strip() for p in value.split(",")]
@@ -108,7 +121,7 @@ def parse_field(value: Any, *, where: str = "field", nonzero: bool = False) -> t
                 raise FieldError(where, value, f"expected two finite numbers X,Y, got {v!r:.40}") from None
     for k, v in enumerate(items):
         if not math.isfinite(v):
-            raise FieldError(where, value, f"component {k} is {v}, expected a finite number")
+            raise NonFiniteFieldError(where, value, f"component {k} is {v}, expected a finite number", k)
     fx, fy = items[0] + 0.0, items[1] + 0.0
     if nonzero and fx == 0.0 and fy == 0.0:
         raise FieldError(where, value, "the field is zero; an escape energy needs a non-zero field (e.g. 0,-1)")

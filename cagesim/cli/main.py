@@ -77,16 +77,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _exit_now_if_ray_was_abandoned() -> None:
-    """After Ctrl-C of a run on a private local Ray instance: end the process now (its output
-    is finalised; Ray's own graceful shutdown would take seconds, its processes stop with us)."""
-    backends = sys.modules.get("cagesim.validation.backends")
-    if backends is not None and backends.ray_abandoned():
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(130)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (the console script exits with it)."""
     debug = bool(os.environ.get("CAGESIM_DEBUG"))
@@ -107,7 +97,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt:
         err_console.print("cagesim: interrupted", markup=False)
-        _exit_now_if_ray_was_abandoned()
         return 130
     except SystemExit as exc:  # --help / --version
         return int(exc.code or 0)

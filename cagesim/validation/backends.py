@@ -363,30 +363,17 @@ class RayBackend(Backend):
     def close(self, *, interrupted: bool = False) -> None:
         """Shut the private local Ray instance down (a cluster is left running).
 
-        ``interrupted`` (Ctrl-C): the tasks were cancelled already and the process is about
-        to exit; Ray's graceful shutdown of a local instance takes seconds, so it is skipped
-        and :func:`ray_abandoned` tells the CLI to end the process at once — the instance's
+        ``interrupted`` (Ctrl-C; the tasks were cancelled already): Ray's graceful shutdown of
+        a local instance takes seconds, so it is left to the process exit (Ray's own exit
+        hook). The ``cagesim`` command then ends at once (``os._exit``); the instance's
         processes share the driver's fate and stop with it.
         """
-        global _RAY_ABANDONED
-        if self._owns and self.ray.is_initialized():
-            if interrupted and self.address is None:
-                _RAY_ABANDONED = True
-            else:
-                self.ray.shutdown()
+        if self._owns and self.ray.is_initialized() and not (interrupted and self.address is None):
+            self.ray.shutdown()
         self._owns = False
 
     def __exit__(self, exc_type: Any, *exc: Any) -> None:
         self.close(interrupted=exc_type is not None and issubclass(exc_type, KeyboardInterrupt))
-
-
-_RAY_ABANDONED = False
-
-
-def ray_abandoned() -> bool:
-    """True when an interrupted command left its private local Ray instance for the process
-    exit to stop (:meth:`RayBackend.close` with ``interrupted``): exit with ``os._exit``."""
-    return _RAY_ABANDONED
 
 
 class RayExecutor(Executor):

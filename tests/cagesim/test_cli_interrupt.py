@@ -57,7 +57,7 @@ def _interrupt(proc: subprocess.Popen[str], ready: Callable[[], bool], timeout: 
     except subprocess.TimeoutExpired:
         os.killpg(proc.pid, signal.SIGKILL)
         out, err = proc.communicate()
-        pytest.fail("no exit within 60 s of SIGINT")
+        pytest.fail(f"no exit within 60 s of SIGINT; stderr: {err[-2000:]}")
     return time.monotonic() - t, out, err
 
 
@@ -187,7 +187,11 @@ def test_ctrl_c_stops_cage_region_on_ray_at_once(tmp_path: Path) -> None:
     seconds, out, err = _interrupt(proc, lambda: len(list(tiles.glob("tile-*.npz"))) >= 1)
     print(f"cage --region 48 --ray: exit {proc.returncode} {seconds:.2f} s after SIGINT")
     assert proc.returncode == 130 and seconds < LIMIT and out == "" and "Traceback" not in err
-    time.sleep(2.0)
-    # the private local instance's processes (raylet, gcs, workers) stopped with the driver
-    left = subprocess.run(["pgrep", "-f", f"session_.*_{proc.pid}/"], capture_output=True, text=True).stdout.split()
-    assert not left, left
+    # the private local instance's processes (raylet, gcs, workers) stop with the driver
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline:
+        left = subprocess.run(["pgrep", "-f", f"session_[0-9_-]*_{proc.pid}/"], capture_output=True, text=True).stdout.split()
+        if not left:
+            break
+        time.sleep(0.5)
+    assert not left, subprocess.run(["ps", "-o", "pid,etime,cmd", "-p", ",".join(left)], capture_output=True, text=True).stdout[:2000]

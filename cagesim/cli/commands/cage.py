@@ -161,6 +161,10 @@ def run(args: argparse.Namespace) -> int:
     if args.region is None and (args.workers != 1 or args.ray is not None):
         raise UsageError(f"{'--ray' if args.ray is not None else '--workers'} needs --region (the verdict runs in this process)")
     free = _free_index(scenario, args.free)
+    if args.resume and not tile_folder(args.scenario).is_dir():  # fail before the verdict, not after it
+        from cagesim.errors import ResumeError
+
+        raise ResumeError(tile_folder(args.scenario), "no saved tiles there (nothing to resume; run once without --resume)")
     summary, v = verdict_summary(scenario, args.tolerance, progress=not args.json)
     stem = Path(args.scenario).stem
     if not args.no_png:
