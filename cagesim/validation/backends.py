@@ -130,8 +130,8 @@ class Backend(ABC):
         driver) cancels the work still queued.
         """
 
-    def close(self) -> None:  # noqa: B027 - a no-op default, not an abstract method
-        """Release workers (idempotent)."""
+    def close(self, *, interrupted: bool = False) -> None:  # noqa: B027 - a no-op default, not an abstract method
+        """Release workers (idempotent); ``interrupted``: after Ctrl-C (the work is cancelled)."""
 
     def describe(self) -> dict[str, Any]:
         """JSON-friendly description: name and workers (stored in logs)."""
@@ -360,28 +360,55 @@ class RayBackend(Backend):
         of :func:`analytic.cage_region` and :func:`analytic.escape_energy_map`)."""
         return RayExecutor(self.ray)
 
-    def close(self) -> None:
-        if self._owns and self.ray.is_initialized():
+    def close(self, *, interrupted: bool = False) -> None:
+        """Shut the private local Ray instance down (a cluster is left running).
+
+        ``interrupted`` (Ctrl-C; the tasks were cancelled already): Ray's graceful shutdown of
+        a local instance takes seconds, so it is left to the process exit (Ray's own exit
+        hook). The ``cagesim`` command then ends at once (``os._exit``); the instance's
+        processes share the driver's fate and stop with it.
+        """
+        if self._owns and self.ray.is_initialized() and not (interrupted and self.address is None):
             self.ray.shutdown()
         self._owns = False
+
+    def __exit__(self, exc_type: Any, *exc: Any) -> None:
+        self.close(interrupted=exc_type is not None and issubclass(exc_type, KeyboardInterrupt))
 
 
 class RayExecutor(Executor):
     """``submit(fn, *args)`` as a Ray task (one CPU); the future is Ray's own
-    (``ObjectRef.future()``). :meth:`shutdown` leaves Ray running (its backend owns it)."""
+    (``ObjectRef.future()``). :meth:`shutdown` leaves Ray running (its backend owns it);
+    ``shutdown(cancel_futures=True)`` or :meth:`cancel_all` cancels the tasks not finished."""
 
     def __init__(self, ray: Any) -> None:
         self._ray = ray
         self._remotes: dict[Any, Any] = {}
+        self._refs: list[Any] = []
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
         remote = self._remotes.get(fn)
         if remote is None:
             remote = self._remotes[fn] = self._ray.remote(num_cpus=1)(fn)
-        return remote.remote(*args, **kwargs).future()  # type: ignore[no-any-return]
+        ref = remote.remote(*args, **kwargs)
+        self._refs.append(ref)
+        return ref.future()  # type: ignore[no-any-return]
+
+    def cancel_all(self) -> None:
+        """Cancel (force: kill the worker) every submitted task that has not finished."""
+        ready, pending = self._ray.wait(self._refs, num_returns=len(self._refs), timeout=0) if self._refs else ([], [])
+        for ref in pending:
+            try:
+                self._ray.cancel(ref, force=True)
+            except Exception:  # noqa: BLE001 - a task finishing meanwhile cannot be cancelled; nothing to do
+                pass
+        self._refs = []
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        if cancel_futures:
+            self.cancel_all()
         self._remotes.clear()
+        self._refs = []
 
 
 def make_backend(workers: int | None = None, ray: str | bool | None = None) -> Backend:

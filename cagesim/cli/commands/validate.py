@@ -46,7 +46,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("--tolerance", type=float, metavar="F", help="the cage verifier's tolerance, fraction of D (default 0.01); with --field: escape_energy's, fraction of g D")
     p.add_argument(
         "--field", nargs="?", const="scenario", default=None, metavar="X,Y",
-        help="energy campaign under a constant field (e.g. 0,-1; alone: the scenario's [energy] field): "
+        help="energy campaign under a constant field X,Y (e.g. 0,-1 or -1,0; alone: the scenario's [energy] field, else 0,-1 as for `cagesim energy`): "
         "energy-budgeted trials below lower·(1-δ) and above upper·(1+δ) of analytic.escape_energy",
     )
     p.add_argument("--samples", type=int, metavar="N", help="positions of c to sample (default: [sampling] samples or 400)")
@@ -117,8 +117,10 @@ def run(args: argparse.Namespace) -> int:
         if taken and not args.json:
             err_console.print(f"resume: options from {log}: {', '.join(taken)}", markup=False, highlight=False)
     backend = make_backend(args.workers, args.ray)
+    notes: list[str] = []
     # a polite kill (SIGTERM: batch schedulers, `timeout`) finalises the log like Ctrl-C
     previous = signal.signal(signal.SIGTERM, _as_interrupt)
+    interrupted = False
     try:
         report = run_validation(
             scenario,
@@ -130,6 +132,7 @@ def run(args: argparse.Namespace) -> int:
             report_dir=report_dir,
             resume=args.resume,
             progress=not args.json,
+            notes=notes,
             max_time=args.max_time,
             shaker=args.shaker,
             uniform_share=args.uniform_share,
@@ -138,11 +141,26 @@ def run(args: argparse.Namespace) -> int:
             theory=args.theory,
             tolerance=args.tolerance,
         )
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
     finally:
         signal.signal(signal.SIGTERM, previous)
-        backend.close()
+        backend.close(interrupted=interrupted)
     if args.json:
-        print_json({"log": str(log), "report_dir": str(report_dir), "report": report.to_dict()})
+        out: dict[str, Any] = {"log": str(log), "report_dir": str(report_dir)}
+        if args.resume:
+            ran = int(report.throughput.trials)
+            out["resume"] = {
+                "log": str(log),
+                "recovered_trials": int(report.trials_run) - ran,
+                "ran_trials": ran,
+                "planned_trials": int(report.trials_planned),
+                "options_from_log": taken,
+                "notes": notes,
+            }
+        out["report"] = report.to_dict()
+        print_json(out)
         return 0
     print_report(report)
     console.print(f"log: {log}")
@@ -152,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
 
 def run_energy(args: argparse.Namespace, scenario: Any) -> int:
     """``validate --field``: an energy campaign (:func:`cagesim.validation.energy_campaign.validate_energy`)."""
-    from cagesim.cli.console import parse_point
+    from analytic.field import parse_field
     from cagesim.errors import UsageError
     from cagesim.validation.backends import make_backend
     from cagesim.validation.energy_campaign import validate_energy
@@ -162,7 +180,7 @@ def run_energy(args: argparse.Namespace, scenario: Any) -> int:
     for name in ("free", "theory", "shaker", "uniform_share", "stress"):
         if getattr(args, name) not in (None, False):
             raise UsageError(f"--{name.replace('_', '-')} does not apply to energy campaigns (--field)")
-    field = None if args.field == "scenario" else parse_point(args.field, "--field")
+    field = None if args.field == "scenario" else parse_field(args.field, where="--field", nonzero=True)
     stem = _slug(scenario.name)
     log = Path(args.log) if args.log else LOGS / f"validate-energy-{stem}.mcap"
     report_dir = Path(args.report) if args.report else LOGS / f"validate-energy-{stem}"
@@ -177,15 +195,19 @@ def run_energy(args: argparse.Namespace, scenario: Any) -> int:
         options["tolerance"] = args.tolerance
     backend = make_backend(args.workers, args.ray)
     previous = signal.signal(signal.SIGTERM, _as_interrupt)
+    interrupted = False
     try:
         with ProgressBar(f"energy campaign {scenario.name}", enabled=not args.json) as bar:
             report = validate_energy(
                 scenario, field, backend=backend, log=log, report_dir=report_dir,
                 progress=lambda e: bar(e.done, e.total, f"escapes {e.escapes}", e.note), **options,
             )
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
     finally:
         signal.signal(signal.SIGTERM, previous)
-        backend.close()
+        backend.close(interrupted=interrupted)
     png = None
     try:
         from cagesim.plots.energy_campaign import plot_energy_campaign
@@ -236,15 +258,18 @@ def print_energy_report(report: Any, out: Any = None) -> None:
         out.print(f"CONTRADICTION: trial {c.trial_id} (seed {c.seed}, {c.shaker}) escaped at t = {c.escape_time} with E_inject {c.e_inject:.5g} < lower")
 
 
-def run_validation(scenario: Any, *, progress: bool, **options: Any) -> ValidationReport:
+def run_validation(scenario: Any, *, progress: bool, notes: list[str] | None = None, **options: Any) -> ValidationReport:
     """:func:`cagesim.validation.run.validate` with a progress bar on stderr (when ``progress``)
-    and its resume errors phrased with the command's options."""
+    and its resume errors phrased with the command's options; ``notes`` collects the
+    campaign's messages (what a resume recovered, a log cut short)."""
     from cagesim.errors import CampaignMismatchError, UsageError
     from cagesim.validation.run import CampaignProgress, validate
 
     with ProgressBar(f"validate {scenario.name}", enabled=progress) as bar:
 
         def show(event: CampaignProgress) -> None:
+            if event.note and notes is not None:
+                notes.append(event.note)
             if event.phase == "analytic":
                 bar(event.done, event.total, "analytic verdicts (verify_cage)", event.note)
             else:
