@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -132,6 +132,7 @@ def animate_trajectory(
     fps: int = 15,
     size: int = 640,
     region: Sequence[ArrayLike] | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Path:
     """Animated GIF of the trial: ``frames`` frames evenly spaced over the logged poses.
 
@@ -139,7 +140,8 @@ def animate_trajectory(
     writer takes a tenth of a second per frame): x and y axes with ticks in scenario
     units, the capture region's outline (``region``: rings ``(m, 2)``, green) when given,
     the robots, the polygon at each pose and its track. ``size`` is the plot's width
-    and height in pixels (plus margins for the axes and the title).
+    and height in pixels (plus margins for the axes and the title). ``progress(done, total)``
+    is called after every frame drawn, then once more (``total + 1`` steps) when the file is written.
     """
     from matplotlib.ticker import MaxNLocator
     from PIL import Image, ImageDraw
@@ -215,9 +217,13 @@ def animate_trajectory(
         if times is not None and len(times) > i:
             dd.text((fx1, fy0), f"t = {float(times[i]):.3g}", fill="black", font=font, anchor="ra")
         images.append(im.convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
+        if progress is not None:
+            progress(len(images), len(idx) + 1)
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     images[0].save(p, save_all=True, append_images=images[1:], duration=max(1, int(1000 / fps)), loop=0)
+    if progress is not None:
+        progress(len(idx) + 1, len(idx) + 1)
     return p
 
 

@@ -72,3 +72,17 @@ def test_commands_draw_a_bar_on_stderr(capsys: pytest.CaptureFixture[str], argv:
     assert main(argv) in (0, 1)
     err = capsys.readouterr().err
     assert bar in err and "ETA" in err, err
+
+
+def test_the_gif_reports_every_frame(tmp_path: Path) -> None:
+    """``review --gif`` showed only a spinner (16 s on a long trial): the animation counts its frames."""
+    from cagesim.plots.trajectory import animate_trajectory
+
+    V = np.array([(0.0, 0.0), (1.0, 0.0), (0.5, 1.0)])
+    poses = np.c_[np.linspace(0, 1, 40), np.zeros(40), np.linspace(0, 0.5, 40)]
+    calls: list[tuple[int, int]] = []
+    out = animate_trajectory(tmp_path / "t.gif", V, np.array([(2.0, 2.0)]), 0.05, poses, frames=12,
+                             progress=lambda d, t: calls.append((d, t)))
+    assert out.exists()
+    _monotone_to_the_end(calls)
+    assert calls[-1] == (13, 13) and len(calls) == 13   # 12 frames, then the file written

@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from cagesim.cli.commands.validate import report_renderables
-from cagesim.cli.console import console, err_console, print_json, table
+from cagesim.cli.console import ProgressBar, console, err_console, print_json, table
 from cagesim.errors import UsageError
 from cagesim.logs.format import LogError
 from cagesim.validation.report import ValidationReport
@@ -170,8 +170,8 @@ def print_review(rv: Review, trials: bool) -> None:
             console.print(line)
 
 
-def draw(rv: Review, k: int, png: Path | None, gif: Path | None) -> list[str]:
-    """Draw trial ``k`` to ``png`` and/or ``gif``; returns the files written."""
+def draw(rv: Review, k: int, png: Path | None, gif: Path | None, progress: Callable[[int, int], None] | None = None) -> list[str]:
+    """Draw trial ``k`` to ``png`` and/or ``gif``; returns the files written (``progress``: GIF frames)."""
     from cagesim.plots.trajectory import animate_trajectory, plot_trajectory
 
     try:
@@ -203,7 +203,8 @@ def draw(rv: Review, k: int, png: Path | None, gif: Path | None) -> list[str]:
     if png:
         out.append(str(plot_trajectory(png, *args, labels=labels, title=title, region=rv.log.run.region)))
     if gif:
-        out.append(str(animate_trajectory(gif, *args, t.poses[:, 0], labels=labels, title=title, region=rv.log.run.region)))
+        out.append(str(animate_trajectory(gif, *args, t.poses[:, 0], labels=labels, title=title, region=rv.log.run.region,
+                                          progress=progress)))
     return out
 
 
@@ -216,12 +217,11 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     written: list[str] = []
     if args.trial is not None and (args.png or args.gif):
-        from contextlib import nullcontext
-
-        # animate_trajectory reports no frames yet (seconds for a GIF): say at least what runs
-        what = f"drawing trial {args.trial}" + (" (GIF: 60 frames)" if args.gif else "") + " ..."
-        with err_console.status(what) if not args.json else nullcontext():
-            written = draw(rv, args.trial, args.png, args.gif)
+        if args.gif:
+            with ProgressBar(f"trial {args.trial}: GIF frames", enabled=not args.json) as bar:
+                written = draw(rv, args.trial, args.png, args.gif, progress=bar)
+        else:
+            written = draw(rv, args.trial, args.png, None)
     if args.json:
         out = review_to_dict(rv)
         out["written"] = written
