@@ -75,3 +75,19 @@ def test_cli_cage_robot_inside_part_exits_2(tmp_path, capsys):
     assert main(["cage", str(f), "--no-png"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "robot 0" in err[0]
+
+
+def test_cli_cage_reports_the_escape_path_length(capsys):
+    """The escape path's length (translation + ρ·|Δθ|) is printed and in --json, and agrees with its poses."""
+    path = str(Path(__file__).resolve().parents[2] / "scenarios" / "cage" / "tee_open.toml")
+    assert main(["cage", path, "--no-png", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    poses = np.asarray(out["path_poses"])
+    sc = Scenario.load(path)
+    rho = float(np.max(np.linalg.norm(sc.polygon.vertices - sc.polygon.centroid, axis=1)))
+    steps = np.diff(poses, axis=0)
+    expected = float(np.sum(np.hypot(steps[:, 0], steps[:, 1]) + rho * np.abs(steps[:, 2])))
+    assert out["path_length"] == pytest.approx(expected, rel=1e-9)
+    assert len(poses) < 100
+    assert main(["cage", path, "--no-png"]) == 0
+    assert "escape path" in capsys.readouterr().out

@@ -145,6 +145,7 @@ def verdict_summary(scenario: Scenario, tolerance: float = 0.01, *, progress: bo
         "evaluations": v.evaluations,
         "proof_checked": checked,
         "path_poses": None if v.path is None else np.asarray(v.path).tolist(),
+        "path_length": float(v.length) if v.path is not None else None,
         "seconds": {"verify": t1 - t0, "check_proof": t2 - t1},
     }
     return out, v
@@ -209,6 +210,8 @@ def run(args: argparse.Namespace) -> int:
         ["proof re-checked", {None: "—", True: "yes", False: "NO"}[summary["proof_checked"]]],
         ["clearance", f"{summary['clearance']:.4g}"],
         ["slices / evaluations", f"{summary['slices']} / {summary['evaluations']}"],
+        *([["escape path", f"{len(summary['path_poses'])} poses, length {summary['path_length']:.4g} "
+            f"({summary['path_length'] / scenario.polygon.diameter:.3g} D; translation + ρ·|Δθ|)"]] if summary["path_poses"] else []),
         ["time", f"{summary['seconds']['verify'] * 1e3:.1f} ms (+ {summary['seconds']['check_proof'] * 1e3:.1f} ms proof check)"],
     ]
     if "region" in summary:
