@@ -27,12 +27,23 @@ from .raster import check_resolution, fixed_robots, pixel_centres, raster_box, r
 from .scene import Scene
 from .verify import DEFAULT_BUDGET, check_tolerance
 
-__all__ = ["ENERGY_TILE", "MAX_ENERGY_RESOLUTION", "EnergyMap", "escape_energy_map"]
+__all__ = ["ENERGY_TILE", "MAX_ENERGY_RESOLUTION", "EnergyMap", "energy_tile", "escape_energy_map"]
 
 #: Largest raster side.
 MAX_ENERGY_RESOLUTION = 256
-#: Tile side (pixels) of the parallel split.
+#: Largest tile side (pixels) of the parallel split.
 ENERGY_TILE = 8
+
+
+def energy_tile(N: int) -> int:
+    """Tile side for an ``N × N`` map: :data:`ENERGY_TILE`, smaller for small maps so that there
+    are at least 16 tiles (progress advances as tiles finish; each pixel's result does not
+    depend on the tiling).
+
+    >>> energy_tile(64), energy_tile(16), energy_tile(8), energy_tile(3)
+    (8, 4, 2, 1)
+    """
+    return max(1, min(ENERGY_TILE, -(-int(N) // 4)))
 
 _BOUNDED, _INFINITE, _GAP, _INVALID = 0, 1, 2, 3
 
@@ -125,8 +136,8 @@ def escape_energy_map(
     executor : concurrent.futures.Executor, optional
         Runs the tiles instead of a new process pool.
     progress : callable(done, total), optional
-        Called as tiles finish: ``done`` tiles of ``total`` (tiles of :data:`ENERGY_TILE` ×
-        :data:`ENERGY_TILE` pixels).
+        Called as tiles finish: ``done`` tiles of ``total`` (tiles of ``energy_tile(N)`` ×
+        ``energy_tile(N)`` pixels, at most :data:`ENERGY_TILE`).
     evaluator : SliceEvaluator or str, optional
         As for :func:`analytic.verify_cage`.
 
@@ -142,8 +153,9 @@ def escape_energy_map(
     base = Scene.build(polygon, R, radius, obstacles, allow_empty=True)  # the fixed robots (maybe none)
     P = base.polygon
     box = raster_box(P, base.radius, bounds)
-    tiles = tile_origins(N, ENERGY_TILE)
-    args = (base, box, N, f, tol, budget, ev)
+    size = energy_tile(N)
+    tiles = tile_origins(N, size)
+    args = (base, box, N, size, f, tol, budget, ev)
     lower = np.full((N, N), np.nan)
     upper = np.full((N, N), np.nan)
     status = np.full((N, N), _INVALID, dtype=np.int8)
@@ -163,9 +175,9 @@ def escape_energy_map(
 
 def _energy_tile(args: tuple[Any, ...], origin: tuple[int, int]) -> tuple[int, int, NDArray[np.float64], NDArray[np.float64], NDArray[np.int8], int]:
     """One tile of the map (top-level task of the pool): pixels share the part's shapes and fixed-robot unions."""
-    base, box, N, f, tol, budget, ev = args
+    base, box, N, size, f, tol, budget, ev = args
     j0, i0 = origin
-    h, w = min(ENERGY_TILE, N - j0), min(ENERGY_TILE, N - i0)
+    h, w = min(size, N - j0), min(size, N - i0)
     c = pixel_centres(box, N)[j0 : j0 + h, i0 : i0 + w]
     fixed = base.robots
     lo = np.full((h, w), np.nan)

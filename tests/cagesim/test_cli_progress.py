@@ -86,3 +86,17 @@ def test_the_gif_reports_every_frame(tmp_path: Path) -> None:
     assert out.exists()
     _monotone_to_the_end(calls)
     assert calls[-1] == (13, 13) and len(calls) == 13   # 12 frames, then the file written
+
+
+def test_a_small_energy_map_advances_in_several_steps() -> None:
+    """``energy --map 8`` jumped 0 → 64/64 (one 8×8 tile): small maps are cut into at least 16 tiles."""
+    from analytic import escape_energy_map
+    from analytic.cage.energy_map import energy_tile
+
+    calls: list[tuple[int, int]] = []
+    square = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    m = escape_energy_map(square, np.array([(0.3, -0.1), (0.7, -0.1)]), 0.0, field=(0.0, -1.0), resolution=4,
+                          tolerance=0.1, budget=400, progress=lambda d, t: calls.append((d, t)))
+    assert energy_tile(4) == 1 and len(calls) == 16
+    _monotone_to_the_end(calls)
+    assert m.lower.shape == (4, 4)

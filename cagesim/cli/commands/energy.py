@@ -57,13 +57,13 @@ def _f(x: float) -> float | None:
 
 def _energy_map(s: Scenario, robots: np.ndarray, free: int, field: Any, tol: float, args: argparse.Namespace) -> Any:
     """escape_energy_map with a bar advanced by pixels; Ctrl-C cancels its tiles and kills the pool."""
-    from analytic.cage.energy_map import ENERGY_TILE
+    from analytic.cage.energy_map import energy_tile
     from cagesim.validation.tiles import TileRunner, tile_pixels
 
     N = args.map
     with ProgressBar(f"energy map {N}x{N}", enabled=not args.json) as bar:
         with TileRunner(
-            args.workers or 1, pixels=tile_pixels(N, ENERGY_TILE), total=N * N, progress=lambda d, t: bar(d, t, "pixels"),
+            args.workers or 1, pixels=tile_pixels(N, energy_tile(N)), total=N * N, progress=lambda d, t: bar(d, t, "pixels"),
         ) as runner:
             return escape_energy_map(
                 s.polygon, robots, s.radius, free=free, field=field, resolution=N,
