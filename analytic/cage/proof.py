@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 import shapely
@@ -136,7 +136,13 @@ def _forbidden(scene: Scene, a: float, b: float) -> BaseGeometry:
 
 
 def check_proof(
-    polygon: Any, robots: ArrayLike, radius: float, proof: Any, *, obstacles: Sequence[Any] = ()
+    polygon: Any,
+    robots: ArrayLike,
+    radius: float,
+    proof: Any,
+    *,
+    obstacles: Sequence[Any] = (),
+    progress: Callable[[int, int], None] | None = None,
 ) -> ProofCheck:
     """Re-verify a :class:`~analytic.cage.CageProof` for the given scene.
 
@@ -147,6 +153,9 @@ def check_proof(
     proof : CageProof
         ``verdict.proof`` of a ``captured`` verdict (or any object with ``thetas`` and
         ``cells``).
+    progress : callable(done, total), optional
+        Called after each slice's forbidden set is rebuilt and after each slice's two checks
+        (``total = 3m`` for ``m`` slices; a failing check stops early).
 
     Returns
     -------
@@ -177,10 +186,18 @@ def check_proof(
     t0 = shapely.Point(*scene.start[:2])
     if cells[0].is_empty or not cells[0].covers(t0):
         return ProofCheck(False, "the start is not in the cells of slice 0", 0)
-    K = [_forbidden(scene, float(th[s]), float(th[s + 1])) for s in range(m)]
+    def report(done: int) -> None:
+        if progress is not None:
+            progress(done, 3 * m)
+
+    K = []
+    for s in range(m):
+        K.append(_forbidden(scene, float(th[s]), float(th[s + 1])))
+        report(s + 1)
     for s, c in enumerate(cells):
         if not c.is_empty and not K[s].covers(c.boundary):
             return ProofCheck(False, "a free path leaves the cells within the slice (boundary not forbidden)", s)
+        report(m + s + 1)
     for s in range(m):
         u = (s + 1) % m
         a, b = cells[s], cells[u]
@@ -190,6 +207,7 @@ def check_proof(
             rest = src.difference(dst) if not dst.is_empty else src
             if not rest.is_empty and rest.area > 0 and not K[k].covers(rest):
                 return ProofCheck(False, f"free configurations at the boundary of slices {s} and {u} are not in both", s)
+        report(2 * m + s + 1)
     return ProofCheck(True)
 
 

@@ -100,3 +100,17 @@ def test_a_small_energy_map_advances_in_several_steps() -> None:
     assert energy_tile(4) == 1 and len(calls) == 16
     _monotone_to_the_end(calls)
     assert m.lower.shape == (4, 4)
+
+
+def test_check_proof_reports_its_slices() -> None:
+    """``cage`` on a large part re-checked its proof for minutes behind a spinner: check_proof counts slices."""
+    from analytic import check_proof, verify_cage
+
+    square = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    robots = np.array([(-0.1, 0.5), (1.1, 0.5), (0.5, -0.1), (0.5, 1.1)])
+    v = verify_cage(square, robots, 0.0)
+    assert v.proof is not None
+    calls: list[tuple[int, int]] = []
+    assert check_proof(square, robots, 0.0, v.proof, progress=lambda d, t: calls.append((d, t)))
+    m = len(v.proof.cells)
+    assert calls == [(d, 3 * m) for d in range(1, 3 * m + 1)]

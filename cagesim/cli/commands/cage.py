@@ -121,14 +121,9 @@ def verdict_summary(scenario: Scenario, tolerance: float = 0.01, *, progress: bo
     t1 = time.perf_counter()
     checked = None
     if v.proof is not None:
-        from contextlib import nullcontext
-
-        from cagesim.cli.console import err_console
-
-        # check_proof reports no progress (yet): say at least what runs (minutes on 20,000 vertices)
-        what = f"re-checking the proof ({v.slices} slices) ..."
-        with err_console.status(what) if progress else nullcontext():
-            checked = bool(check_proof(scenario.polygon, robots, scenario.radius, v.proof))
+        # minutes on 20,000 vertices: a bar over the slices rebuilt and checked
+        with ProgressBar(f"check_proof ({v.slices} slices)", enabled=progress) as bar:
+            checked = bool(check_proof(scenario.polygon, robots, scenario.radius, v.proof, progress=lambda d, t: bar(d, t, "slice steps")))
     t2 = time.perf_counter()
     out: dict[str, Any] = {
         "scenario": scenario.name,
