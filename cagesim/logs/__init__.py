@@ -21,6 +21,10 @@ Layout of a log (``LogWriter`` writes it, :func:`read_log` reads it back)::
     /cagesim/wrench   JSON {trial, t, fx, fy, torque}: the wrench of the logged steps, written only
                       when it changes (see "Wrench records" below)
     /cagesim/metrics  JSON {trial, t, x, y, theta, penetration, kinetic_energy}
+    /cagesim/energy   JSON {trial, t, kinetic, potential, total, budget}: per unit mass, at every
+                      logged step of a trial under a field or an energy budget (the topic exists
+                      only in logs with such trials; "budget" only under a budget; see
+                      :func:`cagesim.physics.trial.run_trial`, "Logged energy")
     other topics      JSON written with :meth:`LogWriter.write_json` (validation samples, reports)
 
 Encoding choice: Foxglove's own schemas are protobuf (the official

@@ -23,6 +23,7 @@ TOPICS = {
     "trial": "/cagesim/trial",
     "wrench": "/cagesim/wrench",
     "metrics": "/cagesim/metrics",
+    "energy": "/cagesim/energy",
 }
 
 _NUM = {"type": "number"}
@@ -57,6 +58,24 @@ _SCHEMAS: dict[str, dict[str, Any]] = {
             "penetration": _NUM,
             "kinetic_energy": _NUM,
         },
+    },
+    TOPICS["energy"]: {
+        "title": "cagesim.Energy",
+        "description": (
+            "Mechanical energy per unit mass at the end of the logged step at t (trials under a field or an "
+            "energy budget only): kinetic = |v|^2/2 + (I/m) w^2/2, potential = U(c) - U(c0) = -field . (c - c0), "
+            "total = kinetic + potential, budget = the trial's E_inject (absent without a budget)"
+        ),
+        "type": "object",
+        "properties": {
+            "trial": {"type": "integer"},
+            "t": _NUM,
+            "kinetic": _NUM,
+            "potential": _NUM,
+            "total": _NUM,
+            "budget": _NUM,
+        },
+        "required": ["trial", "t", "kinetic", "potential", "total"],
     },
 }
 

@@ -276,6 +276,25 @@ class LogWriter:
             for ch, data in items:
                 self._w.add_message(ch, ns, data, ns)
 
+    def energy(self, t: float, kinetic: float, potential: float, budget: float | None = None) -> None:
+        """Log the mechanical energy per unit mass of the step just logged at ``t`` on
+        ``/cagesim/energy`` (:func:`cagesim.physics.trial.run_trial` calls it after :meth:`step`
+        for trials under a field or an energy budget; the topic is registered on first use, so
+        logs without such trials are as before): ``kinetic``, ``potential`` (``U(c) − U(c₀)``),
+        their sum ``total`` and the trial's ``budget`` (left out when None)."""
+        ch = self._channels.get(TOPICS["energy"])
+        if ch is None:
+            ch = self._json_channel(TOPICS["energy"])
+        ns = self._t0_ns + int(round(float(t) * 1e9))
+        k, u = float(kinetic), float(potential)
+        vals = [float(t), k, u, k + u] + ([] if budget is None else [float(budget)])
+        fmt = '{"trial":%d,"t":%%s,"kinetic":%%s,"potential":%%s,"total":%%s%s}' % (self._trial or 0, "" if budget is None else ',"budget":%s')
+        data = (fmt % tuple(_num(v) for v in vals)).encode()
+        if self._appender is not None:
+            self._appender.add(ns, ((ch, data),))
+        else:
+            self._w.add_message(ch, ns, data, ns)
+
     def _write_transform(self, ns: int, pose: Sequence[float]) -> None:
         x, y, th = (float(v) for v in pose)
         if not math.isfinite(x + y + th):  # a broken trial: keep the last good transform

@@ -46,6 +46,14 @@ the budget is the one substep of shaker work before the gate sees it, the solver
 correction (penetration push-out moves the body without adding velocity), and the sampling
 of ``E_mech`` once per step — ``max_energy − E_inject`` measures it (the campaigns report it as δ).
 
+Logged energy. With a logger that has an ``energy(t, kinetic, potential, budget)`` method
+(:meth:`cagesim.logs.writer.LogWriter.energy`; it is optional), a trial that tracks energy also
+hands it, after every logged :meth:`TrialLogger.step` (the initial state included), the energy
+per unit mass of that step's end state — after the speed caps and the clamp, i.e. the state the
+logged pose and ``kinetic_energy`` describe: ``kinetic = ½|v|² + ½ (I/m) ω²`` (the logged
+``kinetic_energy`` over the mass), ``potential = U(c) − U(c₀)``, and the budget (None without
+one). Trials without field and budget never call it, so their log records are unchanged.
+
 A trial that runs to ``max_time`` without escaping is ``immobile`` when no point
 of the polygon ever moved farther than ``immobile_bound`` and ``caged`` otherwise.
 
@@ -63,7 +71,7 @@ import math
 import time
 from dataclasses import asdict, dataclass, field, fields
 from enum import Enum
-from typing import Any, Mapping, Protocol
+from typing import Any, Callable, Mapping, Protocol
 
 import numpy as np
 
@@ -218,7 +226,8 @@ def run_trial(
         Simulation time limit (time units T); the trial runs ``ceil(max_time / dt)`` steps.
     logger : TrialLogger, optional
         Receives ``begin_trial``, a ``step`` every ``log_every`` steps (and the initial
-        state), and ``end_trial``.
+        state), and ``end_trial``; under a field or a budget also ``energy`` after each
+        ``step`` when it has that method (module docstring, "Logged energy").
     trial_id : int
         Recorded in the result and the log.
     log_every : int
@@ -256,11 +265,14 @@ def run_trial(
     every = int(log_every) if logger is not None else 0
     run = _Run(world.pose(), physics.penetration())
     run.budget = energy_budget
+    log_energy = _energy_logger(world, logger if every else None, energy_budget)
     if logger is not None:
         logger.begin_trial(trial_id, seed, world, shaker, info)
         if every:
             logger.step(0.0, run.start, (0.0, 0.0, 0.0), run.max_pen, 0.0)
-    _shake(world, physics, max_time, run, logger if every else None, every)
+            if log_energy is not None:
+                log_energy(0.0, 0.0, 0.0, energy_budget)
+    _shake(world, physics, max_time, run, logger if every else None, every, log_energy)
     result = _result(world, run, seed, trial_id, time.perf_counter() - wall0)
     if logger is not None:
         logger.end_trial(result)
@@ -287,7 +299,18 @@ class _Run:
         self.clamps: int | None = None
 
 
-def _shake(world: World, physics: Stepper, max_time: float, run: _Run, logger: TrialLogger | None, every: int) -> None:
+def _energy_logger(world: World, logger: TrialLogger | None, budget: float | None) -> Callable[[float, float, float, float | None], None] | None:
+    """The logger's ``energy`` method when the trial tracks energy (a field or a budget) and the
+    logger has one (module docstring, "Logged energy"), else None."""
+    if logger is None or (world.field == (0.0, 0.0) and budget is None):
+        return None
+    return getattr(logger, "energy", None)
+
+
+def _shake(
+    world: World, physics: Stepper, max_time: float, run: _Run, logger: TrialLogger | None, every: int,
+    log_energy: Callable[[float, float, float, float | None], None] | None = None,
+) -> None:
     """The step loop: advance, check (finite, motion bound, penetration), cap speeds, test
     for escape, log; fills ``run``. One function with everything in locals: it is the hot loop."""
     s = world.settings
@@ -311,6 +334,7 @@ def _shake(world: World, physics: Stepper, max_time: float, run: _Run, logger: T
     j_m = moment / mass  # I/m: energies per unit mass
     e_max = u_max = -math.inf
     clamps = 0
+    du = 0.0
     centroid_budget = point_budget = 0.0
     th_min = th_max = max_d2 = 0.0
     max_pen, capped = run.max_pen, 0
@@ -382,6 +406,8 @@ def _shake(world: World, physics: Stepper, max_time: float, run: _Run, logger: T
         if logger is not None and (step % every == 0 or escaped):
             ke = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * moment * w * w
             logger.step(t, (x, y, a), physics.wrench, pen, ke)
+            if log_energy is not None:
+                log_energy(t, 0.5 * (vx * vx + vy * vy) + 0.5 * j_m * w * w, du, budget)
         if escaped:
             run.outcome, run.escape_time = Outcome.ESCAPED, t
             break

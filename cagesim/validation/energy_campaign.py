@@ -71,6 +71,7 @@ from cagesim.physics.world import PhysicsSettings, World, build_world
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import Backend, SerialBackend, trial_seed
 from cagesim.validation.power import wilson
+from cagesim.validation.tasks import FINDING_LOG_EVERY
 
 __all__ = [
     "DEFAULT_BELOW",
@@ -375,6 +376,27 @@ class _Task:
     kind: str
     shaker: str
     max_time: float
+    log_every: int = 0
+
+
+class _Recorder:
+    """A trial logger that keeps the logged steps (and their energies) in memory: workers have no
+    log file; the driver writes them (:func:`_run_logged`)."""
+
+    def __init__(self) -> None:
+        self.steps: list[tuple[tuple[Any, ...], tuple[Any, ...] | None]] = []
+
+    def begin_trial(self, trial_id: int, seed: int, world: Any, shaker: Any, info: Any) -> None:
+        self.steps = []
+
+    def step(self, t: float, pose: Any, wrench: Any, penetration: float, kinetic_energy: float) -> None:
+        self.steps.append(((float(t), tuple(pose), tuple(wrench), float(penetration), float(kinetic_energy)), None))
+
+    def energy(self, t: float, kinetic: float, potential: float, budget: float | None) -> None:
+        self.steps[-1] = (self.steps[-1][0], (float(t), float(kinetic), float(potential), budget))
+
+    def end_trial(self, result: Any) -> None:
+        pass
 
 
 #: One world per context per process (built on first use; a world is not picklable).
@@ -407,9 +429,15 @@ def _shaker(ctx: _Context, world: World, task: _Task) -> Any:
     return make_shaker(task.shaker)
 
 
-def _run(ctx: _Context, task: _Task) -> TrialResult:
+def _run(ctx: _Context, task: _Task) -> tuple[TrialResult, list[Any]]:
+    """The worker: the trial's result and its logged steps (none when ``task.log_every`` is 0)."""
     world = _world(ctx)
-    return run_trial(world, _shaker(ctx, world, task), task.seed, task.max_time, trial_id=task.trial_id, energy_budget=task.e_inject)
+    rec = _Recorder() if task.log_every else None
+    res = run_trial(
+        world, _shaker(ctx, world, task), task.seed, task.max_time, logger=rec, trial_id=task.trial_id,
+        log_every=task.log_every, energy_budget=task.e_inject,
+    )
+    return res, (rec.steps if rec is not None else [])
 
 
 # ---------------------------------------------------------------------------------- planning
@@ -524,8 +552,11 @@ def validate_energy(
     backend : Backend, optional
         Default in-process (:class:`~cagesim.validation.backends.SerialBackend`); not closed here.
     log : path, optional
-        MCAP log: every trial (start record with field and energy budget, end record with the
-        result), the escape energy's bounds as ``prediction.json`` and its path as
+        MCAP log: every trial (start record with field and energy budget, its trajectory every
+        :data:`~cagesim.validation.tasks.FINDING_LOG_EVERY` steps — ``/cagesim/tf``,
+        ``/cagesim/metrics``, ``/cagesim/wrench`` and the energy per unit mass on
+        ``/cagesim/energy``: kinetic, ``U − U₀``, total and the budget — and the end record with
+        the result), the escape energy's bounds as ``prediction.json`` and its path as
         ``escape_path.json`` (attachments), metadata ``campaign = energy`` (field, levels, δ₀,
         seed), the report on :data:`REPORT_TOPIC`.
     report_dir : path, optional
@@ -569,6 +600,8 @@ def validate_energy(
     path = None if energy.path is None else np.array(energy.path, dtype=float)
     ctx = replace(ctx, path=path, plan_budget=energy.upper * (1.0 + delta) if path is not None else None)
     tasks = _tasks(ctx, world, lvls, trials, seed, shakers, max_time, replay)
+    if log is not None:  # every trial carries its trajectory in the log, as a campaign's findings do
+        tasks = [replace(t, log_every=FINDING_LOG_EVERY) for t in tasks]
     backend = backend or SerialBackend()
     writer = _open_log(log, sc, world, energy, f, lvls, delta, seed) if log is not None else None
     try:
@@ -637,10 +670,14 @@ def _run_logged(
     """Run the tasks on ``backend`` and log each as it comes back, in order; returns their records."""
     done: list[EnergyTrial] = []
     escapes = 0
-    for task, res in zip(tasks, backend.imap(_run, ctx, tasks)):
+    for task, (res, steps) in zip(tasks, backend.imap(_run, ctx, tasks)):
         if writer is not None:
             info = {"level": task.level, "kind": task.kind, "shaker_name": task.shaker, "energy_budget": task.e_inject}
             writer.begin_trial(task.trial_id, task.seed, world, _shaker(ctx, world, task), info)
+            for step, energy in steps:
+                writer.step(*step)
+                if energy is not None:
+                    writer.energy(*energy)
             writer.end_trial(res)
         tr = _record(task, res)
         escapes += tr.escaped

@@ -10,12 +10,16 @@ import shutil
 from pathlib import Path
 
 import pytest
+from mcap.reader import make_reader
 
 from cagesim.errors import UsageError
+from cagesim.logs.format import _SCHEMAS, TOPICS
 from cagesim.logs.reader import read_log
+from cagesim.logs.writer import LogWriter
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import PoolBackend, SerialBackend
 from cagesim.validation.energy_campaign import REPORT_TOPIC, validate_energy
+from cagesim.validation.tasks import FINDING_LOG_EVERY
 
 REPO = Path(__file__).resolve().parents[2]
 ENERGY = REPO / "scenarios" / "energy"
@@ -124,3 +128,87 @@ def test_the_energy_log_reads_in_the_foxglove_stack(rectangle) -> None:  # noqa:
     code, (result,) = run_check(out / "serial.mcap")
     assert code == 0 and result["errors"] == [], result["errors"]
     assert result["topics"][REPORT_TOPIC] == 1 and result["trials"] == 6
+    for topic in ("metrics", "wrench", "energy"):  # the layout's plots have data
+        assert result["topics"][TOPICS[topic]] >= 6, topic
+
+
+# ------------------------------------------------------------- trajectories and energy in the log
+def _energy_by_trial(data) -> dict[int, list[dict]]:  # noqa: ANN001
+    out: dict[int, list[dict]] = {}
+    for m in data.topics.get(TOPICS["energy"], []):
+        out.setdefault(m.data["trial"], []).append(m.data)
+    return out
+
+
+def test_every_trial_carries_metrics_wrench_and_energy(rectangle) -> None:  # noqa: ANN001
+    # Before: an energy campaign's log had start and end records only (0 /cagesim/metrics,
+    # 0 /cagesim/wrench messages), so the shipped layout's plots were empty.
+    rep, out = rectangle
+    data = read_log(out / "serial.mcap")
+    energy = _energy_by_trial(data)
+    assert len(data.trials) == len(rep.trials)
+    for logged in data.trials:
+        n = len(logged.poses)
+        steps = logged.result.steps
+        assert n == steps // FINDING_LOG_EVERY + 1 + (logged.result.outcome.value == "escaped" and steps % FINDING_LOG_EVERY != 0)
+        assert len(logged.metrics) == n and len(logged.wrench_records) >= 1
+        assert [e["t"] for e in energy[logged.trial_id]] == logged.poses[:, 0].tolist()
+
+
+def test_logged_energy_is_e_mech_of_the_logged_state(rectangle) -> None:  # noqa: ANN001
+    rep, out = rectangle
+    data = read_log(out / "serial.mcap")
+    settings = json.loads(data.run.attachments["settings.json"])
+    mass = settings["mass"]
+    energy = _energy_by_trial(data)
+    fx, fy = rep.field
+    for logged in data.trials:
+        x0, y0, _ = logged.start["initial_pose"]
+        res = logged.result
+        for e, (t, x, y, _th), (_, _pen, ke) in zip(energy[logged.trial_id], logged.poses, logged.metrics):
+            assert set(e) == {"trial", "t", "kinetic", "potential", "total", "budget"}
+            assert e["budget"] == logged.energy_budget
+            assert e["kinetic"] == pytest.approx(ke / mass, rel=1e-9, abs=1e-15)
+            assert e["potential"] == pytest.approx(-(fx * (x - x0) + fy * (y - y0)), rel=1e-12, abs=1e-15)
+            assert e["total"] == e["kinetic"] + e["potential"]
+            if t > 0:  # after the caps and the clamp: within the budget (or the potential alone) and the trial's max
+                assert e["total"] <= max(e["budget"], res.max_potential) + 1e-12
+                assert e["total"] <= res.max_energy + 1e-12
+        assert max(e["total"] for e in energy[logged.trial_id]) > 0.2 * logged.energy_budget  # the shaker did spend energy
+
+
+def test_a_field_without_budget_logs_energy_and_no_field_logs_none(tmp_path) -> None:  # noqa: ANN001
+    from analytic import Polygon
+    from cagesim.physics.shakers import RandomWrenchShaker
+    from cagesim.physics.trial import run_trial
+    from cagesim.physics.world import build_world
+
+    rect = Polygon.from_points([(0, 0), (0.848528, 0.848528), (0.141421, 1.555635), (-0.707107, 0.707107)])
+    fingers = [(0.459619, 0.459619), (-0.459619, 0.459619)]
+    for field, expect in (((0.0, -1.0), True), ((0.0, 0.0), False)):
+        path = tmp_path / f"{expect}.mcap"
+        with LogWriter(path) as log:
+            run_trial(build_world(rect, fingers, 0.0, field=field), RandomWrenchShaker(), 2, 0.5, log, log_every=7)
+        data = read_log(path)
+        msgs = data.topics.get(TOPICS["energy"], [])
+        assert (len(msgs) == len(data.trials[0].poses)) is expect and bool(msgs) is expect
+        assert all("budget" not in m.data for m in msgs)
+        with open(path, "rb") as f:
+            assert (TOPICS["energy"] in {c.topic for c in make_reader(f).get_summary().channels.values()}) is expect
+
+
+def test_review_reads_the_log_with_trajectories(rectangle, capsys) -> None:  # noqa: ANN001
+    from cagesim.cli.main import main
+
+    _, out = rectangle
+    assert main(["review", str(out / "serial.mcap"), "--trials"]) == 0
+    assert "contradictions" in capsys.readouterr().out
+
+
+def test_the_layout_plots_the_logged_energy_fields() -> None:
+    layout = json.loads((REPO / "foxglove" / "cagesim-layout.json").read_text())
+    props = set(_SCHEMAS[TOPICS["energy"]]["properties"])
+    paths = [p["value"] for cfg in layout["configById"].values() for p in cfg.get("paths", [])]
+    energy = sorted(p.split(".", 1)[1] for p in paths if p.split(".", 1)[0] == TOPICS["energy"])
+    assert energy == sorted(["kinetic", "potential", "total", "budget"]) and set(energy) <= props
+    assert "Plot!energy" in json.dumps(layout["layout"])
