@@ -41,6 +41,7 @@ __all__ = [
     "SHAKERS",
     "STRONGEST_SHAKER",
     "MixedShaker",
+    "EnergyPumpShaker",
     "NoveltyShaker",
     "SweepShaker",
     "OrnsteinUhlenbeckShaker",
@@ -527,6 +528,108 @@ class MixedShaker:
         return w
 
 
+class EnergyPumpShaker(_Scaled):
+    """Spends the trial's energy budget and keeps the mechanical energy near it.
+
+    Under an energy budget ``E`` (per unit mass; :func:`cagesim.physics.trial.run_trial` hands it
+    over through :meth:`set_budget` before :meth:`start` — the trial's own input, not a
+    prediction), before every substep the shaker reads the body's state and its mechanical
+    energy ``E_mech = ½|v|² + ½ (I/m) ω² + U(c) − U(c₀)`` (``U(c) = −field · c``, the world's field):
+
+    * ``E_mech < fill · E`` and the part moves (``|v| > slow``): it *pumps* — the force
+      ``F · v / |v|`` along the current velocity, and the torque ``Γ · sign(ω)`` when the part
+      turns (``|ω| R > slow``; else none) — which does positive work at the rate the scales allow,
+      so inelastic contacts and damping cannot drain the part below the budget for long;
+    * otherwise (full, or at rest): the baseline's random pulses (uniform direction, level in
+      ``[min_level, 1] · F``, torque in ``[−1, 1] · Γ``, duration in
+      ``[min_duration, max_duration]`` T), so the energy near the budget is spent in all
+      directions of motion. A pulse is dropped when pumping resumes.
+
+    The budget gate (:class:`~cagesim.physics.budget.BudgetGate`) still cuts the wrench at
+    ``E_mech ≥ E`` and the clamp still holds: the shaker aims below the budget, it cannot exceed
+    it. Without a budget (``set_budget`` not called, or None) it is the random pulses alone.
+    ``slow = slow_fraction · max_speed``.
+
+    Parameters
+    ----------
+    force_scale, torque_scale : float
+        As :class:`~cagesim.physics.shakers.RandomWrenchShaker` (default 4).
+    fill : float
+        Fraction of the budget below which it pumps, in (0, 1] (default 0.9).
+    slow_fraction : float
+        Speed below which the part counts as at rest, fraction of ``max_speed`` (default 0.02).
+    min_level, min_duration, max_duration : float
+        The random pulses (defaults 0.5, 0.05 T, 0.5 T: the baseline's).
+    """
+
+    name = "pump"
+
+    def __init__(
+        self, force_scale: float = 4.0, torque_scale: float = 4.0, fill: float = 0.9, slow_fraction: float = 0.02,
+        min_level: float = 0.5, min_duration: float = 0.05, max_duration: float = 0.5,
+    ) -> None:
+        self.force_scale = _check("force_scale", force_scale)
+        self.torque_scale = _check("torque_scale", torque_scale)
+        self.fill = _check("fill", fill, positive=True)
+        if self.fill > 1:
+            raise ValueError(f"fill should be in (0, 1], got {fill}")
+        self.slow_fraction = _check("slow_fraction", slow_fraction)
+        self.min_level = _check("min_level", min_level)
+        self.min_duration = _check("min_duration", min_duration, positive=True)
+        self.max_duration = _check("max_duration", max_duration, positive=True)
+        if self.min_level > 1 or self.min_duration > self.max_duration:
+            raise ValueError(f"need min_level <= 1 and min_duration <= max_duration, got {min_level}, {min_duration}, {max_duration}")
+        self.budget: float | None = None
+        self.pulses: list[Pulse] = []
+
+    def params(self) -> dict[str, Any]:
+        """Constructor parameters (for logs)."""
+        return {
+            "kind": self.name, "force_scale": self.force_scale, "torque_scale": self.torque_scale, "fill": self.fill,
+            "slow_fraction": self.slow_fraction, "min_level": self.min_level, "min_duration": self.min_duration,
+            "max_duration": self.max_duration,
+        }
+
+    def set_budget(self, budget: float | None) -> None:
+        """The trial's energy budget ``E_inject`` per unit mass (None: no budget)."""
+        self.budget = None if budget is None else _check("budget", budget)
+
+    def start(self, world: World, rng: np.random.Generator) -> None:
+        self._begin(world, rng)
+        s = world.settings
+        x, y = world.body.position
+        self._x0, self._y0 = float(x), float(y)
+        self._ax, self._ay = world.field
+        self._j_m = float(s.moment) / float(s.mass)
+        self._slow = self.slow_fraction * float(s.max_speed)
+        self._R = float(world.circumradius)
+        self._target = None if self.budget is None else self.fill * self.budget
+
+    def wrench(self, world: World, t: float) -> tuple[float, float, float]:
+        target = self._target
+        if target is not None:
+            body = world.body
+            vx, vy = body.velocity
+            om = body.angular_velocity
+            x, y = body.position
+            e = 0.5 * (vx * vx + vy * vy) + 0.5 * self._j_m * om * om - (self._ax * (x - self._x0) + self._ay * (y - self._y0))
+            sp = math.hypot(vx, vy)
+            if e < target and sp > self._slow:
+                self._end = -math.inf  # a random pulse in progress is dropped
+                k = self._F / sp
+                tq = math.copysign(self._G, om) if abs(om) * self._R > self._slow else 0.0
+                return (k * vx, k * vy, tq)
+        if t < self._end:
+            return self._current
+        rng = self._need_rng()
+        u = rng.random(4)
+        ang = 2.0 * math.pi * float(u[0])
+        level = self._F * (self.min_level + (1.0 - self.min_level) * float(u[1]))
+        tq = self._G * (2.0 * float(u[2]) - 1.0)
+        dur = self.min_duration + (self.max_duration - self.min_duration) * float(u[3])
+        return self._hold(t, dur, (level * math.cos(ang), level * math.sin(ang), tq), t)
+
+
 def TwistShaker() -> RandomWrenchShaker:
     """The baseline's random pulses with twice its torque scale (8): rotations get pushed harder."""
     return RandomWrenchShaker(torque_scale=8.0)
@@ -541,6 +644,7 @@ SHAKERS: dict[str, Any] = {
     "novelty": NoveltyShaker,
     "sweep": SweepShaker,
     "mixed": MixedShaker,
+    "pump": EnergyPumpShaker,
 }
 
 #: The default shaker of ``validate`` and ``simulate`` (chosen by measured discovery, see README).

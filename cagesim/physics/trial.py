@@ -259,6 +259,8 @@ def run_trial(
         info = {**(info or {}), "energy_budget": energy_budget}
     wall0 = time.perf_counter()
     world.reset()
+    if hasattr(shaker, "set_budget"):  # a shaker that spends the budget is told it (None: no budget)
+        shaker.set_budget(energy_budget)
     driver: Shaker = shaker if energy_budget is None else BudgetGate(shaker, energy_budget)
     driver.start(world, np.random.default_rng(seed))  # a gate starts the shaker it wraps with this generator
     physics = (stepper or DEFAULT_STEPPER)(world, driver)
