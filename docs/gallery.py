@@ -137,13 +137,17 @@ RUNS: tuple[Run, ...] = (
     )),
     Run("energy", ("energy", "{S}/energy/rectangle_two_fingers.toml", "--map", "8", "--png", "{W}/energy_rect_map.png"), (
         Picture("energy_rect_map.png", "energy_rectangle_map", "The same, over the 8 × 8 map of the escape energy over one finger's placements."),
-    )),    Run("import", ("import", "{S}/parts/bracket.svg", "--id", "bracket", "--out", "{W}/bracket.toml"), (),
+    )),    Run("quality", ("quality", "{S}/quality/square_ring.toml", "--png", "{W}/quality_square_ring.png"), (
+        Picture("quality_square_ring.png", "quality_square_ring",
+                "A square in a ring of four discs: the widest escape path, its bottleneck pose and the robots grown by the certified clearance."),
+    )),
+    Run("import", ("import", "{S}/parts/bracket.svg", "--id", "bracket", "--out", "{W}/bracket.toml"), (),
         note="draws nothing: it writes the polygon file and prints the error bound"),
     Run("dataset", ("dataset", "{S}/grasps/triangle.toml", "--robots", "3", "--per-part", "8", "--out", "{W}/ds"), (),
         note="draws nothing yet: it writes Parquet shards and a text card"),
 )
 
-GROUPS = ("demo", "capture", "classify", "simulate", "review", "validate", "grasps", "ropes", "cage", "energy", "import", "dataset")
+GROUPS = ("demo", "capture", "classify", "simulate", "review", "validate", "grasps", "ropes", "cage", "energy", "quality", "import", "dataset")
 
 
 def shown(args: tuple[str, ...]) -> str:
