@@ -1,0 +1,527 @@
+"""``plan_cage``: where to put k disc robots, ranked by a certified quality.
+
+Measures (each placement's number is proved, never estimated)
+--------------------------------------------------------------
+* ``"margin"`` — the most robust true cage. The quality is the certified **all-at-once
+  placement margin** ``m``: every robot may move by up to ``m`` at the same time, in any
+  directions, and the part stays caged. Proof: the verifier's over-approximation is re-run with
+  *every* robot's configuration obstacle eroded by ``m`` (the obstacle of a disc within ``m`` of
+  ``c`` contains the eroded one, as in :func:`analytic.free_robot_margin`, here for all robots at
+  once); a capture proof of that eroded scene holds for every such displacement. ``m`` is the
+  largest step of a geometric ladder (ratio :data:`LADDER_RATIO`, from :data:`LADDER_MIN` · D to
+  :data:`LADDER_MAX` · D) proved this way, found by bisection; 0 when only the placement itself is
+  proved caged. Placements that do not cage rank after every cage.
+* ``"clearance"`` — the narrowest escape when k robots cannot cage: placements ranked by
+  :func:`analytic.escape_clearance`, caged first, then ascending certified **upper** bound of the
+  escape clearance (every escape is at most that wide; the lower bound comes with its path).
+* ``"energy"`` — the highest escape energy under ``field``: ranked by the certified **lower**
+  bound of :func:`analytic.escape_energy` (caged, ``∞``, first).
+
+The search (deterministic per ``seed``)
+---------------------------------------
+1. **Candidate positions** lie on offset rings of the part: the boundary of the part grown by
+   ``r + δ`` for offsets ``δ`` in :data:`OFFSETS` · D, i.e. points at distance ``δ`` outside the
+   part along its outward normals (contact-normal placements). A position is a pair (arc parameter
+   ``u ∈ [0, 1)``, offset ``δ``).
+2. **Seeded sampling**: ``budget · SAMPLE_SHARE`` robot sets are drawn from
+   ``numpy.random.default_rng(seed)``: a random start ``u₀``, the k robots spread at ``u₀ + j/k``
+   plus a jitter of up to ``±JITTER / k``, each on a random ring. Sets with a robot outside
+   ``region``, on an obstacle or overlapping another robot are skipped unscored. For
+   ``"margin"``, a set the part escapes by one straight translation (:data:`TRANSLATIONS`
+   directions, certified by :func:`analytic.path_clearance`) is proved not to cage without a
+   verifier run and does not count against the budget (at most ``50 ·`` the sample count draws).
+3. **Local refinement** of the best :data:`REFINE` distinct sets by coordinate moves: each robot in
+   turn moves along its ring by ``±Δu`` and in or out (offset × ``1 ± 0.4``); a move is kept when
+   its certified score is better; after a sweep without improvement the steps halve. It stops when
+   the budget (scored placements) is spent.
+
+Scores are cached per placement, so nothing is scored twice.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import InputShapeError
+from ..polygon import Polygon
+from ..tolerance import TOL
+from .clearance import ClearanceStatus, EscapeClearance, escape_clearance, path_clearance
+from .energy import EnergyStatus, EscapeEnergy, _check_field, escape_energy
+from .scene import Scene
+from .verify import CageStatus, CageVerdict, _check_tolerance, _verify
+
+__all__ = ["CagePlan", "PLAN_MEASURES", "PlannedCage", "all_robot_margin", "plan_cage", "ring_position"]
+
+FloatArray = NDArray[np.float64]
+
+#: The measures :func:`plan_cage` ranks by.
+PLAN_MEASURES = ("margin", "clearance", "energy")
+#: Offsets of the candidate rings beyond ``r``, fractions of D.
+OFFSETS: tuple[float, ...] = (0.01, 0.03, 0.07)
+#: Share of the budget spent on seeded sampling (the rest on local refinement).
+SAMPLE_SHARE = 0.6
+#: Jitter of the spread sampling, as a fraction of the even spacing ``1/k``.
+JITTER = 0.3
+#: Distinct robot sets refined.
+REFINE = 3
+#: The margin ladder: ``LADDER_MIN · D · LADDER_RATIO^j`` up to ``LADDER_MAX · D``.
+LADDER_MIN, LADDER_RATIO, LADDER_MAX = 0.002, 1.1, 0.25
+#: Default verifier tolerance (fraction of D) and slice-evaluation budget per verifier run.
+PLAN_TOLERANCE, PLAN_SLICES = 0.01, 3000
+#: Directions of the straight-translation escape test tried before the verifier (measure ``"margin"``).
+TRANSLATIONS = 32
+#: Verifier runs of each escape_clearance scored.
+CLEARANCE_RUNS = 10
+
+
+@dataclass(frozen=True, eq=False)
+class PlannedCage:
+    """One placement of :func:`plan_cage` with its certified quality.
+
+    Attributes
+    ----------
+    robots : (k, 2) float
+        Robot centres.
+    status : CageStatus
+        The verdict of :func:`analytic.verify_cage` at ``radius``.
+    measure : str
+    score : float
+        The ranking value: margin (``"margin"``; ``−1`` when not caged), the escape clearance's
+        upper bound (``"clearance"``; ``−∞`` caged), the escape energy's lower bound (``"energy"``;
+        ``∞`` caged).
+    lower, upper : float
+        Certified bounds of the measure (margin: ``upper`` is ``inf``, no upper bound is claimed).
+    verdict : CageVerdict or None
+        None when a straight translation already proved the escape (:attr:`escape_path`).
+    clearance : EscapeClearance or None
+        ``"clearance"``: the full result (path, bottleneck, proof).
+    energy : EscapeEnergy or None
+        ``"energy"``: the full result.
+    margin_radius : float
+        ``"margin"``: the erosion ``m`` proved (equal to :attr:`lower`).
+    escape_path : (p, 3) float or None
+        ``"margin"``, not caged: a straight translation to infinity of positive clearance
+        (certified with :func:`analytic.path_clearance`), found before any verifier run.
+    """
+
+    robots: FloatArray
+    status: CageStatus
+    measure: str
+    score: float
+    lower: float
+    upper: float
+    verdict: CageVerdict | None
+    clearance: EscapeClearance | None = None
+    energy: EscapeEnergy | None = None
+    margin_radius: float = 0.0
+    escape_path: FloatArray | None = None
+
+    def explain(self, D: float = 1.0) -> str:
+        """One line describing the placement's quality."""
+        if self.measure == "margin":
+            if self.status != CageStatus.CAPTURED:
+                return f"{self.status.value}: not a cage"
+            return f"caged; every robot may move by {self.lower:.4g} ({self.lower / D:.2%} of D) at once and it stays caged"
+        if self.measure == "clearance":
+            assert self.clearance is not None
+            return self.clearance.explain()
+        assert self.energy is not None
+        return self.energy.explain()
+
+
+@dataclass(frozen=True, eq=False)
+class CagePlan:
+    """Ranked placements of :func:`plan_cage` (best first).
+
+    Attributes
+    ----------
+    placements : tuple of PlannedCage
+    measure : str
+    k : int
+    radius : float
+    seed : int
+    scored : int
+        Placements scored by the verifier (the budget spent).
+    cheap : int
+        Placements proved not to cage by a straight translation (no verifier run).
+    D : float
+    search : str
+        The search, in words.
+    """
+
+    placements: tuple[PlannedCage, ...]
+    measure: str
+    k: int
+    radius: float
+    seed: int
+    scored: int
+    cheap: int
+    D: float
+    search: str
+
+    @property
+    def best(self) -> PlannedCage | None:
+        return self.placements[0] if self.placements else None
+
+
+# ------------------------------------------------------------------------------ geometry
+class _Rings:
+    """Offset rings of the part: ``ring_position(u, δ)`` at distance ``r + δ`` along the outward normal."""
+
+    def __init__(self, P: Polygon, r: float) -> None:
+        self.part = P.to_shapely()
+        self.r = r
+        self.D = P.diameter
+        self._cache: dict[float, Any] = {}
+
+    def ring(self, delta: float) -> Any:
+        key = round(float(delta) / self.D, 6)
+        got = self._cache.get(key)
+        if got is None:
+            g = self.part.buffer(self.r + key * self.D, quad_segs=16)
+            got = g.exterior if isinstance(g, shapely.Polygon) else max(g.geoms, key=lambda x: x.area).exterior
+            self._cache[key] = got
+        return got
+
+    def point(self, u: float, delta: float) -> FloatArray:
+        p = self.ring(delta).interpolate(float(u) % 1.0, normalized=True)
+        return np.array([p.x, p.y])
+
+
+def ring_position(polygon: Any, radius: float, u: float, offset: float) -> FloatArray:
+    """(2,) float: the point at arc parameter ``u ∈ [0, 1)`` on the part's ``radius + offset`` offset ring."""
+    P = polygon if isinstance(polygon, Polygon) else Polygon.from_points(polygon)
+    return _Rings(P, float(radius)).point(u, offset)
+
+
+def _ladder(D: float) -> list[float]:
+    out, x = [], LADDER_MIN
+    while x <= LADDER_MAX * (1 + 1e-12):
+        out.append(x * D)
+        x *= LADDER_RATIO
+    return out
+
+
+def all_robot_margin(
+    polygon: Any,
+    robots: ArrayLike,
+    radius: float = 0.0,
+    *,
+    obstacles: Sequence[Any] = (),
+    tolerance: float = PLAN_TOLERANCE,
+    budget: int = PLAN_SLICES,
+    ladder: Sequence[float] | None = None,
+) -> tuple[CageVerdict, float, float]:
+    """The verdict and the certified all-at-once margin of a placement (see the module docstring).
+
+    Parameters
+    ----------
+    polygon, robots, radius, obstacles, tolerance, budget
+        As for :func:`analytic.verify_cage`.
+    ladder : sequence of float, optional
+        Erosions tried (length unit, increasing); default the geometric ladder of the module.
+
+    Returns
+    -------
+    verdict : CageVerdict
+    margin : float
+        Every robot may move by up to this much, all at once, and the part stays caged (0 when
+        not captured or nothing beyond the placement itself was proved).
+    refuted : float
+        The smallest erosion tried whose run did not prove capture (``inf`` when none failed):
+        the margin is not *proved* beyond it (it is no upper bound on the true margin).
+    """
+    tol, budget = _check_tolerance(tolerance, budget)
+    scene = Scene.build(polygon, robots, radius, obstacles)
+    verdict = _verify(scene, tol, budget)
+    if verdict.status != CageStatus.CAPTURED:
+        return verdict, 0.0, 0.0
+    steps = sorted(float(x) for x in (_ladder(scene.D) if ladder is None else ladder))
+    k = len(scene.robots)
+    lo, hi = 0, len(steps)
+    best, refuted = 0.0, math.inf
+    while lo < hi:
+        mid = (lo + hi) // 2
+        eta = steps[mid]
+        v = _verify(scene, max(tol, 2.0 * eta / scene.D), budget, np.full(k, eta))
+        if v.status == CageStatus.CAPTURED:
+            best, lo = eta, mid + 1
+        else:
+            refuted, hi = min(refuted, eta), mid
+    return verdict, best, refuted
+
+
+# ------------------------------------------------------------------------------ scoring
+def _check_measure(measure: Any) -> str:
+    if measure not in PLAN_MEASURES:
+        raise InputShapeError(f"measure should be one of {', '.join(PLAN_MEASURES)}, got {measure!r}", expected="|".join(PLAN_MEASURES), got=repr(measure))
+    return str(measure)
+
+
+def _key(pc: PlannedCage) -> tuple[float, float]:
+    """Sort key (smaller is better)."""
+    if pc.measure == "margin":
+        return (0.0 if pc.status == CageStatus.CAPTURED else 1.0, -pc.score)
+    if pc.measure == "clearance":
+        return (0.0 if pc.score == -math.inf else 1.0, pc.score if math.isfinite(pc.score) else (0.0 if pc.score < 0 else math.inf))
+    return (0.0 if pc.score == math.inf else 1.0, -pc.score if math.isfinite(pc.score) else math.inf)
+
+
+class _Scorer:
+    def __init__(self, P: Polygon, r: float, measure: str, field: FloatArray | None, obstacles: Sequence[Any], region: Any, tol: float, slices: int) -> None:
+        self.P, self.r, self.measure, self.field = P, r, measure, field
+        self.obstacles = tuple(obstacles)
+        self.obst_geoms = [shapely.Polygon((o if isinstance(o, Polygon) else Polygon.from_points(o)).vertices) for o in obstacles]
+        self.region = region
+        self.tol, self.slices = tol, slices
+        self.part = P.to_shapely()
+        self.cache: dict[bytes, PlannedCage | None] = {}
+        self.scored = 0
+        self.cheap = 0
+
+    def valid(self, R: FloatArray) -> bool:
+        ctol = TOL.length(self.P.diameter, "contact")
+        pts = shapely.points(R)
+        if np.any(np.asarray(shapely.distance(self.part, pts)) < self.r - ctol):
+            return False
+        if self.r > 0 and len(R) > 1:
+            d = np.hypot(R[:, None, 0] - R[None, :, 0], R[:, None, 1] - R[None, :, 1])
+            d[np.diag_indices(len(R))] = np.inf
+            if np.min(d) < 2 * self.r:
+                return False
+        for g in self.obst_geoms:
+            if np.any(np.asarray(shapely.distance(g, pts)) < self.r):
+                return False
+        if self.region is not None and not np.all(shapely.covers(self.region, pts)):
+            return False
+        return True
+
+    def _translation(self, R: FloatArray) -> FloatArray | None:
+        """A straight translation of the part to infinity clearing every robot (exact segment distances
+        pick the direction; :func:`analytic.path_clearance` certifies it), or None."""
+        c = self.P.centroid
+        L = 2.0 * (self.P.diameter + float(np.max(np.hypot(*(R - c).T))) + self.r)
+        ctol = TOL.length(self.P.diameter, "contact")
+        for a in np.linspace(0.0, 2 * math.pi, TRANSLATIONS, endpoint=False):
+            d = np.array([math.cos(a), math.sin(a)])
+            segs = shapely.linestrings(np.stack([R, R - L * d], axis=1))
+            if np.any(np.asarray(shapely.distance(segs, self.part)) < self.r + ctol):
+                continue
+            path = np.array([[c[0], c[1], 0.0], [c[0] + L * d[0], c[1] + L * d[1], 0.0]])
+            pc = path_clearance(self.P, R, self.r, path, obstacles=self.obstacles)
+            if pc.escaped and pc.value > 0:
+                out = np.array(pc.poses)
+                out.setflags(write=False)
+                return out
+        return None
+
+    def __call__(self, R: FloatArray) -> PlannedCage | None:
+        key = np.round(R / self.P.diameter, 9).tobytes()
+        if key in self.cache:
+            return self.cache[key]
+        out = self._score(R) if self.valid(R) else None
+        self.cache[key] = out
+        if out is not None:
+            if out.verdict is None:
+                self.cheap += 1
+            else:
+                self.scored += 1
+        return out
+
+    def _score(self, R: FloatArray) -> PlannedCage:
+        R = np.array(R, dtype=float)
+        R.setflags(write=False)
+        if self.measure == "margin":
+            path = self._translation(R)
+            if path is not None:
+                return PlannedCage(R, CageStatus.ESCAPES, "margin", -1.0, 0.0, math.inf, None, escape_path=path)
+            v, m, refuted = all_robot_margin(self.P, R, self.r, obstacles=self.obstacles, tolerance=self.tol, budget=self.slices)
+            if v.status != CageStatus.CAPTURED:
+                return PlannedCage(R, v.status, "margin", -1.0, 0.0, math.inf, v)
+            return PlannedCage(R, v.status, "margin", m, m, math.inf, v, margin_radius=m)
+        if self.measure == "clearance":
+            ec = escape_clearance(self.P, R, self.r, obstacles=self.obstacles, tolerance=self.tol, budget=self.slices, runs=CLEARANCE_RUNS)
+            score = -math.inf if ec.status == ClearanceStatus.CAGED else ec.upper
+            return PlannedCage(R, ec.verdict.status, "clearance", score, ec.lower, ec.upper, ec.verdict, clearance=ec)
+        assert self.field is not None
+        e = escape_energy(self.P, R, self.r, field=self.field, obstacles=self.obstacles, tolerance=self.tol, budget=self.slices)
+        score = math.inf if e.status == EnergyStatus.INFINITE else e.lower
+        return PlannedCage(R, e.verdict.status, "energy", score, e.lower, e.upper, e.verdict, energy=e)
+
+
+# ------------------------------------------------------------------------------ the search
+def plan_cage(
+    polygon: Any,
+    k: int,
+    radius: float = 0.0,
+    *,
+    measure: str = "margin",
+    field: ArrayLike | None = None,
+    obstacles: Sequence[Any] = (),
+    region: Any = None,
+    budget: int = 40,
+    seed: int = 0,
+    top: int = 5,
+    tolerance: float = PLAN_TOLERANCE,
+    slices: int = PLAN_SLICES,
+    progress: Callable[[int, int], None] | None = None,
+) -> CagePlan:
+    """Ranked placements of ``k`` disc robots around ``polygon``, each with its certified quality.
+
+    The search is stated in the module docstring (offset-ring sampling, then coordinate-move
+    refinement scored by the certified measure); it is deterministic per ``seed``.
+
+    Parameters
+    ----------
+    polygon : Polygon or (n, 2) array
+        The part at its start placement.
+    k : int, ≥ 1
+        Number of robots.
+    radius : float
+        Robot radius ``r ≥ 0``.
+    measure : {"margin", "clearance", "energy"}
+    field : (2,) float, optional
+        The constant field of ``"energy"`` (required there, e.g. gravity ``(0, −g)``).
+    obstacles : sequence of polygons
+        Fixed obstacles (robots may not overlap them).
+    region : shapely geometry or (m, 2) array, optional
+        Robots' centres must lie in it.
+    budget : int
+        Placements scored by the verifier (each one margin ladder / escape_clearance /
+        escape_energy; translation escapes are free).
+    seed : int
+    top : int
+        Placements returned (best first).
+    tolerance : float
+        Verifier tolerance / target gap of the measure (fraction of D).
+    slices : int
+        Slice-evaluation budget of each verifier run.
+    progress : callable(done, total), optional
+        Called with placements scored and ``budget``.
+
+    Returns
+    -------
+    CagePlan
+
+    Raises
+    ------
+    GeometryError
+        Bad ``k``, ``measure``, ``field``, ``budget``, ``region`` or scene.
+
+    Examples
+    --------
+    >>> from analytic import Polygon
+    >>> from analytic.cage.plan import plan_cage
+    >>> square = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    >>> plan = plan_cage(square, 4, 0.05, budget=6, seed=1)
+    >>> plan.best.status.value
+    'captured'
+    """
+    meas = _check_measure(measure)
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or int(k) < 1:
+        raise InputShapeError(f"k should be a positive integer (robots), got {k!r}", expected="int >= 1", got=repr(k))
+    for name, val in (("budget", budget), ("top", top)):
+        if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or int(val) < 1:
+            raise InputShapeError(f"{name} should be a positive integer, got {val!r}", expected="int >= 1", got=repr(val))
+    tol, slices = _check_tolerance(tolerance, slices)
+    P = polygon if isinstance(polygon, Polygon) else Polygon.from_points(polygon)
+    r = float(radius)
+    if not (math.isfinite(r) and r >= 0):
+        raise InputShapeError(f"radius should be a finite number >= 0, got {radius!r}", expected=">= 0", got=repr(radius))
+    f: FloatArray | None = None
+    if meas == "energy":
+        if field is None:
+            raise InputShapeError("measure='energy' needs a field, e.g. (0, -9.81)", expected="(2,) float", got="None")
+        f = _check_field(field)
+    reg = None
+    if region is not None:
+        reg = region if isinstance(region, shapely.Geometry) else shapely.Polygon(np.asarray(region, dtype=float).reshape(-1, 2))
+        if reg.is_empty or not reg.is_valid:
+            raise InputShapeError("region should be a valid, non-empty area", expected="polygon", got=str(reg)[:60])
+    Scene.build(P, [[1e3 * (1 + P.diameter), 0.0]], r, obstacles)  # validates part, radius and obstacles
+    D = P.diameter
+    rings = _Rings(P, r)
+    offsets = [o * D for o in OFFSETS]
+    score = _Scorer(P, r, meas, f, obstacles, reg, tol, slices)
+    rng = np.random.default_rng(int(seed))
+    kk = int(k)
+    n_sample = max(1, int(round(budget * SAMPLE_SHARE)))
+
+    def place(params: FloatArray) -> FloatArray:
+        return np.array([rings.point(u, d) for u, d in params])
+
+    def report() -> None:
+        if progress is not None:
+            progress(min(score.scored, int(budget)), int(budget))
+
+    found: list[tuple[PlannedCage, FloatArray]] = []
+    draws = 0
+    while score.scored < n_sample and draws < 50 * n_sample:
+        draws += 1
+        u0 = rng.random()
+        us = (u0 + np.arange(kk) / kk + rng.uniform(-JITTER, JITTER, kk) / kk) % 1.0
+        ds = np.array(offsets)[rng.integers(0, len(offsets), kk)]
+        params = np.c_[us, ds]
+        before = score.scored + score.cheap
+        pc = score(place(params))
+        if pc is not None and score.scored + score.cheap > before:
+            found.append((pc, params))
+            report()
+    # refinement of the best distinct sets
+    found.sort(key=lambda t: _key(t[0]))
+    seeds = found[:REFINE]
+    refined: list[tuple[PlannedCage, FloatArray]] = []
+    share = max(0, (int(budget) - score.scored) // max(1, len(seeds)))
+    for pc, params in seeds:
+        stop = min(int(budget), score.scored + share) if pc is not seeds[-1][0] else int(budget)
+        refined.append(_refine(pc, params, place, score, stop, 0.5 / (2 * kk), report))
+    every = {id(p): p for p, _ in found + refined}
+    ranked = sorted({np.round(p.robots / D, 9).tobytes(): p for p in every.values()}.values(), key=_key)
+    search = (
+        f"{n_sample} seeded spread samples on offset rings {list(OFFSETS)}·D beyond r, then coordinate-move refinement "
+        f"of the best {len(seeds)}; {score.scored} placements scored by the verifier, {score.cheap} escapes by translation (seed {int(seed)})"
+    )
+    return CagePlan(tuple(ranked[: int(top)]), meas, kk, r, int(seed), score.scored, score.cheap, D, search)
+
+
+def _refine(
+    pc: PlannedCage,
+    params: FloatArray,
+    place: Callable[[FloatArray], FloatArray],
+    score: _Scorer,
+    stop: int,
+    du: float,
+    report: Callable[[], None],
+) -> tuple[PlannedCage, FloatArray]:
+    """Coordinate moves from ``params`` while ``score.scored < stop``: keep improvements, halve steps after a dry sweep."""
+    best, bp = pc, params.copy()
+    dd = 0.4
+    stale = 0
+    while score.scored < stop and du > 1e-4:
+        improved = False
+        for i in range(len(bp)):
+            for move in ((du, 1.0), (-du, 1.0), (0.0, 1.0 + dd), (0.0, 1.0 - dd)):
+                if score.scored >= stop:
+                    break
+                trial = bp.copy()
+                trial[i, 0] = (trial[i, 0] + move[0]) % 1.0
+                trial[i, 1] = trial[i, 1] * move[1]
+                before = score.scored
+                cand = score(place(trial))
+                if score.scored > before:
+                    report()
+                if cand is not None and _key(cand) < _key(best):
+                    best, bp, improved = cand, trial, True
+        if not improved:
+            du, dd = du / 2, dd / 2
+            stale += 1
+            if stale > 6:
+                break
+    return best, bp
