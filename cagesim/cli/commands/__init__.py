@@ -7,4 +7,4 @@ its parser and sets ``func`` (``func(args) -> int``, the exit code) as a default
 from __future__ import annotations
 
 #: Subcommands in the order ``cagesim --help`` lists them.
-COMMANDS: tuple[str, ...] = ("demo", "capture", "classify", "simulate", "validate", "review", "grasps", "ropes", "cage", "energy", "quality")
+COMMANDS: tuple[str, ...] = ("demo", "capture", "classify", "simulate", "validate", "review", "grasps", "ropes", "cage", "energy", "quality", "plan")
