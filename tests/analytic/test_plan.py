@@ -1,0 +1,94 @@
+"""``plan_cage``: deterministic per seed; every returned quality re-proved independently."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from analytic import GeometryError, Polygon, check_proof, path_clearance, verify_cage
+from analytic.cage.plan import all_robot_margin, plan_cage, ring_position
+
+SQUARE = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+R = 0.05
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return plan_cage(SQUARE, 4, R, budget=6, seed=1, top=3)
+
+
+def test_deterministic_per_seed(plan):
+    again = plan_cage(SQUARE, 4, R, budget=6, seed=1, top=3)
+    assert [p.robots.tobytes() for p in plan.placements] == [p.robots.tobytes() for p in again.placements]
+    assert [p.score for p in plan.placements] == [p.score for p in again.placements]
+    assert plan.scored == again.scored <= 6
+    other = plan_cage(SQUARE, 4, R, budget=3, seed=2, top=3)
+    assert [p.robots.tobytes() for p in other.placements] != [p.robots.tobytes() for p in plan.placements]
+
+
+def test_margin_reproved_at_moved_placements(plan):
+    best = plan.best
+    assert best is not None and best.status.value == "captured" and best.lower > 0
+    keys = [(0 if p.status.value == "captured" else 1, -p.score) for p in plan.placements]
+    assert keys == sorted(keys)
+    rng = np.random.default_rng(5)
+    m = best.lower
+    k = len(best.robots)
+    for trial in range(4):
+        a = rng.uniform(0, 2 * math.pi, k)
+        length = np.full(k, 0.98 * m) if trial < 2 else 0.98 * m * rng.uniform(0, 1, k)  # every robot at once
+        moved = best.robots + np.c_[np.cos(a), np.sin(a)] * length[:, None]
+        v = verify_cage(SQUARE, moved, R, tolerance=0.005)
+        assert v.status.value == "captured", (trial, moved)
+
+
+def test_all_robot_margin_matches_ladder():
+    ring = [(-0.1, 0.5), (1.1, 0.5), (0.5, -0.1), (0.5, 1.1)]
+    v, m, refuted = all_robot_margin(SQUARE, ring, R)
+    assert v.status.value == "captured" and 0 < m < refuted
+    # erosion ≥ the refuted step is not proved: a capture at radius r + ... is not claimed
+    v2, m2, _ = all_robot_margin(SQUARE, [(-0.5, 0.5), (1.5, 0.5)], R)
+    assert v2.status.value == "escapes" and m2 == 0
+
+
+def test_clearance_plan_reverified():
+    p = plan_cage(SQUARE, 3, R, measure="clearance", budget=3, seed=0, top=3)
+    assert p.placements
+    ups = [q.score for q in p.placements]
+    assert ups == sorted(ups)
+    checked = 0
+    for q in p.placements:
+        ec = q.clearance
+        assert ec is not None
+        if ec.status.value == "caged":
+            continue
+        checked += 1
+        if math.isfinite(ec.lower):
+            pc = path_clearance(SQUARE, q.robots, R, ec.path)
+            assert pc.escaped and pc.value >= ec.lower - 1e-9
+        if ec.upper_by == "proof":
+            assert check_proof(SQUARE, q.robots, ec.proof_radius, ec.proof, obstacles=ec.proof_obstacles)
+    assert checked >= 1
+
+
+def test_translation_escape_is_certified():
+    p = plan_cage(SQUARE, 1, R, budget=1, seed=0, top=2)
+    q = p.placements[0]
+    assert q.status.value == "escapes" and q.verdict is None and q.escape_path is not None
+    pc = path_clearance(SQUARE, q.robots, R, q.escape_path)
+    assert pc.escaped and pc.value > 0
+
+
+def test_region_ring_and_bad_input():
+    region = [(-1, -1), (2, -1), (2, 0.5), (-1, 0.5)]  # robots only in the lower half
+    p = plan_cage(SQUARE, 2, R, budget=2, seed=0, region=region, measure="clearance")
+    for q in p.placements:
+        assert np.all(q.robots[:, 1] <= 0.5)
+    pt = ring_position(SQUARE, R, 0.3, 0.02)
+    assert abs(SQUARE.signed_distance(pt[None, :])[0] - (R + 0.02)) < 1e-3
+    for kw, word in (({"k": 0}, "k should"), ({"measure": "width"}, "measure"), ({"measure": "energy"}, "field"), ({"budget": 0}, "budget")):
+        args = {"k": 3, **kw}
+        with pytest.raises(GeometryError, match=word):
+            plan_cage(SQUARE, args.pop("k"), R, **args)
