@@ -101,3 +101,8 @@ __all__ += ["CageProof", "CageRegion", "CageStatus", "CageVerdict", "EnergyMap",
 from .cage import CageQuality, ClearanceStatus, EscapeClearance, PathClearance, cage_quality, escape_clearance, path_clearance  # noqa: E402
 
 __all__ += ["CageQuality", "ClearanceStatus", "EscapeClearance", "PathClearance", "cage_quality", "escape_clearance", "path_clearance"]
+
+# --- quality maps and placement synthesis (cage/quality_map.py, plan.py) -------------------
+from .cage import CagePlan, PixelStatus, PlannedCage, QualityMap, plan_cage, quality_map  # noqa: E402
+
+__all__ += ["CagePlan", "PixelStatus", "PlannedCage", "QualityMap", "plan_cage", "quality_map"]

@@ -48,3 +48,10 @@ __all__ = [
     "verify_cage",
 ]
 __all__ += ["CageQuality", "ClearanceStatus", "EscapeClearance", "PathClearance", "cage_quality", "escape_clearance", "path_clearance"]
+
+# isort: split
+# quality maps and placement synthesis, built on the names above
+from .plan import CagePlan, PlannedCage, plan_cage
+from .quality_map import PixelStatus, QualityMap, quality_map
+
+__all__ += ["CagePlan", "PixelStatus", "PlannedCage", "QualityMap", "plan_cage", "quality_map"]
