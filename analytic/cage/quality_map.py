@@ -18,7 +18,8 @@ How the clearance map saves verifier runs, every bound still proved per pixel
   alone holds with one more robot too); when the fixed robots alone cage the part, every valid
   pixel is caged by the same argument. Each pixel's own start clearance ``d₀`` (an exact
   distance) bounds it from above as well.
-* **Path reuse.** Each pixel first re-checks, with the independent :func:`analytic.path_clearance`
+* **Path reuse.** Escape paths are first thinned to every ``s``-th pose where the fixed robots'
+  certified clearance barely drops (:data:`SIMPLIFY_STEPS`). Each pixel then re-checks, with the independent :func:`analytic.path_clearance`
   on *its* scene (all robots, the free one at the pixel), the widest escape path of the fixed
   robots alone and the last escape paths found in its tile: the largest certified value is a
   lower bound. When it is within the target gap of the upper bound the pixel is done; otherwise
@@ -66,6 +67,9 @@ MAP_TILE = 8
 MEASURES = ("clearance", "margin", "energy")
 #: Escape paths of earlier pixels of the same tile re-checked at each pixel (newest first).
 REUSED_PATHS = 4
+#: Decimations tried when a reused path is simplified, and the clearance it may lose (fraction of the target gap).
+SIMPLIFY_STEPS: tuple[int, ...] = (32, 8, 2)
+SIMPLIFY_SLACK = 0.25
 
 FloatArray = NDArray[np.float64]
 
@@ -311,7 +315,24 @@ def _base(P: Polygon, fixed: FloatArray, r: float, obs: tuple[FloatArray, ...], 
     ec = escape_clearance(P, fixed, r, obstacles=obs, tolerance=tolerance, budget=budget)
     if ec.status == ClearanceStatus.CAGED:
         return (-math.inf, -math.inf, None)
-    return (ec.lower, ec.upper, None if ec.path is None else np.array(ec.path))
+    path = None if ec.path is None else _simplify(P, fixed, r, obs, np.array(ec.path), ec.lower, tolerance * P.diameter)
+    return (ec.lower, ec.upper, path)
+
+
+def _simplify(P: Polygon, fixed: FloatArray, r: float, obs: tuple[FloatArray, ...], path: FloatArray, value: float, target: float) -> FloatArray:
+    """A subsequence of the path's poses (every ``s``-th, the last kept) whose clearance against the fixed
+    robots, re-checked with :func:`analytic.path_clearance`, stays within ``SIMPLIFY_SLACK · target`` of
+    ``value``: re-checking it at each pixel costs less. The pixels certify whichever path they use."""
+    if len(fixed) == 0 or not math.isfinite(value):
+        return path
+    for step in SIMPLIFY_STEPS:
+        if len(path) <= 2 * step:
+            continue
+        p = np.vstack([path[::step], path[-1:]])
+        pc = path_clearance(P, fixed, r, p, obstacles=obs)
+        if pc.escaped and pc.value >= value - SIMPLIFY_SLACK * target:
+            return np.array(pc.poses)
+    return path
 
 
 def _tile(args: tuple[Any, ...], origin: tuple[int, int]) -> tuple[int, int, FloatArray, FloatArray, NDArray[np.int8], NDArray[np.int8], int, int]:
@@ -364,6 +385,8 @@ def _tile(args: tuple[Any, ...], origin: tuple[int, int]) -> tuple[int, int, Flo
                 pc = path_clearance(P, Rp, r, path, obstacles=obs)
                 if pc.escaped and pc.sampled >= -TOL.length(D, "contact") and pc.value > low:
                     low = max(0.0, pc.value)
+                    if up - low <= target:
+                        break
             if math.isfinite(low) and up - low <= target:
                 lo[jj, ii], hi[jj, ii] = low, up
                 st[jj, ii], vd[jj, ii] = PixelStatus.BOUNDED, 0
@@ -376,7 +399,7 @@ def _tile(args: tuple[Any, ...], origin: tuple[int, int]) -> tuple[int, int, Flo
                 st[jj, ii], vd[jj, ii] = PixelStatus.CAGED, 1
                 continue
             if ec.path is not None:
-                paths.append(np.array(ec.path))
+                paths.append(_simplify(P, fixed, r, obs, np.array(ec.path), ec.lower, target))
             low, up = max(low, ec.lower), min(up, ec.upper)
             lo[jj, ii], hi[jj, ii] = low, up
             escaped = math.isfinite(low) or ec.verdict.status == CageStatus.ESCAPES

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from analytic import GeometryError, Polygon, escape_clearance, path_clearance, verify_cage
-from analytic.cage.quality_map import PixelStatus, quality_map
+from analytic.cage.quality_map import SIMPLIFY_SLACK, PixelStatus, quality_map
 from analytic.tolerance import TOL
 
 SQUARE = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
@@ -51,7 +51,8 @@ def test_clearance_lower_is_a_real_path(cmap):
     j, i = 0, 0
     pc = path_clearance(SQUARE, cmap.placement(j, i), R, base.path)
     assert pc.escaped
-    assert cmap.lower[j, i] >= max(0.0, pc.value) - 1e-12
+    # (reused paths are thinned first, losing at most SIMPLIFY_SLACK of the target gap)
+    assert cmap.lower[j, i] >= max(0.0, pc.value) - SIMPLIFY_SLACK * cmap.target - 1e-12
     # and the upper bound never exceeds the fixed robots' own (adding a robot only narrows escapes)
     ok = np.isfinite(cmap.upper)
     assert np.all(cmap.upper[ok] <= base.upper + 1e-12)
