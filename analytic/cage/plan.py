@@ -23,9 +23,12 @@ The search (deterministic per ``seed``)
    ``r + δ`` for offsets ``δ`` in :data:`OFFSETS` · D, i.e. points at distance ``δ`` outside the
    part along its outward normals (contact-normal placements). A position is a pair (arc parameter
    ``u ∈ [0, 1)``, offset ``δ``).
-2. **Seeded sampling**: ``budget · SAMPLE_SHARE`` robot sets are drawn from
-   ``numpy.random.default_rng(seed)``: a random start ``u₀``, the k robots spread at ``u₀ + j/k``
-   plus a jitter of up to ``±JITTER / k``, each on a random ring. Sets with a robot outside
+2. **Seeded sampling**: :data:`POOL` robot sets are drawn from ``numpy.random.default_rng(seed)``:
+   a random start ``u₀``, the k robots spread at ``u₀ + j/k`` plus a jitter of up to
+   ``±JITTER / k``, each on a random ring. They are ranked by a cheap heuristic, the
+   *translational blocking depth* (over :data:`TRANSLATIONS` directions, the least over directions
+   of how deep the deepest robot's ray reaches into the part: sets that let the part slide out
+   rank last), and the first ``budget · SAMPLE_SHARE`` are scored. Sets with a robot outside
    ``region``, on an obstacle or overlapping another robot are skipped unscored. For
    ``"margin"``, a set the part escapes by one straight translation (:data:`TRANSLATIONS`
    directions, certified by :func:`analytic.path_clearance`) is proved not to cage without a
@@ -69,6 +72,8 @@ OFFSETS: tuple[float, ...] = (0.01, 0.03, 0.07)
 SAMPLE_SHARE = 0.6
 #: Jitter of the spread sampling, as a fraction of the even spacing ``1/k``.
 JITTER = 0.3
+#: Seeded robot sets drawn (cheaply ranked by their translational blocking depth) before any is scored.
+POOL = 160
 #: Distinct robot sets refined.
 REFINE = 3
 #: The margin ladder: ``LADDER_MIN · D · LADDER_RATIO^j`` up to ``LADDER_MAX · D``.
@@ -303,6 +308,31 @@ class _Scorer:
             return False
         return True
 
+    def depth(self, R: FloatArray) -> float:
+        """Translational blocking depth ``min_d max_i`` (deepest point of robot ``i``'s ray ``c_i − t d``
+        inside the part, from its boundary, less nothing for point robots; ``r`` added for discs): how
+        deeply the robots block the part's straight translations, ``−inf`` when some direction is
+        blocked by none. A search heuristic only (never reported as a quality)."""
+        c = self.P.centroid
+        L = 2.0 * (self.P.diameter + float(np.max(np.hypot(*(R - c).T))) + self.r)
+        boundary = self.part.exterior
+        worst = math.inf
+        for a in np.linspace(0.0, 2 * math.pi, TRANSLATIONS, endpoint=False):
+            d = np.array([math.cos(a), math.sin(a)])
+            segs = shapely.linestrings(np.stack([R, R - L * d], axis=1))
+            gap = np.asarray(shapely.distance(segs, self.part)) - self.r
+            if np.all(gap > 0):
+                return -math.inf
+            best = -float(np.min(gap))  # a disc grazing the part blocks by its overlap
+            for seg in np.asarray(segs)[gap <= 0]:
+                inside = shapely.intersection(seg, self.part)
+                if inside.is_empty or inside.length == 0:
+                    continue
+                pts = shapely.line_interpolate_point(inside, np.linspace(0.0, 1.0, 9), normalized=True)
+                best = max(best, float(np.max(shapely.distance(pts, boundary))) + self.r)
+            worst = min(worst, best)
+        return worst
+
     def _translation(self, R: FloatArray) -> FloatArray | None:
         """A straight translation of the part to infinity clearing every robot (exact segment distances
         pick the direction; :func:`analytic.path_clearance` certifies it), or None."""
@@ -461,14 +491,21 @@ def plan_cage(
         if progress is not None:
             progress(min(score.scored, int(budget)), int(budget))
 
-    found: list[tuple[PlannedCage, FloatArray]] = []
-    draws = 0
-    while score.scored < n_sample and draws < 50 * n_sample:
-        draws += 1
+    # a pool of seeded spread sets, ranked by the cheap translational blocking depth, scored best first
+    pool: list[tuple[float, int, FloatArray]] = []
+    for n in range(max(POOL, 4 * n_sample)):
         u0 = rng.random()
         us = (u0 + np.arange(kk) / kk + rng.uniform(-JITTER, JITTER, kk) / kk) % 1.0
         ds = np.array(offsets)[rng.integers(0, len(offsets), kk)]
         params = np.c_[us, ds]
+        R = place(params)
+        if score.valid(R):
+            pool.append((score.depth(R), n, params))
+    pool.sort(key=lambda t: (-t[0], t[1]))
+    found: list[tuple[PlannedCage, FloatArray]] = []
+    for _, _, params in pool:
+        if score.scored >= n_sample:
+            break
         before = score.scored + score.cheap
         pc = score(place(params))
         if pc is not None and score.scored + score.cheap > before:

@@ -36,12 +36,17 @@ def test_margin_reproved_at_moved_placements(plan):
     rng = np.random.default_rng(5)
     m = best.lower
     k = len(best.robots)
-    for trial in range(4):
+    done = 0
+    for trial in range(12):
         a = rng.uniform(0, 2 * math.pi, k)
-        length = np.full(k, 0.98 * m) if trial < 2 else 0.98 * m * rng.uniform(0, 1, k)  # every robot at once
+        length = np.full(k, 0.98 * m) if trial % 2 == 0 else 0.98 * m * rng.uniform(0, 1, k)  # every robot at once
         moved = best.robots + np.c_[np.cos(a), np.sin(a)] * length[:, None]
+        if np.any(SQUARE.signed_distance(moved) < R):  # not a placement: the claim is for collision-free moves
+            continue
         v = verify_cage(SQUARE, moved, R, tolerance=0.005)
         assert v.status.value == "captured", (trial, moved)
+        done += 1
+    assert done >= 3
 
 
 def test_all_robot_margin_matches_ladder():
