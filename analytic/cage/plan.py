@@ -522,7 +522,8 @@ def plan_cage(
     every = {id(p): p for p, _ in found + refined}
     ranked = sorted({np.round(p.robots / D, 9).tobytes(): p for p in every.values()}.values(), key=_key)
     search = (
-        f"{n_sample} seeded spread samples on offset rings {list(OFFSETS)}·D beyond r, then coordinate-move refinement "
+        f"{len(pool)} seeded spread sets on offset rings {list(OFFSETS)}·D beyond r ranked by translational blocking depth, "
+        f"the first {len(found)} scored, then coordinate-move refinement "
         f"of the best {len(seeds)}; {score.scored} placements scored by the verifier, {score.cheap} escapes by translation (seed {int(seed)})"
     )
     return CagePlan(tuple(ranked[: int(top)]), meas, kk, r, int(seed), score.scored, score.cheap, D, search)
