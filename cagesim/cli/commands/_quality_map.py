@@ -1,7 +1,8 @@
 """The ``--map N --free NAME --measure M`` part of ``cagesim quality`` (a quality map of one robot's placements).
 
-``cagesim quality`` calls :func:`add_map_options` on its parser and :func:`run_map` after its
-record; :func:`run_map` returns the map summary for the JSON output (None without ``--map``).
+``cagesim quality`` calls :func:`add_map_options` on its parser, :func:`check_map_options` before
+its record (bad map options exit 2 at once) and :func:`run_map` after it; :func:`run_map` returns
+the map summary for the JSON output (None without ``--map``).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from cagesim.cli.paths import LOGS
 from cagesim.errors import UsageError
 from cagesim.scenario import Scenario
 
-__all__ = ["add_map_options", "map_summary", "run_map"]
+__all__ = ["add_map_options", "check_map_options", "map_summary", "run_map"]
 
 
 def add_map_options(p: argparse.ArgumentParser) -> None:
@@ -53,8 +54,8 @@ def map_summary(m: QualityMap) -> dict[str, Any]:
     }
 
 
-def run_map(args: argparse.Namespace, s: Scenario, names: list[str]) -> dict[str, Any] | None:
-    """Compute, draw and summarise the map when ``--map`` was given (None otherwise).
+def check_map_options(args: argparse.Namespace, s: Scenario) -> int | None:
+    """Validate the map options before any costly work; the free robot's index, or None without ``--map``.
 
     Raises
     ------
@@ -67,7 +68,20 @@ def run_map(args: argparse.Namespace, s: Scenario, names: list[str]) -> dict[str
         raise UsageError(f"--map should be an integer >= 2, got {args.map}")
     if args.map_workers < 1:
         raise UsageError(f"--map-workers should be a positive integer, got {args.map_workers}")
-    free = len(s.robots) - 1 if args.free is None else s.robot_index(args.free, "--free")
+    return len(s.robots) - 1 if args.free is None else s.robot_index(args.free, "--free")
+
+
+def run_map(args: argparse.Namespace, s: Scenario, names: list[str]) -> dict[str, Any] | None:
+    """Compute, draw and summarise the map when ``--map`` was given (None otherwise).
+
+    Raises
+    ------
+    UsageError
+        Bad ``--map``, ``--map-workers``; ``ScenarioError`` for an unknown ``--free``.
+    """
+    free = check_map_options(args, s)
+    if free is None:
+        return None
     field = (args.field or (0.0, -1.0)) if args.measure == "energy" else None
     t0 = time.perf_counter()
     with ProgressBar(f"{args.measure} map", enabled=not args.json) as bar:
