@@ -25,7 +25,7 @@ The search (deterministic per ``seed``)
    ``u ∈ [0, 1)``, offset ``δ``).
 2. **Seeded sampling**: :data:`POOL` robot sets are drawn from ``numpy.random.default_rng(seed)``:
    a random start ``u₀``, the k robots spread at ``u₀ + j/k`` plus a jitter of up to
-   ``±JITTER / k``, each on a random ring. They are ranked by a cheap heuristic, the
+   ``±JITTER / k`` (every other set ``±JITTER / 2k``), each on a random ring. They are ranked by a cheap heuristic, the
    *translational blocking depth* (over :data:`TRANSLATIONS` directions, the least over directions
    of how deep the deepest robot's ray reaches into the part: sets that let the part slide out
    rank last), and the first ``budget · SAMPLE_SHARE`` are scored. Sets with a robot outside
@@ -495,7 +495,8 @@ def plan_cage(
     pool: list[tuple[float, int, FloatArray]] = []
     for n in range(max(POOL, 4 * n_sample)):
         u0 = rng.random()
-        us = (u0 + np.arange(kk) / kk + rng.uniform(-JITTER, JITTER, kk) / kk) % 1.0
+        jit = JITTER if n % 2 == 0 else 0.5 * JITTER  # every other set closer to even spacing
+        us = (u0 + np.arange(kk) / kk + rng.uniform(-jit, jit, kk) / kk) % 1.0
         ds = np.array(offsets)[rng.integers(0, len(offsets), kk)]
         params = np.c_[us, ds]
         R = place(params)
