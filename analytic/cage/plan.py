@@ -25,7 +25,7 @@ The search (deterministic per ``seed``)
    ``u ∈ [0, 1)``, offset ``δ``).
 2. **Seeded sampling**: :data:`POOL` robot sets are drawn from ``numpy.random.default_rng(seed)``:
    a random start ``u₀``, the k robots spread at ``u₀ + j/k`` plus a jitter of up to
-   ``±JITTER / k`` (every other set ``±JITTER / 2k``), each on a random ring. They are ranked by a cheap heuristic, the
+   ``±JITTER / k`` (a third of the sets ``±JITTER / 2k``, a third evenly spaced on the nearest ring), each on a random ring (but the last third). They are ranked by a cheap heuristic, the
    *translational blocking depth* (over :data:`TRANSLATIONS` directions, the least over directions
    of how deep the deepest robot's ray reaches into the part: sets that let the part slide out
    rank last), and the first ``budget · SAMPLE_SHARE`` are scored. Sets with a robot outside
@@ -495,9 +495,9 @@ def plan_cage(
     pool: list[tuple[float, int, FloatArray]] = []
     for n in range(max(POOL, 4 * n_sample)):
         u0 = rng.random()
-        jit = JITTER if n % 2 == 0 else 0.5 * JITTER  # every other set closer to even spacing
+        jit = (JITTER, 0.5 * JITTER, 0.0)[n % 3]  # sets closer to even spacing too (the last on the nearest ring)
         us = (u0 + np.arange(kk) / kk + rng.uniform(-jit, jit, kk) / kk) % 1.0
-        ds = np.array(offsets)[rng.integers(0, len(offsets), kk)]
+        ds = np.array(offsets)[rng.integers(0, len(offsets), kk)] if n % 3 < 2 else np.full(kk, offsets[0])
         params = np.c_[us, ds]
         R = place(params)
         if score.valid(R):

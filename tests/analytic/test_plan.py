@@ -41,7 +41,9 @@ def test_margin_reproved_at_moved_placements(plan):
         a = rng.uniform(0, 2 * math.pi, k)
         length = np.full(k, 0.98 * m) if trial % 2 == 0 else 0.98 * m * rng.uniform(0, 1, k)  # every robot at once
         moved = best.robots + np.c_[np.cos(a), np.sin(a)] * length[:, None]
-        if np.any(SQUARE.signed_distance(moved) < R):  # not a placement: the claim is for collision-free moves
+        flip = SQUARE.signed_distance(moved) < R  # the claim is for collision-free moves: turn those robots round
+        moved[flip] = (best.robots - np.c_[np.cos(a), np.sin(a)] * length[:, None])[flip]
+        if np.any(SQUARE.signed_distance(moved) < R):
             continue
         v = verify_cage(SQUARE, moved, R, tolerance=0.005)
         assert v.status.value == "captured", (trial, moved)
