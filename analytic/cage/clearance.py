@@ -524,8 +524,13 @@ def _search(
     def take(path: FloatArray) -> None:
         # an escape path counts when it ends hull-disjoint and the independent check finds no
         # contact deeper than the contact tolerance (the verifier's guarantee: collision-free)
+        contact = TOL.length(D, "contact")
         pc = _path_certificate(C, path, res, D)
-        if pc.escaped and pc.sampled >= -TOL.length(D, "contact") and pc.value > st.lower:
+        if pc.escaped and -contact <= pc.sampled and pc.value < -contact:
+            # the bound between the poses is too coarse to show the path clear: halve finer (a
+            # path hugging a robot, as shortened escape paths do) before claiming anything
+            pc = _path_certificate(C, path, max(contact, 1e-3 * res), D)
+        if pc.escaped and pc.value >= -contact and pc.value > st.lower:
             st.lower, st.certified = max(0.0, pc.value), pc
 
     if v0.status == CageStatus.ESCAPES and v0.path is not None:

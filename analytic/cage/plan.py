@@ -56,9 +56,9 @@ from ..errors import InputShapeError
 from ..polygon import Polygon
 from ..tolerance import TOL
 from .clearance import ClearanceStatus, EscapeClearance, escape_clearance, path_clearance
-from .energy import EnergyStatus, EscapeEnergy, _check_field, escape_energy
+from .energy import EnergyStatus, EscapeEnergy, check_field, escape_energy
 from .scene import Scene
-from .verify import CageStatus, CageVerdict, _check_tolerance, _verify
+from .verify import CageStatus, CageVerdict, check_tolerance, verify_scene
 
 __all__ = ["CagePlan", "PLAN_MEASURES", "PlannedCage", "all_robot_margin", "plan_cage", "ring_position"]
 
@@ -243,9 +243,9 @@ def all_robot_margin(
         The smallest erosion tried whose run did not prove capture (``inf`` when none failed):
         the margin is not *proved* beyond it (it is no upper bound on the true margin).
     """
-    tol, budget = _check_tolerance(tolerance, budget)
+    tol, budget = check_tolerance(tolerance, budget)
     scene = Scene.build(polygon, robots, radius, obstacles)
-    verdict = _verify(scene, tol, budget)
+    verdict = verify_scene(scene, tol, budget)
     if verdict.status != CageStatus.CAPTURED:
         return verdict, 0.0, 0.0
     steps = sorted(float(x) for x in (_ladder(scene.D) if ladder is None else ladder))
@@ -255,7 +255,7 @@ def all_robot_margin(
     while lo < hi:
         mid = (lo + hi) // 2
         eta = steps[mid]
-        v = _verify(scene, max(tol, 2.0 * eta / scene.D), budget, np.full(k, eta))
+        v = verify_scene(scene, max(tol, 2.0 * eta / scene.D), budget, extra=np.full(k, eta))
         if v.status == CageStatus.CAPTURED:
             best, lo = eta, mid + 1
         else:
@@ -460,7 +460,7 @@ def plan_cage(
     for name, val in (("budget", budget), ("top", top)):
         if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or int(val) < 1:
             raise InputShapeError(f"{name} should be a positive integer, got {val!r}", expected="int >= 1", got=repr(val))
-    tol, slices = _check_tolerance(tolerance, slices)
+    tol, slices = check_tolerance(tolerance, slices)
     P = polygon if isinstance(polygon, Polygon) else Polygon.from_points(polygon)
     r = float(radius)
     if not (math.isfinite(r) and r >= 0):
@@ -469,7 +469,7 @@ def plan_cage(
     if meas == "energy":
         if field is None:
             raise InputShapeError("measure='energy' needs a field, e.g. (0, -9.81)", expected="(2,) float", got="None")
-        f = _check_field(field)
+        f = check_field(field)
     reg = None
     if region is not None:
         reg = region if isinstance(region, shapely.Geometry) else shapely.Polygon(np.asarray(region, dtype=float).reshape(-1, 2))

@@ -52,9 +52,9 @@ from ..tolerance import TOL
 from .clearance import DEFAULT_BUDGET as CLEARANCE_BUDGET
 from .clearance import DEFAULT_TOLERANCE as CLEARANCE_TOLERANCE
 from .clearance import ClearanceStatus, escape_clearance, path_clearance
-from .energy_map import ENERGY_TILE, escape_energy_map
+from .energy_map import energy_tile, escape_energy_map
 from .margin import free_robot_margin
-from .raster import check_resolution, fixed_robots, raster_box, run_tiles, tile_origins
+from .raster import check_resolution, fixed_robots, pixel_centres, raster_box, run_tiles, tile_origins
 from .verify import CageStatus
 
 __all__ = ["MAP_TILE", "MAX_MAP_RESOLUTION", "MEASURES", "PixelStatus", "QualityMap", "quality_map"]
@@ -157,20 +157,13 @@ class QualityMap:
 
     def pixel_centres(self) -> FloatArray:
         """(N, N, 2) float: the free robot's position at each pixel."""
-        return _centres(self.bounds, self.resolution)
+        return pixel_centres(self.bounds, self.resolution)
 
     def placement(self, j: int, i: int) -> FloatArray:
         """(k, 2) float: all robots with the free one at pixel ``(j, i)``."""
         R = np.array(self.robots, dtype=float)
         R[self.free] = self.pixel_centres()[j, i]
         return R
-
-
-def _centres(box: tuple[float, float, float, float], N: int) -> FloatArray:
-    xs = box[0] + (np.arange(N) + 0.5) * (box[2] - box[0]) / N
-    ys = box[1] + (np.arange(N) + 0.5) * (box[3] - box[1]) / N
-    X, Y = np.meshgrid(xs, ys)
-    return np.stack([X, Y], axis=-1)
 
 
 def _check_measure(measure: Any) -> str:
@@ -302,7 +295,7 @@ def quality_map(
         runs += nr
         reused += nu
     if meas == "margin":
-        upper = _margin_upper(_centres(box, N), verdict, lower)
+        upper = _margin_upper(pixel_centres(box, N), verdict, lower)
     for a in (lower, upper, status, verdict):
         a.setflags(write=False)
     return QualityMap(meas, lower, upper, status, verdict, i, Rc, r, box, N, D, float(tolerance) * D, runs, reused)
@@ -343,7 +336,7 @@ def _tile(args: tuple[Any, ...], origin: tuple[int, int]) -> tuple[int, int, Flo
     target = tol * D
     j0, i0 = origin
     h, w = min(MAP_TILE, N - j0), min(MAP_TILE, N - i0)
-    c = _centres(box, N)[j0 : j0 + h, i0 : i0 + w]
+    c = pixel_centres(box, N)[j0 : j0 + h, i0 : i0 + w]
     lo = np.full((h, w), np.nan)
     hi = np.full((h, w), np.nan)
     st = np.full((h, w), int(PixelStatus.INVALID), dtype=np.int8)
@@ -456,7 +449,8 @@ def _energy(
     progress: Callable[[int, int], None] | None,
 ) -> QualityMap:
     """The energy map (:func:`analytic.escape_energy_map`) as a :class:`QualityMap`."""
-    sizes = [min(ENERGY_TILE, N - j0) * min(ENERGY_TILE, N - i0) for j0, i0 in tile_origins(N, ENERGY_TILE)]
+    size = energy_tile(N)
+    sizes = [min(size, N - j0) * min(size, N - i0) for j0, i0 in tile_origins(N, size)]
     em = escape_energy_map(
         P, fixed, r, field=(0.0, -1.0) if field is None else field, bounds=box, resolution=N, obstacles=obs,
         tolerance=tolerance, budget=budget, workers=workers, executor=executor,
@@ -467,7 +461,7 @@ def _energy(
     status = np.full((N, N), int(PixelStatus.INVALID), dtype=np.int8)
     verdict = np.full((N, N), -1, dtype=np.int8)
     # the energy map marks only part overlaps invalid; robot-robot overlaps are marked here
-    bad = em.invalid | _invalid(P, fixed, r, _centres(box, N).reshape(-1, 2)).reshape(N, N)
+    bad = em.invalid | _invalid(P, fixed, r, pixel_centres(box, N).reshape(-1, 2)).reshape(N, N)
     status[em.caged] = PixelStatus.CAGED
     verdict[em.caged] = 1
     status[em.bounded] = PixelStatus.BOUNDED

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from cagesim.plots.common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, save
+from cagesim.plots.common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, robot_handle, save, wrap
 
 __all__ = ["plan_figure", "robot_names"]
 
@@ -40,6 +40,15 @@ def _path(ax: Any, local: np.ndarray, path: np.ndarray | None, mark: np.ndarray 
             draw_polygon(ax, _placed(local, q), fill=False, alpha=0.25, edgecolor=COLORS["neutral"], linewidth=0.7)
     if mark is not None:
         draw_polygon(ax, _placed(local, mark), fill=False, edgecolor=COLORS["bad"], linewidth=1.4, label=mark_label)
+
+
+def _view(V: np.ndarray, robots: Any, reach: float) -> tuple[float, float, float, float]:
+    """A square view around the part and the robots, with room for the discs, their labels and the legend."""
+    xy = np.concatenate([np.asarray(V, float).reshape(-1, 2), np.asarray(robots, float).reshape(-1, 2)])
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    side = 1.6 * float(np.max(hi - lo)) + 2.0 * reach
+    mid = 0.5 * (lo + hi)
+    return (float(mid[0] - side / 2), float(mid[1] - side / 2), float(mid[0] + side / 2), float(mid[1] + side / 2))
 
 
 def plan_figure(vertices: np.ndarray, centroid: np.ndarray, plan: Any, path: str | Path, *, count: int = 4, title: str | None = None) -> Path:
@@ -76,10 +85,12 @@ def plan_figure(vertices: np.ndarray, centroid: np.ndarray, plan: Any, path: str
             e = pc.energy
             _path(ax, local, e.path, e.saddle, "cheapest escape path", "saddle pose")
             sub = "caged (infinite energy)" if e.status.value == "infinite" else f"energy ≥ {e.lower / e.scale:.3g} g·D"
-        draw_discs(ax, pc.robots, r, labels=robot_names(len(pc.robots)))
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(loc="upper right", fontsize=7)
-        finish_axes(ax, f"#{rank}: {sub}")
+        names = robot_names(len(pc.robots))
+        draw_discs(ax, pc.robots, r, labels=names)
+        ax.legend(handles=[*ax.get_legend_handles_labels()[0], robot_handle(r, names)], loc="upper right", fontsize=7)
+        ax.set_xlabel("x (scenario units)")
+        ax.set_ylabel("y (scenario units)")
+        finish_axes(ax, wrap(f"#{rank}: {sub}", 4.0, 10), _view(V, pc.robots, r + (max(pc.lower, 0.0) if plan.measure == "margin" else 0.0)))
     if title:
         fig.suptitle(title, fontsize=11)
     return save(fig, path)

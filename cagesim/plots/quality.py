@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from cagesim.plots.common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, save, wrap
+from cagesim.plots.common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, robot_handle, save, wrap
 
 __all__ = ["quality_figure"]
 
@@ -61,7 +61,8 @@ def quality_figure(
             ax.add_patch(Circle((float(c[0]), float(c[1])), radius + ec.lower, fill=False, linestyle="--", edgecolor=COLORS["robot"], linewidth=0.8))
         ax.plot([], [], "--", color=COLORS["robot"], linewidth=0.8, label=f"robots grown by the clearance {ec.lower:.3g}")
     draw_discs(ax, robots, radius, labels=labels)
-    ax.legend(loc="best", fontsize=8, framealpha=0.9)
+    handles = [*ax.get_legend_handles_labels()[0], robot_handle(radius, labels)]
+    ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
     ax.set_xlabel("x (scenario units)")
     ax.set_ylabel("y (scenario units)")
     finish_axes(ax, wrap(title, 6.0, 10) if title else None, _view(V, ec.path, robots, radius + max(0.0, ec.lower if math.isfinite(ec.lower) else 0.0)))

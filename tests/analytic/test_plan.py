@@ -73,7 +73,8 @@ def test_clearance_plan_reverified():
             continue
         checked += 1
         if math.isfinite(ec.lower):
-            pc = path_clearance(SQUARE, q.robots, R, ec.path)
+            # halved finely: a shortened escape path may hug a robot, where the default bound is too coarse
+            pc = path_clearance(SQUARE, q.robots, R, ec.path, resolution=1e-7)
             assert pc.escaped and pc.value >= ec.lower - 1e-9
         if ec.upper_by == "proof":
             assert check_proof(SQUARE, q.robots, ec.proof_radius, ec.proof, obstacles=ec.proof_obstacles)

@@ -7,7 +7,8 @@ import argparse
 import pytest
 
 from cagesim.cli.commands import quality
-from cagesim.cli.commands._quality_map import add_map_options, run_map
+from cagesim.cli.commands._quality_map import run_map
+from cagesim.cli.main import main
 from cagesim.errors import UsageError
 from cagesim.scenario import Scenario, ScenarioError
 
@@ -16,8 +17,7 @@ CAGED = "[polygon]\nvertices = [[0, 0], [1, 0], [1, 1], [0, 1]]\n[robots]\nradiu
 
 def _parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser()
-    p = quality.register(top.add_subparsers())
-    add_map_options(p)
+    quality.register(top.add_subparsers())  # the map options are part of the quality command
     return top
 
 
@@ -43,3 +43,15 @@ def test_map_bad_input(tmp_path):
         run_map(_parser().parse_args(["quality", str(f), "--map", "1"]), s, s.robot_names)
     with pytest.raises(ScenarioError, match="--free"):
         run_map(_parser().parse_args(["quality", str(f), "--map", "2", "--free", "z"]), s, s.robot_names)
+
+
+def test_quality_map_from_the_command_line(tmp_path, capsys):
+    import json
+
+    f = tmp_path / "sq.toml"
+    f.write_text(CAGED, encoding="utf-8")
+    png = tmp_path / "m.png"
+    assert main(["quality", str(f), "--tolerance", "0.05", "--no-each", "--png", str(tmp_path / "q.png"), "--map", "3", "--map-png", str(png), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["map"]["resolution"] == 3 and sum(out["map"]["pixels"].values()) == 9 and png.exists()
+    assert main(["quality", str(f), "--map", "1"]) == 2

@@ -114,6 +114,14 @@ FAMILIES: dict[str, tuple[set[str], list[Callable[[Path], None]]]] = {
     "quality": ({"quality"}, [
         _cli("quality", str(SC / "quality" / "square_ring.toml"), "--tolerance", "0.02", "--no-each", "--png", "{d}/quality.png"),
     ]),
+    "quality_map": ({"quality_map"}, [
+        _cli("quality", str(SC / "quality" / "square_ring.toml"), "--tolerance", "0.05", "--no-each", "--png", "{d}/q.png",
+             "--map", "4", "--map-png", "{d}/quality_map.png"),
+    ]),
+    "plan": ({"plan"}, [
+        _cli("plan", str(SC / "cage" / "tee_open.toml"), "--robots", "3", "--budget", "4", "--top", "2", "--out", "{d}/plan",
+             "--png", "{d}/plan.png"),
+    ]),
     "trajectory": ({"trajectory"}, [
         _cli("simulate", str(SC / "ninegon.toml"), "--c", "0.57,1.16", "--trials", "1", "--max-time", "0.5", "--log", "{d}/s.mcap",
              "--json"),

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from analytic import cage_quality
+from cagesim.cli.commands._quality_map import add_map_options, check_map_options, run_map
 from cagesim.cli.console import console, parse_point, print_json, table
 from cagesim.cli.paths import LOGS
 from cagesim.errors import UsageError
@@ -39,6 +40,7 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--png", type=Path, metavar="FILE", help="picture path (default logs/quality_<name>.png)")
     p.add_argument("--no-png", action="store_true", help="do not draw the picture")
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
+    add_map_options(p)
     p.set_defaults(func=run)
     return p
 
@@ -91,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
     if args.budget < 1:
         raise UsageError(f"--budget should be a positive integer, got {args.budget}")
     names = s.robot_names
+    check_map_options(args, s)
     t0 = time.perf_counter()
     q = cage_quality(s.polygon, robots, s.radius, field=args.field, tolerance=args.tolerance, budget=args.budget, each=not args.no_each)
     seconds = time.perf_counter() - t0
@@ -101,6 +104,9 @@ def run(args: argparse.Namespace) -> int:
         png = args.png or LOGS / f"quality_{args.scenario.stem}.png"
         quality_figure(s.polygon.vertices, s.polygon.centroid, robots, s.radius, q, png, labels=names, title=f"{s.name}: {q.clearance.status.value}")
     summary = {"scenario": str(args.scenario), **record(q, names), "seconds": seconds, "png": str(png) if png else None}
+    qmap = run_map(args, s, names)
+    if qmap is not None:
+        summary["map"] = qmap
     if args.json:
         print_json(summary)
         return 0
