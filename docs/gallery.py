@@ -141,13 +141,18 @@ RUNS: tuple[Run, ...] = (
         Picture("quality_square_ring.png", "quality_square_ring",
                 "A square in a ring of four discs: the widest escape path, its bottleneck pose and the robots grown by the certified clearance."),
     )),
+    Run("plan", ("plan", "{S}/cage/tee_open.toml", "--robots", "3", "--budget", "12", "--top", "2", "--out", "{W}/plan_tee",
+                 "--png", "{W}/plan_tee.png"), (
+        Picture("plan_tee.png", "plan_tee_open",
+                "cagesim plan: the two best placements of three robots around the tee, each robot free to move within its dashed disc."),
+    )),
     Run("import", ("import", "{S}/parts/bracket.svg", "--id", "bracket", "--out", "{W}/bracket.toml"), (),
         note="draws nothing: it writes the polygon file and prints the error bound"),
     Run("dataset", ("dataset", "{S}/grasps/triangle.toml", "--robots", "3", "--per-part", "8", "--out", "{W}/ds"), (),
         note="draws nothing yet: it writes Parquet shards and a text card"),
 )
 
-GROUPS = ("demo", "capture", "classify", "simulate", "review", "validate", "grasps", "ropes", "cage", "energy", "quality", "import", "dataset")
+GROUPS = ("demo", "capture", "classify", "simulate", "review", "validate", "grasps", "ropes", "cage", "energy", "quality", "plan", "import", "dataset")
 
 
 def shown(args: tuple[str, ...]) -> str:
