@@ -187,8 +187,10 @@ def test_ctrl_c_stops_cage_region_on_ray_at_once(tmp_path: Path) -> None:
     seconds, out, err = _interrupt(proc, lambda: len(list(tiles.glob("tile-*.npz"))) >= 1)
     print(f"cage --region 48 --ray: exit {proc.returncode} {seconds:.2f} s after SIGINT")
     assert proc.returncode == 130 and seconds < LIMIT and out == "" and "Traceback" not in err
-    # the private local instance's processes (raylet, gcs, workers) stop with the driver
-    deadline = time.monotonic() + 20
+    # the private local instance's processes (raylet, gcs, workers) stop with the driver (within a
+    # minute: on a loaded machine, e.g. beside another test's Ray instance under xdist, a monitor
+    # process has been seen to take over 20 s)
+    deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         left = subprocess.run(["pgrep", "-f", f"session_[0-9_-]*_{proc.pid}/"], capture_output=True, text=True).stdout.split()
         if not left:

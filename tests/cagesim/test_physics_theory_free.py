@@ -15,7 +15,8 @@ import cagesim.physics
 
 PHYSICS = Path(cagesim.physics.__file__).resolve().parent
 #: The analytic modules the physics may use: geometry only.
-GEOMETRY = {"analytic.polygon", "analytic.decompose", "analytic.separation", "analytic.errors", "analytic.tolerance", "analytic.predicates"}
+GEOMETRY = {"analytic.polygon", "analytic.decompose", "analytic.separation", "analytic.errors", "analytic.tolerance", "analytic.predicates",
+            "analytic.field"}  # the one parser of a field vector (input checking, no prediction)
 
 
 def _analytic_imports(path: Path) -> list[tuple[str, str | None]]:
