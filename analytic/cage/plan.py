@@ -387,6 +387,42 @@ class _Scorer:
 
 
 # ------------------------------------------------------------------------------ the search
+def _plan_inputs(
+    polygon: Any, k: Any, radius: Any, measure: Any, field: Any, obstacles: Sequence[Any], region: Any, budget: Any, top: Any,
+    tolerance: float, slices: int,
+) -> tuple[str, int, float, int, Polygon, float, FloatArray | None, Any]:
+    """:func:`plan_cage`'s inputs checked: ``(measure, k, tolerance, slices, polygon, radius, field, region)``.
+
+    Raises
+    ------
+    GeometryError
+        Any input out of range (the part, radius and obstacles are validated as a scene is).
+    """
+    meas = _check_measure(measure)
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or int(k) < 1:
+        raise InputShapeError(f"k should be a positive integer (robots), got {k!r}", expected="int >= 1", got=repr(k))
+    for name, val in (("budget", budget), ("top", top)):
+        if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or int(val) < 1:
+            raise InputShapeError(f"{name} should be a positive integer, got {val!r}", expected="int >= 1", got=repr(val))
+    tol, slices = check_tolerance(tolerance, slices)
+    P = polygon if isinstance(polygon, Polygon) else Polygon.from_points(polygon)
+    r = float(radius)
+    if not (math.isfinite(r) and r >= 0):
+        raise InputShapeError(f"radius should be a finite number >= 0, got {radius!r}", expected=">= 0", got=repr(radius))
+    f: FloatArray | None = None
+    if meas == "energy":
+        if field is None:
+            raise InputShapeError("measure='energy' needs a field, e.g. (0, -9.81)", expected="(2,) float", got="None")
+        f = check_field(field)
+    reg = None
+    if region is not None:
+        reg = region if isinstance(region, shapely.Geometry) else shapely.Polygon(np.asarray(region, dtype=float).reshape(-1, 2))
+        if reg.is_empty or not reg.is_valid:
+            raise InputShapeError("region should be a valid, non-empty area", expected="polygon", got=str(reg)[:60])
+    Scene.build(P, np.zeros((0, 2)), r, obstacles, allow_empty=True)  # validates part, radius and obstacles (no probe robot)
+    return meas, int(k), tol, slices, P, r, f, reg
+
+
 def plan_cage(
     polygon: Any,
     k: int,
@@ -454,34 +490,12 @@ def plan_cage(
     >>> plan.best.status.value
     'captured'
     """
-    meas = _check_measure(measure)
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or int(k) < 1:
-        raise InputShapeError(f"k should be a positive integer (robots), got {k!r}", expected="int >= 1", got=repr(k))
-    for name, val in (("budget", budget), ("top", top)):
-        if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or int(val) < 1:
-            raise InputShapeError(f"{name} should be a positive integer, got {val!r}", expected="int >= 1", got=repr(val))
-    tol, slices = check_tolerance(tolerance, slices)
-    P = polygon if isinstance(polygon, Polygon) else Polygon.from_points(polygon)
-    r = float(radius)
-    if not (math.isfinite(r) and r >= 0):
-        raise InputShapeError(f"radius should be a finite number >= 0, got {radius!r}", expected=">= 0", got=repr(radius))
-    f: FloatArray | None = None
-    if meas == "energy":
-        if field is None:
-            raise InputShapeError("measure='energy' needs a field, e.g. (0, -9.81)", expected="(2,) float", got="None")
-        f = check_field(field)
-    reg = None
-    if region is not None:
-        reg = region if isinstance(region, shapely.Geometry) else shapely.Polygon(np.asarray(region, dtype=float).reshape(-1, 2))
-        if reg.is_empty or not reg.is_valid:
-            raise InputShapeError("region should be a valid, non-empty area", expected="polygon", got=str(reg)[:60])
-    Scene.build(P, [[1e3 * (1 + P.diameter), 0.0]], r, obstacles)  # validates part, radius and obstacles
+    meas, kk, tol, slices, P, r, f, reg = _plan_inputs(polygon, k, radius, measure, field, obstacles, region, budget, top, tolerance, slices)
     D = P.diameter
     rings = _Rings(P, r)
     offsets = [o * D for o in OFFSETS]
     score = _Scorer(P, r, meas, f, obstacles, reg, tol, slices)
     rng = np.random.default_rng(int(seed))
-    kk = int(k)
     n_sample = max(1, int(round(budget * SAMPLE_SHARE)))
 
     def place(params: FloatArray) -> FloatArray:

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import shapely
 
 from analytic import GeometryError, Polygon, check_proof, path_clearance, verify_cage
 from analytic.cage.plan import all_robot_margin, plan_cage, ring_position
@@ -100,3 +101,11 @@ def test_region_ring_and_bad_input():
         args = {"k": 3, **kw}
         with pytest.raises(GeometryError, match=word):
             plan_cage(SQUARE, args.pop("k"), R, **args)
+
+
+def test_a_part_anywhere_in_the_plane():
+    """No probe robot: a part covering the point a far-away probe would have used is planned like any other."""
+    P = Polygon.from_points([(5470.0, -1.0), (5474.0, -1.0), (5474.0, 1.0), (5470.0, 1.0)])   # covers (1000(1 + D), 0), D = √20
+    assert P.to_shapely().contains(shapely.Point(1000 * (1 + P.diameter), 0.0))
+    p = plan_cage(P, 3, 0.05 * P.diameter, budget=2, seed=0, top=1)
+    assert len(p.placements) == 1
