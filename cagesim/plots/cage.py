@@ -3,7 +3,6 @@ captured free cells over a few orientation slices, and cage regions."""
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -11,15 +10,10 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from cagesim.plots.common import COLORS, draw_discs, draw_polygon, draw_shapely, finish_axes, new_figure, robot_handle, save, wrap
+from cagesim.plots.common import COLORS, draw_discs, draw_polygon, draw_shapely, finish_axes, new_figure, placed, robot_handle, save, wrap
 
 __all__ = ["plot_verdict", "plot_cage_region"]
 
-
-def _placed(local: np.ndarray, pose: Sequence[float]) -> np.ndarray:
-    x, y, t = (float(v) for v in pose)
-    c, s = math.cos(t), math.sin(t)
-    return np.c_[c * local[:, 0] - s * local[:, 1] + x, s * local[:, 0] + c * local[:, 1] + y]
 
 
 def _names(robots: np.ndarray, labels: Sequence[str] | None) -> list[str]:
@@ -58,7 +52,7 @@ def plot_verdict(
     robots = np.asarray(robots, dtype=float).reshape(-1, 2)
     names = _names(robots, labels)
     status = str(verdict.status)
-    start = _placed(local, (*centroid, 0.0))
+    start = placed(local, (*centroid, 0.0))
     obstacle_handles = [Patch(facecolor="#555555", edgecolor="black", label="obstacles")] if len(obstacles) else []
     if status == "captured" and verdict.proof is not None:
         reached = np.flatnonzero(verdict.proof.reached())
@@ -71,7 +65,7 @@ def plot_verdict(
             cell = verdict.proof.cells[i]
             draw_shapely(ax, cell, facecolor=COLORS["good"], edgecolor="black", alpha=0.6, linewidth=0.6)
             rp = cell.representative_point()
-            mid = _placed(local, (rp.x, rp.y, 0.5 * (a + b)))
+            mid = placed(local, (rp.x, rp.y, 0.5 * (a + b)))
             draw_polygon(ax, mid, fill=False, linestyle="--")
             for o in obstacles:
                 draw_polygon(ax, o, facecolor="#555555", edgecolor="black")
@@ -102,9 +96,9 @@ def plot_verdict(
         k = min(16, len(poses))
         idx = np.linspace(0, len(poses) - 1, k).round().astype(int)
         for j, i in enumerate(idx):
-            placed = _placed(local, poses[i])
-            points.append(placed)
-            draw_polygon(ax, placed, fill=True, alpha=0.08 + 0.5 * j / max(1, k - 1))
+            outline = placed(local, poses[i])
+            points.append(outline)
+            draw_polygon(ax, outline, fill=True, alpha=0.08 + 0.5 * j / max(1, k - 1))
         (line,) = ax.plot(poses[:, 0], poses[:, 1], "-", color=COLORS["bad"], linewidth=1.2, label="centroid path")
         handles += [
             line,

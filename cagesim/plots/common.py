@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
@@ -76,6 +77,13 @@ def robot_handle(radius: float, labels: Sequence[str] | None = None, *, color: s
         return Patch(facecolor=color or COLORS["robot"], edgecolor="black", alpha=0.85, label=label)
     return Line2D([], [], marker="o", linestyle="none", color=color or COLORS["robot"], markeredgecolor="black", label=label)
 
+
+
+def placed(local: np.ndarray, pose: Sequence[float] | np.ndarray) -> np.ndarray:
+    """The part's vertices ``local`` (relative to its centroid, ``(n, 2)``) placed at pose ``(x, y, θ)``."""
+    x, y, t = (float(v) for v in pose)
+    c, s = math.cos(t), math.sin(t)
+    return np.c_[c * local[:, 0] - s * local[:, 1] + x, s * local[:, 0] + c * local[:, 1] + y]
 
 def draw_polygon(ax: Axes, vertices: np.ndarray, *, fill: bool = True, alpha: float = 1.0, **kw: Any) -> None:
     """Draw a closed polygon ``(n, 2)``."""

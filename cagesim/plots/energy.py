@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -15,6 +14,7 @@ from cagesim.plots.common import (
     draw_polygon,
     finish_axes,
     new_figure,
+    placed,
     robot_handle,
     save,
     wrap,
@@ -22,11 +22,6 @@ from cagesim.plots.common import (
 
 __all__ = ["energy_figure"]
 
-
-def _placed(local: np.ndarray, pose: Sequence[float]) -> np.ndarray:
-    x, y, t = (float(v) for v in pose)
-    c, s = math.cos(t), math.sin(t)
-    return np.c_[c * local[:, 0] - s * local[:, 1] + x, s * local[:, 0] + c * local[:, 1] + y]
 
 
 def energy_figure(
@@ -85,10 +80,10 @@ def energy_figure(
         line.set_label("escape path of the centroid, as the verifier found it\n(not shortened: a loop is a detour the escape does not need)")
         handles.append(line)
         for q in p[:: max(1, len(p) // 8)]:
-            draw_polygon(ax, _placed(local, q), fill=False, alpha=0.25, edgecolor=COLORS["neutral"], linewidth=0.8)
+            draw_polygon(ax, placed(local, q), fill=False, alpha=0.25, edgecolor=COLORS["neutral"], linewidth=0.8)
         handles.append(Line2D([], [], color=COLORS["neutral"], alpha=0.5, linewidth=0.8, label="part along the path"))
     if result.saddle is not None:
-        draw_polygon(ax, _placed(local, result.saddle), fill=False, edgecolor=COLORS["bad"], linewidth=1.6)
+        draw_polygon(ax, placed(local, result.saddle), fill=False, edgecolor=COLORS["bad"], linewidth=1.6)
         ax.plot([result.saddle[0]], [result.saddle[1]], "x", color=COLORS["bad"])
         handles.append(Line2D([], [], color=COLORS["bad"], linewidth=1.6, marker="x", label="saddle pose (highest point of the path)"))
     draw_discs(ax, robots, radius, labels=labels)

@@ -10,13 +10,12 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from cagesim.plots.common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, robot_handle, save, wrap
+from cagesim.plots.common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, placed, robot_handle, save, wrap
 
 __all__ = ["plan_figure", "robot_names"]
 
@@ -26,20 +25,15 @@ def robot_names(k: int) -> list[str]:
     return ["a", "b", "c", *(f"others.{j}" for j in range(max(0, k - 3)))][:k]
 
 
-def _placed(local: np.ndarray, pose: Sequence[float] | np.ndarray) -> np.ndarray:
-    x, y, t = (float(v) for v in pose)
-    c, s = math.cos(t), math.sin(t)
-    return np.c_[c * local[:, 0] - s * local[:, 1] + x, s * local[:, 0] + c * local[:, 1] + y]
-
 
 def _path(ax: Any, local: np.ndarray, path: np.ndarray | None, mark: np.ndarray | None, label: str, mark_label: str) -> None:
     if path is not None:
         p = np.asarray(path)
         ax.plot(p[:, 0], p[:, 1], "-", color=COLORS["robot_c"], linewidth=1.1, label=label)
         for q in p[:: max(1, len(p) // 6)]:
-            draw_polygon(ax, _placed(local, q), fill=False, alpha=0.25, edgecolor=COLORS["neutral"], linewidth=0.7)
+            draw_polygon(ax, placed(local, q), fill=False, alpha=0.25, edgecolor=COLORS["neutral"], linewidth=0.7)
     if mark is not None:
-        draw_polygon(ax, _placed(local, mark), fill=False, edgecolor=COLORS["bad"], linewidth=1.4, label=mark_label)
+        draw_polygon(ax, placed(local, mark), fill=False, edgecolor=COLORS["bad"], linewidth=1.4, label=mark_label)
 
 
 def _view(V: np.ndarray, robots: Any, reach: float) -> tuple[float, float, float, float]:

@@ -9,15 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from cagesim.plots.common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, robot_handle, save, wrap
+from cagesim.plots.common import COLORS, draw_discs, draw_polygon, finish_axes, new_figure, placed, robot_handle, save, wrap
 
 __all__ = ["quality_figure"]
 
-
-def _placed(local: np.ndarray, pose: Sequence[float] | np.ndarray) -> np.ndarray:
-    x, y, t = (float(v) for v in pose)
-    c, s = math.cos(t), math.sin(t)
-    return np.c_[c * local[:, 0] - s * local[:, 1] + x, s * local[:, 0] + c * local[:, 1] + y]
 
 
 def quality_figure(
@@ -48,13 +43,13 @@ def quality_figure(
         p = np.asarray(ec.path)
         ax.plot(p[:, 0], p[:, 1], "-", color=COLORS["robot_c"], linewidth=1.2, label="widest escape path (centroid)")
         for q in p[:: max(1, len(p) // 8)]:
-            draw_polygon(ax, _placed(local, q), fill=False, alpha=0.25, edgecolor=COLORS["neutral"], linewidth=0.8)
+            draw_polygon(ax, placed(local, q), fill=False, alpha=0.25, edgecolor=COLORS["neutral"], linewidth=0.8)
     if ec.bottleneck is not None:
         b = np.asarray(ec.bottleneck)
         blocker = str(ec.blocker)
         if labels is not None and blocker.startswith("robot ") and blocker[6:].isdigit() and int(blocker[6:]) < len(labels):
             blocker = f"robot {labels[int(blocker[6:])]}"
-        draw_polygon(ax, _placed(local, b), fill=False, edgecolor=COLORS["bad"], linewidth=1.6, label=f"bottleneck pose (next to {blocker})")
+        draw_polygon(ax, placed(local, b), fill=False, edgecolor=COLORS["bad"], linewidth=1.6, label=f"bottleneck pose (next to {blocker})")
         ax.plot([b[0]], [b[1]], "x", color=COLORS["bad"])
     if ec.path is not None and math.isfinite(ec.lower) and ec.lower > 0:
         for c in np.asarray(robots, float):
