@@ -387,6 +387,25 @@ class _Scorer:
 
 
 # ------------------------------------------------------------------------------ the search
+def _seed_pool(
+    rng: np.random.Generator, kk: int, offsets: list[float], size: int, place: Callable[[FloatArray], FloatArray], score: Any
+) -> list[tuple[float, int, FloatArray]]:
+    """A pool of ``size`` seeded spread sets of ``kk`` ring parameters ``(u, offset)``, the valid ones
+    ranked by the cheap translational blocking depth (deepest first, ties by draw order)."""
+    pool: list[tuple[float, int, FloatArray]] = []
+    for n in range(size):
+        u0 = rng.random()
+        jit = (JITTER, 0.5 * JITTER, 0.0)[n % 3]  # sets closer to even spacing too (the last on the nearest ring)
+        us = (u0 + np.arange(kk) / kk + rng.uniform(-jit, jit, kk) / kk) % 1.0
+        ds = np.array(offsets)[rng.integers(0, len(offsets), kk)] if n % 3 < 2 else np.full(kk, offsets[0])
+        params = np.c_[us, ds]
+        R = place(params)
+        if score.valid(R):
+            pool.append((score.depth(R), n, params))
+    pool.sort(key=lambda t: (-t[0], t[1]))
+    return pool
+
+
 def _plan_inputs(
     polygon: Any, k: Any, radius: Any, measure: Any, field: Any, obstacles: Sequence[Any], region: Any, budget: Any, top: Any,
     tolerance: float, slices: int,
@@ -505,18 +524,7 @@ def plan_cage(
         if progress is not None:
             progress(min(score.scored, int(budget)), int(budget))
 
-    # a pool of seeded spread sets, ranked by the cheap translational blocking depth, scored best first
-    pool: list[tuple[float, int, FloatArray]] = []
-    for n in range(max(POOL, 4 * n_sample)):
-        u0 = rng.random()
-        jit = (JITTER, 0.5 * JITTER, 0.0)[n % 3]  # sets closer to even spacing too (the last on the nearest ring)
-        us = (u0 + np.arange(kk) / kk + rng.uniform(-jit, jit, kk) / kk) % 1.0
-        ds = np.array(offsets)[rng.integers(0, len(offsets), kk)] if n % 3 < 2 else np.full(kk, offsets[0])
-        params = np.c_[us, ds]
-        R = place(params)
-        if score.valid(R):
-            pool.append((score.depth(R), n, params))
-    pool.sort(key=lambda t: (-t[0], t[1]))
+    pool = _seed_pool(rng, kk, offsets, max(POOL, 4 * n_sample), place, score)
     found: list[tuple[PlannedCage, FloatArray]] = []
     for _, _, params in pool:
         if score.scored >= n_sample:
