@@ -170,10 +170,11 @@ def test_ctrl_c_stops_a_validate_campaign_on_a_pool(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_ctrl_c_stops_an_energy_map_on_a_pool(tmp_path: Path) -> None:
-    proc = _start(["energy", str(REPO / "scenarios/energy/u_hanging.toml"), "--map", "24", "--workers", "2", "--no-png"], tmp_path)
+    # 64 × 64: on an idle machine a 24 × 24 map finished (3 s) before the interrupt came
+    proc = _start(["energy", str(REPO / "scenarios/energy/u_hanging.toml"), "--map", "64", "--workers", "2", "--no-png"], tmp_path)
     started = time.monotonic()
     seconds, out, err = _interrupt(proc, lambda: time.monotonic() - started > 8)
-    print(f"energy --map 24 --workers 2: exit {proc.returncode} {seconds:.2f} s after SIGINT")
+    print(f"energy --map 64 --workers 2: exit {proc.returncode} {seconds:.2f} s after SIGINT")
     assert proc.returncode == 130 and seconds < LIMIT and out == "" and "Traceback" not in err
     time.sleep(0.5)
     assert _no_children_left(proc.pid)
