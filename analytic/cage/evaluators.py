@@ -28,8 +28,7 @@ total)``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol, cast, runtime_checkable
+from typing import Any, Callable, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 import shapely
@@ -43,13 +42,17 @@ from .shapes import Rings, minkowski_sum, rings_of
 __all__ = [
     "EVALUATORS",
     "Evaluations",
+    "FastEvaluator",
     "ReferenceEvaluator",
     "SliceCells",
     "SliceEvaluator",
+    "cells_of_parts",
     "components",
     "evaluator_of",
     "forbidden_pieces",
     "forbidden_set",
+    "PieceGroup",
+    "piece_groups",
     "slice_cells",
 ]
 
@@ -84,40 +87,97 @@ class Evaluations:
         return f"Evaluations({self.count} of {self.total})"
 
 
-@dataclass
 class SliceCells:
     """One evaluated slice.
 
     Attributes
     ----------
     forbidden : shapely geometry
-        The union of the slice's configuration obstacles (translations of the centroid).
+        The union of the slice's configuration obstacles (translations of the centroid); an
+        evaluator may build it on first access.
     cells : list
         ``cells[0]`` stands for the unbounded cell (None: built on demand by the slice graph,
         clipped to the scene's box); ``cells[1:]`` are the bounded free cells.
     filled : list of shapely polygons
         The outer obstacles with their bounded holes filled (prepared): the unbounded cell is
-        the box minus their union. A hole joined to the outside at a point stays open.
+        the box minus their union. A hole joined to the outside at a point stays open. An
+        evaluator may build them on first access (:meth:`filled_bounds` is known before).
+    tree : shapely.STRtree or None
+        The slice graph's search tree of the bounded cells (built by it on first use).
+
+    Parameters
+    ----------
+    forbidden : shapely geometry or callable() -> geometry
+    cells : list
+    filled : list of shapely polygons, or callable() -> list
+    filled_bounds : (f, 4) float, optional
+        With a callable ``filled``: boxes ``(xmin, ymin, xmax, ymax)`` such that every filled
+        polygon lies in one of them (a filled polygon can properly contain a set only when one
+        box holds that set's box strictly inside).
     """
 
-    forbidden: BaseGeometry
-    cells: list[BaseGeometry | None]
-    filled: list[BaseGeometry]
-    tree: shapely.STRtree | None = None
-    _bounded: Any = field(default=None, repr=False)
-    _filled: Any = field(default=None, repr=False)
+    __slots__ = ("cells", "tree", "_forbidden", "_filled", "_filled_bounds", "_bounded", "_bounded_bounds", "_filled_arr")
+
+    def __init__(
+        self,
+        forbidden: BaseGeometry | Callable[[], BaseGeometry],
+        cells: list[BaseGeometry | None],
+        filled: list[BaseGeometry] | Callable[[], list[BaseGeometry]],
+        tree: shapely.STRtree | None = None,
+        filled_bounds: FloatArray | None = None,
+    ) -> None:
+        self._forbidden = forbidden
+        self.cells = cells
+        self._filled = filled
+        self.tree = tree
+        self._filled_bounds = filled_bounds
+        self._bounded: NDArray[np.object_] | None = None
+        self._bounded_bounds: FloatArray | None = None
+        self._filled_arr: NDArray[np.object_] | None = None
+
+    def __repr__(self) -> str:
+        return f"SliceCells({len(self.cells) - 1} bounded cells)"
+
+    @property
+    def forbidden(self) -> BaseGeometry:
+        f = self._forbidden
+        if callable(f):
+            f = self._forbidden = f()
+        return f
+
+    @property
+    def filled(self) -> list[BaseGeometry]:
+        f = self._filled
+        if callable(f):
+            f = self._filled = f()
+            self._filled_bounds = None
+        return f
+
+    def filled_bounds(self) -> FloatArray:
+        """(f, 4) float: boxes holding the filled polygons (of the polygons themselves once built)."""
+        if self._filled_bounds is None:
+            fl = self.filled
+            self._filled_bounds = shapely.bounds(np.array(fl, dtype=object)) if fl else np.zeros((0, 4))
+        return self._filled_bounds
 
     def bounded(self) -> NDArray[np.object_]:
         """The bounded cells ``cells[1:]`` as an object array (built once)."""
         if self._bounded is None:
             self._bounded = np.array(self.cells[1:], dtype=object)
-        return cast("NDArray[np.object_]", self._bounded)
+        return self._bounded
+
+    def bounded_bounds(self) -> FloatArray:
+        """(c, 4) float: the boxes of the bounded cells (built once)."""
+        if self._bounded_bounds is None:
+            b = self.bounded()
+            self._bounded_bounds = shapely.bounds(b) if len(b) else np.zeros((0, 4))
+        return self._bounded_bounds
 
     def filled_array(self) -> NDArray[np.object_]:
         """:attr:`filled` as an object array (built once)."""
-        if self._filled is None:
-            self._filled = np.array(self.filled, dtype=object)
-        return cast("NDArray[np.object_]", self._filled)
+        if self._filled_arr is None:
+            self._filled_arr = np.array(self.filled, dtype=object)
+        return self._filled_arr
 
 
 @runtime_checkable
@@ -182,9 +242,35 @@ def forbidden_pieces(
     ``fixed > 0`` (and no ``extra`` on them) the first ``fixed`` robots and the obstacles come
     as one piece, their union, cached on the scene's part.
     """
+    return [g for grp in piece_groups(scene, a, b, mode, extra, fixed) for g in grp.pieces]
+
+
+class PieceGroup(NamedTuple):
+    """Configuration obstacles of one slice built alike (see :func:`piece_groups`)."""
+
+    pieces: list[BaseGeometry]
+    """The pieces (shapely polygons, or multi-part geometry for ``shape = None``)."""
+    shape: tuple[str, float, float] | None
+    """``(mode, half-width, extra)`` of the part's robot shape they are copies of (None: obstacles, fixed union)."""
+    offsets: FloatArray | None
+    """(g, 2) float: the robots they are placed at (their copies of the shape are turned by ``angle``)."""
+    angle: float
+    """The turn ``θm + π`` of the shape's copies (radians)."""
+
+
+def piece_groups(
+    scene: Scene,
+    a: float,
+    b: float,
+    mode: str,
+    extra: FloatArray | None = None,
+    fixed: int = 0,
+) -> list[PieceGroup]:
+    """:func:`forbidden_pieces` in groups: the robots' copies of one turned shape per group (one per
+    distinct ``extra``), then the fixed robots' union or the obstacles' pieces."""
     part = scene.part
     mid, half = 0.5 * (a + b), 0.5 * (b - a)
-    pieces: list[BaseGeometry] = []
+    groups: list[PieceGroup] = []
     ang = mid + math.pi  # −R(θm) X = R(θm + π) X
     first = 0
     if fixed > 0 and (extra is None or not np.any(extra[:fixed])):
@@ -195,22 +281,21 @@ def forbidden_pieces(
             U = forbidden_set(sub, a, b, mode)
             part.keep_fixed_union(key, U)
         if not U.is_empty:
-            pieces.append(U)
+            groups.append(PieceGroup([U], None, None, 0.0))
         first = fixed
-    _robot_pieces(pieces, scene, mode, half, ang, extra, first)
+    _robot_pieces(groups, scene, mode, half, ang, extra, first)
     if first > 0:
-        return pieces
+        return groups
     if scene.obstacles:
         E = part.obstacle_shape(mode, half)
         if not E.is_empty:
             Er = shapely.union_all(_rotated(rings_of(E), ang, np.zeros(2)))
-            for o in scene.obstacle_geoms:
-                pieces.append(minkowski_sum(o, Er))
-    return pieces
+            groups.append(PieceGroup([minkowski_sum(o, Er) for o in scene.obstacle_geoms], None, None, 0.0))
+    return groups
 
 
 def _robot_pieces(
-    pieces: list[BaseGeometry], scene: Scene, mode: str, half: float, ang: float, extra: FloatArray | None, first: int
+    groups: list[PieceGroup], scene: Scene, mode: str, half: float, ang: float, extra: FloatArray | None, first: int
 ) -> None:
     """Append the pieces of robots ``first …`` (grouped by their extra erosion, one call per group)."""
     R = scene.robots[first:]
@@ -218,11 +303,12 @@ def _robot_pieces(
         return
     part = scene.part
     if extra is None:
-        pieces.extend(_rotated_many(part.robot_shape(mode, half, 0.0), ang, R))
+        groups.append(PieceGroup(_rotated_many(part.robot_shape(mode, half, 0.0), ang, R), (mode, half, 0.0), R, ang))
         return
     e = np.asarray(extra, dtype=float)[first:]
     for val in dict.fromkeys(e.tolist()):
-        pieces.extend(_rotated_many(part.robot_shape(mode, half, float(val)), ang, R[e == val]))
+        sel = R[e == val]
+        groups.append(PieceGroup(_rotated_many(part.robot_shape(mode, half, float(val)), ang, sel), (mode, half, float(val)), sel, ang))
 
 
 def forbidden_set(scene: Scene, a: float, b: float, mode: str, extra: FloatArray | None = None, fixed: int = 0) -> BaseGeometry:
@@ -241,10 +327,30 @@ def slice_cells(scene: Scene, a: float, b: float, mode: str, extra: FloatArray |
     U = shapely.union_all(pieces) if pieces else shapely.Polygon()
     parts = shapely.get_parts(U)
     parts = parts[~shapely.is_empty(parts)] if len(parts) else parts
+    cells, filled = cells_of_parts(parts)
+    return SliceCells(U, cells, filled)
+
+
+def cells_of_parts(parts: NDArray[np.object_]) -> tuple[list[BaseGeometry | None], list[BaseGeometry]]:
+    """The cells and filled outer obstacles (prepared) of the polygons ``parts`` of a forbidden union.
+
+    ``parts`` (p,) are the non-empty polygons of the union (interiors disjoint). Returns
+    ``cells`` (``cells[0]`` None, the unbounded cell) and ``filled`` as :class:`SliceCells` holds them.
+    """
     polys: list[BaseGeometry] = parts.tolist()
     nholes = shapely.get_num_interior_rings(parts) if len(parts) else np.zeros(0, dtype=int)
     cells: list[BaseGeometry | None] = [None]
     filled: list[BaseGeometry] = []
+    if len(polys) == 1 and nholes[0] == 1:  # the common case of a caging slice, in fewer calls
+        g = polys[0]
+        shell, ring = shapely.get_exterior_ring(g), shapely.get_interior_ring(g, 0)
+        if shapely.intersects(shell, ring):
+            f = shapely.Polygon(g.exterior.coords, [ring.coords])
+        else:
+            cells.append(shapely.polygons(ring))
+            f = shapely.polygons(shell)
+        shapely.prepare(f)
+        return cells, [f]
     if not nholes.any():
         filled = shapely.polygons(shapely.get_exterior_ring(parts)).tolist() if polys else []
     else:
@@ -284,7 +390,7 @@ def slice_cells(scene: Scene, a: float, b: float, mode: str, extra: FloatArray |
                     filled.append(shapely.polygons(polys[gi].exterior))
     if filled:
         shapely.prepare(np.array(filled, dtype=object))
-    return SliceCells(U, cells, filled)
+    return cells, filled
 
 
 def components(free: BaseGeometry, as_groups: bool = False) -> Any:
@@ -338,8 +444,10 @@ class ReferenceEvaluator:
         return "ReferenceEvaluator()"
 
 
+from .fast import FastEvaluator  # noqa: E402  (it builds on the functions above)
+
 #: The evaluators the ``evaluator=`` keyword knows by name (the first is the default).
-EVALUATORS: dict[str, Callable[[], SliceEvaluator]] = {"reference": ReferenceEvaluator}
+EVALUATORS: dict[str, Callable[[], SliceEvaluator]] = {"reference": ReferenceEvaluator, "fast": FastEvaluator}
 
 
 def evaluator_of(evaluator: SliceEvaluator | str | None) -> SliceEvaluator:

@@ -32,7 +32,7 @@ from shapely.geometry.base import BaseGeometry
 
 from ..errors import InputShapeError, NonFiniteError, NoRobotsError, ObstacleOverlapError, RobotInsidePolygonError
 from ..polygon import Polygon, as_points
-from .shapes import Rings, common_shape, quad_segs_for, rings_of, safe_buffer, swept_shape
+from .shapes import Rings, common_shape, convex_rings, quad_segs_for, rings_of, safe_buffer, swept_shape
 
 __all__ = ["Part", "as_robots", "pose_steps", "ARC_FRACTION", "ARC_FLOOR", "GROWN_ARC", "GROWN_ARC_FLOOR", "PART_CACHE_ENTRIES"]
 
@@ -92,6 +92,8 @@ class Part:
         self._grown: dict[str, BaseGeometry] = {}
         #: (fixed robots and obstacles key, mode, θ₀, θ₁) → union of their configuration obstacles
         self._fixed: dict[tuple[bytes, str, float, float], BaseGeometry] = {}
+        #: (mode, half-width, extra) → the grown difference body of :meth:`robot_shape`'s hull, and its convexity
+        self._convex: dict[tuple[str, float, float], tuple[BaseGeometry, bool]] = {}
 
     # ------------------------------------------------------------------ pickling: polygon and radius only
     def __getstate__(self) -> dict[str, Any]:
@@ -108,7 +110,7 @@ class Part:
     @property
     def cached(self) -> int:
         """Number of shapes held in this part's caches."""
-        return len(self._robot) + len(self._obstacle) + len(self._grown) + len(self._fixed)
+        return len(self._robot) + len(self._obstacle) + len(self._grown) + len(self._fixed) + len(self._convex)
 
     def clear(self) -> None:
         """Forget every cached shape (e.g. to time cold queries)."""
@@ -288,6 +290,30 @@ class Part:
             g = rings_of(geom)
             self._robot[key] = g
         return g
+
+    def robot_difference(self, mode: str, half: float, extra: float = 0.0) -> tuple[BaseGeometry, bool]:
+        """The difference body ``H ⊕ (−H)`` of the convex hull ``H`` of :meth:`robot_shape` ``S``, grown by
+        ``TOL.coincide · D`` (mitred, prepared), and whether ``S`` is convex (``H = S``, :func:`.shapes.convex_rings`).
+
+        Two copies ``R S + p`` and ``R S + q`` of the shape (one rotation ``R``) can meet only if
+        ``Rᵀ (p − q)`` lies in ``S ⊕ (−S) ⊆ H ⊕ (−H)``: a point outside the grown body is a disjoint
+        pair whatever the rounding of the copies' coordinates; for a convex ``S`` a point inside
+        the body itself is a meeting pair.
+        """
+        key = (mode, half, extra)
+        got = self._convex.get(key)
+        if got is None:
+            self._room(self._convex)
+            rings = self.robot_shape(mode, half, extra)
+            xy = np.vstack([r[0] for r in rings]) if rings else np.zeros((1, 2))
+            hull = shapely.MultiPoint(xy).convex_hull
+            h = np.asarray(shapely.get_coordinates(hull), dtype=float)
+            d = (h[:, None, :] - h[None, :, :]).reshape(-1, 2)
+            body = shapely.MultiPoint(d).convex_hull.buffer(self.polygon.length_tol("coincide"), join_style="mitre")
+            shapely.prepare(body)
+            got = (body, convex_rings(rings))
+            self._convex[key] = got
+        return got
 
     def obstacle_shape(self, mode: str, half: float) -> BaseGeometry:
         """Common (over) or swept (under) ``P₀``, to be reflected, rotated and summed with obstacles."""

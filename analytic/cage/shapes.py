@@ -13,13 +13,14 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry.base import BaseGeometry
 
-from ..tolerance import FLOOR
+from ..tolerance import FLOOR, TOL
 
 __all__ = [
     "Rings",
     "SAMPLES",
     "SIMPLIFY",
     "common_shape",
+    "convex_rings",
     "minkowski_sum",
     "quad_segs_for",
     "rings_of",
@@ -112,6 +113,26 @@ def rings_of(geom: BaseGeometry) -> Rings:
             continue
         out.append((np.asarray(g.exterior.coords), [np.asarray(h.coords) for h in g.interiors]))
     return out
+
+
+def convex_rings(rings: Rings) -> bool:
+    """True when ``rings`` is one hole-free ring that turns the same way at every vertex, each turn's
+    sine above ``TOL.collinear`` (so rounding in a rotated, translated copy keeps it convex).
+
+    Rings with nearly collinear vertices count as not convex (callers then take the general path).
+    """
+    if len(rings) != 1 or rings[0][1]:
+        return False
+    xy = np.asarray(rings[0][0], dtype=float)
+    if len(xy) > 1 and np.array_equal(xy[0], xy[-1]):
+        xy = xy[:-1]
+    if len(xy) < 3:
+        return False
+    e = np.diff(np.vstack([xy, xy[:1]]), axis=0)
+    f = np.roll(e, -1, axis=0)
+    cross = e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0]
+    lim = TOL.collinear * np.hypot(e[:, 0], e[:, 1]) * np.hypot(f[:, 0], f[:, 1])
+    return bool(np.all(cross > lim) or np.all(cross < -lim))
 
 
 def sample_angles(half: float) -> FloatArray:

@@ -206,6 +206,10 @@ class SliceGraph:
             hits = tree.query(p, predicate="intersects")
             if len(hits):
                 return int(hits[0]) + 1
+        x, y = float(point[0]), float(point[1])
+        fb = sl.filled_bounds()
+        if not np.any((fb[:, 0] < x) & (x < fb[:, 2]) & (fb[:, 1] < y) & (y < fb[:, 3])):
+            return 0
         for f in sl.filled:
             if f.contains_properly(p):
                 return None
@@ -229,14 +233,10 @@ class SliceGraph:
             for x, y in zip(left.tolist(), right.tolist()):
                 links[x + 1].append(y + 1)
         if len(bi):  # bounded cells of i meeting the unbounded region of k
-            fk = sk.filled_array()
-            inside = shapely.contains_properly(fk[:, None], bi[None, :]).any(axis=0) if len(fk) else np.zeros(len(bi), dtype=bool)
-            for x in np.flatnonzero(~inside).tolist():
+            for x in np.flatnonzero(~_held(sk, si.bounded_bounds(), bi)).tolist():
                 links[x + 1].append(0)
         if len(bk):  # the unbounded region of i meeting bounded cells of k
-            fi = si.filled_array()
-            inside = shapely.contains_properly(fi[:, None], bk[None, :]).any(axis=0) if len(fi) else np.zeros(len(bk), dtype=bool)
-            links[0].extend((np.flatnonzero(~inside) + 1).tolist())
+            links[0].extend((np.flatnonzero(~_held(si, sk.bounded_bounds(), bk)) + 1).tolist())
         self._links_cache[key] = links
         return links
 
@@ -301,6 +301,29 @@ class SliceGraph:
                         parent[nb] = node
                         queue.append(nb)
         return parent, hits
+
+
+def _held(sl: SliceCells, boxes: FloatArray, geoms: NDArray[np.object_]) -> NDArray[np.bool_]:
+    """(c,) bool: which of ``geoms`` (boxes ``boxes`` (c, 4)) lie properly inside a filled obstacle of ``sl``.
+
+    Only a geometry whose box is strictly inside a filled obstacle's box can be; the filled
+    obstacles are built (and tested with ``contains_properly``) only when one is.
+    """
+    out = np.zeros(len(geoms), dtype=bool)
+    fb = sl.filled_bounds()
+    if not len(fb):
+        return out
+    cand = (
+        (fb[None, :, 0] < boxes[:, None, 0])
+        & (boxes[:, None, 2] < fb[None, :, 2])
+        & (fb[None, :, 1] < boxes[:, None, 1])
+        & (boxes[:, None, 3] < fb[None, :, 3])
+    ).any(axis=1)
+    if cand.any():
+        idx = np.flatnonzero(cand)
+        fk = sl.filled_array()
+        out[idx] = shapely.contains_properly(fk[:, None], geoms[idx][None, :]).any(axis=0)
+    return out
 
 
 def uniform_thetas(m: int) -> FloatArray:
