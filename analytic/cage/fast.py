@@ -44,11 +44,11 @@ IntArray = NDArray[np.intp]
 
 @functools.cache
 def _pairs(n: int) -> tuple[IntArray, IntArray]:
-    """The index pairs ``i < j`` of ``n`` items (read-only)."""
-    i, j = np.triu_indices(n, 1)
-    i.setflags(write=False)
-    j.setflags(write=False)
-    return i, j
+    """The index pairs ``u < v`` of ``n`` items (read-only)."""
+    u, v = np.triu_indices(n, 1)
+    u.setflags(write=False)
+    v.setflags(write=False)
+    return u, v
 
 
 def _find(parent: list[int], x: int) -> int:
@@ -58,45 +58,64 @@ def _find(parent: list[int], x: int) -> int:
     return x
 
 
-def _candidate_edges(scene: Scene, groups: list[PieceGroup], geoms: list[BaseGeometry], start: list[int]) -> tuple[IntArray, IntArray, NDArray[np.bool_]]:
-    """Pairs of pieces that may meet (every meeting pair is among them) and whether each pair is known to meet.
+def _all_near(scene: Scene, grp: PieceGroup) -> bool:
+    """True when every two robots of a robot group are within twice the shape's reach (their copies may
+    all meet; a quick test in plain Python, decisive for the usual slice of a caging placement)."""
+    if grp.shape is None or grp.offsets is None:
+        return False
+    lim = 2.0 * scene.part.robot_difference(*grp.shape)[3]
+    O = grp.offsets.tolist()
+    n = len(O)
+    return all(math.hypot(O[u][0] - O[v][0], O[u][1] - O[v][1]) <= lim for u in range(n) for v in range(u + 1, n))
+
+
+def _meeting_pairs(scene: Scene, groups: list[PieceGroup], pieces: list[BaseGeometry]) -> list[tuple[int, int, bool]]:
+    """Pairs ``(i, j, sure)`` of pieces that may meet (every meeting pair is among them); ``sure``: known to meet.
 
     Copies of one robot shape are tested on their difference of positions (:meth:`Part.robot_difference`:
-    exact for a convex shape); other pairs on their boxes, then with ``intersects``.
+    exact for a convex shape); other pairs on their boxes, then with ``intersects``. Plain Python
+    loops: a slice has a handful of pieces, and small numpy calls cost more than they save.
     """
-    I: list[IntArray] = []
-    J: list[IntArray] = []
-    sure: list[NDArray[np.bool_]] = []
-    robot = [q for q, g in enumerate(groups) if g.shape is not None and g.offsets is not None and len(g.offsets) > 1]
-    for q in robot:
-        g = groups[q]
-        assert g.shape is not None and g.offsets is not None
-        body, convex = scene.part.robot_difference(*g.shape)
-        i, j = _pairs(len(g.offsets))
-        c, s_ = math.cos(g.angle), math.sin(g.angle)
-        d = (g.offsets[i] - g.offsets[j]) @ np.array([[c, -s_], [s_, c]])  # Rᵀ (p − q) as rows
-        near = shapely.contains_xy(body, d[:, 0], d[:, 1])
-        I.append(i[near] + start[q])
-        J.append(j[near] + start[q])
-        sure.append(np.full(int(near.sum()), convex, dtype=bool))
-    p = len(geoms)
-    others = len(robot) != len(groups) or len(robot) > 1
-    if others and p > 1:  # pairs across groups (and within the non-robot groups): boxes, then intersects
-        grp = np.repeat(np.arange(len(groups)), np.diff(np.r_[start, p]))
-        bounds = shapely.bounds(np.array(geoms, dtype=object))
-        i, j = _pairs(p)
-        keep = (grp[i] != grp[j]) | ~np.isin(grp[i], robot)
-        i, j = i[keep], j[keep]
-        near = (bounds[i, 0] <= bounds[j, 2]) & (bounds[j, 0] <= bounds[i, 2]) & (bounds[i, 1] <= bounds[j, 3]) & (bounds[j, 1] <= bounds[i, 3])
-        i, j = i[near], j[near]
-        arr = np.array(geoms, dtype=object)
-        hit = shapely.intersects(arr[i], arr[j]) if len(i) else np.zeros(0, dtype=bool)
-        I.append(i[hit])
-        J.append(j[hit])
-        sure.append(np.ones(int(hit.sum()), dtype=bool))
-    if not I:
-        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp), np.zeros(0, dtype=bool)
-    return np.concatenate(I), np.concatenate(J), np.concatenate(sure)
+    out: list[tuple[int, int, bool]] = []
+    start: list[int] = []
+    off = 0
+    cross = False
+    for grp in groups:
+        start.append(off)
+        n = len(grp.pieces)
+        if grp.shape is None or grp.offsets is None:
+            cross = True
+        elif n > 1:
+            normals, offsets, convex, _ = scene.part.robot_difference(*grp.shape)
+            iu, iv = _pairs(n)
+            O = grp.offsets
+            c, s_ = math.cos(grp.angle), math.sin(grp.angle)
+            d = (O[iu] - O[iv]) @ np.array([[c, -s_], [s_, c]])  # rows Rᵀ (p − q)
+            near = (np.max(d @ normals.T - offsets, axis=1) <= 0).tolist()
+            out.extend((int(u) + off, int(v) + off, convex) for u, v, h in zip(iu.tolist(), iv.tolist(), near) if h)
+        off += n
+    if len(groups) > 1:
+        cross = True
+    if cross:
+        arr = np.array(pieces, dtype=object)
+        B = shapely.bounds(arr).tolist()
+        gid = [q for q, grp in enumerate(groups) for _ in grp.pieces]
+        robot = [grp.shape is not None and grp.offsets is not None for grp in groups]
+        I: list[int] = []
+        J: list[int] = []
+        for u in range(off):
+            bu = B[u]
+            for v in range(u + 1, off):
+                if gid[u] == gid[v] and robot[gid[u]]:
+                    continue
+                bv = B[v]
+                if bu[0] <= bv[2] and bv[0] <= bu[2] and bu[1] <= bv[3] and bv[1] <= bu[3]:
+                    I.append(u)
+                    J.append(v)
+        if I:
+            hit = shapely.intersects(arr[I], arr[J]).tolist()
+            out.extend((u, v, True) for u, v, h in zip(I, J, hit) if h)
+    return out
 
 
 def _prepared(polys: list[BaseGeometry]) -> list[BaseGeometry]:
@@ -133,18 +152,24 @@ class FastEvaluator:
     def cells(self, scene: Scene, a: float, b: float, mode: str, extra: FloatArray | None = None, fixed: int = 0) -> SliceCells:
         groups = piece_groups(scene, a, b, mode, extra, fixed)
         pieces = [g for grp in groups for g in grp.pieces]
-        if not pieces:
-            return SliceCells(shapely.Polygon(), [None], [])
-        if len(pieces) == 1 and pieces[0].geom_type == "Polygon" and not shapely.get_num_interior_rings(pieces[0]):
-            return SliceCells(pieces[0], [None], _prepared([pieces[0]]))
-        start = np.cumsum([0] + [len(grp.pieces) for grp in groups[:-1]]).tolist()
-        i, j, sure = _candidate_edges(scene, groups, pieces, start)
         p = len(pieces)
+        if not p:
+            return SliceCells(shapely.Polygon(), [None], [])
+        if p == 1:
+            g = pieces[0]
+            if g.geom_type == "Polygon" and not shapely.get_num_interior_rings(g):
+                return SliceCells(g, [None], _prepared([g]))
+            return _reference_cells(pieces)
+        if len(groups) == 1 and _all_near(scene, groups[0]):  # every pair may meet: one component
+            return _reference_cells(pieces)
+        pairs = _meeting_pairs(scene, groups, pieces)
+        if len(pairs) == p * (p - 1) // 2:  # every pair may meet: one component, the reference analysis
+            return _reference_cells(pieces)
         parent = list(range(p))
-        for x, y in zip(i.tolist(), j.tolist()):
-            rx, ry = _find(parent, x), _find(parent, y)
-            if rx != ry:
-                parent[rx] = ry
+        for u, v, _ in pairs:
+            ru, rv = _find(parent, u), _find(parent, v)
+            if ru != rv:
+                parent[ru] = rv
         roots = [_find(parent, x) for x in range(p)]
         comps: dict[int, list[int]] = {}
         for x, r in enumerate(roots):
@@ -153,15 +178,13 @@ class FastEvaluator:
             return _reference_cells(pieces)
         # a component needs no union now when it is one hole-free polygon, or hole-free convex copies
         # meeting as a tree (every edge known: the nerve theorem leaves no hole)
-        convex = np.zeros(p, dtype=bool)
-        for q, grp in enumerate(groups):
-            if grp.shape is not None and scene.part.robot_difference(*grp.shape)[1]:
-                convex[start[q] : start[q] + len(grp.pieces)] = True
-        plain = np.array([g.geom_type == "Polygon" and not shapely.get_num_interior_rings(g) for g in pieces], dtype=bool)
+        arr = np.array(pieces, dtype=object)
+        plain = ((shapely.get_type_id(arr) == 3) & (shapely.get_num_interior_rings(arr) == 0)).tolist()  # 3: Polygon
+        convex = [grp.shape is not None and scene.part.robot_difference(*grp.shape)[2] for grp in groups for _ in grp.pieces]
         edges: dict[int, int] = {}
         unsure: set[int] = set()
-        for x, ok in zip(i.tolist(), sure.tolist()):
-            r = roots[x]
+        for u, _, ok in pairs:
+            r = roots[u]
             edges[r] = edges.get(r, 0) + 1
             if not ok:
                 unsure.add(r)
@@ -170,7 +193,7 @@ class FastEvaluator:
         for r, mem in comps.items():
             if len(mem) == 1 and plain[mem[0]]:
                 lazy.append(mem)
-            elif r not in unsure and bool(np.all(convex[mem] & plain[mem])) and edges.get(r, 0) == len(mem) - 1:
+            elif r not in unsure and all(convex[x] and plain[x] for x in mem) and edges.get(r, 0) == len(mem) - 1:
                 lazy.append(mem)
             else:
                 united.append(_union_parts([pieces[x] for x in mem]))
@@ -180,18 +203,20 @@ class FastEvaluator:
             cells, filled = cells_of_parts(parts)
             return SliceCells(lambda: shapely.union_all(pieces), cells, filled)
         done = [g for u in united for g in u.tolist()]
-        bounds = shapely.bounds(np.array(pieces, dtype=object))
-        box = np.array(
-            [bounds[mem].min(axis=0)[:2].tolist() + bounds[mem].max(axis=0)[2:].tolist() for mem in lazy]
-            + (shapely.bounds(np.array(done, dtype=object)).tolist() if done else []),
-            dtype=float,
-        ).reshape(-1, 4)
+        B = shapely.bounds(arr).tolist()
+        box = [
+            [min(B[x][0] for x in mem), min(B[x][1] for x in mem), max(B[x][2] for x in mem), max(B[x][3] for x in mem)] for mem in lazy
+        ]
+        if done:
+            box.extend(shapely.bounds(np.array(done, dtype=object)).tolist())
 
         def filled() -> list[BaseGeometry]:
-            out = [g for mem in lazy for g in _union_parts([pieces[x] for x in mem]).tolist()] + done
-            return _prepared([shapely.polygons(shapely.get_exterior_ring(g)) for g in out])
+            out = [pieces[mem[0]] if len(mem) == 1 else shapely.union_all([pieces[x] for x in mem]) for mem in lazy]
+            # a tree of convex pieces touching at a point unites to several polygons
+            flat = [g for u in out for g in (shapely.get_parts(u).tolist() if u.geom_type != "Polygon" else [u])] + done
+            return _prepared(flat)
 
-        return SliceCells(lambda: shapely.union_all(pieces), [None], filled, filled_bounds=box)
+        return SliceCells(lambda: shapely.union_all(pieces), [None], filled, filled_bounds=np.array(box, dtype=float).reshape(-1, 4))
 
     def __repr__(self) -> str:
         return "FastEvaluator()"

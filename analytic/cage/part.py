@@ -93,7 +93,7 @@ class Part:
         #: (fixed robots and obstacles key, mode, θ₀, θ₁) → union of their configuration obstacles
         self._fixed: dict[tuple[bytes, str, float, float], BaseGeometry] = {}
         #: (mode, half-width, extra) → the grown difference body of :meth:`robot_shape`'s hull, and its convexity
-        self._convex: dict[tuple[str, float, float], tuple[BaseGeometry, bool]] = {}
+        self._convex: dict[tuple[str, float, float], tuple[FloatArray, FloatArray, bool, float]] = {}
 
     # ------------------------------------------------------------------ pickling: polygon and radius only
     def __getstate__(self) -> dict[str, Any]:
@@ -291,14 +291,18 @@ class Part:
             self._robot[key] = g
         return g
 
-    def robot_difference(self, mode: str, half: float, extra: float = 0.0) -> tuple[BaseGeometry, bool]:
-        """The difference body ``H ⊕ (−H)`` of the convex hull ``H`` of :meth:`robot_shape` ``S``, grown by
-        ``TOL.coincide · D`` (mitred, prepared), and whether ``S`` is convex (``H = S``, :func:`.shapes.convex_rings`).
+    def robot_difference(self, mode: str, half: float, extra: float = 0.0) -> tuple[FloatArray, FloatArray, bool, float]:
+        """The difference body ``H ⊕ (−H)`` of the convex hull ``H`` of :meth:`robot_shape` ``S``, as half-planes,
+        and whether ``S`` is convex (``H = S``, :func:`.shapes.convex_rings`).
 
-        Two copies ``R S + p`` and ``R S + q`` of the shape (one rotation ``R``) can meet only if
-        ``Rᵀ (p − q)`` lies in ``S ⊕ (−S) ⊆ H ⊕ (−H)``: a point outside the grown body is a disjoint
-        pair whatever the rounding of the copies' coordinates; for a convex ``S`` a point inside
-        the body itself is a meeting pair.
+        Returns ``(normals (m, 2), offsets (m,), convex, reach)``: the body is ``{x : normals · x ≤ offsets}``
+        with unit normals, the offsets already grown by ``TOL.coincide · D``; ``reach`` (length unit) is
+        the largest distance of a point of ``S`` from the origin, grown alike (copies farther apart
+        than ``2 reach`` are disjoint). Two copies ``R S + p``
+        and ``R S + q`` of the shape (one rotation ``R``) can meet only if ``Rᵀ (p − q)`` lies in
+        ``S ⊕ (−S) ⊆ H ⊕ (−H)``: a point outside the grown body is a disjoint pair whatever the
+        rounding of the copies' coordinates; for a convex ``S`` a point inside is a pair that meets
+        (or misses by less than the growth).
         """
         key = (mode, half, extra)
         got = self._convex.get(key)
@@ -306,12 +310,18 @@ class Part:
             self._room(self._convex)
             rings = self.robot_shape(mode, half, extra)
             xy = np.vstack([r[0] for r in rings]) if rings else np.zeros((1, 2))
-            hull = shapely.MultiPoint(xy).convex_hull
-            h = np.asarray(shapely.get_coordinates(hull), dtype=float)
+            h = np.asarray(shapely.get_coordinates(shapely.MultiPoint(xy).convex_hull), dtype=float)
             d = (h[:, None, :] - h[None, :, :]).reshape(-1, 2)
-            body = shapely.MultiPoint(d).convex_hull.buffer(self.polygon.length_tol("coincide"), join_style="mitre")
-            shapely.prepare(body)
-            got = (body, convex_rings(rings))
+            ring = np.asarray(shapely.get_coordinates(shapely.MultiPoint(d).convex_hull.exterior), dtype=float)
+            if shapely.is_ccw(shapely.linearrings(ring)):
+                ring = ring[::-1]
+            e = np.diff(ring, axis=0)  # clockwise: the outward normal of edge e is (−e_y, e_x)
+            L = np.hypot(e[:, 0], e[:, 1])
+            keep = L > 0
+            normals = np.c_[-e[keep, 1], e[keep, 0]] / L[keep, None]
+            offsets = np.einsum("ij,ij->i", normals, ring[:-1][keep]) + self.polygon.length_tol("coincide")
+            reach = float(np.max(np.hypot(h[:, 0], h[:, 1]))) + self.polygon.length_tol("coincide")
+            got = (normals, offsets, convex_rings(rings), reach)
             self._convex[key] = got
         return got
 
