@@ -58,11 +58,18 @@ def _find(parent: list[int], x: int) -> int:
     return x
 
 
+def _copies(grp: PieceGroup) -> bool:
+    """True for a group of one-ring copies of a robot shape, one per robot (a shape of several rings gives
+    several pieces per robot: such a group is tested pair by pair)."""
+    return grp.shape is not None and grp.offsets is not None and len(grp.offsets) == len(grp.pieces)
+
+
 def _all_near(scene: Scene, grp: PieceGroup) -> bool:
     """True when every two robots of a robot group are within twice the shape's reach (their copies may
     all meet; a quick test in plain Python, decisive for the usual slice of a caging placement)."""
-    if grp.shape is None or grp.offsets is None:
+    if not _copies(grp):
         return False
+    assert grp.shape is not None and grp.offsets is not None
     lim = 2.0 * scene.part.robot_difference(*grp.shape)[3]
     O = grp.offsets.tolist()
     n = len(O)
@@ -83,7 +90,7 @@ def _meeting_pairs(scene: Scene, groups: list[PieceGroup], pieces: list[BaseGeom
     for grp in groups:
         start.append(off)
         n = len(grp.pieces)
-        if grp.shape is None or grp.offsets is None:
+        if not _copies(grp):
             cross = True
         elif n > 1:
             normals, offsets, convex, _ = scene.part.robot_difference(*grp.shape)
@@ -100,7 +107,7 @@ def _meeting_pairs(scene: Scene, groups: list[PieceGroup], pieces: list[BaseGeom
         arr = np.array(pieces, dtype=object)
         B = shapely.bounds(arr).tolist()
         gid = [q for q, grp in enumerate(groups) for _ in grp.pieces]
-        robot = [grp.shape is not None and grp.offsets is not None for grp in groups]
+        robot = [_copies(grp) for grp in groups]
         I: list[int] = []
         J: list[int] = []
         for u in range(off):
@@ -180,7 +187,7 @@ class FastEvaluator:
         # meeting as a tree (every edge known: the nerve theorem leaves no hole)
         arr = np.array(pieces, dtype=object)
         plain = ((shapely.get_type_id(arr) == 3) & (shapely.get_num_interior_rings(arr) == 0)).tolist()  # 3: Polygon
-        convex = [grp.shape is not None and scene.part.robot_difference(*grp.shape)[2] for grp in groups for _ in grp.pieces]
+        convex = [_copies(grp) and scene.part.robot_difference(*grp.shape)[2] for grp in groups for _ in grp.pieces]
         edges: dict[int, int] = {}
         unsure: set[int] = set()
         for u, _, ok in pairs:
