@@ -93,6 +93,7 @@ def _meeting_pairs(scene: Scene, groups: list[PieceGroup], pieces: list[BaseGeom
         if not _copies(grp):
             cross = True
         elif n > 1:
+            assert grp.shape is not None and grp.offsets is not None
             normals, offsets, convex, _ = scene.part.robot_difference(*grp.shape)
             iu, iv = _pairs(n)
             O = grp.offsets
@@ -134,7 +135,7 @@ def _prepared(polys: list[BaseGeometry]) -> list[BaseGeometry]:
 def _union_parts(geoms: list[BaseGeometry]) -> NDArray[np.object_]:
     """The non-empty polygons of the union of ``geoms``."""
     U = geoms[0] if len(geoms) == 1 else shapely.union_all(geoms)
-    parts = shapely.get_parts(U)
+    parts: NDArray[np.object_] = shapely.get_parts(U)
     return parts[~shapely.is_empty(parts)] if len(parts) else parts
 
 
@@ -187,7 +188,7 @@ class FastEvaluator:
         # meeting as a tree (every edge known: the nerve theorem leaves no hole)
         arr = np.array(pieces, dtype=object)
         plain = ((shapely.get_type_id(arr) == 3) & (shapely.get_num_interior_rings(arr) == 0)).tolist()  # 3: Polygon
-        convex = [_copies(grp) and scene.part.robot_difference(*grp.shape)[2] for grp in groups for _ in grp.pieces]
+        convex = [grp.shape is not None and _copies(grp) and scene.part.robot_difference(*grp.shape)[2] for grp in groups for _ in grp.pieces]
         edges: dict[int, int] = {}
         unsure: set[int] = set()
         for u, _, ok in pairs:
@@ -207,8 +208,8 @@ class FastEvaluator:
         if any(bool(np.any(shapely.get_num_interior_rings(u))) for u in united):
             # a hole somewhere: the reference analysis over every component (one may lie in another's hole)
             parts = np.concatenate(united + [_union_parts([pieces[x] for x in mem]) for mem in lazy])
-            cells, filled = cells_of_parts(parts)
-            return SliceCells(lambda: shapely.union_all(pieces), cells, filled)
+            cells, done_filled = cells_of_parts(parts)
+            return SliceCells(lambda: shapely.union_all(pieces), cells, done_filled)
         done = [g for u in united for g in u.tolist()]
         B = shapely.bounds(arr).tolist()
         box = [
