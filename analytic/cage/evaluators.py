@@ -116,7 +116,7 @@ class SliceCells:
         box holds that set's box strictly inside).
     """
 
-    __slots__ = ("cells", "tree", "_forbidden", "_filled", "_filled_bounds", "_bounded", "_bounded_bounds", "_filled_arr")
+    __slots__ = ("cells", "tree", "_forbidden", "_filled", "_filled_bounds", "_bounded", "_bounded_bounds", "_filled_arr", "_boxes", "_fboxes")
 
     def __init__(
         self,
@@ -134,6 +134,8 @@ class SliceCells:
         self._bounded: NDArray[np.object_] | None = None
         self._bounded_bounds: FloatArray | None = None
         self._filled_arr: NDArray[np.object_] | None = None
+        self._boxes: list[list[float]] | None = None
+        self._fboxes: list[list[float]] | None = None
 
     def __repr__(self) -> str:
         return f"SliceCells({len(self.cells) - 1} bounded cells)"
@@ -150,8 +152,20 @@ class SliceCells:
         f = self._filled
         if callable(f):
             f = self._filled = f()
-            self._filled_bounds = None
+            self._filled_bounds = self._fboxes = None  # the boxes of the polygons themselves from now on
         return f
+
+    def filled_boxes(self) -> list[list[float]]:
+        """:meth:`filled_bounds` as lists ``[xmin, ymin, xmax, ymax]`` (for plain loops; built once)."""
+        if self._fboxes is None:
+            self._fboxes = self.filled_bounds().tolist()
+        return self._fboxes
+
+    def bounded_boxes(self) -> list[list[float]]:
+        """:meth:`bounded_bounds` as lists ``[xmin, ymin, xmax, ymax]`` (built once)."""
+        if self._boxes is None:
+            self._boxes = self.bounded_bounds().tolist()
+        return self._boxes
 
     def filled_bounds(self) -> FloatArray:
         """(f, 4) float: boxes holding the filled polygons (of the polygons themselves once built)."""

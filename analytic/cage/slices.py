@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Iterator, Literal
+from typing import Any, Iterator, Literal
 
 import numpy as np
 import shapely
@@ -222,21 +222,31 @@ class SliceGraph:
         if got is not None:
             return got
         si, sk = self._slice(i), self._slice(k)
-        links: dict[int, list[int]] = {j: [] for j in range(len(si.cells))}
+        ci, ck = si.cells, sk.cells
+        ni, nk = len(ci) - 1, len(ck) - 1
+        links: dict[int, list[int]] = {j: [] for j in range(ni + 1)}
         links[0].append(0)  # far away, both unbounded regions coincide
-        bi, bk = si.bounded(), sk.bounded()
-        if len(bi) and len(bk):
-            if len(bi) * len(bk) <= 64:
-                left, right = np.nonzero(shapely.intersects(bi[:, None], bk[None, :]))
+        # plain loops with box tests first: a slice has a handful of cells, and small numpy calls cost more
+        Bi, Bk = si.bounded_boxes(), sk.bounded_boxes()
+        if ni and nk:
+            if ni * nk <= 64:
+                for x in range(ni):
+                    bx, out = Bi[x], links[x + 1]
+                    gx: Any = ci[x + 1]  # bounded cells are never None
+                    for y in range(nk):
+                        by = Bk[y]
+                        if bx[0] <= by[2] and by[0] <= bx[2] and bx[1] <= by[3] and by[1] <= bx[3] and gx.intersects(ck[y + 1]):
+                            out.append(y + 1)
             else:
-                left, right = shapely.STRtree(bk).query(bi, predicate="intersects")
-            for x, y in zip(left.tolist(), right.tolist()):
-                links[x + 1].append(y + 1)
-        if len(bi):  # bounded cells of i meeting the unbounded region of k
-            for x in np.flatnonzero(~_held(sk, si.bounded_bounds(), bi)).tolist():
+                left, right = shapely.STRtree(sk.bounded()).query(si.bounded(), predicate="intersects")
+                for x, y in zip(left.tolist(), right.tolist()):
+                    links[x + 1].append(y + 1)
+        for x in range(ni):  # bounded cells of i meeting the unbounded region of k
+            if not _held(sk, Bi[x], ci[x + 1]):
                 links[x + 1].append(0)
-        if len(bk):  # the unbounded region of i meeting bounded cells of k
-            links[0].extend((np.flatnonzero(~_held(si, sk.bounded_bounds(), bk)) + 1).tolist())
+        for y in range(nk):  # the unbounded region of i meeting bounded cells of k
+            if not _held(si, Bk[y], ck[y + 1]):
+                links[0].append(y + 1)
         self._links_cache[key] = links
         return links
 
@@ -303,27 +313,20 @@ class SliceGraph:
         return parent, hits
 
 
-def _held(sl: SliceCells, boxes: FloatArray, geoms: NDArray[np.object_]) -> NDArray[np.bool_]:
-    """(c,) bool: which of ``geoms`` (boxes ``boxes`` (c, 4)) lie properly inside a filled obstacle of ``sl``.
+def _held(sl: SliceCells, box: list[float], g: BaseGeometry | None) -> bool:
+    """True when ``g`` (its box ``box = [xmin, ymin, xmax, ymax]``) lies properly inside a filled obstacle of ``sl``.
 
     Only a geometry whose box is strictly inside a filled obstacle's box can be; the filled
     obstacles are built (and tested with ``contains_properly``) only when one is.
     """
-    out = np.zeros(len(geoms), dtype=bool)
-    fb = sl.filled_bounds()
-    if not len(fb):
-        return out
-    cand = (
-        (fb[None, :, 0] < boxes[:, None, 0])
-        & (boxes[:, None, 2] < fb[None, :, 2])
-        & (fb[None, :, 1] < boxes[:, None, 1])
-        & (boxes[:, None, 3] < fb[None, :, 3])
-    ).any(axis=1)
-    if cand.any():
-        idx = np.flatnonzero(cand)
-        fk = sl.filled_array()
-        out[idx] = shapely.contains_properly(fk[:, None], geoms[idx][None, :]).any(axis=0)
-    return out
+    x0, y0, x1, y1 = box
+    if not any(f[0] < x0 and x1 < f[2] and f[1] < y0 and y1 < f[3] for f in sl.filled_boxes()):
+        return False
+    filled = sl.filled  # built now if deferred; the boxes are then the polygons' own
+    for f, poly in zip(sl.filled_boxes(), filled):
+        if f[0] < x0 and x1 < f[2] and f[1] < y0 and y1 < f[3] and poly.contains_properly(g):
+            return True
+    return False
 
 
 def uniform_thetas(m: int) -> FloatArray:
