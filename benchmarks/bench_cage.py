@@ -1,15 +1,21 @@
-"""Benchmarks of the general cage verifier (analytic.cage): prints the figures of issue 12.
+"""Benchmarks of the general cage verifier (analytic.cage): prints the figures of issues 12 and 17.
 
     python benchmarks/bench_cage.py [--quick] [--region N] [--workers W] [--parts queries,erickson,region,growth]
+                                    [--baseline REV] [--no-baseline]
 
 * one decided query: median wall / CPU time over random placements of the third robot for the
   nine-gon of scenarios/ninegon.toml (tolerance 1 % D), and for a 100-vertex non-convex outline
-  with five robots; the fraction decided; the published anchors beside them. The queries share
-  one :class:`analytic.cage.Part` per polygon (its buffered shapes cached across queries, as in
-  a campaign on one part); a second line times the first queries cold (a new ``Part`` each);
+  with five robots; the fraction decided; the published anchors beside them. Three columns from
+  one run on the same placements: the old code (``--baseline``, default
+  :data:`_baseline.BASELINE`, main before issue 17, run in a subprocess), this tree with the
+  reference evaluator, and this tree with the default evaluator; and whether the verdicts agree.
+  The queries share one :class:`analytic.cage.Part` per polygon (its buffered shapes cached
+  across queries, as in a campaign on one part); a line times the first queries cold (a new
+  ``Part`` each, this tree);
 * the Erickson cross-check figure: the share of nine-gon samples at margin ≥ 1 % D from ∂X that
   verify_cage decides (goal ≥ 99 %) and how many of those agree with ``classify``;
-* cage_region at N × N for the nine-gon on W worker processes (wall and CPU time of all processes);
+* cage_region at N × N for the nine-gon on W worker processes (wall and CPU time of all processes),
+  old code beside this tree;
 * growth of one query against the number of vertices n (10 → 1000) and of robots k (2 → 8),
   with fitted exponents (least squares on log time vs log size).
 """
@@ -19,7 +25,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import resource
 import sys
 import time
 import tomllib
@@ -30,8 +35,10 @@ import shapely
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from analytic import CageStatus, Polygon, cage_region, verify_cage  # noqa: E402
-from analytic.cage import Part  # noqa: E402
+from _baseline import BASELINE, run_baseline  # noqa: E402
+
+from analytic import CageStatus, Polygon, verify_cage  # noqa: E402
+from analytic.cage import EVALUATORS, Part  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 ANCHORS = "anchors: Varava et al. (IJRR 2020) 554–1,363 ms per query; EBCA-2D ≈ 180 s per problem"
@@ -66,40 +73,105 @@ def ring_robots(P: Polygon, k: int, gap: float, phase: float = 0.0) -> np.ndarra
     return np.array(out)
 
 
+#: Timing code run alike on this tree and (in a subprocess) on the baseline revision: public API only.
+MEASURE = r"""
+import json, os, resource, time
+import numpy as np
+from analytic import Polygon, cage_region, verify_cage
+from analytic.cage import Part
+
+
+def measure_queries(spec):
+    part = Part(Polygon.from_points(spec["polygon"]), 0.0)
+    kw = {"evaluator": spec["evaluator"]} if spec.get("evaluator") else {}
+    rows = []
+    for R in spec["scenes"]:
+        w, c = time.perf_counter(), time.process_time()
+        v = verify_cage(part, np.array(R, dtype=float), tolerance=0.01, **kw)
+        rows.append([time.perf_counter() - w, time.process_time() - c, v.status.value, int(v.evaluations)])
+    return rows
+
+
+def measure_region(spec):
+    kw = {"evaluator": spec["evaluator"]} if spec.get("evaluator") else {}
+    child0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    w, c = time.perf_counter(), time.process_time()
+    reg = cage_region(Polygon.from_points(spec["polygon"]), spec["robots"], 0.0, bounds=tuple(spec["box"]),
+                      resolution=spec["N"], workers=spec["workers"], **kw)
+    w, c = time.perf_counter() - w, time.process_time() - c
+    child1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    c += (child1.ru_utime + child1.ru_stime) - (child0.ru_utime + child0.ru_stime)
+    return {"wall": w, "cpu": c, "queries": int(reg.queries), "captured": int(reg.mask.sum()),
+            "undecided": int(reg.undecided.sum()), "invalid": int(reg.invalid.sum()),
+            "mask": np.asarray(reg.mask).astype(int).tolist()}
+"""
+_NS: dict = {}
+exec(MEASURE, _NS)
+
+
+def baseline(ref: str | None, fn: str, spec: dict):
+    """``fn(spec)`` of :data:`MEASURE` at revision ``ref`` (None: skipped)."""
+    if ref is None:
+        return None
+    import json
+
+    code = MEASURE + f"\nprint(json.dumps({fn}(json.loads({json.dumps(json.dumps(spec))}))))"
+    return run_baseline(ref, code)
+
+
+def summary(rows) -> tuple[str, list[str]]:
+    """``median decided … ms wall, … ms CPU (decided d/n)`` and the statuses of ``rows`` from :data:`MEASURE`."""
+    dec = [r for r in rows if r[2] != "undecided"]
+    st = [r[2] for r in rows]
+    if not dec:
+        return f"none decided of {len(rows)}", st
+    w = [r[0] for r in dec]
+    c = [r[1] for r in dec]
+    return (
+        f"{1e3 * np.median(w):6.1f} ms wall, {1e3 * np.median(c):6.1f} ms CPU median decided "
+        f"(p90 {1e3 * np.percentile(w, 90):.0f} ms wall; decided {len(dec)}/{len(rows)}; "
+        f"{sum(r[3] for r in rows) / len(rows):.0f} slice evaluations per query)",
+        st,
+    )
+
+
+def query_compare(label: str, P: Polygon, scenes: list[np.ndarray], goal_ms: float, ref: str | None) -> None:
+    """The same queries on the old code, this tree's reference evaluator and its default one, side by side."""
+    spec = {"polygon": P.vertices.tolist(), "scenes": [np.asarray(R).tolist() for R in scenes], "evaluator": None}
+    default = next(iter(EVALUATORS))
+    print(f"{label}: {len(scenes)} queries — goal ≤ {goal_ms:.0f} ms")
+    old = baseline(ref, "measure_queries", spec)
+    cols = []
+    if old is not None:
+        cols.append((f"old code ({ref})", old))
+    if default != "reference":
+        cols.append(("this tree, evaluator='reference'", _NS["measure_queries"]({**spec, "evaluator": "reference"})))
+    cols.append((f"this tree, evaluator={default!r} (default)", _NS["measure_queries"](spec)))
+    base = None
+    for name, rows in cols:
+        text, st = summary(rows)
+        same = "" if base is None else f"; verdicts {'identical' if st == base else 'DIFFER'} to the first column"
+        base = st if base is None else base
+        print(f"  {name:42s} {text}{same}")
+
+
 def timed(f):
     w, c = time.perf_counter(), time.process_time()
     out = f()
     return out, time.perf_counter() - w, time.process_time() - c
 
 
-def query_table(label: str, scenes: list[tuple], goal_ms: float, cold: int) -> None:
-    """Median decided query; ``cold`` of the queries are also timed on a new :class:`Part` each."""
-    walls, cpus, statuses = [], [], []
-    parts: dict[int, Part] = {}
-    for P, robots in scenes:
-        part = parts.setdefault(id(P), Part(P, 0.0))
-        v, w, c = timed(lambda part=part, robots=robots: verify_cage(part, robots, tolerance=0.01))
-        statuses.append(v.status)
-        if v.status != CageStatus.UNDECIDED:
-            walls.append(w)
-            cpus.append(c)
-    n = len(scenes)
-    dec = sum(s != CageStatus.UNDECIDED for s in statuses)
-    cap = sum(s == CageStatus.CAPTURED for s in statuses)
-    print(
-        f"{label}: {n} queries, decided {dec}/{n} ({100 * dec / n:.1f} %; {cap} captured, {dec - cap} escapes); "
-        f"median decided query {1e3 * np.median(walls):.1f} ms wall, {1e3 * np.median(cpus):.1f} ms CPU "
-        f"(p90 {1e3 * np.percentile(walls, 90):.0f} ms wall) — goal ≤ {goal_ms:.0f} ms"
-    )
+def cold_table(scenes: list[tuple], cold: int) -> None:
+    """The first ``cold`` queries again, each on a new :class:`Part` (its shapes rebuilt), this tree's default evaluator."""
     cpus_cold = []
-    for (P, robots), st in list(zip(scenes, statuses))[:cold]:
-        _, _, c = timed(lambda P=P, robots=robots: verify_cage(Part(P, 0.0), robots, tolerance=0.01))
-        if st != CageStatus.UNDECIDED:
+    for P, robots in scenes[:cold]:
+        v, _, c = timed(lambda P=P, robots=robots: verify_cage(Part(P, 0.0), robots, tolerance=0.01))
+        if v.status != CageStatus.UNDECIDED:
             cpus_cold.append(c)
     if cpus_cold:
         print(
-            f"  the same, cold (a new Part, its shapes rebuilt, for every query, first {min(cold, n)} queries): "
-            f"median decided query {1e3 * np.median(cpus_cold):.1f} ms CPU (warm above: one Part per polygon passed to every query)"
+            f"  this tree, cold (a new Part for every query, first {min(cold, len(scenes))} queries): "
+            f"median decided query {1e3 * np.median(cpus_cold):.1f} ms CPU (the rows above: one Part per polygon passed to every query)"
         )
 
 
@@ -139,10 +211,14 @@ def main() -> None:
     ap.add_argument("--region", type=int, default=128, help="cage_region resolution (0: skip)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--parts", default="queries,erickson,region,growth", help="comma list of: queries, erickson, region, growth")
+    ap.add_argument("--baseline", default=BASELINE, help="git revision of the old code printed beside this tree")
+    ap.add_argument("--no-baseline", action="store_true", help="skip the old code's columns")
     args = ap.parse_args()
+    ref = None if args.no_baseline else args.baseline
     parts = set(args.parts.split(","))
     q = 12 if args.quick else 60
     print(ANCHORS)
+    print(f"(load average at start: {', '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores; wall times on a busy machine exceed CPU times)")
 
     P, a, b, box = ninegon()
     rng = np.random.default_rng(7)
@@ -150,35 +226,38 @@ def main() -> None:
     while "queries" in parts and len(scenes) < q:
         c = rng.uniform(box[:2], box[2:])
         if P.signed_distance(c[None, :])[0] > 1e-6 * P.diameter:
-            scenes.append((P, np.array([a, b, c])))
+            scenes.append(np.array([a, b, c]))
     if scenes:
-        query_table("nine-gon, 3 robots (a, b touching, c random in the sampling box)", scenes, 50, cold=q if args.quick else 20)
+        query_compare("nine-gon, 3 robots (a, b touching, c random in the sampling box)", P, scenes, 5, ref)
+        cold_table([(P, R) for R in scenes], cold=q if args.quick else 20)
 
     S = star(100, seed=3)
     scenes = []
     for _ in range(q if "queries" in parts else 0):
         gaps = rng.uniform(0.02, 0.35)
-        scenes.append((S, ring_robots(S, 5, gaps * S.diameter, phase=rng.uniform(0, 2 * math.pi))))
+        scenes.append(ring_robots(S, 5, gaps * S.diameter, phase=rng.uniform(0, 2 * math.pi)))
     if scenes:
-        query_table("100-vertex non-convex star, 5 robots on rays (gap 2–35 % D)", scenes, 250, cold=q if args.quick else 20)
+        query_compare("100-vertex non-convex star, 5 robots on rays (gap 2–35 % D)", S, scenes, 15, ref)
+        cold_table([(S, R) for R in scenes], cold=q if args.quick else 20)
     if "erickson" in parts:
         erickson_fraction(70 if args.quick else 300)
 
     if args.region and "region" in parts:
         N = 32 if args.quick else args.region
-        ticks = []
+        spec = {"polygon": P.vertices.tolist(), "robots": [a.tolist(), b.tolist()], "box": list(box), "N": N, "workers": args.workers, "evaluator": None}
+        cols = []
         load0 = os.getloadavg()[0]
-        child0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        reg, w, c = timed(
-            lambda: cage_region(P, [a, b], 0.0, bounds=box, resolution=N, workers=args.workers, progress=lambda d, t: ticks.append(d))
-        )
-        child1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        c += (child1.ru_utime + child1.ru_stime) - (child0.ru_utime + child0.ru_stime)
-        print(
-            f"cage_region nine-gon {N}×{N} on {args.workers} workers: {w:.1f} s wall, {c:.1f} s CPU in all processes "
-            f"(load average {load0:.1f} → {os.getloadavg()[0]:.1f}) ({N * N} pixels, {reg.queries} verifier runs, "
-            f"captured {int(reg.mask.sum())}, undecided {int(reg.undecided.sum())}, invalid {int(reg.invalid.sum())}) — goal ≤ 30 s at 128×128"
-        )
+        old = baseline(ref, "measure_region", spec)
+        if old is not None:
+            cols.append((f"old code ({ref})", old))
+        cols.append((f"this tree (evaluator={next(iter(EVALUATORS))!r})", _NS["measure_region"](spec)))
+        print(f"cage_region nine-gon {N}×{N} on {args.workers} workers — goal ≤ 5 s wall at 128×128 (load average {load0:.1f} → {os.getloadavg()[0]:.1f}):")
+        for name, r in cols:
+            same = "" if r is cols[0][1] else f"; mask {'identical' if r['mask'] == cols[0][1]['mask'] else 'DIFFERS'} to the first row"
+            print(
+                f"  {name:34s} {r['wall']:6.1f} s wall, {r['cpu']:6.1f} s CPU in all processes ({N * N} pixels, {r['queries']} verifier runs, "
+                f"captured {r['captured']}, undecided {r['undecided']}, invalid {r['invalid']}){same}"
+            )
 
     if "growth" not in parts:
         return

@@ -16,10 +16,13 @@ is cached on the :class:`~analytic.cage.part.Part`: cage regions and energy maps
 robot only).
 
 :class:`ReferenceEvaluator` is the implementation every verdict so far was computed with
-(shapely unions of rotated, pre-turned part shapes). :func:`evaluator_of` turns the
-``evaluator=`` keyword of the public queries into an instance: ``None`` or ``"reference"``.
-A faster evaluator plugs in here and is held to the same tests
-(``tests/analytic/test_cage_evaluators.py`` runs each registered one on a corpus).
+(shapely unions of rotated, pre-turned part shapes), and the default. :class:`~analytic.cage.fast.FastEvaluator`
+(``"fast"``) computes the same cells with the unions that cannot form a hole skipped or deferred;
+it gives the reference verdicts on the corpus of ``tests/analytic/test_cage_evaluators.py``, which
+runs every registered evaluator, but on the benchmark queries (where a slice's pieces nearly always
+overlap in one component) it is no faster, so it is not the default. :func:`evaluator_of` turns the
+``evaluator=`` keyword of the public queries into an instance: ``None``, ``"reference"``,
+``"fast"`` or an instance.
 
 :class:`Evaluations` counts slice evaluations against a budget and reports ``progress(done,
 total)``.

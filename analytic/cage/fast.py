@@ -7,7 +7,9 @@ two to identical verdicts) with fewer polygon overlays:
 * A bounded cell is a hole of the union of the slice's configuration obstacles. A hole lies in
   a bounded component of the complement, so it is enclosed by one connected component of the
   pieces' *intersection graph* (two pieces adjacent when they meet; touching counts). The
-  components are found with box tests and one vectorised ``intersects`` on the candidate pairs.
+  graph's edges are over-estimated cheaply: copies of one robot shape by their difference of
+  positions against the shape's difference body (exact for a convex shape, cached on the
+  :class:`~analytic.cage.part.Part`), other pairs by their boxes.
 * A component of one hole-free piece needs no union: it is its own filled obstacle.
 * A component of hole-free **convex** pieces whose intersection graph is a tree has a union
   without holes: by the nerve theorem the union of closed convex sets is homotopy equivalent to
@@ -80,7 +82,7 @@ def _meeting_pairs(scene: Scene, groups: list[PieceGroup], pieces: list[BaseGeom
     """Pairs ``(i, j, sure)`` of pieces that may meet (every meeting pair is among them); ``sure``: known to meet.
 
     Copies of one robot shape are tested on their difference of positions (:meth:`Part.robot_difference`:
-    exact for a convex shape); other pairs on their boxes, then with ``intersects``. Plain Python
+    exact for a convex shape); other pairs on their boxes only (unsure when the boxes overlap). Plain Python
     loops: a slice has a handful of pieces, and small numpy calls cost more than they save.
     """
     out: list[tuple[int, int, bool]] = []
@@ -120,9 +122,9 @@ def _meeting_pairs(scene: Scene, groups: list[PieceGroup], pieces: list[BaseGeom
                 if bu[0] <= bv[2] and bv[0] <= bu[2] and bu[1] <= bv[3] and bv[1] <= bu[3]:
                     I.append(u)
                     J.append(v)
-        if I:
-            hit = shapely.intersects(arr[I], arr[J]).tolist()
-            out.extend((u, v, True) for u, v, h in zip(I, J, hit) if h)
+        # an intersects test costs about as much as the union it might save: box-overlapping pairs count as
+        # meeting, unsure (their component is united)
+        out.extend((u, v, False) for u, v in zip(I, J))
     return out
 
 
