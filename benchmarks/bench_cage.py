@@ -144,9 +144,8 @@ def query_compare(label: str, P: Polygon, scenes: list[np.ndarray], goal_ms: flo
     cols = []
     if old is not None:
         cols.append((f"old code ({ref})", old))
-    if default != "reference":
-        cols.append(("this tree, evaluator='reference'", _NS["measure_queries"]({**spec, "evaluator": "reference"})))
-    cols.append((f"this tree, evaluator={default!r} (default)", _NS["measure_queries"](spec)))
+    for name in EVALUATORS:  # every registered evaluator of this tree, the default first
+        cols.append((f"this tree, evaluator={name!r}{' (default)' if name == default else ''}", _NS["measure_queries"]({**spec, "evaluator": name})))
     base = None
     for name, rows in cols:
         text, st = summary(rows)

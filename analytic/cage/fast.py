@@ -16,7 +16,7 @@ two to identical verdicts) with fewer polygon overlays:
   the nerve of the family, and a nerve whose 1-skeleton is a tree is contractible (no triple
   meets without a cycle). Its union is built only if a search asks for its filled shape.
 * Every other component is united (one ``union_all`` each) and its holes are analysed as the
-  reference does (:func:`~analytic.cage.evaluators.cells_of_parts`), together with the other
+  reference does (:func:`~analytic.cage.pieces.cells_of_parts`), together with the other
   components whenever one of them has a hole (a component may lie inside another's hole).
 * The union of all pieces (:attr:`SliceCells.forbidden`) and the filled obstacles are built on
   first access only; their boxes are known at once (:meth:`SliceCells.filled_bounds`), so the
@@ -35,7 +35,7 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry.base import BaseGeometry
 
-from .evaluators import PieceGroup, SliceCells, cells_of_parts, forbidden_set, piece_groups
+from .pieces import PieceGroup, SliceCells, cells_of_parts, forbidden_set, piece_groups
 from .scene import Scene
 
 __all__ = ["FastEvaluator"]
@@ -142,7 +142,7 @@ def _union_parts(geoms: list[BaseGeometry]) -> NDArray[np.object_]:
 
 
 def _reference_cells(pieces: list[BaseGeometry]) -> SliceCells:
-    """:func:`~analytic.cage.evaluators.slice_cells` of the pieces (their union analysed)."""
+    """:func:`~analytic.cage.pieces.slice_cells` of the pieces (their union analysed)."""
     U = shapely.union_all(pieces)
     parts = shapely.get_parts(U)
     parts = parts[~shapely.is_empty(parts)] if len(parts) else parts
