@@ -129,7 +129,7 @@ def summary(rows) -> tuple[str, list[str]]:
     c = [r[1] for r in dec]
     return (
         f"{1e3 * np.median(w):6.1f} ms wall, {1e3 * np.median(c):6.1f} ms CPU median decided "
-        f"(p90 {1e3 * np.percentile(w, 90):.0f} ms wall; decided {len(dec)}/{len(rows)}; "
+        f"(p90 {1e3 * np.percentile(w, 90):.0f} ms wall; all {len(rows)} queries {sum(r[1] for r in rows):.2f} s CPU; decided {len(dec)}/{len(rows)}; "
         f"{sum(r[3] for r in rows) / len(rows):.0f} slice evaluations per query)",
         st,
     )
