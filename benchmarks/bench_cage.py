@@ -249,7 +249,8 @@ def main() -> None:
         old = baseline(ref, "measure_region", spec)
         if old is not None:
             cols.append((f"old code ({ref})", old))
-        cols.append((f"this tree (evaluator={next(iter(EVALUATORS))!r})", _NS["measure_region"](spec)))
+        for name in EVALUATORS:  # every registered evaluator of this tree, the default first
+            cols.append((f"this tree (evaluator={name!r})", _NS["measure_region"]({**spec, "evaluator": name})))
         print(f"cage_region nine-gon {N}×{N} on {args.workers} workers — goal ≤ 5 s wall at 128×128 (load average {load0:.1f} → {os.getloadavg()[0]:.1f}):")
         for name, r in cols:
             same = "" if r is cols[0][1] else f"; mask {'identical' if r['mask'] == cols[0][1]['mask'] else 'DIFFERS'} to the first row"
