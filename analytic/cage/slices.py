@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Iterator, Literal
+from typing import Any, Iterator, Literal
 
 import numpy as np
 import shapely
@@ -206,6 +206,10 @@ class SliceGraph:
             hits = tree.query(p, predicate="intersects")
             if len(hits):
                 return int(hits[0]) + 1
+        x, y = float(point[0]), float(point[1])
+        fb = sl.filled_bounds()
+        if not np.any((fb[:, 0] < x) & (x < fb[:, 2]) & (fb[:, 1] < y) & (y < fb[:, 3])):
+            return 0
         for f in sl.filled:
             if f.contains_properly(p):
                 return None
@@ -218,25 +222,31 @@ class SliceGraph:
         if got is not None:
             return got
         si, sk = self._slice(i), self._slice(k)
-        links: dict[int, list[int]] = {j: [] for j in range(len(si.cells))}
+        ci, ck = si.cells, sk.cells
+        ni, nk = len(ci) - 1, len(ck) - 1
+        links: dict[int, list[int]] = {j: [] for j in range(ni + 1)}
         links[0].append(0)  # far away, both unbounded regions coincide
-        bi, bk = si.bounded(), sk.bounded()
-        if len(bi) and len(bk):
-            if len(bi) * len(bk) <= 64:
-                left, right = np.nonzero(shapely.intersects(bi[:, None], bk[None, :]))
+        # plain loops with box tests first: a slice has a handful of cells, and small numpy calls cost more
+        Bi, Bk = si.bounded_boxes(), sk.bounded_boxes()
+        if ni and nk:
+            if ni * nk <= 64:
+                for x in range(ni):
+                    bx, out = Bi[x], links[x + 1]
+                    gx: Any = ci[x + 1]  # bounded cells are never None
+                    for y in range(nk):
+                        by = Bk[y]
+                        if bx[0] <= by[2] and by[0] <= bx[2] and bx[1] <= by[3] and by[1] <= bx[3] and gx.intersects(ck[y + 1]):
+                            out.append(y + 1)
             else:
-                left, right = shapely.STRtree(bk).query(bi, predicate="intersects")
-            for x, y in zip(left.tolist(), right.tolist()):
-                links[x + 1].append(y + 1)
-        if len(bi):  # bounded cells of i meeting the unbounded region of k
-            fk = sk.filled_array()
-            inside = shapely.contains_properly(fk[:, None], bi[None, :]).any(axis=0) if len(fk) else np.zeros(len(bi), dtype=bool)
-            for x in np.flatnonzero(~inside).tolist():
+                left, right = shapely.STRtree(sk.bounded()).query(si.bounded(), predicate="intersects")
+                for x, y in zip(left.tolist(), right.tolist()):
+                    links[x + 1].append(y + 1)
+        for x in range(ni):  # bounded cells of i meeting the unbounded region of k
+            if not _held(sk, Bi[x], ci[x + 1]):
                 links[x + 1].append(0)
-        if len(bk):  # the unbounded region of i meeting bounded cells of k
-            fi = si.filled_array()
-            inside = shapely.contains_properly(fi[:, None], bk[None, :]).any(axis=0) if len(fi) else np.zeros(len(bk), dtype=bool)
-            links[0].extend((np.flatnonzero(~inside) + 1).tolist())
+        for y in range(nk):  # the unbounded region of i meeting bounded cells of k
+            if not _held(si, Bk[y], ck[y + 1]):
+                links[0].append(y + 1)
         self._links_cache[key] = links
         return links
 
@@ -301,6 +311,22 @@ class SliceGraph:
                         parent[nb] = node
                         queue.append(nb)
         return parent, hits
+
+
+def _held(sl: SliceCells, box: list[float], g: BaseGeometry | None) -> bool:
+    """True when ``g`` (its box ``box = [xmin, ymin, xmax, ymax]``) lies properly inside a filled obstacle of ``sl``.
+
+    Only a geometry whose box is strictly inside a filled obstacle's box can be; the filled
+    obstacles are built (and tested with ``contains_properly``) only when one is.
+    """
+    x0, y0, x1, y1 = box
+    if not any(f[0] < x0 and x1 < f[2] and f[1] < y0 and y1 < f[3] for f in sl.filled_boxes()):
+        return False
+    filled = sl.filled  # built now if deferred; the boxes are then the polygons' own
+    for f, poly in zip(sl.filled_boxes(), filled):
+        if f[0] < x0 and x1 < f[2] and f[1] < y0 and y1 < f[3] and poly.contains_properly(g):
+            return True
+    return False
 
 
 def uniform_thetas(m: int) -> FloatArray:
