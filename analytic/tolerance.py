@@ -232,6 +232,10 @@ class Resolution:
         grows with the obstacles' vertices).
     clearance_halvings : int
         Largest number of halving rounds of that check (a bound is returned either way).
+    escape_band : float
+        :meth:`analytic.cage.Scene.escaped_many` decides a pose by its vectorised hull figures unless
+        they lie within this fraction of the scene's coordinate scale of a tie; those poses get
+        the per-pose shapely test (so the answers are the same).
     """
 
     probe_spread: float = 100.0
@@ -273,6 +277,7 @@ class Resolution:
     clearance_check: float = 0.05
     clearance_obstacle: float = 0.25
     clearance_halvings: int = 24
+    escape_band: float = 1e-9
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

@@ -44,27 +44,49 @@ def _placed(scene: Scene, poses: FloatArray) -> FloatArray:
     return np.stack([x, y], axis=2)
 
 
+def _edges(scene: Scene) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The edges of ``P₀``: start points ``A`` (n, 2), vectors ``E`` (n, 2) and ``|E|²`` (n,)."""
+    A = scene.local
+    E = np.roll(A, -1, axis=0) - A
+    return A, E, np.maximum(np.einsum("ij,ij->i", E, E), 1e-300)
+
+
 def clearances(scene: Scene, poses: ArrayLike) -> FloatArray:
     """(p,) float: the clearance ``g`` (length unit) of the part at each pose (see the module docstring).
 
     Robots: signed distance of the centre from the placed part (negative inside) less the radius;
     obstacles: their distance to the part, ``−inf`` when the interiors overlap.
+
+    The robots' distances are computed in the part's frame (each centre turned by ``−θ`` about
+    the pose's translation, distances being invariant under that motion), for all poses, robots
+    and edges at once; a centre is inside by the even–odd crossing rule (on the boundary its
+    distance is 0 either way).
     """
     Q = np.asarray(poses, dtype=float).reshape(-1, 3)
-    parts = shapely.polygons(_placed(scene, Q))
-    rings = shapely.get_exterior_ring(parts)
-    pts = shapely.points(scene.robots)
-    d = shapely.distance(rings[:, None], pts[None, :])
-    inside = shapely.contains(parts[:, None], pts[None, :])
+    c, s = np.cos(Q[:, 2])[:, None], np.sin(Q[:, 2])[:, None]
+    dx = scene.robots[None, :, 0] - Q[:, 0:1]
+    dy = scene.robots[None, :, 1] - Q[:, 1:2]
+    x, y = c * dx + s * dy, c * dy - s * dx  # (p, k): the centres in the part's frame
+    A, E, EE = _edges(scene)
+    ux, uy = x[:, :, None] - A[None, None, :, 0], y[:, :, None] - A[None, None, :, 1]  # (p, k, n)
+    t = np.clip((ux * E[:, 0] + uy * E[:, 1]) / EE, 0.0, 1.0)
+    d = np.hypot(ux - t * E[:, 0], uy - t * E[:, 1]).min(axis=2)
+    ay, by = A[:, 1], A[:, 1] + E[:, 1]
+    span = (ay > y[:, :, None]) != (by > y[:, :, None])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xc = A[:, 0] + E[:, 0] * (y[:, :, None] - ay) / np.where(E[:, 1] != 0, E[:, 1], 1.0)
+    inside = (np.count_nonzero(span & (x[:, :, None] < xc), axis=2) % 2) == 1
     g = np.min(np.where(inside, -d, d), axis=1) - scene.radius
-    for o in scene.obstacle_geoms:
-        do = shapely.distance(parts, o)
-        touch = do <= 0
-        if np.any(touch):
-            area = shapely.area(shapely.intersection(parts[touch], o))
-            do = do.copy()
-            do[np.flatnonzero(touch)[area > 0]] = -math.inf
-        g = np.minimum(g, do)
+    if scene.obstacle_geoms:
+        parts = shapely.polygons(_placed(scene, Q))
+        for o in scene.obstacle_geoms:
+            do = shapely.distance(parts, o)
+            touch = do <= 0
+            if np.any(touch):
+                area = shapely.area(shapely.intersection(parts[touch], o))
+                do = do.copy()
+                do[np.flatnonzero(touch)[area > 0]] = -math.inf
+            g = np.minimum(g, do)
     out: FloatArray = np.asarray(g, dtype=float)
     return out
 

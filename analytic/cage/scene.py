@@ -45,10 +45,11 @@ from shapely.geometry.base import BaseGeometry
 
 from ..errors import InputShapeError
 from ..polygon import Polygon
+from ..tolerance import RES
 from .part import Part, as_robots
 from .shapes import minkowski_sum, quad_segs_for, safe_buffer
 
-__all__ = ["Scene", "safe_buffer", "quad_segs_for", "hulls_disjoint", "minkowski_sum"]
+__all__ = ["Scene", "safe_buffer", "quad_segs_for", "hulls_disjoint", "hull_vertices", "hull_separation", "minkowski_sum"]
 
 FloatArray = NDArray[np.float64]
 
@@ -64,6 +65,77 @@ def hulls_disjoint(part_vertices: FloatArray, robots: FloatArray, radius: float,
     ph = shapely.MultiPoint(part_vertices).convex_hull
     pts = np.vstack([np.asarray(robots, dtype=float).reshape(-1, 2)] + [np.asarray(o, dtype=float) for o in obstacles])
     return bool(shapely.distance(ph, shapely.MultiPoint(pts).convex_hull) > radius)
+
+
+def hull_vertices(points: ArrayLike) -> FloatArray:
+    """(h, 2) float: the convex hull of ``points`` (``(m, 2)``), counter-clockwise, without the closing repeat.
+
+    Degenerate hulls keep their shapely form: one row for a single point, the two end points
+    for collinear points.
+    """
+    g = shapely.MultiPoint(np.asarray(points, dtype=float).reshape(-1, 2)).convex_hull
+    if isinstance(g, shapely.Polygon):
+        ring = g.exterior
+        c = np.asarray(ring.coords, dtype=float)[:-1]
+        out: FloatArray = c if shapely.is_ccw(ring) else c[::-1].copy()
+        return out
+    return np.asarray(shapely.get_coordinates(g), dtype=float)
+
+
+def _point_segment(p: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    """Distance of points ``p`` from segments ``[a, b]`` (all ``(..., 2)``, broadcast)."""
+    e = b - a
+    ee = np.einsum("...i,...i->...", e, e)
+    t = np.einsum("...i,...i->...", p - a, e) / np.where(ee > 0, ee, 1.0)
+    t = np.clip(t, 0.0, 1.0)
+    w = p - a - t[..., None] * e
+    out: FloatArray = np.hypot(w[..., 0], w[..., 1])
+    return out
+
+
+def hull_separation(A: FloatArray, B: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Separating-axis gap and vertex–edge distance of convex polygons ``A`` from one convex set ``B``.
+
+    Parameters
+    ----------
+    A : (p, h, 2) float
+        ``p`` convex polygons, counter-clockwise, ``h ≥ 3`` vertices each (no closing repeat).
+    B : (b, 2) float
+        One convex hull as :func:`hull_vertices` gives it (a point, a segment or a
+        counter-clockwise polygon).
+
+    Returns
+    -------
+    sat : (p,) float
+        The largest gap along the outward edge normals of ``A`` and ``B``: positive exactly when
+        ``A[j]`` and ``B`` are disjoint (separating-axis theorem), and then at most their distance.
+    dist : (p,) float
+        The least distance between a vertex of one and an edge of the other: their distance
+        (length unit) when they are disjoint.
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float).reshape(-1, 2)
+    A1 = np.roll(A, -1, axis=1)
+    E = A1 - A
+    NA = np.stack([E[..., 1], -E[..., 0]], axis=-1)  # outward normals of a counter-clockwise polygon
+    NA = NA / np.maximum(np.hypot(NA[..., 0], NA[..., 1]), 1e-300)[..., None]
+    # along A's normals: B's least offset from each edge line
+    offs = np.einsum("pei,pbi->peb", NA, B[None, :, :]) - np.einsum("pei,pei->pe", NA, A)[:, :, None]
+    sat = offs.min(axis=2).max(axis=1)
+    if len(B) >= 2:
+        B1 = np.roll(B, -1, axis=0) if len(B) >= 3 else B[::-1]
+        F = B1 - B
+        NB = np.stack([F[:, 1], -F[:, 0]], axis=-1)
+        NB = NB / np.maximum(np.hypot(NB[:, 0], NB[:, 1]), 1e-300)[:, None]
+        offb = np.einsum("fi,phi->pfh", NB, A) - np.einsum("fi,fi->f", NB, B)[None, :, None]
+        sat = np.maximum(sat, offb.min(axis=2).max(axis=1))
+        bs, be = (B, B1) if len(B) >= 3 else (B[:1], B[1:2])
+    else:
+        bs, be = B, B
+    d_ab = _point_segment(A[:, :, None, :], bs[None, None, :, :], be[None, None, :, :]).min(axis=(1, 2))
+    d_ba = _point_segment(B[None, :, None, :], A[:, None, :, :], A1[:, None, :, :]).min(axis=(1, 2))
+    dist: FloatArray = np.minimum(d_ab, d_ba)
+    return np.asarray(sat, dtype=float), dist
 
 
 def part_of(polygon: Any, radius: float | None) -> Part:
@@ -241,3 +313,37 @@ class Scene:
     def escaped(self, pose: Sequence[float]) -> bool:
         """The harness's escape test at ``pose``: part hull disjoint from the hull of robots and obstacles."""
         return hulls_disjoint(self.placed(pose), self.robots, self.radius, self.obstacles)
+
+    @cached_property
+    def hulls(self) -> tuple[FloatArray, FloatArray]:
+        """The part's hull about its centroid (``(h, 2)``, counter-clockwise) and the hull of the robot
+        centres and obstacle vertices (:func:`hull_vertices`): the two sides of :meth:`escaped`."""
+        pts = np.vstack([self.robots] + [np.asarray(o, dtype=float) for o in self.obstacles])
+        return hull_vertices(self.local), hull_vertices(pts)
+
+    def escaped_many(self, poses: ArrayLike) -> NDArray[np.bool_]:
+        """(p,) bool: :meth:`escaped` at each of the ``(p, 3)`` poses, the same answers, vectorised.
+
+        The part's hull at a pose is its hull about the centroid, placed. A separating-axis test
+        over the edge normals of both hulls and the vertex–edge distances decide every pose whose
+        figures are farther than ``RES.escape_band`` times the scene's coordinate scale from a
+        tie (touching hulls, or a gap equal to ``r``); those few poses are asked of
+        :meth:`escaped` itself.
+        """
+        Q = np.asarray(poses, dtype=float).reshape(-1, 3)
+        if not len(Q):
+            return np.zeros(0, dtype=bool)
+        H, B = self.hulls
+        c, s = np.cos(Q[:, 2])[:, None], np.sin(Q[:, 2])[:, None]
+        A = np.stack([c * H[None, :, 0] - s * H[None, :, 1] + Q[:, 0:1], s * H[None, :, 0] + c * H[None, :, 1] + Q[:, 1:2]], axis=2)
+        sat, dist = hull_separation(A, B)
+        scale = self.D + float(np.max(np.abs(B))) + float(np.max(np.abs(Q[:, :2])))
+        eps = RES.escape_band * scale
+        r = self.radius
+        apart = sat > eps
+        yes = apart & (dist > r + eps)
+        sure = yes | (sat < -eps) | (apart & (dist < r - eps))
+        out = yes.copy()
+        for k in np.flatnonzero(~sure).tolist():
+            out[k] = self.escaped(Q[k])
+        return out

@@ -42,10 +42,10 @@ FloatArray = NDArray[np.float64]
 def cut_at_escape(scene: Scene, path: ArrayLike) -> FloatArray:
     """The poses of ``path`` up to and including its first escape pose (all of it if none)."""
     P = np.asarray(path, dtype=float).reshape(-1, 3)
-    for k in range(1, len(P)):
-        if scene.escaped(P[k]):
-            out: FloatArray = P[: k + 1].copy()
-            return out
+    hit = np.flatnonzero(scene.escaped_many(P[1:]))  # the same answers as scene.escaped, pose by pose
+    if len(hit):
+        out: FloatArray = P[: int(hit[0]) + 2].copy()
+        return out
     return P.copy()
 
 

@@ -73,3 +73,111 @@ def test_shortening_keeps_most_of_the_clearance() -> None:
     dense = subdivide(short[1:], 1e-3 * P.diameter, scene.rho)  # after the kept first move
     assert float(np.min(clearances(scene, dense))) >= RES.shortcut_keep * c_raw * (1 - 1e-9)
     assert path_length(scene, short) < 0.25 * path_length(scene, raw.path)
+
+
+def _random_scene(rng: np.random.Generator, with_obstacle: bool = False) -> Scene:
+    """A seeded star-shaped part, 1–4 robots outside it (radius 0, or a small disc), an obstacle or not."""
+    from analytic import Polygon
+
+    n = int(rng.integers(3, 14))
+    ang = (np.arange(n) + rng.uniform(0.1, 0.9, n)) * 2 * np.pi / n
+    rad = rng.uniform(0.4, 1.0, n)
+    P = Polygon.from_points(np.c_[rad * np.cos(ang), rad * np.sin(ang)] + rng.uniform(-3, 3, 2))
+    R = P.centroid + rng.uniform(-2.0, 2.0, (int(rng.integers(1, 5)), 2))
+    R = R[P.signed_distance(R) > 0.25]
+    if not len(R):
+        R = P.centroid[None, :] + np.array([[2.0, 0.0]])
+    obstacles = []
+    if with_obstacle:
+        c = P.centroid + np.array([0.0, -2.5])
+        obstacles = [c + np.array([[-0.5, -0.2], [0.5, -0.2], [0.5, 0.2], [-0.5, 0.2]])]
+    return Scene.build(P, R, float(rng.choice([0.0, 0.05, 0.2])), obstacles)
+
+
+def _touching_poses(rng: np.random.Generator, scene: Scene, count: int) -> np.ndarray:
+    """Poses whose part hull vertex sits exactly at distance 0 or ``r`` from a vertex of the robots' hull
+    (ties of :meth:`Scene.escaped`), or whose hull edge passes through one."""
+    H, B = scene.hulls
+    out = []
+    for _ in range(count):
+        th = float(rng.uniform(-7, 7))
+        c, s = np.cos(th), np.sin(th)
+        j = int(rng.integers(len(H)))
+        v = H[j] if rng.random() < 0.5 else 0.5 * (H[j] + H[(j + 1) % len(H)])  # a vertex or an edge midpoint
+        w = np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+        u = rng.normal(size=2)
+        u /= np.hypot(*u)
+        gap = float(rng.choice([0.0, scene.radius]))
+        out.append([*(B[int(rng.integers(len(B)))] + gap * u - w), th])
+    return np.array(out)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_escaped_many_answers_as_escaped_pose_by_pose(seed: int) -> None:
+    """The vectorised escape test (separating axes + vertex–edge distances) gives :meth:`Scene.escaped`'s
+    answer on random poses and on touching ones (hull gap exactly 0 or ``r``)."""
+    rng = np.random.default_rng(seed)
+    for k in range(5):
+        scene = _random_scene(rng, with_obstacle=k == 4)
+        c = scene.polygon.centroid
+        Q = np.vstack([np.c_[c + rng.uniform(-3, 3, (150, 2)), rng.uniform(-7, 7, 150)], _touching_poses(rng, scene, 80)])
+        got = scene.escaped_many(Q)
+        want = np.array([scene.escaped(q) for q in Q])
+        assert got.dtype == bool and got.shape == (len(Q),)
+        assert np.array_equal(got, want), np.flatnonzero(got != want)
+        assert 0 < int(want.sum()) < len(Q)  # both answers occur
+
+
+def test_hull_separation_figures() -> None:
+    """Separating-axis gap and distance of a unit square from a point, a segment and a triangle."""
+    from analytic.cage.scene import hull_separation, hull_vertices
+
+    A = np.array([[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]])
+    sat, d = hull_separation(A, hull_vertices([[3.0, 0.5]]))
+    assert sat[0] == pytest.approx(2.0) and d[0] == pytest.approx(2.0)
+    sat, d = hull_separation(A, hull_vertices([[2.0, 2.0], [3.0, 3.0]]))  # diagonal: the gap is along (1, 1)
+    assert 0 < sat[0] <= d[0] and d[0] == pytest.approx(np.sqrt(2.0))
+    # a segment crossing the square, no vertex inside the other: overlapping (sat ≤ 0), distances positive
+    sat, d = hull_separation(A, hull_vertices([[-1.0, 0.5], [2.0, 0.5]]))
+    assert sat[0] < 0
+    sat, _ = hull_separation(A, hull_vertices([[1.5, -1.0], [1.5, 2.0], [3.0, 0.5]]))
+    assert sat[0] == pytest.approx(0.5)
+
+
+def test_cut_at_escape_is_the_first_escaped_pose() -> None:
+    """:func:`cut_at_escape` stops at the first pose (after the start) that :meth:`Scene.escaped` accepts."""
+    rng = np.random.default_rng(11)
+    for _ in range(8):
+        scene = _random_scene(rng)
+        c = scene.polygon.centroid
+        path = np.c_[c + np.cumsum(rng.normal(0, 0.3, (60, 2)), axis=0), np.cumsum(rng.normal(0, 0.2, 60))]
+        flags = [scene.escaped(q) for q in path]
+        cut = cut_at_escape(scene, path)
+        first = next((k for k in range(1, len(path)) if flags[k]), None)
+        assert len(cut) == (len(path) if first is None else first + 1)
+        np.testing.assert_array_equal(cut, path[: len(cut)])
+
+
+def _clearances_by_shapely(scene: Scene, poses: np.ndarray) -> np.ndarray:
+    """The robots' clearance by shapely on the placed part: signed centre distance less ``r``."""
+    import shapely
+
+    parts = shapely.polygons(scene.part.placed_many(poses))
+    pts = shapely.points(scene.robots)
+    d = shapely.distance(shapely.get_exterior_ring(parts)[:, None], pts[None, :])
+    inside = shapely.contains(parts[:, None], pts[None, :])
+    return np.min(np.where(inside, -d, d), axis=1) - scene.radius
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_clearances_match_shapely(seed: int) -> None:
+    """The vectorised clearance (robots turned into the part's frame) equals shapely's on the placed part,
+    robots inside the part included (negative), to rounding."""
+    rng = np.random.default_rng(100 + seed)
+    for _ in range(6):
+        scene = _random_scene(rng)
+        c = scene.polygon.centroid
+        Q = np.c_[c + rng.uniform(-1.5, 1.5, (300, 2)), rng.uniform(-7, 7, 300)]
+        got, want = clearances(scene, Q), _clearances_by_shapely(scene, Q)
+        assert np.any(want < -scene.radius)  # some robot centres inside the part
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scene.D)
