@@ -44,13 +44,6 @@ def _placed(scene: Scene, poses: FloatArray) -> FloatArray:
     return np.stack([x, y], axis=2)
 
 
-def _edges(scene: Scene) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """The edges of ``P₀``: start points ``A`` (n, 2), vectors ``E`` (n, 2) and ``|E|²`` (n,)."""
-    A = scene.local
-    E = np.roll(A, -1, axis=0) - A
-    return A, E, np.maximum(np.einsum("ij,ij->i", E, E), 1e-300)
-
-
 def clearances(scene: Scene, poses: ArrayLike) -> FloatArray:
     """(p,) float: the clearance ``g`` (length unit) of the part at each pose (see the module docstring).
 
@@ -63,19 +56,19 @@ def clearances(scene: Scene, poses: ArrayLike) -> FloatArray:
     distance is 0 either way).
     """
     Q = np.asarray(poses, dtype=float).reshape(-1, 3)
-    c, s = np.cos(Q[:, 2])[:, None], np.sin(Q[:, 2])[:, None]
-    dx = scene.robots[None, :, 0] - Q[:, 0:1]
-    dy = scene.robots[None, :, 1] - Q[:, 1:2]
-    x, y = c * dx + s * dy, c * dy - s * dx  # (p, k): the centres in the part's frame
-    A, E, EE = _edges(scene)
-    ux, uy = x[:, :, None] - A[None, None, :, 0], y[:, :, None] - A[None, None, :, 1]  # (p, k, n)
-    t = np.clip((ux * E[:, 0] + uy * E[:, 1]) / EE, 0.0, 1.0)
-    d = np.hypot(ux - t * E[:, 0], uy - t * E[:, 1]).min(axis=2)
-    ay, by = A[:, 1], A[:, 1] + E[:, 1]
-    span = (ay > y[:, :, None]) != (by > y[:, :, None])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xc = A[:, 0] + E[:, 0] * (y[:, :, None] - ay) / np.where(E[:, 1] != 0, E[:, 1], 1.0)
-    inside = (np.count_nonzero(span & (x[:, :, None] < xc), axis=2) % 2) == 1
+    c, s = np.cos(Q[:, 2:3]), np.sin(Q[:, 2:3])
+    dx = scene.robots[:, 0] - Q[:, 0:1]
+    dy = scene.robots[:, 1] - Q[:, 1:2]
+    x, y = (c * dx + s * dy)[:, :, None], (c * dy - s * dx)[:, :, None]  # (p, k, 1): the centres in the part's frame
+    ax, ay, ex, ey, ee = scene.edges
+    ux, uy = x - ax, y - ay  # (p, k, n)
+    t = np.clip((ux * ex + uy * ey) / ee, 0.0, 1.0)
+    wx, wy = ux - t * ex, uy - t * ey
+    d = np.sqrt((wx * wx + wy * wy).min(axis=2))
+    # even–odd rule: edges spanning the centre's height with the centre left of them (ex·uy − ey·ux > 0 upwards)
+    cross = (ux * ey - uy * ex) < 0
+    crossing = ((ay > y) != (ay + ey > y)) & (cross == (ey > 0))
+    inside = (np.count_nonzero(crossing, axis=2) & 1).astype(bool)
     g = np.min(np.where(inside, -d, d), axis=1) - scene.radius
     if scene.obstacle_geoms:
         parts = shapely.polygons(_placed(scene, Q))

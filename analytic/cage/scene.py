@@ -34,6 +34,7 @@ collision-free up to ``TOL.contact · D`` (the tolerance scenario files are type
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, Sequence
@@ -82,14 +83,14 @@ def hull_vertices(points: ArrayLike) -> FloatArray:
     return np.asarray(shapely.get_coordinates(g), dtype=float)
 
 
-def _point_segment(p: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
-    """Distance of points ``p`` from segments ``[a, b]`` (all ``(..., 2)``, broadcast)."""
-    e = b - a
-    ee = np.einsum("...i,...i->...", e, e)
-    t = np.einsum("...i,...i->...", p - a, e) / np.where(ee > 0, ee, 1.0)
-    t = np.clip(t, 0.0, 1.0)
-    w = p - a - t[..., None] * e
-    out: FloatArray = np.hypot(w[..., 0], w[..., 1])
+def _point_segment(px: Any, py: Any, ax: Any, ay: Any, bx: Any, by: Any) -> FloatArray:
+    """Distance of points ``(px, py)`` from segments ``[(ax, ay), (bx, by)]`` (coordinate arrays, broadcast)."""
+    ex, ey = bx - ax, by - ay
+    ee = ex * ex + ey * ey
+    wx, wy = px - ax, py - ay
+    t = np.clip((wx * ex + wy * ey) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)  # a zero-length edge: its point
+    dx, dy = wx - t * ex, wy - t * ey
+    out: FloatArray = np.sqrt(dx * dx + dy * dy)
     return out
 
 
@@ -115,27 +116,39 @@ def hull_separation(A: FloatArray, B: FloatArray) -> tuple[FloatArray, FloatArra
     """
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float).reshape(-1, 2)
-    A1 = np.roll(A, -1, axis=1)
-    E = A1 - A
-    NA = np.stack([E[..., 1], -E[..., 0]], axis=-1)  # outward normals of a counter-clockwise polygon
-    NA = NA / np.maximum(np.hypot(NA[..., 0], NA[..., 1]), 1e-300)[..., None]
-    # along A's normals: B's least offset from each edge line
-    offs = np.einsum("pei,pbi->peb", NA, B[None, :, :]) - np.einsum("pei,pei->pe", NA, A)[:, :, None]
-    sat = offs.min(axis=2).max(axis=1)
-    if len(B) >= 2:
-        B1 = np.roll(B, -1, axis=0) if len(B) >= 3 else B[::-1]
-        F = B1 - B
-        NB = np.stack([F[:, 1], -F[:, 0]], axis=-1)
-        NB = NB / np.maximum(np.hypot(NB[:, 0], NB[:, 1]), 1e-300)[:, None]
-        offb = np.einsum("fi,phi->pfh", NB, A) - np.einsum("fi,fi->f", NB, B)[None, :, None]
-        sat = np.maximum(sat, offb.min(axis=2).max(axis=1))
-        bs, be = (B, B1) if len(B) >= 3 else (B[:1], B[1:2])
+    # contiguous (p, h) coordinate planes; B is small (robot centres, obstacle vertices): loop over it
+    ax, ay = np.ascontiguousarray(A[:, :, 0]), np.ascontiguousarray(A[:, :, 1])
+    cx, cy = np.roll(ax, -1, axis=1), np.roll(ay, -1, axis=1)
+    nx, ny = cy - ay, ax - cx  # outward normals of a counter-clockwise polygon
+    ln = np.sqrt(nx * nx + ny * ny)
+    ln[ln == 0] = 1.0
+    nx, ny = nx / ln, ny / ln
+    base = nx * ax + ny * ay
+    least = np.full(ax.shape, np.inf)  # along A's normals: B's least offset from each edge line
+    for bx, by in B.tolist():
+        np.minimum(least, nx * bx + ny * by - base, out=least)
+    sat = least.max(axis=1)
+    if len(B) >= 3:
+        edges = list(zip(B.tolist(), np.roll(B, -1, axis=0).tolist()))
+    elif len(B) == 2:
+        edges = [(B[0].tolist(), B[1].tolist())]
     else:
-        bs, be = B, B
-    d_ab = _point_segment(A[:, :, None, :], bs[None, None, :, :], be[None, None, :, :]).min(axis=(1, 2))
-    d_ba = _point_segment(B[None, :, None, :], A[:, None, :, :], A1[:, None, :, :]).min(axis=(1, 2))
-    dist: FloatArray = np.minimum(d_ab, d_ba)
-    return np.asarray(sat, dtype=float), dist
+        edges = [(B[0].tolist(), B[0].tolist())]
+    normals: list[tuple[float, float, float]] = []
+    if len(B) >= 2:
+        for (x0, y0), (x1, y1) in edges if len(B) >= 3 else edges + [(edges[0][1], edges[0][0])]:
+            fx, fy = x1 - x0, y1 - y0
+            lf = math.hypot(fx, fy)
+            if lf > 0:
+                normals.append((fy / lf, -fx / lf, (fy * x0 - fx * y0) / lf))
+    for mx, my, mb in normals:  # along B's normals: A's least offset
+        sat = np.maximum(sat, (mx * ax + my * ay).min(axis=1) - mb)
+    dist = np.full(len(A), np.inf)
+    for (x0, y0), (x1, y1) in edges:  # A's vertices to B's edges
+        dist = np.minimum(dist, _point_segment(ax, ay, x0, y0, x1, y1).min(axis=1))
+    for bx, by in B.tolist():  # B's vertices to A's edges
+        dist = np.minimum(dist, _point_segment(bx, by, ax, ay, cx, cy).min(axis=1))
+    return np.asarray(sat, dtype=float), np.asarray(dist, dtype=float)
 
 
 def part_of(polygon: Any, radius: float | None) -> Part:
@@ -313,6 +326,15 @@ class Scene:
     def escaped(self, pose: Sequence[float]) -> bool:
         """The harness's escape test at ``pose``: part hull disjoint from the hull of robots and obstacles."""
         return hulls_disjoint(self.placed(pose), self.robots, self.radius, self.obstacles)
+
+    @cached_property
+    def edges(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The edges of ``P₀`` as five (n,) arrays: start points ``ax, ay``, vectors ``ex, ey`` and ``|e|²``
+        (for the vectorised clearances of :mod:`.legs`)."""
+        A = self.local
+        E = np.roll(A, -1, axis=0) - A
+        ee = np.maximum(E[:, 0] * E[:, 0] + E[:, 1] * E[:, 1], 1e-300)
+        return A[:, 0].copy(), A[:, 1].copy(), E[:, 0].copy(), E[:, 1].copy(), ee
 
     @cached_property
     def hulls(self) -> tuple[FloatArray, FloatArray]:

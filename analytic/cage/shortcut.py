@@ -42,10 +42,13 @@ FloatArray = NDArray[np.float64]
 def cut_at_escape(scene: Scene, path: ArrayLike) -> FloatArray:
     """The poses of ``path`` up to and including its first escape pose (all of it if none)."""
     P = np.asarray(path, dtype=float).reshape(-1, 3)
-    hit = np.flatnonzero(scene.escaped_many(P[1:]))  # the same answers as scene.escaped, pose by pose
-    if len(hit):
-        out: FloatArray = P[: int(hit[0]) + 2].copy()
-        return out
+    k, size = 1, 32
+    while k < len(P):  # in growing chunks: the escape pose is usually early on a raw path
+        hit = np.flatnonzero(scene.escaped_many(P[k : k + size]))  # the same answers as scene.escaped
+        if len(hit):
+            out: FloatArray = P[: k + int(hit[0]) + 1].copy()
+            return out
+        k, size = k + size, 2 * size
     return P.copy()
 
 
