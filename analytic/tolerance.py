@@ -236,6 +236,9 @@ class Resolution:
         :meth:`analytic.cage.Scene.escaped_many` decides a pose by its vectorised hull figures unless
         they lie within this fraction of the scene's coordinate scale of a tie; those poses get
         the per-pose shapely test (so the answers are the same).
+    leg_lookahead, leg_lookahead_poses : int
+        :func:`analytic.cage.legs.leg_free` evaluates this many bisection levels ahead in one call
+        while they hold at most ``leg_lookahead_poses`` poses (the same decisions, fewer calls).
     """
 
     probe_spread: float = 100.0
@@ -278,6 +281,8 @@ class Resolution:
     clearance_obstacle: float = 0.25
     clearance_halvings: int = 24
     escape_band: float = 1e-9
+    leg_lookahead: int = 3
+    leg_lookahead_poses: int = 64
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

@@ -99,6 +99,33 @@ def path_length(scene: Scene, path: ArrayLike) -> float:
     return float(np.sum(np.hypot(d[:, 0], d[:, 1]) + scene.rho * np.abs(d[:, 2])))
 
 
+def _look_ahead(scene: Scene, a: FloatArray, b: FloatArray, pieces: list[tuple[float, float]], known: dict[float, float]) -> None:
+    """Evaluate the clearance at the midpoints of ``pieces`` (leg positions ``[u0, u1]``) and, while
+    they are few, at the midpoints of their halves for ``RES.leg_lookahead − 1`` more levels, in one
+    :func:`clearances` call; store them in ``known`` by position.
+
+    The positions are computed as :func:`leg_free`'s bisection computes them (``0.5 (u0 + u1)``),
+    so its decisions, taken level by level from ``known``, are those of evaluating each level when
+    it is reached; a level evaluated ahead only saves the per-call cost.
+    """
+    us: list[float] = []
+    level = list(pieces)
+    for depth in range(max(1, RES.leg_lookahead)):
+        if depth and len(us) + 2 * len(level) > RES.leg_lookahead_poses:
+            break
+        nxt: list[tuple[float, float]] = []
+        for u0, u1 in level:
+            um = 0.5 * (u0 + u1)
+            us.append(um)
+            nxt.append((u0, um))
+            nxt.append((um, u1))
+        level = nxt
+    us = [u for u in dict.fromkeys(us) if u not in known]
+    U = np.array(us)
+    g = clearances(scene, a[None, :] + U[:, None] * (b - a)[None, :])
+    known.update(zip(us, g.tolist()))
+
+
 def leg_free(
     scene: Scene,
     q0: ArrayLike,
@@ -139,6 +166,7 @@ def leg_free(
     shortest = RES.leg_min_piece * scene.D
     todo: list[tuple[float, float, float, float]] = [(0.0, 1.0, g0, g1)]
     spent = 0
+    known: dict[float, float] = {}  # clearances at leg positions u, evaluated ahead of need
     while todo:
         pending: list[tuple[float, float, float, float]] = []
         for u0, u1, h0, h1 in todo:
@@ -152,12 +180,14 @@ def leg_free(
         spent += len(pending)
         if spent > budget:
             return False
-        mids = np.array([0.5 * (u0 + u1) for u0, u1, _, _ in pending])
-        gm = clearances(scene, a[None, :] + mids[:, None] * (b - a)[None, :])
+        mids = [0.5 * (u0 + u1) for u0, u1, _, _ in pending]
+        if any(u not in known for u in mids):
+            _look_ahead(scene, a, b, [(u0, u1) for u0, u1, _, _ in pending], known)
+        gm = np.array([known[u] for u in mids])
         if np.any(gm < floor):
             return False
         todo = []
-        for (u0, u1, h0, h1), um, hm in zip(pending, mids.tolist(), gm.tolist()):
+        for (u0, u1, h0, h1), um, hm in zip(pending, mids, gm.tolist()):
             todo.append((u0, um, h0, hm))
             todo.append((um, u1, hm, h1))
     return True
