@@ -122,6 +122,58 @@ def test_leg_free_refuses_a_leg_through_a_robot_and_keeps_a_clearance() -> None:
     assert not leg_free(scene, c, c + np.array([0.0, -0.5, 0.0]), g + 0.01)
 
 
+def _leg_free_level_by_level(scene: Scene, a: np.ndarray, b: np.ndarray, floor: float, budget: int) -> bool:
+    """The bisection of :func:`leg_free` written out plainly: one :func:`clearances` call per level."""
+    from analytic.cage.legs import leg_length
+    from analytic.tolerance import RES
+
+    L = leg_length(scene, a, b)
+    g0, g1 = clearances(scene, np.stack([a, b]))
+    if min(g0, g1) < floor:
+        return False
+    if L == 0:
+        return True
+    todo, spent = [(0.0, 1.0, float(g0), float(g1))], 0
+    while todo:
+        pending = []
+        for u0, u1, h0, h1 in todo:
+            if 0.5 * (h0 + h1 - L * (u1 - u0)) >= floor:
+                continue
+            if L * (u1 - u0) < RES.leg_min_piece * scene.D:
+                return False
+            pending.append((u0, u1, h0, h1))
+        if not pending:
+            return True
+        spent += len(pending)
+        if spent > budget:
+            return False
+        mids = [0.5 * (u0 + u1) for u0, u1, _, _ in pending]
+        gm = clearances(scene, a[None, :] + np.array(mids)[:, None] * (b - a)[None, :])
+        if np.any(gm < floor):
+            return False
+        todo = [t for (u0, u1, h0, h1), um, hm in zip(pending, mids, gm.tolist()) for t in ((u0, um, h0, hm), (um, u1, hm, h1))]
+    return True
+
+
+def test_leg_free_decides_as_the_plain_bisection() -> None:
+    """Evaluating bisection levels ahead (``RES.leg_lookahead``) changes no decision of :func:`leg_free`:
+    random legs near touching robots, clearance floors around the legs' least clearance, small budgets."""
+    scene = Scene.build(SQUARE, ROBOTS, 0.05)
+    rng = np.random.default_rng(5)
+    c = scene.start
+    seen = {True: 0, False: 0}
+    for _ in range(300):
+        a = c + rng.uniform([-0.12, -0.12, -0.4], [0.12, 0.12, 0.4])
+        b = a + rng.uniform([-0.4, -0.4, -1.0], [0.4, 0.4, 1.0])
+        g = float(np.min(clearances(scene, np.linspace(a, b, 64))))
+        floor = float(rng.choice([-scene.contact_tol, 0.5 * g, 0.9 * g, g - 1e-3]))
+        budget = int(rng.choice([8, 64, 4096]))
+        got = leg_free(scene, a, b, floor, max_evaluations=budget)
+        assert got == _leg_free_level_by_level(scene, a, b, floor, budget)
+        seen[got] += 1
+    assert seen[True] > 20 and seen[False] > 20
+
+
 def ngon_on_two_discs(R: float = 1.0, r: float = 0.1, a: float = 0.3658, n: int = 64) -> tuple[np.ndarray, np.ndarray, float, float]:
     """A regular n-gon (circumradius R, a vertex at the bottom) resting on two discs at ``(±a, −h)``.
 
