@@ -462,7 +462,7 @@ def start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatAr
     """Contact-leaving moves at θ = 0: (slice, cell, point) reachable by a checked straight translation.
 
     Candidates leave the grown obstacles of the slice by the shortest way and along 16 rays
-    (shortest blocked stretch first); the first that passes :func:`_translation_free` is kept.
+    (shortest blocked stretch first); the first that passes :func:`translation_free` is kept.
     """
     t0 = scene.start[:2]
     P0 = shapely.Point(float(t0[0]), float(t0[1]))
@@ -477,13 +477,20 @@ def start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatAr
         under.starts[key] = None
         K = under.forbidden(i)
         d = under.gap(i)
-        for p in _start_candidates(scene, K, P0, t0, d):
-            j = under.locate(i, p)
-            if j is None:
-                continue
-            if _translation_free(scene, t0, p):
-                out.append((i, j, p))
-                under.starts[key] = (j, p)
+        gen = _start_candidates(scene, K, P0, t0, d)
+        first = next(gen, None)
+        if first is None:
+            continue
+        # the first candidate (the shortest way out) alone, the rest (rays) checked in one batch:
+        # the first candidate in order that lies in a cell and translates freely, as one by one
+        for batch in ([first], list(gen)):
+            if not batch:
+                break
+            free = translations_free(scene, t0, np.array(batch))
+            hit = next(((j, p) for p, ok in zip(batch, free.tolist()) if ok and (j := under.locate(i, p)) is not None), None)
+            if hit is not None:
+                out.append((i, hit[0], hit[1]))
+                under.starts[key] = hit
                 break
     return out
 
@@ -526,7 +533,7 @@ def _start_candidates(scene: Scene, K: BaseGeometry, P0: shapely.Point, t0: Floa
         yield p
 
 
-def _translation_free(scene: Scene, t0: FloatArray, t1: FloatArray) -> bool:
+def translation_free(scene: Scene, t0: FloatArray, t1: FloatArray) -> bool:
     """Exact test: the part translating from ``t0`` to ``t1`` at θ = 0 never overlaps a robot or obstacle.
 
     A robot at ``p`` meets the part translated by ``s·d`` iff ``p − s·d`` meets the part, so the
@@ -545,6 +552,34 @@ def _translation_free(scene: Scene, t0: FloatArray, t1: FloatArray) -> bool:
     if not inner.is_empty and np.any(shapely.intersects(segs, inner)):
         return False
     return _obstacles_clear(scene, part, d)
+
+
+def translations_free(scene: Scene, t0: FloatArray, targets: FloatArray) -> NDArray[np.bool_]:
+    """(c,) bool: :func:`translation_free` from ``t0`` to each of the ``(c, 2)`` targets, the robots
+    of all of them in one shapely call (the obstacles, if any, target by target)."""
+    T = np.asarray(targets, dtype=float).reshape(-1, 2)
+    D = T - np.asarray(t0, dtype=float)[None, :]  # (c, 2) translations
+    moves = np.hypot(D[:, 0], D[:, 1]) != 0
+    part, inner = scene.start_part
+    lim = scene.radius - scene.contact_tol
+    R = scene.robots
+    ok = np.ones(len(T), dtype=bool)
+    idx = np.flatnonzero(moves)
+    if not len(idx):
+        return ok
+    ends = R[None, :, :] - D[idx, None, :]  # (c', k, 2)
+    segs = shapely.linestrings(np.stack([np.broadcast_to(R, ends.shape), ends], axis=2).reshape(-1, 2, 2))
+    if lim > 0:
+        hit = ~np.all((shapely.distance(segs, part) >= lim).reshape(len(idx), len(R)), axis=1)
+    elif not inner.is_empty:  # point robots: a segment may not cross the part deeper than the tolerance
+        hit = np.any(shapely.intersects(segs, inner).reshape(len(idx), len(R)), axis=1)
+    else:
+        hit = np.zeros(len(idx), dtype=bool)
+    ok[idx] = ~hit
+    if scene.obstacles:
+        for c in np.flatnonzero(ok & moves).tolist():
+            ok[c] = _obstacles_clear(scene, part, D[c])
+    return ok
 
 
 def _obstacles_clear(scene: Scene, part: BaseGeometry, d: FloatArray) -> bool:

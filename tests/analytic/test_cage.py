@@ -28,6 +28,7 @@ from analytic import (
     classify,
     verify_cage,
 )
+from analytic.cage.scene import Scene
 from analytic.errors import NoRobotsError
 from tests.analytic.cage_checks import hull_escaped, swept_collision_free
 
@@ -250,3 +251,22 @@ def test_contact_at_the_start_is_not_collision():
     # one robot touching only: it escapes, and its first move leaves the contact
     v = verify_cage(SQUARE, robots[:1])
     check_escape(Polygon.from_points(SQUARE), robots[:1], 0.0, v)
+
+
+def test_translations_free_answers_as_translation_free_one_by_one() -> None:
+    """The batched start-move check gives :func:`translation_free`'s answer for every target, with point
+    robots and discs touching the part (contact allowed), an obstacle, and a zero move."""
+    from analytic.cage.verify import translation_free, translations_free
+
+    rng = np.random.default_rng(3)
+    sq = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    wall = [np.array([[-0.5, -0.6], [1.5, -0.6], [1.5, -0.4], [-0.5, -0.4]])]
+    for r, obstacles in ((0.0, []), (0.05, []), (0.05, wall)):
+        robots = np.array([[-r, 0.5], [1.0 + r, 0.3], [0.5, 1.0 + r]])  # each touching an edge
+        scene = Scene.build(sq, robots, r, obstacles)
+        t0 = scene.start[:2]
+        T = np.vstack([t0[None, :], t0 + rng.uniform(-0.8, 0.8, (120, 2)), t0 + 0.01 * rng.normal(size=(40, 2))])
+        got = translations_free(scene, t0, T)
+        want = np.array([translation_free(scene, t0, p) for p in T])
+        assert np.array_equal(got, want)
+        assert got[0] and 0 < int(got.sum()) < len(T)
