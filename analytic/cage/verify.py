@@ -514,17 +514,23 @@ def _start_candidates(scene: Scene, K: BaseGeometry, P0: shapely.Point, t0: Floa
     cands: list[tuple[float, FloatArray]] = []
     angs = np.linspace(0, 2 * math.pi, 16, endpoint=False)
     rays = shapely.linestrings([[t0, t0 + np.array([math.cos(x), math.sin(x)]) * 2.0 * scene.D] for x in angs])
-    for hit in shapely.difference(rays, K):
-        if hit.is_empty:
-            continue
-        segs = list(getattr(hit, "geoms", [hit]))
-        c0 = np.asarray(min(segs, key=lambda g: shapely.distance(g, P0)).coords)
-        a_, b_ = c0[0], c0[-1]
-        if np.hypot(*(b_ - t0)) < np.hypot(*(a_ - t0)):
-            a_, b_ = b_, a_
-        seglen = float(np.hypot(*(b_ - a_)))
-        p = a_ + (b_ - a_) * min(0.5, 0.25 * d / seglen if seglen > 0 else 0.0)
-        cands.append((float(np.hypot(*(a_ - t0))), p))
+    parts, owner = shapely.get_parts(shapely.difference(rays, K), return_index=True)
+    if len(parts):
+        # per ray, the piece of its free part nearest the start (the first on ties), as one by one
+        dist = shapely.distance(parts, P0)
+        order = np.lexsort((np.arange(len(parts)), dist, owner))
+        pick = order[np.r_[True, owner[order][1:] != owner[order][:-1]]]
+        xy, at = shapely.get_coordinates(parts[pick], return_index=True)
+        starts = np.searchsorted(at, np.arange(len(pick)), side="left")
+        ends = np.searchsorted(at, np.arange(len(pick)), side="right") - 1
+        A_, B_ = xy[starts], xy[ends]
+        swap = np.hypot(B_[:, 0] - t0[0], B_[:, 1] - t0[1]) < np.hypot(A_[:, 0] - t0[0], A_[:, 1] - t0[1])
+        A_, B_ = np.where(swap[:, None], B_, A_), np.where(swap[:, None], A_, B_)
+        seglen = np.hypot(B_[:, 0] - A_[:, 0], B_[:, 1] - A_[:, 1])
+        f = np.minimum(0.5, np.where(seglen > 0, 0.25 * d / np.where(seglen > 0, seglen, 1.0), 0.0))
+        P_ = A_ + (B_ - A_) * f[:, None]
+        far = np.hypot(A_[:, 0] - t0[0], A_[:, 1] - t0[1])
+        cands = [(float(x), p) for x, p in zip(far.tolist(), P_)]
     cands.sort(key=lambda x: x[0])
     # a long blocked stretch means the ray runs through an obstacle: try the short ones only
     first = L if L > 0 else (cands[0][0] if cands else 0.0)
