@@ -26,7 +26,7 @@ from ..tolerance import RES
 from .legs import clearances, leg_free
 from .scene import Scene
 
-__all__ = ["ContactLeg", "contact_leaving_leg", "contacts", "separating_twists", "start_clearance", "twists"]
+__all__ = ["ContactLeg", "contact_leaving_leg", "contacts", "scan_twists", "separating_twists", "start_clearance", "twists"]
 
 FloatArray = NDArray[np.float64]
 
@@ -119,6 +119,27 @@ def separating_twists(scene: Scene, count: int) -> FloatArray:
     return out
 
 
+def scan_twists(g: FloatArray, floor: float, target: float) -> tuple[NDArray[np.intp], FloatArray, NDArray[np.bool_]]:
+    """The sample each twist's leg would end at, from the clearances ``g`` (``(w, s)``, samples outwards).
+
+    A twist's samples are scanned outwards: the scan stops before the first sample below ``floor``,
+    or at the first whose best clearance so far reaches ``target``; the best sample scanned (the
+    first of equal ones) is kept. Returns its index ``(w,)``, its clearance ``(w,)`` and whether
+    it counts ``(w,)`` (a sample was scanned and its clearance is positive).
+    """
+    W, S = g.shape
+    col = np.arange(S)[None, :]
+    bad = g < floor
+    valid = col < np.where(bad.any(axis=1), bad.argmax(axis=1), S)[:, None]
+    run = np.maximum.accumulate(np.where(valid, g, -math.inf), axis=1)
+    done = valid & (run >= target)
+    last = np.where(done.any(axis=1), done.argmax(axis=1), valid.sum(axis=1) - 1)
+    scan = np.where(col <= last[:, None], g, -math.inf)
+    at = np.argmax(scan, axis=1)
+    best: FloatArray = scan[np.arange(W), at]
+    return at, best, (last >= 0) & (best > 0)
+
+
 def contact_leaving_leg(scene: Scene, target: float) -> ContactLeg | None:
     """A leg from the start to a pose with positive clearance, proved free (contact allowed), or None.
 
@@ -141,22 +162,16 @@ def contact_leaving_leg(scene: Scene, target: float) -> ContactLeg | None:
     poses = start[None, None, :] + reach[None, :, None] * T[:, None, :]
     g = clearances(scene, poses.reshape(-1, 3)).reshape(len(T), len(reach))
     floor = -scene.contact_tol
-    cands: list[tuple[float, float, int, int]] = []
-    for w in range(len(T)):
-        best, at = -math.inf, -1
-        for s in range(len(reach)):
-            if g[w, s] < floor:
-                break
-            if g[w, s] > best:
-                best, at = float(g[w, s]), s
-            if best >= target:
-                break
-        if at >= 0 and best > 0:
-            # prefer the clearance reached (capped at the target), then the shorter leg
-            cands.append((-min(best, target), float(reach[at]), w, at))
+    at, best, ok = scan_twists(g, floor, target)
+    cands = [
+        (-min(b, target), float(reach[a]), w, a)  # prefer the clearance reached (capped at the target), then the shorter leg
+        for w, (a, b, y) in enumerate(zip(at.tolist(), best.tolist(), ok.tolist()))
+        if y
+    ]
     cands.sort()
-    for _, _, w, at in cands[: RES.contact_tries]:
-        end = poses[w, at]
-        if leg_free(scene, start, end, floor, ends=(float(clearances(scene, start[None])[0]), float(g[w, at]))):
-            return np.array(end, dtype=float), float(g[w, at])
+    g0 = float(clearances(scene, start[None])[0])
+    for _, _, w, a in cands[: RES.contact_tries]:
+        end = poses[w, a]
+        if leg_free(scene, start, end, floor, ends=(g0, float(g[w, a]))):
+            return np.array(end, dtype=float), float(g[w, a])
     return None

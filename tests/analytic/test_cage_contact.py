@@ -23,7 +23,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from analytic import CageStatus, EnergyStatus, Polygon, check_proof, escape_energy, verify_cage
-from analytic.cage.contact import contact_leaving_leg, separating_twists, start_clearance
+from analytic.cage.contact import contact_leaving_leg, scan_twists, separating_twists, start_clearance
 from analytic.cage.legs import clearances, leg_free
 from analytic.cage.scene import Scene
 from cagesim.physics.world import FLOOR_RADIUS_FRACTION
@@ -217,3 +217,26 @@ def test_disc_robots_energy_is_bounded_with_a_positive_lower_bound() -> None:
     assert res.path is not None
     ok, why = swept_collision_free(V, robots, 0.1, np.asarray(res.path), step=2e-3 * 2.0, slack=1e-6 * 2.0)
     assert ok, why
+
+
+def test_scan_twists_as_the_sample_by_sample_scan() -> None:
+    """The vectorised scan of the contact-leaving twists picks what the outward scan, sample by sample, picks:
+    stop before the first sample below the floor or once the best reaches the target; ties keep the first."""
+    rng = np.random.default_rng(9)
+    g = np.round(rng.normal(0.0, 1.0, (400, 8)), 1)  # rounded: many ties
+    g[::7, 0] = -5.0  # some twists blocked at once
+    floor, target = -0.5, 1.2
+    at, best, ok = scan_twists(g, floor, target)
+    for w in range(len(g)):
+        b, a = -math.inf, -1
+        for s in range(g.shape[1]):
+            if g[w, s] < floor:
+                break
+            if g[w, s] > b:
+                b, a = float(g[w, s]), s
+            if b >= target:
+                break
+        assert ok[w] == (a >= 0 and b > 0)
+        if ok[w]:
+            assert (at[w], best[w]) == (a, b)
+    assert 0 < int(ok.sum()) < len(g)
