@@ -1,6 +1,6 @@
 """Touching robots at the physics floor radius: how many placements does ``verify_cage`` leave undecided?
 
-    python benchmarks/bench_contact.py [--samples N] [--only a,b] [--tolerance T] [--budget B]
+    python benchmarks/bench_contact.py [--quick] [--samples N] [--only a,b] [--tolerance T] [--budget B]
 
 Two sets per shipped non-convex scenario of ``scenarios/cage`` (issue 17, item 4):
 
@@ -9,14 +9,18 @@ Two sets per shipped non-convex scenario of ``scenarios/cage`` (issue 17, item 4
   radius ``max(r, 0.02 D)`` pushed out to touch, as the physics does;
 * *touching*: every robot moved onto the part's boundary (its nearest boundary point, pushed out
   along the normal by ``r``), at the physics radius, plus ``--moves`` random moves of each robot
-  along the boundary.
+  along the boundary;
+* *shifted* (with ``--shifts``): at the scenario's own radius, each robot moved by 1 % D in
+  ``16 / k`` directions (the ``l_bracket_caged`` check of issue 17: 2 of 16 undecided before).
 
-Prints undecided / total and the median slice evaluations of the undecided queries.
+Prints undecided / total and the slice evaluations of the undecided queries. ``--quick``: 4
+campaign samples and 1 boundary move per scenario, and the shifts of ``l_bracket_caged`` only.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
@@ -76,9 +80,14 @@ def main() -> None:
     ap.add_argument("--budget", type=int, default=4000)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--skip-campaign", action="store_true")
+    ap.add_argument("--shifts", default="l_bracket_caged", help="comma list of scenarios whose robots are shifted by 1 %% D ('' for none)")
+    ap.add_argument("--quick", action="store_true", help="4 campaign samples, 1 boundary move per scenario")
     args = ap.parse_args()
+    if args.quick:
+        args.samples, args.moves = min(args.samples, 4), min(args.moves, 1)
+    shifts = set(filter(None, args.shifts.split(",")))
     only = set(filter(None, args.only.split(",")))
-    tot = {"campaign": [0, 0], "touching": [0, 0]}
+    tot = {"campaign": [0, 0], "touching": [0, 0], "shifted": [0, 0]}
     t0 = time.perf_counter()
     rng = np.random.default_rng(args.seed)
     for f in scenarios(only):
@@ -128,9 +137,28 @@ def main() -> None:
         tot["touching"][0] += und
         tot["touching"][1] += len(sets)
         line += f" | touching undecided {und}/{len(sets)} {''.join(stat)} (evals {sorted(ev)})"
+        if f.stem in shifts:
+            R0 = np.asarray(sc.robots, dtype=float)
+            k = len(R0)
+            per = max(1, 16 // k)
+            und, ev, stat = 0, [], []
+            for i in range(k):
+                for j in range(per):
+                    a = 2 * math.pi * (j + 0.5 * i / k) / per
+                    R = R0.copy()
+                    R[i] += 0.01 * P.diameter * np.array([math.cos(a), math.sin(a)])
+                    v = verify_cage(P, R, sc.radius, tolerance=args.tolerance, budget=args.budget)
+                    stat.append(v.status.value[0])
+                    if not v.decided:
+                        und += 1
+                        ev.append(v.evaluations)
+            tot["shifted"][0] += und
+            tot["shifted"][1] += k * per
+            line += f" | shifted 1 % D undecided {und}/{k * per} {''.join(stat)} (evals {sorted(ev)})"
         print(line, flush=True)
     print(
-        f"total: campaign undecided {tot['campaign'][0]}/{tot['campaign'][1]}, touching undecided {tot['touching'][0]}/{tot['touching'][1]} "
+        f"total: campaign undecided {tot['campaign'][0]}/{tot['campaign'][1]}, touching undecided {tot['touching'][0]}/{tot['touching'][1]}, "
+        f"shifted undecided {tot['shifted'][0]}/{tot['shifted'][1]} "
         f"(tolerance {args.tolerance}, budget {args.budget}); {time.perf_counter() - t0:.0f} s"
     )
 
