@@ -160,8 +160,19 @@ def contact_leaving_leg(scene: Scene, target: float) -> ContactLeg | None:
     T = np.vstack([separating_twists(scene, RES.contact_samples)[: RES.contact_best], twists(scene.rho)])
     reach = np.asarray(RES.contact_reach, dtype=float) * scene.D
     poses = start[None, None, :] + reach[None, :, None] * T[:, None, :]
-    g = clearances(scene, poses.reshape(-1, 3)).reshape(len(T), len(reach))
     floor = -scene.contact_tol
+    # sample outwards, distance by distance, only the twists whose scan goes on (the others' later
+    # samples are never looked at: −inf, as below the floor)
+    g = np.full((len(T), len(reach)), -math.inf)
+    live = np.arange(len(T))
+    best_so_far = np.full(len(T), -math.inf)
+    for s in range(len(reach)):
+        if not len(live):
+            break
+        gs = clearances(scene, poses[live, s])
+        g[live, s] = gs
+        best_so_far[live] = np.maximum(best_so_far[live], gs)
+        live = live[(gs >= floor) & (best_so_far[live] < target)]
     at, best, ok = scan_twists(g, floor, target)
     cands = [
         (-min(b, target), float(reach[a]), w, a)  # prefer the clearance reached (capped at the target), then the shorter leg

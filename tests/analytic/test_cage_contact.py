@@ -240,3 +240,38 @@ def test_scan_twists_as_the_sample_by_sample_scan() -> None:
         if ok[w]:
             assert (at[w], best[w]) == (a, b)
     assert 0 < int(ok.sum()) < len(g)
+
+
+def test_contact_leaving_leg_as_with_every_sample_evaluated() -> None:
+    """Sampling only the twists whose scan goes on gives the leg that evaluating every sample gives,
+    on touching placements of three shipped outlines at the physics floor radius."""
+    from analytic.cage.contact import twists
+    from analytic.tolerance import RES
+
+    def reference(scene: Scene, target: float):
+        start = scene.start
+        T = np.vstack([separating_twists(scene, RES.contact_samples)[: RES.contact_best], twists(scene.rho)])
+        reach = np.asarray(RES.contact_reach, dtype=float) * scene.D
+        poses = start[None, None, :] + reach[None, :, None] * T[:, None, :]
+        g = clearances(scene, poses.reshape(-1, 3)).reshape(len(T), len(reach))
+        at, best, ok = scan_twists(g, -scene.contact_tol, target)
+        cands = sorted((-min(b, target), float(reach[a]), w, a) for w, (a, b, y) in enumerate(zip(at.tolist(), best.tolist(), ok.tolist())) if y)
+        g0 = float(clearances(scene, start[None])[0])
+        for _, _, w, a in cands[: RES.contact_tries]:
+            if leg_free(scene, start, poses[w, a], -scene.contact_tol, ends=(g0, float(g[w, a]))):
+                return poses[w, a], float(g[w, a])
+        return None
+
+    found = 0
+    for name in ("l_bracket_open", "letter_s_open", "tee_caged"):
+        sc = Scenario.load(REPO / "scenarios" / "cage" / f"{name}.toml")
+        P = sc.polygon
+        r = FLOOR_RADIUS_FRACTION * P.diameter
+        scene = Scene.build(P, touching(P, np.asarray(sc.robots, float), r), r)
+        got, want = contact_leaving_leg(scene, 0.01 * P.diameter), reference(scene, 0.01 * P.diameter)
+        assert (got is None) == (want is None)
+        if got is not None:
+            found += 1
+            np.testing.assert_array_equal(got[0], want[0])
+            assert got[1] == want[1]
+    assert found >= 1
