@@ -99,10 +99,13 @@ def path_length(scene: Scene, path: ArrayLike) -> float:
     return float(np.sum(np.hypot(d[:, 0], d[:, 1]) + scene.rho * np.abs(d[:, 2])))
 
 
-def _look_ahead(scene: Scene, a: FloatArray, b: FloatArray, pieces: list[tuple[float, float]], known: dict[float, float]) -> None:
+def _look_ahead(
+    scene: Scene, a: FloatArray, b: FloatArray, pieces: list[tuple[float, float]], known: dict[float, float], with_ends: bool = False
+) -> tuple[float, float]:
     """Evaluate the clearance at the midpoints of ``pieces`` (leg positions ``[u0, u1]``) and, while
     they are few, at the midpoints of their halves for ``RES.leg_lookahead − 1`` more levels, in one
-    :func:`clearances` call; store them in ``known`` by position.
+    :func:`clearances` call; store them in ``known`` by position. ``with_ends``: the poses ``a``
+    and ``b`` themselves too, returned (else ``(nan, nan)``).
 
     The positions are computed as :func:`leg_free`'s bisection computes them (``0.5 (u0 + u1)``),
     so its decisions, taken level by level from ``known``, are those of evaluating each level when
@@ -122,8 +125,13 @@ def _look_ahead(scene: Scene, a: FloatArray, b: FloatArray, pieces: list[tuple[f
         level = nxt
     us = [u for u in dict.fromkeys(us) if u not in known]
     U = np.array(us)
-    g = clearances(scene, a[None, :] + U[:, None] * (b - a)[None, :])
-    known.update(zip(us, g.tolist()))
+    Q = a[None, :] + U[:, None] * (b - a)[None, :]
+    if not with_ends:
+        known.update(zip(us, clearances(scene, Q).tolist()))
+        return math.nan, math.nan
+    g = clearances(scene, np.vstack([a[None, :], b[None, :], Q])).tolist()
+    known.update(zip(us, g[2:]))
+    return g[0], g[1]
 
 
 def leg_free(
@@ -157,7 +165,11 @@ def leg_free(
     """
     a, b = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
     L = leg_length(scene, a, b)
-    g0, g1 = (float(v) for v in (ends if ends is not None else clearances(scene, np.stack([a, b]))))
+    known: dict[float, float] = {}  # clearances at leg positions u, evaluated ahead of need
+    if ends is not None:
+        g0, g1 = (float(v) for v in ends)
+    else:  # the ends with the first levels of the bisection, in one call
+        g0, g1 = _look_ahead(scene, a, b, [(0.0, 1.0)], known, with_ends=True)
     if min(g0, g1) < floor:
         return False
     if L == 0:
@@ -166,7 +178,6 @@ def leg_free(
     shortest = RES.leg_min_piece * scene.D
     todo: list[tuple[float, float, float, float]] = [(0.0, 1.0, g0, g1)]
     spent = 0
-    known: dict[float, float] = {}  # clearances at leg positions u, evaluated ahead of need
     while todo:
         pending: list[tuple[float, float, float, float]] = []
         for u0, u1, h0, h1 in todo:

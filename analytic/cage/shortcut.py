@@ -126,8 +126,8 @@ def shortcut_path(scene: Scene, path: ArrayLike, floor: float, *, keep: int = 1,
         b, qb = _at(W, s, float(y))
         if b <= a:
             continue  # both on one leg: nothing to gain
-        ga, gb = clearances(scene, np.stack([qa, qb]))
-        if min(ga, gb) < floor or not leg_free(scene, qa, qb, floor, ends=(float(ga), float(gb)), max_evaluations=RES.shortcut_evaluations):
+        # leg_free evaluates the ends with its first bisection levels (refusing an end below the floor)
+        if not leg_free(scene, qa, qb, floor, max_evaluations=RES.shortcut_evaluations):
             continue
         W = np.vstack([W[: a + 1], qa[None], qb[None], W[b + 1 :]])
         keepw = np.r_[True, np.any(np.diff(W, axis=0) != 0, axis=1)]
