@@ -363,8 +363,12 @@ def verify_scene(
     # as placed, so not for the grown obstacles of ``extra`` (whose escapes hold for moved robots)
     turning = TurningStart(tol * D) if touching and (extra is None or not np.any(extra)) else None
     seen: set[int] = set()
+    located: dict[tuple[float, float], int | None] = {}  # the start's cell per slice interval (the cells are cached per interval)
     while True:
-        starts = [(i, c) for i in (0, over.m - 1) if (c := over.locate(i, t0)) is not None]
+        for i in (0, over.m - 1):
+            if over.interval(i) not in located:
+                located[over.interval(i)] = over.locate(i, t0)
+        starts = [(i, c) for i in (0, over.m - 1) if (c := located[over.interval(i)]) is not None]
         if not starts:  # cannot happen for a validated scene: the over-approximated obstacles are eroded
             raise RuntimeError("the start lies in the over-approximated obstacles")
         parent, hits = over.search(starts, max_hits=MAX_LEAKS)
