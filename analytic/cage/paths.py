@@ -114,10 +114,11 @@ def path_in_cell(cell: BaseGeometry, start: FloatArray, goal: FloatArray) -> Flo
         chain.append(k)
         k = prev[k][0]  # type: ignore[index]
     order += chain[::-1]
+    cents = tris[order].mean(axis=1)  # the centroids of the triangles passed, in order
     for idx, mid in enumerate(mids):
-        pts.append(tris[order[idx]].mean(axis=0))
+        pts.append(cents[idx])
         pts.append(mid)
-    pts.append(tris[order[-1]].mean(axis=0))
+    pts.append(cents[-1])
     pts.append(goal)
     out = np.array(pts)
     keep = np.r_[True, np.hypot(*np.diff(out, axis=0).T) > 0]
