@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -58,6 +59,14 @@ def touching(polygon, pts: np.ndarray, r: float) -> np.ndarray:
     return np.array(out)
 
 
+def timed_query(into: list[float], P, R: np.ndarray, r: float, args: argparse.Namespace):
+    """``verify_cage`` at the benchmark's tolerance and budget; its CPU seconds appended to ``into``."""
+    t = time.process_time()
+    v = verify_cage(P, R, r, tolerance=args.tolerance, budget=args.budget)
+    into.append(time.process_time() - t)
+    return v
+
+
 def scenarios(only: set[str]) -> list[Path]:
     files = sorted((REPO / "scenarios" / "cage").glob("*.toml"))
     out = []
@@ -88,6 +97,7 @@ def main() -> None:
     shifts = set(filter(None, args.shifts.split(",")))
     only = set(filter(None, args.only.split(",")))
     tot = {"campaign": [0, 0], "touching": [0, 0], "shifted": [0, 0]}
+    cpu: dict[str, list[float]] = {k: [] for k in tot}
     t0 = time.perf_counter()
     rng = np.random.default_rng(args.seed)
     for f in scenarios(only):
@@ -103,6 +113,7 @@ def main() -> None:
         r = float(world.radius)
         fixed = np.asarray(world.robots, dtype=float).reshape(-1, 2)
         line = f"{f.stem:18s} r={r / P.diameter:.3f} D"
+        n_camp = 0
         if not args.skip_campaign:
             domain = cage_domain(sc, fixed)
             pts, _ = near_part_sample(args.samples, args.seed, domain, P.to_shapely(), r, NEAR_PART * P.diameter, 0.5)
@@ -110,10 +121,11 @@ def main() -> None:
             ok = (P.signed_distance(pts) >= r + tol) & (np.min(np.linalg.norm(pts[:, None] - fixed[None], axis=2), axis=1) >= 2 * r)
             und, ev = 0, []
             for c in pts[ok]:
-                v = verify_cage(P, np.vstack([fixed, c[None]]), r, tolerance=args.tolerance, budget=args.budget)
+                v = timed_query(cpu["campaign"], P, np.vstack([fixed, c[None]]), r, args)
                 if not v.decided:
                     und += 1
                     ev.append(v.evaluations)
+            n_camp = int(ok.sum())
             tot["campaign"][0] += und
             tot["campaign"][1] += int(ok.sum())
             line += f" | campaign undecided {und}/{int(ok.sum())} (evals {sorted(ev)})"
@@ -129,7 +141,7 @@ def main() -> None:
             sets.append(touching(P, np.array(moved), r))
         und, ev, stat = 0, [], []
         for R in sets:
-            v = verify_cage(P, R, r, tolerance=args.tolerance, budget=args.budget)
+            v = timed_query(cpu["touching"], P, R, r, args)
             stat.append(v.status.value[0])
             if not v.decided:
                 und += 1
@@ -137,6 +149,8 @@ def main() -> None:
         tot["touching"][0] += und
         tot["touching"][1] += len(sets)
         line += f" | touching undecided {und}/{len(sets)} {''.join(stat)} (evals {sorted(ev)})"
+        if not args.skip_campaign and n_camp:
+            line += f" | campaign query median {np.median(cpu['campaign'][-n_camp:]):.2f} s CPU"
         if f.stem in shifts:
             R0 = np.asarray(sc.robots, dtype=float)
             k = len(R0)
@@ -147,7 +161,7 @@ def main() -> None:
                     a = 2 * math.pi * (j + 0.5 * i / k) / per
                     R = R0.copy()
                     R[i] += 0.01 * P.diameter * np.array([math.cos(a), math.sin(a)])
-                    v = verify_cage(P, R, sc.radius, tolerance=args.tolerance, budget=args.budget)
+                    v = timed_query(cpu["shifted"], P, R, sc.radius, args)
                     stat.append(v.status.value[0])
                     if not v.decided:
                         und += 1
@@ -161,6 +175,8 @@ def main() -> None:
         f"shifted undecided {tot['shifted'][0]}/{tot['shifted'][1]} "
         f"(tolerance {args.tolerance}, budget {args.budget}); {time.perf_counter() - t0:.0f} s"
     )
+    med = ", ".join(f"{k} {1e3 * np.median(v):.0f} ms" for k, v in cpu.items() if v)
+    print(f"median CPU per query: {med} (load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
 
 
 if __name__ == "__main__":

@@ -5,7 +5,9 @@ under-approximation to a corner of a box far around the scene. :func:`shorten_es
 short and usable, keeping every guarantee of the raw path:
 
 1. **Cut** at the first pose whose convex hull is disjoint from the hull of the robot discs and
-   obstacles (:meth:`Scene.escaped`, the harness's escape test): the part is free there.
+   obstacles (:meth:`Scene.escaped`, the harness's escape test): the part is free there. The
+   poses are tested in growing chunks by :meth:`Scene.escaped_many` (a vectorised
+   separating-axis test that hands near-ties to :meth:`Scene.escaped`: the same answers).
 2. **Shortcuts.** From the first, contact-leaving pose on, a greedy pass jumps to the farthest
    pose that a straight leg reaches, then random shortcuts between points of the path
    (``RES.shortcut_rounds`` per waypoint, a fixed seed: reproducible). A leg is accepted only
