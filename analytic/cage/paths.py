@@ -11,12 +11,12 @@ from shapely.geometry.base import BaseGeometry
 
 from .part import pose_steps
 
-__all__ = ["path_in_cell", "subdivide"]
+__all__ = ["cell_triangles", "path_in_cell", "subdivide", "triangle_adjacency"]
 
 FloatArray = NDArray[np.float64]
 
 
-def _triangles(cell: BaseGeometry) -> FloatArray:
+def cell_triangles(cell: BaseGeometry) -> FloatArray:
     """(T, 3, 2) float: the constrained Delaunay triangles of ``cell`` with positive area."""
     tris = shapely.constrained_delaunay_triangles(cell)
     parts = shapely.get_parts(tris)
@@ -40,7 +40,7 @@ def _locate(tris: FloatArray, p: FloatArray) -> int:
     return int(np.argmin(d))
 
 
-def _adjacency(tris: FloatArray) -> dict[int, list[tuple[int, FloatArray]]]:
+def triangle_adjacency(tris: FloatArray) -> dict[int, list[tuple[int, FloatArray]]]:
     """Triangles sharing an edge (exactly equal end points), with the edge's midpoint."""
     T = len(tris)
     a = tris
@@ -50,10 +50,12 @@ def _adjacency(tris: FloatArray) -> dict[int, list[tuple[int, FloatArray]]]:
     hi = np.where(swap[:, :, None], a, b).reshape(-1, 2)
     keys = np.c_[lo, hi]
     owner = np.repeat(np.arange(T), 3)
-    _, inv, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
-    inv = inv.reshape(-1)
-    order = np.argsort(inv, kind="stable")
-    shared = counts[inv[order]] == 2
+    # equal rows grouped in lexicographic order, each group in row order (a stable sort): as
+    # np.unique(axis=0) with a stable argsort of its inverse, without its structured-array sort
+    order = np.lexsort((keys[:, 3], keys[:, 2], keys[:, 1], keys[:, 0]))
+    ks = keys[order]
+    group = np.cumsum(np.r_[True, np.any(ks[1:] != ks[:-1], axis=1)]) - 1
+    shared = np.bincount(group)[group] == 2
     idx = order[shared].reshape(-1, 2)  # pairs of edge rows, each an edge two triangles share
     adj: dict[int, list[tuple[int, FloatArray]]] = {}
     for e0, e1 in idx.tolist():
@@ -81,11 +83,11 @@ def path_in_cell(cell: BaseGeometry, start: FloatArray, goal: FloatArray) -> Flo
     seg = shapely.LineString([start, goal])
     if cell.covers(seg) or cell.buffer(1e-12 * max(1.0, float(np.hypot(*(goal - start))))).covers(seg):
         return np.array([start, goal])
-    tris = _triangles(cell)
+    tris = cell_triangles(cell)
     if not len(tris):
         raise RuntimeError("empty cell")
     s, g = _locate(tris, start), _locate(tris, goal)
-    adj = _adjacency(tris)
+    adj = triangle_adjacency(tris)
     prev: dict[int, tuple[int, FloatArray] | None] = {s: None}
     q = deque([s])
     while q:

@@ -181,3 +181,39 @@ def test_clearances_match_shapely(seed: int) -> None:
         got, want = clearances(scene, Q), _clearances_by_shapely(scene, Q)
         assert np.any(want < -scene.radius)  # some robot centres inside the part
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scene.D)
+
+
+def test_triangle_adjacency_as_with_np_unique() -> None:
+    """The shared edges of a cell's triangulation, grouped by a stable lexicographic sort, come out as
+    with ``np.unique(axis=0)`` and a stable sort of its inverse (same pairs, same order: the path
+    search visits triangles in that order)."""
+    import shapely
+
+    from analytic.cage.paths import cell_triangles, triangle_adjacency
+
+    def reference(tris: np.ndarray) -> dict:
+        a, b = tris, np.roll(tris, -1, axis=1)
+        swap = (a[:, :, 0] > b[:, :, 0]) | ((a[:, :, 0] == b[:, :, 0]) & (a[:, :, 1] > b[:, :, 1]))
+        lo = np.where(swap[:, :, None], b, a).reshape(-1, 2)
+        hi = np.where(swap[:, :, None], a, b).reshape(-1, 2)
+        owner = np.repeat(np.arange(len(tris)), 3)
+        _, inv, counts = np.unique(np.c_[lo, hi], axis=0, return_inverse=True, return_counts=True)
+        inv = inv.reshape(-1)
+        order = np.argsort(inv, kind="stable")
+        adj: dict = {}
+        for e0, e1 in order[counts[inv[order]] == 2].reshape(-1, 2).tolist():
+            mid = 0.5 * (lo[e0] + hi[e0])
+            adj.setdefault(int(owner[e0]), []).append((int(owner[e1]), mid))
+            adj.setdefault(int(owner[e1]), []).append((int(owner[e0]), mid))
+        return adj
+
+    rng = np.random.default_rng(4)
+    for _ in range(6):
+        box = shapely.box(-3, -3, 3, 3)
+        holes = shapely.union_all([shapely.Point(*rng.uniform(-2, 2, 2)).buffer(float(rng.uniform(0.2, 0.6)), quad_segs=4) for _ in range(5)])
+        tris = cell_triangles(box.difference(holes))
+        got, want = triangle_adjacency(tris), reference(tris)
+        assert got.keys() == want.keys() and len(got) > 10
+        for k in want:
+            assert [n for n, _ in got[k]] == [n for n, _ in want[k]]
+            np.testing.assert_array_equal(np.array([m for _, m in got[k]]), np.array([m for _, m in want[k]]))
