@@ -33,11 +33,11 @@ def cell_triangles(cell: BaseGeometry) -> FloatArray:
     return np.ascontiguousarray(T[a != 0])
 
 
-def _locate(tris: FloatArray, p: FloatArray) -> int:
-    """Index of the triangle nearest to ``p`` (containing it if any)."""
+def _locate(tris: FloatArray, *points: FloatArray) -> list[int]:
+    """Per point, the index of the triangle nearest to it (containing it if any)."""
     polys = shapely.polygons(tris)
-    d = shapely.distance(polys, shapely.Point(float(p[0]), float(p[1])))
-    return int(np.argmin(d))
+    d = shapely.distance(polys[None, :], shapely.points(np.array(points, dtype=float))[:, None])
+    return [int(k) for k in np.argmin(d, axis=1)]
 
 
 def triangle_adjacency(tris: FloatArray) -> dict[int, list[tuple[int, FloatArray]]]:
@@ -86,7 +86,7 @@ def path_in_cell(cell: BaseGeometry, start: FloatArray, goal: FloatArray) -> Flo
     tris = cell_triangles(cell)
     if not len(tris):
         raise RuntimeError("empty cell")
-    s, g = _locate(tris, start), _locate(tris, goal)
+    s, g = _locate(tris, start, goal)
     adj = triangle_adjacency(tris)
     prev: dict[int, tuple[int, FloatArray] | None] = {s: None}
     q = deque([s])
