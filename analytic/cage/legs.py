@@ -60,7 +60,7 @@ def clearances(scene: Scene, poses: ArrayLike) -> FloatArray:
     dx = scene.robots[:, 0] - Q[:, 0:1]
     dy = scene.robots[:, 1] - Q[:, 1:2]
     x, y = (c * dx + s * dy)[:, :, None], (c * dy - s * dx)[:, :, None]  # (p, k, 1): the centres in the part's frame
-    ax, ay, ex, ey, ee = scene.edges
+    ax, ay, ex, ey, ee = scene.local_edges
     ux, uy = x - ax, y - ay  # (p, k, n)
     t = np.clip((ux * ex + uy * ey) / ee, 0.0, 1.0)
     wx, wy = ux - t * ex, uy - t * ey

@@ -30,6 +30,13 @@ is computed. Arcs are polygonised on the safe side (:func:`~analytic.cage.shapes
 
 Contact is not collision: a robot may touch the part at the start. The start must be
 collision-free up to ``TOL.contact · D`` (the tolerance scenario files are typed to).
+
+Escape test
+-----------
+:meth:`Scene.escaped` is the harness's test at one pose (shapely hulls, as the physics checks
+it); :meth:`Scene.escaped_many` gives its answers at many poses at once (a separating-axis test
+over the hull edge normals and vertex–edge distances in numpy, the near-ties asked of
+:meth:`Scene.escaped`), as the cut of an escape path needs.
 """
 
 from __future__ import annotations
@@ -328,7 +335,7 @@ class Scene:
         return hulls_disjoint(self.placed(pose), self.robots, self.radius, self.obstacles)
 
     @cached_property
-    def edges(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    def local_edges(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
         """The edges of ``P₀`` as five (n,) arrays: start points ``ax, ay``, vectors ``ex, ey`` and ``|e|²``
         (for the vectorised clearances of :mod:`.legs`)."""
         A = self.local
