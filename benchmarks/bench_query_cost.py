@@ -75,8 +75,9 @@ def timed(name, f):
             if stack:
                 stack[-1] += dt
     return g
-slices.SliceGraph._slice = timed("slice", slices.SliceGraph._slice)
-slices.SliceGraph._links = timed("links", slices.SliceGraph._links)
+for attr, name in (("_slice", "slice"), ("_links", "links")):
+    if hasattr(slices.SliceGraph, attr):  # a tree without the hook leaves that share at 0 (in "rest")
+        setattr(slices.SliceGraph, attr, timed(name, getattr(slices.SliceGraph, attr)))
 verify.shorten_escape = timed("shorten", verify.shorten_escape)
 parts = {}
 rows = []
