@@ -136,6 +136,7 @@ def subdivide(poses: FloatArray, max_disp: float, rho: float) -> FloatArray:
     disp = pose_steps(poses, rho)
     n = np.maximum(1, np.ceil(disp / max_disp).astype(int))
     seg = np.repeat(np.arange(len(d)), n)
-    k = np.concatenate([np.arange(1, m + 1) / m for m in n.tolist()])
+    within = np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n)  # 0 … n_i − 1 along each leg
+    k = (within + 1) / n[seg]  # 1/n_i, 2/n_i, …, 1
     out = poses[seg] + d[seg] * k[:, None]
     return np.vstack([poses[:1], out])

@@ -217,3 +217,19 @@ def test_triangle_adjacency_as_with_np_unique() -> None:
         for k in want:
             assert [n for n, _ in got[k]] == [n for n, _ in want[k]]
             np.testing.assert_array_equal(np.array([m for _, m in got[k]]), np.array([m for _, m in want[k]]))
+
+
+def test_subdivide_as_leg_by_leg() -> None:
+    """:func:`subdivide` inserts, on a leg split into ``m`` steps, the poses at ``1/m, 2/m, …, 1`` of it
+    (as building each leg's fractions one by one), and no point moves more than the step."""
+    from analytic.cage.part import pose_steps
+
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        P = np.cumsum(rng.normal(size=(int(rng.integers(2, 40)), 3)), axis=0)
+        n = np.maximum(1, np.ceil(pose_steps(P, 1.3) / 0.05).astype(int))
+        d = np.diff(P, axis=0)
+        want = np.vstack([P[:1]] + [P[i] + d[i] * (np.arange(1, m + 1) / m)[:, None] for i, m in enumerate(n.tolist())])
+        got = subdivide(P, 0.05, 1.3)
+        np.testing.assert_array_equal(got, want)
+        assert np.max(pose_steps(got, 1.3)) <= 0.05 * (1 + 1e-9)
