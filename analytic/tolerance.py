@@ -232,6 +232,13 @@ class Resolution:
         grows with the obstacles' vertices).
     clearance_halvings : int
         Largest number of halving rounds of that check (a bound is returned either way).
+    escape_band : float
+        :meth:`analytic.cage.Scene.escaped_many` decides a pose by its vectorised hull figures unless
+        they lie within this fraction of the scene's coordinate scale of a tie; those poses get
+        the per-pose shapely test (so the answers are the same).
+    leg_lookahead, leg_lookahead_poses : int
+        :func:`analytic.cage.legs.leg_free` evaluates this many bisection levels ahead in one call
+        while they hold at most ``leg_lookahead_poses`` poses (the same decisions, fewer calls).
     """
 
     probe_spread: float = 100.0
@@ -273,6 +280,9 @@ class Resolution:
     clearance_check: float = 0.05
     clearance_obstacle: float = 0.25
     clearance_halvings: int = 24
+    escape_band: float = 1e-9
+    leg_lookahead: int = 3
+    leg_lookahead_poses: int = 64
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

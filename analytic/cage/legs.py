@@ -49,22 +49,37 @@ def clearances(scene: Scene, poses: ArrayLike) -> FloatArray:
 
     Robots: signed distance of the centre from the placed part (negative inside) less the radius;
     obstacles: their distance to the part, ``−inf`` when the interiors overlap.
+
+    The robots' distances are computed in the part's frame (each centre turned by ``−θ`` about
+    the pose's translation, distances being invariant under that motion), for all poses, robots
+    and edges at once; a centre is inside by the even–odd crossing rule (on the boundary its
+    distance is 0 either way).
     """
     Q = np.asarray(poses, dtype=float).reshape(-1, 3)
-    parts = shapely.polygons(_placed(scene, Q))
-    rings = shapely.get_exterior_ring(parts)
-    pts = shapely.points(scene.robots)
-    d = shapely.distance(rings[:, None], pts[None, :])
-    inside = shapely.contains(parts[:, None], pts[None, :])
+    c, s = np.cos(Q[:, 2:3]), np.sin(Q[:, 2:3])
+    dx = scene.robots[:, 0] - Q[:, 0:1]
+    dy = scene.robots[:, 1] - Q[:, 1:2]
+    x, y = (c * dx + s * dy)[:, :, None], (c * dy - s * dx)[:, :, None]  # (p, k, 1): the centres in the part's frame
+    ax, ay, ex, ey, ee = scene.local_edges
+    ux, uy = x - ax, y - ay  # (p, k, n)
+    t = np.clip((ux * ex + uy * ey) / ee, 0.0, 1.0)
+    wx, wy = ux - t * ex, uy - t * ey
+    d = np.sqrt((wx * wx + wy * wy).min(axis=2))
+    # even–odd rule: edges spanning the centre's height with the centre left of them (ex·uy − ey·ux > 0 upwards)
+    cross = (ux * ey - uy * ex) < 0
+    crossing = ((ay > y) != (ay + ey > y)) & (cross == (ey > 0))
+    inside = (np.count_nonzero(crossing, axis=2) & 1).astype(bool)
     g = np.min(np.where(inside, -d, d), axis=1) - scene.radius
-    for o in scene.obstacle_geoms:
-        do = shapely.distance(parts, o)
-        touch = do <= 0
-        if np.any(touch):
-            area = shapely.area(shapely.intersection(parts[touch], o))
-            do = do.copy()
-            do[np.flatnonzero(touch)[area > 0]] = -math.inf
-        g = np.minimum(g, do)
+    if scene.obstacle_geoms:
+        parts = shapely.polygons(_placed(scene, Q))
+        for o in scene.obstacle_geoms:
+            do = shapely.distance(parts, o)
+            touch = do <= 0
+            if np.any(touch):
+                area = shapely.area(shapely.intersection(parts[touch], o))
+                do = do.copy()
+                do[np.flatnonzero(touch)[area > 0]] = -math.inf
+            g = np.minimum(g, do)
     out: FloatArray = np.asarray(g, dtype=float)
     return out
 
@@ -82,6 +97,41 @@ def path_length(scene: Scene, path: ArrayLike) -> float:
         return 0.0
     d = np.diff(P, axis=0)
     return float(np.sum(np.hypot(d[:, 0], d[:, 1]) + scene.rho * np.abs(d[:, 2])))
+
+
+def _look_ahead(
+    scene: Scene, a: FloatArray, b: FloatArray, pieces: list[tuple[float, float]], known: dict[float, float], with_ends: bool = False
+) -> tuple[float, float]:
+    """Evaluate the clearance at the midpoints of ``pieces`` (leg positions ``[u0, u1]``) and, while
+    they are few, at the midpoints of their halves for ``RES.leg_lookahead − 1`` more levels, in one
+    :func:`clearances` call; store them in ``known`` by position. ``with_ends``: the poses ``a``
+    and ``b`` themselves too, returned (else ``(nan, nan)``).
+
+    The positions are computed as :func:`leg_free`'s bisection computes them (``0.5 (u0 + u1)``),
+    so its decisions, taken level by level from ``known``, are those of evaluating each level when
+    it is reached; a level evaluated ahead only saves the per-call cost.
+    """
+    us: list[float] = []
+    level = list(pieces)
+    for depth in range(max(1, RES.leg_lookahead)):
+        if depth and len(us) + 2 * len(level) > RES.leg_lookahead_poses:
+            break
+        nxt: list[tuple[float, float]] = []
+        for u0, u1 in level:
+            um = 0.5 * (u0 + u1)
+            us.append(um)
+            nxt.append((u0, um))
+            nxt.append((um, u1))
+        level = nxt
+    us = [u for u in dict.fromkeys(us) if u not in known]
+    U = np.array(us)
+    Q = a[None, :] + U[:, None] * (b - a)[None, :]
+    if not with_ends:
+        known.update(zip(us, clearances(scene, Q).tolist()))
+        return math.nan, math.nan
+    g = clearances(scene, np.vstack([a[None, :], b[None, :], Q])).tolist()
+    known.update(zip(us, g[2:]))
+    return g[0], g[1]
 
 
 def leg_free(
@@ -115,7 +165,11 @@ def leg_free(
     """
     a, b = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
     L = leg_length(scene, a, b)
-    g0, g1 = (float(v) for v in (ends if ends is not None else clearances(scene, np.stack([a, b]))))
+    known: dict[float, float] = {}  # clearances at leg positions u, evaluated ahead of need
+    if ends is not None:
+        g0, g1 = (float(v) for v in ends)
+    else:  # the ends with the first levels of the bisection, in one call
+        g0, g1 = _look_ahead(scene, a, b, [(0.0, 1.0)], known, with_ends=True)
     if min(g0, g1) < floor:
         return False
     if L == 0:
@@ -137,12 +191,14 @@ def leg_free(
         spent += len(pending)
         if spent > budget:
             return False
-        mids = np.array([0.5 * (u0 + u1) for u0, u1, _, _ in pending])
-        gm = clearances(scene, a[None, :] + mids[:, None] * (b - a)[None, :])
+        mids = [0.5 * (u0 + u1) for u0, u1, _, _ in pending]
+        if any(u not in known for u in mids):
+            _look_ahead(scene, a, b, [(u0, u1) for u0, u1, _, _ in pending], known)
+        gm = np.array([known[u] for u in mids])
         if np.any(gm < floor):
             return False
         todo = []
-        for (u0, u1, h0, h1), um, hm in zip(pending, mids.tolist(), gm.tolist()):
+        for (u0, u1, h0, h1), um, hm in zip(pending, mids, gm.tolist()):
             todo.append((u0, um, h0, hm))
             todo.append((um, u1, hm, h1))
     return True

@@ -30,10 +30,18 @@ is computed. Arcs are polygonised on the safe side (:func:`~analytic.cage.shapes
 
 Contact is not collision: a robot may touch the part at the start. The start must be
 collision-free up to ``TOL.contact · D`` (the tolerance scenario files are typed to).
+
+Escape test
+-----------
+:meth:`Scene.escaped` is the harness's test at one pose (shapely hulls, as the physics checks
+it); :meth:`Scene.escaped_many` gives its answers at many poses at once (a separating-axis test
+over the hull edge normals and vertex–edge distances in numpy, the near-ties asked of
+:meth:`Scene.escaped`), as the cut of an escape path needs.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, Sequence
@@ -45,10 +53,11 @@ from shapely.geometry.base import BaseGeometry
 
 from ..errors import InputShapeError
 from ..polygon import Polygon
+from ..tolerance import RES
 from .part import Part, as_robots
 from .shapes import minkowski_sum, quad_segs_for, safe_buffer
 
-__all__ = ["Scene", "safe_buffer", "quad_segs_for", "hulls_disjoint", "minkowski_sum"]
+__all__ = ["Scene", "safe_buffer", "quad_segs_for", "hulls_disjoint", "hull_vertices", "hull_separation", "minkowski_sum"]
 
 FloatArray = NDArray[np.float64]
 
@@ -64,6 +73,89 @@ def hulls_disjoint(part_vertices: FloatArray, robots: FloatArray, radius: float,
     ph = shapely.MultiPoint(part_vertices).convex_hull
     pts = np.vstack([np.asarray(robots, dtype=float).reshape(-1, 2)] + [np.asarray(o, dtype=float) for o in obstacles])
     return bool(shapely.distance(ph, shapely.MultiPoint(pts).convex_hull) > radius)
+
+
+def hull_vertices(points: ArrayLike) -> FloatArray:
+    """(h, 2) float: the convex hull of ``points`` (``(m, 2)``), counter-clockwise, without the closing repeat.
+
+    Degenerate hulls keep their shapely form: one row for a single point, the two end points
+    for collinear points.
+    """
+    g = shapely.MultiPoint(np.asarray(points, dtype=float).reshape(-1, 2)).convex_hull
+    if isinstance(g, shapely.Polygon):
+        ring = g.exterior
+        c = np.asarray(ring.coords, dtype=float)[:-1]
+        out: FloatArray = c if shapely.is_ccw(ring) else c[::-1].copy()
+        return out
+    return np.asarray(shapely.get_coordinates(g), dtype=float)
+
+
+def _point_segment(px: Any, py: Any, ax: Any, ay: Any, bx: Any, by: Any) -> FloatArray:
+    """Distance of points ``(px, py)`` from segments ``[(ax, ay), (bx, by)]`` (coordinate arrays, broadcast)."""
+    ex, ey = bx - ax, by - ay
+    ee = ex * ex + ey * ey
+    wx, wy = px - ax, py - ay
+    t = np.clip((wx * ex + wy * ey) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)  # a zero-length edge: its point
+    dx, dy = wx - t * ex, wy - t * ey
+    out: FloatArray = np.sqrt(dx * dx + dy * dy)
+    return out
+
+
+def hull_separation(A: FloatArray, B: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Separating-axis gap and vertex–edge distance of convex polygons ``A`` from one convex set ``B``.
+
+    Parameters
+    ----------
+    A : (p, h, 2) float
+        ``p`` convex polygons, counter-clockwise, ``h ≥ 3`` vertices each (no closing repeat).
+    B : (b, 2) float
+        One convex hull as :func:`hull_vertices` gives it (a point, a segment or a
+        counter-clockwise polygon).
+
+    Returns
+    -------
+    sat : (p,) float
+        The largest gap along the outward edge normals of ``A`` and ``B``: positive exactly when
+        ``A[j]`` and ``B`` are disjoint (separating-axis theorem), and then at most their distance.
+    dist : (p,) float
+        The least distance between a vertex of one and an edge of the other: their distance
+        (length unit) when they are disjoint.
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float).reshape(-1, 2)
+    # contiguous (p, h) coordinate planes; B is small (robot centres, obstacle vertices): loop over it
+    ax, ay = np.ascontiguousarray(A[:, :, 0]), np.ascontiguousarray(A[:, :, 1])
+    cx, cy = np.roll(ax, -1, axis=1), np.roll(ay, -1, axis=1)
+    nx, ny = cy - ay, ax - cx  # outward normals of a counter-clockwise polygon
+    ln = np.sqrt(nx * nx + ny * ny)
+    ln[ln == 0] = 1.0
+    nx, ny = nx / ln, ny / ln
+    base = nx * ax + ny * ay
+    least = np.full(ax.shape, np.inf)  # along A's normals: B's least offset from each edge line
+    for bx, by in B.tolist():
+        np.minimum(least, nx * bx + ny * by - base, out=least)
+    sat = least.max(axis=1)
+    if len(B) >= 3:
+        edges = list(zip(B.tolist(), np.roll(B, -1, axis=0).tolist()))
+    elif len(B) == 2:
+        edges = [(B[0].tolist(), B[1].tolist())]
+    else:
+        edges = [(B[0].tolist(), B[0].tolist())]
+    normals: list[tuple[float, float, float]] = []
+    if len(B) >= 2:
+        for (x0, y0), (x1, y1) in edges if len(B) >= 3 else edges + [(edges[0][1], edges[0][0])]:
+            fx, fy = x1 - x0, y1 - y0
+            lf = math.hypot(fx, fy)
+            if lf > 0:
+                normals.append((fy / lf, -fx / lf, (fy * x0 - fx * y0) / lf))
+    for mx, my, mb in normals:  # along B's normals: A's least offset
+        sat = np.maximum(sat, (mx * ax + my * ay).min(axis=1) - mb)
+    dist = np.full(len(A), np.inf)
+    for (x0, y0), (x1, y1) in edges:  # A's vertices to B's edges
+        dist = np.minimum(dist, _point_segment(ax, ay, x0, y0, x1, y1).min(axis=1))
+    for bx, by in B.tolist():  # B's vertices to A's edges
+        dist = np.minimum(dist, _point_segment(bx, by, ax, ay, cx, cy).min(axis=1))
+    return np.asarray(sat, dtype=float), np.asarray(dist, dtype=float)
 
 
 def part_of(polygon: Any, radius: float | None) -> Part:
@@ -241,3 +333,46 @@ class Scene:
     def escaped(self, pose: Sequence[float]) -> bool:
         """The harness's escape test at ``pose``: part hull disjoint from the hull of robots and obstacles."""
         return hulls_disjoint(self.placed(pose), self.robots, self.radius, self.obstacles)
+
+    @cached_property
+    def local_edges(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The edges of ``P₀`` as five (n,) arrays: start points ``ax, ay``, vectors ``ex, ey`` and ``|e|²``
+        (for the vectorised clearances of :mod:`.legs`)."""
+        A = self.local
+        E = np.roll(A, -1, axis=0) - A
+        ee = np.maximum(E[:, 0] * E[:, 0] + E[:, 1] * E[:, 1], 1e-300)
+        return A[:, 0].copy(), A[:, 1].copy(), E[:, 0].copy(), E[:, 1].copy(), ee
+
+    @cached_property
+    def hulls(self) -> tuple[FloatArray, FloatArray]:
+        """The part's hull about its centroid (``(h, 2)``, counter-clockwise) and the hull of the robot
+        centres and obstacle vertices (:func:`hull_vertices`): the two sides of :meth:`escaped`."""
+        pts = np.vstack([self.robots] + [np.asarray(o, dtype=float) for o in self.obstacles])
+        return hull_vertices(self.local), hull_vertices(pts)
+
+    def escaped_many(self, poses: ArrayLike) -> NDArray[np.bool_]:
+        """(p,) bool: :meth:`escaped` at each of the ``(p, 3)`` poses, the same answers, vectorised.
+
+        The part's hull at a pose is its hull about the centroid, placed. A separating-axis test
+        over the edge normals of both hulls and the vertex–edge distances decide every pose whose
+        figures are farther than ``RES.escape_band`` times the scene's coordinate scale from a
+        tie (touching hulls, or a gap equal to ``r``); those few poses are asked of
+        :meth:`escaped` itself.
+        """
+        Q = np.asarray(poses, dtype=float).reshape(-1, 3)
+        if not len(Q):
+            return np.zeros(0, dtype=bool)
+        H, B = self.hulls
+        c, s = np.cos(Q[:, 2])[:, None], np.sin(Q[:, 2])[:, None]
+        A = np.stack([c * H[None, :, 0] - s * H[None, :, 1] + Q[:, 0:1], s * H[None, :, 0] + c * H[None, :, 1] + Q[:, 1:2]], axis=2)
+        sat, dist = hull_separation(A, B)
+        scale = self.D + float(np.max(np.abs(B))) + float(np.max(np.abs(Q[:, :2])))
+        eps = RES.escape_band * scale
+        r = self.radius
+        apart = sat > eps
+        yes = apart & (dist > r + eps)
+        sure = yes | (sat < -eps) | (apart & (dist < r - eps))
+        out = yes.copy()
+        for k in np.flatnonzero(~sure).tolist():
+            out[k] = self.escaped(Q[k])
+        return out

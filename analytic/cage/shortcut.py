@@ -5,7 +5,9 @@ under-approximation to a corner of a box far around the scene. :func:`shorten_es
 short and usable, keeping every guarantee of the raw path:
 
 1. **Cut** at the first pose whose convex hull is disjoint from the hull of the robot discs and
-   obstacles (:meth:`Scene.escaped`, the harness's escape test): the part is free there.
+   obstacles (:meth:`Scene.escaped`, the harness's escape test): the part is free there. The
+   poses are tested in growing chunks by :meth:`Scene.escaped_many` (a vectorised
+   separating-axis test that hands near-ties to :meth:`Scene.escaped`: the same answers).
 2. **Shortcuts.** From the first, contact-leaving pose on, a greedy pass jumps to the farthest
    pose that a straight leg reaches, then random shortcuts between points of the path
    (``RES.shortcut_rounds`` per waypoint, a fixed seed: reproducible). A leg is accepted only
@@ -42,10 +44,13 @@ FloatArray = NDArray[np.float64]
 def cut_at_escape(scene: Scene, path: ArrayLike) -> FloatArray:
     """The poses of ``path`` up to and including its first escape pose (all of it if none)."""
     P = np.asarray(path, dtype=float).reshape(-1, 3)
-    for k in range(1, len(P)):
-        if scene.escaped(P[k]):
-            out: FloatArray = P[: k + 1].copy()
+    k, size = 1, 32
+    while k < len(P):  # in growing chunks: the escape pose is usually early on a raw path
+        hit = np.flatnonzero(scene.escaped_many(P[k : k + size]))  # the same answers as scene.escaped
+        if len(hit):
+            out: FloatArray = P[: k + int(hit[0]) + 1].copy()
             return out
+        k, size = k + size, 2 * size
     return P.copy()
 
 
@@ -123,8 +128,8 @@ def shortcut_path(scene: Scene, path: ArrayLike, floor: float, *, keep: int = 1,
         b, qb = _at(W, s, float(y))
         if b <= a:
             continue  # both on one leg: nothing to gain
-        ga, gb = clearances(scene, np.stack([qa, qb]))
-        if min(ga, gb) < floor or not leg_free(scene, qa, qb, floor, ends=(float(ga), float(gb)), max_evaluations=RES.shortcut_evaluations):
+        # leg_free evaluates the ends with its first bisection levels (refusing an end below the floor)
+        if not leg_free(scene, qa, qb, floor, max_evaluations=RES.shortcut_evaluations):
             continue
         W = np.vstack([W[: a + 1], qa[None], qb[None], W[b + 1 :]])
         keepw = np.r_[True, np.any(np.diff(W, axis=0) != 0, axis=1)]

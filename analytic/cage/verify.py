@@ -363,8 +363,12 @@ def verify_scene(
     # as placed, so not for the grown obstacles of ``extra`` (whose escapes hold for moved robots)
     turning = TurningStart(tol * D) if touching and (extra is None or not np.any(extra)) else None
     seen: set[int] = set()
+    located: dict[tuple[float, float], int | None] = {}  # the start's cell per slice interval (the cells are cached per interval)
     while True:
-        starts = [(i, c) for i in (0, over.m - 1) if (c := over.locate(i, t0)) is not None]
+        for i in (0, over.m - 1):
+            if over.interval(i) not in located:
+                located[over.interval(i)] = over.locate(i, t0)
+        starts = [(i, c) for i in (0, over.m - 1) if (c := located[over.interval(i)]) is not None]
         if not starts:  # cannot happen for a validated scene: the over-approximated obstacles are eroded
             raise RuntimeError("the start lies in the over-approximated obstacles")
         parent, hits = over.search(starts, max_hits=MAX_LEAKS)
@@ -462,7 +466,7 @@ def start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatAr
     """Contact-leaving moves at θ = 0: (slice, cell, point) reachable by a checked straight translation.
 
     Candidates leave the grown obstacles of the slice by the shortest way and along 16 rays
-    (shortest blocked stretch first); the first that passes :func:`_translation_free` is kept.
+    (shortest blocked stretch first); the first that passes :func:`translation_free` is kept.
     """
     t0 = scene.start[:2]
     P0 = shapely.Point(float(t0[0]), float(t0[1]))
@@ -477,13 +481,20 @@ def start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatAr
         under.starts[key] = None
         K = under.forbidden(i)
         d = under.gap(i)
-        for p in _start_candidates(scene, K, P0, t0, d):
-            j = under.locate(i, p)
-            if j is None:
-                continue
-            if _translation_free(scene, t0, p):
-                out.append((i, j, p))
-                under.starts[key] = (j, p)
+        gen = _start_candidates(scene, K, P0, t0, d)
+        first = next(gen, None)
+        if first is None:
+            continue
+        # the first candidate (the shortest way out) alone, the rest (rays) checked in one batch:
+        # the first candidate in order that lies in a cell and translates freely, as one by one
+        for batch in ([first], list(gen)):
+            if not batch:
+                break
+            free = translations_free(scene, t0, np.array(batch))
+            hit = next(((j, p) for p, ok in zip(batch, free.tolist()) if ok and (j := under.locate(i, p)) is not None), None)
+            if hit is not None:
+                out.append((i, hit[0], hit[1]))
+                under.starts[key] = hit
                 break
     return out
 
@@ -507,17 +518,23 @@ def _start_candidates(scene: Scene, K: BaseGeometry, P0: shapely.Point, t0: Floa
     cands: list[tuple[float, FloatArray]] = []
     angs = np.linspace(0, 2 * math.pi, 16, endpoint=False)
     rays = shapely.linestrings([[t0, t0 + np.array([math.cos(x), math.sin(x)]) * 2.0 * scene.D] for x in angs])
-    for hit in shapely.difference(rays, K):
-        if hit.is_empty:
-            continue
-        segs = list(getattr(hit, "geoms", [hit]))
-        c0 = np.asarray(min(segs, key=lambda g: shapely.distance(g, P0)).coords)
-        a_, b_ = c0[0], c0[-1]
-        if np.hypot(*(b_ - t0)) < np.hypot(*(a_ - t0)):
-            a_, b_ = b_, a_
-        seglen = float(np.hypot(*(b_ - a_)))
-        p = a_ + (b_ - a_) * min(0.5, 0.25 * d / seglen if seglen > 0 else 0.0)
-        cands.append((float(np.hypot(*(a_ - t0))), p))
+    parts, owner = shapely.get_parts(shapely.difference(rays, K), return_index=True)
+    if len(parts):
+        # per ray, the piece of its free part nearest the start (the first on ties), as one by one
+        dist = shapely.distance(parts, P0)
+        order = np.lexsort((np.arange(len(parts)), dist, owner))
+        pick = order[np.r_[True, owner[order][1:] != owner[order][:-1]]]
+        xy, at = shapely.get_coordinates(parts[pick], return_index=True)
+        starts = np.searchsorted(at, np.arange(len(pick)), side="left")
+        ends = np.searchsorted(at, np.arange(len(pick)), side="right") - 1
+        A_, B_ = xy[starts], xy[ends]
+        swap = np.hypot(B_[:, 0] - t0[0], B_[:, 1] - t0[1]) < np.hypot(A_[:, 0] - t0[0], A_[:, 1] - t0[1])
+        A_, B_ = np.where(swap[:, None], B_, A_), np.where(swap[:, None], A_, B_)
+        seglen = np.hypot(B_[:, 0] - A_[:, 0], B_[:, 1] - A_[:, 1])
+        f = np.minimum(0.5, np.where(seglen > 0, 0.25 * d / np.where(seglen > 0, seglen, 1.0), 0.0))
+        P_ = A_ + (B_ - A_) * f[:, None]
+        far = np.hypot(A_[:, 0] - t0[0], A_[:, 1] - t0[1])
+        cands = [(float(x), p) for x, p in zip(far.tolist(), P_)]
     cands.sort(key=lambda x: x[0])
     # a long blocked stretch means the ray runs through an obstacle: try the short ones only
     first = L if L > 0 else (cands[0][0] if cands else 0.0)
@@ -526,7 +543,7 @@ def _start_candidates(scene: Scene, K: BaseGeometry, P0: shapely.Point, t0: Floa
         yield p
 
 
-def _translation_free(scene: Scene, t0: FloatArray, t1: FloatArray) -> bool:
+def translation_free(scene: Scene, t0: FloatArray, t1: FloatArray) -> bool:
     """Exact test: the part translating from ``t0`` to ``t1`` at θ = 0 never overlaps a robot or obstacle.
 
     A robot at ``p`` meets the part translated by ``s·d`` iff ``p − s·d`` meets the part, so the
@@ -545,6 +562,34 @@ def _translation_free(scene: Scene, t0: FloatArray, t1: FloatArray) -> bool:
     if not inner.is_empty and np.any(shapely.intersects(segs, inner)):
         return False
     return _obstacles_clear(scene, part, d)
+
+
+def translations_free(scene: Scene, t0: FloatArray, targets: FloatArray) -> NDArray[np.bool_]:
+    """(c,) bool: :func:`translation_free` from ``t0`` to each of the ``(c, 2)`` targets, the robots
+    of all of them in one shapely call (the obstacles, if any, target by target)."""
+    T = np.asarray(targets, dtype=float).reshape(-1, 2)
+    D = T - np.asarray(t0, dtype=float)[None, :]  # (c, 2) translations
+    moves = np.hypot(D[:, 0], D[:, 1]) != 0
+    part, inner = scene.start_part
+    lim = scene.radius - scene.contact_tol
+    R = scene.robots
+    ok = np.ones(len(T), dtype=bool)
+    idx = np.flatnonzero(moves)
+    if not len(idx):
+        return ok
+    ends = R[None, :, :] - D[idx, None, :]  # (c', k, 2)
+    segs = shapely.linestrings(np.stack([np.broadcast_to(R, ends.shape), ends], axis=2).reshape(-1, 2, 2))
+    if lim > 0:
+        hit = ~np.all((shapely.distance(segs, part) >= lim).reshape(len(idx), len(R)), axis=1)
+    elif not inner.is_empty:  # point robots: a segment may not cross the part deeper than the tolerance
+        hit = np.any(shapely.intersects(segs, inner).reshape(len(idx), len(R)), axis=1)
+    else:
+        hit = np.zeros(len(idx), dtype=bool)
+    ok[idx] = ~hit
+    if scene.obstacles:
+        for c in np.flatnonzero(ok & moves).tolist():
+            ok[c] = _obstacles_clear(scene, part, D[c])
+    return ok
 
 
 def _obstacles_clear(scene: Scene, part: BaseGeometry, d: FloatArray) -> bool:

@@ -23,7 +23,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from analytic import CageStatus, EnergyStatus, Polygon, check_proof, escape_energy, verify_cage
-from analytic.cage.contact import contact_leaving_leg, separating_twists, start_clearance
+from analytic.cage.contact import contact_leaving_leg, scan_twists, separating_twists, start_clearance
 from analytic.cage.legs import clearances, leg_free
 from analytic.cage.scene import Scene
 from cagesim.physics.world import FLOOR_RADIUS_FRACTION
@@ -122,6 +122,58 @@ def test_leg_free_refuses_a_leg_through_a_robot_and_keeps_a_clearance() -> None:
     assert not leg_free(scene, c, c + np.array([0.0, -0.5, 0.0]), g + 0.01)
 
 
+def _leg_free_level_by_level(scene: Scene, a: np.ndarray, b: np.ndarray, floor: float, budget: int) -> bool:
+    """The bisection of :func:`leg_free` written out plainly: one :func:`clearances` call per level."""
+    from analytic.cage.legs import leg_length
+    from analytic.tolerance import RES
+
+    L = leg_length(scene, a, b)
+    g0, g1 = clearances(scene, np.stack([a, b]))
+    if min(g0, g1) < floor:
+        return False
+    if L == 0:
+        return True
+    todo, spent = [(0.0, 1.0, float(g0), float(g1))], 0
+    while todo:
+        pending = []
+        for u0, u1, h0, h1 in todo:
+            if 0.5 * (h0 + h1 - L * (u1 - u0)) >= floor:
+                continue
+            if L * (u1 - u0) < RES.leg_min_piece * scene.D:
+                return False
+            pending.append((u0, u1, h0, h1))
+        if not pending:
+            return True
+        spent += len(pending)
+        if spent > budget:
+            return False
+        mids = [0.5 * (u0 + u1) for u0, u1, _, _ in pending]
+        gm = clearances(scene, a[None, :] + np.array(mids)[:, None] * (b - a)[None, :])
+        if np.any(gm < floor):
+            return False
+        todo = [t for (u0, u1, h0, h1), um, hm in zip(pending, mids, gm.tolist()) for t in ((u0, um, h0, hm), (um, u1, hm, h1))]
+    return True
+
+
+def test_leg_free_decides_as_the_plain_bisection() -> None:
+    """Evaluating bisection levels ahead (``RES.leg_lookahead``) changes no decision of :func:`leg_free`:
+    random legs near touching robots, clearance floors around the legs' least clearance, small budgets."""
+    scene = Scene.build(SQUARE, ROBOTS, 0.05)
+    rng = np.random.default_rng(5)
+    c = scene.start
+    seen = {True: 0, False: 0}
+    for _ in range(300):
+        a = c + rng.uniform([-0.12, -0.12, -0.4], [0.12, 0.12, 0.4])
+        b = a + rng.uniform([-0.4, -0.4, -1.0], [0.4, 0.4, 1.0])
+        g = float(np.min(clearances(scene, np.linspace(a, b, 64))))
+        floor = float(rng.choice([-scene.contact_tol, 0.5 * g, 0.9 * g, g - 1e-3]))
+        budget = int(rng.choice([8, 64, 4096]))
+        got = leg_free(scene, a, b, floor, max_evaluations=budget)
+        assert got == _leg_free_level_by_level(scene, a, b, floor, budget)
+        seen[got] += 1
+    assert seen[True] > 20 and seen[False] > 20
+
+
 def ngon_on_two_discs(R: float = 1.0, r: float = 0.1, a: float = 0.3658, n: int = 64) -> tuple[np.ndarray, np.ndarray, float, float]:
     """A regular n-gon (circumradius R, a vertex at the bottom) resting on two discs at ``(±a, −h)``.
 
@@ -165,3 +217,61 @@ def test_disc_robots_energy_is_bounded_with_a_positive_lower_bound() -> None:
     assert res.path is not None
     ok, why = swept_collision_free(V, robots, 0.1, np.asarray(res.path), step=2e-3 * 2.0, slack=1e-6 * 2.0)
     assert ok, why
+
+
+def test_scan_twists_as_the_sample_by_sample_scan() -> None:
+    """The vectorised scan of the contact-leaving twists picks what the outward scan, sample by sample, picks:
+    stop before the first sample below the floor or once the best reaches the target; ties keep the first."""
+    rng = np.random.default_rng(9)
+    g = np.round(rng.normal(0.0, 1.0, (400, 8)), 1)  # rounded: many ties
+    g[::7, 0] = -5.0  # some twists blocked at once
+    floor, target = -0.5, 1.2
+    at, best, ok = scan_twists(g, floor, target)
+    for w in range(len(g)):
+        b, a = -math.inf, -1
+        for s in range(g.shape[1]):
+            if g[w, s] < floor:
+                break
+            if g[w, s] > b:
+                b, a = float(g[w, s]), s
+            if b >= target:
+                break
+        assert ok[w] == (a >= 0 and b > 0)
+        if ok[w]:
+            assert (at[w], best[w]) == (a, b)
+    assert 0 < int(ok.sum()) < len(g)
+
+
+def test_contact_leaving_leg_as_with_every_sample_evaluated() -> None:
+    """Sampling only the twists whose scan goes on gives the leg that evaluating every sample gives,
+    on touching placements of three shipped outlines at the physics floor radius."""
+    from analytic.cage.contact import twists
+    from analytic.tolerance import RES
+
+    def reference(scene: Scene, target: float):
+        start = scene.start
+        T = np.vstack([separating_twists(scene, RES.contact_samples)[: RES.contact_best], twists(scene.rho)])
+        reach = np.asarray(RES.contact_reach, dtype=float) * scene.D
+        poses = start[None, None, :] + reach[None, :, None] * T[:, None, :]
+        g = clearances(scene, poses.reshape(-1, 3)).reshape(len(T), len(reach))
+        at, best, ok = scan_twists(g, -scene.contact_tol, target)
+        cands = sorted((-min(b, target), float(reach[a]), w, a) for w, (a, b, y) in enumerate(zip(at.tolist(), best.tolist(), ok.tolist())) if y)
+        g0 = float(clearances(scene, start[None])[0])
+        for _, _, w, a in cands[: RES.contact_tries]:
+            if leg_free(scene, start, poses[w, a], -scene.contact_tol, ends=(g0, float(g[w, a]))):
+                return poses[w, a], float(g[w, a])
+        return None
+
+    found = 0
+    for name in ("l_bracket_open", "letter_s_open", "tee_caged"):
+        sc = Scenario.load(REPO / "scenarios" / "cage" / f"{name}.toml")
+        P = sc.polygon
+        r = FLOOR_RADIUS_FRACTION * P.diameter
+        scene = Scene.build(P, touching(P, np.asarray(sc.robots, float), r), r)
+        got, want = contact_leaving_leg(scene, 0.01 * P.diameter), reference(scene, 0.01 * P.diameter)
+        assert (got is None) == (want is None)
+        if got is not None:
+            found += 1
+            np.testing.assert_array_equal(got[0], want[0])
+            assert got[1] == want[1]
+    assert found >= 1
