@@ -36,8 +36,11 @@ at which the start connects to an escape (a bottleneck Dijkstra, :mod:`.sublevel
   ``saddle`` is the pose attaining it.
 
 While ``upper − lower`` exceeds ``tolerance · g · D``, the slices at the tops of the leaks
-of the over-approximation (every slice's cheapest leak below ``upper − tolerance · g · D``)
-and of the under-approximation's path are halved, until the gap closes or the budget is spent.
+of the over-approximation (the cheapest leak, and every slice's own cheapest climb out of the
+start's basin below ``upper − tolerance · g · D``) and of the under-approximation's path are
+halved, until the gap closes or the budget is spent. A path's *top* is where the path itself is
+within a quarter tolerance of its highest level (not every slice it crosses after it: all those
+are reached at that level, downhill of the one saddle that matters).
 """
 
 from __future__ import annotations

@@ -187,7 +187,7 @@ class Found:
     level: float
     chain: tuple[tuple[int, int, FloatArray], ...]
     exit: FloatArray
-    #: slices of the path's top: the nodes reached at a level within the search's ``window`` of ``level``
+    #: slices of the path's top: where its own points are within the search's ``window`` of ``level``
     critical: frozenset[int] = frozenset()
 
 
@@ -489,12 +489,17 @@ class SublevelSearch:
             Levels above it are not explored.
         more : float, optional
             Keep searching after the first target, collecting every slice's first target
-            reached at a level below ``more`` (the other leaks).
+            reached at a level below ``more`` (the other leaks). From the first target on,
+            links across slices are no longer followed: a further leak climbs, inside its own
+            slice, out of what the start reached below the first target's level (its *basin*),
+            so each slice's own passage shows (instead of every slice being reached over the
+            first leak's saddle, at its level). The first result is unaffected; the others are
+            only where to refine.
         only : set of int, optional
             Search these slices only (a corridor; any path found is still valid).
         window : float
-            :attr:`Found.critical` holds the slices of the path's nodes reached within
-            ``window`` of its level (levels never decrease along a path of the search).
+            :attr:`Found.critical` holds the slices where the path itself (its entry points
+            and exit vertex) is within ``window`` of its level: its top (:func:`_tops`).
 
         Returns
         -------
@@ -537,51 +542,61 @@ class SublevelSearch:
         leaks: list[Found] = []
         leaked: set[int] = set()
         limit = cap
+        #: after the first leak (with ``more``): links across slices are no longer followed, so each
+        #: further slice's leak climbs out of the start's basin in that slice (see the docstring)
+        local = False
         while heap:
             k, kind, i, t = heapq.heappop(heap)
             if k > limit:
                 break
-            if kind == 1:
-                if i in leaked:
+            if kind == 0:
+                if k > best[i][t]:
                     continue
-                leaked.add(i)
-                crit = _critical(best, parent, i, t, k - window)
-                if first is None:
-                    first = Found(k, self._chain(i, t, parent), meshes[i].exit_pt[t].copy(), crit)
-                    if more is None:
-                        break
-                    limit = min(cap, more)
-                else:  # further leaks: their slice and exit only
-                    leaks.append(Found(k, ((i, t, meshes[i].exit_pt[t].copy()),), meshes[i].exit_pt[t].copy(), crit))
-                continue
-            if k > best[i][t]:
-                continue
-            mesh = meshes[i]
-            es = mesh.exit_s[t]
-            if es >= cs and es > -inf:
-                ke = g * (s0 - es)
-                heapq.heappush(heap, (ke if ke > k else k, 1, i, t))
-            R = rel.get(i)
-            if R is None:
-                R = []
-                for j in (i, (i - 1) % m, (i + 1) % m):
-                    if only is not None and j not in only:
+                mesh = meshes[i]
+                es = mesh.exit_s[t]
+                if es >= cs and es > -inf:
+                    ke = g * (s0 - es)
+                    if ke > k:
+                        heapq.heappush(heap, (ke, 1, i, t))
+                    elif i not in leaked:  # the exit is no higher than the triangle's level: a leak at k now
+                        kind = 1
+                if kind == 0 or local:
+                    R = rel.get(i)
+                    if R is None:
+                        R = []
+                        for j in (i, (i - 1) % m, (i + 1) % m):
+                            if only is not None and j not in only:
+                                continue
+                            L = mesh.links if j == i else self.cross(keys[i], keys[j], cs)
+                            mesh_of(j)
+                            nbl, lvl = L.levels(g, s0)
+                            R.append((j, best[j], parent[j], nbl, lvl, L))
+                        rel[i] = R
+                    for j, bj, pj, nbl, lvl, L in R[:1] if local else R:
+                        q = 0
+                        for h, lv in zip(nbl[t], lvl[t]):
+                            if lv <= cap:
+                                key = lv if lv > k else k
+                                if key < bj[h]:
+                                    bj[h] = key
+                                    pj[h] = (i, t, L, q)
+                                    heapq.heappush(heap, (key, 0, j, h))
+                            q += 1
+                    if kind == 0:
                         continue
-                    L = mesh.links if j == i else self.cross(keys[i], keys[j], cs)
-                    mesh_of(j)
-                    nbl, lvl = L.levels(g, s0)
-                    R.append((j, best[j], parent[j], nbl, lvl, L))
-                rel[i] = R
-            for j, bj, pj, nbl, lvl, L in R:
-                q = 0
-                for h, lv in zip(nbl[t], lvl[t]):
-                    if lv <= cap:
-                        key = lv if lv > k else k
-                        if key < bj[h]:
-                            bj[h] = key
-                            pj[h] = (i, t, L, q)
-                            heapq.heappush(heap, (key, 0, j, h))
-                    q += 1
+            if i in leaked:
+                continue
+            leaked.add(i)
+            ex = meshes[i].exit_pt[t].copy()
+            crit = _tops(best, parent, i, t, k - window, g, s0, g * (s0 - meshes[i].exit_s[t]))
+            if first is None:
+                first = Found(k, self._chain(i, t, parent), ex, crit)
+                if more is None:
+                    break
+                limit = min(cap, more)
+                local = True
+            else:  # further leaks: their slice and exit only
+                leaks.append(Found(k, ((i, t, ex),), ex, crit))
         return first, leaks
 
     def _chain(self, i: int, t: int, parent: dict[int, list[Any]]) -> tuple[tuple[int, int, FloatArray], ...]:
@@ -629,18 +644,28 @@ def chain_poses(scene: Scene, thetas: FloatArray, found: Found, head: list[Float
     return np.array(poses)
 
 
-def _critical(best: dict[int, list[float]], parent: dict[int, list[Any]], i: int, t: int, floor: float) -> frozenset[int]:
-    """Slices of the search path ending at node ``(i, t)`` whose nodes were reached at level ``≥ floor``
-    (walking back from the end; levels never decrease along a path of the search)."""
-    crit = {i}
+def _tops(best: dict[int, list[float]], parent: dict[int, list[Any]], i: int, t: int, floor: float, g: float, s0: float, exit_level: float) -> frozenset[int]:
+    """Slices of the *top* of the search path ending at node ``(i, t)``: where the path itself is at a level ``≥ floor``.
+
+    The path's level at a node is that of the point it enters by (the start point, or the
+    link point; a link across slices counts for both), and at its end that of the exit vertex
+    (``exit_level``); ``U`` is linear in the translation, so the path's highest points are among
+    them. Walking back stops at the first node reached below ``floor`` (keys never decrease
+    along a path of the search, and a node's own level is at most its key). Never empty.
+    """
+    crit = {i} if exit_level >= floor else set()
     ci, ct = i, t
     while best[ci][ct] >= floor:
-        crit.add(ci)
         par = parent[ci][ct]
-        if not isinstance(par, tuple):
+        if not isinstance(par, tuple):  # the start point: its level is the node's key
+            crit.add(ci)
             break
-        ci, ct = par[0], par[1]
-    return frozenset(crit)
+        pi, pt_, L, q = par
+        if g * (s0 - float(L.s[int(L.indptr[pt_]) + q])) >= floor:
+            crit.add(ci)
+            crit.add(pi)
+        ci, ct = pi, pt_
+    return frozenset(crit or {i})
 
 
 def _outside(starts: list[tuple[int, FloatArray, float]], cap: float, only: set[int] | None) -> Found | None:
