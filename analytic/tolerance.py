@@ -232,6 +232,10 @@ class Resolution:
         grows with the obstacles' vertices).
     clearance_halvings : int
         Largest number of halving rounds of that check (a bound is returned either way).
+    box_pairs : int
+        The bottleneck search of ``analytic.cage.sublevel`` pairs the triangles of two
+        neighbouring slices whose boxes meet by testing every pair at once while the product
+        of their counts is at most this (above it, through an R-tree; the same pairs).
     """
 
     probe_spread: float = 100.0
@@ -273,6 +277,7 @@ class Resolution:
     clearance_check: float = 0.05
     clearance_obstacle: float = 0.25
     clearance_halvings: int = 24
+    box_pairs: int = 65536
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

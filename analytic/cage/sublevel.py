@@ -81,41 +81,70 @@ def meet(A: FloatArray, B: FloatArray, u: FloatArray, eps: float) -> tuple[NDArr
 
     Returns ``(ok (N,) bool, s (N,) float, p (N, 2) float)``: ``s = max u · p`` over the
     intersection (a vertex of it: a vertex of one triangle in the other, or an edge crossing).
+    Membership and crossings take a slack of ``eps`` (length unit).
+
+    The work runs on ``(N,)`` rows, one per vertex, edge or edge pair (numpy is several times
+    slower on ``(N, 3)`` blocks broadcast against each other).
     """
     N = len(A)
     if N == 0:
         return np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2))
-    ax, ay = np.ascontiguousarray(A[..., 0]), np.ascontiguousarray(A[..., 1])
-    bx, by = np.ascontiguousarray(B[..., 0]), np.ascontiguousarray(B[..., 1])
-    inAB = _inside_xy(ax, ay, bx, by, eps)
-    inBA = _inside_xy(bx, by, ax, ay, eps)
-    rx, ry = ax[:, [1, 2, 0]] - ax, ay[:, [1, 2, 0]] - ay
-    sx, sy = bx[:, [1, 2, 0]] - bx, by[:, [1, 2, 0]] - by
-    Rx, Ry = rx[:, :, None], ry[:, :, None]
-    Sx, Sy = sx[:, None, :], sy[:, None, :]
-    den = Rx * Sy - Ry * Sx
-    qx = bx[:, None, :] - ax[:, :, None]
-    qy = by[:, None, :] - ay[:, :, None]
-    lr = np.hypot(Rx, Ry)
-    ls = np.hypot(Sx, Sy)
-    good = np.abs(den) > RES.crossing_parallel * lr * ls
-    d = np.where(good, den, 1.0)
-    t = (qx * Sy - qy * Sx) / d
-    w = (qx * Ry - qy * Rx) / d
-    et = eps / lr
-    es = eps / ls
-    okc = good & (t >= -et) & (t <= 1 + et) & (w >= -es) & (w <= 1 + es)
-    tc = np.clip(t, 0.0, 1.0)
-    Xx = (ax[:, :, None] + tc * Rx).reshape(N, 9)
-    Xy = (ay[:, :, None] + tc * Ry).reshape(N, 9)
-    px = np.concatenate([ax, bx, Xx], axis=1)
-    py = np.concatenate([ay, by, Xy], axis=1)
-    oks = np.concatenate([inAB, inBA, okc.reshape(N, 9)], axis=1)
-    s = np.where(oks, px * u[0] + py * u[1], -np.inf)
-    k = np.argmax(s, axis=1)
+    # (3, N): row q holds vertex q of every pair
+    ax, ay = np.ascontiguousarray(A[:, :, 0].T), np.ascontiguousarray(A[:, :, 1].T)
+    bx, by = np.ascontiguousarray(B[:, :, 0].T), np.ascontiguousarray(B[:, :, 1].T)
+    nxt = [1, 2, 0]
+    rx, ry = ax[nxt] - ax, ay[nxt] - ay  # edges of A
+    sx, sy = bx[nxt] - bx, by[nxt] - by  # edges of B
+    lr = np.sqrt(rx * rx + ry * ry)
+    ls = np.sqrt(sx * sx + sy * sy)
+    oa = np.sign(rx[0] * ry[1] - ry[0] * rx[1])
+    ob = np.sign(sx[0] * sy[1] - sy[0] * sx[1])
+    u0, u1 = float(u[0]), float(u[1])
+    ua, ub, ur = ax * u0 + ay * u1, bx * u0 + by * u1, rx * u0 + ry * u1
+    cand: list[tuple[FloatArray, NDArray[np.bool_]]] = []  # (u · candidate point, is it in A ∩ B) per candidate
+    for px, py, tx, ty, ex, ey, L, o, sv in ((ax, ay, bx, by, sx, sy, ls, ob, ua), (bx, by, ax, ay, rx, ry, lr, oa, ub)):
+        lim = -eps * L
+        for p in range(3):  # vertex p of one triangle inside the other (every edge's half-plane, with slack)
+            ok = o * (ex[0] * (py[p] - ty[0]) - ey[0] * (px[p] - tx[0])) >= lim[0]
+            for q in (1, 2):
+                ok &= o * (ex[q] * (py[p] - ty[q]) - ey[q] * (px[p] - tx[q])) >= lim[q]
+            cand.append((sv[p], ok))
+    cp = RES.crossing_parallel
+    tcs = []
+    for i in range(3):  # edge i of A against edge j of B
+        et = eps / lr[i]
+        for j in range(3):
+            den = rx[i] * sy[j] - ry[i] * sx[j]
+            good = np.abs(den) > cp * lr[i] * ls[j]
+            d = np.where(good, den, 1.0)
+            qx, qy = bx[j] - ax[i], by[j] - ay[i]
+            t = (qx * sy[j] - qy * sx[j]) / d
+            w = (qx * ry[i] - qy * rx[i]) / d
+            es = eps / ls[j]
+            ok = good & (t >= -et) & (t <= 1 + et) & (w >= -es) & (w <= 1 + es)
+            tc = np.clip(t, 0.0, 1.0)
+            tcs.append(tc)
+            cand.append((ua[i] + tc * ur[i], ok))
+    best = np.full(N, -np.inf)
+    k = np.zeros(N, dtype=np.int64)
+    for c, (sv, ok) in enumerate(cand):  # the first highest candidate
+        val = np.where(ok, sv, -np.inf)
+        better = val > best
+        best = np.where(better, val, best)
+        k[better] = c
+    found = np.isfinite(best)
     r = np.arange(N)
-    best = s[r, k]
-    return np.isfinite(best), best, np.stack([px[r, k], py[r, k]], axis=1)
+    px = np.where(k < 3, ax[np.minimum(k, 2), r], bx[np.clip(k - 3, 0, 2), r])
+    py = np.where(k < 3, ay[np.minimum(k, 2), r], by[np.clip(k - 3, 0, 2), r])
+    m3 = k >= 6
+    if m3.any():
+        kk = k[m3] - 6
+        i3, rr = kk // 3, r[m3]
+        tt = np.stack(tcs)[kk, rr]
+        px[m3] = ax[i3, rr] + tt * rx[i3, rr]
+        py[m3] = ay[i3, rr] + tt * ry[i3, rr]
+    s = px * u0 + py * u1
+    return found, np.where(found, s, -np.inf), np.stack([px, py], axis=1)
 
 
 @dataclass
@@ -153,26 +182,52 @@ class _Mesh:
     """The triangles of one slice's search domain (free, inside the escape hull, at or below the cap ``s ≥ cap_s``)."""
 
     tri: FloatArray  # (n, 3, 2)
-    polys: Any  # (n,) shapely polygons
-    tree: shapely.STRtree
+    box: FloatArray  # (n, 4): x_min, y_min, x_max, y_max of each triangle
     exit_s: list[float]  # (n,) largest u·v over the triangle's target vertices (−inf: none)
     exit_pt: FloatArray  # (n, 2)
     cap_s: float
     links: _Links  # within the slice
+    _tree: shapely.STRtree | None = None
 
     @property
     def n(self) -> int:
         return len(self.tri)
 
+    def tree(self) -> shapely.STRtree:
+        """An R-tree of the triangles' boxes (built on first use: large meshes only)."""
+        if self._tree is None:
+            b = self.box
+            self._tree = shapely.STRtree(shapely.box(b[:, 0], b[:, 1], b[:, 2], b[:, 3]))
+        return self._tree
+
     def containing(self, p: FloatArray, eps: float) -> list[int]:
         """Triangles holding point ``p`` (slack ``eps``)."""
         if self.n == 0:
             return []
-        cand = self.tree.query(shapely.box(p[0] - eps, p[1] - eps, p[0] + eps, p[1] + eps))
+        b = self.box
+        cand = np.flatnonzero((b[:, 0] <= p[0] + eps) & (b[:, 2] >= p[0] - eps) & (b[:, 1] <= p[1] + eps) & (b[:, 3] >= p[1] - eps))
         if len(cand) == 0:
             return []
         ok = _inside(np.broadcast_to(p, (len(cand), 1, 2)).copy(), self.tri[cand], eps)[:, 0]
         return [int(x) for x in cand[ok]]
+
+
+def _box_pairs(mi: _Mesh, mk: _Mesh) -> tuple[IntArray, IntArray]:
+    """Index pairs ``(a, b)`` of triangles of ``mi`` and ``mk`` whose closed boxes intersect.
+
+    All pairs at once in numpy while ``n_i · n_k ≤ RES.box_pairs``, else through an R-tree of
+    ``mk``'s boxes (the same pairs).
+    """
+    if not (mi.n and mk.n):
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    bi, bk = mi.box, mk.box
+    if mi.n * mk.n <= RES.box_pairs:
+        hit = (bi[:, None, 0] <= bk[None, :, 2]) & (bi[:, None, 2] >= bk[None, :, 0])
+        hit &= (bi[:, None, 1] <= bk[None, :, 3]) & (bi[:, None, 3] >= bk[None, :, 1])
+        a, b = np.nonzero(hit)
+        return a.astype(np.int64), b.astype(np.int64)
+    a, b = mk.tree().query(shapely.box(bi[:, 0], bi[:, 1], bi[:, 2], bi[:, 3]))
+    return a.astype(np.int64), b.astype(np.int64)
 
 
 @dataclass(frozen=True)
@@ -300,19 +355,19 @@ class SublevelSearch:
         a, b = key
         mid, half = 0.5 * (a + b), 0.5 * (b - a)
         ang = mid + sample_angles(half)
+        if self.mode == "over":  # the middle sample's hull moved by r − δ_P: its support function is at most
+            # that of K_θ at every θ of the slice, so it lies inside every K_θ (a smaller search domain)
+            ang = ang[len(ang) // 2 : len(ang) // 2 + 1]
         c, s_ = np.cos(ang), np.sin(ang)
         V = self._V
         # R(θ) v for every sample θ and hull vertex v: (S, n, 2)
         RV = np.stack([c[:, None] * V[None, :, 0] - s_[:, None] * V[None, :, 1], s_[:, None] * V[None, :, 0] + c[:, None] * V[None, :, 1]], axis=2)
         pts = self._C[None, :, None, :] - RV[:, None, :, :]  # (S, k, n, 2)
-        err = sample_error(self.scene.rho, half)
-        if self.mode == "over":  # the middle sample's hull moved by r − δ_P: its support function is at most
-            # that of K_θ at every θ of the slice, so it lies inside every K_θ (a smaller search domain)
-            H = shapely.MultiPoint(pts[len(ang) // 2].reshape(-1, 2)).convex_hull
+        H = shapely.convex_hull(shapely.multipoints(pts.reshape(-1, 2)))
+        if self.mode == "over":
             d = self.scene.radius - (self.scene.delta(half, with_radius=False) + self.eps)
         else:
-            H = shapely.MultiPoint(pts.reshape(-1, 2)).convex_hull
-            d = self.scene.radius + err + RES.target_slack * self.eps
+            d = self.scene.radius + sample_error(self.scene.rho, half) + RES.target_slack * self.eps
         if H.is_empty or H.geom_type != "Polygon":
             return shapely.Polygon()
         if self.mode == "over" and d > 0:  # rounded corners on the inner side (chords inside the exact dilation)
@@ -333,7 +388,9 @@ class SublevelSearch:
             return got
         K = self.forbidden(key)
         Q = self.hull(key)
-        dom = shapely.intersection(shapely.intersection(Q, self._boxgeom), self._below(cap_s))
+        dom = shapely.clip_by_rect(Q, *self.box)  # Q is convex: the clip is exact and valid
+        if math.isfinite(cap_s):
+            dom = shapely.intersection(dom, self._below(cap_s))
         free = dom.difference(K) if not K.is_empty else dom
         tris = shapely.get_parts(shapely.constrained_delaunay_triangles(free)) if not free.is_empty else np.zeros(0, dtype=object)
         T = shapely.get_coordinates(tris).reshape(-1, 4, 2)[:, :3].copy() if len(tris) else np.zeros((0, 3, 2))
@@ -354,10 +411,9 @@ class SublevelSearch:
         k = np.argmax(es, axis=1) if n else np.zeros(0, dtype=np.int64)
         exit_s = es[np.arange(n), k]
         exit_pt = T[np.arange(n), k]
-        polys = shapely.polygons(np.concatenate([T, T[:, :1]], axis=1)) if n else np.zeros(0, dtype=object)
-        tree = shapely.STRtree(polys)
+        bb = np.concatenate([T.min(axis=1), T.max(axis=1)], axis=1) if n else np.zeros((0, 4))
         links = self._inner_links(T, s, free)
-        m = _Mesh(T, polys, tree, exit_s.tolist(), exit_pt, cap_s, links)
+        m = _Mesh(T, bb, exit_s.tolist(), exit_pt, cap_s, links)
         self._meshes[key] = m
         return m
 
@@ -417,10 +473,7 @@ class SublevelSearch:
         got = self._cross.get((ki, kk))
         if got is not None and got[0] is mi and got[1] is mk:
             return got[2]
-        if mi.n and mk.n:
-            a, b = mk.tree.query(mi.polys)
-        else:
-            a = b = np.zeros(0, dtype=np.int64)
+        a, b = _box_pairs(mi, mk)
         ok, ss, pp = meet(mi.tri[a], mk.tri[b], self.u, self.eps)
         a, b, ss, pp = a[ok], b[ok], ss[ok], pp[ok]
         fwd = _Links.build(mi.n, a, b, ss, pp)
@@ -446,10 +499,7 @@ class SublevelSearch:
             got = self._cross.get((ki, kk))
             if got is not None and got[0] is mi and got[1] is mk:
                 continue
-            if mi.n and mk.n:
-                a, b = mk.tree.query(mi.polys)
-            else:
-                a = b = np.zeros(0, dtype=np.int64)
+            a, b = _box_pairs(mi, mk)
             todo.append((ki, kk, mi, mk, a, b))
         if not todo:
             return
