@@ -157,3 +157,70 @@ def test_pentagon_on_two_fingers_bounds_bracket_independent_escapes():
     at_saddle = Polygon.from_points(place(V, res.saddle))
     assert np.all(at_saddle.signed_distance(np.asarray(fingers, dtype=float)) > 0), at_saddle.signed_distance(np.asarray(fingers))
     assert not hull_escaped(V, fingers, 0.0, res.saddle)
+
+
+def _gear_scene(fingers: int):
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    from bench_energy import problems
+
+    name, V, F = problems()[fingers - 2]
+    return V, F
+
+
+def test_local_leaks_keep_the_bottleneck_and_tops_are_high_points_of_the_path():
+    """The further leaks (``more``) leave the first result as it is, and every slice marked critical holds
+    a point of the path (an entry point or the exit) within the window of the path's level.
+
+    Before, every slice the path crossed after its saddle was critical (all reached at the saddle's
+    level, downhill of it): the second assertion failed there.
+    """
+    V, F = _gear_scene(3)
+    scene = Scene.build(V, F, 0.0)
+    u = np.array([0.0, -1.0])
+    s0 = float(u @ scene.start[:2])
+    thetas = np.linspace(0.0, 2 * math.pi, 49)
+    starts = [(0, scene.start[:2], 0.0), (47, scene.start[:2], 0.0)]
+    window = 0.25 * 0.01 * scene.D
+    one = SublevelSearch(scene, "over", ReferenceEvaluator(), 3, u, 1.0, s0, Evaluations())
+    two = SublevelSearch(scene, "over", ReferenceEvaluator(), 3, u, 1.0, s0, Evaluations())
+    first, none = one.search(thetas, starts, window=window)
+    again, leaks = two.search(thetas, starts, more=first.level + 0.2, window=window)
+    assert none == [] and leaks
+    assert again.level == first.level
+    assert all(f.level >= first.level for f in leaks)
+    assert len({f.chain[0][0] for f in leaks} | {again.chain[-1][0]}) == len(leaks) + 1  # one leak per slice
+    level = first.level
+    high = {i for q, (i, _, p) in enumerate(first.chain) if -(float(u @ p) - s0) >= level - window}
+    high |= {first.chain[q - 1][0] for q, (i, _, p) in enumerate(first.chain) if q and -(float(u @ p) - s0) >= level - window}
+    if -(float(u @ first.exit) - s0) >= level - window:
+        high.add(first.chain[-1][0])
+    assert first.critical and first.critical <= high, (sorted(first.critical), sorted(high))
+    crossed = {i for i, _, _ in first.chain}
+    assert len(first.critical) < len(crossed)  # the top, not the whole path
+
+
+#: escape_energy of the benchmark gear problems at tolerance 5 % and 2 % with the code before the
+#: refinement and search changes (d30c859): (lower, upper).
+OLD_GEAR = {
+    (2, 0.05): (0.14111944441563862, 0.2259622027008951),
+    (3, 0.05): (0.14995557508375032, 0.23153141414163103),
+    (4, 0.05): (0.8104275537419198, 0.8947095251032228),
+    (2, 0.02): (0.1499749485162926, 0.19045613148441903),
+    (3, 0.02): (0.15431633858006594, 0.19397595174558102),
+    (4, 0.02): (0.8192530896448615, 0.8597811025841801),
+}
+
+
+@pytest.mark.parametrize("fingers,tol", [(2, 0.05), (3, 0.05), (4, 0.05), (3, 0.02)])
+def test_gear_bounds_bracket_the_old_searchs(fingers, tol):
+    """Both searches bound the same escape energy: the intervals meet, and the new one closes its gap with a checked path."""
+    V, F = _gear_scene(fingers)
+    res = escape_energy(V, F, 0.0, tolerance=tol)
+    lo, hi = OLD_GEAR[(fingers, tol)]
+    assert res.status == EnergyStatus.BOUNDED
+    assert res.upper - res.lower <= tol * res.scale
+    assert max(res.lower, lo) <= min(res.upper, hi) + 1e-12, (res.lower, res.upper, lo, hi)
+    check_path(V, F, 0.0, res)
