@@ -227,21 +227,53 @@ class _Problem:
             self._moves[key] = mv[0][2] if mv else None
         return self._moves[key]
 
-    def upper(self, thetas: FloatArray, cap: float, near: FloatArray | None = None) -> tuple[FloatArray | None, Found | None]:
+    def upper(
+        self,
+        thetas: FloatArray,
+        cap: float,
+        near: FloatArray | None = None,
+        route: FloatArray | None = None,
+        tops: FloatArray | None = None,
+        gain: float = 0.0,
+    ) -> tuple[FloatArray | None, Found | None]:
         """The under-approximation's cheapest escape below ``cap``: its poses (None if none / pinched) and the search result.
 
         With ``near`` (angles), the search first keeps to the slices holding them and their
         neighbours (a corridor: what it finds is as valid, if not the cheapest), and searches
         every slice only when the corridor has no escape.
+
+        With ``route`` (the angles of the last escape path) and ``tops`` (those of the top of the
+        over-approximation's cheapest leak), a narrower corridor around both comes first; its
+        escape is taken when it is at least ``gain`` cheaper than ``cap``. When it is not cheaper at
+        all (or there is none) and the leak's top lies on the route already, the wider searches are skipped:
+        the cheapest leak runs where the escape path does, and refining there (both tops are
+        split) is what lowers ``upper``.
         """
         m = len(thetas) - 1
+        if route is not None and len(route):
+            on_route = self._corridor(thetas, route)
+            only = on_route | self._corridor(thetas, tops if tops is not None else np.zeros(0))
+            if len(only) < m:
+                got = self._upper(thetas, cap, only)
+                cost = self.energy(got[0])[0] if got[0] is not None else math.inf
+                if cost <= cap - gain:
+                    return got
+                top_slices = self._corridor(thetas, tops, spread=0) - {0, m - 1} if tops is not None and len(tops) else set()
+                if cost >= cap and top_slices and top_slices <= on_route:
+                    return got
         if near is not None and len(near):
-            idx = np.clip(np.searchsorted(thetas, np.mod(near, 2 * math.pi), side="right") - 1, 0, m - 1)
-            only = {(int(i) + d) % m for i in idx for d in (-1, 0, 1)} | {0, m - 1}
+            only = self._corridor(thetas, near)
             got = self.upper(thetas, cap, None) if len(only) >= m else self._upper(thetas, cap, only)
             if got[0] is not None or len(only) >= m:
                 return got
         return self._upper(thetas, cap, None)
+
+    @staticmethod
+    def _corridor(thetas: FloatArray, angles: FloatArray, spread: int = 1) -> set[int]:
+        """The slices holding ``angles`` and their ``spread`` neighbours each side, and the start's two slices."""
+        m = len(thetas) - 1
+        idx = np.clip(np.searchsorted(thetas, np.mod(np.asarray(angles, dtype=float), 2 * math.pi), side="right") - 1, 0, m - 1)
+        return {(int(i) + d) % m for i in idx for d in range(-spread, spread + 1)} | {0, m - 1}
 
     def _upper(self, thetas: FloatArray, cap: float, only: set[int] | None) -> tuple[FloatArray | None, Found | None]:
         m = len(thetas) - 1
@@ -409,7 +441,8 @@ def escape_energy_scene(
         leak, others = pb.lower(thetas, cap, hi - target)
         lo = max(lo, leak.level if leak is not None else cap)
         near = [0.5 * (thetas[i] + thetas[i + 1]) for i, _, _ in leak.chain] if leak is not None else []
-        p, esc = pb.upper(thetas, hi, np.array(near + esc_near))
+        tops_at = [0.5 * (thetas[i] + thetas[i + 1]) for i in leak.critical] if leak is not None else []
+        p, esc = pb.upper(thetas, hi, np.array(near + esc_near), np.array(esc_near), np.array(tops_at), target)
         if esc is not None:
             esc_near = [0.5 * (thetas[i] + thetas[i + 1]) for i, _, _ in esc.chain]
         if p is not None and scene.escaped(p[-1]):
