@@ -1,8 +1,8 @@
 """Escape energy under gravity: time to status ``bounded``, new code beside the old (main before this round).
 
 Run: ``python benchmarks/bench_energy.py [--quick] [--no-baseline] [--outlines N]``
-(``--quick``: tolerance 5 % and two outline problems; default: the gear at 1 % of g·D and
-four outline problems at 5 %).
+(``--quick``: tolerance 5 % and two outline problems; default: the gear and four outline
+problems at 1 % of g·D, about two minutes with the old code on a loaded machine).
 
 Gear: a 40-vertex outline ``r(φ) = 1 + 0.08 cos(10 φ)`` (non-convex), under gravity
 ``(0, −1)``, resting in the V of two point fingers under it (touching it within 10⁻³ D);
@@ -174,7 +174,7 @@ def main() -> None:
     from _reference import print_reference
 
     tol = 0.05 if args.quick else 0.01
-    otol = 0.05
+    otol = 0.05 if args.quick else 0.01
     k = args.outlines if args.outlines is not None else (2 if args.quick else 4)
     names = OUTLINES[:k]
     print(f"escape_energy under gravity (0, -1); load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")

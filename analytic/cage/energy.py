@@ -244,8 +244,8 @@ class _Problem:
 
         With ``route`` (the angles of the last escape path) and ``tops`` (those of the top of the
         over-approximation's cheapest leak), a narrower corridor around both comes first; its
-        escape is taken when it is at least ``gain`` cheaper than ``cap``. When it is not cheaper at
-        all (or there is none) and the leak's top lies on the route already, the wider searches are skipped:
+        escape is taken when it is at least ``gain`` cheaper than ``cap``. When it has an escape, not
+        cheaper at all, and the leak's top lies on the route already, the wider searches are skipped:
         the cheapest leak runs where the escape path does, and refining there (both tops are
         split) is what lowers ``upper``.
         """
@@ -259,7 +259,7 @@ class _Problem:
                 if cost <= cap - gain:
                     return got
                 top_slices = self._corridor(thetas, tops, spread=0) - {0, m - 1} if tops is not None and len(tops) else set()
-                if cost >= cap and top_slices and top_slices <= on_route:
+                if got[0] is not None and cost >= cap and top_slices and top_slices <= on_route:
                     return got
         if near is not None and len(near):
             only = self._corridor(thetas, near)
