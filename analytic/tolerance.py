@@ -239,6 +239,10 @@ class Resolution:
     leg_lookahead, leg_lookahead_poses : int
         :func:`analytic.cage.legs.leg_free` evaluates this many bisection levels ahead in one call
         while they hold at most ``leg_lookahead_poses`` poses (the same decisions, fewer calls).
+    box_pairs : int
+        The bottleneck search of ``analytic.cage.sublevel`` pairs the triangles of two
+        neighbouring slices whose boxes meet by testing every pair at once while the product
+        of their counts is at most this (above it, through an R-tree; the same pairs).
     """
 
     probe_spread: float = 100.0
@@ -283,6 +287,7 @@ class Resolution:
     escape_band: float = 1e-9
     leg_lookahead: int = 3
     leg_lookahead_poses: int = 64
+    box_pairs: int = 65536
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""
