@@ -59,6 +59,7 @@ from cagesim.validation.tasks import (
     TrialTask,
     campaign_info,
     make_world,
+    task_world,
     tasks_for_point,
 )
 from cagesim.validation.theory import Theory, erickson_reason, free_robot
@@ -75,6 +76,8 @@ __all__ = [
     "sampling_domain",
     "plan_campaign",
     "choose_theory",
+    "TheoryPlugin",
+    "THEORIES",
     "angle_tolerances",
     "shaker_for",
     "run_task",
@@ -167,6 +170,8 @@ def choose_theory(scenario: Scenario, settings: CampaignSettings) -> tuple[Theor
         The free robot is not a robot of the scenario, or ``erickson`` cannot apply.
     """
     free, fixed_names = free_robot(scenario, settings.free)
+    if settings.theory == "clearance":
+        return Theory.CLEARANCE, "the clearance theory was asked for"
     reason = erickson_reason(scenario.polygon, [*fixed_names, free], free, scenario.a, scenario.b, scenario.radius)
     if settings.theory == "cage":
         return Theory.CAGE, reason or "the general verifier was asked for"
@@ -175,10 +180,59 @@ def choose_theory(scenario: Scenario, settings: CampaignSettings) -> tuple[Theor
     return (Theory.CAGE, reason) if reason else (Theory.ERICKSON, "")
 
 
+@dataclass(frozen=True)
+class TheoryPlugin:
+    """A theory of the common campaign pipeline.
+
+    ``plan(scenario, settings, reason, backend, on_verdict, **options) -> Plan`` samples,
+    judges and lists the trials; ``analyse(plan, records) -> dict`` (optional) adds the
+    theory's own section to the common report (:attr:`ValidationReport.theory_section`).
+    Sampling, backends, resume, the log, review and the power statement are shared.
+    """
+
+    plan: Callable[..., Plan]
+    analyse: Callable[[Plan, Any], dict[str, Any]] | None = None
+
+
+def _erickson_plugin(scenario: Scenario, settings: CampaignSettings, reason: str, backend: Any, on_verdict: Any, **options: Any) -> Plan:
+    return _plan_erickson(scenario, settings)
+
+
+def _cage_plugin(scenario: Scenario, settings: CampaignSettings, reason: str, backend: Any, on_verdict: Any, **options: Any) -> Plan:
+    return plan_cage(scenario, settings, reason, backend, on_verdict)
+
+
+def _clearance_plugin(scenario: Scenario, settings: CampaignSettings, reason: str, backend: Any, on_verdict: Any, **options: Any) -> Plan:
+    from cagesim.validation.clearance import plan_clearance
+
+    return plan_clearance(scenario, settings, backend, on_verdict, field=options.get("field"), cache=options.get("cache"))
+
+
+def _clearance_analysis(plan: Plan, records: Any) -> dict[str, Any]:
+    from cagesim.validation.clearance import clearance_analysis, clearance_rows
+
+    return clearance_analysis(clearance_rows(plan, records))
+
+
+#: The theories of the common pipeline, by :class:`Theory`.
+THEORIES: dict[Theory, TheoryPlugin] = {
+    Theory.ERICKSON: TheoryPlugin(_erickson_plugin),
+    Theory.CAGE: TheoryPlugin(_cage_plugin),
+    Theory.CLEARANCE: TheoryPlugin(_clearance_plugin, _clearance_analysis),
+}
+
+
 def plan_campaign(
-    scenario: Scenario, settings: CampaignSettings, backend: Backend | None = None, on_verdict: Callable[[int, int], None] | None = None
+    scenario: Scenario,
+    settings: CampaignSettings,
+    backend: Backend | None = None,
+    on_verdict: Callable[[int, int], None] | None = None,
+    **options: Any,
 ) -> Plan:
     """Sample the free robot, give every sample its analytic verdict, and list the trials.
+
+    ``options`` go to the theory's planner (:data:`THEORIES`): the clearance theory takes
+    ``field`` and ``cache`` (:func:`cagesim.validation.clearance.plan_clearance`).
 
     The theory is :func:`choose_theory`'s; the analytic problem is built from the robots *as
     the physics places them* (radius possibly raised to the physics floor), so both sides
@@ -194,9 +248,7 @@ def plan_campaign(
         From the analytic side (e.g. a fixed robot inside the part).
     """
     theory, reason = choose_theory(scenario, settings)
-    if theory is Theory.CAGE:
-        return plan_cage(scenario, settings, reason, backend, on_verdict)
-    return _plan_erickson(scenario, settings)
+    return THEORIES[theory].plan(scenario, settings, reason, backend, on_verdict, **options)
 
 
 def _plan_erickson(scenario: Scenario, settings: CampaignSettings) -> Plan:
@@ -288,6 +340,8 @@ def shaker_for(task: TrialTask) -> Any:
     """The shaker a task asks for."""
     if task.kind is TrialKind.CERTIFICATE:
         assert task.poses is not None and task.translation is not None
+        if task.field is not None:
+            return AdversarialShaker(task.poses, task.translation, task.path, field=task.field, energy_budget=task.plan_budget)
         return AdversarialShaker(task.poses, task.translation, task.path)
     return make_shaker(task.shaker)
 
@@ -304,6 +358,10 @@ class StepRecorder:
     def step(self, t: float, pose: Any, wrench: Any, penetration: float, kinetic_energy: float) -> None:
         self.steps.append((float(t), tuple(pose), tuple(wrench), float(penetration), float(kinetic_energy)))
 
+    def energy(self, t: float, kinetic: float, potential: float, budget: float | None) -> None:
+        """The energy of the last step (trials under a field or a budget): appended to its tuple."""
+        self.steps[-1] = (*self.steps[-1], (float(t), float(kinetic), float(potential), budget))
+
     def end_trial(self, result: Any) -> None:
         pass
 
@@ -317,12 +375,16 @@ def run_task_recorded(context: TrialContext, task: TrialTask, keep_steps: bool |
     """The worker function: ``(TrialResult.to_dict(), steps)``.
 
     ``steps`` is the trajectory (every :data:`FINDING_LOG_EVERY` steps, the
-    ``TrialLogger.step`` arguments) when the trial is a finding
-    (:meth:`TrialTask.is_finding`) or ``keep_steps`` is true, else ``None``;
-    recording does not change the trial.
+    ``TrialLogger.step`` arguments, plus the ``energy`` arguments as a sixth item under a
+    field or a budget) when the trial is a finding (:meth:`TrialTask.is_finding`), the task
+    asks for it (``task.keep_steps``) or ``keep_steps`` is true, else ``None``; recording
+    does not change the trial.
     """
-    world = make_world(context, task.c)
+    world = task_world(context, task)
     recorder = StepRecorder()
-    result = run_trial(world, shaker_for(task), task.seed, task.max_time, logger=recorder, trial_id=task.trial_id, log_every=FINDING_LOG_EVERY)
-    keep = task.is_finding(result) if keep_steps is None else keep_steps
+    result = run_trial(
+        world, shaker_for(task), task.seed, task.max_time, logger=recorder, trial_id=task.trial_id, log_every=FINDING_LOG_EVERY,
+        energy_budget=task.energy_budget,
+    )
+    keep = (task.keep_steps or task.is_finding(result)) if keep_steps is None else keep_steps
     return result.to_dict(), (recorder.steps if keep else None)

@@ -162,11 +162,12 @@ class CampaignLog:
         self._world: Any = None
         self._end = 0.0
 
-    def _world_for(self, c: tuple[float, float]) -> Any:
-        from cagesim.validation.campaign import make_world
+    def _world_for(self, task: Any) -> Any:
+        from cagesim.validation.tasks import task_world
 
-        if self._world_key != c:
-            self._world, self._world_key = make_world(self.plan.context, c), c
+        key = (task.c, task.radius, task.field)
+        if self._world_key != key:
+            self._world, self._world_key = task_world(self.plan.context, task), key
         return self._world
 
     def trial(self, record: TrialRecord, steps: Sequence[Any] | None, recovered: bool = False) -> None:
@@ -181,9 +182,9 @@ class CampaignLog:
         task = self._tasks[record.trial_id]
         if recovered and steps is None:
             result = TrialResult.from_dict(record.result)
-            if task.is_finding(result):
+            if task.keep_steps or task.is_finding(result):
                 steps = run_task_recorded(self.plan.context, task)[1]
-        world = self._world_for(task.c)
+        world = self._world_for(task)
         point = next((p for p in self.plan.points if p.index == task.point), None)
         info = {
             "c": list(task.c),
@@ -222,7 +223,9 @@ class CampaignLog:
             )
         self.writer.begin_trial(record.trial_id, record.seed, world, shaker_for(task), info)
         for s in steps or ():
-            self.writer.step(*s)
+            self.writer.step(*s[:5])
+            if len(s) > 5:  # under a field or a budget: the step's energy (/cagesim/energy)
+                self.writer.energy(*s[5])
         # the campaign record goes before the end record: end_trial closes the chunk,
         # so a trial is on disk with both records or not at all
         rec = record.to_dict()

@@ -32,7 +32,17 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["DEFAULT_DELTAS", "Z95", "PowerStatement", "escape_time_summary", "power_statement", "wilson"]
+__all__ = [
+    "DEFAULT_DELTAS",
+    "Z95",
+    "PowerStatement",
+    "escape_time_summary",
+    "power_statement",
+    "wilson",
+    "spearman",
+    "ranks",
+    "implication",
+]
 
 #: Two-sided 95 % normal quantile.
 Z95 = 1.959963984540054
@@ -173,3 +183,59 @@ def escape_time_summary(times: Sequence[float], max_time: float) -> dict[str, An
     for t in ts:
         hist[min(9, int(10 * t / hi))] += 1
     return {"count": len(ts), "median": q(0.5), "p90": q(0.9), "max": ts[-1], "histogram": hist, "edges": edges}
+
+
+def ranks(values: Sequence[float]) -> list[float]:
+    """Ranks 1..n of ``values``, ties at their average rank."""
+    order = sorted(range(len(values)), key=lambda i: values[i])
+    out = [0.0] * len(values)
+    i = 0
+    while i < len(order):
+        j = i
+        while j + 1 < len(order) and values[order[j + 1]] == values[order[i]]:
+            j += 1
+        for k in range(i, j + 1):
+            out[order[k]] = (i + j) / 2.0 + 1.0
+        i = j + 1
+    return out
+
+
+def spearman(x: Sequence[float], y: Sequence[float], z: float = Z95) -> tuple[float, float, float]:
+    """Spearman's ρ of paired samples and its 95 % interval by Fisher's z.
+
+    ρ is Pearson's correlation of the (tie-averaged) ranks. The interval is
+    ``tanh(atanh(ρ) ± z · 1.06 / sqrt(n − 3))`` (Fieller, Hartley & Pearson 1957: the
+    variance of ``atanh`` of Spearman's ρ is about ``1.06 / (n − 3)``). ``nan`` for all three
+    when ``n < 4`` or either sample has no spread.
+    """
+    if len(x) != len(y):
+        raise ValueError(f"need paired samples, got {len(x)} and {len(y)}")
+    n = len(x)
+    nan = math.nan
+    if n < 4:
+        return (nan, nan, nan)
+    rx, ry = ranks(x), ranks(y)
+    mx, my = sum(rx) / n, sum(ry) / n
+    sxy = sum((a - mx) * (b - my) for a, b in zip(rx, ry))
+    sxx = sum((a - mx) ** 2 for a in rx)
+    syy = sum((b - my) ** 2 for b in ry)
+    if sxx <= 0 or syy <= 0:
+        return (nan, nan, nan)
+    rho = max(-1.0, min(1.0, sxy / math.sqrt(sxx * syy)))
+    if abs(rho) >= 1.0:
+        return (rho, rho, rho)
+    zr, se = math.atanh(rho), 1.06 / math.sqrt(n - 3)
+    return (rho, math.tanh(zr - z * se), math.tanh(zr + z * se))
+
+
+def implication(label: str, found: int, total: int, what: str = "a wrong capture verdict") -> str:
+    """The plain reading of a discovery rate: ``what`` at ``label`` would have been seen with
+    probability ≥ the Wilson 95 % lower bound of ``found / total``."""
+    if total <= 0:
+        return f"{what} at {label}: no escaping sample measured there, so nothing can be said."
+    lo, _ = wilson(found, total)
+    return (
+        f"{what} at {label} would have been seen with probability ≥ {_prob_text(lo)} per sample "
+        f"(theory-free discovery there: {found}/{total}, Wilson 95 % lower bound; assuming a wrongly captured "
+        f"sample is as easy to shake out as the escaping samples measured at the same margin)."
+    )

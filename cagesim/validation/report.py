@@ -87,6 +87,7 @@ class TrialKind(StrEnum):
     RANDOM = "random"  # the campaign's theory-free shaker (CampaignInfo.shaker)
     CERTIFICATE = "certificate"  # AdversarialShaker replaying escape_motion
     STRESS = "stress"  # extra, longer theory-free trials of captured samples near the boundary
+    GRAVITY = "gravity"  # theory-free shaking under a constant field (clearance theory)
 
 
 #: Margin band edges as fractions of the diameter D (last band open-ended).
@@ -448,6 +449,9 @@ class ValidationReport:
         rotation escapes by band, captured samples by band, the distribution of
         time to escape, and the power statements (:mod:`cagesim.validation.power`).
     throughput : Throughput
+    theory_section : dict
+        A theory plug-in's own analysis (:class:`cagesim.validation.campaign.TheoryPlugin`;
+        the clearance theory's Spearman ρ, bands and grown replays); empty for the others.
     """
 
     info: CampaignInfo
@@ -468,6 +472,7 @@ class ValidationReport:
     undecided_points: int = 0
     undecided: tuple[UndecidedSample, ...] = ()
     throughput: Throughput = field(compare=False, default=Throughput(0.0, 0, None, 0.0, "none", 0))
+    theory_section: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def worst_contradiction(self) -> Contradiction | None:
@@ -501,6 +506,8 @@ class ValidationReport:
             "undecided": [x._asdict() for x in self.undecided],
             "throughput": self.throughput._asdict(),
         }
+        if self.theory_section:  # a theory plug-in's own analysis (the clearance theory's quality check)
+            out["theory_section"] = self.theory_section
         return to_jsonable(out)
 
 

@@ -110,6 +110,8 @@ def validate(
     theory: str | None = None,
     tolerance: float | None = None,
     on_result: Callable[[TrialRecord], None] | None = None,
+    field: Any = None,
+    label_cache: str | Path | None = None,
 ) -> ValidationReport:
     """Run a validation campaign and return its report.
 
@@ -153,6 +155,10 @@ def validate(
     on_result : callable, optional
         Called with every :class:`TrialRecord` after it is logged (tests use it
         to simulate an interruption).
+    field : (2,) float, optional
+        ``theory="clearance"``: also label escape energies under this field and shake under it.
+    label_cache : path, optional
+        ``theory="clearance"``: folder caching the clearance labels (:class:`cagesim.validation.clearance.LabelCache`).
 
     Returns
     -------
@@ -174,7 +180,12 @@ def validate(
     )
     backend = backend or SerialBackend()
     notify: ProgressCallback = progress or (lambda event: None)
-    plan = plan_campaign(sc, settings, backend, on_verdict=lambda done, total: notify(CampaignProgress(done, total, 0, phase="analytic")))
+    options: dict[str, Any] = {}
+    if settings.theory == "clearance":
+        from analytic.field import parse_field
+
+        options = {"field": None if field is None else parse_field(field, where="field", nonzero=True), "cache": label_cache}
+    plan = plan_campaign(sc, settings, backend, on_verdict=lambda done, total: notify(CampaignProgress(done, total, 0, phase="analytic")), **options)
     log_path = Path(log) if log is not None else None
     recovered = _resumed_records(log_path, sc, plan, notify) if resume else []
     report, records = _run_logged(sc, plan, backend, log_path, recovered, notify, on_result)
@@ -201,6 +212,7 @@ def _run_logged(
     try:
         records, ran, wall = _run_trials(plan, backend, recovered, campaign_log, notify, on_result)
         report = summarize(plan.info, plan.points, records, _throughput(records, ran, wall, backend))
+        report = with_theory_section(report, plan, records)
         if campaign_log is not None:
             campaign_log.report(report)
     finally:
@@ -209,6 +221,18 @@ def _run_logged(
             if write_path != log_path and log_path is not None and write_path is not None:
                 os.replace(write_path, log_path)
     return report, records
+
+
+def with_theory_section(report: ValidationReport, plan: Plan, records: list[TrialRecord]) -> ValidationReport:
+    """``report`` with its theory plug-in's own section (:data:`cagesim.validation.campaign.THEORIES`)."""
+    from dataclasses import replace
+
+    from cagesim.validation.campaign import THEORIES
+
+    plugin = THEORIES.get(plan.theory)
+    if plugin is None or plugin.analyse is None:
+        return report
+    return replace(report, theory_section=plugin.analyse(plan, records))
 
 
 def _resumed_records(log_path: Path | None, scenario: Scenario, plan: Plan, notify: ProgressCallback) -> list[TrialRecord]:

@@ -37,6 +37,7 @@ __all__ = [
     "TrialTask",
     "Plan",
     "make_world",
+    "task_world",
     "tasks_for_point",
     "stress_info",
     "campaign_info",
@@ -197,6 +198,21 @@ class TrialTask:
     theta_low, theta_high : float
         Orientation bounds widened by the tolerance (captured points), for
         deciding whether the trial is a finding.
+    shaker : str
+        The theory-free shaker's name (shaking and stress trials).
+    radius : float or None
+        The robots' radius in this trial when it differs from the context's (the clearance
+        theory's replay with every robot grown by ``lower · (1 − δ)``); ``None``: the context's.
+    field : (2,) float or None
+        Constant field (length / T²) of this trial's world (energy trials); ``None``: no field.
+    energy_budget : float or None
+        ``E_inject`` per unit mass of an energy-budgeted trial (:func:`cagesim.physics.trial.run_trial`).
+    plan_budget : float or None
+        The budget the replay of an energy path is paced for (:meth:`AdversarialShaker.from_pose_path`).
+    level : int
+        Index of the energy level (energy theory), else -1.
+    keep_steps : bool
+        Record the trajectory whatever the outcome (energy trials: the log carries every one).
     """
 
     trial_id: int
@@ -213,6 +229,12 @@ class TrialTask:
     theta_low: float = -math.inf
     theta_high: float = math.inf
     shaker: str = "random"
+    radius: float | None = None
+    field: tuple[float, float] | None = None
+    energy_budget: float | None = None
+    plan_budget: float | None = None
+    level: int = -1
+    keep_steps: bool = False
 
     def is_finding(self, result: Any) -> bool:
         """Would this result be reported (contradiction, failed certificate, orientation violation)?"""
@@ -235,7 +257,8 @@ class Plan:
     """A campaign fixed before any physics runs.
 
     ``problem`` and ``region`` are Erickson's capture problem and region (``None`` when the
-    general verifier is the theory, :attr:`theory`).
+    general verifier is the theory, :attr:`theory`). ``extra`` holds what a theory plug-in keeps
+    beside the points (the clearance theory's labels and their cost), else ``None``.
     """
 
     info: CampaignInfo
@@ -246,10 +269,20 @@ class Plan:
     tasks: tuple[TrialTask, ...]
     context: TrialContext
     theory: Theory = Theory.ERICKSON
+    extra: Any = None
 
-def make_world(context: TrialContext, c: tuple[float, float]) -> Any:
-    """A fresh world with the fixed robots and the free one at ``c``, at the context's radius."""
-    return build_world(context.polygon, context.robots_with(c), context.radius, context.settings)
+def make_world(context: TrialContext, c: tuple[float, float], radius: float | None = None, field: Any = None) -> Any:
+    """A fresh world with the fixed robots and the free one at ``c``, at the context's radius
+    (or ``radius``), under ``field`` (default none)."""
+    r = context.radius if radius is None else float(radius)
+    if field is None:
+        return build_world(context.polygon, context.robots_with(c), r, context.settings)
+    return build_world(context.polygon, context.robots_with(c), r, context.settings, field=field)
+
+
+def task_world(context: TrialContext, task: "TrialTask") -> Any:
+    """The world of one task: its placement, its radius and its field."""
+    return make_world(context, task.c, task.radius, task.field)
 
 
 def tasks_for_point(

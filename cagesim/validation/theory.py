@@ -37,10 +37,12 @@ class Theory(StrEnum):
 
     ERICKSON = "erickson"  # analytic.classify: convex part, a and b touching, c free
     CAGE = "verify_cage"  # analytic.verify_cage: any simple part, any robots
+    CLEARANCE = "clearance"  # analytic.escape_clearance: the quality numbers (cagesim.validation.clearance)
+    ENERGY = "energy"  # analytic.escape_energy under a field (cagesim.validation.energy_campaign)
 
 
 #: Values of ``--theory`` / ``[validation] theory``.
-THEORY_CHOICES = ("auto", "erickson", "cage")
+THEORY_CHOICES = ("auto", "erickson", "cage", "clearance")
 
 
 def free_robot(scenario: Scenario, name: str) -> tuple[str, tuple[str, ...]]:
