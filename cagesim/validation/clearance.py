@@ -74,7 +74,7 @@ GROWN_DELTA = 0.05
 #: Clearance band edges (fraction of D) of the report, after ``caged`` and ``narrow``.
 CLEARANCE_BANDS: tuple[float, ...] = (0.0, 0.005, 0.01, 0.02, 0.05, math.inf)
 #: Escape-energy band edges (fraction of g · D).
-ENERGY_BANDS: tuple[float, ...] = (0.0, 0.05, 0.1, 0.2, 0.5, math.inf)
+ENERGY_BANDS: tuple[float, ...] = (0.0, 0.005, 0.01, 0.02, 0.05, 0.1, math.inf)
 
 
 @dataclass(frozen=True)
@@ -401,7 +401,8 @@ def clearance_analysis(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     dict
         ``clearance``: Spearman's ρ between the certified clearance (caged ranked lowest, narrow
         at 0, else ``lower / D``) and the per-placement escape rate of the theory-free trials,
-        its Fisher-z 95 % interval and ``n``; ``by_band``: escape rate per clearance band with
+        its Fisher-z 95 % interval and ``n``; ``clearance_escaping``: the same over the
+        ``escapes`` placements only; ``by_band``: escape rate per clearance band with
         Wilson 95 % intervals over trials. ``energy`` (when rows carry gravity trials): the same
         for the escape energy (``lower / (g D)``, infinite ranked highest) and the escape rate
         under the field. ``replay``: grown replays escaped / run. ``sentences``: the plain reading.
@@ -418,6 +419,9 @@ def clearance_analysis(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "clearance": {"n": len(shaken), "spearman": rho, "ci95": [lo, hi]},
         "by_band": _bands(rows, "clearance", "shake", "shake_escaped", CLEARANCE_BANDS, "caged", ("caged", "narrow")),
     }
+    esc = [r for r in shaken if r["status"] == "escapes"]
+    erho_, elo_, ehi_ = _nan_none(spearman([float(r["clearance"]) for r in esc], [r["shake_escaped"] / r["shake"] for r in esc]))
+    out["clearance_escaping"] = {"n": len(esc), "spearman": erho_, "ci95": [elo_, ehi_]}
     grav = [r for r in rows if r["gravity"]]
     if grav:
         ex = [math.inf if r["energy"] is None else float(r["energy"]) for r in grav]
@@ -455,7 +459,11 @@ def _fmt_rho(d: Mapping[str, Any]) -> str:
 
 
 def _sentences(a: Mapping[str, Any]) -> list[str]:
-    s = [f"Spearman's rho, certified escape clearance vs theory-free escape rate: {_fmt_rho(a['clearance'])}, 95 % Fisher-z interval."]
+    s = [
+        f"Spearman's rho, certified escape clearance vs theory-free escape rate: {_fmt_rho(a['clearance'])}, 95 % Fisher-z interval "
+        "(caged placements ranked lowest).",
+        f"The same over the escaping placements only (the partial-caging claim): {_fmt_rho(a['clearance_escaping'])}.",
+    ]
     if "energy" in a:
         s.append(f"Spearman's rho, escape energy vs escape rate under the field: {_fmt_rho(a['energy'])}.")
     rep = a["replay"]

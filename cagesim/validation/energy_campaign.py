@@ -34,9 +34,24 @@ The goal is checked against the measured δ: :attr:`EnergyReport.escapes_below` 
 levels ``E_inject < lower · (1 − δ)`` (0 expected), and a measured δ above δ₀ is reported
 (:attr:`EnergyReport.delta_ok`), not hidden.
 
-Determinism. Every trial has its own seed, ``trial_seed(seed, level, k)``; trials run on any
-backend (:mod:`cagesim.validation.backends`) and come back in order, so the report and the log
-are the same whatever the backend or the number of workers.
+One pipeline. Energy is a theory of the common campaign pipeline (:func:`plan_energy`, run by
+:func:`cagesim.validation.run.run_plan`): the same tasks, backends, log, resume and review as
+Erickson, cage and clearance campaigns. Each ``(placement, level)`` is a sample point —
+``below`` levels *captured* (an escape is a contradiction) at margin ``(lower − E_inject)/g``,
+``above`` levels uncaptured at margin ``(E_inject − upper)/g`` with the replay as their
+certificate — so the common report states discovery by margin band with Wilson intervals and
+the power statements; :attr:`EnergyReport.power` adds the escape rates at 1×, 1.5× and 3×
+``upper · (1 + δ₀)`` and what "0 escapes below the lower bound" is worth.
+
+Sweeps. ``placements`` moves the free robot: the scenario's placement (default), draws near the
+part, the N × N samples of an energy map, or a declared design; every placement has its own
+bounds (computed on the backend) and its own levels.
+
+Determinism. Every trial has its own seed (``trial_seed(seed, level, k)`` at the scenario's
+placement, ``trial_seed(seed, level, k, p)`` at placement ``p``); trials run on any backend
+(:mod:`cagesim.validation.backends`) and come back in order, so the report and the log are the
+same whatever the backend or the number of workers, and a campaign killed (even by kill -9)
+resumes (``resume=True``) to the same bytes.
 
 Examples
 --------
@@ -64,15 +79,17 @@ from analytic import Polygon, escape_energy
 from analytic.field import DEFAULT_FIELD, parse_field
 from cagesim.errors import UsageError
 from cagesim.jsonable import to_jsonable
-from cagesim.logs.writer import LogWriter
 from cagesim.physics.adversary import AdversarialShaker
-from cagesim.physics.shakers_theory_free import SHAKERS, make_shaker
-from cagesim.physics.trial import Outcome, TrialResult, run_trial
-from cagesim.physics.world import PhysicsSettings, World, build_world
+from cagesim.physics.shakers_theory_free import SHAKERS
+from cagesim.physics.trial import Outcome
+from cagesim.physics.world import PhysicsSettings, build_world
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import Backend, SerialBackend, trial_seed
 from cagesim.validation.power import wilson
-from cagesim.validation.tasks import FINDING_LOG_EVERY
+from cagesim.validation.report import EscapeKind, SamplePoint, TrialKind
+from cagesim.validation.run import CampaignProgress
+from cagesim.validation.tasks import CampaignSettings, Plan, TrialContext, TrialTask, campaign_info
+from cagesim.validation.theory import Theory, free_robot
 
 __all__ = [
     "DEFAULT_BELOW",
@@ -84,6 +101,11 @@ __all__ = [
     "EnergyReport",
     "EnergyProgress",
     "validate_energy",
+    "plan_energy",
+    "energy_report",
+    "energy_label",
+    "EnergyContext",
+    "EnergyLabel",
     "REPORT_TOPIC",
     "REPORT_SCHEMA",
 ]
@@ -198,6 +220,8 @@ class EnergyTrial:
     budget_clamps : int
     sim_time : float
     invalid_reason : str or None
+    placement : int
+        Index of the placement of the free robot (0: the scenario's).
     """
 
     trial_id: int
@@ -214,6 +238,7 @@ class EnergyTrial:
     budget_clamps: int
     sim_time: float
     invalid_reason: str | None = None
+    placement: int = 0
 
     @property
     def escaped(self) -> bool:
@@ -244,6 +269,8 @@ class LevelSummary:
         Outcome of the path replay (None: no replay at this level).
     max_slack : float
         Largest per-trial slack (module docstring, "δ") at this level.
+    placement : int
+        The placement (0: the scenario's).
     """
 
     level: EnergyLevel
@@ -254,16 +281,11 @@ class LevelSummary:
     invalid: int
     replay: str | None
     max_slack: float
+    placement: int = 0
 
 
-@dataclass(frozen=True)
-class EnergyProgress:
-    """A progress event of :func:`validate_energy` (the fields of :class:`cagesim.validation.run.CampaignProgress`)."""
-
-    done: int
-    total: int
-    escapes: int
-    note: str = ""
+#: The progress event of energy campaigns: the common pipeline's.
+EnergyProgress = CampaignProgress
 
 
 @dataclass(frozen=True)
@@ -295,6 +317,13 @@ class EnergyReport:
         Share of the replays above ``upper · (1 + δ₀)`` that escaped (None: no replay above).
     shaking_escape_rate_above : float or None
         Share of the theory-free trials above ``upper · (1 + δ₀)`` that escaped.
+    placements : tuple of dict
+        Every placement of the free robot: ``c``, ``status``, ``lower``, ``upper`` (the first is
+        the scenario's; ``lower``, ``upper``, ``status`` and ``saddle`` above are its).
+    power : dict
+        What "0 escapes below the lower bound" is worth: the theory-free escape rates at 1×,
+        1.5× and 3× ``upper · (1 + δ₀)`` with Wilson intervals, the implication sentence, and the
+        common report's power section (``common``: discovery by margin band, implications).
     analytic_seconds, physics_seconds : float
         CPU seconds of ``escape_energy`` and wall seconds of the trials (not compared by ``==``).
     backend : dict
@@ -315,6 +344,8 @@ class EnergyReport:
     escapes_below: int
     replay_escape_rate: float | None
     shaking_escape_rate_above: float | None
+    placements: tuple[dict[str, Any], ...] = ()
+    power: dict[str, Any] = dc_field(default_factory=dict)
     analytic_seconds: float = dc_field(default=0.0, compare=False)
     physics_seconds: float = dc_field(default=0.0, compare=False)
     backend: dict[str, Any] = dc_field(default_factory=dict, compare=False)
@@ -345,105 +376,20 @@ class EnergyReport:
         ]
         for s in self.levels:
             rep = "" if s.replay is None else f", replay {s.replay}"
+            where = f"p{s.placement} " if len(self.placements) > 1 else ""
             lines.append(
-                f"  {s.level.side:5s} E={s.level.e_inject:.5g} ({s.level.factor:g}x): shaking {s.shaking_escapes}/{s.shaking} escaped"
+                f"  {where}{s.level.side:5s} E={s.level.e_inject:.5g} ({s.level.factor:g}x): shaking {s.shaking_escapes}/{s.shaking} escaped"
                 f"{rep}, invalid {s.invalid}, max slack {s.max_slack:.3g}"
             )
+        rates = (self.power or {}).get("rates_above") or {}
+        if rates:
+            lines.append("  shaking escape rate above upper(1+delta): " + ", ".join(
+                f"{k} {r['escaped']}/{r['trials']} [{100 * r['wilson95'][0]:.0f}-{100 * r['wilson95'][1]:.0f} %]" for k, r in rates.items() if r["trials"]
+            ))
+            lines.append("  " + self.power["sentence"])
         for c in self.contradictions:
             lines.append(f"  CONTRADICTION trial {c.trial_id} (seed {c.seed}, {c.shaker}) escaped at t={c.escape_time} with E_inject {c.e_inject:.5g} < lower")
         return lines
-
-
-# ---------------------------------------------------------------------------------- workers
-@dataclass(frozen=True)
-class _Context:
-    """What every worker needs (picklable): the world's inputs, the field and the escape path."""
-
-    vertices: np.ndarray
-    robots: np.ndarray
-    radius: float
-    physics: dict[str, Any]
-    field: tuple[float, float]
-    path: np.ndarray | None
-    plan_budget: float | None
-
-
-@dataclass(frozen=True)
-class _Task:
-    trial_id: int
-    seed: int
-    level: int
-    e_inject: float
-    kind: str
-    shaker: str
-    max_time: float
-    log_every: int = 0
-
-
-class _Recorder:
-    """A trial logger that keeps the logged steps (and their energies) in memory: workers have no
-    log file; the driver writes them (:func:`_run_logged`)."""
-
-    def __init__(self) -> None:
-        self.steps: list[tuple[tuple[Any, ...], tuple[Any, ...] | None]] = []
-
-    def begin_trial(self, trial_id: int, seed: int, world: Any, shaker: Any, info: Any) -> None:
-        self.steps = []
-
-    def step(self, t: float, pose: Any, wrench: Any, penetration: float, kinetic_energy: float) -> None:
-        self.steps.append(((float(t), tuple(pose), tuple(wrench), float(penetration), float(kinetic_energy)), None))
-
-    def energy(self, t: float, kinetic: float, potential: float, budget: float | None) -> None:
-        self.steps[-1] = (self.steps[-1][0], (float(t), float(kinetic), float(potential), budget))
-
-    def end_trial(self, result: Any) -> None:
-        pass
-
-
-#: One world per context per process (built on first use; a world is not picklable).
-_WORLDS: dict[int, tuple[_Context, World]] = {}
-
-
-def _build(ctx: _Context) -> World:
-    """A fresh world of ``ctx`` (the driver keeps its own: a worker's world is stepped)."""
-    polygon = Polygon.from_points(ctx.vertices)
-    settings = PhysicsSettings.derive(polygon, ctx.radius, **ctx.physics)
-    return build_world(polygon, ctx.robots, ctx.radius, settings, field=ctx.field)
-
-
-def _world(ctx: _Context) -> World:
-    """The world of ``ctx`` in this worker (built once)."""
-    got = _WORLDS.get(id(ctx))
-    if got is not None and got[0] is ctx:
-        return got[1]
-    w = _build(ctx)
-    _WORLDS.clear()
-    _WORLDS[id(ctx)] = (ctx, w)
-    return w
-
-
-def _shaker(ctx: _Context, world: World, task: _Task) -> Any:
-    if task.kind == "replay":
-        assert ctx.path is not None
-        plan = ctx.plan_budget if task.e_inject < (ctx.plan_budget or math.inf) else task.e_inject
-        return AdversarialShaker.from_pose_path(ctx.path, world.robots, field=ctx.field, energy_budget=plan)
-    return make_shaker(task.shaker)
-
-
-def _run(ctx: _Context, task: _Task) -> tuple[TrialResult, list[Any]]:
-    """The worker: the trial's result and its logged steps (none when ``task.log_every`` is 0)."""
-    world = _world(ctx)
-    rec = _Recorder() if task.log_every else None
-    res = run_trial(
-        world, _shaker(ctx, world, task), task.seed, task.max_time, logger=rec, trial_id=task.trial_id,
-        log_every=task.log_every, energy_budget=task.e_inject,
-    )
-    return res, (rec.steps if rec is not None else [])
-
-
-# ---------------------------------------------------------------------------------- planning
-def _scenario(scenario: Scenario | str | Path) -> Scenario:
-    return scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
 
 
 def _field_of(sc: Scenario, field: Any) -> tuple[float, float]:
@@ -464,7 +410,7 @@ def _levels(lower: float, upper: float, scale: float, delta: float, below: Seque
     for k in sorted(below):
         if ref_lo > 0:
             out.append(EnergyLevel(len(out), float(k * ref_lo), "below", float(k)))
-    if math.isfinite(upper):
+    if math.isfinite(upper) and upper > 0:  # a placement the part falls out of (upper = 0) gets no level above
         ref_up = upper * (1.0 + delta)
         for k in sorted(above):
             out.append(EnergyLevel(len(out), float(k * ref_up), "above", float(k)))
@@ -499,125 +445,6 @@ def _placed(lower: float, upper: float, scale: float, delta: float, budgets: Seq
     return out
 
 
-def _saddle_time(shaker: AdversarialShaker, world: World, path: np.ndarray, field: tuple[float, float]) -> float:
-    """Reference time (T) at which the replay's plan reaches its highest pose."""
-    times = shaker.schedule(world.polygon, world.settings)
-    du = -(path[:, :2] - path[0, :2]) @ np.asarray(field)
-    k = int(np.argmax(du))
-    return float(times[min(k, len(times) - 1)])
-
-
-# ---------------------------------------------------------------------------------- the campaign
-def validate_energy(
-    scenario: Scenario | str | Path,
-    field: Any = None,
-    levels: tuple[Sequence[float], Sequence[float]] | Sequence[float] | None = None,
-    trials: int = 8,
-    seed: int = 0,
-    backend: Backend | None = None,
-    log: str | Path | None = None,
-    report_dir: str | Path | None = None,
-    *,
-    delta: float = 0.05,
-    max_time: float = 4.0,
-    shakers: Sequence[str] = DEFAULT_SHAKERS,
-    replay: bool = True,
-    tolerance: float | None = None,
-    progress: Callable[[EnergyProgress], None] | None = None,
-) -> EnergyReport:
-    """Run an energy campaign (module docstring) and return its report.
-
-    Parameters
-    ----------
-    scenario : Scenario or path
-        Any robots (a, b, c, others; at least one). Its ``[physics]`` table applies.
-    field : (2,) float, optional
-        Constant acceleration (length / T²), default the scenario's ``[energy] field``, else
-        ``(0, -1)`` (:data:`analytic.field.DEFAULT_FIELD`, as for ``cagesim energy``); a bad or
-        zero field raises :class:`analytic.field.FieldError`.
-    levels : (below, above) or sequence of float, optional
-        Level factors: ``below`` fractions in (0, 1] of ``lower · (1 − δ₀)``, ``above``
-        multiples ≥ 1 of ``upper · (1 + δ₀)``; default (:data:`DEFAULT_BELOW`, :data:`DEFAULT_ABOVE`).
-        A flat sequence of numbers gives absolute budgets ``E_inject`` (per unit mass, > 0)
-        instead; each is ``below`` when ``< lower · (1 − δ₀)``, ``above`` when ``> upper · (1 + δ₀)``
-        and ``between`` otherwise (run and reported; an escape there is a contradiction only if
-        ``E_inject < lower``), its factor relative to ``lower``, ``upper`` or ``g · D`` likewise.
-    trials : int
-        Theory-free shaking trials per level (≥ 0).
-    seed : int
-        Run seed; trial ``k`` of level ``i`` has seed ``trial_seed(seed, i, k)`` (the replay: ``k = trials``).
-    backend : Backend, optional
-        Default in-process (:class:`~cagesim.validation.backends.SerialBackend`); not closed here.
-    log : path, optional
-        MCAP log: every trial (start record with field and energy budget, its trajectory every
-        :data:`~cagesim.validation.tasks.FINDING_LOG_EVERY` steps — ``/cagesim/tf``,
-        ``/cagesim/metrics``, ``/cagesim/wrench`` and the energy per unit mass on
-        ``/cagesim/energy``: kinetic, ``U − U₀``, total and the budget — and the end record with
-        the result), the escape energy's bounds as ``prediction.json`` and its path as
-        ``escape_path.json`` (attachments), metadata ``campaign = energy`` (field, levels, δ₀,
-        seed), the report on :data:`REPORT_TOPIC`.
-    report_dir : path, optional
-        Folder for ``energy_report.json``.
-    delta : float
-        Nominal δ₀ in [0, 1) for placing the levels.
-    max_time : float
-        Simulated time per shaking trial (T).
-    shakers : sequence of str
-        Theory-free shaker names (:data:`cagesim.physics.shakers_theory_free.SHAKERS`).
-    replay : bool
-        Also replay the escape path at every level (when there is one).
-    tolerance : float, optional
-        ``escape_energy`` tolerance (fraction of ``g · D``); default ``[energy] tolerance`` or 0.01.
-    progress : callable, optional
-        Called with an :class:`EnergyProgress` after every trial.
-
-    Returns
-    -------
-    EnergyReport
-
-    Raises
-    ------
-    UsageError
-        No field, a zero field, no robots, bad levels / trials / shakers / delta.
-    """
-    sc = _scenario(scenario)
-    f = _field_of(sc, field)
-    _check_options(sc, trials, delta, max_time, shakers)
-    absolute, below, above = _level_factors(levels)
-    tol = float(tolerance if tolerance is not None else sc.energy.get("tolerance", 0.01))
-    ctx = _Context(np.asarray(sc.polygon.vertices, dtype=float), np.asarray(sc.robots, dtype=float), float(sc.radius), dict(sc.physics), f, None, None)
-    world = _build(ctx)
-    t0 = time.process_time()
-    energy = escape_energy(sc.polygon, world.robots, world.radius, field=f, tolerance=tol)
-    analytic_seconds = time.process_time() - t0
-    if absolute is None:
-        lvls = _levels(energy.lower, energy.upper, energy.scale, delta, below, above)
-    else:
-        lvls = _placed(energy.lower, energy.upper, energy.scale, delta, absolute)
-    path = None if energy.path is None else np.array(energy.path, dtype=float)
-    ctx = replace(ctx, path=path, plan_budget=energy.upper * (1.0 + delta) if path is not None else None)
-    tasks = _tasks(ctx, world, lvls, trials, seed, shakers, max_time, replay)
-    if log is not None:  # every trial carries its trajectory in the log, as a campaign's findings do
-        tasks = [replace(t, log_every=FINDING_LOG_EVERY) for t in tasks]
-    backend = backend or SerialBackend()
-    writer = _open_log(log, sc, world, energy, f, lvls, delta, seed) if log is not None else None
-    try:
-        wall0 = time.perf_counter()
-        done_trials = _run_logged(ctx, world, tasks, backend, writer, progress)
-        g = float(np.hypot(*f))
-        report = _summarize(sc, f, energy, world, lvls, delta, done_trials, g, analytic_seconds, time.perf_counter() - wall0, backend.describe())
-        if writer is not None:
-            writer.write_json(REPORT_TOPIC, report.to_dict(timing=False), writer.next_start_ns, schema=REPORT_SCHEMA)
-    finally:
-        if writer is not None:
-            writer.finish()
-    if report_dir is not None:
-        out = Path(report_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "energy_report.json").write_text(json.dumps(report.to_dict(), indent=1, allow_nan=False) + "\n", encoding="utf-8")
-    return report
-
-
 def _check_options(sc: Scenario, trials: int, delta: float, max_time: float, shakers: Sequence[str]) -> None:
     """Raise :class:`UsageError` for bad trials, delta, max_time or shakers, or a scenario without robots."""
     if trials < 0 or not (0 <= delta < 1) or not (math.isfinite(max_time) and max_time > 0):
@@ -644,142 +471,465 @@ def _level_factors(levels: Any) -> tuple[tuple[float, ...] | None, tuple[float, 
     return None, below, above
 
 
-def _tasks(
-    ctx: _Context, world: World, lvls: list[EnergyLevel], trials: int, seed: int, shakers: Sequence[str], max_time: float, replay: bool
-) -> list[_Task]:
-    """Per level: ``trials`` theory-free trials (shakers in turn), then the path replay (when there is a path)."""
-    tasks: list[_Task] = []
-    for lv in lvls:
-        for k in range(trials):
-            tasks.append(_Task(len(tasks), trial_seed(seed, lv.index, k), lv.index, lv.e_inject, "shake", shakers[k % len(shakers)], float(max_time)))
-        if replay and ctx.path is not None:
-            sh = _shaker(ctx, world, _Task(0, 0, lv.index, lv.e_inject, "replay", "replay", 0.0))
-            duration = sh.planned_duration(world.polygon, world.settings)
+# ---------------------------------------------------------------------------------- labels (workers)
+@dataclass(frozen=True)
+class EnergyContext:
+    """What the label worker needs besides the free robot's placement (picklable)."""
+
+    polygon: Polygon
+    fixed: tuple[tuple[float, float], ...]
+    radius: float
+    field: tuple[float, float]
+    tolerance: float
+
+
+@dataclass(frozen=True, eq=False)
+class EnergyLabel:
+    """:func:`analytic.escape_energy` of one placement, as plain values."""
+
+    status: str
+    lower: float
+    upper: float
+    scale: float
+    saddle: tuple[float, float, float] | None
+    path: np.ndarray | None
+    tolerance: float
+
+
+def energy_label(context: EnergyContext, c: tuple[float, float]) -> EnergyLabel:
+    """The worker: :func:`analytic.escape_energy` with the free robot at ``c`` (last)."""
+    robots = np.vstack([np.asarray(context.fixed, dtype=float).reshape(-1, 2), np.asarray(c, dtype=float)[None, :]])
+    e = escape_energy(context.polygon, robots, context.radius, field=context.field, tolerance=context.tolerance)
+    saddle = None if e.saddle is None else tuple(float(v) for v in e.saddle)
+    path = None if e.path is None else np.array(e.path, dtype=float).reshape(-1, 3)
+    return EnergyLabel(e.status.value, float(e.lower), float(e.upper), float(e.scale), saddle, path, float(e.tolerance))  # type: ignore[arg-type]
+
+
+# ---------------------------------------------------------------------------------- planning
+def _scenario(scenario: Scenario | str | Path) -> Scenario:
+    return scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
+
+
+def _saddle_time(shaker: AdversarialShaker, polygon: Polygon, settings: PhysicsSettings, path: np.ndarray, field: tuple[float, float]) -> float:
+    """Reference time (T) at which the replay's plan reaches its highest pose."""
+    times = shaker.schedule(polygon, settings)
+    du = -(path[:, :2] - path[0, :2]) @ np.asarray(field)
+    k = int(np.argmax(du))
+    return float(times[min(k, len(times) - 1)])
+
+
+def _placements(
+    sc: Scenario, how: Any, c0: np.ndarray, fixed: np.ndarray, radius: float, settings: CampaignSettings
+) -> tuple[list[tuple[float, float]], str, int, int]:
+    """The placements of the free robot: the scenario's first, then the sweep.
+
+    ``how``: ``None`` / ``"scenario"`` (the scenario's only), ``"sample"`` (``settings.samples``
+    draws of :func:`cagesim.validation.sampling.near_part_sample`), ``"grid:N"`` (the N × N
+    samples of an energy map over the same domain), or an ``(m, 2)`` array (a declared design).
+    Draws on the part or within ``2r`` of a fixed robot are skipped (counted).
+    """
+    from cagesim.validation.cage_plan import NEAR_PART, cage_domain
+    from cagesim.validation.sampling import near_part_sample
+
+    P = sc.polygon
+    first = (float(c0[0]), float(c0[1]))
+    if how is None or (isinstance(how, str) and how == "scenario"):
+        return [first], "the scenario's placement only", 0, 0
+    domain = cage_domain(sc, fixed)
+    if isinstance(how, str) and how == "sample":
+        pts, _ = near_part_sample(settings.samples, settings.seed, domain, P.to_shapely(), radius, NEAR_PART * P.diameter, float(settings.uniform_share))
+        note = f"the scenario's placement, then {settings.samples} draws near the part (near_part_sample, seed {settings.seed})"
+    elif isinstance(how, str) and how.startswith("grid:"):
+        try:
+            n = int(how.split(":", 1)[1])
+        except ValueError:
+            raise UsageError(f"placements: expected grid:N with N >= 2, got {how!r}") from None
+        if n < 2:
+            raise UsageError(f"placements: expected grid:N with N >= 2, got {how!r}")
+        xs, ys = np.linspace(domain[0], domain[2], n), np.linspace(domain[1], domain[3], n)
+        pts = np.array([(x, y) for y in ys for x in xs], dtype=float)
+        note = f"the scenario's placement, then the {n} x {n} samples of an energy map over [{domain[0]:.4g}, {domain[2]:.4g}] x [{domain[1]:.4g}, {domain[3]:.4g}]"
+    elif isinstance(how, str):
+        raise UsageError(f"placements: expected 'scenario', 'sample', 'grid:N' or an (m, 2) array, got {how!r}")
+    else:
+        pts = np.asarray(how, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 2 or not np.isfinite(pts).all():
+            raise UsageError(f"placements: expected an (m, 2) array of finite numbers, got shape {pts.shape}")
+        note = f"the scenario's placement, then {len(pts)} declared placements"
+    on_part = P.signed_distance(pts) < radius + P.length_tol("contact") if len(pts) else np.zeros(0, dtype=bool)
+    near = (np.min(np.linalg.norm(pts[:, None, :] - fixed[None, :, :], axis=2), axis=1) < 2 * radius) if len(fixed) and len(pts) else np.zeros(len(pts), dtype=bool)
+    ok = ~on_part & ~near
+    return [first, *((float(x), float(y)) for x, y in pts[ok])], note, int(on_part.sum()), int((near & ~on_part).sum())
+
+
+def plan_energy(
+    scenario: Scenario,
+    settings: CampaignSettings,
+    reason: str = "",
+    backend: Backend | None = None,
+    on_verdict: Callable[[int, int], None] | None = None,
+    *,
+    field: Any = None,
+    levels: Any = None,
+    delta: float = 0.05,
+    shakers: Sequence[str] = DEFAULT_SHAKERS,
+    replay: bool = True,
+    tolerance: float | None = None,
+    placements: Any = None,
+    keep_steps: bool = True,
+) -> Plan:
+    """The energy theory's plan for the common pipeline (:data:`cagesim.validation.campaign.THEORIES`).
+
+    Every placement of the free robot (:func:`_placements`) gets :func:`energy_label` (on
+    ``backend``) and its levels; every ``(placement, level)`` is one
+    :class:`~cagesim.validation.report.SamplePoint`: ``below`` levels are *captured* (an escape
+    is a contradiction), with margin ``(lower − E_inject) / g`` (the height the part lacks);
+    ``above`` levels are uncaptured (escape kind ``path``), margin ``(E_inject − upper) / g``,
+    the replay being their certificate; ``between`` levels are undecided (apart). So the
+    common report's discovery by margin band, power statements and implications speak of
+    the energy bounds. Task order per point: ``trials`` shaking trials (``shakers`` in turn),
+    then the replay. Seeds: placement 0 (the scenario's) ``trial_seed(seed, level, k)``, as
+    before sweeps existed; placement ``p > 0`` ``trial_seed(seed, level, k, p)``.
+    """
+    polygon = scenario.polygon
+    f = _field_of(scenario, field)
+    _check_options(scenario, settings.trials, delta, settings.max_time, shakers)
+    absolute, below, above = _level_factors(levels)
+    tol = float(tolerance if tolerance is not None else scenario.energy.get("tolerance", 0.01))
+    names = scenario.robot_names
+    free_name = settings.free if settings.free in names else names[-1]
+    free, fixed_names = free_robot(scenario, free_name)
+    phys = PhysicsSettings.derive(polygon, scenario.radius, **dict(scenario.physics))
+    probe = build_world(polygon, np.asarray(scenario.robots, dtype=float), scenario.radius, phys, field=f)
+    radius = float(probe.radius)
+    robots = np.asarray(probe.robots, dtype=float).reshape(-1, 2)
+    fi = names.index(free)
+    fixed = np.delete(robots, fi, axis=0)
+    where, note, on_part, near = _placements(scenario, placements, robots[fi], fixed, radius, settings)
+    fixed_t = tuple((float(x), float(y)) for x, y in fixed)
+    ctx = EnergyContext(polygon, fixed_t, radius, f, tol)
+    runner = backend or SerialBackend()
+    labels: list[EnergyLabel] = []
+    if on_verdict is not None:
+        on_verdict(0, len(where))
+    for lab in runner.imap(energy_label, ctx, where):
+        labels.append(lab)
+        if on_verdict is not None:
+            on_verdict(len(labels), len(where))
+    g = float(np.hypot(*f))
+    context = TrialContext(polygon, fixed_t, radius, phys, (*fixed_names, free))
+    points: list[SamplePoint] = []
+    tasks: list[TrialTask] = []
+    per_placement: list[tuple[EnergyLevel, ...]] = []
+    point_of: list[tuple[int, int]] = []
+    for p, (c, lab) in enumerate(zip(where, labels)):
+        lvls = _levels(lab.lower, lab.upper, lab.scale, delta, below, above) if absolute is None else _placed(lab.lower, lab.upper, lab.scale, delta, absolute)
+        per_placement.append(tuple(lvls))
+        sh = None
+        if replay and lab.path is not None:
+            sh = AdversarialShaker.from_pose_path(lab.path, context.robots_with(c), field=f)
+        plan_budget = lab.upper * (1.0 + delta) if lab.path is not None else None
+        for lv in lvls:
+            i = len(points)
+            point_of.append((p, lv.index))
             if lv.side == "below":
-                duration = min(duration, _saddle_time(sh, world, ctx.path, ctx.field) + 5.0)
-            tasks.append(_Task(len(tasks), trial_seed(seed, lv.index, trials), lv.index, lv.e_inject, "replay", "replay", float(duration)))
-    return tasks
+                pt = SamplePoint(i, c, True, None, (lab.lower - lv.e_inject) / g if math.isfinite(lab.lower) else math.inf)
+            elif lv.side == "above":
+                pt = SamplePoint(i, c, False, EscapeKind.PATH, (lv.e_inject - lab.upper) / g)
+            else:
+                pt = SamplePoint(i, c, False, None, 0.0, undecided=True, gap=max(lab.upper - lab.lower, 0.0) / g)
+            points.append(pt)
 
+            def seed_of(k: int) -> int:
+                return trial_seed(settings.seed, lv.index, k) if p == 0 else trial_seed(settings.seed, lv.index, k, p)
 
-def _run_logged(
-    ctx: _Context, world: World, tasks: list[_Task], backend: Backend, writer: LogWriter | None, progress: Callable[[EnergyProgress], None] | None
-) -> list[EnergyTrial]:
-    """Run the tasks on ``backend`` and log each as it comes back, in order; returns their records."""
-    done: list[EnergyTrial] = []
-    escapes = 0
-    for task, (res, steps) in zip(tasks, backend.imap(_run, ctx, tasks)):
-        if writer is not None:
-            info = {"level": task.level, "kind": task.kind, "shaker_name": task.shaker, "energy_budget": task.e_inject}
-            writer.begin_trial(task.trial_id, task.seed, world, _shaker(ctx, world, task), info)
-            for step, energy in steps:
-                writer.step(*step)
-                if energy is not None:
-                    writer.energy(*energy)
-            writer.end_trial(res)
-        tr = _record(task, res)
-        escapes += tr.escaped
-        done.append(tr)
-        if progress is not None:
-            progress(EnergyProgress(len(done), len(tasks), escapes))
-    return done
-
-
-def _record(task: _Task, res: TrialResult) -> EnergyTrial:
-    return EnergyTrial(
-        trial_id=task.trial_id,
-        seed=task.seed,
-        level=task.level,
-        e_inject=task.e_inject,
-        kind=task.kind,
-        shaker=task.shaker,
-        outcome=res.outcome.value,
-        escape_time=res.escape_time,
-        max_energy=float(res.max_energy if res.max_energy is not None else math.nan),
-        max_potential=float(res.max_potential if res.max_potential is not None else math.nan),
-        max_penetration=float(res.max_penetration),
-        budget_clamps=int(res.budget_clamps or 0),
-        sim_time=float(res.sim_time),
-        invalid_reason=res.invalid_reason,
+            for k in range(settings.trials):
+                tasks.append(TrialTask(
+                    len(tasks), i, c, TrialKind.RANDOM, k, seed_of(k), float(settings.max_time), captured=pt.captured,
+                    shaker=shakers[k % len(shakers)], field=f, energy_budget=lv.e_inject, level=lv.index, keep_steps=keep_steps,
+                ))
+            if sh is not None and lab.path is not None:
+                pb = plan_budget if lv.e_inject < (plan_budget or math.inf) else lv.e_inject
+                rsh = AdversarialShaker(sh.poses, sh.translation, sh.path, field=f, energy_budget=pb)
+                duration = rsh.planned_duration(polygon, phys)
+                if lv.side == "below":
+                    duration = min(duration, _saddle_time(rsh, polygon, phys, lab.path, f) + 5.0)
+                tasks.append(TrialTask(
+                    len(tasks), i, c, TrialKind.CERTIFICATE, 0, seed_of(settings.trials), float(duration), rsh.poses, rsh.translation, rsh.path,
+                    captured=pt.captured, field=f, energy_budget=lv.e_inject, plan_budget=pb, level=lv.index, keep_steps=keep_steps,
+                ))
+    theory_note = (
+        f"escape energy under field ({f[0]:g}, {f[1]:g}), tolerance {tol:g} g·D; levels "
+        + (f"absolute {list(absolute)}" if absolute is not None else f"below {list(below)} x lower·(1-δ₀), above {list(above)} x upper·(1+δ₀)")
+        + f", δ₀ = {delta:g}; shakers {', '.join(shakers)}; replay {'on' if replay else 'off'}; placements: {note}"
     )
+    design = {"uniform_share": 1.0, "uniform": len(where), "band_edges": [], "band_counts": [], "note": note, "near_part": 0.0, "near_count": 0}
+    info = campaign_info(
+        scenario, settings, cage_domain_of(scenario, fixed), radius, (on_part, near), len(tasks), design,
+        theory=Theory.ENERGY.value, free=free, labels=(*fixed_names, free), theory_note=theory_note,
+    )
+    info = replace(info, shaker="+".join(shakers))
+    extra = {
+        "field": f, "delta": float(delta), "labels": tuple(labels), "levels": tuple(per_placement), "point_of": tuple(point_of),
+        "placements": tuple(where), "tolerance": tol, "replay": bool(replay),
+    }
+    return Plan(info, settings, None, None, tuple(points), tuple(tasks), context, Theory.ENERGY, extra)
 
 
-def _open_log(path: str | Path, sc: Scenario, world: World, energy: Any, f: tuple[float, float], lvls: list[EnergyLevel], delta: float, seed: int) -> LogWriter:
+def cage_domain_of(scenario: Scenario, fixed: np.ndarray) -> tuple[float, float, float, float]:
+    from cagesim.validation.cage_plan import cage_domain
+
+    return cage_domain(scenario, fixed)
+
+
+# ---------------------------------------------------------------------------------- the campaign
+def validate_energy(
+    scenario: Scenario | str | Path,
+    field: Any = None,
+    levels: tuple[Sequence[float], Sequence[float]] | Sequence[float] | None = None,
+    trials: int = 8,
+    seed: int = 0,
+    backend: Backend | None = None,
+    log: str | Path | None = None,
+    report_dir: str | Path | None = None,
+    *,
+    delta: float = 0.05,
+    max_time: float = 4.0,
+    shakers: Sequence[str] = DEFAULT_SHAKERS,
+    replay: bool = True,
+    tolerance: float | None = None,
+    progress: Callable[[EnergyProgress], None] | None = None,
+    placements: Any = None,
+    samples: int | None = None,
+    free: str | None = None,
+    resume: bool = False,
+    on_result: Callable[[Any], None] | None = None,
+) -> EnergyReport:
+    """Run an energy campaign (module docstring) through the common campaign pipeline and return its report.
+
+    Parameters
+    ----------
+    scenario : Scenario or path
+        Any robots (a, b, c, others; at least one). Its ``[physics]`` table applies.
+    field : (2,) float, optional
+        Constant acceleration (length / T²), default the scenario's ``[energy] field``, else
+        ``(0, -1)`` (:data:`analytic.field.DEFAULT_FIELD`, as for ``cagesim energy``); a bad or
+        zero field raises :class:`analytic.field.FieldError`.
+    levels : (below, above) or sequence of float, optional
+        Level factors: ``below`` fractions in (0, 1] of ``lower · (1 − δ₀)``, ``above``
+        multiples ≥ 1 of ``upper · (1 + δ₀)``; default (:data:`DEFAULT_BELOW`, :data:`DEFAULT_ABOVE`).
+        A flat sequence of numbers gives absolute budgets ``E_inject`` (per unit mass, > 0)
+        instead; each is ``below`` when ``< lower · (1 − δ₀)``, ``above`` when ``> upper · (1 + δ₀)``
+        and ``between`` otherwise (run and reported; an escape there is a contradiction only if
+        ``E_inject < lower``), its factor relative to ``lower``, ``upper`` or ``g · D`` likewise.
+        Levels are placed per placement, against its own bounds.
+    trials : int
+        Theory-free shaking trials per level and placement (≥ 0).
+    seed : int
+        Run seed (:func:`plan_energy` gives the streams).
+    backend : Backend, optional
+        Default in-process (:class:`~cagesim.validation.backends.SerialBackend`); not closed here.
+        It runs the escape energies of the placements and the trials.
+    log : path, optional
+        MCAP log, a validation log of the common pipeline (``/validation/*`` topics, resumable)
+        with every trial's trajectory (every :data:`~cagesim.validation.tasks.FINDING_LOG_EVERY`
+        steps: ``/cagesim/tf``, ``/cagesim/metrics``, ``/cagesim/wrench`` and the energy per unit
+        mass on ``/cagesim/energy``: kinetic, ``U − U₀``, total and the budget), the start record
+        of each with its field, ``energy_budget`` and ``energy_lower``, the first placement's bounds
+        as ``prediction.json`` and its path as ``escape_path.json`` (attachments), metadata
+        ``campaign = energy``, and this report on :data:`REPORT_TOPIC`.
+    report_dir : path, optional
+        Folder for ``energy_report.json``.
+    delta : float
+        Nominal δ₀ in [0, 1) for placing the levels.
+    max_time : float
+        Simulated time per shaking trial (T).
+    shakers : sequence of str
+        Theory-free shaker names (:data:`cagesim.physics.shakers_theory_free.SHAKERS`).
+    replay : bool
+        Also replay the escape path at every level (when there is one).
+    tolerance : float, optional
+        ``escape_energy`` tolerance (fraction of ``g · D``); default ``[energy] tolerance`` or 0.01.
+    progress : callable, optional
+        Called with an :class:`EnergyProgress` (:class:`cagesim.validation.run.CampaignProgress`)
+        as the campaign advances.
+    placements : optional
+        The sweep (:func:`_placements`): ``None`` / ``"scenario"`` (default: the scenario's
+        placement only), ``"sample"``, ``"grid:N"`` or an ``(m, 2)`` array of placements of the
+        free robot; the scenario's placement always comes first.
+    samples : int, optional
+        Draws for ``placements="sample"`` (default ``[sampling] samples`` or 400).
+    free : str, optional
+        The robot the sweep moves (default ``[validation] free`` if it names a robot, else the last robot).
+    resume : bool
+        Continue the campaign recorded in ``log`` after a crash or kill -9 (the resumed log
+        and report equal an uninterrupted run's, byte for byte).
+    on_result : callable, optional
+        Called with every trial record after it is logged.
+
+    Returns
+    -------
+    EnergyReport
+
+    Raises
+    ------
+    UsageError
+        No field, a zero field, no robots, bad levels / trials / shakers / delta / placements.
+    """
+    from cagesim.validation.run import run_plan
+
+    sc = _scenario(scenario)
+    if trials < 0 or not (math.isfinite(max_time) and max_time > 0):
+        raise UsageError(f"need trials >= 0, 0 <= delta < 1, max_time > 0; got {trials}, {delta}, {max_time}")
+    if len(sc.robots) == 0:
+        raise UsageError(f"{sc.path or sc.name}: the scenario gives no robots")
+    settings = CampaignSettings(
+        samples=int(samples if samples is not None else sc.sampling.get("samples", 400)), trials=int(trials), seed=int(seed), max_time=float(max_time),
+        shaker=shakers[0] if shakers and shakers[0] in SHAKERS else "random", free=str(free or sc.validation.get("free", "c")), theory="energy",
+    )
+    runner = backend or SerialBackend()
+    t0 = time.process_time()
+    plan = plan_energy(sc, settings, "", runner, None, field=field, levels=levels, delta=delta, shakers=shakers, replay=replay,
+                       tolerance=tolerance, placements=placements, keep_steps=log is not None)
+    analytic_seconds = time.process_time() - t0
+    wall0 = time.perf_counter()
+
+    def finalize(campaign_log: Any, common: Any, records: Any) -> None:
+        rep = energy_report(sc, plan, common, records)
+        campaign_log.writer.write_json(REPORT_TOPIC, rep.to_dict(timing=False), campaign_log.writer.next_start_ns, schema=REPORT_SCHEMA)
+
+    common, records = run_plan(sc, plan, runner, log, resume=resume, progress=progress, on_result=on_result, finalize=finalize)
+    report = replace(
+        energy_report(sc, plan, common, records),
+        analytic_seconds=analytic_seconds, physics_seconds=time.perf_counter() - wall0, backend=runner.describe(),
+    )
+    if report_dir is not None:
+        out = Path(report_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "energy_report.json").write_text(json.dumps(report.to_dict(), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    return report
+
+
+def energy_log_extras(plan: Plan) -> dict[str, Any]:
+    """What an energy campaign's log adds to a validation log: the first placement's bounds as the
+    prediction, metadata ``campaign = energy`` and the escape path attachment."""
+    lab: EnergyLabel = plan.extra["labels"][0]
+    f = plan.extra["field"]
     prediction = {
         "kind": "escape_energy",
-        "status": energy.status.value,
-        "lower": energy.lower,
-        "upper": energy.upper,
-        "saddle": None if energy.saddle is None else np.asarray(energy.saddle).tolist(),
-        "path_poses": 0 if energy.path is None else int(len(energy.path)),
+        "status": lab.status,
+        "lower": lab.lower,
+        "upper": lab.upper,
+        "saddle": None if lab.saddle is None else list(lab.saddle),
+        "path_poses": 0 if lab.path is None else int(len(lab.path)),
         "field": list(f),
-        "robots": np.asarray(world.robots).tolist(),
-        "radius": world.radius,
-        "tolerance": energy.tolerance,
+        "robots": plan.context.robots_with(plan.extra["placements"][0]).tolist(),
+        "radius": plan.context.radius,
+        "tolerance": lab.tolerance,
+        "placements": len(plan.extra["placements"]),
     }
+    levels0 = plan.extra["levels"][0]
     meta = {
         "campaign": "energy",
         "field": json.dumps(list(f)),
-        "energy_levels": json.dumps([lv.e_inject for lv in lvls]),
-        "delta_nominal": repr(float(delta)),
-        "seed": str(int(seed)),
-    }  # no backend: the file is the same whichever backend ran the trials
-    writer = LogWriter(path, scenario=sc, settings=world.settings, prediction=prediction, metadata=meta, log_every=0)
-    if energy.path is not None:
-        try:
-            writer.add_attachment("escape_path.json", json.dumps({"poses": np.asarray(energy.path).tolist()}), "application/json")
-        except BaseException:
-            writer.finish()
-            raise
-    return writer
+        "energy_levels": json.dumps([lv.e_inject for lv in levels0]),
+        "delta_nominal": repr(float(plan.extra["delta"])),
+        "seed": str(int(plan.settings.seed)),
+    }
+    attachments = {}
+    if lab.path is not None:
+        attachments["escape_path.json"] = json.dumps({"poses": np.asarray(lab.path).tolist()})
+    return {"prediction": prediction, "metadata": meta, "attachments": attachments}
 
 
-def _summarize(
-    sc: Scenario, f: tuple[float, float], energy: Any, world: World, lvls: list[EnergyLevel], delta: float,
-    trials: list[EnergyTrial], g: float, analytic_seconds: float, physics_seconds: float, backend: dict[str, Any],
-) -> EnergyReport:
+def energy_report(sc: Scenario, plan: Plan, common: Any, records: Sequence[Any]) -> EnergyReport:
+    """The :class:`EnergyReport` of a campaign from its plan and trial records (order irrelevant)."""
+    f = plan.extra["field"]
+    g = float(np.hypot(*f))
+    labels: Sequence[EnergyLabel] = plan.extra["labels"]
+    per: Sequence[tuple[EnergyLevel, ...]] = plan.extra["levels"]
+    point_of = plan.extra["point_of"]
+    delta = float(plan.extra["delta"])
+    tasks = {t.trial_id: t for t in plan.tasks}
+    trials = []
+    for r in sorted(records, key=lambda r: r.trial_id):
+        t = tasks[r.trial_id]
+        p, _ = point_of[t.point]
+        res = r.result
+        trials.append(EnergyTrial(
+            trial_id=t.trial_id, seed=t.seed, level=t.level, e_inject=float(t.energy_budget or 0.0),
+            kind="replay" if t.kind == TrialKind.CERTIFICATE else "shake", shaker="replay" if t.kind == TrialKind.CERTIFICATE else t.shaker,
+            outcome=str(res.get("outcome")), escape_time=None if res.get("escape_time") is None else float(res["escape_time"]),
+            max_energy=_num_or_nan(res.get("max_energy")), max_potential=_num_or_nan(res.get("max_potential")),
+            max_penetration=float(res.get("max_penetration") or 0.0), budget_clamps=int(res.get("budget_clamps") or 0),
+            sim_time=float(res.get("sim_time") or 0.0), invalid_reason=res.get("invalid_reason"), placement=p,
+        ))
     valid = [t for t in trials if t.outcome != Outcome.INVALID.value]
     measured = max((t.slack(g) / t.e_inject for t in valid if t.e_inject > 0), default=0.0)
-    lower = float(energy.lower)
     summaries = []
-    for lv in lvls:
-        mine = [t for t in trials if t.level == lv.index]
-        shake = [t for t in mine if t.kind == "shake" and t.outcome != Outcome.INVALID.value]
-        k = sum(t.escaped for t in shake)
-        rep = [t.outcome for t in mine if t.kind == "replay"]
-        summaries.append(
-            LevelSummary(
-                level=lv,
-                shaking=len(shake),
-                shaking_escapes=k,
-                escape_rate=k / len(shake) if shake else 0.0,
-                wilson95=wilson(k, len(shake)),
-                invalid=sum(t.outcome == Outcome.INVALID.value for t in mine),
-                replay=rep[0] if rep else None,
-                max_slack=max((t.slack(g) for t in mine if t.outcome != Outcome.INVALID.value), default=0.0),
-            )
-        )
-    contradictions = tuple(t for t in trials if t.escaped and t.e_inject < lower)
-    escapes_below = sum(1 for t in trials if t.escaped and t.e_inject < lower * (1.0 - measured))
-    above = [t for t in valid if lvls[t.level].side == "above"]
+    for p, lvls in enumerate(per):
+        for lv in lvls:
+            mine = [t for t in trials if t.placement == p and t.level == lv.index]
+            shake = [t for t in mine if t.kind == "shake" and t.outcome != Outcome.INVALID.value]
+            k = sum(t.escaped for t in shake)
+            rep = [t.outcome for t in mine if t.kind == "replay"]
+            summaries.append(LevelSummary(
+                level=lv, shaking=len(shake), shaking_escapes=k, escape_rate=k / len(shake) if shake else 0.0, wilson95=wilson(k, len(shake)),
+                invalid=sum(t.outcome == Outcome.INVALID.value for t in mine), replay=rep[0] if rep else None,
+                max_slack=max((t.slack(g) for t in mine if t.outcome != Outcome.INVALID.value), default=0.0), placement=p,
+            ))
+    lower_of = [lab.lower for lab in labels]
+    contradictions = tuple(t for t in trials if t.escaped and t.e_inject < lower_of[t.placement])
+    escapes_below = sum(1 for t in trials if t.escaped and t.e_inject < lower_of[t.placement] * (1.0 - measured))
+    side = {(p, lv.index): lv for p, lvls in enumerate(per) for lv in lvls}
+    above = [t for t in valid if side[(t.placement, t.level)].side == "above"]
     rep_above = [t for t in above if t.kind == "replay"]
     shake_above = [t for t in above if t.kind == "shake"]
+    lab0 = labels[0]
     return EnergyReport(
-        scenario=sc.name,
-        field=f,
-        status=energy.status.value,
-        lower=lower,
-        upper=float(energy.upper),
-        saddle=None if energy.saddle is None else tuple(float(v) for v in energy.saddle),  # type: ignore[arg-type]
-        radius=float(world.radius),
-        delta_nominal=float(delta),
-        delta=float(measured),
-        levels=tuple(summaries),
-        trials=tuple(trials),
-        contradictions=contradictions,
-        escapes_below=escapes_below,
+        scenario=sc.name, field=f, status=lab0.status, lower=float(lab0.lower), upper=float(lab0.upper), saddle=lab0.saddle,
+        radius=float(plan.context.radius), delta_nominal=delta, delta=float(measured), levels=tuple(summaries), trials=tuple(trials),
+        contradictions=contradictions, escapes_below=escapes_below,
         replay_escape_rate=(sum(t.escaped for t in rep_above) / len(rep_above)) if rep_above else None,
         shaking_escape_rate_above=(sum(t.escaped for t in shake_above) / len(shake_above)) if shake_above else None,
-        analytic_seconds=analytic_seconds,
-        physics_seconds=physics_seconds,
-        backend=backend,
+        placements=tuple(
+            {"c": list(c), "status": lab.status, "lower": _jnum(lab.lower), "upper": _jnum(lab.upper)} for c, lab in zip(plan.extra["placements"], labels)
+        ),
+        power=_energy_power(summaries, trials, per, common),
     )
+
+
+def _num_or_nan(x: Any) -> float:
+    return math.nan if x is None else float(x)
+
+
+def _jnum(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def _energy_power(summaries: Sequence[LevelSummary], trials: Sequence[EnergyTrial], per: Any, common: Any) -> dict[str, Any]:
+    """What "0 escapes below the lower bound" is worth: the theory-free escape rate at 1×, 1.5× and
+    3× ``upper · (1 + δ₀)`` (pooled over placements, Wilson 95 %), the trials below, and the
+    implication; plus the common report's power section (discovery by margin band)."""
+    from cagesim.validation.power import _prob_text
+
+    rates = {}
+    for factor in DEFAULT_ABOVE:
+        rows = [s for s in summaries if s.level.side == "above" and abs(s.level.factor - factor) < 1e-9]
+        n, k = sum(s.shaking for s in rows), sum(s.shaking_escapes for s in rows)
+        lo, hi = wilson(k, n)
+        rates[f"{factor:g}x"] = {"factor": factor, "trials": n, "escaped": k, "rate": (k / n) if n else None, "wilson95": [lo, hi]}
+    below = [s for s in summaries if s.level.side == "below"]
+    nb = sum(s.shaking for s in below)
+    base = rates.get("1x") or {}
+    p = float(base.get("wilson95", [0.0])[0]) if base.get("trials") else 0.0
+    caught = 1.0 - (1.0 - p) ** nb if nb else 0.0
+    if base.get("trials"):
+        sentence = (
+            f"Shaking escaped {base['escaped']}/{base['trials']} trials at 1 x upper·(1 + δ₀) (Wilson 95 % lower bound {_prob_text(p)}). "
+            f"Had the lower bound been so wrong that the {nb} shaking trials below it could escape as easily as at 1 x upper, "
+            f"at least one would have escaped with probability ≥ {_prob_text(caught)}; a lower bound too high by less is caught less often."
+        )
+    else:
+        sentence = "No shaking trial ran at 1 x upper·(1 + δ₀): nothing can be said about what 0 escapes below the lower bound is worth."
+    return {"rates_above": rates, "shaking_below": nb, "caught_if_wrong": caught, "sentence": sentence, "common": common.power if common is not None else {}}

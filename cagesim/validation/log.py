@@ -6,7 +6,7 @@ Foxglove topics for trajectories) with four JSON topics of its own:
 
 ``/validation/campaign`` (t = 0, once)
     :class:`~cagesim.validation.report.CampaignInfo`, the campaign settings, the
-    scenario's TOML text, the robots as the physics placed them, the backend.
+    scenario's TOML text, the robots as the physics placed them (the backend only with ``timing``).
 ``/validation/point`` (t = 0, one per valid sample)
     :class:`~cagesim.validation.report.SamplePoint` (analytic verdict and margin).
 ``/validation/trial`` (at the trial's place on the timeline)
@@ -27,6 +27,7 @@ backend, and a resumed log places every trial where an uninterrupted run does.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -101,7 +102,9 @@ class CampaignLog:
         ``Backend.describe()``.
     timing : bool
         Also log wall times (each trial's ``wall_time`` and the report's ``throughput``).
-        Off by default, so that the same campaign gives a byte-identical log.
+        Off by default, so that the same campaign gives a byte-identical log; the backend
+        (``backend``) is then left out of the header too, so that serial, pool and Ray runs
+        write the same bytes.
     """
 
     def __init__(
@@ -132,13 +135,24 @@ class CampaignLog:
                 f"{n_cap} of {len(plan.points)} sampled placements of {info.free} captured, {n_und} undecided",
                 n_cap, n_und, len(plan.points),
             )
+        pred_dict = prediction.to_dict()
+        metadata = {"kind": "validation", "samples": str(info.samples), "seed": str(info.seed), "trials": str(info.trials)}
+        attachments: dict[str, str] = {}
+        if str(info.theory) == "energy":  # the energy theory's bounds, metadata and escape path, as its logs always had
+            from cagesim.validation.energy_campaign import energy_log_extras
+
+            extras = energy_log_extras(plan)
+            pred_dict, attachments = extras["prediction"], extras["attachments"]
+            metadata.update(extras["metadata"])
         self.writer = LogWriter(
             Path(path),
             scenario=scenario,
             settings=plan.context.settings,
-            prediction=prediction.to_dict(),
-            metadata={"kind": "validation", "samples": str(info.samples), "seed": str(info.seed), "trials": str(info.trials)},
+            prediction=pred_dict,
+            metadata=metadata,
         )
+        for name, text in attachments.items():
+            self.writer.add_attachment(name, text, "application/json")
         header = {
             "info": info.to_dict(),
             "settings": asdict(plan.settings),
@@ -148,9 +162,10 @@ class CampaignLog:
             "robots": [list(p) for p in plan.context.fixed],
             "labels": list(plan.context.labels),
             "radius": plan.context.radius,
-            "backend": dict(backend),
             "version": __version__,
         }
+        if self.timing:  # which backend ran is kept out of the log by default: serial, pool and Ray give the same bytes
+            header["backend"] = dict(backend)
         self.writer.write_json(TOPIC_CAMPAIGN, header, 0, schema=CAMPAIGN_SCHEMA)
         for p in plan.points:
             self.writer.write_json(TOPIC_POINT, p.to_dict(), 0, schema=POINT_SCHEMA)
@@ -194,6 +209,12 @@ class CampaignLog:
             "repeat": task.repeat,
             "labels": list(self.plan.context.labels),
         }
+        if task.energy_budget is not None:  # energy trials: the budget and the bound it is judged against
+            info.update({"energy_budget": task.energy_budget, "level": task.level, "shaker_name": task.shaker if task.kind != "certificate" else "replay"})
+            labels = (self.plan.extra or {}).get("labels") if isinstance(self.plan.extra, dict) else None
+            if labels and point is not None:
+                p = self.plan.extra["point_of"][point.index][0]
+                info["energy_lower"] = labels[p].lower if math.isfinite(labels[p].lower) else None
         if point is not None and self.plan.region is None:
             status = "undecided" if point.undecided else "captured" if point.captured else "escapes"
             info["prediction"] = Prediction.cage(

@@ -232,10 +232,10 @@ def implication(label: str, found: int, total: int, what: str = "a wrong capture
     """The plain reading of a discovery rate: ``what`` at ``label`` would have been seen with
     probability ≥ the Wilson 95 % lower bound of ``found / total``."""
     if total <= 0:
-        return f"{what} at {label}: no escaping sample measured there, so nothing can be said."
+        return f"{what[:1].upper()}{what[1:]} at {label}: no escaping sample measured there, so nothing can be said."
     lo, _ = wilson(found, total)
     return (
-        f"{what} at {label} would have been seen with probability ≥ {_prob_text(lo)} per sample "
+        f"{what[:1].upper()}{what[1:]} at {label} would have been seen with probability ≥ {_prob_text(lo)} per sample "
         f"(theory-free discovery there: {found}/{total}, Wilson 95 % lower bound; assuming a wrongly captured "
         f"sample is as easy to shake out as the escaping samples measured at the same margin)."
     )

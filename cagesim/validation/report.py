@@ -401,6 +401,10 @@ class CampaignInfo:
             fixed = ", ".join(self.labels[:-1]) or "none"
             why = f" ({self.theory_note})" if self.theory_note else ""
             return f"theory: the general cage verifier analytic.verify_cage (free robot {self.free}, fixed {fixed}){why}"
+        if self.theory == "clearance":
+            return f"theory: certified quality numbers (free robot {self.free}; {self.theory_note})"
+        if self.theory == "energy":
+            return f"theory: analytic.escape_energy (free robot {self.free}; {self.theory_note})"
         return "theory: Erickson et al.'s capture region (analytic.classify; a, b touching, c free)"
 
 
@@ -683,6 +687,25 @@ def _wilson_row(hits: Sequence[bool]) -> dict[str, Any]:
     return {"found": k, "total": n, "rate": (k / n) if n else None, "low": lo, "high": hi}
 
 
+#: Margins (fraction of D) at which :func:`implications` states what a wrong capture verdict would have cost.
+IMPLICATION_MARGINS: tuple[float, ...] = (0.005, 0.01, 0.02, 0.05)
+
+
+def implications(found: Sequence[tuple[str, str, bool]]) -> list[dict[str, Any]]:
+    """Per margin ``m`` (:data:`IMPLICATION_MARGINS`): discovery over the uncaptured samples at margin
+    ``≥ m`` with its Wilson 95 % interval, and the sentence "a wrong capture verdict at margin ≥ m
+    would have been seen with probability ≥ p" (``p`` the interval's lower bound;
+    :func:`cagesim.validation.power.implication`)."""
+    from cagesim.validation.power import implication
+
+    out = []
+    for m in IMPLICATION_MARGINS:
+        keep = [b for lo, b in zip(MARGIN_BANDS[:-1], _BAND_LABELS) if lo >= m]
+        row = _wilson_row([f for bb, _, f in found if bb in keep])
+        out.append({"margin": m, **row, "sentence": implication(f"margin ≥ {100 * m:g} % D", row["found"], row["total"])})
+    return out
+
+
 def power_section(
     info: CampaignInfo,
     found: Sequence[tuple[str, str, bool]],
@@ -719,6 +742,7 @@ def power_section(
     low = {b: float(r["low"]) if r["total"] else 0.0 for b, r in by_band.items()}
     statements = [power_statement(d, captured_margins, low, margin_band, f"theory-free shaking ({info.shaker})").to_dict() for d in DEFAULT_DELTAS]
     return {
+        "implications": implications(found),
         "shaker": info.shaker,
         "sampling": info.sampling_sentence(),
         "bands": bands,

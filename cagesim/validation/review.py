@@ -189,8 +189,16 @@ def energy_section(review: Review) -> ReviewSection | None:
         return None
     lower = pred.get("lower")
     lower = math.inf if lower is None else float(lower)
-    budgets = [(t.trial_id, t.energy_budget, t.result) for t in review.log.trials]
-    recount = sorted(i for i, e, r in budgets if r is not None and e is not None and r.outcome.value == "escaped" and e < lower)
+    sweep = int(pred.get("placements") or 1) > 1  # a sweep: each trial is judged against its own placement's lower bound
+
+    def lower_of(t: Any) -> float:
+        if sweep and "energy_lower" in t.start:
+            v = t.start["energy_lower"]
+            return math.inf if v is None else float(v)
+        return lower
+
+    budgets = [(t.trial_id, t.energy_budget, t.result, lower_of(t)) for t in review.log.trials]
+    recount = sorted(i for i, e, r, lo in budgets if r is not None and e is not None and r.outcome.value == "escaped" and e < lo)
     msgs = review.topics.get(REPORT_TOPIC) or []
     logged = msgs[-1].data if msgs else None
     lines: list[str] = []

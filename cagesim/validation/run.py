@@ -54,7 +54,7 @@ from cagesim.validation.report import (
     summarize,
 )
 
-__all__ = ["validate", "ValidationReport", "CampaignSettings", "CampaignProgress", "ProgressCallback"]
+__all__ = ["validate", "run_plan", "ValidationReport", "CampaignSettings", "CampaignProgress", "ProgressCallback"]
 
 
 @dataclass(frozen=True)
@@ -186,12 +186,33 @@ def validate(
 
         options = {"field": None if field is None else parse_field(field, where="field", nonzero=True), "cache": label_cache}
     plan = plan_campaign(sc, settings, backend, on_verdict=lambda done, total: notify(CampaignProgress(done, total, 0, phase="analytic")), **options)
-    log_path = Path(log) if log is not None else None
-    recovered = _resumed_records(log_path, sc, plan, notify) if resume else []
-    report, records = _run_logged(sc, plan, backend, log_path, recovered, notify, on_result)
+    report, records = run_plan(sc, plan, backend, log, resume=resume, progress=notify, on_result=on_result)
     if report_dir is not None:
         write_report(report, plan, records, report_dir)
     return report
+
+
+def run_plan(
+    sc: Scenario,
+    plan: Plan,
+    backend: Backend,
+    log: str | Path | None = None,
+    *,
+    resume: bool = False,
+    progress: ProgressCallback | None = None,
+    on_result: Callable[[TrialRecord], None] | None = None,
+    finalize: Callable[[CampaignLog, ValidationReport, list[TrialRecord]], None] | None = None,
+) -> tuple[ValidationReport, list[TrialRecord]]:
+    """Run a planned campaign of any theory: resume from ``log`` (when asked), run the missing
+    trials on ``backend``, log them in order, and return the common report and every record.
+
+    ``finalize(campaign_log, report, records)`` runs before the log is closed (a theory adds
+    its own topics there: the energy report). This is the one runner every theory shares.
+    """
+    notify: ProgressCallback = progress or (lambda event: None)
+    log_path = Path(log) if log is not None else None
+    recovered = _resumed_records(log_path, sc, plan, notify) if resume else []
+    return _run_logged(sc, plan, backend, log_path, recovered, notify, on_result, finalize)
 
 
 def _run_logged(
@@ -202,6 +223,7 @@ def _run_logged(
     recovered: list[TrialRecord],
     notify: ProgressCallback,
     on_result: Callable[[TrialRecord], None] | None,
+    finalize: Callable[[CampaignLog, ValidationReport, list[TrialRecord]], None] | None = None,
 ) -> tuple[ValidationReport, list[TrialRecord]]:
     """Run the campaign into its log (a fresh file replacing ``log_path`` atomically when
     resuming) and return the report and every record; the log is finalised on every exit."""
@@ -215,6 +237,8 @@ def _run_logged(
         report = with_theory_section(report, plan, records)
         if campaign_log is not None:
             campaign_log.report(report)
+            if finalize is not None:
+                finalize(campaign_log, report, records)
     finally:
         if campaign_log is not None:
             campaign_log.finish()

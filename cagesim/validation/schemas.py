@@ -49,7 +49,7 @@ _INFO = _obj(
         "skipped_polygon": _INT,
         "skipped_robot": _INT,
         "tasks": _INT,
-        "theory": {"type": "string", "enum": ["erickson", "verify_cage"], "description": "the analytic side that ran"},
+        "theory": {"type": "string", "enum": ["erickson", "verify_cage", "clearance", "energy"], "description": "the analytic side that ran"},
         "free": {"type": "string", "description": "the sampled robot"},
         "labels": {"type": "array", "items": _STR, "description": "fixed robots' names, then the free one's"},
         "theory_note": _STR,

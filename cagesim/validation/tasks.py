@@ -11,7 +11,7 @@ escape (Erickson's certificate or the general verifier's path) — each task wit
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -275,9 +275,12 @@ def make_world(context: TrialContext, c: tuple[float, float], radius: float | No
     """A fresh world with the fixed robots and the free one at ``c``, at the context's radius
     (or ``radius``), under ``field`` (default none)."""
     r = context.radius if radius is None else float(radius)
+    settings = context.settings
+    if radius is not None and r != settings.radius:  # grown robots: the same physics, discs of radius r
+        settings = replace(settings, radius=r)
     if field is None:
-        return build_world(context.polygon, context.robots_with(c), r, context.settings)
-    return build_world(context.polygon, context.robots_with(c), r, context.settings, field=field)
+        return build_world(context.polygon, context.robots_with(c), r, settings)
+    return build_world(context.polygon, context.robots_with(c), r, settings, field=field)
 
 
 def task_world(context: TrialContext, task: "TrialTask") -> Any:

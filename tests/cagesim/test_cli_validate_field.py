@@ -44,8 +44,11 @@ def test_energy_campaign_from_the_command_line(tmp_path: Path, capsys: pytest.Ca
     ("extra", "words"),
     [
         (["--field", "0"], ["--field", "X,Y"]),
-        (["--field", "0,-1", "--resume"], ["--resume", "energy campaigns"]),
-        (["--field", "0,-1", "--free", "a"], ["--free", "energy campaigns"]),
+        (["--field", "0,-1", "--resume"], ["--resume", "no such log"]),
+        (["--field", "0,-1", "--free", "a"], ["--free", "--placements"]),
+        (["--field", "0,-1", "--placements", "grid:1"], ["placements", "grid:N"]),
+        (["--field", "0,-1", "--theory", "cage"], ["--theory", "energy campaigns"]),
+        (["--placements", "sample"], ["--placements", "--field"]),
     ],
 )
 def test_bad_energy_options_exit_2(extra: list[str], words: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -213,3 +213,79 @@ def test_the_layout_plots_the_logged_energy_fields() -> None:
     energy = sorted(p.split(".", 1)[1] for p in paths if p.split(".", 1)[0] == TOPICS["energy"])
     assert energy == sorted(["kinetic", "potential", "total", "budget"]) and set(energy) <= props
     assert "Plot!energy" in json.dumps(layout["layout"])
+
+
+# ------------------------------------------------------------------ one pipeline: sweeps, resume, power
+SWEEP = dict(trials=1, levels=((0.9,), (1.0, 1.5, 3.0)), shakers=("random",), max_time=1.0, seed=2, placements="sample", samples=3, free="b")
+
+
+def test_an_energy_campaign_sweeps_placements_each_with_its_own_bounds(tmp_path: Path) -> None:
+    """Issue 21: energy campaigns ran at one placement only. Now they sweep the free robot, each
+    placement with its own escape-energy bounds and levels, and are identical on a pool."""
+    one = validate_energy(ENERGY / "rectangle_two_fingers.toml", log=tmp_path / "serial.mcap", **SWEEP)
+    assert len(one.placements) >= 2 and one.placements[0]["c"] != one.placements[1]["c"]
+    # every placement has levels, except those the part falls out of (upper = 0: nothing to budget)
+    assert {lv.placement for lv in one.levels} == {p for p, pl in enumerate(one.placements) if pl["upper"] != 0.0}
+    assert len({lv.placement for lv in one.levels}) >= 2
+    for p, pl in enumerate(one.placements):
+        mine = [lv for lv in one.levels if lv.placement == p]
+        if pl["upper"] is not None:
+            assert all(lv.level.e_inject > pl["upper"] for lv in mine if lv.level.side == "above")
+    assert one.contradictions == ()
+    with PoolBackend(2) as pool:
+        two = validate_energy(ENERGY / "rectangle_two_fingers.toml", backend=pool, log=tmp_path / "pool.mcap", **SWEEP)
+    assert two == one
+    assert (tmp_path / "pool.mcap").read_bytes() == (tmp_path / "serial.mcap").read_bytes()
+
+
+def test_an_energy_campaign_resumes_after_kill_9_with_the_same_bytes(tmp_path: Path) -> None:
+    """Issue 21: energy campaigns had no --resume. A log cut short (kill -9: no finalisation) resumes
+    to the bytes and report of an uninterrupted run; so does one stopped by Ctrl-C."""
+    kw = dict(trials=2, levels=((0.9,), (1.5,)), shakers=("random",), max_time=1.0, seed=4)
+    full = validate_energy(ENERGY / "rectangle_two_fingers.toml", log=tmp_path / "full.mcap", **kw)
+    data = (tmp_path / "full.mcap").read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: int(len(data) * 0.5)])
+    assert read_log(cut).truncated
+    again = validate_energy(ENERGY / "rectangle_two_fingers.toml", log=cut, resume=True, **kw)
+    assert again == full and cut.read_bytes() == data
+    stopped = tmp_path / "stopped.mcap"
+    seen: list[int] = []
+
+    def interrupt(record: object) -> None:
+        seen.append(1)
+        if len(seen) == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        validate_energy(ENERGY / "rectangle_two_fingers.toml", log=stopped, on_result=interrupt, **kw)
+    assert validate_energy(ENERGY / "rectangle_two_fingers.toml", log=stopped, resume=True, **kw) == full
+    assert stopped.read_bytes() == data
+
+
+def test_the_energy_report_states_what_zero_escapes_below_is_worth(rectangle) -> None:  # noqa: ANN001
+    """Issue 21, item 3: the escape rate at 1x, 1.5x and 3x upper·(1 + δ₀) with Wilson intervals, and
+    the implication; the common report's discovery by margin band rides along."""
+    rep, _ = rectangle
+    rates = rep.power["rates_above"]
+    assert list(rates) == ["1x", "1.5x", "3x"]
+    assert rates["1x"]["trials"] == 2 and rates["1.5x"]["trials"] == 0
+    lo, hi = rates["1x"]["wilson95"]
+    assert 0.0 <= lo <= hi <= 1.0
+    assert "at least one would have escaped with probability" in rep.power["sentence"]
+    common = rep.power["common"]
+    assert common["implications"] and all("sentence" in r for r in common["implications"])
+    d = rep.to_dict()
+    assert d["power"]["rates_above"]["1x"]["trials"] == 2
+
+
+def test_an_energy_log_is_a_validation_log(rectangle) -> None:  # noqa: ANN001
+    """The energy campaign writes the common pipeline's log: /validation/* topics whose records
+    summarise to the same common report, with the energy theory named in the header."""
+    from cagesim.validation.log import read_validation
+
+    rep, out = rectangle
+    back = read_validation(read_log(out / "serial.mcap"))
+    assert back.info is not None and back.info.theory == "energy"
+    assert len(back.trials) == len(rep.trials) and back.report is not None
+    assert back.summarize().power == rep.power["common"]

@@ -40,8 +40,9 @@ def register(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("scenario", metavar="SCENARIO", help="scenario file (TOML): any part, any robots")
     p.add_argument("--free", metavar="NAME", help="the sampled robot: a, b, c or others.K (default: [validation] free or c)")
     p.add_argument(
-        "--theory", choices=["auto", "erickson", "cage"],
-        help="analytic side: erickson (capture region), cage (analytic.verify_cage) or auto (erickson where it applies; default)",
+        "--theory", choices=["auto", "erickson", "cage", "clearance"],
+        help="analytic side: erickson (capture region), cage (analytic.verify_cage), clearance (the certified escape clearance "
+        "and, with --field, escape energy: the quality check) or auto (erickson where it applies; default)",
     )
     p.add_argument("--tolerance", type=float, metavar="F", help="the cage verifier's tolerance, fraction of D (default 0.01); with --field: escape_energy's, fraction of g D")
     p.add_argument(
@@ -49,6 +50,11 @@ def register(sub: Any) -> argparse.ArgumentParser:
         help="energy campaign under a constant field X,Y (e.g. 0,-1 or -1,0; alone: the scenario's [energy] field, else 0,-1 as for `cagesim energy`): "
         "energy-budgeted trials below lower·(1-δ) and above upper·(1+δ) of analytic.escape_energy",
     )
+    p.add_argument(
+        "--placements", metavar="HOW",
+        help="with --field: the placements of the free robot the energy campaign sweeps: scenario (default), sample (--samples draws near the part) or grid:N (an energy map's N x N samples)",
+    )
+    p.add_argument("--label-cache", metavar="DIR", help="with --theory clearance: folder caching the clearance labels (default logs/cache/clearance)")
     p.add_argument("--samples", type=int, metavar="N", help="positions of c to sample (default: [sampling] samples or 400)")
     p.add_argument("--trials", type=int, metavar="K", help="random-shaking trials per sample (default: [validation] trials or 2)")
     p.add_argument("--seed", type=seed_arg, metavar="S", help="run seed (default: [validation] seed or 0)")
@@ -99,8 +105,10 @@ def run(args: argparse.Namespace) -> int:
     if args.uniform_share is not None and not 0.0 <= args.uniform_share <= 1.0:
         raise UsageError(f"--uniform-share must be in [0, 1], got {args.uniform_share}")
     scenario = Scenario.load(args.scenario)
-    if args.field is not None:
-        return run_energy(args, scenario)
+    if args.field is not None and args.theory != "clearance":
+        return int(run_energy(args, scenario) or 0)
+    if args.placements is not None:
+        raise UsageError("--placements applies to energy campaigns (--field)")
     stem = _slug(scenario.name)
     log = Path(args.log) if args.log else LOGS / f"validate-{stem}.mcap"
     report_dir = Path(args.report) if args.report else LOGS / f"validate-{stem}"
@@ -140,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
             free=args.free,
             theory=args.theory,
             tolerance=args.tolerance,
+            **_clearance_options(args),
         )
     except KeyboardInterrupt:
         interrupted = True
@@ -175,11 +184,15 @@ def run_energy(args: argparse.Namespace, scenario: Any) -> int:
     from cagesim.validation.backends import make_backend
     from cagesim.validation.energy_campaign import validate_energy
 
-    if args.resume:
-        raise UsageError("--resume is not available for energy campaigns (--field): they are short; run again with a new --log")
-    for name in ("free", "theory", "shaker", "uniform_share", "stress"):
+    if args.theory not in (None, "clearance"):
+        raise UsageError("--theory does not apply to energy campaigns (--field); give --theory clearance for the quality check under a field")
+    if args.theory == "clearance":
+        return None  # the clearance theory under a field runs through the common command
+    for name in ("shaker", "uniform_share", "stress"):
         if getattr(args, name) not in (None, False):
             raise UsageError(f"--{name.replace('_', '-')} does not apply to energy campaigns (--field)")
+    if args.placements is None and args.free is not None:
+        raise UsageError("--free moves a robot over a sweep: give --placements sample or grid:N with it (energy campaigns, --field)")
     field = None if args.field == "scenario" else parse_field(args.field, where="--field", nonzero=True)
     stem = _slug(scenario.name)
     log = Path(args.log) if args.log else LOGS / f"validate-energy-{stem}.mcap"
@@ -193,14 +206,26 @@ def run_energy(args: argparse.Namespace, scenario: Any) -> int:
         options["max_time"] = args.max_time
     if args.tolerance is not None:
         options["tolerance"] = args.tolerance
+    if args.samples is not None:
+        options["samples"] = args.samples
+    if args.free is not None:
+        options["free"] = args.free
+    if args.placements is not None:
+        options["placements"] = args.placements
+    if args.resume and not log.exists():
+        raise UsageError(f"--resume: no such log {log} (nothing to resume; run without --resume to start the campaign)")
     backend = make_backend(args.workers, args.ray)
     previous = signal.signal(signal.SIGTERM, _as_interrupt)
     interrupted = False
     try:
         with ProgressBar(f"energy campaign {scenario.name}", enabled=not args.json) as bar:
+
+            def show(e: Any) -> None:
+                label = "escape energies" if e.phase == "analytic" else f"escapes {e.escapes}"
+                bar(e.done, e.total, label, e.note)
+
             report = validate_energy(
-                scenario, field, backend=backend, log=log, report_dir=report_dir,
-                progress=lambda e: bar(e.done, e.total, f"escapes {e.escapes}", e.note), **options,
+                scenario, field, backend=backend, log=log, report_dir=report_dir, resume=args.resume, progress=show, **options,
             )
     except KeyboardInterrupt:
         interrupted = True
@@ -222,6 +247,18 @@ def run_energy(args: argparse.Namespace, scenario: Any) -> int:
     console.print(f"log: {log}")
     console.print(f"report: {report_dir / 'energy_report.json'} and {png}")
     return 0
+
+
+def _clearance_options(args: argparse.Namespace) -> dict[str, Any]:
+    """``field`` and ``label_cache`` for ``--theory clearance`` (nothing for the other theories)."""
+    if args.theory != "clearance":
+        return {}
+    from analytic.field import parse_field
+
+    field = None
+    if args.field is not None:
+        field = (0.0, -1.0) if args.field == "scenario" else parse_field(args.field, where="--field", nonzero=True)
+    return {"field": field, "label_cache": Path(args.label_cache) if args.label_cache else LOGS / "cache" / "clearance"}
 
 
 def print_energy_report(report: Any, out: Any = None) -> None:
@@ -254,6 +291,17 @@ def print_energy_report(report: Any, out: Any = None) -> None:
         f"above upper·(1 + δ): path replays escaped {'—' if rr is None else f'{100 * rr:.0f} %'}, "
         f"theory-free shaking escaped {'—' if sr is None else f'{100 * sr:.0f} %'} of its trials"
     )
+    rates = (report.power or {}).get("rates_above") or {}
+    if rates:
+        out.print(table(
+            "What '0 escapes below the lower bound' is worth: theory-free escape rate above upper·(1 + δ₀), Wilson 95 %",
+            ["level", "escaped", "rate [95 % CI]"],
+            [[k, f"{r['escaped']}/{r['trials']}", "—" if not r["trials"] else f"{100 * r['rate']:.0f} % [{100 * r['wilson95'][0]:.0f}, {100 * r['wilson95'][1]:.0f}]"]
+             for k, r in rates.items()],
+        ))
+        out.print(report.power["sentence"])
+    if len(report.placements) > 1:
+        out.print(f"{len(report.placements)} placements of the free robot swept (bounds per placement in the JSON report)")
     for c in report.contradictions[:_ROWS]:
         out.print(f"CONTRADICTION: trial {c.trial_id} (seed {c.seed}, {c.shaker}) escaped at t = {c.escape_time} with E_inject {c.e_inject:.5g} < lower")
 
@@ -497,6 +545,40 @@ def power_renderables(report: ValidationReport) -> list[Any]:
         items.append(f"time to escape ({et['count']} theory-free escapes): median {et['median']:.3g} T, 90 % within {et['p90']:.3g} T, longest {et['max']:.3g} T (trials of {report.info.max_time:g} T)")
     for st in pw["statements"]:
         items.append(st["sentence"])
+    imp = pw.get("implications") or []
+    if imp:
+        items.append(table(
+            "What a wrong capture verdict would have cost: discovery at margin ≥ m, Wilson 95 %",
+            ["margin ≥", "found", "rate [95 % CI]", "seen with probability ≥"],
+            [[f"{100 * r['margin']:g} % D", f"{r['found']}/{r['total']}", _ci(r), "—" if not r["total"] else f"{math.floor(100 * r['low']) / 100:.2f}"] for r in imp],
+        ))
+        items.extend(r["sentence"] for r in imp if r["margin"] == 0.01)
+    section = report.theory_section
+    if section:
+        items.extend(theory_section_renderables(section))
+    return items
+
+
+def theory_section_renderables(section: Any) -> list[Any]:
+    """The clearance theory's own section: escape rate by certified clearance band, ρ, grown replays."""
+    items: list[Any] = []
+    bands = section.get("by_band") or {}
+    rows = [
+        [b, r["placements"], f"{r['escaped']}/{r['trials']}", "—" if r["rate"] is None else f"{100 * r['rate']:.0f} % [{100 * r['wilson95'][0]:.0f}, {100 * r['wilson95'][1]:.0f}]"]
+        for b, r in bands.items() if r["trials"]
+    ]
+    if rows:
+        items.append(table("Escape rate of theory-free shaking by certified escape clearance (/ D), Wilson 95 % over trials",
+                           ["clearance", "placements", "escaped", "rate [95 % CI]"], rows))
+    en = (section.get("energy") or {}).get("by_band") or {}
+    rows = [
+        [b, r["placements"], f"{r['escaped']}/{r['trials']}", "—" if r["rate"] is None else f"{100 * r['rate']:.0f} % [{100 * r['wilson95'][0]:.0f}, {100 * r['wilson95'][1]:.0f}]"]
+        for b, r in en.items() if r["trials"]
+    ]
+    if rows:
+        items.append(table("Escape rate under the field by escape energy (/ g D), Wilson 95 % over trials",
+                           ["energy", "placements", "escaped", "rate [95 % CI]"], rows))
+    items.extend(section.get("sentences") or [])
     return items
 
 
