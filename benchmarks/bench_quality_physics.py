@@ -36,11 +36,11 @@ if str(ROOT) not in sys.path:
 
 from benchmarks._reference import print_reference  # noqa: E402
 from cagesim.plots.clearance_campaign import plot_quality_physics  # noqa: E402
+from cagesim.scenario import Scenario  # noqa: E402
 from cagesim.validation.backends import PoolBackend, SerialBackend  # noqa: E402
+from cagesim.validation.campaign import CampaignSettings, plan_campaign  # noqa: E402
 from cagesim.validation.clearance import clearance_analysis  # noqa: E402
 from cagesim.validation.run import validate  # noqa: E402
-from cagesim.scenario import Scenario  # noqa: E402
-from cagesim.validation.campaign import CampaignSettings, plan_campaign  # noqa: E402
 
 OUTLINES = ("comb_caged", "l_bracket_caged", "letter_c_caged", "letter_g_caged", "spanner_caged", "tee_caged")
 

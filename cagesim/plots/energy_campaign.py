@@ -20,10 +20,13 @@ __all__ = ["plot_energy_campaign"]
 
 
 def plot_energy_campaign(path: str | Path, report: Any) -> Path:
-    """Draw :class:`cagesim.validation.energy_campaign.EnergyReport` ``report`` into ``path`` (PNG)."""
+    """Draw :class:`cagesim.validation.energy_campaign.EnergyReport` ``report`` into ``path`` (PNG).
+
+    A sweep over placements draws the scenario's placement (placement 0), whose bounds are the
+    report's ``lower`` and ``upper``; the title says how many placements were swept."""
     fig, ax = new_figure(1, 5.0)
     fig.set_size_inches(12.0, 4.8)
-    levels = list(report.levels)
+    levels = [s for s in report.levels if getattr(s, "placement", 0) == 0]
     e = np.array([s.level.e_inject for s in levels], dtype=float)
     rate = np.array([s.escape_rate for s in levels], dtype=float)
     lo = np.array([s.wilson95[0] for s in levels], dtype=float)
@@ -57,5 +60,6 @@ def plot_energy_campaign(path: str | Path, report: Any) -> Path:
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     status = f"escape energy {report.status}"
     ax.set_title(f"{report.scenario}: field ({report.field[0]:g}, {report.field[1]:g}), {status}; "
-                 f"{sum(s.shaking for s in levels)} shaking trials, {len(report.contradictions)} contradictions", fontsize=9)
+                 f"{sum(s.shaking for s in levels)} shaking trials, {len(report.contradictions)} contradictions"
+                 + (f" (the scenario's placement of {len(report.placements)} swept)" if len(getattr(report, "placements", ())) > 1 else ""), fontsize=9)
     return save(fig, path)

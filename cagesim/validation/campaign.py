@@ -214,7 +214,8 @@ def _clearance_analysis(plan: Plan, records: Any) -> dict[str, Any]:
     return clearance_analysis(clearance_rows(plan, records))
 
 
-#: The theories of the common pipeline, by :class:`Theory`.
+#: The theories of the common pipeline, by :class:`Theory` (:mod:`cagesim.validation.energy_campaign`
+#: adds :attr:`Theory.ENERGY` when imported: ``validate_energy`` is its entry point).
 THEORIES: dict[Theory, TheoryPlugin] = {
     Theory.ERICKSON: TheoryPlugin(_erickson_plugin),
     Theory.CAGE: TheoryPlugin(_cage_plugin),
@@ -350,7 +351,8 @@ class StepRecorder:
     """A ``TrialLogger`` that keeps the logged steps in memory (workers have no log file)."""
 
     def __init__(self) -> None:
-        self.steps: list[tuple[float, tuple[float, float, float], tuple[float, float, float], float, float]] = []
+        # (t, pose, wrench, penetration, kinetic energy), plus (t, kinetic, U − U₀, budget) under a field or a budget
+        self.steps: list[tuple[Any, ...]] = []
 
     def begin_trial(self, trial_id: int, seed: int, world: Any, shaker: Any, info: Any) -> None:
         self.steps = []

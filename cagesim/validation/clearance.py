@@ -434,6 +434,9 @@ def clearance_analysis(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "n": len(grav), "spearman": erho, "ci95": [elo, ehi],
             "by_band": _bands(grav, "energy", "gravity", "gravity_escaped", ENERGY_BANDS, "infinite", ("infinite",)),
         }
+        fin = [(float(r["energy"]), r["gravity_escaped"] / r["gravity"]) for r in grav if r["energy"] is not None]
+        frho, flo, fhi = _nan_none(spearman([a for a, _ in fin], [b for _, b in fin]))
+        out["energy_finite"] = {"n": len(fin), "spearman": frho, "ci95": [flo, fhi], "distinct_energies": len({a for a, _ in fin})}
         gx = [(-1.0 if r["status"] == "caged" else float(r["clearance"])) for r in grav]
         grho, glo, ghi = _nan_none(spearman(gx, ey))
         out["clearance_under_field"] = {"n": len(grav), "spearman": grho, "ci95": [glo, ghi]}
@@ -465,7 +468,9 @@ def _sentences(a: Mapping[str, Any]) -> list[str]:
         f"The same over the escaping placements only (the partial-caging claim): {_fmt_rho(a['clearance_escaping'])}.",
     ]
     if "energy" in a:
-        s.append(f"Spearman's rho, escape energy vs escape rate under the field: {_fmt_rho(a['energy'])}.")
+        s.append(f"Spearman's rho, escape energy vs escape rate under the field: {_fmt_rho(a['energy'])} (caged at every energy ranked highest).")
+        ef = a["energy_finite"]
+        s.append(f"The same over the placements with a finite escape energy: {_fmt_rho(ef)}, {ef['distinct_energies']} distinct energies.")
     rep = a["replay"]
     s.append(f"Widest escape path replayed with every robot grown by lower·(1 − {GROWN_DELTA:g}): {rep['escaped']}/{rep['run']} escaped.")
     return s

@@ -85,6 +85,7 @@ from cagesim.physics.trial import Outcome
 from cagesim.physics.world import PhysicsSettings, build_world
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import Backend, SerialBackend, trial_seed
+from cagesim.validation.campaign import THEORIES, TheoryPlugin
 from cagesim.validation.power import wilson
 from cagesim.validation.report import EscapeKind, SamplePoint, TrialKind
 from cagesim.validation.run import CampaignProgress
@@ -640,8 +641,8 @@ def plan_energy(
                 pt = SamplePoint(i, c, False, None, 0.0, undecided=True, gap=max(lab.upper - lab.lower, 0.0) / g)
             points.append(pt)
 
-            def seed_of(k: int) -> int:
-                return trial_seed(settings.seed, lv.index, k) if p == 0 else trial_seed(settings.seed, lv.index, k, p)
+            def seed_of(k: int, level: int = lv.index, placement: int = p) -> int:
+                return trial_seed(settings.seed, level, k) if placement == 0 else trial_seed(settings.seed, level, k, placement)
 
             for k in range(settings.trials):
                 tasks.append(TrialTask(
@@ -673,7 +674,17 @@ def plan_energy(
         "field": f, "delta": float(delta), "labels": tuple(labels), "levels": tuple(per_placement), "point_of": tuple(point_of),
         "placements": tuple(where), "tolerance": tol, "replay": bool(replay),
     }
-    return Plan(info, settings, None, None, tuple(points), tuple(tasks), context, Theory.ENERGY, extra)
+    plan = Plan(info, settings, None, None, tuple(points), tuple(tasks), context, Theory.ENERGY, extra)
+    extra["log"] = energy_log_extras(plan)  # read by CampaignLog: the energy log's prediction, metadata, escape path
+    return plan
+
+
+def _energy_plugin(scenario: Scenario, settings: CampaignSettings, reason: str, backend: Any, on_verdict: Any, **options: Any) -> Plan:
+    return plan_energy(scenario, settings, reason, backend, on_verdict, **options)
+
+
+# the energy theory in the common pipeline's registry (its report goes on REPORT_TOPIC, written by validate_energy)
+THEORIES[Theory.ENERGY] = TheoryPlugin(_energy_plugin)
 
 
 def cage_domain_of(scenario: Scenario, fixed: np.ndarray) -> tuple[float, float, float, float]:
@@ -913,7 +924,7 @@ def _energy_power(summaries: Sequence[LevelSummary], trials: Sequence[EnergyTria
     implication; plus the common report's power section (discovery by margin band)."""
     from cagesim.validation.power import _prob_text
 
-    rates = {}
+    rates: dict[str, dict[str, Any]] = {}
     for factor in DEFAULT_ABOVE:
         rows = [s for s in summaries if s.level.side == "above" and abs(s.level.factor - factor) < 1e-9]
         n, k = sum(s.shaking for s in rows), sum(s.shaking_escapes for s in rows)
@@ -921,8 +932,8 @@ def _energy_power(summaries: Sequence[LevelSummary], trials: Sequence[EnergyTria
         rates[f"{factor:g}x"] = {"factor": factor, "trials": n, "escaped": k, "rate": (k / n) if n else None, "wilson95": [lo, hi]}
     below = [s for s in summaries if s.level.side == "below"]
     nb = sum(s.shaking for s in below)
-    base = rates.get("1x") or {}
-    p = float(base.get("wilson95", [0.0])[0]) if base.get("trials") else 0.0
+    base: dict[str, Any] = rates.get("1x") or {}
+    p = float(base["wilson95"][0]) if base.get("trials") else 0.0
     caught = 1.0 - (1.0 - p) ** nb if nb else 0.0
     if base.get("trials"):
         sentence = (

@@ -138,10 +138,8 @@ class CampaignLog:
         pred_dict = prediction.to_dict()
         metadata = {"kind": "validation", "samples": str(info.samples), "seed": str(info.seed), "trials": str(info.trials)}
         attachments: dict[str, str] = {}
-        if str(info.theory) == "energy":  # the energy theory's bounds, metadata and escape path, as its logs always had
-            from cagesim.validation.energy_campaign import energy_log_extras
-
-            extras = energy_log_extras(plan)
+        extras = plan.extra.get("log") if isinstance(plan.extra, dict) else None
+        if extras:  # a theory's own prediction, metadata and attachments (the energy theory's bounds and escape path)
             pred_dict, attachments = extras["prediction"], extras["attachments"]
             metadata.update(extras["metadata"])
         self.writer = LogWriter(

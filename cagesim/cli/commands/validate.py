@@ -186,8 +186,6 @@ def run_energy(args: argparse.Namespace, scenario: Any) -> int:
 
     if args.theory not in (None, "clearance"):
         raise UsageError("--theory does not apply to energy campaigns (--field); give --theory clearance for the quality check under a field")
-    if args.theory == "clearance":
-        return None  # the clearance theory under a field runs through the common command
     for name in ("shaker", "uniform_share", "stress"):
         if getattr(args, name) not in (None, False):
             raise UsageError(f"--{name.replace('_', '-')} does not apply to energy campaigns (--field)")
