@@ -1,6 +1,6 @@
 """Physics against the escape-energy bounds: energy campaigns over every scenario in scenarios/energy/.
 
-Run: ``python benchmarks/bench_energy_physics.py [--trials N] [--workers K] [--max-time T] [--log DIR]``
+Run: ``python benchmarks/bench_energy_physics.py [--trials N] [--workers K] [--max-time T] [--log DIR] [--placements sample --samples N]``
 (defaults: 34 theory-free trials per level, 2 workers, 4 T per shaking trial: 1,010 trials).
 
 For each scenario :func:`cagesim.validation.energy_campaign.validate_energy` computes
@@ -30,6 +30,7 @@ if str(ROOT) not in sys.path:
 
 from cagesim.validation.backends import PoolBackend, SerialBackend
 from cagesim.validation.energy_campaign import validate_energy
+from cagesim.validation.power import wilson
 
 
 def main() -> int:
@@ -39,6 +40,8 @@ def main() -> int:
     ap.add_argument("--max-time", type=float, default=4.0)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--log", type=Path, help="folder for one MCAP log per scenario")
+    ap.add_argument("--placements", default=None, help="sweep the free robot: sample (with --samples) or grid:N (default: the scenario's placement only)")
+    ap.add_argument("--samples", type=int, default=10, help="draws for --placements sample (default 10)")
     args = ap.parse_args()
     scenarios = sorted((ROOT / "scenarios" / "energy").glob("*.toml"))
     print(f"energy campaigns: {len(scenarios)} scenarios, {args.trials} shaking trials per level, {args.workers} workers, "
@@ -50,14 +53,18 @@ def main() -> int:
         for path in scenarios:
             t0 = time.perf_counter()
             log = args.log / f"energy_{path.stem}.mcap" if args.log else None
-            rep = validate_energy(path, trials=args.trials, seed=args.seed, backend=backend, log=log, max_time=args.max_time)
+            rep = validate_energy(path, trials=args.trials, seed=args.seed, backend=backend, log=log, max_time=args.max_time,
+                                  placements=args.placements, samples=args.samples)
             reports.append(rep)
             print("\n".join(rep.summary_lines()))
             print(f"  {len(rep.trials)} trials in {time.perf_counter() - t0:.1f} s wall (escape_energy {rep.analytic_seconds:.1f} s CPU)")
             sys.stdout.flush()
     wall = time.perf_counter() - wall0
     trials = [t for r in reports for t in r.trials]
-    below = [t for r in reports for t in r.trials if r.levels[t.level].level.side == "below"]
+    def side(r, t) -> str:  # noqa: ANN001
+        return next(s.level.side for s in r.levels if s.placement == t.placement and s.level.index == t.level)
+
+    below = [t for r in reports for t in r.trials if side(r, t) == "below"]
     invalid = sum(t.outcome == "invalid" for t in trials)
     print()
     print(f"total: {len(trials)} trials ({len(below)} at budgets below lower(1-delta0), {invalid} invalid) in {wall:.0f} s wall")
@@ -70,20 +77,23 @@ def main() -> int:
     deltas = ", ".join(f"{r.scenario}: {r.delta:.4f}" for r in reports)
     print(f"delta measured (max over trials of (max(0, max E_mech - E_inject) + g*max penetration) / E_inject): {deltas}")
     print(f"delta max {max(r.delta for r in reports):.4f} (nominal 0.05: {'within' if all(r.delta_ok for r in reports) else 'EXCEEDED'})")
-    reps = [(t.escaped) for r in reports for t in r.trials if t.kind == "replay" and r.levels[t.level].level.side == "above"]
+    reps = [(t.escaped) for r in reports for t in r.trials if t.kind == "replay" and side(r, t) == "above"]
     print(f"path replay escape rate above upper*(1+delta0): {sum(reps)}/{len(reps)}")
-    reps_below = [(t.escaped) for r in reports for t in r.trials if t.kind == "replay" and r.levels[t.level].level.side == "below"]
+    reps_below = [(t.escaped) for r in reports for t in r.trials if t.kind == "replay" and side(r, t) == "below"]
     print(f"path replay escapes below lower*(1-delta0): {sum(reps_below)}/{len(reps_below)}")
     for factor in sorted({s.level.factor for r in reports for s in r.levels if s.level.side == "above"}):
         rows = [(r.scenario, s) for r in reports for s in r.levels if s.level.side == "above" and s.level.factor == factor]
         k = sum(s.shaking_escapes for _, s in rows)
         n = sum(s.shaking for _, s in rows)
         per = ", ".join(f"{name} {s.shaking_escapes}/{s.shaking}" for name, s in rows)
-        print(f"theory-free escape rate at {factor:g} x upper*(1+delta0): {k}/{n} = {k / max(n, 1):.1%} ({per})")
+        lo, hi = wilson(k, n)
+        print(f"theory-free escape rate at {factor:g} x upper*(1+delta0): {k}/{n} = {k / max(n, 1):.1%} [Wilson 95 % {lo:.1%}, {hi:.1%}] ({per})")
+    for r in reports:
+        print(f"{r.scenario}: {r.power.get('sentence', '')}")
     by_shaker: dict[str, list[int]] = {}
     for r in reports:
         for t in r.trials:
-            if t.kind == "shake" and r.levels[t.level].level.side == "above" and t.outcome != "invalid":
+            if t.kind == "shake" and side(r, t) == "above" and t.outcome != "invalid":
                 by_shaker.setdefault(t.shaker, [0, 0])
                 by_shaker[t.shaker][0] += t.escaped
                 by_shaker[t.shaker][1] += 1

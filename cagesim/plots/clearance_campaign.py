@@ -33,7 +33,7 @@ def _band_bars(ax: Any, bands: Mapping[str, Any], xs: Mapping[str, float], color
         if not row["trials"] or b not in xs:
             continue
         lo, hi = row["wilson95"]
-        ax.errorbar([xs[b]], [row["rate"]], yerr=[[row["rate"] - lo], [hi - row["rate"]]], fmt="s", color=color, ms=7, capsize=4, zorder=5)
+        ax.errorbar([xs[b]], [row["rate"]], yerr=[[max(row["rate"] - lo, 0.0)], [max(hi - row["rate"], 0.0)]], fmt="s", color=color, ms=7, capsize=4, zorder=5)
         ax.annotate(f"{b}\n{row['escaped']}/{row['trials']}", (xs[b], hi), textcoords="offset points", xytext=(0, 4), ha="center", fontsize=7)
 
 

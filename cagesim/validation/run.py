@@ -391,8 +391,9 @@ def plot_title(plan: Plan) -> str:
 def write_report(report: ValidationReport, plan: Plan, trials: list[TrialRecord], folder: str | Path) -> dict[str, Path]:
     """Write ``report.json`` and the pictures (:mod:`cagesim.plots.validation`) into ``folder``.
 
-    Returns the written paths by name (``report``, ``agreement``, ``margins`` and,
-    when there is a contradiction or a failed certificate, ``worst_contradiction``).
+    Returns the written paths by name (``report``, ``agreement``, ``margins``, ``power``,
+    ``quality_physics`` for clearance campaigns and, when there is a contradiction or a failed
+    certificate, ``worst_contradiction``).
     """
     import json
 
@@ -406,6 +407,11 @@ def write_report(report: ValidationReport, plan: Plan, trials: list[TrialRecord]
     paths = {"report": out / "report.json"}
     paths["report"].write_text(json.dumps(to_jsonable(report.to_dict()), indent=2) + "\n", encoding="utf-8")
     ctx = plan.context
+    rows = (report.theory_section or {}).get("rows")
+    if rows:  # the clearance theory: escape rate against the certified clearance (and escape energy)
+        from cagesim.plots.clearance_campaign import plot_quality_physics
+
+        paths["quality_physics"] = plot_quality_physics(out / "quality_physics.png", rows, report.theory_section, f"{plot_title(plan)}: {len(rows)} placements")
     if report.power:
         from cagesim.plots.power import plot_power
 

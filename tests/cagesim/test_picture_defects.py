@@ -111,6 +111,10 @@ FAMILIES: dict[str, tuple[set[str], list[Callable[[Path], None]]]] = {
              "--max-time", "0.5", "--log", "{d}/vc.mcap", "--report", "{d}/verify_cage"),
         _worst_contradiction,
     ]),
+    "clearance_campaign": ({"clearance_campaign"}, [
+        _cli("validate", str(SC / "cage" / "tee_caged.toml"), "--theory", "clearance", "--field", "0,-1", "--samples", "4", "--trials", "1",
+             "--workers", "1", "--max-time", "0.5", "--log", "{d}/q.mcap", "--report", "{d}/clearance", "--label-cache", "{d}/cache"),
+    ]),
     "quality": ({"quality"}, [
         _cli("quality", str(SC / "quality" / "square_ring.toml"), "--tolerance", "0.02", "--no-each", "--png", "{d}/quality.png"),
     ]),
