@@ -236,6 +236,14 @@ def test_an_energy_campaign_sweeps_placements_each_with_its_own_bounds(tmp_path:
         two = validate_energy(ENERGY / "rectangle_two_fingers.toml", backend=pool, log=tmp_path / "pool.mcap", **SWEEP)
     assert two == one
     assert (tmp_path / "pool.mcap").read_bytes() == (tmp_path / "serial.mcap").read_bytes()
+    # review recounts each trial against its own placement's lower bound (logged in its start record)
+    from cagesim.validation.review import review_log
+
+    rv = review_log(tmp_path / "serial.mcap")
+    sec = next(s for s in rv.sections if s.title == "energy campaign")
+    assert sec.json["matches_logged"] is True
+    lowers = {t.start.get("energy_lower") for t in rv.log.trials}
+    assert len(lowers) >= 2
 
 
 def test_an_energy_campaign_resumes_after_kill_9_with_the_same_bytes(tmp_path: Path) -> None:
