@@ -383,10 +383,11 @@ class EnergyReport:
                 f"{rep}, invalid {s.invalid}, max slack {s.max_slack:.3g}"
             )
         rates = (self.power or {}).get("rates_above") or {}
-        if rates:
+        if any(r["trials"] for r in rates.values()):
             lines.append("  shaking escape rate above upper(1+delta): " + ", ".join(
                 f"{k} {r['escaped']}/{r['trials']} [{100 * r['wilson95'][0]:.0f}-{100 * r['wilson95'][1]:.0f} %]" for k, r in rates.items() if r["trials"]
             ))
+        if rates:
             lines.append("  " + self.power["sentence"])
         for c in self.contradictions:
             lines.append(f"  CONTRADICTION trial {c.trial_id} (seed {c.seed}, {c.shaker}) escaped at t={c.escape_time} with E_inject {c.e_inject:.5g} < lower")
@@ -495,15 +496,19 @@ class EnergyLabel:
     saddle: tuple[float, float, float] | None
     path: np.ndarray | None
     tolerance: float
+    seconds: float = 0.0
 
 
 def energy_label(context: EnergyContext, c: tuple[float, float]) -> EnergyLabel:
     """The worker: :func:`analytic.escape_energy` with the free robot at ``c`` (last)."""
+    t0 = time.process_time()
     robots = np.vstack([np.asarray(context.fixed, dtype=float).reshape(-1, 2), np.asarray(c, dtype=float)[None, :]])
     e = escape_energy(context.polygon, robots, context.radius, field=context.field, tolerance=context.tolerance)
     saddle = None if e.saddle is None else tuple(float(v) for v in e.saddle)
     path = None if e.path is None else np.array(e.path, dtype=float).reshape(-1, 3)
-    return EnergyLabel(e.status.value, float(e.lower), float(e.upper), float(e.scale), saddle, path, float(e.tolerance))  # type: ignore[arg-type]
+    return EnergyLabel(
+        e.status.value, float(e.lower), float(e.upper), float(e.scale), saddle, path, float(e.tolerance), time.process_time() - t0  # type: ignore[arg-type]
+    )
 
 
 # ---------------------------------------------------------------------------------- planning
@@ -799,10 +804,9 @@ def validate_energy(
         shaker=shakers[0] if shakers and shakers[0] in SHAKERS else "random", free=str(free or sc.validation.get("free", "c")), theory="energy",
     )
     runner = backend or SerialBackend()
-    t0 = time.process_time()
     plan = plan_energy(sc, settings, "", runner, None, field=field, levels=levels, delta=delta, shakers=shakers, replay=replay,
                        tolerance=tolerance, placements=placements, keep_steps=log is not None)
-    analytic_seconds = time.process_time() - t0
+    analytic_seconds = sum(lab.seconds for lab in plan.extra["labels"])  # CPU seconds of escape_energy, in whichever process ran it
     wall0 = time.perf_counter()
 
     def finalize(campaign_log: Any, common: Any, records: Any) -> None:
