@@ -87,6 +87,7 @@ class TrialKind(StrEnum):
     RANDOM = "random"  # the campaign's theory-free shaker (CampaignInfo.shaker)
     CERTIFICATE = "certificate"  # AdversarialShaker replaying escape_motion
     STRESS = "stress"  # extra, longer theory-free trials of captured samples near the boundary
+    GRAVITY = "gravity"  # theory-free shaking under a constant field (clearance theory)
 
 
 #: Margin band edges as fractions of the diameter D (last band open-ended).
@@ -400,6 +401,10 @@ class CampaignInfo:
             fixed = ", ".join(self.labels[:-1]) or "none"
             why = f" ({self.theory_note})" if self.theory_note else ""
             return f"theory: the general cage verifier analytic.verify_cage (free robot {self.free}, fixed {fixed}){why}"
+        if self.theory == "clearance":
+            return f"theory: certified quality numbers (free robot {self.free}; {self.theory_note})"
+        if self.theory == "energy":
+            return f"theory: analytic.escape_energy (free robot {self.free}; {self.theory_note})"
         return "theory: Erickson et al.'s capture region (analytic.classify; a, b touching, c free)"
 
 
@@ -448,6 +453,9 @@ class ValidationReport:
         rotation escapes by band, captured samples by band, the distribution of
         time to escape, and the power statements (:mod:`cagesim.validation.power`).
     throughput : Throughput
+    theory_section : dict
+        A theory plug-in's own analysis (:class:`cagesim.validation.campaign.TheoryPlugin`;
+        the clearance theory's Spearman ρ, bands and grown replays); empty for the others.
     """
 
     info: CampaignInfo
@@ -468,6 +476,7 @@ class ValidationReport:
     undecided_points: int = 0
     undecided: tuple[UndecidedSample, ...] = ()
     throughput: Throughput = field(compare=False, default=Throughput(0.0, 0, None, 0.0, "none", 0))
+    theory_section: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def worst_contradiction(self) -> Contradiction | None:
@@ -501,6 +510,8 @@ class ValidationReport:
             "undecided": [x._asdict() for x in self.undecided],
             "throughput": self.throughput._asdict(),
         }
+        if self.theory_section:  # a theory plug-in's own analysis (the clearance theory's quality check)
+            out["theory_section"] = self.theory_section
         return to_jsonable(out)
 
 
@@ -676,6 +687,25 @@ def _wilson_row(hits: Sequence[bool]) -> dict[str, Any]:
     return {"found": k, "total": n, "rate": (k / n) if n else None, "low": lo, "high": hi}
 
 
+#: Margins (fraction of D) at which :func:`implications` states what a wrong capture verdict would have cost.
+IMPLICATION_MARGINS: tuple[float, ...] = (0.005, 0.01, 0.02, 0.05)
+
+
+def implications(found: Sequence[tuple[str, str, bool]]) -> list[dict[str, Any]]:
+    """Per margin ``m`` (:data:`IMPLICATION_MARGINS`): discovery over the uncaptured samples at margin
+    ``≥ m`` with its Wilson 95 % interval, and the sentence "a wrong capture verdict at margin ≥ m
+    would have been seen with probability ≥ p" (``p`` the interval's lower bound;
+    :func:`cagesim.validation.power.implication`)."""
+    from cagesim.validation.power import implication
+
+    out = []
+    for m in IMPLICATION_MARGINS:
+        keep = [b for lo, b in zip(MARGIN_BANDS[:-1], _BAND_LABELS) if lo >= m]
+        row = _wilson_row([f for bb, _, f in found if bb in keep])
+        out.append({"margin": m, **row, "sentence": implication(f"margin ≥ {100 * m:g} % D", row["found"], row["total"])})
+    return out
+
+
 def power_section(
     info: CampaignInfo,
     found: Sequence[tuple[str, str, bool]],
@@ -712,6 +742,7 @@ def power_section(
     low = {b: float(r["low"]) if r["total"] else 0.0 for b, r in by_band.items()}
     statements = [power_statement(d, captured_margins, low, margin_band, f"theory-free shaking ({info.shaker})").to_dict() for d in DEFAULT_DELTAS]
     return {
+        "implications": implications(found),
         "shaker": info.shaker,
         "sampling": info.sampling_sentence(),
         "bands": bands,

@@ -54,7 +54,7 @@ from cagesim.validation.report import (
     summarize,
 )
 
-__all__ = ["validate", "ValidationReport", "CampaignSettings", "CampaignProgress", "ProgressCallback"]
+__all__ = ["validate", "run_plan", "ValidationReport", "CampaignSettings", "CampaignProgress", "ProgressCallback"]
 
 
 @dataclass(frozen=True)
@@ -110,6 +110,8 @@ def validate(
     theory: str | None = None,
     tolerance: float | None = None,
     on_result: Callable[[TrialRecord], None] | None = None,
+    field: Any = None,
+    label_cache: str | Path | None = None,
 ) -> ValidationReport:
     """Run a validation campaign and return its report.
 
@@ -153,6 +155,10 @@ def validate(
     on_result : callable, optional
         Called with every :class:`TrialRecord` after it is logged (tests use it
         to simulate an interruption).
+    field : (2,) float, optional
+        ``theory="clearance"``: also label escape energies under this field and shake under it.
+    label_cache : path, optional
+        ``theory="clearance"``: folder caching the clearance labels (:class:`cagesim.validation.clearance.LabelCache`).
 
     Returns
     -------
@@ -174,13 +180,39 @@ def validate(
     )
     backend = backend or SerialBackend()
     notify: ProgressCallback = progress or (lambda event: None)
-    plan = plan_campaign(sc, settings, backend, on_verdict=lambda done, total: notify(CampaignProgress(done, total, 0, phase="analytic")))
-    log_path = Path(log) if log is not None else None
-    recovered = _resumed_records(log_path, sc, plan, notify) if resume else []
-    report, records = _run_logged(sc, plan, backend, log_path, recovered, notify, on_result)
+    options: dict[str, Any] = {}
+    if settings.theory == "clearance":
+        from analytic.field import parse_field
+
+        options = {"field": None if field is None else parse_field(field, where="field", nonzero=True), "cache": label_cache}
+    plan = plan_campaign(sc, settings, backend, on_verdict=lambda done, total: notify(CampaignProgress(done, total, 0, phase="analytic")), **options)
+    report, records = run_plan(sc, plan, backend, log, resume=resume, progress=notify, on_result=on_result)
     if report_dir is not None:
         write_report(report, plan, records, report_dir)
     return report
+
+
+def run_plan(
+    sc: Scenario,
+    plan: Plan,
+    backend: Backend,
+    log: str | Path | None = None,
+    *,
+    resume: bool = False,
+    progress: ProgressCallback | None = None,
+    on_result: Callable[[TrialRecord], None] | None = None,
+    finalize: Callable[[CampaignLog, ValidationReport, list[TrialRecord]], None] | None = None,
+) -> tuple[ValidationReport, list[TrialRecord]]:
+    """Run a planned campaign of any theory: resume from ``log`` (when asked), run the missing
+    trials on ``backend``, log them in order, and return the common report and every record.
+
+    ``finalize(campaign_log, report, records)`` runs before the log is closed (a theory adds
+    its own topics there: the energy report). This is the one runner every theory shares.
+    """
+    notify: ProgressCallback = progress or (lambda event: None)
+    log_path = Path(log) if log is not None else None
+    recovered = _resumed_records(log_path, sc, plan, notify) if resume else []
+    return _run_logged(sc, plan, backend, log_path, recovered, notify, on_result, finalize)
 
 
 def _run_logged(
@@ -191,6 +223,7 @@ def _run_logged(
     recovered: list[TrialRecord],
     notify: ProgressCallback,
     on_result: Callable[[TrialRecord], None] | None,
+    finalize: Callable[[CampaignLog, ValidationReport, list[TrialRecord]], None] | None = None,
 ) -> tuple[ValidationReport, list[TrialRecord]]:
     """Run the campaign into its log (a fresh file replacing ``log_path`` atomically when
     resuming) and return the report and every record; the log is finalised on every exit."""
@@ -201,14 +234,29 @@ def _run_logged(
     try:
         records, ran, wall = _run_trials(plan, backend, recovered, campaign_log, notify, on_result)
         report = summarize(plan.info, plan.points, records, _throughput(records, ran, wall, backend))
+        report = with_theory_section(report, plan, records)
         if campaign_log is not None:
             campaign_log.report(report)
+            if finalize is not None:
+                finalize(campaign_log, report, records)
     finally:
         if campaign_log is not None:
             campaign_log.finish()
             if write_path != log_path and log_path is not None and write_path is not None:
                 os.replace(write_path, log_path)
     return report, records
+
+
+def with_theory_section(report: ValidationReport, plan: Plan, records: list[TrialRecord]) -> ValidationReport:
+    """``report`` with its theory plug-in's own section (:data:`cagesim.validation.campaign.THEORIES`)."""
+    from dataclasses import replace
+
+    from cagesim.validation.campaign import THEORIES
+
+    plugin = THEORIES.get(plan.theory)
+    if plugin is None or plugin.analyse is None:
+        return report
+    return replace(report, theory_section=plugin.analyse(plan, records))
 
 
 def _resumed_records(log_path: Path | None, scenario: Scenario, plan: Plan, notify: ProgressCallback) -> list[TrialRecord]:
@@ -343,8 +391,9 @@ def plot_title(plan: Plan) -> str:
 def write_report(report: ValidationReport, plan: Plan, trials: list[TrialRecord], folder: str | Path) -> dict[str, Path]:
     """Write ``report.json`` and the pictures (:mod:`cagesim.plots.validation`) into ``folder``.
 
-    Returns the written paths by name (``report``, ``agreement``, ``margins`` and,
-    when there is a contradiction or a failed certificate, ``worst_contradiction``).
+    Returns the written paths by name (``report``, ``agreement``, ``margins``, ``power``,
+    ``quality_physics`` for clearance campaigns and, when there is a contradiction or a failed
+    certificate, ``worst_contradiction``).
     """
     import json
 
@@ -358,6 +407,11 @@ def write_report(report: ValidationReport, plan: Plan, trials: list[TrialRecord]
     paths = {"report": out / "report.json"}
     paths["report"].write_text(json.dumps(to_jsonable(report.to_dict()), indent=2) + "\n", encoding="utf-8")
     ctx = plan.context
+    rows = (report.theory_section or {}).get("rows")
+    if rows:  # the clearance theory: escape rate against the certified clearance (and escape energy)
+        from cagesim.plots.clearance_campaign import plot_quality_physics
+
+        paths["quality_physics"] = plot_quality_physics(out / "quality_physics.png", rows, report.theory_section, f"{plot_title(plan)}: {len(rows)} placements")
     if report.power:
         from cagesim.plots.power import plot_power
 
