@@ -4,7 +4,7 @@ Layout of a dataset folder::
 
     DIR/dataset.json            settings, parts (id, hash, vertices), shard list: what --resume checks
     DIR/shards/*.parquet        the rows (schema: :mod:`cagesim.datasets.schema`), one file per shard
-    DIR/timing/*.parquet        seconds per row, one file per shard (kept apart: timings differ from
+    DIR/timing/*.parquet        CPU seconds per row, one file per shard (kept apart: timings differ from
                                 run to run, the shards do not)
     DIR/README.md               the dataset card
 
@@ -30,7 +30,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from analytic import CageStatus, Polygon, check_proof, free_robot_margin, verify_cage
+from analytic import CageStatus, Polygon, check_proof, escape_clearance, escape_energy, free_robot_margin, verify_cage
 from cagesim._version import __version__
 from cagesim.datasets.sampling import DESIGNS, place, row_rng
 from cagesim.datasets.schema import COLUMNS, SCHEMA_VERSION, arrow_schema
@@ -39,8 +39,11 @@ from cagesim.validation.backends import Backend, SerialBackend
 
 __all__ = ["MEASURES", "DatasetSettings", "DatasetPart", "DatasetSummary", "load_parts", "shard_plan", "build_dataset", "label_row"]
 
-#: Measures a dataset can carry (the verdict always).
-MEASURES = ("verdict", "margin")
+#: Measures a dataset can carry (the verdict always). Each costs more than the one before: the
+#: verdict one :func:`analytic.verify_cage` run, the margin a bisection of them, the clearance a
+#: search over grown radii (:func:`analytic.escape_clearance`), the energy a bottleneck search
+#: (:func:`analytic.escape_energy`). Only the measures asked for are computed.
+MEASURES = ("verdict", "margin", "clearance", "energy")
 
 Progress = Callable[[int, int, str], None]
 
@@ -73,7 +76,10 @@ class DatasetSettings:
     shard_rows : int
         Placements per shard.
     tolerance : float
-        ``verify_cage`` tolerance (fraction of D).
+        ``verify_cage`` tolerance (fraction of D); also the target gap of the clearance bounds
+        (fraction of D) and of the energy bounds (fraction of ``g · D``).
+    field : (float, float)
+        The constant field (acceleration) of the ``energy`` measure, e.g. ``(0, -1)``.
     """
 
     robots: tuple[int, ...] = (3, 4)
@@ -84,6 +90,7 @@ class DatasetSettings:
     seed: int = 0
     shard_rows: int = 50
     tolerance: float = 0.01
+    field: tuple[float, float] = (0.0, -1.0)
 
     def __post_init__(self) -> None:
         if not self.robots or any(isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= 16 for k in self.robots):
@@ -101,6 +108,10 @@ class DatasetSettings:
             raise UsageError(f"--shard-rows should be >= 1, got {self.shard_rows}")
         if not (0 < self.tolerance < 1):
             raise UsageError(f"--tolerance should be in (0, 1), got {self.tolerance}")
+        f = tuple(self.field)
+        if len(f) != 2 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in f):
+            raise UsageError(f"--field should be two finite numbers X,Y, got {self.field}")
+        object.__setattr__(self, "field", (float(f[0]), float(f[1])))
 
 
 @dataclass(frozen=True)
@@ -183,10 +194,20 @@ def _path_length(path: np.ndarray | None) -> float | None:
     return float(np.hypot(d[:, 0], d[:, 1]).sum())
 
 
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
 def label_row(part: DatasetPart, polygon: Polygon, k: int, row: int, settings: DatasetSettings) -> tuple[dict[str, Any], float]:
-    """One row of the dataset and the seconds it took to label (placement drawn, verdict, margin, proof check)."""
+    """One row of the dataset and the CPU seconds (of the labelling process) it took to label it.
+
+    The placement is drawn from the row's own random stream; the verdict comes from
+    :func:`analytic.free_robot_margin` (with ``margin``) or :func:`analytic.verify_cage`, a capture
+    proof is re-checked with :func:`analytic.check_proof`; ``clearance`` and ``energy`` run
+    :func:`analytic.escape_clearance` and :func:`analytic.escape_energy` only when asked for.
+    """
     robots = place(polygon, k, settings.radius, settings.design, row_rng(settings.seed, part.key, k, row))
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     margin = None
     if "margin" in settings.measures:
         fm = free_robot_margin(polygon, robots, settings.radius, tolerance=settings.tolerance)
@@ -195,7 +216,6 @@ def label_row(part: DatasetPart, polygon: Polygon, k: int, row: int, settings: D
         verdict = verify_cage(polygon, robots, settings.radius, tolerance=settings.tolerance)
         evaluations = int(verdict.evaluations)
     checked = bool(check_proof(polygon, robots, settings.radius, verdict.proof)) if verdict.status == CageStatus.CAPTURED else None
-    seconds = time.perf_counter() - t0
     values = {
         "part_id": part.id,
         "part_sha256": part.sha256,
@@ -210,9 +230,22 @@ def label_row(part: DatasetPart, polygon: Polygon, k: int, row: int, settings: D
         "proof_checked": checked,
         "escape_path_length": _path_length(verdict.path) if verdict.status == CageStatus.ESCAPES else None,
         "margin": margin,
+        "clearance_status": None,
+        "clearance_lower": None,
+        "clearance_upper": None,
+        "energy_status": None,
+        "energy_lower": None,
+        "energy_upper": None,
+        "field": None,
         "code_version": __version__,
     }
-    return values, seconds
+    if "clearance" in settings.measures:
+        ec = escape_clearance(polygon, robots, settings.radius, tolerance=settings.tolerance)
+        values.update(clearance_status=ec.status.value, clearance_lower=_finite(ec.lower), clearance_upper=_finite(ec.upper))
+    if "energy" in settings.measures:
+        en = escape_energy(polygon, robots, settings.radius, field=settings.field, tolerance=settings.tolerance)
+        values.update(energy_status=en.status.value, energy_lower=_finite(en.lower), energy_upper=_finite(en.upper), field=list(settings.field))
+    return values, time.process_time() - t0
 
 
 def _label_shard(context: tuple[list[DatasetPart], DatasetSettings], task: ShardTask) -> tuple[ShardTask, list[dict[str, Any]], list[float]]:
@@ -328,7 +361,7 @@ def build_dataset(
         for task, rows, seconds in backend.imap(_label_shard, (list(parts), settings), todo, batch_size=1):
             table = pa.Table.from_pylist(rows, schema=schema)
             _write_atomic(table, folder / "shards" / task.name)
-            timing = pa.table({"row": pa.array([r["row"] for r in rows], pa.int32()), "seconds": pa.array(seconds, pa.float64())})
+            timing = pa.table({"row": pa.array([r["row"] for r in rows], pa.int32()), "cpu_seconds": pa.array(seconds, pa.float64())})
             _write_atomic(timing, folder / "timing" / task.name)
             done += task.rows
             labelled += task.rows

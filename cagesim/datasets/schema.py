@@ -10,7 +10,7 @@ from typing import Any
 __all__ = ["COLUMNS", "arrow_schema", "SCHEMA_VERSION"]
 
 #: Bumped when a column is added, removed or changes meaning.
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 #: ``(name, arrow type name, unit, what null means / description)``, in column order.
 COLUMNS: tuple[tuple[str, str, str, str], ...] = (
@@ -27,6 +27,23 @@ COLUMNS: tuple[tuple[str, str, str, str], ...] = (
     ("proof_checked", "bool", "", "check_proof re-derived the capture proof (null unless captured)"),
     ("escape_path_length", "float64", "part units", "length of the escape path of the part's reference point (null unless escapes)"),
     ("margin", "float64", "part units", "certified margin of the last robot (free_robot_margin; null when not measured)"),
+    ("clearance_status", "string", "", "escape_clearance status: caged, escapes, narrow or undecided (null when not measured)"),
+    (
+        "clearance_lower",
+        "float64",
+        "part units",
+        "the escape clearance is at least this, an escape path of that clearance is known (null: none proved, or caged)",
+    ),
+    (
+        "clearance_upper",
+        "float64",
+        "part units",
+        "the escape clearance is at most this, by a capture proof or the start clearance (null when caged or not measured)",
+    ),
+    ("energy_status", "string", "", "escape_energy status under field: bounded, infinite (caged) or gap (null when not measured)"),
+    ("energy_lower", "float64", "part units × field", "no escape costs less energy per unit mass (null when infinite or not measured)"),
+    ("energy_upper", "float64", "part units × field", "an escape path costs at most this energy per unit mass (null when none found, infinite or not measured)"),
+    ("field", "list<float64, 2>", "part units / T²", "the constant field (acceleration) of the energy (null when not measured)"),
     ("code_version", "string", "", "cagesim version that computed the row"),
 )
 
@@ -42,6 +59,7 @@ def arrow_schema() -> Any:
         "float64": pa.float64(),
         "bool": pa.bool_(),
         "list<list<float64, 2>>": pa.list_(pa.list_(pa.float64(), 2)),
+        "list<float64, 2>": pa.list_(pa.float64(), 2),
     }
     fields = [
         pa.field(name, types[kind], nullable=True, metadata={"unit": unit, "description": doc})

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -121,7 +123,7 @@ def test_shard_plan_and_worker():
 
 @pytest.mark.parametrize(
     "kwargs,words",
-    [({"robots": ()}, "--robots"), ({"per_part": 0}, "--per-part"), ({"measures": ("verdict", "energy")}, "energy"), ({"design": "grid"}, "--design")],
+    [({"robots": ()}, "--robots"), ({"per_part": 0}, "--per-part"), ({"measures": ("verdict", "bogus")}, "bogus"), ({"field": (0.0, float("nan"))}, "--field"), ({"design": "grid"}, "--design")],
 )
 def test_bad_settings(kwargs, words):
     with pytest.raises(UsageError, match=words):
@@ -143,8 +145,14 @@ def test_cli_dataset(tmp_path, capsys):
     assert "--resume" in capsys.readouterr().err
     assert main([*argv, "--resume"]) == 0
     assert json.loads(capsys.readouterr().out)["skipped"] == 2
-    assert main(["dataset", str(NINEGON), "--out", str(tmp_path / "e"), "--measures", "verdict,clearance"]) == 2
-    assert "clearance not available" in capsys.readouterr().err
+    assert main(["dataset", str(NINEGON), "--out", str(tmp_path / "e"), "--measures", "verdict,width"]) == 2
+    assert "width not available" in capsys.readouterr().err
+    assert main(["dataset", str(NINEGON), "--out", str(tmp_path / "e"), "--field", "0"]) == 2
+    assert "--field" in capsys.readouterr().err
+    assert main(["dataset", "--out", str(tmp_path / "e")]) == 2
+    assert "PARTS" in capsys.readouterr().err
+    assert main(["dataset", "--verify", str(tmp_path / "nothing")]) == 2
+    assert "not a dataset folder" in capsys.readouterr().err
 
 
 @pytest.mark.ray
@@ -159,3 +167,121 @@ def test_ray_writes_the_same_bytes(tmp_path, parts):
     finally:
         backend.close()
     assert _shard_bytes(tmp_path / "ray") == _shard_bytes(tmp_path / "serial")
+
+
+# ---------------------------------------------------------------- clearance, energy, card pictures, verify
+ALL = DatasetSettings(
+    robots=(3, 4), per_part=2, shard_rows=2, design="near-contact", seed=5, radius=0.05,
+    measures=("verdict", "margin", "clearance", "energy"), field=(0.0, -2.0),
+)
+
+
+@pytest.fixture(scope="module")
+def labelled(tmp_path_factory, parts):
+    out = tmp_path_factory.mktemp("all") / "d"
+    build_dataset(parts, ALL, out)
+    return out
+
+
+def test_clearance_and_energy_columns_are_the_certified_bounds(labelled, parts):
+    from analytic import escape_clearance, escape_energy
+
+    df = cds.open(labelled).to_table().to_pandas()
+    assert len(df) == 8
+    for _, r in df.iterrows():
+        P = np.array(next(p.vertices for p in parts if p.id == r["part_id"]))
+        robots = np.array([list(x) for x in r["robots"]])
+        ec = escape_clearance(P, robots, 0.05, tolerance=ALL.tolerance)
+        assert r["clearance_status"] == ec.status.value
+        if ec.status.value == "caged":
+            assert r["verdict"] == "captured" and pd_null(r["clearance_lower"]) and pd_null(r["clearance_upper"])
+        else:
+            assert r["clearance_upper"] == ec.upper and r["clearance_lower"] <= r["clearance_upper"]
+        en = escape_energy(P, robots, 0.05, field=(0.0, -2.0), tolerance=ALL.tolerance)
+        assert r["energy_status"] == en.status.value and list(r["field"]) == [0.0, -2.0]
+        if en.status.value == "infinite":
+            assert pd_null(r["energy_lower"]) and pd_null(r["energy_upper"])
+        else:
+            assert r["energy_lower"] == en.lower and r["energy_lower"] <= r["energy_upper"]
+
+
+def pd_null(v):
+    return v is None or (isinstance(v, float) and np.isnan(v))
+
+
+def test_measures_not_asked_for_are_null(tmp_path, parts):
+    build_dataset(parts[:1], FAST, tmp_path / "d")
+    df = cds.open(tmp_path / "d").to_table().to_pandas()
+    for col in ("margin", "clearance_status", "clearance_lower", "clearance_upper", "energy_status", "energy_lower", "energy_upper", "field"):
+        assert df[col].isna().all(), col
+
+
+def test_card_has_pictures_of_every_measured_label(labelled):
+    card = (labelled / "README.md").read_text()
+    links = re.findall(r"!\[[^]]*\]\((card/[^)]+\.png)\)", card)
+    names = {Path(x).name for x in links}
+    assert {"verdicts.png", "margin.png", "escape_clearance.png", "escape_energy.png", "labelling_time.png"} <= names
+    for rel in links:
+        data = (labelled / rel).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 2000
+    for words in ("clearance status", "energy status", "clearance lower bound", "rows per CPU-second", "--verify", "polars"):
+        assert words in card
+
+
+def test_verify_finds_nothing_wrong_in_a_fresh_dataset(labelled):
+    from cagesim.datasets.verify import verify_dataset
+
+    report = verify_dataset(labelled, sample=8)
+    assert report.ok and report.sampled == 8 and report.rows == 8
+    for check in ("placement", "verdict", "margin", "clearance", "energy"):
+        assert report.checks[check] == 8
+    escapes = int((cds.open(labelled).to_table().to_pandas()["verdict"] == "escapes").sum())
+    assert sum(report.replays.values()) == escapes and report.replays.get("escaped", 0) >= 1
+
+
+def _tamper(folder, column, change):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    shard = sorted((folder / "shards").glob("*.parquet"))[0]
+    table = pq.read_table(shard)
+    values = table.column(column).to_pylist()
+    values[0] = change(values[0])
+    i = table.schema.get_field_index(column)
+    pq.write_table(table.set_column(i, table.schema.field(i), pa.array(values, table.schema.field(i).type)), shard)
+    return table.column("row")[0].as_py()
+
+
+@pytest.mark.parametrize(
+    "column,change,check",
+    [
+        ("margin", lambda m: m + 0.01, "margin"),
+        ("clearance_upper", lambda u: 0.5 if u is None else u * 2, "clearance"),
+        ("verdict", lambda v: "captured" if v == "escapes" else "escapes", "verdict"),
+        ("robots", lambda rs: [[x + 0.001, y] for x, y in rs], "placement"),
+    ],
+)
+def test_verify_reports_a_tampered_row_and_exits_1(tmp_path, labelled, capsys, column, change, check):
+    import shutil
+
+    copy = tmp_path / "d"
+    shutil.copytree(labelled, copy)
+    row = _tamper(copy, column, change)
+    assert main(["dataset", "--verify", str(copy), "--sample", "8", "--no-physics", "--json"]) == 1
+    report = json.loads(capsys.readouterr().out)
+    assert any(m["check"] == check and m["row"] == row for m in report["mismatches"])
+    assert main(["dataset", "--verify", str(labelled), "--sample", "2", "--no-physics"]) == 0
+    assert "no mismatch" in capsys.readouterr().out
+
+
+def test_glyph_outlines_are_simple_polygons_from_installed_fonts():
+    from analytic import Polygon
+    from cagesim.datasets.glyphs import glyph_outlines
+
+    gs = glyph_outlines(6, tolerance=0.001)
+    assert len({g.id for g in gs}) == 6
+    for g in gs:
+        P = Polygon.from_points(g.vertices)
+        assert P.n == len(g.vertices) >= 8 and P.area > 0 and g.hausdorff <= 0.001 + 1e-12
+    with pytest.raises(UsageError, match="glyphs"):
+        glyph_outlines(100_000)
