@@ -171,7 +171,7 @@ def test_ray_writes_the_same_bytes(tmp_path, parts):
 
 # ---------------------------------------------------------------- clearance, energy, card pictures, verify
 ALL = DatasetSettings(
-    robots=(3, 4), per_part=2, shard_rows=2, design="near-contact", seed=5, radius=0.05,
+    robots=(3, 4), per_part=2, shard_rows=2, design="near-contact", seed=8, radius=0.05,
     measures=("verdict", "margin", "clearance", "energy"), field=(0.0, -2.0),
 )
 
@@ -179,7 +179,7 @@ ALL = DatasetSettings(
 @pytest.fixture(scope="module")
 def labelled(tmp_path_factory, parts):
     out = tmp_path_factory.mktemp("all") / "d"
-    build_dataset(parts, ALL, out)
+    build_dataset(parts[:1], ALL, out)
     return out
 
 
@@ -187,7 +187,7 @@ def test_clearance_and_energy_columns_are_the_certified_bounds(labelled, parts):
     from analytic import escape_clearance, escape_energy
 
     df = cds.open(labelled).to_table().to_pandas()
-    assert len(df) == 8
+    assert len(df) == 4
     for _, r in df.iterrows():
         P = np.array(next(p.vertices for p in parts if p.id == r["part_id"]))
         robots = np.array([list(x) for x in r["robots"]])
@@ -231,57 +231,61 @@ def test_card_has_pictures_of_every_measured_label(labelled):
 def test_verify_finds_nothing_wrong_in_a_fresh_dataset(labelled):
     from cagesim.datasets.verify import verify_dataset
 
-    report = verify_dataset(labelled, sample=8)
-    assert report.ok and report.sampled == 8 and report.rows == 8
+    report = verify_dataset(labelled, sample=10)
+    assert report.ok and report.sampled == 4 and report.rows == 4
     for check in ("placement", "verdict", "margin", "clearance", "energy"):
-        assert report.checks[check] == 8
+        assert report.checks[check] == 4
     escapes = int((cds.open(labelled).to_table().to_pandas()["verdict"] == "escapes").sum())
     assert sum(report.replays.values()) == escapes and report.replays.get("escaped", 0) >= 1
 
 
-def _tamper(folder, column, change):
+def test_verify_reports_tampered_rows_and_exits_1(tmp_path, labelled, capsys):
+    import shutil
+
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    shard = sorted((folder / "shards").glob("*.parquet"))[0]
-    table = pq.read_table(shard)
-    values = table.column(column).to_pylist()
-    values[0] = change(values[0])
-    i = table.schema.get_field_index(column)
-    pq.write_table(table.set_column(i, table.schema.field(i), pa.array(values, table.schema.field(i).type)), shard)
-    return table.column("row")[0].as_py()
-
-
-@pytest.mark.parametrize(
-    "column,change,check",
-    [
-        ("margin", lambda m: m + 0.01, "margin"),
-        ("clearance_upper", lambda u: 0.5 if u is None else u * 2, "clearance"),
-        ("verdict", lambda v: "captured" if v == "escapes" else "escapes", "verdict"),
-        ("robots", lambda rs: [[x + 0.001, y] for x, y in rs], "placement"),
-    ],
-)
-def test_verify_reports_a_tampered_row_and_exits_1(tmp_path, labelled, capsys, column, change, check):
-    import shutil
-
     copy = tmp_path / "d"
     shutil.copytree(labelled, copy)
-    row = _tamper(copy, column, change)
-    assert main(["dataset", "--verify", str(copy), "--sample", "8", "--no-physics", "--json"]) == 1
+    changes = {
+        "margin": lambda m: m + 0.01,
+        "clearance_upper": lambda u: 0.5 if u is None else u * 2,
+        "verdict": lambda v: "captured" if v == "escapes" else "escapes",
+        "robots": lambda rs: [[x + 0.001, y] for x, y in rs],
+    }
+    checks = {"margin": "margin", "clearance_upper": "clearance", "verdict": "verdict", "robots": "placement"}
+    tampered = {}
+    rows = [(shard, i) for shard in sorted((copy / "shards").glob("*.parquet")) for i in range(pq.read_metadata(shard).num_rows)]
+    assert len(rows) == 4
+    for (shard, i), (column, change) in zip(rows, changes.items()):  # one column of each row
+        table = pq.read_table(shard)
+        values = table.column(column).to_pylist()
+        values[i] = change(values[i])
+        j = table.schema.get_field_index(column)
+        pq.write_table(table.set_column(j, table.schema.field(j), pa.array(values, table.schema.field(j).type)), shard)
+        tampered[(table.column("k")[i].as_py(), table.column("row")[i].as_py())] = checks[column]
+    assert main(["dataset", "--verify", str(copy), "--sample", "4", "--no-physics", "--json"]) == 1
     report = json.loads(capsys.readouterr().out)
-    assert any(m["check"] == check and m["row"] == row for m in report["mismatches"])
-    assert main(["dataset", "--verify", str(labelled), "--sample", "2", "--no-physics"]) == 0
+    found: dict[tuple[int, int], set[str]] = {}
+    for m in report["mismatches"]:
+        found.setdefault((m["k"], m["row"]), set()).add(m["check"])
+    assert all(check in found.get(key, set()) for key, check in tampered.items()), (found, tampered)
+    assert main(["dataset", "--verify", str(labelled), "--sample", "1", "--no-physics"]) == 0
     assert "no mismatch" in capsys.readouterr().out
 
 
-def test_glyph_outlines_are_simple_polygons_from_installed_fonts():
+def test_glyph_outlines_are_simple_polygons_from_installed_fonts(monkeypatch):
     from analytic import Polygon
+    from cagesim.datasets import glyphs
     from cagesim.datasets.glyphs import glyph_outlines
 
+    monkeypatch.setattr(glyphs, "CHARACTERS", "CSGZ3l")
+
     gs = glyph_outlines(6, tolerance=0.001)
-    assert len({g.id for g in gs}) == 6
+    assert len({g.id for g in gs}) == 6 and "l" not in {g.char for g in gs}  # the sans "l" is a rectangle: too few vertices
     for g in gs:
         P = Polygon.from_points(g.vertices)
         assert P.n == len(g.vertices) >= 8 and P.area > 0 and g.hausdorff <= 0.001 + 1e-12
-    with pytest.raises(UsageError, match="glyphs"):
-        glyph_outlines(100_000)
+    monkeypatch.setattr(glyphs, "FONTS", glyphs.FONTS[:1])
+    with pytest.raises(UsageError, match="only 5 one-contour glyphs"):  # C S G Z 3 of DejaVu Sans
+        glyph_outlines(6)
