@@ -31,8 +31,8 @@ for p in (str(ROOT), str(ROOT / "benchmarks")):
         sys.path.insert(0, p)
 
 import numpy as np  # noqa: E402
-
 from _reference import print_reference  # noqa: E402
+
 from analytic import Polygon  # noqa: E402
 from cagesim.datasets import DatasetPart, DatasetSettings, build_dataset, label_row  # noqa: E402
 from cagesim.datasets.build import _vertices_hash  # noqa: E402

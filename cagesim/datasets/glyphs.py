@@ -16,7 +16,7 @@ from __future__ import annotations
 import hashlib
 import os
 from dataclasses import dataclass
-from typing import Iterator
+from typing import Any, Iterator
 
 import numpy as np
 from numpy.typing import NDArray
@@ -68,7 +68,7 @@ def _font_dir() -> str:
     return os.path.join(os.path.dirname(matplotlib.__file__), "mpl-data", "fonts", "ttf")
 
 
-def _rings(path: object, eps: float) -> list[FloatArray]:
+def _rings(path: Any, eps: float) -> list[FloatArray]:
     """The closed contours of a matplotlib Path, curves flattened to within ``eps``."""
     from matplotlib.path import Path as MPath
 
@@ -76,8 +76,8 @@ def _rings(path: object, eps: float) -> list[FloatArray]:
 
     rings: list[FloatArray] = []
     ring: list[FloatArray] = []
-    verts = np.asarray(path.vertices, float)  # type: ignore[attr-defined]
-    codes = path.codes  # type: ignore[attr-defined]
+    verts = np.array(path.vertices, dtype=np.float64)
+    codes = path.codes
     i = 0
     while i < len(verts):
         code = codes[i]
@@ -119,7 +119,7 @@ def _one_glyph(font: str, char: str, flatten: float, tolerance: float) -> GlyphO
     from cagesim.importers.outline import assemble, simplify
 
     tp = TextPath((0, 0), char, size=1.0, prop=FontProperties(fname=os.path.join(_font_dir(), font)))
-    rough = [r for r in tp.to_polygons(closed_only=True) if len(r) >= 4]
+    rough = [r for r in tp.to_polygons(closed_only=True) if np.shape(r)[0] >= 4]
     if len(rough) != 1:
         return None
     try:
