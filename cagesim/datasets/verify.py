@@ -7,9 +7,11 @@ For every sampled row, from the manifest and the row alone:
 * the verdict: :func:`analytic.verify_cage` (or :func:`analytic.free_robot_margin`, as the build)
   gives the same status, slices and path length;
 * a capture: :func:`analytic.check_proof` accepts the proof (the row says ``proof_checked``);
-* an escape: the escape path is replayed in the physics harness
-  (:meth:`cagesim.physics.AdversarialShaker.from_pose_path` under :func:`cagesim.physics.run_trial`,
-  at the radius the physics uses) and must end ``escaped``;
+* an escape: the widest escape path known (the clearance's, when measured, else the verdict's)
+  is replayed in the physics harness (:meth:`cagesim.physics.AdversarialShaker.from_pose_path`
+  under :func:`cagesim.physics.run_trial`) and must end ``escaped``. The physics simulates discs
+  of at least its floor radius (0.02 D); a path that does not clear discs of that radius
+  (:func:`analytic.path_clearance`) is not replayed and counted ``skipped``;
 * the margin, the clearance and energy bounds: recomputed, equal to the stored ones within
   ``TOL.coincide · D`` (the labels are deterministic); a clearance ``lower`` is re-certified on
   its own escape path with :func:`analytic.path_clearance`, an ``upper`` by a capture proof
