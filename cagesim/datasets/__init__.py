@@ -1,7 +1,8 @@
 """Labelled caging datasets: parts × robot placements → certified labels in Parquet shards.
 
 Needs the ``dataset`` extra (pyarrow). :func:`build_dataset` writes a dataset folder (shards, a
-manifest, per-row timings, a card); :func:`open` reads it back as a pyarrow Dataset.
+manifest, per-row CPU timings, a card with pictures); :func:`open` reads it back as a pyarrow
+Dataset; :func:`verify_dataset` re-derives a random sample of its rows.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from cagesim.datasets.build import (
     shard_plan,
 )
 from cagesim.datasets.schema import COLUMNS, arrow_schema
+from cagesim.datasets.verify import Mismatch, VerifyReport, verify_dataset
 from cagesim.errors import UsageError
 
 __all__ = [
@@ -34,6 +36,9 @@ __all__ = [
     "MEASURES",
     "COLUMNS",
     "arrow_schema",
+    "verify_dataset",
+    "VerifyReport",
+    "Mismatch",
 ]
 
 

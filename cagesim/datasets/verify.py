@@ -240,12 +240,18 @@ def verify_dataset(
     UsageError
         Not a dataset folder, or ``sample < 1``.
     """
-    from cagesim.datasets import open as open_dataset
+    from cagesim.datasets.build import _pyarrow
+    from cagesim.datasets.schema import arrow_schema
 
     if sample < 1:
         raise UsageError(f"--sample should be >= 1, got {sample}")
     root = Path(folder)
-    table = open_dataset(root).to_table()
+    if not (root / "dataset.json").is_file() or not (root / "shards").is_dir():
+        raise UsageError(f"{folder}: not a dataset folder (no dataset.json and shards/)")
+    _pyarrow()
+    import pyarrow.dataset as ds
+
+    table = ds.dataset(root / "shards", format="parquet", schema=arrow_schema()).to_table()
     manifest = json.loads((root / "dataset.json").read_text(encoding="utf-8"))
     s = dict(manifest["settings"])
     s["robots"] = tuple(s["robots"])
