@@ -87,6 +87,7 @@ class VerifyReport:
 
     @property
     def ok(self) -> bool:
+        """No mismatch was found."""
         return not self.mismatches
 
 
