@@ -232,6 +232,27 @@ class Resolution:
         grows with the obstacles' vertices).
     clearance_halvings : int
         Largest number of halving rounds of that check (a bound is returned either way).
+    widen_step : float
+        The widening of an escape path (:func:`analytic.cage.clearance.widen_path`) resamples it at
+        this largest point displacement (fraction of D) between poses.
+    widen_start : float
+        Its first move (fraction of D, largest point displacement).
+    widen_max : float
+        Its largest move (fraction of D).
+    widen_min : float
+        It stops when its move is below this fraction of the target gap.
+    widen_gradient : float
+        Finite-difference step (fraction of D) of the distance gradients it follows.
+    widen_directions : int
+        Directions across the path it compares at each move.
+    widen_moves : int
+        Largest number of moves it tries.
+    widen_rays : int
+        Straight translations of the start (evenly spread directions) widened as candidate paths.
+    widen_screen : int
+        Moves each candidate gets before the best are widened fully.
+    widen_keep : int
+        Candidates widened fully.
     """
 
     probe_spread: float = 100.0
@@ -273,6 +294,16 @@ class Resolution:
     clearance_check: float = 0.05
     clearance_obstacle: float = 0.25
     clearance_halvings: int = 24
+    widen_step: float = 0.01
+    widen_start: float = 0.02
+    widen_min: float = 0.02
+    widen_gradient: float = 1e-5
+    widen_directions: int = 48
+    widen_moves: int = 400
+    widen_rays: int = 8
+    widen_screen: int = 25
+    widen_keep: int = 2
+    widen_max: float = 0.08
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

@@ -1,6 +1,8 @@
 """Escape clearance: median time per placement and the gap reached, ~100-vertex outlines, 3–4 robots.
 
-Run: ``python benchmarks/bench_clearance.py [--quick] [--tolerance T]`` (``--quick``: 4 placements).
+Run: ``python benchmarks/bench_clearance.py [--quick] [--tolerance T] [--no-baseline]`` (``--quick``: 4
+placements). The same placements are timed on the baseline revision (``benchmarks/_baseline.py``)
+in a subprocess and printed beside (old: about 12 s CPU each).
 
 Outlines: seeded 100-vertex non-convex stars (``bench_cage.star``) and the letter S of
 ``scenarios/cage/letter_s_open.toml`` resampled to 102 boundary vertices (same shape, more
@@ -20,7 +22,6 @@ import argparse
 import math
 import os
 import sys
-import time
 import tomllib
 from pathlib import Path
 
@@ -31,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from analytic import ClearanceStatus, Polygon, escape_clearance  # noqa: E402
+from analytic import ClearanceStatus, Polygon  # noqa: E402
 from benchmarks.bench_cage import ring_robots, star  # noqa: E402
 
 ANCHOR = "CageClearanceNN (Welle et al. 2021): < 6 ms per placement on a GTX 1080, uncertified"
@@ -62,40 +63,77 @@ def placements(count: int, seed: int = 18) -> list[tuple[str, Polygon, np.ndarra
     return out
 
 
+#: The timing loop, run here on this tree and in a subprocess on the baseline revision's packages.
+SNIPPET = """
+import json, math, time
+from analytic import escape_clearance
+from bench_clearance import placements
+out = []
+for name, P, R in placements({n}):
+    w0, c0 = time.perf_counter(), time.process_time()
+    e = escape_clearance(P, R, 0.0, tolerance={tol})
+    out.append(dict(name=name, n=P.n, status=e.status.value, lower=e.lower / P.diameter, upper=e.upper / P.diameter,
+                    gap=e.relative_gap, runs=e.runs, wall=1e3 * (time.perf_counter() - w0), cpu=1e3 * (time.process_time() - c0)))
+print(json.dumps(out))
+"""
+
+
+def measure(n: int, tol: float) -> list[dict[str, object]]:
+    """The records of :data:`SNIPPET` on this tree."""
+    import json
+    import subprocess
+
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(ROOT / "benchmarks")])
+    proc = subprocess.run([sys.executable, "-c", SNIPPET.format(n=n, tol=tol)], cwd=ROOT, env=env, check=True, stdout=subprocess.PIPE, text=True)
+    return json.loads(proc.stdout.splitlines()[-1])  # type: ignore[no-any-return]
+
+
+def summary(label: str, recs: list[dict[str, object]]) -> None:
+    """Print the table and the medians of one run."""
+    print(f"{label}:")
+    print(f"  {'placement':<16} {'n':>4} {'status':<9} {'lower/D':>8} {'upper/D':>8} {'gap/D':>7} {'runs':>4} {'ms wall':>8} {'ms cpu':>7}")
+    walls, cpus, gaps = [], [], []
+    for r in recs:
+        lo = f"{r['lower']:8.4f}" if math.isfinite(float(r["lower"])) else f"{'-':>8}"  # type: ignore[arg-type]
+        up = f"{r['upper']:8.4f}" if math.isfinite(float(r["upper"])) else f"{'-':>8}"  # type: ignore[arg-type]
+        g = float(r["gap"])  # type: ignore[arg-type]
+        gap = f"{g:7.3%}" if math.isfinite(g) else f"{'-':>7}"
+        print(f"  {r['name']:<16} {r['n']:4d} {r['status']:<9} {lo} {up} {gap} {r['runs']:4d} {r['wall']:8.0f} {r['cpu']:7.0f}", flush=True)
+        if r["status"] != ClearanceStatus.CAGED.value:
+            walls.append(float(r["wall"]))  # type: ignore[arg-type]
+            cpus.append(float(r["cpu"]))  # type: ignore[arg-type]
+        if r["status"] == ClearanceStatus.ESCAPES.value:
+            gaps.append(g)
+    counts = {s.value: sum(1 for r in recs if r["status"] == s.value) for s in ClearanceStatus}
+    print("  statuses: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    if walls:
+        print(f"  non-caged placements: median {np.median(walls):.0f} ms wall, {np.median(cpus):.0f} ms CPU (p90 {np.percentile(walls, 90):.0f} ms wall)")
+    if gaps:
+        print(f"  largest gap of the 'escapes' results: {max(gaps):.3%} of D (goal ≤ 0.5 %)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="4 placements")
     ap.add_argument("--count", type=int, default=12)
     ap.add_argument("--tolerance", type=float, default=0.005)
+    ap.add_argument("--no-baseline", action="store_true", help="skip the old code's run")
     a = ap.parse_args()
     n = 4 if a.quick else a.count
     print(f"escape_clearance at tolerance {a.tolerance:.2%} of D, {n} placements; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    print(f"{'placement':<16} {'n':>4} {'status':<9} {'lower/D':>8} {'upper/D':>8} {'gap/D':>7} {'runs':>4} {'ms wall':>8} {'ms cpu':>7}")
-    walls, cpus, gaps, statuses = [], [], [], []
-    for name, P, R in placements(n):
-        w0, c0 = time.perf_counter(), time.process_time()
-        e = escape_clearance(P, R, 0.0, tolerance=a.tolerance)
-        w, c = 1e3 * (time.perf_counter() - w0), 1e3 * (time.process_time() - c0)
-        D = P.diameter
-        statuses.append(e.status)
-        lo = f"{e.lower / D:8.4f}" if math.isfinite(e.lower) else f"{'-':>8}"
-        up = f"{e.upper / D:8.4f}" if math.isfinite(e.upper) else f"{'-':>8}"
-        gap = f"{e.relative_gap:7.3%}" if math.isfinite(e.relative_gap) else f"{'-':>7}"
-        print(f"{name:<16} {P.n:4d} {e.status.value:<9} {lo} {up} {gap} {e.runs:4d} {w:8.0f} {c:7.0f}", flush=True)
-        if e.status != ClearanceStatus.CAGED:
-            walls.append(w)
-            cpus.append(c)
-        if e.status == ClearanceStatus.ESCAPES:
-            gaps.append(e.relative_gap)
-    counts = {s.value: statuses.count(s) for s in ClearanceStatus}
-    print("statuses: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
-    if walls:
-        print(
-            f"non-caged placements: median {np.median(walls):.0f} ms wall, {np.median(cpus):.0f} ms CPU "
-            f"(p90 {np.percentile(walls, 90):.0f} ms wall) — goal ≤ 30 ms; {ANCHOR}"
-        )
-    if gaps:
-        print(f"largest gap of the 'escapes' results: {max(gaps):.3%} of D (goal ≤ 0.5 %)")
+    print(f"goal: median ≤ 30 ms per placement with gap ≤ 0.5 % D; anchor: {ANCHOR}")
+    new = measure(n, a.tolerance)
+    summary("this tree", new)
+    if not a.no_baseline:
+        from benchmarks._baseline import BASELINE, run_baseline
+
+        old = run_baseline(BASELINE, SNIPPET.format(n=n, tol=a.tolerance))
+        summary(f"baseline {BASELINE} (whole verifier runs bisecting ε)", old)
+        c_new = np.median([float(r["cpu"]) for r in new if r["status"] != "caged"] or [math.nan])
+        c_old = np.median([float(r["cpu"]) for r in old if r["status"] != "caged"] or [math.nan])
+        print(f"median CPU per non-caged placement: {c_old:.0f} ms old, {c_new:.0f} ms new ({c_old / c_new:.1f}× faster)")
+    print(f"load average at the end {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

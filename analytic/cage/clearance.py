@@ -28,7 +28,19 @@ Bounds
   :func:`analytic.check_proof` accepts — or, when the start is the narrowest point, with the
   start clearance ``d₀`` itself (``upper_by == "start"``, an exact distance).
 
-The search runs over ``ε`` between the two, each step one :func:`analytic.verify_cage` run at
+The search
+----------
+1. **Widest path first** (:func:`widest_paths`): the verifier's escape path at ``radius`` and
+   :data:`RES.widen_rays <analytic.tolerance.Resolution>` straight translations of the start are
+   widened by a local maximin optimisation (:func:`widen_path`: the narrowest pose is moved
+   across the path where every nearly-active distance grows, the robots' distances signed so a
+   colliding ray is pushed out); each result counts only through the independent check above.
+2. **One capture-only run** (:func:`analytic.cage.capture_only.prove_capture`, the verifier's
+   over-approximation without its under-approximation's searches) at ``lower + PROBE · target``:
+   a proof there closes the gap, usually with no further run.
+3. Otherwise the bisection below, as before.
+
+The bisection runs over ``ε`` between the two, each step one :func:`analytic.verify_cage` run at
 ``radius + ε``: every other step probes just above ``lower`` (a capture there closes the gap at
 once), the others bisect. An escape's certified path clearance (usually above the ``ε`` tried)
 raises ``lower`` at once. An ``undecided`` run proves nothing: the search bisects the intervals
@@ -50,8 +62,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import GeometryError, InputShapeError
 from ..polygon import Polygon
-from ..tolerance import RES, TOL
+from ..tolerance import FLOOR, RES, TOL
+from .capture_only import prove_capture
 from .proof import check_proof
+from .scene import Scene
 from .verify import CageProof, CageStatus, CageVerdict, verify_cage
 
 __all__ = ["ClearanceStatus", "EscapeClearance", "PathClearance", "escape_clearance", "path_clearance", "grown_obstacles"]
@@ -269,6 +283,10 @@ class _Clearances:
     def __init__(self, polygon: Polygon, robots: FloatArray, radius: float, obstacles: Sequence[FloatArray]) -> None:
         self.local = np.asarray(polygon.vertices - polygon.centroid, dtype=float)
         self.part0 = shapely.Polygon(self.local)
+        A = self.local
+        AB = np.roll(A, -1, axis=0) - A
+        self.edges = (A, AB, np.maximum(np.einsum("ij,ij->i", AB, AB), FLOOR))
+        self.t0 = np.asarray(polygon.centroid, dtype=float)
         self.rho = float(np.max(np.hypot(self.local[:, 0], self.local[:, 1])))
         self.robots = robots
         self.radius = radius
@@ -411,6 +429,136 @@ def _certify(C: _Clearances, poses: FloatArray, res: float) -> tuple[float, Floa
     return min(value, least), poses, pts[i].copy(), int(j), least
 
 
+# ------------------------------------------------------------------------------ path widening
+def _resample(C: _Clearances, poses: FloatArray, step: float) -> FloatArray:
+    """``poses`` with straight-interpolated poses inserted so no part point moves more than ``step`` between two."""
+    d = np.diff(poses, axis=0)
+    L = np.hypot(d[:, 0], d[:, 1]) + C.rho * np.abs(d[:, 2])
+    out = [poses[:1]]
+    for a, dd, n in zip(poses[:-1], d, np.maximum(1, np.ceil(L / step)).astype(int)):
+        out.append(a + dd * (np.arange(1, n + 1)[:, None] / n))
+    return np.vstack(out)
+
+
+def _signed(C: _Clearances, poses: FloatArray) -> FloatArray:
+    """(p, k + m) clearances at ``poses`` with the robots' **signed** (negative: the centre inside the
+    part, less the radius): a widening objective that also pushes a colliding path out. Obstacles unsigned."""
+    c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+    u = C.robots[None, :, :] - poses[:, None, :2]
+    q = np.stack([c * u[..., 0] + s * u[..., 1], -s * u[..., 0] + c * u[..., 1]], axis=-1).reshape(-1, 2)
+    A, AB, ab2 = C.edges
+    w = q[:, None, :] - A[None, :, :]  # (N, n, 2)
+    t = np.clip((w[..., 0] * AB[None, :, 0] + w[..., 1] * AB[None, :, 1]) / ab2[None, :], 0.0, 1.0)
+    ex, ey = w[..., 0] - t * AB[None, :, 0], w[..., 1] - t * AB[None, :, 1]
+    d = np.sqrt(np.min(ex * ex + ey * ey, axis=1))
+    d = np.where(shapely.contains_xy(C.part0, q[:, 0], q[:, 1]), -d, d).reshape(len(poses), -1) - C.radius
+    if C.obstacles:
+        parts = C.parts(poses)
+        d = np.hstack([d, np.asarray(shapely.distance(parts[:, None], np.array(C.obstacles, dtype=object)[None, :]), dtype=float)])
+    C.samples += len(poses)
+    out: FloatArray = d
+    return out
+
+
+def widen_path(C: _Clearances, path: FloatArray, D: float, target: float, moves: int | None = None) -> FloatArray:
+    """A path with the same ends whose least sampled clearance is locally as large as it gets.
+
+    A local maximin (widest-path) optimisation, a heuristic whose output is certified afterwards
+    like any other path: the path is resampled at ``RES.widen_step · D``; repeatedly the pose of
+    least clearance (not an end; robots' distances signed, so a colliding path is pushed out) is
+    moved, with a cosine bump over its neighbours, in the direction across the path (in
+    ``(x, y, ρθ)``) that raises every nearly-active distance most to first order (finite
+    differences); a move is kept when the least clearance over the moved poses rises, the step
+    grows after a success (up to ``RES.widen_max · D``) and halves after a failure. It stops when the step is below
+    ``RES.widen_min · target`` or after ``moves`` (default ``RES.widen_moves``) tries.
+
+    Parameters
+    ----------
+    C : _Clearances
+    path : (p, 3) float
+        An escape path (its first and last pose are kept).
+    D, target : float
+        The part's diameter and the target gap (length unit).
+    moves : int, optional
+
+    Returns
+    -------
+    (q, 3) float
+    """
+    h = RES.widen_step * D
+    Q = _resample(C, np.asarray(path, dtype=float), h)
+    if len(Q) < 3:
+        return Q
+    full = _signed(C, Q)
+    f = full.min(axis=1)
+    scale = np.array([1.0, 1.0, 1.0 / max(C.rho, FLOOR)])  # scaled coordinates (x, y, ρθ) → pose
+    eta = RES.widen_gradient * D
+    step = RES.widen_start * D
+    smin = RES.widen_min * target
+    smax = RES.widen_max * D
+    dirs = np.linspace(0.0, 2 * math.pi, RES.widen_directions, endpoint=False)
+    for _ in range(RES.widen_moves if moves is None else moves):
+        if step < smin:
+            break
+        b = 1 + int(np.argmin(f[1:-1]))
+        if f[0] <= f[b]:  # the start itself is the narrowest point: nothing to widen
+            break
+        act = np.flatnonzero(full[b] <= f[b] + 2.0 * step)
+        q = Q[b]
+        probes = q[None, :] + np.vstack([np.eye(3), -np.eye(3)]) * (eta * scale)[None, :]
+        fp = _signed(C, probes)
+        G = (fp[:3, act] - fp[3:, act]).T / (2.0 * eta)  # (a, 3) gradients in scaled coordinates
+        tau = (Q[b + 1] - Q[b - 1]) / scale
+        tau /= max(float(np.linalg.norm(tau)), FLOOR)
+        u = np.cross(tau, [0.0, 0.0, 1.0] if abs(tau[2]) < 0.9 else [1.0, 0.0, 0.0])
+        u /= np.linalg.norm(u)
+        v = np.cross(tau, u)
+        W = np.cos(dirs)[:, None] * u[None, :] + np.sin(dirs)[:, None] * v[None, :]  # (m, 3) unit directions across
+        # linear model of the active distances: d_j + step (g_j · w); take the direction raising the least most
+        gain = (full[b, act][None, :] + step * (W @ G.T)).min(axis=1)
+        w = W[int(np.argmax(gain))]
+        half = max(2, int(math.ceil(3.0 * step / h)))
+        lo, hi = max(1, b - half), min(len(Q) - 1, b + half + 1)
+        idx = np.arange(lo, hi)
+        bump = 0.5 * (1.0 + np.cos(math.pi * (idx - b) / (half + 1)))
+        Qn = Q.copy()
+        Qn[idx] += (step * bump)[:, None] * (w * scale)[None, :]
+        fulln = _signed(C, Qn[idx])
+        if float(np.min(fulln)) > float(np.min(f[idx])):
+            Q, full = Qn, full.copy()
+            full[idx] = fulln
+            step = min(1.5 * step, smax)
+            d = np.diff(Q, axis=0)
+            if float(np.max(np.hypot(d[:, 0], d[:, 1]) + C.rho * np.abs(d[:, 2]))) > 2.0 * h:
+                Q = _resample(C, Q, h)
+                full = _signed(C, Q)
+            f = full.min(axis=1)
+        else:
+            step *= 0.5
+    return Q
+
+
+def _rays(C: _Clearances, D: float) -> list[FloatArray]:
+    """Straight translations of the start (θ fixed) in ``RES.widen_rays`` directions, each to hull-disjoint."""
+    pts = np.vstack([C.robots] + [np.asarray(o.exterior.coords) for o in C.obstacles])
+    reach = float(np.max(np.hypot(pts[:, 0] - C.t0[0], pts[:, 1] - C.t0[1]))) + C.rho + C.radius + RES.widen_step * D
+    out = []
+    for a in np.linspace(0.0, 2 * math.pi, RES.widen_rays, endpoint=False):
+        t0 = np.r_[C.t0, 0.0]
+        out.append(np.vstack([t0, t0 + reach * np.array([math.cos(a), math.sin(a), 0.0])]))
+    return out
+
+
+def widest_paths(C: _Clearances, D: float, target: float, seeds: Sequence[FloatArray]) -> list[FloatArray]:
+    """Candidate widest escape paths: ``seeds`` and straight rays, each widened briefly
+    (``RES.widen_screen`` moves), the best ``RES.widen_keep`` then widened fully; best first by least sampled clearance."""
+    cands = [widen_path(C, p, D, target, RES.widen_screen) for p in [*seeds, *_rays(C, D)]]
+    score = [float(_signed(C, Q).min()) if len(Q) else -math.inf for Q in cands]
+    order = np.argsort(score)[::-1][: RES.widen_keep]
+    full = [widen_path(C, cands[i], D, target) for i in order]
+    return sorted(full, key=lambda Q: -float(_signed(C, Q).min()))
+
+
 # ------------------------------------------------------------------------------ the search
 def _start_clearance(P: Polygon, R: FloatArray, r: float, obs: Sequence[FloatArray]) -> float:
     part = P.to_shapely()
@@ -535,6 +683,28 @@ def _search(
 
     if v0.status == CageStatus.ESCAPES and v0.path is not None:
         take(v0.path)
+    if d0 > target:
+        # a widest-path heuristic from the verifier's path and straight rays, certified like any path:
+        # usually within the target of the escape clearance, so the first probe's capture closes the gap
+        for Q in widest_paths(C, D, target, [v0.path] if v0.path is not None else []):
+            take(Q)
+        if math.isfinite(st.lower) and st.runs < nruns:
+            # one capture-only run just above it (no under-approximation: the heuristic gave the escape)
+            e_probe = st.lower + PROBE * target
+            if e_probe < st.upper - 0.25 * target:
+                grown = grown_obstacles(obs, e_probe, err)
+                st.runs += 1
+                st.probe = False
+                try:
+                    scene: Scene | None = Scene.build(P, R, r + e_probe, grown)
+                except GeometryError:
+                    scene = None
+                if scene is not None:
+                    proof, n, _ = prove_capture(scene, vtol * D, budget)
+                    st.evaluations += n
+                    if proof is not None:
+                        st.proofs.append((e_probe, proof, grown))
+                        st.upper, st.upper_by = e_probe, "proof"
     while st.runs < nruns:
         if math.isfinite(st.lower) and st.upper - st.lower <= target:
             break
@@ -562,6 +732,7 @@ def _search(
             assert v.path is not None
             before = st.lower
             take(v.path)
+            take(widen_path(C, v.path, D, target))
             if st.lower <= before:  # the path could not be certified above what is known: nothing to bisect on
                 st.undecided.append(eps)
     proof, prad, pobs = None, r, obs

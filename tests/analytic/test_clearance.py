@@ -86,6 +86,55 @@ def test_square_in_a_ring_of_four_discs_matches_the_closed_form() -> None:
     assert_certified(e, SQUARE, R, r)
 
 
+def test_widest_path_search_closes_the_square_ring_in_one_capture_run() -> None:
+    """The widened escape path is within the target of ε* (closed form above), so the search needs
+    the placement's own run and one capture-only run (the bisection took several verifier runs)."""
+    R, r = ring(4, 1.0, math.pi / 4), 0.05
+    exact = math.sqrt(2) / 2 - 0.5 - r
+    e = escape_clearance(SQUARE, R, r, tolerance=0.01)
+    assert e.status == ClearanceStatus.ESCAPES
+    assert e.runs == 2
+    assert exact - 0.01 * SQUARE.diameter <= e.lower <= exact <= e.upper
+    assert check_proof(SQUARE, R, e.proof_radius, e.proof, obstacles=e.proof_obstacles)
+
+
+def test_widen_path_raises_a_straight_ray_to_the_closed_form_and_keeps_its_ends() -> None:
+    """A straight translation of the square at θ = 0 straight into a robot (colliding: the robots' signed
+    distance pushes it out) widens to a path through a gap of clearance close to ε* = √2/2 − 1/2 − r, certified."""
+    from analytic.cage.clearance import _Clearances, _path_certificate, widen_path
+
+    R, r = ring(4, 1.0, math.pi / 4), 0.05
+    exact = math.sqrt(2) / 2 - 0.5 - r
+    D = SQUARE.diameter
+    C = _Clearances(SQUARE, R, r, ())
+    a = math.pi / 4 + 0.05  # nearly at robot 0
+    ray = np.array([[0.0, 0.0, 0.0], [4 * math.cos(a), 4 * math.sin(a), 0.0]])
+    raw = _path_certificate(C, ray, 1e-4 * D, D)
+    W = widen_path(C, ray, D, 0.01 * D)
+    np.testing.assert_allclose(W[0], ray[0])
+    np.testing.assert_allclose(W[-1], ray[-1])
+    pc = _path_certificate(C, W, 1e-4 * D, D)
+    assert raw.value < 0 < pc.value
+    assert pc.escaped
+    assert exact - 0.005 * D <= pc.value <= exact + 1e-9
+    ok, why = swept_collision_free(np.asarray(SQUARE.vertices), R, r + pc.value, pc.poses, obstacles=[], step=1e-3 * D, slack=0.0)
+    assert ok, why
+
+
+def test_prove_capture_gives_proofs_check_proof_accepts_and_declines_an_escape() -> None:
+    """The capture-only prover: a caged ring is proved (re-checked), an open one is not (None)."""
+    from analytic.cage.capture_only import prove_capture
+    from analytic.cage.scene import Scene
+
+    R = [(-0.1, 0.5), (1.1, 0.5), (0.5, -0.1), (0.5, 1.1)]
+    sq = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
+    proof, n, th = prove_capture(Scene.build(sq, R, 0.0), 0.005 * sq.diameter, 2000)
+    assert proof is not None and n > 0 and th[0] == 0.0
+    assert check_proof(sq, R, 0.0, proof)
+    open_, _, _ = prove_capture(Scene.build(sq, R[:3], 0.0), 0.005 * sq.diameter, 2000)
+    assert open_ is None
+
+
 def test_regular_64gon_in_a_ring_of_three_points_minds_the_polygonisation() -> None:
     """Regular 64-gon of circumradius 1 (vertex at angle 0), point robots on a circle of radius 1.35.
 

@@ -1,0 +1,110 @@
+"""A capture-only prover for the escape-clearance search: the over-approximation alone.
+
+:func:`analytic.verify_cage` refines the over- and the under-approximation together (it must
+decide either way). The upper bound of :func:`analytic.escape_clearance` needs only the capture
+side at a radius where the widest-path heuristic already gave an escape of clearance ``lower``:
+a capture proof there, or a quick "not proved". :func:`prove_capture` runs the verifier's
+over-approximate refinement loop (the same :class:`~analytic.cage.slices.SliceGraph`, the same
+leak-path splitting) without the under-approximation's escape searches, and returns a
+:class:`~analytic.cage.CageProof` that :func:`analytic.check_proof` accepts, or None when the
+leaks are still open once every leak slice's gap ``2δ`` is at most ``fine`` or the budget is spent
+(None proves nothing: the caller falls back to whole verifier runs).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+from shapely.geometry.base import BaseGeometry
+
+from .evaluators import Evaluations, SliceEvaluator, evaluator_of
+from .scene import Scene
+from .slices import Node, SliceGraph, uniform_thetas
+from .verify import CageProof
+
+__all__ = ["prove_capture"]
+
+FloatArray = NDArray[np.float64]
+
+#: Slices of the first partition (as :data:`analytic.cage.verify.INITIAL_SLICES`).
+FIRST_SLICES = 8
+#: Leak paths refined per round.
+LEAKS = 16
+#: Halvings of a leak slice per round (while its halves' gap exceeds ``fine``).
+LEVELS = 2
+
+
+def _gaps(scene: Scene, thetas: FloatArray) -> FloatArray:
+    out: FloatArray = 2.0 * scene.part.delta(0.5 * np.diff(np.asarray(thetas, dtype=float)))
+    return out
+
+
+def prove_capture(
+    scene: Scene, fine: float, budget: int, *, thetas: FloatArray | None = None, evaluator: SliceEvaluator | str | None = None
+) -> tuple[CageProof | None, int, FloatArray]:
+    """Try to prove ``scene`` caged with the over-approximation alone.
+
+    Parameters
+    ----------
+    scene : Scene
+    fine : float
+        Leak slices are split while their gap ``2δ`` exceeds this (length unit).
+    budget : int
+        Largest number of slice evaluations.
+    thetas : (m + 1,) float, optional
+        First partition (default :data:`FIRST_SLICES` equal slices).
+    evaluator : SliceEvaluator, optional
+
+    Returns
+    -------
+    proof : CageProof or None
+        A capture proof of ``scene`` (``check_proof`` accepts it), or None: not proved.
+    evaluations : int
+        Slice evaluations made.
+    thetas : (m + 1,) float
+        The last partition.
+    """
+    count = Evaluations(budget)
+    over = SliceGraph(scene, "over", uniform_thetas(FIRST_SLICES) if thetas is None else np.asarray(thetas, dtype=float), None, evaluator_of(evaluator), 0, count)
+    t0 = scene.start[:2]
+    while True:
+        starts = [(i, c) for i in (0, over.m - 1) if (c := over.locate(i, t0)) is not None]
+        if not starts:
+            return None, count.count, over.thetas
+        parent, hits = over.search(starts, max_hits=LEAKS)
+        if not hits:
+            return _proof(scene, over, parent), count.count, over.thetas
+        leak: set[int] = set()
+        for hit in hits:
+            node: Node | None = hit
+            while node is not None:
+                leak.add(node[0])
+                node = parent[node]
+        gaps = _gaps(scene, over.thetas)
+        wide = {i for i in leak if gaps[i] > fine}
+        if not wide or count.count >= budget:
+            return None, count.count, over.thetas
+        top = max(gaps[i] for i in wide)
+        split = {i for i in wide if gaps[i] >= 0.5 * top}
+        for _ in range(LEVELS):
+            over = over.refined(split)
+            before = np.cumsum([0] + [1 if i in split else 0 for i in range(len(gaps))])
+            halves = [(i + int(before[i]), i + int(before[i]) + 1) for i in sorted(split)]
+            gaps = _gaps(scene, over.thetas)
+            split = {h for pair in halves for h in pair if gaps[h] > fine}
+            if not split:
+                break
+
+
+def _proof(scene: Scene, over: SliceGraph, parent: dict[Node, Node | None]) -> CageProof:
+    """The reached cells per slice, as :func:`analytic.cage.verify` builds its proofs."""
+    per: dict[int, list[BaseGeometry]] = {}
+    for i, j in parent:
+        per.setdefault(i, []).append(over.geometry(i, j))
+    cells = tuple(shapely.union_all(per[i]) if i in per else shapely.Polygon() for i in range(over.m))
+    th = np.array(over.thetas, dtype=float)
+    th.setflags(write=False)
+    st = scene.start.copy()
+    st.setflags(write=False)
+    return CageProof(th, cells, st)
