@@ -1,7 +1,9 @@
 """Quality map (escape clearance) wall time on 2 workers; goal: 128 × 128 in ≤ 20 s.
 
 Run: ``python benchmarks/bench_quality_map.py [--quick] [--resolution N] [--workers W]``
-(``--quick``: 16 × 16 on one scenario; default 128 × 128 on two).
+(``--quick``: 16 × 16 on one scenario; default 48 × 48 on two, old and new: a 128 × 128 map of the
+old code takes minutes; ``--resolution 128`` for the goal's size). Each map runs in a subprocess,
+this tree's and the baseline revision's (``benchmarks/_baseline.py``), printed one above the other.
 
 Scenes: shipped ``scenarios/cage`` placements with the last robot free (``tee_open``: the T with
 robots a, b below its bar; ``letter_g_open``). Timed: one :func:`analytic.quality_map` call,
@@ -17,20 +19,50 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 from pathlib import Path
-
-import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from analytic.cage.quality_map import PixelStatus, quality_map  # noqa: E402
-from cagesim.scenario import Scenario  # noqa: E402
 
 GOAL = "goal: 128 × 128 clearance map ≤ 20 s wall on 2 workers"
 ANCHOR = "Welle et al. (2019/2021): heat maps from CageClearanceNN on a GPU, no bounds"
+
+
+#: One map, timed; run on this tree and (in a subprocess) on the baseline revision.
+SNIPPET = """
+import json, os, time
+import numpy as np
+from analytic.cage.quality_map import PixelStatus, quality_map
+from cagesim.scenario import Scenario
+s = Scenario.load(os.path.join("scenarios", "cage", "{name}.toml"))
+w0, c0 = time.perf_counter(), time.process_time()
+m = quality_map(s.polygon, s.robots, s.radius, free=len(s.robots) - 1, measure="clearance", resolution={N}, tolerance={tol}, workers={workers})
+print(json.dumps(dict(wall=time.perf_counter() - w0, cpu=time.process_time() - c0, n=len(s.polygon.vertices), k=len(s.robots),
+                      counts={{c.name.lower(): int(np.sum(m.status == c)) for c in PixelStatus}}, runs=m.runs, reused=m.reused)))
+"""
+
+
+def _here(code: str) -> dict[str, object]:
+    import json
+    import subprocess
+
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(ROOT / "benchmarks")])
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, check=True, stdout=subprocess.PIPE, text=True)
+    return json.loads(proc.stdout.splitlines()[-1])  # type: ignore[no-any-return]
+
+
+def _line(label: str, name: str, N: int, m: dict[str, object]) -> None:
+    wall = float(m["wall"])  # type: ignore[arg-type]
+    per = wall / (N * N)
+    print(
+        f"  {label:<22} {name:15s} {m['n']} vertices, {m['k']} robots: {wall:7.1f} s wall (parent CPU {float(m['cpu']):.1f} s), "  # type: ignore[arg-type]
+        f"{1e3 * per:6.1f} ms/pixel; {m['counts']}; escape_clearance runs {m['runs']}, reused {m['reused']}; "
+        f"128×128 at this rate (extrapolated): {per * 128 * 128:.0f} s",
+        flush=True,
+    )
 
 
 def main() -> None:
@@ -39,22 +71,18 @@ def main() -> None:
     ap.add_argument("--resolution", type=int)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--tolerance", type=float, default=0.005)
+    ap.add_argument("--no-baseline", action="store_true", help="skip the old code's run")
     a = ap.parse_args()
-    N = a.resolution or (16 if a.quick else 128)
+    N = a.resolution or (16 if a.quick else 48)
     names = ["tee_open"] if a.quick else ["tee_open", "letter_g_open"]
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; {N} × {N}, {a.workers} workers, tolerance {a.tolerance:.2%} D")
+    from benchmarks._baseline import BASELINE, run_baseline
+
     for name in names:
-        s = Scenario.load(ROOT / "scenarios" / "cage" / f"{name}.toml")
-        t0 = time.perf_counter()
-        m = quality_map(s.polygon, s.robots, s.radius, free=len(s.robots) - 1, measure="clearance", resolution=N, tolerance=a.tolerance, workers=a.workers)
-        wall = time.perf_counter() - t0
-        counts = {c.name.lower(): int(np.sum(m.status == c)) for c in PixelStatus}
-        per = wall / (N * N)
-        print(
-            f"{name:15s} {len(s.polygon.vertices)} vertices, {len(s.robots)} robots: {wall:7.1f} s wall, {1e3 * per:6.1f} ms/pixel; "
-            f"{counts}; escape_clearance runs {m.runs}, reused {m.reused}; "
-            f"128×128 at this rate (extrapolated): {per * 128 * 128:.0f} s"
-        )
+        code = SNIPPET.format(name=name, N=N, tol=a.tolerance, workers=a.workers)
+        _line("this tree", name, N, _here(code))
+        if not a.no_baseline:
+            _line(f"baseline {BASELINE}", name, N, run_baseline(BASELINE, code))
     print(GOAL)
     print(ANCHOR)
 

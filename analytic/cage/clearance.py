@@ -538,6 +538,30 @@ def widen_path(C: _Clearances, path: FloatArray, D: float, target: float, moves:
     return Q
 
 
+def widened_path(
+    polygon: Polygon, robots: FloatArray, radius: float, path: ArrayLike, *, obstacles: Sequence[FloatArray] = (), target: float, moves: int | None = None
+) -> FloatArray:
+    """:func:`widen_path` on a scene given by its parts (a heuristic: certify the result with :func:`path_clearance`).
+
+    Parameters
+    ----------
+    polygon : Polygon
+    robots : (k, 2) float
+    radius : float
+    path : (p, 3) float
+    obstacles : sequence of (m, 2) float
+    target : float
+        The target gap (length unit).
+    moves : int, optional
+
+    Returns
+    -------
+    (q, 3) float
+    """
+    C = _Clearances(polygon, np.asarray(robots, dtype=float).reshape(-1, 2), float(radius), tuple(obstacles))
+    return widen_path(C, np.asarray(path, dtype=float), polygon.diameter, target, moves)
+
+
 def _rays(C: _Clearances, D: float) -> list[FloatArray]:
     """Straight translations of the start (θ fixed) in ``RES.widen_rays`` directions, each to hull-disjoint."""
     pts = np.vstack([C.robots] + [np.asarray(o.exterior.coords) for o in C.obstacles])

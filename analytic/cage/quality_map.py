@@ -23,6 +23,8 @@ How the clearance map saves verifier runs, every bound still proved per pixel
   on *its* scene (all robots, the free one at the pixel), the widest escape path of the fixed
   robots alone and the last escape paths found in its tile: the largest certified value is a
   lower bound. When it is within the target gap of the upper bound the pixel is done; otherwise
+  the best of those paths is widened on the pixel's scene (:func:`analytic.cage.clearance.widen_path`,
+  a few dozen moves) and re-checked the same way; if that does not close it either,
   :func:`analytic.escape_clearance` runs at the pixel and the bounds are combined (the larger
   lower bound, the smaller upper bound).
 
@@ -51,7 +53,7 @@ from ..polygon import Polygon
 from ..tolerance import TOL
 from .clearance import DEFAULT_BUDGET as CLEARANCE_BUDGET
 from .clearance import DEFAULT_TOLERANCE as CLEARANCE_TOLERANCE
-from .clearance import ClearanceStatus, escape_clearance, path_clearance
+from .clearance import ClearanceStatus, escape_clearance, path_clearance, widened_path
 from .energy_map import energy_tile, escape_energy_map
 from .margin import free_robot_margin
 from .raster import check_resolution, fixed_robots, pixel_centres, raster_box, run_tiles, tile_origins
@@ -70,6 +72,8 @@ REUSED_PATHS = 4
 #: Decimations tried when a reused path is simplified, and the clearance it may lose (fraction of the target gap).
 SIMPLIFY_STEPS: tuple[int, ...] = (32, 8, 2)
 SIMPLIFY_SLACK = 0.25
+#: Moves of the widening of the best reused path at a pixel the reused paths do not close.
+WIDEN_MOVES = 60
 
 FloatArray = NDArray[np.float64]
 
@@ -374,12 +378,21 @@ def _tile(args: tuple[Any, ...], origin: tuple[int, int]) -> tuple[int, int, Flo
             d0 = float(shapely.distance(part, shapely.Point(float(p[0]), float(p[1])))) - r
             up = min(d0, base[1] if base is not None else math.inf)
             low = -math.inf
+            widest: tuple[float, FloatArray] | None = None
             for path in _candidates(paths, base is not None and base[2] is not None):
                 pc = path_clearance(P, Rp, r, path, obstacles=obs)
+                if widest is None or pc.sampled > widest[0]:
+                    widest = (pc.sampled, path)
                 if pc.escaped and pc.sampled >= -TOL.length(D, "contact") and pc.value > low:
                     low = max(0.0, pc.value)
                     if up - low <= target:
                         break
+            if widest is not None and math.isfinite(up) and not (math.isfinite(low) and up - low <= target):
+                # the free robot narrows the reused paths: widen the best one on this pixel's scene (cheap), certify it
+                W = widened_path(P, Rp, r, widest[1], obstacles=obs, target=target, moves=WIDEN_MOVES)
+                pc = path_clearance(P, Rp, r, W, obstacles=obs)
+                if pc.escaped and pc.sampled >= -TOL.length(D, "contact") and pc.value > low:
+                    low = max(0.0, pc.value)
             if math.isfinite(low) and up - low <= target:
                 lo[jj, ii], hi[jj, ii] = low, up
                 st[jj, ii], vd[jj, ii] = PixelStatus.BOUNDED, 0
