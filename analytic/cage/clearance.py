@@ -707,8 +707,9 @@ def _search(
 
     if v0.status == CageStatus.ESCAPES and v0.path is not None:
         take(v0.path)
-    if d0 > target:
-        # a widest-path heuristic from the verifier's path and straight rays, certified like any path:
+    if d0 > target and not (math.isfinite(st.lower) and d0 - st.lower <= target):
+        # (unless the verifier's path already closes the gap to the start clearance) a widest-path
+        # heuristic from the verifier's path and straight rays, certified like any path:
         # usually within the target of the escape clearance, so the first probe's capture closes the gap
         for Q in widest_paths(C, D, target, [v0.path] if v0.path is not None else []):
             take(Q)
