@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from cagesim.physics.explore import Exploration, Exploring
 from cagesim.physics.shakers import Pulse, RandomWrenchShaker
 from cagesim.physics.world import World
 
@@ -42,6 +43,7 @@ __all__ = [
     "STRONGEST_SHAKER",
     "MixedShaker",
     "EnergyPumpShaker",
+    "ExploringNoveltyShaker",
     "NoveltyShaker",
     "SweepShaker",
     "OrnsteinUhlenbeckShaker",
@@ -635,6 +637,12 @@ def TwistShaker() -> RandomWrenchShaker:
     return RandomWrenchShaker(torque_scale=8.0)
 
 
+def ExploringNoveltyShaker(cell: float = 0.05, patience: float = 1.5, min_fraction: float = 1.0, extend: float = 2.0) -> Exploring:
+    """:class:`NoveltyShaker` with an adaptive trial length (:class:`~cagesim.physics.explore.Exploration`
+    with these parameters): the trial goes on past ``max_time`` while the part still enters new cells."""
+    return Exploring(NoveltyShaker(), Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend), name="explore")
+
+
 #: Registry of shakers by name (``--shaker NAME``); each builds with its default, D- and r-scaled parameters.
 SHAKERS: dict[str, Any] = {
     "random": RandomWrenchShaker,
@@ -645,6 +653,7 @@ SHAKERS: dict[str, Any] = {
     "sweep": SweepShaker,
     "mixed": MixedShaker,
     "pump": EnergyPumpShaker,
+    "explore": ExploringNoveltyShaker,
 }
 
 #: The default shaker of ``validate`` and ``simulate`` (chosen by measured discovery, see README).

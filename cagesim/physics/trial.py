@@ -77,6 +77,7 @@ import numpy as np
 
 from cagesim.physics._chipmunk import DEFAULT_STEPPER, Stepper
 from cagesim.physics.budget import BudgetGate
+from cagesim.physics.explore import Exploration
 from cagesim.physics.shakers import Shaker
 from cagesim.physics.world import World
 
@@ -131,6 +132,9 @@ class TrialResult:
         Largest ``U(c) − U(c₀)`` per unit mass over the steps (likewise).
     budget_clamps : int or None
         Steps whose velocities the budget clamp scaled down (None without a budget).
+    explored_cells : int or None
+        Cells of the pose grid the part entered (:mod:`cagesim.physics.explore`; None unless
+        the trial ran with an :class:`~cagesim.physics.explore.Exploration`).
     wall_time : float or None
         Seconds of wall-clock time (not compared by ``==``; not stored in logs by default).
     """
@@ -154,20 +158,23 @@ class TrialResult:
     max_energy: float | None = None
     max_potential: float | None = None
     budget_clamps: int | None = None
+    explored_cells: int | None = None
     wall_time: float | None = field(default=None, compare=False)
 
     #: Fields left out of :meth:`to_dict` when None (trials without field or budget: the dict,
     #: and so the log records, are exactly those of the harness before energy tracking existed).
     ENERGY_FIELDS = ("energy_budget", "max_energy", "max_potential", "budget_clamps")
+    #: Fields left out of :meth:`to_dict` when None, the energy fields and the exploration's.
+    OPTIONAL_FIELDS = (*ENERGY_FIELDS, "explored_cells")
 
     def to_dict(self, *, wall_time: bool = True) -> dict[str, Any]:
         """Plain JSON-ready dict (``outcome`` as its string value); ``wall_time=False`` drops it.
 
-        The energy fields appear only when set (see :attr:`ENERGY_FIELDS`)."""
+        The energy and exploration fields appear only when set (see :attr:`OPTIONAL_FIELDS`)."""
         d = asdict(self)
         d["outcome"] = self.outcome.value
         d["final_pose"] = list(self.final_pose)
-        for k in self.ENERGY_FIELDS:
+        for k in self.OPTIONAL_FIELDS:
             if d[k] is None:
                 del d[k]
         if not wall_time:
@@ -213,6 +220,7 @@ def run_trial(
     *,
     stepper: type[Stepper] | None = None,
     energy_budget: float | None = None,
+    exploration: Exploration | None = None,
 ) -> TrialResult:
     """Reset ``world``, shake it with ``shaker`` seeded by ``seed`` for up to ``max_time``.
 
@@ -243,6 +251,12 @@ def run_trial(
         ``E_mech`` (module docstring, "Energy") to it and no more — its wrench is gated
         (:class:`~cagesim.physics.budget.BudgetGate`) and the velocities clamped after every
         step. Recorded in the result and in the log's start record (``"energy_budget"``).
+    exploration : Exploration, optional
+        Adaptive length (:mod:`cagesim.physics.explore`): the trial runs from
+        ``min_fraction · max_time`` to ``extend · max_time``, ending once the part has entered
+        no new cell of its pose grid for ``patience`` T. Default: the shaker's ``exploration``
+        attribute when it has one (:class:`~cagesim.physics.explore.Exploring`), else none
+        (exactly ``max_time``).
 
     Returns
     -------
@@ -257,6 +271,8 @@ def run_trial(
         if not (math.isfinite(energy_budget) and energy_budget >= 0):
             raise ValueError(f"energy_budget should be a finite number >= 0, got {energy_budget}")
         info = {**(info or {}), "energy_budget": energy_budget}
+    if exploration is None:
+        exploration = getattr(shaker, "exploration", None)
     wall0 = time.perf_counter()
     world.reset()
     if hasattr(shaker, "set_budget"):  # a shaker that spends the budget is told it (None: no budget)
@@ -274,7 +290,7 @@ def run_trial(
             logger.step(0.0, run.start, (0.0, 0.0, 0.0), run.max_pen, 0.0)
             if log_energy is not None:
                 log_energy(0.0, 0.0, 0.0, energy_budget)
-    _shake(world, physics, max_time, run, logger if every else None, every, log_energy)
+    _shake(world, physics, max_time, run, logger if every else None, every, log_energy, exploration)
     result = _result(world, run, seed, trial_id, time.perf_counter() - wall0)
     if logger is not None:
         logger.end_trial(result)
@@ -299,6 +315,7 @@ class _Run:
         self.max_energy: float | None = None
         self.max_potential: float | None = None
         self.clamps: int | None = None
+        self.cells: int | None = None
 
 
 def _energy_logger(world: World, logger: TrialLogger | None, budget: float | None) -> Callable[[float, float, float, float | None], None] | None:
@@ -312,12 +329,28 @@ def _energy_logger(world: World, logger: TrialLogger | None, budget: float | Non
 def _shake(
     world: World, physics: Stepper, max_time: float, run: _Run, logger: TrialLogger | None, every: int,
     log_energy: Callable[[float, float, float, float | None], None] | None = None,
+    exploration: Exploration | None = None,
 ) -> None:
     """The step loop: advance, check (finite, motion bound, penetration), cap speeds, test
     for escape, log; fills ``run``. One function with everything in locals: it is the hot loop."""
     s = world.settings
     dt = float(s.dt)
     nsteps = max(1, int(math.ceil(max_time / dt - 1e-9)))
+    # adaptive length (cagesim.physics.explore): a cell record every `rec_every` steps; from step
+    # `soft` on, the loop ends once no new cell was entered for `patience_steps` steps
+    visited: set[tuple[int, int, int]] = set()
+    if exploration is not None:
+        rec_every = int(exploration.every)
+        soft = max(1, int(math.ceil(exploration.min_fraction * max_time / dt - 1e-9)))
+        nsteps = max(soft, int(math.ceil(exploration.extend * max_time / dt - 1e-9)))
+        patience_steps = exploration.patience / dt
+        inv_cell = 1.0 / (exploration.cell * float(s.diameter))
+        next_rec = 0
+        visited.add((math.floor(run.start[0] * inv_cell), math.floor(run.start[1] * inv_cell), math.floor(world.circumradius * run.start[2] * inv_cell)))
+    else:
+        rec_every = soft = next_rec = nsteps + 1  # never
+        patience_steps = inv_cell = 0.0
+    last_new = 0
     substeps = int(s.substeps)
     R = world.circumradius
     x0, y0, _ = px, py, pa = run.start
@@ -413,7 +446,17 @@ def _shake(
         if escaped:
             run.outcome, run.escape_time = Outcome.ESCAPED, t
             break
+        if step >= next_rec:
+            next_rec = step + rec_every
+            key = (math.floor(x * inv_cell), math.floor(y * inv_cell), math.floor(R * a * inv_cell))
+            if key not in visited:
+                visited.add(key)
+                last_new = step
+            if step >= soft and step - last_new >= patience_steps:
+                break
     run.steps, run.last = step, (px, py, pa)
+    if exploration is not None:
+        run.cells = len(visited)
     run.th_min, run.th_max, run.max_d2, run.max_pen, run.capped = th_min, th_max, max_d2, max_pen, capped
     if track:
         run.max_energy = e_max if e_max > -math.inf else 0.0
@@ -454,5 +497,6 @@ def _result(world: World, run: _Run, seed: int, trial_id: int, wall_time: float)
         max_energy=run.max_energy,
         max_potential=run.max_potential,
         budget_clamps=run.clamps,
+        explored_cells=run.cells,
         wall_time=wall_time,
     )
