@@ -1,12 +1,17 @@
 """Physics against the general cage verifier on every scenario of scenarios/cage/ (issue 12, cross-check 4).
 
-    python benchmarks/bench_cage_validate.py [--samples N] [--trials K] [--max-time T] [--workers W] [--free NAME]
+    python benchmarks/bench_cage_validate.py [--samples N] [--trials K] [--max-time T] [--workers W] [--free NAME] [--shakers a,b]
 
 For each scenario a validation campaign (:func:`cagesim.validate`, theory ``verify_cage``, the
 free robot the scenario's ``[validation] free`` (else ``c``) unless ``--free``) and one line: valid samples, captured / escapes / undecided,
 contradictions (captured, yet escaped) in total and at a certified margin ≥ 1 % D, escape-path
 replays that escaped, and theory-free discovery on escaping samples. Then the totals, with the
 goals: 0 contradictions at margin ≥ 1 % D, 100 % of the replays escape.
+
+``--shakers a,b`` runs the campaigns once per theory-free shaker (same samples, same seeds: the
+analytic side is the same) and ends with one line per shaker: escapes with a verified path
+found, overall, at margin ≥ 1 % D and per scenario (Wilson 95 %), and CPU seconds — before and
+after in one run.
 """
 
 from __future__ import annotations
@@ -21,7 +26,14 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from cagesim.validation.backends import PoolBackend, SerialBackend  # noqa: E402
+from cagesim.validation.power import wilson  # noqa: E402
 from cagesim.validation.run import validate  # noqa: E402
+
+
+def _ci(k: int, n: int) -> str:
+    lo, hi = wilson(k, n) if n else (0.0, 1.0)
+    return f"{k}/{n} = {100 * k / max(n, 1):.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]"
+
 
 
 def main() -> None:

@@ -1,11 +1,16 @@
 """Quick measurement: theory-free escape discovery near ∂X for each shaker (uncaptured samples only).
 
-    python benchmarks/measure_shakers.py [--per N] [--trials K] [--max-time T] [--shakers a,b,...]
+    python benchmarks/measure_shakers.py [--per N] [--trials K] [--max-time T] [--shakers a,b,...] [--captured]
 
 For every scenario (shipped + random), draws band samples around the refined
 boundary of X (cagesim.validation.sampling), keeps the analytically uncaptured
 ones, and runs K trials of each shaker on each; prints discovery by margin band
-and by escape kind, and CPU seconds.
+(Wilson 95 % at margin ≥ 1 % D and at 0.5–1 % D) and by escape kind, and CPU seconds.
+
+``--captured``: also one trial of each shaker on each captured band sample (what a campaign
+spends most of its trial time on: those run to the end), printed as the mean simulated time and
+CPU per captured sample — the cost side of an adaptive trial length (``explore``); any escape
+there is printed as a contradiction.
 """
 
 from __future__ import annotations
@@ -48,14 +53,17 @@ def uncaptured_band_points(sc, n, seed=0):
     cls = classify(prob, pts)
     geom = region.polygons()
     marg = shapely.distance(geom.boundary, shapely.points(pts))
-    out = []
+    out, caged = [], []
     for i, c in enumerate(pts):
         code = int(cls.code[i])
-        if code == PointCode.INVALID or bool(cls.captured[i]):
+        if code == PointCode.INVALID:
+            continue
+        if bool(cls.captured[i]):
+            caged.append(((float(c[0]), float(c[1])), float(marg[i]) / D))
             continue
         cert = escape_motion(prob, c)
         out.append(((float(c[0]), float(c[1])), float(marg[i]) / D, _escape_kind(code, cert)))
-    return plan.context, out
+    return plan.context, out, caged
 
 
 def build(spec):
@@ -74,20 +82,27 @@ def main() -> None:
     ap.add_argument("--max-time", type=float, default=3.0)
     ap.add_argument("--shakers", default="random,ou,press-twist,novelty,mixed", help="comma-separated; name:key=v;key=v for variants")
     ap.add_argument("--random", type=int, default=6)
+    ap.add_argument("--captured", action="store_true", help="also time one trial per captured band sample")
     args = ap.parse_args()
+    from cagesim.validation.power import wilson
+
+    def ci(k: int, n: int) -> str:
+        lo, hi = wilson(k, n) if n else (0.0, 1.0)
+        return f"{k}/{n} = {100 * k / max(n, 1):.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]"
+
     names = args.shakers.split(",")
-    scen = shipped_scenarios() + random_scenarios(args.random) if not Path(f"/tmp/measure_shakers_{args.per}_{args.random}.pkl").exists() else []
+    scen = shipped_scenarios() + random_scenarios(args.random) if not Path(f"/tmp/measure_shakers_v2_{args.per}_{args.random}.pkl").exists() else []
     import pickle
 
-    cache = Path(f"/tmp/measure_shakers_{args.per}_{args.random}.pkl")
+    cache = Path(f"/tmp/measure_shakers_v2_{args.per}_{args.random}.pkl")
     if cache.exists():
         work = pickle.loads(cache.read_bytes())
     else:
         work = []
         for sc in scen:
-            ctx, pts = uncaptured_band_points(sc, args.per)
-            work.append((sc.name, ctx, pts))
-            print(f"{sc.name}: {len(pts)} uncaptured band samples", flush=True)
+            ctx, pts, caged = uncaptured_band_points(sc, args.per)
+            work.append((sc.name, ctx, pts, caged))
+            print(f"{sc.name}: {len(pts)} uncaptured, {len(caged)} captured band samples", flush=True)
         cache.write_bytes(pickle.dumps(work))
     for name in names:
         spec, _, budget = name.partition("@")
@@ -98,7 +113,7 @@ def main() -> None:
         times = []
         invalid = trials = 0
         maxpen = 0.0
-        for _sname, ctx, pts in work:
+        for _sname, ctx, pts, _caged in work:
             for i, (c, frac, k) in enumerate(pts):
                 hit = False
                 for j in range(k_trials):
@@ -123,6 +138,22 @@ def main() -> None:
         tt = np.array(times)
         cdf = "  ".join(f"t<={q:g}: {int((tt <= q).sum())}" for q in (1.5, 3, 4.5, 6, 9) if q <= t_max)
         print(f"{name:12s} {bands} | {kinds} | cpu {cpu:.1f} s, invalid {invalid}/{trials}, max pen/bound {maxpen:.2f}, median t_esc {med:.2f} | found by {cdf}", flush=True)
+        ge1 = [sum(band[b][1] for b in ("1-2%", "2-5%", ">=5%")), sum(band[b][0] for b in ("1-2%", "2-5%", ">=5%"))]
+        rot = [sum(kind[k][1] for k in ("ab", "ac", "bc")), sum(kind[k][0] for k in ("ab", "ac", "bc"))]
+        print(f"{'':12s} margin >= 1 % D: {ci(*ge1)}; 0.5-1 % D: {ci(band['0.5-1%'][1], band['0.5-1%'][0])}; rotation escapes (all margins): {ci(*rot)}", flush=True)
+        if args.captured:
+            ccpu, csim, cn, contra = 0.0, 0.0, 0, 0
+            for _sname, ctx, _pts, caged in work:
+                for i, (c, frac) in enumerate(caged):
+                    w = make_world(ctx, c)
+                    t0 = time.process_time()
+                    res = run_trial(w, build(spec), trial_seed(0, 2, i, 0), t_max)
+                    ccpu += time.process_time() - t0
+                    csim += res.sim_time
+                    cn += 1
+                    contra += res.outcome.value == "escaped" and frac >= 0.01
+            print(f"{'':12s} captured band samples: {cn}, mean trial {csim / max(cn, 1):.2f} T, CPU {1000 * ccpu / max(cn, 1):.0f} ms per sample, "
+                  f"escapes at margin >= 1 % D (contradictions) {contra}", flush=True)
 
 
 if __name__ == "__main__":

@@ -32,6 +32,7 @@ import math
 from typing import Any
 
 import numpy as np
+from pymunk._chipmunk_cffi import lib as _lib  # the calls pymunk's Body properties make (see _chipmunk.py)
 
 from cagesim.physics.explore import Exploration, Exploring
 from cagesim.physics.shakers import Pulse, RandomWrenchShaker
@@ -43,6 +44,7 @@ __all__ = [
     "STRONGEST_SHAKER",
     "MixedShaker",
     "EnergyPumpShaker",
+    "CreepShaker",
     "ExploringNoveltyShaker",
     "NoveltyShaker",
     "SweepShaker",
@@ -632,6 +634,72 @@ class EnergyPumpShaker(_Scaled):
         return self._hold(t, dur, (level * math.cos(ang), level * math.sin(ang), tq), t)
 
 
+class CreepShaker(NoveltyShaker):
+    """Novelty's directions followed at a slow, controlled speed, holding the part against the field.
+
+    Every ``period`` T a direction of ``(x, y, R·θ)`` is chosen as :class:`NoveltyShaker` chooses
+    it (towards the least-visited cells); in between, before every substep, a velocity loop drives
+    the part along it at ``speed · max_speed`` (and ``speed · max_angular_speed`` in rotation, in
+    proportion to the direction's components): force ``m · (−field + gain · (v* − v))``, torque
+    ``I · gain · (ω* − ω)``, saturated at ``F`` and ``Γ``. The ``−m · field`` term holds the part
+    against a constant field (:attr:`World.field`, a world input), so under an energy budget the
+    shaker's work goes into potential energy at a low kinetic energy: the part *climbs* towards
+    any configuration whose potential is below the budget, instead of spending the budget on speed
+    (the gate then cuts a full-force push long before the part is anywhere). In a horizontal
+    world it is a slow novelty search that slides along contacts without bouncing off them.
+
+    Parameters
+    ----------
+    force_scale, torque_scale, period, cell, candidates, lookahead
+        As :class:`NoveltyShaker`.
+    speed : float
+        Target speed, fraction of the speed caps (default 0.25).
+    gain : float
+        Velocity-loop gain, per T (default 20).
+    """
+
+    name = "creep"
+
+    def __init__(
+        self, force_scale: float = 4.0, torque_scale: float = 4.0, period: float = 0.3, cell: float = 0.04, candidates: int = 8,
+        lookahead: float = 1.5, speed: float = 0.25, gain: float = 20.0,
+    ) -> None:
+        super().__init__(force_scale, torque_scale, period, cell, candidates, lookahead)
+        self.speed = _check("speed", speed, positive=True)
+        self.gain = _check("gain", gain, positive=True)
+
+    def params(self) -> dict[str, Any]:
+        """Constructor parameters (for logs)."""
+        return {**super().params(), "kind": self.name, "speed": self.speed, "gain": self.gain}
+
+    def start(self, world: World, rng: np.random.Generator) -> None:
+        super().start(world, rng)
+        s = world.settings
+        self._m, self._I = float(s.mass), float(s.moment)
+        self._hold_x, self._hold_y = -self._m * world.field[0], -self._m * world.field[1]
+        self._vc, self._wc = self.speed * float(s.max_speed), self.speed * float(s.max_angular_speed)
+        self._target = (0.0, 0.0, 0.0)
+        bp = world.body._body
+        get_vel, get_w = _lib.cpBodyGetVelocity, _lib.cpBodyGetAngularVelocity
+        self._vel = lambda: (get_vel(bp), get_w(bp))
+
+    def wrench(self, world: World, t: float) -> tuple[float, float, float]:
+        if t >= self._end:
+            fx, fy, tq = super().wrench(world, t)  # novelty's decision: a direction at full scale
+            self._target = (self._vc * fx / self._F if self._F else 0.0, self._vc * fy / self._F if self._F else 0.0,
+                            self._wc * tq / self._G if self._G else 0.0)
+        v, om = self._vel()
+        vx, vy, wt = self._target
+        k = self.gain
+        fx = self._hold_x + self._m * k * (vx - v.x)
+        fy = self._hold_y + self._m * k * (vy - v.y)
+        n = math.hypot(fx, fy)
+        if n > self._F:
+            fx, fy = fx * self._F / n, fy * self._F / n
+        tq = max(-self._G, min(self._G, self._I * k * (wt - om)))
+        return (fx, fy, tq)
+
+
 def TwistShaker() -> RandomWrenchShaker:
     """The baseline's random pulses with twice its torque scale (8): rotations get pushed harder."""
     return RandomWrenchShaker(torque_scale=8.0)
@@ -654,6 +722,7 @@ SHAKERS: dict[str, Any] = {
     "mixed": MixedShaker,
     "pump": EnergyPumpShaker,
     "explore": ExploringNoveltyShaker,
+    "creep": CreepShaker,
 }
 
 #: The default shaker of ``validate`` and ``simulate`` (chosen by measured discovery, see README).

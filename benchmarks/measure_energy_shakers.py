@@ -1,0 +1,115 @@
+"""Quick measurement: theory-free escape rate of energy-budgeted shakers, per budget level.
+
+    python benchmarks/measure_energy_shakers.py [--trials N] [--max-time T] [--shakers a,b,...] [--scenarios s,t]
+
+For every scenario of scenarios/energy/ (``escape_energy`` once, cached in /tmp), runs ``--trials``
+energy-budgeted trials (:func:`cagesim.physics.trial.run_trial` with ``energy_budget``) of each
+shaker at ``1.0 × lower · (1 − δ₀)`` (an escape there is a finding, printed) and at
+``1, 1.5, 3 × upper · (1 + δ₀)`` (δ₀ = 0.05), the robots and radius as the physics places them,
+and prints per shaker the escape rate per level with Wilson 95 % intervals, the escapes below,
+and the CPU seconds. Shaker specs as in measure_shakers.py: ``name``, ``name:key=v;key=v`` and
+``@T`` for a trial length. Serial (the machine is shared): before and after in one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pickle
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from analytic import escape_energy  # noqa: E402
+from benchmarks.measure_shakers import build  # noqa: E402
+from cagesim.physics.trial import run_trial  # noqa: E402
+from cagesim.physics.world import PhysicsSettings, build_world  # noqa: E402
+from cagesim.scenario import Scenario  # noqa: E402
+from cagesim.validation.backends import trial_seed  # noqa: E402
+from cagesim.validation.power import wilson  # noqa: E402
+
+DELTA0 = 0.05
+ABOVE = (1.0, 1.5, 3.0)
+
+
+def _ci(k: int, n: int) -> str:
+    lo, hi = wilson(k, n) if n else (0.0, 1.0)
+    return f"{k}/{n} = {100 * k / max(n, 1):.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]"
+
+
+def _bounds(path: Path) -> tuple[float, float]:
+    """``(lower, upper)`` of ``escape_energy`` for the scenario (cached)."""
+    cache = Path(f"/tmp/measure_energy_{path.stem}.pkl")
+    if cache.exists():
+        got: tuple[float, float] = pickle.loads(cache.read_bytes())
+        return got
+    sc = Scenario.load(path)
+    w = _world(sc)
+    e = escape_energy(sc.polygon, w.robots, w.radius, field=tuple(sc.energy["field"]), tolerance=float(sc.energy.get("tolerance", 0.01)))
+    cache.write_bytes(pickle.dumps((float(e.lower), float(e.upper))))
+    return float(e.lower), float(e.upper)
+
+
+def _world(sc: Scenario):  # noqa: ANN202
+    settings = PhysicsSettings.derive(sc.polygon, sc.radius, **dict(sc.physics))
+    return build_world(sc.polygon, sc.robots, sc.radius, settings, field=tuple(sc.energy["field"]))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trials", type=int, default=12, help="trials per level, shaker and scenario")
+    ap.add_argument("--max-time", type=float, default=4.0)
+    ap.add_argument("--shakers", default="random,pump")
+    ap.add_argument("--scenarios", default="", help="comma-separated stems (default: all)")
+    args = ap.parse_args()
+    paths = sorted((ROOT / "scenarios" / "energy").glob("*.toml"))
+    if args.scenarios:
+        paths = [p for p in paths if p.stem in args.scenarios.split(",")]
+    work = []
+    for p in paths:
+        sc = Scenario.load(p)
+        lo, up = _bounds(p)
+        if up == float("inf"):
+            print(f"{p.stem}: caged at every energy (skipped)")
+            continue
+        work.append((p.stem, sc, lo, up))
+    print(f"{len(work)} scenarios, {args.trials} trials per level and shaker, {args.max_time:g} T unless @T, serial")
+    for spec in args.shakers.split(","):
+        name, _, t = spec.partition("@")
+        tmax = float(t) if t else args.max_time
+        acc = {f: [0, 0] for f in ABOVE}
+        below = [0, 0]
+        cpu = 0.0
+        rows = []
+        for stem, sc, lo, up in work:
+            w = _world(sc)
+            cells = []
+            for li, (side, factor) in enumerate([("below", 1.0)] + [("above", f) for f in ABOVE]):
+                budget = lo * (1 - DELTA0) * factor if side == "below" else up * (1 + DELTA0) * factor
+                k = 0
+                for j in range(args.trials):
+                    t0 = time.process_time()
+                    r = run_trial(w, build(name), trial_seed(0, li, j), tmax, energy_budget=budget)
+                    cpu += time.process_time() - t0
+                    esc = r.outcome.value == "escaped"
+                    k += esc
+                    if side == "below" and esc:
+                        print(f"  FINDING {stem} {name}: escape below lower*(1-delta0) at E={budget:.4g}, trial {j}")
+                if side == "below":
+                    below[0] += k
+                    below[1] += args.trials
+                else:
+                    acc[factor][0] += k
+                    acc[factor][1] += args.trials
+                    cells.append(f"{factor:g}x {k}/{args.trials}")
+            rows.append(f"{stem} {' '.join(cells)}")
+        print(f"{spec}: " + "; ".join(f"{f:g}x upper {_ci(*acc[f])}" for f in ABOVE)
+              + f"; escapes below lower*(1-delta0) {below[0]}/{below[1]}; CPU {cpu:.0f} s", flush=True)
+        print("    " + " | ".join(rows), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
