@@ -35,6 +35,8 @@ def _ci(k: int, n: int) -> str:
     return f"{k}/{n} = {100 * k / max(n, 1):.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]"
 
 
+AT_LEAST_1 = ("1-2%", "2-5%", ">=5%")
+
 
 def main() -> None:
     ap = argparse.ArgumentParser()
@@ -45,7 +47,20 @@ def main() -> None:
     ap.add_argument("--free", default=None, help="the sampled robot (default: the scenario's [validation] free, else c)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--only", default="", help="comma list of scenario names (default: all)")
+    ap.add_argument("--shakers", default="", help="comma list of theory-free shakers, one round of campaigns each (default: the campaign default)")
     args = ap.parse_args()
+    shakers = [s for s in args.shakers.split(",") if s] or [None]
+    summary = []
+    for shaker in shakers:
+        summary.append(_round(args, shaker))
+    if len(shakers) > 1 or args.shakers:
+        print("\ntheory-free discovery of escapes with a verified path, per shaker (Wilson 95 %)")
+        for line in summary:
+            print("  " + line)
+
+
+def _round(args, shaker):  # noqa: ANN001, ANN202
+    """One campaign per scenario with ``shaker``; prints the per-scenario lines, returns the summary line."""
     files = sorted((REPO / "scenarios" / "cage").glob("*.toml"))
     if args.only:
         keep = set(args.only.split(","))
@@ -53,11 +68,13 @@ def main() -> None:
     backend = PoolBackend(args.workers) if args.workers > 1 else SerialBackend()
     tot = dict(points=0, captured=0, undecided=0, contra=0, contra1=0, rep=0, rep_ok=0, rand=0, rand_ok=0, trials=0)
     t0 = time.perf_counter()
-    print(f"{args.samples} samples × ({args.trials} theory-free trial of {args.max_time:g} T + replays) per scenario, free robot {args.free or 'as the scenario says'}, {backend.describe()}")
+    cpu0 = time.process_time()
+    per, ge1 = [], [0, 0]
+    print(f"shaker {shaker or 'default'}: {args.samples} samples × ({args.trials} theory-free trial of {args.max_time:g} T + replays) per scenario, free robot {args.free or 'as the scenario says'}, {backend.describe()}")
     try:
         for f in files:
             t1 = time.perf_counter()
-            r = validate(f, samples=args.samples, trials=args.trials, seed=args.seed, max_time=args.max_time, free=args.free, backend=backend)
+            r = validate(f, samples=args.samples, trials=args.trials, seed=args.seed, max_time=args.max_time, free=args.free, backend=backend, shaker=shaker)
             cert = r.discovery["certificate"]["overall"]
             rand = r.discovery["random"]["overall"]
             esc = r.points - r.captured_points - r.undecided_points
@@ -82,6 +99,11 @@ def main() -> None:
             tot["rand"] += rand.total
             tot["rand_ok"] += rand.escaped
             tot["trials"] += r.trials_run
+            if rand.total:
+                per.append(f"{f.stem} {rand.escaped}/{rand.total}")
+            for b in AT_LEAST_1:
+                ge1[0] += r.power["discovery"][b]["found"]
+                ge1[1] += r.power["discovery"][b]["total"]
     finally:
         backend.close()
     rate = 100 * tot["rep_ok"] / tot["rep"] if tot["rep"] else float("nan")
@@ -92,6 +114,8 @@ def main() -> None:
         f"theory-free shaking found {tot['rand_ok']}/{tot['rand']} escapes; {time.perf_counter() - t0:.0f} s wall"
     )
     print(f"(load average: {', '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores)")
+    return (f"{shaker or 'default':10s} all {_ci(tot['rand_ok'], tot['rand'])}; margin >= 1 % D {_ci(*ge1)}; " + ", ".join(per)
+            + f"; driver CPU {time.process_time() - cpu0:.0f} s")
 
 
 if __name__ == "__main__":

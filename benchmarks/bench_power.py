@@ -11,6 +11,7 @@ seeded random convex polygons with random contact pairs
 default options except what is named:
 
 ``new``      the defaults: sampling design (uniform share + margin bands), default shaker, 1 × 6 T;
+``novelty``  the same campaign with the default shaker before issue 21 (``novelty``, fixed 6 T);
 ``random``   the same campaign (same samples) with ``RandomWrenchShaker`` (``--shaker random``);
 ``today``    the campaign before issue 11: uniform sampling, ``RandomWrenchShaker``, 2 × 3 T.
 
@@ -46,6 +47,7 @@ from benchmarks._reference import print_reference  # noqa: E402
 
 CONFIGS: dict[str, dict] = {
     "new": {},
+    "novelty": {"shaker": "novelty"},
     "random": {"shaker": "random"},
     "today": {"shaker": "random", "uniform_share": 1.0, "trials": 2, "max_time": 3.0},
 }
@@ -121,7 +123,7 @@ def main() -> None:
     ap.add_argument("--random", type=int, default=6, help="random convex scenarios (default 6)")
     ap.add_argument("--workers", type=int, default=2, help="campaigns run at a time (default 2)")
     ap.add_argument("--max-time", type=float, default=None, help="override max_time of the new and random campaigns (default: the campaign default)")
-    ap.add_argument("--configs", default=",".join(CONFIGS), help="campaigns to run (default new,random,today)")
+    ap.add_argument("--configs", default=",".join(CONFIGS), help="campaigns to run (default new,novelty,random,today)")
     args = ap.parse_args()
     if args.max_time is not None:
         for cfg in ("new", "random"):
@@ -189,6 +191,9 @@ def main() -> None:
         print(f"  new / today per campaign (same --samples): {ratio:.2f} x   goal <= 1.5 x -> {'MET' if ratio <= 1.5 else 'NOT MET'}")
         print(f"  new / today per valid sample: {(tot['new'] / pts['new']) / (tot['today'] / pts['today']):.2f} x "
               f"(the band stage draws only valid samples: {pts['new']} valid vs {pts['today']} for today's uniform draw)")
+    if "novelty" in by and "new" in by:
+        ratio = tot["new"] / tot["novelty"]
+        print(f"  new / novelty (the default before issue 21) per campaign, same samples: {ratio:.2f} x   goal <= 2 x -> {'MET' if ratio <= 2 else 'NOT MET'}")
     if "new" in by and "random" in by:
         per_s = {cfg: sum(r["found"] for r in by[cfg].values()) / tot[cfg] for cfg in ("new", "random")}
         print(f"  escapes found per CPU second, same samples: new shaker {per_s['new']:.2f}, RandomWrenchShaker {per_s['random']:.2f}")

@@ -705,9 +705,14 @@ def TwistShaker() -> RandomWrenchShaker:
     return RandomWrenchShaker(torque_scale=8.0)
 
 
-def ExploringNoveltyShaker(cell: float = 0.05, patience: float = 1.5, min_fraction: float = 1.0, extend: float = 2.0) -> Exploring:
+def ExploringNoveltyShaker(cell: float = 0.05, patience: float = 2.0, min_fraction: float = 1.0, extend: float = 4.0) -> Exploring:
     """:class:`NoveltyShaker` with an adaptive trial length (:class:`~cagesim.physics.explore.Exploration`
-    with these parameters): the trial goes on past ``max_time`` while the part still enters new cells."""
+    with these parameters): the trial goes on past ``max_time`` while the part still enters new cells
+    (no new cell for ``patience`` T ends it), for at most ``extend · max_time``.
+
+    Defaults measured (``benchmarks/measure_shakers.py --captured``): up to 4 × the trial, it finds
+    the escapes a fixed 24 T would, while a captured sample's trial lasts 1.85 × on average (most
+    stop exploring well before the cap)."""
     return Exploring(NoveltyShaker(), Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend), name="explore")
 
 
@@ -725,7 +730,8 @@ SHAKERS: dict[str, Any] = {
     "creep": CreepShaker,
 }
 
-#: The default shaker of ``validate`` and ``simulate`` (chosen by measured discovery, see README).
+#: The default shaker of ``validate`` and ``simulate`` (chosen by measured discovery, see README):
+#: novelty with the adaptive trial length.
 DEFAULT_SHAKER = "novelty"
 #: The shaker used for stress trials of captured samples near the boundary (the best measured).
 STRONGEST_SHAKER = "novelty"

@@ -68,7 +68,7 @@ def test_exploration_is_deterministic_and_the_same_on_both_steppers() -> None:
 def test_the_wrapper_logs_its_rule_and_passes_the_budget_on() -> None:
     s = make_shaker("explore")
     p = s.params()
-    assert p["kind"] == "explore" and p["shaker"]["kind"] == "novelty" and p["exploration"]["extend"] == 2.0
+    assert p["kind"] == "explore" and p["shaker"]["kind"] == "novelty" and p["exploration"]["extend"] == 4.0
     pump = Exploring(make_shaker("pump"))
     pump.set_budget(0.5)
     assert pump.shaker.budget == 0.5
