@@ -732,9 +732,9 @@ SHAKERS: dict[str, Any] = {
 
 #: The default shaker of ``validate`` and ``simulate`` (chosen by measured discovery, see README):
 #: novelty with the adaptive trial length.
-DEFAULT_SHAKER = "novelty"
+DEFAULT_SHAKER = "explore"
 #: The shaker used for stress trials of captured samples near the boundary (the best measured).
-STRONGEST_SHAKER = "novelty"
+STRONGEST_SHAKER = "explore"
 
 
 def make_shaker(name: str) -> Any:

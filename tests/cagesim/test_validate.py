@@ -284,7 +284,7 @@ def test_cli_json(scenario: Path, tmp_path: Path, capsys: pytest.CaptureFixture[
     out = json.loads(capsys.readouterr().out)
     assert out["report"]["complete"] is True and Path(out["log"]).exists()
     assert (tmp_path / "rep" / "agreement.png").exists() and (tmp_path / "rep" / "power.png").exists()
-    assert out["report"]["info"]["shaker"] == "novelty" and out["report"]["power"]["statements"]
+    assert out["report"]["info"]["shaker"] == "explore" and out["report"]["power"]["statements"]
     code = main([*args, "--shaker", "random", "--stress", "--uniform-share", "1", "--log", str(tmp_path / "w.mcap"), "--report", str(tmp_path / "rep2"), "--json"])
     assert code == 0
     info = json.loads(capsys.readouterr().out)["report"]["info"]
