@@ -46,6 +46,7 @@ __all__ = [
     "EnergyPumpShaker",
     "CreepShaker",
     "ExploringNoveltyShaker",
+    "ExploringPumpShaker",
     "NoveltyShaker",
     "SweepShaker",
     "OrnsteinUhlenbeckShaker",
@@ -716,6 +717,11 @@ def ExploringNoveltyShaker(cell: float = 0.05, patience: float = 2.0, min_fracti
     return Exploring(NoveltyShaker(), Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend), name="explore")
 
 
+def ExploringPumpShaker(cell: float = 0.05, patience: float = 2.0, min_fraction: float = 1.0, extend: float = 4.0) -> Exploring:
+    """:class:`EnergyPumpShaker` with the adaptive trial length of :func:`ExploringNoveltyShaker`."""
+    return Exploring(EnergyPumpShaker(), Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend), name="explore-pump")
+
+
 #: Registry of shakers by name (``--shaker NAME``); each builds with its default, D- and r-scaled parameters.
 SHAKERS: dict[str, Any] = {
     "random": RandomWrenchShaker,
@@ -728,6 +734,7 @@ SHAKERS: dict[str, Any] = {
     "pump": EnergyPumpShaker,
     "explore": ExploringNoveltyShaker,
     "creep": CreepShaker,
+    "explore-pump": ExploringPumpShaker,
 }
 
 #: The default shaker of ``validate`` and ``simulate`` (chosen by measured discovery, see README):
