@@ -22,9 +22,11 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from cagesim.validation.energy_campaign import DEFAULT_SHAKERS, validate_energy
+from cagesim.validation.energy_campaign import validate_energy
 from cagesim.validation.power import wilson
 
+#: The energy campaign's default cycle before issue 21 (now ``explore-pump``).
+DEFAULT_SHAKERS = ("random", "ou", "sweep", "twist")
 SETS = {"before": DEFAULT_SHAKERS, "after": ("pump",)}
 
 

@@ -92,8 +92,9 @@ __all__ = [
 DEFAULT_BELOW: tuple[float, ...] = (0.5, 0.8, 1.0)
 #: Levels above: multiples of ``upper · (1 + δ₀)``.
 DEFAULT_ABOVE: tuple[float, ...] = (1.0, 1.5, 3.0)
-#: Theory-free shakers the shaking trials cycle through (trial k of a level uses ``shakers[k % len]``).
-DEFAULT_SHAKERS: tuple[str, ...] = ("random", "ou", "sweep", "twist")
+#: Theory-free shakers the shaking trials cycle through (trial k of a level uses ``shakers[k % len]``):
+#: the energy pump with the adaptive trial length (``benchmarks/measure_energy_shakers.py``).
+DEFAULT_SHAKERS: tuple[str, ...] = ("explore-pump",)
 #: Where the report goes in the log.
 REPORT_TOPIC = "/cagesim/energy/report"
 
