@@ -57,6 +57,12 @@ one). Trials without field and budget never call it, so their log records are un
 A trial that runs to ``max_time`` without escaping is ``immobile`` when no point
 of the polygon ever moved farther than ``immobile_bound`` and ``caged`` otherwise.
 
+Adaptive length. With an :class:`~cagesim.physics.explore.Exploration` (the ``exploration``
+argument, or the shaker's ``exploration`` attribute) the trial's end is decided by what the part
+explores (:mod:`cagesim.physics.explore`): between ``min_fraction · max_time`` and
+``extend · max_time`` it stops once no new cell of its pose grid was entered for ``patience`` T;
+:attr:`TrialResult.explored_cells` counts the cells, :attr:`TrialResult.sim_time` the length.
+
 Determinism: a trial depends only on the world's inputs, the shaker's parameters,
 the seed and ``max_time``; the space is rebuilt at the start
 (:meth:`World.reset`), so the same call gives a bit-identical
