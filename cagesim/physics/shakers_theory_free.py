@@ -711,9 +711,9 @@ def ExploringNoveltyShaker(cell: float = 0.05, patience: float = 2.0, min_fracti
     with these parameters): the trial goes on past ``max_time`` while the part still enters new cells
     (no new cell for ``patience`` T ends it), for at most ``extend · max_time``.
 
-    Defaults measured (``benchmarks/measure_shakers.py --captured``): up to 4 × the trial, it finds
-    the escapes a fixed 24 T would, while a captured sample's trial lasts 1.85 × on average (most
-    stop exploring well before the cap)."""
+    Defaults measured (``benchmarks/measure_shakers.py --per 60 --captured``, 6 T trials): at
+    margin ≥ 1 % D it found 200/202 escapes against 182/202 for :class:`NoveltyShaker` at a fixed
+    6 T, while a captured sample's trial lasted 11.0 T on average instead of 6 (1.66 × the CPU)."""
     return Exploring(NoveltyShaker(), Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend), name="explore")
 
 
