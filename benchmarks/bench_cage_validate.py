@@ -1,12 +1,17 @@
 """Physics against the general cage verifier on every scenario of scenarios/cage/ (issue 12, cross-check 4).
 
-    python benchmarks/bench_cage_validate.py [--samples N] [--trials K] [--max-time T] [--workers W] [--free NAME]
+    python benchmarks/bench_cage_validate.py [--samples N] [--trials K] [--max-time T] [--workers W] [--free NAME] [--shakers a,b]
 
 For each scenario a validation campaign (:func:`cagesim.validate`, theory ``verify_cage``, the
 free robot the scenario's ``[validation] free`` (else ``c``) unless ``--free``) and one line: valid samples, captured / escapes / undecided,
 contradictions (captured, yet escaped) in total and at a certified margin ≥ 1 % D, escape-path
 replays that escaped, and theory-free discovery on escaping samples. Then the totals, with the
 goals: 0 contradictions at margin ≥ 1 % D, 100 % of the replays escape.
+
+``--shakers a,b`` runs the campaigns once per theory-free shaker (same samples, same seeds: the
+analytic side is the same) and ends with one line per shaker: escapes with a verified path
+found, overall, at margin ≥ 1 % D and per scenario (Wilson 95 %), and CPU seconds — before and
+after in one run.
 """
 
 from __future__ import annotations
@@ -21,7 +26,16 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from cagesim.validation.backends import PoolBackend, SerialBackend  # noqa: E402
+from cagesim.validation.power import wilson  # noqa: E402
 from cagesim.validation.run import validate  # noqa: E402
+
+
+def _ci(k: int, n: int) -> str:
+    lo, hi = wilson(k, n) if n else (0.0, 1.0)
+    return f"{k}/{n} = {100 * k / max(n, 1):.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]"
+
+
+AT_LEAST_1 = ("1-2%", "2-5%", ">=5%")
 
 
 def main() -> None:
@@ -33,7 +47,20 @@ def main() -> None:
     ap.add_argument("--free", default=None, help="the sampled robot (default: the scenario's [validation] free, else c)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--only", default="", help="comma list of scenario names (default: all)")
+    ap.add_argument("--shakers", default="", help="comma list of theory-free shakers, one round of campaigns each (default: the campaign default)")
     args = ap.parse_args()
+    shakers = [s for s in args.shakers.split(",") if s] or [None]
+    summary = []
+    for shaker in shakers:
+        summary.append(_round(args, shaker))
+    if len(shakers) > 1 or args.shakers:
+        print("\ntheory-free discovery of escapes with a verified path, per shaker (Wilson 95 %)")
+        for line in summary:
+            print("  " + line)
+
+
+def _round(args, shaker):  # noqa: ANN001, ANN202
+    """One campaign per scenario with ``shaker``; prints the per-scenario lines, returns the summary line."""
     files = sorted((REPO / "scenarios" / "cage").glob("*.toml"))
     if args.only:
         keep = set(args.only.split(","))
@@ -41,11 +68,13 @@ def main() -> None:
     backend = PoolBackend(args.workers) if args.workers > 1 else SerialBackend()
     tot = dict(points=0, captured=0, undecided=0, contra=0, contra1=0, rep=0, rep_ok=0, rand=0, rand_ok=0, trials=0)
     t0 = time.perf_counter()
-    print(f"{args.samples} samples × ({args.trials} theory-free trial of {args.max_time:g} T + replays) per scenario, free robot {args.free or 'as the scenario says'}, {backend.describe()}")
+    cpu0 = time.process_time()
+    per, ge1 = [], [0, 0]
+    print(f"shaker {shaker or 'default'}: {args.samples} samples × ({args.trials} theory-free trial of {args.max_time:g} T + replays) per scenario, free robot {args.free or 'as the scenario says'}, {backend.describe()}")
     try:
         for f in files:
             t1 = time.perf_counter()
-            r = validate(f, samples=args.samples, trials=args.trials, seed=args.seed, max_time=args.max_time, free=args.free, backend=backend)
+            r = validate(f, samples=args.samples, trials=args.trials, seed=args.seed, max_time=args.max_time, free=args.free, backend=backend, shaker=shaker)
             cert = r.discovery["certificate"]["overall"]
             rand = r.discovery["random"]["overall"]
             esc = r.points - r.captured_points - r.undecided_points
@@ -70,6 +99,11 @@ def main() -> None:
             tot["rand"] += rand.total
             tot["rand_ok"] += rand.escaped
             tot["trials"] += r.trials_run
+            if rand.total:
+                per.append(f"{f.stem} {rand.escaped}/{rand.total}")
+            for b in AT_LEAST_1:
+                ge1[0] += r.power["discovery"][b]["found"]
+                ge1[1] += r.power["discovery"][b]["total"]
     finally:
         backend.close()
     rate = 100 * tot["rep_ok"] / tot["rep"] if tot["rep"] else float("nan")
@@ -80,6 +114,8 @@ def main() -> None:
         f"theory-free shaking found {tot['rand_ok']}/{tot['rand']} escapes; {time.perf_counter() - t0:.0f} s wall"
     )
     print(f"(load average: {', '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores)")
+    return (f"{shaker or 'default':10s} all {_ci(tot['rand_ok'], tot['rand'])}; margin >= 1 % D {_ci(*ge1)}; " + ", ".join(per)
+            + f"; driver CPU {time.process_time() - cpu0:.0f} s")
 
 
 if __name__ == "__main__":
