@@ -61,7 +61,7 @@ def plot_quality_physics(path: str | Path, rows: Sequence[Mapping[str, Any]], an
     ax.set_xlabel("certified escape clearance, lower bound (% of D; caged at left)")
     ax.set_ylabel("escape rate of theory-free shaking")
     ax.set_ylim(-0.08, 1.18)
-    ax.set_title(f"{title}\nclearance: {_rho(analysis['clearance'])}", fontsize=9)
+    ax.set_title(f"{title}\nclearance: {_rho(analysis['clearance'])}" if title else f"escape clearance\n{_rho(analysis['clearance'])}", fontsize=9)
     ax.legend(loc="lower right", fontsize=7)
     if has_energy:
         ax2 = axes[1]
@@ -74,6 +74,6 @@ def plot_quality_physics(path: str | Path, rows: Sequence[Mapping[str, Any]], an
         ax2.set_xlabel("escape energy, lower bound (fraction of g·D)")
         ax2.set_ylabel("escape rate of theory-free shaking under the field")
         ax2.set_ylim(-0.08, 1.18)
-        ax2.set_title(f"escape energy under the field: {_rho(analysis['energy'])}", fontsize=9)
+        ax2.set_title(f"escape energy under the field\n{_rho(analysis['energy'])}", fontsize=9)
         ax2.legend(loc="lower right", fontsize=7)
     return save(fig, path)
