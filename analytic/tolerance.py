@@ -264,6 +264,12 @@ class Resolution:
         Moves each candidate gets before the best are widened fully.
     widen_keep : int
         Candidates widened fully.
+    clearance_slices : float
+        The capture-only probe of :func:`analytic.escape_clearance` starts from the coarsest dyadic
+        partition whose slice gap ``2δ`` is at most this multiple of the probe's margin over the
+        certified lower bound (``δ`` bounds the farthest point's displacement; the contacts near
+        the bottleneck move less, so coarser slices usually capture; leaking slices are halved as
+        the verifier does). Only the speed depends on it: a proof is a proof at any partition.
     """
 
     probe_spread: float = 100.0
@@ -319,6 +325,7 @@ class Resolution:
     widen_screen: int = 25
     widen_keep: int = 2
     widen_max: float = 0.08
+    clearance_slices: float = 4.0
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

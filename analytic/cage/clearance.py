@@ -725,7 +725,8 @@ def _search(
                 except GeometryError:
                     scene = None
                 if scene is not None:
-                    proof, n, _ = prove_capture(scene, vtol * D, budget)
+                    # first partition: slice gaps within the probe's margin over ``lower`` (one search, usually)
+                    proof, n, _ = prove_capture(scene, vtol * D, budget, gap=RES.clearance_slices * (e_probe - st.lower))
                     st.evaluations += n
                     if proof is not None:
                         st.proofs.append((e_probe, proof, grown))
