@@ -135,6 +135,50 @@ def test_prove_capture_gives_proofs_check_proof_accepts_and_declines_an_escape()
     assert open_ is None
 
 
+def test_dyadic_thetas_have_exact_equal_widths_and_respect_the_gap() -> None:
+    """The capture-only prover's first partition: 0 to 2π, strictly increasing, at most two
+    distinct half-widths bit for bit (so the turned shapes are cached once per level, halvings
+    included), every slice's gap within the bound, and the coarsest such dyadic level."""
+    from analytic.cage.capture_only import dyadic_thetas
+    from analytic.cage.scene import Scene
+
+    sc = Scene.build(SQUARE, ring(4, 0.9), 0.05)
+    D = SQUARE.diameter
+    for g in (1.0, 0.01 * D, 0.004 * D, 0.001 * D):
+        th = dyadic_thetas(sc, g)
+        d = np.diff(th)
+        assert th[0] == 0.0 and th[-1] == 2 * math.pi and np.all(d > 0)
+        assert len(set((0.5 * d).tolist())) <= 2
+        assert np.all(2 * sc.part.delta(0.5 * d) <= g) or len(th) <= 14
+        halves = set((0.5 * np.diff([0.5 * (a + b) for a, b in zip(th[:-1], th[1:])])).tolist())
+        h = float(np.max(d))
+        assert 2 * sc.part.delta(h) > g or len(th) <= 14  # one level coarser would break the bound
+        assert len(halves) <= 4  # midpoints of a dyadic grid stay exact
+
+
+def _star(n: int, seed: int) -> Polygon:
+    rng = np.random.default_rng(seed)
+    t = (np.arange(n) + rng.uniform(0.2, 0.8, n)) * (2 * math.pi / n)
+    rr = 1.0 - 0.35 * (0.5 + 0.5 * np.sin(5 * t + rng.uniform(0, 0.3, n)))
+    return Polygon.from_points(np.c_[rr * np.cos(t), rr * np.sin(t)])
+
+
+@pytest.mark.parametrize(("seed", "k", "gap"), [(0, 3, 0.12), (1, 4, 0.25), (2, 3, 0.2)])
+def test_every_returned_proof_passes_check_proof_on_star_placements(seed: int, k: int, gap: float) -> None:
+    """Non-convex 24-vertex stars in rings of 3–4 point robots (as the benchmark's): each result's
+    capture proof is re-checked by check_proof at radius + upper, the path independently, and the
+    gap reaches the tolerance (1 % D here, to keep the re-check short)."""
+    P = _star(24, seed)
+    c = np.asarray(P.centroid)
+    phase = 0.3 * seed
+    R = np.array([c + (1.0 + gap * P.diameter) * np.array([math.cos(a), math.sin(a)]) for a in phase + 2 * math.pi * np.arange(k) / k])
+    e = escape_clearance(P, R, 0.0, tolerance=0.01)  # coarser than the default: a quicker re-check
+    assert e.status == ClearanceStatus.ESCAPES
+    assert e.upper - e.lower <= 0.01 * P.diameter
+    assert e.upper_by == "proof" and e.proof is not None
+    assert_certified(e, P, R, 0.0)  # check_proof at radius + upper, and the path
+
+
 def test_regular_64gon_in_a_ring_of_three_points_minds_the_polygonisation() -> None:
     """Regular 64-gon of circumradius 1 (vertex at angle 0), point robots on a circle of radius 1.35.
 
