@@ -37,7 +37,9 @@ The search
    colliding ray is pushed out); each result counts only through the independent check above.
 2. **One capture-only run** (:func:`analytic.cage.capture_only.prove_capture`, the verifier's
    over-approximation without its under-approximation's searches) at ``lower + PROBE · target``:
-   a proof there closes the gap, usually with no further run.
+   a proof there closes the gap, usually with no further run. It starts from the coarsest dyadic
+   partition whose slice gap is within ``RES.clearance_slices`` times the probe's margin over
+   ``lower`` (:func:`analytic.cage.capture_only.dyadic_thetas`), usually one search with no refinement.
 3. Otherwise the bisection below, as before.
 
 The bisection runs over ``ε`` between the two, each step one :func:`analytic.verify_cage` run at
