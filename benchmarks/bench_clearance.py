@@ -1,7 +1,7 @@
 """Escape clearance: median time per placement and the gap reached, ~100-vertex outlines, 3–4 robots.
 
-Run: ``python benchmarks/bench_clearance.py [--quick] [--tolerance T] [--no-baseline]`` (``--quick``: 4
-placements). The same placements are timed on the baseline revision (``benchmarks/_baseline.py``)
+Run: ``python benchmarks/bench_clearance.py [--quick] [--tolerance T] [--no-baseline] [--also REF]``
+(``--quick``: 4 placements; ``--also``: time another revision too, e.g. the previous tip). The same placements are timed on the baseline revision (``benchmarks/_baseline.py``)
 in a subprocess and printed beside (old: about 12 s CPU each).
 
 Outlines: seeded 100-vertex non-convex stars (``bench_cage.star``) and the letter S of
@@ -119,6 +119,7 @@ def main() -> None:
     ap.add_argument("--count", type=int, default=12)
     ap.add_argument("--tolerance", type=float, default=0.005)
     ap.add_argument("--no-baseline", action="store_true", help="skip the old code's run")
+    ap.add_argument("--also", metavar="REF", default=None, help="also time this git revision (e.g. the previous tip), printed beside")
     a = ap.parse_args()
     n = 4 if a.quick else a.count
     print(f"escape_clearance at tolerance {a.tolerance:.2%} of D, {n} placements; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
@@ -133,6 +134,14 @@ def main() -> None:
         c_new = np.median([float(r["cpu"]) for r in new if r["status"] != "caged"] or [math.nan])
         c_old = np.median([float(r["cpu"]) for r in old if r["status"] != "caged"] or [math.nan])
         print(f"median CPU per non-caged placement: {c_old:.0f} ms old, {c_new:.0f} ms new ({c_old / c_new:.1f}× faster)")
+    if a.also:
+        from benchmarks._baseline import run_baseline
+
+        prev = run_baseline(a.also, SNIPPET.format(n=n, tol=a.tolerance))
+        summary(f"revision {a.also}", prev)
+        c_prev = np.median([float(r["cpu"]) for r in prev if r["status"] != "caged"] or [math.nan])
+        c_new = np.median([float(r["cpu"]) for r in new if r["status"] != "caged"] or [math.nan])
+        print(f"median CPU per non-caged placement: {c_prev:.0f} ms at {a.also}, {c_new:.0f} ms this tree")
     print(f"load average at the end {os.getloadavg()[0]:.1f}")
 
 
