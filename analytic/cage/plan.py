@@ -43,6 +43,7 @@ Scores are cached per placement, so nothing is scored twice.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -84,6 +85,16 @@ PLAN_TOLERANCE, PLAN_SLICES = 0.01, 3000
 TRANSLATIONS = 32
 #: Verifier runs of each escape_clearance scored.
 CLEARANCE_RUNS = 10
+#: ``"margin"``: verifier runs allowed per unit of ``budget`` (each run is one certified threshold test).
+RUNS_PER_PLACEMENT = 2
+#: ``"margin"``: share of the runs spent on the seeded starts (the rest on moves of one robot).
+START_SHARE = 0.6
+#: ``"margin"``: slice budget of a start's threshold test and of a move's (failed tests stay cheap; a pass is a proof).
+START_SLICES, MOVE_SLICES = 40, 300
+#: ``"margin"``: spread sets drawn for the starts (ranked by translational blocking depth).
+MARGIN_POOL = 40
+#: ``"margin"``: ring positions (per robot) of the grid-like starts: every k-subset of ``GRID_PER_ROBOT · k`` positions.
+GRID_PER_ROBOT = 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -510,6 +521,8 @@ def plan_cage(
     'captured'
     """
     meas, kk, tol, slices, P, r, f, reg = _plan_inputs(polygon, k, radius, measure, field, obstacles, region, budget, top, tolerance, slices)
+    if meas == "margin":
+        return _margin_plan(P, kk, r, obstacles, reg, int(budget), int(seed), int(top), tol, slices, progress)
     D = P.diameter
     rings = _Rings(P, r)
     offsets = [o * D for o in OFFSETS]
@@ -586,3 +599,201 @@ def _refine(
             if stale > 6:
                 break
     return best, bp
+
+
+# ------------------------------------------------------------------------------ the margin search
+class _Margins:
+    """Certified threshold tests of the all-at-once margin: ``test(R, j)`` is one verifier run with every
+    robot's obstacle eroded by ladder step ``j`` (a capture proves the margin ≥ that step)."""
+
+    def __init__(self, P: Polygon, r: float, obstacles: Sequence[Any], tol: float) -> None:
+        self.P, self.r, self.obstacles, self.tol = P, r, tuple(obstacles), tol
+        self.D = P.diameter
+        self.steps = _ladder(self.D)
+        self.runs = 0
+        self.proved: dict[bytes, int] = {}
+        self.proof: dict[bytes, CageVerdict] = {}
+        self.refuted: dict[tuple[bytes, int], int] = {}
+        self.tested: set[bytes] = set()
+
+    def key(self, R: FloatArray) -> bytes:
+        return np.round(R / self.D, 9).tobytes()
+
+    def test(self, R: FloatArray, j: int, slices: int) -> bool:
+        """Is the margin of ``R`` proved ≥ ``steps[j]`` (one run unless known)?"""
+        kb = self.key(R)
+        if self.proved.get(kb, -1) >= j:
+            return True
+        if self.refuted.get((kb, slices), len(self.steps)) <= j or j >= len(self.steps):
+            return False
+        eta = self.steps[j]
+        scene = Scene.build(self.P, R, self.r, self.obstacles)
+        v = verify_scene(scene, max(self.tol, 2.0 * eta / self.D), slices, extra=np.full(len(R), eta))
+        self.runs += 1
+        self.tested.add(kb)
+        if v.status == CageStatus.CAPTURED:
+            self.proved[kb] = j
+            self.proof[kb] = v
+            return True
+        self.refuted[(kb, slices)] = min(j, self.refuted.get((kb, slices), len(self.steps)))
+        return False
+
+    def climb(self, R: FloatArray, j: int, slices: int, runs: int) -> int:
+        """The highest ladder index proved for ``R`` from a proved ``j`` (gallop up, then bisect), within ``runs`` runs in all."""
+        lo, step, hi = j, 1, len(self.steps)
+        while self.runs < runs:
+            nxt = min(lo + step, hi - 1)
+            if nxt <= lo:
+                break
+            if self.test(R, nxt, slices):
+                lo, step = nxt, 2 * step
+            else:
+                hi = nxt
+                break
+        while hi - lo > 1 and self.runs < runs:
+            mid = (lo + hi) // 2
+            if self.test(R, mid, slices):
+                lo = mid
+            else:
+                hi = mid
+        return lo
+
+
+def _grid_starts(rng: np.random.Generator, kk: int, place: Callable[[FloatArray], FloatArray], offset: float) -> list[FloatArray]:
+    """Every ``kk``-subset of ``GRID_PER_ROBOT · kk`` evenly spaced positions on the nearest ring, in a seeded order."""
+    M = GRID_PER_ROBOT * kk
+    subsets = list(itertools.combinations(range(M), kk))
+    order = rng.permutation(len(subsets))
+    return [np.array([[u / M, offset] for u in subsets[n]]) for n in order]
+
+
+def _margin_plan(
+    P: Polygon, kk: int, r: float, obstacles: Sequence[Any], reg: Any, budget: int, seed: int, top: int, tol: float, slices: int,
+    progress: Callable[[int, int], None] | None,
+) -> CagePlan:
+    """The ``"margin"`` search of :func:`plan_cage` (module docstring), driven by certified threshold tests."""
+    D = P.diameter
+    rings = _Rings(P, r)
+    offsets = [o * D for o in OFFSETS]
+    score = _Scorer(P, r, "margin", None, obstacles, reg, tol, slices)
+    mg = _Margins(P, r, obstacles, tol)
+    rng = np.random.default_rng(int(seed))
+    total = int(budget) * RUNS_PER_PLACEMENT
+    start_runs = max(1, int(round(total * START_SHARE)))
+
+    def place(params: FloatArray) -> FloatArray:
+        return np.array([rings.point(u, d) for u, d in params])
+
+    def report() -> None:
+        if progress is not None:
+            progress(min(mg.runs, total), total)
+
+    escapes: dict[bytes, PlannedCage] = {}
+
+    def usable(R: FloatArray) -> bool:
+        """Valid and not escaping by a certified straight translation (free: no verifier run)."""
+        kb = mg.key(R)
+        if kb in escapes or not score.valid(R):
+            return False
+        path = score._translation(R)
+        if path is not None:
+            Rf = np.array(R, dtype=float)
+            Rf.setflags(write=False)
+            escapes[kb] = PlannedCage(Rf, CageStatus.ESCAPES, "margin", -1.0, 0.0, math.inf, None, escape_path=path)
+            return False
+        return True
+
+    grid = _grid_starts(rng, kk, place, offsets[0])
+    pool = [params for _, _, params in _seed_pool(rng, kk, offsets, MARGIN_POOL, place, score)]
+    starts: list[FloatArray] = []
+    for n in range(max(len(grid), len(pool))):  # grid-like ring placements and depth-ranked spread sets, alternately
+        starts += [s[n] for s in (grid, pool) if n < len(s)]
+    # 1. seeded starts: each is tested at one step above the incumbent (a pass is a new incumbent, climbed at once)
+    found: list[tuple[int, FloatArray, FloatArray]] = []  # (ladder index, params, robots)
+    best_j = -1
+    tried: list[tuple[FloatArray, FloatArray]] = []
+    for params in starts:
+        if mg.runs >= start_runs:
+            break
+        R = place(params)
+        if not usable(R):
+            continue
+        tried.append((params, R))
+        if mg.test(R, best_j + 1, START_SLICES):
+            best_j = mg.climb(R, best_j + 1, MOVE_SLICES, total)
+            found.append((best_j, params, R))
+        report()
+    # 2. moves of one robot at a time from the best starts, each tested one step above the incumbent
+    found.sort(key=lambda t: -t[0])
+    for j0, params, R in found[:REFINE]:
+        if mg.runs >= total:
+            break
+        bj, bp = _climb_moves(mg, j0, params, place, usable, total, 0.5 / (2 * kk), report)
+        if bj > j0:
+            found.append((bj, bp, place(bp)))
+    # 3. no placement with a positive margin: plain verdicts of the starts tried, while runs remain
+    zero: list[PlannedCage] = []
+    if not found:
+        for params, R in tried:
+            if mg.runs >= total or len(zero) >= int(top):
+                break
+            scene = Scene.build(P, R, r, obstacles)
+            v = verify_scene(scene, tol, slices)
+            mg.runs += 1
+            report()
+            Rf = np.array(R, dtype=float)
+            Rf.setflags(write=False)
+            zero.append(PlannedCage(Rf, v.status, "margin", 0.0 if v.status == CageStatus.CAPTURED else -1.0, 0.0, math.inf, v))
+    # the ranked placements: the verdict at the placement itself for each one reported
+    uniq: dict[bytes, tuple[int, FloatArray]] = {}
+    for j, _, R in found:
+        kb = mg.key(R)
+        if kb not in uniq or uniq[kb][0] < j:
+            uniq[kb] = (mg.proved.get(kb, j), R)
+    ranked: list[PlannedCage] = []
+    for kb, (j, R) in sorted(uniq.items(), key=lambda t: -t[1][0])[: int(top)]:
+        m = mg.steps[j]
+        v = verify_scene(Scene.build(P, R, r, obstacles), tol, MOVE_SLICES)
+        if v.status != CageStatus.CAPTURED:  # the eroded proof is a capture proof of the placement too
+            v = mg.proof[kb]
+        Rf = np.array(R, dtype=float)
+        Rf.setflags(write=False)
+        ranked.append(PlannedCage(Rf, CageStatus.CAPTURED, "margin", m, m, math.inf, v, margin_radius=m))
+    ranked += sorted(zero, key=_key)
+    ranked += list(escapes.values())
+    ranked = sorted(ranked, key=_key)[: int(top)]
+    search = (
+        f"{len(starts)} seeded starts ({len(grid)} k-subsets of {GRID_PER_ROBOT * kk} ring positions at r + {OFFSETS[0]}·D, "
+        f"{len(pool)} spread sets on rings {list(OFFSETS)}·D ranked by translational blocking depth), each tested at one margin "
+        f"step above the best so far ({len(tried)} tested, {len(escapes)} escapes by translation), then moves of one robot at a time "
+        f"from the best {min(REFINE, len(found))} accepted when the next step is proved; {mg.runs} verifier runs of {total} (seed {int(seed)})"
+    )
+    return CagePlan(tuple(ranked), "margin", kk, r, int(seed), len(mg.tested), len(escapes), D, search)
+
+
+def _climb_moves(
+    mg: _Margins, j0: int, params: FloatArray, place: Callable[[FloatArray], FloatArray], usable: Callable[[FloatArray], bool],
+    total: int, du: float, report: Callable[[], None],
+) -> tuple[int, FloatArray]:
+    """Moves of one robot (along its ring ``±du``, in or out ``× (1 ± dd)``) kept when the next margin step is proved; steps halve after a dry sweep."""
+    bj, bp = j0, params.copy()
+    dd = 0.4
+    while mg.runs < total and du > 1e-3:
+        improved = False
+        for i in range(len(bp)):
+            for move in ((du, 1.0), (-du, 1.0), (0.0, 1.0 + dd), (0.0, 1.0 - dd)):
+                if mg.runs >= total:
+                    break
+                trial = bp.copy()
+                trial[i, 0] = (trial[i, 0] + move[0]) % 1.0
+                trial[i, 1] = trial[i, 1] * move[1]
+                R = place(trial)
+                if not usable(R):
+                    continue
+                ok = mg.test(R, bj + 1, MOVE_SLICES)
+                report()
+                if ok:
+                    bj, bp, improved = mg.climb(R, bj + 1, MOVE_SLICES, total), trial, True
+        if not improved:
+            du, dd = du / 2, dd / 2
+    return bj, bp
