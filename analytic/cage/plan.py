@@ -89,10 +89,13 @@ CLEARANCE_RUNS = 10
 RUNS_PER_PLACEMENT = 2
 #: ``"margin"``: share of the runs spent on the seeded starts (the rest on moves of one robot).
 START_SHARE = 0.6
-#: ``"margin"``: slice budget of a start's threshold test and of a move's (failed tests stay cheap; a pass is a proof).
-START_SLICES, MOVE_SLICES = 40, 300
+#: ``"margin"``: slice budget of a start's threshold test before any cage is found (is it a cage at all?), after
+#: one is (does it beat the incumbent?), and of a move's (failed tests stay cheap; a pass is a proof).
+FIRST_SLICES, START_SLICES, MOVE_SLICES = 100, 40, 200
+#: ``"margin"``: verifier runs (of the budget) kept for the best placement's last climb at the full ``slices``.
+POLISH_RUNS = 3
 #: ``"margin"``: spread sets drawn for the starts (ranked by translational blocking depth).
-MARGIN_POOL = 40
+MARGIN_POOL = 160
 #: ``"margin"``: ring positions (per robot) of the grid-like starts: every k-subset of ``GRID_PER_ROBOT · k`` positions.
 GRID_PER_ROBOT = 2
 
@@ -678,7 +681,8 @@ def _margin_plan(
     score = _Scorer(P, r, "margin", None, obstacles, reg, tol, slices)
     mg = _Margins(P, r, obstacles, tol)
     rng = np.random.default_rng(int(seed))
-    total = int(budget) * RUNS_PER_PLACEMENT
+    full = int(budget) * RUNS_PER_PLACEMENT
+    total = max(1, full - POLISH_RUNS)  # the search's runs; the rest polish the best at the full slice budget
     start_runs = max(1, int(round(total * START_SHARE)))
 
     def place(params: FloatArray) -> FloatArray:
@@ -686,7 +690,7 @@ def _margin_plan(
 
     def report() -> None:
         if progress is not None:
-            progress(min(mg.runs, total), total)
+            progress(min(mg.runs, full), full)
 
     escapes: dict[bytes, PlannedCage] = {}
 
@@ -719,7 +723,7 @@ def _margin_plan(
         if not usable(R):
             continue
         tried.append((params, R))
-        if mg.test(R, best_j + 1, START_SLICES):
+        if mg.test(R, best_j + 1, FIRST_SLICES if best_j < 0 else START_SLICES):
             best_j = mg.climb(R, best_j + 1, MOVE_SLICES, total)
             found.append((best_j, params, R))
         report()
@@ -731,7 +735,13 @@ def _margin_plan(
         bj, bp = _climb_moves(mg, j0, params, place, usable, total, 0.5 / (2 * kk), report)
         if bj > j0:
             found.append((bj, bp, place(bp)))
-    # 3. no placement with a positive margin: plain verdicts of the starts tried, while runs remain
+    # 3. the best placement climbed further at the full slice budget
+    if found:
+        jb, pb, Rb = max(found, key=lambda t: mg.proved.get(mg.key(t[2]), t[0]))
+        jp = mg.climb(Rb, mg.proved.get(mg.key(Rb), jb), slices, full)
+        found.append((jp, pb, Rb))
+    total = full
+    # 4. no placement with a positive margin: plain verdicts of the starts tried, while runs remain
     zero: list[PlannedCage] = []
     if not found:
         for params, R in tried:
@@ -766,7 +776,7 @@ def _margin_plan(
         f"{len(starts)} seeded starts ({len(grid)} k-subsets of {GRID_PER_ROBOT * kk} ring positions at r + {OFFSETS[0]}·D, "
         f"{len(pool)} spread sets on rings {list(OFFSETS)}·D ranked by translational blocking depth), each tested at one margin "
         f"step above the best so far ({len(tried)} tested, {len(escapes)} escapes by translation), then moves of one robot at a time "
-        f"from the best {min(REFINE, len(found))} accepted when the next step is proved; {mg.runs} verifier runs of {total} (seed {int(seed)})"
+        f"from the best {min(REFINE, len(found))} accepted when the next step is proved; the best climbed at {slices} slices; {mg.runs} verifier runs of {full} (seed {int(seed)})"
     )
     return CagePlan(tuple(ranked), "margin", kk, r, int(seed), len(mg.tested), len(escapes), D, search)
 

@@ -109,3 +109,27 @@ def test_a_part_anywhere_in_the_plane():
     assert P.to_shapely().contains(shapely.Point(1000 * (1 + P.diameter), 0.0))
     p = plan_cage(P, 3, 0.05 * P.diameter, budget=2, seed=0, top=1)
     assert len(p.placements) == 1
+
+
+def test_letter_s_reaches_the_grid_cage():
+    """The letter S with four robots: the best cage of the exhaustive grid (every 4-subset of 8 ring
+    positions at r + 1 % D; ``benchmarks/bench_plan.py``: subset (1, 2, 6, 7)) pinches the two bowls,
+    a pattern the old spread sets ranked by blocking depth never reached (0.63 % D against 3.49 % D).
+    The plan must reach 90 % of that cage's certified margin, and its own margin is re-proved."""
+    from pathlib import Path
+
+    import tomllib
+
+    d = tomllib.loads((Path(__file__).resolve().parents[2] / "scenarios" / "cage" / "letter_s_open.toml").read_text())
+    S = Polygon.from_points(d["polygon"]["vertices"])
+    r = float(d["robots"]["radius"])
+    D = S.diameter
+    grid = np.array([ring_position(S, r, j / 8, 0.01 * D) for j in (1, 2, 6, 7)])
+    _, grid_m, _ = all_robot_margin(S, grid, r)
+    assert grid_m > 0.02 * D
+    plan = plan_cage(S, 4, r, budget=12, seed=0, top=1)
+    best = plan.best
+    assert best is not None and best.status.value == "captured"
+    assert best.lower >= 0.9 * grid_m, (best.lower / D, grid_m / D)
+    v, again, _ = all_robot_margin(S, best.robots, r, ladder=[best.lower])  # an independent run at that erosion
+    assert v.status.value == "captured" and again == best.lower
