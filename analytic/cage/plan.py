@@ -19,21 +19,43 @@ Measures (each placement's number is proved, never estimated)
 
 The search (deterministic per ``seed``)
 ---------------------------------------
-1. **Candidate positions** lie on offset rings of the part: the boundary of the part grown by
-   ``r + δ`` for offsets ``δ`` in :data:`OFFSETS` · D, i.e. points at distance ``δ`` outside the
-   part along its outward normals (contact-normal placements). A position is a pair (arc parameter
-   ``u ∈ [0, 1)``, offset ``δ``).
-2. **Seeded sampling**: :data:`POOL` robot sets are drawn from ``numpy.random.default_rng(seed)``:
+**Candidate positions** lie on offset rings of the part: the boundary of the part grown by
+``r + δ`` for offsets ``δ`` in :data:`OFFSETS` · D, i.e. points at distance ``δ`` outside the
+part along its outward normals (contact-normal placements). A position is a pair (arc parameter
+``u ∈ [0, 1)``, offset ``δ``). Sets with a robot outside ``region``, on an obstacle or
+overlapping another robot are skipped; a set the part escapes by one straight translation
+(:data:`TRANSLATIONS` directions, certified by :func:`analytic.path_clearance`) is proved not to
+cage without a verifier run.
+
+``"margin"`` — driven by the certified score itself. Its unit of work is a **threshold test**:
+one verifier run with every robot's obstacle eroded by ladder step ``j`` (a capture proves the
+margin ≥ that step; a failed test proves nothing and is kept cheap by a small slice budget). The
+budget is ``budget ·`` :data:`RUNS_PER_PLACEMENT` verifier runs.
+
+1. **Seeded starts**: every k-subset of ``GRID_PER_ROBOT · k`` evenly spaced positions on the
+   nearest ring (grid-like ring placements, in a seeded order), alternating with
+   :data:`MARGIN_POOL` seeded spread sets (``u₀ + j/k`` plus jitter, on random rings) ranked by
+   the translational blocking depth. Each start is tested at one ladder step above the best
+   proved so far (at :data:`FIRST_SLICES` slices while no cage is known, then
+   :data:`START_SLICES`): a pass is a new incumbent, whose margin is then climbed (gallop up the
+   ladder, then bisection, at :data:`MOVE_SLICES`). At most :data:`START_SHARE` of the runs.
+2. **Moves of one robot at a time** from the best :data:`REFINE` starts: along its ring by
+   ``±Δu`` and in or out (offset × ``1 ± 0.4``); a move is kept when the next ladder step is
+   proved (then climbed); after a sweep without improvement the steps halve.
+3. **Polish**: the best placement is climbed further at the full ``slices``
+   (:data:`POLISH_RUNS` runs kept for it).
+4. When no start has a positive margin, the starts tested are given plain verdicts (margin 0 if
+   captured) while runs remain. Each placement reported gets the verdict at the placement itself.
+
+``"clearance"`` and ``"energy"``:
+
+1. **Seeded sampling**: :data:`POOL` robot sets are drawn from ``numpy.random.default_rng(seed)``:
    a random start ``u₀``, the k robots spread at ``u₀ + j/k`` plus a jitter of up to
    ``±JITTER / k`` (a third of the sets ``±JITTER / 2k``, a third evenly spaced on the nearest ring), each on a random ring (but the last third). They are ranked by a cheap heuristic, the
    *translational blocking depth* (over :data:`TRANSLATIONS` directions, the least over directions
    of how deep the deepest robot's ray reaches into the part: sets that let the part slide out
-   rank last), and the first ``budget · SAMPLE_SHARE`` are scored. Sets with a robot outside
-   ``region``, on an obstacle or overlapping another robot are skipped unscored. For
-   ``"margin"``, a set the part escapes by one straight translation (:data:`TRANSLATIONS`
-   directions, certified by :func:`analytic.path_clearance`) is proved not to cage without a
-   verifier run and does not count against the budget (at most ``50 ·`` the sample count draws).
-3. **Local refinement** of the best :data:`REFINE` distinct sets by coordinate moves: each robot in
+   rank last), and the first ``budget · SAMPLE_SHARE`` are scored.
+2. **Local refinement** of the best :data:`REFINE` distinct sets by coordinate moves: each robot in
    turn moves along its ring by ``±Δu`` and in or out (offset × ``1 ± 0.4``); a move is kept when
    its certified score is better; after a sweep without improvement the steps halve. It stops when
    the budget (scored placements) is spent.
@@ -167,7 +189,7 @@ class CagePlan:
     radius : float
     seed : int
     scored : int
-        Placements scored by the verifier (the budget spent).
+        Placements given at least one verifier run.
     cheap : int
         Placements proved not to cage by a straight translation (no verifier run).
     D : float
@@ -474,8 +496,10 @@ def plan_cage(
 ) -> CagePlan:
     """Ranked placements of ``k`` disc robots around ``polygon``, each with its certified quality.
 
-    The search is stated in the module docstring (offset-ring sampling, then coordinate-move
-    refinement scored by the certified measure); it is deterministic per ``seed``.
+    The search is stated in the module docstring (``"margin"``: seeded ring starts, then moves of
+    one robot, all driven by certified threshold tests of the margin; otherwise offset-ring
+    sampling, then coordinate-move refinement scored by the certified measure); it is
+    deterministic per ``seed``.
 
     Parameters
     ----------
@@ -493,8 +517,9 @@ def plan_cage(
     region : shapely geometry or (m, 2) array, optional
         Robots' centres must lie in it.
     budget : int
-        Placements scored by the verifier (each one margin ladder / escape_clearance /
-        escape_energy; translation escapes are free).
+        ``"margin"``: ``budget ·`` :data:`RUNS_PER_PLACEMENT` verifier runs (certified threshold
+        tests). ``"clearance"`` / ``"energy"``: placements scored (each one escape_clearance /
+        escape_energy). Translation escapes are free.
     seed : int
     top : int
         Placements returned (best first).
@@ -503,7 +528,7 @@ def plan_cage(
     slices : int
         Slice-evaluation budget of each verifier run.
     progress : callable(done, total), optional
-        Called with placements scored and ``budget``.
+        Called with the work done and the total (``"margin"``: verifier runs; else placements scored).
 
     Returns
     -------
@@ -662,7 +687,7 @@ class _Margins:
         return lo
 
 
-def _grid_starts(rng: np.random.Generator, kk: int, place: Callable[[FloatArray], FloatArray], offset: float) -> list[FloatArray]:
+def _grid_starts(rng: np.random.Generator, kk: int, offset: float) -> list[FloatArray]:
     """Every ``kk``-subset of ``GRID_PER_ROBOT · kk`` evenly spaced positions on the nearest ring, in a seeded order."""
     M = GRID_PER_ROBOT * kk
     subsets = list(itertools.combinations(range(M), kk))
@@ -707,7 +732,7 @@ def _margin_plan(
             return False
         return True
 
-    grid = _grid_starts(rng, kk, place, offsets[0])
+    grid = _grid_starts(rng, kk, offsets[0])
     pool = [params for _, _, params in _seed_pool(rng, kk, offsets, MARGIN_POOL, place, score)]
     starts: list[FloatArray] = []
     for n in range(max(len(grid), len(pool))):  # grid-like ring placements and depth-ranked spread sets, alternately
@@ -728,10 +753,11 @@ def _margin_plan(
             found.append((best_j, params, R))
         report()
     # 2. moves of one robot at a time from the best starts, each tested one step above the incumbent
-    found.sort(key=lambda t: -t[0])
-    for j0, params, R in found[:REFINE]:
+    found.sort(key=lambda t: -mg.proved.get(mg.key(t[2]), t[0]))
+    for _, params, R in found[:REFINE]:
         if mg.runs >= total:
             break
+        j0 = mg.proved.get(mg.key(R), -1)
         bj, bp = _climb_moves(mg, j0, params, place, usable, total, 0.5 / (2 * kk), report)
         if bj > j0:
             found.append((bj, bp, place(bp)))
@@ -744,7 +770,7 @@ def _margin_plan(
     # 4. no placement with a positive margin: plain verdicts of the starts tried, while runs remain
     zero: list[PlannedCage] = []
     if not found:
-        for params, R in tried:
+        for _, R in tried:
             if mg.runs >= total or len(zero) >= int(top):
                 break
             scene = Scene.build(P, R, r, obstacles)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -116,10 +118,6 @@ def test_letter_s_reaches_the_grid_cage():
     positions at r + 1 % D; ``benchmarks/bench_plan.py``: subset (1, 2, 6, 7)) pinches the two bowls,
     a pattern the old spread sets ranked by blocking depth never reached (0.63 % D against 3.49 % D).
     The plan must reach 90 % of that cage's certified margin, and its own margin is re-proved."""
-    from pathlib import Path
-
-    import tomllib
-
     d = tomllib.loads((Path(__file__).resolve().parents[2] / "scenarios" / "cage" / "letter_s_open.toml").read_text())
     S = Polygon.from_points(d["polygon"]["vertices"])
     r = float(d["robots"]["radius"])
