@@ -1,8 +1,8 @@
 """Placement synthesis: ``plan_cage`` (measure margin) against an exhaustive grid, k = 3 and 4.
 
 Run: ``python benchmarks/bench_plan.py [--quick] [--budget B] [--grid M]``
-(``--quick``: the two hard parts letter_s_open and comb_open, budget 20, grid of 8 ring positions;
-default every shipped ``scenarios/cage`` part, budget 20, grid 8; ``--no-baseline`` skips the old code).
+(``--quick``: the two hard parts letter_s_open and comb_open, budget 15, grid of 8 ring positions;
+default every shipped ``scenarios/cage`` part, budget 15, grid 8; ``--no-baseline`` skips the old code).
 
 For each shipped outline (``scenarios/cage/*.toml``, one per shape, point robots as shipped) and
 k ∈ {3, 4}: one :func:`analytic.cage.plan.plan_cage` call (seed 0; wall time), and the
@@ -86,7 +86,7 @@ def main() -> None:
     ap.add_argument("--parts", nargs="*")
     ap.add_argument("--no-baseline", action="store_true")
     a = ap.parse_args()
-    budget = a.budget or 20
+    budget = a.budget or 15
     M = a.grid or 8
     parts = a.parts or (["letter_s_open", "comb_open"] if a.quick else PARTS)
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; budget {budget}, grid {M} ring positions at r + 1 % D")

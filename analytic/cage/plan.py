@@ -42,7 +42,7 @@ budget is ``budget ·`` :data:`RUNS_PER_PLACEMENT` verifier runs.
 2. **Moves of one robot at a time** from the best :data:`REFINE` starts: along its ring by
    ``±Δu`` and in or out (offset × ``1 ± 0.4``); a move is kept when the next ladder step is
    proved (then climbed); after a sweep without improvement the steps halve.
-3. **Polish**: the best placement is climbed further at the full ``slices``
+3. **Polish**: the best placement is climbed further at :data:`POLISH_SLICES` slices
    (:data:`POLISH_RUNS` runs kept for it).
 4. When no start has a positive margin, the starts tested are given plain verdicts (margin 0 if
    captured) while runs remain. Each placement reported gets the verdict at the placement itself.
@@ -114,8 +114,9 @@ START_SHARE = 0.6
 #: ``"margin"``: slice budget of a start's threshold test before any cage is found (is it a cage at all?), after
 #: one is (does it beat the incumbent?), and of a move's (failed tests stay cheap; a pass is a proof).
 FIRST_SLICES, START_SLICES, MOVE_SLICES = 100, 40, 200
-#: ``"margin"``: verifier runs (of the budget) kept for the best placement's last climb at the full ``slices``.
-POLISH_RUNS = 3
+#: ``"margin"``: verifier runs (of the budget) kept for the best placement's last climb, and its slice budget
+#: (at most the ``slices`` of :func:`plan_cage`).
+POLISH_RUNS, POLISH_SLICES = 3, 800
 #: ``"margin"``: spread sets drawn for the starts (ranked by translational blocking depth).
 MARGIN_POOL = 160
 #: ``"margin"``: ring positions (per robot) of the grid-like starts: every k-subset of ``GRID_PER_ROBOT · k`` positions.
@@ -707,7 +708,7 @@ def _margin_plan(
     mg = _Margins(P, r, obstacles, tol)
     rng = np.random.default_rng(int(seed))
     full = int(budget) * RUNS_PER_PLACEMENT
-    total = max(1, full - POLISH_RUNS)  # the search's runs; the rest polish the best at the full slice budget
+    total = max(1, full - POLISH_RUNS)  # the search's runs; the rest polish the best
     start_runs = max(1, int(round(total * START_SHARE)))
 
     def place(params: FloatArray) -> FloatArray:
@@ -761,17 +762,17 @@ def _margin_plan(
         bj, bp = _climb_moves(mg, j0, params, place, usable, total, 0.5 / (2 * kk), report)
         if bj > j0:
             found.append((bj, bp, place(bp)))
-    # 3. the best placement climbed further at the full slice budget
+    # 3. the best placement climbed further at a larger slice budget
     if found:
         jb, pb, Rb = max(found, key=lambda t: mg.proved.get(mg.key(t[2]), t[0]))
-        jp = mg.climb(Rb, mg.proved.get(mg.key(Rb), jb), slices, full)
+        jp = mg.climb(Rb, mg.proved.get(mg.key(Rb), jb), min(slices, POLISH_SLICES), full)
         found.append((jp, pb, Rb))
     total = full
     # 4. no placement with a positive margin: plain verdicts of the starts tried, while runs remain
     zero: list[PlannedCage] = []
     if not found:
         for _, R in tried:
-            if mg.runs >= total or len(zero) >= int(top):
+            if mg.runs >= total or (len(zero) >= int(top) and any(z.status == CageStatus.CAPTURED for z in zero)):
                 break
             scene = Scene.build(P, R, r, obstacles)
             v = verify_scene(scene, tol, slices)
@@ -802,7 +803,7 @@ def _margin_plan(
         f"{len(starts)} seeded starts ({len(grid)} k-subsets of {GRID_PER_ROBOT * kk} ring positions at r + {OFFSETS[0]}·D, "
         f"{len(pool)} spread sets on rings {list(OFFSETS)}·D ranked by translational blocking depth), each tested at one margin "
         f"step above the best so far ({len(tried)} tested, {len(escapes)} escapes by translation), then moves of one robot at a time "
-        f"from the best {min(REFINE, len(found))} accepted when the next step is proved; the best climbed at {slices} slices; {mg.runs} verifier runs of {full} (seed {int(seed)})"
+        f"from the best {min(REFINE, len(found))} accepted when the next step is proved; the best climbed at {min(slices, POLISH_SLICES)} slices; {mg.runs} verifier runs of {full} (seed {int(seed)})"
     )
     return CagePlan(tuple(ranked), "margin", kk, r, int(seed), len(mg.tested), len(escapes), D, search)
 
