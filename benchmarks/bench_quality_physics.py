@@ -116,7 +116,9 @@ def main() -> int:
             if r["trials"]:
                 print(f"  {b:8s} {r['placements']:4d} placements  {r['escaped']:4d}/{r['trials']:<4d} {_pct(r['rate']):>5s} [{100 * r['wilson95'][0]:.0f}, {100 * r['wilson95'][1]:.0f}]")
         cf = a["clearance_under_field"]
-        print(f"clearance vs escape rate under gravity: rho {cf['spearman']}, 95 % {cf['ci95']} (n = {cf['n']})")
+        rho, ci = cf["spearman"], cf["ci95"]
+        text = f"{rho:+.3f} [{ci[0]:+.3f}, {ci[1]:+.3f}]" if rho is not None and ci is not None else "undefined"
+        print(f"clearance vs escape rate under gravity: rho {text} (n = {cf['n']})")
     if a["replay"]["failed"]:
         print(f"FAILED grown replays: {a['replay']['failed']}")
     print(f"labels: {label_cpu:.1f} s CPU computed now (escape_clearance + escape_energy, on {args.workers} workers; cache {args.cache})")
