@@ -22,14 +22,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import shapely
 from numpy.typing import NDArray
-from shapely.geometry.base import BaseGeometry
 
 from .evaluators import Evaluations, SliceEvaluator, evaluator_of
 from .scene import Scene
 from .slices import Node, SliceGraph
-from .verify import CageProof
+from .verify import CageProof, reached_proof, slice_gaps
 
 __all__ = ["dyadic_thetas", "prove_capture"]
 
@@ -41,11 +39,6 @@ FIRST_SLICES = 8
 LEAKS = 16
 #: Halvings of a leak slice per round (while its halves' gap exceeds ``fine``).
 LEVELS = 2
-
-
-def _gaps(scene: Scene, thetas: FloatArray) -> FloatArray:
-    out: FloatArray = 2.0 * scene.part.delta(0.5 * np.diff(np.asarray(thetas, dtype=float)))
-    return out
 
 
 def dyadic_thetas(scene: Scene, gap: float, *, coarsest: int = FIRST_SLICES) -> FloatArray:
@@ -128,14 +121,14 @@ def prove_capture(
             return None, count.count, over.thetas
         parent, hits = over.search(starts, max_hits=LEAKS)
         if not hits:
-            return _proof(scene, over, parent), count.count, over.thetas
+            return reached_proof(scene, over, parent), count.count, over.thetas
         leak: set[int] = set()
         for hit in hits:
             node: Node | None = hit
             while node is not None:
                 leak.add(node[0])
                 node = parent[node]
-        gaps = _gaps(scene, over.thetas)
+        gaps = slice_gaps(scene, over.thetas)
         wide = {i for i in leak if gaps[i] > fine}
         if not wide or count.count >= budget:
             return None, count.count, over.thetas
@@ -145,20 +138,7 @@ def prove_capture(
             over = over.refined(split)
             before = np.cumsum([0] + [1 if i in split else 0 for i in range(len(gaps))])
             halves = [(i + int(before[i]), i + int(before[i]) + 1) for i in sorted(split)]
-            gaps = _gaps(scene, over.thetas)
+            gaps = slice_gaps(scene, over.thetas)
             split = {h for pair in halves for h in pair if gaps[h] > fine}
             if not split:
                 break
-
-
-def _proof(scene: Scene, over: SliceGraph, parent: dict[Node, Node | None]) -> CageProof:
-    """The reached cells per slice, as :func:`analytic.cage.verify` builds its proofs."""
-    per: dict[int, list[BaseGeometry]] = {}
-    for i, j in parent:
-        per.setdefault(i, []).append(over.geometry(i, j))
-    cells = tuple(shapely.union_all(per[i]) if i in per else shapely.Polygon() for i in range(over.m))
-    th = np.array(over.thetas, dtype=float)
-    th.setflags(write=False)
-    st = scene.start.copy()
-    st.setflags(write=False)
-    return CageProof(th, cells, st)

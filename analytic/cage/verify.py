@@ -67,6 +67,8 @@ __all__ = [
     "check_tolerance",
     "start_moves",
     "placed_many",
+    "reached_proof",
+    "slice_gaps",
     "DEFAULT_BUDGET",
     "INITIAL_SLICES",
 ]
@@ -373,7 +375,7 @@ def verify_scene(
             raise RuntimeError("the start lies in the over-approximated obstacles")
         parent, hits = over.search(starts, max_hits=MAX_LEAKS)
         if not hits:
-            proof = _proof(scene, over, parent)
+            proof = reached_proof(scene, over, parent)
             return CageVerdict(CageStatus.CAPTURED, None, proof, 0.0, over.m, over.evaluations, over, tol)
         ran = over.m >= UNDER_GROWTH * under_m
         if ran:
@@ -391,7 +393,7 @@ def verify_scene(
                 leak.add(node[0])
                 node = parent[node]
         # the coarsest slices of the leak paths are split first (the culprits, most often)
-        gaps = _gaps(scene, over.thetas)
+        gaps = slice_gaps(scene, over.thetas)
         wide = {i for i in leak if gaps[i] > tol * D}
         top = max((gaps[i] for i in wide), default=0.0)
         split = {i for i in wide if gaps[i] >= 0.5 * top}
@@ -424,20 +426,22 @@ def _split(scene: Scene, over: SliceGraph, under: SliceGraph, split: set[int], g
         # the halves of slice i are the slices at i + (number of split slices before i) and one after
         before = np.cumsum([0] + [1 if i in split else 0 for i in range(len(gaps))])
         halves = [(i + int(before[i]), i + int(before[i]) + 1) for i in sorted(split)]
-        gaps = _gaps(scene, over.thetas)
+        gaps = slice_gaps(scene, over.thetas)
         split = {h for pair in halves for h in pair if gaps[h] > fine}
         if not split:
             break
     return over, under
 
 
-def _gaps(scene: Scene, thetas: FloatArray) -> FloatArray:
+def slice_gaps(scene: Scene, thetas: FloatArray) -> FloatArray:
     """(m,) float: :meth:`SliceGraph.gap` of every slice of ``thetas`` (``2δ``, length unit)."""
     gaps: FloatArray = 2.0 * scene.part.delta(0.5 * np.diff(np.asarray(thetas, dtype=float)))
     return gaps
 
 
-def _proof(scene: Scene, over: SliceGraph, parent: dict[Node, Node | None]) -> CageProof:
+def reached_proof(scene: Scene, over: SliceGraph, parent: dict[Node, Node | None]) -> CageProof:
+    """The capture proof of a bounded search of the over-approximation: the cells ``parent``
+    reached, united per slice, with the partition and the start (read-only arrays)."""
     per: dict[int, list[BaseGeometry]] = {}
     for i, j in parent:
         per.setdefault(i, []).append(over.geometry(i, j))
