@@ -23,6 +23,7 @@ the theory-free trials only; the report keeps them apart.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
@@ -32,7 +33,7 @@ from cagesim.physics.world import PhysicsSettings, build_world
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import Backend, SerialBackend
 from cagesim.validation.report import EscapeKind, SamplePoint
-from cagesim.validation.sampling import near_part_sample
+from cagesim.validation.sampling import SampleDesign, near_part_sample
 from cagesim.validation.tasks import (
     DEFAULT_DOMAIN_MARGIN,
     CampaignSettings,
@@ -44,7 +45,7 @@ from cagesim.validation.tasks import (
 )
 from cagesim.validation.theory import CageContext, CageSample, Theory, cage_sample, free_robot
 
-__all__ = ["plan_cage", "cage_domain", "DEFAULT_CAGE_BUDGET"]
+__all__ = ["plan_cage", "cage_domain", "near_part_placements", "NearPartPlacements", "DEFAULT_CAGE_BUDGET"]
 
 #: Width (fraction of D) of the band about the part where the non-uniform samples go.
 NEAR_PART = 0.15
@@ -85,25 +86,9 @@ def plan_cage(
         Called as verdicts arrive (and once before the first).
     """
     polygon = scenario.polygon
-    free, fixed_names = free_robot(scenario, settings.free)
-    names = scenario.robot_names
-    fixed_in = scenario.robots[[names.index(n) for n in fixed_names]] if fixed_names else np.zeros((0, 2))
-    phys = PhysicsSettings.derive(polygon, scenario.radius, **dict(scenario.physics))
-    # fixed robots touching at the scenario radius are pushed out to touch at the physics radius
-    probe = build_world(polygon, fixed_in, scenario.radius, phys)
-    radius = float(probe.radius)
-    fixed = np.asarray(probe.robots, dtype=float).reshape(-1, 2)
-    domain = cage_domain(scenario, fixed)
-    pts, design = near_part_sample(
-        settings.samples, settings.seed, domain, polygon.to_shapely(), radius, NEAR_PART * polygon.diameter, float(settings.uniform_share)
-    )
-    # the skip rule: the free disc overlaps the part (with the physics' contact tolerance) or a fixed disc's neighbourhood
-    tol = polygon.length_tol("contact")
-    on_part = polygon.signed_distance(pts) < radius + tol
-    near_robot = (
-        np.min(np.linalg.norm(pts[:, None, :] - fixed[None, :, :], axis=2), axis=1) < 2 * radius if len(fixed) else np.zeros(len(pts), dtype=bool)
-    )
-    valid = ~on_part & ~near_robot
+    draw = near_part_placements(scenario, settings)
+    phys, radius, fixed, fixed_names, free = draw.phys, draw.radius, draw.fixed, draw.fixed_names, draw.free
+    domain, pts, design, on_part, near_robot, valid = draw.domain, draw.points, draw.design, draw.on_part, draw.near_robot, draw.valid
     ctx = CageContext(polygon, tuple((float(x), float(y)) for x, y in fixed), radius, float(settings.tolerance), DEFAULT_CAGE_BUDGET)
     todo = [(float(pts[i, 0]), float(pts[i, 1])) for i in np.flatnonzero(valid)]
     runner = backend or SerialBackend()
@@ -132,3 +117,69 @@ def plan_cage(
     )
     context = TrialContext(polygon, tuple((float(x), float(y)) for x, y in fixed), radius, phys, (*fixed_names, free))
     return Plan(info, settings, None, None, tuple(points), tuple(tasks), context, Theory.CAGE)
+
+
+@dataclass(frozen=True)
+class NearPartPlacements:
+    """The free robot's sampled placements of a campaign and the skip rule applied to them.
+
+    Attributes
+    ----------
+    free : str
+        The free robot's name; ``fixed_names`` the others'.
+    fixed_names : tuple of str
+    phys : PhysicsSettings
+        Derived from the part and the scenario radius.
+    radius : float
+        The physics radius of the discs (length units).
+    fixed : (m, 2) float
+        The fixed robots at the physics radius (pushed out to touch if they touched at the
+        scenario radius).
+    domain : (xmin, ymin, xmax, ymax)
+        :func:`cage_domain`.
+    points : (n, 2) float
+        :func:`~cagesim.validation.sampling.near_part_sample`'s draws.
+    design : SampleDesign
+    on_part, near_robot, valid : (n,) bool
+        The skip rule: the free disc overlaps the part (with the physics' contact tolerance),
+        or comes within ``2r`` of a fixed robot; ``valid`` is neither.
+    """
+
+    free: str
+    fixed_names: tuple[str, ...]
+    phys: PhysicsSettings
+    radius: float
+    fixed: np.ndarray
+    domain: tuple[float, float, float, float]
+    points: np.ndarray
+    design: SampleDesign
+    on_part: np.ndarray
+    near_robot: np.ndarray
+    valid: np.ndarray
+
+
+def near_part_placements(scenario: Scenario, settings: CampaignSettings) -> NearPartPlacements:
+    """Sample the free robot near the part and apply the skip rule (:class:`NearPartPlacements`).
+
+    Shared by the ``cage`` and ``clearance`` campaign theories, so both draw the same
+    placements for the same scenario and settings.
+    """
+    polygon = scenario.polygon
+    free, fixed_names = free_robot(scenario, settings.free)
+    names = scenario.robot_names
+    fixed_in = scenario.robots[[names.index(n) for n in fixed_names]] if fixed_names else np.zeros((0, 2))
+    phys = PhysicsSettings.derive(polygon, scenario.radius, **dict(scenario.physics))
+    # fixed robots touching at the scenario radius are pushed out to touch at the physics radius
+    probe = build_world(polygon, fixed_in, scenario.radius, phys)
+    radius = float(probe.radius)
+    fixed = np.asarray(probe.robots, dtype=float).reshape(-1, 2)
+    domain = cage_domain(scenario, fixed)
+    pts, design = near_part_sample(
+        settings.samples, settings.seed, domain, polygon.to_shapely(), radius, NEAR_PART * polygon.diameter, float(settings.uniform_share)
+    )
+    tol = polygon.length_tol("contact")
+    on_part = polygon.signed_distance(pts) < radius + tol
+    near_robot = (
+        np.min(np.linalg.norm(pts[:, None, :] - fixed[None, :, :], axis=2), axis=1) < 2 * radius if len(fixed) else np.zeros(len(pts), dtype=bool)
+    )
+    return NearPartPlacements(free, tuple(fixed_names), phys, radius, fixed, domain, pts, design, on_part, near_robot, ~on_part & ~near_robot)

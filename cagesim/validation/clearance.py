@@ -47,15 +47,14 @@ import numpy as np
 
 from analytic import Polygon, escape_clearance, escape_energy
 from cagesim.physics.adversary import AdversarialShaker
-from cagesim.physics.world import PhysicsSettings, build_world
+from cagesim.physics.world import PhysicsSettings
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import Backend, SerialBackend, trial_seed
-from cagesim.validation.cage_plan import NEAR_PART, cage_domain
+from cagesim.validation.cage_plan import near_part_placements
 from cagesim.validation.power import spearman, wilson
 from cagesim.validation.report import EscapeKind, SamplePoint, TrialKind, TrialRecord
-from cagesim.validation.sampling import near_part_sample
 from cagesim.validation.tasks import CampaignSettings, Plan, TrialContext, TrialTask, campaign_info
-from cagesim.validation.theory import Theory, free_robot
+from cagesim.validation.theory import Theory
 
 __all__ = [
     "GROWN_DELTA",
@@ -259,21 +258,9 @@ def plan_clearance(
         Folder of the label cache (:class:`LabelCache`; default none).
     """
     polygon = scenario.polygon
-    free, fixed_names = free_robot(scenario, settings.free)
-    names = scenario.robot_names
-    fixed_in = scenario.robots[[names.index(n) for n in fixed_names]] if fixed_names else np.zeros((0, 2))
-    phys = PhysicsSettings.derive(polygon, scenario.radius, **dict(scenario.physics))
-    probe = build_world(polygon, fixed_in, scenario.radius, phys)
-    radius = float(probe.radius)
-    fixed = np.asarray(probe.robots, dtype=float).reshape(-1, 2)
-    domain = cage_domain(scenario, fixed)
-    pts, design = near_part_sample(
-        settings.samples, settings.seed, domain, polygon.to_shapely(), radius, NEAR_PART * polygon.diameter, float(settings.uniform_share)
-    )
-    tol = polygon.length_tol("contact")
-    on_part = polygon.signed_distance(pts) < radius + tol
-    near_robot = np.min(np.linalg.norm(pts[:, None, :] - fixed[None, :, :], axis=2), axis=1) < 2 * radius if len(fixed) else np.zeros(len(pts), dtype=bool)
-    valid = ~on_part & ~near_robot
+    draw = near_part_placements(scenario, settings)
+    phys, radius, fixed, fixed_names, free = draw.phys, draw.radius, draw.fixed, draw.fixed_names, draw.free
+    domain, pts, design, on_part, near_robot, valid = draw.domain, draw.points, draw.design, draw.on_part, draw.near_robot, draw.valid
     fixed_t = tuple((float(x), float(y)) for x, y in fixed)
     f = None if field is None else (float(field[0]), float(field[1]))
     ctx = ClearanceContext(polygon, fixed_t, radius, float(settings.tolerance), f)
