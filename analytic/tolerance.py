@@ -185,7 +185,8 @@ class Resolution:
         A cage query whose start touches (clearance within ``tolerance · D``) is refined on, once
         every slice it needs is within the tolerance and it is still undecided, down to gaps of
         ``contact_refine · tolerance · D`` (within its budget): leaks at the contacts and the way
-        out of them are finer than the tolerance.
+        out of them are finer than the tolerance. :func:`analytic.verify_cage` refines any start
+        still undecided there the same way (a passage narrower than the tolerance).
     shortcut_rounds : int
         Random shortcut attempts per waypoint of an escape path (:mod:`analytic.cage.shortcut`).
     shortcut_evaluations : int

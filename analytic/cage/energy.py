@@ -409,8 +409,9 @@ def escape_energy_scene(
         fixed = len(scene.robots)
     ev = evaluator_of(evaluator)
     count = Evaluations(budget, progress)
-    v = verify_scene(scene, tol, budget, fixed=fixed, evaluator=ev, counter=count)
     g = float(np.hypot(*f))
+    # without a field the verdict is the answer: verify_cage's (refined on below the tolerance)
+    v = verify_scene(scene, tol, budget, fixed=fixed, evaluator=ev, counter=count, deepen=g == 0.0)
     scale = g * D
     if v.status == CageStatus.CAPTURED:
         return EscapeEnergy(EnergyStatus.INFINITE, math.inf, math.inf, None, None, fro, scale, tol, v.slices, v.evaluations, v)

@@ -109,7 +109,7 @@ def free_robot_margin(
     scene = Scene.build(polygon, robots, radius, obstacles)
     k = len(scene.robots)
     i = int(free) % k
-    verdict = verify_scene(scene, tol, budget, evaluator=ev, shorten=True)
+    verdict = verify_scene(scene, tol, budget, evaluator=ev, shorten=True, deepen=True)  # verify_cage's verdict
     spent = verdict.evaluations
     if verdict.status == CageStatus.ESCAPES:
         assert verdict.path is not None

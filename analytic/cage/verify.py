@@ -23,13 +23,14 @@ as much). Starting from 8 equal slices:
    ``budget`` slice evaluations. A start whose robots touch the part (clearance within
    ``tolerance · D``) is refined on past that, to ``2δ ≤ RES.contact_refine · tolerance · D``
    around its leaks and its way out (the leaks of a touching start pass at the contacts, finer
-   than the tolerance). Then the verdict is **undecided** and carries ``gap``, the largest
-   ``2δ`` left (length unit).
+   than the tolerance); :func:`verify_cage` refines any start still undecided there the same way
+   (a passage narrower than the tolerance, e.g. a robot moved 1 % D on ``l_bracket_caged``).
+   Then the verdict is **undecided** and carries ``gap``, the largest ``2δ`` left (length unit).
 4. an escape path of :func:`verify_cage` is then cut at its first hull-disjoint pose and
    shortened by exactly checked shortcuts (:mod:`.shortcut`); :attr:`CageVerdict.length`
    is its length ``Σ |Δt| + ρ |Δθ|``.
 
-Decided verdicts are those of the loop without the touching-start additions: the extra
+Decided verdicts are those of the loop without the touching-start (and ``deepen``) additions: the extra
 refinement runs only where it would have stopped undecided, and the turning start is tried only
 when the translations found no escape; a capture proof still comes from the over-approximation
 alone (sound, so it never contradicts a real escape), an escape from a collision-free path.
@@ -274,7 +275,9 @@ def verify_cage(
         Fixed obstacles (walls, fixtures), as :class:`Polygon` or vertex arrays.
     tolerance : float
         Refinement stops when every relevant slice's over/under gap ``2δ`` is at most
-        ``tolerance · D``.
+        ``tolerance · D``; a placement still undecided then (a passage narrower than that, or
+        a touching start) is refined on around its leaks to ``RES.contact_refine · tolerance · D``
+        while the budget lasts.
     budget : int
         Largest number of slice evaluations.
     evaluator : SliceEvaluator or str, optional
@@ -307,7 +310,7 @@ def verify_cage(
     tol, budget = check_tolerance(tolerance, budget)
     ev = evaluator_of(evaluator)
     scene = Scene.build(polygon, robots, radius, obstacles)
-    return verify_scene(scene, tol, budget, evaluator=ev, progress=progress, shorten=True)
+    return verify_scene(scene, tol, budget, evaluator=ev, progress=progress, shorten=True, deepen=True)
 
 
 def verify_scene(
@@ -322,6 +325,7 @@ def verify_scene(
     progress: Callable[[int, int], None] | None = None,
     counter: Evaluations | None = None,
     shorten: bool = False,
+    deepen: bool = False,
 ) -> CageVerdict:
     """:func:`verify_cage` on a validated :class:`~analytic.cage.Scene` (the refinement loop of the module docstring).
 
@@ -346,6 +350,12 @@ def verify_scene(
     shorten : bool
         Cut and shorten an escape path (:func:`.shortcut.shorten_escape`; the public queries
         do, searches that only need the verdict do not).
+    deepen : bool
+        A start still undecided once every slice it needs is within the tolerance is refined on
+        as a touching start is, to gaps of ``RES.contact_refine · tolerance · D`` (within the
+        budget): a passage narrower than the tolerance (:func:`verify_cage` and
+        :func:`analytic.free_robot_margin` do; the raster and search queries, which decide
+        many near-critical placements, do not).
 
     Returns
     -------
@@ -407,9 +417,10 @@ def verify_scene(
         if not split:
             near = {(i + d) % over.m for i in seen for d in (-1, 0, 1)}
             split = {i for i in near if gaps[i] > tol * D}
-        if not split and touching:
+        if not split and (touching or deepen):
             # a touching start: its leaks pass at the contacts and its way out starts there, both
-            # finer than the tolerance; refine on (the slices of the turning start first)
+            # finer than the tolerance; refine on (the slices of the turning start first). With
+            # ``deepen``, any start still undecided here: a passage narrower than the tolerance
             near = {(i + d) % over.m for i in leak | seen for d in (-1, 0, 1)}
             split = (turning.split(under, gaps) if turning is not None else set()) or {i for i in near if gaps[i] > RES.contact_refine * tol * D}
         if not split or over.evaluations >= budget:

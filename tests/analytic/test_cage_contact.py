@@ -275,3 +275,27 @@ def test_contact_leaving_leg_as_with_every_sample_evaluated() -> None:
             np.testing.assert_array_equal(got[0], want[0])
             assert got[1] == want[1]
     assert found >= 1
+
+
+def test_a_passage_narrower_than_the_tolerance_is_refined_until_decided() -> None:
+    """``l_bracket_caged`` with robot 3 moved 1 % D (issue 17: 2 of 16 such moves undecided): its
+    leak passes below the tolerance, so the loop at ``tolerance = 0.01`` runs out of slices to
+    split and stops undecided after a few hundred evaluations, the budget far from spent.
+    ``verify_cage`` refines on below the tolerance (``deepen``) and proves the capture; the
+    plain loop (``deepen=False``, what raster tiles run) stays as it was."""
+    from analytic.cage.verify import verify_scene
+
+    sc = Scenario.load(REPO / "scenarios" / "cage" / "l_bracket_caged.toml")
+    P = sc.polygon
+    R = np.asarray(sc.robots, dtype=float).copy()
+    k = len(R)
+    a = 2 * math.pi * (3 + 0.5 * 3 / k) / 4
+    R[3] += 0.01 * P.diameter * np.array([math.cos(a), math.sin(a)])
+    plain = verify_scene(Scene.build(P, R, sc.radius), 0.01, 4000)
+    assert plain.status == CageStatus.UNDECIDED and plain.evaluations < 1000 and plain.gap <= 0.01 * P.diameter
+    v = verify_cage(P, R, sc.radius, tolerance=0.01, budget=4000)
+    assert v.status == CageStatus.CAPTURED and v.evaluations <= 4000
+    assert v.proof is not None and check_proof(P, R, sc.radius, v.proof).ok
+    # the budget still bounds it (checked between refinement rounds): too small a one leaves it undecided
+    short = verify_cage(P, R, sc.radius, tolerance=0.01, budget=600)
+    assert short.status == CageStatus.UNDECIDED and 600 <= short.evaluations < v.evaluations
