@@ -58,6 +58,7 @@ from shapely.geometry.base import BaseGeometry
 
 from ..field import parse_field
 from .evaluators import Evaluations, SliceEvaluator, evaluator_of
+from .legs import leg_free
 from .paths import subdivide
 from .scene import Scene
 from .slices import SliceGraph
@@ -72,7 +73,7 @@ from .verify import (
     verify_scene,
 )
 
-__all__ = ["EnergyStatus", "EscapeEnergy", "escape_energy", "escape_energy_scene", "check_field", "potential"]
+__all__ = ["EnergyStatus", "EscapeEnergy", "escape_energy", "escape_energy_scene", "check_field", "potential", "shave"]
 
 #: The top of a bottleneck path (where its slices are refined): levels within this fraction of the
 #: tolerance (``tolerance · g · D``) of its highest.
@@ -85,6 +86,11 @@ ROUTE = 1.0
 FORCE_FLOOR = 0.25
 #: Slices are cut in four instead of halved while the gap exceeds this many tolerances.
 SPLIT4 = 4.0
+#: Shaving an escape path's top (:func:`shave`): the first drop tried, as a fraction of the
+#: tolerance ``tolerance · g · D`` (then doubled while the chord under it is proved free) ...
+SHAVE_FIRST = 1.0 / 16.0
+#: ... and the most tops shaved off one path.
+SHAVE_ROUNDS = 24
 
 FloatArray = NDArray[np.float64]
 
@@ -447,6 +453,8 @@ def escape_energy_scene(
         if esc is not None:
             esc_near = [0.5 * (thetas[i] + thetas[i + 1]) for i, _, _ in esc.chain]
         if p is not None and scene.escaped(p[-1]):
+            if pb.energy(p)[0] - lo > target:  # cut its top down by checked chords (as far as the lower bound)
+                p = shave(scene, p, pb.level, lo, target)
             en, k = pb.energy(p)
             if en < hi:
                 hi, path, saddle = en, p, p[k].copy()
@@ -474,6 +482,66 @@ def escape_energy_scene(
     if saddle is not None:
         saddle.setflags(write=False)
     return EscapeEnergy(status, lo, hi, path, saddle, fro, scale, tol, len(thetas) - 1, pb.counter.count, v)
+
+
+def shave(scene: Scene, path: FloatArray, level: Callable[[FloatArray], float], floor: float, target: float) -> FloatArray:
+    """``path`` with its highest stretches cut off by straight legs proved collision-free.
+
+    The potential ``U`` is linear in the translation, so on a straight leg between two poses it
+    never exceeds the higher end. Around the path's highest pose, the stretch above a level
+    ``T − d`` is replaced by the leg between the last pose before it and the first after it
+    when :func:`.legs.leg_free` proves that leg keeps a clearance ≥ 0 (``d`` from
+    :data:`SHAVE_FIRST` · ``target``, doubled while it works, never below ``floor``); repeated on
+    the new highest pose, :data:`SHAVE_ROUNDS` times at most, until the path is within
+    ``target`` of ``floor`` or a top cannot be cut. The first two poses (the start and the
+    contact-leaving move) stay; the path still ends at its escape pose.
+
+    Parameters
+    ----------
+    scene : Scene
+    path : (p, 3) float
+        A collision-free escape path (consecutive poses joined by free straight legs).
+    level : callable((3,) float) -> float
+        ``U − U(q₀)`` at a pose.
+    floor : float
+        A lower bound of the escape energy (no cut goes below it: none could be free).
+    target : float
+        The tolerance ``tolerance · g · D`` (energy units).
+
+    Returns
+    -------
+    (q, 3) float
+        The shaved path, subdivided as the input (``PATH_STEP · D``); ``path`` itself when no cut is proved.
+    """
+    P = np.asarray(path, dtype=float)
+    step = PATH_STEP * scene.D
+    for _ in range(SHAVE_ROUNDS):
+        U = np.array([level(q) for q in P])
+        k = int(np.argmax(U))
+        T = float(U[k])
+        if T - floor <= target:
+            break
+        best: tuple[int, int] | None = None
+        d = SHAVE_FIRST * target
+        while True:
+            lim = max(T - d, floor)
+            a = k
+            while a > 1 and U[a] > lim:
+                a -= 1
+            b = k
+            while b < len(U) - 1 and U[b] > lim:
+                b += 1
+            if U[a] > lim or U[b] > lim or a < 1 or not leg_free(scene, P[a], P[b], 0.0):
+                break
+            best = (a, b)
+            if lim <= floor:
+                break
+            d *= 2.0
+        if best is None:
+            break
+        a, b = best
+        P = np.vstack([P[:a], subdivide(P[[a, b]], step, scene.rho), P[b + 1 :]])
+    return P
 
 
 def _refined(
