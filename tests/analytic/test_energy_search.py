@@ -211,6 +211,7 @@ OLD_GEAR = {
     (2, 0.02): (0.1499749485162926, 0.19045613148441903),
     (3, 0.02): (0.15431633858006594, 0.19397595174558102),
     (4, 0.02): (0.8192530896448615, 0.8597811025841801),
+    (4, 0.01): (0.8238247581885548, 0.8436191047799301),
 }
 
 
@@ -224,3 +225,43 @@ def test_gear_bounds_bracket_the_old_searchs(fingers, tol):
     assert res.upper - res.lower <= tol * res.scale
     assert max(res.lower, lo) <= min(res.upper, hi) + 1e-12, (res.lower, res.upper, lo, hi)
     check_path(V, F, 0.0, res)
+
+
+def test_gear_with_four_fingers_at_one_percent_closes_with_a_shaved_path():
+    """The benchmark's miss (issue 17): 705 evaluations and 262 slices before the escape path's top
+    was shaved by checked legs; now the under-approximation's path, shaved, closes the gap at the
+    partition of 128 slices. The interval meets the old code's and the path passes the dense check."""
+    V, F = _gear_scene(4)
+    res = escape_energy(V, F, 0.0, tolerance=0.01)
+    lo, hi = OLD_GEAR[(4, 0.01)]
+    assert res.status == EnergyStatus.BOUNDED and res.upper - res.lower <= 0.01 * res.scale
+    assert max(res.lower, lo) <= min(res.upper, hi) + 1e-12, (res.lower, res.upper, lo, hi)
+    assert res.evaluations <= 400, res.evaluations
+    check_path(V, F, 0.0, res)
+
+
+def test_shave_cuts_a_detour_over_the_top_with_a_checked_leg():
+    """A square between three robots (left, right, below) escapes upwards: its lowest escape rises
+    0.5. A path that climbs to 1.0 and comes back down to 0.56 before it is clear is cut by the
+    straight leg under its top (free between the side robots): its highest pose is then its end at
+    0.56. Shaving never goes below the given floor, keeps both ends and stays collision-free."""
+    from analytic.cage.energy import shave
+
+    V = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    R = np.array([[-0.1, 0.5], [1.1, 0.5], [0.5, -0.1]])
+    scene = Scene.build(V, R, 0.0)
+    path = np.array([[0.5, 0.5, 0.0], [0.5, 0.55, 0.0], [0.5, 1.5, 0.0], [0.5, 1.06, 0.0]])
+    assert hull_escaped(V, R, 0.0, path[-1]) and not hull_escaped(V, R, 0.0, [0.5, 0.99, 0.0])
+
+    def level(q):
+        return float(q[1]) - 0.5
+
+    out = shave(scene, path, level, 0.5, 0.01)
+    U = out[:, 1] - 0.5
+    assert math.isclose(float(U.max()), 0.56, abs_tol=1e-12)
+    np.testing.assert_array_equal(out[:2], path[:2])
+    np.testing.assert_array_equal(out[-1], path[-1])
+    ok, why = swept_collision_free(V, R, 0.0, out, step=1e-3, slack=0.0)
+    assert ok, why
+    # a floor at the path's own top: nothing to cut
+    np.testing.assert_array_equal(shave(scene, path, level, 1.0, 0.01), path)
