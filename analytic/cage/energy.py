@@ -61,6 +61,7 @@ from .evaluators import Evaluations, SliceEvaluator, evaluator_of
 from .legs import leg_free
 from .paths import subdivide
 from .scene import Scene
+from .shortcut import cut_at_escape
 from .slices import SliceGraph
 from .sublevel import Found, SublevelSearch, chain_poses
 from .verify import (
@@ -91,6 +92,8 @@ SPLIT4 = 4.0
 SHAVE_FIRST = 1.0 / 16.0
 #: ... and the most tops shaved off one path.
 SHAVE_ROUNDS = 24
+#: Halvings of the leg into the first escape pose of a path, looking for its first escape point.
+EXIT_HALVINGS = 10
 
 FloatArray = NDArray[np.float64]
 
@@ -485,9 +488,11 @@ def escape_energy_scene(
 
 
 def shave(scene: Scene, path: FloatArray, level: Callable[[FloatArray], float], floor: float, target: float) -> FloatArray:
-    """``path`` with its highest stretches cut off by straight legs proved collision-free.
+    """``path`` cut at its first escape point, with its highest stretches cut off by straight legs proved collision-free.
 
-    The potential ``U`` is linear in the translation, so on a straight leg between two poses it
+    The path is first cut at its first escape pose (:func:`.shortcut.cut_at_escape`), and the
+    leg into that pose bisected (:data:`EXIT_HALVINGS` times) for an earlier escape point on it:
+    a prefix of a free leg is free, and it never rises above the leg's higher end. The potential ``U`` is linear in the translation, so on a straight leg between two poses it
     never exceeds the higher end. Around the path's highest pose, the stretch above a level
     ``T − d`` is replaced by the leg between the last pose before it and the first after it
     when :func:`.legs.leg_free` proves that leg keeps a clearance ≥ 0 (``d`` from
@@ -511,9 +516,18 @@ def shave(scene: Scene, path: FloatArray, level: Callable[[FloatArray], float], 
     Returns
     -------
     (q, 3) float
-        The shaved path, subdivided as the input (``PATH_STEP · D``); ``path`` itself when no cut is proved.
+        The shaved path (new legs subdivided to ``PATH_STEP · D``), ending at an escape pose.
     """
-    P = np.asarray(path, dtype=float)
+    P = cut_at_escape(scene, path)
+    if len(P) > 2 and scene.escaped(P[-1]) and not scene.escaped(P[-2]):
+        a, b = P[-2].copy(), P[-1].copy()
+        for _ in range(EXIT_HALVINGS):
+            mid = 0.5 * (a + b)
+            if scene.escaped(mid):
+                b = mid
+            else:
+                a = mid
+        P[-1] = b
     step = PATH_STEP * scene.D
     for _ in range(SHAVE_ROUNDS):
         U = np.array([level(q) for q in P])

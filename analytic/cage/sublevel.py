@@ -155,7 +155,7 @@ class _Links:
     nbr: IntArray
     s: FloatArray
     pt: FloatArray
-    lists: tuple[list[list[int]], list[list[float]]] | None = None
+    lists: tuple[list[int], list[int], list[float]] | None = None
 
     @classmethod
     def build(cls, n: int, a: IntArray, b: IntArray, s: FloatArray, pt: FloatArray) -> "_Links":
@@ -163,13 +163,12 @@ class _Links:
         indptr = np.searchsorted(a[order], np.arange(n + 1)).astype(np.int64)
         return cls(indptr, b[order].astype(np.int64), s[order], pt[order])
 
-    def levels(self, g: float, s0: float) -> tuple[list[list[int]], list[list[float]]]:
-        """Per triangle: neighbour list and link level ``g (s₀ − s)`` list (Python lists, built once per search object)."""
+    def levels(self, g: float, s0: float) -> tuple[list[int], list[int], list[float]]:
+        """``(indptr, neighbours, levels)`` as flat Python lists: the links of triangle ``t`` are
+        ``indptr[t] ≤ q < indptr[t + 1]``, each to ``neighbours[q]`` at level ``g (s₀ − s)`` (built once
+        per links object)."""
         if self.lists is None:
-            ip = self.indptr.tolist()
-            nb = self.nbr.tolist()
-            lv = (g * (s0 - self.s)).tolist()
-            self.lists = ([nb[ip[t] : ip[t + 1]] for t in range(len(ip) - 1)], [lv[ip[t] : ip[t + 1]] for t in range(len(ip) - 1)])
+            self.lists = (self.indptr.tolist(), self.nbr.tolist(), (g * (s0 - self.s)).tolist())
         return self.lists
 
     def point(self, t: int, q: int) -> FloatArray:
@@ -248,12 +247,11 @@ class Found:
 
 def _halfplanes(poly: BaseGeometry) -> tuple[FloatArray, FloatArray]:
     """Outward unit normals ``(e, 2)`` and offsets ``(e,)`` of a convex polygon: ``poly = {x : n · x ≤ c}``."""
-    xy = np.asarray(poly.exterior.coords)
-    if shapely.is_ccw(poly.exterior):
-        d = xy[1:] - xy[:-1]
-    else:
-        d = xy[:-1] - xy[1:]
-    n = np.c_[d[:, 1], -d[:, 0]]
+    xy = shapely.get_coordinates(poly)  # the exterior ring, closed (a convex polygon has no holes)
+    d = xy[1:] - xy[:-1]
+    if float(np.sum(xy[:-1, 0] * xy[1:, 1] - xy[1:, 0] * xy[:-1, 1])) <= 0:  # clockwise: the edges reversed
+        d = -d
+    n = np.stack([d[:, 1], -d[:, 0]], axis=1)
     L = np.hypot(n[:, 0], n[:, 1])
     keep = L > 0
     n = n[keep] / L[keep, None]
@@ -363,7 +361,9 @@ class SublevelSearch:
         # R(θ) v for every sample θ and hull vertex v: (S, n, 2)
         RV = np.stack([c[:, None] * V[None, :, 0] - s_[:, None] * V[None, :, 1], s_[:, None] * V[None, :, 0] + c[:, None] * V[None, :, 1]], axis=2)
         pts = self._C[None, :, None, :] - RV[:, None, :, :]  # (S, k, n, 2)
-        H = shapely.convex_hull(shapely.multipoints(pts.reshape(-1, 2)))
+        # the hull of a line string through the points: the same hull as of the multipoint, without a
+        # point geometry per point (3-4x faster)
+        H = shapely.convex_hull(shapely.linestrings(pts.reshape(-1, 2)))
         if self.mode == "over":
             d = self.scene.radius - (self.scene.delta(half, with_radius=False) + self.eps)
         else:
@@ -431,7 +431,7 @@ class SublevelSearch:
             return _Links.build(0, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros((0, 2)))
         flat = T.reshape(-1, 2)
         uz, vid = np.unique(flat[:, 0] + 1j * flat[:, 1], return_inverse=True)  # exact: both doubles kept
-        uniq = np.c_[uz.real, uz.imag]
+        uniq = np.stack([uz.real, uz.imag], axis=1)
         vid = vid.reshape(n, 3)
         vs = uniq @ self.u
         tri_of = np.repeat(np.arange(n), 3)
@@ -451,10 +451,10 @@ class SublevelSearch:
         rings = shapely.get_rings(shapely.get_parts(free))
         if len(rings) > 1:
             xy, ri = shapely.get_coordinates(rings, return_index=True)
-            last = np.r_[ri[1:] != ri[:-1], True]  # the closing point of each ring
+            last = np.append(ri[1:] != ri[:-1], True)  # the closing point of each ring
             allr = xy[~last]
             rz, rc = np.unique(allr[:, 0] + 1j * allr[:, 1], return_counts=True)
-            pinch = np.c_[rz.real, rz.imag][rc > 1]
+            pinch = np.stack([rz.real, rz.imag], axis=1)[rc > 1]
             for v in (np.flatnonzero(np.all(uniq == q[None, :], axis=1)) for q in pinch):
                 if len(v) == 0:
                     continue
@@ -619,19 +619,20 @@ class SublevelSearch:
                                 continue
                             L = mesh.links if j == i else self.cross(keys[i], keys[j], cs)
                             mesh_of(j)
-                            nbl, lvl = L.levels(g, s0)
-                            R.append((j, best[j], parent[j], nbl, lvl, L))
+                            ipl, nbl, lvl = L.levels(g, s0)
+                            R.append((j, best[j], parent[j], ipl, nbl, lvl, L))
                         rel[i] = R
-                    for j, bj, pj, nbl, lvl, L in R[:1] if local else R:
-                        q = 0
-                        for h, lv in zip(nbl[t], lvl[t]):
+                    for j, bj, pj, ipl, nbl, lvl, L in R[:1] if local else R:
+                        q0 = ipl[t]
+                        for q in range(q0, ipl[t + 1]):
+                            lv = lvl[q]
                             if lv <= cap:
                                 key = lv if lv > k else k
+                                h = nbl[q]
                                 if key < bj[h]:
                                     bj[h] = key
-                                    pj[h] = (i, t, L, q)
+                                    pj[h] = (i, t, L, q - q0)
                                     heapq.heappush(heap, (key, 0, j, h))
-                            q += 1
                     if kind == 0:
                         continue
             if i in leaked:
