@@ -241,27 +241,31 @@ def test_gear_with_four_fingers_at_one_percent_closes_with_a_shaved_path():
 
 
 def test_shave_cuts_a_detour_over_the_top_with_a_checked_leg():
-    """A square between three robots (left, right, below) escapes upwards: its lowest escape rises
-    0.5. A path that climbs to 1.0 and comes back down to 0.56 before it is clear is cut by the
-    straight leg under its top (free between the side robots): its highest pose is then its end at
-    0.56. Shaving never goes below the given floor, keeps both ends and stays collision-free."""
+    """A square between three robots (left, right, below) escapes upwards. Under a sideways field
+    (``U = x − x₀``) a path that swerves to ``x = 0.55`` on its way up is cut by the straight leg
+    under that top (free between the side robots), after the path is cut at its first escape
+    point (on the leg into its first escape pose): its highest pose is then that end. Shaving
+    keeps the first two poses, ends at an escape pose, stays collision-free, and does not cut
+    a path already within ``target`` of ``floor``."""
     from analytic.cage.energy import shave
 
     V = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     R = np.array([[-0.1, 0.5], [1.1, 0.5], [0.5, -0.1]])
     scene = Scene.build(V, R, 0.0)
-    path = np.array([[0.5, 0.5, 0.0], [0.5, 0.55, 0.0], [0.5, 1.5, 0.0], [0.5, 1.06, 0.0]])
-    assert hull_escaped(V, R, 0.0, path[-1]) and not hull_escaped(V, R, 0.0, [0.5, 0.99, 0.0])
+    path = np.array([[0.5, 0.5, 0.0], [0.5, 0.55, 0.0], [0.55, 0.8, 0.0], [0.5, 1.06, 0.0]])
+    assert hull_escaped(V, R, 0.0, path[-1]) and not hull_escaped(V, R, 0.0, path[2])
+    assert swept_collision_free(V, R, 0.0, path, step=1e-3, slack=0.0)[0]
 
     def level(q):
-        return float(q[1]) - 0.5
+        return float(q[0]) - 0.5
 
-    out = shave(scene, path, level, 0.5, 0.01)
-    U = out[:, 1] - 0.5
-    assert math.isclose(float(U.max()), 0.56, abs_tol=1e-12)
+    out = shave(scene, path, level, 0.0, 0.01)
+    U = out[:, 0] - 0.5
+    # the first escape point on the last leg: the square's bottom just above the side robots
+    assert 0.5 < out[-1, 1] - 0.5 < 0.5 + 1e-3 and hull_escaped(V, R, 0.0, out[-1])
+    assert math.isclose(float(U.max()), float(U[-1]), abs_tol=1e-12) and float(U.max()) < 0.02
     np.testing.assert_array_equal(out[:2], path[:2])
-    np.testing.assert_array_equal(out[-1], path[-1])
     ok, why = swept_collision_free(V, R, 0.0, out, step=1e-3, slack=0.0)
     assert ok, why
-    # a floor at the path's own top: nothing to cut
-    np.testing.assert_array_equal(shave(scene, path, level, 1.0, 0.01), path)
+    # a floor at the path's own top: its top stays
+    assert math.isclose(max(level(q) for q in shave(scene, path, level, 0.05, 0.01)), 0.05, abs_tol=1e-12)
