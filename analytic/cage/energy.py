@@ -33,7 +33,12 @@ at which the start connects to an escape (a bottleneck Dijkstra, :mod:`.sublevel
   inside one triangle of one slice (collision-free at every θ of the slice), ending at an
   escape pose; ``upper`` is the exact maximum of ``U − U(q₀)`` over its poses (``U`` is
   linear in the translation, so the maximum along each straight leg is at a pose).
-  ``saddle`` is the pose attaining it.
+  ``saddle`` is the pose attaining it. While that is more than the tolerance above ``lower``,
+  the path is first cut at its first escape point and its highest stretches are then cut off
+  by straight legs that :func:`.legs.leg_free` proves collision-free (:func:`shave`): the
+  under-approximation is conservative most where the path is highest, in a narrow passage,
+  and a chord under the top is often free (on the gear with 4 fingers at 1 % this closes the
+  gap at 128 slices instead of 262).
 
 While ``upper − lower`` exceeds ``tolerance · g · D``, the slices at the tops of the leaks
 of the over-approximation (the cheapest leak, and every slice's own cheapest climb out of the
