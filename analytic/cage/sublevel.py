@@ -568,7 +568,7 @@ class SublevelSearch:
         #: parent of (i, t): (slice, triangle, links, link index) or the start point
         parent: dict[int, list[Any]] = {}
         heap: list[tuple[float, int, int, int]] = []  # (level, kind 0 tri / 1 exit, slice, tri)
-        rel: dict[int, list[tuple[int, list[float], list[Any], list[list[int]], list[list[float]], _Links]]] = {}
+        rel: dict[int, list[tuple[int, list[float], list[Any], list[int], list[int], list[float], _Links]]] = {}
 
         def mesh_of(i: int) -> _Mesh:
             got = meshes.get(i)
