@@ -62,6 +62,7 @@ from numpy.typing import ArrayLike, NDArray
 from shapely.geometry.base import BaseGeometry
 
 from ..field import parse_field
+from ..tolerance import RES
 from .evaluators import Evaluations, SliceEvaluator, evaluator_of
 from .legs import leg_free
 from .paths import subdivide
@@ -500,7 +501,8 @@ def shave(scene: Scene, path: FloatArray, level: Callable[[FloatArray], float], 
     a prefix of a free leg is free, and it never rises above the leg's higher end. The potential ``U`` is linear in the translation, so on a straight leg between two poses it
     never exceeds the higher end. Around the path's highest pose, the stretch above a level
     ``T − d`` is replaced by the leg between the last pose before it and the first after it
-    when :func:`.legs.leg_free` proves that leg keeps a clearance ≥ 0 (``d`` from
+    when :func:`.legs.leg_free` proves that leg keeps a clearance ≥ 0 within
+    ``RES.shortcut_evaluations`` poses (as a shortcut of :mod:`.shortcut`; ``d`` from
     :data:`SHAVE_FIRST` · ``target``, doubled while it works, never below ``floor``); repeated on
     the new highest pose, :data:`SHAVE_ROUNDS` times at most, until the path is within
     ``target`` of ``floor`` or a top cannot be cut. The first two poses (the start and the
@@ -550,7 +552,7 @@ def shave(scene: Scene, path: FloatArray, level: Callable[[FloatArray], float], 
             b = k
             while b < len(U) - 1 and U[b] > lim:
                 b += 1
-            if U[a] > lim or U[b] > lim or a < 1 or not leg_free(scene, P[a], P[b], 0.0):
+            if U[a] > lim or U[b] > lim or a < 1 or not leg_free(scene, P[a], P[b], 0.0, max_evaluations=RES.shortcut_evaluations):
                 break
             best = (a, b)
             if lim <= floor:
