@@ -299,3 +299,23 @@ def test_a_passage_narrower_than_the_tolerance_is_refined_until_decided() -> Non
     # the budget still bounds it (checked between refinement rounds): too small a one leaves it undecided
     short = verify_cage(P, R, sc.radius, tolerance=0.01, budget=600)
     assert short.status == CageStatus.UNDECIDED and 600 <= short.evaluations < v.evaluations
+
+
+def test_deepen_changes_nothing_where_the_plain_loop_decides() -> None:
+    """The extra refinement runs only where the loop would stop undecided: on other 1 % D moves of
+    ``l_bracket_caged`` (decided by the plain loop) ``verify_cage`` gives the same verdict after the
+    same partition and the same number of evaluations."""
+    from analytic.cage.verify import verify_scene
+
+    sc = Scenario.load(REPO / "scenarios" / "cage" / "l_bracket_caged.toml")
+    P = sc.polygon
+    R0 = np.asarray(sc.robots, dtype=float)
+    k = len(R0)
+    for i, j in [(0, 0), (1, 2), (2, 3), (3, 2)]:
+        a = 2 * math.pi * (j + 0.5 * i / k) / 4
+        R = R0.copy()
+        R[i] += 0.01 * P.diameter * np.array([math.cos(a), math.sin(a)])
+        plain = verify_scene(Scene.build(P, R, sc.radius), 0.01, 4000)
+        assert plain.decided
+        v = verify_cage(P, R, sc.radius, tolerance=0.01, budget=4000)
+        assert (v.status, v.slices, v.evaluations) == (plain.status, plain.slices, plain.evaluations)
