@@ -33,7 +33,12 @@ at which the start connects to an escape (a bottleneck Dijkstra, :mod:`.sublevel
   inside one triangle of one slice (collision-free at every θ of the slice), ending at an
   escape pose; ``upper`` is the exact maximum of ``U − U(q₀)`` over its poses (``U`` is
   linear in the translation, so the maximum along each straight leg is at a pose).
-  ``saddle`` is the pose attaining it.
+  ``saddle`` is the pose attaining it. While that is more than the tolerance above ``lower``,
+  the path is first cut at its first escape point and its highest stretches are then cut off
+  by straight legs that :func:`.legs.leg_free` proves collision-free (:func:`shave`): the
+  under-approximation is conservative most where the path is highest, in a narrow passage,
+  and a chord under the top is often free (on the gear with 4 fingers at 1 % this closes the
+  gap at 128 slices instead of 262).
 
 While ``upper − lower`` exceeds ``tolerance · g · D``, the slices at the tops of the leaks
 of the over-approximation (the cheapest leak, and every slice's own cheapest climb out of the
@@ -57,9 +62,12 @@ from numpy.typing import ArrayLike, NDArray
 from shapely.geometry.base import BaseGeometry
 
 from ..field import parse_field
+from ..tolerance import RES
 from .evaluators import Evaluations, SliceEvaluator, evaluator_of
+from .legs import leg_free
 from .paths import subdivide
 from .scene import Scene
+from .shortcut import cut_at_escape
 from .slices import SliceGraph
 from .sublevel import Found, SublevelSearch, chain_poses
 from .verify import (
@@ -72,7 +80,7 @@ from .verify import (
     verify_scene,
 )
 
-__all__ = ["EnergyStatus", "EscapeEnergy", "escape_energy", "escape_energy_scene", "check_field", "potential"]
+__all__ = ["EnergyStatus", "EscapeEnergy", "escape_energy", "escape_energy_scene", "check_field", "potential", "shave"]
 
 #: The top of a bottleneck path (where its slices are refined): levels within this fraction of the
 #: tolerance (``tolerance · g · D``) of its highest.
@@ -85,6 +93,13 @@ ROUTE = 1.0
 FORCE_FLOOR = 0.25
 #: Slices are cut in four instead of halved while the gap exceeds this many tolerances.
 SPLIT4 = 4.0
+#: Shaving an escape path's top (:func:`shave`): the first drop tried, as a fraction of the
+#: tolerance ``tolerance · g · D`` (then doubled while the chord under it is proved free) ...
+SHAVE_FIRST = 1.0 / 16.0
+#: ... and the most tops shaved off one path.
+SHAVE_ROUNDS = 24
+#: Halvings of the leg into the first escape pose of a path, looking for its first escape point.
+EXIT_HALVINGS = 10
 
 FloatArray = NDArray[np.float64]
 
@@ -409,8 +424,9 @@ def escape_energy_scene(
         fixed = len(scene.robots)
     ev = evaluator_of(evaluator)
     count = Evaluations(budget, progress)
-    v = verify_scene(scene, tol, budget, fixed=fixed, evaluator=ev, counter=count)
     g = float(np.hypot(*f))
+    # without a field the verdict is the answer: verify_cage's (refined on below the tolerance)
+    v = verify_scene(scene, tol, budget, fixed=fixed, evaluator=ev, counter=count, deepen=g == 0.0)
     scale = g * D
     if v.status == CageStatus.CAPTURED:
         return EscapeEnergy(EnergyStatus.INFINITE, math.inf, math.inf, None, None, fro, scale, tol, v.slices, v.evaluations, v)
@@ -446,6 +462,8 @@ def escape_energy_scene(
         if esc is not None:
             esc_near = [0.5 * (thetas[i] + thetas[i + 1]) for i, _, _ in esc.chain]
         if p is not None and scene.escaped(p[-1]):
+            if pb.energy(p)[0] - lo > target:  # cut its top down by checked chords (as far as the lower bound)
+                p = shave(scene, p, pb.level, lo, target)
             en, k = pb.energy(p)
             if en < hi:
                 hi, path, saddle = en, p, p[k].copy()
@@ -473,6 +491,78 @@ def escape_energy_scene(
     if saddle is not None:
         saddle.setflags(write=False)
     return EscapeEnergy(status, lo, hi, path, saddle, fro, scale, tol, len(thetas) - 1, pb.counter.count, v)
+
+
+def shave(scene: Scene, path: FloatArray, level: Callable[[FloatArray], float], floor: float, target: float) -> FloatArray:
+    """``path`` cut at its first escape point, with its highest stretches cut off by straight legs proved collision-free.
+
+    The path is first cut at its first escape pose (:func:`.shortcut.cut_at_escape`), and the
+    leg into that pose bisected (:data:`EXIT_HALVINGS` times) for an earlier escape point on it:
+    a prefix of a free leg is free, and it never rises above the leg's higher end. The potential ``U`` is linear in the translation, so on a straight leg between two poses it
+    never exceeds the higher end. Around the path's highest pose, the stretch above a level
+    ``T − d`` is replaced by the leg between the last pose before it and the first after it
+    when :func:`.legs.leg_free` proves that leg keeps a clearance ≥ 0 within
+    ``RES.shortcut_evaluations`` poses (as a shortcut of :mod:`.shortcut`; ``d`` from
+    :data:`SHAVE_FIRST` · ``target``, doubled while it works, never below ``floor``); repeated on
+    the new highest pose, :data:`SHAVE_ROUNDS` times at most, until the path is within
+    ``target`` of ``floor`` or a top cannot be cut. The first two poses (the start and the
+    contact-leaving move) stay; the path still ends at its escape pose.
+
+    Parameters
+    ----------
+    scene : Scene
+    path : (p, 3) float
+        A collision-free escape path (consecutive poses joined by free straight legs).
+    level : callable((3,) float) -> float
+        ``U − U(q₀)`` at a pose.
+    floor : float
+        A lower bound of the escape energy (no cut goes below it: none could be free).
+    target : float
+        The tolerance ``tolerance · g · D`` (energy units).
+
+    Returns
+    -------
+    (q, 3) float
+        The shaved path (new legs subdivided to ``PATH_STEP · D``), ending at an escape pose.
+    """
+    P = cut_at_escape(scene, path)
+    if len(P) > 2 and scene.escaped(P[-1]) and not scene.escaped(P[-2]):
+        a, b = P[-2].copy(), P[-1].copy()
+        for _ in range(EXIT_HALVINGS):
+            mid = 0.5 * (a + b)
+            if scene.escaped(mid):
+                b = mid
+            else:
+                a = mid
+        P[-1] = b
+    step = PATH_STEP * scene.D
+    for _ in range(SHAVE_ROUNDS):
+        U = np.array([level(q) for q in P])
+        k = int(np.argmax(U))
+        T = float(U[k])
+        if T - floor <= target:
+            break
+        best: tuple[int, int] | None = None
+        d = SHAVE_FIRST * target
+        while True:
+            lim = max(T - d, floor)
+            a = k
+            while a > 1 and U[a] > lim:
+                a -= 1
+            b = k
+            while b < len(U) - 1 and U[b] > lim:
+                b += 1
+            if U[a] > lim or U[b] > lim or a < 1 or not leg_free(scene, P[a], P[b], 0.0, max_evaluations=RES.shortcut_evaluations):
+                break
+            best = (a, b)
+            if lim <= floor:
+                break
+            d *= 2.0
+        if best is None:
+            break
+        a, b = best
+        P = np.vstack([P[:a], subdivide(P[[a, b]], step, scene.rho), P[b + 1 :]])
+    return P
 
 
 def _refined(
