@@ -57,19 +57,20 @@ def clearances(scene: Scene, poses: ArrayLike) -> FloatArray:
     """
     Q = np.asarray(poses, dtype=float).reshape(-1, 3)
     c, s = np.cos(Q[:, 2:3]), np.sin(Q[:, 2:3])
-    dx = scene.robots[:, 0] - Q[:, 0:1]
-    dy = scene.robots[:, 1] - Q[:, 1:2]
+    R = scene.robots
+    dx = R[:, 0] - Q[:, 0:1]
+    dy = R[:, 1] - Q[:, 1:2]
     x, y = (c * dx + s * dy)[:, :, None], (c * dy - s * dx)[:, :, None]  # (p, k, 1): the centres in the part's frame
-    ax, ay, ex, ey, ee = scene.local_edges
+    ax, ay, ex, ey, ee, by, up = scene.part.edge_arrays
     ux, uy = x - ax, y - ay  # (p, k, n)
     t = np.clip((ux * ex + uy * ey) / ee, 0.0, 1.0)
     wx, wy = ux - t * ex, uy - t * ey
     d = np.sqrt((wx * wx + wy * wy).min(axis=2))
     # even–odd rule: edges spanning the centre's height with the centre left of them (ex·uy − ey·ux > 0 upwards)
     cross = (ux * ey - uy * ex) < 0
-    crossing = ((ay > y) != (ay + ey > y)) & (cross == (ey > 0))
-    inside = (np.count_nonzero(crossing, axis=2) & 1).astype(bool)
-    g = np.min(np.where(inside, -d, d), axis=1) - scene.radius
+    crossing = ((ay > y) != (by > y)) & (cross == up)
+    inside = (crossing.sum(axis=2) & 1).astype(bool)
+    g = np.where(inside, -d, d).min(axis=1) - scene.radius
     if scene.obstacle_geoms:
         parts = shapely.polygons(_placed(scene, Q))
         for o in scene.obstacle_geoms:

@@ -155,6 +155,16 @@ class Part:
         return float(np.max(np.hypot(self.local[:, 0], self.local[:, 1])))
 
     @cached_property
+    def edge_arrays(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
+        """The edges of ``P₀`` as seven (n,) arrays: start points ``ax, ay``, vectors ``ex, ey``, ``|e|²``,
+        end heights ``ay + ey`` and ``ey > 0`` (for the vectorised clearances of :mod:`.legs`)."""
+        A = self.local
+        E = np.roll(A, -1, axis=0) - A
+        ee = np.maximum(E[:, 0] * E[:, 0] + E[:, 1] * E[:, 1], 1e-300)
+        ax, ay, ex, ey = A[:, 0].copy(), A[:, 1].copy(), E[:, 0].copy(), E[:, 1].copy()
+        return ax, ay, ex, ey, ee, ay + ey, ey > 0
+
+    @cached_property
     def part0(self) -> shapely.Polygon:
         """``P₀`` as a shapely polygon."""
         return shapely.Polygon(self.local)

@@ -338,10 +338,7 @@ class Scene:
     def local_edges(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
         """The edges of ``P₀`` as five (n,) arrays: start points ``ax, ay``, vectors ``ex, ey`` and ``|e|²``
         (for the vectorised clearances of :mod:`.legs`)."""
-        A = self.local
-        E = np.roll(A, -1, axis=0) - A
-        ee = np.maximum(E[:, 0] * E[:, 0] + E[:, 1] * E[:, 1], 1e-300)
-        return A[:, 0].copy(), A[:, 1].copy(), E[:, 0].copy(), E[:, 1].copy(), ee
+        return self.part.edge_arrays[:5]
 
     @cached_property
     def hulls(self) -> tuple[FloatArray, FloatArray]:
