@@ -195,6 +195,14 @@ class Resolution:
     escape_clear : float
         A shortened escape path ends where the hull gap less ``r`` is at least its clearance,
         capped at this fraction of D.
+    direct_directions, direct_candidates : int
+        :func:`analytic.verify_cage` first tries straight translations of the part from the start
+        in this many directions (each to just past its first hull-disjoint offset, exactly
+        checked), and scores the clearance along at most ``direct_candidates`` free ones.
+    direct_beyond : float
+        Such a translation runs this fraction of D past its computed hull-separation offset.
+    direct_reach : float
+        The first leg of its two-leg translations, as a fraction of D.
     crossing_parallel : float
         ``|sin|`` of the angle between two triangle edges below which the bottleneck
         search of ``analytic.cage.sublevel`` does not intersect them (their crossings are
@@ -300,6 +308,10 @@ class Resolution:
     shortcut_evaluations: int = 256
     shortcut_keep: float = 0.75
     escape_clear: float = 0.02
+    direct_directions: int = 64
+    direct_candidates: int = 8
+    direct_beyond: float = 1e-6
+    direct_reach: float = 0.15
     crossing_parallel: float = 1e-12
     target_slack: float = 1e3
     flatten_share: float = 0.25

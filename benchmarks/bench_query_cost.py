@@ -151,6 +151,8 @@ def main() -> None:
                 f"shorten_escape {1e3 * m['shorten']:.1f}, rest {1e3 * m['rest']:.1f} ms); "
                 f"all: {x['sum']:.2f} s = evaluator {t['evaluator']:.2f} + links {t['links']:.2f} + shorten {t['shorten']:.2f} + rest {t['rest']:.2f}"
             )
+    verdicts = sum(1 for a, b in zip(old_rows, new_rows) if a[:2] == b[:2])
+    print(f"verdicts the same on {verdicts}/{len(old_rows)} queries")
     same = sum(1 for a, b in zip(old_rows, new_rows) if a == b)
     diff = [(i, a, b) for i, (a, b) in enumerate(zip(old_rows, new_rows)) if a != b]
     print(f"verdict, pose count and length the same on {same}/{len(old_rows)} queries" + (f"; differing: {diff[:5]}" if diff else ""))

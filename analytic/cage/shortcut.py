@@ -36,7 +36,7 @@ from .legs import clearances, leg_free
 from .paths import subdivide
 from .scene import Scene
 
-__all__ = ["cut_at_escape", "shorten_escape", "shortcut_path", "path_clearance", "clear_hulls"]
+__all__ = ["cut_at_escape", "finish_escape", "shorten_escape", "shortcut_path", "path_clearance", "clear_hulls"]
 
 FloatArray = NDArray[np.float64]
 
@@ -179,7 +179,14 @@ def shorten_escape(scene: Scene, path: ArrayLike, step: float) -> FloatArray:
     c = path_clearance(scene, P)
     floor = RES.shortcut_keep * c
     W = shortcut_path(scene, P, floor, keep=2)
-    W = cut_at_escape(scene, subdivide(W, step, scene.rho))
+    return finish_escape(scene, W, step)
+
+
+def finish_escape(scene: Scene, path: ArrayLike, step: float) -> FloatArray:
+    """Steps 3 and 4 of the module docstring: the collision-free ``path`` (waypoints ``(p, 3)``, ending
+    at an escape pose) subdivided, cut at its first escape pose and cleared (:func:`clear_hulls`
+    to ``min(c', RES.escape_clear · D)``, ``c'`` its :func:`path_clearance`), then subdivided to ``step``."""
+    W = cut_at_escape(scene, subdivide(np.asarray(path, dtype=float).reshape(-1, 3), step, scene.rho))
     want = min(path_clearance(scene, W), RES.escape_clear * scene.D)
     end = clear_hulls(scene, W[-1], want)
     if end is not None:

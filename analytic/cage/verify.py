@@ -54,8 +54,8 @@ from .contact import contact_leaving_leg, start_clearance
 from .evaluators import Evaluations, SliceEvaluator, evaluator_of
 from .legs import path_length
 from .paths import path_in_cell, subdivide
-from .scene import Scene
-from .shortcut import shorten_escape
+from .scene import Scene, hull_vertices
+from .shortcut import finish_escape, shorten_escape
 from .slices import Node, SliceGraph, uniform_thetas
 
 __all__ = [
@@ -66,6 +66,7 @@ __all__ = [
     "verify_scene",
     "check_tolerance",
     "start_moves",
+    "direct_escape",
     "placed_many",
     "reached_proof",
     "slice_gaps",
@@ -358,6 +359,11 @@ def verify_scene(
     thetas = uniform_thetas(INITIAL_SLICES) if thetas is None else np.asarray(thetas, dtype=float)
     over = SliceGraph(scene, "over", thetas, extra, ev, fixed, count)
     under = SliceGraph(scene, "under", thetas, extra, ev, fixed, count)
+    if shorten and (extra is None or not np.any(extra)):
+        # a straight, exactly checked translation out of the robots' hull: an escape without slices
+        direct = direct_escape(scene, PATH_STEP * D)
+        if direct is not None:
+            return CageVerdict(CageStatus.ESCAPES, direct, None, 0.0, over.m, over.evaluations, over, tol)
     t0 = scene.start[:2]
     under_m = 0  # partition size at the last search of the under-approximation
     touching = start_clearance(scene) <= tol * D  # robots (or obstacles) within the tolerance of the part
@@ -501,6 +507,135 @@ def start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatAr
                 under.starts[key] = hit
                 break
     return out
+
+
+def direct_escape(scene: Scene, step: float) -> FloatArray | None:
+    """An escape path that only translates, in one or two straight legs at θ = 0, or None.
+
+    The part's hull ``H`` translated by ``t`` meets the hull ``B`` of the robot centres and obstacle
+    vertices grown by ``r`` only if ``t`` lies in ``M = B ⊕ (−H)`` grown by ``r``; outside the
+    half-planes of ``M`` pushed out by ``r`` it cannot. From a point, along each of
+    ``RES.direct_directions`` directions, a last leg runs to just past that polygon
+    (``RES.direct_beyond · D``) and must end at a pose :meth:`Scene.escaped_many` accepts.
+    One-leg candidates start at the start; two-leg ones (without obstacles) first translate by
+    ``RES.direct_reach · D`` in one of the directions. Every leg is checked exactly (a robot meets
+    the translating part iff the segment it sweeps in the part's frame comes within ``r`` of it;
+    contact allowed, as for :func:`translation_free`), the shortest candidates first, at most
+    ``RES.direct_candidates`` paths. Of those, the one with the most robot clearance after its
+    first pose (one ``step`` out, capped at ``RES.escape_clear · D``; then the shortest: a path that
+    slides along a contact comes last) is kept and finished as a shortened path is
+    (:func:`.shortcut.finish_escape`: cut at its first escape pose, cleared, subdivided to ``step``).
+
+    An escape found so is a collision-free path to a hull-disjoint pose, so the verdict it gives is
+    one the slice search could only have confirmed or left undecided (a capture proof is sound).
+    """
+    H, B = scene.hulls
+    start = scene.start
+    t0 = start[:2]
+    M = hull_vertices((B[:, None, :] - (H[None, :, :] + t0[None, None, :])).reshape(-1, 2))  # about the start
+    if len(M) < 3:
+        return None
+    E = np.roll(M, -1, axis=0) - M
+    L = np.hypot(E[:, 0], E[:, 1])
+    keep = L > 0
+    N = np.c_[E[keep, 1], -E[keep, 0]] / L[keep, None]  # outward normals of the counter-clockwise hull
+    c = np.einsum("ij,ij->i", N, M[keep]) + scene.radius
+    if np.any(c <= 0):  # the start is (nearly) clear of the robots' hull already: left to the search
+        return None
+    ang = 2.0 * math.pi * np.arange(RES.direct_directions) / RES.direct_directions
+    U = np.c_[np.cos(ang), np.sin(ang)]
+    dot = U @ N.T  # (u, K)
+    pos = dot > 0
+    inv = np.where(pos, 1.0 / np.where(pos, dot, 1.0), 0.0)
+    far = RES.direct_beyond * scene.D
+
+    def last_legs(O: FloatArray) -> FloatArray:
+        """(o, u) float: from offsets ``O`` (o, 2) of the start, the length of the last leg along each direction."""
+        room = c[None, :] - O @ N.T  # (o, K): the offsets' slack in each half-plane
+        out = np.where(pos[None, :, :], room[:, None, :] * inv[None, :, :], math.inf).min(axis=2)
+        out = np.where(np.any(room <= 0, axis=1)[:, None], math.inf, out)  # already clear: no last leg needed
+        res: FloatArray = out * (1.0 + RES.direct_beyond) + far
+        return res
+
+    # candidate paths as offsets from the start: (first-leg end, last-leg end), shortest first
+    cand_a = [np.zeros((RES.direct_directions, 2))]
+    cand_b = [last_legs(np.zeros((1, 2)))[0][:, None] * U]
+    if not scene.obstacles:
+        A = (RES.direct_reach * scene.D) * U  # (u, 2) first legs
+        ok1 = _moves_clear(scene, np.zeros_like(A), A)
+        A = A[ok1]
+        if len(A):
+            s2 = last_legs(A)  # (a, u)
+            cand_a.append(np.repeat(A, len(U), axis=0))
+            cand_b.append((A[:, None, :] + s2[:, :, None] * U[None, :, :]).reshape(-1, 2))
+    Pa, Pb = np.vstack(cand_a), np.vstack(cand_b)
+    total = np.hypot(Pa[:, 0], Pa[:, 1]) + np.hypot(Pb[:, 0] - Pa[:, 0], Pb[:, 1] - Pa[:, 1])
+    fin = np.flatnonzero(np.isfinite(total))
+    order = fin[np.argsort(total[fin], kind="stable")]
+    picked: list[int] = []
+    for lo in range(0, len(order), 4 * RES.direct_candidates):  # in batches, until enough pass
+        idx = order[lo : lo + 4 * RES.direct_candidates]
+        ok = scene.escaped_many(np.c_[t0[None, :] + Pb[idx], np.zeros(len(idx))])
+        idx = idx[ok]
+        one = np.hypot(Pa[idx, 0], Pa[idx, 1]) == 0
+        ok = np.ones(len(idx), dtype=bool)
+        if np.any(one):
+            ok[one] = translations_free(scene, t0, t0[None, :] + Pb[idx[one]])
+        if np.any(~one):
+            ok[~one] = _moves_clear(scene, Pa[idx[~one]], Pb[idx[~one]])
+        picked.extend(idx[ok].tolist())
+        if len(picked) >= RES.direct_candidates:
+            break
+    picked = picked[: RES.direct_candidates]
+    if not picked:
+        return None
+    # each candidate's least robot clearance after its first pose (one step out), exactly
+    sel = np.array(picked)
+    La = np.hypot(Pa[sel, 0], Pa[sel, 1])
+    first_leg = np.where((La > 0)[:, None], Pa[sel], Pb[sel])
+    Lf = np.hypot(first_leg[:, 0], first_leg[:, 1])
+    d1 = first_leg * (np.minimum(Lf, step) / np.where(Lf > 0, Lf, 1.0))[:, None]
+    score = _move_clearance(scene, d1, first_leg)
+    two = La > 0
+    if np.any(two):
+        score[two] = np.minimum(score[two], _move_clearance(scene, Pa[sel[two]], Pb[sel[two]]))
+    cap = RES.escape_clear * scene.D
+    w = min((-min(float(g), cap), float(total[w]), int(w)) for w, g in zip(picked, score.tolist()))[2]
+    way = [start] + ([np.r_[t0 + Pa[w], 0.0]] if np.any(Pa[w] != 0) else []) + [np.r_[t0 + Pb[w], 0.0]]
+    return finish_escape(scene, np.array(way), step)
+
+
+def _sweeps(scene: Scene, d0: FloatArray, d1: FloatArray) -> Any:
+    """(c · k,) shapely segments: each robot's sweep ``[p − d₀, p − d₁]`` in the frame of the part at the
+    start, for the translations of the part from offset ``d₀`` to ``d₁`` (rows of ``(c, 2)``)."""
+    R = scene.robots
+    a = R[None, :, :] - np.asarray(d0, dtype=float)[:, None, :]
+    b = R[None, :, :] - np.asarray(d1, dtype=float)[:, None, :]
+    return shapely.linestrings(np.stack([a, b], axis=2).reshape(-1, 2, 2))
+
+
+def _move_clearance(scene: Scene, d0: FloatArray, d1: FloatArray) -> FloatArray:
+    """(c,) float: the least robot clearance (distance less ``r``) while the part translates from offset
+    ``d₀`` to ``d₁`` of the start (rows of ``(c, 2)``), exactly."""
+    part, _ = scene.start_part
+    out: FloatArray = shapely.distance(_sweeps(scene, d0, d1), part).reshape(len(d0), len(scene.robots)).min(axis=1) - scene.radius
+    return out
+
+
+def _moves_clear(scene: Scene, d0: FloatArray, d1: FloatArray) -> NDArray[np.bool_]:
+    """(c,) bool: the part translating from offset ``d₀`` to ``d₁`` of the start meets no robot (contact
+    allowed, as :func:`translation_free` decides it; the obstacles are not checked)."""
+    part, inner = scene.start_part
+    lim = scene.radius - scene.contact_tol
+    segs = _sweeps(scene, d0, d1)
+    k = len(scene.robots)
+    if lim > 0:
+        ok: NDArray[np.bool_] = np.all((shapely.distance(segs, part) >= lim).reshape(len(d0), k), axis=1)
+        return ok
+    if inner.is_empty:
+        return np.ones(len(d0), dtype=bool)
+    hit: NDArray[np.bool_] = ~np.any(shapely.intersects(segs, inner).reshape(len(d0), k), axis=1)
+    return hit
 
 
 def _start_candidates(scene: Scene, K: BaseGeometry, P0: shapely.Point, t0: FloatArray, d: float) -> Iterator[FloatArray]:

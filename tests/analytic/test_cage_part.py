@@ -127,9 +127,9 @@ def test_progress_counts_slice_evaluations_against_the_budget() -> None:
     e = escape_energy(SQUARE, [(-0.05, 0.3), (1.05, 0.3)], tolerance=0.05, budget=4000, progress=lambda d, t: calls.append((d, t)))
     assert calls and calls[-1] == (e.evaluations, 4000) and all(t == 4000 for _, t in calls)
     assert [d for d, _ in calls] == list(range(1, len(calls) + 1))
-    # a budget smaller than the work: done never passes total
+    # a budget smaller than the work: done never passes total (a cage: no straight translation escapes it)
     calls.clear()
-    verify_cage(SQUARE, [(-0.1, 0.5), (1.1, 0.5), (0.5, -0.1)], budget=3, progress=lambda d, t: calls.append((d, t)))
+    verify_cage(SQUARE, CAGE4, budget=3, progress=lambda d, t: calls.append((d, t)))
     assert calls and max(d for d, _ in calls) <= 3
 
 
