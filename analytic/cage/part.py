@@ -34,7 +34,7 @@ from ..errors import InputShapeError, NonFiniteError, NoRobotsError, ObstacleOve
 from ..polygon import Polygon, as_points
 from .shapes import Rings, common_shape, convex_rings, quad_segs_for, rings_of, safe_buffer, swept_shape
 
-__all__ = ["Part", "as_robots", "pose_steps", "ARC_FRACTION", "ARC_FLOOR", "GROWN_ARC", "GROWN_ARC_FLOOR", "PART_CACHE_ENTRIES"]
+__all__ = ["Part", "as_robots", "pose_steps", "shape_half", "HALF_BITS", "ARC_FRACTION", "ARC_FLOOR", "GROWN_ARC", "GROWN_ARC_FLOOR", "PART_CACHE_ENTRIES"]
 
 FloatArray = NDArray[np.float64]
 
@@ -49,6 +49,27 @@ GROWN_ARC_FLOOR = 1e-3
 #: Entries kept in each of a part's caches before that cache is emptied (bounds memory under varied
 #: erosions and robots).
 PART_CACHE_ENTRIES = 2048
+#: The turned shapes are built (and cached) for the slice half-width rounded up to this many
+#: significant bits (:func:`shape_half`): partitions that reach one width by different sums of
+#: floating-point boundaries then share one shape.
+HALF_BITS = 30
+
+
+def shape_half(half: float) -> float:
+    """The half-width ``h' ≥ half`` (radians) the turned shapes of a slice of half-width ``half`` are built for.
+
+    ``half`` rounded **up** to :data:`HALF_BITS` significant bits (``h' − h ≤ 2^-29 h``). Sound for
+    both modes: the common shape ``∩_{|φ| ≤ h'}`` of a wider turn lies inside that of ``h`` (a
+    smaller forbidden set, still forbidden at every θ of the slice), the swept shape ``∪_{|φ| ≤ h'}``
+    holds that of ``h`` (a larger obstacle, still holding every θ's). Half-widths that differ by a
+    few ulps (a slice width reached by different floating-point boundaries) share one ``h'``.
+    """
+    h = float(half)
+    if not (h > 0 and math.isfinite(h)):
+        return h
+    _, e = math.frexp(h)  # h = m · 2^e, 0.5 ≤ m < 1
+    grid = math.ldexp(1.0, e - HALF_BITS)
+    return math.ceil(h / grid) * grid
 
 
 class Part:
@@ -287,6 +308,7 @@ class Part:
         ``∪_φ R(φ) G`` grown by the sampling error and ``extra`` — it holds the robot's obstacle
         of **every** θ of the slice.
         """
+        half = shape_half(half)
         key = (mode, half, extra)
         g = self._robot.get(key)
         if g is None:
@@ -314,6 +336,7 @@ class Part:
         rounding of the copies' coordinates; for a convex ``S`` a point inside is a pair that meets
         (or misses by less than the growth).
         """
+        half = shape_half(half)
         key = (mode, half, extra)
         got = self._convex.get(key)
         if got is None:
@@ -337,6 +360,7 @@ class Part:
 
     def obstacle_shape(self, mode: str, half: float) -> BaseGeometry:
         """Common (over) or swept (under) ``P₀``, to be reflected, rotated and summed with obstacles."""
+        half = shape_half(half)
         key = (mode, half)
         g = self._obstacle.get(key)
         if g is None:
