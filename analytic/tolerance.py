@@ -195,10 +195,12 @@ class Resolution:
     escape_clear : float
         A shortened escape path ends where the hull gap less ``r`` is at least its clearance,
         capped at this fraction of D.
-    direct_directions, direct_candidates : int
+    direct_directions, direct_candidates, direct_batches : int
         :func:`analytic.verify_cage` first tries straight translations of the part from the start
         in this many directions (each to just past its first hull-disjoint offset, exactly
-        checked), and scores the clearance along at most ``direct_candidates`` free ones.
+        checked, the shortest first in at most ``direct_batches`` batches of
+        ``4 · direct_candidates``), and scores the clearance along at most ``direct_candidates``
+        free ones.
     direct_beyond : float
         Such a translation runs this fraction of D past its computed hull-separation offset.
     direct_reach : float
@@ -310,6 +312,7 @@ class Resolution:
     escape_clear: float = 0.02
     direct_directions: int = 64
     direct_candidates: int = 8
+    direct_batches: int = 4
     direct_beyond: float = 1e-6
     direct_reach: float = 0.15
     crossing_parallel: float = 1e-12

@@ -520,8 +520,9 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     One-leg candidates start at the start; two-leg ones (without obstacles) first translate by
     ``RES.direct_reach · D`` in one of the directions. Every leg is checked exactly (a robot meets
     the translating part iff the segment it sweeps in the part's frame comes within ``r`` of it;
-    contact allowed, as for :func:`translation_free`), the shortest candidates first, at most
-    ``RES.direct_candidates`` paths. Of those, the one with the most robot clearance after its
+    contact allowed, as for :func:`translation_free`), the shortest candidates first in batches of
+    ``4 · RES.direct_candidates`` (at most ``RES.direct_batches`` of them), until
+    ``RES.direct_candidates`` paths pass. Of those, the one with the most robot clearance after its
     first pose (one ``step`` out, capped at ``RES.escape_clear · D``; then the shortest: a path that
     slides along a contact comes last) is kept and finished as a shortened path is
     (:func:`.shortcut.finish_escape`: cut at its first escape pose, cleared, subdivided to ``step``).
@@ -573,17 +574,19 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     fin = np.flatnonzero(np.isfinite(total))
     order = fin[np.argsort(total[fin], kind="stable")]
     picked: list[int] = []
-    for lo in range(0, len(order), 4 * RES.direct_candidates):  # in batches, until enough pass
-        idx = order[lo : lo + 4 * RES.direct_candidates]
-        ok = scene.escaped_many(np.c_[t0[None, :] + Pb[idx], np.zeros(len(idx))])
-        idx = idx[ok]
+    size = 4 * RES.direct_candidates
+    for lo in range(0, min(len(order), RES.direct_batches * size), size):  # in batches, until enough pass
+        idx = order[lo : lo + size]
         one = np.hypot(Pa[idx, 0], Pa[idx, 1]) == 0
         ok = np.ones(len(idx), dtype=bool)
         if np.any(one):
             ok[one] = translations_free(scene, t0, t0[None, :] + Pb[idx[one]])
         if np.any(~one):
             ok[~one] = _moves_clear(scene, Pa[idx[~one]], Pb[idx[~one]])
-        picked.extend(idx[ok].tolist())
+        idx = idx[ok]
+        if len(idx):  # the exact escape test (the ends are built past the hulls' separation)
+            idx = idx[scene.escaped_many(np.c_[t0[None, :] + Pb[idx], np.zeros(len(idx))])]
+        picked.extend(idx.tolist())
         if len(picked) >= RES.direct_candidates:
             break
     picked = picked[: RES.direct_candidates]
