@@ -63,7 +63,7 @@ def clearances(scene: Scene, poses: ArrayLike) -> FloatArray:
     x, y = (c * dx + s * dy)[:, :, None], (c * dy - s * dx)[:, :, None]  # (p, k, 1): the centres in the part's frame
     ax, ay, ex, ey, ee, by, up = scene.part.edge_arrays
     ux, uy = x - ax, y - ay  # (p, k, n)
-    t = np.clip((ux * ex + uy * ey) / ee, 0.0, 1.0)
+    t = np.minimum(np.maximum((ux * ex + uy * ey) / ee, 0.0), 1.0)  # np.clip's values, cheaper on small arrays
     wx, wy = ux - t * ex, uy - t * ey
     d = np.sqrt((wx * wx + wy * wy).min(axis=2))
     # even–odd rule: edges spanning the centre's height with the centre left of them (ex·uy − ey·ux > 0 upwards)

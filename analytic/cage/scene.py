@@ -95,7 +95,7 @@ def _point_segment(px: Any, py: Any, ax: Any, ay: Any, bx: Any, by: Any) -> Floa
     ex, ey = bx - ax, by - ay
     ee = ex * ex + ey * ey
     wx, wy = px - ax, py - ay
-    t = np.clip((wx * ex + wy * ey) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)  # a zero-length edge: its point
+    t = np.minimum(np.maximum((wx * ex + wy * ey) / np.where(ee > 0, ee, 1.0), 0.0), 1.0)  # a zero-length edge: its point
     dx, dy = wx - t * ex, wy - t * ey
     out: FloatArray = np.sqrt(dx * dx + dy * dy)
     return out
@@ -125,15 +125,15 @@ def hull_separation(A: FloatArray, B: FloatArray) -> tuple[FloatArray, FloatArra
     B = np.asarray(B, dtype=float).reshape(-1, 2)
     # contiguous (p, h) coordinate planes; B is small (robot centres, obstacle vertices): loop over it
     ax, ay = np.ascontiguousarray(A[:, :, 0]), np.ascontiguousarray(A[:, :, 1])
-    cx, cy = np.roll(ax, -1, axis=1), np.roll(ay, -1, axis=1)
+    cx, cy = np.concatenate([ax[:, 1:], ax[:, :1]], axis=1), np.concatenate([ay[:, 1:], ay[:, :1]], axis=1)  # np.roll's, cheaper
     nx, ny = cy - ay, ax - cx  # outward normals of a counter-clockwise polygon
     ln = np.sqrt(nx * nx + ny * ny)
     ln[ln == 0] = 1.0
     nx, ny = nx / ln, ny / ln
     base = nx * ax + ny * ay
-    least = np.full(ax.shape, np.inf)  # along A's normals: B's least offset from each edge line
-    for bx, by in B.tolist():
-        np.minimum(least, nx * bx + ny * by - base, out=least)
+    # B is small (robot centres, obstacle vertices): broadcast over it (the same values as a loop over it)
+    Bx, By = B[:, 0], B[:, 1]
+    least = (nx[:, :, None] * Bx + ny[:, :, None] * By - base[:, :, None]).min(axis=2)  # along A's normals: B's least offset
     sat = least.max(axis=1)
     if len(B) >= 3:
         edges = list(zip(B.tolist(), np.roll(B, -1, axis=0).tolist()))
@@ -148,13 +148,16 @@ def hull_separation(A: FloatArray, B: FloatArray) -> tuple[FloatArray, FloatArra
             lf = math.hypot(fx, fy)
             if lf > 0:
                 normals.append((fy / lf, -fx / lf, (fy * x0 - fx * y0) / lf))
-    for mx, my, mb in normals:  # along B's normals: A's least offset
-        sat = np.maximum(sat, (mx * ax + my * ay).min(axis=1) - mb)
-    dist = np.full(len(A), np.inf)
-    for (x0, y0), (x1, y1) in edges:  # A's vertices to B's edges
-        dist = np.minimum(dist, _point_segment(ax, ay, x0, y0, x1, y1).min(axis=1))
-    for bx, by in B.tolist():  # B's vertices to A's edges
-        dist = np.minimum(dist, _point_segment(bx, by, ax, ay, cx, cy).min(axis=1))
+    if normals:  # along B's normals: A's least offset
+        Nm = np.array(normals)
+        sat = np.maximum(sat, ((Nm[:, 0] * ax[:, :, None] + Nm[:, 1] * ay[:, :, None]).min(axis=1) - Nm[:, 2]).max(axis=1))
+    E0 = np.array([e[0] for e in edges])
+    E1 = np.array([e[1] for e in edges])
+    A3x, A3y = ax[:, :, None], ay[:, :, None]
+    dist = np.minimum(
+        _point_segment(A3x, A3y, E0[:, 0], E0[:, 1], E1[:, 0], E1[:, 1]).min(axis=(1, 2)),  # A's vertices to B's edges
+        _point_segment(Bx, By, A3x, A3y, cx[:, :, None], cy[:, :, None]).min(axis=(1, 2)),  # B's vertices to A's edges
+    )
     return np.asarray(sat, dtype=float), np.asarray(dist, dtype=float)
 
 
