@@ -12,7 +12,8 @@ subprocess, taking turns ``--repeats`` times; per query the least CPU time of th
 Printed per tree: median CPU per decided query and its shares (exclusive CPU, timed by wrappers):
 the slice evaluator (``SliceGraph._slice``), the cell links of the graph search
 (``SliceGraph._links``, less the evaluations it triggers), the escape path's cut, shortcuts and
-clearing (:func:`analytic.cage.shortcut.shorten_escape`), and the rest (search loop, contact-leaving
+clearing (:func:`analytic.cage.shortcut.shorten_escape`), the translation-only escape tried before
+any slice (:func:`analytic.cage.verify.direct_escape`, 0 in trees without it), and the rest (search loop, contact-leaving
 moves, paths through cells, refinement); the same shares summed over all queries; and whether every
 verdict, path length and pose count agrees between the trees. The reference numpy workload's time is printed beside.
 """
@@ -59,7 +60,7 @@ if not quick:
         gap = rng.uniform(0.02, 0.35)
         scenes.append(("star100", S, ring_robots(S, 5, gap * S.diameter, phase=rng.uniform(0, 2 * math.pi))))
 
-spent = {"slice": 0.0, "links": 0.0, "shorten": 0.0}
+spent = {"slice": 0.0, "links": 0.0, "shorten": 0.0, "direct": 0.0}
 stack = []
 def timed(name, f):
     # exclusive CPU per category: a wrapped call inside another is not counted twice
@@ -79,16 +80,18 @@ for attr, name in (("_slice", "slice"), ("_links", "links")):
     if hasattr(slices.SliceGraph, attr):  # a tree without the hook leaves that share at 0 (in "rest")
         setattr(slices.SliceGraph, attr, timed(name, getattr(slices.SliceGraph, attr)))
 verify.shorten_escape = timed("shorten", verify.shorten_escape)
+if hasattr(verify, "direct_escape"):  # the translation-only escape tried before any slice (absent in older trees)
+    verify.direct_escape = timed("direct", verify.direct_escape)
 parts = {}
 rows = []
 for label, poly, R in scenes:
     part = parts.setdefault(label, Part(poly, 0.0))
-    spent["slice"] = spent["links"] = spent["shorten"] = 0.0
+    spent["slice"] = spent["links"] = spent["shorten"] = spent["direct"] = 0.0
     t = time.process_time()
     v = verify_cage(part, R, tolerance=0.01)
     cpu = time.process_time() - t
     n = len(v.path) if v.path is not None else 0
-    rows.append([label, v.status.value, n, round(float(v.length), 9), cpu, spent["slice"], spent["links"], spent["shorten"]])
+    rows.append([label, v.status.value, n, round(float(v.length), 9), cpu, spent["slice"], spent["links"], spent["shorten"], spent["direct"]])
 print(json.dumps(rows))
 """
 
@@ -101,7 +104,7 @@ def run(tree: Path, quick: bool) -> list[list]:
     return json.loads([ln for ln in out.splitlines() if ln.strip()][-1])
 
 
-PARTS = ("evaluator", "links", "shorten", "rest")
+PARTS = ("evaluator", "links", "shorten", "direct", "rest")
 
 
 def summary(runs: list[list[list]]) -> tuple[dict, list]:
@@ -111,7 +114,7 @@ def summary(runs: list[list[list]]) -> tuple[dict, list]:
     rows = runs[0]
     best = np.min(np.array([[r[4:] for r in rs] for rs in runs], dtype=float), axis=0)  # least of the repeats
     cpu = best[:, 0]
-    shares = np.c_[best[:, 1], best[:, 2], best[:, 3], cpu - best[:, 1:].sum(axis=1)]
+    shares = np.c_[best[:, 1], best[:, 2], best[:, 3], best[:, 4], cpu - best[:, 1:].sum(axis=1)]
     out = {}
     for name in sorted({r[0] for r in rows}):
         tot = [i for i, r in enumerate(rows) if r[0] == name]
@@ -148,8 +151,9 @@ def main() -> None:
             print(
                 f"{name:8s} {tag:16s}: decided {x['decided']}/{x['total']}; median decided query {1e3 * x['median']:5.1f} ms CPU "
                 f"(medians: evaluator {1e3 * m['evaluator']:.1f}, cell links {1e3 * m['links']:.1f}, "
-                f"shorten_escape {1e3 * m['shorten']:.1f}, rest {1e3 * m['rest']:.1f} ms); "
-                f"all: {x['sum']:.2f} s = evaluator {t['evaluator']:.2f} + links {t['links']:.2f} + shorten {t['shorten']:.2f} + rest {t['rest']:.2f}"
+                f"shorten_escape {1e3 * m['shorten']:.1f}, direct_escape {1e3 * m['direct']:.1f}, rest {1e3 * m['rest']:.1f} ms); "
+                f"all: {x['sum']:.2f} s = evaluator {t['evaluator']:.2f} + links {t['links']:.2f} + shorten {t['shorten']:.2f} "
+                f"+ direct {t['direct']:.2f} + rest {t['rest']:.2f}"
             )
     verdicts = sum(1 for a, b in zip(old_rows, new_rows) if a[:2] == b[:2])
     print(f"verdicts the same on {verdicts}/{len(old_rows)} queries")
