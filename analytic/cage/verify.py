@@ -5,7 +5,10 @@ Method
 The free space of the part over an orientation partition is approximated twice
 (:class:`~analytic.cage.slices.SliceGraph`): from outside (``"over"``: obstacles shrunk by
 the most any point moves within a slice) and from inside (``"under"``: obstacles grown by
-as much). Starting from 8 equal slices:
+as much). The public queries first try a **direct escape** (:func:`direct_escape`): one or two
+straight translations at θ = 0 from the start to a pose whose hull is clear of the robots' hull,
+each exactly checked; most escaping placements end there, with no slice evaluated. Otherwise,
+starting from 8 equal slices:
 
 1. breadth-first search of the over-approximation from the start cell. If it never reaches
    the unbounded cell, the part is **captured**; the visited cells are the proof.
@@ -29,7 +32,9 @@ as much). Starting from 8 equal slices:
    shortened by exactly checked shortcuts (:mod:`.shortcut`); :attr:`CageVerdict.length`
    is its length ``Σ |Δt| + ρ |Δθ|``.
 
-Decided verdicts are those of the loop without the touching-start additions: the extra
+A direct escape is a collision-free path to a hull-disjoint pose, so the loop could only have
+confirmed it (a capture proof is sound) or stopped undecided. Decided verdicts are those of the
+loop without the touching-start additions: the extra
 refinement runs only where it would have stopped undecided, and the turning start is tried only
 when the translations found no escape; a capture proof still comes from the over-approximation
 alone (sound, so it never contradicts a real escape), an escape from a collision-free path.
@@ -152,7 +157,8 @@ class CageVerdict:
         it may leave ``[0, 2π)``). The straight interpolation between consecutive poses is
         collision-free; no point of the part moves more than ``PATH_STEP · D`` between them.
         Cut where the hulls first separate and shortened by exactly checked shortcuts
-        (:mod:`analytic.cage.shortcut`), then moved on until the hull gap is the path's
+        (:mod:`analytic.cage.shortcut`; a direct escape, :func:`direct_escape`, is one or two
+        straight translations at θ = 0 already), then moved on until the hull gap is the path's
         clearance (at most ``RES.escape_clear · D``).
     length : float (computed on first access)
         ``escapes``: ``Σ |Δt| + ρ |Δθ|`` along :attr:`path` (length unit, ``ρ`` the part's largest
