@@ -68,10 +68,13 @@ def test_two_leg_direct_escapes_bend_and_pass_the_swept_check() -> None:
         v = verify_cage(part, R)
         assert v.status == CageStatus.ESCAPES and v.evaluations == 0
         check_escape(P, R, 0.0, v)
-        d = np.diff(v.path[:, :2], axis=0)
+        # up to its first escape pose (before the clearing move) a one-leg path runs straight
+        esc = scene.escaped_many(v.path)
+        legs = v.path[: int(np.argmax(esc)) + 1, :2]
+        d = np.diff(legs, axis=0)
         heading = np.arctan2(d[:, 1], d[:, 0])
         bent += int(np.ptp(heading) > 1e-6)
-    assert bent >= 1
+    assert bent >= 2
 
 
 def test_direct_escapes_give_the_verdicts_of_the_slice_search() -> None:
