@@ -528,7 +528,7 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     the translating part iff the segment it sweeps in the part's frame comes within ``r`` of it;
     contact allowed, as for :func:`translation_free`), the shortest candidates first in batches of
     ``4 · RES.direct_candidates`` (at most ``RES.direct_batches`` of them), until
-    ``RES.direct_candidates`` paths pass. Of those, the one with the most robot clearance after its
+    ``RES.direct_candidates`` paths pass, a batch adds none to those found, or two batches find none. Of those, the one with the most robot clearance after its
     first pose (one ``step`` out, capped at ``RES.escape_clear · D``; then the shortest: a path that
     slides along a contact comes last) is kept and finished as a shortened path is
     (:func:`.shortcut.finish_escape`: cut at its first escape pose, cleared, subdivided to ``step``).
@@ -581,7 +581,7 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     order = fin[np.argsort(total[fin], kind="stable")]
     picked: list[int] = []
     size = 4 * RES.direct_candidates
-    for lo in range(0, min(len(order), RES.direct_batches * size), size):  # in batches, until enough pass
+    for batch, lo in enumerate(range(0, min(len(order), RES.direct_batches * size), size)):  # in batches, until enough pass
         idx = order[lo : lo + size]
         one = np.hypot(Pa[idx, 0], Pa[idx, 1]) == 0
         ok = np.ones(len(idx), dtype=bool)
@@ -592,9 +592,10 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
         idx = idx[ok]
         if len(idx):  # the exact escape test (the ends are built past the hulls' separation)
             idx = idx[scene.escaped_many(np.c_[t0[None, :] + Pb[idx], np.zeros(len(idx))])]
-        picked.extend(idx.tolist())
-        if len(picked) >= RES.direct_candidates:
-            break
+        got = idx.tolist()
+        picked.extend(got)
+        if len(picked) >= RES.direct_candidates or (picked and not got) or (not picked and batch >= 1):
+            break  # enough; or a batch that adds none to those found; or two batches with none at all
     picked = picked[: RES.direct_candidates]
     if not picked:
         return None
