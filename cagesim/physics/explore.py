@@ -11,7 +11,17 @@ translation). The trial then ends
   what it has not), or
 * at ``extend · max_time`` at the latest (the cost is bounded),
 
-instead of at ``max_time``. The rule reads only the trial's own physics state — the poses it
+instead of at ``max_time``.
+
+Restarts. With ``restarts = k > 0`` a stall (no new cell for ``patience`` T, past
+``min_fraction · max_time``) does not end the trial while restarts remain: the part is put back,
+at rest, at a pose it has visited — the first pose recorded in the least-visited cell, ties going
+to the cell farthest from the start in ``(x, y, R·θ)`` (the frontier of what it has explored) —
+and the shaker, told through its ``restart(world, t)`` method when it has one, draws fresh
+wrenches from there. The trial's clock runs on, and ``extend · max_time`` still caps it. An escape
+after a restart is an escape of the start: the pose was reached by the physics from it.
+
+The rule reads only the trial's own physics state — the poses it
 visits — and the trial's ``max_time``: it takes no prediction, and a captured sample gets the
 same rule as an escaping one (the effort a sample gets depends on what the physics sees).
 Deterministic: the cells are a function of the trajectory, which is a function of the seed.
@@ -46,6 +56,11 @@ class Exploration:
         The trial runs at most ``extend · max_time`` (default 2, ≥ ``min_fraction``).
     every : int
         Harness steps between two cell records (default 8).
+    restarts : int
+        Stalls that restart the part from a visited pose instead of ending the trial (default 0).
+    wrap : bool
+        Cells of ``θ`` modulo 2π (default False): a part that spins round and round enters no
+        new cell after one turn (the configuration repeats), so it counts as stalled.
     """
 
     cell: float = 0.05
@@ -53,6 +68,8 @@ class Exploration:
     min_fraction: float = 1.0
     extend: float = 2.0
     every: int = 8
+    restarts: int = 0
+    wrap: bool = False
 
     def __post_init__(self) -> None:
         for name in ("cell", "patience", "extend"):
@@ -63,10 +80,16 @@ class Exploration:
             raise ValueError(f"exploration needs 0 < min_fraction <= extend, got {self.min_fraction}, {self.extend}")
         if int(self.every) < 1:
             raise ValueError(f"exploration every should be >= 1 step, got {self.every}")
+        if int(self.restarts) < 0:
+            raise ValueError(f"exploration restarts should be >= 0, got {self.restarts}")
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain dict (for logs)."""
-        return asdict(self)
+        """Plain dict (for logs; ``restarts`` and ``wrap`` only when set, so rules without them log as before)."""
+        d = asdict(self)
+        for k in ("restarts", "wrap"):
+            if not d[k]:
+                del d[k]
+        return d
 
 
 class Exploring:
@@ -108,6 +131,15 @@ class Exploring:
     def start(self, world: World, rng: np.random.Generator) -> None:
         """Start the wrapped shaker with ``rng``."""
         self.shaker.start(world, rng)
+
+    def restart(self, world: World, t: float) -> None:
+        """After a restart (module docstring): the wrapped shaker drops its held wrench (and is
+        told, through its own ``restart``, when it has one)."""
+        inner = getattr(self.shaker, "restart", None)
+        if inner is not None:
+            inner(world, t)
+        elif hasattr(self.shaker, "_end"):
+            self.shaker._end = -math.inf
 
     def wrench(self, world: World, t: float) -> tuple[float, float, float]:
         """The wrapped shaker's wrench (the instance holds its bound method in place of this one)."""

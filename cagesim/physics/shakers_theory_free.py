@@ -756,3 +756,6 @@ def make_shaker(name: str) -> Any:
         return SHAKERS[name]()
     except KeyError:
         raise ValueError(f"unknown shaker {name!r}; choose from {', '.join(SHAKERS)}") from None
+
+
+from cagesim.physics import passage as _passage  # noqa: E402,F401  (registers "passage", "explore-passage": they build on NoveltyShaker)

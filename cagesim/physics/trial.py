@@ -62,6 +62,9 @@ argument, or the shaker's ``exploration`` attribute) the trial's end is decided 
 explores (:mod:`cagesim.physics.explore`): between ``min_fraction · max_time`` and
 ``extend · max_time`` it stops once no new cell of its pose grid was entered for ``patience`` T;
 :attr:`TrialResult.explored_cells` counts the cells, :attr:`TrialResult.sim_time` the length.
+With ``restarts`` a stall first puts the part back, at rest, at a visited pose (the frontier of
+its cells) and lets the shaker go on from there (:attr:`TrialResult.restarts` counts them; the
+logged trajectory jumps there, the motion checks start afresh from that pose).
 
 Determinism: a trial depends only on the world's inputs, the shaker's parameters,
 the seed and ``max_time``; the space is rebuilt at the start
@@ -141,6 +144,9 @@ class TrialResult:
     explored_cells : int or None
         Cells of the pose grid the part entered (:mod:`cagesim.physics.explore`; None unless
         the trial ran with an :class:`~cagesim.physics.explore.Exploration`).
+    restarts : int or None
+        Restarts from a visited pose (:mod:`cagesim.physics.explore`; None unless the trial's
+        exploration allows restarts).
     wall_time : float or None
         Seconds of wall-clock time (not compared by ``==``; not stored in logs by default).
     """
@@ -165,13 +171,14 @@ class TrialResult:
     max_potential: float | None = None
     budget_clamps: int | None = None
     explored_cells: int | None = None
+    restarts: int | None = None
     wall_time: float | None = field(default=None, compare=False)
 
     #: Fields left out of :meth:`to_dict` when None (trials without field or budget: the dict,
     #: and so the log records, are exactly those of the harness before energy tracking existed).
     ENERGY_FIELDS = ("energy_budget", "max_energy", "max_potential", "budget_clamps")
     #: Fields left out of :meth:`to_dict` when None, the energy fields and the exploration's.
-    OPTIONAL_FIELDS = (*ENERGY_FIELDS, "explored_cells")
+    OPTIONAL_FIELDS = (*ENERGY_FIELDS, "explored_cells", "restarts")
 
     def to_dict(self, *, wall_time: bool = True) -> dict[str, Any]:
         """Plain JSON-ready dict (``outcome`` as its string value); ``wall_time=False`` drops it.
@@ -296,7 +303,7 @@ def run_trial(
             logger.step(0.0, run.start, (0.0, 0.0, 0.0), run.max_pen, 0.0)
             if log_energy is not None:
                 log_energy(0.0, 0.0, 0.0, energy_budget)
-    _shake(world, physics, max_time, run, logger if every else None, every, log_energy, exploration)
+    _shake(world, physics, max_time, run, logger if every else None, every, log_energy, exploration, getattr(shaker, "restart", None))
     result = _result(world, run, seed, trial_id, time.perf_counter() - wall0)
     if logger is not None:
         logger.end_trial(result)
@@ -322,6 +329,7 @@ class _Run:
         self.max_potential: float | None = None
         self.clamps: int | None = None
         self.cells: int | None = None
+        self.restarts: int | None = None
 
 
 def _energy_logger(world: World, logger: TrialLogger | None, budget: float | None) -> Callable[[float, float, float, float | None], None] | None:
@@ -336,6 +344,7 @@ def _shake(
     world: World, physics: Stepper, max_time: float, run: _Run, logger: TrialLogger | None, every: int,
     log_energy: Callable[[float, float, float, float | None], None] | None = None,
     exploration: Exploration | None = None,
+    restart: Callable[[World, float], None] | None = None,
 ) -> None:
     """The step loop: advance, check (finite, motion bound, penetration), cap speeds, test
     for escape, log; fills ``run``. One function with everything in locals: it is the hot loop."""
@@ -344,19 +353,25 @@ def _shake(
     nsteps = max(1, int(math.ceil(max_time / dt - 1e-9)))
     # adaptive length (cagesim.physics.explore): a cell record every `rec_every` steps; from step
     # `soft` on, the loop ends once no new cell was entered for `patience_steps` steps
-    visited: set[tuple[int, int, int]] = set()
+    # per cell: [records in it, the pose of its first record] (restarts start from one of them)
+    visited: dict[tuple[int, int, int], list[float]] = {}
+    restarts_left = 0
     if exploration is not None:
+        restarts_left = int(exploration.restarts)
         rec_every = int(exploration.every)
         soft = max(1, int(math.ceil(exploration.min_fraction * max_time / dt - 1e-9)))
         nsteps = max(soft, int(math.ceil(exploration.extend * max_time / dt - 1e-9)))
         patience_steps = exploration.patience / dt
         inv_cell = 1.0 / (exploration.cell * float(s.diameter))
         next_rec = 0
-        visited.add((math.floor(run.start[0] * inv_cell), math.floor(run.start[1] * inv_cell), math.floor(world.circumradius * run.start[2] * inv_cell)))
+        turn = 2.0 * math.pi if exploration.wrap else math.inf  # θ of the cells modulo a turn (or not)
+        visited[(math.floor(run.start[0] * inv_cell), math.floor(run.start[1] * inv_cell), math.floor(world.circumradius * (run.start[2] % turn if exploration.wrap else run.start[2]) * inv_cell))] = [1.0, *run.start]
     else:
         rec_every = soft = next_rec = nsteps + 1  # never
         patience_steps = inv_cell = 0.0
-    last_new = 0
+        turn = math.inf
+    last_new = restarted = 0
+    wrap = turn != math.inf
     substeps = int(s.substeps)
     R = world.circumradius
     x0, y0, _ = px, py, pa = run.start
@@ -454,21 +469,52 @@ def _shake(
             break
         if step >= next_rec:
             next_rec = step + rec_every
-            key = (math.floor(x * inv_cell), math.floor(y * inv_cell), math.floor(R * a * inv_cell))
-            if key not in visited:
-                visited.add(key)
+            key = (math.floor(x * inv_cell), math.floor(y * inv_cell), math.floor(R * (a % turn if wrap else a) * inv_cell))
+            rec = visited.get(key)
+            if rec is None:
+                visited[key] = [1.0, x, y, a]
                 last_new = step
+            else:
+                rec[0] += 1.0
             if step >= soft and step - last_new >= patience_steps:
-                break
+                if restarts_left <= 0:
+                    break
+                restarts_left -= 1
+                restarted += 1
+                px, py, pa = _restart_pose(visited, x0, y0, run.start[2], R)
+                body = world.body
+                body.position = (px, py)
+                body.angle = pa
+                set_velocity(0.0, 0.0, 0.0)
+                centroid_budget = point_budget = 0.0  # test for escape at the next step
+                last_new = step
+                if restart is not None:
+                    restart(world, t)
     run.steps, run.last = step, (px, py, pa)
     if exploration is not None:
         run.cells = len(visited)
+        if exploration.restarts:
+            run.restarts = restarted
     run.th_min, run.th_max, run.max_d2, run.max_pen, run.capped = th_min, th_max, max_d2, max_pen, capped
     if track:
         run.max_energy = e_max if e_max > -math.inf else 0.0
         run.max_potential = u_max if u_max > -math.inf else 0.0
     if budget is not None:
         run.clamps = clamps
+
+
+def _restart_pose(visited: Mapping[tuple[int, int, int], list[float]], x0: float, y0: float, a0: float, R: float) -> tuple[float, float, float]:
+    """The pose a restart starts from: the first pose of the least-visited cell, ties going to
+    the cell whose first pose is farthest from the start in ``(x, y, R·θ)`` (then the first entered)."""
+    best: list[float] | None = None
+    best_key = (math.inf, 0.0)
+    for rec in visited.values():
+        n, x, y, a = rec
+        k = (n, -((x - x0) ** 2 + (y - y0) ** 2 + (R * (a - a0)) ** 2))
+        if k < best_key:
+            best, best_key = rec, k
+    assert best is not None
+    return best[1], best[2], best[3]
 
 
 def _result(world: World, run: _Run, seed: int, trial_id: int, wall_time: float) -> TrialResult:
@@ -504,5 +550,6 @@ def _result(world: World, run: _Run, seed: int, trial_id: int, wall_time: float)
         max_potential=run.max_potential,
         budget_clamps=run.clamps,
         explored_cells=run.cells,
+        restarts=run.restarts,
         wall_time=wall_time,
     )
