@@ -66,7 +66,7 @@ def _round(args, shaker):  # noqa: ANN001, ANN202
         keep = set(args.only.split(","))
         files = [f for f in files if f.stem in keep]
     backend = PoolBackend(args.workers) if args.workers > 1 else SerialBackend()
-    tot = dict(points=0, captured=0, undecided=0, contra=0, contra1=0, rep=0, rep_ok=0, rand=0, rand_ok=0, trials=0)
+    tot = dict(points=0, captured=0, undecided=0, contra=0, contra1=0, rep=0, rep_ok=0, rand=0, rand_ok=0, trials=0, invalid=0)
     t0 = time.perf_counter()
     cpu0 = time.process_time()
     per, ge1 = [], [0, 0]
@@ -99,11 +99,12 @@ def _round(args, shaker):  # noqa: ANN001, ANN202
             tot["rand"] += rand.total
             tot["rand_ok"] += rand.escaped
             tot["trials"] += r.trials_run
+            tot["invalid"] += len(r.invalid_trials)
+            g1 = [sum(r.power["discovery"][b][k] for b in AT_LEAST_1) for k in ("found", "total")]
             if rand.total:
-                per.append(f"{f.stem} {rand.escaped}/{rand.total}")
-            for b in AT_LEAST_1:
-                ge1[0] += r.power["discovery"][b]["found"]
-                ge1[1] += r.power["discovery"][b]["total"]
+                per.append(f"{f.stem} {rand.escaped}/{rand.total} (>= 1 % D {g1[0]}/{g1[1]})")
+            ge1[0] += g1[0]
+            ge1[1] += g1[1]
     finally:
         backend.close()
     rate = 100 * tot["rep_ok"] / tot["rep"] if tot["rep"] else float("nan")
@@ -114,8 +115,10 @@ def _round(args, shaker):  # noqa: ANN001, ANN202
         f"theory-free shaking found {tot['rand_ok']}/{tot['rand']} escapes; {time.perf_counter() - t0:.0f} s wall"
     )
     print(f"(load average: {', '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores)")
+    cpu = time.process_time() - cpu0
+    what = "CPU (trials included: serial)" if args.workers <= 1 else "driver CPU (the workers' not included)"
     return (f"{shaker or 'default':10s} all {_ci(tot['rand_ok'], tot['rand'])}; margin >= 1 % D {_ci(*ge1)}; " + ", ".join(per)
-            + f"; driver CPU {time.process_time() - cpu0:.0f} s")
+            + f"; {what} {cpu:.0f} s = {cpu / max(tot['points'], 1):.2f} s per sample; invalid trials {tot['invalid']}")
 
 
 if __name__ == "__main__":

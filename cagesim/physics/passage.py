@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from cagesim.physics.explore import Exploration, Exploring
-from cagesim.physics.shakers_theory_free import SHAKERS, NoveltyShaker, _check
+from cagesim.physics.shakers import Pulse
 from cagesim.physics.world import World
 
 __all__ = ["TurnNoveltyShaker", "PassageShaker", "ExploringPassageShaker", "ExploringTurnShaker", "contacts"]
@@ -64,30 +64,119 @@ def contacts(world: World, reach: float) -> list[tuple[float, float, float, floa
     return out
 
 
-class TurnNoveltyShaker(NoveltyShaker):
-    """:class:`~cagesim.physics.shakers_theory_free.NoveltyShaker` with its cells of ``θ`` taken
-    modulo a turn: a pose and the same pose one turn later are the same configuration, so a part
-    that spins round is steered to what it has not seen instead of spinning on.
+def _check(name: str, v: float, positive: bool = False) -> float:
+    v = float(v)
+    if not math.isfinite(v) or v < 0 or (positive and v == 0):
+        raise ValueError(f"{name} should be a finite number {'>' if positive else '>='} 0, got {v}")
+    return v
+
+
+class TurnNoveltyShaker:
+    """:class:`~cagesim.physics.shakers_theory_free.NoveltyShaker`'s search with its cells of ``θ``
+    taken modulo a turn: a pose and the same pose one turn later are the same configuration, so a
+    part that spins round is steered to what it has not seen instead of spinning on.
+
+    Every ``period`` T the shaker records the current cell (side ``cell · D`` in ``(x, y, R·θ)``,
+    ``R·θ`` modulo ``2π R``), scores ``candidates`` random unit directions of ``(x, y, R·θ)`` by the
+    visit count of the cell ``lookahead`` cells ahead (fewest first; ties by a random order), and
+    pushes along the best one at full force and torque for the next period (novelty's rule, draw
+    for draw; for ``0 ≤ θ < 2π`` the cells are novelty's).
 
     Parameters
     ----------
-    force_scale, torque_scale, period, cell, candidates, lookahead
-        As :class:`~cagesim.physics.shakers_theory_free.NoveltyShaker`.
+    force_scale, torque_scale : float
+        Force ``F = force_scale · m · max_speed / T``, torque ``Γ = torque_scale · I ·
+        max_angular_speed / T`` (default 4, as every shaker).
+    period : float
+        Decision period in T (default 0.3).
+    cell : float
+        Cell size as a fraction of D (default 0.04).
+    candidates : int
+        Directions scored per decision (default 8).
+    lookahead : float
+        Cells ahead at which a direction is scored (default 1.5).
     """
 
     name = "novelty-turn"
 
+    def __init__(
+        self, force_scale: float = 4.0, torque_scale: float = 4.0, period: float = 0.3, cell: float = 0.04, candidates: int = 8,
+        lookahead: float = 1.5,
+    ) -> None:
+        self.force_scale = _check("force_scale", force_scale)
+        self.torque_scale = _check("torque_scale", torque_scale)
+        self.period = _check("period", period, positive=True)
+        self.cell = _check("cell", cell, positive=True)
+        if int(candidates) < 1:
+            raise ValueError(f"candidates should be >= 1, got {candidates}")
+        self.candidates = int(candidates)
+        self.lookahead = _check("lookahead", lookahead, positive=True)
+        self.pulses: list[Pulse] = []
+
+    def params(self) -> dict[str, Any]:
+        """Constructor parameters (for logs)."""
+        return {
+            "kind": self.name, "force_scale": self.force_scale, "torque_scale": self.torque_scale, "period": self.period,
+            "cell": self.cell, "candidates": self.candidates, "lookahead": self.lookahead,
+        }
+
     def start(self, world: World, rng: np.random.Generator) -> None:
-        super().start(world, rng)
+        s = world.settings
+        self._rng = rng
+        self._F = self.force_scale * s.mass * s.max_speed
+        self._G = self.torque_scale * s.moment * s.max_angular_speed
+        self._end = -math.inf
+        self._current: tuple[float, float, float] = (0.0, 0.0, 0.0)
+        self.pulses = []
+        self._h = self.cell * float(s.diameter)
+        self._R = float(world.circumradius)
         self._turn = 2.0 * math.pi * self._R  # R · 2π: the cells' θ axis wraps there
+        self._visits: dict[tuple[int, int, int], int] = {}
+
+    def restart(self, world: World, t: float) -> None:
+        """After a restart from a visited pose (:mod:`cagesim.physics.explore`): decide afresh now."""
+        self._end = -math.inf
 
     def _key(self, x: float, y: float, rt: float) -> tuple[int, int, int]:
         h = self._h
         return (math.floor(x / h), math.floor(y / h), math.floor((rt % self._turn) / h))
 
-    def params(self) -> dict[str, Any]:
-        """Constructor parameters (for logs)."""
-        return {**super().params(), "kind": self.name}
+    def _hold(self, duration: float, wrench: tuple[float, float, float], t: float) -> tuple[float, float, float]:
+        start = t if self._end == -math.inf else self._end
+        self._end = start + duration
+        while self._end <= t:  # pragma: no cover - only if a caller skips ahead in time
+            self._end += duration
+        self._current = wrench
+        self.pulses.append(Pulse(start, self._end, *wrench))
+        return wrench
+
+    def _rng_now(self) -> np.random.Generator:
+        rng = getattr(self, "_rng", None)
+        if rng is None:
+            raise RuntimeError(f"{type(self).__name__}.wrench called before start()")
+        return rng
+
+    def wrench(self, world: World, t: float) -> tuple[float, float, float]:
+        if t < self._end:
+            return self._current
+        rng = self._rng_now()
+        x, y, th = world.pose()
+        rt = self._R * th
+        key = self._key(x, y, rt)
+        self._visits[key] = self._visits.get(key, 0) + 1
+        d = rng.standard_normal((self.candidates, 3))
+        d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+        order = rng.random(self.candidates)
+        step = self.lookahead * self._h
+        best, best_score = 0, (math.inf, math.inf)
+        for k in range(self.candidates):
+            score = (self._visits.get(self._key(x + step * d[k, 0], y + step * d[k, 1], rt + step * d[k, 2]), 0), float(order[k]))
+            if score < best_score:
+                best, best_score = k, score
+        dx, dy, dr = (float(v) for v in d[best])
+        n = math.hypot(dx, dy)
+        w = (self._F * dx / max(n, 1e-12) * min(1.0, 2.0 * n), self._F * dy / max(n, 1e-12) * min(1.0, 2.0 * n), self._G * max(-1.0, min(1.0, 2.0 * dr)))
+        return self._hold(self.period, w, t)
 
 
 class PassageShaker(TurnNoveltyShaker):
@@ -97,8 +186,7 @@ class PassageShaker(TurnNoveltyShaker):
     Parameters
     ----------
     force_scale, torque_scale, period, cell, candidates, lookahead
-        As :class:`~cagesim.physics.shakers_theory_free.NoveltyShaker` (defaults 4, 4, 0.3 T,
-        0.04 D, 8, 1.5).
+        As :class:`TurnNoveltyShaker` (defaults 4, 4, 0.3 T, 0.04 D, 8, 1.5).
     contact : float
         A robot closer to the part than ``r + contact · D`` is a contact (default 0.02).
     press : float
@@ -163,7 +251,7 @@ class PassageShaker(TurnNoveltyShaker):
     def wrench(self, world: World, t: float) -> tuple[float, float, float]:
         if t < self._end:
             return self._current
-        rng = self._need_rng()
+        rng = self._rng_now()
         x, y, th = world.pose()
         rt = self._R * th
         key = self._key(x, y, rt)
@@ -189,7 +277,7 @@ class PassageShaker(TurnNoveltyShaker):
         fx = self._F * (float(u[0]) - self.press * press[0])
         fy = self._F * (float(u[1]) - self.press * press[1])
         tq = self._G * max(-1.0, min(1.0, float(u[2])))
-        return self._hold(self._start_of_next(t), self.period, (fx, fy, tq), t)
+        return self._hold(self.period, (fx, fy, tq), t)
 
 
 def ExploringPassageShaker(cell: float = 0.05, patience: float = 2.0, min_fraction: float = 1.0, extend: float = 4.0) -> Exploring:
@@ -198,11 +286,15 @@ def ExploringPassageShaker(cell: float = 0.05, patience: float = 2.0, min_fracti
     return Exploring(PassageShaker(), Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend), name="explore-passage")
 
 
-def ExploringTurnShaker(cell: float = 0.05, patience: float = 2.0, min_fraction: float = 1.0, extend: float = 4.0, restarts: int = 0) -> Exploring:
+def ExploringTurnShaker(cell: float = 0.05, patience: float = 1.0, min_fraction: float = 1.0, extend: float = 8.0, restarts: int = 6) -> Exploring:
     """:class:`TurnNoveltyShaker` with the adaptive trial length, its cells of ``θ`` modulo a turn
-    too (:class:`~cagesim.physics.explore.Exploration` ``wrap``), and ``restarts``."""
+    too (:class:`~cagesim.physics.explore.Exploration` ``wrap``), and ``restarts`` from the
+    frontier of the visited cells.
+
+    Defaults measured on the captured tasks of the shipped non-convex scenes (24 samples, 2 seeds
+    per escape): on ``letter_g_caged`` it found 24/32 escapes with a verified path against 16/32
+    for ``explore`` (and 36/36 against 31/36 on ``letter_c_caged``); a captured sample's trial
+    lasted 21 T on ``letter_g_caged`` (``explore``: 10 T, ``novelty``: the fixed 4 T)."""
     rule = Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend, restarts=restarts, wrap=True)
     return Exploring(TurnNoveltyShaker(), rule, name="explore-turn")
 
-
-SHAKERS.update({"passage": PassageShaker, "explore-passage": ExploringPassageShaker})

@@ -35,6 +35,7 @@ import numpy as np
 from pymunk._chipmunk_cffi import lib as _lib  # the calls pymunk's Body properties make (see _chipmunk.py)
 
 from cagesim.physics.explore import Exploration, Exploring
+from cagesim.physics.passage import ExploringPassageShaker, ExploringTurnShaker, PassageShaker, TurnNoveltyShaker
 from cagesim.physics.shakers import Pulse, RandomWrenchShaker
 from cagesim.physics.world import World
 
@@ -735,6 +736,10 @@ SHAKERS: dict[str, Any] = {
     "explore": ExploringNoveltyShaker,
     "creep": CreepShaker,
     "explore-pump": ExploringPumpShaker,
+    "novelty-turn": TurnNoveltyShaker,
+    "explore-turn": ExploringTurnShaker,
+    "passage": PassageShaker,
+    "explore-passage": ExploringPassageShaker,
 }
 
 #: The default shaker of ``validate`` and ``simulate`` (chosen by measured discovery, see README):
@@ -757,5 +762,3 @@ def make_shaker(name: str) -> Any:
     except KeyError:
         raise ValueError(f"unknown shaker {name!r}; choose from {', '.join(SHAKERS)}") from None
 
-
-from cagesim.physics import passage as _passage  # noqa: E402,F401  (registers "passage", "explore-passage": they build on NoveltyShaker)
