@@ -143,3 +143,15 @@ def test_bad_restarts_are_refused(kw: dict) -> None:
         Exploration(**kw)
     with pytest.raises(ValueError, match="press"):
         PassageShaker(press=2.0)
+
+
+def test_the_press_pushes_towards_the_contact() -> None:
+    w = _one_contact()  # the robot is to the right of the square
+    s = PassageShaker(press=1.0, twists=False)
+    s.start(w, np.random.default_rng(0))
+    fx, _, _ = s.wrench(w, 0.0)
+    u_x = (fx / s._F) - 1.0  # the projected direction's x part: it cannot approach the robot
+    assert u_x <= 1e-12 and fx > -1e-12  # yet the total force does not pull away from the robot: the press adds +F
+    no = PassageShaker(press=0.0, twists=False)
+    no.start(w, np.random.default_rng(0))
+    assert no.wrench(w, 0.0)[0] == pytest.approx(fx - s._F)
