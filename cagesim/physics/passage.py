@@ -1,5 +1,17 @@
 """Shakers that follow narrow passages: novelty directions bent along the current contacts.
 
+Four registry entries (:data:`cagesim.physics.shakers_theory_free.SHAKERS`):
+
+``novelty-turn`` (:class:`TurnNoveltyShaker`)
+    Novelty's search with the cells of ``θ`` taken modulo a turn.
+``explore-turn`` (:func:`ExploringTurnShaker`)
+    It, under the adaptive trial length with ``θ`` modulo a turn, restarts from the frontier of
+    the visited cells after a stall, and a cap of 8 ``max_time`` (:mod:`cagesim.physics.explore`).
+``passage`` (:class:`PassageShaker`)
+    Novelty-turn's search with its directions projected along the contacts (below).
+``explore-passage`` (:func:`ExploringPassageShaker`)
+    It, under ``explore-turn``'s rule.
+
 In a non-convex cage (a letter hooked on a robot inside its bowl) the way out is a narrow
 corridor of configuration space: the part must slide along its contacts and turn about them,
 and a push in a random direction mostly presses it into a robot, where the frictionless contact
