@@ -299,7 +299,9 @@ def ExploringPassageShaker(cell: float = 0.05, patience: float = 1.0, min_fracti
 
     Measured on the captured tasks of ``letter_g_caged`` (24 samples, 2 seeds per escape with a
     verified path): 27/32 escapes found (``explore-turn``: 24/32; ``explore``: 16/32; PassageShaker
-    under ``explore``'s rule: 18/32), 16 T per escaping trial."""
+    under ``explore``'s rule: 18/32), 16 T per escaping trial. Over the ten scenes of
+    ``bench_cage_validate.py --samples 16``: 118/122 (``letter_g_caged`` 7/11) at 1.27 s of CPU per
+    campaign sample — no better than ``explore-turn`` there, and dearer (the contact queries)."""
     rule = Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend, restarts=restarts, wrap=True)
     return Exploring(PassageShaker(), rule, name="explore-passage")
 
@@ -312,7 +314,10 @@ def ExploringTurnShaker(cell: float = 0.05, patience: float = 1.0, min_fraction:
     Defaults measured on the captured tasks of the shipped non-convex scenes (24 samples, 2 seeds
     per escape): on ``letter_g_caged`` it found 24/32 escapes with a verified path against 16/32
     for ``explore`` (and 36/36 against 31/36 on ``letter_c_caged``); a captured sample's trial
-    lasted 21 T on ``letter_g_caged`` (``explore``: 10 T, ``novelty``: the fixed 4 T)."""
+    lasted 21 T on ``letter_g_caged`` (``explore``: 10 T, ``novelty``: the fixed 4 T).
+    ``benchmarks/bench_cage_validate.py --samples 16 --workers 1`` over ten shipped non-convex
+    scenes: 119/122 escapes with a verified path found (``explore`` 116/122, ``novelty`` 80/122),
+    ``letter_g_caged`` 8/11 (7/11, 1/11), at 1.04 s of CPU per campaign sample (1.13 s, 0.83 s)."""
     rule = Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend, restarts=restarts, wrap=True)
     return Exploring(TurnNoveltyShaker(), rule, name="explore-turn")
 
