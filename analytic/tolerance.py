@@ -260,6 +260,11 @@ class Resolution:
         Largest number of moves it tries.
     widen_rays : int
         Straight translations of the start (evenly spread directions) widened as candidate paths.
+    clearance_rays : int
+        Straight translations of the start (evenly spread directions) whose clearance
+        :func:`analytic.escape_clearance` computes exactly before any widening: when the best one is
+        within the target gap of the start clearance the search ends there (the start is the
+        narrowest point).
     widen_screen : int
         Moves each candidate gets before the best are widened fully.
     widen_keep : int
@@ -322,6 +327,7 @@ class Resolution:
     widen_directions: int = 48
     widen_moves: int = 400
     widen_rays: int = 8
+    clearance_rays: int = 64
     widen_screen: int = 25
     widen_keep: int = 2
     widen_max: float = 0.08

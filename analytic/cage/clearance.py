@@ -67,6 +67,7 @@ from ..polygon import Polygon
 from ..tolerance import FLOOR, RES, TOL
 from .capture_only import prove_capture
 from .proof import check_proof
+from .part import Part
 from .scene import Scene
 from .verify import CageProof, CageStatus, CageVerdict, verify_cage
 
@@ -285,9 +286,8 @@ class _Clearances:
     def __init__(self, polygon: Polygon, robots: FloatArray, radius: float, obstacles: Sequence[FloatArray]) -> None:
         self.local = np.asarray(polygon.vertices - polygon.centroid, dtype=float)
         self.part0 = shapely.Polygon(self.local)
-        A = self.local
-        AB = np.roll(A, -1, axis=0) - A
-        self.edges = (A, AB, np.maximum(np.einsum("ij,ij->i", AB, AB), FLOOR))
+        self.ring = self.part0.exterior
+        shapely.prepare(self.part0)
         self.t0 = np.asarray(polygon.centroid, dtype=float)
         self.rho = float(np.max(np.hypot(self.local[:, 0], self.local[:, 1])))
         self.robots = robots
@@ -435,11 +435,14 @@ def _certify(C: _Clearances, poses: FloatArray, res: float) -> tuple[float, Floa
 def _resample(C: _Clearances, poses: FloatArray, step: float) -> FloatArray:
     """``poses`` with straight-interpolated poses inserted so no part point moves more than ``step`` between two."""
     d = np.diff(poses, axis=0)
+    if not len(d):
+        return np.array(poses[:1], dtype=float)
     L = np.hypot(d[:, 0], d[:, 1]) + C.rho * np.abs(d[:, 2])
-    out = [poses[:1]]
-    for a, dd, n in zip(poses[:-1], d, np.maximum(1, np.ceil(L / step)).astype(int)):
-        out.append(a + dd * (np.arange(1, n + 1)[:, None] / n))
-    return np.vstack(out)
+    n = np.maximum(1, np.ceil(L / step)).astype(int)
+    seg = np.repeat(np.arange(len(d)), n)  # the segment of each new pose
+    i = np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n) + 1  # 1 … n within its segment
+    frac = i / n[seg]
+    return np.vstack([poses[:1], poses[:-1][seg] + d[seg] * frac[:, None]])
 
 
 def _signed(C: _Clearances, poses: FloatArray) -> FloatArray:
@@ -448,11 +451,7 @@ def _signed(C: _Clearances, poses: FloatArray) -> FloatArray:
     c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
     u = C.robots[None, :, :] - poses[:, None, :2]
     q = np.stack([c * u[..., 0] + s * u[..., 1], -s * u[..., 0] + c * u[..., 1]], axis=-1).reshape(-1, 2)
-    A, AB, ab2 = C.edges
-    w = q[:, None, :] - A[None, :, :]  # (N, n, 2)
-    t = np.clip((w[..., 0] * AB[None, :, 0] + w[..., 1] * AB[None, :, 1]) / ab2[None, :], 0.0, 1.0)
-    ex, ey = w[..., 0] - t * AB[None, :, 0], w[..., 1] - t * AB[None, :, 1]
-    d = np.sqrt(np.min(ex * ex + ey * ey, axis=1))
+    d = np.asarray(shapely.distance(C.ring, shapely.points(q)), dtype=float)
     d = np.where(shapely.contains_xy(C.part0, q[:, 0], q[:, 1]), -d, d).reshape(len(poses), -1) - C.radius
     if C.obstacles:
         parts = C.parts(poses)
@@ -462,7 +461,7 @@ def _signed(C: _Clearances, poses: FloatArray) -> FloatArray:
     return out
 
 
-def widen_path(C: _Clearances, path: FloatArray, D: float, target: float, moves: int | None = None) -> FloatArray:
+def widen_path(C: _Clearances, path: FloatArray, D: float, target: float, moves: int | None = None, goal: float = math.inf) -> FloatArray:
     """A path with the same ends whose least sampled clearance is locally as large as it gets.
 
     A local maximin (widest-path) optimisation, a heuristic whose output is certified afterwards
@@ -472,7 +471,8 @@ def widen_path(C: _Clearances, path: FloatArray, D: float, target: float, moves:
     ``(x, y, ρθ)``) that raises every nearly-active distance most to first order (finite
     differences); a move is kept when the least clearance over the moved poses rises, the step
     grows after a success (up to ``RES.widen_max · D``) and halves after a failure. It stops when the step is below
-    ``RES.widen_min · target`` or after ``moves`` (default ``RES.widen_moves``) tries.
+    ``RES.widen_min · target`` or after ``moves`` (default ``RES.widen_moves``) tries, or once the
+    least sampled clearance is at least ``goal`` (nothing wider is needed).
 
     Parameters
     ----------
@@ -482,6 +482,8 @@ def widen_path(C: _Clearances, path: FloatArray, D: float, target: float, moves:
     D, target : float
         The part's diameter and the target gap (length unit).
     moves : int, optional
+    goal : float, optional
+        Stop once every sampled clearance is at least this (length unit).
 
     Returns
     -------
@@ -504,6 +506,8 @@ def widen_path(C: _Clearances, path: FloatArray, D: float, target: float, moves:
             break
         b = 1 + int(np.argmin(f[1:-1]))
         if f[0] <= f[b]:  # the start itself is the narrowest point: nothing to widen
+            break
+        if min(f[b], f[0], f[-1]) >= goal:  # wide enough for the caller
             break
         act = np.flatnonzero(full[b] <= f[b] + 2.0 * step)
         q = Q[b]
@@ -530,10 +534,13 @@ def widen_path(C: _Clearances, path: FloatArray, D: float, target: float, moves:
             Q, full = Qn, full.copy()
             full[idx] = fulln
             step = min(1.5 * step, smax)
-            d = np.diff(Q, axis=0)
+            # only the moved window's steps changed: resample it alone (poses lo − 1 and hi kept)
+            win = Q[lo - 1 : hi + 1]
+            d = np.diff(win, axis=0)
             if float(np.max(np.hypot(d[:, 0], d[:, 1]) + C.rho * np.abs(d[:, 2]))) > 2.0 * h:
-                Q = _resample(C, Q, h)
-                full = _signed(C, Q)
+                mid = _resample(C, win, h)[1:-1]
+                Q = np.vstack([Q[:lo], mid, Q[hi:]])
+                full = np.vstack([full[:lo], _signed(C, mid), full[hi:]])
             f = full.min(axis=1)
         else:
             step *= 0.5
@@ -564,10 +571,53 @@ def widened_path(
     return widen_path(C, np.asarray(path, dtype=float), polygon.diameter, target, moves)
 
 
+def _reach(C: _Clearances, D: float) -> float:
+    """A translation of the start longer than this ends with the hulls disjoint."""
+    pts = np.vstack([C.robots] + [np.asarray(o.exterior.coords) for o in C.obstacles])
+    return float(np.max(np.hypot(pts[:, 0] - C.t0[0], pts[:, 1] - C.t0[1]))) + C.rho + C.radius + RES.widen_step * D
+
+
+def straight_escapes(C: _Clearances, D: float) -> list[tuple[float, FloatArray]]:
+    """Straight translations of the start (θ fixed) to hull-disjoint, ranked by their clearance, best first.
+
+    The directions are ``RES.clearance_rays`` evenly spread ones and, when the hull of the part at
+    the start is disjoint from the hull of the robot centres and obstacles, the direction that
+    separates them: along it every distance between a part point and a robot centre or obstacle
+    point only grows (``|x + t u − p|² = |x − p|² + 2 t (x − p)·u + t²`` with ``(x − p)·u > 0``),
+    so its clearance is the start clearance ``d₀``, the most any path can have.
+
+    The score of a direction is exact for the robots (the distance from each centre's relative
+    segment to the part, less the radius) and, with obstacles, the least distance to them at poses
+    ``RES.widen_step · D`` apart (a ranking only: a path counts through :func:`path_clearance`).
+
+    Returns
+    -------
+    list of (score, (2, 3) poses)
+    """
+    reach = _reach(C, D)
+    a = np.linspace(0.0, 2 * math.pi, RES.clearance_rays, endpoint=False)
+    U = np.stack([np.cos(a), np.sin(a)], axis=1)
+    gap, u = C.hull_gap(np.r_[C.t0, 0.0])
+    if gap > -C.radius:
+        U = np.vstack([u[None, :], U])
+    q = C.robots - C.t0  # robot centres in the part's frame at the start (θ = 0)
+    ends = q[None, :, :] - reach * U[:, None, :]  # (m, k, 2): the part moves by +t u, the centres by −t u
+    segs = shapely.linestrings(np.stack([np.broadcast_to(q, ends.shape), ends], axis=2).reshape(-1, 2, 2))
+    score = np.asarray(shapely.distance(segs, C.part0), dtype=float).reshape(len(U), -1).min(axis=1) - C.radius
+    start = np.r_[C.t0, 0.0]
+    paths = [np.vstack([start, start + np.r_[reach * w, 0.0]]) for w in U]
+    if C.obstacles:
+        n = max(2, int(math.ceil(reach / (RES.widen_step * D))) + 1)
+        for j, Q in enumerate(paths):
+            _, _, full = C.at(start + np.linspace(0.0, 1.0, n)[:, None] * (Q[1] - Q[0])[None, :])
+            score[j] = min(score[j], float(full[:, len(C.robots):].min()))
+    order = np.argsort(-score, kind="stable")
+    return [(float(score[j]), paths[j]) for j in order]
+
+
 def _rays(C: _Clearances, D: float) -> list[FloatArray]:
     """Straight translations of the start (θ fixed) in ``RES.widen_rays`` directions, each to hull-disjoint."""
-    pts = np.vstack([C.robots] + [np.asarray(o.exterior.coords) for o in C.obstacles])
-    reach = float(np.max(np.hypot(pts[:, 0] - C.t0[0], pts[:, 1] - C.t0[1]))) + C.rho + C.radius + RES.widen_step * D
+    reach = _reach(C, D)
     out = []
     for a in np.linspace(0.0, 2 * math.pi, RES.widen_rays, endpoint=False):
         t0 = np.r_[C.t0, 0.0]
@@ -575,13 +625,24 @@ def _rays(C: _Clearances, D: float) -> list[FloatArray]:
     return out
 
 
-def widest_paths(C: _Clearances, D: float, target: float, seeds: Sequence[FloatArray]) -> list[FloatArray]:
+def widest_paths(C: _Clearances, D: float, target: float, seeds: Sequence[FloatArray], goal: float = math.inf) -> list[FloatArray]:
     """Candidate widest escape paths: ``seeds`` and straight rays, each widened briefly
-    (``RES.widen_screen`` moves), the best ``RES.widen_keep`` then widened fully; best first by least sampled clearance."""
-    cands = [widen_path(C, p, D, target, RES.widen_screen) for p in [*seeds, *_rays(C, D)]]
-    score = [float(_signed(C, Q).min()) if len(Q) else -math.inf for Q in cands]
-    order = np.argsort(score)[::-1][: RES.widen_keep]
-    full = [widen_path(C, cands[i], D, target) for i in order]
+    (``RES.widen_screen`` moves), the best ``RES.widen_keep`` then widened fully; best first by least sampled clearance.
+
+    The first candidate whose least sampled clearance reaches ``goal`` ends the search (it alone is returned)."""
+    cands, score = [], []
+    for p in [*seeds, *_rays(C, D)]:
+        Q = widen_path(C, p, D, target, RES.widen_screen, goal)
+        cands.append(Q)
+        score.append(float(_signed(C, Q).min()) if len(Q) else -math.inf)
+        if score[-1] >= goal:
+            return [Q]
+    order = np.argsort(score, kind="stable")[::-1][: RES.widen_keep]
+    full = []
+    for i in order:
+        full.append(widen_path(C, cands[i], D, target, goal=goal))
+        if float(_signed(C, full[-1]).min()) >= goal:
+            break
     return sorted(full, key=lambda Q: -float(_signed(C, Q).min()))
 
 
@@ -624,12 +685,14 @@ def escape_clearance(
 
     Parameters
     ----------
-    polygon : Polygon or (n, 2) array
-        The part at its start placement.
+    polygon : Polygon, (n, 2) array or Part
+        The part at its start placement. A :class:`~analytic.cage.Part` (built with ``radius``)
+        shares its cached slice shapes with the verifier run at ``radius`` (the labels of many
+        placements of one part); the result is the same.
     robots : (k, 2) float, k ≥ 1
         Disc centres.
     radius : float
-        Disc radius ``r ≥ 0``.
+        Disc radius ``r ≥ 0`` (a given ``Part``'s radius).
     obstacles : sequence of polygons
         Fixed obstacles.
     tolerance : float in (0, 1)
@@ -661,8 +724,8 @@ def escape_clearance(
     tol = _check_tolerance(tolerance)
     nruns = _check_runs(runs)
     vtol = tol * RES.clearance_verify
-    P = polygon if isinstance(polygon, Polygon) else Polygon.from_points(polygon)
-    v0 = verify_cage(P, robots, radius, obstacles=obstacles, tolerance=vtol, budget=budget)
+    P = polygon.polygon if isinstance(polygon, Part) else polygon if isinstance(polygon, Polygon) else Polygon.from_points(polygon)
+    v0 = verify_cage(polygon if isinstance(polygon, Part) else P, robots, radius, obstacles=obstacles, tolerance=vtol, budget=budget)
     R = np.asarray(robots, dtype=float).reshape(-1, 2)
     obs = tuple((o if isinstance(o, Polygon) else Polygon.from_points(o)).vertices for o in obstacles)
     return _search(P, R, float(radius), obs, tol, budget, nruns, check, v0)
@@ -709,11 +772,24 @@ def _search(
 
     if v0.status == CageStatus.ESCAPES and v0.path is not None:
         take(v0.path)
-    if d0 > target and not (math.isfinite(st.lower) and d0 - st.lower <= target):
+
+    def closed() -> bool:
+        return math.isfinite(st.lower) and d0 - st.lower <= target
+
+    if d0 > target and not closed():
+        # straight translations first, their robot clearance exact and cheap: when the best is
+        # within the target of d₀ (the start is the narrowest point, e.g. hulls already apart)
+        # the bounds are closed with no widening and no further run
+        rays = straight_escapes(C, D)
+        for score, Q in rays[: 1 if not obs else RES.widen_keep]:
+            if score > st.lower:
+                take(Q)
+    if d0 > target and not closed():
         # (unless the verifier's path already closes the gap to the start clearance) a widest-path
         # heuristic from the verifier's path and straight rays, certified like any path:
         # usually within the target of the escape clearance, so the first probe's capture closes the gap
-        for Q in widest_paths(C, D, target, [v0.path] if v0.path is not None else []):
+        # (a path sampled within half the target of d₀ is certified within the target: no wider one is needed)
+        for Q in widest_paths(C, D, target, [v0.path] if v0.path is not None else [], goal=d0 - 0.5 * target):
             take(Q)
         if math.isfinite(st.lower) and st.runs < nruns:
             # one capture-only run just above it (no under-approximation: the heuristic gave the escape)
@@ -760,7 +836,7 @@ def _search(
             assert v.path is not None
             before = st.lower
             take(v.path)
-            take(widen_path(C, v.path, D, target))
+            take(widen_path(C, v.path, D, target, goal=st.upper - 0.5 * target))
             if st.lower <= before:  # the path could not be certified above what is known: nothing to bisect on
                 st.undecided.append(eps)
     proof, prad, pobs = None, r, obs

@@ -31,6 +31,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from analytic import CageStatus, Polygon, check_proof, escape_clearance, escape_energy, free_robot_margin, verify_cage
+from analytic.cage import Part
 from cagesim._version import __version__
 from cagesim.datasets.sampling import DESIGNS, place, row_rng
 from cagesim.datasets.schema import COLUMNS, SCHEMA_VERSION, arrow_schema
@@ -46,6 +47,9 @@ __all__ = ["MEASURES", "DatasetSettings", "DatasetPart", "DatasetSummary", "load
 MEASURES = ("verdict", "margin", "clearance", "energy")
 
 Progress = Callable[[int, int, str], None]
+
+#: Shards in flight per worker of a pool or Ray backend while a dataset is built.
+IN_FLIGHT = 16
 
 
 def _pyarrow() -> Any:
@@ -131,7 +135,8 @@ class DatasetPart:
 @dataclass(frozen=True)
 class DatasetSummary:
     """What :func:`build_dataset` did: ``rows`` and ``shards`` in the dataset, ``written`` now,
-    ``skipped`` (already there: ``resume``), ``seconds`` of this run, ``counts`` per (k, verdict)."""
+    ``skipped`` (already there: ``resume``), ``seconds`` of this run, ``counts`` per (k, verdict),
+    ``work``: where and when each shard written now was labelled (:class:`ShardWork`)."""
 
     out: Path
     rows: int
@@ -140,6 +145,15 @@ class DatasetSummary:
     skipped: int
     seconds: float
     counts: dict[str, int] = field(default_factory=dict)
+    work: tuple[ShardWork, ...] = ()
+
+    def workers(self) -> dict[int, tuple[int, float, float]]:
+        """Per labelling process (pid): shards labelled, wall seconds busy on them and CPU seconds, this run."""
+        out: dict[int, tuple[int, float, float]] = {}
+        for w in self.work:
+            n, busy, cpu = out.get(w.pid, (0, 0.0, 0.0))
+            out[w.pid] = (n + 1, busy + (w.end - w.start), cpu + w.cpu)
+        return out
 
 
 def _vertices_hash(vertices: np.ndarray) -> str:
@@ -198,24 +212,30 @@ def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
 
-def label_row(part: DatasetPart, polygon: Polygon, k: int, row: int, settings: DatasetSettings) -> tuple[dict[str, Any], float]:
+def label_row(part: DatasetPart, polygon: Polygon | Part, k: int, row: int, settings: DatasetSettings) -> tuple[dict[str, Any], float]:
     """One row of the dataset and the CPU seconds (of the labelling process) it took to label it.
 
     The placement is drawn from the row's own random stream; the verdict comes from
     :func:`analytic.free_robot_margin` (with ``margin``) or :func:`analytic.verify_cage`, a capture
     proof is re-checked with :func:`analytic.check_proof`; ``clearance`` and ``energy`` run
     :func:`analytic.escape_clearance` and :func:`analytic.escape_energy` only when asked for.
+
+    ``polygon`` may be an :class:`analytic.cage.Part` of the part with radius ``settings.radius``
+    (see :func:`shared_part`): the rows of one part then share its cached slice shapes (the
+    labels are the same, only faster).
     """
-    robots = place(polygon, k, settings.radius, settings.design, row_rng(settings.seed, part.key, k, row))
+    shared = polygon if isinstance(polygon, Part) else Part(polygon, settings.radius)
+    P = shared.polygon
+    robots = place(P, k, settings.radius, settings.design, row_rng(settings.seed, part.key, k, row))
     t0 = time.process_time()
     margin = None
     if "margin" in settings.measures:
-        fm = free_robot_margin(polygon, robots, settings.radius, tolerance=settings.tolerance)
+        fm = free_robot_margin(shared, robots, settings.radius, tolerance=settings.tolerance)
         verdict, margin, evaluations = fm.verdict, float(fm.margin), int(fm.evaluations)
     else:
-        verdict = verify_cage(polygon, robots, settings.radius, tolerance=settings.tolerance)
+        verdict = verify_cage(shared, robots, settings.radius, tolerance=settings.tolerance)
         evaluations = int(verdict.evaluations)
-    checked = bool(check_proof(polygon, robots, settings.radius, verdict.proof)) if verdict.status == CageStatus.CAPTURED else None
+    checked = bool(check_proof(shared, robots, settings.radius, verdict.proof)) if verdict.status == CageStatus.CAPTURED else None
     values = {
         "part_id": part.id,
         "part_sha256": part.sha256,
@@ -240,25 +260,56 @@ def label_row(part: DatasetPart, polygon: Polygon, k: int, row: int, settings: D
         "code_version": __version__,
     }
     if "clearance" in settings.measures:
-        ec = escape_clearance(polygon, robots, settings.radius, tolerance=settings.tolerance)
+        ec = escape_clearance(shared, robots, settings.radius, tolerance=settings.tolerance)
         values.update(clearance_status=ec.status.value, clearance_lower=_finite(ec.lower), clearance_upper=_finite(ec.upper))
     if "energy" in settings.measures:
-        en = escape_energy(polygon, robots, settings.radius, field=settings.field, tolerance=settings.tolerance)
+        en = escape_energy(P, robots, settings.radius, field=settings.field, tolerance=settings.tolerance)
         values.update(energy_status=en.status.value, energy_lower=_finite(en.lower), energy_upper=_finite(en.upper), field=list(settings.field))
     return values, time.process_time() - t0
 
 
-def _label_shard(context: tuple[list[DatasetPart], DatasetSettings], task: ShardTask) -> tuple[ShardTask, list[dict[str, Any]], list[float]]:
-    """Worker: the rows of one shard (and their seconds)."""
+#: Parts kept by a labelling process (most recent last): the shards of one part that reach the same
+#: worker reuse its :class:`analytic.cage.Part` and the slice shapes it caches.
+_SHARED_PARTS: dict[tuple[str, float], Part] = {}
+SHARED_PARTS_KEPT = 4
+
+
+def shared_part(part: DatasetPart, radius: float) -> Part:
+    """The :class:`analytic.cage.Part` of ``part`` and ``radius`` this process labels with (one per part and
+    radius, the last :data:`SHARED_PARTS_KEPT` kept)."""
+    key = (part.sha256, float(radius))
+    got = _SHARED_PARTS.pop(key, None)
+    if got is None:
+        got = Part(Polygon.from_points(np.array(part.vertices)), radius)
+    _SHARED_PARTS[key] = got
+    while len(_SHARED_PARTS) > SHARED_PARTS_KEPT:
+        del _SHARED_PARTS[next(iter(_SHARED_PARTS))]
+    return got
+
+
+@dataclass(frozen=True)
+class ShardWork:
+    """Where and when a shard was labelled: the worker's ``pid``, wall-clock ``start`` and ``end``
+    (``time.time``, seconds) and the process CPU seconds spent on the shard (``cpu``)."""
+
+    pid: int
+    start: float
+    end: float
+    cpu: float
+
+
+def _label_shard(context: tuple[list[DatasetPart], DatasetSettings], task: ShardTask) -> tuple[ShardTask, list[dict[str, Any]], list[float], ShardWork]:
+    """Worker: the rows of one shard (and their seconds, and where it ran)."""
+    w0, c0 = time.time(), time.process_time()
     parts, settings = context
     part = parts[task.part]
-    polygon = Polygon.from_points(np.array(part.vertices))
+    shared = shared_part(part, settings.radius)
     rows, seconds = [], []
     for row in range(task.first, task.first + task.rows):
-        values, s = label_row(part, polygon, task.k, row, settings)
+        values, s = label_row(part, shared, task.k, row, settings)
         rows.append(values)
         seconds.append(s)
-    return task, rows, seconds
+    return task, rows, seconds, ShardWork(os.getpid(), w0, time.time(), time.process_time() - c0)
 
 
 def _write_atomic(table: Any, target: Path) -> None:
@@ -355,10 +406,17 @@ def build_dataset(
     labelled = 0
     own = backend is None
     backend = backend or SerialBackend()
+    work: list[ShardWork] = []
+    # results come back in task order: keep many shards in flight, so one slow shard at the head
+    # of that order does not leave the other workers idle (their results wait in the driver)
+    window = getattr(backend, "window", None)
+    if isinstance(window, int):
+        backend.window = max(window, IN_FLIGHT * backend.workers)  # type: ignore[attr-defined]
     try:
         if progress:
             progress(done, total, "")
-        for task, rows, seconds in backend.imap(_label_shard, (list(parts), settings), todo, batch_size=1):
+        for task, rows, seconds, where in backend.imap(_label_shard, (list(parts), settings), todo, batch_size=1):
+            work.append(where)
             table = pa.Table.from_pylist(rows, schema=schema)
             _write_atomic(table, folder / "shards" / task.name)
             timing = pa.table({"row": pa.array([r["row"] for r in rows], pa.int32()), "cpu_seconds": pa.array(seconds, pa.float64())})
@@ -369,13 +427,15 @@ def build_dataset(
                 rate = labelled / max(time.perf_counter() - t0, 1e-9)
                 progress(done, total, f"{rate:.2f} rows/s")
     finally:
+        if isinstance(window, int):
+            backend.window = window  # type: ignore[attr-defined]
         if own:
             backend.close()
     seconds = time.perf_counter() - t0
     from cagesim.datasets.card import write_card
 
     counts = write_card(folder, settings, parts, command=command, versions=_versions())
-    return DatasetSummary(folder, total, len(plan), len(todo), len(plan) - len(todo), seconds, counts)
+    return DatasetSummary(folder, total, len(plan), len(todo), len(plan) - len(todo), seconds, counts, tuple(work))
 
 
 def _versions() -> dict[str, str]:

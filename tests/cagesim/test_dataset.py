@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 from pathlib import Path
 
@@ -117,8 +118,9 @@ def test_shard_plan_and_worker():
     plan = shard_plan(s, [None, None])  # type: ignore[list-item]
     assert [(t.part, t.first, t.rows) for t in plan] == [(0, 0, 3), (0, 3, 3), (0, 6, 1), (1, 0, 3), (1, 3, 3), (1, 6, 1)]
     parts = load_parts([NINEGON])
-    task, rows, seconds = _label_shard((parts, s), plan[2])
+    task, rows, seconds, where = _label_shard((parts, s), plan[2])
     assert task == plan[2] and [r["row"] for r in rows] == [6] and len(seconds) == 1 and seconds[0] > 0
+    assert where.pid == os.getpid() and where.end >= where.start and where.cpu >= seconds[0]
 
 
 @pytest.mark.parametrize(
