@@ -66,10 +66,10 @@ from ..errors import GeometryError, InputShapeError
 from ..polygon import Polygon
 from ..tolerance import FLOOR, RES, TOL
 from .capture_only import prove_capture
-from .proof import check_proof
 from .part import Part
+from .proof import check_proof
 from .scene import Scene
-from .verify import CageProof, CageStatus, CageVerdict, verify_cage
+from .verify import CageProof, CageStatus, CageVerdict, check_tolerance, verify_cage
 
 __all__ = ["ClearanceStatus", "EscapeClearance", "PathClearance", "escape_clearance", "path_clearance", "grown_obstacles"]
 
@@ -177,7 +177,9 @@ class EscapeClearance:
     evaluations : int
         Slice evaluations of all runs.
     verdict : CageVerdict
-        The verifier's verdict at ``radius`` (the placement as given).
+        The verifier's verdict at ``radius`` (the placement as given). When a straight
+        translation closed the bounds before any verifier run (``runs == 0``), it is computed on
+        first access.
     """
 
     status: ClearanceStatus
@@ -195,7 +197,16 @@ class EscapeClearance:
     tolerance: float
     runs: int
     evaluations: int
-    verdict: CageVerdict = field(repr=False)
+    _verdict: "CageVerdict | _LazyVerdict" = field(repr=False)
+
+    @property
+    def verdict(self) -> CageVerdict:
+        """The verifier's verdict at ``radius`` (see the class docstring)."""
+        v = self._verdict
+        if not isinstance(v, CageVerdict):
+            v = v()
+            object.__setattr__(self, "_verdict", v)
+        return v
 
     @property
     def gap(self) -> float:
@@ -232,6 +243,21 @@ class EscapeClearance:
             x, y, th = self.bottleneck.tolist()
             msg += f"; narrowest at ({x:.4g}, {y:.4g}, {th:.4g} rad) next to {self.blocker}"
         return msg
+
+
+@dataclass(frozen=True, eq=False)
+class _LazyVerdict:
+    """The verifier run of a placement, made when called (picklable: a Part pickles to its polygon and radius)."""
+
+    polygon: Any
+    robots: FloatArray
+    radius: float
+    obstacles: tuple[FloatArray, ...]
+    tolerance: float
+    budget: int
+
+    def __call__(self) -> CageVerdict:
+        return verify_cage(self.polygon, self.robots, self.radius, obstacles=self.obstacles, tolerance=self.tolerance, budget=self.budget)
 
 
 # ------------------------------------------------------------------------------ obstacles
@@ -725,10 +751,13 @@ def escape_clearance(
     nruns = _check_runs(runs)
     vtol = tol * RES.clearance_verify
     P = polygon.polygon if isinstance(polygon, Part) else polygon if isinstance(polygon, Polygon) else Polygon.from_points(polygon)
-    v0 = verify_cage(polygon if isinstance(polygon, Part) else P, robots, radius, obstacles=obstacles, tolerance=vtol, budget=budget)
+    source = polygon if isinstance(polygon, Part) else P
+    check_tolerance(vtol, budget)
+    scene = Scene.build(source, robots, radius, obstacles)  # the verifier's validation of the input
     R = np.asarray(robots, dtype=float).reshape(-1, 2)
     obs = tuple((o if isinstance(o, Polygon) else Polygon.from_points(o)).vertices for o in obstacles)
-    return _search(P, R, float(radius), obs, tol, budget, nruns, check, v0)
+    v0 = _LazyVerdict(source, R, scene.part.radius, obs, vtol, budget)
+    return _search(P, R, scene.part.radius, obs, tol, budget, nruns, check, v0)
 
 
 @dataclass
@@ -745,7 +774,7 @@ class _State:
 
 
 def _search(
-    P: Polygon, R: FloatArray, r: float, obs: tuple[FloatArray, ...], tol: float, budget: int, nruns: int, check: bool, v0: CageVerdict
+    P: Polygon, R: FloatArray, r: float, obs: tuple[FloatArray, ...], tol: float, budget: int, nruns: int, check: bool, lazy: _LazyVerdict
 ) -> EscapeClearance:
     D = P.diameter
     target = tol * D
@@ -754,9 +783,7 @@ def _search(
     vtol = tol * RES.clearance_verify
     d0 = _start_clearance(P, R, r, obs)
     C = _Clearances(P, R, r, obs)
-    st = _State(upper=d0, evaluations=v0.evaluations)
-    if v0.status == CageStatus.CAPTURED:
-        return EscapeClearance(ClearanceStatus.CAGED, -math.inf, -math.inf, None, None, "", v0.proof, r, obs, "caged", d0, D, tol, 1, v0.evaluations, v0)
+    st = _State(upper=d0, runs=0)
 
     def take(path: FloatArray) -> None:
         # an escape path counts when it ends hull-disjoint and the independent check finds no
@@ -770,20 +797,24 @@ def _search(
         if pc.escaped and pc.value >= -contact and pc.value > st.lower:
             st.lower, st.certified = max(0.0, pc.value), pc
 
-    if v0.status == CageStatus.ESCAPES and v0.path is not None:
-        take(v0.path)
-
     def closed() -> bool:
         return math.isfinite(st.lower) and d0 - st.lower <= target
 
-    if d0 > target and not closed():
+    if d0 > target:
         # straight translations first, their robot clearance exact and cheap: when the best is
-        # within the target of d₀ (the start is the narrowest point, e.g. hulls already apart)
-        # the bounds are closed with no widening and no further run
-        rays = straight_escapes(C, D)
-        for score, Q in rays[: 1 if not obs else RES.widen_keep]:
+        # within the target of d₀ (the start is the narrowest point, e.g. hulls already apart),
+        # that certified escape (clearance > 0: not caged) closes the bounds with no verifier run
+        for score, Q in straight_escapes(C, D)[: 1 if not obs else RES.widen_keep]:
             if score > st.lower:
                 take(Q)
+        if closed():
+            return _result(st, P, R, r, obs, tol, check, d0, lazy)
+    v0 = lazy()
+    st.runs, st.evaluations = 1, v0.evaluations
+    if v0.status == CageStatus.CAPTURED:
+        return EscapeClearance(ClearanceStatus.CAGED, -math.inf, -math.inf, None, None, "", v0.proof, r, obs, "caged", d0, D, tol, 1, v0.evaluations, v0)
+    if v0.status == CageStatus.ESCAPES and v0.path is not None:
+        take(v0.path)
     if d0 > target and not closed():
         # (unless the verifier's path already closes the gap to the start clearance) a widest-path
         # heuristic from the verifier's path and straight rays, certified like any path:
@@ -839,6 +870,15 @@ def _search(
             take(widen_path(C, v.path, D, target, goal=st.upper - 0.5 * target))
             if st.lower <= before:  # the path could not be certified above what is known: nothing to bisect on
                 st.undecided.append(eps)
+    return _result(st, P, R, r, obs, tol, check, d0, v0)
+
+
+def _result(
+    st: _State, P: Polygon, R: FloatArray, r: float, obs: tuple[FloatArray, ...], tol: float, check: bool, d0: float, v0: CageVerdict | _LazyVerdict
+) -> EscapeClearance:
+    """The :class:`EscapeClearance` of the search's final state."""
+    D = P.diameter
+    target = tol * D
     proof, prad, pobs = None, r, obs
     if st.upper_by == "proof":
         chosen = _chosen_proof(P, R, r, st, check, d0)
