@@ -320,3 +320,112 @@ def test_bad_input() -> None:
         escape_clearance(SQUARE, [(0.0, 0.0)])  # robot inside the part
     with pytest.raises(GeometryError, match="path"):
         path_clearance(SQUARE, R, 0.0, [[0.0, 0.0]])
+
+
+# ------------------------------------------------------------------------------ straight-translation shortcut
+def _random_star(rng: np.random.Generator, n: int) -> Polygon:
+    t = np.sort(rng.uniform(0, 2 * math.pi, n))
+    t = t + np.arange(n) * 1e-3  # strictly increasing
+    rr = rng.uniform(0.5, 1.0, n)
+    return Polygon.from_points(np.c_[rr * np.cos(t), rr * np.sin(t)])
+
+
+def _full_search(monkeypatch: pytest.MonkeyPatch, *args, **kwargs):
+    """escape_clearance without the straight-translation screen (the search as it was before it)."""
+    import analytic.cage.clearance as cl
+
+    with monkeypatch.context() as m:
+        m.setattr(cl, "straight_escapes", lambda C, D: [])
+        return escape_clearance(*args, **kwargs)
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.integers(0, 10_000))
+def test_hull_separated_start_has_clearance_exactly_d0_as_the_full_search_bounds(seed: int) -> None:
+    """Robots all on one side of a random star (the hulls of the part and of the robot centres
+    disjoint): translating along the separating direction never brings a part point closer to a
+    centre, so ε* = d₀. The shortcut returns lower = d₀ (less the float guard) = upper with no
+    verifier run, and the full search (without the shortcut) brackets the same value."""
+    rng = np.random.default_rng(seed)
+    P = _random_star(rng, int(rng.integers(8, 30)))
+    k = int(rng.integers(1, 5))
+    a = rng.uniform(0, 2 * math.pi)
+    u = np.array([math.cos(a), math.sin(a)])
+    side = np.array([-u[1], u[0]])
+    c = np.asarray(P.centroid)
+    R = c + (1.2 + rng.uniform(0.0, 0.6, k))[:, None] * u[None, :] + rng.uniform(-0.4, 0.4, k)[:, None] * side[None, :]
+    r = float(rng.uniform(0.0, 0.05))
+    hull_gap = shapely.distance(shapely.MultiPoint(P.vertices).convex_hull, shapely.MultiPoint(R).convex_hull)
+    d0 = float(np.min(shapely.distance(P.to_shapely(), shapely.points(R)))) - r
+    if hull_gap <= 0 or d0 <= 0.01 * P.diameter:
+        return  # not a hull-separated start wider than the target (rare with these draws)
+    e = escape_clearance(P, R, r, tolerance=0.01)
+    assert e.status == ClearanceStatus.ESCAPES and e.runs == 0 and e.upper_by == "start"
+    assert e.upper == pytest.approx(d0, abs=1e-12)
+    assert d0 - 1e-8 * P.diameter <= e.lower <= d0
+    assert_certified(e, P, R, r)
+    full = _full_search(pytest.MonkeyPatch(), P, R, r, tolerance=0.01)
+    assert full.status == ClearanceStatus.ESCAPES
+    assert full.lower <= e.upper + 1e-12 and e.lower <= full.upper + 1e-12  # both certified: the intervals meet
+    assert full.upper == pytest.approx(d0, abs=1e-12)
+
+
+def test_straight_escape_shortcut_agrees_with_the_full_search_on_random_placements(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Random stars and 3–4 disc robots around them: whenever the shortcut closes the bounds (no
+    verifier run), the full search's certified interval overlaps it, the verdict (computed on
+    first access) says escapes, and the result pickles before that access."""
+    import pickle
+
+    rng = np.random.default_rng(5)
+    closed = 0
+    for _ in range(12):
+        P = _random_star(rng, 16)
+        c = np.asarray(P.centroid)
+        k = int(rng.integers(3, 5))
+        a = rng.uniform(0, 2 * math.pi) + 2 * math.pi * np.arange(k) / k + rng.uniform(-0.4, 0.4, k)
+        R = c + rng.uniform(1.1, 1.6, k)[:, None] * np.c_[np.cos(a), np.sin(a)]
+        e = escape_clearance(P, R, 0.02, tolerance=0.01)
+        if e.runs:
+            continue
+        closed += 1
+        assert e.status == ClearanceStatus.ESCAPES and e.gap <= 0.01 * P.diameter
+        assert_certified(e, P, R, 0.02)
+        again = pickle.loads(pickle.dumps(e))
+        assert again.verdict.status.value == "escapes" and e.verdict.status.value == "escapes"
+        full = _full_search(monkeypatch, P, R, 0.02, tolerance=0.01)
+        assert full.lower <= e.upper + 1e-12 and e.lower <= full.upper + 1e-12
+    assert closed >= 3  # the shortcut is exercised
+
+
+def test_part_given_shares_caches_and_gives_the_same_result() -> None:
+    """escape_clearance on a Part (as the dataset builder passes) equals the call on its polygon."""
+    from analytic.cage import Part
+
+    P = _star(24, 1)
+    c = np.asarray(P.centroid)
+    R = np.array([c + (1.0 + 0.25 * P.diameter) * np.array([math.cos(a), math.sin(a)]) for a in 2 * math.pi * np.arange(4) / 4])
+    part = Part(P, 0.0)
+    a = escape_clearance(part, R, 0.0, tolerance=0.01)
+    b = escape_clearance(P, R, 0.0, tolerance=0.01)
+    assert (a.status, a.lower, a.upper, a.upper_by, a.runs) == (b.status, b.lower, b.upper, b.upper_by, b.runs)
+    assert part.cached > 0
+    with pytest.raises(GeometryError, match="radius"):
+        escape_clearance(part, R, 0.1)
+
+
+def test_resample_inserts_the_same_poses_as_a_loop() -> None:
+    """The vectorised resampling of widen_path equals the straightforward per-segment loop bit for bit."""
+    from analytic.cage.clearance import _resample
+
+    class _C:
+        rho = 0.7
+
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        poses = rng.normal(size=(int(rng.integers(1, 20)), 3))
+        d = np.diff(poses, axis=0)
+        L = np.hypot(d[:, 0], d[:, 1]) + 0.7 * np.abs(d[:, 2])
+        out = [poses[:1]]
+        for a, dd, n in zip(poses[:-1], d, np.maximum(1, np.ceil(L / 0.05)).astype(int)):
+            out.append(a + dd * (np.arange(1, n + 1)[:, None] / n))
+        np.testing.assert_array_equal(_resample(_C(), poses, 0.05), np.vstack(out))
