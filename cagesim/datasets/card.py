@@ -31,6 +31,28 @@ DESIGN_TEXT = {
 }
 
 
+def _clearance_note(settings: Any) -> list[str]:
+    """The card's statement of the clearance labels' tolerance (when clearance is measured)."""
+    if "clearance" not in settings.measures:
+        return []
+    from analytic.cage.clearance import DEFAULT_TOLERANCE
+
+    t = float(settings.tolerance)
+    if t > DEFAULT_TOLERANCE:
+        how = f"coarser than `escape_clearance`'s own default of {DEFAULT_TOLERANCE:.1%} of D"
+    elif t < DEFAULT_TOLERANCE:
+        how = f"finer than `escape_clearance`'s own default of {DEFAULT_TOLERANCE:.1%} of D"
+    else:
+        how = "`escape_clearance`'s own default"
+    return [
+        "",
+        f"Clearance labels: `escape_clearance(..., tolerance={t:g})`, target gap `clearance_upper − clearance_lower` ≤ {t:.2%} of D "
+        f"({how}). Both bounds are certified whatever the gap: `clearance_lower` by a checked escape path, "
+        "`clearance_upper` by a capture proof or the start clearance. A placement whose start is the narrowest point "
+        "(e.g. the part's hull apart from the robots') gets lower ≈ upper = the start clearance from a straight translation.",
+    ]
+
+
 def _quantiles(values: np.ndarray) -> str:
     if len(values) == 0:
         return "–"
@@ -224,6 +246,7 @@ def write_card(folder: Path, settings: Any, parts: Sequence[Any], *, command: st
         f"{settings.per_part} placements per part and k, radius r = {settings.radius:g}, seed {settings.seed}; a placement is seeded "
         "by (seed, part hash, k, row) alone. Verifier tolerance "
         f"{settings.tolerance:g} D (also the target gap of the clearance bounds, in D, and of the energy bounds, in g · D).",
+        *_clearance_note(settings),
         "",
         "## Parts",
         "",

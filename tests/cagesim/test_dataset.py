@@ -67,9 +67,33 @@ def test_rows_are_labelled_and_the_schema_is_declared(tmp_path, parts):
 def test_serial_and_pool_write_the_same_bytes(tmp_path, parts):
     build_dataset(parts, SETTINGS, tmp_path / "serial")
     with PoolBackend(2) as pool:
-        build_dataset(parts, SETTINGS, tmp_path / "pool", backend=pool)
+        summary = build_dataset(parts, SETTINGS, tmp_path / "pool", backend=pool)
+        assert pool.window == 4  # raised while the dataset was built (shards in flight), restored after
     a, b = _shard_bytes(tmp_path / "serial"), _shard_bytes(tmp_path / "pool")
     assert a.keys() == b.keys() and len(a) == 8 and a == b
+    # where each shard ran: one record per shard written, from the pool's processes (not this one)
+    assert len(summary.work) == 8 and all(w.pid != os.getpid() and w.end >= w.start and w.cpu > 0 for w in summary.work)
+    per = summary.workers()
+    assert 1 <= len(per) <= 2 and sum(n for n, _, _ in per.values()) == 8
+
+
+def test_rows_of_a_part_share_one_part_and_equal_fresh_rows(parts):
+    """label_row with the worker's shared Part (its slice shapes cached across rows) gives the same
+    rows as with a fresh polygon each time (clearance included)."""
+    from analytic import Polygon
+    from cagesim.datasets import label_row
+    from cagesim.datasets.build import shared_part
+
+    s = DatasetSettings(robots=(3, 4), per_part=3, design="near-contact", seed=2, radius=0.05, measures=("verdict", "margin", "clearance"))
+    part = parts[0]
+    shared = shared_part(part, s.radius)
+    assert shared_part(part, s.radius) is shared and shared_part(part, 0.0) is not shared
+    for k in s.robots:
+        for row in range(3):
+            a, _ = label_row(part, shared_part(part, s.radius), k, row, s)
+            b, _ = label_row(part, Polygon.from_points(np.array(part.vertices)), k, row, s)
+            assert a == b
+    assert shared.cached > 0
 
 
 def test_rows_depend_on_the_seed_only(tmp_path, parts):
@@ -228,6 +252,8 @@ def test_card_has_pictures_of_every_measured_label(labelled):
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 2000
     for words in ("clearance status", "energy status", "clearance lower bound", "rows per CPU-second", "--verify", "polars"):
         assert words in card
+    # the clearance labels' tolerance is stated, and said to be coarser than escape_clearance's default
+    assert "Clearance labels: `escape_clearance(..., tolerance=0.01)`" in card and "coarser than `escape_clearance`'s own default of 0.5% of D" in card
 
 
 def test_verify_finds_nothing_wrong_in_a_fresh_dataset(labelled):
