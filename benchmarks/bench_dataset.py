@@ -178,7 +178,8 @@ def ray_speedup(parts: list[DatasetPart], rows: int, shard_rows: int) -> None:
     total = len(parts) * 2 * rows
     print(f"\n2. Ray: build_dataset of {len(parts)} outlines x k 3,4 x {rows} placements = {total} rows (verdict + margin + clearance), "
           f"shards of {settings.shard_rows} rows; {_load()}")
-    walls = {}
+    walls: dict[int, float] = {}
+    spans: dict[int, float] = {}
     shards = {}
     with tempfile.TemporaryDirectory() as tmp:
         for workers in (1, 2):
@@ -193,7 +194,7 @@ def ray_speedup(parts: list[DatasetPart], rows: int, shard_rows: int) -> None:
                 backend.close()
             shards[workers] = {p.name: p.read_bytes() for p in sorted((out / "shards").glob("*.parquet"))}
             cpu = sum(w.cpu for w in summary.work)
-            span = max(w.end for w in summary.work) - min(w.start for w in summary.work)
+            span = spans[workers] = max(w.end for w in summary.work) - min(w.start for w in summary.work)
             print(f"{workers} Ray worker(s): {walls[workers]:.1f} s wall, {total / walls[workers]:.2f} rows/s, "
                   f"{cpu:.1f} CPU s in the workers ({total / cpu:.2f} rows per CPU-s); {_load()}")
             for pid, (n, busy, c) in sorted(summary.workers().items()):
@@ -202,7 +203,8 @@ def ray_speedup(parts: list[DatasetPart], rows: int, shard_rows: int) -> None:
     speed = walls[1] / walls[2]
     same = shards[1] == shards[2] and len(shards[1]) > 0
     print(f"speed-up 2 vs 1 worker: {speed:.2f}x (goal >= {GOAL_SPEEDUP:g}x: {'met' if speed >= GOAL_SPEEDUP else 'NOT met'}); "
-          f"shards byte-identical: {same} ({len(shards[1])} shards)")
+          f"of the labelling span alone (first shard started to last shard done; without the driver's set-up and card): "
+          f"{spans[1] / spans[2]:.2f}x; shards byte-identical: {same} ({len(shards[1])} shards)")
 
 
 def real_estimate(outlines: int, rows: int) -> None:
@@ -227,7 +229,7 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="fewer outlines and placements (about a minute)")
     ap.add_argument("--no-ray", action="store_true", help="skip the Ray part")
     ap.add_argument("--no-baseline", action="store_true", help="skip the old code's figures")
-    ap.add_argument("--ray-rows", type=int, default=None, help="placements per outline and k of the Ray workload (default 30; quick 6)")
+    ap.add_argument("--ray-rows", type=int, default=None, help="placements per outline and k of the Ray workload (default 40: about 60 s of one worker's work on an idle machine; quick 6)")
     ap.add_argument("--shard-rows", type=int, default=5, help="rows per shard of the Ray workload (default 5)")
     args = ap.parse_args()
     print_reference()
@@ -235,8 +237,8 @@ def main() -> int:
     parts = hundred_vertex_parts(3 if args.quick else 8)
     throughput(parts, 1 if args.quick else 2, not args.no_baseline)
     if not args.no_ray:
-        ray_speedup(parts, args.ray_rows or (6 if args.quick else 30), args.shard_rows)
-    real_estimate(4 if args.quick else 10, 1 if args.quick else 2)
+        ray_speedup(parts, args.ray_rows or (6 if args.quick else 40), args.shard_rows)
+    real_estimate(4 if args.quick else 8, 1 if args.quick else 2)
     return 0
 
 

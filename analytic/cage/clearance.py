@@ -30,11 +30,19 @@ Bounds
 
 The search
 ----------
+0. **Straight translations** (:func:`straight_escapes`, when ``d₀`` exceeds the target): the
+   start translated in ``RES.clearance_rays`` directions, and along the separating direction when
+   the part's hull is apart from the hull of the robot centres and obstacles (there every
+   distance only grows, so that translation's clearance is ``d₀`` itself), ranked by their exact
+   robot clearance; the best is certified like any path. When it is within the target of ``d₀``
+   the bounds are closed with no verifier run (``runs == 0``; :attr:`EscapeClearance.verdict`
+   is then computed on first access).
 1. **Widest path first** (:func:`widest_paths`): the verifier's escape path at ``radius`` and
    :data:`RES.widen_rays <analytic.tolerance.Resolution>` straight translations of the start are
    widened by a local maximin optimisation (:func:`widen_path`: the narrowest pose is moved
    across the path where every nearly-active distance grows, the robots' distances signed so a
    colliding ray is pushed out); each result counts only through the independent check above.
+   A candidate sampled within half the target of ``d₀`` ends the widening.
 2. **One capture-only run** (:func:`analytic.cage.capture_only.prove_capture`, the verifier's
    over-approximation without its under-approximation's searches) at ``lower + PROBE · target``:
    a proof there closes the gap, usually with no further run. It starts from the coarsest dyadic
