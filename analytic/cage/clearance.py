@@ -330,6 +330,7 @@ class _Clearances:
         self.obstacles = [shapely.Polygon(o) for o in obstacles]
         self.names = [f"robot {i}" for i in range(len(robots))] + [f"obstacle {j}" for j in range(len(obstacles))]
         self.samples = 0
+        self._others_hull: Any = None
 
     def parts(self, poses: FloatArray) -> NDArray[Any]:
         c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
@@ -382,9 +383,14 @@ class _Clearances:
     def hull_gap(self, pose: FloatArray) -> tuple[float, FloatArray]:
         """Distance between the part's hull at ``pose`` and the hull of the robot discs and obstacles
         (a lower bound: centres' hull less the radius), and the unit direction separating them."""
-        ph = shapely.MultiPoint(self.parts(pose[None, :])[0].exterior.coords).convex_hull
-        pts = np.vstack([self.robots] + [np.asarray(o.exterior.coords) for o in self.obstacles])
-        oh = shapely.MultiPoint(pts).convex_hull
+        c, s = math.cos(float(pose[2])), math.sin(float(pose[2]))
+        L = self.local
+        placed = np.c_[c * L[:, 0] - s * L[:, 1] + pose[0], s * L[:, 0] + c * L[:, 1] + pose[1]]
+        ph = shapely.convex_hull(shapely.multipoints(placed))
+        if self._others_hull is None:
+            pts = np.vstack([self.robots] + [np.asarray(o.exterior.coords) for o in self.obstacles])
+            self._others_hull = shapely.convex_hull(shapely.multipoints(pts))
+        oh = self._others_hull
         d = float(shapely.distance(ph, oh))
         if d <= 0:
             return -self.radius, np.zeros(2)

@@ -192,7 +192,7 @@ class ShardTask:
 
 
 def shard_plan(settings: DatasetSettings, parts: Sequence[DatasetPart]) -> list[ShardTask]:
-    """Every shard of the dataset, in write order."""
+    """Every shard of the dataset (the manifest's order; :func:`build_dataset` computes those with more robots first)."""
     out = []
     for i in range(len(parts)):
         for k in settings.robots:
@@ -399,6 +399,9 @@ def build_dataset(
             json.dump(manifest, fh, indent=1)
         os.replace(tmp, manifest_path)
     todo = [t for t in plan if not _shard_ok(folder / "shards" / t.name, t.rows)]
+    # longest first: more robots cost more (about 2.5x from k = 3 to 4 with clearance), so the
+    # cheaper shards come last and the tail of a parallel run is short (files and bytes do not depend on it)
+    todo.sort(key=lambda t: -t.k)
     total = sum(t.rows for t in plan)
     done = total - sum(t.rows for t in todo)
     schema = arrow_schema()
