@@ -45,8 +45,13 @@ import numpy as np  # noqa: E402
 from _reference import print_reference  # noqa: E402
 
 from analytic import Polygon  # noqa: E402
-from cagesim.datasets import DatasetPart, DatasetSettings, build_dataset, label_row  # noqa: E402
-from cagesim.datasets import build  # noqa: E402
+from cagesim.datasets import (  # noqa: E402
+    DatasetPart,
+    DatasetSettings,
+    build,  # noqa: E402
+    build_dataset,
+    label_row,
+)
 from cagesim.datasets.build import _vertices_hash, shared_part  # noqa: E402
 from cagesim.datasets.glyphs import glyph_outlines  # noqa: E402
 
