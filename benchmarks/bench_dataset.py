@@ -23,7 +23,8 @@
    here, and the time the whole of it would take on 2 cores at that rate.
 
 Run: ``python benchmarks/bench_dataset.py`` (about 3 minutes on an idle machine) or ``--quick``
-(about a minute); ``--no-ray`` / ``--no-baseline`` skip parts.
+(about a minute); ``--no-ray`` / ``--no-baseline`` skip parts, ``--old-fine`` adds the old code at
+0.5 % D, ``--ray-rows N`` sizes the Ray workload.
 """
 
 from __future__ import annotations
@@ -134,7 +135,7 @@ print(json.dumps(out))
 """
 
 
-def throughput(parts: list[DatasetPart], rows: int, baseline: bool) -> float:
+def throughput(parts: list[DatasetPart], rows: int, baseline: bool, old_fine: bool = False) -> float:
     print(f"\n1. labelling throughput: {len(parts)} glyph outlines of {min(len(p.vertices) for p in parts)}–"
           f"{max(len(p.vertices) for p in parts)} vertices, k = 3 and 4, {rows} placements each, design around, r = {RADIUS:g} em; {_load()}")
     old: dict[str, dict[str, float]] = {}
@@ -142,7 +143,7 @@ def throughput(parts: list[DatasetPart], rows: int, baseline: bool) -> float:
         from _baseline import run_baseline
 
         payload = json.dumps([[p.id, p.sha256, [list(v) for v in p.vertices]] for p in parts])
-        sets = json.dumps({name: [list(m), tol] for name, (m, tol) in SETS.items()})
+        sets = json.dumps({name: [list(m), tol] for name, (m, tol) in SETS.items() if old_fine or "0.5 %" not in name})
         old = run_baseline(BASELINE, OLD_SNIPPET.format(parts=payload, sets=sets, rows=rows, radius=RADIUS))
     print(f"{'labels':40s} {'rows':>5s} {'old CPU s':>10s} {'new CPU s':>10s} {'old /CPU-s':>11s} {'new /CPU-s':>11s} {'speed-up':>9s} "
           f"{'19 M configurations old -> new':>32s}")
@@ -162,8 +163,8 @@ def throughput(parts: list[DatasetPart], rows: int, baseline: bool) -> float:
             print(f"{name:40s} {n:5d} {'–':>10s} {new['cpu']:10.1f} {'–':>11s} {rate:11.2f} {'–':>9s} {'':12s}    {hours:6.0f} core-h")
         if "1 %" in name:
             dataset_rate = rate
-    print(f"(old = {BASELINE}; the dataset's default clearance tolerance is 1 % of D (--tolerance 0.01, stated in its card), "
-          f"escape_clearance's own default 0.5 %)")
+    print(f"(old = {BASELINE}{'' if old_fine or not baseline else '; the old code at 0.5 % D only with --old-fine (about a minute more)'}; "
+          f"the dataset's default clearance tolerance is 1 % of D (--tolerance 0.01, stated in its card), escape_clearance's own default 0.5 %)")
     print(f"goal: >= {GOAL_RATE:g} fully labelled (verdict + margin + clearance, 1 % D) per CPU-second -> "
           f"{'met' if dataset_rate >= GOAL_RATE else 'NOT met'} ({dataset_rate:.2f}); 19 M configurations at the goal rate: "
           f"{PARTIAL_CAGING_CONFIGURATIONS / GOAL_RATE / 3600:.0f} core-h; {_load()}")
@@ -234,15 +235,16 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="fewer outlines and placements (about a minute)")
     ap.add_argument("--no-ray", action="store_true", help="skip the Ray part")
     ap.add_argument("--no-baseline", action="store_true", help="skip the old code's figures")
-    ap.add_argument("--ray-rows", type=int, default=None, help="placements per outline and k of the Ray workload (default 40: about 60 s of one worker's work on an idle machine; quick 6)")
+    ap.add_argument("--old-fine", action="store_true", help="also time the old code's clearance at 0.5 %% D")
+    ap.add_argument("--ray-rows", type=int, default=None, help="placements per outline and k of the Ray workload (default 20: 320 rows, about a minute of one worker's work on an idle machine; quick 6)")
     ap.add_argument("--shard-rows", type=int, default=5, help="rows per shard of the Ray workload (default 5)")
     args = ap.parse_args()
     print_reference()
     print(_load())
     parts = hundred_vertex_parts(3 if args.quick else 8)
-    throughput(parts, 1 if args.quick else 2, not args.no_baseline)
+    throughput(parts, 1 if args.quick else 2, not args.no_baseline, args.old_fine)
     if not args.no_ray:
-        ray_speedup(parts, args.ray_rows or (6 if args.quick else 40), args.shard_rows)
+        ray_speedup(parts, args.ray_rows or (6 if args.quick else 20), args.shard_rows)
     real_estimate(4 if args.quick else 8, 1 if args.quick else 2)
     return 0
 
