@@ -203,9 +203,15 @@ def ray_speedup(parts: list[DatasetPart], rows: int, shard_rows: int) -> None:
             span = spans[workers] = max(w.end for w in summary.work) - min(w.start for w in summary.work)
             print(f"{workers} Ray worker(s): {walls[workers]:.1f} s wall, {total / walls[workers]:.2f} rows/s, "
                   f"{cpu:.1f} CPU s in the workers ({total / cpu:.2f} rows per CPU-s); {_load()}")
-            for pid, (n, busy, c) in sorted(summary.workers().items()):
+            per = summary.workers()
+            for pid, (n, busy, c) in sorted(per.items()):
                 print(f"    worker pid {pid}: {n:3d} shards, {c:6.1f} CPU s, busy {busy:6.1f} s, idle {max(0.0, walls[workers] - busy):5.1f} s "
                       f"of the {walls[workers]:.1f} s build (labelling span {span:.1f} s)")
+            cpus = [c for _, _, c in per.values()]
+            idle = sum(max(0.0, walls[workers] - b) for _, b, _ in per.values()) / (workers * walls[workers])
+            print(f"    work balance (worker CPU in all / ({workers} x the largest)): {sum(cpus) / (workers * max(cpus)):.2f}; "
+                  f"idle share of the workers: {idle:.1%} (what scheduling loses; on an idle machine the speed-up is about "
+                  f"{workers} x balance x (1 - idle share))")
     speed = walls[1] / walls[2]
     same = shards[1] == shards[2] and len(shards[1]) > 0
     print(f"speed-up 2 vs 1 worker: {speed:.2f}x (goal >= {GOAL_SPEEDUP:g}x: {'met' if speed >= GOAL_SPEEDUP else 'NOT met'}); "
