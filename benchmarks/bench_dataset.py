@@ -210,8 +210,8 @@ def ray_speedup(parts: list[DatasetPart], rows: int, shard_rows: int) -> None:
             cpus = [c for _, _, c in per.values()]
             idle = sum(max(0.0, walls[workers] - b) for _, b, _ in per.values()) / (workers * walls[workers])
             print(f"    work balance (worker CPU in all / ({workers} x the largest)): {sum(cpus) / (workers * max(cpus)):.2f}; "
-                  f"idle share of the workers: {idle:.1%} (what scheduling loses; on an idle machine the speed-up is about "
-                  f"{workers} x balance x (1 - idle share))")
+                  f"idle share of the workers: {idle:.1%} (what the driver's set-up and card, the scheduling and the tail lose; "
+                  f"the rest of a shortfall from {workers}x is CPU the machine did not give)")
     speed = walls[1] / walls[2]
     same = shards[1] == shards[2] and len(shards[1]) > 0
     print(f"speed-up 2 vs 1 worker: {speed:.2f}x (goal >= {GOAL_SPEEDUP:g}x: {'met' if speed >= GOAL_SPEEDUP else 'NOT met'}); "
