@@ -576,8 +576,12 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
         return res
 
     # candidate paths as offsets from the start: (first-leg end, last-leg end), shortest first
+    # an unbounded last leg (inf) times a zero direction component is NaN: such candidates are
+    # dropped below by the finite-length filter, so the warning is silenced where they are made
+    quiet = np.errstate(invalid="ignore")
     cand_a = [np.zeros((RES.direct_directions, 2))]
-    cand_b = [last_legs(np.zeros((1, 2)))[0][:, None] * U]
+    with quiet:
+        cand_b = [last_legs(np.zeros((1, 2)))[0][:, None] * U]
     if not scene.obstacles:
         A = (RES.direct_reach * scene.D) * U  # (u, 2) first legs
         ok1 = _moves_clear(scene, np.zeros_like(A), A)
@@ -585,7 +589,8 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
         if len(A):
             s2 = last_legs(A)  # (a, u)
             cand_a.append(np.repeat(A, len(U), axis=0))
-            cand_b.append((A[:, None, :] + s2[:, :, None] * U[None, :, :]).reshape(-1, 2))
+            with quiet:
+                cand_b.append((A[:, None, :] + s2[:, :, None] * U[None, :, :]).reshape(-1, 2))
     Pa, Pb = np.vstack(cand_a), np.vstack(cand_b)
     total = np.hypot(Pa[:, 0], Pa[:, 1]) + np.hypot(Pb[:, 0] - Pa[:, 0], Pb[:, 1] - Pa[:, 1])
     fin = np.flatnonzero(np.isfinite(total))

@@ -403,7 +403,7 @@ def test_part_given_shares_caches_and_gives_the_same_result() -> None:
 
     P = _star(24, 1)
     c = np.asarray(P.centroid)
-    R = np.array([c + (1.0 + 0.25 * P.diameter) * np.array([math.cos(a), math.sin(a)]) for a in 2 * math.pi * np.arange(4) / 4])
+    R = np.array([c + (1.0 + 0.1 * P.diameter) * np.array([math.cos(a), math.sin(a)]) for a in 2 * math.pi * np.arange(4) / 4])
     part = Part(P, 0.0)
     a = escape_clearance(part, R, 0.0, tolerance=0.01)
     b = escape_clearance(P, R, 0.0, tolerance=0.01)

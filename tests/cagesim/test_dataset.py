@@ -88,12 +88,14 @@ def test_rows_of_a_part_share_one_part_and_equal_fresh_rows(parts):
     part = parts[0]
     shared = shared_part(part, s.radius)
     assert shared_part(part, s.radius) is shared and shared_part(part, 0.0) is not shared
+    sliced = 0  # rows whose verdict evaluated slices (direct escapes evaluate none, so cache nothing)
     for k in s.robots:
-        for row in range(3):
+        for row in range(4):
             a, _ = label_row(part, shared_part(part, s.radius), k, row, s)
             b, _ = label_row(part, Polygon.from_points(np.array(part.vertices)), k, row, s)
             assert a == b
-    assert shared.cached > 0
+            sliced += a["evaluations"] > 0
+    assert sliced > 0 and shared.cached > 0
 
 
 def test_rows_depend_on_the_seed_only(tmp_path, parts):
