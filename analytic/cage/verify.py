@@ -578,9 +578,8 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     # candidate paths as offsets from the start: (first-leg end, last-leg end), shortest first
     # an unbounded last leg (inf) times a zero direction component is NaN: such candidates are
     # dropped below by the finite-length filter, so the warning is silenced where they are made
-    quiet = np.errstate(invalid="ignore")
     cand_a = [np.zeros((RES.direct_directions, 2))]
-    with quiet:
+    with np.errstate(invalid="ignore"):
         cand_b = [last_legs(np.zeros((1, 2)))[0][:, None] * U]
     if not scene.obstacles:
         A = (RES.direct_reach * scene.D) * U  # (u, 2) first legs
@@ -589,7 +588,7 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
         if len(A):
             s2 = last_legs(A)  # (a, u)
             cand_a.append(np.repeat(A, len(U), axis=0))
-            with quiet:
+            with np.errstate(invalid="ignore"):
                 cand_b.append((A[:, None, :] + s2[:, :, None] * U[None, :, :]).reshape(-1, 2))
     Pa, Pb = np.vstack(cand_a), np.vstack(cand_b)
     total = np.hypot(Pa[:, 0], Pa[:, 1]) + np.hypot(Pb[:, 0] - Pa[:, 0], Pb[:, 1] - Pa[:, 1])
