@@ -65,6 +65,7 @@ Scores are cached per placement, so nothing is scored twice.
 
 from __future__ import annotations
 
+import collections
 import itertools
 import math
 from collections.abc import Callable, Sequence
@@ -80,6 +81,7 @@ from ..polygon import Polygon
 from ..tolerance import TOL
 from .clearance import ClearanceStatus, EscapeClearance, escape_clearance, path_clearance
 from .energy import EnergyStatus, EscapeEnergy, check_field, escape_energy
+from .part import Part
 from .scene import Scene
 from .verify import CageStatus, CageVerdict, check_tolerance, verify_scene
 
@@ -107,20 +109,29 @@ PLAN_TOLERANCE, PLAN_SLICES = 0.01, 3000
 TRANSLATIONS = 32
 #: Verifier runs of each escape_clearance scored.
 CLEARANCE_RUNS = 10
-#: ``"margin"``: verifier runs allowed per unit of ``budget`` (each run is one certified threshold test).
-RUNS_PER_PLACEMENT = 2
-#: ``"margin"``: share of the runs spent on the seeded starts (the rest on moves of one robot).
+#: ``"margin"``: slice evaluations (of the verifier, over- and under-approximation) allowed per unit of ``budget``.
+EVALS_PER_UNIT = 300
+#: ``"margin"``: offsets of its candidate rings beyond ``r``, fractions of D (robots near the part hold it
+#: tightly: a cage's margin grows as its robots come closer).
+MARGIN_OFFSETS: tuple[float, ...] = (0.003, 0.01, 0.03)
+#: ``"margin"``: share of the evaluations spent on the seeded starts (the rest on moves of one robot and the polish).
 START_SHARE = 0.6
 #: ``"margin"``: slice budget of a start's threshold test before any cage is found (is it a cage at all?), after
 #: one is (does it beat the incumbent?), and of a move's (failed tests stay cheap; a pass is a proof).
-FIRST_SLICES, START_SLICES, MOVE_SLICES = 100, 40, 200
-#: ``"margin"``: verifier runs (of the budget) kept for the best placement's last climb, and its slice budget
+FIRST_SLICES, START_SLICES, MOVE_SLICES = 30, 30, 200
+#: ``"margin"``: the least slice budget of a verifier run when the evaluations left are fewer.
+MIN_SLICES = 20
+#: ``"margin"``: share of the evaluations kept for the best placement's last climb, and its slice budget
 #: (at most the ``slices`` of :func:`plan_cage`).
-POLISH_RUNS, POLISH_SLICES = 3, 800
+POLISH_SHARE, POLISH_SLICES = 0.1, 800
+#: ``"margin"``: orientations sampled by the (uncertified) screen of the starts, starts screened per unit of
+#: ``budget``, and how many ladder steps below the incumbent a start's screen estimate may be and still be tested.
+SCREEN_SLICES, SCREENS_PER_UNIT, SCREEN_SLACK = 64, 12, 3
 #: ``"margin"``: spread sets drawn for the starts (ranked by translational blocking depth).
-MARGIN_POOL = 160
-#: ``"margin"``: ring positions (per robot) of the grid-like starts: every k-subset of ``GRID_PER_ROBOT · k`` positions.
-GRID_PER_ROBOT = 2
+MARGIN_POOL = 48
+#: ``"margin"``: ring positions (per robot) of the grid-like starts, coarse to fine: every k-subset of
+#: ``g · k`` positions for each ``g``.
+GRID_PER_ROBOT: tuple[int, ...] = (2, 3, 4)
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,6 +207,10 @@ class CagePlan:
     D : float
     search : str
         The search, in words.
+    evaluations : int
+        ``"margin"``: slice evaluations of every verifier run of the search (its budget is
+        ``budget ·`` :data:`EVALS_PER_UNIT`; the final verdicts of the placements reported are
+        counted too). 0 for the other measures.
     """
 
     placements: tuple[PlannedCage, ...]
@@ -207,6 +222,7 @@ class CagePlan:
     cheap: int
     D: float
     search: str
+    evaluations: int = 0
 
     @property
     def best(self) -> PlannedCage | None:
@@ -633,13 +649,19 @@ def _refine(
 # ------------------------------------------------------------------------------ the margin search
 class _Margins:
     """Certified threshold tests of the all-at-once margin: ``test(R, j)`` is one verifier run with every
-    robot's obstacle eroded by ladder step ``j`` (a capture proves the margin ≥ that step)."""
+    robot's obstacle eroded by ladder step ``j`` (a capture proves the margin ≥ that step). Every run is on
+    one shared :class:`~analytic.cage.Part` (its shapes are reused across placements) and its slice
+    evaluations are counted in :attr:`evals` (the search's budget)."""
 
     def __init__(self, P: Polygon, r: float, obstacles: Sequence[Any], tol: float) -> None:
         self.P, self.r, self.obstacles, self.tol = P, r, tuple(obstacles), tol
+        self.part = Part(P, r)
+        self.base = Scene.build(self.part, np.zeros((0, 2)), r, obstacles, allow_empty=True)
         self.D = P.diameter
         self.steps = _ladder(self.D)
         self.runs = 0
+        self.evals = 0
+        self.limit = math.inf  # a run's slice budget is at most the evaluations left (at least MIN_SLICES)
         self.proved: dict[bytes, int] = {}
         self.proof: dict[bytes, CageVerdict] = {}
         self.refuted: dict[tuple[bytes, int], int] = {}
@@ -647,6 +669,16 @@ class _Margins:
 
     def key(self, R: FloatArray) -> bytes:
         return np.round(R / self.D, 9).tobytes()
+
+    def scene(self, R: FloatArray) -> Scene:
+        return self.base.with_robots(R)
+
+    def verdict(self, R: FloatArray, slices: int) -> CageVerdict:
+        """The plain verdict of ``R`` (counted in :attr:`evals`)."""
+        v = verify_scene(self.scene(R), self.tol, slices)
+        self.runs += 1
+        self.evals += v.evaluations
+        return v
 
     def test(self, R: FloatArray, j: int, slices: int) -> bool:
         """Is the margin of ``R`` proved ≥ ``steps[j]`` (one run unless known)?"""
@@ -656,21 +688,24 @@ class _Margins:
         if self.refuted.get((kb, slices), len(self.steps)) <= j or j >= len(self.steps):
             return False
         eta = self.steps[j]
-        scene = Scene.build(self.P, R, self.r, self.obstacles)
-        v = verify_scene(scene, max(self.tol, 2.0 * eta / self.D), slices, extra=np.full(len(R), eta))
+        left = self.limit - self.evals
+        budget = slices if left >= slices else max(MIN_SLICES, int(left))
+        v = verify_scene(self.scene(R), max(self.tol, 2.0 * eta / self.D), budget, extra=np.full(len(R), eta))
         self.runs += 1
+        self.evals += v.evaluations
         self.tested.add(kb)
         if v.status == CageStatus.CAPTURED:
             self.proved[kb] = j
             self.proof[kb] = v
             return True
-        self.refuted[(kb, slices)] = min(j, self.refuted.get((kb, slices), len(self.steps)))
+        self.refuted[(kb, budget)] = min(j, self.refuted.get((kb, budget), len(self.steps)))
         return False
 
-    def climb(self, R: FloatArray, j: int, slices: int, runs: int) -> int:
-        """The highest ladder index proved for ``R`` from a proved ``j`` (gallop up, then bisect), within ``runs`` runs in all."""
+    def climb(self, R: FloatArray, j: int, slices: int, evals: int) -> int:
+        """The highest ladder index proved for ``R`` from a proved ``j`` (gallop up, then bisect), while fewer than
+        ``evals`` slice evaluations are spent in all."""
         lo, step, hi = j, 1, len(self.steps)
-        while self.runs < runs:
+        while self.evals < evals:
             nxt = min(lo + step, hi - 1)
             if nxt <= lo:
                 break
@@ -679,7 +714,7 @@ class _Margins:
             else:
                 hi = nxt
                 break
-        while hi - lo > 1 and self.runs < runs:
+        while hi - lo > 1 and self.evals < evals:
             mid = (lo + hi) // 2
             if self.test(R, mid, slices):
                 lo = mid
@@ -688,35 +723,143 @@ class _Margins:
         return lo
 
 
-def _grid_starts(rng: np.random.Generator, kk: int, offset: float) -> list[FloatArray]:
-    """Every ``kk``-subset of ``GRID_PER_ROBOT · kk`` evenly spaced positions on the nearest ring, in a seeded order."""
-    M = GRID_PER_ROBOT * kk
-    subsets = list(itertools.combinations(range(M), kk))
-    order = rng.permutation(len(subsets))
-    return [np.array([[u / M, offset] for u in subsets[n]]) for n in order]
+class _Screen:
+    """A cheap, *uncertified* screen of the margin search: the part's free translations at
+    :data:`SCREEN_SLICES` sampled orientations (point-sampled, not swept), linked between neighbouring
+    samples where they overlap. ``caged(R, η)`` is True when the start's bounded component, followed
+    through the samples, never meets the unbounded one (robots' obstacles eroded by ``η``): a search
+    heuristic only, never reported (thin passages between samples are missed, thin walls may be
+    bridged); every margin reported is proved by :class:`_Margins`."""
+
+    def __init__(self, P: Polygon, r: float) -> None:
+        self.c = np.asarray(P.centroid, dtype=float)
+        self.base = shapely.Polygon(-(P.vertices - self.c))  # −(part − c): the obstacle of a point robot at c
+        self.r, self.D = r, P.diameter
+        self.thetas = np.linspace(0.0, 2.0 * math.pi, SCREEN_SLICES, endpoint=False)
+        self.shapes: dict[float, Any] = {}
+        self.area = TOL.length(self.D, "contact") ** 2
+        self.runs = 0
+
+    def shape(self, eta: float, i: int) -> Any:
+        """The obstacle of a point robot at the origin (eroded by ``eta``) at orientation sample ``i`` (cached)."""
+        key = (round(float(eta) / self.D, 9), i)
+        got = self.shapes.get(key)
+        if got is None:
+            B = self.shapes.get((key[0], -1))
+            if B is None:
+                b = self.r - key[0] * self.D
+                B = self.base.buffer(b, quad_segs=4) if b != 0 else self.base
+                self.shapes[(key[0], -1)] = B
+            a = float(self.thetas[i])
+            rot = np.array([[math.cos(a), math.sin(a)], [-math.sin(a), math.cos(a)]])  # row vectors: xy @ rot = R(a) xy
+            got = shapely.transform(B, lambda xy: xy @ rot)
+            self.shapes[key] = got
+        return got
+
+    def caged(self, R: FloatArray, eta: float = 0.0) -> bool:
+        """Does the sampled screen hold the part with every robot's obstacle eroded by ``eta``?"""
+        self.runs += 1
+        n = len(self.thetas)
+        cache: dict[int, tuple[list[Any], Any]] = {}
+        shifts = R - self.c
+
+        def cut(i: int) -> tuple[list[Any], Any]:
+            """The bounded free components (holes of the obstacles' union) at sample ``i``, and the union filled."""
+            got = cache.get(i)
+            if got is None:
+                B = self.shape(eta, i)
+                U = shapely.union_all([shapely.transform(B, lambda xy, d=d: xy + d) for d in shifts])
+                polys = [g for g in shapely.get_parts(U) if isinstance(g, shapely.Polygon)]
+                holes = [shapely.Polygon(h) for g in polys for h in g.interiors]
+                got = (holes, shapely.union_all([shapely.Polygon(g.exterior) for g in polys]))
+                cache[i] = got
+            return got
+
+        o = shapely.Point(0.0, 0.0)
+        first = [h for h, g in enumerate(cut(0)[0]) if g.contains(o)]
+        if not first:
+            return False
+        seen = {(0, first[0])}
+        todo = collections.deque([(0, first[0])])  # breadth first: the nearest orientations first, both ways
+        while todo:
+            i, h = todo.popleft()
+            A = cut(i)[0][h]
+            for j in ((i + 1) % n, (i - 1) % n):
+                holes, fill = cut(j)
+                if A.difference(fill).area > self.area:
+                    return False
+                for g, H in enumerate(holes):
+                    if (j, g) not in seen and A.intersection(H).area > self.area:
+                        seen.add((j, g))
+                        todo.append((j, g))
+        return True
+
+    def estimate(self, R: FloatArray, steps: Sequence[float]) -> int:
+        """The highest ladder index the screen holds (gallop up from 0, then bisect; −1 when it does not hold at 0)."""
+        if not self.caged(R):
+            return -1
+        lo, step, hi = -1, 1, len(steps)
+        while True:
+            nxt = min(lo + step, hi - 1)
+            if nxt <= lo:
+                break
+            if self.caged(R, steps[nxt]):
+                lo, step = nxt, 2 * step
+            else:
+                hi = nxt
+                break
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if self.caged(R, steps[mid]):
+                lo = mid
+            else:
+                hi = mid
+        return lo
+
+
+def _grid_starts(rng: np.random.Generator, kk: int, offset: float) -> tuple[list[FloatArray], list[int]]:
+    """Every ``kk``-subset of ``M`` evenly spaced positions on the nearest ring, for each ``M`` of
+    :data:`GRID_PER_ROBOT` ``· kk``: the resolutions in turn (one subset of each, coarse first), each in a
+    seeded order; a subset already in a coarser grid is not repeated. Returns the starts and the ``M`` used."""
+    sizes = [g * kk for g in GRID_PER_ROBOT]
+    orders: list[list[tuple[float, ...]]] = []
+    for M in sizes:
+        subsets = list(itertools.combinations(range(M), kk))
+        orders.append([tuple(round(u / M, 9) for u in subsets[n]) for n in rng.permutation(len(subsets))])
+    out: list[FloatArray] = []
+    seen: set[tuple[float, ...]] = set()
+    for n in range(max(len(o) for o in orders)):
+        for o in orders:
+            if n < len(o) and o[n] not in seen:
+                seen.add(o[n])
+                out.append(np.array([[u, offset] for u in o[n]]))
+    return out, sizes
 
 
 def _margin_plan(
     P: Polygon, kk: int, r: float, obstacles: Sequence[Any], reg: Any, budget: int, seed: int, top: int, tol: float, slices: int,
     progress: Callable[[int, int], None] | None,
 ) -> CagePlan:
-    """The ``"margin"`` search of :func:`plan_cage` (module docstring), driven by certified threshold tests."""
+    """The ``"margin"`` search of :func:`plan_cage` (module docstring): screened starts, certified threshold tests."""
     D = P.diameter
     rings = _Rings(P, r)
-    offsets = [o * D for o in OFFSETS]
+    offsets = [o * D for o in MARGIN_OFFSETS]
     score = _Scorer(P, r, "margin", None, obstacles, reg, tol, slices)
     mg = _Margins(P, r, obstacles, tol)
+    screen = _Screen(P, r) if not obstacles else None  # the screen ignores obstacles: with them every start passes it
     rng = np.random.default_rng(int(seed))
-    full = int(budget) * RUNS_PER_PLACEMENT
-    total = max(1, full - POLISH_RUNS)  # the search's runs; the rest polish the best
-    start_runs = max(1, int(round(total * START_SHARE)))
+    full = int(budget) * EVALS_PER_UNIT
+    mg.limit = full
+    total = max(1, int(round(full * (1.0 - POLISH_SHARE))))  # the search's evaluations; the rest polish the best
+    start_evals = max(1, int(round(total * START_SHARE)))
+    n_screen = int(budget) * SCREENS_PER_UNIT
 
     def place(params: FloatArray) -> FloatArray:
         return np.array([rings.point(u, d) for u, d in params])
 
     def report() -> None:
         if progress is not None:
-            progress(min(mg.runs, full), full)
+            progress(min(mg.evals, full), full)
 
     escapes: dict[bytes, PlannedCage] = {}
 
@@ -733,50 +876,70 @@ def _margin_plan(
             return False
         return True
 
-    grid = _grid_starts(rng, kk, offsets[0])
+    grid, sizes = _grid_starts(rng, kk, offsets[0])
     pool = [params for _, _, params in _seed_pool(rng, kk, offsets, MARGIN_POOL, place, score)]
     starts: list[FloatArray] = []
     for n in range(max(len(grid), len(pool))):  # grid-like ring placements and depth-ranked spread sets, alternately
         starts += [s[n] for s in (grid, pool) if n < len(s)]
-    # 1. seeded starts: each is tested at one step above the incumbent (a pass is a new incumbent, climbed at once)
-    found: list[tuple[int, FloatArray, FloatArray]] = []  # (ladder index, params, robots)
-    best_j = -1
+    # 1. screen the starts (free of verifier runs): the ones the screen holds, ranked by the screen's margin estimate
+    held: list[tuple[int, int, FloatArray, FloatArray]] = []  # (estimated ladder index, order, params, robots)
     tried: list[tuple[FloatArray, FloatArray]] = []
-    for params in starts:
-        if mg.runs >= start_runs:
+    screened = 0
+    for n, params in enumerate(starts):
+        if screened >= n_screen:
             break
         R = place(params)
         if not usable(R):
             continue
         tried.append((params, R))
-        if mg.test(R, best_j + 1, FIRST_SLICES if best_j < 0 else START_SLICES):
-            best_j = mg.climb(R, best_j + 1, MOVE_SLICES, total)
-            found.append((best_j, params, R))
+        screened += 1
+        e = screen.estimate(R, mg.steps) if screen is not None else 0
+        if e >= 0:
+            held.append((e, n, params, R))
+    held.sort(key=lambda t: (-t[0], t[1]))
+    # 2. certified tests of the held starts, best estimate first: the first at its estimate (then down while it
+    # fails), the others one step above the incumbent when their estimate reaches it; a pass is climbed at once
+    found: list[tuple[int, FloatArray, FloatArray]] = []  # (ladder index, params, robots)
+    best_j = -1
+    for e, _, params, R in held:
+        if mg.evals >= (start_evals if found else total):  # while no cage is known, the starts may take every evaluation
+            break
+        if best_j >= 0:
+            if e + SCREEN_SLACK <= best_j:
+                continue
+            if mg.test(R, best_j + 1, START_SLICES):
+                best_j = mg.climb(R, best_j + 1, MOVE_SLICES, total)
+                found.append((best_j, params, R))
+        else:
+            j = e
+            while j >= 0 and mg.evals < total and not mg.test(R, j, FIRST_SLICES):
+                j = j // 2 - 1 if j > 1 else j - 1
+            if j >= 0:
+                best_j = mg.climb(R, j, MOVE_SLICES, total)
+                found.append((best_j, params, R))
         report()
-    # 2. moves of one robot at a time from the best starts, each tested one step above the incumbent
+    # 3. moves of one robot at a time from the best starts, each tested one step above the incumbent
     found.sort(key=lambda t: -mg.proved.get(mg.key(t[2]), t[0]))
     for _, params, R in found[:REFINE]:
-        if mg.runs >= total:
+        if mg.evals >= total:
             break
         j0 = mg.proved.get(mg.key(R), -1)
-        bj, bp = _climb_moves(mg, j0, params, place, usable, total, 0.5 / (2 * kk), report)
+        bj, bp = _climb_moves(mg, screen, j0, params, place, usable, total, 0.5 / (2 * kk), report)
         if bj > j0:
             found.append((bj, bp, place(bp)))
-    # 3. the best placement climbed further at a larger slice budget
+    # 4. the best placement climbed further at a larger slice budget
     if found:
         jb, pb, Rb = max(found, key=lambda t: mg.proved.get(mg.key(t[2]), t[0]))
         jp = mg.climb(Rb, mg.proved.get(mg.key(Rb), jb), min(slices, POLISH_SLICES), full)
         found.append((jp, pb, Rb))
-    total = full
-    # 4. no placement with a positive margin: plain verdicts of the starts tried, while runs remain
+    # 5. no placement with a positive margin: plain verdicts of the starts tried (held ones first), while evaluations remain
     zero: list[PlannedCage] = []
     if not found:
-        for _, R in tried:
-            if mg.runs >= total or (len(zero) >= int(top) and any(z.status == CageStatus.CAPTURED for z in zero)):
+        order = [(p, R) for _, _, p, R in held] + [t for t in tried if all(t[1] is not h[3] for h in held)]
+        for _, R in order:
+            if mg.evals >= full or (len(zero) >= int(top) and any(z.status == CageStatus.CAPTURED for z in zero)):
                 break
-            scene = Scene.build(P, R, r, obstacles)
-            v = verify_scene(scene, tol, slices)
-            mg.runs += 1
+            v = mg.verdict(R, min(slices, max(MIN_SLICES, full - mg.evals)))
             report()
             Rf = np.array(R, dtype=float)
             Rf.setflags(write=False)
@@ -790,7 +953,7 @@ def _margin_plan(
     ranked: list[PlannedCage] = []
     for kb, (j, R) in sorted(uniq.items(), key=lambda t: -t[1][0])[: int(top)]:
         m = mg.steps[j]
-        v = verify_scene(Scene.build(P, R, r, obstacles), tol, MOVE_SLICES)
+        v = mg.verdict(R, MOVE_SLICES)
         if v.status != CageStatus.CAPTURED:  # the eroded proof is a capture proof of the placement too
             v = mg.proof[kb]
         Rf = np.array(R, dtype=float)
@@ -800,32 +963,35 @@ def _margin_plan(
     ranked += list(escapes.values())
     ranked = sorted(ranked, key=_key)[: int(top)]
     search = (
-        f"{len(starts)} seeded starts ({len(grid)} k-subsets of {GRID_PER_ROBOT * kk} ring positions at r + {OFFSETS[0]}·D, "
-        f"{len(pool)} spread sets on rings {list(OFFSETS)}·D ranked by translational blocking depth), each tested at one margin "
-        f"step above the best so far ({len(tried)} tested, {len(escapes)} escapes by translation), then moves of one robot at a time "
-        f"from the best {min(REFINE, len(found))} accepted when the next step is proved; the best climbed at {min(slices, POLISH_SLICES)} slices; {mg.runs} verifier runs of {full} (seed {int(seed)})"
+        f"{len(starts)} seeded starts ({len(grid)} k-subsets of {'/'.join(map(str, sizes))} ring positions at r + {MARGIN_OFFSETS[0]}·D, "
+        f"{len(pool)} spread sets on rings {list(MARGIN_OFFSETS)}·D ranked by translational blocking depth); {screened} screened "
+        f"({len(escapes)} escapes by translation, {len(held)} held by the sampled-slice screen), the held ones tested best estimate first "
+        f"at one margin step above the best so far, then moves of one robot at a time from the best {min(REFINE, len(found))} accepted when "
+        f"the next step is proved; the best climbed at {min(slices, POLISH_SLICES)} slices; {mg.runs} verifier runs, {mg.evals} slice "
+        f"evaluations of {full} (seed {int(seed)})"
     )
-    return CagePlan(tuple(ranked), "margin", kk, r, int(seed), len(mg.tested), len(escapes), D, search)
+    return CagePlan(tuple(ranked), "margin", kk, r, int(seed), len(mg.tested), len(escapes), D, search, mg.evals)
 
 
 def _climb_moves(
-    mg: _Margins, j0: int, params: FloatArray, place: Callable[[FloatArray], FloatArray], usable: Callable[[FloatArray], bool],
-    total: int, du: float, report: Callable[[], None],
+    mg: _Margins, screen: _Screen | None, j0: int, params: FloatArray, place: Callable[[FloatArray], FloatArray],
+    usable: Callable[[FloatArray], bool], total: int, du: float, report: Callable[[], None],
 ) -> tuple[int, FloatArray]:
-    """Moves of one robot (along its ring ``±du``, in or out ``× (1 ± dd)``) kept when the next margin step is proved; steps halve after a dry sweep."""
+    """Moves of one robot (along its ring ``±du``, in or out ``× (1 ± dd)``) kept when the next margin step is proved
+    (tested only when the screen holds the moved set at that step); steps halve after a dry sweep."""
     bj, bp = j0, params.copy()
     dd = 0.4
-    while mg.runs < total and du > 1e-3:
+    while mg.evals < total and du > 1e-3:
         improved = False
         for i in range(len(bp)):
             for move in ((du, 1.0), (-du, 1.0), (0.0, 1.0 + dd), (0.0, 1.0 - dd)):
-                if mg.runs >= total:
+                if mg.evals >= total or bj + 1 >= len(mg.steps):
                     break
                 trial = bp.copy()
                 trial[i, 0] = (trial[i, 0] + move[0]) % 1.0
                 trial[i, 1] = trial[i, 1] * move[1]
                 R = place(trial)
-                if not usable(R):
+                if not usable(R) or (screen is not None and not screen.caged(R, mg.steps[bj + 1])):
                     continue
                 ok = mg.test(R, bj + 1, MOVE_SLICES)
                 report()

@@ -11,7 +11,7 @@ import pytest
 import shapely
 
 from analytic import GeometryError, Polygon, check_proof, path_clearance, verify_cage
-from analytic.cage.plan import all_robot_margin, plan_cage, ring_position
+from analytic.cage.plan import EVALS_PER_UNIT, all_robot_margin, plan_cage, ring_position
 
 SQUARE = Polygon.from_points([(0, 0), (1, 0), (1, 1), (0, 1)])
 R = 0.05
@@ -26,7 +26,8 @@ def test_deterministic_per_seed(plan):
     again = plan_cage(SQUARE, 4, R, budget=6, seed=1, top=3)
     assert [p.robots.tobytes() for p in plan.placements] == [p.robots.tobytes() for p in again.placements]
     assert [p.score for p in plan.placements] == [p.score for p in again.placements]
-    assert plan.scored == again.scored <= 6
+    assert plan.scored == again.scored and plan.evaluations == again.evaluations
+    assert 0 < plan.evaluations <= 1.5 * 6 * EVALS_PER_UNIT  # the budget: B · EVALS_PER_UNIT slice evaluations (a run may end a round past it)
     other = plan_cage(SQUARE, 4, R, budget=3, seed=2, top=3)
     assert [p.robots.tobytes() for p in other.placements] != [p.robots.tobytes() for p in plan.placements]
 
