@@ -127,6 +127,9 @@ POLISH_SHARE, POLISH_SLICES = 0.1, 800
 #: ``"margin"``: orientations sampled by the (uncertified) screen of the starts, starts screened per unit of
 #: ``budget``, and how many ladder steps below the incumbent a start's screen estimate may be and still be tested.
 SCREEN_SLICES, SCREENS_PER_UNIT, SCREEN_SLACK = 64, 12, 3
+#: ``"margin"``: the screen's margin estimate is found to within this many ladder steps; screening stops once
+#: ``HELD_PER_UNIT · budget`` starts are held.
+SCREEN_RESOLUTION, HELD_PER_UNIT = 3, 3
 #: ``"margin"``: spread sets drawn for the starts (ranked by translational blocking depth).
 MARGIN_POOL = 48
 #: ``"margin"``: ring positions (per robot) of the grid-like starts, coarse to fine: every k-subset of
@@ -457,6 +460,18 @@ def _seed_pool(
             pool.append((score.depth(R), n, params))
     pool.sort(key=lambda t: (-t[0], t[1]))
     return pool
+
+
+def _spread_sets(rng: np.random.Generator, kk: int, offsets: list[float], size: int) -> list[FloatArray]:
+    """``size`` seeded spread sets of ``kk`` ring parameters ``(u, offset)``, drawn as :func:`_seed_pool` draws them (unranked)."""
+    out: list[FloatArray] = []
+    for n in range(size):
+        u0 = rng.random()
+        jit = (JITTER, 0.5 * JITTER, 0.0)[n % 3]
+        us = (u0 + np.arange(kk) / kk + rng.uniform(-jit, jit, kk) / kk) % 1.0
+        ds = np.array(offsets)[rng.integers(0, len(offsets), kk)] if n % 3 < 2 else np.full(kk, offsets[0])
+        out.append(np.c_[us, ds])
+    return out
 
 
 def _plan_inputs(
@@ -795,10 +810,11 @@ class _Screen:
         return True
 
     def estimate(self, R: FloatArray, steps: Sequence[float]) -> int:
-        """The highest ladder index the screen holds (gallop up from 0, then bisect; −1 when it does not hold at 0)."""
+        """A ladder index the screen holds, within :data:`SCREEN_RESOLUTION` steps of the highest (gallop up from 0
+        by that many steps, then bisect); −1 when it does not hold at 0."""
         if not self.caged(R):
             return -1
-        lo, step, hi = -1, 1, len(steps)
+        lo, step, hi = 0, SCREEN_RESOLUTION, len(steps)
         while True:
             nxt = min(lo + step, hi - 1)
             if nxt <= lo:
@@ -808,7 +824,7 @@ class _Screen:
             else:
                 hi = nxt
                 break
-        while hi - lo > 1:
+        while hi - lo > SCREEN_RESOLUTION:
             mid = (lo + hi) // 2
             if self.caged(R, steps[mid]):
                 lo = mid
@@ -877,7 +893,7 @@ def _margin_plan(
         return True
 
     grid, sizes = _grid_starts(rng, kk, offsets[0])
-    pool = [params for _, _, params in _seed_pool(rng, kk, offsets, MARGIN_POOL, place, score)]
+    pool = _spread_sets(rng, kk, offsets, MARGIN_POOL)  # the screen ranks them: no blocking depth needed
     starts: list[FloatArray] = []
     for n in range(max(len(grid), len(pool))):  # grid-like ring placements and depth-ranked spread sets, alternately
         starts += [s[n] for s in (grid, pool) if n < len(s)]
@@ -886,7 +902,7 @@ def _margin_plan(
     tried: list[tuple[FloatArray, FloatArray]] = []
     screened = 0
     for n, params in enumerate(starts):
-        if screened >= n_screen:
+        if screened >= n_screen or len(held) >= HELD_PER_UNIT * int(budget):
             break
         R = place(params)
         if not usable(R):
@@ -939,7 +955,7 @@ def _margin_plan(
         for _, R in order:
             if mg.evals >= full or (len(zero) >= int(top) and any(z.status == CageStatus.CAPTURED for z in zero)):
                 break
-            v = mg.verdict(R, min(slices, max(MIN_SLICES, full - mg.evals)))
+            v = mg.verdict(R, min(slices, MOVE_SLICES, max(MIN_SLICES, full - mg.evals)))
             report()
             Rf = np.array(R, dtype=float)
             Rf.setflags(write=False)
@@ -964,7 +980,7 @@ def _margin_plan(
     ranked = sorted(ranked, key=_key)[: int(top)]
     search = (
         f"{len(starts)} seeded starts ({len(grid)} k-subsets of {'/'.join(map(str, sizes))} ring positions at r + {MARGIN_OFFSETS[0]}·D, "
-        f"{len(pool)} spread sets on rings {list(MARGIN_OFFSETS)}·D ranked by translational blocking depth); {screened} screened "
+        f"{len(pool)} seeded spread sets on rings {list(MARGIN_OFFSETS)}·D); {screened} screened "
         f"({len(escapes)} escapes by translation, {len(held)} held by the sampled-slice screen), the held ones tested best estimate first "
         f"at one margin step above the best so far, then moves of one robot at a time from the best {min(REFINE, len(found))} accepted when "
         f"the next step is proved; the best climbed at {min(slices, POLISH_SLICES)} slices; {mg.runs} verifier runs, {mg.evals} slice "
