@@ -29,23 +29,43 @@ cage without a verifier run.
 
 ``"margin"`` — driven by the certified score itself. Its unit of work is a **threshold test**:
 one verifier run with every robot's obstacle eroded by ladder step ``j`` (a capture proves the
-margin ≥ that step; a failed test proves nothing and is kept cheap by a small slice budget). The
-budget is ``budget ·`` :data:`RUNS_PER_PLACEMENT` verifier runs.
+margin ≥ that step; a failed test proves nothing and is kept cheap by a small slice budget). All
+runs share one :class:`~analytic.cage.Part` (its shapes are reused). The budget is
+``budget ·`` :data:`EVALS_PER_UNIT` **slice evaluations** of the verifier (so it tracks time: a
+run's slice budget is at most what is left; the last round of a run and the verdicts of the
+reported placements may pass it by a little). Its candidate rings are :data:`MARGIN_OFFSETS` · D
+(the nearest at ``r + 0.003 D``: robots close to the part hold it more robustly, a cage's margin
+grows as its robots come closer).
 
-1. **Seeded starts**: every k-subset of ``GRID_PER_ROBOT · k`` evenly spaced positions on the
-   nearest ring (grid-like ring placements, in a seeded order), alternating with
-   :data:`MARGIN_POOL` seeded spread sets (``u₀ + j/k`` plus jitter, on random rings) ranked by
-   the translational blocking depth. Each start is tested at one ladder step above the best
-   proved so far (at :data:`FIRST_SLICES` slices while no cage is known, then
-   :data:`START_SLICES`): a pass is a new incumbent, whose margin is then climbed (gallop up the
-   ladder, then bisection, at :data:`MOVE_SLICES`). At most :data:`START_SHARE` of the runs.
-2. **Moves of one robot at a time** from the best :data:`REFINE` starts: along its ring by
-   ``±Δu`` and in or out (offset × ``1 ± 0.4``); a move is kept when the next ladder step is
-   proved (then climbed); after a sweep without improvement the steps halve.
-3. **Polish**: the best placement is climbed further at :data:`POLISH_SLICES` slices
-   (:data:`POLISH_RUNS` runs kept for it).
-4. When no start has a positive margin, the starts tested are given plain verdicts (margin 0 if
-   captured) while runs remain. Each placement reported gets the verdict at the placement itself.
+1. **Seeded starts**: every k-subset of ``g · k`` evenly spaced positions on the nearest ring,
+   for each ``g`` of :data:`GRID_PER_ROBOT` (grid-like ring placements; the resolutions in turn,
+   each in a seeded order), alternating with :data:`MARGIN_POOL` seeded spread sets (``u₀ + j/k``
+   plus jitter, on random rings).
+2. **Screen** (no verifier run, never reported): up to ``budget ·`` :data:`SCREENS_PER_UNIT`
+   starts that are valid and do not escape by a straight translation go through a sampled-slice
+   screen: the part's free translations at :data:`SCREEN_SLICES` sampled orientations (exact
+   polygons, point-sampled in angle), their bounded components linked between neighbouring
+   samples where they overlap; it *holds* a start when the start's component, so followed, never
+   meets the unbounded one. It also gives a margin **estimate** (the highest ladder step at which
+   it still holds with every obstacle eroded, to :data:`SCREEN_RESOLUTION` steps). Screening
+   stops after ``HELD_PER_UNIT · budget`` held starts. The screen is a heuristic (it can miss a
+   thin passage or bridge a thin wall); it only orders and filters the certified tests.
+3. **Certified tests of the held starts**, highest estimate first: while no cage is known, a start
+   is tested at its estimate, then lower (halving) until one passes or it is given up (at
+   :data:`FIRST_SLICES` slices); once a cage is known, a start is tested at one ladder step above
+   the best proved so far (at :data:`START_SLICES`), when its estimate is within
+   :data:`SCREEN_SLACK` steps of that. A pass is a new incumbent, whose margin is then climbed
+   (gallop up the ladder, then bisection, at :data:`MOVE_SLICES`). At most :data:`START_SHARE`
+   of the evaluations once a cage is known (all of them while none is).
+4. **Moves of one robot at a time** from the best :data:`REFINE` cages: along its ring by
+   ``±Δu`` and in or out (offset × ``1 ± 0.4``); a move is tested (when the screen holds it at
+   the next step) and kept when the next ladder step is proved (then climbed); after a sweep
+   without improvement the steps halve.
+5. **Polish**: the best placement is climbed further at :data:`POLISH_SLICES` slices (the last
+   :data:`POLISH_SHARE` of the evaluations).
+6. When no start has a positive margin, the starts screened are given plain verdicts (margin 0
+   if captured; held ones first) while evaluations remain. Each placement reported gets the
+   verdict at the placement itself.
 
 ``"clearance"`` and ``"energy"``:
 
@@ -528,8 +548,9 @@ def plan_cage(
 ) -> CagePlan:
     """Ranked placements of ``k`` disc robots around ``polygon``, each with its certified quality.
 
-    The search is stated in the module docstring (``"margin"``: seeded ring starts, then moves of
-    one robot, all driven by certified threshold tests of the margin; otherwise offset-ring
+    The search is stated in the module docstring (``"margin"``: seeded ring starts screened by a
+    sampled-slice heuristic, then certified threshold tests of the margin, best estimate first,
+    and moves of one robot; otherwise offset-ring
     sampling, then coordinate-move refinement scored by the certified measure); it is
     deterministic per ``seed``.
 
@@ -549,9 +570,10 @@ def plan_cage(
     region : shapely geometry or (m, 2) array, optional
         Robots' centres must lie in it.
     budget : int
-        ``"margin"``: ``budget ·`` :data:`RUNS_PER_PLACEMENT` verifier runs (certified threshold
-        tests). ``"clearance"`` / ``"energy"``: placements scored (each one escape_clearance /
-        escape_energy). Translation escapes are free.
+        ``"margin"``: ``budget ·`` :data:`EVALS_PER_UNIT` slice evaluations of the verifier
+        (certified threshold tests; the screen of the starts costs none). ``"clearance"`` /
+        ``"energy"``: placements scored (each one escape_clearance / escape_energy). Translation
+        escapes are free.
     seed : int
     top : int
         Placements returned (best first).
@@ -560,7 +582,7 @@ def plan_cage(
     slices : int
         Slice-evaluation budget of each verifier run.
     progress : callable(done, total), optional
-        Called with the work done and the total (``"margin"``: verifier runs; else placements scored).
+        Called with the work done and the total (``"margin"``: slice evaluations; else placements scored).
 
     Returns
     -------

@@ -132,3 +132,25 @@ def test_letter_s_reaches_the_grid_cage():
     assert best.lower >= 0.9 * grid_m, (best.lower / D, grid_m / D)
     v, again, _ = all_robot_margin(S, best.robots, r, ladder=[best.lower])  # an independent run at that erosion
     assert v.status.value == "captured" and again == best.lower
+
+
+def test_letter_s_three_robots_within_the_default_budget():
+    """The letter S with three robots, at the CLI's default budget (15): the exhaustive grid of
+    ``benchmarks/bench_plan.py`` (every 3-subset of 8 ring positions at r + 1 % D) holds one cage,
+    subset (1, 5, 6), of a small margin; the old search found no cage at all. The plan must find a
+    cage whose margin is at least 90 % of what that grid cage is proved to have on the low ladder
+    steps, and its own margin is re-proved by an independent run."""
+    d = tomllib.loads((Path(__file__).resolve().parents[2] / "scenarios" / "cage" / "letter_s_open.toml").read_text())
+    S = Polygon.from_points(d["polygon"]["vertices"])
+    r = float(d["robots"]["radius"])
+    D = S.diameter
+    plan = plan_cage(S, 3, r, budget=15, seed=0, top=1)
+    best = plan.best
+    assert best is not None and best.status.value == "captured" and best.lower > 0, plan.search
+    grid = np.array([ring_position(S, r, j / 8, 0.01 * D) for j in (1, 5, 6)])
+    low = [0.002 * D * 1.1**j for j in range(4)]  # the grid cage's margin is 0.22 % D (bench_plan); these steps bracket it
+    v, grid_m, _ = all_robot_margin(S, grid, r, ladder=low)
+    assert v.status.value == "captured" and grid_m > 0
+    assert best.lower >= 0.9 * grid_m, (best.lower / D, grid_m / D)
+    again, m, _ = all_robot_margin(S, best.robots, r, ladder=[best.lower])
+    assert again.status.value == "captured" and m == best.lower

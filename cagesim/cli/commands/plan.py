@@ -38,7 +38,7 @@ def register(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--measure", choices=PLAN_MEASURES, default="margin", help="quality to rank by (default margin)")
     p.add_argument("--field", type=lambda s: parse_point(s, "--field"), metavar="X,Y", help="constant field of --measure energy (default 0,-1)")
     p.add_argument("--top", type=int, default=5, metavar="N", help="placements kept (default 5)")
-    p.add_argument("--budget", type=int, default=15, metavar="B", help="the search's work: with --measure margin 2·B verifier runs, otherwise B placements scored (default 15)")
+    p.add_argument("--budget", type=int, default=15, metavar="B", help="the search's work: with --measure margin 300·B slice evaluations of the verifier, otherwise B placements scored (default 15)")
     p.add_argument("--seed", type=seed_arg, default=0, metavar="S", help="search seed (default 0)")
     p.add_argument("--tolerance", type=float, default=0.01, metavar="T", help="verifier tolerance / target gap, fraction of D (default 0.01)")
     p.add_argument("--out", type=Path, metavar="DIR", help="directory of the scenario files (default logs/plan_<name>/)")
@@ -119,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     with ProgressBar(f"plan {args.robots} robots", enabled=not args.json) as bar:
         plan: CagePlan = plan_cage(
             P, args.robots, r, measure=args.measure, field=field, budget=args.budget, seed=args.seed, top=args.top,
-            tolerance=args.tolerance, progress=lambda d, t: bar(d, t, "verifier runs" if args.measure == "margin" else "placements scored"),
+            tolerance=args.tolerance, progress=lambda d, t: bar(d, t, "slice evaluations" if args.measure == "margin" else "placements scored"),
         )
     seconds = time.perf_counter() - t0
     out = args.out or LOGS / f"plan_{args.polygon.stem}"
