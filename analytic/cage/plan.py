@@ -130,7 +130,7 @@ TRANSLATIONS = 32
 #: Verifier runs of each escape_clearance scored.
 CLEARANCE_RUNS = 10
 #: ``"margin"``: slice evaluations (of the verifier, over- and under-approximation) allowed per unit of ``budget``.
-EVALS_PER_UNIT = 300
+EVALS_PER_UNIT = 200
 #: ``"margin"``: offsets of its candidate rings beyond ``r``, fractions of D (robots near the part hold it
 #: tightly: a cage's margin grows as its robots come closer).
 MARGIN_OFFSETS: tuple[float, ...] = (0.003, 0.01, 0.03)
@@ -149,7 +149,7 @@ POLISH_SHARE, POLISH_SLICES = 0.1, 800
 SCREEN_SLICES, SCREENS_PER_UNIT, SCREEN_SLACK = 64, 12, 3
 #: ``"margin"``: the screen's margin estimate is found to within this many ladder steps; screening stops once
 #: ``HELD_PER_UNIT · budget`` starts are held.
-SCREEN_RESOLUTION, HELD_PER_UNIT = 3, 3
+SCREEN_RESOLUTION, HELD_PER_UNIT = 5, 2
 #: ``"margin"``: spread sets drawn for the starts (ranked by translational blocking depth).
 MARGIN_POOL = 48
 #: ``"margin"``: ring positions (per robot) of the grid-like starts, coarse to fine: every k-subset of
@@ -773,7 +773,7 @@ class _Screen:
         self.base = shapely.Polygon(-(P.vertices - self.c))  # −(part − c): the obstacle of a point robot at c
         self.r, self.D = r, P.diameter
         self.thetas = np.linspace(0.0, 2.0 * math.pi, SCREEN_SLICES, endpoint=False)
-        self.shapes: dict[float, Any] = {}
+        self.shapes: dict[tuple[float, int], Any] = {}
         self.area = TOL.length(self.D, "contact") ** 2
         self.runs = 0
 
