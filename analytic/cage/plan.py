@@ -41,9 +41,11 @@ grows as its robots come closer).
    for each ``g`` of :data:`GRID_PER_ROBOT` (grid-like ring placements; the resolutions in turn,
    each in a seeded order), alternating with :data:`MARGIN_POOL` seeded spread sets (``u₀ + j/k``
    plus jitter, on random rings).
-2. **Screen** (no verifier run, never reported): up to ``budget ·`` :data:`SCREENS_PER_UNIT`
-   starts that are valid and do not escape by a straight translation go through a sampled-slice
-   screen: the part's free translations at :data:`SCREEN_SLICES` sampled orientations (exact
+2. **Screen** (no verifier run, never reported): valid starts go through a sampled-slice
+   screen (those free to translate away at the start orientation are dropped at its first sample
+   and not counted; a certified straight-translation escape is computed for them only when the
+   report needs placements; without a screen, i.e. with obstacles, the translation test filters
+   the starts), up to ``budget ·`` :data:`SCREENS_PER_UNIT` counted: the part's free translations at :data:`SCREEN_SLICES` sampled orientations (exact
    polygons, point-sampled in angle), their bounded components linked between neighbouring
    samples where they overlap; it *holds* a start when the start's component, so followed, never
    meets the unbounded one. It also gives a margin **estimate** (the highest ladder step at which
@@ -150,7 +152,7 @@ SCREEN_SLICES, SCREENS_PER_UNIT, SCREEN_SLACK = 64, 12, 3
 #: ``"margin"``: the screen's margin estimate is found to within this many ladder steps; screening stops once
 #: ``HELD_PER_UNIT · budget`` starts are held.
 SCREEN_RESOLUTION, HELD_PER_UNIT = 5, 2
-#: ``"margin"``: spread sets drawn for the starts (ranked by translational blocking depth).
+#: ``"margin"``: seeded spread sets drawn for the starts (the screen ranks them).
 MARGIN_POOL = 48
 #: ``"margin"``: ring positions (per robot) of the grid-like starts, coarse to fine: every k-subset of
 #: ``g · k`` positions for each ``g``.
@@ -776,6 +778,7 @@ class _Screen:
         self.shapes: dict[tuple[float, int], Any] = {}
         self.area = TOL.length(self.D, "contact") ** 2
         self.runs = 0
+        self.last_cuts = 0  # orientation samples cut by the last call of caged (1: rejected at the start's)
 
     def shape(self, eta: float, i: int) -> Any:
         """The obstacle of a point robot at the origin (eroded by ``eta``) at orientation sample ``i`` (cached)."""
@@ -814,6 +817,7 @@ class _Screen:
 
         o = shapely.Point(0.0, 0.0)
         first = [h for h, g in enumerate(cut(0)[0]) if g.contains(o)]
+        self.last_cuts = 1
         if not first:
             return False
         seen = {(0, first[0])}
@@ -823,6 +827,7 @@ class _Screen:
             A = cut(i)[0][h]
             for j in ((i + 1) % n, (i - 1) % n):
                 holes, fill = cut(j)
+                self.last_cuts = len(cache)
                 if A.difference(fill).area > self.area:
                     return False
                 for g, H in enumerate(holes):
@@ -901,18 +906,20 @@ def _margin_plan(
 
     escapes: dict[bytes, PlannedCage] = {}
 
-    def usable(R: FloatArray) -> bool:
-        """Valid and not escaping by a certified straight translation (free: no verifier run)."""
-        kb = mg.key(R)
-        if kb in escapes or not score.valid(R):
-            return False
+    def translates(R: FloatArray) -> bool:
+        """Does the part escape by a certified straight translation (free: no verifier run)? Recorded if so."""
         path = score._translation(R)
         if path is not None:
             Rf = np.array(R, dtype=float)
             Rf.setflags(write=False)
-            escapes[kb] = PlannedCage(Rf, CageStatus.ESCAPES, "margin", -1.0, 0.0, math.inf, None, escape_path=path)
+            escapes[mg.key(R)] = PlannedCage(Rf, CageStatus.ESCAPES, "margin", -1.0, 0.0, math.inf, None, escape_path=path)
+        return path is not None
+
+    def usable(R: FloatArray) -> bool:
+        """Valid and (without a screen, which rejects them itself) not escaping by a straight translation."""
+        if mg.key(R) in escapes or not score.valid(R):
             return False
-        return True
+        return screen is not None or not translates(R)
 
     grid, sizes = _grid_starts(rng, kk, offsets[0])
     pool = _spread_sets(rng, kk, offsets, MARGIN_POOL)  # the screen ranks them: no blocking depth needed
@@ -922,6 +929,7 @@ def _margin_plan(
     # 1. screen the starts (free of verifier runs): the ones the screen holds, ranked by the screen's margin estimate
     held: list[tuple[int, int, FloatArray, FloatArray]] = []  # (estimated ladder index, order, params, robots)
     tried: list[tuple[FloatArray, FloatArray]] = []
+    rejected: list[FloatArray] = []  # free at the start orientation: escape certificates only if needed for the report
     screened = 0
     for n, params in enumerate(starts):
         if screened >= n_screen or len(held) >= HELD_PER_UNIT * int(budget):
@@ -929,9 +937,12 @@ def _margin_plan(
         R = place(params)
         if not usable(R):
             continue
+        e = screen.estimate(R, mg.steps) if screen is not None else 0
+        if screen is not None and e < 0 and screen.last_cuts == 1:
+            rejected.append(R)  # the start's translations are unbounded: not counted as screened
+            continue
         tried.append((params, R))
         screened += 1
-        e = screen.estimate(R, mg.steps) if screen is not None else 0
         if e >= 0:
             held.append((e, n, params, R))
     held.sort(key=lambda t: (-t[0], t[1]))
@@ -998,12 +1009,18 @@ def _margin_plan(
         Rf.setflags(write=False)
         ranked.append(PlannedCage(Rf, CageStatus.CAPTURED, "margin", m, m, math.inf, v, margin_radius=m))
     ranked += sorted(zero, key=_key)
+    for R in rejected + [R for _, R in tried]:  # fewer placements than asked: certified translation escapes
+        if len(ranked) + len(escapes) >= int(top):
+            break
+        if mg.key(R) not in escapes:
+            translates(R)
     ranked += list(escapes.values())
     ranked = sorted(ranked, key=_key)[: int(top)]
     search = (
         f"{len(starts)} seeded starts ({len(grid)} k-subsets of {'/'.join(map(str, sizes))} ring positions at r + {MARGIN_OFFSETS[0]}·D, "
         f"{len(pool)} seeded spread sets on rings {list(MARGIN_OFFSETS)}·D); {screened} screened "
-        f"({len(escapes)} escapes by translation, {len(held)} held by the sampled-slice screen), the held ones tested best estimate first "
+        f"({len(rejected)} more free at the start orientation, {len(held)} held by the sampled-slice screen; {len(escapes)} escapes by "
+        f"translation certified), the held ones tested best estimate first "
         f"at one margin step above the best so far, then moves of one robot at a time from the best {min(REFINE, len(found))} accepted when "
         f"the next step is proved; the best climbed at {min(slices, POLISH_SLICES)} slices; {mg.runs} verifier runs, {mg.evals} slice "
         f"evaluations of {full} (seed {int(seed)})"
