@@ -29,23 +29,45 @@ cage without a verifier run.
 
 ``"margin"`` — driven by the certified score itself. Its unit of work is a **threshold test**:
 one verifier run with every robot's obstacle eroded by ladder step ``j`` (a capture proves the
-margin ≥ that step; a failed test proves nothing and is kept cheap by a small slice budget). The
-budget is ``budget ·`` :data:`RUNS_PER_PLACEMENT` verifier runs.
+margin ≥ that step; a failed test proves nothing and is kept cheap by a small slice budget). All
+runs share one :class:`~analytic.cage.Part` (its shapes are reused). The budget is
+``budget ·`` :data:`EVALS_PER_UNIT` **slice evaluations** of the verifier (so it tracks time: a
+run's slice budget is at most what is left; the last round of a run and the verdicts of the
+reported placements may pass it by a little). Its candidate rings are :data:`MARGIN_OFFSETS` · D
+(the nearest at ``r + 0.003 D``: robots close to the part hold it more robustly, a cage's margin
+grows as its robots come closer).
 
-1. **Seeded starts**: every k-subset of ``GRID_PER_ROBOT · k`` evenly spaced positions on the
-   nearest ring (grid-like ring placements, in a seeded order), alternating with
-   :data:`MARGIN_POOL` seeded spread sets (``u₀ + j/k`` plus jitter, on random rings) ranked by
-   the translational blocking depth. Each start is tested at one ladder step above the best
-   proved so far (at :data:`FIRST_SLICES` slices while no cage is known, then
-   :data:`START_SLICES`): a pass is a new incumbent, whose margin is then climbed (gallop up the
-   ladder, then bisection, at :data:`MOVE_SLICES`). At most :data:`START_SHARE` of the runs.
-2. **Moves of one robot at a time** from the best :data:`REFINE` starts: along its ring by
-   ``±Δu`` and in or out (offset × ``1 ± 0.4``); a move is kept when the next ladder step is
-   proved (then climbed); after a sweep without improvement the steps halve.
-3. **Polish**: the best placement is climbed further at :data:`POLISH_SLICES` slices
-   (:data:`POLISH_RUNS` runs kept for it).
-4. When no start has a positive margin, the starts tested are given plain verdicts (margin 0 if
-   captured) while runs remain. Each placement reported gets the verdict at the placement itself.
+1. **Seeded starts**: every k-subset of ``g · k`` evenly spaced positions on the nearest ring,
+   for each ``g`` of :data:`GRID_PER_ROBOT` (grid-like ring placements; the resolutions in turn,
+   each in a seeded order), alternating with :data:`MARGIN_POOL` seeded spread sets (``u₀ + j/k``
+   plus jitter, on random rings).
+2. **Screen** (no verifier run, never reported): valid starts go through a sampled-slice
+   screen (those free to translate away at the start orientation are dropped at its first sample
+   and not counted; a certified straight-translation escape is computed for them only when the
+   report needs placements; without a screen, i.e. with obstacles, the translation test filters
+   the starts), up to ``budget ·`` :data:`SCREENS_PER_UNIT` counted: the part's free translations at :data:`SCREEN_SLICES` sampled orientations (exact
+   polygons, point-sampled in angle), their bounded components linked between neighbouring
+   samples where they overlap; it *holds* a start when the start's component, so followed, never
+   meets the unbounded one. It also gives a margin **estimate** (the highest ladder step at which
+   it still holds with every obstacle eroded, to :data:`SCREEN_RESOLUTION` steps). Screening
+   stops after ``HELD_PER_UNIT · budget`` held starts. The screen is a heuristic (it can miss a
+   thin passage or bridge a thin wall); it only orders and filters the certified tests.
+3. **Certified tests of the held starts**, highest estimate first: while no cage is known, a start
+   is tested at its estimate, then lower (halving) until one passes or it is given up (at
+   :data:`FIRST_SLICES` slices); once a cage is known, a start is tested at one ladder step above
+   the best proved so far (at :data:`START_SLICES`), when its estimate is within
+   :data:`SCREEN_SLACK` steps of that. A pass is a new incumbent, whose margin is then climbed
+   (gallop up the ladder, then bisection, at :data:`MOVE_SLICES`). At most :data:`START_SHARE`
+   of the evaluations once a cage is known (all of them while none is).
+4. **Moves of one robot at a time** from the best :data:`REFINE` cages: along its ring by
+   ``±Δu`` and in or out (offset × ``1 ± 0.4``); a move is tested (when the screen holds it at
+   the next step) and kept when the next ladder step is proved (then climbed); after a sweep
+   without improvement the steps halve.
+5. **Polish**: the best placement is climbed further at :data:`POLISH_SLICES` slices (the last
+   :data:`POLISH_SHARE` of the evaluations).
+6. When no start has a positive margin, the starts screened are given plain verdicts (margin 0
+   if captured; held ones first) while evaluations remain. Each placement reported gets the
+   verdict at the placement itself.
 
 ``"clearance"`` and ``"energy"``:
 
@@ -65,6 +87,7 @@ Scores are cached per placement, so nothing is scored twice.
 
 from __future__ import annotations
 
+import collections
 import itertools
 import math
 from collections.abc import Callable, Sequence
@@ -80,6 +103,7 @@ from ..polygon import Polygon
 from ..tolerance import TOL
 from .clearance import ClearanceStatus, EscapeClearance, escape_clearance, path_clearance
 from .energy import EnergyStatus, EscapeEnergy, check_field, escape_energy
+from .part import Part
 from .scene import Scene
 from .verify import CageStatus, CageVerdict, check_tolerance, verify_scene
 
@@ -107,20 +131,32 @@ PLAN_TOLERANCE, PLAN_SLICES = 0.01, 3000
 TRANSLATIONS = 32
 #: Verifier runs of each escape_clearance scored.
 CLEARANCE_RUNS = 10
-#: ``"margin"``: verifier runs allowed per unit of ``budget`` (each run is one certified threshold test).
-RUNS_PER_PLACEMENT = 2
-#: ``"margin"``: share of the runs spent on the seeded starts (the rest on moves of one robot).
+#: ``"margin"``: slice evaluations (of the verifier, over- and under-approximation) allowed per unit of ``budget``.
+EVALS_PER_UNIT = 200
+#: ``"margin"``: offsets of its candidate rings beyond ``r``, fractions of D (robots near the part hold it
+#: tightly: a cage's margin grows as its robots come closer).
+MARGIN_OFFSETS: tuple[float, ...] = (0.003, 0.01, 0.03)
+#: ``"margin"``: share of the evaluations spent on the seeded starts (the rest on moves of one robot and the polish).
 START_SHARE = 0.6
 #: ``"margin"``: slice budget of a start's threshold test before any cage is found (is it a cage at all?), after
 #: one is (does it beat the incumbent?), and of a move's (failed tests stay cheap; a pass is a proof).
-FIRST_SLICES, START_SLICES, MOVE_SLICES = 100, 40, 200
-#: ``"margin"``: verifier runs (of the budget) kept for the best placement's last climb, and its slice budget
+FIRST_SLICES, START_SLICES, MOVE_SLICES = 30, 30, 200
+#: ``"margin"``: the least slice budget of a verifier run when the evaluations left are fewer.
+MIN_SLICES = 20
+#: ``"margin"``: share of the evaluations kept for the best placement's last climb, and its slice budget
 #: (at most the ``slices`` of :func:`plan_cage`).
-POLISH_RUNS, POLISH_SLICES = 3, 800
-#: ``"margin"``: spread sets drawn for the starts (ranked by translational blocking depth).
-MARGIN_POOL = 160
-#: ``"margin"``: ring positions (per robot) of the grid-like starts: every k-subset of ``GRID_PER_ROBOT · k`` positions.
-GRID_PER_ROBOT = 2
+POLISH_SHARE, POLISH_SLICES = 0.1, 800
+#: ``"margin"``: orientations sampled by the (uncertified) screen of the starts, starts screened per unit of
+#: ``budget``, and how many ladder steps below the incumbent a start's screen estimate may be and still be tested.
+SCREEN_SLICES, SCREENS_PER_UNIT, SCREEN_SLACK = 64, 12, 3
+#: ``"margin"``: the screen's margin estimate is found to within this many ladder steps; screening stops once
+#: ``HELD_PER_UNIT · budget`` starts are held.
+SCREEN_RESOLUTION, HELD_PER_UNIT = 5, 2
+#: ``"margin"``: seeded spread sets drawn for the starts (the screen ranks them).
+MARGIN_POOL = 48
+#: ``"margin"``: ring positions (per robot) of the grid-like starts, coarse to fine: every k-subset of
+#: ``g · k`` positions for each ``g``.
+GRID_PER_ROBOT: tuple[int, ...] = (2, 3, 4)
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,6 +232,10 @@ class CagePlan:
     D : float
     search : str
         The search, in words.
+    evaluations : int
+        ``"margin"``: slice evaluations of every verifier run of the search (its budget is
+        ``budget ·`` :data:`EVALS_PER_UNIT`; the final verdicts of the placements reported are
+        counted too). 0 for the other measures.
     """
 
     placements: tuple[PlannedCage, ...]
@@ -207,6 +247,7 @@ class CagePlan:
     cheap: int
     D: float
     search: str
+    evaluations: int = 0
 
     @property
     def best(self) -> PlannedCage | None:
@@ -443,6 +484,18 @@ def _seed_pool(
     return pool
 
 
+def _spread_sets(rng: np.random.Generator, kk: int, offsets: list[float], size: int) -> list[FloatArray]:
+    """``size`` seeded spread sets of ``kk`` ring parameters ``(u, offset)``, drawn as :func:`_seed_pool` draws them (unranked)."""
+    out: list[FloatArray] = []
+    for n in range(size):
+        u0 = rng.random()
+        jit = (JITTER, 0.5 * JITTER, 0.0)[n % 3]
+        us = (u0 + np.arange(kk) / kk + rng.uniform(-jit, jit, kk) / kk) % 1.0
+        ds = np.array(offsets)[rng.integers(0, len(offsets), kk)] if n % 3 < 2 else np.full(kk, offsets[0])
+        out.append(np.c_[us, ds])
+    return out
+
+
 def _plan_inputs(
     polygon: Any, k: Any, radius: Any, measure: Any, field: Any, obstacles: Sequence[Any], region: Any, budget: Any, top: Any,
     tolerance: float, slices: int,
@@ -497,8 +550,9 @@ def plan_cage(
 ) -> CagePlan:
     """Ranked placements of ``k`` disc robots around ``polygon``, each with its certified quality.
 
-    The search is stated in the module docstring (``"margin"``: seeded ring starts, then moves of
-    one robot, all driven by certified threshold tests of the margin; otherwise offset-ring
+    The search is stated in the module docstring (``"margin"``: seeded ring starts screened by a
+    sampled-slice heuristic, then certified threshold tests of the margin, best estimate first,
+    and moves of one robot; otherwise offset-ring
     sampling, then coordinate-move refinement scored by the certified measure); it is
     deterministic per ``seed``.
 
@@ -518,9 +572,10 @@ def plan_cage(
     region : shapely geometry or (m, 2) array, optional
         Robots' centres must lie in it.
     budget : int
-        ``"margin"``: ``budget ·`` :data:`RUNS_PER_PLACEMENT` verifier runs (certified threshold
-        tests). ``"clearance"`` / ``"energy"``: placements scored (each one escape_clearance /
-        escape_energy). Translation escapes are free.
+        ``"margin"``: ``budget ·`` :data:`EVALS_PER_UNIT` slice evaluations of the verifier
+        (certified threshold tests; the screen of the starts costs none). ``"clearance"`` /
+        ``"energy"``: placements scored (each one escape_clearance / escape_energy). Translation
+        escapes are free.
     seed : int
     top : int
         Placements returned (best first).
@@ -529,7 +584,7 @@ def plan_cage(
     slices : int
         Slice-evaluation budget of each verifier run.
     progress : callable(done, total), optional
-        Called with the work done and the total (``"margin"``: verifier runs; else placements scored).
+        Called with the work done and the total (``"margin"``: slice evaluations; else placements scored).
 
     Returns
     -------
@@ -633,13 +688,19 @@ def _refine(
 # ------------------------------------------------------------------------------ the margin search
 class _Margins:
     """Certified threshold tests of the all-at-once margin: ``test(R, j)`` is one verifier run with every
-    robot's obstacle eroded by ladder step ``j`` (a capture proves the margin ≥ that step)."""
+    robot's obstacle eroded by ladder step ``j`` (a capture proves the margin ≥ that step). Every run is on
+    one shared :class:`~analytic.cage.Part` (its shapes are reused across placements) and its slice
+    evaluations are counted in :attr:`evals` (the search's budget)."""
 
     def __init__(self, P: Polygon, r: float, obstacles: Sequence[Any], tol: float) -> None:
         self.P, self.r, self.obstacles, self.tol = P, r, tuple(obstacles), tol
+        self.part = Part(P, r)
+        self.base = Scene.build(self.part, np.zeros((0, 2)), r, obstacles, allow_empty=True)
         self.D = P.diameter
         self.steps = _ladder(self.D)
         self.runs = 0
+        self.evals = 0
+        self.limit = math.inf  # a run's slice budget is at most the evaluations left (at least MIN_SLICES)
         self.proved: dict[bytes, int] = {}
         self.proof: dict[bytes, CageVerdict] = {}
         self.refuted: dict[tuple[bytes, int], int] = {}
@@ -647,6 +708,16 @@ class _Margins:
 
     def key(self, R: FloatArray) -> bytes:
         return np.round(R / self.D, 9).tobytes()
+
+    def scene(self, R: FloatArray) -> Scene:
+        return self.base.with_robots(R)
+
+    def verdict(self, R: FloatArray, slices: int) -> CageVerdict:
+        """The plain verdict of ``R`` (counted in :attr:`evals`)."""
+        v = verify_scene(self.scene(R), self.tol, slices)
+        self.runs += 1
+        self.evals += v.evaluations
+        return v
 
     def test(self, R: FloatArray, j: int, slices: int) -> bool:
         """Is the margin of ``R`` proved ≥ ``steps[j]`` (one run unless known)?"""
@@ -656,21 +727,24 @@ class _Margins:
         if self.refuted.get((kb, slices), len(self.steps)) <= j or j >= len(self.steps):
             return False
         eta = self.steps[j]
-        scene = Scene.build(self.P, R, self.r, self.obstacles)
-        v = verify_scene(scene, max(self.tol, 2.0 * eta / self.D), slices, extra=np.full(len(R), eta))
+        left = self.limit - self.evals
+        budget = slices if left >= slices else max(MIN_SLICES, int(left))
+        v = verify_scene(self.scene(R), max(self.tol, 2.0 * eta / self.D), budget, extra=np.full(len(R), eta))
         self.runs += 1
+        self.evals += v.evaluations
         self.tested.add(kb)
         if v.status == CageStatus.CAPTURED:
             self.proved[kb] = j
             self.proof[kb] = v
             return True
-        self.refuted[(kb, slices)] = min(j, self.refuted.get((kb, slices), len(self.steps)))
+        self.refuted[(kb, budget)] = min(j, self.refuted.get((kb, budget), len(self.steps)))
         return False
 
-    def climb(self, R: FloatArray, j: int, slices: int, runs: int) -> int:
-        """The highest ladder index proved for ``R`` from a proved ``j`` (gallop up, then bisect), within ``runs`` runs in all."""
+    def climb(self, R: FloatArray, j: int, slices: int, evals: int) -> int:
+        """The highest ladder index proved for ``R`` from a proved ``j`` (gallop up, then bisect), while fewer than
+        ``evals`` slice evaluations are spent in all."""
         lo, step, hi = j, 1, len(self.steps)
-        while self.runs < runs:
+        while self.evals < evals:
             nxt = min(lo + step, hi - 1)
             if nxt <= lo:
                 break
@@ -679,7 +753,7 @@ class _Margins:
             else:
                 hi = nxt
                 break
-        while hi - lo > 1 and self.runs < runs:
+        while hi - lo > 1 and self.evals < evals:
             mid = (lo + hi) // 2
             if self.test(R, mid, slices):
                 lo = mid
@@ -688,95 +762,233 @@ class _Margins:
         return lo
 
 
-def _grid_starts(rng: np.random.Generator, kk: int, offset: float) -> list[FloatArray]:
-    """Every ``kk``-subset of ``GRID_PER_ROBOT · kk`` evenly spaced positions on the nearest ring, in a seeded order."""
-    M = GRID_PER_ROBOT * kk
-    subsets = list(itertools.combinations(range(M), kk))
-    order = rng.permutation(len(subsets))
-    return [np.array([[u / M, offset] for u in subsets[n]]) for n in order]
+class _Screen:
+    """A cheap, *uncertified* screen of the margin search: the part's free translations at
+    :data:`SCREEN_SLICES` sampled orientations (point-sampled, not swept), linked between neighbouring
+    samples where they overlap. ``caged(R, η)`` is True when the start's bounded component, followed
+    through the samples, never meets the unbounded one (robots' obstacles eroded by ``η``): a search
+    heuristic only, never reported (thin passages between samples are missed, thin walls may be
+    bridged); every margin reported is proved by :class:`_Margins`."""
+
+    def __init__(self, P: Polygon, r: float) -> None:
+        self.c = np.asarray(P.centroid, dtype=float)
+        self.base = shapely.Polygon(-(P.vertices - self.c))  # −(part − c): the obstacle of a point robot at c
+        self.r, self.D = r, P.diameter
+        self.thetas = np.linspace(0.0, 2.0 * math.pi, SCREEN_SLICES, endpoint=False)
+        self.shapes: dict[tuple[float, int], Any] = {}
+        self.area = TOL.length(self.D, "contact") ** 2
+        self.runs = 0
+        self.last_cuts = 0  # orientation samples cut by the last call of caged (1: rejected at the start's)
+
+    def shape(self, eta: float, i: int) -> Any:
+        """The obstacle of a point robot at the origin (eroded by ``eta``) at orientation sample ``i`` (cached)."""
+        key = (round(float(eta) / self.D, 9), i)
+        got = self.shapes.get(key)
+        if got is None:
+            B = self.shapes.get((key[0], -1))
+            if B is None:
+                b = self.r - key[0] * self.D
+                B = self.base.buffer(b, quad_segs=4) if b != 0 else self.base
+                self.shapes[(key[0], -1)] = B
+            a = float(self.thetas[i])
+            rot = np.array([[math.cos(a), math.sin(a)], [-math.sin(a), math.cos(a)]])  # row vectors: xy @ rot = R(a) xy
+            got = shapely.transform(B, lambda xy: xy @ rot)
+            self.shapes[key] = got
+        return got
+
+    def caged(self, R: FloatArray, eta: float = 0.0) -> bool:
+        """Does the sampled screen hold the part with every robot's obstacle eroded by ``eta``?"""
+        self.runs += 1
+        n = len(self.thetas)
+        cache: dict[int, tuple[list[Any], Any]] = {}
+        shifts = R - self.c
+
+        def cut(i: int) -> tuple[list[Any], Any]:
+            """The bounded free components (holes of the obstacles' union) at sample ``i``, and the union filled."""
+            got = cache.get(i)
+            if got is None:
+                B = self.shape(eta, i)
+                U = shapely.union_all([shapely.transform(B, lambda xy, d=d: xy + d) for d in shifts])
+                polys = [g for g in shapely.get_parts(U) if isinstance(g, shapely.Polygon)]
+                holes = [shapely.Polygon(h) for g in polys for h in g.interiors]
+                got = (holes, shapely.union_all([shapely.Polygon(g.exterior) for g in polys]))
+                cache[i] = got
+            return got
+
+        o = shapely.Point(0.0, 0.0)
+        first = [h for h, g in enumerate(cut(0)[0]) if g.contains(o)]
+        self.last_cuts = 1
+        if not first:
+            return False
+        seen = {(0, first[0])}
+        todo = collections.deque([(0, first[0])])  # breadth first: the nearest orientations first, both ways
+        while todo:
+            i, h = todo.popleft()
+            A = cut(i)[0][h]
+            for j in ((i + 1) % n, (i - 1) % n):
+                holes, fill = cut(j)
+                self.last_cuts = len(cache)
+                if A.difference(fill).area > self.area:
+                    return False
+                for g, H in enumerate(holes):
+                    if (j, g) not in seen and A.intersection(H).area > self.area:
+                        seen.add((j, g))
+                        todo.append((j, g))
+        return True
+
+    def estimate(self, R: FloatArray, steps: Sequence[float]) -> int:
+        """A ladder index the screen holds, within :data:`SCREEN_RESOLUTION` steps of the highest (gallop up from 0
+        by that many steps, then bisect); −1 when it does not hold at 0."""
+        if not self.caged(R):
+            return -1
+        lo, step, hi = 0, SCREEN_RESOLUTION, len(steps)
+        while True:
+            nxt = min(lo + step, hi - 1)
+            if nxt <= lo:
+                break
+            if self.caged(R, steps[nxt]):
+                lo, step = nxt, 2 * step
+            else:
+                hi = nxt
+                break
+        while hi - lo > SCREEN_RESOLUTION:
+            mid = (lo + hi) // 2
+            if self.caged(R, steps[mid]):
+                lo = mid
+            else:
+                hi = mid
+        return lo
+
+
+def _grid_starts(rng: np.random.Generator, kk: int, offset: float) -> tuple[list[FloatArray], list[int]]:
+    """Every ``kk``-subset of ``M`` evenly spaced positions on the nearest ring, for each ``M`` of
+    :data:`GRID_PER_ROBOT` ``· kk``: the resolutions in turn (one subset of each, coarse first), each in a
+    seeded order; a subset already in a coarser grid is not repeated. Returns the starts and the ``M`` used."""
+    sizes = [g * kk for g in GRID_PER_ROBOT]
+    orders: list[list[tuple[float, ...]]] = []
+    for M in sizes:
+        subsets = list(itertools.combinations(range(M), kk))
+        orders.append([tuple(round(u / M, 9) for u in subsets[n]) for n in rng.permutation(len(subsets))])
+    out: list[FloatArray] = []
+    seen: set[tuple[float, ...]] = set()
+    for n in range(max(len(o) for o in orders)):
+        for o in orders:
+            if n < len(o) and o[n] not in seen:
+                seen.add(o[n])
+                out.append(np.array([[u, offset] for u in o[n]]))
+    return out, sizes
 
 
 def _margin_plan(
     P: Polygon, kk: int, r: float, obstacles: Sequence[Any], reg: Any, budget: int, seed: int, top: int, tol: float, slices: int,
     progress: Callable[[int, int], None] | None,
 ) -> CagePlan:
-    """The ``"margin"`` search of :func:`plan_cage` (module docstring), driven by certified threshold tests."""
+    """The ``"margin"`` search of :func:`plan_cage` (module docstring): screened starts, certified threshold tests."""
     D = P.diameter
     rings = _Rings(P, r)
-    offsets = [o * D for o in OFFSETS]
+    offsets = [o * D for o in MARGIN_OFFSETS]
     score = _Scorer(P, r, "margin", None, obstacles, reg, tol, slices)
     mg = _Margins(P, r, obstacles, tol)
+    screen = _Screen(P, r) if not obstacles else None  # the screen ignores obstacles: with them every start passes it
     rng = np.random.default_rng(int(seed))
-    full = int(budget) * RUNS_PER_PLACEMENT
-    total = max(1, full - POLISH_RUNS)  # the search's runs; the rest polish the best
-    start_runs = max(1, int(round(total * START_SHARE)))
+    full = int(budget) * EVALS_PER_UNIT
+    mg.limit = full
+    total = max(1, int(round(full * (1.0 - POLISH_SHARE))))  # the search's evaluations; the rest polish the best
+    start_evals = max(1, int(round(total * START_SHARE)))
+    n_screen = int(budget) * SCREENS_PER_UNIT
 
     def place(params: FloatArray) -> FloatArray:
         return np.array([rings.point(u, d) for u, d in params])
 
     def report() -> None:
         if progress is not None:
-            progress(min(mg.runs, full), full)
+            progress(min(mg.evals, full), full)
 
     escapes: dict[bytes, PlannedCage] = {}
 
-    def usable(R: FloatArray) -> bool:
-        """Valid and not escaping by a certified straight translation (free: no verifier run)."""
-        kb = mg.key(R)
-        if kb in escapes or not score.valid(R):
-            return False
+    def translates(R: FloatArray) -> bool:
+        """Does the part escape by a certified straight translation (free: no verifier run)? Recorded if so."""
         path = score._translation(R)
         if path is not None:
             Rf = np.array(R, dtype=float)
             Rf.setflags(write=False)
-            escapes[kb] = PlannedCage(Rf, CageStatus.ESCAPES, "margin", -1.0, 0.0, math.inf, None, escape_path=path)
-            return False
-        return True
+            escapes[mg.key(R)] = PlannedCage(Rf, CageStatus.ESCAPES, "margin", -1.0, 0.0, math.inf, None, escape_path=path)
+        return path is not None
 
-    grid = _grid_starts(rng, kk, offsets[0])
-    pool = [params for _, _, params in _seed_pool(rng, kk, offsets, MARGIN_POOL, place, score)]
+    def usable(R: FloatArray) -> bool:
+        """Valid and (without a screen, which rejects them itself) not escaping by a straight translation."""
+        if mg.key(R) in escapes or not score.valid(R):
+            return False
+        return screen is not None or not translates(R)
+
+    grid, sizes = _grid_starts(rng, kk, offsets[0])
+    pool = _spread_sets(rng, kk, offsets, MARGIN_POOL)  # the screen ranks them: no blocking depth needed
     starts: list[FloatArray] = []
     for n in range(max(len(grid), len(pool))):  # grid-like ring placements and depth-ranked spread sets, alternately
         starts += [s[n] for s in (grid, pool) if n < len(s)]
-    # 1. seeded starts: each is tested at one step above the incumbent (a pass is a new incumbent, climbed at once)
-    found: list[tuple[int, FloatArray, FloatArray]] = []  # (ladder index, params, robots)
-    best_j = -1
+    # 1. screen the starts (free of verifier runs): the ones the screen holds, ranked by the screen's margin estimate
+    held: list[tuple[int, int, FloatArray, FloatArray]] = []  # (estimated ladder index, order, params, robots)
     tried: list[tuple[FloatArray, FloatArray]] = []
-    for params in starts:
-        if mg.runs >= start_runs:
+    rejected: list[FloatArray] = []  # free at the start orientation: escape certificates only if needed for the report
+    screened = 0
+    for n, params in enumerate(starts):
+        if screened >= n_screen or len(held) >= HELD_PER_UNIT * int(budget):
             break
         R = place(params)
         if not usable(R):
             continue
+        e = screen.estimate(R, mg.steps) if screen is not None else 0
+        if screen is not None and e < 0 and screen.last_cuts == 1:
+            rejected.append(R)  # the start's translations are unbounded: not counted as screened
+            continue
         tried.append((params, R))
-        if mg.test(R, best_j + 1, FIRST_SLICES if best_j < 0 else START_SLICES):
-            best_j = mg.climb(R, best_j + 1, MOVE_SLICES, total)
-            found.append((best_j, params, R))
+        screened += 1
+        if e >= 0:
+            held.append((e, n, params, R))
+    held.sort(key=lambda t: (-t[0], t[1]))
+    # 2. certified tests of the held starts, best estimate first: the first at its estimate (then down while it
+    # fails), the others one step above the incumbent when their estimate reaches it; a pass is climbed at once
+    found: list[tuple[int, FloatArray, FloatArray]] = []  # (ladder index, params, robots)
+    best_j = -1
+    for e, _, params, R in held:
+        if mg.evals >= (start_evals if found else total):  # while no cage is known, the starts may take every evaluation
+            break
+        if best_j >= 0:
+            if e + SCREEN_SLACK <= best_j:
+                continue
+            if mg.test(R, best_j + 1, START_SLICES):
+                best_j = mg.climb(R, best_j + 1, MOVE_SLICES, total)
+                found.append((best_j, params, R))
+        else:
+            j = e
+            while j >= 0 and mg.evals < total and not mg.test(R, j, FIRST_SLICES):
+                j = j // 2 - 1 if j > 1 else j - 1
+            if j >= 0:
+                best_j = mg.climb(R, j, MOVE_SLICES, total)
+                found.append((best_j, params, R))
         report()
-    # 2. moves of one robot at a time from the best starts, each tested one step above the incumbent
+    # 3. moves of one robot at a time from the best starts, each tested one step above the incumbent
     found.sort(key=lambda t: -mg.proved.get(mg.key(t[2]), t[0]))
     for _, params, R in found[:REFINE]:
-        if mg.runs >= total:
+        if mg.evals >= total:
             break
         j0 = mg.proved.get(mg.key(R), -1)
-        bj, bp = _climb_moves(mg, j0, params, place, usable, total, 0.5 / (2 * kk), report)
+        bj, bp = _climb_moves(mg, screen, j0, params, place, usable, total, 0.5 / (2 * kk), report)
         if bj > j0:
             found.append((bj, bp, place(bp)))
-    # 3. the best placement climbed further at a larger slice budget
+    # 4. the best placement climbed further at a larger slice budget
     if found:
         jb, pb, Rb = max(found, key=lambda t: mg.proved.get(mg.key(t[2]), t[0]))
         jp = mg.climb(Rb, mg.proved.get(mg.key(Rb), jb), min(slices, POLISH_SLICES), full)
         found.append((jp, pb, Rb))
-    total = full
-    # 4. no placement with a positive margin: plain verdicts of the starts tried, while runs remain
+    # 5. no placement with a positive margin: plain verdicts of the starts tried (held ones first), while evaluations remain
     zero: list[PlannedCage] = []
     if not found:
-        for _, R in tried:
-            if mg.runs >= total or (len(zero) >= int(top) and any(z.status == CageStatus.CAPTURED for z in zero)):
+        order = [(p, R) for _, _, p, R in held] + [t for t in tried if all(t[1] is not h[3] for h in held)]
+        for _, R in order:
+            if mg.evals >= full or (len(zero) >= int(top) and any(z.status == CageStatus.CAPTURED for z in zero)):
                 break
-            scene = Scene.build(P, R, r, obstacles)
-            v = verify_scene(scene, tol, slices)
-            mg.runs += 1
+            v = mg.verdict(R, min(slices, MOVE_SLICES, max(MIN_SLICES, full - mg.evals)))
             report()
             Rf = np.array(R, dtype=float)
             Rf.setflags(write=False)
@@ -790,42 +1002,51 @@ def _margin_plan(
     ranked: list[PlannedCage] = []
     for kb, (j, R) in sorted(uniq.items(), key=lambda t: -t[1][0])[: int(top)]:
         m = mg.steps[j]
-        v = verify_scene(Scene.build(P, R, r, obstacles), tol, MOVE_SLICES)
+        v = mg.verdict(R, MOVE_SLICES)
         if v.status != CageStatus.CAPTURED:  # the eroded proof is a capture proof of the placement too
             v = mg.proof[kb]
         Rf = np.array(R, dtype=float)
         Rf.setflags(write=False)
         ranked.append(PlannedCage(Rf, CageStatus.CAPTURED, "margin", m, m, math.inf, v, margin_radius=m))
     ranked += sorted(zero, key=_key)
+    for R in rejected + [R for _, R in tried]:  # fewer placements than asked: certified translation escapes
+        if len(ranked) + len(escapes) >= int(top):
+            break
+        if mg.key(R) not in escapes:
+            translates(R)
     ranked += list(escapes.values())
     ranked = sorted(ranked, key=_key)[: int(top)]
     search = (
-        f"{len(starts)} seeded starts ({len(grid)} k-subsets of {GRID_PER_ROBOT * kk} ring positions at r + {OFFSETS[0]}·D, "
-        f"{len(pool)} spread sets on rings {list(OFFSETS)}·D ranked by translational blocking depth), each tested at one margin "
-        f"step above the best so far ({len(tried)} tested, {len(escapes)} escapes by translation), then moves of one robot at a time "
-        f"from the best {min(REFINE, len(found))} accepted when the next step is proved; the best climbed at {min(slices, POLISH_SLICES)} slices; {mg.runs} verifier runs of {full} (seed {int(seed)})"
+        f"{len(starts)} seeded starts ({len(grid)} k-subsets of {'/'.join(map(str, sizes))} ring positions at r + {MARGIN_OFFSETS[0]}·D, "
+        f"{len(pool)} seeded spread sets on rings {list(MARGIN_OFFSETS)}·D); {screened} screened "
+        f"({len(rejected)} more free at the start orientation, {len(held)} held by the sampled-slice screen; {len(escapes)} escapes by "
+        f"translation certified), the held ones tested best estimate first "
+        f"at one margin step above the best so far, then moves of one robot at a time from the best {min(REFINE, len(found))} accepted when "
+        f"the next step is proved; the best climbed at {min(slices, POLISH_SLICES)} slices; {mg.runs} verifier runs, {mg.evals} slice "
+        f"evaluations of {full} (seed {int(seed)})"
     )
-    return CagePlan(tuple(ranked), "margin", kk, r, int(seed), len(mg.tested), len(escapes), D, search)
+    return CagePlan(tuple(ranked), "margin", kk, r, int(seed), len(mg.tested), len(escapes), D, search, mg.evals)
 
 
 def _climb_moves(
-    mg: _Margins, j0: int, params: FloatArray, place: Callable[[FloatArray], FloatArray], usable: Callable[[FloatArray], bool],
-    total: int, du: float, report: Callable[[], None],
+    mg: _Margins, screen: _Screen | None, j0: int, params: FloatArray, place: Callable[[FloatArray], FloatArray],
+    usable: Callable[[FloatArray], bool], total: int, du: float, report: Callable[[], None],
 ) -> tuple[int, FloatArray]:
-    """Moves of one robot (along its ring ``±du``, in or out ``× (1 ± dd)``) kept when the next margin step is proved; steps halve after a dry sweep."""
+    """Moves of one robot (along its ring ``±du``, in or out ``× (1 ± dd)``) kept when the next margin step is proved
+    (tested only when the screen holds the moved set at that step); steps halve after a dry sweep."""
     bj, bp = j0, params.copy()
     dd = 0.4
-    while mg.runs < total and du > 1e-3:
+    while mg.evals < total and du > 1e-3:
         improved = False
         for i in range(len(bp)):
             for move in ((du, 1.0), (-du, 1.0), (0.0, 1.0 + dd), (0.0, 1.0 - dd)):
-                if mg.runs >= total:
+                if mg.evals >= total or bj + 1 >= len(mg.steps):
                     break
                 trial = bp.copy()
                 trial[i, 0] = (trial[i, 0] + move[0]) % 1.0
                 trial[i, 1] = trial[i, 1] * move[1]
                 R = place(trial)
-                if not usable(R):
+                if not usable(R) or (screen is not None and not screen.caged(R, mg.steps[bj + 1])):
                     continue
                 ok = mg.test(R, bj + 1, MOVE_SLICES)
                 report()
