@@ -61,7 +61,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=12, help="trials per level, shaker and scenario")
     ap.add_argument("--max-time", type=float, default=4.0)
-    ap.add_argument("--shakers", default="random,pump")
+    ap.add_argument("--shakers", default="random+ou+sweep+twist,explore-pump,budget-pump", help="comma-separated specs (module docstring)")
+    ap.add_argument("--below", default="1.0", help="factors of lower*(1-delta0) below (default 1.0; 0.5,0.8,1.0 weighs the CPU as a campaign does)")
     ap.add_argument("--scenarios", default="", help="comma-separated stems (default: all)")
     args = ap.parse_args()
     paths = sorted((ROOT / "scenarios" / "energy").glob("*.toml"))
@@ -76,23 +77,28 @@ def main() -> int:
             continue
         work.append((p.stem, sc, lo, up))
     print(f"{len(work)} scenarios, {args.trials} trials per level and shaker, {args.max_time:g} T unless @T, serial")
+    cpu0 = None
     for spec in args.shakers.split(","):
         name, _, t = spec.partition("@")
+        members = name.split("+")
         tmax = float(t) if t else args.max_time
         acc = {f: [0, 0] for f in ABOVE}
         below = [0, 0]
         cpu = 0.0
+        simt = [0.0, 0]
         rows = []
         for stem, sc, lo, up in work:
             w = _world(sc)
             cells = []
-            for li, (side, factor) in enumerate([("below", 1.0)] + [("above", f) for f in ABOVE]):
+            for li, (side, factor) in enumerate([("below", float(f)) for f in args.below.split(",")] + [("above", f) for f in ABOVE]):
                 budget = lo * (1 - DELTA0) * factor if side == "below" else up * (1 + DELTA0) * factor
                 k = 0
                 for j in range(args.trials):
                     t0 = time.process_time()
-                    r = run_trial(w, build(name), trial_seed(0, li, j), tmax, energy_budget=budget)
+                    r = run_trial(w, build(members[j % len(members)]), trial_seed(0, li, j), tmax, energy_budget=budget)
                     cpu += time.process_time() - t0
+                    simt[0] += r.sim_time
+                    simt[1] += 1
                     esc = r.outcome.value == "escaped"
                     k += esc
                     if side == "below" and esc:
@@ -105,8 +111,10 @@ def main() -> int:
                     acc[factor][1] += args.trials
                     cells.append(f"{factor:g}x {k}/{args.trials}")
             rows.append(f"{stem} {' '.join(cells)}")
+        cpu0 = cpu if cpu0 is None else cpu0
         print(f"{spec}: " + "; ".join(f"{f:g}x upper {_ci(*acc[f])}" for f in ABOVE)
-              + f"; escapes below lower*(1-delta0) {below[0]}/{below[1]}; CPU {cpu:.0f} s", flush=True)
+              + f"; escapes below lower*(1-delta0) {below[0]}/{below[1]}; mean trial {simt[0] / max(simt[1], 1):.2f} T; "
+              + f"CPU {cpu:.1f} s ({cpu / cpu0:.2f} x the first)", flush=True)
         print("    " + " | ".join(rows), flush=True)
     return 0
 

@@ -1,0 +1,90 @@
+"""The energy campaigns' shaker: the energy pump on a fast path, with an adaptive length tuned for budgets.
+
+:class:`FastPumpShaker` is :class:`~cagesim.physics.shakers_theory_free.EnergyPumpShaker` — it
+pumps along the motion while ``E_mech < fill · E_inject`` and draws the baseline's random pulses
+otherwise — with the body's state read through Chipmunk directly before every substep (the same
+doubles as ``body.velocity`` / ``.angular_velocity`` / ``.position``, without pymunk's ``Vec2d``
+wrappers). It gives the same wrenches, so the same trials, bit for bit; only faster (the pump's
+state read was about half of its trial's CPU).
+
+:func:`BudgetPumpShaker` (registry name ``budget-pump``, :data:`~cagesim.physics.shakers_theory_free.SHAKERS`)
+wraps it in an :class:`~cagesim.physics.explore.Exploring` with the rule measured for energy
+budgets (``benchmarks/measure_energy_shakers.py``): a trial may end from ``min_fraction ·
+max_time`` on, once the part has entered no new cell of its pose grid (cells of ``cell · D``)
+for ``patience`` T, and runs at most ``extend · max_time``. Under a budget the part soon moves
+through everything its energy lets it reach; a trial that has stopped finding new cells is
+ended instead of being run to a fixed length.
+
+Theory-free like every shaker: the constructors take scalars, :meth:`start` the world and the
+generator, :meth:`wrench` the world and the time; the budget is the trial's own input
+(:func:`cagesim.physics.trial.run_trial` hands it over through ``set_budget``). The rule reads
+only the poses the part visits, the same on both sides of any boundary. Deterministic per seed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pymunk._chipmunk_cffi import lib as _lib  # the calls pymunk's Body properties make (see _chipmunk.py)
+
+from cagesim.physics.explore import Exploration, Exploring
+from cagesim.physics.shakers_theory_free import SHAKERS, EnergyPumpShaker
+from cagesim.physics.world import World
+
+__all__ = ["FastPumpShaker", "BudgetPumpShaker", "BUDGET_EXPLORATION"]
+
+#: The adaptive-length rule of :func:`BudgetPumpShaker` (defaults measured, module docstring).
+BUDGET_EXPLORATION = Exploration(cell=0.05, patience=1.0, min_fraction=0.5, extend=2.0)
+
+
+class FastPumpShaker(EnergyPumpShaker):
+    """:class:`~cagesim.physics.shakers_theory_free.EnergyPumpShaker` reading the body's state
+    through Chipmunk (module docstring): the same parameters, the same wrenches, less CPU."""
+
+    name = "fast-pump"
+
+    def start(self, world: World, rng: np.random.Generator) -> None:
+        super().start(world, rng)
+        self._bp = world.body._body
+        self._get_pos, self._get_vel, self._get_w = _lib.cpBodyGetPosition, _lib.cpBodyGetVelocity, _lib.cpBodyGetAngularVelocity
+
+    def wrench(self, world: World, t: float) -> tuple[float, float, float]:
+        target = self._target
+        if target is not None:
+            bp = self._bp
+            v = self._get_vel(bp)
+            om = self._get_w(bp)
+            p = self._get_pos(bp)
+            vx, vy = v.x, v.y
+            e = 0.5 * (vx * vx + vy * vy) + 0.5 * self._j_m * om * om - (self._ax * (p.x - self._x0) + self._ay * (p.y - self._y0))
+            sp = math.hypot(vx, vy)
+            if e < target and sp > self._slow:
+                self._end = -math.inf  # a random pulse in progress is dropped
+                k = self._F / sp
+                tq = math.copysign(self._G, om) if abs(om) * self._R > self._slow else 0.0
+                return (k * vx, k * vy, tq)
+        if t < self._end:
+            return self._current
+        rng = self._need_rng()
+        u = rng.random(4)
+        ang = 2.0 * math.pi * float(u[0])
+        level = self._F * (self.min_level + (1.0 - self.min_level) * float(u[1]))
+        tq = self._G * (2.0 * float(u[2]) - 1.0)
+        dur = self.min_duration + (self.max_duration - self.min_duration) * float(u[3])
+        return self._hold(t, dur, (level * math.cos(ang), level * math.sin(ang), tq), t)
+
+
+def BudgetPumpShaker(
+    cell: float = BUDGET_EXPLORATION.cell, patience: float = BUDGET_EXPLORATION.patience,
+    min_fraction: float = BUDGET_EXPLORATION.min_fraction, extend: float = BUDGET_EXPLORATION.extend,
+    fill: float = 0.9, force_scale: float = 4.0, torque_scale: float = 4.0,
+) -> Exploring:
+    """:class:`FastPumpShaker` (``fill``, ``force_scale``, ``torque_scale``) with the adaptive trial
+    length :class:`~cagesim.physics.explore.Exploration` (``cell``, ``patience``, ``min_fraction``,
+    ``extend``; defaults :data:`BUDGET_EXPLORATION`): the energy campaigns' default shaker."""
+    pump = FastPumpShaker(force_scale=force_scale, torque_scale=torque_scale, fill=fill)
+    return Exploring(pump, Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend), name="budget-pump")
+
+
+SHAKERS["budget-pump"] = BudgetPumpShaker
