@@ -162,13 +162,16 @@ def choose_theory(scenario: Scenario, settings: CampaignSettings) -> tuple[Theor
     ``auto``: Erickson's capture region when the free robot is ``c``, the only other robots
     are ``a`` and ``b`` and they touch the convex part (judged at the scenario radius);
     otherwise the general verifier. ``erickson`` insists (a :class:`ScenarioError` names the
-    reason when it does not apply); ``cage`` always takes the general verifier.
+    reason when it does not apply); ``cage`` always takes the general verifier; ``clearance`` and
+    ``energy`` take theirs.
 
     Raises
     ------
     ScenarioError
         The free robot is not a robot of the scenario, or ``erickson`` cannot apply.
     """
+    if settings.theory == "energy":  # escape energy under a field (the free robot: plan_energy's)
+        return Theory.ENERGY, "the energy theory was asked for"
     free, fixed_names = free_robot(scenario, settings.free)
     if settings.theory == "clearance":
         return Theory.CLEARANCE, "the clearance theory was asked for"
@@ -249,6 +252,8 @@ def plan_campaign(
         From the analytic side (e.g. a fixed robot inside the part).
     """
     theory, reason = choose_theory(scenario, settings)
+    if theory not in THEORIES and theory is Theory.ENERGY:
+        import cagesim.validation.energy_campaign  # noqa: F401  (registers the energy theory)
     return THEORIES[theory].plan(scenario, settings, reason, backend, on_verdict, **options)
 
 

@@ -689,8 +689,18 @@ def _energy_plugin(scenario: Scenario, settings: CampaignSettings, reason: str, 
     return plan_energy(scenario, settings, reason, backend, on_verdict, **options)
 
 
-# the energy theory in the common pipeline's registry (its report goes on REPORT_TOPIC, written by validate_energy)
-THEORIES[Theory.ENERGY] = TheoryPlugin(_energy_plugin)
+def _energy_analysis(plan: Plan, records: Any) -> dict[str, Any]:
+    """The energy section of the common report (:attr:`ValidationReport.theory_section`): the
+    :class:`EnergyReport` as a dict without its timings and its trial list (the log keeps those
+    on :data:`REPORT_TOPIC` and the trial records), and without the common power section it
+    repeats."""
+    d = _report(plan.info.scenario, plan, None, records).to_dict(timing=False)
+    d.pop("trials")
+    return d
+
+
+# the energy theory in the common pipeline's registry (its full report goes on REPORT_TOPIC, written by validate_energy)
+THEORIES[Theory.ENERGY] = TheoryPlugin(_energy_plugin, _energy_analysis)
 
 
 def cage_domain_of(scenario: Scenario, fixed: np.ndarray) -> tuple[float, float, float, float]:
@@ -860,6 +870,10 @@ def energy_log_extras(plan: Plan) -> dict[str, Any]:
 
 def energy_report(sc: Scenario, plan: Plan, common: Any, records: Sequence[Any]) -> EnergyReport:
     """The :class:`EnergyReport` of a campaign from its plan and trial records (order irrelevant)."""
+    return _report(sc.name, plan, common, records)
+
+
+def _report(name: str, plan: Plan, common: Any, records: Sequence[Any]) -> EnergyReport:
     f = plan.extra["field"]
     g = float(np.hypot(*f))
     labels: Sequence[EnergyLabel] = plan.extra["labels"]
@@ -903,7 +917,7 @@ def energy_report(sc: Scenario, plan: Plan, common: Any, records: Sequence[Any])
     shake_above = [t for t in above if t.kind == "shake"]
     lab0 = labels[0]
     return EnergyReport(
-        scenario=sc.name, field=f, status=lab0.status, lower=float(lab0.lower), upper=float(lab0.upper), saddle=lab0.saddle,
+        scenario=name, field=f, status=lab0.status, lower=float(lab0.lower), upper=float(lab0.upper), saddle=lab0.saddle,
         radius=float(plan.context.radius), delta_nominal=delta, delta=float(measured), levels=tuple(summaries), trials=tuple(trials),
         contradictions=contradictions, escapes_below=escapes_below,
         replay_escape_rate=(sum(t.escaped for t in rep_above) / len(rep_above)) if rep_above else None,

@@ -112,6 +112,7 @@ def validate(
     on_result: Callable[[TrialRecord], None] | None = None,
     field: Any = None,
     label_cache: str | Path | None = None,
+    placements: Any = None,
 ) -> ValidationReport:
     """Run a validation campaign and return its report.
 
@@ -136,7 +137,13 @@ def validate(
         The sampled robot (``a``, ``b``, ``c`` or ``others.K``; default ``[validation] free``
         or ``c``); the others stay fixed.
     theory : str, optional
-        ``auto`` (default), ``erickson`` or ``cage`` (:func:`cagesim.validation.campaign.choose_theory`).
+        ``auto`` (default), ``erickson``, ``cage``, ``clearance`` or ``energy``
+        (:func:`cagesim.validation.campaign.choose_theory`). ``energy`` runs the energy campaign of
+        :func:`cagesim.validation.energy_campaign.validate_energy` (its default levels, δ₀ and
+        replays; ``trials`` default 8, ``max_time`` 4 T, ``shaker`` default
+        :data:`~cagesim.validation.energy_campaign.DEFAULT_SHAKERS`) through this pipeline; the
+        energy figures (escapes below ``lower · (1 − δ)``, the escape rates at 1×, 1.5×, 3×
+        ``upper · (1 + δ₀)``) are the report's :attr:`~ValidationReport.theory_section`.
     tolerance : float, optional
         The general verifier's tolerance, fraction of D (default 0.01).
     backend : Backend, optional
@@ -157,8 +164,12 @@ def validate(
         to simulate an interruption).
     field : (2,) float, optional
         ``theory="clearance"``: also label escape energies under this field and shake under it.
+        ``theory="energy"``: the field (default the scenario's ``[energy] field``, else ``(0, -1)``).
     label_cache : path, optional
         ``theory="clearance"``: folder caching the clearance labels (:class:`cagesim.validation.clearance.LabelCache`).
+    placements : optional
+        ``theory="energy"``: the placements of the free robot (``"scenario"``, default; ``"sample"``:
+        ``samples`` draws near the part; ``"grid:N"``; or an ``(m, 2)`` array), as for ``validate_energy``.
 
     Returns
     -------
@@ -174,6 +185,12 @@ def validate(
     Both are :class:`cagesim.errors.UsageError` (a ``ValueError``).
     """
     sc = _load(scenario)
+    if theory == "energy" or (theory is None and sc.validation.get("theory") == "energy"):
+        from cagesim.validation.energy_campaign import DEFAULT_SHAKERS
+
+        trials = trials if trials is not None or "trials" in sc.validation else 8  # validate_energy's defaults
+        max_time = max_time if max_time is not None or "max_time" in sc.validation else 4.0
+        shaker = shaker if shaker is not None or "shaker" in sc.validation else DEFAULT_SHAKERS[0]
     settings = CampaignSettings.from_scenario(
         sc, samples=samples, trials=trials, seed=seed, max_time=max_time, resolution=resolution,
         shaker=shaker, uniform_share=uniform_share, stress=stress, free=free, theory=theory, tolerance=tolerance,
@@ -185,6 +202,8 @@ def validate(
         from analytic.field import parse_field
 
         options = {"field": None if field is None else parse_field(field, where="field", nonzero=True), "cache": label_cache}
+    elif settings.theory == "energy":
+        options = {"field": field, "placements": placements, "shakers": (settings.shaker,), "keep_steps": log is not None}
     plan = plan_campaign(sc, settings, backend, on_verdict=lambda done, total: notify(CampaignProgress(done, total, 0, phase="analytic")), **options)
     report, records = run_plan(sc, plan, backend, log, resume=resume, progress=notify, on_result=on_result)
     if report_dir is not None:

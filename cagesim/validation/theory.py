@@ -41,8 +41,9 @@ class Theory(StrEnum):
     ENERGY = "energy"  # analytic.escape_energy under a field (cagesim.validation.energy_campaign)
 
 
-#: Values of ``--theory`` / ``[validation] theory``.
-THEORY_CHOICES = ("auto", "erickson", "cage", "clearance")
+#: Values of ``--theory`` / ``[validation] theory`` (``energy``: ``validate(theory="energy")``, the
+#: energy campaign of :mod:`cagesim.validation.energy_campaign` through :func:`cagesim.validation.run.validate`).
+THEORY_CHOICES = ("auto", "erickson", "cage", "clearance", "energy")
 
 
 def free_robot(scenario: Scenario, name: str) -> tuple[str, tuple[str, ...]]:
