@@ -116,8 +116,10 @@ DEFAULT_BELOW: tuple[float, ...] = (0.5, 0.8, 1.0)
 #: Levels above: multiples of ``upper · (1 + δ₀)``.
 DEFAULT_ABOVE: tuple[float, ...] = (1.0, 1.5, 3.0)
 #: Theory-free shakers the shaking trials cycle through (trial k of a level uses ``shakers[k % len]``):
-#: the energy pump with the adaptive trial length (``benchmarks/measure_energy_shakers.py``).
-DEFAULT_SHAKERS: tuple[str, ...] = ("explore-pump",)
+#: the energy pump with the adaptive trial length tuned for budgets (:func:`cagesim.physics.pump.BudgetPumpShaker`;
+#: measured with ``benchmarks/measure_energy_shakers.py``: at 1.4 × the CPU of the cycle random, ou,
+#: sweep, twist it escapes 67 % at 1.5 × and 100 % at 3 × ``upper · (1 + δ₀)``).
+DEFAULT_SHAKERS: tuple[str, ...] = ("budget-pump",)
 #: Where the report goes in the log.
 REPORT_TOPIC = "/cagesim/energy/report"
 
@@ -314,7 +316,9 @@ class EnergyReport:
     contradictions : tuple of EnergyTrial
         Escapes with ``E_inject < lower``.
     escapes_below : int
-        Escapes at levels with ``E_inject < lower · (1 − δ)`` (measured δ): the goal is 0.
+        Escapes at levels with ``E_inject < lower · (1 − δ)`` (measured δ): the goal is 0. With
+        several placements, each placement's own ``lower`` and measured δ (the largest
+        ``slack / E_inject`` of its trials; :attr:`delta` is the largest of them).
     replay_escape_rate : float or None
         Share of the replays above ``upper · (1 + δ₀)`` that escaped (None: no replay above).
     shaking_escape_rate_above : float or None
@@ -403,7 +407,12 @@ def _field_of(sc: Scenario, field: Any) -> tuple[float, float]:
     return parse_field(field, where="field", nonzero=True)
 
 
-def _levels(lower: float, upper: float, scale: float, delta: float, below: Sequence[float], above: Sequence[float]) -> list[EnergyLevel]:
+def _levels(
+    lower: float, upper: float, scale: float, delta: float, below: Sequence[float], above: Sequence[float], resolution: float = 0.0
+) -> list[EnergyLevel]:
+    """The levels of one placement. A placement the part falls out of (``upper ≤ resolution``, the
+    bounds' tolerance ``tolerance · g · D``: it leaves at no energy the bounds can tell from 0) gets
+    no level above: it would escape at any budget and make the escape rates above say nothing."""
     out: list[EnergyLevel] = []
     if math.isinf(lower):  # caged at every energy: all levels are below, as fractions of g·D
         for k in sorted(set(below) | set(above)):
@@ -413,7 +422,7 @@ def _levels(lower: float, upper: float, scale: float, delta: float, below: Seque
     for k in sorted(below):
         if ref_lo > 0:
             out.append(EnergyLevel(len(out), float(k * ref_lo), "below", float(k)))
-    if math.isfinite(upper) and upper > 0:  # a placement the part falls out of (upper = 0) gets no level above
+    if math.isfinite(upper) and upper > max(resolution, 0.0):  # a placement the part falls out of gets no level above
         ref_up = upper * (1.0 + delta)
         for k in sorted(above):
             out.append(EnergyLevel(len(out), float(k * ref_up), "above", float(k)))
@@ -630,7 +639,7 @@ def plan_energy(
     per_placement: list[tuple[EnergyLevel, ...]] = []
     point_of: list[tuple[int, int]] = []
     for p, (c, lab) in enumerate(zip(where, labels)):
-        lvls = _levels(lab.lower, lab.upper, lab.scale, delta, below, above) if absolute is None else _placed(lab.lower, lab.upper, lab.scale, delta, absolute)
+        lvls = _levels(lab.lower, lab.upper, lab.scale, delta, below, above, lab.tolerance * lab.scale) if absolute is None else _placed(lab.lower, lab.upper, lab.scale, delta, absolute)
         per_placement.append(tuple(lvls))
         sh = None
         if replay and lab.path is not None:
@@ -910,7 +919,13 @@ def _report(name: str, plan: Plan, common: Any, records: Sequence[Any]) -> Energ
             ))
     lower_of = [lab.lower for lab in labels]
     contradictions = tuple(t for t in trials if t.escaped and t.e_inject < lower_of[t.placement])
-    escapes_below = sum(1 for t in trials if t.escaped and t.e_inject < lower_of[t.placement] * (1.0 - measured))
+    # the measured δ of each placement (its own trials): a placement with a small budget, where the
+    # physics' slack weighs more, does not loosen the test at the others (one placement: δ itself)
+    delta_of = [0.0] * len(labels)
+    for t in valid:
+        if t.e_inject > 0:
+            delta_of[t.placement] = max(delta_of[t.placement], t.slack(g) / t.e_inject)
+    escapes_below = sum(1 for t in trials if t.escaped and t.e_inject < lower_of[t.placement] * (1.0 - delta_of[t.placement]))
     side = {(p, lv.index): lv for p, lvls in enumerate(per) for lv in lvls}
     above = [t for t in valid if side[(t.placement, t.level)].side == "above"]
     rep_above = [t for t in above if t.kind == "replay"]

@@ -216,7 +216,13 @@ def test_the_layout_plots_the_logged_energy_fields() -> None:
 
 
 # ------------------------------------------------------------------ one pipeline: sweeps, resume, power
-SWEEP = dict(trials=1, levels=((0.9,), (1.0, 1.5, 3.0)), shakers=("random",), max_time=1.0, seed=2, placements="sample", samples=3, free="b")
+# a declared design: finger b moved down and out (it still holds the rectangle), a draw near the
+# part that holds nothing (upper = 0), one the part leaves at an energy the bounds cannot tell
+# from 0 (upper < 0.01 g·D), and one on the part (skipped)
+SWEEP = dict(
+    trials=1, levels=((0.9,), (1.0, 1.5, 3.0)), shakers=("random",), max_time=1.0, seed=2, free="b",
+    placements=[(-0.5, 0.42), (-0.3396491334601315, 1.385979470596999), (-0.8786255863137603, 0.6991147062471029), (-0.44, 0.44)],
+)
 
 
 def test_an_energy_campaign_sweeps_placements_each_with_its_own_bounds(tmp_path: Path) -> None:
@@ -224,9 +230,12 @@ def test_an_energy_campaign_sweeps_placements_each_with_its_own_bounds(tmp_path:
     placement with its own escape-energy bounds and levels, and are identical on a pool."""
     one = validate_energy(ENERGY / "rectangle_two_fingers.toml", log=tmp_path / "serial.mcap", **SWEEP)
     assert len(one.placements) >= 2 and one.placements[0]["c"] != one.placements[1]["c"]
-    # every placement has levels, except those the part falls out of (upper = 0: nothing to budget)
-    assert {lv.placement for lv in one.levels} == {p for p, pl in enumerate(one.placements) if pl["upper"] != 0.0}
-    assert len({lv.placement for lv in one.levels}) >= 2
+    # every placement has levels, except those the part falls out of (upper within the bounds'
+    # tolerance 0.01 g·D of 0: any budget frees it, the escape rates above would say nothing)
+    resolution = 0.01 * Scenario.load(ENERGY / "rectangle_two_fingers.toml").polygon.diameter
+    assert len(one.placements) == 4  # the one on the part skipped
+    assert {lv.placement for lv in one.levels} == {p for p, pl in enumerate(one.placements) if pl["upper"] > resolution} == {0, 1}
+    assert one.placements[2]["upper"] == 0.0 and 0 < one.placements[3]["upper"] < resolution
     for p, pl in enumerate(one.placements):
         mine = [lv for lv in one.levels if lv.placement == p]
         if pl["upper"] is not None:

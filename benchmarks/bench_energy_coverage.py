@@ -1,0 +1,104 @@
+"""Energy coverage (issue 21): ≥ 1,000 shaking trials over ≥ 10 placements per energy scenario, 0 escapes below ``lower · (1 − δ)``.
+
+Run: ``python benchmarks/bench_energy_coverage.py [--scenarios a,b] [--samples N] [--trials K] [--max-time T] [--shaker S] [--replay]``
+(defaults: every scenario of scenarios/energy/, the scenario's placement + 12 draws near the
+part, 16 shaking trials per level and placement, 4 T, the energy campaigns' default shaker,
+no path replays; serial, so the CPU printed is the campaign's). ``--quick``: 2 draws, 2 trials,
+1 T (a smoke run of a few minutes).
+
+Each scenario is one energy campaign (:func:`cagesim.validation.energy_campaign.validate_energy`,
+``placements="sample"``): every placement of the free robot gets its own ``escape_energy`` bounds
+and its levels — 0.5, 0.8, 1.0 × ``lower · (1 − δ₀)`` and 1, 1.5, 3 × ``upper · (1 + δ₀)``
+(δ₀ = 0.05; a placement caged at every energy gets all six as fractions of ``g · D``, below; one
+the part falls out of — ``upper`` within the bounds' tolerance of 0 — gets none above, and none
+below when ``lower = 0``). So 11 placements × 6 levels × 16 trials give about 1,056 shaking
+trials, half of them below; placements without levels are counted apart.
+
+Printed per scenario: the placements (used, skipped on the part / on a robot, by status), the
+shaking trials and those below ``lower · (1 − δ₀)``, the escapes below ``lower · (1 − δ)``
+(measured δ; goal 0) and the contradictions (escapes with ``E_inject < lower``), the measured δ,
+the theory-free escape rates at 1×, 1.5×, 3× ``upper · (1 + δ₀)`` pooled over placements
+(Wilson 95 %), the invalid trials, and the CPU seconds (escape_energy and trials), with the
+``_reference.py`` time. ``--shaker random+ou+sweep+twist`` runs the cycle of before issue 21.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from benchmarks._reference import print_reference  # noqa: E402
+from cagesim.validation.energy_campaign import DEFAULT_SHAKERS, validate_energy  # noqa: E402
+from cagesim.validation.power import wilson  # noqa: E402
+
+
+def _rate(k: int, n: int) -> str:
+    lo, hi = wilson(k, n) if n else (0.0, 1.0)
+    return f"{k}/{n} = {100 * k / max(n, 1):.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenarios", default="", help="comma-separated stems of scenarios/energy/ (default: all)")
+    ap.add_argument("--samples", type=int, default=12, help="draws near the part besides the scenario's placement (default 12)")
+    ap.add_argument("--trials", type=int, default=16, help="shaking trials per level and placement (default 16)")
+    ap.add_argument("--max-time", type=float, default=4.0, help="T per shaking trial (default 4, the campaigns')")
+    ap.add_argument("--shaker", default="+".join(DEFAULT_SHAKERS), help="shaker names joined by + (trial k uses the k-th in turn)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--replay", action="store_true", help="also replay the upper bound's path at every level (slow: up to ~90 T each)")
+    ap.add_argument("--quick", action="store_true", help="2 draws, 2 trials, 1 T: a smoke run")
+    args = ap.parse_args()
+    if args.quick:
+        args.samples, args.trials, args.max_time = 2, 2, 1.0
+    paths = sorted((ROOT / "scenarios" / "energy").glob("*.toml"))
+    if args.scenarios:
+        paths = [p for p in paths if p.stem in args.scenarios.split(",")]
+    shakers = tuple(args.shaker.split("+"))
+    print(f"energy coverage: {len(paths)} scenarios, the scenario's placement + {args.samples} draws near the part, {args.trials} shaking trials "
+          f"per level and placement, {args.max_time:g} T, shaker {args.shaker}, replay {'on' if args.replay else 'off'}, serial; "
+          f"load average {os.getloadavg()[0]:.2f}")
+    print_reference()
+    header = f"{'scenario':22s} {'placements':>10s} {'trials':>7s} {'below':>6s} {'esc<lo(1-d)':>11s} {'contra':>6s} {'delta':>7s}  " \
+             f"{'1x upper':>20s} {'1.5x upper':>20s} {'3x upper':>20s} {'invalid':>7s} {'CPU s':>7s}"
+    rows = []
+    for path in paths:
+        t0 = time.process_time()
+        rep = validate_energy(path, trials=args.trials, seed=args.seed, max_time=args.max_time, shakers=shakers, replay=args.replay,
+                              placements="sample", samples=args.samples)
+        cpu = time.process_time() - t0
+        side = {(s.placement, s.level.index): s.level.side for s in rep.levels}
+        shake = [t for t in rep.trials if t.kind == "shake"]
+        below = [t for t in shake if side[(t.placement, t.level)] == "below"]
+        rates = rep.power["rates_above"]
+        statuses: dict[str, int] = {}
+        for p in rep.placements:
+            statuses[p["status"]] = statuses.get(p["status"], 0) + 1
+        with_levels = len({s.placement for s in rep.levels})
+        invalid = sum(t.outcome == "invalid" for t in rep.trials)
+        row = (f"{path.stem:22s} {len(rep.placements):>10d} {len(shake):>7d} {len(below):>6d} {rep.escapes_below:>11d} {len(rep.contradictions):>6d} "
+               f"{rep.delta:>7.4f}  " + " ".join(f"{_rate(rates[k]['escaped'], rates[k]['trials']):>20s}" for k in ("1x", "1.5x", "3x"))
+               + f" {invalid:>7d} {cpu:>7.0f}")
+        rows.append(row)
+        print(f"{path.stem}: {len(rep.placements)} placements of {args.samples + 1} drawn (the rest on the part or a robot), "
+              f"{with_levels} with levels (the others: the part falls out); by status {statuses}; escape_energy {rep.analytic_seconds:.1f} s CPU; "
+              f"delta {'within' if rep.delta_ok else 'EXCEEDS'} the nominal {rep.delta_nominal:g}"
+              + (f"; replay escape rate above {rep.replay_escape_rate:.0%}" if rep.replay_escape_rate is not None else ""))
+        for c in rep.contradictions:
+            print(f"  FINDING {path.stem}: placement {c.placement} trial {c.trial_id} seed {c.seed} {c.shaker} escaped at E_inject {c.e_inject:.6g} < lower")
+        print(header)
+        print(row, flush=True)
+    print()
+    print(header)
+    print("\n".join(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
