@@ -20,11 +20,15 @@ shaking trials and those below ``lower · (1 − δ₀)``, the escapes below ``l
 the theory-free escape rates at 1×, 1.5×, 3× ``upper · (1 + δ₀)`` pooled over placements
 (Wilson 95 %), the invalid trials, and the CPU seconds (escape_energy and trials), with the
 ``_reference.py`` time. ``--shaker random+ou+sweep+twist`` runs the cycle of before issue 21.
+``--design near``: instead of draws near the part, ``--samples`` placements on rings around the
+scenario's free robot (for scenarios where most draws near the part hold nothing, e.g. a
+finger of the rectangle moved anywhere near it). The free robot: ``[energy] free``.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -34,7 +38,11 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+import numpy as np  # noqa: E402
+
 from benchmarks._reference import print_reference  # noqa: E402
+from cagesim.physics.world import PhysicsSettings, build_world  # noqa: E402
+from cagesim.scenario import Scenario  # noqa: E402
 from cagesim.validation.energy_campaign import DEFAULT_SHAKERS, validate_energy  # noqa: E402
 from cagesim.validation.power import wilson  # noqa: E402
 
@@ -42,6 +50,31 @@ from cagesim.validation.power import wilson  # noqa: E402
 def _rate(k: int, n: int) -> str:
     lo, hi = wilson(k, n) if n else (0.0, 1.0)
     return f"{k}/{n} = {100 * k / max(n, 1):.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]"
+
+
+def _free(path: Path) -> str:
+    """The scenario's free robot: ``[energy] free`` when it names a robot, else the last robot (as the campaign)."""
+    sc = Scenario.load(path)
+    name = str(sc.energy.get("free", ""))
+    return name if name in sc.robot_names else sc.robot_names[-1]
+
+
+def near_design(path: Path, n: int) -> np.ndarray:
+    """``n`` placements of the free robot around the scenario's (as the physics places it): rings of
+    radius 0.02, 0.04, 0.06 … D, 8 directions each, the first ring turned by 22.5°, and so on
+    (those on the part or on a robot are skipped by the campaign)."""
+    sc = Scenario.load(path)
+    settings = PhysicsSettings.derive(sc.polygon, sc.radius, **dict(sc.physics))
+    w = build_world(sc.polygon, sc.robots, sc.radius, settings, field=tuple(sc.energy.get("field", (0.0, -1.0))))
+    c = np.asarray(w.robots, dtype=float).reshape(-1, 2)[sc.robot_names.index(_free(path))]
+    D = float(sc.polygon.diameter)
+    pts = []
+    for k in range(n):
+        ring, j = divmod(k, 8)
+        ang = 2 * math.pi * j / 8 + (math.pi / 8 if ring % 2 == 0 else 0.0)
+        rho = 0.02 * D * (ring + 1)
+        pts.append((c[0] + rho * math.cos(ang), c[1] + rho * math.sin(ang)))
+    return np.array(pts, dtype=float)
 
 
 def main() -> int:
@@ -53,6 +86,7 @@ def main() -> int:
     ap.add_argument("--shaker", default="+".join(DEFAULT_SHAKERS), help="shaker names joined by + (trial k uses the k-th in turn)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--replay", action="store_true", help="also replay the upper bound's path at every level (slow: up to ~90 T each)")
+    ap.add_argument("--design", default="sample", help="sample (draws near the part, default) or near (a ring design around the scenario's free robot)")
     ap.add_argument("--quick", action="store_true", help="2 draws, 2 trials, 1 T: a smoke run")
     args = ap.parse_args()
     if args.quick:
@@ -61,6 +95,8 @@ def main() -> int:
     if args.scenarios:
         paths = [p for p in paths if p.stem in args.scenarios.split(",")]
     shakers = tuple(args.shaker.split("+"))
+    if args.design not in ("sample", "near"):
+        ap.error(f"--design: sample or near, got {args.design!r}")
     print(f"energy coverage: {len(paths)} scenarios, the scenario's placement + {args.samples} draws near the part, {args.trials} shaking trials "
           f"per level and placement, {args.max_time:g} T, shaker {args.shaker}, replay {'on' if args.replay else 'off'}, serial; "
           f"load average {os.getloadavg()[0]:.2f}")
@@ -70,8 +106,9 @@ def main() -> int:
     rows = []
     for path in paths:
         t0 = time.process_time()
+        placements = "sample" if args.design == "sample" else near_design(path, args.samples)
         rep = validate_energy(path, trials=args.trials, seed=args.seed, max_time=args.max_time, shakers=shakers, replay=args.replay,
-                              placements="sample", samples=args.samples)
+                              placements=placements, samples=args.samples, free=_free(path))
         cpu = time.process_time() - t0
         side = {(s.placement, s.level.index): s.level.side for s in rep.levels}
         shake = [t for t in rep.trials if t.kind == "shake"]

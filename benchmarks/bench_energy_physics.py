@@ -7,7 +7,7 @@ For each scenario :func:`cagesim.validation.energy_campaign.validate_energy` com
 ``escape_energy`` once (robots and radius as the physics places them), then runs energy-budgeted
 trials at ``E_inject`` = 0.5, 0.8, 1.0 × ``lower · (1 − δ₀)`` and 1.0, 1.5, 3.0 × ``upper · (1 + δ₀)``
 (δ₀ = 0.05; a part caged at every energy gets the levels as fractions of ``g · D``, all below):
-theory-free shaking cycling through random, ou, sweep, twist, and one path replay per level.
+theory-free shaking with the energy campaigns' default shaker (:data:`~cagesim.validation.energy_campaign.DEFAULT_SHAKERS`, ``budget-pump``; before issue 21 the cycle random, ou, sweep, twist) and one path replay per level.
 
 Printed: per scenario the bounds and the levels; then the goal figures — escapes below
 ``lower · (1 − δ)`` with the measured δ (goal 0; any is a finding, listed with trial ids),

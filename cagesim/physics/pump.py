@@ -13,7 +13,9 @@ budgets (``benchmarks/measure_energy_shakers.py``): a trial may end from ``min_f
 max_time`` on, once the part has entered no new cell of its pose grid (cells of ``cell · D``)
 for ``patience`` T, and runs at most ``extend · max_time``. Under a budget the part soon moves
 through everything its energy lets it reach; a trial that has stopped finding new cells is
-ended instead of being run to a fixed length.
+ended instead of being run to a fixed length. And it pumps with ``fill = 1``: whenever the part
+moves and its energy is below the budget (the gate still cuts at the budget), so the budget is
+spent at once and kept, the random pulses coming only when the part is at rest.
 
 Theory-free like every shaker: the constructors take scalars, :meth:`start` the world and the
 generator, :meth:`wrench` the world and the time; the budget is the trial's own input
@@ -78,9 +80,10 @@ class FastPumpShaker(EnergyPumpShaker):
 def BudgetPumpShaker(
     cell: float = BUDGET_EXPLORATION.cell, patience: float = BUDGET_EXPLORATION.patience,
     min_fraction: float = BUDGET_EXPLORATION.min_fraction, extend: float = BUDGET_EXPLORATION.extend,
-    fill: float = 0.9, force_scale: float = 4.0, torque_scale: float = 4.0,
+    fill: float = 1.0, force_scale: float = 4.0, torque_scale: float = 4.0,
 ) -> Exploring:
-    """:class:`FastPumpShaker` (``fill``, ``force_scale``, ``torque_scale``) with the adaptive trial
+    """:class:`FastPumpShaker` (``fill``, ``force_scale``, ``torque_scale``; ``fill = 1``: it pumps
+    whenever the part moves below the budget, the random pulses only at rest) with the adaptive trial
     length :class:`~cagesim.physics.explore.Exploration` (``cell``, ``patience``, ``min_fraction``,
     ``extend``; defaults :data:`BUDGET_EXPLORATION`): the energy campaigns' default shaker."""
     pump = FastPumpShaker(force_scale=force_scale, torque_scale=torque_scale, fill=fill)

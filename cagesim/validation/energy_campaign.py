@@ -796,7 +796,7 @@ def validate_energy(
     samples : int, optional
         Draws for ``placements="sample"`` (default ``[sampling] samples`` or 400).
     free : str, optional
-        The robot the sweep moves (default ``[validation] free`` if it names a robot, else the last robot).
+        The robot the sweep moves (default ``[energy] free``, else ``[validation] free``, if it names a robot, else the last robot).
     resume : bool
         Continue the campaign recorded in ``log`` after a crash or kill -9 (the resumed log
         and report equal an uninterrupted run's, byte for byte).
@@ -821,7 +821,7 @@ def validate_energy(
         raise UsageError(f"{sc.path or sc.name}: the scenario gives no robots")
     settings = CampaignSettings(
         samples=int(samples if samples is not None else sc.sampling.get("samples", 400)), trials=int(trials), seed=int(seed), max_time=float(max_time),
-        shaker=shakers[0] if shakers and shakers[0] in SHAKERS else "random", free=str(free or sc.validation.get("free", "c")), theory="energy",
+        shaker=shakers[0] if shakers and shakers[0] in SHAKERS else "random", free=str(free or sc.energy.get("free") or sc.validation.get("free", "c")), theory="energy",
     )
     runner = backend or SerialBackend()
     plan = plan_energy(sc, settings, "", runner, None, field=field, levels=levels, delta=delta, shakers=shakers, replay=replay,
@@ -922,9 +922,9 @@ def _report(name: str, plan: Plan, common: Any, records: Sequence[Any]) -> Energ
     # the measured δ of each placement (its own trials): a placement with a small budget, where the
     # physics' slack weighs more, does not loosen the test at the others (one placement: δ itself)
     delta_of = [0.0] * len(labels)
-    for t in valid:
-        if t.e_inject > 0:
-            delta_of[t.placement] = max(delta_of[t.placement], t.slack(g) / t.e_inject)
+    for tr in valid:
+        if tr.e_inject > 0:
+            delta_of[tr.placement] = max(delta_of[tr.placement], tr.slack(g) / tr.e_inject)
     escapes_below = sum(1 for t in trials if t.escaped and t.e_inject < lower_of[t.placement] * (1.0 - delta_of[t.placement]))
     side = {(p, lv.index): lv for p, lvls in enumerate(per) for lv in lvls}
     above = [t for t in valid if side[(t.placement, t.level)].side == "above"]
