@@ -76,46 +76,52 @@ def main() -> int:
             print(f"{p.stem}: caged at every energy (skipped)")
             continue
         work.append((p.stem, sc, lo, up))
-    print(f"{len(work)} scenarios, {args.trials} trials per level and shaker, {args.max_time:g} T unless @T, serial")
-    cpu0 = None
-    for spec in args.shakers.split(","):
+    print(f"{len(work)} scenarios, {args.trials} trials per level and shaker, {args.max_time:g} T unless @T, serial, "
+          "the specs interleaved trial by trial (a shared machine's load weighs on all alike)")
+    specs = args.shakers.split(",")
+    parsed = []
+    for spec in specs:
         name, _, t = spec.partition("@")
-        members = name.split("+")
-        tmax = float(t) if t else args.max_time
-        acc = {f: [0, 0] for f in ABOVE}
-        below = [0, 0]
-        cpu = 0.0
-        simt = [0.0, 0]
-        rows = []
-        for stem, sc, lo, up in work:
-            w = _world(sc)
-            cells = []
-            for li, (side, factor) in enumerate([("below", float(f)) for f in args.below.split(",")] + [("above", f) for f in ABOVE]):
-                budget = lo * (1 - DELTA0) * factor if side == "below" else up * (1 + DELTA0) * factor
-                k = 0
-                for j in range(args.trials):
+        parsed.append((name, name.split("+"), float(t) if t else args.max_time))
+    acc = {spec: {f: [0, 0] for f in ABOVE} for spec in specs}
+    below = {spec: [0, 0] for spec in specs}
+    cpu = dict.fromkeys(specs, 0.0)
+    simt = {spec: [0.0, 0] for spec in specs}
+    rows: dict[str, list[str]] = {spec: [] for spec in specs}
+    levels = [("below", float(f)) for f in args.below.split(",")] + [("above", f) for f in ABOVE]
+    for stem, sc, lo, up in work:
+        w = _world(sc)
+        cells: dict[str, list[str]] = {spec: [] for spec in specs}
+        for li, (side, factor) in enumerate(levels):
+            budget = lo * (1 - DELTA0) * factor if side == "below" else up * (1 + DELTA0) * factor
+            k = dict.fromkeys(specs, 0)
+            for j in range(args.trials):
+                for spec, (name, members, tmax) in zip(specs, parsed):
                     t0 = time.process_time()
                     r = run_trial(w, build(members[j % len(members)]), trial_seed(0, li, j), tmax, energy_budget=budget)
-                    cpu += time.process_time() - t0
-                    simt[0] += r.sim_time
-                    simt[1] += 1
+                    cpu[spec] += time.process_time() - t0
+                    simt[spec][0] += r.sim_time
+                    simt[spec][1] += 1
                     esc = r.outcome.value == "escaped"
-                    k += esc
+                    k[spec] += esc
                     if side == "below" and esc:
                         print(f"  FINDING {stem} {name}: escape below lower*(1-delta0) at E={budget:.4g}, trial {j}")
+            for spec in specs:
                 if side == "below":
-                    below[0] += k
-                    below[1] += args.trials
+                    below[spec][0] += k[spec]
+                    below[spec][1] += args.trials
                 else:
-                    acc[factor][0] += k
-                    acc[factor][1] += args.trials
-                    cells.append(f"{factor:g}x {k}/{args.trials}")
-            rows.append(f"{stem} {' '.join(cells)}")
-        cpu0 = cpu if cpu0 is None else cpu0
-        print(f"{spec}: " + "; ".join(f"{f:g}x upper {_ci(*acc[f])}" for f in ABOVE)
-              + f"; escapes below lower*(1-delta0) {below[0]}/{below[1]}; mean trial {simt[0] / max(simt[1], 1):.2f} T; "
-              + f"CPU {cpu:.1f} s ({cpu / cpu0:.2f} x the first)", flush=True)
-        print("    " + " | ".join(rows), flush=True)
+                    acc[spec][factor][0] += k[spec]
+                    acc[spec][factor][1] += args.trials
+                    cells[spec].append(f"{factor:g}x {k[spec]}/{args.trials}")
+        for spec in specs:
+            rows[spec].append(f"{stem} {' '.join(cells[spec])}")
+    cpu0 = cpu[specs[0]]
+    for spec in specs:
+        print(f"{spec}: " + "; ".join(f"{f:g}x upper {_ci(*acc[spec][f])}" for f in ABOVE)
+              + f"; escapes below lower*(1-delta0) {below[spec][0]}/{below[spec][1]}; mean trial {simt[spec][0] / max(simt[spec][1], 1):.2f} T; "
+              + f"CPU {cpu[spec]:.1f} s ({cpu[spec] / cpu0:.2f} x the first)", flush=True)
+        print("    " + " | ".join(rows[spec]), flush=True)
     return 0
 
 
