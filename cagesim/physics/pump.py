@@ -4,8 +4,8 @@
 pumps along the motion while ``E_mech < fill · E_inject`` and draws the baseline's random pulses
 otherwise — with the body's state read through Chipmunk directly before every substep (the same
 doubles as ``body.velocity`` / ``.angular_velocity`` / ``.position``, without pymunk's ``Vec2d``
-wrappers). It gives the same wrenches, so the same trials, bit for bit; only faster (the pump's
-state read was about half of its trial's CPU).
+wrappers). It gives the same wrenches, so the same trials, bit for bit; only faster (measured:
+``explore-pump``'s trials on disc_on_three in 0.77 × its CPU).
 
 :func:`BudgetPumpShaker` (registry name ``budget-pump``, :data:`~cagesim.physics.shakers_theory_free.SHAKERS`)
 wraps it in an :class:`~cagesim.physics.explore.Exploring` with the rule measured for energy
@@ -13,9 +13,15 @@ budgets (``benchmarks/measure_energy_shakers.py``): a trial may end from ``min_f
 max_time`` on, once the part has entered no new cell of its pose grid (cells of ``cell · D``)
 for ``patience`` T, and runs at most ``extend · max_time``. Under a budget the part soon moves
 through everything its energy lets it reach; a trial that has stopped finding new cells is
-ended instead of being run to a fixed length. And it pumps with ``fill = 1``: whenever the part
-moves and its energy is below the budget (the gate still cuts at the budget), so the budget is
-spent at once and kept, the random pulses coming only when the part is at rest.
+ended instead of being run to a fixed length.
+
+Measured (``benchmarks/measure_energy_shakers.py --scenarios disc_on_three,rectangle_two_fingers,u_hanging
+--trials 12 --below 0.5,0.8,1.0``, the shakers interleaved trial by trial, CPU against the energy
+campaigns' cycle before issue 21, random/ou/sweep/twist at 4 T: 3 % / 14 % / 56 % at 1 / 1.5 / 3 ×
+``upper · (1 + δ₀)``): ``budget-pump`` 6 % / 67 % / 100 % at 1.51 × its CPU; with ``fill = 1`` (it
+pumps whenever the part moves below the budget) 42 % / 86 % / 100 % at 2.28 ×; ``explore-pump``
+(patience 2 T, at least ``max_time``, at most 4 ×) 19 % / 94 % / 100 % at 3.7–4.3 ×. No escape below
+``lower · (1 − δ₀)`` in any of them (108 trials each).
 
 Theory-free like every shaker: the constructors take scalars, :meth:`start` the world and the
 generator, :meth:`wrench` the world and the time; the budget is the trial's own input
@@ -80,10 +86,11 @@ class FastPumpShaker(EnergyPumpShaker):
 def BudgetPumpShaker(
     cell: float = BUDGET_EXPLORATION.cell, patience: float = BUDGET_EXPLORATION.patience,
     min_fraction: float = BUDGET_EXPLORATION.min_fraction, extend: float = BUDGET_EXPLORATION.extend,
-    fill: float = 1.0, force_scale: float = 4.0, torque_scale: float = 4.0,
+    fill: float = 0.9, force_scale: float = 4.0, torque_scale: float = 4.0,
 ) -> Exploring:
     """:class:`FastPumpShaker` (``fill``, ``force_scale``, ``torque_scale``; ``fill = 1``: it pumps
-    whenever the part moves below the budget, the random pulses only at rest) with the adaptive trial
+    whenever the part moves below the budget, the random pulses only at rest — more escapes, more
+    CPU, see the module docstring) with the adaptive trial
     length :class:`~cagesim.physics.explore.Exploration` (``cell``, ``patience``, ``min_fraction``,
     ``extend``; defaults :data:`BUDGET_EXPLORATION`): the energy campaigns' default shaker."""
     pump = FastPumpShaker(force_scale=force_scale, torque_scale=torque_scale, fill=fill)

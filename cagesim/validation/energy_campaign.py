@@ -117,8 +117,9 @@ DEFAULT_BELOW: tuple[float, ...] = (0.5, 0.8, 1.0)
 DEFAULT_ABOVE: tuple[float, ...] = (1.0, 1.5, 3.0)
 #: Theory-free shakers the shaking trials cycle through (trial k of a level uses ``shakers[k % len]``):
 #: the energy pump with the adaptive trial length tuned for budgets (:func:`cagesim.physics.pump.BudgetPumpShaker`;
-#: measured with ``benchmarks/measure_energy_shakers.py``: at 1.4 × the CPU of the cycle random, ou,
-#: sweep, twist it escapes 67 % at 1.5 × and 100 % at 3 × ``upper · (1 + δ₀)``).
+#: measured with ``benchmarks/measure_energy_shakers.py``: at 1.5 × the CPU of the cycle random, ou,
+#: sweep, twist — this default before issue 21 — it escapes 67 % at 1.5 × and 100 % at 3 × ``upper · (1 + δ₀)``,
+#: against 14 % and 56 %).
 DEFAULT_SHAKERS: tuple[str, ...] = ("budget-pump",)
 #: Where the report goes in the log.
 REPORT_TOPIC = "/cagesim/energy/report"
