@@ -40,7 +40,10 @@ from cagesim.physics.explore import Exploration, Exploring
 from cagesim.physics.shakers_theory_free import SHAKERS, EnergyPumpShaker
 from cagesim.physics.world import World
 
-__all__ = ["FastPumpShaker", "BudgetPumpShaker", "BUDGET_EXPLORATION"]
+__all__ = ["FastPumpShaker", "BudgetPumpShaker", "BUDGET_EXPLORATION", "DEFAULT_ENERGY_SHAKER"]
+
+#: The registry name of the energy campaigns' default shaker (:data:`cagesim.validation.energy_campaign.DEFAULT_SHAKERS`).
+DEFAULT_ENERGY_SHAKER = "budget-pump"
 
 #: The adaptive-length rule of :func:`BudgetPumpShaker` (defaults measured, module docstring).
 BUDGET_EXPLORATION = Exploration(cell=0.05, patience=1.0, min_fraction=0.5, extend=2.0)
@@ -97,4 +100,4 @@ def BudgetPumpShaker(
     return Exploring(pump, Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend), name="budget-pump")
 
 
-SHAKERS["budget-pump"] = BudgetPumpShaker
+SHAKERS[DEFAULT_ENERGY_SHAKER] = BudgetPumpShaker

@@ -756,6 +756,3 @@ def make_shaker(name: str) -> Any:
         return SHAKERS[name]()
     except KeyError:
         raise ValueError(f"unknown shaker {name!r}; choose from {', '.join(SHAKERS)}") from None
-
-
-import cagesim.physics.pump  # noqa: E402,F401  (registers "budget-pump", the energy campaigns' shaker, in SHAKERS)

@@ -218,7 +218,7 @@ def _clearance_analysis(plan: Plan, records: Any) -> dict[str, Any]:
 
 
 #: The theories of the common pipeline, by :class:`Theory` (:mod:`cagesim.validation.energy_campaign`
-#: adds :attr:`Theory.ENERGY` when imported: ``validate_energy`` is its entry point).
+#: adds :attr:`Theory.ENERGY`; the package ``cagesim.validation`` imports it, so it is always there).
 THEORIES: dict[Theory, TheoryPlugin] = {
     Theory.ERICKSON: TheoryPlugin(_erickson_plugin),
     Theory.CAGE: TheoryPlugin(_cage_plugin),
@@ -252,8 +252,6 @@ def plan_campaign(
         From the analytic side (e.g. a fixed robot inside the part).
     """
     theory, reason = choose_theory(scenario, settings)
-    if theory not in THEORIES and theory is Theory.ENERGY:
-        import cagesim.validation.energy_campaign  # noqa: F401  (registers the energy theory)
     return THEORIES[theory].plan(scenario, settings, reason, backend, on_verdict, **options)
 
 

@@ -80,6 +80,7 @@ from analytic.field import DEFAULT_FIELD, parse_field
 from cagesim.errors import UsageError
 from cagesim.jsonable import to_jsonable
 from cagesim.physics.adversary import AdversarialShaker
+from cagesim.physics.pump import DEFAULT_ENERGY_SHAKER
 from cagesim.physics.shakers_theory_free import SHAKERS
 from cagesim.physics.trial import Outcome
 from cagesim.physics.world import PhysicsSettings, build_world
@@ -120,7 +121,7 @@ DEFAULT_ABOVE: tuple[float, ...] = (1.0, 1.5, 3.0)
 #: measured with ``benchmarks/measure_energy_shakers.py``: at 1.5 × the CPU of the cycle random, ou,
 #: sweep, twist — this default before issue 21 — it escapes 67 % at 1.5 × and 100 % at 3 × ``upper · (1 + δ₀)``,
 #: against 14 % and 56 %).
-DEFAULT_SHAKERS: tuple[str, ...] = ("budget-pump",)
+DEFAULT_SHAKERS: tuple[str, ...] = (DEFAULT_ENERGY_SHAKER,)
 #: Where the report goes in the log.
 REPORT_TOPIC = "/cagesim/energy/report"
 

@@ -186,11 +186,11 @@ def validate(
     """
     sc = _load(scenario)
     if theory == "energy" or (theory is None and sc.validation.get("theory") == "energy"):
-        from cagesim.validation.energy_campaign import DEFAULT_SHAKERS
+        from cagesim.physics.pump import DEFAULT_ENERGY_SHAKER
 
         trials = trials if trials is not None or "trials" in sc.validation else 8  # validate_energy's defaults
         max_time = max_time if max_time is not None or "max_time" in sc.validation else 4.0
-        shaker = shaker if shaker is not None or "shaker" in sc.validation else DEFAULT_SHAKERS[0]
+        shaker = shaker if shaker is not None or "shaker" in sc.validation else DEFAULT_ENERGY_SHAKER
     settings = CampaignSettings.from_scenario(
         sc, samples=samples, trials=trials, seed=seed, max_time=max_time, resolution=resolution,
         shaker=shaker, uniform_share=uniform_share, stress=stress, free=free, theory=theory, tolerance=tolerance,
