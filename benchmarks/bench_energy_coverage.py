@@ -23,6 +23,12 @@ the theory-free escape rates at 1×, 1.5×, 3× ``upper · (1 + δ₀)`` pooled 
 ``--design near``: instead of draws near the part, ``--samples`` placements on rings around the
 scenario's free robot (for scenarios where most draws near the part hold nothing, e.g. a
 finger of the rectangle moved anywhere near it). The free robot: ``[energy] free``.
+
+Measured (issue 21, budget-pump, 4 T, on the shared 2-core machine, load ~8-10):
+``--scenarios disc_on_three --samples 12 --trials 16``: 11 placements, 1,056 trials (528 below),
+0 escapes below lower·(1 − δ), δ 0.0098, 23 % / 76 % / 99 % at 1 / 1.5 / 3 × upper·(1 + δ₀), 147 s CPU;
+``--scenarios rectangle_two_fingers --design near --samples 28 --trials 16``: 12 placements,
+1,152 trials (576 below), 0, δ 0.0076, 10 % / 79 % / 100 %, 181 s CPU.
 """
 
 from __future__ import annotations
