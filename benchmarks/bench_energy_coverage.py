@@ -28,7 +28,11 @@ Measured (issue 21, budget-pump, 4 T, on the shared 2-core machine, load ~8-10):
 ``--scenarios disc_on_three --samples 12 --trials 16``: 11 placements, 1,056 trials (528 below),
 0 escapes below lower·(1 − δ), δ 0.0098, 23 % / 76 % / 99 % at 1 / 1.5 / 3 × upper·(1 + δ₀), 147 s CPU;
 ``--scenarios rectangle_two_fingers --design near --samples 28 --trials 16``: 12 placements,
-1,152 trials (576 below), 0, δ 0.0076, 10 % / 79 % / 100 %, 181 s CPU.
+1,152 trials (576 below), 0, δ 0.0076, 10 % / 79 % / 100 %, 181 s CPU;
+``--scenarios parallel_jaw --design near --samples 24 --trials 16``: 11 placements, 1,056 trials
+(528 below), 0, δ 0.011, 5 % / 46 % / 100 %, 226 s CPU (escape_energy 110 s of it);
+``--scenarios u_hanging --design near --samples 24 --trials 16``: only 6 placements hold the U
+(576 trials, 288 below), 0, δ 0.0070, 0 % / 58 % / 91 %, 147 s CPU. four_disc_L not run.
 """
 
 from __future__ import annotations
