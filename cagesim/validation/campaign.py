@@ -162,13 +162,16 @@ def choose_theory(scenario: Scenario, settings: CampaignSettings) -> tuple[Theor
     ``auto``: Erickson's capture region when the free robot is ``c``, the only other robots
     are ``a`` and ``b`` and they touch the convex part (judged at the scenario radius);
     otherwise the general verifier. ``erickson`` insists (a :class:`ScenarioError` names the
-    reason when it does not apply); ``cage`` always takes the general verifier.
+    reason when it does not apply); ``cage`` always takes the general verifier; ``clearance`` and
+    ``energy`` take theirs.
 
     Raises
     ------
     ScenarioError
         The free robot is not a robot of the scenario, or ``erickson`` cannot apply.
     """
+    if settings.theory == "energy":  # escape energy under a field (the free robot: plan_energy's)
+        return Theory.ENERGY, "the energy theory was asked for"
     free, fixed_names = free_robot(scenario, settings.free)
     if settings.theory == "clearance":
         return Theory.CLEARANCE, "the clearance theory was asked for"
@@ -215,7 +218,7 @@ def _clearance_analysis(plan: Plan, records: Any) -> dict[str, Any]:
 
 
 #: The theories of the common pipeline, by :class:`Theory` (:mod:`cagesim.validation.energy_campaign`
-#: adds :attr:`Theory.ENERGY` when imported: ``validate_energy`` is its entry point).
+#: adds :attr:`Theory.ENERGY`; the package ``cagesim.validation`` imports it, so it is always there).
 THEORIES: dict[Theory, TheoryPlugin] = {
     Theory.ERICKSON: TheoryPlugin(_erickson_plugin),
     Theory.CAGE: TheoryPlugin(_cage_plugin),

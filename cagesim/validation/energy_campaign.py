@@ -80,6 +80,7 @@ from analytic.field import DEFAULT_FIELD, parse_field
 from cagesim.errors import UsageError
 from cagesim.jsonable import to_jsonable
 from cagesim.physics.adversary import AdversarialShaker
+from cagesim.physics.pump import DEFAULT_ENERGY_SHAKER
 from cagesim.physics.shakers_theory_free import SHAKERS
 from cagesim.physics.trial import Outcome
 from cagesim.physics.world import PhysicsSettings, build_world
@@ -116,8 +117,11 @@ DEFAULT_BELOW: tuple[float, ...] = (0.5, 0.8, 1.0)
 #: Levels above: multiples of ``upper · (1 + δ₀)``.
 DEFAULT_ABOVE: tuple[float, ...] = (1.0, 1.5, 3.0)
 #: Theory-free shakers the shaking trials cycle through (trial k of a level uses ``shakers[k % len]``):
-#: the energy pump with the adaptive trial length (``benchmarks/measure_energy_shakers.py``).
-DEFAULT_SHAKERS: tuple[str, ...] = ("explore-pump",)
+#: the energy pump with the adaptive trial length tuned for budgets (:func:`cagesim.physics.pump.BudgetPumpShaker`;
+#: measured with ``benchmarks/measure_energy_shakers.py``: at 1.5 × the CPU of the cycle random, ou,
+#: sweep, twist — this default before issue 21 — it escapes 67 % at 1.5 × and 100 % at 3 × ``upper · (1 + δ₀)``,
+#: against 14 % and 56 %).
+DEFAULT_SHAKERS: tuple[str, ...] = (DEFAULT_ENERGY_SHAKER,)
 #: Where the report goes in the log.
 REPORT_TOPIC = "/cagesim/energy/report"
 
@@ -314,7 +318,9 @@ class EnergyReport:
     contradictions : tuple of EnergyTrial
         Escapes with ``E_inject < lower``.
     escapes_below : int
-        Escapes at levels with ``E_inject < lower · (1 − δ)`` (measured δ): the goal is 0.
+        Escapes at levels with ``E_inject < lower · (1 − δ)`` (measured δ): the goal is 0. With
+        several placements, each placement's own ``lower`` and measured δ (the largest
+        ``slack / E_inject`` of its trials; :attr:`delta` is the largest of them).
     replay_escape_rate : float or None
         Share of the replays above ``upper · (1 + δ₀)`` that escaped (None: no replay above).
     shaking_escape_rate_above : float or None
@@ -403,7 +409,12 @@ def _field_of(sc: Scenario, field: Any) -> tuple[float, float]:
     return parse_field(field, where="field", nonzero=True)
 
 
-def _levels(lower: float, upper: float, scale: float, delta: float, below: Sequence[float], above: Sequence[float]) -> list[EnergyLevel]:
+def _levels(
+    lower: float, upper: float, scale: float, delta: float, below: Sequence[float], above: Sequence[float], resolution: float = 0.0
+) -> list[EnergyLevel]:
+    """The levels of one placement. A placement the part falls out of (``upper ≤ resolution``, the
+    bounds' tolerance ``tolerance · g · D``: it leaves at no energy the bounds can tell from 0) gets
+    no level above: it would escape at any budget and make the escape rates above say nothing."""
     out: list[EnergyLevel] = []
     if math.isinf(lower):  # caged at every energy: all levels are below, as fractions of g·D
         for k in sorted(set(below) | set(above)):
@@ -413,7 +424,7 @@ def _levels(lower: float, upper: float, scale: float, delta: float, below: Seque
     for k in sorted(below):
         if ref_lo > 0:
             out.append(EnergyLevel(len(out), float(k * ref_lo), "below", float(k)))
-    if math.isfinite(upper) and upper > 0:  # a placement the part falls out of (upper = 0) gets no level above
+    if math.isfinite(upper) and upper > max(resolution, 0.0):  # a placement the part falls out of gets no level above
         ref_up = upper * (1.0 + delta)
         for k in sorted(above):
             out.append(EnergyLevel(len(out), float(k * ref_up), "above", float(k)))
@@ -630,7 +641,7 @@ def plan_energy(
     per_placement: list[tuple[EnergyLevel, ...]] = []
     point_of: list[tuple[int, int]] = []
     for p, (c, lab) in enumerate(zip(where, labels)):
-        lvls = _levels(lab.lower, lab.upper, lab.scale, delta, below, above) if absolute is None else _placed(lab.lower, lab.upper, lab.scale, delta, absolute)
+        lvls = _levels(lab.lower, lab.upper, lab.scale, delta, below, above, lab.tolerance * lab.scale) if absolute is None else _placed(lab.lower, lab.upper, lab.scale, delta, absolute)
         per_placement.append(tuple(lvls))
         sh = None
         if replay and lab.path is not None:
@@ -689,8 +700,18 @@ def _energy_plugin(scenario: Scenario, settings: CampaignSettings, reason: str, 
     return plan_energy(scenario, settings, reason, backend, on_verdict, **options)
 
 
-# the energy theory in the common pipeline's registry (its report goes on REPORT_TOPIC, written by validate_energy)
-THEORIES[Theory.ENERGY] = TheoryPlugin(_energy_plugin)
+def _energy_analysis(plan: Plan, records: Any) -> dict[str, Any]:
+    """The energy section of the common report (:attr:`ValidationReport.theory_section`): the
+    :class:`EnergyReport` as a dict without its timings and its trial list (the log keeps those
+    on :data:`REPORT_TOPIC` and the trial records), and without the common power section it
+    repeats."""
+    d = _report(plan.info.scenario, plan, None, records).to_dict(timing=False)
+    d.pop("trials")
+    return d
+
+
+# the energy theory in the common pipeline's registry (its full report goes on REPORT_TOPIC, written by validate_energy)
+THEORIES[Theory.ENERGY] = TheoryPlugin(_energy_plugin, _energy_analysis)
 
 
 def cage_domain_of(scenario: Scenario, fixed: np.ndarray) -> tuple[float, float, float, float]:
@@ -777,7 +798,7 @@ def validate_energy(
     samples : int, optional
         Draws for ``placements="sample"`` (default ``[sampling] samples`` or 400).
     free : str, optional
-        The robot the sweep moves (default ``[validation] free`` if it names a robot, else the last robot).
+        The robot the sweep moves (default ``[energy] free``, else ``[validation] free``, if it names a robot, else the last robot).
     resume : bool
         Continue the campaign recorded in ``log`` after a crash or kill -9 (the resumed log
         and report equal an uninterrupted run's, byte for byte).
@@ -802,7 +823,7 @@ def validate_energy(
         raise UsageError(f"{sc.path or sc.name}: the scenario gives no robots")
     settings = CampaignSettings(
         samples=int(samples if samples is not None else sc.sampling.get("samples", 400)), trials=int(trials), seed=int(seed), max_time=float(max_time),
-        shaker=shakers[0] if shakers and shakers[0] in SHAKERS else "random", free=str(free or sc.validation.get("free", "c")), theory="energy",
+        shaker=shakers[0] if shakers and shakers[0] in SHAKERS else "random", free=str(free or sc.energy.get("free") or sc.validation.get("free", "c")), theory="energy",
     )
     runner = backend or SerialBackend()
     plan = plan_energy(sc, settings, "", runner, None, field=field, levels=levels, delta=delta, shakers=shakers, replay=replay,
@@ -860,6 +881,10 @@ def energy_log_extras(plan: Plan) -> dict[str, Any]:
 
 def energy_report(sc: Scenario, plan: Plan, common: Any, records: Sequence[Any]) -> EnergyReport:
     """The :class:`EnergyReport` of a campaign from its plan and trial records (order irrelevant)."""
+    return _report(sc.name, plan, common, records)
+
+
+def _report(name: str, plan: Plan, common: Any, records: Sequence[Any]) -> EnergyReport:
     f = plan.extra["field"]
     g = float(np.hypot(*f))
     labels: Sequence[EnergyLabel] = plan.extra["labels"]
@@ -896,14 +921,20 @@ def energy_report(sc: Scenario, plan: Plan, common: Any, records: Sequence[Any])
             ))
     lower_of = [lab.lower for lab in labels]
     contradictions = tuple(t for t in trials if t.escaped and t.e_inject < lower_of[t.placement])
-    escapes_below = sum(1 for t in trials if t.escaped and t.e_inject < lower_of[t.placement] * (1.0 - measured))
+    # the measured δ of each placement (its own trials): a placement with a small budget, where the
+    # physics' slack weighs more, does not loosen the test at the others (one placement: δ itself)
+    delta_of = [0.0] * len(labels)
+    for tr in valid:
+        if tr.e_inject > 0:
+            delta_of[tr.placement] = max(delta_of[tr.placement], tr.slack(g) / tr.e_inject)
+    escapes_below = sum(1 for t in trials if t.escaped and t.e_inject < lower_of[t.placement] * (1.0 - delta_of[t.placement]))
     side = {(p, lv.index): lv for p, lvls in enumerate(per) for lv in lvls}
     above = [t for t in valid if side[(t.placement, t.level)].side == "above"]
     rep_above = [t for t in above if t.kind == "replay"]
     shake_above = [t for t in above if t.kind == "shake"]
     lab0 = labels[0]
     return EnergyReport(
-        scenario=sc.name, field=f, status=lab0.status, lower=float(lab0.lower), upper=float(lab0.upper), saddle=lab0.saddle,
+        scenario=name, field=f, status=lab0.status, lower=float(lab0.lower), upper=float(lab0.upper), saddle=lab0.saddle,
         radius=float(plan.context.radius), delta_nominal=delta, delta=float(measured), levels=tuple(summaries), trials=tuple(trials),
         contradictions=contradictions, escapes_below=escapes_below,
         replay_escape_rate=(sum(t.escaped for t in rep_above) / len(rep_above)) if rep_above else None,
