@@ -1,6 +1,7 @@
 """The pymunk harness: worlds scaled to the part (optionally under a constant field), shakers,
 energy-budgeted trials, and a rigorous escape test."""
 
+import cagesim.physics.passage  # noqa: F401  (registers novelty-turn, explore-turn, passage, explore-passage in SHAKERS)
 import cagesim.physics.pump  # noqa: F401  (registers "budget-pump", the energy campaigns' shaker, in SHAKERS)
 from cagesim.physics.adversary import AdversarialShaker
 from cagesim.physics.budget import BudgetGate

@@ -49,7 +49,7 @@ from typing import Any
 import numpy as np
 
 from cagesim.physics.explore import Exploration, Exploring
-from cagesim.physics.shakers import Pulse
+from cagesim.physics.shakers_theory_free import SHAKERS, NoveltyShaker
 from cagesim.physics.world import World
 
 __all__ = ["TurnNoveltyShaker", "PassageShaker", "ExploringPassageShaker", "ExploringTurnShaker", "contacts"]
@@ -83,7 +83,7 @@ def _check(name: str, v: float, positive: bool = False) -> float:
     return v
 
 
-class TurnNoveltyShaker:
+class TurnNoveltyShaker(NoveltyShaker):
     """:class:`~cagesim.physics.shakers_theory_free.NoveltyShaker`'s search with its cells of ``θ``
     taken modulo a turn: a pose and the same pose one turn later are the same configuration, so a
     part that spins round is steered to what it has not seen instead of spinning on.
@@ -111,39 +111,9 @@ class TurnNoveltyShaker:
 
     name = "novelty-turn"
 
-    def __init__(
-        self, force_scale: float = 4.0, torque_scale: float = 4.0, period: float = 0.3, cell: float = 0.04, candidates: int = 8,
-        lookahead: float = 1.5,
-    ) -> None:
-        self.force_scale = _check("force_scale", force_scale)
-        self.torque_scale = _check("torque_scale", torque_scale)
-        self.period = _check("period", period, positive=True)
-        self.cell = _check("cell", cell, positive=True)
-        if int(candidates) < 1:
-            raise ValueError(f"candidates should be >= 1, got {candidates}")
-        self.candidates = int(candidates)
-        self.lookahead = _check("lookahead", lookahead, positive=True)
-        self.pulses: list[Pulse] = []
-
-    def params(self) -> dict[str, Any]:
-        """Constructor parameters (for logs)."""
-        return {
-            "kind": self.name, "force_scale": self.force_scale, "torque_scale": self.torque_scale, "period": self.period,
-            "cell": self.cell, "candidates": self.candidates, "lookahead": self.lookahead,
-        }
-
     def start(self, world: World, rng: np.random.Generator) -> None:
-        s = world.settings
-        self._rng = rng
-        self._F = self.force_scale * s.mass * s.max_speed
-        self._G = self.torque_scale * s.moment * s.max_angular_speed
-        self._end = -math.inf
-        self._current: tuple[float, float, float] = (0.0, 0.0, 0.0)
-        self.pulses = []
-        self._h = self.cell * float(s.diameter)
-        self._R = float(world.circumradius)
+        super().start(world, rng)
         self._turn = 2.0 * math.pi * self._R  # R · 2π: the cells' θ axis wraps there
-        self._visits: dict[tuple[int, int, int], int] = {}
 
     def restart(self, world: World, t: float) -> None:
         """After a restart from a visited pose (:mod:`cagesim.physics.explore`): decide afresh now."""
@@ -152,43 +122,6 @@ class TurnNoveltyShaker:
     def _key(self, x: float, y: float, rt: float) -> tuple[int, int, int]:
         h = self._h
         return (math.floor(x / h), math.floor(y / h), math.floor((rt % self._turn) / h))
-
-    def _hold(self, duration: float, wrench: tuple[float, float, float], t: float) -> tuple[float, float, float]:
-        start = t if self._end == -math.inf else self._end
-        self._end = start + duration
-        while self._end <= t:  # pragma: no cover - only if a caller skips ahead in time
-            self._end += duration
-        self._current = wrench
-        self.pulses.append(Pulse(start, self._end, *wrench))
-        return wrench
-
-    def _rng_now(self) -> np.random.Generator:
-        rng = getattr(self, "_rng", None)
-        if rng is None:
-            raise RuntimeError(f"{type(self).__name__}.wrench called before start()")
-        return rng
-
-    def wrench(self, world: World, t: float) -> tuple[float, float, float]:
-        if t < self._end:
-            return self._current
-        rng = self._rng_now()
-        x, y, th = world.pose()
-        rt = self._R * th
-        key = self._key(x, y, rt)
-        self._visits[key] = self._visits.get(key, 0) + 1
-        d = rng.standard_normal((self.candidates, 3))
-        d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
-        order = rng.random(self.candidates)
-        step = self.lookahead * self._h
-        best, best_score = 0, (math.inf, math.inf)
-        for k in range(self.candidates):
-            score = (self._visits.get(self._key(x + step * d[k, 0], y + step * d[k, 1], rt + step * d[k, 2]), 0), float(order[k]))
-            if score < best_score:
-                best, best_score = k, score
-        dx, dy, dr = (float(v) for v in d[best])
-        n = math.hypot(dx, dy)
-        w = (self._F * dx / max(n, 1e-12) * min(1.0, 2.0 * n), self._F * dy / max(n, 1e-12) * min(1.0, 2.0 * n), self._G * max(-1.0, min(1.0, 2.0 * dr)))
-        return self._hold(self.period, w, t)
 
 
 class PassageShaker(TurnNoveltyShaker):
@@ -263,7 +196,7 @@ class PassageShaker(TurnNoveltyShaker):
     def wrench(self, world: World, t: float) -> tuple[float, float, float]:
         if t < self._end:
             return self._current
-        rng = self._rng_now()
+        rng = self._need_rng()
         x, y, th = world.pose()
         rt = self._R * th
         key = self._key(x, y, rt)
@@ -290,7 +223,7 @@ class PassageShaker(TurnNoveltyShaker):
         fx = self._F * (float(u[0]) + self.press * press[0])
         fy = self._F * (float(u[1]) + self.press * press[1])
         tq = self._G * max(-1.0, min(1.0, float(u[2])))
-        return self._hold(self.period, (fx, fy, tq), t)
+        return self._hold(self._start_of_next(t), self.period, (fx, fy, tq), t)
 
 
 def ExploringPassageShaker(cell: float = 0.05, patience: float = 1.0, min_fraction: float = 1.0, extend: float = 8.0, restarts: int = 6) -> Exploring:
@@ -321,3 +254,12 @@ def ExploringTurnShaker(cell: float = 0.05, patience: float = 1.0, min_fraction:
     rule = Exploration(cell=cell, patience=patience, min_fraction=min_fraction, extend=extend, restarts=restarts, wrap=True)
     return Exploring(TurnNoveltyShaker(), rule, name="explore-turn")
 
+
+SHAKERS.update(
+    {
+        "novelty-turn": TurnNoveltyShaker,
+        "explore-turn": ExploringTurnShaker,
+        "passage": PassageShaker,
+        "explore-passage": ExploringPassageShaker,
+    }
+)

@@ -35,7 +35,6 @@ import numpy as np
 from pymunk._chipmunk_cffi import lib as _lib  # the calls pymunk's Body properties make (see _chipmunk.py)
 
 from cagesim.physics.explore import Exploration, Exploring
-from cagesim.physics.passage import ExploringPassageShaker, ExploringTurnShaker, PassageShaker, TurnNoveltyShaker
 from cagesim.physics.shakers import Pulse, RandomWrenchShaker
 from cagesim.physics.world import World
 
@@ -736,10 +735,6 @@ SHAKERS: dict[str, Any] = {
     "explore": ExploringNoveltyShaker,
     "creep": CreepShaker,
     "explore-pump": ExploringPumpShaker,
-    "novelty-turn": TurnNoveltyShaker,
-    "explore-turn": ExploringTurnShaker,
-    "passage": PassageShaker,
-    "explore-passage": ExploringPassageShaker,
 }
 
 #: The default shaker of ``validate`` and ``simulate`` (chosen by measured discovery, see README):
