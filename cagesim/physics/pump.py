@@ -31,8 +31,6 @@ only the poses the part visits, the same on both sides of any boundary. Determin
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from pymunk._chipmunk_cffi import lib as _lib  # the calls pymunk's Body properties make (see _chipmunk.py)
 
@@ -60,30 +58,12 @@ class FastPumpShaker(EnergyPumpShaker):
         self._bp = world.body._body
         self._get_pos, self._get_vel, self._get_w = _lib.cpBodyGetPosition, _lib.cpBodyGetVelocity, _lib.cpBodyGetAngularVelocity
 
-    def wrench(self, world: World, t: float) -> tuple[float, float, float]:
-        target = self._target
-        if target is not None:
-            bp = self._bp
-            v = self._get_vel(bp)
-            om = self._get_w(bp)
-            p = self._get_pos(bp)
-            vx, vy = v.x, v.y
-            e = 0.5 * (vx * vx + vy * vy) + 0.5 * self._j_m * om * om - (self._ax * (p.x - self._x0) + self._ay * (p.y - self._y0))
-            sp = math.hypot(vx, vy)
-            if e < target and sp > self._slow:
-                self._end = -math.inf  # a random pulse in progress is dropped
-                k = self._F / sp
-                tq = math.copysign(self._G, om) if abs(om) * self._R > self._slow else 0.0
-                return (k * vx, k * vy, tq)
-        if t < self._end:
-            return self._current
-        rng = self._need_rng()
-        u = rng.random(4)
-        ang = 2.0 * math.pi * float(u[0])
-        level = self._F * (self.min_level + (1.0 - self.min_level) * float(u[1]))
-        tq = self._G * (2.0 * float(u[2]) - 1.0)
-        dur = self.min_duration + (self.max_duration - self.min_duration) * float(u[3])
-        return self._hold(t, dur, (level * math.cos(ang), level * math.sin(ang), tq), t)
+    def _state(self, world: World) -> tuple[float, float, float, float, float]:
+        """``(vx, vy, ω, x, y)`` read through Chipmunk directly (the same doubles as pymunk's)."""
+        bp = self._bp
+        v = self._get_vel(bp)
+        p = self._get_pos(bp)
+        return v.x, v.y, self._get_w(bp), p.x, p.y
 
 
 def BudgetPumpShaker(

@@ -610,13 +610,17 @@ class EnergyPumpShaker(_Scaled):
         self._R = float(world.circumradius)
         self._target = None if self.budget is None else self.fill * self.budget
 
+    def _state(self, world: World) -> tuple[float, float, float, float, float]:
+        """``(vx, vy, ω, x, y)`` of the part now (a subclass may read them faster)."""
+        body = world.body
+        vx, vy = body.velocity
+        x, y = body.position
+        return vx, vy, body.angular_velocity, x, y
+
     def wrench(self, world: World, t: float) -> tuple[float, float, float]:
         target = self._target
         if target is not None:
-            body = world.body
-            vx, vy = body.velocity
-            om = body.angular_velocity
-            x, y = body.position
+            vx, vy, om, x, y = self._state(world)
             e = 0.5 * (vx * vx + vy * vy) + 0.5 * self._j_m * om * om - (self._ax * (x - self._x0) + self._ay * (y - self._y0))
             sp = math.hypot(vx, vy)
             if e < target and sp > self._slow:
