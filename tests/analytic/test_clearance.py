@@ -29,6 +29,7 @@ from analytic import (
 )
 from analytic.cage.clearance import grown_obstacles
 from tests.analytic.cage_checks import hull_escaped, swept_collision_free
+from tests.common import random_star
 
 SQUARE = Polygon.from_points([(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)])
 
@@ -324,10 +325,9 @@ def test_bad_input() -> None:
 
 # ------------------------------------------------------------------------------ straight-translation shortcut
 def _random_star(rng: np.random.Generator, n: int) -> Polygon:
-    t = np.sort(rng.uniform(0, 2 * math.pi, n))
-    t = t + np.arange(n) * 1e-3  # strictly increasing
-    rr = rng.uniform(0.5, 1.0, n)
-    return Polygon.from_points(np.c_[rr * np.cos(t), rr * np.sin(t)])
+    # random_star's jittered angles stay strictly increasing inside [0, 2π); sorted uniform angles
+    # nudged apart could pass 2π and wrap (seed 391 drew a self-intersecting "star").
+    return Polygon.from_points(random_star(rng, n, depth=0.5))
 
 
 def _full_search(monkeypatch: pytest.MonkeyPatch, *args, **kwargs):
