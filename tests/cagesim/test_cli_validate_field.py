@@ -40,6 +40,23 @@ def test_energy_campaign_from_the_command_line(tmp_path: Path, capsys: pytest.Ca
     assert bad is not None and bad.json["matches_logged"] is False and bad.json["contradictions_recounted"] == sorted(escaped)
 
 
+def test_theory_energy_is_the_energy_campaign_of_field(monkeypatch: pytest.MonkeyPatch, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``--theory energy`` runs what ``--field`` runs: the energy campaign, under the scenario's field unless
+    ``--field X,Y`` is given (the campaign itself is tested above)."""
+    import cagesim.cli.commands.validate as cmd
+
+    seen: list[tuple[object, object]] = []
+    monkeypatch.setattr(cmd, "run_energy", lambda args, scenario: seen.append((args.field, args.theory)) or 0)
+    assert main(["validate", RECT, "--theory", "energy"]) == 0
+    assert main(["validate", RECT, "--theory", "energy", "--field", "-1,0"]) == 0
+    assert main(["validate", RECT, "--field"]) == 0
+    assert seen == [("scenario", None), ("-1,0", None), ("scenario", None)]
+    monkeypatch.undo()
+    assert main(["validate", RECT, "--theory", "energy", "--shaker", "random", "--log", str(tmp_path / "x.mcap")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--shaker" in err and "energy campaigns" in err
+
+
 @pytest.mark.parametrize(
     ("extra", "words"),
     [

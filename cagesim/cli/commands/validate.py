@@ -40,9 +40,10 @@ def register(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("scenario", metavar="SCENARIO", help="scenario file (TOML): any part, any robots")
     p.add_argument("--free", metavar="NAME", help="the sampled robot: a, b, c or others.K (default: [validation] free or c)")
     p.add_argument(
-        "--theory", choices=["auto", "erickson", "cage", "clearance"],
+        "--theory", choices=["auto", "erickson", "cage", "clearance", "energy"],
         help="analytic side: erickson (capture region), cage (analytic.verify_cage), clearance (the certified escape clearance "
-        "and, with --field, escape energy: the quality check) or auto (erickson where it applies; default)",
+        "and, with --field, escape energy: the quality check), energy (the energy campaign: as --field, under the scenario's "
+        "[energy] field unless --field X,Y is given) or auto (erickson where it applies; default)",
     )
     p.add_argument("--tolerance", type=float, metavar="F", help="the cage verifier's tolerance, fraction of D (default 0.01); with --field: escape_energy's, fraction of g D")
     p.add_argument(
@@ -105,6 +106,9 @@ def run(args: argparse.Namespace) -> int:
     if args.uniform_share is not None and not 0.0 <= args.uniform_share <= 1.0:
         raise UsageError(f"--uniform-share must be in [0, 1], got {args.uniform_share}")
     scenario = Scenario.load(args.scenario)
+    if args.theory == "energy":  # the energy campaign by its theory's name: the same as --field
+        args.theory = None
+        args.field = "scenario" if args.field is None else args.field
     if args.field is not None and args.theory != "clearance":
         return int(run_energy(args, scenario) or 0)
     if args.placements is not None:
