@@ -32,6 +32,15 @@ def test_validate_runs_the_energy_theory_with_the_trials_of_validate_energy(tmp_
     # every level of the campaign is a sample point; every trial ran (1 shaking + 1 replay per level)
     assert rep.points == len(ref.levels) and rep.trials_run == len(ref.trials) == 2 * len(ref.levels)
     assert (tmp_path / "out" / "report.json").exists() and (tmp_path / "v.mcap").exists()
+    # the energy report, as validate_energy writes it: in the report folder and in the log (review reads it)
+    import json
+
+    from cagesim.validation.review import review_log
+
+    energy = json.loads((tmp_path / "out" / "energy_report.json").read_text(encoding="utf-8"))
+    assert energy == {k: v for k, v in ref.to_dict().items() if k not in ("analytic_seconds", "physics_seconds", "backend")}
+    logged = next(s for s in review_log(tmp_path / "v.mcap").sections if s.title == "energy campaign")
+    assert logged.json["matches_logged"] is True
 
 
 def test_a_scenario_may_ask_for_the_energy_theory(tmp_path: Path) -> None:
