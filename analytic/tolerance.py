@@ -286,6 +286,14 @@ class Resolution:
         certified lower bound (``δ`` bounds the farthest point's displacement; the contacts near
         the bottleneck move less, so coarser slices usually capture; leaking slices are halved as
         the verifier does). Only the speed depends on it: a proof is a proof at any partition.
+    sweep_band : float
+        The vectorised sweep tests of :func:`analytic.cage.verify.translations_free` (a robot's
+        segment in the part's frame against the part's edges) decide a segment in numpy unless an
+        orientation is within this fraction of the squared coordinate scale of 0, or a distance
+        within this fraction of the scale of the limit; those segments get shapely's test (so the
+        answers are the same).
+    sweep_pairs : int
+        Segment–edge pairs those tests hold in memory at once (larger batches go in chunks).
     """
 
     probe_spread: float = 100.0
@@ -348,6 +356,8 @@ class Resolution:
     widen_keep: int = 2
     widen_max: float = 0.08
     clearance_slices: float = 4.0
+    sweep_band: float = 1e-9
+    sweep_pairs: int = 65536
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

@@ -199,6 +199,20 @@ class Part:
         shapely.prepare(inner)
         return part, inner
 
+    @cached_property
+    def start_edges(self) -> tuple[FloatArray, FloatArray]:
+        """The edges of :attr:`start_part`'s two geometries (every ring), each as a ``(4, e)`` float
+        array of rows ``x₀, y₀, x₁, y₁`` (the eroded part's may be empty), for the vectorised sweep
+        tests of :mod:`.verify`."""
+        return _ring_edges(self.start_part[0]), _ring_edges(self.start_part[1])
+
+    @cached_property
+    def hull(self) -> FloatArray:
+        """(h, 2) float: the convex hull of ``P₀`` (counter-clockwise, :func:`hull_vertices`; read-only)."""
+        out = hull_vertices(self.local)
+        out.setflags(write=False)
+        return out
+
     # ------------------------------------------------------------------ the two point-movement bounds
     def delta(self, half_width: Any, with_radius: bool = True) -> Any:
         """Largest displacement of a point of ``G`` (``P₀`` if not ``with_radius``) within ``half_width`` of rotation.
@@ -381,6 +395,30 @@ class Part:
         """Cache ``union`` under ``key = (robots-and-obstacles bytes, mode, θ₀, θ₁)``."""
         self._room(self._fixed)
         self._fixed[key] = union
+
+
+def hull_vertices(points: ArrayLike) -> FloatArray:
+    """(h, 2) float: the convex hull of ``points`` (``(m, 2)``), counter-clockwise, without the closing repeat.
+
+    Degenerate hulls keep their shapely form: one row for a single point, the two end points
+    for collinear points.
+    """
+    g = shapely.MultiPoint(np.asarray(points, dtype=float).reshape(-1, 2)).convex_hull
+    if isinstance(g, shapely.Polygon):
+        ring = g.exterior
+        c = np.asarray(ring.coords, dtype=float)[:-1]
+        out: FloatArray = c if shapely.is_ccw(ring) else c[::-1].copy()
+        return out
+    return np.asarray(shapely.get_coordinates(g), dtype=float)
+
+
+def _ring_edges(geom: BaseGeometry) -> FloatArray:
+    """(4, e) float: the edges ``x₀, y₀, x₁, y₁`` of every ring of a (multi)polygon (read-only)."""
+    rings = [r for poly in shapely.get_parts(geom).tolist() for r in [poly.exterior, *poly.interiors]] if not geom.is_empty else []
+    pts = [np.asarray(r.coords, dtype=float) for r in rings]
+    out = np.concatenate([np.r_["0", c[:-1].T, c[1:].T] for c in pts], axis=1) if pts else np.zeros((4, 0))
+    out.setflags(write=False)
+    return out
 
 
 def pose_steps(poses: ArrayLike, rho: float) -> FloatArray:

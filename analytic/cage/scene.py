@@ -54,7 +54,7 @@ from shapely.geometry.base import BaseGeometry
 from ..errors import InputShapeError
 from ..polygon import Polygon
 from ..tolerance import RES
-from .part import Part, as_robots
+from .part import Part, as_robots, hull_vertices
 from .shapes import minkowski_sum, quad_segs_for, safe_buffer
 
 __all__ = ["Scene", "safe_buffer", "quad_segs_for", "hulls_disjoint", "hull_vertices", "hull_separation", "minkowski_sum"]
@@ -75,21 +75,6 @@ def hulls_disjoint(part_vertices: FloatArray, robots: FloatArray, radius: float,
     return bool(shapely.distance(ph, shapely.MultiPoint(pts).convex_hull) > radius)
 
 
-def hull_vertices(points: ArrayLike) -> FloatArray:
-    """(h, 2) float: the convex hull of ``points`` (``(m, 2)``), counter-clockwise, without the closing repeat.
-
-    Degenerate hulls keep their shapely form: one row for a single point, the two end points
-    for collinear points.
-    """
-    g = shapely.MultiPoint(np.asarray(points, dtype=float).reshape(-1, 2)).convex_hull
-    if isinstance(g, shapely.Polygon):
-        ring = g.exterior
-        c = np.asarray(ring.coords, dtype=float)[:-1]
-        out: FloatArray = c if shapely.is_ccw(ring) else c[::-1].copy()
-        return out
-    return np.asarray(shapely.get_coordinates(g), dtype=float)
-
-
 def _point_segment(px: Any, py: Any, ax: Any, ay: Any, bx: Any, by: Any) -> FloatArray:
     """Distance of points ``(px, py)`` from segments ``[(ax, ay), (bx, by)]`` (coordinate arrays, broadcast)."""
     ex, ey = bx - ax, by - ay
@@ -101,7 +86,7 @@ def _point_segment(px: Any, py: Any, ax: Any, ay: Any, bx: Any, by: Any) -> Floa
     return out
 
 
-def hull_separation(A: FloatArray, B: FloatArray) -> tuple[FloatArray, FloatArray]:
+def hull_separation(A: FloatArray, B: FloatArray, distances: bool = True) -> tuple[FloatArray, FloatArray]:
     """Separating-axis gap and vertex–edge distance of convex polygons ``A`` from one convex set ``B``.
 
     Parameters
@@ -111,6 +96,8 @@ def hull_separation(A: FloatArray, B: FloatArray) -> tuple[FloatArray, FloatArra
     B : (b, 2) float
         One convex hull as :func:`hull_vertices` gives it (a point, a segment or a
         counter-clockwise polygon).
+    distances : bool
+        False: ``dist`` is not computed (returned empty), ``sat`` alone.
 
     Returns
     -------
@@ -151,6 +138,8 @@ def hull_separation(A: FloatArray, B: FloatArray) -> tuple[FloatArray, FloatArra
     if normals:  # along B's normals: A's least offset
         Nm = np.array(normals)
         sat = np.maximum(sat, ((Nm[:, 0] * ax[:, :, None] + Nm[:, 1] * ay[:, :, None]).min(axis=1) - Nm[:, 2]).max(axis=1))
+    if not distances:
+        return np.asarray(sat, dtype=float), np.zeros(0)
     E0 = np.array([e[0] for e in edges])
     E1 = np.array([e[1] for e in edges])
     A3x, A3y = ax[:, :, None], ay[:, :, None]
@@ -347,8 +336,8 @@ class Scene:
     def hulls(self) -> tuple[FloatArray, FloatArray]:
         """The part's hull about its centroid (``(h, 2)``, counter-clockwise) and the hull of the robot
         centres and obstacle vertices (:func:`hull_vertices`): the two sides of :meth:`escaped`."""
-        pts = np.vstack([self.robots] + [np.asarray(o, dtype=float) for o in self.obstacles])
-        return hull_vertices(self.local), hull_vertices(pts)
+        pts = np.vstack([self.robots] + [np.asarray(o, dtype=float) for o in self.obstacles]) if self.obstacles else self.robots
+        return self.part.hull, hull_vertices(pts)
 
     def escaped_many(self, poses: ArrayLike) -> NDArray[np.bool_]:
         """(p,) bool: :meth:`escaped` at each of the ``(p, 3)`` poses, the same answers, vectorised.
@@ -365,11 +354,17 @@ class Scene:
         H, B = self.hulls
         c, s = np.cos(Q[:, 2])[:, None], np.sin(Q[:, 2])[:, None]
         A = np.stack([c * H[None, :, 0] - s * H[None, :, 1] + Q[:, 0:1], s * H[None, :, 0] + c * H[None, :, 1] + Q[:, 1:2]], axis=2)
-        sat, dist = hull_separation(A, B)
+        sat, _ = hull_separation(A, B, distances=False)
         scale = self.D + float(np.max(np.abs(B))) + float(np.max(np.abs(Q[:, :2])))
         eps = RES.escape_band * scale
         r = self.radius
         apart = sat > eps
+        # sat is at most the distance of disjoint hulls: above r + 2 eps, the distance (computed to far
+        # better than eps) is above r + eps, so the vertex–edge distances are needed below that only
+        dist = np.full(len(Q), np.inf)
+        need = np.flatnonzero(apart & (sat <= r + 2.0 * eps))
+        if len(need):
+            dist[need] = hull_separation(A[need], B)[1]
         yes = apart & (dist > r + eps)
         sure = yes | (sat < -eps) | (apart & (dist < r - eps))
         out = yes.copy()

@@ -650,17 +650,91 @@ def _move_clearance(scene: Scene, d0: FloatArray, d1: FloatArray) -> FloatArray:
 def _moves_clear(scene: Scene, d0: FloatArray, d1: FloatArray) -> NDArray[np.bool_]:
     """(c,) bool: the part translating from offset ``d₀`` to ``d₁`` of the start meets no robot (contact
     allowed, as :func:`translation_free` decides it; the obstacles are not checked)."""
+    R = scene.robots
+    d0, d1 = np.asarray(d0, dtype=float).reshape(-1, 2), np.asarray(d1, dtype=float).reshape(-1, 2)
+    a = (R[None, :, :] - d0[:, None, :]).reshape(-1, 2)
+    b = (R[None, :, :] - d1[:, None, :]).reshape(-1, 2)
+    ok: NDArray[np.bool_] = ~np.any(_sweep_hits(scene, a, b).reshape(len(d0), len(R)), axis=1)
+    return ok
+
+
+def _point_segments(px: FloatArray, py: FloatArray, ax: FloatArray, ay: FloatArray, ex: FloatArray, ey: FloatArray) -> FloatArray:
+    """Distances of points ``(px, py)`` from the segments ``a + [0, 1] e`` (broadcast arrays)."""
+    ee = ex * ex + ey * ey
+    wx, wy = px - ax, py - ay
+    t = np.clip((wx * ex + wy * ey) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
+    dx, dy = wx - t * ex, wy - t * ey
+    out: FloatArray = np.sqrt(dx * dx + dy * dy)
+    return out
+
+
+def _sweep_hits(scene: Scene, a: FloatArray, b: FloatArray) -> NDArray[np.bool_]:
+    """(s,) bool: the segment from ``a[i]`` to ``b[i]`` (``(s, 2)``: a robot centre's positions in the frame
+    of the part at the start) comes nearer than ``r − contact_tol`` to the part (``r > contact_tol``), or
+    meets the part eroded by the contact tolerance (smaller ``r``): shapely's answers (``distance``,
+    ``intersects``), vectorised.
+
+    Against every edge of that geometry (:attr:`Part.start_edges`) the four orientations tell a
+    proper crossing (a hit) or a segment on one side of the edge's line or the edge on one side of the
+    segment's (they do not meet), unless one is within ``RES.sweep_band`` of the squared coordinate
+    scale of 0; with ``r > contact_tol`` the endpoint–segment distances decide against the limit
+    away from a band of ``RES.sweep_band`` times the scale. A segment that meets no edge lies in the
+    geometry or outside it whole: its first point decides. The segments left (ties) get shapely's test.
+    """
     part, inner = scene.start_part
     lim = scene.radius - scene.contact_tol
-    segs = _sweeps(scene, d0, d1)
-    k = len(scene.robots)
-    if lim > 0:
-        ok: NDArray[np.bool_] = np.all((shapely.distance(segs, part) >= lim).reshape(len(d0), k), axis=1)
-        return ok
-    if inner.is_empty:
-        return np.ones(len(d0), dtype=bool)
-    hit: NDArray[np.bool_] = ~np.any(shapely.intersects(segs, inner).reshape(len(d0), k), axis=1)
-    return hit
+    a = np.asarray(a, dtype=float).reshape(-1, 2)
+    b = np.asarray(b, dtype=float).reshape(-1, 2)
+    s = len(a)
+    out = np.zeros(s, dtype=bool)
+    if not s or (lim <= 0 and inner.is_empty):
+        return out
+    geom = part if lim > 0 else inner
+    E = scene.part.start_edges[0 if lim > 0 else 1]
+    n = E.shape[1]
+    unsure = np.ones(s, dtype=bool)
+    if n:
+        ux0, uy0, ux1, uy1 = E[0], E[1], E[2], E[3]
+        ex, ey = ux1 - ux0, uy1 - uy0
+        scale = max(float(np.max(np.abs(E))), float(np.max(np.abs(a))), float(np.max(np.abs(b))))
+        eo = RES.sweep_band * scale * scale
+        ed = RES.sweep_band * scale
+        step = max(1, RES.sweep_pairs // n)
+        for lo in range(0, s, step):
+            hi = min(s, lo + step)
+            px, py, qx, qy = a[lo:hi, 0:1], a[lo:hi, 1:2], b[lo:hi, 0:1], b[lo:hi, 1:2]
+            dx, dy = qx - px, qy - py
+            o1 = dx * (uy0 - py) - dy * (ux0 - px)  # the edge's ends about the segment's line
+            o2 = dx * (uy1 - py) - dy * (ux1 - px)
+            o3 = ex * (py - uy0) - ey * (px - ux0)  # the segment's ends about the edge's line
+            o4 = ex * (qy - uy0) - ey * (qx - ux0)
+            b1, b2, b3, b4 = np.abs(o1) > eo, np.abs(o2) > eo, np.abs(o3) > eo, np.abs(o4) > eo
+            s1, s3 = (o1 > 0) == (o2 > 0), (o3 > 0) == (o4 > 0)
+            cross = b1 & b2 & b3 & b4 & ~s1 & ~s3
+            apart = (b1 & b2 & s1) | (b3 & b4 & s3)
+            hit = cross.any(axis=1)
+            loose = ~(cross | apart).all(axis=1)
+            if lim > 0:
+                dmin = np.minimum(
+                    np.minimum(_point_segments(px, py, ux0, uy0, ex, ey), _point_segments(qx, qy, ux0, uy0, ex, ey)),
+                    np.minimum(_point_segments(ux0, uy0, px, py, dx, dy), _point_segments(ux1, uy1, px, py, dx, dy)),
+                ).min(axis=1)
+                hit |= dmin < lim - ed
+                sure = hit | (~loose & (dmin > lim + ed))
+            else:
+                sure = hit | ~loose
+            out[lo:hi] = hit
+            unsure[lo:hi] = ~sure
+    # a segment that meets no edge is inside the geometry or outside it whole (its first point is off
+    # the boundary: an edge through it would not be apart)
+    clear = np.flatnonzero(~out & ~unsure)
+    if len(clear):
+        out[clear] = shapely.intersects_xy(geom, a[clear, 0], a[clear, 1])
+    left = np.flatnonzero(unsure)
+    if len(left):
+        segs = shapely.linestrings(np.stack([a[left], b[left]], axis=1))
+        out[left] = shapely.distance(segs, part) < lim if lim > 0 else shapely.intersects(segs, inner)
+    return out
 
 
 def _start_candidates(scene: Scene, K: BaseGeometry, P0: shapely.Point, t0: FloatArray, d: float) -> Iterator[FloatArray]:
@@ -714,42 +788,24 @@ def translation_free(scene: Scene, t0: FloatArray, t1: FloatArray) -> bool:
     least distance over the motion is the distance from the segment ``[p, p − d]`` to the part.
     Overlap up to the contact tolerance is contact.
     """
-    d = np.asarray(t1, dtype=float) - np.asarray(t0, dtype=float)
-    part, inner = scene.start_part
-    lim = scene.radius - scene.contact_tol
-    if float(np.hypot(*d)) == 0:
-        return True
-    segs = shapely.linestrings(np.stack([scene.robots, scene.robots - d], axis=1))
-    if lim > 0:
-        return bool(np.all(shapely.distance(segs, part) >= lim)) and _obstacles_clear(scene, part, d)
-    # point robots: the segment may not cross the part deeper than the tolerance
-    if not inner.is_empty and np.any(shapely.intersects(segs, inner)):
-        return False
-    return _obstacles_clear(scene, part, d)
+    return bool(translations_free(scene, t0, np.asarray(t1, dtype=float).reshape(1, 2))[0])
 
 
 def translations_free(scene: Scene, t0: FloatArray, targets: FloatArray) -> NDArray[np.bool_]:
     """(c,) bool: :func:`translation_free` from ``t0`` to each of the ``(c, 2)`` targets, the robots
-    of all of them in one shapely call (the obstacles, if any, target by target)."""
+    of all of them in one vectorised test (:func:`_sweep_hits`; the obstacles, if any, target by target)."""
     T = np.asarray(targets, dtype=float).reshape(-1, 2)
     D = T - np.asarray(t0, dtype=float)[None, :]  # (c, 2) translations
     moves = np.hypot(D[:, 0], D[:, 1]) != 0
-    part, inner = scene.start_part
-    lim = scene.radius - scene.contact_tol
+    part = scene.start_part[0]
     R = scene.robots
     ok = np.ones(len(T), dtype=bool)
     idx = np.flatnonzero(moves)
     if not len(idx):
         return ok
-    ends = R[None, :, :] - D[idx, None, :]  # (c', k, 2)
-    segs = shapely.linestrings(np.stack([np.broadcast_to(R, ends.shape), ends], axis=2).reshape(-1, 2, 2))
-    if lim > 0:
-        hit = ~np.all((shapely.distance(segs, part) >= lim).reshape(len(idx), len(R)), axis=1)
-    elif not inner.is_empty:  # point robots: a segment may not cross the part deeper than the tolerance
-        hit = np.any(shapely.intersects(segs, inner).reshape(len(idx), len(R)), axis=1)
-    else:
-        hit = np.zeros(len(idx), dtype=bool)
-    ok[idx] = ~hit
+    ends = (R[None, :, :] - D[idx, None, :]).reshape(-1, 2)  # (c' k, 2)
+    starts = np.broadcast_to(R, (len(idx), len(R), 2)).reshape(-1, 2)
+    ok[idx] = ~np.any(_sweep_hits(scene, starts, ends).reshape(len(idx), len(R)), axis=1)
     if scene.obstacles:
         for c in np.flatnonzero(ok & moves).tolist():
             ok[c] = _obstacles_clear(scene, part, D[c])
