@@ -294,6 +294,9 @@ class Resolution:
         answers are the same).
     sweep_pairs : int
         Segment–edge pairs those tests hold in memory at once (larger batches go in chunks).
+    sweep_edges : int
+        Those tests run in numpy for a part of at most this many edges (its eroded copy's, for point
+        robots); beyond, shapely's prepared tests are quicker and decide them all.
     """
 
     probe_spread: float = 100.0
@@ -358,6 +361,7 @@ class Resolution:
     clearance_slices: float = 4.0
     sweep_band: float = 1e-9
     sweep_pairs: int = 65536
+    sweep_edges: int = 32
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

@@ -339,6 +339,31 @@ class Scene:
         pts = np.vstack([self.robots] + [np.asarray(o, dtype=float) for o in self.obstacles]) if self.obstacles else self.robots
         return self.part.hull, hull_vertices(pts)
 
+    @cached_property
+    def translation_sat(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The separating-axis gap of :func:`hull_separation` for the part's hull translated by ``t``
+        (θ = 0), as ``max(max(a − N t), max(b + M t))``: returns ``(a, N, b, M)``, the hull's unit outward
+        normals ``N`` (``(h, 2)``) with their offsets ``a`` (``(h,)``), and those of the robots' hull
+        ``M`` (``(e, 2)``, none for a single point) with ``b`` (``(e,)``)."""
+        H, B = self.hulls
+        E = np.concatenate([H[1:], H[:1]]) - H
+        N = np.column_stack([E[:, 1], -E[:, 0]])
+        ln = np.sqrt(N[:, 0] * N[:, 0] + N[:, 1] * N[:, 1])
+        ln[ln == 0] = 1.0
+        N = N / ln[:, None]
+        a = (N @ B.T).min(axis=1) - np.einsum("ij,ij->i", N, H)
+        if len(B) >= 2:
+            F = (np.concatenate([B[1:], B[:1]]) - B) if len(B) >= 3 else np.array([B[1] - B[0], B[0] - B[1]])
+            S = B if len(B) >= 3 else np.array([B[0], B[1]])
+            lf = np.hypot(F[:, 0], F[:, 1])
+            keep = lf > 0
+            M = np.column_stack([F[keep, 1], -F[keep, 0]]) / lf[keep, None]
+            off = np.einsum("ij,ij->i", M, S[keep])
+            b = (M @ H.T).min(axis=1) - off
+        else:
+            M, b = np.zeros((0, 2)), np.zeros(0)
+        return a, N, b, M
+
     def escaped_many(self, poses: ArrayLike) -> NDArray[np.bool_]:
         """(p,) bool: :meth:`escaped` at each of the ``(p, 3)`` poses, the same answers, vectorised.
 
@@ -352,9 +377,17 @@ class Scene:
         if not len(Q):
             return np.zeros(0, dtype=bool)
         H, B = self.hulls
-        c, s = np.cos(Q[:, 2])[:, None], np.sin(Q[:, 2])[:, None]
-        A = np.stack([c * H[None, :, 0] - s * H[None, :, 1] + Q[:, 0:1], s * H[None, :, 0] + c * H[None, :, 1] + Q[:, 1:2]], axis=2)
-        sat, _ = hull_separation(A, B, distances=False)
+        if not np.any(Q[:, 2]):  # translations at θ = 0: the gap from the hulls' normals, computed once
+            a, N, b, M = self.translation_sat
+            T = Q[:, :2]
+            sat = (a[None, :] - T @ N.T).max(axis=1)
+            if len(b):
+                sat = np.maximum(sat, (b[None, :] + T @ M.T).max(axis=1))
+            A = H[None, :, :] + T[:, None, :]
+        else:
+            c, s = np.cos(Q[:, 2])[:, None], np.sin(Q[:, 2])[:, None]
+            A = np.stack([c * H[None, :, 0] - s * H[None, :, 1] + Q[:, 0:1], s * H[None, :, 0] + c * H[None, :, 1] + Q[:, 1:2]], axis=2)
+            sat, _ = hull_separation(A, B, distances=False)
         scale = self.D + float(np.max(np.abs(B))) + float(np.max(np.abs(Q[:, :2])))
         eps = RES.escape_band * scale
         r = self.radius

@@ -556,12 +556,12 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     E = np.roll(M, -1, axis=0) - M
     L = np.hypot(E[:, 0], E[:, 1])
     keep = L > 0
-    N = np.c_[E[keep, 1], -E[keep, 0]] / L[keep, None]  # outward normals of the counter-clockwise hull
+    N = np.column_stack([E[keep, 1], -E[keep, 0]]) / L[keep, None]  # outward normals of the counter-clockwise hull
     c = np.einsum("ij,ij->i", N, M[keep]) + scene.radius
     if np.any(c <= 0):  # the start is (nearly) clear of the robots' hull already: left to the search
         return None
     ang = 2.0 * math.pi * np.arange(RES.direct_directions) / RES.direct_directions
-    U = np.c_[np.cos(ang), np.sin(ang)]
+    U = np.column_stack([np.cos(ang), np.sin(ang)])
     dot = U @ N.T  # (u, K)
     pos = dot > 0
     inv = np.where(pos, 1.0 / np.where(pos, dot, 1.0), 0.0)
@@ -598,15 +598,13 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     size = 4 * RES.direct_candidates
     for batch, lo in enumerate(range(0, min(len(order), RES.direct_batches * size), size)):  # in batches, until enough pass
         idx = order[lo : lo + size]
-        one = np.hypot(Pa[idx, 0], Pa[idx, 1]) == 0
-        ok = np.ones(len(idx), dtype=bool)
-        if np.any(one):
-            ok[one] = translations_free(scene, t0, t0[None, :] + Pb[idx[one]])
-        if np.any(~one):
-            ok[~one] = _moves_clear(scene, Pa[idx[~one]], Pb[idx[~one]])
+        if scene.obstacles:  # one-leg candidates only, their obstacles checked too
+            ok = translations_free(scene, t0, t0[None, :] + Pb[idx])
+        else:  # a one-leg candidate's first leg is the zero offset: every leg checked in one call
+            ok = _moves_clear(scene, Pa[idx], Pb[idx])
         idx = idx[ok]
         if len(idx):  # the exact escape test (the ends are built past the hulls' separation)
-            idx = idx[scene.escaped_many(np.c_[t0[None, :] + Pb[idx], np.zeros(len(idx))])]
+            idx = idx[scene.escaped_many(np.column_stack([t0[None, :] + Pb[idx], np.zeros(len(idx))]))]
         got = idx.tolist()
         picked.extend(got)
         if len(picked) >= RES.direct_candidates or (picked and not got) or (not picked and batch >= 1):
@@ -626,7 +624,7 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
         score[two] = np.minimum(score[two], _move_clearance(scene, Pa[sel[two]], Pb[sel[two]]))
     cap = RES.escape_clear * scene.D
     w = min((-min(float(g), cap), float(total[w]), int(w)) for w, g in zip(picked, score.tolist()))[2]
-    way = [start] + ([np.r_[t0 + Pa[w], 0.0]] if np.any(Pa[w] != 0) else []) + [np.r_[t0 + Pb[w], 0.0]]
+    way = [start] + ([np.append(t0 + Pa[w], 0.0)] if np.any(Pa[w] != 0) else []) + [np.append(t0 + Pb[w], 0.0)]
     return finish_escape(scene, np.array(way), step)
 
 
@@ -679,7 +677,8 @@ def _sweep_hits(scene: Scene, a: FloatArray, b: FloatArray) -> NDArray[np.bool_]
     segment's (they do not meet), unless one is within ``RES.sweep_band`` of the squared coordinate
     scale of 0; with ``r > contact_tol`` the endpoint–segment distances decide against the limit
     away from a band of ``RES.sweep_band`` times the scale. A segment that meets no edge lies in the
-    geometry or outside it whole: its first point decides. The segments left (ties) get shapely's test.
+    geometry or outside it whole: its first point decides. The segments left (ties), and all of them
+    for a geometry of more than ``RES.sweep_edges`` edges, get shapely's test.
     """
     part, inner = scene.start_part
     lim = scene.radius - scene.contact_tol
@@ -693,7 +692,7 @@ def _sweep_hits(scene: Scene, a: FloatArray, b: FloatArray) -> NDArray[np.bool_]
     E = scene.part.start_edges[0 if lim > 0 else 1]
     n = E.shape[1]
     unsure = np.ones(s, dtype=bool)
-    if n:
+    if 0 < n <= RES.sweep_edges:  # more edges: shapely's prepared test is the quicker
         ux0, uy0, ux1, uy1 = E[0], E[1], E[2], E[3]
         ex, ey = ux1 - ux0, uy1 - uy0
         scale = max(float(np.max(np.abs(E))), float(np.max(np.abs(a))), float(np.max(np.abs(b))))
