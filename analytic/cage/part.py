@@ -403,7 +403,7 @@ def hull_vertices(points: ArrayLike) -> FloatArray:
     Degenerate hulls keep their shapely form: one row for a single point, the two end points
     for collinear points.
     """
-    g = shapely.MultiPoint(np.asarray(points, dtype=float).reshape(-1, 2)).convex_hull
+    g = shapely.convex_hull(shapely.multipoints(np.asarray(points, dtype=float).reshape(-1, 2)))
     if isinstance(g, shapely.Polygon):
         ring = g.exterior
         c = np.asarray(ring.coords, dtype=float)[:-1]

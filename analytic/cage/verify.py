@@ -579,11 +579,17 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     # an unbounded last leg (inf) times a zero direction component is NaN: such candidates are
     # dropped below by the finite-length filter, so the warning is silenced where they are made
     cand_a = [np.zeros((RES.direct_directions, 2))]
+    one = last_legs(np.zeros((1, 2)))[0]  # (u,) the one-leg candidates' lengths
     with np.errstate(invalid="ignore"):
-        cand_b = [last_legs(np.zeros((1, 2)))[0][:, None] * U]
+        cand_b = [one[:, None] * U]
     if not scene.obstacles:
-        A = (RES.direct_reach * scene.D) * U  # (u, 2) first legs
+        reach = RES.direct_reach * scene.D
+        A = reach * U  # (u, 2) first legs
         ok1 = _moves_clear(scene, np.zeros_like(A), A)
+        if not np.any(ok1) and bool(np.all(one >= reach)):
+            # every first leg is blocked, and each one-leg candidate sweeps its direction's first leg
+            # and more (the robots' segments contain those of the first leg): none can pass
+            return None
         A = A[ok1]
         if len(A):
             s2 = last_legs(A)  # (a, u)
