@@ -204,6 +204,17 @@ def fit(xs: list[float], ys: list[float]) -> float:
     return float(np.polyfit(np.log(xs), np.log(ys), 1)[0])
 
 
+def _each(cpu: float, evaluations: int) -> str:
+    """", x ms CPU each" per slice evaluation; nothing for a query decided without one (a direct escape)."""
+    return f", {1e3 * cpu / evaluations:.2f} ms CPU each" if evaluations else ", a direct escape"
+
+
+def _fit_each(xs: list[int], rows: list[tuple[int, float, float, int]]) -> str:
+    """The fitted exponent of CPU per slice evaluation over the rows with evaluations (``n/a`` below two)."""
+    use = [(x, r[2] / r[3]) for x, r in zip(xs, rows) if r[3]]
+    return f"{fit([u[0] for u in use], [u[1] for u in use]):.2f}" if len(use) >= 2 else "n/a"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="fewer queries, small region")
@@ -268,10 +279,10 @@ def main() -> None:
         R = ring_robots(S, 4, 0.08 * S.diameter, phase=0.3)
         v, w, c = timed(lambda S=S, R=R: verify_cage(S, R))
         rows.append((n, w, c, v.evaluations))
-        print(f"  n = {n:5d}: {1e3 * w:8.1f} ms wall, {1e3 * c:8.1f} ms CPU ({v.status}, {v.evaluations} slice evaluations, {1e3 * c / v.evaluations:.2f} ms CPU each)")
+        print(f"  n = {n:5d}: {1e3 * w:8.1f} ms wall, {1e3 * c:8.1f} ms CPU ({v.status}, {v.evaluations} slice evaluations{_each(c, v.evaluations)})")
     print(
         f"growth vs n: fitted exponent {fit(ns, [r[2] for r in rows]):.2f} (query CPU), "
-        f"{fit(ns, [r[2] / r[3] for r in rows]):.2f} (CPU per slice evaluation)"
+        f"{_fit_each(ns, rows)} (CPU per slice evaluation)"
     )
     ks = [2, 3, 4, 6, 8]
     rows = []
@@ -280,10 +291,10 @@ def main() -> None:
         R = ring_robots(S, k, 0.08 * S.diameter, phase=0.3)
         v, w, c = timed(lambda S=S, R=R: verify_cage(S, R))
         rows.append((k, w, c, v.evaluations))
-        print(f"  k = {k}: {1e3 * w:8.1f} ms wall, {1e3 * c:8.1f} ms CPU ({v.status}, {v.evaluations} slice evaluations, {1e3 * c / v.evaluations:.2f} ms CPU each)")
+        print(f"  k = {k}: {1e3 * w:8.1f} ms wall, {1e3 * c:8.1f} ms CPU ({v.status}, {v.evaluations} slice evaluations{_each(c, v.evaluations)})")
     print(
         f"growth vs k: fitted exponent {fit(ks, [r[2] for r in rows]):.2f} (query CPU), "
-        f"{fit(ks, [r[2] / r[3] for r in rows]):.2f} (CPU per slice evaluation); the verdict changes with k, so whole-query times mix verdicts"
+        f"{_fit_each(ks, rows)} (CPU per slice evaluation, over the queries with any); the verdict changes with k, so whole-query times mix verdicts"
     )
     print(f"(load average while measuring: {', '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores)")
 

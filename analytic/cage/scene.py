@@ -380,7 +380,7 @@ class Scene:
         if not np.any(Q[:, 2]):  # translations at θ = 0: the gap from the hulls' normals, computed once
             a, N, b, M = self.translation_sat
             T = Q[:, :2]
-            sat = (a[None, :] - T @ N.T).max(axis=1)
+            sat: FloatArray = (a[None, :] - T @ N.T).max(axis=1)
             if len(b):
                 sat = np.maximum(sat, (b[None, :] + T @ M.T).max(axis=1))
             A = H[None, :, :] + T[:, None, :]
@@ -400,7 +400,7 @@ class Scene:
             dist[need] = hull_separation(A[need], B)[1]
         yes = apart & (dist > r + eps)
         sure = yes | (sat < -eps) | (apart & (dist < r - eps))
-        out = yes.copy()
+        out: NDArray[np.bool_] = yes.copy()
         for k in np.flatnonzero(~sure).tolist():
             out[k] = self.escaped(Q[k])
         return out
