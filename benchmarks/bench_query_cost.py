@@ -1,13 +1,15 @@
 """The per-query cost outside the slice evaluator, old code beside new in one run (issue 17).
 
-    python benchmarks/bench_query_cost.py [--quick] [--repeats R] [--baseline REV]
+    python benchmarks/bench_query_cost.py [--quick] [--repeats R] [--baseline REV] [--anchor REV | --no-anchor]
 
 The 40 nine-gon queries of the lead's profile (``scenarios/ninegon.toml``: robots ``a``, ``b``
 touching, ``c`` drawn in the sampling box with ``bench_cage.py``'s seed 7) and, unless
 ``--quick``, 12 queries on the 100-vertex star with 5 robots (``bench_cage.py``'s second table),
 on one :class:`analytic.cage.Part` per polygon. Both the revision ``--baseline`` (default
-:data:`_baseline.BASELINE`, main before this round) and this tree run the same snippet, each in a
+:data:`OLD`, main before this round of query-speed work) and this tree run the same snippet, each in a
 subprocess, taking turns ``--repeats`` times; per query the least CPU time of the repeats is kept.
+The revision ``--anchor`` (default :data:`_baseline.BASELINE`, main before issue 17) runs once more
+for its figures alone (one turn).
 
 Printed per tree: median CPU per decided query and its shares (exclusive CPU, timed by wrappers):
 the slice evaluator (``SliceGraph._slice``), the cell links of the graph search
@@ -105,6 +107,8 @@ def run(tree: Path, quick: bool) -> list[list]:
 
 
 PARTS = ("evaluator", "links", "shorten", "direct", "rest")
+#: The old code of the side-by-side rows: main before the query-speed round of 2026-12-21 evening.
+OLD = "2ee62c0"
 
 
 def summary(runs: list[list[list]]) -> tuple[dict, list]:
@@ -134,7 +138,9 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="the 40 nine-gon queries only, one repeat")
     ap.add_argument("--repeats", type=int, default=None, help="turns per tree (default 3, --quick 1)")
-    ap.add_argument("--baseline", default=BASELINE, help="git revision of the old code")
+    ap.add_argument("--baseline", default=OLD, help=f"git revision of the old code (default {OLD})")
+    ap.add_argument("--anchor", default=BASELINE, help=f"a further revision printed for reference, one turn (default {BASELINE})")
+    ap.add_argument("--no-anchor", action="store_true", help="skip the anchor revision")
     args = ap.parse_args()
     reps = args.repeats if args.repeats is not None else (1 if args.quick else 3)
     print_reference()
@@ -145,11 +151,15 @@ def main() -> None:
         new_runs.append(run(REPO, args.quick))
     old, old_rows = summary(old_runs)
     new, new_rows = summary(new_runs)
+    anchor = None if args.no_anchor or args.anchor == args.baseline else summary([run(baseline_tree(args.anchor), args.quick)])[0]
     for name in old:
-        for tag, x in ((f"old ({args.baseline})", old[name]), ("new (this tree)", new[name])):
+        trees = [(f"old ({args.baseline})", old[name]), ("new (this tree)", new[name])]
+        if anchor is not None and name in anchor:
+            trees.insert(0, (f"anchor ({args.anchor})", anchor[name]))
+        for tag, x in trees:
             m, t = x["medians"], x["sums"]
             print(
-                f"{name:8s} {tag:16s}: decided {x['decided']}/{x['total']}; median decided query {1e3 * x['median']:5.1f} ms CPU "
+                f"{name:8s} {tag:18s}: decided {x['decided']}/{x['total']}; median decided query {1e3 * x['median']:5.1f} ms CPU "
                 f"(medians: evaluator {1e3 * m['evaluator']:.1f}, cell links {1e3 * m['links']:.1f}, "
                 f"shorten_escape {1e3 * m['shorten']:.1f}, direct_escape {1e3 * m['direct']:.1f}, rest {1e3 * m['rest']:.1f} ms); "
                 f"all: {x['sum']:.2f} s = evaluator {t['evaluator']:.2f} + links {t['links']:.2f} + shorten {t['shorten']:.2f} "
@@ -161,7 +171,7 @@ def main() -> None:
     diff = [(i, a, b) for i, (a, b) in enumerate(zip(old_rows, new_rows)) if a != b]
     print(f"verdict, pose count and length the same on {same}/{len(old_rows)} queries" + (f"; differing: {diff[:5]}" if diff else ""))
     print(
-        f"(least CPU of {reps} turn(s) per query and tree; load average {', '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores)"
+        f"(least CPU of {reps} turn(s) per query and tree, the anchor's of one; load average {', '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores)"
     )
 
 

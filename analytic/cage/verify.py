@@ -44,6 +44,7 @@ alone (sound, so it never contradicts a real escape), an escape from a collision
 from __future__ import annotations
 
 import enum
+import functools
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -374,12 +375,12 @@ def verify_scene(
     count = counter if counter is not None else Evaluations(budget, progress)
     thetas = uniform_thetas(INITIAL_SLICES) if thetas is None else np.asarray(thetas, dtype=float)
     over = SliceGraph(scene, "over", thetas, extra, ev, fixed, count)
-    under = SliceGraph(scene, "under", thetas, extra, ev, fixed, count)
     if shorten and (extra is None or not np.any(extra)):
         # a straight, exactly checked translation out of the robots' hull: an escape without slices
         direct = direct_escape(scene, PATH_STEP * D)
         if direct is not None:
             return CageVerdict(CageStatus.ESCAPES, direct, None, 0.0, over.m, over.evaluations, over, tol)
+    under = SliceGraph(scene, "under", thetas, extra, ev, fixed, count)
     t0 = scene.start[:2]
     under_m = 0  # partition size at the last search of the under-approximation
     touching = start_clearance(scene) <= tol * D  # robots (or obstacles) within the tolerance of the part
@@ -468,7 +469,8 @@ def reached_proof(scene: Scene, over: SliceGraph, parent: dict[Node, Node | None
     per: dict[int, list[BaseGeometry]] = {}
     for i, j in parent:
         per.setdefault(i, []).append(over.geometry(i, j))
-    cells = tuple(shapely.union_all(per[i]) if i in per else shapely.Polygon() for i in range(over.m))
+    # one cell (the usual case) is its own union
+    cells = tuple((per[i][0] if len(per[i]) == 1 else shapely.union_all(per[i])) if i in per else shapely.Polygon() for i in range(over.m))
     th = np.array(over.thetas, dtype=float)
     th.setflags(write=False)
     st = scene.start.copy()
@@ -526,6 +528,15 @@ def start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatAr
     return out
 
 
+@functools.cache
+def _directions(n: int) -> FloatArray:
+    """(n, 2) float: ``n`` unit vectors at the angles ``2π i / n`` (read-only)."""
+    ang = 2.0 * math.pi * np.arange(n) / n
+    out = np.column_stack([np.cos(ang), np.sin(ang)])
+    out.setflags(write=False)
+    return out
+
+
 def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     """An escape path that only translates, in one or two straight legs at θ = 0, or None.
 
@@ -560,8 +571,7 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     c = np.einsum("ij,ij->i", N, M[keep]) + scene.radius
     if np.any(c <= 0):  # the start is (nearly) clear of the robots' hull already: left to the search
         return None
-    ang = 2.0 * math.pi * np.arange(RES.direct_directions) / RES.direct_directions
-    U = np.column_stack([np.cos(ang), np.sin(ang)])
+    U = _directions(RES.direct_directions)
     dot = U @ N.T  # (u, K)
     pos = dot > 0
     inv = np.where(pos, 1.0 / np.where(pos, dot, 1.0), 0.0)
