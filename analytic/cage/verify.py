@@ -550,7 +550,9 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     the translating part iff the segment it sweeps in the part's frame comes within ``r`` of it;
     contact allowed, as for :func:`translation_free`), the shortest candidates first in batches of
     ``4 · RES.direct_candidates`` (at most ``RES.direct_batches`` of them), until
-    ``RES.direct_candidates`` paths pass, a batch adds none to those found, or two batches find none. Of those, the one with the most robot clearance after its
+    ``RES.direct_candidates`` paths pass, a batch adds none to those found, or two batches find none
+    (none are checked when every first leg is blocked and no one-leg candidate is shorter than a first
+    leg: each sweeps its direction's first leg, so none could pass). Of those, the one with the most robot clearance after its
     first pose (one ``step`` out, capped at ``RES.escape_clear · D``; then the shortest: a path that
     slides along a contact comes last) is kept and finished as a shortened path is
     (:func:`.shortcut.finish_escape`: cut at its first escape pose, cleared, subdivided to ``step``).
