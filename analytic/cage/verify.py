@@ -44,6 +44,7 @@ alone (sound, so it never contradicts a real escape), an escape from a collision
 from __future__ import annotations
 
 import enum
+import functools
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -374,12 +375,12 @@ def verify_scene(
     count = counter if counter is not None else Evaluations(budget, progress)
     thetas = uniform_thetas(INITIAL_SLICES) if thetas is None else np.asarray(thetas, dtype=float)
     over = SliceGraph(scene, "over", thetas, extra, ev, fixed, count)
-    under = SliceGraph(scene, "under", thetas, extra, ev, fixed, count)
     if shorten and (extra is None or not np.any(extra)):
         # a straight, exactly checked translation out of the robots' hull: an escape without slices
         direct = direct_escape(scene, PATH_STEP * D)
         if direct is not None:
             return CageVerdict(CageStatus.ESCAPES, direct, None, 0.0, over.m, over.evaluations, over, tol)
+    under = SliceGraph(scene, "under", thetas, extra, ev, fixed, count)
     t0 = scene.start[:2]
     under_m = 0  # partition size at the last search of the under-approximation
     touching = start_clearance(scene) <= tol * D  # robots (or obstacles) within the tolerance of the part
@@ -468,7 +469,8 @@ def reached_proof(scene: Scene, over: SliceGraph, parent: dict[Node, Node | None
     per: dict[int, list[BaseGeometry]] = {}
     for i, j in parent:
         per.setdefault(i, []).append(over.geometry(i, j))
-    cells = tuple(shapely.union_all(per[i]) if i in per else shapely.Polygon() for i in range(over.m))
+    # one cell (the usual case) is its own union
+    cells = tuple((per[i][0] if len(per[i]) == 1 else shapely.union_all(per[i])) if i in per else shapely.Polygon() for i in range(over.m))
     th = np.array(over.thetas, dtype=float)
     th.setflags(write=False)
     st = scene.start.copy()
@@ -526,6 +528,15 @@ def start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatAr
     return out
 
 
+@functools.cache
+def _directions(n: int) -> FloatArray:
+    """(n, 2) float: ``n`` unit vectors at the angles ``2π i / n`` (read-only)."""
+    ang = 2.0 * math.pi * np.arange(n) / n
+    out = np.column_stack([np.cos(ang), np.sin(ang)])
+    out.setflags(write=False)
+    return out
+
+
 def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     """An escape path that only translates, in one or two straight legs at θ = 0, or None.
 
@@ -539,7 +550,9 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     the translating part iff the segment it sweeps in the part's frame comes within ``r`` of it;
     contact allowed, as for :func:`translation_free`), the shortest candidates first in batches of
     ``4 · RES.direct_candidates`` (at most ``RES.direct_batches`` of them), until
-    ``RES.direct_candidates`` paths pass, a batch adds none to those found, or two batches find none. Of those, the one with the most robot clearance after its
+    ``RES.direct_candidates`` paths pass, a batch adds none to those found, or two batches find none
+    (none are checked when every first leg is blocked and no one-leg candidate is shorter than a first
+    leg: each sweeps its direction's first leg, so none could pass). Of those, the one with the most robot clearance after its
     first pose (one ``step`` out, capped at ``RES.escape_clear · D``; then the shortest: a path that
     slides along a contact comes last) is kept and finished as a shortened path is
     (:func:`.shortcut.finish_escape`: cut at its first escape pose, cleared, subdivided to ``step``).
@@ -556,12 +569,11 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     E = np.roll(M, -1, axis=0) - M
     L = np.hypot(E[:, 0], E[:, 1])
     keep = L > 0
-    N = np.c_[E[keep, 1], -E[keep, 0]] / L[keep, None]  # outward normals of the counter-clockwise hull
+    N = np.column_stack([E[keep, 1], -E[keep, 0]]) / L[keep, None]  # outward normals of the counter-clockwise hull
     c = np.einsum("ij,ij->i", N, M[keep]) + scene.radius
     if np.any(c <= 0):  # the start is (nearly) clear of the robots' hull already: left to the search
         return None
-    ang = 2.0 * math.pi * np.arange(RES.direct_directions) / RES.direct_directions
-    U = np.c_[np.cos(ang), np.sin(ang)]
+    U = _directions(RES.direct_directions)
     dot = U @ N.T  # (u, K)
     pos = dot > 0
     inv = np.where(pos, 1.0 / np.where(pos, dot, 1.0), 0.0)
@@ -579,11 +591,17 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     # an unbounded last leg (inf) times a zero direction component is NaN: such candidates are
     # dropped below by the finite-length filter, so the warning is silenced where they are made
     cand_a = [np.zeros((RES.direct_directions, 2))]
+    one = last_legs(np.zeros((1, 2)))[0]  # (u,) the one-leg candidates' lengths
     with np.errstate(invalid="ignore"):
-        cand_b = [last_legs(np.zeros((1, 2)))[0][:, None] * U]
+        cand_b = [one[:, None] * U]
     if not scene.obstacles:
-        A = (RES.direct_reach * scene.D) * U  # (u, 2) first legs
+        reach = RES.direct_reach * scene.D
+        A = reach * U  # (u, 2) first legs
         ok1 = _moves_clear(scene, np.zeros_like(A), A)
+        if not np.any(ok1) and bool(np.all(one >= reach)):
+            # every first leg is blocked, and each one-leg candidate sweeps its direction's first leg
+            # and more (the robots' segments contain those of the first leg): none can pass
+            return None
         A = A[ok1]
         if len(A):
             s2 = last_legs(A)  # (a, u)
@@ -598,15 +616,13 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     size = 4 * RES.direct_candidates
     for batch, lo in enumerate(range(0, min(len(order), RES.direct_batches * size), size)):  # in batches, until enough pass
         idx = order[lo : lo + size]
-        one = np.hypot(Pa[idx, 0], Pa[idx, 1]) == 0
-        ok = np.ones(len(idx), dtype=bool)
-        if np.any(one):
-            ok[one] = translations_free(scene, t0, t0[None, :] + Pb[idx[one]])
-        if np.any(~one):
-            ok[~one] = _moves_clear(scene, Pa[idx[~one]], Pb[idx[~one]])
+        if scene.obstacles:  # one-leg candidates only, their obstacles checked too
+            ok = translations_free(scene, t0, t0[None, :] + Pb[idx])
+        else:  # a one-leg candidate's first leg is the zero offset: every leg checked in one call
+            ok = _moves_clear(scene, Pa[idx], Pb[idx])
         idx = idx[ok]
         if len(idx):  # the exact escape test (the ends are built past the hulls' separation)
-            idx = idx[scene.escaped_many(np.c_[t0[None, :] + Pb[idx], np.zeros(len(idx))])]
+            idx = idx[scene.escaped_many(np.column_stack([t0[None, :] + Pb[idx], np.zeros(len(idx))]))]
         got = idx.tolist()
         picked.extend(got)
         if len(picked) >= RES.direct_candidates or (picked and not got) or (not picked and batch >= 1):
@@ -626,7 +642,7 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
         score[two] = np.minimum(score[two], _move_clearance(scene, Pa[sel[two]], Pb[sel[two]]))
     cap = RES.escape_clear * scene.D
     w = min((-min(float(g), cap), float(total[w]), int(w)) for w, g in zip(picked, score.tolist()))[2]
-    way = [start] + ([np.r_[t0 + Pa[w], 0.0]] if np.any(Pa[w] != 0) else []) + [np.r_[t0 + Pb[w], 0.0]]
+    way = [start] + ([np.append(t0 + Pa[w], 0.0)] if np.any(Pa[w] != 0) else []) + [np.append(t0 + Pb[w], 0.0)]
     return finish_escape(scene, np.array(way), step)
 
 
@@ -650,17 +666,92 @@ def _move_clearance(scene: Scene, d0: FloatArray, d1: FloatArray) -> FloatArray:
 def _moves_clear(scene: Scene, d0: FloatArray, d1: FloatArray) -> NDArray[np.bool_]:
     """(c,) bool: the part translating from offset ``d₀`` to ``d₁`` of the start meets no robot (contact
     allowed, as :func:`translation_free` decides it; the obstacles are not checked)."""
+    R = scene.robots
+    d0, d1 = np.asarray(d0, dtype=float).reshape(-1, 2), np.asarray(d1, dtype=float).reshape(-1, 2)
+    a = (R[None, :, :] - d0[:, None, :]).reshape(-1, 2)
+    b = (R[None, :, :] - d1[:, None, :]).reshape(-1, 2)
+    ok: NDArray[np.bool_] = ~np.any(_sweep_hits(scene, a, b).reshape(len(d0), len(R)), axis=1)
+    return ok
+
+
+def _point_segments(px: FloatArray, py: FloatArray, ax: FloatArray, ay: FloatArray, ex: FloatArray, ey: FloatArray) -> FloatArray:
+    """Distances of points ``(px, py)`` from the segments ``a + [0, 1] e`` (broadcast arrays)."""
+    ee = ex * ex + ey * ey
+    wx, wy = px - ax, py - ay
+    t = np.clip((wx * ex + wy * ey) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
+    dx, dy = wx - t * ex, wy - t * ey
+    out: FloatArray = np.sqrt(dx * dx + dy * dy)
+    return out
+
+
+def _sweep_hits(scene: Scene, a: FloatArray, b: FloatArray) -> NDArray[np.bool_]:
+    """(s,) bool: the segment from ``a[i]`` to ``b[i]`` (``(s, 2)``: a robot centre's positions in the frame
+    of the part at the start) comes nearer than ``r − contact_tol`` to the part (``r > contact_tol``), or
+    meets the part eroded by the contact tolerance (smaller ``r``): shapely's answers (``distance``,
+    ``intersects``), vectorised.
+
+    Against every edge of that geometry (:attr:`Part.start_edges`) the four orientations tell a
+    proper crossing (a hit) or a segment on one side of the edge's line or the edge on one side of the
+    segment's (they do not meet), unless one is within ``RES.sweep_band`` of the squared coordinate
+    scale of 0; with ``r > contact_tol`` the endpoint–segment distances decide against the limit
+    away from a band of ``RES.sweep_band`` times the scale. A segment that meets no edge lies in the
+    geometry or outside it whole: its first point decides. The segments left (ties), and all of them
+    for a geometry of more than ``RES.sweep_edges`` edges, get shapely's test.
+    """
     part, inner = scene.start_part
     lim = scene.radius - scene.contact_tol
-    segs = _sweeps(scene, d0, d1)
-    k = len(scene.robots)
-    if lim > 0:
-        ok: NDArray[np.bool_] = np.all((shapely.distance(segs, part) >= lim).reshape(len(d0), k), axis=1)
-        return ok
-    if inner.is_empty:
-        return np.ones(len(d0), dtype=bool)
-    hit: NDArray[np.bool_] = ~np.any(shapely.intersects(segs, inner).reshape(len(d0), k), axis=1)
-    return hit
+    a = np.asarray(a, dtype=float).reshape(-1, 2)
+    b = np.asarray(b, dtype=float).reshape(-1, 2)
+    s = len(a)
+    out = np.zeros(s, dtype=bool)
+    if not s or (lim <= 0 and inner.is_empty):
+        return out
+    geom = part if lim > 0 else inner
+    E = scene.part.start_edges[0 if lim > 0 else 1]
+    n = E.shape[1]
+    unsure = np.ones(s, dtype=bool)
+    if 0 < n <= RES.sweep_edges:  # more edges: shapely's prepared test is the quicker
+        ux0, uy0, ux1, uy1 = E[0], E[1], E[2], E[3]
+        ex, ey = ux1 - ux0, uy1 - uy0
+        scale = max(float(np.max(np.abs(E))), float(np.max(np.abs(a))), float(np.max(np.abs(b))))
+        eo = RES.sweep_band * scale * scale
+        ed = RES.sweep_band * scale
+        step = max(1, RES.sweep_pairs // n)
+        for lo in range(0, s, step):
+            hi = min(s, lo + step)
+            px, py, qx, qy = a[lo:hi, 0:1], a[lo:hi, 1:2], b[lo:hi, 0:1], b[lo:hi, 1:2]
+            dx, dy = qx - px, qy - py
+            o1 = dx * (uy0 - py) - dy * (ux0 - px)  # the edge's ends about the segment's line
+            o2 = dx * (uy1 - py) - dy * (ux1 - px)
+            o3 = ex * (py - uy0) - ey * (px - ux0)  # the segment's ends about the edge's line
+            o4 = ex * (qy - uy0) - ey * (qx - ux0)
+            b1, b2, b3, b4 = np.abs(o1) > eo, np.abs(o2) > eo, np.abs(o3) > eo, np.abs(o4) > eo
+            s1, s3 = (o1 > 0) == (o2 > 0), (o3 > 0) == (o4 > 0)
+            cross = b1 & b2 & b3 & b4 & ~s1 & ~s3
+            apart = (b1 & b2 & s1) | (b3 & b4 & s3)
+            hit = cross.any(axis=1)
+            loose = ~(cross | apart).all(axis=1)
+            if lim > 0:
+                dmin = np.minimum(
+                    np.minimum(_point_segments(px, py, ux0, uy0, ex, ey), _point_segments(qx, qy, ux0, uy0, ex, ey)),
+                    np.minimum(_point_segments(ux0, uy0, px, py, dx, dy), _point_segments(ux1, uy1, px, py, dx, dy)),
+                ).min(axis=1)
+                hit |= dmin < lim - ed
+                sure = hit | (~loose & (dmin > lim + ed))
+            else:
+                sure = hit | ~loose
+            out[lo:hi] = hit
+            unsure[lo:hi] = ~sure
+    # a segment that meets no edge is inside the geometry or outside it whole (its first point is off
+    # the boundary: an edge through it would not be apart)
+    clear = np.flatnonzero(~out & ~unsure)
+    if len(clear):
+        out[clear] = shapely.intersects_xy(geom, a[clear, 0], a[clear, 1])
+    left = np.flatnonzero(unsure)
+    if len(left):
+        segs = shapely.linestrings(np.stack([a[left], b[left]], axis=1))
+        out[left] = shapely.distance(segs, part) < lim if lim > 0 else shapely.intersects(segs, inner)
+    return out
 
 
 def _start_candidates(scene: Scene, K: BaseGeometry, P0: shapely.Point, t0: FloatArray, d: float) -> Iterator[FloatArray]:
@@ -714,42 +805,24 @@ def translation_free(scene: Scene, t0: FloatArray, t1: FloatArray) -> bool:
     least distance over the motion is the distance from the segment ``[p, p − d]`` to the part.
     Overlap up to the contact tolerance is contact.
     """
-    d = np.asarray(t1, dtype=float) - np.asarray(t0, dtype=float)
-    part, inner = scene.start_part
-    lim = scene.radius - scene.contact_tol
-    if float(np.hypot(*d)) == 0:
-        return True
-    segs = shapely.linestrings(np.stack([scene.robots, scene.robots - d], axis=1))
-    if lim > 0:
-        return bool(np.all(shapely.distance(segs, part) >= lim)) and _obstacles_clear(scene, part, d)
-    # point robots: the segment may not cross the part deeper than the tolerance
-    if not inner.is_empty and np.any(shapely.intersects(segs, inner)):
-        return False
-    return _obstacles_clear(scene, part, d)
+    return bool(translations_free(scene, t0, np.asarray(t1, dtype=float).reshape(1, 2))[0])
 
 
 def translations_free(scene: Scene, t0: FloatArray, targets: FloatArray) -> NDArray[np.bool_]:
     """(c,) bool: :func:`translation_free` from ``t0`` to each of the ``(c, 2)`` targets, the robots
-    of all of them in one shapely call (the obstacles, if any, target by target)."""
+    of all of them in one vectorised test (:func:`_sweep_hits`; the obstacles, if any, target by target)."""
     T = np.asarray(targets, dtype=float).reshape(-1, 2)
     D = T - np.asarray(t0, dtype=float)[None, :]  # (c, 2) translations
     moves = np.hypot(D[:, 0], D[:, 1]) != 0
-    part, inner = scene.start_part
-    lim = scene.radius - scene.contact_tol
+    part = scene.start_part[0]
     R = scene.robots
     ok = np.ones(len(T), dtype=bool)
     idx = np.flatnonzero(moves)
     if not len(idx):
         return ok
-    ends = R[None, :, :] - D[idx, None, :]  # (c', k, 2)
-    segs = shapely.linestrings(np.stack([np.broadcast_to(R, ends.shape), ends], axis=2).reshape(-1, 2, 2))
-    if lim > 0:
-        hit = ~np.all((shapely.distance(segs, part) >= lim).reshape(len(idx), len(R)), axis=1)
-    elif not inner.is_empty:  # point robots: a segment may not cross the part deeper than the tolerance
-        hit = np.any(shapely.intersects(segs, inner).reshape(len(idx), len(R)), axis=1)
-    else:
-        hit = np.zeros(len(idx), dtype=bool)
-    ok[idx] = ~hit
+    ends = (R[None, :, :] - D[idx, None, :]).reshape(-1, 2)  # (c' k, 2)
+    starts = np.broadcast_to(R, (len(idx), len(R), 2)).reshape(-1, 2)
+    ok[idx] = ~np.any(_sweep_hits(scene, starts, ends).reshape(len(idx), len(R)), axis=1)
     if scene.obstacles:
         for c in np.flatnonzero(ok & moves).tolist():
             ok[c] = _obstacles_clear(scene, part, D[c])
