@@ -44,7 +44,6 @@ alone (sound, so it never contradicts a real escape), an escape from a collision
 from __future__ import annotations
 
 import enum
-import functools
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -528,9 +527,9 @@ def start_moves(scene: Scene, under: SliceGraph) -> list[tuple[int, int, FloatAr
     return out
 
 
-@functools.cache
 def _directions(n: int) -> FloatArray:
-    """(n, 2) float: ``n`` unit vectors at the angles ``2π i / n`` (read-only)."""
+    """(n, 2) float: ``n`` unit vectors at the angles ``2π i / n`` (read-only; a few µs, so not
+    memoised: no module-level state)."""
     ang = 2.0 * math.pi * np.arange(n) / n
     out = np.column_stack([np.cos(ang), np.sin(ang)])
     out.setflags(write=False)
