@@ -286,6 +286,22 @@ class Resolution:
         certified lower bound (``δ`` bounds the farthest point's displacement; the contacts near
         the bottleneck move less, so coarser slices usually capture; leaking slices are halved as
         the verifier does). Only the speed depends on it: a proof is a proof at any partition.
+    clearance_bends : int
+        Directions of each leg of the two-leg translations (:func:`analytic.cage.clearance.bent_escapes`)
+        :func:`analytic.escape_clearance` scores exactly when no straight translation closes the bounds.
+    clearance_bend_lengths : tuple of float
+        Lengths of their first leg, fractions of D.
+    clearance_bend_keep : int
+        First legs (the widest) continued by a second leg.
+    clearance_turns : int
+        Turns in place (evenly spread in ``(−π, π]``, from the start and from the widest first legs)
+        followed by a straight translation that :func:`analytic.escape_clearance` scores when no
+        translation closes the bounds (the arc's clearance sampled, a ranking only).
+    clearance_turn_step : float
+        Largest turn between two poses of such an arc (radians).
+    clearance_prewiden : int
+        When no such escape is certified, the best straight translations widened briefly
+        (``widen_screen`` moves each) before :func:`analytic.escape_clearance` asks for a verdict.
     """
 
     probe_spread: float = 100.0
@@ -348,6 +364,12 @@ class Resolution:
     widen_keep: int = 2
     widen_max: float = 0.08
     clearance_slices: float = 4.0
+    clearance_bends: int = 32
+    clearance_bend_lengths: tuple[float, ...] = (0.1, 0.25, 0.5)
+    clearance_bend_keep: int = 8
+    clearance_turns: int = 16
+    clearance_turn_step: float = 0.05
+    clearance_prewiden: int = 1
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""

@@ -63,7 +63,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 import shapely
@@ -655,6 +655,111 @@ def straight_escapes(C: _Clearances, D: float) -> list[tuple[float, FloatArray]]
     return [(float(score[j]), paths[j]) for j in order]
 
 
+def bent_escapes(C: _Clearances, D: float, floor: float = 0.0) -> list[tuple[float, FloatArray]]:
+    """Two-leg translations of the start (θ fixed) to hull-disjoint, ranked by their exact robot clearance, best first.
+
+    The first leg goes ``s · D`` (``s`` in ``RES.clearance_bend_lengths``) in one of
+    ``RES.clearance_bends`` directions; the ``RES.clearance_bend_keep`` widest first legs above
+    ``floor`` each go on in ``RES.clearance_bends`` directions, far enough that the part ends
+    outside a disc holding every robot (hulls disjoint). A leg's clearance is exact: in the part's
+    frame each robot centre moves along a segment, whose distance to the part less the radius is
+    the least clearance to that robot along the leg. No obstacles (the caller's screen is for
+    robots alone); a path counts only through :func:`path_clearance`.
+
+    Returns
+    -------
+    list of (score, (3, 3) poses)
+        Only those scoring above ``floor``.
+    """
+    reach = _reach(C, D)
+    m = RES.clearance_bends
+    a = np.linspace(0.0, 2 * math.pi, m, endpoint=False) + math.pi / m  # between the straight screen's directions
+    U = np.stack([np.cos(a), np.sin(a)], axis=1)
+    S = np.asarray(RES.clearance_bend_lengths, dtype=float) * D
+    q = C.robots - C.t0  # (k, 2) robot centres in the part's frame at the start
+    k = len(q)
+    first = (S[None, :, None] * U[:, None, :]).reshape(-1, 2)  # (A·S, 2) end of the first leg (the part's move)
+    e1 = q[None, :, :] - first[:, None, :]  # (A·S, k, 2)
+    seg1 = shapely.linestrings(np.stack([np.broadcast_to(q, e1.shape), e1], axis=2).reshape(-1, 2, 2))
+    d1 = np.asarray(shapely.distance(seg1, C.part0), dtype=float).reshape(-1, k).min(axis=1) - C.radius
+    order = [int(j) for j in np.argsort(-d1, kind="stable")[: RES.clearance_bend_keep] if d1[j] > floor]
+    if not order:
+        return []
+    far = reach + float(S.max())
+    sel = e1[order]  # (M, k, 2)
+    e2 = sel[:, None, :, :] - far * U[None, :, None, :]  # (M, B, k, 2)
+    seg2 = shapely.linestrings(np.stack([np.broadcast_to(sel[:, None], e2.shape), e2], axis=3).reshape(-1, 2, 2))
+    d2 = np.asarray(shapely.distance(seg2, C.part0), dtype=float).reshape(len(order), m, k).min(axis=2) - C.radius
+    score = np.minimum(d1[order][:, None], d2)  # (M, B)
+    flat = np.argsort(-score.ravel(), kind="stable")
+    start = np.r_[C.t0, 0.0]
+    out = []
+    for f in flat[: RES.widen_keep]:
+        i, j = divmod(int(f), m)
+        if score[i, j] <= floor:
+            break
+        mid = start + np.r_[first[order[i]], 0.0]
+        out.append((float(score[i, j]), np.vstack([start, mid, mid + np.r_[far * U[j], 0.0]])))
+    return out
+
+
+def turned_escapes(C: _Clearances, D: float, floor: float = 0.0, via: Sequence[FloatArray] = ()) -> list[tuple[float, FloatArray]]:
+    """Turn in place, then translate straight to hull-disjoint: ranked by their robot clearance, best first.
+
+    From the start and from each pose of ``via`` (reached from the start by one translation), the
+    part turns by one of ``RES.clearance_turns`` angles in ``(−π, π]`` (poses at most
+    ``RES.clearance_turn_step`` apart) and then translates in one of ``RES.clearance_bends``
+    directions far enough that it ends outside a disc holding every robot. The score of the turn
+    is the robots' least distance to the part at its poses' arc chords (in the part's frame a robot
+    centre moves on a circle about the centroid; a ranking only), of the translation exact (a segment
+    in the part's frame). No obstacles; a path counts only through :func:`path_clearance`.
+
+    Returns
+    -------
+    list of (score, (p, 3) poses)
+        The ``RES.widen_keep`` best scoring above ``floor``.
+    """
+    reach = _reach(C, D)
+    m = RES.clearance_bends
+    a = np.linspace(0.0, 2 * math.pi, m, endpoint=False)
+    U = np.stack([np.cos(a), np.sin(a)], axis=1)
+    nt = RES.clearance_turns
+    turns = np.linspace(-math.pi, math.pi, nt + 1)[1:]
+    turns = turns[np.abs(turns) > 1e-12]
+    start = np.r_[C.t0, 0.0]
+    bases = [start] + [np.asarray(v, dtype=float) for v in via]
+    best: list[tuple[float, FloatArray]] = []
+    k = len(C.robots)
+    for b in bases:
+        shift = float(np.hypot(*(b[:2] - C.t0)))
+        far = reach + shift
+        q = C.robots - b[:2]  # (k, 2) world offsets of the centres from the centroid (θ = 0 at the base)
+        for th in turns:
+            n = max(2, int(math.ceil(abs(th) / RES.clearance_turn_step)) + 1)
+            phi = np.linspace(0.0, th, n)
+            c, s_ = np.cos(phi), np.sin(phi)
+            arc = np.stack([c[:, None] * q[None, :, 0] + s_[:, None] * q[None, :, 1], -s_[:, None] * q[None, :, 0] + c[:, None] * q[None, :, 1]], axis=-1)  # (n, k, 2) = R(−φ) q
+            d1 = float(np.min(shapely.distance(shapely.linestrings(np.transpose(arc, (1, 0, 2))), C.part0))) - C.radius
+            if d1 <= floor:
+                continue
+            qe = arc[-1]  # (k, 2) centres in the part's frame after the turn
+            ct, st_ = math.cos(th), math.sin(th)
+            Ul = np.stack([ct * U[:, 0] + st_ * U[:, 1], -st_ * U[:, 0] + ct * U[:, 1]], axis=1)  # R(−θ) u
+            ends = qe[None, :, :] - far * Ul[:, None, :]
+            segs = shapely.linestrings(np.stack([np.broadcast_to(qe, ends.shape), ends], axis=2).reshape(-1, 2, 2))
+            d2 = np.asarray(shapely.distance(segs, C.part0), dtype=float).reshape(m, k).min(axis=1) - C.radius
+            j = int(np.argmax(d2))
+            sc = min(d1, float(d2[j]))
+            if sc <= floor:
+                continue
+            poses = np.vstack([start, b] if shift > 0 else [start])
+            turn = np.c_[np.broadcast_to(b[:2], (n - 1, 2)), phi[1:]]
+            end = np.r_[b[:2] + far * U[j], th]
+            best.append((sc, np.vstack([poses, turn, end[None, :]])))
+    best.sort(key=lambda x: -x[0])
+    return best[: RES.widen_keep]
+
+
 def _rays(C: _Clearances, D: float) -> list[FloatArray]:
     """Straight translations of the start (θ fixed) in ``RES.widen_rays`` directions, each to hull-disjoint."""
     reach = _reach(C, D)
@@ -720,6 +825,7 @@ def escape_clearance(
     budget: int = DEFAULT_BUDGET,
     runs: int = RES.clearance_runs,
     check: bool = False,
+    verdict: "CageVerdict | Callable[[], CageVerdict] | None" = None,
 ) -> EscapeClearance:
     """Bound the escape clearance of a placement from both sides (see the module docstring).
 
@@ -744,6 +850,15 @@ def escape_clearance(
     check : bool
         Re-verify the final capture proof with :func:`analytic.check_proof` (about as costly as
         a few runs); a proof that failed would be dropped for the next larger one.
+    verdict : CageVerdict or callable, optional
+        The verifier's verdict at ``radius`` when the caller has it already (any tolerance), or a
+        function of no arguments returning it, called only when the search needs it (a
+        straight escape certified first needs no verdict). It replaces the search's own first
+        run: a ``captured`` verdict's proof is returned as the capture proof (re-check it with
+        :func:`analytic.check_proof` when it does not come from :func:`analytic.verify_cage`),
+        an ``escapes`` verdict's path counts only through the independent path check, an
+        ``undecided`` one is replaced by the search's own run. A function left uncalled is not
+        kept: :attr:`EscapeClearance.verdict` then runs :func:`analytic.verify_cage` on access.
 
     Returns
     -------
@@ -771,7 +886,7 @@ def escape_clearance(
     R = np.asarray(robots, dtype=float).reshape(-1, 2)
     obs = tuple((o if isinstance(o, Polygon) else Polygon.from_points(o)).vertices for o in obstacles)
     v0 = _LazyVerdict(source, R, scene.part.radius, obs, vtol, budget)
-    return _search(P, R, scene.part.radius, obs, tol, budget, nruns, check, v0)
+    return _search(P, R, scene.part.radius, obs, tol, budget, nruns, check, v0, verdict)
 
 
 @dataclass
@@ -787,8 +902,29 @@ class _State:
     evaluations: int = 0
 
 
+def _first_verdict(lazy: _LazyVerdict, given: "CageVerdict | Callable[[], CageVerdict] | None") -> tuple[CageVerdict, bool]:
+    """The verdict at the given radius: the caller's (called when a function) unless undecided, else
+    the search's own run; and whether the search ran it (it then counts as one of its runs)."""
+    if given is not None:
+        v = given if isinstance(given, CageVerdict) else given()
+        if not isinstance(v, CageVerdict):
+            raise InputShapeError(f"verdict should be a CageVerdict or a function returning one, got {type(v).__name__}", expected="CageVerdict", got=type(v).__name__)
+        if v.decided and (v.status != CageStatus.CAPTURED or v.proof is not None):
+            return v, False
+    return lazy(), True
+
+
 def _search(
-    P: Polygon, R: FloatArray, r: float, obs: tuple[FloatArray, ...], tol: float, budget: int, nruns: int, check: bool, lazy: _LazyVerdict
+    P: Polygon,
+    R: FloatArray,
+    r: float,
+    obs: tuple[FloatArray, ...],
+    tol: float,
+    budget: int,
+    nruns: int,
+    check: bool,
+    lazy: _LazyVerdict,
+    given: "CageVerdict | Callable[[], CageVerdict] | None" = None,
 ) -> EscapeClearance:
     D = P.diameter
     target = tol * D
@@ -799,42 +935,74 @@ def _search(
     C = _Clearances(P, R, r, obs)
     st = _State(upper=d0, runs=0)
 
-    def take(path: FloatArray) -> None:
-        # an escape path counts when it ends hull-disjoint and the independent check finds no
-        # contact deeper than the contact tolerance (the verifier's guarantee: collision-free)
+    def take(path: FloatArray, trusted: bool = False) -> None:
+        # an escape path counts when it ends hull-disjoint and the independent check shows it clear.
+        # The check measures unsigned distances, so a bound ≤ 0 cannot tell touching from crossing
+        # a robot: a verifier's path (collision-free by the verifier's guarantee, ``trusted``) counts
+        # from −contact (the contact tolerance), any other path (screens, widenings) only with a
+        # bound > 0, which keeps every robot disc strictly apart along the whole motion
         contact = TOL.length(D, "contact")
         pc = _path_certificate(C, path, res, D)
-        if pc.escaped and -contact <= pc.sampled and pc.value < -contact:
+        if trusted and pc.escaped and -contact <= pc.sampled and pc.value < -contact:
             # the bound between the poses is too coarse to show the path clear: halve finer (a
             # path hugging a robot, as shortened escape paths do) before claiming anything
             pc = _path_certificate(C, path, max(contact, 1e-3 * res), D)
-        if pc.escaped and pc.value >= -contact and pc.value > st.lower:
+        floor = -contact if trusted else 0.0
+        if pc.escaped and (pc.value >= floor if trusted else pc.value > floor) and pc.value > st.lower:
             st.lower, st.certified = max(0.0, pc.value), pc
 
     def closed() -> bool:
         return math.isfinite(st.lower) and d0 - st.lower <= target
 
-    if d0 > target:
-        # straight translations first, their robot clearance exact and cheap: when the best is
-        # within the target of d₀ (the start is the narrowest point, e.g. hulls already apart),
-        # that certified escape (clearance > 0: not caged) closes the bounds with no verifier run
-        for score, Q in straight_escapes(C, D)[: 1 if not obs else RES.widen_keep]:
+    # cheap certified escapes first, their robot clearance exact: straight translations, two-leg
+    # translations, a turn then a translation. When the best is within the target of d₀ (the start
+    # is the narrowest point, e.g. hulls already apart), or d₀ ≤ target and any is certified, that
+    # escape (clearance ≥ 0: not caged) closes the bounds with no verifier run
+    contact = TOL.length(D, "contact")
+    straight = straight_escapes(C, D)
+    for score, Q in straight[: 1 if not obs else RES.widen_keep]:
+        if score > st.lower:
+            take(Q)
+    if not closed() and not obs:
+        bends = bent_escapes(C, D, max(st.lower, -contact))
+        for score, Q in bends:
             if score > st.lower:
                 take(Q)
-        if closed():
-            return _result(st, P, R, r, obs, tol, check, d0, lazy)
-    v0 = lazy()
-    st.runs, st.evaluations = 1, v0.evaluations
-    if v0.status == CageStatus.CAPTURED:
-        return EscapeClearance(ClearanceStatus.CAGED, -math.inf, -math.inf, None, None, "", v0.proof, r, obs, "caged", d0, D, tol, 1, v0.evaluations, v0)
-    if v0.status == CageStatus.ESCAPES and v0.path is not None:
-        take(v0.path)
+        if not closed():
+            for score, Q in turned_escapes(C, D, max(st.lower, -contact), [Q[1] for _, Q in bends]):
+                if score > st.lower:
+                    take(Q)
+    if not math.isfinite(st.lower):
+        # none certified: a brief widening (``RES.widen_screen`` moves; a colliding path is pushed
+        # out) of the best few straight translations before any verifier run; certified like any path
+        for _, Q in straight[: RES.clearance_prewiden]:
+            take(widen_path(C, Q, D, target, RES.widen_screen, goal=d0 - 0.5 * target))
+            if math.isfinite(st.lower):
+                break
+    if closed():
+        return _result(st, P, R, r, obs, tol, check, d0, lazy)
+    seeds: list[FloatArray] = []
+    v0: CageVerdict | _LazyVerdict = lazy
+    if math.isfinite(st.lower):
+        # a straight escape is certified (clearance ≥ 0: not caged): the verdict is not needed for the
+        # bounds, the widening starts from the certified straight paths instead of the verifier's path
+        assert st.certified is not None
+        seeds = [st.certified.poses]
+    else:
+        v, ran = _first_verdict(lazy, given)
+        v0 = v
+        st.runs, st.evaluations = (1, v.evaluations) if ran else (0, 0)
+        if v.status == CageStatus.CAPTURED:
+            return EscapeClearance(ClearanceStatus.CAGED, -math.inf, -math.inf, None, None, "", v.proof, r, obs, "caged", d0, D, tol, st.runs, st.evaluations, v)
+        if v.status == CageStatus.ESCAPES and v.path is not None:
+            take(v.path, True)
+            seeds = [v.path]
     if d0 > target and not closed():
         # (unless the verifier's path already closes the gap to the start clearance) a widest-path
         # heuristic from the verifier's path and straight rays, certified like any path:
         # usually within the target of the escape clearance, so the first probe's capture closes the gap
         # (a path sampled within half the target of d₀ is certified within the target: no wider one is needed)
-        for Q in widest_paths(C, D, target, [v0.path] if v0.path is not None else [], goal=d0 - 0.5 * target):
+        for Q in widest_paths(C, D, target, seeds, goal=d0 - 0.5 * target):
             take(Q)
         if math.isfinite(st.lower) and st.runs < nruns:
             # one capture-only run just above it (no under-approximation: the heuristic gave the escape)
@@ -880,7 +1048,7 @@ def _search(
         else:
             assert v.path is not None
             before = st.lower
-            take(v.path)
+            take(v.path, True)
             take(widen_path(C, v.path, D, target, goal=st.upper - 0.5 * target))
             if st.lower <= before:  # the path could not be certified above what is known: nothing to bisect on
                 st.undecided.append(eps)

@@ -30,7 +30,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from analytic import CageStatus, Polygon, check_proof, escape_clearance, escape_energy, free_robot_margin, verify_cage
+from analytic import CageStatus, Polygon, check_proof, escape_clearance, escape_energy, free_robot_margin, path_clearance, verify_cage
 from analytic.cage import Part
 from cagesim._version import __version__
 from cagesim.datasets.sampling import DESIGNS, place, row_rng
@@ -212,13 +212,87 @@ def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
 
+@dataclass(frozen=True, eq=False)
+class RowLabels:
+    """The labels of one placement, before they become a row (:func:`row_labels`).
+
+    ``status`` the verdict; ``slices`` and ``evaluations`` of the verifier runs behind the verdict
+    and the margin (0 when a certified escape path of the clearance search proved it with no verifier run); ``proof`` a
+    capture proof at the radius (None otherwise); ``path`` the escape path proving ``escapes``
+    (the verifier's, else the clearance search's); ``margin`` (None unless measured); ``clearance``
+    (None unless measured)."""
+
+    status: CageStatus
+    slices: int
+    evaluations: int
+    proof: Any
+    path: np.ndarray | None
+    margin: float | None
+    clearance: Any
+
+
+def _path_margin(P: Polygon, robots: np.ndarray, radius: float, path: np.ndarray, free: int = -1) -> float:
+    """How far robot ``free`` can move and ``path`` still escapes: its certified clearance from that
+    robot along the path and the final pose's (certified) hull gap, the smaller (0 if not positive)."""
+    i = int(free) % len(robots)
+    poses = np.asarray(path, dtype=float)
+    own = path_clearance(P, robots[i : i + 1], radius, poses, tail=False).value
+    hull = path_clearance(P, robots, radius, poses[-1:]).value  # the last pose's clearance and hull gap (the tail)
+    m = min(own, hull)
+    return float(m) if math.isfinite(m) and m > 0 else 0.0
+
+
+def row_labels(shared: Part, robots: np.ndarray, settings: DatasetSettings) -> RowLabels:
+    """The labels of one placement (deterministic: the build and ``--verify`` both call this).
+
+    * Without ``clearance``: the verdict of :func:`analytic.free_robot_margin` (with ``margin``)
+      or :func:`analytic.verify_cage`.
+    * With ``clearance``: :func:`analytic.escape_clearance` runs first and is handed that verdict
+      as a function, called only when the search needs a verdict. When its exact straight-translation
+      screen certifies an escape path, no verifier runs: the verdict is ``escapes`` (``slices`` 0),
+      proved by that path, and the margin is the path's (:func:`_path_margin`: the free robot's
+      certified clearance along it and the final hull gap). Otherwise the verdict is the one the
+      search was handed (its proof or path shared, not recomputed), and an ``escapes`` margin is the
+      larger of the verdict's and the clearance path's (each a certified lower bound).
+    """
+    r = settings.radius
+    want_margin = "margin" in settings.measures
+    box: dict[str, Any] = {}
+
+    def verdict() -> Any:
+        if want_margin:
+            fm = free_robot_margin(shared, robots, r, tolerance=settings.tolerance)
+            box["margin"], box["verdict"], box["evaluations"] = float(fm.margin), fm.verdict, int(fm.evaluations)
+        else:
+            v = verify_cage(shared, robots, r, tolerance=settings.tolerance)
+            box["verdict"], box["evaluations"] = v, int(v.evaluations)
+        return box["verdict"]
+
+    ec = None
+    if "clearance" in settings.measures:
+        ec = escape_clearance(shared, robots, r, tolerance=settings.tolerance, verdict=verdict)
+        if "verdict" not in box:
+            # a certified straight escape (and its widening) closed the search with no verdict
+            assert ec.path is not None
+            path = np.asarray(ec.path, dtype=float)
+            margin = _path_margin(shared.polygon, robots, r, path) if want_margin else None
+            return RowLabels(CageStatus.ESCAPES, 0, 0, None, path, margin, ec)
+    else:
+        verdict()
+    v = box["verdict"]
+    margin = box.get("margin")
+    if want_margin and v.status == CageStatus.ESCAPES and ec is not None and ec.path is not None:
+        margin = max(float(margin), _path_margin(shared.polygon, robots, r, np.asarray(ec.path, dtype=float)))
+    return RowLabels(v.status, int(v.slices), box["evaluations"], v.proof, v.path, margin, ec)
+
+
 def label_row(part: DatasetPart, polygon: Polygon | Part, k: int, row: int, settings: DatasetSettings) -> tuple[dict[str, Any], float]:
     """One row of the dataset and the CPU seconds (of the labelling process) it took to label it.
 
-    The placement is drawn from the row's own random stream; the verdict comes from
-    :func:`analytic.free_robot_margin` (with ``margin``) or :func:`analytic.verify_cage`, a capture
-    proof is re-checked with :func:`analytic.check_proof`; ``clearance`` and ``energy`` run
-    :func:`analytic.escape_clearance` and :func:`analytic.escape_energy` only when asked for.
+    The placement is drawn from the row's own random stream; the labels come from
+    :func:`row_labels` (the clearance search first when ``clearance`` is measured, sharing the
+    verdict with the margin); a capture proof is re-checked with :func:`analytic.check_proof`;
+    ``energy`` runs :func:`analytic.escape_energy` when asked for.
 
     ``polygon`` may be an :class:`analytic.cage.Part` of the part with radius ``settings.radius``
     (see :func:`shared_part`): the rows of one part then share its cached slice shapes (the
@@ -228,14 +302,8 @@ def label_row(part: DatasetPart, polygon: Polygon | Part, k: int, row: int, sett
     P = shared.polygon
     robots = place(P, k, settings.radius, settings.design, row_rng(settings.seed, part.key, k, row))
     t0 = time.process_time()
-    margin = None
-    if "margin" in settings.measures:
-        fm = free_robot_margin(shared, robots, settings.radius, tolerance=settings.tolerance)
-        verdict, margin, evaluations = fm.verdict, float(fm.margin), int(fm.evaluations)
-    else:
-        verdict = verify_cage(shared, robots, settings.radius, tolerance=settings.tolerance)
-        evaluations = int(verdict.evaluations)
-    checked = bool(check_proof(shared, robots, settings.radius, verdict.proof)) if verdict.status == CageStatus.CAPTURED else None
+    lab = row_labels(shared, robots, settings)
+    checked = bool(check_proof(shared, robots, settings.radius, lab.proof)) if lab.status == CageStatus.CAPTURED else None
     values = {
         "part_id": part.id,
         "part_sha256": part.sha256,
@@ -244,12 +312,12 @@ def label_row(part: DatasetPart, polygon: Polygon | Part, k: int, row: int, sett
         "design": settings.design,
         "radius": settings.radius,
         "robots": robots.tolist(),
-        "verdict": verdict.status.value,
-        "slices": int(verdict.slices),
-        "evaluations": evaluations,
+        "verdict": lab.status.value,
+        "slices": lab.slices,
+        "evaluations": lab.evaluations,
         "proof_checked": checked,
-        "escape_path_length": _path_length(verdict.path) if verdict.status == CageStatus.ESCAPES else None,
-        "margin": margin,
+        "escape_path_length": _path_length(lab.path) if lab.status == CageStatus.ESCAPES else None,
+        "margin": lab.margin,
         "clearance_status": None,
         "clearance_lower": None,
         "clearance_upper": None,
@@ -259,8 +327,8 @@ def label_row(part: DatasetPart, polygon: Polygon | Part, k: int, row: int, sett
         "field": None,
         "code_version": __version__,
     }
-    if "clearance" in settings.measures:
-        ec = escape_clearance(shared, robots, settings.radius, tolerance=settings.tolerance)
+    ec = lab.clearance
+    if ec is not None:
         values.update(clearance_status=ec.status.value, clearance_lower=_finite(ec.lower), clearance_upper=_finite(ec.upper))
     if "energy" in settings.measures:
         en = escape_energy(P, robots, settings.radius, field=settings.field, tolerance=settings.tolerance)

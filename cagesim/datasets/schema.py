@@ -23,7 +23,7 @@ COLUMNS: tuple[tuple[str, str, str, str], ...] = (
     ("robots", "list<list<float64, 2>>", "part units", "the k robot centres (x, y), world frame, part in its file pose"),
     ("verdict", "string", "", "verify_cage status: captured, escapes or undecided"),
     ("slices", "int32", "", "orientation slices of the verdict's slice graph"),
-    ("evaluations", "int32", "", "slice evaluations spent (margin search included)"),
+    ("evaluations", "int32", "", "slice evaluations of the verdict and margin runs (0 when a certified straight escape proved the verdict)"),
     ("proof_checked", "bool", "", "check_proof re-derived the capture proof (null unless captured)"),
     ("escape_path_length", "float64", "part units", "length of the escape path of the part's reference point (null unless escapes)"),
     ("margin", "float64", "part units", "certified margin of the last robot (free_robot_margin; null when not measured)"),

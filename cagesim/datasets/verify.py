@@ -4,8 +4,11 @@ For every sampled row, from the manifest and the row alone:
 
 * the part: the manifest's vertices hash to the row's ``part_sha256``;
 * the placement: the sampling design, seeded by ``(seed, part hash, k, row)``, draws the same robots;
-* the verdict: :func:`analytic.verify_cage` (or :func:`analytic.free_robot_margin`, as the build)
-  gives the same status, slices and path length;
+* the verdict: :func:`cagesim.datasets.build.row_labels` (as the build: the clearance search first
+  when measured, then :func:`analytic.free_robot_margin` or :func:`analytic.verify_cage` only if it
+  needs a verdict) gives the same status, slices and path length; a verdict proved by the
+  clearance search's straight escape alone (0 slices) has its path re-certified with
+  :func:`analytic.path_clearance`;
 * a capture: :func:`analytic.check_proof` accepts the proof (the row says ``proof_checked``);
 * an escape: the widest escape path known (the clearance's, when measured, else the verdict's)
   is replayed in the physics harness (:meth:`cagesim.physics.AdversarialShaker.from_pose_path`
@@ -31,10 +34,11 @@ from typing import Any, Callable
 
 import numpy as np
 
-from analytic import CageStatus, Polygon, check_proof, escape_clearance, escape_energy, free_robot_margin, path_clearance, verify_cage
+from analytic import CageStatus, Polygon, check_proof, escape_energy, path_clearance
+from analytic.cage import Part
 from analytic.tolerance import TOL
 from cagesim._version import __version__
-from cagesim.datasets.build import DatasetSettings, _path_length, _vertices_hash
+from cagesim.datasets.build import DatasetSettings, _path_length, _vertices_hash, row_labels
 from cagesim.datasets.sampling import place, row_rng
 from cagesim.errors import UsageError
 from cagesim.validation.backends import Backend, SerialBackend
@@ -143,32 +147,35 @@ def verify_row(vertices: np.ndarray, settings: DatasetSettings, part_key: int, s
     if drawn.shape != robots.shape or not np.array_equal(drawn, robots):
         bad.append(("placement", str(robots.tolist()), str(drawn.tolist())))
     ran.append("verdict")
-    if "margin" in settings.measures:
-        fm = free_robot_margin(P, robots, r, tolerance=settings.tolerance)
-        v, margin = fm.verdict, float(fm.margin)
-    else:
-        v, margin = verify_cage(P, robots, r, tolerance=settings.tolerance), None
-    if v.status.value != stored["verdict"] or int(v.slices) != int(stored["slices"]):
-        bad.append(("verdict", f"{stored['verdict']} ({stored['slices']} slices)", f"{v.status.value} ({v.slices} slices)"))
-    if v.status == CageStatus.CAPTURED:
+    lab = row_labels(Part(P, r), robots, settings)
+    margin = lab.margin
+    if lab.status.value != stored["verdict"] or int(lab.slices) != int(stored["slices"]):
+        bad.append(("verdict", f"{stored['verdict']} ({stored['slices']} slices)", f"{lab.status.value} ({lab.slices} slices)"))
+    if lab.status == CageStatus.CAPTURED:
         ran.append("proof")
-        ok = bool(check_proof(P, robots, r, v.proof))
+        ok = bool(check_proof(P, robots, r, lab.proof))
         if not ok or stored["proof_checked"] is not True:
             bad.append(("proof", _fmt(stored["proof_checked"]), f"check_proof {ok}"))
     replay = None
-    widest = v.path
-    if v.status == CageStatus.ESCAPES and v.path is not None:
+    widest = lab.path
+    if lab.status == CageStatus.ESCAPES and lab.path is not None:
         ran.append("path length")
-        length = _path_length(v.path)
+        length = _path_length(lab.path)
         if not _same(stored["escape_path_length"], length, D):
             bad.append(("path length", _fmt(stored["escape_path_length"]), _fmt(length)))
+        if int(lab.slices) == 0:
+            # proved by the clearance search's path alone: re-certify it independently
+            ran.append("escape path")
+            pc = path_clearance(P, robots, r, lab.path)
+            if not (pc.escaped and pc.value > 0):
+                bad.append(("escape path", "escapes", f"path_clearance {pc.value:.12g}, escaped {pc.escaped}"))
     if "margin" in settings.measures:
         ran.append("margin")
         if not _same(stored["margin"], margin, D):
             bad.append(("margin", _fmt(stored["margin"]), _fmt(margin)))
-    if "clearance" in settings.measures:
+    ec = lab.clearance
+    if ec is not None:
         ran.append("clearance")
-        ec = escape_clearance(P, robots, r, tolerance=settings.tolerance)
         lo, hi = (float(ec.lower) if math.isfinite(ec.lower) else None), (float(ec.upper) if math.isfinite(ec.upper) else None)
         if ec.status.value != stored["clearance_status"] or not _same(stored["clearance_lower"], lo, D) or not _same(stored["clearance_upper"], hi, D):
             bad.append(("clearance", f"{stored['clearance_status']} [{_fmt(stored['clearance_lower'])}, {_fmt(stored['clearance_upper'])}]", f"{ec.status.value} [{_fmt(lo)}, {_fmt(hi)}]"))
@@ -184,7 +191,7 @@ def verify_row(vertices: np.ndarray, settings: DatasetSettings, part_key: int, s
                 bad.append(("clearance proof", f"upper {_fmt(hi)}", "check_proof False"))
         if ec.path is not None:
             widest = ec.path
-    if physics and v.status == CageStatus.ESCAPES and widest is not None:
+    if physics and lab.status == CageStatus.ESCAPES and widest is not None:
         ran.append("replay")
         replay = _replay(P, robots, r, np.asarray(widest, float), row)
         if replay not in ("escaped", "skipped"):

@@ -88,12 +88,13 @@ def test_square_in_a_ring_of_four_discs_matches_the_closed_form() -> None:
 
 def test_widest_path_search_closes_the_square_ring_in_one_capture_run() -> None:
     """The widened escape path is within the target of ε* (closed form above), so the search needs
-    the placement's own run and one capture-only run (the bisection took several verifier runs)."""
+    one capture-only run (the bisection took several verifier runs); a certified straight escape
+    makes the placement's own verifier run unneeded (it ran before: two runs)."""
     R, r = ring(4, 1.0, math.pi / 4), 0.05
     exact = math.sqrt(2) / 2 - 0.5 - r
     e = escape_clearance(SQUARE, R, r, tolerance=0.01)
     assert e.status == ClearanceStatus.ESCAPES
-    assert e.runs == 2
+    assert e.runs == 1
     assert exact - 0.01 * SQUARE.diameter <= e.lower <= exact <= e.upper
     assert check_proof(SQUARE, R, e.proof_radius, e.proof, obstacles=e.proof_obstacles)
 
@@ -262,12 +263,13 @@ def test_gap_exactly_closed_is_zero_within_tolerance() -> None:
 
 
 def test_too_few_runs_is_honest() -> None:
-    """With one verifier run only, whatever is reported is still proved (and the status says the gap is open)."""
+    """With one verifier run only, whatever is reported is still proved (and the status says whether the gap is open)."""
     R, r = ring(4, 1.0, math.pi / 4), 0.05
     exact = math.sqrt(2) / 2 - 0.5 - r
     e = escape_clearance(SQUARE, R, r, tolerance=0.001, runs=1)
-    assert e.runs == 1
-    assert e.status == ClearanceStatus.UNDECIDED
+    assert e.runs <= 1
+    assert e.status in (ClearanceStatus.UNDECIDED, ClearanceStatus.ESCAPES)
+    assert (e.gap <= 0.001 * SQUARE.diameter) == (e.status == ClearanceStatus.ESCAPES)
     assert e.lower <= exact <= e.upper
     assert_certified(e, SQUARE, R, r)
 
@@ -429,3 +431,46 @@ def test_resample_inserts_the_same_poses_as_a_loop() -> None:
         for a, dd, n in zip(poses[:-1], d, np.maximum(1, np.ceil(L / 0.05)).astype(int)):
             out.append(a + dd * (np.arange(1, n + 1)[:, None] / n))
         np.testing.assert_array_equal(_resample(_C(), poses, 0.05), np.vstack(out))
+
+
+def test_colliding_translation_is_never_certified() -> None:
+    """A straight translation straight through a point robot measures distance 0 (unsigned distances
+    cannot tell crossing from touching): it must not count as an escape of clearance 0. The square
+    held by four point robots 0.1 from its sides is caged, although the +x translation's robot
+    chord ``distance`` is 0 (an earlier version of the pre-verdict screens reported ``escapes``)."""
+    from analytic.cage.clearance import _Clearances, straight_escapes
+
+    R = np.array([(-0.6, 0.0), (0.6, 0.0), (0.0, -0.6), (0.0, 0.6)])
+    C = _Clearances(SQUARE, R, 0.0, ())
+    best = straight_escapes(C, SQUARE.diameter)[0]
+    assert best[0] <= 0.0  # every translation hits a robot
+    e = escape_clearance(SQUARE, R, tolerance=0.01)
+    assert e.status == ClearanceStatus.CAGED and e.path is None
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_screen_paths_are_collision_free_and_scored_exactly(seed: int) -> None:
+    """The two-leg and turn-then-translate screens: every candidate scoring above 0 is collision-free
+    (dense signed sampling) and its certified path clearance is close to its score (the
+    translations' scores are exact; a turn's is its arc chords')."""
+    from analytic.cage.clearance import _Clearances, bent_escapes, turned_escapes
+
+    P = _star(40, seed)
+    rng = np.random.default_rng(seed)
+    c = np.asarray(P.centroid)
+    a = rng.uniform(0, 2 * math.pi) + 2 * math.pi * np.arange(3) / 3
+    R = c + (0.55 + 0.1 * rng.uniform(size=3))[:, None] * P.diameter * np.c_[np.cos(a), np.sin(a)]
+    r = 0.02 * P.diameter
+    C = _Clearances(P, R, r, ())
+    D = P.diameter
+    bends = bent_escapes(C, D, 0.0)
+    cands = bends + turned_escapes(C, D, 0.0, [Q[1] for _, Q in bends])
+    assert cands, "the screens found nothing to check"
+    for score, Q in cands:
+        assert score > 0
+        ok, why = swept_collision_free(P.vertices, R, r, Q, step=1e-3 * D, slack=1e-9)
+        assert ok, why
+        pc = path_clearance(P, R, r, Q)
+        assert pc.escaped
+        assert pc.value <= score + 1e-9 * D
+        assert pc.value >= score - 0.02 * D

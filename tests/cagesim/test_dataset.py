@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import cagesim.datasets as cds
-from analytic import CageStatus, check_proof, verify_cage
+from analytic import CageStatus, Polygon, check_proof, verify_cage
 from cagesim.cli.main import main
 from cagesim.cli.paths import SCENARIOS
 from cagesim.datasets import DatasetSettings, build_dataset, load_parts
@@ -212,19 +212,35 @@ def labelled(tmp_path_factory, parts):
 
 
 def test_clearance_and_energy_columns_are_the_certified_bounds(labelled, parts):
-    from analytic import escape_clearance, escape_energy
+    """The clearance columns are row_labels' (the clearance search handed the margin's verdict),
+    each bound proved: ``lower`` by its path (path_clearance), ``upper`` by a capture proof
+    (check_proof) or the start clearance; a row proved ``escapes`` by a straight escape alone
+    (0 slices) has a collision-free certified path."""
+    from analytic import check_proof, escape_energy, path_clearance
+    from analytic.cage import Part
+    from cagesim.datasets.build import row_labels
 
     df = cds.open(labelled).to_table().to_pandas()
     assert len(df) == 4
     for _, r in df.iterrows():
         P = np.array(next(p.vertices for p in parts if p.id == r["part_id"]))
         robots = np.array([list(x) for x in r["robots"]])
-        ec = escape_clearance(P, robots, 0.05, tolerance=ALL.tolerance)
-        assert r["clearance_status"] == ec.status.value
+        lab = row_labels(Part(Polygon.from_points(P), 0.05), robots, ALL)
+        ec = lab.clearance
+        assert r["clearance_status"] == ec.status.value and r["verdict"] == lab.status.value
         if ec.status.value == "caged":
             assert r["verdict"] == "captured" and pd_null(r["clearance_lower"]) and pd_null(r["clearance_upper"])
         else:
             assert r["clearance_upper"] == ec.upper and r["clearance_lower"] <= r["clearance_upper"]
+            if ec.path is not None:
+                assert path_clearance(P, robots, 0.05, ec.path).value >= r["clearance_lower"] - 1e-9
+            if ec.upper_by == "proof":
+                assert check_proof(P, robots, ec.proof_radius, ec.proof, obstacles=ec.proof_obstacles)
+            else:
+                assert ec.upper_by == "start" and ec.upper == ec.start_clearance
+        if r["verdict"] == "escapes" and r["slices"] == 0:
+            pc = path_clearance(P, robots, 0.05, lab.path)
+            assert pc.escaped and pc.value > 0
         en = escape_energy(P, robots, 0.05, field=(0.0, -2.0), tolerance=ALL.tolerance)
         assert r["energy_status"] == en.status.value and list(r["field"]) == [0.0, -2.0]
         if en.status.value == "infinite":
