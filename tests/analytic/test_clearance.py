@@ -263,10 +263,12 @@ def test_gap_exactly_closed_is_zero_within_tolerance() -> None:
 
 
 def test_too_few_runs_is_honest() -> None:
-    """With one verifier run only, whatever is reported is still proved (and the status says whether the gap is open)."""
+    """With one verifier run only (and a small budget), whatever is reported is still proved, and the
+    status says whether the gap is open (a certified straight escape needs no verdict run: the one
+    run may be the capture probe, which can close the gap)."""
     R, r = ring(4, 1.0, math.pi / 4), 0.05
     exact = math.sqrt(2) / 2 - 0.5 - r
-    e = escape_clearance(SQUARE, R, r, tolerance=0.001, runs=1)
+    e = escape_clearance(SQUARE, R, r, tolerance=0.001, runs=1, budget=200)
     assert e.runs <= 1
     assert e.status in (ClearanceStatus.UNDECIDED, ClearanceStatus.ESCAPES)
     assert (e.gap <= 0.001 * SQUARE.diameter) == (e.status == ClearanceStatus.ESCAPES)
