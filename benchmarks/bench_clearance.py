@@ -35,6 +35,9 @@ if str(ROOT) not in sys.path:
 from analytic import ClearanceStatus, Polygon  # noqa: E402
 from benchmarks.bench_cage import ring_robots, star  # noqa: E402
 
+#: The old code: main before this round (issue 18's last measured figure, 555 ms median, predates
+#: its straight-translation screen; this is the code with that screen).
+BASELINE = "2ee62c0"
 ANCHOR = "CageClearanceNN (Welle et al. 2021): < 6 ms per placement on a GTX 1080, uncertified"
 
 
@@ -73,7 +76,7 @@ for name, P, R in placements({n}):
     w0, c0 = time.perf_counter(), time.process_time()
     e = escape_clearance(P, R, 0.0, tolerance={tol})
     out.append(dict(name=name, n=P.n, status=e.status.value, lower=e.lower / P.diameter, upper=e.upper / P.diameter,
-                    gap=e.relative_gap, runs=e.runs, wall=1e3 * (time.perf_counter() - w0), cpu=1e3 * (time.process_time() - c0)))
+                    gap=e.relative_gap, runs=e.runs, evaluations=e.evaluations, wall=1e3 * (time.perf_counter() - w0), cpu=1e3 * (time.process_time() - c0)))
 print(json.dumps(out))
 """
 
@@ -122,18 +125,25 @@ def main() -> None:
     ap.add_argument("--also", metavar="REF", default=None, help="also time this git revision (e.g. the previous tip), printed beside")
     a = ap.parse_args()
     n = 4 if a.quick else a.count
+    from benchmarks._reference import print_reference
+
+    print_reference()
     print(f"escape_clearance at tolerance {a.tolerance:.2%} of D, {n} placements; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"goal: median ≤ 30 ms per placement with gap ≤ 0.5 % D; anchor: {ANCHOR}")
     new = measure(n, a.tolerance)
     summary("this tree", new)
     if not a.no_baseline:
-        from benchmarks._baseline import BASELINE, run_baseline
+        from benchmarks._baseline import run_baseline
 
         old = run_baseline(BASELINE, SNIPPET.format(n=n, tol=a.tolerance))
-        summary(f"baseline {BASELINE} (whole verifier runs bisecting ε)", old)
+        summary(f"baseline {BASELINE} (main before this round: straight screen, then the verifier's run, widening, capture probe)", old)
         c_new = np.median([float(r["cpu"]) for r in new if r["status"] != "caged"] or [math.nan])
         c_old = np.median([float(r["cpu"]) for r in old if r["status"] != "caged"] or [math.nan])
         print(f"median CPU per non-caged placement: {c_old:.0f} ms old, {c_new:.0f} ms new ({c_old / c_new:.1f}× faster)")
+        e_old = sum(int(r["evaluations"]) for r in old)
+        e_new = sum(int(r["evaluations"]) for r in new)
+        print(f"slice evaluations in all (load-independent): {e_old} old, {e_new} new; verifier runs {sum(int(r['runs']) for r in old)} old, "
+              f"{sum(int(r['runs']) for r in new)} new")
     if a.also:
         from benchmarks._baseline import run_baseline
 

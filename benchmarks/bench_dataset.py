@@ -60,9 +60,10 @@ PARTIAL_CAGING_CONFIGURATIONS = 19_000_000
 GOAL_RATE = 20.0
 GOAL_SPEEDUP = 1.8
 RADIUS = 0.025
-#: The old code: main when this round's dataset work (helper ds19) started. (The project-wide
+#: The old code: main before this round (the labels computed apart: the margin's verdict, then the clearance
+#: search with its own verifier run). (The project-wide
 #: ``_baseline.BASELINE`` predates the dataset's verify and capture-only changes.)
-BASELINE = "ee52831"
+BASELINE = "2ee62c0"
 #: Measure sets and the clearance tolerance (fraction of D) of each.
 SETS: dict[str, tuple[tuple[str, ...], float]] = {
     "verdict": (("verdict",), 0.01),
@@ -99,15 +100,37 @@ def label_new(parts: list[DatasetPart], rows: int, measures: tuple[str, ...], to
     build._SHARED_PARTS.clear()  # every measure set starts as a fresh worker does
     label_row(parts[0], Polygon.from_points(np.array(parts[0].vertices)), 3, rows, s)  # one-time set-up (not timed)
     cpu, n = 0.0, 0
+    classes: dict[str, list[float]] = {}
     w0 = time.perf_counter()
     for part in parts:
         shared = shared_part(part, RADIUS)
         for k in s.robots:
             for row in range(rows):
-                _, seconds = label_row(part, shared, k, row, s)
+                values, seconds = label_row(part, shared, k, row, s)
                 cpu += seconds
                 n += 1
-    return {"cpu": cpu, "rows": n, "wall": time.perf_counter() - w0}
+                cls = row_class(values)
+                c = classes.setdefault(cls, [0, 0.0])
+                c[0] += 1
+                c[1] += seconds
+    return {"cpu": cpu, "rows": n, "wall": time.perf_counter() - w0, "classes": classes}  # type: ignore[dict-item]
+
+
+def row_class(values: dict[str, object]) -> str:
+    """The placement class of a labelled row: where its CPU goes."""
+    if values["verdict"] == "escapes" and values["slices"] == 0:
+        return "escapes, proved by a screen path (no verifier run)"
+    if values["verdict"] == "escapes":
+        return "escapes, the verifier ran (near contact / turning)"
+    return str(values["verdict"])
+
+
+def print_classes(name: str, got: dict[str, object]) -> None:
+    classes: dict[str, list[float]] = got["classes"]  # type: ignore[assignment]
+    total = float(got["cpu"])  # type: ignore[arg-type]
+    print(f"   where the CPU of '{name}' goes (new code), by placement class:")
+    for cls, (count, cpu) in sorted(classes.items(), key=lambda x: -x[1][1]):
+        print(f"     {cls:52s} {int(count):4d} rows {cpu:7.2f} CPU s ({cpu / max(total, 1e-12):5.1%}), {1e3 * cpu / max(count, 1):7.1f} ms per row")
 
 
 #: Run in the old tree (its own label_row, which takes a Polygon); prints the figures as JSON.
@@ -163,6 +186,7 @@ def throughput(parts: list[DatasetPart], rows: int, baseline: bool, old_fine: bo
             print(f"{name:40s} {n:5d} {'–':>10s} {new['cpu']:10.1f} {'–':>11s} {rate:11.2f} {'–':>9s} {'':12s}    {hours:6.0f} core-h")
         if "1 %" in name:
             dataset_rate = rate
+            print_classes(name, new)
     print(f"(old = {BASELINE}{'' if old_fine or not baseline else '; the old code at 0.5 % D only with --old-fine (about a minute more)'}; "
           f"the dataset's default clearance tolerance is 1 % of D (--tolerance 0.01, stated in its card), escape_clearance's own default 0.5 %)")
     print(f"goal: >= {GOAL_RATE:g} fully labelled (verdict + margin + clearance, 1 % D) per CPU-second -> "
@@ -234,6 +258,7 @@ def real_estimate(outlines: int, rows: int) -> None:
     print(f"sample: the first {outlines} of its outlines x k 3,4 x {rows} placements = {int(got['rows'])} rows in {got['cpu']:.1f} CPU s "
           f"({rate:.2f} rows per CPU-s); the whole: {full / rate / 3600:.1f} core-h, about {hours / 2:.1f} h on 2 cores "
           f"(at the goal rate of {GOAL_RATE:g}: {full / GOAL_RATE / 3600 / 2:.1f} h); {_load()}")
+    print_classes("near-contact sample", got)
 
 
 def main() -> int:

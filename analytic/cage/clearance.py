@@ -30,14 +30,23 @@ Bounds
 
 The search
 ----------
-0. **Straight translations** (:func:`straight_escapes`, when ``d₀`` exceeds the target): the
-   start translated in ``RES.clearance_rays`` directions, and along the separating direction when
-   the part's hull is apart from the hull of the robot centres and obstacles (there every
-   distance only grows, so that translation's clearance is ``d₀`` itself), ranked by their exact
-   robot clearance; the best is certified like any path. When it is within the target of ``d₀``
-   the bounds are closed with no verifier run (``runs == 0``; :attr:`EscapeClearance.verdict`
-   is then computed on first access).
-1. **Widest path first** (:func:`widest_paths`): the verifier's escape path at ``radius`` and
+0. **Cheap certified escapes first** (no verifier run): straight translations
+   (:func:`straight_escapes`: the start translated in ``RES.clearance_rays`` directions, and along
+   the separating direction when the part's hull is apart from the hull of the robot centres and
+   obstacles, where every distance only grows, so that translation's clearance is ``d₀`` itself),
+   then, without obstacles, two-leg translations (:func:`bent_escapes`) and a turn in place
+   followed by a translation (:func:`turned_escapes`), each scored by its exact robot clearance
+   (a translation's robot clearance is a segment-to-polygon distance in the part's frame); the best
+   are certified like any path. Unsigned distances cannot tell touching a robot from crossing it, so
+   a path that is not the verifier's own counts only with a certified clearance ``> 0`` (the robot
+   discs stay strictly apart along the whole motion). If none is certified, the best straight
+   translation is widened briefly (``RES.widen_screen`` moves, ``RES.clearance_prewiden`` of them).
+   When a certified escape is within the target of ``d₀`` (or ``d₀ ≤`` target) the bounds are closed
+   (``runs == 0``). Once any escape is certified the verdict is not needed (clearance ≥ 0: not
+   caged): the widening below starts from that path, and :attr:`EscapeClearance.verdict` is
+   computed on first access. A caller that has the verdict already passes it (``verdict=``, or a
+   function giving it, called only if the search needs it).
+1. **Widest path first** (:func:`widest_paths`): the certified path above, else the verifier's escape path at ``radius``, and
    :data:`RES.widen_rays <analytic.tolerance.Resolution>` straight translations of the start are
    widened by a local maximin optimisation (:func:`widen_path`: the narrowest pose is moved
    across the path where every nearly-active distance grows, the robots' distances signed so a
@@ -989,14 +998,14 @@ def _search(
         assert st.certified is not None
         seeds = [st.certified.poses]
     else:
-        v, ran = _first_verdict(lazy, given)
-        v0 = v
-        st.runs, st.evaluations = (1, v.evaluations) if ran else (0, 0)
-        if v.status == CageStatus.CAPTURED:
-            return EscapeClearance(ClearanceStatus.CAGED, -math.inf, -math.inf, None, None, "", v.proof, r, obs, "caged", d0, D, tol, st.runs, st.evaluations, v)
-        if v.status == CageStatus.ESCAPES and v.path is not None:
-            take(v.path, True)
-            seeds = [v.path]
+        first, ran = _first_verdict(lazy, given)
+        v0 = first
+        st.runs, st.evaluations = (1, first.evaluations) if ran else (0, 0)
+        if first.status == CageStatus.CAPTURED:
+            return EscapeClearance(ClearanceStatus.CAGED, -math.inf, -math.inf, None, None, "", first.proof, r, obs, "caged", d0, D, tol, st.runs, st.evaluations, first)
+        if first.status == CageStatus.ESCAPES and first.path is not None:
+            take(first.path, True)
+            seeds = [first.path]
     if d0 > target and not closed():
         # (unless the verifier's path already closes the gap to the start clearance) a widest-path
         # heuristic from the verifier's path and straight rays, certified like any path:

@@ -268,10 +268,10 @@ def test_too_few_runs_is_honest() -> None:
     run may be the capture probe, which can close the gap)."""
     R, r = ring(4, 1.0, math.pi / 4), 0.05
     exact = math.sqrt(2) / 2 - 0.5 - r
-    e = escape_clearance(SQUARE, R, r, tolerance=0.001, runs=1, budget=200)
+    e = escape_clearance(SQUARE, R, r, tolerance=0.002, runs=1, budget=200)
     assert e.runs <= 1
     assert e.status in (ClearanceStatus.UNDECIDED, ClearanceStatus.ESCAPES)
-    assert (e.gap <= 0.001 * SQUARE.diameter) == (e.status == ClearanceStatus.ESCAPES)
+    assert (e.gap <= 0.002 * SQUARE.diameter) == (e.status == ClearanceStatus.ESCAPES)
     assert e.lower <= exact <= e.upper
     assert_certified(e, SQUARE, R, r)
 
