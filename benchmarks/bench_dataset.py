@@ -36,6 +36,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any, Mapping
 
 ROOT = Path(__file__).resolve().parents[1]
 for p in (str(ROOT), str(ROOT / "benchmarks")):
@@ -94,7 +95,7 @@ def _load() -> str:
         return "load average n/a"
 
 
-def label_new(parts: list[DatasetPart], rows: int, measures: tuple[str, ...], tolerance: float, design: str = "around") -> dict[str, float]:
+def label_new(parts: list[DatasetPart], rows: int, measures: tuple[str, ...], tolerance: float, design: str = "around") -> dict[str, Any]:
     """CPU seconds and rows of the new code (the builder's way: one shared Part per part)."""
     s = DatasetSettings(robots=(3, 4), per_part=rows, measures=measures, radius=RADIUS, design=design, tolerance=tolerance)
     build._SHARED_PARTS.clear()  # every measure set starts as a fresh worker does
@@ -113,7 +114,7 @@ def label_new(parts: list[DatasetPart], rows: int, measures: tuple[str, ...], to
                 c = classes.setdefault(cls, [0, 0.0])
                 c[0] += 1
                 c[1] += seconds
-    return {"cpu": cpu, "rows": n, "wall": time.perf_counter() - w0, "classes": classes}  # type: ignore[dict-item]
+    return {"cpu": cpu, "rows": n, "wall": time.perf_counter() - w0, "classes": classes}
 
 
 def row_class(values: dict[str, object]) -> str:
@@ -125,9 +126,9 @@ def row_class(values: dict[str, object]) -> str:
     return str(values["verdict"])
 
 
-def print_classes(name: str, got: dict[str, object]) -> None:
-    classes: dict[str, list[float]] = got["classes"]  # type: ignore[assignment]
-    total = float(got["cpu"])  # type: ignore[arg-type]
+def print_classes(name: str, got: Mapping[str, Any]) -> None:
+    classes: dict[str, list[float]] = got["classes"]
+    total = float(got["cpu"])
     print(f"   where the CPU of '{name}' goes (new code), by placement class:")
     for cls, (count, cpu) in sorted(classes.items(), key=lambda x: -x[1][1]):
         print(f"     {cls:52s} {int(count):4d} rows {cpu:7.2f} CPU s ({cpu / max(total, 1e-12):5.1%}), {1e3 * cpu / max(count, 1):7.1f} ms per row")

@@ -282,7 +282,7 @@ def row_labels(shared: Part, robots: np.ndarray, settings: DatasetSettings) -> R
     v = box["verdict"]
     margin = box.get("margin")
     if want_margin and v.status == CageStatus.ESCAPES and ec is not None and ec.path is not None:
-        margin = max(float(margin), _path_margin(shared.polygon, robots, r, np.asarray(ec.path, dtype=float)))
+        margin = max(float(box["margin"]), _path_margin(shared.polygon, robots, r, np.asarray(ec.path, dtype=float)))
     return RowLabels(v.status, int(v.slices), box["evaluations"], v.proof, v.path, margin, ec)
 
 
