@@ -169,7 +169,8 @@ def write_card(folder: Path, settings: Any, parts: Sequence[Any], *, command: st
     per_row = np.asarray(timing.column("cpu_seconds").to_numpy(), float)
     seconds = float(np.sum(per_row))
     counts: dict[str, int] = {}
-    measured = ["verdicts (`analytic.verify_cage`: capture proofs re-checked by `check_proof`, escape paths)"]
+    measured = ["verdicts (`analytic.verify_cage`: capture proofs re-checked by `check_proof`, escape paths"
+                + ("; with the clearance, an escape proved by a certified path of its search alone has 0 slices" if "clearance" in measures else "") + ")"]
     if "margin" in measures:
         measured.append("certified margins of the last robot (`analytic.free_robot_margin`)")
     if "clearance" in measures:

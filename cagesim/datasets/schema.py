@@ -10,7 +10,7 @@ from typing import Any
 __all__ = ["COLUMNS", "arrow_schema", "SCHEMA_VERSION"]
 
 #: Bumped when a column is added, removed or changes meaning.
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 #: ``(name, arrow type name, unit, what null means / description)``, in column order.
 COLUMNS: tuple[tuple[str, str, str, str], ...] = (
@@ -21,8 +21,8 @@ COLUMNS: tuple[tuple[str, str, str, str], ...] = (
     ("design", "string", "", "sampling design of the placement: around or near-contact (see the card)"),
     ("radius", "float64", "part units", "robot disc radius r"),
     ("robots", "list<list<float64, 2>>", "part units", "the k robot centres (x, y), world frame, part in its file pose"),
-    ("verdict", "string", "", "verify_cage status: captured, escapes or undecided"),
-    ("slices", "int32", "", "orientation slices of the verdict's slice graph"),
+    ("verdict", "string", "", "captured, escapes or undecided: verify_cage's (free_robot_margin's) status; with clearance measured, escapes may be proved by a certified path of the clearance search alone (slices 0)"),
+    ("slices", "int32", "", "orientation slices of the verdict's slice graph (0: proved by a certified path, no verifier run)"),
     ("evaluations", "int32", "", "slice evaluations of the verdict and margin runs (0 when a certified straight escape proved the verdict)"),
     ("proof_checked", "bool", "", "check_proof re-derived the capture proof (null unless captured)"),
     ("escape_path_length", "float64", "part units", "length of the escape path of the part's reference point (null unless escapes)"),
