@@ -476,3 +476,32 @@ def test_screen_paths_are_collision_free_and_scored_exactly(seed: int) -> None:
         assert pc.escaped
         assert pc.value <= score + 1e-9 * D
         assert pc.value >= score - 0.02 * D
+
+
+def test_a_given_verdict_is_shared_and_a_function_called_only_when_needed() -> None:
+    """``verdict=``: a caged placement takes the caller's capture proof with no run of its own; a
+    function is called only when the search needs a verdict (not when a straight escape is
+    certified first); the bounds equal those of the search's own run."""
+    from analytic import verify_cage
+
+    caged = [(-0.6, 0.0), (0.6, 0.0), (0.0, -0.6), (0.0, 0.6)]
+    v = verify_cage(SQUARE, caged, 0.0, tolerance=0.01)
+    assert v.status.value == "captured"
+    calls = []
+
+    def give() -> object:
+        calls.append(1)
+        return v
+
+    e = escape_clearance(SQUARE, caged, tolerance=0.01, verdict=give)
+    assert calls == [1] and e.status == ClearanceStatus.CAGED and e.runs == 0 and e.proof is v.proof
+    assert check_proof(SQUARE, caged, 0.0, e.proof)
+    own = escape_clearance(SQUARE, caged, tolerance=0.01)
+    assert own.status == ClearanceStatus.CAGED and own.runs == 1
+    # a straight escape is certified first: the function is never called (the one run is the capture probe)
+    far = ring(4, 1.5, math.pi / 4)
+    calls.clear()
+    e = escape_clearance(SQUARE, far, 0.05, tolerance=0.01, verdict=give)
+    assert calls == [] and e.runs <= 1 and e.status == ClearanceStatus.ESCAPES
+    with pytest.raises(GeometryError, match="verdict"):
+        escape_clearance(SQUARE, caged, tolerance=0.01, verdict=lambda: "caged")
