@@ -297,6 +297,22 @@ class Resolution:
     sweep_edges : int
         Those tests run in numpy for a part of at most this many edges (its eroded copy's, for point
         robots); beyond, shapely's prepared tests are quicker and decide them all.
+    clearance_bends : int
+        Directions of each leg of the two-leg translations (:func:`analytic.cage.clearance.bent_escapes`)
+        :func:`analytic.escape_clearance` scores exactly when no straight translation closes the bounds.
+    clearance_bend_lengths : tuple of float
+        Lengths of their first leg, fractions of D.
+    clearance_bend_keep : int
+        First legs (the widest) continued by a second leg.
+    clearance_turns : int
+        Turns in place (evenly spread in ``(−π, π]``, from the start and from the widest first legs)
+        followed by a straight translation that :func:`analytic.escape_clearance` scores when no
+        translation closes the bounds (the arc's clearance sampled, a ranking only).
+    clearance_turn_step : float
+        Largest turn between two poses of such an arc (radians).
+    clearance_prewiden : int
+        When no such escape is certified, the best straight translations widened briefly
+        (``widen_screen`` moves each) before :func:`analytic.escape_clearance` asks for a verdict.
     """
 
     probe_spread: float = 100.0
@@ -362,6 +378,12 @@ class Resolution:
     sweep_band: float = 1e-9
     sweep_pairs: int = 65536
     sweep_edges: int = 32
+    clearance_bends: int = 32
+    clearance_bend_lengths: tuple[float, ...] = (0.1, 0.25, 0.5)
+    clearance_bend_keep: int = 8
+    clearance_turns: int = 16
+    clearance_turn_step: float = 0.05
+    clearance_prewiden: int = 1
 
     def sweep_event_cap(self, n: int) -> int:
         """Event budget of one canonical sweep over a polygon of ``n`` vertices."""
