@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
@@ -189,12 +190,17 @@ class TheoryPlugin:
 
     ``plan(scenario, settings, reason, backend, on_verdict, **options) -> Plan`` samples,
     judges and lists the trials; ``analyse(plan, records) -> dict`` (optional) adds the
-    theory's own section to the common report (:attr:`ValidationReport.theory_section`).
-    Sampling, backends, resume, the log, review and the power statement are shared.
+    theory's own section to the common report (:attr:`ValidationReport.theory_section`);
+    ``finish(scenario, plan, log, report, records)`` (optional) writes the theory's own topics
+    into the campaign log before it is closed, and ``files(scenario, plan, report, records,
+    folder)`` (optional) its own files into the report folder (the energy theory: its
+    report). Sampling, backends, resume, the log, review and the power statement are shared.
     """
 
     plan: Callable[..., Plan]
     analyse: Callable[[Plan, Any], dict[str, Any]] | None = None
+    finish: Callable[[Scenario, Plan, Any, Any, Any], None] | None = None
+    files: Callable[[Scenario, Plan, Any, Any, Path], None] | None = None
 
 
 def _erickson_plugin(scenario: Scenario, settings: CampaignSettings, reason: str, backend: Any, on_verdict: Any, **options: Any) -> Plan:

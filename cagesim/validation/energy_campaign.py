@@ -710,8 +710,28 @@ def _energy_analysis(plan: Plan, records: Any) -> dict[str, Any]:
     return d
 
 
-# the energy theory in the common pipeline's registry (its full report goes on REPORT_TOPIC, written by validate_energy)
-THEORIES[Theory.ENERGY] = TheoryPlugin(_energy_plugin, _energy_analysis)
+def _log_energy_report(sc: Scenario, plan: Plan, campaign_log: Any, common: Any, records: Any) -> None:
+    """The energy report on :data:`REPORT_TOPIC` of the campaign log, without timings (the same
+    bytes whatever ran the trials, and when)."""
+    rep = energy_report(sc, plan, common, records)
+    campaign_log.writer.write_json(REPORT_TOPIC, rep.to_dict(timing=False), campaign_log.writer.next_start_ns, schema=REPORT_SCHEMA)
+
+
+def _write_energy_report(report: EnergyReport, folder: Path, *, timing: bool) -> None:
+    """``folder/energy_report.json`` (created with its folder)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "energy_report.json").write_text(json.dumps(report.to_dict(timing=timing), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+
+
+def _energy_files(sc: Scenario, plan: Plan, common: Any, records: Any, folder: Path) -> None:
+    """``validate(theory="energy", report_dir=…)``: the energy report beside the common one
+    (no timings: the common pipeline measures none of its own)."""
+    _write_energy_report(energy_report(sc, plan, common, records), folder, timing=False)
+
+
+# the energy theory in the common pipeline's registry: its full report goes on REPORT_TOPIC of the
+# log and into energy_report.json, whichever of validate_energy and validate(theory="energy") ran it
+THEORIES[Theory.ENERGY] = TheoryPlugin(_energy_plugin, _energy_analysis, finish=_log_energy_report, files=_energy_files)
 
 
 def cage_domain_of(scenario: Scenario, fixed: np.ndarray) -> tuple[float, float, float, float]:
@@ -832,8 +852,7 @@ def validate_energy(
     wall0 = time.perf_counter()
 
     def finalize(campaign_log: Any, common: Any, records: Any) -> None:
-        rep = energy_report(sc, plan, common, records)
-        campaign_log.writer.write_json(REPORT_TOPIC, rep.to_dict(timing=False), campaign_log.writer.next_start_ns, schema=REPORT_SCHEMA)
+        _log_energy_report(sc, plan, campaign_log, common, records)
 
     common, records = run_plan(sc, plan, runner, log, resume=resume, progress=progress, on_result=on_result, finalize=finalize)
     report = replace(
@@ -841,9 +860,7 @@ def validate_energy(
         analytic_seconds=analytic_seconds, physics_seconds=time.perf_counter() - wall0, backend=runner.describe(),
     )
     if report_dir is not None:
-        out = Path(report_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "energy_report.json").write_text(json.dumps(report.to_dict(), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+        _write_energy_report(report, Path(report_dir), timing=True)
     return report
 
 

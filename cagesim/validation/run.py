@@ -28,7 +28,6 @@ A campaign on all cores, logged, with pictures (about a minute on two cores)::
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from contextlib import closing
@@ -42,6 +41,7 @@ from cagesim.logs.reader import read_log
 from cagesim.scenario import Scenario
 from cagesim.validation.backends import Backend, SerialBackend
 from cagesim.validation.campaign import (
+    THEORIES,
     CampaignSettings,
     Plan,
     plan_campaign,
@@ -206,28 +206,15 @@ def validate(
     elif settings.theory == "energy":
         options = {"field": field, "placements": placements, "shakers": (settings.shaker,), "keep_steps": log is not None}
     plan = plan_campaign(sc, settings, backend, on_verdict=lambda done, total: notify(CampaignProgress(done, total, 0, phase="analytic")), **options)
-    finalize = _energy_finalize(sc, plan) if settings.theory == "energy" else None
+    plugin = THEORIES.get(plan.theory)
+    finish = None if plugin is None else plugin.finish
+    finalize = None if finish is None else (lambda campaign_log, common, records: finish(sc, plan, campaign_log, common, records))
     report, records = run_plan(sc, plan, backend, log, resume=resume, progress=notify, on_result=on_result, finalize=finalize)
     if report_dir is not None:
         write_report(report, plan, records, report_dir)
-        if settings.theory == "energy":
-            from cagesim.validation.energy_campaign import energy_report
-
-            energy = energy_report(sc, plan, report, records)
-            Path(report_dir, "energy_report.json").write_text(json.dumps(energy.to_dict(timing=False), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+        if plugin is not None and plugin.files is not None:
+            plugin.files(sc, plan, report, records, Path(report_dir))
     return report
-
-
-def _energy_finalize(sc: Scenario, plan: Plan) -> Callable[[CampaignLog, ValidationReport, list[TrialRecord]], None]:
-    """The energy theory's own log topic (the energy report, as ``validate_energy`` writes it),
-    so that a log of ``validate(theory="energy")`` reviews like one of ``validate_energy``."""
-    from cagesim.validation.energy_campaign import REPORT_SCHEMA, REPORT_TOPIC, energy_report
-
-    def finalize(campaign_log: CampaignLog, common: ValidationReport, records: list[TrialRecord]) -> None:
-        rep = energy_report(sc, plan, common, records)
-        campaign_log.writer.write_json(REPORT_TOPIC, rep.to_dict(timing=False), campaign_log.writer.next_start_ns, schema=REPORT_SCHEMA)
-
-    return finalize
 
 
 def run_plan(
@@ -288,8 +275,6 @@ def _run_logged(
 def with_theory_section(report: ValidationReport, plan: Plan, records: list[TrialRecord]) -> ValidationReport:
     """``report`` with its theory plug-in's own section (:data:`cagesim.validation.campaign.THEORIES`)."""
     from dataclasses import replace
-
-    from cagesim.validation.campaign import THEORIES
 
     plugin = THEORIES.get(plan.theory)
     if plugin is None or plugin.analyse is None:
