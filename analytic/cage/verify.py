@@ -378,67 +378,128 @@ def verify_scene(
         # a straight, exactly checked translation out of the robots' hull: an escape without slices
         direct = direct_escape(scene, PATH_STEP * D)
         if direct is not None:
-            return CageVerdict(CageStatus.ESCAPES, direct, None, 0.0, over.m, over.evaluations, over, tol)
+            return _verdict(CageStatus.ESCAPES, over, tol, path=direct)
     under = SliceGraph(scene, "under", thetas, extra, ev, fixed, count)
     t0 = scene.start[:2]
     under_m = 0  # partition size at the last search of the under-approximation
-    touching = start_clearance(scene) <= tol * D  # robots (or obstacles) within the tolerance of the part
-    # only a touching start can be blocked in translation; its leg is checked against the robots
-    # as placed, so not for the grown obstacles of ``extra`` (whose escapes hold for moved robots)
-    turning = TurningStart(tol * D) if touching and (extra is None or not np.any(extra)) else None
+    touching, turning = _touching_start(scene, tol, extra)
     seen: set[int] = set()
     located: dict[tuple[float, float], int | None] = {}  # the start's cell per slice interval (the cells are cached per interval)
     while True:
-        for i in (0, over.m - 1):
-            if over.interval(i) not in located:
-                located[over.interval(i)] = over.locate(i, t0)
-        starts = [(i, c) for i in (0, over.m - 1) if (c := located[over.interval(i)]) is not None]
-        if not starts:  # cannot happen for a validated scene: the over-approximated obstacles are eroded
-            raise RuntimeError("the start lies in the over-approximated obstacles")
-        parent, hits = over.search(starts, max_hits=MAX_LEAKS)
+        parent, hits = over.search(_start_cells(over, t0, located), max_hits=MAX_LEAKS)
         if not hits:
             proof = reached_proof(scene, over, parent)
-            return CageVerdict(CageStatus.CAPTURED, None, proof, 0.0, over.m, over.evaluations, over, tol)
+            return _verdict(CageStatus.CAPTURED, over, tol, proof=proof)
         ran = over.m >= UNDER_GROWTH * under_m
         if ran:
             under_m = over.m
-            path, seen = _escape(scene, under, turning)
+            path, seen = _under_escape(scene, under, turning, shorten)
             if path is not None:
-                path = shorten_escape(scene, path, PATH_STEP * D) if shorten else path
-                return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
+                return _verdict(CageStatus.ESCAPES, over, tol, path=path)
         # refine the slices of the spurious escape (the over-approximation's leak path); when they
         # are all fine, widen the under-approximation's reach around what it attained
-        leak: set[int] = set()
-        for hit in hits:
-            node: Node | None = hit
-            while node is not None:
-                leak.add(node[0])
-                node = parent[node]
-        # the coarsest slices of the leak paths are split first (the culprits, most often)
+        leak = _leak_slices(parent, hits)
         gaps = slice_gaps(scene, over.thetas)
-        wide = {i for i in leak if gaps[i] > tol * D}
-        top = max((gaps[i] for i in wide), default=0.0)
-        split = {i for i in wide if gaps[i] >= 0.5 * top}
+        split = _coarsest_split(leak, gaps, tol * D)
         if (not split or over.evaluations >= budget) and not ran:
             # about to widen or stop: search the under-approximation of this very partition first
             under_m = over.m
-            path, seen = _escape(scene, under, turning)
+            path, seen = _under_escape(scene, under, turning, shorten)
             if path is not None:
-                path = shorten_escape(scene, path, PATH_STEP * D) if shorten else path
-                return CageVerdict(CageStatus.ESCAPES, path, None, 0.0, over.m, over.evaluations, over, tol)
+                return _verdict(CageStatus.ESCAPES, over, tol, path=path)
         if not split:
-            near = {(i + d) % over.m for i in seen for d in (-1, 0, 1)}
-            split = {i for i in near if gaps[i] > tol * D}
+            split = _widening_split(over.m, seen, gaps, tol * D)
         if not split and (touching or deepen):
             # a touching start: its leaks pass at the contacts and its way out starts there, both
             # finer than the tolerance; refine on (the slices of the turning start first). With
             # ``deepen``, any start still undecided here: a passage narrower than the tolerance
-            near = {(i + d) % over.m for i in leak | seen for d in (-1, 0, 1)}
-            split = (turning.split(under, gaps) if turning is not None else set()) or {i for i in near if gaps[i] > RES.contact_refine * tol * D}
+            split = _contact_split(over.m, leak | seen, under, gaps, turning, RES.contact_refine * tol * D)
         if not split or over.evaluations >= budget:
             gap = max(float(gaps[i]) for i in leak | seen)
-            return CageVerdict(CageStatus.UNDECIDED, None, None, gap, over.m, over.evaluations, over, tol)
+            return _verdict(CageStatus.UNDECIDED, over, tol, gap=gap)
         over, under = _split(scene, over, under, split, gaps, tol * D)
+
+
+def _verdict(
+    status: CageStatus, over: SliceGraph, tol: float, *, path: FloatArray | None = None, proof: CageProof | None = None, gap: float = 0.0
+) -> CageVerdict:
+    """The :class:`CageVerdict` of a decision (or of giving up) on the partition of ``over``, the final
+    over-approximation (its slices and evaluations so far are recorded; ``gap`` in length unit)."""
+    return CageVerdict(status, path, proof, gap, over.m, over.evaluations, over, tol)
+
+
+def _touching_start(scene: Scene, tol: float, extra: FloatArray | None) -> tuple[bool, "TurningStart | None"]:
+    """Whether robots (or obstacles) are within ``tol · D`` of the part at the start, and then (without
+    ``extra``) its :class:`TurningStart`, else None."""
+    D = scene.D
+    touching = start_clearance(scene) <= tol * D  # robots (or obstacles) within the tolerance of the part
+    # only a touching start can be blocked in translation; its leg is checked against the robots
+    # as placed, so not for the grown obstacles of ``extra`` (whose escapes hold for moved robots)
+    turning = TurningStart(tol * D) if touching and (extra is None or not np.any(extra)) else None
+    return touching, turning
+
+
+def _start_cells(over: SliceGraph, t0: FloatArray, located: dict[tuple[float, float], int | None]) -> list[Node]:
+    """The start's cells ``(slice, cell)`` of the over-approximation in the first and last slices
+    (those at θ = 0; ``t0`` (2,) the start's position), located once per slice interval into ``located``.
+
+    Raises
+    ------
+    RuntimeError
+        The start lies in none (cannot happen for a validated scene: the over-approximated obstacles
+        are eroded).
+    """
+    for i in (0, over.m - 1):
+        if over.interval(i) not in located:
+            located[over.interval(i)] = over.locate(i, t0)
+    starts = [(i, c) for i in (0, over.m - 1) if (c := located[over.interval(i)]) is not None]
+    if not starts:  # cannot happen for a validated scene: the over-approximated obstacles are eroded
+        raise RuntimeError("the start lies in the over-approximated obstacles")
+    return starts
+
+
+def _under_escape(scene: Scene, under: SliceGraph, turning: "TurningStart | None", shorten: bool) -> tuple[FloatArray | None, set[int]]:
+    """A search of the under-approximation (:func:`_escape`): the escape path ((p, 3) poses, shortened
+    by :func:`.shortcut.shorten_escape` if ``shorten``) or None, and the slices the search attained."""
+    path, seen = _escape(scene, under, turning)
+    if path is not None:
+        path = shorten_escape(scene, path, PATH_STEP * scene.D) if shorten else path
+    return path, seen
+
+
+def _leak_slices(parent: dict[Node, Node | None], hits: Sequence[Node]) -> set[int]:
+    """The slices of the leak paths: those of every cell on the search-tree chain from a hit (a spurious
+    escape of the over-approximation) back to the start."""
+    leak: set[int] = set()
+    for hit in hits:
+        node: Node | None = hit
+        while node is not None:
+            leak.add(node[0])
+            node = parent[node]
+    return leak
+
+
+def _coarsest_split(leak: set[int], gaps: FloatArray, fine: float) -> set[int]:
+    """The leak slices to split: of those whose gap ``2δ`` (``gaps``, (m,) length unit) exceeds ``fine``
+    (``tolerance · D``), the coarsest (within half the largest gap: the culprits, most often)."""
+    wide = {i for i in leak if gaps[i] > fine}
+    top = max((gaps[i] for i in wide), default=0.0)
+    return {i for i in wide if gaps[i] >= 0.5 * top}
+
+
+def _widening_split(m: int, seen: set[int], gaps: FloatArray, fine: float) -> set[int]:
+    """Every leak slice is fine: widen the under-approximation's reach, the slices (of ``m``) next to
+    or among those it attained (``seen``) whose gap ``2δ`` (``gaps``, length unit) exceeds ``fine``."""
+    near = {(i + d) % m for i in seen for d in (-1, 0, 1)}
+    return {i for i in near if gaps[i] > fine}
+
+
+def _contact_split(m: int, around: set[int], under: SliceGraph, gaps: FloatArray, turning: "TurningStart | None", finer: float) -> set[int]:
+    """The refinement of a touching (or ``deepen``) start past the tolerance: the turning start's slices
+    (:meth:`TurningStart.split`) first, else the slices (of ``m``) next to or among ``around`` (leaks and
+    reach) whose gap ``2δ`` exceeds ``finer`` (``RES.contact_refine · tolerance · D``, length unit)."""
+    near = {(i + d) % m for i in around for d in (-1, 0, 1)}
+    return (turning.split(under, gaps) if turning is not None else set()) or {i for i in near if gaps[i] > finer}
 
 
 def _split(scene: Scene, over: SliceGraph, under: SliceGraph, split: set[int], gaps: FloatArray, fine: float) -> tuple[SliceGraph, SliceGraph]:
@@ -559,9 +620,34 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     An escape found so is a collision-free path to a hull-disjoint pose, so the verdict it gives is
     one the slice search could only have confirmed or left undecided (a capture proof is sound).
     """
-    H, B = scene.hulls
     start = scene.start
     t0 = start[:2]
+    planes = _hull_planes(scene)
+    if planes is None:
+        return None
+    U = _directions(RES.direct_directions)
+    legs = _LastLegs.of(planes[0], planes[1], U, RES.direct_beyond * scene.D)
+    cand = _direct_candidates(scene, U, legs)
+    if cand is None:
+        return None
+    Pa, Pb = cand
+    total = np.hypot(Pa[:, 0], Pa[:, 1]) + np.hypot(Pb[:, 0] - Pa[:, 0], Pb[:, 1] - Pa[:, 1])
+    fin = np.flatnonzero(np.isfinite(total))
+    order = fin[np.argsort(total[fin], kind="stable")]
+    picked = _passing_candidates(scene, t0, Pa, Pb, order)
+    if not picked:
+        return None
+    w = _best_candidate(scene, Pa, Pb, total, picked, step)
+    way = [start] + ([np.append(t0 + Pa[w], 0.0)] if np.any(Pa[w] != 0) else []) + [np.append(t0 + Pb[w], 0.0)]
+    return finish_escape(scene, np.array(way), step)
+
+
+def _hull_planes(scene: Scene) -> tuple[FloatArray, FloatArray] | None:
+    """The half-planes ``n · t ≤ c`` of ``M = B ⊕ (−H)`` (about the start) pushed out by ``r``: outward unit
+    normals ``N`` (K, 2) and offsets ``c`` (K,) (length unit); None if ``M`` is degenerate or the start
+    is (nearly) clear of the robots' hull already (left to the search)."""
+    H, B = scene.hulls
+    t0 = scene.start[:2]
     M = hull_vertices((B[:, None, :] - (H[None, :, :] + t0[None, None, :])).reshape(-1, 2))  # about the start
     if len(M) < 3:
         return None
@@ -572,21 +658,54 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     c = np.einsum("ij,ij->i", N, M[keep]) + scene.radius
     if np.any(c <= 0):  # the start is (nearly) clear of the robots' hull already: left to the search
         return None
-    U = _directions(RES.direct_directions)
-    dot = U @ N.T  # (u, K)
-    pos = dot > 0
-    inv = np.where(pos, 1.0 / np.where(pos, dot, 1.0), 0.0)
-    far = RES.direct_beyond * scene.D
+    return N, c
 
-    def last_legs(O: FloatArray) -> FloatArray:
+
+@dataclass(frozen=True)
+class _LastLegs:
+    """The last legs of direct-escape candidates: along each direction, to just past the pushed-out
+    half-planes of :func:`_hull_planes` (``RES.direct_beyond · D`` beyond).
+
+    Attributes
+    ----------
+    N, c : (K, 2), (K,) float
+        The half-planes' outward unit normals and offsets (length unit).
+    pos : (u, K) bool
+        Direction ``u`` leaves half-plane ``K`` (positive component along its normal).
+    inv : (u, K) float
+        The inverse of that component where positive, else 0.
+    far : float
+        ``RES.direct_beyond · D`` (length unit).
+    """
+
+    N: FloatArray
+    c: FloatArray
+    pos: NDArray[np.bool_]
+    inv: FloatArray
+    far: float
+
+    @classmethod
+    def of(cls, N: FloatArray, c: FloatArray, U: FloatArray, far: float) -> "_LastLegs":
+        """From the half-planes ``N`` (K, 2), ``c`` (K,) and the unit directions ``U`` (u, 2)."""
+        dot = U @ N.T  # (u, K)
+        pos = dot > 0
+        inv = np.where(pos, 1.0 / np.where(pos, dot, 1.0), 0.0)
+        return cls(N, c, pos, inv, far)
+
+    def __call__(self, O: FloatArray) -> FloatArray:
         """(o, u) float: from offsets ``O`` (o, 2) of the start, the length of the last leg along each direction."""
-        room = c[None, :] - O @ N.T  # (o, K): the offsets' slack in each half-plane
-        out = np.where(pos[None, :, :], room[:, None, :] * inv[None, :, :], math.inf).min(axis=2)
+        room = self.c[None, :] - O @ self.N.T  # (o, K): the offsets' slack in each half-plane
+        out = np.where(self.pos[None, :, :], room[:, None, :] * self.inv[None, :, :], math.inf).min(axis=2)
         out = np.where(np.any(room <= 0, axis=1)[:, None], math.inf, out)  # already clear: no last leg needed
-        res: FloatArray = out * (1.0 + RES.direct_beyond) + far
+        res: FloatArray = out * (1.0 + RES.direct_beyond) + self.far
         return res
 
-    # candidate paths as offsets from the start: (first-leg end, last-leg end), shortest first
+
+def _direct_candidates(scene: Scene, U: FloatArray, last_legs: _LastLegs) -> tuple[FloatArray, FloatArray] | None:
+    """Candidate paths as offsets from the start, (first-leg end ``Pa``, last-leg end ``Pb``), each (c, 2)
+    (``Pa = 0`` for one-leg candidates; two-leg ones without obstacles, their first legs of
+    ``RES.direct_reach · D`` along ``U`` (u, 2) checked free); None when every first leg is blocked and
+    no one-leg candidate is shorter than a first leg (none could pass). Lengths may be inf (or NaN)."""
     # an unbounded last leg (inf) times a zero direction component is NaN: such candidates are
     # dropped below by the finite-length filter, so the warning is silenced where they are made
     cand_a = [np.zeros((RES.direct_directions, 2))]
@@ -607,10 +726,14 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
             cand_a.append(np.repeat(A, len(U), axis=0))
             with np.errstate(invalid="ignore"):
                 cand_b.append((A[:, None, :] + s2[:, :, None] * U[None, :, :]).reshape(-1, 2))
-    Pa, Pb = np.vstack(cand_a), np.vstack(cand_b)
-    total = np.hypot(Pa[:, 0], Pa[:, 1]) + np.hypot(Pb[:, 0] - Pa[:, 0], Pb[:, 1] - Pa[:, 1])
-    fin = np.flatnonzero(np.isfinite(total))
-    order = fin[np.argsort(total[fin], kind="stable")]
+    return np.vstack(cand_a), np.vstack(cand_b)
+
+
+def _passing_candidates(scene: Scene, t0: FloatArray, Pa: FloatArray, Pb: FloatArray, order: NDArray[np.intp]) -> list[int]:
+    """Up to ``RES.direct_candidates`` indices of candidates (offsets ``Pa``, ``Pb`` (c, 2) of the start
+    ``t0`` (2,)) whose legs are free and whose end is escaped, checked in ``order`` (shortest first) in
+    batches of ``4 · RES.direct_candidates`` (at most ``RES.direct_batches``) until enough pass, a batch
+    adds none to those found, or two batches find none."""
     picked: list[int] = []
     size = 4 * RES.direct_candidates
     for batch, lo in enumerate(range(0, min(len(order), RES.direct_batches * size), size)):  # in batches, until enough pass
@@ -626,9 +749,13 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
         picked.extend(got)
         if len(picked) >= RES.direct_candidates or (picked and not got) or (not picked and batch >= 1):
             break  # enough; or a batch that adds none to those found; or two batches with none at all
-    picked = picked[: RES.direct_candidates]
-    if not picked:
-        return None
+    return picked[: RES.direct_candidates]
+
+
+def _best_candidate(scene: Scene, Pa: FloatArray, Pb: FloatArray, total: FloatArray, picked: list[int], step: float) -> int:
+    """Of the ``picked`` candidates (offsets ``Pa``, ``Pb`` (c, 2), lengths ``total`` (c,)), the one with
+    the most robot clearance after its first pose (one ``step`` out, capped at ``RES.escape_clear · D``),
+    then the shortest, then the first."""
     # each candidate's least robot clearance after its first pose (one step out), exactly
     sel = np.array(picked)
     La = np.hypot(Pa[sel, 0], Pa[sel, 1])
@@ -640,9 +767,8 @@ def direct_escape(scene: Scene, step: float) -> FloatArray | None:
     if np.any(two):
         score[two] = np.minimum(score[two], _move_clearance(scene, Pa[sel[two]], Pb[sel[two]]))
     cap = RES.escape_clear * scene.D
-    w = min((-min(float(g), cap), float(total[w]), int(w)) for w, g in zip(picked, score.tolist()))[2]
-    way = [start] + ([np.append(t0 + Pa[w], 0.0)] if np.any(Pa[w] != 0) else []) + [np.append(t0 + Pb[w], 0.0)]
-    return finish_escape(scene, np.array(way), step)
+    w: int = min((-min(float(g), cap), float(total[w]), int(w)) for w, g in zip(picked, score.tolist()))[2]
+    return w
 
 
 def _sweeps(scene: Scene, d0: FloatArray, d1: FloatArray) -> Any:
