@@ -607,6 +607,16 @@ def plan_cage(
     meas, kk, tol, slices, P, r, f, reg = _plan_inputs(polygon, k, radius, measure, field, obstacles, region, budget, top, tolerance, slices)
     if meas == "margin":
         return _margin_plan(P, kk, r, obstacles, reg, int(budget), int(seed), int(top), tol, slices, progress)
+    return _sampled_plan(P, kk, r, meas, f, obstacles, reg, budget, seed, top, tol, slices, progress)
+
+
+def _sampled_plan(
+    P: Polygon, kk: int, r: float, meas: str, f: FloatArray | None, obstacles: Sequence[Any], reg: Any, budget: int, seed: int,
+    top: int, tol: float, slices: int, progress: Callable[[int, int], None] | None,
+) -> CagePlan:
+    """The ``"clearance"`` / ``"energy"`` search of :func:`plan_cage` (module docstring): seeded spread sets on
+    offset rings ranked by translational blocking depth, scored by the certified measure (field ``f`` (2,) of
+    ``"energy"``), then coordinate-move refinement of the best."""
     D = P.diameter
     rings = _Rings(P, r)
     offsets = [o * D for o in OFFSETS]
@@ -634,11 +644,7 @@ def plan_cage(
     # refinement of the best distinct sets
     found.sort(key=lambda t: _key(t[0]))
     seeds = found[:REFINE]
-    refined: list[tuple[PlannedCage, FloatArray]] = []
-    share = max(0, (int(budget) - score.scored) // max(1, len(seeds)))
-    for pc, params in seeds:
-        stop = min(int(budget), score.scored + share) if pc is not seeds[-1][0] else int(budget)
-        refined.append(_refine(pc, params, place, score, stop, 0.5 / (2 * kk), report))
+    refined = _refine_seeds(seeds, place, score, int(budget), 0.5 / (2 * kk), report)
     every = {id(p): p for p, _ in found + refined}
     ranked = sorted({np.round(p.robots / D, 9).tobytes(): p for p in every.values()}.values(), key=_key)
     search = (
@@ -647,6 +653,20 @@ def plan_cage(
         f"of the best {len(seeds)}; {score.scored} placements scored by the verifier, {score.cheap} escapes by translation (seed {int(seed)})"
     )
     return CagePlan(tuple(ranked[: int(top)]), meas, kk, r, int(seed), score.scored, score.cheap, D, search)
+
+
+def _refine_seeds(
+    seeds: list[tuple[PlannedCage, FloatArray]], place: Callable[[FloatArray], FloatArray], score: _Scorer, budget: int, du: float,
+    report: Callable[[], None],
+) -> list[tuple[PlannedCage, FloatArray]]:
+    """:func:`_refine` of each of the ``seeds`` (best first), each with an equal share of the placements left to
+    score of ``budget`` (the last with all that remain); ``du`` the first ring step (fraction of the ring)."""
+    refined: list[tuple[PlannedCage, FloatArray]] = []
+    share = max(0, (budget - score.scored) // max(1, len(seeds)))
+    for pc, params in seeds:
+        stop = min(budget, score.scored + share) if pc is not seeds[-1][0] else budget
+        refined.append(_refine(pc, params, place, score, stop, du, report))
+    return refined
 
 
 def _refine(
@@ -926,18 +946,81 @@ def _margin_plan(
     starts: list[FloatArray] = []
     for n in range(max(len(grid), len(pool))):  # grid-like ring placements and depth-ranked spread sets, alternately
         starts += [s[n] for s in (grid, pool) if n < len(s)]
-    # 1. screen the starts (free of verifier runs): the ones the screen holds, ranked by the screen's margin estimate
-    held: list[tuple[int, int, FloatArray, FloatArray]] = []  # (estimated ladder index, order, params, robots)
+    # 1. screen the starts (free of verifier runs); 2. certified tests of the held ones, best estimate first
+    held, tried, rejected, screened = _screen_starts(starts, place, usable, screen, mg.steps, n_screen, HELD_PER_UNIT * int(budget))
+    found = _test_held(held, mg, start_evals, total, report)
+    # 3. moves of one robot at a time from the best starts, each tested one step above the incumbent
+    found.sort(key=lambda t: -mg.proved.get(mg.key(t[2]), t[0]))
+    for _, params, R in found[:REFINE]:
+        if mg.evals >= total:
+            break
+        j0 = mg.proved.get(mg.key(R), -1)
+        bj, bp = _climb_moves(mg, screen, j0, params, place, usable, total, 0.5 / (2 * kk), report)
+        if bj > j0:
+            found.append((bj, bp, place(bp)))
+    # 4. the best placement climbed further at a larger slice budget
+    if found:
+        jb, pb, Rb = max(found, key=lambda t: mg.proved.get(mg.key(t[2]), t[0]))
+        jp = mg.climb(Rb, mg.proved.get(mg.key(Rb), jb), min(slices, POLISH_SLICES), full)
+        found.append((jp, pb, Rb))
+    # 5. no placement with a positive margin: plain verdicts of the starts tried; then the ranked placements
+    zero = _plain_verdicts(held, tried, mg, slices, full, top, report) if not found else []
+    ranked = _proved_margins(found, mg, top) + sorted(zero, key=_key)
+    for R in rejected + [R for _, R in tried]:  # fewer placements than asked: certified translation escapes
+        if len(ranked) + len(escapes) >= int(top):
+            break
+        if mg.key(R) not in escapes:
+            translates(R)
+    ranked += list(escapes.values())
+    ranked = sorted(ranked, key=_key)[: int(top)]
+    search = (
+        f"{len(starts)} seeded starts ({len(grid)} k-subsets of {'/'.join(map(str, sizes))} ring positions at r + {MARGIN_OFFSETS[0]}·D, "
+        f"{len(pool)} seeded spread sets on rings {list(MARGIN_OFFSETS)}·D); {screened} screened "
+        f"({len(rejected)} more free at the start orientation, {len(held)} held by the sampled-slice screen; {len(escapes)} escapes by "
+        f"translation certified), the held ones tested best estimate first "
+        f"at one margin step above the best so far, then moves of one robot at a time from the best {min(REFINE, len(found))} accepted when "
+        f"the next step is proved; the best climbed at {min(slices, POLISH_SLICES)} slices; {mg.runs} verifier runs, {mg.evals} slice "
+        f"evaluations of {full} (seed {int(seed)})"
+    )
+    return CagePlan(tuple(ranked), "margin", kk, r, int(seed), len(mg.tested), len(escapes), D, search, mg.evals)
+
+
+#: A start held by the screen: (estimated ladder index, order among the starts, ring parameters (k, 2), robots (k, 2)).
+_Held = tuple[int, int, FloatArray, FloatArray]
+#: A placement with a proved margin: (ladder index, ring parameters (k, 2), robots (k, 2)).
+_Found = tuple[int, FloatArray, FloatArray]
+
+
+def _screen_starts(
+    starts: list[FloatArray], place: Callable[[FloatArray], FloatArray], usable: Callable[[FloatArray], bool],
+    screen: _Screen | None, steps: Sequence[float], n_screen: int, n_held: int,
+) -> tuple[list[_Held], list[tuple[FloatArray, FloatArray]], list[FloatArray], int]:
+    """Step 1 of the margin search: screen the ``starts`` (ring parameters (k, 2); free of verifier runs), up to
+    ``n_screen`` screened or ``n_held`` held.
+
+    Returns
+    -------
+    held : list of (estimated ladder index, order, params, robots)
+        The ones the screen holds (every one without a screen), ranked by the screen's margin estimate
+        (of ladder ``steps``, length unit), then in order.
+    tried : list of (params, robots)
+        Every start screened.
+    rejected : list of (k, 2) float
+        Starts free at the start orientation (not counted as screened): escape certificates only if
+        needed for the report.
+    screened : int
+    """
+    held: list[_Held] = []  # (estimated ladder index, order, params, robots)
     tried: list[tuple[FloatArray, FloatArray]] = []
     rejected: list[FloatArray] = []  # free at the start orientation: escape certificates only if needed for the report
     screened = 0
     for n, params in enumerate(starts):
-        if screened >= n_screen or len(held) >= HELD_PER_UNIT * int(budget):
+        if screened >= n_screen or len(held) >= n_held:
             break
         R = place(params)
         if not usable(R):
             continue
-        e = screen.estimate(R, mg.steps) if screen is not None else 0
+        e = screen.estimate(R, steps) if screen is not None else 0
         if screen is not None and e < 0 and screen.last_cuts == 1:
             rejected.append(R)  # the start's translations are unbounded: not counted as screened
             continue
@@ -946,9 +1029,15 @@ def _margin_plan(
         if e >= 0:
             held.append((e, n, params, R))
     held.sort(key=lambda t: (-t[0], t[1]))
-    # 2. certified tests of the held starts, best estimate first: the first at its estimate (then down while it
-    # fails), the others one step above the incumbent when their estimate reaches it; a pass is climbed at once
-    found: list[tuple[int, FloatArray, FloatArray]] = []  # (ladder index, params, robots)
+    return held, tried, rejected, screened
+
+
+def _test_held(held: list[_Held], mg: _Margins, start_evals: int, total: int, report: Callable[[], None]) -> list[_Found]:
+    """Step 2 of the margin search: certified tests of the ``held`` starts, best estimate first: the first at its
+    estimate (then down while it fails), the others one step above the incumbent when their estimate reaches
+    it; a pass is climbed at once. Within ``start_evals`` slice evaluations once a cage is known (``total``
+    before). Returns the placements proved, as (ladder index, params, robots)."""
+    found: list[_Found] = []  # (ladder index, params, robots)
     best_j = -1
     for e, _, params, R in held:
         if mg.evals >= (start_evals if found else total):  # while no cage is known, the starts may take every evaluation
@@ -967,33 +1056,31 @@ def _margin_plan(
                 best_j = mg.climb(R, j, MOVE_SLICES, total)
                 found.append((best_j, params, R))
         report()
-    # 3. moves of one robot at a time from the best starts, each tested one step above the incumbent
-    found.sort(key=lambda t: -mg.proved.get(mg.key(t[2]), t[0]))
-    for _, params, R in found[:REFINE]:
-        if mg.evals >= total:
-            break
-        j0 = mg.proved.get(mg.key(R), -1)
-        bj, bp = _climb_moves(mg, screen, j0, params, place, usable, total, 0.5 / (2 * kk), report)
-        if bj > j0:
-            found.append((bj, bp, place(bp)))
-    # 4. the best placement climbed further at a larger slice budget
-    if found:
-        jb, pb, Rb = max(found, key=lambda t: mg.proved.get(mg.key(t[2]), t[0]))
-        jp = mg.climb(Rb, mg.proved.get(mg.key(Rb), jb), min(slices, POLISH_SLICES), full)
-        found.append((jp, pb, Rb))
-    # 5. no placement with a positive margin: plain verdicts of the starts tried (held ones first), while evaluations remain
+    return found
+
+
+def _plain_verdicts(
+    held: list[_Held], tried: list[tuple[FloatArray, FloatArray]], mg: _Margins, slices: int, full: int, top: int,
+    report: Callable[[], None],
+) -> list[PlannedCage]:
+    """Step 5 of the margin search, when no placement has a positive margin: plain verdicts of the starts tried
+    (held ones first) while evaluations remain (of ``full``), until ``top`` with a capture among them."""
     zero: list[PlannedCage] = []
-    if not found:
-        order = [(p, R) for _, _, p, R in held] + [t for t in tried if all(t[1] is not h[3] for h in held)]
-        for _, R in order:
-            if mg.evals >= full or (len(zero) >= int(top) and any(z.status == CageStatus.CAPTURED for z in zero)):
-                break
-            v = mg.verdict(R, min(slices, MOVE_SLICES, max(MIN_SLICES, full - mg.evals)))
-            report()
-            Rf = np.array(R, dtype=float)
-            Rf.setflags(write=False)
-            zero.append(PlannedCage(Rf, v.status, "margin", 0.0 if v.status == CageStatus.CAPTURED else -1.0, 0.0, math.inf, v))
-    # the ranked placements: the verdict at the placement itself for each one reported
+    order = [(p, R) for _, _, p, R in held] + [t for t in tried if all(t[1] is not h[3] for h in held)]
+    for _, R in order:
+        if mg.evals >= full or (len(zero) >= int(top) and any(z.status == CageStatus.CAPTURED for z in zero)):
+            break
+        v = mg.verdict(R, min(slices, MOVE_SLICES, max(MIN_SLICES, full - mg.evals)))
+        report()
+        Rf = np.array(R, dtype=float)
+        Rf.setflags(write=False)
+        zero.append(PlannedCage(Rf, v.status, "margin", 0.0 if v.status == CageStatus.CAPTURED else -1.0, 0.0, math.inf, v))
+    return zero
+
+
+def _proved_margins(found: list[_Found], mg: _Margins, top: int) -> list[PlannedCage]:
+    """The ranked placements with a proved margin (the ``top`` best distinct ones, margin in length unit), each
+    with the verdict at the placement itself (else its eroded proof, a capture proof of the placement too)."""
     uniq: dict[bytes, tuple[int, FloatArray]] = {}
     for j, _, R in found:
         kb = mg.key(R)
@@ -1008,24 +1095,7 @@ def _margin_plan(
         Rf = np.array(R, dtype=float)
         Rf.setflags(write=False)
         ranked.append(PlannedCage(Rf, CageStatus.CAPTURED, "margin", m, m, math.inf, v, margin_radius=m))
-    ranked += sorted(zero, key=_key)
-    for R in rejected + [R for _, R in tried]:  # fewer placements than asked: certified translation escapes
-        if len(ranked) + len(escapes) >= int(top):
-            break
-        if mg.key(R) not in escapes:
-            translates(R)
-    ranked += list(escapes.values())
-    ranked = sorted(ranked, key=_key)[: int(top)]
-    search = (
-        f"{len(starts)} seeded starts ({len(grid)} k-subsets of {'/'.join(map(str, sizes))} ring positions at r + {MARGIN_OFFSETS[0]}·D, "
-        f"{len(pool)} seeded spread sets on rings {list(MARGIN_OFFSETS)}·D); {screened} screened "
-        f"({len(rejected)} more free at the start orientation, {len(held)} held by the sampled-slice screen; {len(escapes)} escapes by "
-        f"translation certified), the held ones tested best estimate first "
-        f"at one margin step above the best so far, then moves of one robot at a time from the best {min(REFINE, len(found))} accepted when "
-        f"the next step is proved; the best climbed at {min(slices, POLISH_SLICES)} slices; {mg.runs} verifier runs, {mg.evals} slice "
-        f"evaluations of {full} (seed {int(seed)})"
-    )
-    return CagePlan(tuple(ranked), "margin", kk, r, int(seed), len(mg.tested), len(escapes), D, search, mg.evals)
+    return ranked
 
 
 def _climb_moves(
