@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -143,7 +144,6 @@ def animate_trajectory(
     and height in pixels (plus margins for the axes and the title). ``progress(done, total)``
     is called after every frame drawn, then once more (``total + 1`` steps) when the file is written.
     """
-    from matplotlib.ticker import MaxNLocator
     from PIL import Image, ImageDraw
 
     font, small = _gif_font(15), _gif_font(13)
@@ -155,28 +155,102 @@ def animate_trajectory(
     rings = [a for a in (np.asarray(r, dtype=float).reshape(-1, 2) for r in (region or [])) if len(a) >= 3]
     outlines = placed_outlines(V, poses)
     idx = np.unique(np.linspace(0, len(outlines) - 1, min(frames, len(outlines))).round().astype(int))
-    x0, y0, x1, y1 = _bounds(V, outlines, robots, radius, rings)
-    scale = (size - 8) / max(x1 - x0, y1 - y0)
-    left, bottom, right = 78, 56, 14
-    plot_w = int((x1 - x0) * scale) + 8
-    measure = ImageDraw.Draw(Image.new("RGB", (1, 1)))
-    lines = _wrap_px(title or "", font, left + plot_w + right - 12, measure) if title else []
-    top = 12 + 20 * len(lines) + 8
-    width = left + plot_w + right
-    height = top + int((y1 - y0) * scale) + 8 + bottom
+    lay = _GifLayout.of(_bounds(V, outlines, robots, radius, rings), size, title, font)
+    base = Image.new("RGB", (lay.width, lay.height), "white")
+    d = ImageDraw.Draw(base)
+    for k, line in enumerate(lay.lines):
+        d.text((8, 8 + 20 * k), line, fill="black", font=font)
+    fx0, fy0, fx1, fy1 = _draw_gif_axes(base, d, lay, font, small)
+    for ring in rings:
+        d.polygon(lay.px(ring), outline=_hexrgb(COLORS["good"]))
+    d.polygon(lay.px(V), outline=_hexrgb(COLORS["neutral"]))
+    rr = max(radius * lay.scale, 2.0)
+    robot_px = lay.px(robots)
+    images = []
+    track = lay.px(poses[:, :2])
+    for i in idx:
+        im = base.copy()
+        dd = ImageDraw.Draw(im)
+        dd.polygon(lay.px(outlines[i]), fill=_hexrgb(COLORS["polygon_fill"]), outline="black")
+        if i > 0:
+            dd.line(track[: i + 1], fill=_hexrgb(COLORS["robot_c"]), width=2)
+        _draw_gif_robots(dd, robot_px, rr, labels, font)
+        if times is not None and len(times) > i:
+            dd.text((fx1, fy0), f"t = {float(times[i]):.3g}", fill="black", font=font, anchor="ra")
+        images.append(im.convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
+        if progress is not None:
+            progress(len(images), len(idx) + 1)
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    images[0].save(p, save_all=True, append_images=images[1:], duration=max(1, int(1000 / fps)), loop=0)
+    if progress is not None:
+        progress(len(idx) + 1, len(idx) + 1)
+    return p
 
-    def px(p: np.ndarray) -> list[tuple[float, float]]:
+
+def _hexrgb(h: str) -> tuple[int, int, int]:
+    """``(r, g, b)`` 0–255 of a ``#rrggbb`` colour."""
+    return tuple(int(h[i : i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class _GifLayout:
+    """The pixel layout of an animated GIF: the title's lines above the plot, margins for the axes.
+
+    Attributes
+    ----------
+    bounds : (x0, y0, x1, y1) float
+        The plotted area (scenario units).
+    scale : float
+        Pixels per scenario unit.
+    left, top : int
+        The plot's offset (pixels) from the image's left and top edges.
+    width, height : int
+        The image's size (pixels).
+    lines : list of str
+        The title, wrapped to the image's width.
+    """
+
+    bounds: tuple[float, float, float, float]
+    scale: float
+    left: int
+    top: int
+    width: int
+    height: int
+    lines: list[str]
+
+    @classmethod
+    def of(cls, bounds: tuple[float, float, float, float], size: int, title: str | None, font: Any) -> _GifLayout:
+        """The layout of a ``size``-pixel plot of ``bounds`` titled ``title`` in ``font``."""
+        from PIL import Image, ImageDraw
+
+        x0, y0, x1, y1 = bounds
+        scale = (size - 8) / max(x1 - x0, y1 - y0)
+        left, bottom, right = 78, 56, 14
+        plot_w = int((x1 - x0) * scale) + 8
+        measure = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+        lines = _wrap_px(title or "", font, left + plot_w + right - 12, measure) if title else []
+        top = 12 + 20 * len(lines) + 8
+        width = left + plot_w + right
+        height = top + int((y1 - y0) * scale) + 8 + bottom
+        return cls(bounds, scale, left, top, width, height, lines)
+
+    def px(self, p: np.ndarray) -> list[tuple[float, float]]:
+        """The pixel positions of points ``p`` (m, 2) (scenario units; y up)."""
+        x0, _, _, y1 = self.bounds
+        left, top, scale = self.left, self.top, self.scale
         p = np.asarray(p, dtype=float).reshape(-1, 2)
         return [(left + 4 + (x - x0) * scale, top + 4 + (y1 - y) * scale) for x, y in p]
 
-    def hexrgb(h: str) -> tuple[int, int, int]:
-        return tuple(int(h[i : i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]
 
-    base = Image.new("RGB", (width, height), "white")
-    d = ImageDraw.Draw(base)
-    for k, line in enumerate(lines):
-        d.text((8, 8 + 20 * k), line, fill="black", font=font)
-    # axes: frame, ticks, tick labels, axis names
+def _draw_gif_axes(base: Any, d: Any, lay: _GifLayout, font: Any, small: Any) -> tuple[float, float, float, float]:
+    """The axes on ``base`` (drawn by ``d``): frame, grid, ticks, tick labels, axis names. Returns the
+    frame's pixel corners ``(fx0, fy0, fx1, fy1)`` (``fy0`` the top)."""
+    from matplotlib.ticker import MaxNLocator
+    from PIL import Image, ImageDraw
+
+    x0, y0, x1, y1 = lay.bounds
+    px, height = lay.px, lay.height
     (fx0, fy1), (fx1, fy0) = px(np.array([[x0, y0], [x1, y1]]))
     d.rectangle([fx0 - 4, fy0 - 4, fx1 + 4, fy1 + 4], outline="black")
     grid = (225, 225, 225)
@@ -197,34 +271,16 @@ def animate_trajectory(
     ImageDraw.Draw(ylab).text((2, 1), "y (scenario units)", fill="black", font=font)
     ylab = ylab.rotate(90, expand=True)
     base.paste(ylab, (4, int((fy0 + fy1) / 2 - ylab.height / 2)))
-    for ring in rings:
-        d.polygon(px(ring), outline=hexrgb(COLORS["good"]))
-    d.polygon(px(V), outline=hexrgb(COLORS["neutral"]))
-    rr = max(radius * scale, 2.0)
-    robot_px = px(robots)
-    images = []
-    track = px(poses[:, :2])
-    for i in idx:
-        im = base.copy()
-        dd = ImageDraw.Draw(im)
-        dd.polygon(px(outlines[i]), fill=hexrgb(COLORS["polygon_fill"]), outline="black")
-        if i > 0:
-            dd.line(track[: i + 1], fill=hexrgb(COLORS["robot_c"]), width=2)
-        for k, (cx, cy) in enumerate(robot_px):  # robots last: never hidden by the polygon
-            dd.ellipse([cx - rr, cy - rr, cx + rr, cy + rr], fill=hexrgb(COLORS["robot"]), outline="black")
-            if labels is not None and k < len(labels):
-                dd.text((cx + rr + 2, cy - rr - 2), str(labels[k]), fill="black", font=font, anchor="ld")
-        if times is not None and len(times) > i:
-            dd.text((fx1, fy0), f"t = {float(times[i]):.3g}", fill="black", font=font, anchor="ra")
-        images.append(im.convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
-        if progress is not None:
-            progress(len(images), len(idx) + 1)
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    images[0].save(p, save_all=True, append_images=images[1:], duration=max(1, int(1000 / fps)), loop=0)
-    if progress is not None:
-        progress(len(idx) + 1, len(idx) + 1)
-    return p
+    return fx0, fy0, fx1, fy1
+
+
+def _draw_gif_robots(dd: Any, robot_px: list[tuple[float, float]], rr: float, labels: Sequence[str] | None, font: Any) -> None:
+    """The robots (discs of ``rr`` pixels at ``robot_px``) and their ``labels`` on a frame (drawn by ``dd``), last:
+    never hidden by the polygon."""
+    for k, (cx, cy) in enumerate(robot_px):  # robots last: never hidden by the polygon
+        dd.ellipse([cx - rr, cy - rr, cx + rr, cy + rr], fill=_hexrgb(COLORS["robot"]), outline="black")
+        if labels is not None and k < len(labels):
+            dd.text((cx + rr + 2, cy - rr - 2), str(labels[k]), fill="black", font=font, anchor="ld")
 
 
 def _gif_font(size: int) -> Any:
