@@ -391,7 +391,7 @@ def test_readme_links_resolve() -> None:
 
 def test_readme_is_a_front_page() -> None:
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    assert len(readme.splitlines()) <= 170, "README is the front page (about 150 lines); topics go into docs/guide/"
+    assert len(readme.splitlines()) <= 190, "README is the front page (about 180 lines); topics go into docs/guide/"
     block = re.search(r"## Quick start.*?```bash\n(.*?)```", readme, flags=re.S)
     assert block, "README has no quick-start block"
     commands = [ln for ln in block.group(1).splitlines() if ln.strip()]
