@@ -398,11 +398,16 @@ def test_readme_is_a_front_page() -> None:
     assert len(commands) == 2, commands
 
 
-def test_readme_python_example_runs() -> None:
-    """README's Python example runs and says what its comment says."""
+def test_readme_python_examples_run() -> None:
+    """README's Python examples run and say what their comments say (the verdict; the quality
+    section's closed form is asserted in the example itself, the plan's result here)."""
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     blocks = re.findall(r"^```python\n(.*?)^```", readme, flags=re.S | re.M)
-    assert len(blocks) == 1, blocks
+    assert len(blocks) == 2, blocks
     namespace: dict[str, Any] = {}
     exec(compile(blocks[0], "README.md", "exec"), namespace)  # noqa: S102 - the project's own README
     assert namespace["verdict"].status.value == "captured" and namespace["verdict"].proof is not None
+    quality: dict[str, Any] = {}
+    exec(compile(blocks[1], "README.md", "exec"), quality)  # noqa: S102 - the project's own README
+    best = quality["best"]
+    assert best.status.value == "captured" and abs(best.score - 0.128) < 0.0005, (best.status, best.score)
