@@ -14,8 +14,9 @@
   ``Part`` each, this tree);
 * the Erickson cross-check figure: the share of nine-gon samples at margin ≥ 1 % D from ∂X that
   verify_cage decides (goal ≥ 99 %) and how many of those agree with ``classify``;
-* cage_region at N × N for the nine-gon on W worker processes (wall and CPU time of all processes),
-  old code beside this tree;
+* cage_region at N × N for the nine-gon on W worker processes (wall and CPU time of all processes,
+  verifier runs and, on this tree, their slice evaluations: the work, whatever the load), old
+  code beside this tree, and whether every pixel's verdict is the same;
 * growth of one query against the number of vertices n (10 → 1000) and of robots k (2 → 8),
   with fitted exponents (least squares on log time vs log size).
 """
@@ -36,6 +37,7 @@ import shapely
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from _baseline import BASELINE, run_baseline  # noqa: E402
+from _reference import print_reference  # noqa: E402
 
 from analytic import CageStatus, Polygon, verify_cage  # noqa: E402
 from analytic.cage import EVALUATORS, Part  # noqa: E402
@@ -101,9 +103,11 @@ def measure_region(spec):
     w, c = time.perf_counter() - w, time.process_time() - c
     child1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     c += (child1.ru_utime + child1.ru_stime) - (child0.ru_utime + child0.ru_stime)
+    codes = np.asarray(reg.mask).astype(int) + 2 * np.asarray(reg.undecided) + 3 * np.asarray(reg.invalid)
     return {"wall": w, "cpu": c, "queries": int(reg.queries), "captured": int(reg.mask.sum()),
             "undecided": int(reg.undecided.sum()), "invalid": int(reg.invalid.sum()),
-            "mask": np.asarray(reg.mask).astype(int).tolist()}
+            "evaluations": getattr(reg, "evaluations", None),
+            "mask": np.asarray(reg.mask).astype(int).tolist(), "codes": codes.astype(int).tolist()}
 """
 _NS: dict = {}
 exec(MEASURE, _NS)
@@ -217,6 +221,7 @@ def main() -> None:
     parts = set(args.parts.split(","))
     q = 12 if args.quick else 60
     print(ANCHORS)
+    print_reference()
     print(f"(load average at start: {', '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores; wall times on a busy machine exceed CPU times)")
 
     P, a, b, box = ninegon()
@@ -253,9 +258,14 @@ def main() -> None:
             cols.append((f"this tree (evaluator={name!r})", _NS["measure_region"]({**spec, "evaluator": name})))
         print(f"cage_region nine-gon {N}×{N} on {args.workers} workers — goal ≤ 5 s wall at 128×128 (load average {load0:.1f} → {os.getloadavg()[0]:.1f}):")
         for name, r in cols:
-            same = "" if r is cols[0][1] else f"; mask {'identical' if r['mask'] == cols[0][1]['mask'] else 'DIFFERS'} to the first row"
+            first = cols[0][1]
+            same = "" if r is first else (
+                f"; mask {'identical' if r['mask'] == first['mask'] else 'DIFFERS'} to the first row"
+                + ("" if "codes" not in first else f", every pixel's verdict {'identical' if r['codes'] == first['codes'] else 'DIFFERS'}")
+            )
+            ev = "" if r.get("evaluations") is None else f", {r['evaluations']} slice evaluations"
             print(
-                f"  {name:34s} {r['wall']:6.1f} s wall, {r['cpu']:6.1f} s CPU in all processes ({N * N} pixels, {r['queries']} verifier runs, "
+                f"  {name:34s} {r['wall']:6.1f} s wall, {r['cpu']:6.1f} s CPU in all processes ({N * N} pixels, {r['queries']} verifier runs{ev}, "
                 f"captured {r['captured']}, undecided {r['undecided']}, invalid {r['invalid']}){same}"
             )
 

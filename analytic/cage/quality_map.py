@@ -286,18 +286,16 @@ def quality_map(
     status = np.full((N, N), int(PixelStatus.INVALID), dtype=np.int8)
     verdict = np.full((N, N), -1, dtype=np.int8)
     runs = reused = 0
-    sizes = [min(MAP_TILE, N - j0) * min(MAP_TILE, N - i0) for j0, i0 in tiles]
-
-    def by_pixel(done: int, total: int) -> None:
-        if progress is not None:
-            progress(sum(sizes[:done]), N * N)
-
-    for j0, i0, lo, hi, st, vd, nr, nu in run_tiles(_tile, args, tiles, workers, executor, by_pixel):
+    done = 0
+    for j0, i0, lo, hi, st, vd, nr, nu in run_tiles(_tile, args, tiles, workers, executor, None):
         h, w = st.shape
         sl = (slice(j0, j0 + h), slice(i0, i0 + w))
         lower[sl], upper[sl], status[sl], verdict[sl] = lo, hi, st, vd
         runs += nr
         reused += nu
+        done += h * w
+        if progress is not None:
+            progress(done, N * N)
     if meas == "margin":
         upper = _margin_upper(pixel_centres(box, N), verdict, lower)
     for a in (lower, upper, status, verdict):

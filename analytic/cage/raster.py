@@ -4,7 +4,11 @@ The checks of the fixed robots, the resolution and the box, the pixel-centre gri
 tile runner (in this process, on a new process pool, or on any
 :class:`concurrent.futures.Executor`). On several workers the tiles go out in a few chunks
 per worker, so that the tiles of one chunk share one unpickled
-:class:`~analytic.cage.part.Part` (its cached shapes) as the tiles of a serial run do.
+:class:`~analytic.cage.part.Part` (its cached shapes) as the tiles of a serial run do. A
+chunk takes tiles spread over the raster (:func:`spread_chunks`), not a run of consecutive ones:
+the costly tiles of a raster (those on the boundary of a region) lie together, and these chunks
+spread them over the workers. Each tile depends on its own pixels only, so the raster is the same for any
+split.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InputShapeError, ProblemSizeError
 from ..polygon import Polygon, as_points
 
-__all__ = ["fixed_robots", "check_resolution", "raster_box", "pixel_centres", "tile_origins", "run_tiles", "CHUNKS_PER_WORKER"]
+__all__ = ["fixed_robots", "check_resolution", "raster_box", "pixel_centres", "tile_origins", "run_tiles", "spread_chunks", "CHUNKS_PER_WORKER"]
 
 T = TypeVar("T")
 Box = tuple[float, float, float, float]
@@ -98,6 +102,23 @@ def tile_origins(N: int, size: int) -> list[tuple[int, int]]:
     return [(j0, i0) for j0 in range(0, N, size) for i0 in range(0, N, size)]
 
 
+def spread_chunks(tiles: Sequence[tuple[int, int]], n: int) -> list[list[tuple[int, int]]]:
+    """The tiles in ``n`` chunks: the tile in tile row ``a``, tile column ``b`` goes to chunk
+    ``(a + 3b) mod n`` (each chunk in tile order; empty chunks dropped).
+
+    The eight neighbours of a tile land in chunks other than its own (for ``n ≥ 5``), so a
+    cluster of costly tiles (those on a region's boundary lie together) is spread over the
+    workers, unlike chunks of consecutive tiles (a row of tiles), every ``n``-th tile (a column
+    of tiles when ``n`` divides the row length) or anti-diagonals (a cluster along one).
+    """
+    rows = {j: a for a, j in enumerate(sorted({t[0] for t in tiles}))}
+    cols = {i: b for b, i in enumerate(sorted({t[1] for t in tiles}))}
+    out: list[list[tuple[int, int]]] = [[] for _ in range(n)]
+    for t in tiles:
+        out[(rows[t[0]] + 3 * cols[t[1]]) % n].append(t)
+    return [c for c in out if c]
+
+
 def _chunk(fn: Callable[[Any, tuple[int, int]], T], args: Any, tiles: Sequence[tuple[int, int]]) -> list[T]:
     """``fn(args, tile)`` for each tile of a chunk (one task of a pool: ``args`` unpickled once)."""
     return [fn(args, t) for t in tiles]
@@ -111,13 +132,15 @@ def run_tiles(
     executor: Executor | None,
     progress: Callable[[int, int], None] | None,
 ) -> Iterator[T]:
-    """``fn(args, tile)`` for every tile, yielded in tile order; ``progress(done, total)`` as tiles finish.
+    """``fn(args, tile)`` for every tile; ``progress(done, total)`` as tiles finish.
 
     In this process when ``executor`` is None and ``workers <= 1``; otherwise on ``executor`` or
     on a process pool of ``workers`` made (and shut down) here. With ``workers > 1`` the tiles go
-    out in :data:`CHUNKS_PER_WORKER` chunks of consecutive tiles per worker (one task each, so the
-    tiles of a chunk share one unpickled ``args``); with an executor and ``workers <= 1``, one
-    task per tile.
+    out in :data:`CHUNKS_PER_WORKER` chunks per worker (one task each, so the tiles of a chunk
+    share one unpickled ``args``), made by :func:`spread_chunks` (the costly neighbouring tiles
+    spread over the chunks), and the results are yielded chunk after
+    chunk (so not in tile order: each names its tile, callers place it by its origin). With an
+    executor and ``workers <= 1``, one task per tile, in tile order.
     """
     total = len(tiles)
 
@@ -132,12 +155,11 @@ def run_tiles(
         return
     own = executor is None
     ex = executor if executor is not None else ProcessPoolExecutor(max_workers=int(workers))
-    size = max(1, -(-total // (CHUNKS_PER_WORKER * int(workers)))) if workers > 1 else 1
-    chunks = [list(tiles[k : k + size]) for k in range(0, total, size)]
+    chunks = spread_chunks(tiles, min(total, CHUNKS_PER_WORKER * int(workers))) if workers > 1 else [[t] for t in tiles]
     try:
         futures = [ex.submit(_chunk, fn, args, c) for c in chunks]
         done = 0
-        for fut in futures:
+        for fut in futures:  # in submission order: an executor's futures may run only when asked (TileRunner)
             for out in fut.result():
                 done += 1
                 yield out

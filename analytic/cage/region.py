@@ -61,6 +61,9 @@ class CageRegion:
     resolution : int
     queries : int
         Verifier runs spent (blocks and pixels), against ``N²`` cold queries.
+    evaluations : int
+        Slice evaluations of all those runs (a measure of the work that does not depend on the
+        machine's load or the worker count).
     """
 
     mask: NDArray[np.bool_]
@@ -69,6 +72,7 @@ class CageRegion:
     bounds: tuple[float, float, float, float]
     resolution: int
     queries: int
+    evaluations: int = 0
 
     @property
     def escapes(self) -> NDArray[np.bool_]:
@@ -141,15 +145,16 @@ def cage_region(
     tiles = tile_origins(N, TILE)
     args = (base, box, N, tol, budget, ev)
     codes = np.zeros((N, N), dtype=np.int8)
-    queries = 0
-    for j0, i0, tile_codes, q in run_tiles(_tile, args, tiles, workers, executor, progress):
+    queries = evaluations = 0
+    for j0, i0, tile_codes, q, ne in run_tiles(_tile, args, tiles, workers, executor, progress):
         h, w = tile_codes.shape
         codes[j0 : j0 + h, i0 : i0 + w] = tile_codes
         queries += q
+        evaluations += ne
     mask, und, inv = codes == CAPTURED, codes == UNDECIDED, codes == INVALID
     for a in (mask, und, inv):
         a.setflags(write=False)
-    return CageRegion(mask, und, inv, box, N, queries)
+    return CageRegion(mask, und, inv, box, N, queries, evaluations)
 
 
 #: Pixel codes of a tile: not decided yet, and the four outcomes.
@@ -186,6 +191,8 @@ class CageTile:
         The tile's pixel centres.
     queries : int
         Verifier runs so far.
+    evaluations : int
+        Slice evaluations of those runs.
     """
 
     def __init__(self, base: Scene, box: tuple[float, float, float, float], N: int, tol: float, budget: int, evaluator: SliceEvaluator, origin: tuple[int, int]) -> None:
@@ -201,7 +208,7 @@ class CageTile:
         self.centres = c
         self.codes = np.zeros((h, w), dtype=np.int8)
         self.codes[~self.part.valid_placements(c.reshape(-1, 2)).reshape(h, w)] = INVALID
-        self.queries = 0
+        self.queries = self.evaluations = 0
         self.paths: list[tuple[Any, Any]] = []
         #: final partition of the last decided query per erosion η (the next one starts from it)
         self.seeds: dict[float, NDArray[np.float64]] = {}
@@ -219,6 +226,7 @@ class CageTile:
         self.queries += 1
         seed = self.seeds.get(eta)
         v = verify_scene(sc, tol, self.budget, extra=extra if eta > 0 else None, fixed=len(self.fixed), thetas=seed, evaluator=self.evaluator)
+        self.evaluations += v.evaluations
         if v.status != CageStatus.UNDECIDED:
             self.seeds[eta] = np.asarray(v.graph.thetas, dtype=float)
         return v
@@ -308,10 +316,10 @@ class CageTile:
             self.codes[sl] = UNDECIDED
 
 
-def _tile(args: tuple[Any, ...], origin: tuple[int, int]) -> tuple[int, int, NDArray[np.int8], int]:
+def _tile(args: tuple[Any, ...], origin: tuple[int, int]) -> tuple[int, int, NDArray[np.int8], int, int]:
     """Decide one tile (top-level task of the pool)."""
     base, box, N, tol, budget, ev = args
     t = CageTile(base, box, N, tol, budget, ev, origin)
     h, w = t.codes.shape
     t.block(0, 0, max(h, w))
-    return t.j0, t.i0, t.codes, t.queries
+    return t.j0, t.i0, t.codes, t.queries, t.evaluations
