@@ -40,8 +40,12 @@ __all__ = ["CageRegion", "CageTile", "cage_region", "MAX_CAGE_RESOLUTION", "TILE
 
 #: Largest raster side.
 MAX_CAGE_RESOLUTION = 1024
-#: Tile side (pixels) of the parallel split and of the first block proofs.
-TILE = 16
+#: Tile side (pixels) of the parallel split and of the first block proofs. 8 rather than 16: the
+#: costly pixels (the region's boundary) spread over more tiles for the workers, and a tile's
+#: queries inherit one another's partitions (:attr:`CageTile.seeds`) for fewer steps, which costs
+#: fewer slice evaluations in all (nine-gon 64 × 64: 199,990 against 207,331; 32 × 32: 26,206
+#: against 28,632; the same rasters).
+TILE = 8
 
 
 @dataclass(frozen=True, eq=False)
