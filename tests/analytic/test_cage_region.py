@@ -68,7 +68,7 @@ def test_bad_region_arguments():
 
 
 # ------------------------------------------------------------------ the shortcuts, checked independently
-def test_reused_escape_paths_pass_the_swept_check_for_every_pixel_they_mark(ninegon):
+def test_reused_escape_paths_pass_the_swept_check_for_every_pixel_they_mark(ninegon, monkeypatch):
     """Path reuse: each pixel a reused path marks as an escape gets a path that the
     independent swept-collision and hull checks accept with that pixel's robot in place."""
     from analytic.cage import ReferenceEvaluator, Scene
@@ -77,6 +77,7 @@ def test_reused_escape_paths_pass_the_swept_check_for_every_pixel_they_mark(nine
 
     P, a, b, r, box = ninegon
     N = 16
+    monkeypatch.setattr(RG, "TILE", 16)  # one tile holding the whole 16 × 16 raster
     tile = RG.CageTile(Scene.build(P, [a, b], r), box, N, 0.01, 20000, ReferenceEvaluator(), (0, 0))
     pending = tile.codes == RG.PENDING
     centres = tile.centres

@@ -53,7 +53,13 @@ def test_the_region_bar_advances_by_pixels_as_tiles_finish() -> None:
     calls: list[tuple[int, int]] = []
     with TileRunner(1, pixels=tile_pixels(N, TILE), total=N * N, progress=lambda d, t: calls.append((d, t))) as runner:
         cage_region(square, np.array([(-0.1, 0.5), (1.1, 0.5), (0.5, -0.1)]), 0.0, bounds=(-0.4, 1.0, 1.4, 1.5), resolution=N, executor=runner)
-    assert [d for d, _ in calls] == [256, 272, 288, 289]  # 16x16, 16x1, 1x16, 1x1 pixels
+    # one task per tile in tile order, each adding its pixels (edge tiles are smaller): with TILE 8,
+    # 8x8, 8x8, 8x1, 8x8, 8x8, 8x1, 1x8, 1x8, 1x1
+    from analytic.cage.raster import tile_origins
+
+    sizes = [tile_pixels(N, TILE)(o) for o in tile_origins(N, TILE)]
+    assert [d for d, _ in calls] == np.cumsum(sizes).tolist() and calls[-1][0] == N * N
+    assert sorted(set(sizes)) == [1, TILE, TILE * TILE]  # whole, edge (TILE x 1, 1 x TILE) and corner tiles
     assert {t for _, t in calls} == {N * N}
 
 
