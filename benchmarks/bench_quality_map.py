@@ -1,6 +1,6 @@
 """Quality map (escape clearance) wall time on 2 workers; goal: 128 × 128 in ≤ 20 s.
 
-Run: ``python benchmarks/bench_quality_map.py [--quick] [--resolution N] [--workers W] [--baseline REV]``
+Run: ``python benchmarks/bench_quality_map.py [--quick] [--resolution N] [--workers W] [--scenes A,B] [--baseline REV]``
 (``--quick``: 16 × 16 on one scenario; default 48 × 48 on two, old and new: a 128 × 128 map of the
 old code takes minutes; ``--resolution 128`` for the goal's size). Each map runs in a subprocess,
 this tree's and the baseline revision's (``benchmarks/_baseline.py``), printed one above the other.
@@ -85,10 +85,11 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--tolerance", type=float, default=0.005)
     ap.add_argument("--no-baseline", action="store_true", help="skip the old code's run")
+    ap.add_argument("--scenes", default=None, help="comma list of scenarios/cage names (default tee_open,letter_g_open; --quick: tee_open)")
     ap.add_argument("--baseline", default=None, help="git revision of the old code (default benchmarks/_baseline.BASELINE)")
     a = ap.parse_args()
     N = a.resolution or (16 if a.quick else 48)
-    names = ["tee_open"] if a.quick else ["tee_open", "letter_g_open"]
+    names = a.scenes.split(",") if a.scenes else (["tee_open"] if a.quick else ["tee_open", "letter_g_open"])
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; {N} × {N}, {a.workers} workers, tolerance {a.tolerance:.2%} D")
     from benchmarks._baseline import BASELINE, run_baseline
     from benchmarks._reference import print_reference
