@@ -1,7 +1,7 @@
 """Benchmarks of the general cage verifier (analytic.cage): prints the figures of issues 12 and 17.
 
     python benchmarks/bench_cage.py [--quick] [--region N] [--workers W] [--parts queries,erickson,region,growth]
-                                    [--baseline REV] [--no-baseline]
+                                    [--baseline REV] [--no-baseline] [--region-evaluators fast,reference]
 
 * one decided query: median wall / CPU time over random placements of the third robot for the
   nine-gon of scenarios/ninegon.toml (tolerance 1 % D), and for a 100-vertex non-convex outline
@@ -216,6 +216,7 @@ def main() -> None:
     ap.add_argument("--parts", default="queries,erickson,region,growth", help="comma list of: queries, erickson, region, growth")
     ap.add_argument("--baseline", default=BASELINE, help="git revision of the old code printed beside this tree")
     ap.add_argument("--no-baseline", action="store_true", help="skip the old code's columns")
+    ap.add_argument("--region-evaluators", default=None, help="comma list of this tree's evaluators for the region rows (default: all registered)")
     args = ap.parse_args()
     ref = None if args.no_baseline else args.baseline
     parts = set(args.parts.split(","))
@@ -254,7 +255,8 @@ def main() -> None:
         old = baseline(ref, "measure_region", spec)
         if old is not None:
             cols.append((f"old code ({ref})", old))
-        for name in EVALUATORS:  # every registered evaluator of this tree, the default first
+        names = args.region_evaluators.split(",") if args.region_evaluators else list(EVALUATORS)  # the default first
+        for name in names:
             cols.append((f"this tree (evaluator={name!r})", _NS["measure_region"]({**spec, "evaluator": name})))
         print(f"cage_region nine-gon {N}×{N} on {args.workers} workers — goal ≤ 5 s wall at 128×128 (load average {load0:.1f} → {os.getloadavg()[0]:.1f}):")
         for name, r in cols:
