@@ -105,6 +105,10 @@ class TileStore:
     resume : bool
         True: keep the tiles already there (the folder must exist: nothing to resume is an
         error); False: start empty (a stale folder is cleared).
+    layout : optional
+        What else decides a tile's pixels beside the tile function's arguments, e.g. the tile
+        size (``cagesim cage --region`` passes ``analytic.cage.region.TILE``): part of the key, so
+        tiles of another layout (an older release's 16 × 16 tiles) are never taken.
 
     Raises
     ------
@@ -112,9 +116,10 @@ class TileStore:
         ``resume`` and no folder, or (at the first tile) the stored tiles belong to other inputs.
     """
 
-    def __init__(self, folder: str | Path, *, resume: bool) -> None:
+    def __init__(self, folder: str | Path, *, resume: bool, layout: Any = None) -> None:
         self.folder = Path(folder)
         self.resume = resume
+        self.layout = layout
         self.reused = 0
         self._key: str | None = None
         if resume:
@@ -129,12 +134,13 @@ class TileStore:
         """Key the store to ``fn(args, ·)``; a resumed store must hold tiles of the same inputs."""
         if self._key is not None:
             return
-        digest = hashlib.sha256(pickle.dumps((fn.__module__, fn.__qualname__, args), protocol=4)).hexdigest()[:20]
+        key = (fn.__module__, fn.__qualname__, args) if self.layout is None else (fn.__module__, fn.__qualname__, args, self.layout)
+        digest = hashlib.sha256(pickle.dumps(key, protocol=4)).hexdigest()[:20]
         stamp = self.folder / "inputs.sha256"
         if self.resume and stamp.exists() and stamp.read_text().strip() != digest:
             raise ResumeError(
                 self.folder,
-                "the saved tiles were computed for other inputs (scenario, resolution, tolerance or robot changed); "
+                "the saved tiles were computed for other inputs (scenario, resolution, tolerance, robot or tile layout changed); "
                 "run without --resume",
             )
         _atomic_write(stamp, digest.encode())

@@ -141,6 +141,12 @@ def test_resume_keeps_tiles_and_equals_an_uninterrupted_raster(tmp_path: Path) -
     # tiles of other inputs are never mixed in
     with pytest.raises(ValueError, match="other inputs"), TileRunner(1, store=TileStore(tmp_path / "tiles", resume=True)) as runner:
         cage_region(square, fixed, 0.0, executor=runner, **{**kw, "resolution": 16})
+    # nor tiles of another layout (the tile size is not among the tile function's arguments)
+    laid = TileStore(tmp_path / "laid", resume=False, layout=("tile", 8))
+    with pytest.raises(KeyboardInterrupt), TileRunner(1, store=laid) as runner:
+        cage_region(square, fixed, 0.0, executor=runner, progress=stop_after_two, **kw)
+    with pytest.raises(ValueError, match="tile layout"), TileRunner(1, store=TileStore(tmp_path / "laid", resume=True, layout=("tile", 16))) as runner:
+        cage_region(square, fixed, 0.0, executor=runner, **kw)
 
 
 def test_resume_without_saved_tiles_is_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:

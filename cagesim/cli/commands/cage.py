@@ -82,7 +82,7 @@ def _region(scenario: Scenario, robots: np.ndarray, free: int | None, args: argp
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     N = args.region
-    store = TileStore(tile_folder(args.scenario), resume=args.resume)
+    store = TileStore(tile_folder(args.scenario), resume=args.resume, layout=("tile", TILE))
     backend = RayBackend(address=args.ray or None) if args.ray is not None else None
     interrupted = False
     try:
