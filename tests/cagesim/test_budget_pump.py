@@ -10,7 +10,7 @@ import pytest
 
 import cagesim.physics.pump as pump
 from analytic import Polygon
-from cagesim.physics.pump import BUDGET_EXPLORATION, BudgetPumpShaker, FastPumpShaker
+from cagesim.physics.pump import BUDGET_EXPLORATION, BudgetPumpShaker, FastPumpShaker, SoftBudgetPumpShaker, SoftPumpShaker
 from cagesim.physics.shakers_theory_free import SHAKERS, EnergyPumpShaker, make_shaker
 from cagesim.physics.trial import Outcome, run_trial
 from cagesim.physics.world import build_world
@@ -27,6 +27,7 @@ def _world():  # noqa: ANN202
 
 def test_registered_and_imports_nothing_analytic() -> None:
     assert SHAKERS["budget-pump"] is BudgetPumpShaker
+    assert SHAKERS["soft-budget-pump"] is SoftBudgetPumpShaker
     src = Path(pump.__file__).read_text(encoding="utf-8")
     mods = set()
     for node in ast.walk(ast.parse(src)):
@@ -88,3 +89,34 @@ def test_bad_parameters() -> None:
         BudgetPumpShaker(fill=0.0)
     with pytest.raises(ValueError):
         BudgetPumpShaker(min_fraction=3.0, extend=2.0)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_the_soft_pump_does_no_work_past_the_budget(seed: int) -> None:
+    # The gate cuts the fast pump only once E_mech >= budget: the substep before carries a full
+    # wrench past it (here 1-1.5 % of a small budget). The soft pump scales its wrench so that one
+    # substep cannot pass the room: what is left is the solver's (~1e-5 of the budget).
+    w = _world()
+    budget = 0.01
+    fast = run_trial(w, FastPumpShaker(), seed, 1.5, energy_budget=budget)
+    soft = run_trial(w, SoftPumpShaker(), seed, 1.5, energy_budget=budget)
+    assert fast.max_energy is not None and soft.max_energy is not None
+    assert fast.max_energy > budget * (1 + 1e-3)
+    assert soft.max_energy <= budget * (1 + 1e-4)
+    assert soft.outcome is not Outcome.INVALID and soft.max_potential is not None and soft.max_potential > 0.5 * budget  # it still spends the budget
+
+
+def test_the_soft_pump_without_a_budget_is_the_pump() -> None:
+    w = _world()
+    assert run_trial(w, SoftPumpShaker(), 4, 1.0) == run_trial(w, FastPumpShaker(), 4, 1.0)
+
+
+def test_soft_budget_pump_deterministic_with_the_budget_pumps_rule() -> None:
+    w = _world()
+    sh = make_shaker("soft-budget-pump")
+    assert sh.exploration == BUDGET_EXPLORATION and sh.params()["kind"] == "soft-budget-pump"
+    a = run_trial(w, sh, 7, 1.0, energy_budget=0.08)
+    b = run_trial(w, make_shaker("soft-budget-pump"), 7, 1.0, energy_budget=0.08)
+    c = run_trial(w, make_shaker("soft-budget-pump"), 8, 1.0, energy_budget=0.08)
+    assert a == b and a != c
+    assert a.max_energy is not None and a.max_energy <= 0.08 * (1 + 1e-4)
