@@ -24,15 +24,25 @@ the theory-free escape rates at 1×, 1.5×, 3× ``upper · (1 + δ₀)`` pooled 
 scenario's free robot (for scenarios where most draws near the part hold nothing, e.g. a
 finger of the rectangle moved anywhere near it). The free robot: ``[energy] free``.
 
-Measured (issue 21, budget-pump, 4 T, on the shared 2-core machine, load ~8-10):
+Measured (issue 21, budget-pump, 4 T, on the shared 2-core machine, load ~2-10; CPU includes escape_energy):
 ``--scenarios disc_on_three --samples 12 --trials 16``: 11 placements, 1,056 trials (528 below),
 0 escapes below lower·(1 − δ), δ 0.0098, 23 % / 76 % / 99 % at 1 / 1.5 / 3 × upper·(1 + δ₀), 147 s CPU;
 ``--scenarios rectangle_two_fingers --design near --samples 28 --trials 16``: 12 placements,
 1,152 trials (576 below), 0, δ 0.0076, 10 % / 79 % / 100 %, 181 s CPU;
 ``--scenarios parallel_jaw --design near --samples 24 --trials 16``: 11 placements, 1,056 trials
 (528 below), 0, δ 0.011, 5 % / 46 % / 100 %, 226 s CPU (escape_energy 110 s of it);
-``--scenarios u_hanging --design near --samples 24 --trials 16``: only 6 placements hold the U
-(576 trials, 288 below), 0, δ 0.0070, 0 % / 58 % / 91 %, 147 s CPU. four_disc_L not run.
+``--scenarios u_hanging --design near --samples 48 --trials 24``: 13 placements (8 with levels), 1,152
+trials (576 below), 0, δ 0.0133, 1 % / 56 % / 90 %, 353 s CPU (escape_energy 15 s);
+``--scenarios four_disc_L --samples 12 --trials 32``: 10 placements (6 with levels, 3 with levels
+above), 1,056 trials (768 below), 0, δ 0.187, 1 % / 12 % / 48 %, 205 s CPU (escape_energy 57 s).
+
+``--shaker soft-budget-pump`` (the pump that does no work past the budget, :mod:`cagesim.physics.pump`),
+the same designs: four_disc_L 1,056 trials (768 below), 0, δ 0.0213, 6 % / 24 % / 53 %, 221 s CPU
+(escape_energy 58 s).
+four_disc_L's δ of 0.19 under budget-pump is the pump's overshoot past the gate at a placement whose
+lowest level is 0.6 % g·D; its escapes stay rare because the energy sits at the budget with the gate
+closed (85-91 % of the steps at 1.5 ×): the part is thrown and coasts, with no authority left where
+the saddle needs a lift, a tilt and a sideways move at once.
 """
 
 from __future__ import annotations

@@ -23,6 +23,17 @@ pumps whenever the part moves below the budget) 42 % / 86 % / 100 % at 2.28 ×; 
 (patience 2 T, at least ``max_time``, at most 4 ×) 19 % / 94 % / 100 % at 3.7–4.3 ×. No escape below
 ``lower · (1 − δ₀)`` in any of them (108 trials each).
 
+:class:`SoftPumpShaker` (in :func:`SoftBudgetPumpShaker`, registry name ``soft-budget-pump``: the
+same rule) scales the pump's wrench so that one substep of its work cannot pass the budget. Under
+``budget-pump`` the energy sits at the budget (the gate closes, the part coasts, damping and the
+contacts drain a little, the gate opens for a substep): each opening may carry a full-scale
+wrench past the budget, by up to 19 % of a small one (four_disc_L, a placement whose lowest level
+is 0.6 % g·D) — the measured δ of the campaign. The soft pump leaves ``max_energy`` within 1e-5 of
+the budget (test_budget_pump) at 1.13–1.27 × the CPU per simulated T of ``budget-pump`` (serial,
+shared machine), with the same escape rates at the scenarios' placements
+(``measure_energy_shakers.py --scenarios parallel_jaw,u_hanging,disc_on_three --trials 12``:
+0 / 67 / 97 % at 1 / 1.5 / 3 × ``upper · (1 + δ₀)`` against 0 / 67 / 92 %).
+
 Theory-free like every shaker: the constructors take scalars, :meth:`start` the world and the
 generator, :meth:`wrench` the world and the time; the budget is the trial's own input
 (:func:`cagesim.physics.trial.run_trial` hands it over through ``set_budget``). The rule reads
