@@ -42,7 +42,7 @@ the same designs: four_disc_L 1,056 trials (768 below), 0, δ 0.0213, 6 % / 24 %
 disc_on_three 1,056 (528), 0, δ 0.0012, 13 % / 82 % / 97 %, 275 s CPU (escape_energy 14 s; run an hour
 after budget-pump's, at another load: not a controlled CPU comparison); rectangle_two_fingers 1,152 (576), 0, δ 0.0018,
 15 % / 88 % / 100 %, 244 s CPU (escape_energy 5 s); u_hanging 1,152 (576), 0, δ 0.0018, 1 % / 62 % / 90 %,
-382 s CPU (escape_energy 15 s). Not the default: its
+382 s CPU (escape_energy 10 s). Not the default: its
 rates are not better everywhere (disc_on_three at 1× and 3×) and its CPU was not shown within 2 × the old cycle.
 four_disc_L's δ of 0.19 under budget-pump is the pump's overshoot past the gate at a placement whose
 lowest level is 0.6 % g·D; its escapes stay rare because the energy sits at the budget with the gate
