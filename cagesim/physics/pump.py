@@ -115,10 +115,7 @@ class SoftPumpShaker(FastPumpShaker):
 
     def _state(self, world: World) -> tuple[float, float, float, float, float]:
         """The pump's state read (through Chipmunk), kept for the scaling in :meth:`wrench`."""
-        bp = self._bp
-        v = self._get_vel(bp)
-        p = self._get_pos(bp)
-        st = self._last = (v.x, v.y, self._get_w(bp), p.x, p.y)
+        st = self._last = super()._state(world)
         return st
 
     def wrench(self, world: World, t: float) -> tuple[float, float, float]:
