@@ -26,8 +26,8 @@ from numpy.typing import NDArray
 
 from .evaluators import Evaluations, SliceEvaluator, evaluator_of
 from .scene import Scene
-from .slices import Node, SliceGraph
-from .verify import CageProof, reached_proof, slice_gaps
+from .slices import SliceGraph
+from .verify import CageProof, leak_slices, reached_proof, slice_gaps
 
 __all__ = ["dyadic_thetas", "prove_capture"]
 
@@ -122,12 +122,7 @@ def prove_capture(
         parent, hits = over.search(starts, max_hits=LEAKS)
         if not hits:
             return reached_proof(scene, over, parent), count.count, over.thetas
-        leak: set[int] = set()
-        for hit in hits:
-            node: Node | None = hit
-            while node is not None:
-                leak.add(node[0])
-                node = parent[node]
+        leak = leak_slices(parent, hits)
         gaps = slice_gaps(scene, over.thetas)
         wide = {i for i in leak if gaps[i] > fine}
         if not wide or count.count >= budget:

@@ -398,7 +398,7 @@ def verify_scene(
                 return _verdict(CageStatus.ESCAPES, over, tol, path=path)
         # refine the slices of the spurious escape (the over-approximation's leak path); when they
         # are all fine, widen the under-approximation's reach around what it attained
-        leak = _leak_slices(parent, hits)
+        leak = leak_slices(parent, hits)
         gaps = slice_gaps(scene, over.thetas)
         split = _coarsest_split(leak, gaps, tol * D)
         if (not split or over.evaluations >= budget) and not ran:
@@ -467,7 +467,7 @@ def _under_escape(scene: Scene, under: SliceGraph, turning: "TurningStart | None
     return path, seen
 
 
-def _leak_slices(parent: dict[Node, Node | None], hits: Sequence[Node]) -> set[int]:
+def leak_slices(parent: dict[Node, Node | None], hits: Sequence[Node]) -> set[int]:
     """The slices of the leak paths: those of every cell on the search-tree chain from a hit (a spurious
     escape of the over-approximation) back to the start."""
     leak: set[int] = set()
